@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.20)
+project(fhc VERSION 0.1.0 DESCRIPTION "Fuzzy hysteresis coordinator toolchain" LANGUAGES CXX)
+
+# fhc: toolchain for the two-robot upper-limb rehabilitation rig of
+# "Fuzzy Hysteresis Coordinator for Neuro-Fuzzy Position Controlled Manipulators" (IFAC 2008).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FHC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(FHC_WERROR "Treat warnings as errors" OFF)
+option(FHC_BUILD_TESTS "Build the test suite" ON)
+option(FHC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+set(FHC_WITH_COMEDI "AUTO" CACHE STRING "Build the comedilib DAQ backend: ON, OFF or AUTO (on when found)")
+
+include(GNUInstallDirs)
+include(cmake/FhcHelpers.cmake)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs freetype)
+
+# Where installed tools look for their shipped configs and data (see lib/core/paths).
+set(FHC_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/fhc")
+
+add_subdirectory(lib)
+add_subdirectory(apps)
+
+if(FHC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(FHC_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: benchmarks are not built")
+  endif()
+endif()
+
+# --- install: tools, libraries with exported targets, shipped configs and data ---
+install(DIRECTORY configs/ DESTINATION ${FHC_INSTALL_DATADIR}/configs)
+install(DIRECTORY data/ DESTINATION ${FHC_INSTALL_DATADIR}/data)
+
+include(CMakePackageConfigHelpers)
+install(EXPORT fhcTargets NAMESPACE fhc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fhc)
+configure_package_config_file(cmake/fhcConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/fhcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fhc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/fhcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fhcConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/fhcConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fhc)

@@ -1,0 +1,3 @@
+# Libraries, in dependency order (DESIGN §2): dependencies point one way.
+add_subdirectory(core)
+add_subdirectory(cli)

@@ -1,0 +1,22 @@
+// Where tools find their shipped configs and data: an installed tool looks in
+// <prefix>/share/fhc, a tool run from the build tree looks in the source tree. The
+// environment variable FHC_DATA_DIR overrides both (a lab's own copy of configs/).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace fhc {
+
+/// The directory that holds configs/ and data/. Throws fhc::Error (kNoInput) naming every
+/// place it looked when none exists.
+std::filesystem::path DataRoot();
+
+/// Resolve a user-given config/data reference. An existing path (absolute or relative to
+/// the working directory) is returned as is; otherwise it is looked up under
+/// DataRoot()/subdir, also with `extension` appended (e.g. "excitation" ->
+/// configs/exercises/excitation.yaml). Throws fhc::Error (kNoInput) when nothing matches.
+std::filesystem::path ResolveShipped(const std::string& reference, const std::string& subdir,
+                                     const std::string& extension = "");
+
+}  // namespace fhc

@@ -1,0 +1,21 @@
+// SI units inside fhc and in every file it writes (DESIGN §3). Human-facing tables and
+// figures show millimetres where the paper does; these helpers are the only place that
+// converts, so a "mm" never leaks into the model by accident.
+#pragma once
+
+#include <numbers>
+
+namespace fhc {
+
+inline constexpr double kPi = std::numbers::pi;
+
+/// Millimetres -> metres (config shortcuts such as --epsilon take mm).
+constexpr double MmToM(double mm) { return mm * 1e-3; }
+/// Metres -> millimetres (plots and tables).
+constexpr double MToMm(double m) { return m * 1e3; }
+constexpr double DegToRad(double deg) { return deg * kPi / 180.0; }
+constexpr double RadToDeg(double rad) { return rad * 180.0 / kPi; }
+/// Revolutions per minute -> rad/s (motor data sheets give rpm).
+constexpr double RpmToRadPerS(double rpm) { return rpm * 2.0 * kPi / 60.0; }
+
+}  // namespace fhc

@@ -1,0 +1,33 @@
+# Sourced by scripts/test.sh and scripts/reproduce-paper.sh: installs the Debian 12 packages
+# fhc needs when any is missing (apt-get as root, or through sudo).
+FHC_DEBIAN_PACKAGES=(
+  cmake ninja-build g++ pkg-config
+  libeigen3-dev libceres-dev libopencv-dev libyaml-cpp-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libfuzzylite-dev fuzzylite libcomedi-dev
+  fonts-dejavu-core
+)
+
+fhc_install_deps() {
+  local missing=()
+  local p
+  for p in "${FHC_DEBIAN_PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$p")
+    fi
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "fhc: installing missing Debian packages: ${missing[*]}" >&2
+  local sudo=()
+  if [ "$(id -u)" -ne 0 ]; then
+    if command -v sudo >/dev/null 2>&1; then
+      sudo=(sudo)
+    else
+      echo "fhc: error: not root and no sudo; install these packages first: ${missing[*]}" >&2
+      return 1
+    fi
+  fi
+  "${sudo[@]}" apt-get update -qq || return 1
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}" || return 1
+}

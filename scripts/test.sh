@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Build fhc and run its test suite: the README's test command.
+#
+#   scripts/test.sh                 # Release-with-debug-info build in build/, all tests
+#   scripts/test.sh --sanitize      # AddressSanitizer + UBSan build in build-asan/
+#   scripts/test.sh -R Fuzzy        # extra arguments go to ctest (here: one test group)
+#
+# Installs missing Debian packages first (apt-get as root or via sudo).
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source=deps.sh
+source "$here/scripts/deps.sh"
+fhc_install_deps
+
+build_dir="${FHC_BUILD_DIR:-$here/build}"
+cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DFHC_WERROR=ON)
+if [ "${1:-}" = "--sanitize" ]; then
+  shift
+  build_dir="${FHC_BUILD_DIR:-$here/build-asan}"
+  cmake_args=(-DCMAKE_BUILD_TYPE=Debug -DFHC_SANITIZE=ON -DFHC_BUILD_BENCH=OFF -DFHC_WERROR=ON)
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
+  export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+fi
+jobs="$(nproc 2>/dev/null || echo 2)"
+
+cmake -S "$here" -B "$build_dir" -G Ninja "${cmake_args[@]}"
+cmake --build "$build_dir" -j "$jobs"
+cd "$build_dir"
+ctest --output-on-failure -j "$jobs" "$@"
