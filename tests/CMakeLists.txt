@@ -1,3 +1,4 @@
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(control)

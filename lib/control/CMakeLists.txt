@@ -1,0 +1,3 @@
+fhc_add_library(control
+  SOURCES src/fuzzy_pd.cpp src/trajectory.cpp
+  DEPS fhc::core Eigen3::Eigen)

@@ -1,0 +1,95 @@
+// Taught cuff trajectories x1d(t), x2d(t) (DESIGN §5): sampled once, before the loop starts,
+// at the control rate with velocities and accelerations, so the per-tick lookup is an index.
+//
+// Sources: a teach-in / user CSV (t, x1d, y1d, x2d, y2d; metres, seconds) interpolated by a
+// natural cubic spline (C² so the feedforward sees continuous accelerations), or a built-in
+// exercise generator: minimum-jerk segments in arm joint space mapped to cuff positions by
+// the arm kinematics. Past the end the trajectory holds its last point at rest.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace fhc::control {
+
+/// One tick of the desired motion of both cuffs (table frame).
+struct CuffTarget {
+  Eigen::Vector2d x1 = Eigen::Vector2d::Zero(), v1 = Eigen::Vector2d::Zero(),
+                  a1 = Eigen::Vector2d::Zero();
+  Eigen::Vector2d x2 = Eigen::Vector2d::Zero(), v2 = Eigen::Vector2d::Zero(),
+                  a2 = Eigen::Vector2d::Zero();
+  /// Planned connection vector A_o = x1d − x2d (paper eq. 6).
+  Eigen::Vector2d ConnectionVector() const { return x1 - x2; }
+};
+
+class Trajectory {
+ public:
+  /// Cuff positions (x1, x2) as a function of time, for generators.
+  using PositionFunction = std::function<void(double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2)>;
+
+  Trajectory() = default;
+
+  /// Sample `position` on [0, duration] at `rate_hz`; velocities and accelerations by
+  /// fourth-order central differences of the exact function (step 1e-4 s), which is accurate
+  /// to ~1e-12 m/s for the smooth generators used here.
+  static Trajectory FromFunction(double duration, double rate_hz, const PositionFunction& position);
+
+  /// Natural cubic spline through (t, x1, x2) knots (t strictly increasing from 0), resampled at
+  /// `rate_hz`. Throws fhc::Error (kDataError) naming the offending knot.
+  static Trajectory FromKnots(const std::vector<double>& t, const std::vector<Eigen::Vector2d>& x1,
+                              const std::vector<Eigen::Vector2d>& x2, double rate_hz);
+
+  /// Read a CSV with header "t,x1d,y1d,x2d,y2d". Throws fhc::Error: kNoInput (missing file),
+  /// kDataError (bad header, non-numeric, non-finite, non-increasing time; message has line).
+  static Trajectory LoadCsv(const std::filesystem::path& path, double rate_hz);
+  /// Write the sampled positions in the same CSV format (round trip with LoadCsv).
+  void SaveCsv(const std::filesystem::path& path) const;
+
+  /// Sample k (0-based tick). Ticks past the end return the final pose with zero rates.
+  const CuffTarget& At(long k) const noexcept {
+    if (k < 0) return samples_.front();
+    if (k >= static_cast<long>(samples_.size())) return rest_;
+    return samples_[static_cast<std::size_t>(k)];
+  }
+  long size() const noexcept { return static_cast<long>(samples_.size()); }
+  double rate_hz() const noexcept { return rate_hz_; }
+  double duration() const noexcept { return samples_.empty() ? 0.0 : (size() - 1) / rate_hz_; }
+  bool empty() const noexcept { return samples_.empty(); }
+
+ private:
+  void FinishSampling();
+  std::vector<CuffTarget> samples_;
+  CuffTarget rest_;
+  double rate_hz_ = 1000.0;
+};
+
+/// Minimum-jerk profile s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on τ ∈ [0, 1] (Flash & Hogan 1985): zero
+/// velocity and acceleration at both ends, the standard model of a smooth human reach.
+double MinimumJerk(double tau) noexcept;
+
+/// A path through arm joint space (shoulder, elbow angles in rad) made of minimum-jerk segments
+/// between waypoints, each with its own duration, optionally followed by a dwell.
+struct ArmWaypoint {
+  Eigen::Vector2d angles = Eigen::Vector2d::Zero();  ///< shoulder, elbow (rad)
+  double move_time = 1.0;                            ///< s to reach this waypoint from the last
+  double dwell_time = 0.0;                           ///< s to rest here afterwards
+};
+
+class ArmJointPath {
+ public:
+  /// The first waypoint is the start posture (its move_time is ignored). Throws fhc::Error
+  /// (kConfig) for fewer than two waypoints or non-positive move times.
+  explicit ArmJointPath(std::vector<ArmWaypoint> waypoints);
+  Eigen::Vector2d AnglesAt(double t) const noexcept;
+  double duration() const noexcept { return duration_; }
+
+ private:
+  std::vector<ArmWaypoint> waypoints_;
+  std::vector<double> start_times_;  // start of the move into waypoint i
+  double duration_ = 0.0;
+};
+
+}  // namespace fhc::control

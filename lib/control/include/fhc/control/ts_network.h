@@ -1,0 +1,127 @@
+// First-order Takagi–Sugeno network: the feedforward ("neuro") half of the neuro-fuzzy joint
+// controller (DESIGN §5), trained online by feedback-error learning (Kawato's FEL: the
+// feedback command u_fb is the network's error signal, because u_fb ≠ 0 exactly when the
+// feedforward misses the plant's inverse dynamics).
+//
+// Inputs z ∈ R^K are normalised (z_k = input_k / scale_k) and each is covered by G Gaussian
+// terms with centres evenly spread over [−1, 1] and a common width σ. Rule r (one per grid
+// cell, G^K rules) fires w_r = Π_k exp(−(z_k − c_rk)² / 2σ²); with normalised strengths
+// ŵ_r = w_r / Σ w the output is
+//     y = Σ_r ŵ_r · θ_r · φ(z),   φ(z) = [1, z_1, …, z_K]
+// i.e. a smooth blend of local linear models. FEL step (gradient of ½u_fb² treating the plant
+// as identity, normalised so the rate does not depend on the input scale):
+//     Δθ_r(k) = β Δθ_r(k−1) + η u_fb ŵ_r φ / (1 + ‖φ‖²),   |Δθ| ≤ max_step per element,
+// and the output is clipped to ±output_limit (V) so an untrained or diverging network can
+// never command more than the feedback can correct.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstddef>
+
+#include "fhc/core/math.h"
+
+namespace fhc::control {
+
+struct TsLearning {
+  double rate = 0.02;          ///< η (dimensionless after normalisation)
+  double momentum = 0.5;       ///< β ∈ [0, 1)
+  double max_step = 0.05;      ///< V per parameter per tick
+  double output_limit = 12.0;  ///< V
+  bool enabled = true;         ///< false = frozen (weights kept, no updates)
+};
+
+template <int K, int G>
+class TakagiSugenoNetwork {
+ public:
+  static constexpr int kInputs = K;
+  static constexpr int kTermsPerInput = G;
+  static constexpr int kRules = [] {
+    int n = 1;
+    for (int k = 0; k < K; ++k) n *= G;
+    return n;
+  }();
+  static constexpr int kRegressors = K + 1;
+  static constexpr int kParameters = kRules * kRegressors;
+  using Input = Eigen::Matrix<double, K, 1>;
+  using Weights = Eigen::Matrix<double, kRegressors, kRules>;
+
+  TakagiSugenoNetwork() { scales_.setOnes(); }
+
+  /// scales: input value that maps to z = 1 (units of each input); sigma: Gaussian width
+  /// in normalised units. Non-real-time; caller validates (positive values).
+  void Configure(const Input& scales, double sigma, const TsLearning& learning) {
+    scales_ = scales;
+    sigma_ = sigma;
+    learning_ = learning;
+    theta_.setZero();
+    velocity_.setZero();
+  }
+
+  /// Forward pass; remembers the regressors for the next Learn(). noexcept, no allocation.
+  double Evaluate(const Input& input) noexcept {
+    Eigen::Matrix<double, K, 1> z;
+    for (int k = 0; k < K; ++k) z[k] = Saturate(input[k] / scales_[k], -1.5, 1.5);
+    // Per-input term memberships, then the product over the grid.
+    std::array<std::array<double, G>, K> mu;
+    const double inv_two_sigma_sq = 1.0 / (2.0 * sigma_ * sigma_);
+    for (int k = 0; k < K; ++k) {
+      for (int g = 0; g < G; ++g) {
+        const double c = G == 1 ? 0.0 : -1.0 + 2.0 * g / (G - 1);
+        const double d = z[k] - c;
+        mu[k][g] = std::exp(-d * d * inv_two_sigma_sq);
+      }
+    }
+    double total = 0.0;
+    for (int r = 0; r < kRules; ++r) {
+      int index = r;
+      double w = 1.0;
+      for (int k = 0; k < K; ++k) {
+        w *= mu[k][index % G];
+        index /= G;
+      }
+      strength_[r] = w;
+      total += w;
+    }
+    strength_ /= total;  // total > 0: Gaussians never vanish on the clipped domain
+    phi_[0] = 1.0;
+    phi_.template tail<K>() = z;
+    const double y = phi_.dot(theta_ * strength_);
+    return Saturate(y, learning_.output_limit);
+  }
+
+  /// FEL update with error signal u_fb (V) for the last Evaluate(). noexcept.
+  void Learn(double feedback_command) noexcept {
+    if (!learning_.enabled) return;
+    const double gain = learning_.rate * feedback_command / (1.0 + phi_.squaredNorm());
+    for (int r = 0; r < kRules; ++r) {
+      for (int j = 0; j < kRegressors; ++j) {
+        const double step = learning_.momentum * velocity_(j, r) + gain * strength_[r] * phi_[j];
+        velocity_(j, r) = Saturate(step, learning_.max_step);
+        theta_(j, r) += velocity_(j, r);
+      }
+    }
+  }
+
+  void SetLearningEnabled(bool enabled) noexcept { learning_.enabled = enabled; }
+  bool learning_enabled() const noexcept { return learning_.enabled; }
+
+  /// The learned state (part of a session's state: save, restore, freeze).
+  const Weights& weights() const noexcept { return theta_; }
+  void SetWeights(const Weights& weights) noexcept {
+    theta_ = weights;
+    velocity_.setZero();
+  }
+
+ private:
+  Input scales_;
+  double sigma_ = 0.5;
+  TsLearning learning_{};
+  Weights theta_ = Weights::Zero();
+  Weights velocity_ = Weights::Zero();
+  Eigen::Matrix<double, kRules, 1> strength_ = Eigen::Matrix<double, kRules, 1>::Zero();
+  Eigen::Matrix<double, kRegressors, 1> phi_ = Eigen::Matrix<double, kRegressors, 1>::Zero();
+};
+
+}  // namespace fhc::control
