@@ -1,3 +1,3 @@
 fhc_add_library(control
-  SOURCES src/fuzzy_pd.cpp src/trajectory.cpp
+  SOURCES src/fuzzy_pd.cpp src/trajectory.cpp src/imc.cpp
   DEPS fhc::core Eigen3::Eigen)
