@@ -1,0 +1,80 @@
+// Geared DC drive of one joint: voltage amplifier → brushed DC motor → planetary gear head
+// (paper §5: 224:1 on link 1, 111:1 on link 2). At the joint, with motor current i [A] and
+// joint speed q̇ [rad/s]:
+//   amplifier   V = sat(G·u, ±V_max)                (u: DAQ output [V])
+//   armature    L·di/dt = V − R·i − Kt·N·q̇          (back-EMF constant = Kt in SI units)
+//   L = 0       i = (V − Kt·N·q̇)/R                  (current algebraic)
+//   gear        τ = N·Kt·i − (1 − η)·N·Kt·|i|·σ(q̇)
+// The gear loss is mesh friction proportional to the transmitted torque and always opposes
+// the motion, so τ = η·N·Kt·i when the motor drives the load (DESIGN §4's contract) and
+// (2 − η)·N·Kt·i when the load back-drives the motor (first-order equal to the textbook
+// 1/η); either way the gear dissipates (1 − η)·N·Kt·|i|·|q̇| ≥ 0 and never creates energy.
+// |i| and sign(q̇) are smoothed (√(i² + i_ε²) − i_ε, v/√(v² + v_ε²)) so Jets see a smooth model.
+#pragma once
+
+#include <cmath>
+
+#include "fhc/core/math.h"
+#include "fhc/model/scara_dynamics.h"
+
+namespace fhc::model {
+
+template <typename T>
+struct DriveT {
+  T torque_constant = T(0);   ///< Kt [N·m/A] (= back-EMF constant [V·s/rad])
+  T resistance = T(1);        ///< R [Ω] terminal resistance
+  T inductance = T(0);        ///< L [H]; 0 makes the current algebraic
+  T gear_ratio = T(1);        ///< N, motor turns per joint turn
+  T efficiency = T(1);        ///< η ∈ (0, 1] of the gear head when driving
+  T amplifier_gain = T(1);    ///< G [V/V] DAQ output → motor terminal voltage
+  T voltage_limit = T(24);    ///< V_max [V] amplifier saturation
+  T current_smoothing = T(1e-4);  ///< i_ε [A] width of the smoothed |i|
+  T speed_smoothing = T(1e-3);    ///< v_ε [rad/s] width of the smoothed sign(q̇)
+
+  template <typename U>
+  DriveT<U> Cast() const {
+    return {U(torque_constant), U(resistance),     U(inductance),
+            U(gear_ratio),      U(efficiency),     U(amplifier_gain),
+            U(voltage_limit),   U(current_smoothing), U(speed_smoothing)};
+  }
+};
+using Drive = DriveT<double>;
+
+/// Motor terminal voltage [V] for a DAQ command u [V].
+template <typename T>
+T AmplifierOutput(const DriveT<T>& d, const T& command) {
+  return Saturate(T(d.amplifier_gain * command), d.voltage_limit);
+}
+
+/// Back-EMF Kt·N·q̇ [V] for joint speed q̇.
+template <typename T>
+T BackEmf(const DriveT<T>& d, const T& qd) {
+  return d.torque_constant * d.gear_ratio * qd;
+}
+
+/// Current when L = 0 (or in steady state) [A].
+template <typename T>
+T AlgebraicCurrent(const DriveT<T>& d, const T& volts, const T& qd) {
+  return (volts - BackEmf(d, qd)) / d.resistance;
+}
+
+/// di/dt [A/s]; requires L > 0.
+template <typename T>
+T CurrentDerivative(const DriveT<T>& d, const T& volts, const T& current, const T& qd) {
+  return (volts - d.resistance * current - BackEmf(d, qd)) / d.inductance;
+}
+
+/// Joint torque delivered by the gear [N·m].
+template <typename T>
+T DriveTorque(const DriveT<T>& d, const T& current, const T& qd) {
+  using std::sqrt;
+  const T ideal = d.gear_ratio * d.torque_constant * current;
+  // √(i² + i_ε²) − i_ε: smooth, ≥ 0 and exactly 0 at i = 0 (an idle drive adds no drag).
+  const T abs_current =
+      sqrt(current * current + d.current_smoothing * d.current_smoothing) - d.current_smoothing;
+  const T loss = (T(1) - d.efficiency) * d.gear_ratio * d.torque_constant * abs_current *
+                 SmoothSign(qd, d.speed_smoothing);
+  return ideal - loss;
+}
+
+}  // namespace fhc::model

@@ -1,0 +1,319 @@
+#include "fhc/model/rig.h"
+
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "fhc/core/status.h"
+
+namespace fhc::model {
+namespace {
+
+// Offsets into the packed state vector.
+constexpr int RobotOffset(int r) { return 6 * r; }
+constexpr int kArmQ = 12;
+constexpr int kArmQd = 14;
+
+std::string RobotKey(int r, const std::string& key) {
+  return "robot" + std::to_string(r + 1) + "." + key;
+}
+
+void Require(bool ok, const std::string& key, double value, const char* requirement) {
+  if (!ok) {
+    throw Error(ExitCode::kConfig,
+                key + " must be " + requirement + ", got " + std::to_string(value));
+  }
+}
+
+}  // namespace
+
+void ValidateRig(const RigParams& p) {
+  Require(p.control_period > 0.0 && std::isfinite(p.control_period), "control_period",
+          p.control_period, "> 0 s");
+  Require(p.substeps >= 1 && p.substeps <= 1000, "substeps", p.substeps, "in 1..1000");
+  const double h = p.control_period / p.substeps;
+  for (int r = 0; r < kNumRobots; ++r) {
+    const RobotParams& robot = p.robot[r];
+    const ScaraGeometry& g = robot.geometry;
+    Require(g.l1 > 0.0, RobotKey(r, "l1"), g.l1, "> 0 m");
+    Require(g.l2 > 0.0, RobotKey(r, "l2"), g.l2, "> 0 m");
+    for (int j = 0; j < 2; ++j) {
+      const std::string jn = "joint" + std::to_string(j + 1) + ".";
+      Require(g.q_min(j) < g.q_max(j), RobotKey(r, jn + "q_min"), g.q_min(j), "< q_max");
+      Require(robot.link[j].mass > 0.0, RobotKey(r, jn + "link_mass"), robot.link[j].mass,
+              "> 0 kg");
+      Require(robot.link[j].inertia >= 0.0, RobotKey(r, jn + "link_inertia"),
+              robot.link[j].inertia, ">= 0 kg*m^2");
+      Require(robot.rotor_inertia[j] >= 0.0, RobotKey(r, jn + "rotor_inertia"),
+              robot.rotor_inertia[j], ">= 0 kg*m^2");
+      const Drive& d = robot.drive[j];
+      Require(d.torque_constant > 0.0, RobotKey(r, jn + "torque_constant"), d.torque_constant,
+              "> 0 N*m/A");
+      Require(d.resistance > 0.0, RobotKey(r, jn + "resistance"), d.resistance, "> 0 ohm");
+      Require(d.inductance >= 0.0, RobotKey(r, jn + "inductance"), d.inductance, ">= 0 H");
+      Require(d.gear_ratio >= 1.0, RobotKey(r, jn + "gear_ratio"), d.gear_ratio, ">= 1");
+      Require(d.efficiency > 0.0 && d.efficiency <= 1.0, RobotKey(r, jn + "efficiency"),
+              d.efficiency, "in (0, 1]");
+      Require(d.amplifier_gain > 0.0, RobotKey(r, jn + "amplifier_gain"), d.amplifier_gain,
+              "> 0");
+      Require(d.voltage_limit > 0.0, RobotKey(r, jn + "voltage_limit"), d.voltage_limit,
+              "> 0 V");
+      Require(d.current_smoothing > 0.0, RobotKey(r, jn + "current_smoothing"),
+              d.current_smoothing, "> 0 A");
+      Require(d.speed_smoothing > 0.0, RobotKey(r, jn + "speed_smoothing"), d.speed_smoothing,
+              "> 0 rad/s");
+      if (d.inductance > 0.0 && h * d.resistance / d.inductance > 2.5) {
+        throw Error(ExitCode::kConfig,
+                    RobotKey(r, jn + "inductance") + " = " + std::to_string(d.inductance) +
+                        " H gives an electrical pole R/L = " +
+                        std::to_string(d.resistance / d.inductance) +
+                        " 1/s that RK4 with substep " + std::to_string(h) +
+                        " s cannot follow (h*R/L must be <= 2.5): raise substeps or set "
+                        "inductance to 0 (algebraic current)");
+      }
+      const JointFriction& f = robot.friction[j];
+      Require(f.viscous >= 0.0, RobotKey(r, jn + "viscous"), f.viscous, ">= 0 N*m*s/rad");
+      Require(f.coulomb >= 0.0, RobotKey(r, jn + "coulomb"), f.coulomb, ">= 0 N*m");
+      Require(f.stribeck_peak >= 0.0, RobotKey(r, jn + "stribeck_peak"), f.stribeck_peak,
+              ">= 0 N*m");
+      Require(f.stribeck_speed > 0.0, RobotKey(r, jn + "stribeck_speed"), f.stribeck_speed,
+              "> 0 rad/s");
+      Require(f.smoothing_speed > 0.0, RobotKey(r, jn + "smoothing_speed"), f.smoothing_speed,
+              "> 0 rad/s");
+      ValidateSensor(p.sensor[r][j], RobotKey(r, jn + "sensor").c_str());
+    }
+  }
+  ValidateArm(p.arm, p.load_events);
+}
+
+RigPlant::RigPlant(RigParams params) : params_(std::move(params)) {
+  ValidateRig(params_);
+  for (int r = 0; r < kNumRobots; ++r) models_[r] = MakeRobotModel(params_.robot[r]);
+  arm_inertia_ = ArmInertia(params_.arm);
+  Reset();
+}
+
+void RigPlant::Reset() { Reset(params_.arm.joint_rest); }
+
+void RigPlant::Reset(const Vector2& arm_angles) {
+  const auto cuffs = CuffPositions(params_.arm, arm_angles);
+  RigState state;
+  state.arm_q = arm_angles;
+  for (int r = 0; r < kNumRobots; ++r) {
+    // Robot r holds cuff r (kForearmCuff = robot 1, kUpperArmCuff = robot 2).
+    const IkResult ik =
+        InverseKinematics(params_.robot[r].geometry, cuffs[r], params_.robot[r].elbow);
+    if (!ik.ok()) {
+      throw Error(ExitCode::kConfig,
+                  "robot" + std::to_string(r + 1) + " cannot reach its cuff at (" +
+                      std::to_string(cuffs[r](0)) + ", " + std::to_string(cuffs[r](1)) +
+                      ") m for arm angles (" + std::to_string(arm_angles(0)) + ", " +
+                      std::to_string(arm_angles(1)) + ") rad: " +
+                      (ik.status == IkStatus::kOutOfReach ? "out of reach"
+                                                          : "outside the joint limits"));
+    }
+    state.robot[r].q = ik.q;
+  }
+  noise_.Seed(params_.seed);
+  drives_enabled_ = true;
+  tick_ = 0;
+  SetState(state);
+}
+
+void RigPlant::SetState(const RigState& state) noexcept {
+  time_ = state.time;
+  for (int r = 0; r < kNumRobots; ++r) {
+    const int o = RobotOffset(r);
+    x_.segment<2>(o) = state.robot[r].q;
+    x_.segment<2>(o + 2) = state.robot[r].qd;
+    for (int j = 0; j < 2; ++j) {
+      const bool integrated = drives_enabled_ && models_[r].drive[j].inductance > 0.0;
+      x_(o + 4 + j) = integrated ? state.robot[r].current(j) : 0.0;
+    }
+  }
+  x_.segment<2>(kArmQ) = state.arm_q;
+  x_.segment<2>(kArmQd) = state.arm_qd;
+  if (!params_.arm_attached) x_.segment<4>(kArmQ).setZero();
+  load_ = InitialLoad(params_.arm);
+  next_event_ = 0;
+  ApplyEventsUpTo(time_);
+  for (auto& v : motor_volts_) v.setZero();
+  UpdateTruth();
+}
+
+RigState RigPlant::State() const noexcept {
+  RigState s;
+  s.time = time_;
+  for (int r = 0; r < kNumRobots; ++r) {
+    const int o = RobotOffset(r);
+    s.robot[r].q = x_.segment<2>(o);
+    s.robot[r].qd = x_.segment<2>(o + 2);
+    s.robot[r].current = x_.segment<2>(o + 4);
+  }
+  s.arm_q = x_.segment<2>(kArmQ);
+  s.arm_qd = x_.segment<2>(kArmQd);
+  return s;
+}
+
+void RigPlant::SetDrivesEnabled(bool enabled) noexcept {
+  drives_enabled_ = enabled;
+  if (!enabled) {
+    for (int r = 0; r < kNumRobots; ++r) x_.segment<2>(RobotOffset(r) + 4).setZero();
+  }
+  UpdateTruth();
+}
+
+void RigPlant::ApplyEventsUpTo(double t) noexcept {
+  const auto& events = params_.load_events;
+  while (next_event_ < events.size() && events[next_event_].time <= t) {
+    ApplyLoadEvent(events[next_event_], load_);
+    ++next_event_;
+  }
+}
+
+void RigPlant::Evaluate(const StateVector& x, const RigCommand& volts, StateVector& dx,
+                        RigTruth* truth) const noexcept {
+  std::array<ScaraTrig<double>, kNumRobots> trig;
+  std::array<Vector2, kNumRobots> position, velocity, load_torque;
+  std::array<Matrix2, kNumRobots> jacobian;
+  for (int r = 0; r < kNumRobots; ++r) {
+    const ScaraGeometry& g = params_.robot[r].geometry;
+    const int o = RobotOffset(r);
+    trig[r] = ComputeTrig<double>(g.base.theta, x.segment<2>(o));
+    position[r] = ForwardKinematics(g, trig[r]);
+    jacobian[r] = Jacobian(g, trig[r]);
+    velocity[r] = jacobian[r] * x.segment<2>(o + 2);
+    load_torque[r].setZero();
+  }
+  ArmWrench<double> wrench;
+  wrench.cuff_force = {Vector2::Zero(), Vector2::Zero()};
+  wrench.joint_torque.setZero();
+  if (params_.arm_attached) {
+    const Vector2 theta = x.segment<2>(kArmQ);
+    const Vector2 theta_dot = x.segment<2>(kArmQd);
+    const ArmTrig<double> at = ComputeArmTrig(theta);
+    wrench = ArmInteraction(params_.arm, load_, at, theta, theta_dot, position, velocity);
+    for (int r = 0; r < kNumRobots; ++r) {
+      load_torque[r] = jacobian[r].transpose() * wrench.cuff_force[r];
+    }
+    // Arm: M_a(θ)·θ̈ + c_a(θ, θ̇) = Q.
+    dx.segment<2>(kArmQ) = theta_dot;
+    dx.segment<2>(kArmQd) =
+        SolveMass(MassMatrix(arm_inertia_, at.ce),
+                  Vector2(wrench.joint_torque - CoriolisTorque(arm_inertia_, at.se, theta_dot)));
+  } else {
+    dx.segment<4>(kArmQ).setZero();
+  }
+  for (int r = 0; r < kNumRobots; ++r) {
+    const int o = RobotOffset(r);
+    RobotState s;
+    s.q = x.segment<2>(o);
+    s.qd = x.segment<2>(o + 2);
+    s.current = x.segment<2>(o + 4);
+    Vector2 current;
+    const RobotState ds = RobotStateDerivative(models_[r], trig[r].c2, trig[r].s2, s, volts[r],
+                                               load_torque[r], drives_enabled_, &current);
+    dx.segment<2>(o) = ds.q;
+    dx.segment<2>(o + 2) = ds.qd;
+    dx.segment<2>(o + 4) = ds.current;
+    if (truth != nullptr) {
+      truth->q[r] = s.q;
+      truth->qd[r] = s.qd;
+      truth->current[r] = current;
+      truth->position[r] = position[r];
+      truth->cuff_force[r] = wrench.cuff_force[r];
+      truth->load_torque[r] = load_torque[r];
+    }
+  }
+  if (truth != nullptr) {
+    truth->arm_q = x.segment<2>(kArmQ);
+    truth->arm_qd = x.segment<2>(kArmQd);
+    truth->arm_joint_torque = wrench.joint_torque;
+  }
+}
+
+void RigPlant::Derivative(const StateVector& x, const RigCommand& volts,
+                          StateVector& dx) const noexcept {
+  Evaluate(x, volts, dx, nullptr);
+}
+
+void RigPlant::Rk4(double h, const RigCommand& volts) noexcept {
+  StateVector k1, k2, k3, k4;
+  Derivative(x_, volts, k1);
+  Derivative(x_ + (0.5 * h) * k1, volts, k2);
+  Derivative(x_ + (0.5 * h) * k2, volts, k3);
+  Derivative(x_ + h * k3, volts, k4);
+  x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
+void RigPlant::Step(const RigCommand& command) noexcept {
+  for (int r = 0; r < kNumRobots; ++r) {
+    for (int j = 0; j < 2; ++j) {
+      motor_volts_[r](j) =
+          drives_enabled_ ? AmplifierOutput(models_[r].drive[j], command[r](j)) : 0.0;
+    }
+  }
+  const double start = time_;
+  const double h = params_.control_period / params_.substeps;
+  const auto& events = params_.load_events;
+  for (int k = 1; k <= params_.substeps; ++k) {
+    const double end = start + k * h;
+    // Split the substep at each event inside it so the load changes at exactly its time.
+    while (next_event_ < events.size() && events[next_event_].time < end) {
+      const double event_time = events[next_event_].time;
+      if (event_time > time_) {
+        Rk4(event_time - time_, motor_volts_);
+        time_ = event_time;
+      }
+      ApplyEventsUpTo(time_);
+    }
+    Rk4(end - time_, motor_volts_);
+    time_ = end;
+  }
+  ApplyEventsUpTo(time_);
+  ++tick_;
+  UpdateTruth();
+}
+
+void RigPlant::UpdateTruth() noexcept {
+  StateVector unused;
+  Evaluate(x_, motor_volts_, unused, &truth_);
+  truth_.time = time_;
+  truth_.motor_volts = motor_volts_;
+  truth_.load = load_;
+}
+
+RigCounts RigPlant::ReadCounts() noexcept {
+  RigCounts counts;
+  for (int r = 0; r < kNumRobots; ++r) {
+    for (int j = 0; j < 2; ++j) {
+      const PotentiometerAdc& adc = params_.sensor[r][j];
+      const double noise = adc.noise_counts > 0.0 ? adc.noise_counts * noise_.Next() : 0.0;
+      counts[r][j] = AngleToCounts(adc, x_(RobotOffset(r) + j), noise);
+    }
+  }
+  return counts;
+}
+
+double RigPlant::Energy() const noexcept {
+  double energy = 0.0;
+  std::array<Vector2, kNumRobots> position;
+  for (int r = 0; r < kNumRobots; ++r) {
+    const int o = RobotOffset(r);
+    const Vector2 q = x_.segment<2>(o);
+    energy += KineticEnergy(models_[r].inertia, q, Vector2(x_.segment<2>(o + 2)));
+    position[r] = ForwardKinematics(params_.robot[r].geometry, q);
+    for (int j = 0; j < 2; ++j) {
+      const double current = x_(o + 4 + j);
+      energy += 0.5 * models_[r].drive[j].inductance * current * current;
+    }
+  }
+  if (params_.arm_attached) {
+    const Vector2 theta = x_.segment<2>(kArmQ);
+    energy += KineticEnergy(arm_inertia_, theta, Vector2(x_.segment<2>(kArmQd)));
+    energy += ArmPotential(params_.arm, load_, theta, position[0], position[1]);
+  }
+  return energy;
+}
+
+}  // namespace fhc::model
