@@ -1,6 +1,7 @@
 # Libraries, in dependency order (DESIGN §2): dependencies point one way.
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(daq)
 add_subdirectory(fuzzy)
 add_subdirectory(coord)
 add_subdirectory(model)

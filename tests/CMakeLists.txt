@@ -1,5 +1,6 @@
 include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(cli)
+add_subdirectory(daq)
 add_subdirectory(control)
 add_subdirectory(session)

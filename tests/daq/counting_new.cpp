@@ -1,0 +1,22 @@
+#include "counting_new.h"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<std::size_t> allocations{0};
+}
+
+namespace fhc::daq::testing {
+std::size_t AllocationCount() noexcept { return allocations.load(std::memory_order_relaxed); }
+}  // namespace fhc::daq::testing
+
+// The default array and nothrow forms forward to this one in libstdc++.
+void* operator new(std::size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
