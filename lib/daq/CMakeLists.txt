@@ -2,6 +2,9 @@
 #
 # FHC_WITH_COMEDI (top-level cache variable): ON = require comedilib, OFF = never build the
 # comedi backend, AUTO = build it when pkg-config finds comedilib.
+if(NOT FHC_WITH_COMEDI MATCHES "^(ON|OFF|AUTO)$")
+  message(FATAL_ERROR "FHC_WITH_COMEDI must be ON, OFF or AUTO (got '${FHC_WITH_COMEDI}')")
+endif()
 set(_fhc_daq_comedi OFF)
 if(NOT FHC_WITH_COMEDI STREQUAL "OFF")
   find_package(PkgConfig QUIET)
@@ -13,8 +16,6 @@ if(NOT FHC_WITH_COMEDI STREQUAL "OFF")
   elseif(FHC_WITH_COMEDI STREQUAL "ON")
     message(FATAL_ERROR "FHC_WITH_COMEDI=ON but pkg-config cannot find comedilib "
                         "(install libcomedi-dev, or use -DFHC_WITH_COMEDI=AUTO|OFF)")
-  elseif(NOT FHC_WITH_COMEDI STREQUAL "AUTO")
-    message(FATAL_ERROR "FHC_WITH_COMEDI must be ON, OFF or AUTO (got '${FHC_WITH_COMEDI}')")
   endif()
 endif()
 message(STATUS "fhc: comedi DAQ backend: ${_fhc_daq_comedi}")

@@ -100,6 +100,21 @@ TEST(DaqFactory, MakesTheD2kBackendFromItsOptions) {
   EXPECT_EQ(FakeD2k_RegisteredCards(), 0);
 }
 
+TEST(DaqFactory, ComediWithoutItsDeviceFailsLoudlyInsteadOfSimulating) {
+  // No /dev/comedi0 here; a build without comedilib says so instead. Either way: unavailable.
+  try {
+    MakeDaqDevice("comedi", DaqConfig{});
+    FAIL() << "a comedi device was made without a card";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kUnavailable);
+#ifdef FHC_DAQ_HAVE_COMEDI
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("/dev/comedi0"), HasSubstr("comedi_open failed")));
+#else
+    EXPECT_THAT(e.what(), HasSubstr("FHC_WITH_COMEDI"));
+#endif
+  }
+}
+
 TEST(DaqFactory, BadChannelMapIsRejectedBeforeAnyHardwareIsTouched) {
   FakeD2k_Reset();
   DaqConfig config;
