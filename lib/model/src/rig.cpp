@@ -42,8 +42,8 @@ void ValidateRig(const RigParams& p) {
       Require(g.q_min(j) < g.q_max(j), RobotKey(r, jn + "q_min"), g.q_min(j), "< q_max");
       Require(robot.link[j].mass > 0.0, RobotKey(r, jn + "link_mass"), robot.link[j].mass,
               "> 0 kg");
-      Require(robot.link[j].inertia >= 0.0, RobotKey(r, jn + "link_inertia"),
-              robot.link[j].inertia, ">= 0 kg*m^2");
+      Require(robot.link[j].inertia >= 0.0, RobotKey(r, jn + "link_inertia"), robot.link[j].inertia,
+              ">= 0 kg*m^2");
       Require(robot.rotor_inertia[j] >= 0.0, RobotKey(r, jn + "rotor_inertia"),
               robot.rotor_inertia[j], ">= 0 kg*m^2");
       const Drive& d = robot.drive[j];
@@ -54,22 +54,20 @@ void ValidateRig(const RigParams& p) {
       Require(d.gear_ratio >= 1.0, RobotKey(r, jn + "gear_ratio"), d.gear_ratio, ">= 1");
       Require(d.efficiency > 0.0 && d.efficiency <= 1.0, RobotKey(r, jn + "efficiency"),
               d.efficiency, "in (0, 1]");
-      Require(d.amplifier_gain > 0.0, RobotKey(r, jn + "amplifier_gain"), d.amplifier_gain,
-              "> 0");
-      Require(d.voltage_limit > 0.0, RobotKey(r, jn + "voltage_limit"), d.voltage_limit,
-              "> 0 V");
-      Require(d.current_smoothing > 0.0, RobotKey(r, jn + "current_smoothing"),
-              d.current_smoothing, "> 0 A");
+      Require(d.amplifier_gain > 0.0, RobotKey(r, jn + "amplifier_gain"), d.amplifier_gain, "> 0");
+      Require(d.voltage_limit > 0.0, RobotKey(r, jn + "voltage_limit"), d.voltage_limit, "> 0 V");
+      Require(d.current_smoothing > 0.0, RobotKey(r, jn + "current_smoothing"), d.current_smoothing,
+              "> 0 A");
       Require(d.speed_smoothing > 0.0, RobotKey(r, jn + "speed_smoothing"), d.speed_smoothing,
               "> 0 rad/s");
       if (d.inductance > 0.0 && h * d.resistance / d.inductance > 2.5) {
-        throw Error(ExitCode::kConfig,
-                    RobotKey(r, jn + "inductance") + " = " + std::to_string(d.inductance) +
-                        " H gives an electrical pole R/L = " +
-                        std::to_string(d.resistance / d.inductance) +
-                        " 1/s that RK4 with substep " + std::to_string(h) +
-                        " s cannot follow (h*R/L must be <= 2.5): raise substeps or set "
-                        "inductance to 0 (algebraic current)");
+        throw Error(
+            ExitCode::kConfig,
+            RobotKey(r, jn + "inductance") + " = " + std::to_string(d.inductance) +
+                " H gives an electrical pole R/L = " + std::to_string(d.resistance / d.inductance) +
+                " 1/s that RK4 with substep " + std::to_string(h) +
+                " s cannot follow (h*R/L must be <= 2.5): raise substeps or set "
+                "inductance to 0 (algebraic current)");
       }
       const JointFriction& f = robot.friction[j];
       Require(f.viscous >= 0.0, RobotKey(r, jn + "viscous"), f.viscous, ">= 0 N*m*s/rad");
@@ -104,13 +102,13 @@ void RigPlant::Reset(const Vector2& arm_angles) {
     const IkResult ik =
         InverseKinematics(params_.robot[r].geometry, cuffs[r], params_.robot[r].elbow);
     if (!ik.ok()) {
-      throw Error(ExitCode::kConfig,
-                  "robot" + std::to_string(r + 1) + " cannot reach its cuff at (" +
-                      std::to_string(cuffs[r](0)) + ", " + std::to_string(cuffs[r](1)) +
-                      ") m for arm angles (" + std::to_string(arm_angles(0)) + ", " +
-                      std::to_string(arm_angles(1)) + ") rad: " +
-                      (ik.status == IkStatus::kOutOfReach ? "out of reach"
-                                                          : "outside the joint limits"));
+      throw Error(
+          ExitCode::kConfig,
+          "robot" + std::to_string(r + 1) + " cannot reach its cuff at (" +
+              std::to_string(cuffs[r](0)) + ", " + std::to_string(cuffs[r](1)) +
+              ") m for arm angles (" + std::to_string(arm_angles(0)) + ", " +
+              std::to_string(arm_angles(1)) + ") rad: " +
+              (ik.status == IkStatus::kOutOfReach ? "out of reach" : "outside the joint limits"));
     }
     state.robot[r].q = ik.q;
   }

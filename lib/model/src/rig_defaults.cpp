@@ -79,10 +79,12 @@ ArmParams TestArm() {
   // Soft tissue under a padded cuff: ≈ 2 N/mm, so the paper's ε = 3 mm of twist is ≈ 6 N.
   arm.tissue_stiffness = {2000.0, 2000.0};
   arm.tissue_damping = {15.0, 15.0};
-  // Torsion springs "scaled to the rating of the test model": 1.0 N·m/rad at the shoulder,
-  // 0.6 N·m/rad at the elbow, relaxed at the mid posture θs = 55°, θe = 70° (upper arm
-  // pointing forward-right, elbow flexed) around which the exercises move ±40°.
-  arm.joint_stiffness = Vector2(1.0, 0.6);
+  // Torsion springs "scaled to the rating of the test model": 0.6 N·m/rad at the shoulder,
+  // 0.4 N·m/rad at the elbow, relaxed at the mid posture θs = 55°, θe = 70° (upper arm
+  // pointing forward-right, elbow flexed) around which the exercises move ±40°. Sized so
+  // the robots hold the arm at ±40° within their motors' continuous current even after a
+  // load event doubles the springs (tests/model/rig_test.cpp).
+  arm.joint_stiffness = Vector2(0.6, 0.4);
   arm.joint_rest = Vector2(DegToRad(55.0), DegToRad(70.0));
   arm.joint_damping = Vector2(0.05, 0.05);
   return arm;

@@ -16,12 +16,12 @@ void ValidateSensor(const PotentiometerAdc& adc, const char* name) {
   if (!(adc.angle_high > adc.angle_low) || !std::isfinite(adc.angle_low) ||
       !std::isfinite(adc.angle_high)) {
     throw Error(ExitCode::kConfig, where + ": angle_high (" + std::to_string(adc.angle_high) +
-                                       ") must exceed angle_low (" +
-                                       std::to_string(adc.angle_low) + ")");
+                                       ") must exceed angle_low (" + std::to_string(adc.angle_low) +
+                                       ")");
   }
   if (!(adc.noise_counts >= 0.0)) {
-    throw Error(ExitCode::kConfig, where + ".noise_counts must be >= 0, got " +
-                                       std::to_string(adc.noise_counts));
+    throw Error(ExitCode::kConfig,
+                where + ".noise_counts must be >= 0, got " + std::to_string(adc.noise_counts));
   }
 }
 

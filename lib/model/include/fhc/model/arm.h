@@ -44,8 +44,8 @@ struct ArmParams {
   double upper_arm_cuff = 0.0;         ///< a2 [m] robot 2's cuff, from the shoulder
   double forearm_cuff = 0.0;           ///< a1 [m] robot 1's cuff, from the elbow
   /// Tissue + cuff padding, indexed by cuff (kForearmCuff, kUpperArmCuff).
-  std::array<double, 2> tissue_stiffness{};  ///< k_i [N/m]
-  std::array<double, 2> tissue_damping{};    ///< d_i [N·s/m]
+  std::array<double, 2> tissue_stiffness{};   ///< k_i [N/m]
+  std::array<double, 2> tissue_damping{};     ///< d_i [N·s/m]
   Vector2 joint_stiffness = Vector2::Zero();  ///< κ [N·m/rad] torsion springs (s, e)
   Vector2 joint_rest = Vector2::Zero();       ///< [rad] spring rest angles = rest posture
   Vector2 joint_damping = Vector2::Zero();    ///< β [N·m·s/rad] joint viscosity
@@ -148,8 +148,8 @@ std::array<Vec2<T>, 2> CuffVelocities(const ArmParams& arm, const Vec2<T>& theta
 
 /// The arm potential V(θ, x1, x2) [J] of the header comment.
 template <typename T>
-T ArmPotential(const ArmParams& arm, const ArmLoad& load, const Vec2<T>& theta,
-               const Vec2<T>& x1, const Vec2<T>& x2) {
+T ArmPotential(const ArmParams& arm, const ArmLoad& load, const Vec2<T>& theta, const Vec2<T>& x1,
+               const Vec2<T>& x2) {
   const auto c = CuffPositions(arm, theta);
   const Vec2<T> d1 = x1 - c[kForearmCuff];
   const Vec2<T> d2 = x2 - c[kUpperArmCuff];
@@ -166,7 +166,7 @@ T ArmPotential(const ArmParams& arm, const ArmLoad& load, const Vec2<T>& theta,
 template <typename T>
 struct ArmWrench {
   std::array<Vec2<T>, 2> cuff_force;  ///< F_i on robot i's end-effector [N] (robot index)
-  Vec2<T> joint_torque;                ///< Q, generalized force on the arm joints [N·m]
+  Vec2<T> joint_torque;               ///< Q, generalized force on the arm joints [N·m]
 };
 
 /// F_i and Q of the header comment. x/v are the robots' end-effector positions and
@@ -181,8 +181,8 @@ ArmWrench<T> ArmInteraction(const ArmParams& arm, const ArmLoad& load, const Arm
   w.joint_torque = Vec2<T>::Zero();
   for (int i = 0; i < 2; ++i) {
     const Vec2<T> cd = jc[i] * theta_dot;
-    w.cuff_force[i] = T(-arm.tissue_stiffness[i]) * (x[i] - c[i]) -
-                      T(arm.tissue_damping[i]) * (v[i] - cd);
+    w.cuff_force[i] =
+        T(-arm.tissue_stiffness[i]) * (x[i] - c[i]) - T(arm.tissue_damping[i]) * (v[i] - cd);
     // The cuff pushes the arm with the reaction −F_i at c_i.
     w.joint_torque -= jc[i].transpose() * w.cuff_force[i];
   }

@@ -21,20 +21,25 @@ namespace fhc::model {
 
 template <typename T>
 struct DriveT {
-  T torque_constant = T(0);   ///< Kt [N·m/A] (= back-EMF constant [V·s/rad])
-  T resistance = T(1);        ///< R [Ω] terminal resistance
-  T inductance = T(0);        ///< L [H]; 0 makes the current algebraic
-  T gear_ratio = T(1);        ///< N, motor turns per joint turn
-  T efficiency = T(1);        ///< η ∈ (0, 1] of the gear head when driving
-  T amplifier_gain = T(1);    ///< G [V/V] DAQ output → motor terminal voltage
-  T voltage_limit = T(24);    ///< V_max [V] amplifier saturation
-  T current_smoothing = T(1e-4);  ///< i_ε [A] width of the smoothed |i|
-  T speed_smoothing = T(1e-3);    ///< v_ε [rad/s] width of the smoothed sign(q̇)
+  T torque_constant = T(0);  ///< Kt [N·m/A] (= back-EMF constant [V·s/rad])
+  T resistance = T(1);       ///< R [Ω] terminal resistance
+  T inductance = T(0);       ///< L [H]; 0 makes the current algebraic
+  T gear_ratio = T(1);       ///< N, motor turns per joint turn
+  T efficiency = T(1);       ///< η ∈ (0, 1] of the gear head when driving
+  T amplifier_gain = T(1);   ///< G [V/V] DAQ output → motor terminal voltage
+  T voltage_limit = T(24);   ///< V_max [V] amplifier saturation
+  /// i_ε [A] width of the smoothed |i|: the loss is biased by at most (1 − η)·N·Kt·i_ε
+  /// (1.5e-5 N·m for the lab drive), far below the joint friction.
+  T current_smoothing = T(1e-5);
+  /// v_ε [rad/s] width of the smoothed sign(q̇) in the gear loss. Near standstill the loss
+  /// acts as a damper (1 − η)·N·Kt·|i|/v_ε; 0.05 rad/s keeps that pole inside RK4's
+  /// stability region at 1 kHz × 4 substeps up to the stall current (≈ 11 A).
+  T speed_smoothing = T(0.05);
 
   template <typename U>
   DriveT<U> Cast() const {
-    return {U(torque_constant), U(resistance),     U(inductance),
-            U(gear_ratio),      U(efficiency),     U(amplifier_gain),
+    return {U(torque_constant), U(resistance),        U(inductance),
+            U(gear_ratio),      U(efficiency),        U(amplifier_gain),
             U(voltage_limit),   U(current_smoothing), U(speed_smoothing)};
   }
 };

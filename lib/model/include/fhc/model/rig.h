@@ -9,11 +9,10 @@
 // constructor and Reset validate and may throw fhc::Error(kConfig).
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "fhc/model/arm.h"
 #include "fhc/model/rng.h"
@@ -29,10 +28,10 @@ struct RigParams {
   ArmParams arm;
   /// Potentiometer + ADC per robot and joint: sensor[robot][joint].
   std::array<std::array<PotentiometerAdc, 2>, kNumRobots> sensor;
-  double control_period = 1e-3;  ///< [s] zero-order-hold period (1 kHz loop)
-  int substeps = 4;              ///< RK4 steps per control period
-  std::uint64_t seed = 1;        ///< sensor noise seed
-  bool arm_attached = true;      ///< false: robots move free (identification runs)
+  double control_period = 1e-3;        ///< [s] zero-order-hold period (1 kHz loop)
+  int substeps = 4;                    ///< RK4 steps per control period
+  std::uint64_t seed = 1;              ///< sensor noise seed
+  bool arm_attached = true;            ///< false: robots move free (identification runs)
   std::vector<LoadEvent> load_events;  ///< sorted by time
 };
 
@@ -55,18 +54,18 @@ struct RigState {
 /// Simulation truth after the latest Step/Reset, for validation and the sessions' true_
 /// columns. All per-robot arrays are indexed by robot.
 struct RigTruth {
-  double time = 0.0;                                ///< [s]
-  std::array<Vector2, kNumRobots> q{};              ///< true joint angles [rad]
-  std::array<Vector2, kNumRobots> qd{};             ///< true joint speeds [rad/s]
-  std::array<Vector2, kNumRobots> current{};        ///< motor currents [A]
-  std::array<Vector2, kNumRobots> motor_volts{};    ///< amplifier outputs held this period [V]
-  std::array<Vector2, kNumRobots> position{};       ///< end-effector x_i (table frame) [m]
-  std::array<Vector2, kNumRobots> cuff_force{};     ///< F_i, force of the arm on robot i [N]
-  std::array<Vector2, kNumRobots> load_torque{};    ///< J_iᵀ·F_i at robot i's joints [N·m]
-  Vector2 arm_q = Vector2::Zero();                  ///< θ [rad]
-  Vector2 arm_qd = Vector2::Zero();                 ///< θ̇ [rad/s]
-  Vector2 arm_joint_torque = Vector2::Zero();       ///< Q on the arm joints [N·m]
-  ArmLoad load;                                     ///< joint loading in force
+  double time = 0.0;                              ///< [s]
+  std::array<Vector2, kNumRobots> q{};            ///< true joint angles [rad]
+  std::array<Vector2, kNumRobots> qd{};           ///< true joint speeds [rad/s]
+  std::array<Vector2, kNumRobots> current{};      ///< motor currents [A]
+  std::array<Vector2, kNumRobots> motor_volts{};  ///< amplifier outputs held this period [V]
+  std::array<Vector2, kNumRobots> position{};     ///< end-effector x_i (table frame) [m]
+  std::array<Vector2, kNumRobots> cuff_force{};   ///< F_i, force of the arm on robot i [N]
+  std::array<Vector2, kNumRobots> load_torque{};  ///< J_iᵀ·F_i at robot i's joints [N·m]
+  Vector2 arm_q = Vector2::Zero();                ///< θ [rad]
+  Vector2 arm_qd = Vector2::Zero();               ///< θ̇ [rad/s]
+  Vector2 arm_joint_torque = Vector2::Zero();     ///< Q on the arm joints [N·m]
+  ArmLoad load;                                   ///< joint loading in force
 };
 
 using RigCommand = std::array<Vector2, kNumRobots>;  ///< DAQ output volts [robot](joint)

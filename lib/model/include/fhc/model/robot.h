@@ -98,8 +98,7 @@ RobotStateT<T> RobotStateDerivative(const RobotModelT<T>& m, const RobotStateT<T
                                     bool drives_enabled = true) {
   using std::cos;
   using std::sin;
-  return RobotStateDerivative(m, T(cos(x.q(1))), T(sin(x.q(1))), x, volts, load,
-                              drives_enabled);
+  return RobotStateDerivative(m, T(cos(x.q(1))), T(sin(x.q(1))), x, volts, load, drives_enabled);
 }
 
 }  // namespace fhc::model

@@ -99,10 +99,10 @@ T KineticEnergy(const ScaraInertiaT<T>& p, const Vec2<T>& q, const Vec2<T>& qd) 
 /// model linear in its parameters for identification.
 template <typename T>
 struct JointFrictionT {
-  T viscous = T(0);          ///< b [N·m·s/rad]
-  T coulomb = T(0);          ///< τc [N·m]
-  T stribeck_peak = T(0);    ///< τs [N·m] break-away torque (τs = τc: no Stribeck effect)
-  T stribeck_speed = T(0.05);  ///< vs [rad/s]
+  T viscous = T(0);             ///< b [N·m·s/rad]
+  T coulomb = T(0);             ///< τc [N·m]
+  T stribeck_peak = T(0);       ///< τs [N·m] break-away torque (τs = τc: no Stribeck effect)
+  T stribeck_speed = T(0.05);   ///< vs [rad/s]
   T smoothing_speed = T(1e-3);  ///< v_ε [rad/s] width of the smoothed sign
 
   template <typename U>
