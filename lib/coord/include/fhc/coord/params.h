@@ -1,0 +1,74 @@
+// Parameters of the paper's coordinators (§3–4), shared by the crisp (Table 1) and the fuzzy
+// (Table 2) coordinator. All lengths in metres. Templated so fhc-tune can carry the shape
+// parameters as ceres::Jet (ε stays the therapist's and is not tuned).
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include "fhc/core/status.h"
+#include "fhc/fuzzy/scalar.h"
+#include "fhc/fuzzy/spec.h"
+
+namespace fhc::coord {
+
+template <typename T = double>
+struct CoordinatorParams {
+  /// ε: tolerance on the connection-vector error |e_A| (eq. 5), set by the therapist;
+  /// 3 mm in the paper's experiment (§5). The switch engages at |e_A| >= ε.
+  T epsilon = T(3e-3);
+  /// h: the switch releases at |e_A| <= h·ε. 0.5 puts the release 1.5 mm below the engage
+  /// level — far above the potentiometer/FK noise (~0.1 mm) so the switch cannot chatter,
+  /// and the coordinator lets go only once e_A is well back inside the tolerance.
+  T release_ratio = T(0.5);
+  /// δ: |e_i| <= δ counts as "zero" (Table 1) / is fully Z (Table 2). 0.5 mm is a few noise
+  /// amplitudes; it must stay below ε/2 so that |e_A| = |e1 - e2| > ε cannot have both
+  /// errors "zero" in the crisp table.
+  T zero_band = T(0.5e-3);
+  /// s: width of the fuzzy e_i transitions Z↔P and Z↔N beyond ±δ (fully P at δ + s).
+  /// 1 mm: comparable to δ, so a robot's error turns "significant" over about one noise-free
+  /// millimetre instead of switching at a point.
+  T error_slope = T(1e-3);
+  /// w: width of the decaying slope of e_A's Z outside the current band (Fig. 5). With w = ε
+  /// the compensation reaches its full size at |e_A| = h·ε + ε (4.5 mm) and is half of it
+  /// right at engagement, a smooth onset instead of a step of R_max.
+  T band_slope = T(3e-3);
+  /// R_max: peak of the output sets N/P (Fig. 6). Equal to ε so the largest fuzzy correction
+  /// matches the crisp one (R = ∓e_A) at the band edge.
+  T r_max = T(3e-3);
+  /// Half-width W of the output triangles N, Z, P around -R_max, 0, +R_max. W = R_max makes
+  /// neighbouring sets cross at 1/2, so a single fully fired set defuzzifies to its peak and
+  /// mixtures interpolate between peaks. The output range is ±(R_max + W).
+  T output_width = T(3e-3);
+};
+
+/// Throws fhc::Error(kConfig) naming the parameter and value when p is unusable.
+template <typename T>
+void Validate(const CoordinatorParams<T>& p) {
+  using fuzzy::ScalarValue;
+  auto positive = [](const char* name, const T& v) {
+    const double x = ScalarValue(v);
+    if (!(x > 0) || !std::isfinite(x)) {
+      throw Error(ExitCode::kConfig, std::string("coordinator: ") + name +
+                                         " must be positive and finite, got " +
+                                         fuzzy::FormatNumber(x) + " m");
+    }
+  };
+  positive("epsilon", p.epsilon);
+  positive("band_slope", p.band_slope);
+  positive("error_slope", p.error_slope);
+  positive("r_max", p.r_max);
+  positive("output_width", p.output_width);
+  const double h = ScalarValue(p.release_ratio);
+  if (!(h >= 0 && h <= 1)) {
+    throw Error(ExitCode::kConfig,
+                "coordinator: release_ratio must be in [0, 1], got " + fuzzy::FormatNumber(h));
+  }
+  const double delta = ScalarValue(p.zero_band);
+  if (!(delta >= 0) || !std::isfinite(delta)) {
+    throw Error(ExitCode::kConfig, "coordinator: zero_band must be >= 0 and finite, got " +
+                                       fuzzy::FormatNumber(delta) + " m");
+  }
+}
+
+}  // namespace fhc::coord
