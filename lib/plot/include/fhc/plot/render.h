@@ -1,0 +1,40 @@
+// The two backends and the one-call entry points.
+#pragma once
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "fhc/plot/figure.h"
+#include "fhc/plot/layout.h"
+#include "fhc/plot/text.h"
+
+namespace fhc::plot {
+
+/// Draws `layout` into a new 8-bit BGR image (width_px × height_px), anti-aliased.
+cv::Mat RenderPng(const Layout& layout, const TextEngine& text);
+
+/// The same layout as an SVG document (UTF-8). Each data series is one <path
+/// class="series">, text is <text> in DejaVu Sans at the measured positions.
+std::string RenderSvg(const Layout& layout);
+
+struct RenderedFigure {
+  Layout layout;
+  cv::Mat png;                        ///< empty unless requested
+  std::string svg;                    ///< empty unless requested
+  std::vector<std::string> warnings;  ///< e.g. the Hershey fallback
+};
+
+/// Lays out once and renders the requested formats.
+RenderedFigure RenderFigure(const Figure& figure, const RenderOptions& options, bool png = true,
+                            bool svg = true);
+
+/// Renders and writes `stem`.png and/or `stem`.svg (creating no directories). Returns the
+/// warnings. Throws fhc::Error kCantCreate when a file cannot be opened, kIoError when a
+/// write fails.
+std::vector<std::string> WriteFigure(const Figure& figure, const RenderOptions& options,
+                                     const std::filesystem::path& stem, bool png = true,
+                                     bool svg = true);
+
+}  // namespace fhc::plot

@@ -1,0 +1,307 @@
+#include "fhc/plot/render.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "fhc/core/status.h"
+
+namespace fhc::plot {
+namespace {
+
+// Dash patterns in multiples of the line width (on, off, on, off, ...), shared by both
+// backends so a dashed marker looks the same in PNG and SVG.
+std::vector<double> DashPattern(LineStyle style) {
+  switch (style) {
+    case LineStyle::kDashed:
+      return {4.0, 2.5};
+    case LineStyle::kDotted:
+      return {1.0, 1.8};
+    case LineStyle::kDashDot:
+      return {4.0, 2.0, 1.0, 2.0};
+    case LineStyle::kSolid:
+      break;
+  }
+  return {};
+}
+
+// Cuts a polyline into its "on" dashes, continuing the pattern across vertices.
+Pieces SplitDashes(const Pieces& pieces, const std::vector<double>& pattern, double width) {
+  Pieces out;
+  for (const auto& piece : pieces) {
+    std::size_t k = 0;
+    double left = pattern[0] * width;
+    bool on = true;
+    std::vector<Point> run;
+    if (piece.size() == 1) {
+      out.push_back(piece);
+      continue;
+    }
+    run.push_back(piece[0]);
+    for (std::size_t i = 1; i < piece.size(); ++i) {
+      Point a = piece[i - 1];
+      const Point b = piece[i];
+      double seg = std::hypot(b.x - a.x, b.y - a.y);
+      while (seg > left) {
+        const double t = left / seg;
+        a = Point{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+        seg -= left;
+        if (on) {
+          run.push_back(a);
+          out.push_back(std::move(run));
+          run.clear();
+        } else {
+          run.push_back(a);
+        }
+        on = !on;
+        k = (k + 1) % pattern.size();
+        left = pattern[k] * width;
+      }
+      left -= seg;
+      if (on) run.push_back(b);
+    }
+    if (on && run.size() >= 2) out.push_back(std::move(run));
+  }
+  return out;
+}
+
+cv::Scalar Bgr(Color c) { return cv::Scalar(c.b, c.g, c.r); }
+
+// Sub-pixel vertices: OpenCV's shift argument takes fixed point with 4 fractional bits.
+constexpr int kShift = 4;
+constexpr double kFixed = 16.0;
+
+cv::Point Fixed(Point p) {
+  return cv::Point(static_cast<int>(std::lround(p.x * kFixed)),
+                   static_cast<int>(std::lround(p.y * kFixed)));
+}
+
+void BlendRect(cv::Mat& img, const Rect& r, Color c) {
+  const cv::Rect pixels =
+      cv::Rect(cv::Point(static_cast<int>(std::lround(r.x)), static_cast<int>(std::lround(r.y))),
+               cv::Point(static_cast<int>(std::lround(r.Right())),
+                         static_cast<int>(std::lround(r.Bottom())))) &
+      cv::Rect(0, 0, img.cols, img.rows);
+  if (pixels.width <= 0 || pixels.height <= 0) return;
+  cv::Mat roi = img(pixels);
+  if (c.alpha >= 1.0) {
+    roi.setTo(Bgr(c));
+    return;
+  }
+  cv::Mat fill(roi.size(), roi.type(), Bgr(c));
+  cv::addWeighted(roi, 1.0 - c.alpha, fill, c.alpha, 0.0, roi);
+}
+
+void DrawStroke(cv::Mat& img, const Stroke& s) {
+  const std::vector<double> pattern = DashPattern(s.style);
+  const Pieces pieces = pattern.empty() ? s.pieces : SplitDashes(s.pieces, pattern, s.width_px);
+  const int thickness = std::max(1, static_cast<int>(std::lround(s.width_px)));
+  std::vector<std::vector<cv::Point>> lines;
+  std::vector<cv::Point> dots;
+  for (const auto& piece : pieces) {
+    if (piece.size() == 1) {
+      dots.push_back(Fixed(piece[0]));
+      continue;
+    }
+    std::vector<cv::Point> line;
+    line.reserve(piece.size());
+    for (const Point& p : piece) line.push_back(Fixed(p));
+    lines.push_back(std::move(line));
+  }
+  cv::Mat target = img;
+  cv::Mat overlay;
+  if (s.color.alpha < 1.0) {
+    overlay = img.clone();
+    target = overlay;
+  }
+  if (!lines.empty())
+    cv::polylines(target, lines, false, Bgr(s.color), thickness, cv::LINE_AA, kShift);
+  const int radius = static_cast<int>(std::lround(0.5 * s.width_px * kFixed));
+  for (const cv::Point& d : dots)
+    cv::circle(target, d, std::max(radius, 8), Bgr(s.color), cv::FILLED, cv::LINE_AA, kShift);
+  if (s.color.alpha < 1.0)
+    cv::addWeighted(img, 1.0 - s.color.alpha, overlay, s.color.alpha, 0.0, img);
+}
+
+std::string F(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+std::string XmlEscape(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        // Control characters other than tab/newline are not allowed in XML 1.0.
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') {
+          out += ' ';
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out;
+}
+
+std::string Paint(const char* attribute, Color c) {
+  std::string s = std::string(" ") + attribute + "=\"" + c.HexString() + "\"";
+  if (c.alpha < 1.0) s += std::string(" ") + attribute + "-opacity=\"" + F(c.alpha) + "\"";
+  return s;
+}
+
+void WriteFile(const std::filesystem::path& path, const char* data, std::size_t size) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw Error(ExitCode::kCantCreate, "cannot create figure file '" + path.string() + "'");
+  f.write(data, static_cast<std::streamsize>(size));
+  f.close();
+  if (!f) throw Error(ExitCode::kIoError, "writing figure file '" + path.string() + "' failed");
+}
+
+}  // namespace
+
+cv::Mat RenderPng(const Layout& layout, const TextEngine& text) {
+  cv::Mat img(layout.height_px, layout.width_px, CV_8UC3, cv::Scalar::all(255));
+  for (const Primitive& prim : layout.primitives) {
+    if (const auto* r = std::get_if<FillRect>(&prim)) {
+      BlendRect(img, r->rect, r->color);
+    } else if (const auto* s = std::get_if<Stroke>(&prim)) {
+      DrawStroke(img, *s);
+    } else if (const auto* d = std::get_if<Dots>(&prim)) {
+      for (const Point& c : d->centers) {
+        cv::circle(img, Fixed(c), static_cast<int>(std::lround(d->radius_px * kFixed)),
+                   Bgr(d->color), cv::FILLED, cv::LINE_AA, kShift);
+      }
+    } else if (const auto* t = std::get_if<Text>(&prim)) {
+      const double shift = t->align == TextAlign::kLeft     ? 0.0
+                           : t->align == TextAlign::kCenter ? 0.5 * t->width_px
+                                                            : t->width_px;
+      Point origin = t->anchor;
+      if (t->vertical) {
+        origin.y += shift;
+      } else {
+        origin.x -= shift;
+      }
+      text.Draw(img, t->utf8, origin, t->size_px, t->color, t->vertical);
+    }
+  }
+  return img;
+}
+
+std::string RenderSvg(const Layout& layout) {
+  std::string out;
+  out.reserve(64 * 1024);
+  out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  out += "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" +
+         std::to_string(layout.width_px) + "\" height=\"" + std::to_string(layout.height_px) +
+         "\" viewBox=\"0 0 " + std::to_string(layout.width_px) + " " +
+         std::to_string(layout.height_px) + "\">\n";
+  out += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(layout.width_px) + "\" height=\"" +
+         std::to_string(layout.height_px) + "\" fill=\"#ffffff\"/>\n";
+  for (const Primitive& prim : layout.primitives) {
+    if (const auto* r = std::get_if<FillRect>(&prim)) {
+      out += "<rect x=\"" + F(r->rect.x) + "\" y=\"" + F(r->rect.y) + "\" width=\"" +
+             F(r->rect.width) + "\" height=\"" + F(r->rect.height) + "\"" +
+             Paint("fill", r->color) + "/>\n";
+    } else if (const auto* s = std::get_if<Stroke>(&prim)) {
+      if (s->pieces.empty()) continue;
+      out += "<path";
+      if (s->series >= 0) {
+        out += " class=\"series\" data-panel=\"" + std::to_string(s->panel) + "\" data-series=\"" +
+               std::to_string(s->series) + "\" data-label=\"" + XmlEscape(s->label) + "\"";
+      }
+      out += " d=\"";
+      for (const auto& piece : s->pieces) {
+        out += "M" + F(piece[0].x) + " " + F(piece[0].y);
+        if (piece.size() == 1) out += "l0 0";  // a dot: round caps draw it
+        for (std::size_t i = 1; i < piece.size(); ++i)
+          out += "L" + F(piece[i].x) + " " + F(piece[i].y);
+      }
+      out += "\" fill=\"none\"" + Paint("stroke", s->color) + " stroke-width=\"" + F(s->width_px) +
+             "\" stroke-linejoin=\"round\" stroke-linecap=\"" +
+             (s->series >= 0 ? "round" : "butt") + "\"";
+      const std::vector<double> pattern = DashPattern(s->style);
+      if (!pattern.empty()) {
+        out += " stroke-dasharray=\"";
+        for (std::size_t i = 0; i < pattern.size(); ++i)
+          out += (i ? "," : "") + F(pattern[i] * s->width_px);
+        out += "\"";
+      }
+      out += "/>\n";
+    } else if (const auto* d = std::get_if<Dots>(&prim)) {
+      out += "<g class=\"series-points\"" + Paint("fill", d->color) + ">";
+      for (const Point& c : d->centers) {
+        out +=
+            "<circle cx=\"" + F(c.x) + "\" cy=\"" + F(c.y) + "\" r=\"" + F(d->radius_px) + "\"/>";
+      }
+      out += "</g>\n";
+    } else if (const auto* t = std::get_if<Text>(&prim)) {
+      const char* anchor = t->align == TextAlign::kLeft     ? "start"
+                           : t->align == TextAlign::kCenter ? "middle"
+                                                            : "end";
+      out += "<text x=\"" + F(t->anchor.x) + "\" y=\"" + F(t->anchor.y) + "\"";
+      if (t->vertical)
+        out += " transform=\"rotate(-90 " + F(t->anchor.x) + " " + F(t->anchor.y) + ")\"";
+      out += " font-family=\"DejaVu Sans, Verdana, sans-serif\" font-size=\"" + F(t->size_px) +
+             "\"" + Paint("fill", t->color) + " text-anchor=\"" + anchor + "\">" +
+             XmlEscape(t->utf8) + "</text>\n";
+    }
+  }
+  out += "</svg>\n";
+  return out;
+}
+
+RenderedFigure RenderFigure(const Figure& figure, const RenderOptions& options, bool png,
+                            bool svg) {
+  options.Validate();
+  RenderedFigure r;
+  const TextEngine text(options.font_path, options.force_hershey, &r.warnings);
+  r.layout = ComputeLayout(figure, options, text);
+  r.layout.warnings = r.warnings;
+  if (png) r.png = RenderPng(r.layout, text);
+  if (svg) r.svg = RenderSvg(r.layout);
+  return r;
+}
+
+std::vector<std::string> WriteFigure(const Figure& figure, const RenderOptions& options,
+                                     const std::filesystem::path& stem, bool png, bool svg) {
+  RenderedFigure r = RenderFigure(figure, options, png, svg);
+  if (png) {
+    std::vector<uchar> bytes;
+    // Compression level 3: 1600×1000 line art encodes ~2× faster than the default 6 for a
+    // file a few percent larger.
+    if (!cv::imencode(".png", r.png, bytes, {cv::IMWRITE_PNG_COMPRESSION, 3})) {
+      throw Error(ExitCode::kSoftware, "PNG encoding failed for '" + stem.string() + ".png'");
+    }
+    std::filesystem::path p = stem;
+    p += ".png";
+    WriteFile(p, reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  }
+  if (svg) {
+    std::filesystem::path p = stem;
+    p += ".svg";
+    WriteFile(p, r.svg.data(), r.svg.size());
+  }
+  return r.warnings;
+}
+
+}  // namespace fhc::plot
