@@ -1,1 +1,2 @@
 # Google Benchmark programs (one per measured component; see README 'Benchmarks').
+fhc_add_bench(plot_bench SOURCES plot_bench.cpp DEPS fhc::plot opencv_imgcodecs)

@@ -130,13 +130,8 @@ Extents MeasureExtents(const Panel& p) {
       }
     }
   }
-  if (!e.has_data) {
-    for (const VerticalMarker& m : p.markers) grow_x(m.x);
-    for (const XSpan& s : p.spans) {
-      grow_x(s.x_begin);
-      grow_x(s.x_end);
-    }
-  }
+  // Without data, markers and spans do not set the x range either: the panel shows a clean
+  // "no data" on the default axes rather than a marker on a made-up interval.
   if (p.x.min) e.x_lo = *p.x.min;
   if (p.x.max) e.x_hi = *p.x.max;
   if (p.x.min && !p.x.max && e.x_hi <= e.x_lo) e.x_hi = e.x_lo + 1.0;
@@ -508,7 +503,13 @@ PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Marg
     const std::string msg = "no data";
     const TextExtent ne = text.Measure(msg, st.label_px);
     const Point c{plot.x + 0.5 * plot.width, plot.y + 0.5 * plot.height};
-    no_data_box = Rect{c.x - 0.5 * ne.width, c.y - ne.ascent, ne.width, ne.Height()};
+    // The baseline sits half a digit height below the centre.
+    no_data_box = Rect{c.x - 0.5 * ne.width, c.y - 0.5 * ne.ascent, ne.width, ne.Height()};
+    const double margin = 0.4 * st.label_px;
+    w.above.push_back(
+        FillRect{Rect{no_data_box.x - margin, no_data_box.y - margin,
+                      no_data_box.width + 2 * margin, no_data_box.height + 2 * margin},
+                 palette::kWhite});
     w.above.push_back(Text{msg,
                            {c.x, c.y + 0.5 * ne.ascent},
                            st.label_px,

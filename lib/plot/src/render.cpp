@@ -270,6 +270,15 @@ std::string RenderSvg(const Layout& layout) {
   return out;
 }
 
+std::vector<unsigned char> EncodePng(const cv::Mat& image) {
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 3})) {
+    throw Error(ExitCode::kSoftware, "PNG encoding of a " + std::to_string(image.cols) + "×" +
+                                         std::to_string(image.rows) + " figure failed");
+  }
+  return bytes;
+}
+
 RenderedFigure RenderFigure(const Figure& figure, const RenderOptions& options, bool png,
                             bool svg) {
   options.Validate();
@@ -286,12 +295,7 @@ std::vector<std::string> WriteFigure(const Figure& figure, const RenderOptions& 
                                      const std::filesystem::path& stem, bool png, bool svg) {
   RenderedFigure r = RenderFigure(figure, options, png, svg);
   if (png) {
-    std::vector<uchar> bytes;
-    // Compression level 3: 1600×1000 line art encodes ~2× faster than the default 6 for a
-    // file a few percent larger.
-    if (!cv::imencode(".png", r.png, bytes, {cv::IMWRITE_PNG_COMPRESSION, 3})) {
-      throw Error(ExitCode::kSoftware, "PNG encoding failed for '" + stem.string() + ".png'");
-    }
+    const std::vector<unsigned char> bytes = EncodePng(r.png);
     std::filesystem::path p = stem;
     p += ".png";
     WriteFile(p, reinterpret_cast<const char*>(bytes.data()), bytes.size());

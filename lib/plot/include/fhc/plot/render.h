@@ -19,6 +19,12 @@ cv::Mat RenderPng(const Layout& layout, const TextEngine& text);
 /// class="series">, text is <text> in DejaVu Sans at the measured positions.
 std::string RenderSvg(const Layout& layout);
 
+/// PNG bytes of an image at zlib level 3. Measured on the paper's time plots (1600×1000,
+/// bench/plot_bench BM_PngEncode, CPU time on a loaded 2-core box): level 1 34 ms / 166 kB,
+/// level 3 46 ms / 160 kB, OpenCV's default 6 57 ms / 136 kB; 3 keeps a full paper set well
+/// inside the 1.5 s bar. Throws fhc::Error kSoftware if OpenCV cannot encode.
+std::vector<unsigned char> EncodePng(const cv::Mat& image);
+
 struct RenderedFigure {
   Layout layout;
   cv::Mat png;                        ///< empty unless requested
