@@ -634,6 +634,10 @@ bool ConfigReader::ReadValue(const YAML::Node& node, std::string_view key, const
     return false;
   }
   const std::string unit_note = Dimensionless(spec.unit) ? "" : " " + std::string(spec.unit);
+  if (std::isnan(value) && spec.allow_nan) {
+    v = value;
+    return true;
+  }
   if (std::isnan(value)) {
     Report(node, key, "'" + node.Scalar() + "' is not a number a parameter can take");
     return false;
@@ -687,6 +691,40 @@ bool ConfigReader::ReadValue(const YAML::Node& node, std::string_view key, const
   for (std::size_t i = 0; i < node.size(); ++i) {
     ok =
         ReadValue(node[i], std::string(key) + "[" + std::to_string(i) + "]", spec, values[i]) && ok;
+  }
+  if (ok) v = std::move(values);
+  return ok;
+}
+
+bool ConfigReader::ReadValue(const YAML::Node& node, std::string_view key, const FieldSpec& spec,
+                             std::map<std::string, double>& v) {
+  if (!node.IsMap()) {
+    Report(node, key, "expected a mapping of names to numbers, got " + DescribeNode(node));
+    return false;
+  }
+  std::map<std::string, double> values;
+  bool ok = true;
+  for (const auto& kv : node) {
+    double x = 0;
+    ok = ReadValue(kv.second, std::string(key) + "." + kv.first.Scalar(), spec, x) && ok;
+    values[kv.first.Scalar()] = x;
+  }
+  if (ok) v = std::move(values);
+  return ok;
+}
+
+bool ConfigReader::ReadValue(const YAML::Node& node, std::string_view key, const FieldSpec& spec,
+                             std::map<std::string, std::string>& v) {
+  if (!node.IsMap()) {
+    Report(node, key, "expected a mapping of names to values, got " + DescribeNode(node));
+    return false;
+  }
+  std::map<std::string, std::string> values;
+  bool ok = true;
+  for (const auto& kv : node) {
+    std::string x;
+    ok = ReadValue(kv.second, std::string(key) + "." + kv.first.Scalar(), spec, x) && ok;
+    values[kv.first.Scalar()] = x;
   }
   if (ok) v = std::move(values);
   return ok;
@@ -767,7 +805,31 @@ YAML::Node ConfigWriter::Encode(std::span<const double> v) {
   return list;
 }
 
+YAML::Node ConfigWriter::Encode(const std::map<std::string, double>& v) {
+  YAML::Node map(YAML::NodeType::Map);
+  for (const auto& [k, x] : v) map[k] = FormatYamlNumber(x);
+  return map;
+}
+
+YAML::Node ConfigWriter::Encode(const std::map<std::string, std::string>& v) {
+  YAML::Node map(YAML::NodeType::Map);
+  for (const auto& [k, x] : v) map[k] = x;
+  return map;
+}
+
 void ConfigAnnotator::EmitValue(double v) { out_ << FormatYamlNumber(v); }
+
+void ConfigAnnotator::EmitValue(const std::map<std::string, double>& v) {
+  out_ << YAML::BeginMap;
+  for (const auto& [k, x] : v) out_ << YAML::Key << k << YAML::Value << FormatYamlNumber(x);
+  out_ << YAML::EndMap;
+}
+
+void ConfigAnnotator::EmitValue(const std::map<std::string, std::string>& v) {
+  out_ << YAML::BeginMap;
+  for (const auto& [k, x] : v) out_ << YAML::Key << k << YAML::Value << x;
+  out_ << YAML::EndMap;
+}
 
 void ConfigAnnotator::EmitValue(std::span<const double> v) {
   out_ << YAML::Flow << YAML::BeginSeq;

@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -68,6 +69,9 @@ struct Size {
 /// The key may be absent; the struct's value (its default) is then kept.
 struct OptionalKey {};
 inline constexpr OptionalKey kOptional{};
+/// The number may be NaN (e.g. a summary metric of an empty interval). Parameters may not.
+struct AllowNanTag {};
+inline constexpr AllowNanTag kAllowNan{};
 
 /// Everything the attributes say about one field.
 struct FieldSpec {
@@ -78,6 +82,7 @@ struct FieldSpec {
   std::size_t min_size = 0;
   std::size_t max_size = std::numeric_limits<std::size_t>::max();
   bool optional = false;
+  bool allow_nan = false;
   std::string_view doc;
 };
 
@@ -93,6 +98,7 @@ constexpr void Apply(FieldSpec& s, Size n) {
   s.max_size = n.max;
 }
 constexpr void Apply(FieldSpec& s, OptionalKey) { s.optional = true; }
+constexpr void Apply(FieldSpec& s, AllowNanTag) { s.allow_nan = true; }
 constexpr void Apply(FieldSpec& s, std::string_view doc) { s.doc = doc; }
 template <class... A>
 constexpr FieldSpec MakeSpec(const A&... attrs) {
@@ -203,7 +209,9 @@ class ConfigDocument {
 //   Field(key, value, attrs...)   double, integers, bool, std::string, NamedEnum,
 //                                 std::vector<double>, std::array<double, N>,
 //                                 Eigen fixed-size vectors, std::optional of a scalar
-//                                 (absent key -> nullopt)
+//                                 (absent key -> nullopt), std::map<std::string, double or
+//                                 std::string> (free keys), YAML::Node (any subtree, kept
+//                                 as is: e.g. the resolved config inside session.yaml)
 //   Section(key, sub, attrs...)   nested struct; std::optional<Sub> is an optional section
 //   List(key, items, attrs...)    std::vector<Sub>: a YAML sequence of mappings
 //   Check(condition, message)     cross-field rule, reported at the enclosing section
@@ -235,6 +243,10 @@ class ConfigReader {
       }
       typename T::value_type v{};
       if (ReadValue(node, key, spec, v)) value = std::move(v);
+    } else if constexpr (std::is_same_v<T, YAML::Node>) {
+      // Rebind, never assign: assigning a yaml-cpp node overwrites whatever it refers to.
+      YAML::Node node;
+      if (Find(key, spec, node)) value.reset(node);
     } else {
       YAML::Node node;
       if (!Find(key, spec, node)) return;
@@ -324,6 +336,10 @@ class ConfigReader {
                  std::string& v);
   bool ReadValue(const YAML::Node& node, std::string_view key, const FieldSpec& spec,
                  std::vector<double>& v);
+  bool ReadValue(const YAML::Node& node, std::string_view key, const FieldSpec& spec,
+                 std::map<std::string, double>& v);
+  bool ReadValue(const YAML::Node& node, std::string_view key, const FieldSpec& spec,
+                 std::map<std::string, std::string>& v);
   bool ReadInteger(const YAML::Node& node, std::string_view key, const FieldSpec& spec,
                    std::int64_t lo, std::int64_t hi, std::int64_t& v);
   bool ReadName(const YAML::Node& node, std::string_view key,
@@ -432,6 +448,9 @@ class ConfigWriter {
   static YAML::Node Encode(const std::vector<double>& v) {
     return Encode(std::span<const double>(v));
   }
+  static YAML::Node Encode(const YAML::Node& v) { return v; }
+  static YAML::Node Encode(const std::map<std::string, double>& v);
+  static YAML::Node Encode(const std::map<std::string, std::string>& v);
 
   std::vector<YAML::Node> nodes_;
 };
@@ -510,6 +529,9 @@ class ConfigAnnotator {
   void EmitValue(const std::string& v) { out_ << v; }
   void EmitValue(std::span<const double> v);
   void EmitValue(const std::vector<double>& v) { EmitValue(std::span<const double>(v)); }
+  void EmitValue(const YAML::Node& v) { out_ << v; }
+  void EmitValue(const std::map<std::string, double>& v);
+  void EmitValue(const std::map<std::string, std::string>& v);
   template <std::integral I>
   requires(!std::same_as<I, bool>) void EmitValue(I v) { out_ << std::to_string(v); }
   template <NamedEnum E>

@@ -1,0 +1,108 @@
+// A recorded session (DESIGN §8): sessions/NAME/session.yaml (metadata, resolved config,
+// columns, events, status, summary) beside sessions/NAME/samples.csv (one row per tick).
+// SessionWriter (writer.h) makes them; ReadSession loads them for every other tool.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "fhc/core/version.h"
+#include "fhc/session/config.h"
+#include "fhc/session/record.h"
+
+namespace fhc::session {
+
+/// Where a session stands. `recording` on disk after the run means the recorder never
+/// closed it (crash, SIGKILL, power loss): the data up to the last flush is still valid.
+enum class SessionStatus { kRecording, kComplete, kInterrupted, kSafetyStop };
+constexpr auto EnumNames(SessionStatus) {
+  return std::array{std::pair{std::string_view("recording"), SessionStatus::kRecording},
+                    std::pair{std::string_view("complete"), SessionStatus::kComplete},
+                    std::pair{std::string_view("interrupted"), SessionStatus::kInterrupted},
+                    std::pair{std::string_view("safety_stop"), SessionStatus::kSafetyStop}};
+}
+
+/// Something that happened during the run: a load change, a safety trip, dropped records.
+struct SessionEvent {
+  double t = 0;      ///< session time [s]
+  std::string kind;  ///< e.g. "load_change", "safety_trip", "dropped_records"
+  std::map<std::string, std::string> detail;  ///< free key -> value (numbers as FormatYamlNumber)
+};
+template <class V>
+void Visit(V& v, SessionEvent& e) {
+  v.Field("t", e.t, Unit("s"),
+          Range(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()),
+          "session time of the event");
+  v.Field("kind", e.kind, "what happened");
+  v.Field("detail", e.detail, kOptional, "values describing it");
+}
+
+/// Everything session.yaml says besides the column list.
+struct SessionMetadata {
+  std::string tool = "fhc";  ///< program that recorded it, e.g. "fhc-capture"
+  std::string tool_version = kVersion;
+  std::string start_time_utc;   ///< ISO-8601, filled by SessionWriter::Open if empty
+  std::string end_time_utc;     ///< filled by Close
+  std::string backend = "sim";  ///< DAQ backend: sim | comedi | d2k | replay ...
+  double rate_hz = 1000;        ///< control rate [Hz]
+  bool sim_truth = false;       ///< samples.csv has the true_* columns
+  SessionStatus status = SessionStatus::kRecording;
+  std::int64_t samples = 0;  ///< rows in samples.csv (set by Close)
+  YAML::Node config;         ///< the fully resolved config (rig, control, ...)
+  std::vector<SessionEvent> events;
+  std::map<std::string, double> summary;  ///< metric name -> value (SI)
+};
+template <class V>
+void Visit(V& v, SessionMetadata& m) {
+  v.Field("tool", m.tool, "program that recorded the session");
+  v.Field("tool_version", m.tool_version, "its version");
+  v.Field("start_time_utc", m.start_time_utc, "start, UTC ISO-8601");
+  v.Field("end_time_utc", m.end_time_utc, kOptional, "end, UTC ISO-8601 (set at close)");
+  v.Field("backend", m.backend, "DAQ backend");
+  v.Field("rate_hz", m.rate_hz, Unit("Hz"), Range(1e-3, 1e7), "control rate");
+  v.Field("sim_truth", m.sim_truth, "samples.csv has the true_* columns");
+  v.Field("status", m.status, "recording until closed");
+  v.Field("samples", m.samples, Range(0, 9.2e18), kOptional, "rows in samples.csv (at close)");
+  v.List("events", m.events, kOptional, "what happened during the run");
+  v.Field("summary", m.summary, kOptional, kAllowNan,
+          Range(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()),
+          "summary metrics (SI)");
+  v.Field("config", m.config, "the fully resolved config");
+}
+
+/// A session loaded from disk.
+struct Session {
+  std::filesystem::path dir;
+  SessionMetadata metadata;
+  std::vector<TickRecord> records;  ///< true_* fields are NaN when !metadata.sim_truth
+  /// The last line of samples.csv had no newline (the writer died mid-row) and was dropped.
+  bool truncated_last_row = false;
+  /// Human-readable notes: unfinished session, dropped partial row.
+  std::vector<std::string> warnings;
+
+  /// Still "recording" on disk: the recorder never closed it.
+  bool unfinished() const { return metadata.status == SessionStatus::kRecording; }
+};
+
+/// Load sessions/NAME. Missing directory or session.yaml: kNoInput. Malformed session.yaml,
+/// columns that do not match fhc's column table (missing, unknown, wrong unit), or a corrupt
+/// row before the last: kDataError naming file and line. An incomplete last row is dropped
+/// and reported in truncated_last_row / warnings.
+Session ReadSession(const std::filesystem::path& dir);
+
+/// The file names inside a session directory.
+inline constexpr std::string_view kSessionYaml = "session.yaml";
+inline constexpr std::string_view kSamplesCsv = "samples.csv";
+
+/// Current time as UTC ISO-8601 with milliseconds, e.g. "2026-12-14T03:32:03.123Z".
+std::string UtcNowIso8601();
+
+}  // namespace fhc::session

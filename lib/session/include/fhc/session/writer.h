@@ -1,0 +1,104 @@
+// Records a session while the control loop runs (DESIGN §7–8).
+//
+// The control tick calls Push() — a copy into a lock-free SPSC ring, nothing else — and a
+// writer thread turns records into CSV rows and hands them to the kernel with write(2) at
+// least every flush_interval (50 ms by default; DESIGN asks ≤ 100 ms). Data handed to the
+// kernel survives SIGKILL of the process, so a killed capture loses at most the last
+// flush interval plus what was still in the ring. fdatasync every sync_interval protects
+// against power loss as well. session.yaml is written at Open (status: recording) and
+// replaced atomically (write tmp, fsync, rename, fsync dir) by Close.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fhc/core/spsc_ring.h"
+#include "fhc/session/record.h"
+#include "fhc/session/session.h"
+
+namespace fhc::session {
+
+struct WriterOptions {
+  /// Longest time a formatted row waits in user space before write(2).
+  std::chrono::milliseconds flush_interval{50};
+  /// fdatasync period (0: only at Close).
+  std::chrono::milliseconds sync_interval{1000};
+};
+
+class SessionWriter {
+ public:
+  /// Ring slots: 8.192 s of records at 1 kHz. The writer thread drains it every
+  /// millisecond, so it fills only if the disk stalls for seconds; then Push counts drops.
+  static constexpr std::size_t kRingCapacity = 8192;
+
+  /// Create `dir` (and its parents) with session.yaml (status recording) and the CSV header,
+  /// and start the writer thread. An existing `dir` is refused unless `force`; with `force`
+  /// it is deleted first, but only if it is empty or holds a session.yaml (never an
+  /// arbitrary directory). Errors: kCantCreate (exists, not a session, unwritable). On
+  /// error nothing is left behind that Open created.
+  static std::unique_ptr<SessionWriter> Open(const std::filesystem::path& dir,
+                                             SessionMetadata metadata, bool force,
+                                             WriterOptions options = {});
+
+  /// Leaves status "recording" unless Close was called; still drains and writes the rows.
+  ~SessionWriter();
+  SessionWriter(const SessionWriter&) = delete;
+  SessionWriter& operator=(const SessionWriter&) = delete;
+
+  /// Real-time side, one producer thread: copy the record into the ring. No allocation,
+  /// lock, system call or exception. Returns false (and counts a drop) when the ring is full.
+  bool Push(const TickRecord& record) noexcept {
+    if (ring_->TryPush(record)) return true;
+    if (dropped_.fetch_add(1, std::memory_order_relaxed) == 0) {
+      first_drop_t_.store(record.t, std::memory_order_relaxed);
+    }
+    return false;
+  }
+  /// Non-real-time producers (free-running simulation, replay): wait for room instead of
+  /// dropping. Same single producer as Push.
+  void PushWait(const TickRecord& record);
+
+  /// Drain the ring, flush and sync samples.csv, and atomically replace session.yaml with
+  /// `status`, the events (plus a "dropped_records" event if any were dropped), the summary
+  /// and the sample count. Throws fhc::Error(kIoError) if any row could not be written
+  /// (session.yaml then says so in an "io_error" event).
+  void Close(SessionStatus status, std::vector<SessionEvent> events = {},
+             std::map<std::string, double> summary = {});
+
+  const std::filesystem::path& dir() const { return dir_; }
+  std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
+  /// Rows handed to the kernel so far.
+  std::uint64_t rows_written() const noexcept {
+    return rows_written_.load(std::memory_order_relaxed);
+  }
+
+ private:
+  SessionWriter(std::filesystem::path dir, SessionMetadata metadata, WriterOptions options, int fd);
+  void Run();
+  void StopThread();
+  bool WriteOut(const char* data, std::size_t size);
+
+  using Ring = SpscRing<TickRecord, kRingCapacity>;
+  std::unique_ptr<Ring> ring_;
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<double> first_drop_t_{0};
+  std::atomic<std::uint64_t> rows_written_{0};
+  std::atomic<bool> stop_{false};
+
+  std::filesystem::path dir_;
+  SessionMetadata metadata_;
+  WriterOptions options_;
+  int fd_ = -1;
+  std::string io_error_;  // set by the writer thread, read after join
+  bool closed_ = false;
+  std::thread thread_;
+};
+
+}  // namespace fhc::session

@@ -1,0 +1,266 @@
+#include "fhc/session/session.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "session_file.h"
+
+namespace fhc::session {
+namespace fs = std::filesystem;
+
+namespace internal {
+
+std::string SessionYamlText(const SessionMetadata& metadata, std::span<const Column> columns) {
+  SessionFile file;
+  file.metadata = metadata;
+  for (const Column& c : columns) file.columns.push_back({c.name, c.unit});
+  YAML::Node node = WriteConfig(file);
+  // One line per column keeps the file readable; the config stays in block style.
+  for (std::size_t i = 0; i < node["columns"].size(); ++i) {
+    node["columns"][i].SetStyle(YAML::EmitterStyle::Flow);
+  }
+  YAML::Emitter out;
+  out << YAML::Comment("fhc session: metadata of samples.csv (README, 'Sessions')")
+      << YAML::Newline;
+  out << node;
+  return std::string(out.c_str()) + "\n";
+}
+
+void WriteFileAtomically(const fs::path& target, const std::string& text) {
+  const fs::path tmp = fs::path(target.string() + ".tmp");
+  const auto fail = [&](const fs::path& what, const char* step) {
+    throw Error(ExitCode::kIoError,
+                what.string() + ": cannot " + step + ": " + std::strerror(errno));
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail(tmp, "create");
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int saved = errno;
+      ::close(fd);
+      errno = saved;
+      fail(tmp, "write");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const int saved = errno;
+    ::close(fd);
+    errno = saved;
+    fail(tmp, "fsync");
+  }
+  if (::close(fd) != 0) fail(tmp, "close");
+  if (::rename(tmp.c_str(), target.c_str()) != 0) fail(target, "rename into place");
+  // The rename is durable only once the directory entry is on disk.
+  const int dir_fd = ::open(target.parent_path().empty() ? "." : target.parent_path().c_str(),
+                            O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd >= 0) {
+    ::fsync(dir_fd);
+    ::close(dir_fd);
+  }
+}
+
+}  // namespace internal
+
+std::string UtcNowIso8601() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()) % 1000;
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[40];
+  const std::size_t n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
+  char out[48];
+  std::snprintf(out, sizeof out, "%.*s.%03dZ", static_cast<int>(n), text,
+                static_cast<int>(ms.count()));
+  return out;
+}
+
+namespace {
+
+std::string ReadWholeFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw Error(ExitCode::kDataError, path.string() + ": cannot open (the session is incomplete)");
+  }
+  std::string text;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  text.resize(static_cast<std::size_t>(size));
+  in.read(text.data(), size);
+  if (!in) throw Error(ExitCode::kIoError, path.string() + ": read failed");
+  return text;
+}
+
+// The column list of session.yaml against fhc's column table: every problem, one per line.
+void CheckColumns(const fs::path& yaml_path, const internal::SessionFile& file) {
+  std::vector<std::string> problems;
+  const bool truth = file.metadata.sim_truth;
+  std::vector<std::string_view> known;
+  for (const Column& c : Columns(true)) known.push_back(c.name);
+  std::vector<std::string> seen;
+  for (const internal::ColumnEntry& entry : file.columns) {
+    const Column* column = FindColumn(entry.name);
+    if (std::find(seen.begin(), seen.end(), entry.name) != seen.end()) {
+      problems.push_back("column '" + entry.name + "' is listed twice");
+    } else if (column == nullptr) {
+      problems.push_back("unknown column '" + entry.name + "'" + SuggestNearest(entry.name, known));
+    } else if (column->unit != entry.unit) {
+      problems.push_back("column '" + entry.name + "' is in '" + entry.unit +
+                         "' but fhc's column table has it in '" + column->unit + "'");
+    } else if (column->sim_truth && !truth) {
+      problems.push_back("column '" + entry.name + "' is simulated truth but sim_truth is false");
+    }
+    seen.push_back(entry.name);
+  }
+  for (const Column& c : Columns(truth)) {
+    if (std::find(seen.begin(), seen.end(), c.name) == seen.end()) {
+      problems.push_back("missing column '" + c.name + "' (" + c.meaning + ")");
+    }
+  }
+  if (problems.empty()) return;
+  std::string message;
+  for (const std::string& p : problems)
+    message += (message.empty() ? "" : "\n") + yaml_path.string() + ": columns: " + p;
+  throw Error(ExitCode::kDataError, message);
+}
+
+}  // namespace
+
+Session ReadSession(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw Error(ExitCode::kNoInput, dir.string() + ": no such session directory");
+  }
+  const fs::path yaml_path = dir / kSessionYaml;
+  if (!fs::exists(yaml_path, ec)) {
+    throw Error(ExitCode::kNoInput,
+                yaml_path.string() + ": missing (is " + dir.string() + " a session?)");
+  }
+  internal::SessionFile file;
+  try {
+    ConfigDocument doc;
+    doc.AddFile(yaml_path);
+    ReadConfig(doc, file);
+  } catch (const Error& e) {
+    if (e.code() == ExitCode::kNoInput) throw;
+    throw Error(ExitCode::kDataError, e.what());
+  }
+  CheckColumns(yaml_path, file);
+
+  Session session;
+  session.dir = dir;
+  session.metadata = std::move(file.metadata);
+
+  const fs::path csv_path = dir / kSamplesCsv;
+  const std::string csv = ReadWholeFile(csv_path);
+  const std::size_t header_end = csv.find('\n');
+  if (header_end == std::string::npos) {
+    throw Error(ExitCode::kDataError, csv_path.string() + ":1: no complete header row");
+  }
+  // Map the header to the column table; it must list session.yaml's columns in order.
+  std::vector<const Column*> order;
+  {
+    std::string_view header(csv.data(), header_end);
+    std::size_t index = 0;
+    while (true) {
+      const std::size_t comma = header.find(',');
+      const std::string_view name = header.substr(0, comma);
+      if (index >= file.columns.size() || name != file.columns[index].name) {
+        throw Error(ExitCode::kDataError,
+                    csv_path.string() + ":1: header column " + std::to_string(index + 1) + " is '" +
+                        std::string(name) + "' but session.yaml lists " +
+                        (index < file.columns.size() ? "'" + file.columns[index].name + "'"
+                                                     : std::string("no more columns")));
+      }
+      order.push_back(FindColumn(name));
+      ++index;
+      if (comma == std::string_view::npos) break;
+      header.remove_prefix(comma + 1);
+    }
+    if (index != file.columns.size()) {
+      throw Error(ExitCode::kDataError,
+                  csv_path.string() + ":1: header has " + std::to_string(index) +
+                      " columns, session.yaml lists " + std::to_string(file.columns.size()));
+    }
+  }
+
+  TickRecord proto{};
+  if (!session.metadata.sim_truth) {
+    for (const Column& c : Columns(true)) {
+      if (!c.sim_truth) continue;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      std::memcpy(reinterpret_cast<unsigned char*>(&proto) + c.offset, &nan, sizeof nan);
+    }
+  }
+  session.records.reserve(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')));
+  std::size_t pos = header_end + 1;
+  std::size_t line_no = 2;
+  while (pos < csv.size()) {
+    const char* start = csv.data() + pos;
+    const void* nl = std::memchr(start, '\n', csv.size() - pos);
+    if (nl == nullptr) {
+      session.truncated_last_row = true;
+      session.warnings.push_back(csv_path.string() + ":" + std::to_string(line_no) +
+                                 ": incomplete last row dropped (" +
+                                 std::to_string(csv.size() - pos) +
+                                 " bytes without a newline: the recorder stopped mid-row)");
+      break;
+    }
+    const std::string_view line(start, static_cast<const char*>(nl) - start);
+    TickRecord record = proto;
+    const std::ptrdiff_t bad = ParseCsvRow(line, order, record);
+    if (bad >= 0) {
+      std::string what;
+      if (static_cast<std::size_t>(bad) >= order.size()) {
+        const auto fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+        what =
+            "has " + std::to_string(fields) + " fields, expected " + std::to_string(order.size());
+      } else {
+        std::string_view field = line;
+        for (std::ptrdiff_t i = 0; i < bad; ++i)
+          field.remove_prefix(std::min(field.size(), field.find(',') + 1));
+        field = field.substr(0, field.find(','));
+        what = "column '" + order[static_cast<std::size_t>(bad)]->name + "': '" +
+               std::string(field) + "' is not " +
+               (order[static_cast<std::size_t>(bad)]->type == ColumnType::kReal ? "a number"
+                                                                                : "an integer");
+      }
+      throw Error(ExitCode::kDataError,
+                  csv_path.string() + ":" + std::to_string(line_no) + ": corrupt row: " + what);
+    }
+    session.records.push_back(record);
+    pos = static_cast<std::size_t>(static_cast<const char*>(nl) - csv.data()) + 1;
+    ++line_no;
+  }
+
+  if (session.unfinished()) {
+    session.warnings.push_back(dir.string() +
+                               ": unfinished session (status still 'recording': the recorder "
+                               "stopped without closing it); " +
+                               std::to_string(session.records.size()) + " rows recovered");
+  } else if (static_cast<std::size_t>(session.metadata.samples) != session.records.size()) {
+    throw Error(ExitCode::kDataError,
+                yaml_path.string() + ": says " + std::to_string(session.metadata.samples) +
+                    " samples but " + csv_path.string() + " has " +
+                    std::to_string(session.records.size()) + " complete rows");
+  }
+  return session;
+}
+
+}  // namespace fhc::session

@@ -1,0 +1,28 @@
+#include "alloc_counter.h"
+
+#include <cstdlib>
+#include <new>
+
+namespace {
+thread_local bool g_counting = false;
+thread_local std::size_t g_count = 0;
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting) ++g_count;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace fhc::testing_alloc {
+void StartCounting() {
+  g_count = 0;
+  g_counting = true;
+}
+std::size_t StopCounting() {
+  g_counting = false;
+  return g_count;
+}
+}  // namespace fhc::testing_alloc
