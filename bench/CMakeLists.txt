@@ -1,2 +1,3 @@
 # Google Benchmark programs (one per measured component; see README 'Benchmarks').
 fhc_add_bench(plot_bench SOURCES plot_bench.cpp DEPS fhc::plot opencv_imgcodecs)
+fhc_add_bench(session_bench SOURCES session_bench.cpp DEPS fhc::session)
