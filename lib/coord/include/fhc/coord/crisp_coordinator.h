@@ -6,6 +6,16 @@
 // reference. Table 1's "R1 = -e_A" for e_A > ε therefore moves robot 1 towards reducing
 // x1 - x2, and "R2 = e_A" moves robot 2 the same way from the other end.
 //
+// Reading of the R columns. Printed literally, the e_A < -ε rows would have robot 1 and 2
+// push e_A further from zero (row 6: R1 = e_A < 0 lowers x1 and so A = x1 - x2), which
+// contradicts the paper's own text for the last row ("apply a positive ... signal to robot
+// No.1 and a negative ... signal to robot No.2", where the printed entries are R1 = e_A,
+// R2 = -e_A with e_A < 0) and its Table 2 (rows 5–8 and 10: N e_A gives R1 P / R2 N). The
+// entries are therefore read as signed multiples of the magnitude |e_A| delivered by the
+// "sign generator" of §3.1: "-e_A" = -|e_A|, "e_A" = +|e_A|. For e_A > ε this is the literal
+// table; for e_A < -ε it flips the printed sign. In every row robot 1 is moved against e_A
+// (R1 ∈ {-e_A, 0}) and robot 2 with it (R2 ∈ {e_A, 0}), each reducing e_A = e1 - e2.
+//
 // Classification: e_i is +ve / zero / -ve by SignWithDeadband(e_i, δ). e_A's row is chosen by
 // its sign while the switch is engaged — which already means |e_A| >= ε on engagement and
 // |e_A| > h·ε while it holds. The eight (e1, e2) combinations per sign of e_A that Table 1
@@ -22,24 +32,24 @@
 
 namespace fhc::coord {
 
-/// One row of Table 1: signs of (e_A, e1, e2) and R_i = gain_i · e_A.
+/// One row of Table 1: signs of (e_A, e1, e2) and R_i = gain_i · |e_A| (see above).
 struct Table1Row {
   int e_a, e1, e2;
   int r1_gain, r2_gain;
 };
 
-// Paper Table 1, rows in the paper's order.
+// Paper Table 1, rows in the paper's order; gains multiply |e_A|.
 inline constexpr std::array<Table1Row, 10> kTable1 = {{
-    {+1, +1, +1, -1, 0},   // 1: robot 1 is the most significant error
+    {+1, +1, +1, -1, 0},   // 1: robot 1 is the most significant error: R1 = -e_A
     {+1, +1, 0, -1, 0},    // 2
-    {+1, -1, -1, 0, +1},   // 3: robot 2 is the most significant error
+    {+1, -1, -1, 0, +1},   // 3: robot 2 is the most significant error: R2 = e_A
     {+1, 0, -1, 0, +1},    // 4
-    {-1, +1, +1, 0, -1},   // 5
-    {-1, -1, -1, +1, 0},   // 6
+    {-1, +1, +1, 0, -1},   // 5: printed R2 = -e_A, negative per Table 2 (N)
+    {-1, -1, -1, +1, 0},   // 6: printed R1 = e_A, positive per Table 2 (P)
     {-1, -1, 0, +1, 0},    // 7
     {-1, 0, +1, 0, -1},    // 8
     {+1, +1, -1, -1, +1},  // 9: not certain which robot — both contribute
-    {-1, -1, +1, +1, -1},  // 10
+    {-1, -1, +1, +1, -1},  // 10: "positive to robot 1, negative to robot 2" (§3.2)
 }};
 
 /// Gains (r1, r2) of the Table 1 row matching the signs, or (0, 0) when none does.
@@ -64,8 +74,9 @@ class CrispCoordinator {
     if (!out.engaged) return out;
     const auto gains = Table1Gains(Sign(e_a), SignWithDeadband(e1, params_.zero_band),
                                    SignWithDeadband(e2, params_.zero_band));
-    out.r1 = T(gains[0]) * e_a;
-    out.r2 = T(gains[1]) * e_a;
+    const T magnitude = e_a < T(0) ? T(-e_a) : e_a;
+    out.r1 = T(gains[0]) * magnitude;
+    out.r2 = T(gains[1]) * magnitude;
     return out;
   }
 

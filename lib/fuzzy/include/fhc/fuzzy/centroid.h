@@ -101,49 +101,74 @@ T ExactCentroid(const std::array<MembershipFunction<T>, K>& terms, int num_terms
   internal::SortPrefix(x, nx);
 
   const T centre = (minimum + maximum) * T(0.5);
-  std::array<T, K> prev{};
-  std::array<T, K> cur{};
-  auto clipped_values = [&](const T& at, std::array<T, K>& out) noexcept {
-    for (int i = 0; i < na; ++i) out[i] = Min(alpha[i], terms[active[i]](at));
-  };
-  clipped_values(x[0], prev);
+  // Inverse edge widths, once per fired term (the sweep evaluates edges many times).
+  std::array<T, K> inv_rise{};
+  std::array<T, K> inv_fall{};
+  for (int i = 0; i < na; ++i) {
+    const MembershipFunction<T>& mf = terms[active[i]];
+    if (mf.HasLeftEdge()) inv_rise[i] = T(1) / (mf.p[1] - mf.p[0]);
+    if (mf.HasRightEdge()) inv_fall[i] = T(1) / (mf.p[3] - mf.p[2]);
+  }
+  // On each interval every clipped term is one linear piece; it is chosen at the interval's
+  // midpoint and then evaluated at both ends. Evaluating the clipped function at the ends
+  // directly would be the same in value, but where breakpoints of different terms coincide
+  // (e.g. one set's clip crossing on another's) a Jet would pick up the derivative of the
+  // wrong side of a kink.
+  std::array<T, K> v0{};
+  std::array<T, K> v1{};
   internal::AreaMoment<T> sum;
   for (int j = 1; j < nx; ++j) {
-    clipped_values(x[j], cur);
-    if (x[j - 1] < x[j]) {
-      const T u0 = x[j - 1] - centre;
-      const T u1 = x[j] - centre;
-      if (na == 1) {
-        sum.AddPiece(u0, prev[0], u1, cur[0]);
+    const T& xa = x[j - 1];
+    const T& xb = x[j];
+    const T mid = (xa + xb) * T(0.5);
+    for (int i = 0; i < na; ++i) {
+      const auto& p = terms[active[i]].p;
+      if (mid <= p[0] || p[3] <= mid) {
+        v0[i] = v1[i] = T(0);
+      } else if (mid < p[1] && (mid - p[0]) * inv_rise[i] < alpha[i]) {
+        v0[i] = (xa - p[0]) * inv_rise[i];
+        v1[i] = (xb - p[0]) * inv_rise[i];
+      } else if (p[2] < mid && (p[3] - mid) * inv_fall[i] < alpha[i]) {
+        v0[i] = (p[3] - xa) * inv_fall[i];
+        v1[i] = (p[3] - xb) * inv_fall[i];
       } else {
-        // Every clipped term is linear on [x0, x1]; where two of them swap order the envelope
-        // changes line. Crossing fractions t in (0, 1) of the interval:
-        //   t = d0 / (d0 - d1),  d = difference of the two lines at the ends.
-        std::array<T, K*(K - 1) / 2 + 1> t{};
-        int nt = 0;
-        for (int a = 0; a < na; ++a) {
-          for (int b = a + 1; b < na; ++b) {
-            const T d0 = prev[a] - prev[b];
-            const T d1 = cur[a] - cur[b];
-            if ((d0 < T(0) && T(0) < d1) || (T(0) < d0 && d1 < T(0))) t[nt++] = d0 / (d0 - d1);
-          }
-        }
-        internal::SortPrefix(t, nt);
-        t[nt++] = T(1);
-        T s0 = T(0);
-        T f0 = prev[0];
-        for (int i = 1; i < na; ++i) f0 = Max(f0, prev[i]);
-        for (int m = 0; m < nt; ++m) {
-          const T s1 = t[m];
-          T f1 = prev[0] + s1 * (cur[0] - prev[0]);
-          for (int i = 1; i < na; ++i) f1 = Max(f1, prev[i] + s1 * (cur[i] - prev[i]));
-          sum.AddPiece(u0 + s0 * (u1 - u0), f0, u0 + s1 * (u1 - u0), f1);
-          s0 = s1;
-          f0 = f1;
-        }
+        v0[i] = v1[i] = alpha[i];
       }
     }
-    prev = cur;
+    // Zero-length intervals (coincident breakpoints) add no area but are kept: with Jets
+    // their ends can move apart at different rates, and skipping them would drop that
+    // derivative contribution (the pieces must tile the range in derivative too).
+    const T u0 = xa - centre;
+    const T u1 = xb - centre;
+    if (na == 1) {
+      sum.AddPiece(u0, v0[0], u1, v1[0]);
+      continue;
+    }
+    // The aggregate is the upper envelope of these lines; where two of them swap order it
+    // changes line. Crossing fractions s in (0, 1) of the interval:
+    //   s = d0 / (d0 - d1),  d = difference of the two lines at the ends.
+    std::array<T, K*(K - 1) / 2 + 1> t{};
+    int nt = 0;
+    for (int a = 0; a < na; ++a) {
+      for (int b = a + 1; b < na; ++b) {
+        const T d0 = v0[a] - v0[b];
+        const T d1 = v1[a] - v1[b];
+        if ((d0 < T(0) && T(0) < d1) || (T(0) < d0 && d1 < T(0))) t[nt++] = d0 / (d0 - d1);
+      }
+    }
+    internal::SortPrefix(t, nt);
+    t[nt++] = T(1);
+    T s0 = T(0);
+    T f0 = v0[0];
+    for (int i = 1; i < na; ++i) f0 = Max(f0, v0[i]);
+    for (int m = 0; m < nt; ++m) {
+      const T s1 = t[m];
+      T f1 = v0[0] + s1 * (v1[0] - v0[0]);
+      for (int i = 1; i < na; ++i) f1 = Max(f1, v0[i] + s1 * (v1[i] - v0[i]));
+      sum.AddPiece(u0 + s0 * (u1 - u0), f0, u0 + s1 * (u1 - u0), f1);
+      s0 = s1;
+      f0 = f1;
+    }
   }
   if (!(T(0) < sum.area)) return default_value;
   return centre + sum.moment / sum.area;
