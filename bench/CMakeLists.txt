@@ -1,3 +1,4 @@
 # Google Benchmark programs (one per measured component; see README 'Benchmarks').
 fhc_add_bench(plot_bench SOURCES plot_bench.cpp DEPS fhc::plot opencv_imgcodecs)
 fhc_add_bench(session_bench SOURCES session_bench.cpp DEPS fhc::session)
+fhc_add_bench(model_bench SOURCES model_bench.cpp DEPS fhc::model)

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "fhc/model/scara_dynamics.h"
+#include "fhc/model/trig.h"
 #include "fhc/model/types.h"
 
 namespace fhc::model {
@@ -100,13 +101,9 @@ struct ArmTrig {
 
 template <typename T>
 ArmTrig<T> ComputeArmTrig(const Vec2<T>& theta) {
-  using std::cos;
-  using std::sin;
   ArmTrig<T> t;
-  t.ss = sin(theta(0));
-  t.cs = cos(theta(0));
-  t.se = sin(theta(1));
-  t.ce = cos(theta(1));
+  SinCos(T(theta(0)), t.ss, t.cs);
+  SinCos(T(theta(1)), t.se, t.ce);
   t.sse = t.ss * t.ce + t.cs * t.se;
   t.cse = t.cs * t.ce - t.ss * t.se;
   return t;

@@ -12,6 +12,7 @@
 
 #include <cmath>
 
+#include "fhc/model/trig.h"
 #include "fhc/model/types.h"
 
 namespace fhc::model {
@@ -43,14 +44,9 @@ struct ScaraTrig {
 
 template <typename T>
 ScaraTrig<T> ComputeTrig(double base_theta, const Vec2<T>& q) {
-  using std::cos;
-  using std::sin;
   ScaraTrig<T> t;
-  const T phi1 = q(0) + T(base_theta);
-  t.s1 = sin(phi1);
-  t.c1 = cos(phi1);
-  t.s2 = sin(q(1));
-  t.c2 = cos(q(1));
+  SinCos(T(q(0) + T(base_theta)), t.s1, t.c1);
+  SinCos(T(q(1)), t.s2, t.c2);
   // Angle addition instead of two more transcendental calls.
   t.s12 = t.s1 * t.c2 + t.c1 * t.s2;
   t.c12 = t.c1 * t.c2 - t.s1 * t.s2;
