@@ -16,7 +16,7 @@ double Target(const Net::Input& x) { return 0.5 + 4.0 * x[1] + 2.0 * x[2] + 1.5 
 
 Net MakeNet(double rate) {
   Net net;
-  net.Configure(Net::Input(1.0, 1.0, 1.0), 0.5, TsLearning{.rate = rate, .momentum = 0.5, .max_step = 0.5});
+  net.Configure(Net::Input::Zero(), Net::Input(1.0, 1.0, 1.0), 0.5, TsLearning{.rate = rate, .momentum = 0.5, .max_step = 0.5});
   return net;
 }
 
@@ -73,7 +73,7 @@ TEST(TakagiSugenoNetwork, FrozenNetworkKeepsItsWeightsAndRestoreReproducesOutput
 
 TEST(TakagiSugenoNetwork, OutputIsClippedAndStepsAreBounded) {
   Net net;
-  net.Configure(Net::Input(1.0, 1.0, 1.0), 0.5, TsLearning{.rate = 1.0, .momentum = 0.0, .max_step = 0.01, .output_limit = 2.0});
+  net.Configure(Net::Input::Zero(), Net::Input(1.0, 1.0, 1.0), 0.5, TsLearning{.rate = 1.0, .momentum = 0.0, .max_step = 0.01, .output_limit = 2.0});
   const Net::Input x(0.0, 0.0, 0.0);
   net.Evaluate(x);
   net.Learn(1e6);

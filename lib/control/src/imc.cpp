@@ -20,10 +20,11 @@ CartesianImc::CartesianImc(const ImcParams& params) : params_(params), tau_m_(pa
   require(params.max_correction > 0.0, "max_correction must be > 0 m");
 }
 
-void CartesianImc::Reset(const Eigen::Vector2d& x0) noexcept {
-  x_hat_ = x0;
-  filter_ = x0;
-  command_ = x0;
+void CartesianImc::Reset() noexcept {
+  x_hat_.setZero();
+  lagged_.setZero();
+  filter_.setZero();
+  correction_.setZero();
   d_hat_.setZero();
   sensitivity_.setZero();
   tau_m_ = params_.model_tau;
@@ -33,16 +34,17 @@ void CartesianImc::set_model_tau(double tau) noexcept {
   tau_m_ = Saturate(tau, params_.model_tau_min, params_.model_tau_max);
 }
 
-Eigen::Vector2d CartesianImc::Step(const Eigen::Vector2d& reference, const Eigen::Vector2d& measured,
-                                   double ts) noexcept {
-  // Forward model driven by last tick's command (the plant responds to what was sent).
-  // Exact discretisation of the lag: x̂ ← x̂ + a (c − x̂), a = 1 − exp(−ts/τ_m).
+Eigen::Vector2d CartesianImc::Step(const Eigen::Vector2d& taught, const Eigen::Vector2d& shift,
+                                   const Eigen::Vector2d& measured, double ts) noexcept {
+  // Forward model: the lag responds to last tick's correction (the plant responds to what
+  // was sent). Exact discretisation: y ← y + a (δc − y), a = 1 − exp(−ts/τ_m).
   const double a = -std::expm1(-ts / tau_m_);
-  // ∂x̂/∂τ_m recursion (for the gradient of ½‖x − x̂‖² w.r.t. τ_m):
-  // s ← (1 − a) s + (∂a/∂τ_m)(c − x̂), ∂a/∂τ_m = −(ts/τ_m²) exp(−ts/τ_m).
+  // ∂y/∂τ_m recursion (for the gradient of ½‖x − x̂‖² w.r.t. τ_m):
+  // s ← (1 − a) s + (∂a/∂τ_m)(δc − y), ∂a/∂τ_m = −(ts/τ_m²) exp(−ts/τ_m).
   const double da = -(ts / (tau_m_ * tau_m_)) * std::exp(-ts / tau_m_);
-  sensitivity_ = (1.0 - a) * sensitivity_ + da * (command_ - x_hat_);
-  x_hat_ += a * (command_ - x_hat_);
+  sensitivity_ = (1.0 - a) * sensitivity_ + da * (correction_ - lagged_);
+  lagged_ += a * (correction_ - lagged_);
+  x_hat_ = taught + lagged_;
 
   d_hat_ = measured - x_hat_;
   if (params_.adapt_rate > 0.0) {
@@ -52,16 +54,14 @@ Eigen::Vector2d CartesianImc::Step(const Eigen::Vector2d& reference, const Eigen
     set_model_tau(tau_m_ + params_.adapt_rate * d_hat_.dot(sensitivity_) / norm * ts);
   }
 
-  const Eigen::Vector2d v = reference - d_hat_;
+  const Eigen::Vector2d v = shift - d_hat_;
   const double b = -std::expm1(-ts / params_.lambda);
   filter_ += b * (v - filter_);
   const Eigen::Vector2d filter_rate = (v - filter_) / params_.lambda;
-  Eigen::Vector2d c = filter_ + tau_m_ * filter_rate;
   for (int i = 0; i < 2; ++i) {
-    c[i] = reference[i] + Saturate(c[i] - reference[i], params_.max_correction);
+    correction_[i] = Saturate(filter_[i] + tau_m_ * filter_rate[i], params_.max_correction);
   }
-  command_ = c;
-  return c;
+  return taught + correction_;
 }
 
 }  // namespace fhc::control

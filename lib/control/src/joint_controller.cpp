@@ -21,7 +21,7 @@ NeuroFuzzyJointController::NeuroFuzzyJointController(const JointControllerParams
           "learning rate must be >= 0 and momentum in [0, 1)");
   require(params.learning.max_step > 0.0 && params.learning.output_limit > 0.0,
           "learning max_step and output_limit must be > 0");
-  network_.Configure(params.ff_scales, params.ff_sigma, params.learning);
+  network_.Configure(params.ff_centres, params.ff_scales, params.ff_sigma, params.learning);
 }
 
 void NeuroFuzzyJointController::Reset(double q0) noexcept {

@@ -22,9 +22,10 @@ using FeedforwardNetwork = TakagiSugenoNetwork<3, 3>;
 struct JointControllerParams {
   FuzzyPdParams feedback{};
   TsLearning learning{};
-  /// Normalisation of the network inputs: the q_d, q̇_d, q̈_d that map to 1 (rad, rad/s,
-  /// rad/s²) — about the largest values the exercises reach.
-  Eigen::Vector3d ff_scales{1.5, 1.0, 4.0};
+  /// Normalisation of the network inputs (q_d, q̇_d, q̈_d): the centre of the range the
+  /// exercises cover and its half-width (rad, rad/s, rad/s²).
+  Eigen::Vector3d ff_centres{0.0, 0.0, 0.0};
+  Eigen::Vector3d ff_scales{1.0, 1.0, 4.0};
   double ff_sigma = 0.6;            ///< Gaussian width in normalised units
   double rate_filter_tau = 0.004;   ///< s
   double voltage_limit = 24.0;      ///< V: the amplifier's command range

@@ -3,7 +3,7 @@
 // feedback command u_fb is the network's error signal, because u_fb ≠ 0 exactly when the
 // feedforward misses the plant's inverse dynamics).
 //
-// Inputs z ∈ R^K are normalised (z_k = input_k / scale_k) and each is covered by G Gaussian
+// Inputs z ∈ R^K are normalised (z_k = (input_k − centre_k) / scale_k) and each is covered by G Gaussian
 // terms with centres evenly spread over [−1, 1] and a common width σ. Rule r (one per grid
 // cell, G^K rules) fires w_r = Π_k exp(−(z_k − c_rk)² / 2σ²); with normalised strengths
 // ŵ_r = w_r / Σ w the output is
@@ -47,11 +47,16 @@ class TakagiSugenoNetwork {
   using Input = Eigen::Matrix<double, K, 1>;
   using Weights = Eigen::Matrix<double, kRegressors, kRules>;
 
-  TakagiSugenoNetwork() { scales_.setOnes(); }
+  TakagiSugenoNetwork() {
+    scales_.setOnes();
+    centres_.setZero();
+  }
 
-  /// scales: input value that maps to z = 1 (units of each input); sigma: Gaussian width
-  /// in normalised units. Non-real-time; caller validates (positive values).
-  void Configure(const Input& scales, double sigma, const TsLearning& learning) {
+  /// centres/scales: input values that map to z = 0 and the distance that maps to z = 1
+  /// (units of each input); sigma: Gaussian width in normalised units. Non-real-time;
+  /// caller validates (positive scales and sigma).
+  void Configure(const Input& centres, const Input& scales, double sigma, const TsLearning& learning) {
+    centres_ = centres;
     scales_ = scales;
     sigma_ = sigma;
     learning_ = learning;
@@ -62,7 +67,7 @@ class TakagiSugenoNetwork {
   /// Forward pass; remembers the regressors for the next Learn(). noexcept, no allocation.
   double Evaluate(const Input& input) noexcept {
     Eigen::Matrix<double, K, 1> z;
-    for (int k = 0; k < K; ++k) z[k] = Saturate(input[k] / scales_[k], -1.5, 1.5);
+    for (int k = 0; k < K; ++k) z[k] = Saturate((input[k] - centres_[k]) / scales_[k], -1.5, 1.5);
     // Per-input term memberships, then the product over the grid.
     std::array<std::array<double, G>, K> mu;
     const double inv_two_sigma_sq = 1.0 / (2.0 * sigma_ * sigma_);
@@ -115,6 +120,7 @@ class TakagiSugenoNetwork {
   }
 
  private:
+  Input centres_;
   Input scales_;
   double sigma_ = 0.5;
   TsLearning learning_{};

@@ -1,0 +1,70 @@
+// The per-tick control algorithm of the rig, shared by capture (hardware or sim, paced) and
+// by every in-memory run (replay, tuning, tests), so a captured session and an in-memory run
+// are the same computation (DESIGN §7):
+//     read counts → calibrate → FK → coordinator → both robot controllers → command
+// The safety supervisor and the pacing live outside, in the capture loop.
+#pragma once
+
+#include <array>
+
+#include "fhc/control/robot_controller.h"
+#include "fhc/control/trajectory.h"
+#include "fhc/coord/coordinator.h"
+#include "fhc/daq/daq_device.h"
+#include "fhc/model/scara.h"
+#include "fhc/model/sensor.h"
+#include "fhc/session/record.h"
+
+namespace fhc::rig {
+
+/// Everything the controllers assume about the rig (their model, not the simulated truth).
+struct ControlSetup {
+  double rate_hz = 1000.0;
+  std::array<model::ScaraGeometry, 2> geometry{};               ///< [robot]
+  std::array<control::RobotControllerParams, 2> controller{};   ///< [robot]
+  std::array<std::array<model::AdcCalibration, 2>, 2> calibration{};  ///< [robot][joint]
+  coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
+  coord::CoordinatorParams<double> coordinator_params{};
+};
+
+/// Status of one tick, for the supervisor.
+struct TickStatus {
+  bool command_unreachable = false;  ///< a robot's IMC command left its workspace
+  bool desired_unreachable = false;  ///< the taught trajectory left a robot's workspace
+};
+
+class ControlLoop {
+ public:
+  /// Validates and builds everything (throws fhc::Error(kConfig)). The trajectory must
+  /// outlive the loop and be sampled at setup.rate_hz.
+  ControlLoop(const ControlSetup& setup, const control::Trajectory& trajectory);
+
+  /// Start at tick 0 from a first reading: controllers at rest at the measured posture,
+  /// coordinator disengaged. Learned weights are kept (Reset between repetitions).
+  void Reset(const daq::DaqReading& reading) noexcept;
+
+  /// One control tick: fills `record` (everything but the loop timings and sim truth) and
+  /// returns the motor voltages. noexcept, allocation-free.
+  daq::DaqCommand Step(const daq::DaqReading& reading, session::TickRecord& record,
+                       TickStatus& status) noexcept;
+
+  long tick() const noexcept { return tick_; }
+  double period() const noexcept { return 1.0 / setup_.rate_hz; }
+  const ControlSetup& setup() const noexcept { return setup_; }
+  control::RobotController& robot(int r) noexcept { return robots_[static_cast<std::size_t>(r)]; }
+  const control::RobotController& robot(int r) const noexcept { return robots_[static_cast<std::size_t>(r)]; }
+  coord::Coordinator& coordinator() noexcept { return coordinator_; }
+  const control::Trajectory& trajectory() const noexcept { return *trajectory_; }
+
+  /// Measured joint angles [robot] from a reading (calibration applied).
+  std::array<Eigen::Vector2d, 2> Calibrate(const daq::DaqReading& reading) const noexcept;
+
+ private:
+  ControlSetup setup_;
+  const control::Trajectory* trajectory_;
+  std::array<control::RobotController, 2> robots_;
+  coord::Coordinator coordinator_;
+  long tick_ = 0;
+};
+
+}  // namespace fhc::rig

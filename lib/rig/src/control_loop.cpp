@@ -1,0 +1,89 @@
+#include "fhc/rig/control_loop.h"
+
+#include <string>
+
+#include "fhc/core/status.h"
+
+namespace fhc::rig {
+
+namespace {
+std::size_t U(int i) { return static_cast<std::size_t>(i); }
+}  // namespace
+
+ControlLoop::ControlLoop(const ControlSetup& setup, const control::Trajectory& trajectory)
+    : setup_(setup),
+      trajectory_(&trajectory),
+      robots_{control::RobotController(setup.geometry[0], setup.controller[0]),
+              control::RobotController(setup.geometry[1], setup.controller[1])},
+      coordinator_(setup.coordinator, setup.coordinator_params) {
+  if (!(setup.rate_hz > 0.0)) throw Error(ExitCode::kConfig, "control loop: rate must be > 0 Hz");
+  if (trajectory.empty()) throw Error(ExitCode::kConfig, "control loop: empty trajectory");
+  if (std::abs(trajectory.rate_hz() - setup.rate_hz) > 1e-9 * setup.rate_hz) {
+    throw Error(ExitCode::kConfig, "control loop: trajectory sampled at " + std::to_string(trajectory.rate_hz()) +
+                                       " Hz but the loop runs at " + std::to_string(setup.rate_hz) + " Hz");
+  }
+}
+
+std::array<Eigen::Vector2d, 2> ControlLoop::Calibrate(const daq::DaqReading& reading) const noexcept {
+  std::array<Eigen::Vector2d, 2> q;
+  for (int r = 0; r < 2; ++r) {
+    for (int j = 0; j < 2; ++j) {
+      q[U(r)][j] = model::CountsToAngle(setup_.calibration[U(r)][U(j)], reading.counts[U(daq::JointIndex(r + 1, j + 1))]);
+    }
+  }
+  return q;
+}
+
+void ControlLoop::Reset(const daq::DaqReading& reading) noexcept {
+  const std::array<Eigen::Vector2d, 2> q = Calibrate(reading);
+  for (int r = 0; r < 2; ++r) robots_[U(r)].Reset(q[U(r)]);
+  coordinator_.Reset();
+  tick_ = 0;
+}
+
+daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickRecord& record,
+                                  TickStatus& status) noexcept {
+  const double ts = period();
+  const control::CuffTarget& target = trajectory_->At(tick_);
+  const std::array<Eigen::Vector2d, 2> q = Calibrate(reading);
+  const std::array<Eigen::Vector2d, 2> x = {model::ForwardKinematics(setup_.geometry[0], q[0]),
+                                            model::ForwardKinematics(setup_.geometry[1], q[1])};
+  // Coordinator on the measured cuff positions against the taught ones (paper eqs. 1, 5, 6).
+  const coord::CoordinatorOutput c = coordinator_.Step(x[0], x[1], target.x1, target.x2);
+
+  const control::RobotControlOutput out1 = robots_[0].Step(target.x1, target.v1, target.a1, c.r1, q[0], ts);
+  const control::RobotControlOutput out2 = robots_[1].Step(target.x2, target.v2, target.a2, c.r2, q[1], ts);
+
+  status = {};
+  daq::DaqCommand command;
+  record.t = static_cast<double>(tick_) * ts;
+  record.tick = tick_;
+  const control::RobotControlOutput* outs[2] = {&out1, &out2};
+  const Eigen::Vector2d* desired[2] = {&target.x1, &target.x2};
+  for (int r = 0; r < 2; ++r) {
+    const control::RobotControlOutput& o = *outs[r];
+    session::RobotRecord& rr = record.robot[U(r)];
+    for (int j = 0; j < 2; ++j) {
+      rr.q[U(j)] = q[U(r)][j];
+      rr.counts[U(j)] = reading.counts[U(daq::JointIndex(r + 1, j + 1))];
+      rr.qref[U(j)] = o.q_ref[j];
+      rr.u[U(j)] = o.voltage[j];
+      rr.x[U(j)] = o.x[j];
+      rr.xd[U(j)] = (*desired[r])[j];
+      rr.xref[U(j)] = o.x_ref[j];
+      command.motor_volts[U(daq::JointIndex(r + 1, j + 1))] = o.voltage[j];
+    }
+    status.command_unreachable |= o.status == control::RobotControlStatus::kCommandUnreachable;
+    status.desired_unreachable |= o.status == control::RobotControlStatus::kDesiredUnreachable;
+  }
+  for (int a = 0; a < 2; ++a) {
+    record.coord.e_a[U(a)] = c.e_a[a];
+    record.coord.r1[U(a)] = c.r1[a];
+    record.coord.r2[U(a)] = c.r2[a];
+    record.coord.engaged[U(a)] = c.engaged[U(a)] ? 1 : 0;
+  }
+  ++tick_;
+  return command;
+}
+
+}  // namespace fhc::rig
