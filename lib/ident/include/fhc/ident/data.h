@@ -1,0 +1,42 @@
+// What identification reads from a session: per robot the measured joint angles (the
+// calibrated ADC counts, r<i>_q1/q2) and the DAQ commands (r<i>_u1/u2) on a uniform tick
+// grid, plus the simulated true angles when the session has them. Validation is loud:
+// every refusal says which column, row and value, and why.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "fhc/model/types.h"
+#include "fhc/session/record.h"
+
+namespace fhc::ident {
+
+/// One robot's excitation data. u[k] is held over [t_k, t_k + period) and q[k] was read at
+/// t_k (simulate.h states the session convention).
+struct RobotSeries {
+  int robot = 0;                       ///< 0 = robot 1, 1 = robot 2
+  double period = 0.0;                 ///< [s] control period
+  double t0 = 0.0;                     ///< [s] session time of sample 0
+  std::vector<model::Vector2> q;       ///< measured joint angles [rad]
+  std::vector<model::Vector2> u;       ///< DAQ commands [V]
+  std::vector<model::Vector2> q_true;  ///< simulated true angles [rad]; empty without truth
+  std::size_t size() const { return q.size(); }
+  double duration() const { return period * static_cast<double>(q.size()); }
+};
+
+/// Shortest session fhc-fit accepts [s]: the inertias need several periods of the slowest
+/// mechanical mode (≈ 30 ms) in many postures, and the held-out validation needs its own.
+inline constexpr double kMinSessionSeconds = 4.0;
+
+/// Extract robot `robot` (0 or 1). Throws fhc::Error(kDataError) for fewer than
+/// kMinSessionSeconds of data, a non-finite angle or command (naming column, row and t),
+/// non-uniform or non-increasing time stamps. `with_truth` copies the true_ angles (the
+/// caller knows from the session metadata whether they exist).
+RobotSeries ExtractRobotSeries(std::span<const session::TickRecord> records, int robot,
+                               bool with_truth);
+
+/// Samples [begin, end) of a series.
+RobotSeries Slice(const RobotSeries& series, std::size_t begin, std::size_t end);
+
+}  // namespace fhc::ident

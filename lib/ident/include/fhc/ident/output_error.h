@@ -1,0 +1,115 @@
+// Output-error fit of one robot by multiple shooting (issue 7): the session is cut into
+// short segments; each segment k has its own initial state x_k = (q, q̇) and is simulated
+// with the logged commands on the model θ (simulate.h); the residuals are the differences
+// between simulated and measured angles, in units of the sensor noise σ_q:
+//   min_{θ, x_1..x_K}  Σ_k Σ_{i ∈ segment k} ρ(‖(q_sim,k(t_i; θ, x_k) − q_meas(t_i))/σ_q‖²)
+// Short segments keep the problem well conditioned (a joint driven by its back-EMF is an
+// integrator: over a long free run every small gain error turns into a drift) while each
+// segment still spans several mechanical time constants (≈ 30 ms), so its initial state is
+// forgotten and the dynamics decide the fit. The segments' end states are not tied to the
+// next segments' starts: the data tie them already, to within the noise.
+//
+// Ceres: one AutoDiffCostFunction per segment (parameter blocks θ [kNumParams] and x_k [4]),
+// Schur elimination of the x_k (DENSE_SCHUR), bounds from ParamTable(), fixed parameters
+// through a SubsetManifold, optional Huber loss, multi-threaded Jacobians. σ(θ) comes from
+// ceres::Covariance scaled by the residual variance s² = 2·cost/(m − n).
+#pragma once
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+
+#include "fhc/ident/data.h"
+#include "fhc/ident/equation_error.h"
+#include "fhc/ident/parameters.h"
+#include "fhc/ident/simulate.h"
+
+namespace fhc::ident {
+
+/// Residuals of one shooting segment: samples [begin, begin + length) of `data`.
+struct SegmentError {
+  SegmentError(const RobotSeries* data, std::size_t begin, std::size_t length,
+               const RobotStructure* structure, int substeps, double noise_sigma)
+      : data_(data),
+        begin_(begin),
+        length_(length),
+        structure_(structure),
+        substeps_(substeps),
+        inv_sigma_(1.0 / noise_sigma) {}
+
+  template <typename T>
+  bool operator()(const T* theta, const T* x0, T* residuals) const {
+    const model::RobotModelT<T> m = ToRobotModel(theta, *structure_);
+    JointState<T> x;
+    x.q = model::Vec2<T>(x0[0], x0[1]);
+    x.qd = model::Vec2<T>(x0[2], x0[3]);
+    for (std::size_t i = 0; i < length_; ++i) {
+      const model::Vector2& measured = data_->q[begin_ + i];
+      residuals[2 * i] = (x.q(0) - T(measured(0))) * T(inv_sigma_);
+      residuals[2 * i + 1] = (x.q(1) - T(measured(1))) * T(inv_sigma_);
+      if (i + 1 < length_) {
+        const model::Vector2& u = data_->u[begin_ + i];
+        StepJoints(m, model::Vec2<T>(T(u(0)), T(u(1))), data_->period, substeps_, x);
+      }
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const RobotSeries* data, std::size_t begin, std::size_t length,
+                                     const RobotStructure* structure, int substeps,
+                                     double noise_sigma) {
+    return new ceres::AutoDiffCostFunction<SegmentError, ceres::DYNAMIC, kNumParams, 4>(
+        new SegmentError(data, begin, length, structure, substeps, noise_sigma),
+        static_cast<int>(2 * length));
+  }
+
+ private:
+  const RobotSeries* data_;
+  std::size_t begin_;
+  std::size_t length_;
+  const RobotStructure* structure_;
+  int substeps_;
+  double inv_sigma_;
+};
+
+/// One Ceres iteration, for progress output.
+struct IterationReport {
+  int robot = 0;
+  int iteration = 0;
+  double cost = 0.0;
+  double gradient_norm = 0.0;
+};
+
+struct OutputErrorOptions {
+  double segment_seconds = 0.2;  ///< [s] shooting segment (≈ 7 mechanical time constants)
+  int substeps = 2;              ///< RK4 steps per control period (stiff Coulomb sign near 0)
+  int threads = 2;
+  int max_iterations = 50;
+  /// Huber loss scale in units of σ_q; 0 = plain least squares.
+  double huber = 0.0;
+  std::function<void(const IterationReport&)> progress;
+};
+
+struct OutputErrorResult {
+  ParamVector theta{};
+  ParamVector sigma{};  ///< 1σ; 0 for fixed parameters
+  Eigen::Matrix<double, kNumParams, kNumParams> correlation =
+      Eigen::Matrix<double, kNumParams, kNumParams>::Zero();
+  std::array<bool, kNumParams> at_bound{};
+  double residual_rms = 0.0;       ///< [rad] RMS of q_sim − q_meas over all segments
+  double residual_variance = 0.0;  ///< s² (dimensionless: residuals are in σ_q)
+  int iterations = 0;
+  bool converged = false;
+  bool covariance_ok = false;
+  std::string solver_report;  ///< Ceres' one-line summary
+};
+
+/// Fit θ starting from `initial` (the equation-error result), with the `fixed` parameters
+/// held at their `initial` values. `noise_sigma` [rad] is σ_q of the angle sensors.
+OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& structure,
+                                 const ParamVector& initial, const ParamMask& fixed,
+                                 double noise_sigma, const OutputErrorOptions& options = {});
+
+}  // namespace fhc::ident

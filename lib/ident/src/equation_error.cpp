@@ -1,0 +1,244 @@
+#include "fhc/ident/equation_error.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "fhc/core/status.h"
+#include "filter.h"
+
+namespace fhc::ident {
+namespace {
+
+// Linear unknowns θ' (equation_error.h).
+enum Lin : int {
+  kLP1,
+  kLP2,
+  kLP3,
+  kLJr2,
+  kLD1,
+  kLD2,
+  kLTc1,
+  kLTc2,
+  kLK1,
+  kLK2,
+  kLA1,
+  kLA2,
+  kNumLin
+};
+constexpr int LinD(int j) { return kLD1 + j; }
+constexpr int LinTc(int j) { return kLTc1 + j; }
+constexpr int LinK(int j) { return kLK1 + j; }
+constexpr int LinA(int j) { return kLA1 + j; }
+
+// Joint-side signals at the middle of hold interval k (from the filtered angles).
+struct Midpoint {
+  model::Vector2 q, qd, qdd, u;
+};
+
+}  // namespace
+
+EquationErrorResult FitEquationError(const RobotSeries& data, const RobotStructure& st,
+                                     const ParamVector& prior, const ParamMask& fixed,
+                                     const EquationErrorOptions& o) {
+  const std::size_t n = data.size();
+  const double h = data.period;
+  const double fs = 1.0 / h;
+  if (!(o.cutoff > 0.0 && o.cutoff < 0.5 * fs)) {
+    throw Error(ExitCode::kConfig, "equation error: cutoff must be in (0, " +
+                                       std::to_string(0.5 * fs) + ") Hz, got " +
+                                       std::to_string(o.cutoff));
+  }
+  std::array<std::vector<double>, 2> qf;
+  for (int j = 0; j < 2; ++j) {
+    std::vector<double> x(n);
+    for (std::size_t k = 0; k < n; ++k) x[k] = data.q[k](j);
+    qf[j] = internal::ZeroPhaseLowPass(x, o.cutoff, fs);
+  }
+  // Midpoints k = 1 .. n − 3 (index m = k − 1).
+  const std::size_t m = n - 3;
+  std::vector<Midpoint> mid(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::size_t k = i + 1;
+    for (int j = 0; j < 2; ++j) {
+      const std::vector<double>& f = qf[j];
+      mid[i].q(j) = 0.5 * (f[k] + f[k + 1]);
+      mid[i].qd(j) = (f[k + 1] - f[k]) / h;
+      mid[i].qdd(j) = (f[k + 2] - f[k + 1] - f[k] + f[k - 1]) / (2.0 * h * h);
+      mid[i].u(j) = data.u[k](j);
+    }
+  }
+  // Rows: away from the ends (filter edge effects) and with both amplifiers unsaturated.
+  std::array<double, 2> gain_nominal{}, u_linear{};
+  for (int j = 0; j < 2; ++j) {
+    gain_nominal[j] = prior[kGain1 + j];
+    const double amplifier = std::sqrt(prior[kGain1 + j] * st.resistance[j] / prior[kBackEmf1 + j]);
+    u_linear[j] = 0.98 * st.voltage_limit[j] / amplifier;
+  }
+  const auto edge = static_cast<std::size_t>(std::ceil(0.3 / h));
+  std::vector<std::size_t> rows;
+  for (std::size_t i = edge; i + edge < m; ++i) {
+    if (std::abs(mid[i].u(0)) < u_linear[0] && std::abs(mid[i].u(1)) < u_linear[1]) {
+      rows.push_back(i);
+    }
+  }
+  if (rows.size() < 100) {
+    throw Error(ExitCode::kDataError,
+                "equation error: only " + std::to_string(rows.size()) +
+                    " samples with unsaturated drives away from the ends; the amplifiers "
+                    "saturate (|u| >= " +
+                    std::to_string(u_linear[0]) + " V) most of the run");
+  }
+
+  std::array<double, 2> e{}, eta{1.0, 1.0};
+  EquationErrorResult result;
+  result.rows = rows.size();
+  const int passes = std::max(1, o.iterations);
+  for (int pass = 0; pass < passes; ++pass) {
+    const bool with_loss = pass > 0;
+    // col[j][l]: regressor of linear unknown l in joint j's equation, over all midpoints.
+    std::array<std::array<std::vector<double>, kNumLin>, 2> col;
+    for (auto& row : col)
+      for (auto& c : row) c.assign(m, 0.0);
+    for (std::size_t i = 0; i < m; ++i) {
+      const Midpoint& p = mid[i];
+      const double c2 = std::cos(p.q(1)), s2 = std::sin(p.q(1));
+      col[0][kLP1][i] = p.qdd(0);
+      col[0][kLP2][i] = p.qdd(0) + p.qdd(1);
+      col[0][kLP3][i] =
+          c2 * (2.0 * p.qdd(0) + p.qdd(1)) - s2 * (2.0 * p.qd(0) * p.qd(1) + p.qd(1) * p.qd(1));
+      col[1][kLP2][i] = p.qdd(0) + p.qdd(1);
+      col[1][kLP3][i] = c2 * p.qdd(0) + s2 * p.qd(0) * p.qd(0);
+      col[1][kLJr2][i] = p.qdd(1);
+      for (int j = 0; j < 2; ++j) {
+        col[j][LinD(j)][i] = p.qd(j);
+        col[j][LinTc(j)][i] = model::SmoothSign(p.qd(j), st.friction_smoothing[j]);
+        col[j][LinK(j)][i] = -p.u(j);
+        if (with_loss) {
+          const double drive = p.u(j) - e[j] * p.qd(j);  // ∝ motor current
+          const double regime =
+              (drive >= 0.0 ? 1.0 : -1.0) * model::SmoothSign(p.qd(j), st.speed_smoothing[j]);
+          col[j][LinA(j)][i] = regime * drive;
+        }
+      }
+    }
+    for (auto& row : col)
+      for (auto& c : row) c = internal::ZeroPhaseLowPass(c, o.cutoff, fs);
+
+    // Known linear unknowns go to the right-hand side.
+    std::array<std::optional<double>, kNumLin> known;
+    const std::pair<int, int> simple[] = {{kLP1, kP1},    {kLP2, kP2},        {kLP3, kP3},
+                                          {kLJr2, kJr2},  {kLTc1, kCoulomb1}, {kLTc2, kCoulomb2},
+                                          {kLK1, kGain1}, {kLK2, kGain2}};
+    for (const auto& [l, p] : simple) {
+      if (fixed[p]) known[l] = prior[p];
+    }
+    for (int j = 0; j < 2; ++j) {
+      if (!with_loss) {
+        known[LinA(j)] = 0.0;
+      } else if (fixed[kEfficiency1 + j]) {
+        const double loss = 1.0 - prior[kEfficiency1 + j];
+        if (known[LinK(j)]) {
+          known[LinA(j)] = loss * *known[LinK(j)];
+        } else {
+          for (int r = 0; r < 2; ++r)
+            for (std::size_t i = 0; i < m; ++i) col[r][LinK(j)][i] += loss * col[r][LinA(j)][i];
+          known[LinA(j)] = 0.0;
+        }
+      }
+    }
+    std::vector<int> free_cols;
+    for (int l = 0; l < kNumLin; ++l) {
+      if (!known[l]) free_cols.push_back(l);
+    }
+    const auto nrows = static_cast<Eigen::Index>(2 * rows.size());
+    const auto ncols = static_cast<Eigen::Index>(free_cols.size());
+    Eigen::MatrixXd a(nrows, ncols);
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(nrows);
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      for (int j = 0; j < 2; ++j) {
+        const auto row = static_cast<Eigen::Index>(2 * r + j);
+        const std::size_t i = rows[r];
+        const double w = 1.0 / gain_nominal[j];  // torque → volts
+        for (Eigen::Index c = 0; c < ncols; ++c) a(row, c) = w * col[j][free_cols[c]][i];
+        for (int l = 0; l < kNumLin; ++l) {
+          if (known[l] && *known[l] != 0.0) y(row) -= w * *known[l] * col[j][l][i];
+        }
+      }
+    }
+    // Column scaling to unit RMS, so the condition number measures excitation, not units.
+    Eigen::VectorXd scale(ncols);
+    for (Eigen::Index c = 0; c < ncols; ++c) {
+      scale(c) = a.col(c).norm() / std::sqrt(static_cast<double>(nrows));
+    }
+    double condition = std::numeric_limits<double>::infinity();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(ncols);
+    if ((scale.array() > 1e-12).all()) {
+      const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(as, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      const Eigen::VectorXd sv = svd.singularValues();
+      condition = sv(0) / sv(sv.size() - 1);
+      if (std::isfinite(condition)) x = svd.solve(y).cwiseQuotient(scale);
+    }
+    result.condition_number = condition;
+    if (!(condition <= o.max_condition)) {
+      std::ostringstream msg;
+      msg << "robot " << data.robot + 1
+          << ": the data cannot identify the dynamics (unidentifiable): the column-scaled "
+             "regressor has condition number "
+          << condition << " (limit " << o.max_condition << ")";
+      for (int j = 0; j < 2; ++j) {
+        double v2 = 0.0;
+        for (std::size_t i : rows) v2 += mid[i].qd(j) * mid[i].qd(j);
+        const double v_rms = std::sqrt(v2 / static_cast<double>(rows.size()));
+        msg << "; joint " << j + 1 << " speed RMS " << v_rms << " rad/s";
+      }
+      msg << ". Record an excitation session in which both joints move through their range "
+             "(configs/exercises/excitation.yaml)";
+      throw Error(ExitCode::kDataError, msg.str());
+    }
+    std::array<double, kNumLin> lin{};
+    for (int l = 0; l < kNumLin; ++l) lin[l] = known[l] ? *known[l] : 0.0;
+    for (Eigen::Index c = 0; c < ncols; ++c) lin[free_cols[c]] = x(c);
+    const Eigen::VectorXd res = a * x - y;
+    for (int j = 0; j < 2; ++j) {
+      double s = 0.0;
+      for (std::size_t r = 0; r < rows.size(); ++r)
+        s += res(static_cast<Eigen::Index>(2 * r + j)) * res(static_cast<Eigen::Index>(2 * r + j));
+      result.residual_rms[j] = std::sqrt(s / static_cast<double>(rows.size()));
+    }
+
+    ParamVector& th = result.theta;
+    th[kP1] = lin[kLP1];
+    th[kP2] = lin[kLP2];
+    th[kP3] = lin[kLP3];
+    th[kJr2] = lin[kLJr2];
+    for (int j = 0; j < 2; ++j) {
+      const double k = lin[LinK(j)];
+      th[kGain1 + j] = k;
+      th[kCoulomb1 + j] = lin[LinTc(j)];
+      if (fixed[kEfficiency1 + j]) {
+        eta[j] = prior[kEfficiency1 + j];
+      } else if (with_loss) {
+        eta[j] = 1.0 - lin[LinA(j)] / k;
+      }
+      th[kEfficiency1 + j] = eta[j];
+      const double damping = lin[LinD(j)];
+      if (fixed[kBackEmf1 + j]) {
+        e[j] = prior[kBackEmf1 + j];
+        th[kViscous1 + j] = fixed[kViscous1 + j] ? prior[kViscous1 + j] : damping - k * e[j];
+      } else {
+        th[kViscous1 + j] = prior[kViscous1 + j];
+        e[j] = (damping - th[kViscous1 + j]) / k;
+      }
+      th[kBackEmf1 + j] = e[j];
+    }
+  }
+  return result;
+}
+
+}  // namespace fhc::ident

@@ -1,0 +1,144 @@
+#include "fhc/ident/output_error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "fhc/core/status.h"
+#include "filter.h"
+
+namespace fhc::ident {
+namespace {
+
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  ProgressCallback(int robot, const std::function<void(const IterationReport&)>& f)
+      : robot_(robot), f_(f) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (f_) f_({robot_, s.iteration, s.cost, s.gradient_norm});
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  int robot_;
+  const std::function<void(const IterationReport&)>& f_;
+};
+
+}  // namespace
+
+OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& structure,
+                                 const ParamVector& initial, const ParamMask& fixed,
+                                 double noise_sigma, const OutputErrorOptions& o) {
+  const double h = data.period;
+  const auto seg = static_cast<std::size_t>(std::max(2.0, std::round(o.segment_seconds / h)));
+  if (data.size() < 2 * seg) {
+    throw Error(ExitCode::kDataError,
+                "output error: " + std::to_string(data.size()) + " samples make fewer than two " +
+                    std::to_string(o.segment_seconds) + " s shooting segments");
+  }
+  if (!(noise_sigma > 0.0)) {
+    throw Error(ExitCode::kConfig, "output error: sensor noise sigma must be > 0 rad, got " +
+                                       std::to_string(noise_sigma));
+  }
+  // Initial segment states: angles and speeds of the low-passed measurement (20 Hz: far
+  // above the excitation, far below the noise), central differences for the speed.
+  std::array<std::vector<double>, 2> qf;
+  for (int j = 0; j < 2; ++j) {
+    std::vector<double> x(data.size());
+    for (std::size_t k = 0; k < data.size(); ++k) x[k] = data.q[k](j);
+    qf[j] = internal::ZeroPhaseLowPass(x, 20.0, 1.0 / h);
+  }
+  const std::size_t count = data.size() / seg;
+  std::vector<std::array<double, 4>> states(count);
+  ParamVector theta = initial;
+  for (int p = 0; p < kNumParams; ++p) {
+    const ParamInfo& info = ParamTable()[p];
+    if (!fixed[p]) theta[p] = std::clamp(theta[p], info.lower, info.upper);
+  }
+
+  ceres::Problem problem;
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t b = k * seg;
+    const std::size_t len = (k + 1 == count) ? data.size() - b : seg;
+    for (int j = 0; j < 2; ++j) {
+      states[k][j] = qf[j][b];
+      const std::size_t lo = b == 0 ? 0 : b - 1;
+      const std::size_t hi = std::min(data.size() - 1, b + 1);
+      states[k][2 + j] = (qf[j][hi] - qf[j][lo]) / (h * static_cast<double>(hi - lo));
+    }
+    ceres::LossFunction* loss = o.huber > 0.0 ? new ceres::HuberLoss(o.huber) : nullptr;
+    problem.AddResidualBlock(
+        SegmentError::Create(&data, b, len, &structure, o.substeps, noise_sigma), loss,
+        theta.data(), states[k].data());
+  }
+  std::vector<int> fixed_indices;
+  for (int p = 0; p < kNumParams; ++p) {
+    if (fixed[p]) fixed_indices.push_back(p);
+  }
+  if (static_cast<int>(fixed_indices.size()) == kNumParams) {
+    problem.SetParameterBlockConstant(theta.data());
+  } else if (!fixed_indices.empty()) {
+    problem.SetManifold(theta.data(), new ceres::SubsetManifold(kNumParams, fixed_indices));
+  }
+  for (int p = 0; p < kNumParams; ++p) {
+    if (fixed[p]) continue;
+    problem.SetParameterLowerBound(theta.data(), p, ParamTable()[p].lower);
+    problem.SetParameterUpperBound(theta.data(), p, ParamTable()[p].upper);
+  }
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.num_threads = std::max(1, o.threads);
+  so.max_num_iterations = o.max_iterations;
+  so.function_tolerance = 1e-8;
+  so.parameter_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  ProgressCallback callback(data.robot, o.progress);
+  so.callbacks.push_back(&callback);
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+
+  OutputErrorResult r;
+  r.theta = theta;
+  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.solver_report = summary.BriefReport();
+  const double m = static_cast<double>(summary.num_residuals_reduced);
+  const double n = static_cast<double>(summary.num_effective_parameters_reduced);
+  r.residual_variance = 2.0 * summary.final_cost / std::max(1.0, m - n);
+  r.residual_rms = std::sqrt(2.0 * summary.final_cost / std::max(1.0, m)) * noise_sigma;
+  for (int p = 0; p < kNumParams; ++p) {
+    if (fixed[p]) continue;
+    const ParamInfo& info = ParamTable()[p];
+    const double span = info.upper - info.lower;
+    r.at_bound[p] = theta[p] - info.lower <= 1e-6 * span || info.upper - theta[p] <= 1e-6 * span;
+  }
+
+  ceres::Covariance::Options co;
+  co.num_threads = so.num_threads;
+  // Sparse QR of the whole Jacobian (θ and every segment state): DENSE_SVD would be cubic
+  // in the hundreds of segment-state columns. A rank-deficient Jacobian makes Compute fail,
+  // reported as covariance_ok = false.
+  co.algorithm_type = ceres::SPARSE_QR;
+  ceres::Covariance covariance(co);
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {theta.data(), theta.data()}};
+  if (covariance.Compute(blocks, &problem)) {
+    Eigen::Matrix<double, kNumParams, kNumParams, Eigen::RowMajor> c;
+    covariance.GetCovarianceBlock(theta.data(), theta.data(), c.data());
+    c *= r.residual_variance;
+    for (int p = 0; p < kNumParams; ++p)
+      r.sigma[p] = fixed[p] ? 0.0 : std::sqrt(std::max(0.0, c(p, p)));
+    for (int a = 0; a < kNumParams; ++a) {
+      for (int b = 0; b < kNumParams; ++b) {
+        const double d = r.sigma[a] * r.sigma[b];
+        r.correlation(a, b) = d > 0.0 ? c(a, b) / d : (a == b ? 1.0 : 0.0);
+      }
+    }
+    r.covariance_ok = true;
+  }
+  return r;
+}
+
+}  // namespace fhc::ident
