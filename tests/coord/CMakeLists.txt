@@ -1,5 +1,3 @@
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(FUZZYLITE REQUIRED IMPORTED_TARGET fuzzylite)
 fhc_add_test(fhc_coord_tests
   SOURCES coord_test.cpp fuzzy_coordinator_test.cpp ../fuzzy/allocation_counter.cpp
   DEPS fhc::coord Ceres::ceres PkgConfig::FUZZYLITE)

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
 
 #include "fhc/fuzzy/membership.h"
 #include "fhc/fuzzy/scalar.h"
@@ -90,10 +91,10 @@ T ExactCentroid(const std::array<MembershipFunction<T>, K>& terms, int num_terms
     if (mf.HasLeftEdge()) {
       add(p[0]);
       add(p[1]);
-      if (clipped) add(p[0] + alpha[i] * (p[1] - p[0]));
+      if (clipped) add(p[0] + alpha[i] * (p[1] - p[0]));  // mu = alpha on the rising edge
     }
     if (mf.HasRightEdge()) {
-      add(p[2]);
+      if (mf.kind != MembershipKind::kTriangle) add(p[2]);  // a triangle's p[2] is p[1]
       add(p[3]);
       if (clipped) add(p[3] - alpha[i] * (p[3] - p[2]));
     }
@@ -101,13 +102,11 @@ T ExactCentroid(const std::array<MembershipFunction<T>, K>& terms, int num_terms
   internal::SortPrefix(x, nx);
 
   const T centre = (minimum + maximum) * T(0.5);
-  // Inverse edge widths, once per fired term (the sweep evaluates edges many times).
-  std::array<T, K> inv_rise{};
-  std::array<T, K> inv_fall{};
+  std::array<T, K> inv_rise;
+  std::array<T, K> inv_fall;
   for (int i = 0; i < na; ++i) {
-    const MembershipFunction<T>& mf = terms[active[i]];
-    if (mf.HasLeftEdge()) inv_rise[i] = T(1) / (mf.p[1] - mf.p[0]);
-    if (mf.HasRightEdge()) inv_fall[i] = T(1) / (mf.p[3] - mf.p[2]);
+    inv_rise[i] = terms[active[i]].inverse_width[0];
+    inv_fall[i] = terms[active[i]].inverse_width[1];
   }
   // On each interval every clipped term is one linear piece; it is chosen at the interval's
   // midpoint and then evaluated at both ends. Evaluating the clipped function at the ends
@@ -117,22 +116,40 @@ T ExactCentroid(const std::array<MembershipFunction<T>, K>& terms, int num_terms
   std::array<T, K> v0{};
   std::array<T, K> v1{};
   internal::AreaMoment<T> sum;
+  // Plain floating point has no derivatives to get wrong, so there each clipped term is
+  // evaluated once per breakpoint and shared by the two intervals meeting there (same values).
+  constexpr bool kShareEnds = std::is_floating_point_v<T>;
+  auto clipped_at = [&](int i, const T& at) noexcept {
+    const auto& p = terms[active[i]].p;
+    if (at <= p[0] || p[3] <= at) return T(0);
+    if (at < p[1]) return Min(alpha[i], T((at - p[0]) * inv_rise[i]));
+    if (p[2] < at) return Min(alpha[i], T((p[3] - at) * inv_fall[i]));
+    return alpha[i];
+  };
+  if constexpr (kShareEnds) {
+    for (int i = 0; i < na; ++i) v1[i] = clipped_at(i, x[0]);
+  }
   for (int j = 1; j < nx; ++j) {
     const T& xa = x[j - 1];
     const T& xb = x[j];
-    const T mid = (xa + xb) * T(0.5);
-    for (int i = 0; i < na; ++i) {
-      const auto& p = terms[active[i]].p;
-      if (mid <= p[0] || p[3] <= mid) {
-        v0[i] = v1[i] = T(0);
-      } else if (mid < p[1] && (mid - p[0]) * inv_rise[i] < alpha[i]) {
-        v0[i] = (xa - p[0]) * inv_rise[i];
-        v1[i] = (xb - p[0]) * inv_rise[i];
-      } else if (p[2] < mid && (p[3] - mid) * inv_fall[i] < alpha[i]) {
-        v0[i] = (p[3] - xa) * inv_fall[i];
-        v1[i] = (p[3] - xb) * inv_fall[i];
-      } else {
-        v0[i] = v1[i] = alpha[i];
+    if constexpr (kShareEnds) {
+      v0 = v1;
+      for (int i = 0; i < na; ++i) v1[i] = clipped_at(i, xb);
+    } else {
+      const T mid = (xa + xb) * T(0.5);
+      for (int i = 0; i < na; ++i) {
+        const auto& p = terms[active[i]].p;
+        if (mid <= p[0] || p[3] <= mid) {
+          v0[i] = v1[i] = T(0);
+        } else if (mid < p[1] && (mid - p[0]) * inv_rise[i] < alpha[i]) {
+          v0[i] = (xa - p[0]) * inv_rise[i];
+          v1[i] = (xb - p[0]) * inv_rise[i];
+        } else if (p[2] < mid && (p[3] - mid) * inv_fall[i] < alpha[i]) {
+          v0[i] = (p[3] - xa) * inv_fall[i];
+          v1[i] = (p[3] - xb) * inv_fall[i];
+        } else {
+          v0[i] = v1[i] = alpha[i];
+        }
       }
     }
     // Zero-length intervals (coincident breakpoints) add no area but are kept: with Jets
@@ -140,8 +157,18 @@ T ExactCentroid(const std::array<MembershipFunction<T>, K>& terms, int num_terms
     // derivative contribution (the pieces must tile the range in derivative too).
     const T u0 = xa - centre;
     const T u1 = xb - centre;
-    if (na == 1) {
-      sum.AddPiece(u0, v0[0], u1, v1[0]);
+    // Lines that are 0 at both ends cannot be on top of the envelope (all lines are >= 0).
+    int lit = 0;
+    int last = 0;
+    for (int i = 0; i < na; ++i) {
+      if (T(0) < v0[i] || T(0) < v1[i]) {
+        ++lit;
+        last = i;
+      }
+    }
+    if (lit == 0) continue;
+    if (lit == 1) {
+      sum.AddPiece(u0, v0[last], u1, v1[last]);
       continue;
     }
     // The aggregate is the upper envelope of these lines; where two of them swap order it

@@ -64,6 +64,13 @@ template <EngineCapacity C>
 struct CompiledRule {
   std::array<std::int8_t, C.inputs> antecedent{};   ///< term index per input, or kNoTerm
   std::array<std::int8_t, C.outputs> consequent{};  ///< term index per output, or kNoTerm
+  // The same, packed for Fire(): indices into the flattened membership table
+  // (input * C.terms + term) and (output, term) pairs, without the don't-cares.
+  std::int8_t num_antecedents = 0;
+  std::int8_t num_consequents = 0;
+  std::array<std::uint8_t, C.inputs> membership_index{};
+  std::array<std::int8_t, C.outputs> consequent_output{};
+  std::array<std::int8_t, C.outputs> consequent_term{};
 };
 
 /// Names of an engine, its variables and their terms (same order as the compiled data).
@@ -79,7 +86,9 @@ template <typename T, EngineCapacity C>
 class Engine {
  public:
   static_assert(C.inputs > 0 && C.outputs > 0 && C.terms > 0 && C.rules > 0);
-  static_assert(C.terms <= 127, "term indices are stored as int8");
+  static_assert(C.terms <= 127 && C.inputs <= 127 && C.outputs <= 127,
+                "indices are stored as int8");
+  static_assert(C.inputs * C.terms <= 255, "membership table indices are stored as uint8");
   static constexpr EngineCapacity kCapacity = C;
   using Variable = CompiledVariable<T, C.terms>;
   using Rule = CompiledRule<C>;
@@ -90,23 +99,22 @@ class Engine {
 
   /// Clip level alpha_{o,k} of every output term (entries past num_terms are 0).
   ClipLevels Fire(const Inputs& x) const noexcept {
-    std::array<TermLevels, C.inputs> mu;
+    std::array<T, C.inputs * C.terms> mu;
     for (int i = 0; i < num_inputs_; ++i) {
       const Variable& v = inputs_[i];
-      for (int t = 0; t < v.num_terms; ++t) mu[i][t] = v.terms[t](x[i]);
+      for (int t = 0; t < v.num_terms; ++t) mu[i * C.terms + t] = v.terms[t](x[i]);
     }
     ClipLevels clip;
     for (int o = 0; o < num_outputs_; ++o) clip[o].fill(T(0));
     for (int r = 0; r < num_rules_; ++r) {
       const Rule& rule = rules_[r];
-      T w = T(1);
-      for (int i = 0; i < num_inputs_; ++i) {
-        if (rule.antecedent[i] != kNoTerm) w = Min(w, mu[i][rule.antecedent[i]]);
-      }
+      T w = mu[rule.membership_index[0]];
+      if (!(T(0) < w)) continue;  // most rules die on their first antecedent
+      for (int j = 1; j < rule.num_antecedents; ++j) w = Min(w, mu[rule.membership_index[j]]);
       if (!(T(0) < w)) continue;
-      for (int o = 0; o < num_outputs_; ++o) {
-        const int k = rule.consequent[o];
-        if (k != kNoTerm) clip[o][k] = Max(clip[o][k], w);
+      for (int j = 0; j < rule.num_consequents; ++j) {
+        T& level = clip[rule.consequent_output[j]][rule.consequent_term[j]];
+        level = Max(level, w);
       }
     }
     return clip;

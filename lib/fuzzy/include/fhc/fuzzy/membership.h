@@ -30,12 +30,30 @@ struct MembershipFunction {
   /// Canonical parameters: trapezoid vertices (a, b, c, d) for the piecewise-linear kinds,
   /// (mean, sigma, -, -) for the Gaussian.
   std::array<T, 4> p{};
+  /// Derived: 1/(b - a) and 1/(d - c) for finite edges (0 for open shoulders), 1/sigma for the
+  /// Gaussian, so evaluation multiplies instead of dividing. Set by Make(); Build() re-derives
+  /// it, so edit p only on an EngineSpec.
+  std::array<T, 2> inverse_width{};
 
+  static MembershipFunction Make(MembershipKind kind, const std::array<T, 4>& p) {
+    MembershipFunction mf{kind, p, {T(0), T(0)}};
+    if (kind == MembershipKind::kGaussian) {
+      mf.inverse_width[0] = T(1) / p[1];
+    } else {
+      if (-kInfinity < ScalarValue(p[0]) && ScalarValue(p[0]) < ScalarValue(p[1])) {
+        mf.inverse_width[0] = T(1) / (p[1] - p[0]);
+      }
+      if (ScalarValue(p[3]) < kInfinity && ScalarValue(p[2]) < ScalarValue(p[3])) {
+        mf.inverse_width[1] = T(1) / (p[3] - p[2]);
+      }
+    }
+    return mf;
+  }
   static MembershipFunction Triangle(const T& a, const T& b, const T& c) {
-    return {MembershipKind::kTriangle, {a, b, b, c}};
+    return Make(MembershipKind::kTriangle, {a, b, b, c});
   }
   static MembershipFunction Trapezoid(const T& a, const T& b, const T& c, const T& d) {
-    return {MembershipKind::kTrapezoid, {a, b, c, d}};
+    return Make(MembershipKind::kTrapezoid, {a, b, c, d});
   }
   /// mu = 1 for x <= c, falling to 0 at d (fuzzylite: Trapezoid -inf -inf c d).
   static MembershipFunction LeftShoulder(const T& c, const T& d) {
@@ -48,12 +66,12 @@ struct MembershipFunction {
   /// fuzzylite's Ramp: 0 at `start`, 1 at `end` and beyond; falling when end < start.
   static MembershipFunction Ramp(const T& start, const T& end) {
     if (ScalarValue(start) <= ScalarValue(end)) {
-      return {MembershipKind::kRamp, {start, end, T(kInfinity), T(kInfinity)}};
+      return Make(MembershipKind::kRamp, {start, end, T(kInfinity), T(kInfinity)});
     }
-    return {MembershipKind::kRamp, {T(-kInfinity), T(-kInfinity), end, start}};
+    return Make(MembershipKind::kRamp, {T(-kInfinity), T(-kInfinity), end, start});
   }
   static MembershipFunction Gaussian(const T& mean, const T& sigma) {
-    return {MembershipKind::kGaussian, {mean, sigma, T(0), T(0)}};
+    return Make(MembershipKind::kGaussian, {mean, sigma, T(0), T(0)});
   }
 
   bool IsPiecewiseLinear() const noexcept { return kind != MembershipKind::kGaussian; }
@@ -69,7 +87,7 @@ struct MembershipFunction {
   T operator()(const T& x) const noexcept {
     if (kind == MembershipKind::kGaussian) {
       using std::exp;
-      const T z = (x - p[0]) / p[1];
+      const T z = (x - p[0]) * inverse_width[0];
       return exp(T(-0.5) * z * z);
     }
     const T& a = p[0];
@@ -77,15 +95,15 @@ struct MembershipFunction {
     const T& c = p[2];
     const T& d = p[3];
     if (x <= a || d <= x) return T(0);
-    if (x < b) return (x - a) / (b - a);
+    if (x < b) return (x - a) * inverse_width[0];
     if (x <= c) return T(1);
-    return (d - x) / (d - c);
+    return (d - x) * inverse_width[1];
   }
 
   /// The same function with the parameters converted to another scalar type.
   template <typename U>
   MembershipFunction<U> Cast() const {
-    return {kind, {U(p[0]), U(p[1]), U(p[2]), U(p[3])}};
+    return MembershipFunction<U>::Make(kind, {U(p[0]), U(p[1]), U(p[2]), U(p[3])});
   }
 };
 

@@ -166,7 +166,9 @@ CompiledVariable<T, kMaxTerms> CompileVariable(const VariableSpec<T>& v) {
   out.minimum = v.minimum;
   out.maximum = v.maximum;
   out.num_terms = static_cast<int>(v.terms.size());
-  for (std::size_t t = 0; t < v.terms.size(); ++t) out.terms[t] = v.terms[t].mf;
+  for (std::size_t t = 0; t < v.terms.size(); ++t) {
+    out.terms[t] = MembershipFunction<T>::Make(v.terms[t].mf.kind, v.terms[t].mf.p);
+  }
   out.default_value = v.default_value;
   out.defuzzifier = v.defuzzifier;
   out.resolution = v.resolution;
@@ -259,6 +261,16 @@ Engine<T, C> Build(const EngineSpec<T>& spec) {
     for (const Clause& c : rule.consequent) {
       resolve(spec.outputs, c, where, "output", compiled.consequent);
     }
+    for (int i = 0; i < engine.num_inputs_; ++i) {
+      if (compiled.antecedent[i] == kNoTerm) continue;
+      compiled.membership_index[compiled.num_antecedents++] =
+          static_cast<std::uint8_t>(i * C.terms + compiled.antecedent[i]);
+    }
+    for (int o = 0; o < engine.num_outputs_; ++o) {
+      if (compiled.consequent[o] == kNoTerm) continue;
+      compiled.consequent_output[compiled.num_consequents] = static_cast<std::int8_t>(o);
+      compiled.consequent_term[compiled.num_consequents++] = compiled.consequent[o];
+    }
   }
   return engine;
 }
@@ -325,9 +337,9 @@ EngineSpec<double> Describe(const Engine<T, C>& engine) {
     out.minimum = ScalarValue(v.minimum);
     out.maximum = ScalarValue(v.maximum);
     for (int t = 0; t < v.num_terms; ++t) {
-      MembershipFunction<double> mf{v.terms[t].kind, {}};
-      for (int k = 0; k < 4; ++k) mf.p[k] = ScalarValue(v.terms[t].p[k]);
-      out.terms.push_back({term_names[t], mf});
+      std::array<double, 4> p{};
+      for (int k = 0; k < 4; ++k) p[k] = ScalarValue(v.terms[t].p[k]);
+      out.terms.push_back({term_names[t], MembershipFunction<double>::Make(v.terms[t].kind, p)});
     }
     out.default_value = ScalarValue(v.default_value);
     out.defuzzifier = v.defuzzifier;
