@@ -1,1 +1,3 @@
 # One thin main per tool (added as their issues land).
+fhc_add_app(fhc-plot SOURCES fhc-plot.cpp DEPS fhc::plot fhc::cli)
+fhc_add_app(fhc-replay SOURCES fhc-replay.cpp DEPS fhc::replay fhc::cli)

@@ -3,3 +3,8 @@ find_package(EXPAT REQUIRED)
 fhc_add_test(fhc_plot_tests
   SOURCES ticks_test.cpp decimate_test.cpp render_test.cpp builders_test.cpp
   DEPS fhc::plot EXPAT::EXPAT opencv_imgcodecs)
+# Figure sets and the fhc-plot command, end to end through the binary.
+fhc_add_test(fhc_plot_sets_tests SOURCES figure_sets_test.cpp
+  DEPS fhc::plot fhc::session EXPAT::EXPAT opencv_imgcodecs)
+target_compile_definitions(fhc_plot_sets_tests PRIVATE FHC_PLOT_BINARY="$<TARGET_FILE:fhc-plot>")
+add_dependencies(fhc_plot_sets_tests fhc-plot)

@@ -1,0 +1,938 @@
+#include "fhc/plot/figure_sets.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+#include "fhc/coord/fuzzy_coordinator.h"
+#include "fhc/core/status.h"
+#include "fhc/core/units.h"
+#include "fhc/plot/builders.h"
+#include "fhc/plot/ticks.h"
+#include "fhc/session/config.h"
+
+namespace fhc::plot {
+
+// ---------------------------------------------------------------------------------------
+// The coordinator section as a config struct, so its numbers go through the session
+// binder (units such as "3 mm", ranges, messages naming the key). Only the keys below are
+// bound; whatever else the capture tool keeps in the section is not plot's business.
+namespace internal {
+struct CoordinatorFields {
+  coord::CoordinatorParams<double> p;
+};
+template <class V>
+void Visit(V& v, CoordinatorFields& c) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  using session::kOptional;
+  using session::Range;
+  using session::Unit;
+  v.Field("epsilon", c.p.epsilon, Unit("m"), Range(0, kInf), kOptional, "tolerance ε");
+  v.Field("release_ratio", c.p.release_ratio, Unit("1"), Range(0, 1), kOptional, "h");
+  v.Field("zero_band", c.p.zero_band, Unit("m"), Range(0, kInf), kOptional, "δ");
+  v.Field("error_slope", c.p.error_slope, Unit("m"), Range(0, kInf), kOptional, "s");
+  v.Field("band_slope", c.p.band_slope, Unit("m"), Range(0, kInf), kOptional, "w");
+  v.Field("r_max", c.p.r_max, Unit("m"), Range(0, kInf), kOptional, "R_max");
+  v.Field("output_width", c.p.output_width, Unit("m"), Range(0, kInf), kOptional, "W");
+}
+constexpr std::array<std::string_view, 7> kCoordinatorKeys = {
+    "epsilon", "release_ratio", "zero_band", "error_slope", "band_slope", "r_max", "output_width"};
+}  // namespace internal
+
+namespace {
+
+using session::Session;
+using session::TickRecord;
+
+constexpr const char* kAxisName[2] = {"X", "Y"};
+constexpr const char* kAxisLower[2] = {"x", "y"};
+// Subscript digits for e₁, e₂, R₁, R₂, q₁, q₂.
+constexpr const char* kSub[3] = {"\u2080", "\u2081", "\u2082"};
+
+std::string Fmt(double v, const char* format = "%g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+bool Contains(std::string_view haystack, std::string_view needle) {
+  std::string h(haystack);
+  std::transform(h.begin(), h.end(), h.begin(), [](unsigned char c) { return std::tolower(c); });
+  return h.find(needle) != std::string::npos;
+}
+
+// A scalar as a number in SI seconds/metres: plain numbers, or "<number> s" / "<number> ms".
+std::optional<double> ScalarNumber(const YAML::Node& node) {
+  if (!node.IsDefined() || !node.IsScalar()) return std::nullopt;
+  const std::string text = node.Scalar();
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str()) return std::nullopt;
+  std::string rest(end);
+  rest.erase(std::remove(rest.begin(), rest.end(), ' '), rest.end());
+  if (rest.empty() || rest == "s" || rest == "m") return v;
+  if (rest == "ms" || rest == "mm") return v * 1e-3;
+  return std::nullopt;
+}
+
+struct CoordinatorHit {
+  YAML::Node section;
+  YAML::Node parent;
+};
+
+// Depth first, document order: the first mapping with an `epsilon` scalar under a key that
+// names the coordinator.
+bool FindCoordinator(const YAML::Node& node, const YAML::Node& parent, bool under_coord,
+                     CoordinatorHit& hit) {
+  if (node.IsMap()) {
+    if (under_coord && node["epsilon"].IsDefined() && node["epsilon"].IsScalar()) {
+      hit.section.reset(node);
+      hit.parent.reset(parent);
+      return true;
+    }
+    for (const auto& kv : node) {
+      const std::string key = kv.first.as<std::string>("");
+      if (FindCoordinator(kv.second, node, under_coord || Contains(key, "coord"), hit)) return true;
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) {
+      if (FindCoordinator(item, parent, under_coord, hit)) return true;
+    }
+  }
+  return false;
+}
+
+YAML::Node FindKey(const YAML::Node& node, std::string_view key) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      if (kv.first.as<std::string>("") == key) return kv.second;
+    }
+    for (const auto& kv : node) {
+      YAML::Node found = FindKey(kv.second, key);
+      if (found.IsDefined()) return found;
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) {
+      YAML::Node found = FindKey(item, key);
+      if (found.IsDefined()) return found;
+    }
+  }
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
+void CollectLoadEvents(const YAML::Node& node, std::vector<double>& times) {
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      if (kv.first.as<std::string>("") == "load_events" && kv.second.IsSequence()) {
+        for (const auto& event : kv.second) {
+          if (!event.IsMap()) continue;
+          std::optional<double> t = ScalarNumber(event["time"]);
+          if (!t) t = ScalarNumber(event["t"]);
+          if (t && std::isfinite(*t)) times.push_back(*t);
+        }
+      } else {
+        CollectLoadEvents(kv.second, times);
+      }
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) CollectLoadEvents(item, times);
+  }
+}
+
+double Period(const Session& s) { return 1.0 / s.metadata.rate_hz; }
+
+template <class F>
+std::vector<double> Column(const Session& s, F f) {
+  std::vector<double> out;
+  out.reserve(s.records.size());
+  for (const TickRecord& r : s.records) out.push_back(static_cast<double>(f(r)));
+  return out;
+}
+
+std::vector<double> Times(const Session& s) {
+  return Column(s, [](const TickRecord& r) { return r.t; });
+}
+
+// Eq. 1: e_i = x_i − x_i^d against the taught trajectory (not the shifted reference).
+std::vector<double> TrackingError(const Session& s, int robot, int axis) {
+  return Column(s, [robot, axis](const TickRecord& r) {
+    const auto& rr = r.robot[static_cast<std::size_t>(robot)];
+    return rr.x[static_cast<std::size_t>(axis)] - rr.xd[static_cast<std::size_t>(axis)];
+  });
+}
+
+std::string RobotError(int robot) { return std::string("e") + kSub[robot + 1]; }
+
+std::string Name(const Session& s) {
+  const std::string n = s.dir.filename().string();
+  return n.empty() ? s.dir.parent_path().filename().string() : n;
+}
+
+// One y range for panels that are to be compared: the finite data and bands of all of them
+// with the layout's 4 % headroom, out to nice ticks, set as explicit limits on each.
+void ShareY(const std::vector<Panel*>& panels) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  for (const Panel* p : panels) {
+    const double x_lo = p->x.min.value_or(-std::numeric_limits<double>::infinity());
+    const double x_hi = p->x.max.value_or(std::numeric_limits<double>::infinity());
+    for (const Series& s : p->series) {
+      for (std::size_t i = 0; i < s.y.size(); ++i) {
+        if (!std::isfinite(s.y[i]) || !(s.x[i] >= x_lo && s.x[i] <= x_hi)) continue;
+        lo = std::min(lo, s.y[i]);
+        hi = std::max(hi, s.y[i]);
+      }
+    }
+    for (const HorizontalBand& b : p->bands) {
+      lo = std::min({lo, b.y_low, b.y_high});
+      hi = std::max({hi, b.y_low, b.y_high});
+    }
+  }
+  if (!(lo <= hi)) return;  // nothing finite: each panel says "no data"
+  const double span = hi - lo;
+  const TickSet t = ComputeTicks(lo - 0.04 * span, hi + 0.04 * span, 9, true);
+  for (Panel* p : panels) {
+    p->y.min = t.lo;
+    p->y.max = t.hi;
+  }
+}
+
+void AddSessionWarnings(const Session& s, const std::string& role, std::vector<std::string>& w) {
+  const std::string who = role.empty() ? Name(s) : role + " " + Name(s);
+  for (const std::string& m : s.warnings) w.push_back(who + ": " + m);
+  if (s.metadata.status == session::SessionStatus::kSafetyStop)
+    w.push_back(who + ": the run ended in a safety stop");
+  if (s.metadata.status == session::SessionStatus::kInterrupted)
+    w.push_back(who + ": the run was interrupted");
+  if (s.records.empty()) w.push_back(who + ": has no samples; its figures show \"no data\"");
+}
+
+bool EverEngaged(const Session& s) {
+  return std::any_of(s.records.begin(), s.records.end(), [](const TickRecord& r) {
+    return r.coord.engaged[0] != 0 || r.coord.engaged[1] != 0;
+  });
+}
+
+Figure ConnectionError(const Session& s, std::optional<double> epsilon_m,
+                       std::span<const double> load, const std::string& title) {
+  const std::vector<double> t = Times(s);
+  const std::vector<double> ex = Column(s, [](const TickRecord& r) { return r.coord.e_a[0]; });
+  const std::vector<double> ey = Column(s, [](const TickRecord& r) { return r.coord.e_a[1]; });
+  Figure f = ConnectionErrorFigure(t, ex, ey, epsilon_m.value_or(0.0), load, title);
+  if (!epsilon_m) {
+    for (Panel& p : f.panels) p.bands.clear();
+  }
+  return f;
+}
+
+Figure Compensation(const Session& s, std::span<const double> load, const std::string& title) {
+  const std::vector<double> t = Times(s);
+  std::array<std::vector<double>, 2> r1, r2, engaged;
+  std::vector<CompensationAxis> axes;
+  for (int a = 0; a < 2; ++a) {
+    r1[a] = Column(s, [a](const TickRecord& r) { return r.coord.r1[a]; });
+    r2[a] = Column(s, [a](const TickRecord& r) { return r.coord.r2[a]; });
+    engaged[a] = Column(s, [a](const TickRecord& r) { return r.coord.engaged[a]; });
+  }
+  for (int a = 0; a < 2; ++a) axes.push_back({kAxisLower[a], r1[a], r2[a], engaged[a]});
+  return CompensationFigure(t, axes, load, title);
+}
+
+// Where two sessions of one "without vs with" comparison disagree about the experiment.
+void CheckSameExperiment(const Session& without, const Session& with,
+                         std::span<const double> load_without, std::span<const double> load_with,
+                         bool allow_mismatch, std::vector<std::string>& warnings) {
+  const double rate0 = without.metadata.rate_hz, rate1 = with.metadata.rate_hz;
+  if (std::abs(rate0 - rate1) > 1e-9 * std::max(rate0, rate1)) {
+    throw Error(ExitCode::kDataError, "the sessions ran at different control rates: --without " +
+                                          Name(without) + " at " + Fmt(rate0) + " Hz, --with " +
+                                          Name(with) + " at " + Fmt(rate1) + " Hz");
+  }
+  std::vector<std::string> mismatches;
+  const YAML::Node ex0 = FindKey(without.metadata.config, "exercise");
+  const YAML::Node ex1 = FindKey(with.metadata.config, "exercise");
+  if (ex0.IsDefined() && ex1.IsDefined()) {
+    const std::string diff = session::FirstDifference(ex0, ex1);
+    if (!diff.empty()) mismatches.push_back("their configs differ at exercise." + diff);
+  }
+  // The taught trajectories must agree sample by sample: both runs read x^d from the same
+  // exercise at the same rate. 1 µm is far above CSV round-trip error (exact) and far below
+  // anything a figure in mm could show.
+  constexpr double kTrajectoryTolerance = 1e-6;
+  const std::size_t n = std::min(without.records.size(), with.records.size());
+  for (std::size_t i = 0; i < n && mismatches.empty(); ++i) {
+    for (int r = 0; r < 2; ++r) {
+      for (int a = 0; a < 2; ++a) {
+        const double d0 = without.records[i].robot[r].xd[a];
+        const double d1 = with.records[i].robot[r].xd[a];
+        if (std::abs(d0 - d1) > kTrajectoryTolerance) {
+          mismatches.push_back("their taught trajectories differ: robot " + std::to_string(r + 1) +
+                               " " + kAxisLower[a] + "_d is " + Fmt(MToMm(d0), "%.3f") + " mm vs " +
+                               Fmt(MToMm(d1), "%.3f") +
+                               " mm at t = " + Fmt(without.records[i].t, "%.3f") + " s");
+          break;
+        }
+      }
+      if (!mismatches.empty()) break;
+    }
+  }
+  const double tol = 0.5 * Period(with);
+  bool same_load = load_without.size() == load_with.size();
+  for (std::size_t i = 0; same_load && i < load_without.size(); ++i)
+    same_load = std::abs(load_without[i] - load_with[i]) <= tol;
+  if (!same_load) {
+    auto list = [](std::span<const double> v) {
+      std::string s;
+      for (double t : v) s += (s.empty() ? "" : ", ") + Fmt(t) + " s";
+      return s.empty() ? std::string("none") : s;
+    };
+    mismatches.push_back("their load changes differ (" + list(load_without) + " vs " +
+                         list(load_with) + ")");
+  }
+  for (const std::string& m : mismatches) {
+    const std::string msg = "--without " + Name(without) + " and --with " + Name(with) +
+                            " are not the same experiment: " + m;
+    if (!allow_mismatch) {
+      throw Error(ExitCode::kDataError, msg + " (--allow-mismatch plots them anyway)");
+    }
+    warnings.push_back(msg);
+  }
+  if (!without.records.empty() && !with.records.empty()) {
+    const double d0 = without.records.back().t, d1 = with.records.back().t;
+    if (std::abs(d0 - d1) > 1.5 * Period(with)) {
+      warnings.push_back("the sessions have different durations (" + Fmt(d0, "%.3f") + " s vs " +
+                         Fmt(d1, "%.3f") + " s); each run is drawn over its own samples");
+    }
+  }
+  if (load_without.empty() && load_with.empty()) {
+    warnings.push_back(
+        "neither session has a load change (no load_change event, no load_events "
+        "in the config): the figures carry no load-change marker");
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+
+YAML::Node FindCoordinatorSection(const YAML::Node& config) {
+  CoordinatorHit hit;
+  if (config.IsDefined() && FindCoordinator(config, YAML::Node(), false, hit)) return hit.section;
+  return YAML::Node(YAML::NodeType::Undefined);
+}
+
+std::optional<double> ConfigEpsilon(const YAML::Node& config) {
+  const YAML::Node section = FindCoordinatorSection(config);
+  if (!section.IsDefined()) return std::nullopt;
+  const std::optional<double> eps = ScalarNumber(section["epsilon"]);
+  if (eps && std::isfinite(*eps) && *eps > 0) return eps;
+  return std::nullopt;
+}
+
+std::string ConfigCoordinatorType(const YAML::Node& config) {
+  CoordinatorHit hit;
+  if (!config.IsDefined() || !FindCoordinator(config, YAML::Node(), false, hit)) return {};
+  if (hit.section["type"].IsDefined() && hit.section["type"].IsScalar())
+    return hit.section["type"].Scalar();
+  if (hit.parent.IsMap() && hit.parent["coordinator"].IsDefined() &&
+      hit.parent["coordinator"].IsScalar())
+    return hit.parent["coordinator"].Scalar();
+  return {};
+}
+
+coord::CoordinatorParams<double> ConfigCoordinatorParams(const YAML::Node& config,
+                                                         const std::string& source, bool* found) {
+  const YAML::Node section = FindCoordinatorSection(config);
+  if (found != nullptr) *found = section.IsDefined();
+  internal::CoordinatorFields fields;
+  if (!section.IsDefined()) return fields.p;
+  YAML::Node known(YAML::NodeType::Map);
+  for (std::string_view key : internal::kCoordinatorKeys) {
+    if (section[std::string(key)].IsDefined()) known[std::string(key)] = section[std::string(key)];
+  }
+  session::ConfigDocument doc;
+  YAML::Node root(YAML::NodeType::Map);
+  root["coordinator"] = known;
+  doc.AddNode(root, source);
+  session::ReadConfig(doc, fields, "coordinator");
+  try {
+    coord::Validate(fields.p);
+  } catch (const Error& e) {
+    throw Error(ExitCode::kConfig, source + ": " + e.what());
+  }
+  return fields.p;
+}
+
+std::vector<double> LoadChangeTimes(const Session& s) {
+  std::vector<double> times;
+  for (const session::SessionEvent& e : s.metadata.events) {
+    if (e.kind == "load_change" && std::isfinite(e.t)) times.push_back(e.t);
+  }
+  CollectLoadEvents(s.metadata.config, times);
+  std::sort(times.begin(), times.end());
+  // An event logged at the tick it took effect and the configured instant are one change.
+  const double merge = 0.5 * Period(s);
+  std::vector<double> merged;
+  for (double t : times) {
+    if (merged.empty() || t - merged.back() > merge) merged.push_back(t);
+  }
+  return merged;
+}
+
+FigureSet PaperFigures(const Session& without, const Session& with, const PaperOptions& options) {
+  FigureSet set;
+  AddSessionWarnings(without, "--without", set.warnings);
+  AddSessionWarnings(with, "--with", set.warnings);
+  const std::vector<double> load0 = LoadChangeTimes(without);
+  const std::vector<double> load1 = LoadChangeTimes(with);
+  CheckSameExperiment(without, with, load0, load1, options.allow_mismatch, set.warnings);
+
+  std::optional<double> eps = options.epsilon_m;
+  const std::optional<double> config_eps = ConfigEpsilon(with.metadata.config);
+  if (!eps) eps = config_eps;
+  if (!eps) {
+    throw Error(ExitCode::kDataError, "--with " + Name(with) +
+                                          ": its config names no coordinator epsilon; pass "
+                                          "--epsilon MM for the ±ε band");
+  }
+  if (options.epsilon_m && config_eps && std::abs(*config_eps - *options.epsilon_m) > 1e-12) {
+    set.warnings.push_back("--epsilon " + Fmt(MToMm(*options.epsilon_m)) + " mm differs from ε = " +
+                           Fmt(MToMm(*config_eps)) + " mm the --with session ran with");
+  }
+  const std::string type0 = ConfigCoordinatorType(without.metadata.config);
+  const std::string type1 = ConfigCoordinatorType(with.metadata.config);
+  if ((!type0.empty() && type0 != "none") || EverEngaged(without)) {
+    set.warnings.push_back("--without " + Name(without) + " looks coordinated (coordinator '" +
+                           (type0.empty() ? std::string("?") : type0) +
+                           (EverEngaged(without) ? "', engaged at times)" : "')"));
+  }
+  if (type1 == "none" || !EverEngaged(with)) {
+    set.warnings.push_back("--with " + Name(with) + ": the coordinator " +
+                           (type1 == "none" ? "is 'none'" : "never engaged") +
+                           "; its figures show an uncoordinated run");
+  }
+  // The marker goes where the exercise changes the load; with matching sessions load0 ==
+  // load1, and under --allow-mismatch each run keeps its own.
+  const std::vector<double> t0 = Times(without), t1 = Times(with);
+
+  for (int robot = 0; robot < 2; ++robot) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const int fig = 8 + 4 * robot + 2 * axis;
+      const std::vector<double> e0 = TrackingError(without, robot, axis);
+      const std::vector<double> e1 = TrackingError(with, robot, axis);
+      const std::string what = "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis] +
+                               "-coordinate trajectory error";
+      const std::string quantity =
+          std::string(kAxisName[axis]) + " tracking error " + RobotError(robot);
+      Figure f0 = TrackingErrorFigure(
+          TimeTrace{t0, e0, "without coordination"},
+          "Fig. " + std::to_string(fig) + ". " + what + " without coordination", quantity, load0);
+      Figure f1 = TrackingErrorFigure(
+          TimeTrace{t1, e1, "with coordination"},
+          "Fig. " + std::to_string(fig + 1) + ". " + what + " with coordination", quantity, load1);
+      // One trace per panel needs no legend; the title says which run it is.
+      f0.panels[0].legend = LegendLocation::kNone;
+      f1.panels[0].legend = LegendLocation::kNone;
+      ShareY({&f0.panels[0], &f1.panels[0]});
+      Figure overlay = OverlayFigure(TimeTrace{t0, e0, "without coordination"},
+                                     TimeTrace{t1, e1, "with coordination"},
+                                     what + " without and with coordination (Figs. " +
+                                         std::to_string(fig) + "–" + std::to_string(fig + 1) + ")",
+                                     quantity, load1);
+      overlay.panels[0].y.min = f0.panels[0].y.min;
+      overlay.panels[0].y.max = f0.panels[0].y.max;
+      const std::string stem = "robot" + std::to_string(robot + 1) + "_" + kAxisLower[axis];
+      char num[8];
+      std::snprintf(num, sizeof num, "%02d", fig);
+      set.figures.push_back({"fig" + std::string(num) + "_" + stem + "_without", std::move(f0)});
+      std::snprintf(num, sizeof num, "%02d", fig + 1);
+      set.figures.push_back({"fig" + std::string(num) + "_" + stem + "_with", std::move(f1)});
+      set.figures.push_back({"overlay_" + stem, std::move(overlay)});
+    }
+  }
+  // Sort so fig08..fig15 come first in the listing, overlays after.
+  std::stable_partition(set.figures.begin(), set.figures.end(),
+                        [](const NamedFigure& f) { return f.stem.rfind("fig", 0) == 0; });
+
+  Figure ea0 = ConnectionError(without, eps, load0,
+                               "Connection-vector error e_A without coordination (eq. 6)");
+  Figure ea1 =
+      ConnectionError(with, eps, load1, "Connection-vector error e_A with coordination (eq. 6)");
+  for (std::size_t p = 0; p < ea0.panels.size(); ++p) ShareY({&ea0.panels[p], &ea1.panels[p]});
+  set.figures.push_back({"connection_error_without", std::move(ea0)});
+  set.figures.push_back({"connection_error_with", std::move(ea1)});
+  set.figures.push_back(
+      {"compensation_with", Compensation(with, load1,
+                                         "Coordinator compensation R₁, R₂ with coordination "
+                                         "(shaded: switch engaged)")});
+  return set;
+}
+
+FigureSet SessionFigures(const Session& s, std::optional<double> epsilon_m) {
+  FigureSet set;
+  AddSessionWarnings(s, "", set.warnings);
+  const std::vector<double> load = LoadChangeTimes(s);
+  if (!epsilon_m) epsilon_m = ConfigEpsilon(s.metadata.config);
+  if (!epsilon_m) {
+    set.warnings.push_back(Name(s) +
+                           ": no coordinator epsilon in its config and no --epsilon: e_A is "
+                           "drawn without the ±ε band");
+  }
+  const std::string name = Name(s);
+  const std::vector<double> t = Times(s);
+
+  Figure tracking;
+  tracking.title = "Tracking errors e_i = x_i − x_i^d (eq. 1), session " + name;
+  tracking.cols = 2;
+  for (int robot = 0; robot < 2; ++robot) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const std::vector<double> e = TrackingError(s, robot, axis);
+      Figure one = TrackingErrorFigure(
+          TimeTrace{t, e, ""}, "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis],
+          std::string(kAxisName[axis]) + " error " + RobotError(robot), load);
+      one.panels[0].legend = LegendLocation::kNone;
+      tracking.panels.push_back(std::move(one.panels[0]));
+    }
+  }
+  set.figures.push_back({"tracking_errors", std::move(tracking)});
+  set.figures.push_back({"connection_error",
+                         ConnectionError(s, epsilon_m, load,
+                                         "Connection-vector error e_A (eq. 6), session " + name)});
+  set.figures.push_back(
+      {"compensation",
+       Compensation(s, load, "Compensation R₁, R₂ (shaded: switch engaged), session " + name)});
+
+  Figure joints;
+  joints.title = "Joint angles q and references q_ref, session " + name;
+  joints.cols = 2;
+  Figure volts;
+  volts.title = "Drive voltage commands u, session " + name;
+  volts.cols = 2;
+  for (int robot = 0; robot < 2; ++robot) {
+    for (int j = 0; j < 2; ++j) {
+      const std::string title =
+          "Robot " + std::to_string(robot + 1) + ", joint " + std::to_string(j + 1);
+      Panel p;
+      p.title = title;
+      p.x = Axis{"time t", "s", std::nullopt, std::nullopt};
+      p.y = Axis{std::string("joint angle q") + kSub[j + 1], "\u00b0", std::nullopt, std::nullopt};
+      Series q;
+      q.x = t;
+      q.y = Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].q[j]); });
+      q.label = "measured q";
+      Series qref;
+      qref.x = t;
+      qref.y =
+          Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].qref[j]); });
+      qref.label = "reference q_ref";
+      qref.style = LineStyle::kDashed;
+      p.series = {std::move(q), std::move(qref)};
+      p.markers = LoadChangeMarkers(load);
+      joints.panels.push_back(std::move(p));
+
+      Panel v;
+      v.title = title;
+      v.x = Axis{"time t", "s", std::nullopt, std::nullopt};
+      v.y = Axis{std::string("voltage u") + kSub[j + 1], "V", std::nullopt, std::nullopt};
+      Series u;
+      u.x = t;
+      u.y = Column(s, [robot, j](const TickRecord& r) { return r.robot[robot].u[j]; });
+      v.series = {std::move(u)};
+      v.legend = LegendLocation::kNone;
+      v.markers = LoadChangeMarkers(load);
+      volts.panels.push_back(std::move(v));
+    }
+  }
+  set.figures.push_back({"joint_angles", std::move(joints)});
+  set.figures.push_back({"voltages", std::move(volts)});
+  return set;
+}
+
+// ---------------------------------------------------------------------------------------
+// Membership functions.
+
+namespace {
+
+using Variable = coord::CoordinatorEngine<double>::Variable;
+
+bool SameSets(const Variable& a, const Variable& b) {
+  if (a.num_terms != b.num_terms) return false;
+  for (int t = 0; t < a.num_terms; ++t) {
+    if (a.terms[t].kind != b.terms[t].kind) return false;
+    for (int k = 0; k < 4; ++k) {
+      if (a.terms[t].p[k] != b.terms[t].p[k]) return false;
+    }
+  }
+  return true;
+}
+
+// The variable's range sampled densely, plus every finite vertex of its terms so corners
+// (a triangle's peak, a trapezoid's shoulder) are drawn exactly, not cut by sampling.
+std::vector<double> Universe(const Variable& v) {
+  constexpr int kSamples = 1201;
+  std::vector<double> x;
+  for (int i = 0; i < kSamples; ++i)
+    x.push_back(v.minimum + (v.maximum - v.minimum) * i / (kSamples - 1));
+  for (int t = 0; t < v.num_terms; ++t) {
+    for (double p : v.terms[t].p) {
+      if (std::isfinite(p) && p >= v.minimum && p <= v.maximum) x.push_back(p);
+    }
+  }
+  std::sort(x.begin(), x.end());
+  x.erase(std::unique(x.begin(), x.end()), x.end());
+  return x;
+}
+
+MembershipPanel PanelOf(const Variable& v, const std::vector<std::string>& terms,
+                        const std::string& title, const std::string& variable,
+                        const std::vector<double>& marks, const std::vector<std::string>& labels) {
+  MembershipPanel p;
+  p.title = title;
+  p.variable = variable;
+  p.universe = Universe(v);
+  for (int t = 0; t < v.num_terms; ++t) {
+    MembershipCurve c;
+    c.term = terms[static_cast<std::size_t>(t)];
+    for (double x : p.universe) c.degree.push_back(v.terms[t](x));
+    p.curves.push_back(std::move(c));
+  }
+  p.marks = marks;
+  p.mark_labels = labels;
+  return p;
+}
+
+}  // namespace
+
+FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
+                            const std::string& source) {
+  const coord::FuzzyCoordinator<double> fc(params);  // validates (kConfig)
+  FigureSet set;
+  const double eps = params.epsilon, h = params.release_ratio, delta = params.zero_band;
+  const std::string eps_text = "ε = " + Fmt(MToMm(eps)) + " mm";
+  std::vector<MembershipPanel> inputs, outputs;
+  for (bool engaged : {false, true}) {
+    const auto& engine = fc.engine(engaged);
+    const fuzzy::EngineLabels& labels = engine.labels();
+    const std::string state = engaged ? "engaged" : "disengaged";
+    // Fig. 5: e_A's Z is flat over the current band (ε disengaged, h·ε engaged).
+    const double band = engaged ? h * eps : eps;
+    const std::string band_name = engaged ? "hε" : "ε";
+    for (int i = 0; i < engine.num_inputs(); ++i) {
+      const std::string& name = labels.inputs[static_cast<std::size_t>(i)];
+      if (name == "e2" && i > 0 && SameSets(engine.input(i), engine.input(i - 1))) continue;
+      if (name == "eA") {
+        inputs.push_back(PanelOf(
+            engine.input(i), labels.input_terms[i],
+            "e_A, switch " + state + " (band " + band_name + " = " + Fmt(MToMm(band)) + " mm)",
+            "connection error e_A", {-band, band}, {"\u2212" + band_name, band_name}));
+      } else {
+        const bool shared = name == "e1" && i + 1 < engine.num_inputs() &&
+                            SameSets(engine.input(i), engine.input(i + 1));
+        const std::string var = shared ? "e_i" : name;
+        inputs.push_back(
+            PanelOf(engine.input(i), labels.input_terms[i],
+                    var + ", switch " + state + " (zero band δ = " + Fmt(MToMm(delta)) + " mm)",
+                    "tracking error " + var, {-delta, delta}, {"\u2212δ", "δ"}));
+      }
+    }
+    for (int o = 0; o < engine.num_outputs(); ++o) {
+      const std::string& name = labels.outputs[static_cast<std::size_t>(o)];
+      if (name == "R2" && o > 0 && SameSets(engine.output(o), engine.output(o - 1))) continue;
+      const bool shared = name == "R1" && o + 1 < engine.num_outputs() &&
+                          SameSets(engine.output(o), engine.output(o + 1));
+      const std::string var = shared ? "R_i" : name;
+      outputs.push_back(
+          PanelOf(engine.output(o), labels.output_terms[o],
+                  var + ", switch " + state + " (R_max = " + Fmt(MToMm(params.r_max)) + " mm)",
+                  "compensation " + var, {-params.r_max, params.r_max}, {"\u2212R_max", "R_max"}));
+    }
+  }
+  set.figures.push_back(
+      {"fig05_input_membership",
+       MembershipFigure(inputs, "Fig. 5. Input membership functions (" + eps_text +
+                                    ", h = " + Fmt(h) + "; " + source + ")")});
+  set.figures.push_back(
+      {"fig06_output_membership",
+       MembershipFigure(outputs, "Fig. 6. Output membership functions (" + source + ")")});
+  return set;
+}
+
+// ---------------------------------------------------------------------------------------
+// Sweeps.
+
+namespace {
+
+std::string Trim(std::string_view s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return std::string(s.substr(b, e - b));
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    out.push_back(Trim(std::string_view(line).substr(start, comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw Error(ExitCode::kNoInput, file.string() + ": cannot open the sweep summary");
+  std::string line;
+  if (!std::getline(in, line)) throw Error(ExitCode::kDataError, file.string() + ": empty file");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  const std::vector<std::string> header = SplitCsv(line);
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < header.size(); ++i) index.emplace(header[i], i);
+
+  // A length column is in m under its bare name, in mm with the "_mm" suffix.
+  struct Binding {
+    std::string name;
+    std::size_t column;
+    double scale;
+  };
+  std::vector<std::string> missing;
+  auto length_column = [&](const std::string& name) {
+    if (auto it = index.find(name + "_mm"); it != index.end())
+      return Binding{name, it->second, 1e-3};
+    if (auto it = index.find(name); it != index.end()) return Binding{name, it->second, 1.0};
+    missing.push_back(name + "_mm");
+    return Binding{name, 0, 0.0};
+  };
+  auto plain_column = [&](const std::string& name) {
+    if (auto it = index.find(name); it != index.end()) return Binding{name, it->second, 1.0};
+    missing.push_back(name);
+    return Binding{name, 0, 0.0};
+  };
+  const Binding eps = length_column("epsilon");
+  const Binding coordinator = plain_column("coordinator");
+  Binding rms[2][2], max[2][2];
+  for (int r = 0; r < 2; ++r) {
+    for (int a = 0; a < 2; ++a) {
+      const std::string suffix = "e" + std::to_string(r + 1) + "_" + kAxisLower[a];
+      rms[r][a] = length_column("rms_" + suffix);
+      max[r][a] = length_column("max_" + suffix);
+    }
+  }
+  const Binding max_ea = length_column("max_eA");
+  const Binding rms_r = length_column("rms_R");
+  const Binding outside = plain_column("frac_outside");
+  const Binding engaged = plain_column("engaged_frac");
+  const Binding switches = plain_column("switches");
+  if (!missing.empty()) {
+    std::string list;
+    for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
+    throw Error(ExitCode::kDataError,
+                file.string() + ": the header lacks column(s) " + list +
+                    " (a length column may also be given in m under its name without _mm)");
+  }
+
+  std::vector<SweepRow> rows;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (Trim(line).empty()) continue;
+    const std::vector<std::string> cells = SplitCsv(line);
+    if (cells.size() != header.size()) {
+      throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) + ": " +
+                                            std::to_string(cells.size()) + " fields, header has " +
+                                            std::to_string(header.size()));
+    }
+    auto number = [&](const Binding& b) {
+      const std::string& cell = cells[b.column];
+      if (cell.empty() || cell == "nan" || cell == "NaN")
+        return std::numeric_limits<double>::quiet_NaN();
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || *end != '\0') {
+        throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) +
+                                              ": column " + header[b.column] + ": '" + cell +
+                                              "' is not a number");
+      }
+      return v * b.scale;
+    };
+    SweepRow row;
+    row.epsilon_m = number(eps);
+    if (!std::isfinite(row.epsilon_m)) {
+      throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) +
+                                            ": column " + header[eps.column] +
+                                            " must be a finite ε");
+    }
+    row.coordinator = cells[coordinator.column];
+    for (int r = 0; r < 2; ++r) {
+      for (int a = 0; a < 2; ++a) {
+        row.rms[r][a] = number(rms[r][a]);
+        row.max[r][a] = number(max[r][a]);
+      }
+    }
+    row.max_e_a = number(max_ea);
+    row.rms_r = number(rms_r);
+    row.frac_outside = number(outside);
+    row.engaged_frac = number(engaged);
+    row.switches = number(switches);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+FigureSet SweepFigures(const std::vector<SweepRow>& rows, const std::string& source) {
+  if (rows.empty()) throw Error(ExitCode::kDataError, source + ": the sweep has no rows");
+  FigureSet set;
+  std::vector<std::string> groups;
+  for (const SweepRow& r : rows) {
+    if (std::find(groups.begin(), groups.end(), r.coordinator) == groups.end())
+      groups.push_back(r.coordinator);
+  }
+  Figure tracking, coordination;
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    std::vector<SweepRow> mine;
+    for (const SweepRow& r : rows) {
+      if (r.coordinator == groups[g]) mine.push_back(r);
+    }
+    std::stable_sort(mine.begin(), mine.end(), [](const SweepRow& a, const SweepRow& b) {
+      return a.epsilon_m < b.epsilon_m;
+    });
+    std::vector<double> eps;
+    for (const SweepRow& r : mine) eps.push_back(r.epsilon_m);
+    const std::string tag = groups.size() > 1 ? " (" + groups[g] + ")" : "";
+    auto metric = [&](std::string label, std::string quantity, std::string unit, double scale,
+                      auto get) {
+      SweepMetric m{std::move(label) + tag, std::move(quantity), std::move(unit), scale, {}};
+      for (const SweepRow& r : mine) m.values.push_back(get(r));
+      return m;
+    };
+    std::vector<SweepMetric> track, coord_metrics;
+    for (int r = 0; r < 2; ++r) {
+      for (int a = 0; a < 2; ++a) {
+        const std::string e = RobotError(r) + "," + kAxisLower[a];
+        track.push_back(metric("RMS " + e, "RMS tracking error", "mm", 1e3,
+                               [r, a](const SweepRow& row) { return row.rms[r][a]; }));
+      }
+    }
+    for (int r = 0; r < 2; ++r) {
+      for (int a = 0; a < 2; ++a) {
+        const std::string e = RobotError(r) + "," + kAxisLower[a];
+        track.push_back(metric("max |" + e + "|", "max |tracking error|", "mm", 1e3,
+                               [r, a](const SweepRow& row) { return row.max[r][a]; }));
+      }
+    }
+    coord_metrics.push_back(metric("max |e_A|", "max |e_A|", "mm", 1e3,
+                                   [](const SweepRow& row) { return row.max_e_a; }));
+    coord_metrics.push_back(metric("|e_A| > ε", "fraction of time", "%", 100.0,
+                                   [](const SweepRow& row) { return row.frac_outside; }));
+    coord_metrics.push_back(metric("engaged", "fraction of time", "%", 100.0,
+                                   [](const SweepRow& row) { return row.engaged_frac; }));
+    coord_metrics.push_back(metric("switches", "switch engagements", "", 1.0,
+                                   [](const SweepRow& row) { return row.switches; }));
+    coord_metrics.push_back(metric("RMS R", "RMS compensation R", "mm", 1e3,
+                                   [](const SweepRow& row) { return row.rms_r; }));
+    Figure ft = SweepFigure(eps, track, "Tracking error vs tolerance ε (" + source + ")");
+    Figure fc = SweepFigure(eps, coord_metrics, "Coordination vs tolerance ε (" + source + ")");
+    // Later coordinators join the first one's panels: same metric, same colour, another dash.
+    for (auto [merged, part] : {std::pair{&tracking, &ft}, std::pair{&coordination, &fc}}) {
+      for (Panel& p : part->panels) {
+        for (std::size_t i = 0; i < p.series.size(); ++i) {
+          p.series[i].color = palette::SeriesColor(i);
+          if (g == 1) p.series[i].style = LineStyle::kDashed;
+          if (g >= 2) p.series[i].style = LineStyle::kDotted;
+        }
+      }
+      if (g == 0) {
+        *merged = std::move(*part);
+      } else {
+        for (std::size_t p = 0; p < merged->panels.size(); ++p) {
+          for (Series& s : part->panels[p].series) merged->panels[p].series.push_back(std::move(s));
+        }
+      }
+    }
+  }
+  set.figures.push_back({"sweep_tracking", std::move(tracking)});
+  set.figures.push_back({"sweep_coordination", std::move(coordination)});
+  return set;
+}
+
+// ---------------------------------------------------------------------------------------
+
+FigureSet FitFigures(const Session& measured, const Session& simulated) {
+  FigureSet set;
+  AddSessionWarnings(measured, "measured", set.warnings);
+  AddSessionWarnings(simulated, "simulated", set.warnings);
+  const double rate0 = measured.metadata.rate_hz, rate1 = simulated.metadata.rate_hz;
+  if (std::abs(rate0 - rate1) > 1e-9 * std::max(rate0, rate1)) {
+    throw Error(ExitCode::kDataError, "measured " + Name(measured) + " (" + Fmt(rate0) +
+                                          " Hz) and simulated " + Name(simulated) + " (" +
+                                          Fmt(rate1) + " Hz) have different rates");
+  }
+  // Samples are matched by tick index: both sessions start at tick 0 of the same input.
+  std::size_t n = std::min(measured.records.size(), simulated.records.size());
+  if (measured.records.size() != simulated.records.size()) {
+    set.warnings.push_back("measured has " + std::to_string(measured.records.size()) +
+                           " samples, simulated " + std::to_string(simulated.records.size()) +
+                           ": comparing the first " + std::to_string(n));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (measured.records[i].tick != simulated.records[i].tick) {
+      throw Error(ExitCode::kDataError,
+                  "measured and simulated sessions disagree on the tick of "
+                  "sample " +
+                      std::to_string(i) + " (" + std::to_string(measured.records[i].tick) + " vs " +
+                      std::to_string(simulated.records[i].tick) + ")");
+    }
+  }
+  std::vector<double> t = Times(measured);
+  t.resize(n);
+  std::array<std::vector<double>, 4> qm, qs;
+  std::vector<JointComparison> joints;
+  Figure residual;
+  residual.title =
+      "Measured − simulated joint angle (" + Name(measured) + " vs " + Name(simulated) + ")";
+  residual.cols = 2;
+  for (int robot = 0; robot < 2; ++robot) {
+    for (int j = 0; j < 2; ++j) {
+      const std::size_t k = static_cast<std::size_t>(2 * robot + j);
+      qm[k] = Column(measured, [robot, j](const TickRecord& r) { return r.robot[robot].q[j]; });
+      qs[k] = Column(simulated, [robot, j](const TickRecord& r) { return r.robot[robot].q[j]; });
+      qm[k].resize(n);
+      qs[k].resize(n);
+      const std::string joint =
+          "Robot " + std::to_string(robot + 1) + ", joint " + std::to_string(j + 1);
+      joints.push_back({joint, qm[k], qs[k]});
+      Panel p;
+      p.title = joint;
+      p.x = Axis{"time t", "s", std::nullopt, std::nullopt};
+      p.y = Axis{std::string("q") + kSub[j + 1] + " measured − simulated", "\u00b0", std::nullopt,
+                 std::nullopt};
+      Series d;
+      d.x = t;
+      for (std::size_t i = 0; i < n; ++i) d.y.push_back(RadToDeg(qm[k][i] - qs[k][i]));
+      p.series.push_back(std::move(d));
+      p.legend = LegendLocation::kNone;
+      residual.panels.push_back(std::move(p));
+    }
+  }
+  set.figures.push_back(
+      {"fit_joint_angles",
+       MeasuredVsSimulatedFigure(t, joints,
+                                 "Measured vs simulated joint angles (" + Name(measured) + " vs " +
+                                     Name(simulated) + ")")});
+  set.figures.push_back({"fit_residual", std::move(residual)});
+  return set;
+}
+
+}  // namespace fhc::plot
