@@ -17,8 +17,8 @@ TEST(Drive, ConstantVoltageNoLoadSteadySpeedMatchesAnalyticValue) {
   // state (q̈ = 0, di/dt = 0), motoring:
   //   V = R·i + Kt·N·ω,   η·N·Kt·i = b·ω + τc
   //   ⇒ ω = (V − R·τc/(η·N·Kt)) / (R·b/(η·N·Kt) + Kt·N).
-  // The model's smoothings bias this by < 1e-4 relative (sign(ω) at ω ≈ 2 rad/s: 1e-4 in the
-  // gear loss; |i| smoothing 1e-5 A of ≈ 0.1 A), and 3 s are > 100 mechanical time
+  // The model's smoothings bias this by < 1e-4 relative (the signs are exact beyond their
+  // widths; smoothed |i| is |i| − 5e-6 A of ≈ 0.05 A), and 3 s are > 100 mechanical time
   // constants (≈ 15 ms), so 5e-4 relative is a safe bound that a wrong back-EMF, gear
   // ratio or efficiency (all ≥ 1 % effects) cannot meet.
   RigParams p = DefaultRigParams();

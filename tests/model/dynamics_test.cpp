@@ -76,9 +76,14 @@ TEST(ScaraDynamics, FrictionNeverAddsEnergyAndIsOdd) {
     EXPECT_GE(FrictionTorque(f, v) * v, 0.0) << v;
     EXPECT_EQ(FrictionTorque(f, -v), -FrictionTorque(f, v));
   }
-  // Far from zero speed the model is b·v + τc (Stribeck decayed, sign saturated): the
-  // remaining smoothing error τc·(1 − v/√(v² + ε²)) ≈ τc·ε²/(2v²) = 6e-9 N·m at 3 rad/s.
-  EXPECT_NEAR(FrictionTorque(f, 3.0), 0.05 * 3.0 + 0.12, 1e-8);
+  // Beyond the smoothing width the sign is exact and at 3 rad/s the Stribeck term has
+  // decayed to exp(−3600) = 0, so the model is b·v + τc to round-off.
+  EXPECT_NEAR(FrictionTorque(f, 3.0), 0.05 * 3.0 + 0.12, 1e-15);
+  // The smoothed sign is continuous at its width and monotone inside it.
+  EXPECT_NEAR(SmoothSign(std::nextafter(1e-3, 0.0), 1e-3), 1.0, 1e-12);
+  for (double v = -1e-3; v < 1e-3; v += 1e-5) {
+    EXPECT_LT(SmoothSign(v, 1e-3), SmoothSign(v + 1e-5, 1e-3));
+  }
   // Just above the smoothing width, Stribeck raises the level towards τs.
   EXPECT_GT(FrictionTorque(f, 0.01), 0.19);
 }

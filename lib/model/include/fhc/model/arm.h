@@ -99,14 +99,18 @@ struct ArmTrig {
   T ss, cs, se, ce, sse, cse;
 };
 
+/// From sin/cos of θs and θe; θs + θe by angle addition.
+template <typename T>
+ArmTrig<T> MakeArmTrig(const T& ss, const T& cs, const T& se, const T& ce) {
+  return {ss, cs, se, ce, ss * ce + cs * se, cs * ce - ss * se};
+}
+
 template <typename T>
 ArmTrig<T> ComputeArmTrig(const Vec2<T>& theta) {
-  ArmTrig<T> t;
-  SinCos(T(theta(0)), t.ss, t.cs);
-  SinCos(T(theta(1)), t.se, t.ce);
-  t.sse = t.ss * t.ce + t.cs * t.se;
-  t.cse = t.cs * t.ce - t.ss * t.se;
-  return t;
+  T ss, cs, se, ce;
+  SinCos(T(theta(0)), ss, cs);
+  SinCos(T(theta(1)), se, ce);
+  return MakeArmTrig(ss, cs, se, ce);
 }
 
 /// Cuff positions [m] in the table frame, indexed kForearmCuff / kUpperArmCuff.

@@ -9,7 +9,8 @@
 // the motion, so τ = η·N·Kt·i when the motor drives the load (DESIGN §4's contract) and
 // (2 − η)·N·Kt·i when the load back-drives the motor (first-order equal to the textbook
 // 1/η); either way the gear dissipates (1 − η)·N·Kt·|i|·|q̇| ≥ 0 and never creates energy.
-// |i| and sign(q̇) are smoothed (√(i² + i_ε²) − i_ε, v/√(v² + v_ε²)) so Jets see a smooth model.
+// |i| and sign(q̇) are smoothed (SmoothAbs, SmoothSign: C¹, exact beyond i_ε and v_ε) so
+// Jets and RK4 see a continuous-slope model.
 #pragma once
 
 #include <cmath>
@@ -28,11 +29,11 @@ struct DriveT {
   T efficiency = T(1);       ///< η ∈ (0, 1] of the gear head when driving
   T amplifier_gain = T(1);   ///< G [V/V] DAQ output → motor terminal voltage
   T voltage_limit = T(24);   ///< V_max [V] amplifier saturation
-  /// i_ε [A] width of the smoothed |i|: the loss is biased by at most (1 − η)·N·Kt·i_ε
-  /// (1.5e-5 N·m for the lab drive), far below the joint friction.
+  /// i_ε [A] width of the smoothed |i|: the loss is biased by at most (1 − η)·N·Kt·i_ε/2
+  /// (7e-6 N·m for the lab drive), far below the joint friction.
   T current_smoothing = T(1e-5);
   /// v_ε [rad/s] width of the smoothed sign(q̇) in the gear loss. Near standstill the loss
-  /// acts as a damper (1 − η)·N·Kt·|i|/v_ε; 0.05 rad/s keeps that pole inside RK4's
+  /// acts as a damper 1.5·(1 − η)·N·Kt·|i|/v_ε; 0.05 rad/s keeps that pole inside RK4's
   /// stability region at 1 kHz × 4 substeps up to the stall current (≈ 11 A).
   T speed_smoothing = T(0.05);
 
@@ -72,11 +73,9 @@ T CurrentDerivative(const DriveT<T>& d, const T& volts, const T& current, const 
 /// Joint torque delivered by the gear [N·m].
 template <typename T>
 T DriveTorque(const DriveT<T>& d, const T& current, const T& qd) {
-  using std::sqrt;
   const T ideal = d.gear_ratio * d.torque_constant * current;
-  // √(i² + i_ε²) − i_ε: smooth, ≥ 0 and exactly 0 at i = 0 (an idle drive adds no drag).
-  const T abs_current =
-      sqrt(current * current + d.current_smoothing * d.current_smoothing) - d.current_smoothing;
+  // Smooth |i| is exactly 0 at i = 0: an idle drive adds no drag.
+  const T abs_current = SmoothAbs(current, d.current_smoothing);
   const T loss = (T(1) - d.efficiency) * d.gear_ratio * d.torque_constant * abs_current *
                  SmoothSign(qd, d.speed_smoothing);
   return ideal - loss;

@@ -42,15 +42,18 @@ struct ScaraTrig {
   T s2, c2;    ///< sin/cos q2 (relative elbow angle; enters M and the Coriolis terms)
 };
 
+/// From sin/cos of φ1 and q2; φ12 by angle addition instead of two more transcendentals.
+template <typename T>
+ScaraTrig<T> MakeScaraTrig(const T& s1, const T& c1, const T& s2, const T& c2) {
+  return {s1, c1, s1 * c2 + c1 * s2, c1 * c2 - s1 * s2, s2, c2};
+}
+
 template <typename T>
 ScaraTrig<T> ComputeTrig(double base_theta, const Vec2<T>& q) {
-  ScaraTrig<T> t;
-  SinCos(T(q(0) + T(base_theta)), t.s1, t.c1);
-  SinCos(T(q(1)), t.s2, t.c2);
-  // Angle addition instead of two more transcendental calls.
-  t.s12 = t.s1 * t.c2 + t.c1 * t.s2;
-  t.c12 = t.c1 * t.c2 - t.s1 * t.s2;
-  return t;
+  T s1, c1, s2, c2;
+  SinCos(T(q(0) + T(base_theta)), s1, c1);
+  SinCos(T(q(1)), s2, c2);
+  return MakeScaraTrig(s1, c1, s2, c2);
 }
 
 template <typename T>

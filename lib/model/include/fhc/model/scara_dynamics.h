@@ -93,10 +93,10 @@ T KineticEnergy(const ScaraInertiaT<T>& p, const Vec2<T>& q, const Vec2<T>& qd) 
 
 /// Joint friction [N·m], acting against the joint velocity:
 ///   τ_f = b·q̇ + (τc + (τs − τc)·exp(−(q̇/vs)²))·σ(q̇)
-/// with the smooth sign σ(v) = v/√(v² + v_ε²) (a sigmoid with no transcendental call; as
-/// v_ε → 0 it becomes Coulomb's sign). τ_f·q̇ ≥ 0 for all q̇, so friction never adds
-/// energy. The Stribeck term is skipped when τs = τc (default), which keeps the default
-/// model linear in its parameters for identification.
+/// with the smooth sign σ of SmoothSign (exactly Coulomb's sign beyond the width v_ε).
+/// τ_f·q̇ ≥ 0 for all q̇, so friction never adds energy. The Stribeck term is skipped
+/// when τs = τc (default), which keeps the default model linear in its parameters for
+/// identification.
 template <typename T>
 struct JointFrictionT {
   T viscous = T(0);             ///< b [N·m·s/rad]
@@ -112,11 +112,23 @@ struct JointFrictionT {
 };
 using JointFriction = JointFrictionT<double>;
 
-/// Smooth sign v/√(v² + ε²) ∈ (−1, 1).
+/// C¹ smooth sign: the cubic x·(3 − x²)/2 with x = v/ε inside |v| < ε, ±1 outside. Odd,
+/// monotone, exactly Coulomb's sign beyond ε (so friction is b·v + τc there, with no
+/// smoothing bias) and free of sqrt. Its slope at 0 is 1.5/ε.
 template <typename T>
 T SmoothSign(const T& v, const T& epsilon) {
-  using std::sqrt;
-  return v / sqrt(v * v + epsilon * epsilon);
+  if (v >= epsilon) return T(1);
+  if (v <= -epsilon) return T(-1);
+  const T x = v / epsilon;
+  return T(0.5) * x * (T(3) - x * x);
+}
+
+/// C¹ smooth |x| (Huber): x²/(2ε) inside |x| < ε, |x| − ε/2 outside; ≥ 0, exactly 0 at 0.
+template <typename T>
+T SmoothAbs(const T& x, const T& epsilon) {
+  if (x >= epsilon) return x - T(0.5) * epsilon;
+  if (x <= -epsilon) return -x - T(0.5) * epsilon;
+  return x * x / (T(2) * epsilon);
 }
 
 template <typename T>
