@@ -9,6 +9,7 @@
 #include "fhc/model/rig.h"
 #include "fhc/model/robot.h"
 #include "fhc/model/scara_dynamics.h"
+#include "fhc/model/types.h"
 
 namespace fhc::model {
 namespace {
@@ -86,6 +87,43 @@ TEST(ScaraDynamics, FrictionNeverAddsEnergyAndIsOdd) {
   }
   // Just above the smoothing width, Stribeck raises the level towards τs.
   EXPECT_GT(FrictionTorque(f, 0.01), 0.19);
+}
+
+TEST(RobotModel, StateEquationDifferentiatesWithJetsLikeFiniteDifferences) {
+  // What identification does: the whole robot state equation (drives with L > 0, gear
+  // loss, friction, Coriolis, mass solve) on Jets seeded in two parameters, p3 and joint 2's
+  // Kt. Central differences with a relative step 1e-6 agree to ~1e-8 relative (truncation
+  // ∝ step², round-off 1e-16/1e-6); 1e-6 relative is the bound.
+  using Jet = ceres::Jet<double, 2>;
+  const RobotModel model = MakeRobotModel(DefaultRigParams().robot[0]);
+  RobotState x;
+  x.q = Vector2(0.3, 1.1);
+  x.qd = Vector2(0.8, -1.4);
+  x.current = Vector2(0.4, -0.2);
+  const Vector2 volts(6.0, -3.0), load(0.2, -0.1);
+  RobotModelT<Jet> mj = model.Cast<Jet>();
+  mj.inertia.p3.v(0) = 1.0;
+  mj.drive[1].torque_constant.v(1) = 1.0;
+  RobotStateT<Jet> xj;
+  xj.q = x.q.cast<Jet>();
+  xj.qd = x.qd.cast<Jet>();
+  xj.current = x.current.cast<Jet>();
+  const RobotStateT<Jet> dj =
+      RobotStateDerivative(mj, xj, volts.cast<Jet>().eval(), load.cast<Jet>().eval());
+  auto qdd = [&](const RobotModel& m) { return RobotStateDerivative(m, x, volts, load).qd; };
+  for (int k = 0; k < 2; ++k) {
+    RobotModel plus = model, minus = model;
+    double& p_plus = k == 0 ? plus.inertia.p3 : plus.drive[1].torque_constant;
+    double& p_minus = k == 0 ? minus.inertia.p3 : minus.drive[1].torque_constant;
+    const double step = 1e-6 * p_plus;
+    p_plus += step;
+    p_minus -= step;
+    const Vector2 fd = (qdd(plus) - qdd(minus)) / (2 * step);
+    for (int j = 0; j < 2; ++j) {
+      EXPECT_NEAR(dj.qd(j).v(k), fd(j), 1e-6 * std::abs(fd(j)) + 1e-9) << k << " " << j;
+    }
+    EXPECT_GT(fd.norm(), 1.0);  // the parameters matter
+  }
 }
 
 TEST(ScaraDynamics, SolveMassInvertsM) {
