@@ -19,6 +19,13 @@ control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmPar
   });
 }
 
+model::RigParams RigForExercise(const model::RigParams& rig, const Exercise& exercise) {
+  model::RigParams out = rig;
+  out.load_events = exercise.load_events;
+  out.arm_attached = exercise.arm_attached;
+  return out;
+}
+
 double ExerciseDuration(const Exercise& exercise, const control::Trajectory& trajectory) {
   return exercise.duration > 0.0 ? exercise.duration : trajectory.duration();
 }
@@ -49,13 +56,16 @@ std::vector<std::string> BuiltinExerciseNames() { return {"elbow_flexion", "shou
 Exercise BuiltinExercise(const std::string& name) {
   // All three move around the arm's rest posture (θs = 55°, θe = 70°) within ±30°, at the
   // slow pace of passive rehabilitation (a 25–55° motion in 2 s, peak joint speeds of
-  // about 30°/s), and triple the elbow's torsion stiffness at t = 10 s: the "sudden change
-  // in patient arm muscular resistance" of the paper (§1, §5).
+  // about 50°/s). At t = 10 s, mid-motion, the patient's elbow suddenly resists with a
+  // constant 2 N·m (a preloaded torsion spring engaging in the elbow — the paper imitates
+  // the sudden load change "by introducing suitable torsion springs in the arm joints", §5;
+  // 2 N·m is a mild spastic catch for an adult elbow and about 13 N at robot 1's cuff).
   auto deg = [](double s, double e) { return Eigen::Vector2d(DegToRad(s), DegToRad(e)); };
   Exercise ex;
   ex.name = name;
   ex.duration = 20.0;
-  ex.load_events = {{10.0, model::ArmJoint::kElbow, model::LoadEventKind::kStiffness, 1.2}};
+  const model::LoadEvent elbow_catch{10.0, model::ArmJoint::kElbow, model::LoadEventKind::kTorque, 2.0};
+  ex.load_events = {elbow_catch};
   if (name == "elbow_flexion") {
     ex.description = "elbow flexion-extension between 45 and 100 deg, shoulder held at 55 deg";
     ex.waypoints = {{deg(55, 70), 0.0, 0.5}};

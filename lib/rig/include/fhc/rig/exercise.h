@@ -13,6 +13,7 @@
 
 #include "fhc/control/trajectory.h"
 #include "fhc/model/arm.h"
+#include "fhc/model/rig.h"
 
 namespace fhc::rig {
 
@@ -35,6 +36,9 @@ struct Exercise {
 /// Sample the exercise's cuff trajectory at rate_hz. Throws fhc::Error (kConfig/kDataError).
 control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmParams& arm, double rate_hz);
 
+/// The rig as the exercise uses it: its load events and arm attachment applied.
+model::RigParams RigForExercise(const model::RigParams& rig, const Exercise& exercise);
+
 /// Duration actually run [s].
 double ExerciseDuration(const Exercise& exercise, const control::Trajectory& trajectory);
 
@@ -44,8 +48,8 @@ Eigen::Vector2d StartArmAngles(const Exercise& exercise, const model::ArmParams&
                                const control::Trajectory& trajectory);
 
 /// The built-in exercises (the shipped configs/exercises/*.yaml describe the same ones):
-/// "elbow_flexion", "shoulder_sweep", "combined_reach", each 20 s, with a sudden elbow load
-/// change at mid-exercise (the torsion spring stiffness is tripled at t = 10 s).
+/// "elbow_flexion" (the default), "shoulder_sweep", "combined_reach", each 20 s, with a
+/// sudden load change at t = 10 s: the elbow suddenly resists with 2 N·m.
 std::vector<std::string> BuiltinExerciseNames();
 /// Throws fhc::Error (kNoInput) listing the names when unknown.
 Exercise BuiltinExercise(const std::string& name);
