@@ -1,0 +1,27 @@
+# Built-in exercise 'shoulder_sweep' (rig::BuiltinExercise; tests/rig/config_test.cpp checks that
+# this file reads back exactly equal to it). Every key is optional except waypoint angles
+# and load-event time/value; angles may be written in deg, times in s or ms.
+name: shoulder_sweep
+description: shoulder horizontal sweep between 30 and 80 deg, elbow held at 70 deg
+duration: 20 s        # [s] total; the trajectory holds its last pose after its own end
+arm_attached: true    # false: the arm is detached (identification runs)
+# Minimum-jerk path in arm joint space [shoulder, elbow] (arm.h); the first waypoint is
+# the start posture. move_time [s]: minimum-jerk move from the previous waypoint;
+# dwell_time [s]: rest there afterwards. Four repetitions around the rest posture
+# (55 deg, 70 deg) at the slow pace of passive rehabilitation.
+waypoints:
+  - {angles: [55 deg, 70 deg], move_time: 0 s, dwell_time: 0.5 s}
+  - {angles: [80 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [30 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [80 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [30 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [80 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [30 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [80 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [30 deg, 70 deg], move_time: 2 s, dwell_time: 0.25 s}
+  - {angles: [55 deg, 70 deg], move_time: 1.5 s, dwell_time: 0 s}
+# The paper's sudden load change (§5): at t = 10 s a torsion spring engages in the shoulder: 10x its own 0.6 N·m/rad.
+# kind stiffness: value is the new torsion stiffness [N·m/rad]; kind torque: the new
+# added joint torque [N·m].
+load_events:
+  - {time: 10 s, joint: shoulder, kind: stiffness, value: 6}

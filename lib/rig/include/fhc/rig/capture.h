@@ -1,0 +1,93 @@
+// fhc-capture's library side (issue 5): run an exercise on the rig (the simulated one by
+// default, or real robots through a DAQ backend) and record a session (DESIGN §7–8).
+//
+// Per tick, paced on absolute deadlines:
+//   wait → read counts → ControlLoop::Step → safety supervisor → write volts → push record
+// The tick does not allocate, lock, throw or do I/O: records leave through the
+// SessionWriter's SPSC ring to its writer thread. A supervisor trip writes 0 V in the tick
+// that detects it and ends the run; so does SIGINT/SIGTERM. The session is then closed
+// properly with its status (complete | safety_stop | interrupted), the events (load
+// changes, the trip, overruns, scheduling notes) and the summary metrics.
+//
+// Teach-in (--teach) records the cuffs with the drives at 0 V (the sim opens its amplifiers
+// and a scripted "therapist" moves the arm along the exercise's arm path) and writes the
+// taught trajectory as trajectory.csv in the session directory, usable as an exercise.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fhc/core/status.h"
+#include "fhc/daq/daq_device.h"
+#include "fhc/rig/config.h"
+#include "fhc/rig/sim_daq.h"
+#include "fhc/rig/supervisor.h"
+#include "fhc/session/session.h"
+
+namespace fhc::rig {
+
+/// What the command line asks for (apps/fhc-capture.cpp fills it).
+struct CaptureRequest {
+  ConfigSources sources;                   ///< files, exercise, --set overrides
+  std::optional<std::string> coordinator;  ///< --coordinator none|crisp|fuzzy
+  std::optional<double> epsilon_mm;        ///< --epsilon MM
+  std::optional<double> duration;          ///< --duration S
+  std::optional<std::string> pace;         ///< --pace realtime|free
+  bool teach = false;
+  std::filesystem::path out;
+  bool force = false;
+};
+
+/// The overrides the shortcut options stand for, appended after --set (so they win).
+/// Throws fhc::Error(kUsage) for values the options do not accept.
+std::vector<std::string> ShortcutOverrides(const CaptureRequest& request);
+
+/// Callbacks from the (non-real-time parts of the) capture; all optional.
+struct CaptureHooks {
+  /// Once per scheduling wish that was not granted, and similar notices.
+  std::function<void(std::string_view)> note;
+  /// Free-running runs only, every 1000 ticks: ticks done of total.
+  std::function<void(long done, long total)> progress;
+};
+
+struct CaptureResult {
+  std::filesystem::path dir;
+  session::SessionStatus status = session::SessionStatus::kComplete;
+  ExitCode exit_code = ExitCode::kOk;
+  long samples = 0;
+  std::optional<Trip> trip;
+  std::map<std::string, double> summary;  ///< as in session.yaml
+  std::filesystem::path trajectory_csv;   ///< teach-in output, else empty
+  bool teach = false;
+  std::vector<std::string> notes;
+};
+
+/// The config a request resolves to, as annotated YAML (fhc-capture --print-config).
+std::string ResolvedConfigText(const CaptureRequest& request);
+
+/// Resolve the config (kConfig, kNoInput, kUsage), open the backend (kUnavailable), record.
+/// SIGINT/SIGTERM handlers are installed for the run and restored after it.
+CaptureResult RunCapture(const CaptureRequest& request, const CaptureHooks& hooks = {});
+
+/// The same on a device the caller made (tests: a SimDaq they can inspect). `sim` is that
+/// device when it is the simulated rig (faults, truth columns, teach-in therapist), else
+/// nullptr. The device must be unconfigured or configured, not active.
+CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device, SimDaq* sim,
+                          const std::filesystem::path& out, bool force, bool teach,
+                          const CaptureHooks& hooks = {});
+
+/// Control ticks an exercise runs: its duration at the loop rate, both ends included.
+long CaptureTicks(double duration, double rate_hz);
+
+/// The one-screen summary fhc-capture prints at the end.
+std::string FormatCaptureSummary(const CaptureResult& result);
+
+/// SIGINT/SIGTERM seen since the handlers were installed (0: none). Async-signal-safe flag.
+int PendingStopSignal() noexcept;
+
+}  // namespace fhc::rig

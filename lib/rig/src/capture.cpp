@@ -1,0 +1,575 @@
+#include "fhc/rig/capture.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "fhc/control/trajectory.h"
+#include "fhc/daq/factory.h"
+#include "fhc/model/scara.h"
+#include "fhc/rig/pacing.h"
+#include "fhc/rig/sim_run.h"
+#include "fhc/session/number_format.h"
+#include "fhc/session/writer.h"
+
+namespace fhc::rig {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::size_t U(int i) { return static_cast<std::size_t>(i); }
+
+// ---- SIGINT/SIGTERM: the handler only stores the signal number (async-signal-safe); the
+// supervisor reads it every tick.
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+extern "C" void OnStopSignal(int sig) { g_stop_signal.store(sig, std::memory_order_relaxed); }
+
+class SignalScope {
+ public:
+  SignalScope() {
+    g_stop_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;  // no SA_RESTART: the loop's clock_nanosleep retries by itself
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalScope() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalScope(const SignalScope&) = delete;
+  SignalScope& operator=(const SignalScope&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+// First tick at or after time t [s] (a fault at t acts on the reading of that tick).
+long TickAt(double t, double rate_hz) { return static_cast<long>(std::ceil(t * rate_hz - 1e-9)); }
+
+// The faults of SimFaults, applied around the DAQ read of the simulated rig. Plant
+// disturbances (push, twist) act before the read so the tick that starts them sees them;
+// sensor faults corrupt the reading the controllers and the supervisor get.
+class SimFaultInjector {
+ public:
+  SimFaultInjector(const SimFaults& faults, double rate_hz, SimDaq* sim)
+      : faults_(faults), rate_(rate_hz), sim_(sim) {
+    auto at = [&](const auto& f) { return f ? TickAt(f->time, rate_hz) : -1; };
+    stuck_tick_ = at(faults.sensor_stuck);
+    rail_tick_ = at(faults.sensor_rail);
+    jump_tick_ = at(faults.sensor_jump);
+    push_tick_ = at(faults.joint_push);
+    twist_tick_ = at(faults.twist);
+    overrun_tick_ = at(faults.overrun_burst);
+    if (faults.joint_push) push_ticks_ = std::lround(faults.joint_push->duration * rate_hz);
+  }
+
+  bool active() const noexcept {
+    return sim_ != nullptr && (stuck_tick_ >= 0 || rail_tick_ >= 0 || jump_tick_ >= 0 ||
+                               push_tick_ >= 0 || twist_tick_ >= 0 || overrun_tick_ >= 0);
+  }
+
+  // Extra time the tick spends (overrun burst) [s].
+  double StallSeconds(long k) const noexcept {
+    if (overrun_tick_ < 0 || k < overrun_tick_ ||
+        k >= overrun_tick_ + faults_.overrun_burst->ticks) {
+      return 0.0;
+    }
+    return faults_.overrun_burst->stall;
+  }
+
+  void BeforeRead(long k) noexcept {
+    if (sim_ == nullptr) return;
+    const bool push = push_tick_ >= 0 && k >= push_tick_ && k < push_tick_ + push_ticks_;
+    const bool twist = twist_tick_ >= 0 && k >= twist_tick_;
+    if (!push && !twist) return;
+    model::RigPlant& plant = sim_->plant();
+    model::RigState state = plant.State();
+    if (push) {
+      const PushFault& f = *faults_.joint_push;
+      state.robot[U(f.robot - 1)].q(f.joint - 1) += f.speed / rate_;
+    }
+    if (twist) {
+      // Robot 1's cuff is carried along +x by v·Δt: Δq = J⁻¹·(v·Δt, 0).
+      const model::ScaraGeometry& g = plant.params().robot[0].geometry;
+      const Eigen::Matrix2d jac = model::Jacobian(g, Eigen::Vector2d(state.robot[0].q));
+      const Eigen::Vector2d dx(faults_.twist->speed / rate_, 0.0);
+      const double det = jac.determinant();
+      if (std::abs(det) > 1e-9) state.robot[0].q += jac.inverse() * dx;
+    }
+    plant.SetState(state);
+  }
+
+  void AfterRead(long k, daq::DaqReading& reading) noexcept {
+    if (sim_ == nullptr) return;
+    if (stuck_tick_ >= 0 && k >= stuck_tick_) {
+      const SensorFault& f = *faults_.sensor_stuck;
+      const int j = daq::JointIndex(f.robot, f.joint);
+      if (k == stuck_tick_) stuck_counts_ = reading.counts[U(j)];
+      reading.counts[U(j)] = stuck_counts_;
+    }
+    if (jump_tick_ >= 0 && k >= jump_tick_) {
+      const JumpFault& f = *faults_.sensor_jump;
+      const int j = daq::JointIndex(f.robot, f.joint);
+      const std::int32_t full = daq::MaxCount(sim_->channel_map().joints[U(j)]);
+      reading.counts[U(j)] = std::clamp(reading.counts[U(j)] + f.counts, 0, full);
+    }
+    if (rail_tick_ >= 0 && k >= rail_tick_) {
+      const RailFault& f = *faults_.sensor_rail;
+      const int j = daq::JointIndex(f.robot, f.joint);
+      reading.counts[U(j)] = f.high ? daq::MaxCount(sim_->channel_map().joints[U(j)]) : 0;
+    }
+  }
+
+ private:
+  SimFaults faults_;
+  double rate_;
+  SimDaq* sim_;
+  long stuck_tick_ = -1, rail_tick_ = -1, jump_tick_ = -1, push_tick_ = -1, twist_tick_ = -1,
+       overrun_tick_ = -1;
+  long push_ticks_ = 0;
+  std::int32_t stuck_counts_ = 0;
+};
+
+void SpinFor(double seconds) noexcept {
+  if (seconds <= 0) return;
+  const std::int64_t until = MonotonicNs() + static_cast<std::int64_t>(seconds * 1e9);
+  while (MonotonicNs() < until) {
+  }
+}
+
+// Running summary of the tick records (allocation-free Add; storage reserved up front).
+class SummaryAccumulator {
+ public:
+  explicit SummaryAccumulator(long ticks)
+      : latency_us_(static_cast<std::size_t>(ticks)), busy_us_(static_cast<std::size_t>(ticks)) {}
+
+  void Add(const session::TickRecord& r) noexcept {
+    if (n_ < static_cast<long>(latency_us_.size())) {
+      latency_us_[static_cast<std::size_t>(n_)] = r.loop.latency_us;
+      busy_us_[static_cast<std::size_t>(n_)] = r.loop.busy_us;
+    }
+    ++n_;
+    for (int i = 0; i < 2; ++i) {
+      for (int a = 0; a < 2; ++a) {
+        const double e = r.robot[U(i)].x[U(a)] - r.robot[U(i)].xd[U(a)];
+        sum_sq_[i][a] += e * e;
+        max_abs_e_[i][a] = std::max(max_abs_e_[i][a], std::abs(e));
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      max_abs_ea_[a] = std::max(max_abs_ea_[a], std::abs(r.coord.e_a[U(a)]));
+      engaged_[a] += r.coord.engaged[U(a)] != 0;
+    }
+    max_ea_norm_ = std::max(max_ea_norm_, std::hypot(r.coord.e_a[0], r.coord.e_a[1]));
+    last_t_ = r.t;
+    overruns_ = r.loop.overruns;
+    if (r.loop.latency_us > max_latency_us_) max_latency_us_ = r.loop.latency_us;
+  }
+
+  long count() const noexcept { return n_; }
+  long overruns() const noexcept { return static_cast<long>(overruns_); }
+  double max_latency_us() const noexcept { return max_latency_us_; }
+
+  std::map<std::string, double> Finish(bool teach) {
+    std::map<std::string, double> s;
+    const double n = static_cast<double>(std::max<long>(n_, 1));
+    s["samples"] = static_cast<double>(n_);
+    s["duration_s"] = n_ > 0 ? last_t_ : 0.0;
+    s["overruns"] = static_cast<double>(overruns_);
+    const std::size_t m = std::min(static_cast<std::size_t>(n_), latency_us_.size());
+    Percentiles("latency_us", latency_us_, m, s);
+    Percentiles("busy_us", busy_us_, m, s);
+    if (teach) return s;
+    const char* axis[2] = {"x", "y"};
+    for (int i = 0; i < 2; ++i) {
+      for (int a = 0; a < 2; ++a) {
+        const std::string tag = "e" + std::to_string(i + 1) + "_" + axis[a] + "_m";
+        s["rms_" + tag] = std::sqrt(sum_sq_[i][a] / n);
+        s["max_abs_" + tag] = max_abs_e_[i][a];
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      s[std::string("max_abs_e_a_") + axis[a] + "_m"] = max_abs_ea_[a];
+      s[std::string("engaged_fraction_") + axis[a]] = static_cast<double>(engaged_[a]) / n;
+    }
+    s["max_e_a_norm_m"] = max_ea_norm_;
+    return s;
+  }
+
+ private:
+  static void Percentiles(const std::string& name, std::vector<double>& v, std::size_t m,
+                          std::map<std::string, double>& s) {
+    if (m == 0) return;
+    std::vector<double> sorted(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m));
+    std::sort(sorted.begin(), sorted.end());
+    auto at = [&](double p) {
+      const auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(m))) - 1;
+      return sorted[std::min(i, m - 1)];
+    };
+    s[name + "_p50"] = at(0.5);
+    s[name + "_p99"] = at(0.99);
+    s[name + "_p99.9"] = at(0.999);
+    s[name + "_max"] = sorted.back();
+  }
+
+  std::vector<double> latency_us_, busy_us_;
+  long n_ = 0;
+  double sum_sq_[2][2] = {};
+  double max_abs_e_[2][2] = {};
+  double max_abs_ea_[2] = {};
+  long engaged_[2] = {};
+  double max_ea_norm_ = 0;
+  double last_t_ = 0;
+  std::int64_t overruns_ = 0;
+  double max_latency_us_ = 0;
+};
+
+std::string Num(double v) { return session::FormatYamlNumber(v); }
+
+// Teach-in output: window means of the measured cuff positions at 50 Hz knots (the natural
+// spline of Trajectory::LoadCsv through them is smooth; through raw 1 kHz samples it would
+// carry the potentiometers' 0.1 mm quantisation into the feedforward's accelerations).
+void WriteTaughtTrajectory(const fs::path& path, const std::vector<std::array<double, 4>>& cuffs,
+                           double rate_hz) {
+  constexpr double kKnotInterval = 0.02;  // s
+  const long half = std::max<long>(1, std::lround(0.5 * kKnotInterval * rate_hz));
+  const long n = static_cast<long>(cuffs.size());
+  std::ostringstream out;
+  out << "t,x1d,y1d,x2d,y2d\n";
+  const long step = 2 * half;
+  for (long centre = 0; centre < n; centre += step) {
+    std::array<double, 4> mean{};
+    long count = 0;
+    for (long k = std::max<long>(0, centre - half); k < std::min(n, centre + half); ++k) {
+      for (int c = 0; c < 4; ++c) mean[U(c)] += cuffs[static_cast<std::size_t>(k)][U(c)];
+      ++count;
+    }
+    out << Num(static_cast<double>(centre) / rate_hz);
+    for (int c = 0; c < 4; ++c) out << ',' << Num(mean[U(c)] / static_cast<double>(count));
+    out << '\n';
+  }
+  std::ofstream file(path);
+  file << out.str();
+  file.close();
+  if (!file)
+    throw Error(ExitCode::kIoError, path.string() + ": cannot write the taught trajectory");
+}
+
+session::SessionEvent TripEvent(const Trip& trip) {
+  session::SessionEvent e;
+  e.t = trip.t;
+  e.kind = "safety_trip";
+  e.detail["cause"] = std::string(TripCauseName(trip.cause));
+  e.detail["tick"] = std::to_string(trip.tick);
+  e.detail["value"] = Num(trip.value);
+  e.detail["limit"] = Num(trip.limit);
+  if (trip.joint >= 0) e.detail["joint"] = daq::JointName(trip.joint);
+  return e;
+}
+
+}  // namespace
+
+int PendingStopSignal() noexcept { return g_stop_signal.load(std::memory_order_relaxed); }
+
+long CaptureTicks(double duration, double rate_hz) { return std::lround(duration * rate_hz) + 1; }
+
+std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
+  std::vector<std::string> out;
+  if (request.coordinator) {
+    if (!session::ParseEnum<coord::CoordinatorType>(*request.coordinator)) {
+      throw Error(ExitCode::kUsage,
+                  "--coordinator: '" + *request.coordinator + "' is not one of none, crisp, fuzzy");
+    }
+    out.push_back("control.coordinator.type=" + *request.coordinator);
+  }
+  if (request.epsilon_mm) {
+    if (!(*request.epsilon_mm > 0) || !std::isfinite(*request.epsilon_mm)) {
+      throw Error(ExitCode::kUsage,
+                  "--epsilon: the tolerance must be a positive number of mm, got " +
+                      Num(*request.epsilon_mm));
+    }
+    out.push_back("control.coordinator.epsilon=" + Num(*request.epsilon_mm) + " mm");
+  }
+  if (request.duration) {
+    if (!(*request.duration > 0) || !std::isfinite(*request.duration)) {
+      throw Error(ExitCode::kUsage, "--duration: must be a positive number of seconds, got " +
+                                        Num(*request.duration));
+    }
+    out.push_back("exercise.duration=" + Num(*request.duration) + " s");
+  }
+  if (request.pace) {
+    if (!session::ParseEnum<Pace>(*request.pace)) {
+      throw Error(ExitCode::kUsage, "--pace: '" + *request.pace + "' is not one of realtime, free");
+    }
+    out.push_back("loop.pace=" + *request.pace);
+  }
+  return out;
+}
+
+CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device, SimDaq* sim,
+                          const fs::path& out, bool force, bool teach, const CaptureHooks& hooks) {
+  const CaptureConfig& c = resolved.config;
+  const double rate = c.loop.rate_hz;
+  const bool have_exercise = !c.exercise.waypoints.empty() || !c.exercise.csv.empty();
+  if (!have_exercise && !(teach && sim == nullptr)) {
+    throw Error(ExitCode::kUsage, teach ? "--teach on the sim needs --exercise: the scripted "
+                                          "therapist moves the arm along its arm path"
+                                        : "no exercise given (--exercise NAME|FILE)");
+  }
+  if (teach && sim != nullptr && c.exercise.waypoints.empty()) {
+    throw Error(ExitCode::kUsage,
+                "--teach on the sim needs an exercise with waypoints (the "
+                "scripted therapist follows its arm path), not a CSV");
+  }
+  const model::RigParams rig = SimRigFor(c);
+  control::Trajectory trajectory;
+  if (have_exercise) trajectory = MakeTrajectory(c.exercise, rig.arm, rate);
+  const double duration =
+      have_exercise ? ExerciseDuration(c.exercise, trajectory) : c.exercise.duration;
+  if (!(duration > 0)) {
+    throw Error(ExitCode::kConfig,
+                "exercise.duration: teach-in without an exercise needs a "
+                "duration (--duration S)");
+  }
+  const long ticks = CaptureTicks(duration, rate);
+
+  // Everything that can refuse the configuration does so before the session exists.
+  std::optional<ControlLoop> loop;
+  if (!teach) loop.emplace(c.control, trajectory);
+  std::optional<control::ArmJointPath> therapist;
+  if (teach && sim != nullptr) therapist.emplace(c.exercise.waypoints);
+  SafetySupervisor supervisor(c.safety, c.control, c.daq.channels);
+  SimFaultInjector faults(c.sim.faults, rate, sim);
+  if (sim != nullptr) {
+    const Eigen::Vector2d start =
+        have_exercise ? StartArmAngles(c.exercise, rig.arm, trajectory) : rig.arm.joint_rest;
+    sim->plant().Reset(start);
+  }
+  if (device.state() == daq::DaqState::kUnconfigured) device.Configure(c.daq);
+  if (teach && sim != nullptr) sim->plant().SetDrivesEnabled(false);
+
+  session::SessionMetadata meta;
+  meta.tool = "fhc-capture";
+  meta.backend = std::string(device.Backend());
+  meta.rate_hz = rate;
+  meta.sim_truth = sim != nullptr;
+  meta.config = YAML::Clone(resolved.resolved);
+  meta.config["mode"] = teach ? "teach" : "exercise";
+  std::unique_ptr<session::SessionWriter> writer = session::SessionWriter::Open(out, meta, force);
+
+  CaptureResult result;
+  result.dir = out;
+  result.teach = teach;
+  std::vector<session::SessionEvent> events;
+  SummaryAccumulator summary(ticks);
+  std::vector<std::array<double, 4>> cuffs(teach ? static_cast<std::size_t>(ticks) : 0);
+  const bool realtime = c.loop.pace == Pace::kRealtime;
+  {
+    // A free-running loop at SCHED_FIFO would starve the writer thread; only paced loops ask.
+    std::optional<RealtimeScope> rt;
+    if (realtime) rt.emplace(c.loop);
+    if (rt) {
+      for (const std::string& n : rt->notes()) {
+        result.notes.push_back(n);
+        if (hooks.note) hooks.note(n);
+        events.push_back({0.0, "scheduling", {{"note", n}}});
+      }
+    }
+    device.Activate();
+    DeadlinePacer pacer(1.0 / rate, c.loop.pace);
+    daq::DaqReading reading;
+    const daq::DaqCommand zero{};
+    pacer.Start();
+    for (long k = 0; k < ticks; ++k) {
+      const DeadlinePacer::Wake wake = pacer.WaitForTick();
+      const std::int64_t begin = MonotonicNs();
+      SpinFor(faults.StallSeconds(k));
+      faults.BeforeRead(k);
+      if (therapist) {
+        // The scripted therapist: the arm follows the exercise's arm path exactly (the
+        // infinitely stiff limit of a virtual spring on the arm joints); the robots, drives
+        // open, are dragged along through the cuff tissue.
+        const double t = static_cast<double>(k) / rate;
+        constexpr double kH = 1e-4;  // s, central difference of the smooth path
+        model::RigState state = sim->plant().State();
+        state.arm_q = therapist->AnglesAt(t);
+        state.arm_qd = (therapist->AnglesAt(t + kH) - therapist->AnglesAt(t - kH)) / (2 * kH);
+        sim->plant().SetState(state);
+      }
+      const daq::DaqStatus read_status = device.Read(reading);
+      faults.AfterRead(k, reading);
+      session::TickRecord record{};
+      daq::DaqCommand command{};
+      if (loop) {
+        if (k == 0) loop->Reset(reading);
+        TickStatus status;
+        command = loop->Step(reading, record, status);
+      } else {
+        // Teach-in: measured cuffs are the taught trajectory; the drives stay at 0 V.
+        record.t = static_cast<double>(k) / rate;
+        record.tick = k;
+        for (int r = 0; r < 2; ++r) {
+          Eigen::Vector2d q;
+          for (int j = 0; j < 2; ++j) {
+            const std::int32_t counts = reading.counts[U(daq::JointIndex(r + 1, j + 1))];
+            q[j] = model::CountsToAngle(c.control.calibration[U(r)][U(j)], counts);
+            record.robot[U(r)].counts[U(j)] = counts;
+            record.robot[U(r)].q[U(j)] = q[j];
+          }
+          const Eigen::Vector2d x = model::ForwardKinematics(c.control.geometry[U(r)], q);
+          for (int a = 0; a < 2; ++a) {
+            record.robot[U(r)].x[U(a)] = x[a];
+            record.robot[U(r)].xd[U(a)] = x[a];
+            record.robot[U(r)].xref[U(a)] = x[a];
+            record.robot[U(r)].qref[U(a)] = q[a];
+          }
+        }
+        cuffs[static_cast<std::size_t>(k)] = {record.robot[0].x[0], record.robot[0].x[1],
+                                              record.robot[1].x[0], record.robot[1].x[1]};
+      }
+      if (sim != nullptr) FillTruth(sim->plant().truth(), record);
+      record.loop.latency_us = static_cast<double>(wake.latency_ns) * 1e-3;
+      record.loop.overruns = pacer.overruns();
+      const bool tripped = supervisor.Check(
+          {&reading, &record, read_status, pacer.consecutive_overruns(), PendingStopSignal()});
+      if (tripped) {
+        command = zero;
+        for (auto& robot : record.robot) robot.u = {0.0, 0.0};
+        record.loop.fault = static_cast<std::int64_t>(supervisor.trip().cause);
+      }
+      device.Write(command);
+      record.loop.busy_us = static_cast<double>(MonotonicNs() - begin) * 1e-3;
+      if (realtime) {
+        writer->Push(record);
+      } else {
+        writer->PushWait(record);
+      }
+      summary.Add(record);
+      if (tripped) break;
+      if (!realtime && hooks.progress && k % 1000 == 0) hooks.progress(k, ticks);
+    }
+    device.Deactivate();
+  }
+  if (!realtime && hooks.progress) hooks.progress(summary.count(), summary.count());
+
+  // Events: the load changes that happened, the trip, the overruns.
+  const double end_t = summary.count() > 0 ? static_cast<double>(summary.count() - 1) / rate : 0.0;
+  for (const model::LoadEvent& e : rig.load_events) {
+    if (e.time > end_t) continue;
+    events.push_back({e.time,
+                      "load_change",
+                      {{"joint", std::string(session::EnumName(e.joint))},
+                       {"kind", std::string(session::EnumName(e.kind))},
+                       {"value", Num(e.value)}}});
+  }
+  if (summary.overruns() > 0) {
+    events.push_back({end_t,
+                      "overruns",
+                      {{"count", std::to_string(summary.overruns())},
+                       {"max_latency_us", Num(summary.max_latency_us())}}});
+  }
+  session::SessionStatus status = session::SessionStatus::kComplete;
+  if (supervisor.tripped()) {
+    result.trip = supervisor.trip();
+    events.push_back(TripEvent(*result.trip));
+    status = result.trip->cause == TripCause::kInterrupt ? session::SessionStatus::kInterrupted
+                                                         : session::SessionStatus::kSafetyStop;
+  }
+  std::stable_sort(
+      events.begin(), events.end(),
+      [](const session::SessionEvent& a, const session::SessionEvent& b) { return a.t < b.t; });
+  result.summary = summary.Finish(teach);
+  result.summary["dropped_records"] = static_cast<double>(writer->dropped());
+  if (teach) {
+    result.trajectory_csv = out / "trajectory.csv";
+    WriteTaughtTrajectory(
+        result.trajectory_csv,
+        std::vector<std::array<double, 4>>(cuffs.begin(), cuffs.begin() + summary.count()), rate);
+  }
+  writer->Close(status, events, result.summary);
+  result.status = status;
+  result.samples = summary.count();
+  result.exit_code = status == session::SessionStatus::kComplete      ? ExitCode::kOk
+                     : status == session::SessionStatus::kInterrupted ? ExitCode::kInterrupted
+                                                                      : ExitCode::kSafetyStop;
+  return result;
+}
+
+std::string ResolvedConfigText(const CaptureRequest& request) {
+  ConfigSources sources = request.sources;
+  for (std::string& o : ShortcutOverrides(request)) sources.overrides.push_back(std::move(o));
+  return session::WriteAnnotatedYaml(ResolveConfig(sources).config);
+}
+
+CaptureResult RunCapture(const CaptureRequest& request, const CaptureHooks& hooks) {
+  if (request.out.empty()) throw Error(ExitCode::kUsage, "--out DIR is required");
+  if (request.sources.exercise.empty() && !request.teach) {
+    throw Error(ExitCode::kUsage, "--exercise NAME|FILE is required");
+  }
+  ConfigSources sources = request.sources;
+  for (std::string& o : ShortcutOverrides(request)) sources.overrides.push_back(std::move(o));
+  const ResolvedConfig resolved = ResolveConfig(sources);
+  SignalScope signals;
+  if (resolved.config.backend == "sim") {
+    SimDaq device(SimRigFor(resolved.config));
+    return CaptureWith(resolved, device, &device, request.out, request.force, request.teach, hooks);
+  }
+  std::unique_ptr<daq::DaqDevice> device =
+      daq::MakeDaqDevice(resolved.config.backend, resolved.config.daq);
+  return CaptureWith(resolved, *device, nullptr, request.out, request.force, request.teach, hooks);
+}
+
+std::string FormatCaptureSummary(const CaptureResult& r) {
+  auto get = [&](const std::string& key) {
+    const auto it = r.summary.find(key);
+    return it == r.summary.end() ? std::nan("") : it->second;
+  };
+  char line[256];
+  std::string s;
+  s += "session   " + r.dir.string() + "\n";
+  s += "status    " + std::string(session::EnumName(r.status));
+  if (r.trip) {
+    s += " (" + std::string(TripCauseName(r.trip->cause));
+    if (r.trip->joint >= 0) s += std::string(", ") + daq::JointName(r.trip->joint);
+    std::snprintf(line, sizeof line, ", value %.6g, limit %.6g, t = %.3f s)", r.trip->value,
+                  r.trip->limit, r.trip->t);
+    s += line;
+  }
+  s += "\n";
+  std::snprintf(line, sizeof line, "samples   %ld (%.3f s)\n", r.samples, get("duration_s"));
+  s += line;
+  if (r.teach) {
+    s += "taught    " + r.trajectory_csv.string() + "\n";
+  } else {
+    std::snprintf(line, sizeof line, "max |e_A| x %.3f mm, y %.3f mm, |e_A| %.3f mm\n",
+                  get("max_abs_e_a_x_m") * 1e3, get("max_abs_e_a_y_m") * 1e3,
+                  get("max_e_a_norm_m") * 1e3);
+    s += line;
+    std::snprintf(line, sizeof line,
+                  "RMS error robot 1: x %.3f mm, y %.3f mm; robot 2: x %.3f mm, y %.3f mm\n",
+                  get("rms_e1_x_m") * 1e3, get("rms_e1_y_m") * 1e3, get("rms_e2_x_m") * 1e3,
+                  get("rms_e2_y_m") * 1e3);
+    s += line;
+  }
+  std::snprintf(line, sizeof line,
+                "loop      %g overruns; wake latency p50 %.1f us, p99 %.1f us, max %.1f us; busy "
+                "p50 %.1f us\n",
+                get("overruns"), get("latency_us_p50"), get("latency_us_p99"),
+                get("latency_us_max"), get("busy_us_p50"));
+  s += line;
+  return s;
+}
+
+}  // namespace fhc::rig
