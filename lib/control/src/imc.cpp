@@ -38,10 +38,18 @@ Eigen::Vector2d CartesianImc::Step(const Eigen::Vector2d& taught, const Eigen::V
                                    const Eigen::Vector2d& measured, double ts) noexcept {
   // Forward model: the lag responds to last tick's correction (the plant responds to what
   // was sent). Exact discretisation: y ← y + a (δc − y), a = 1 − exp(−ts/τ_m).
-  const double a = -std::expm1(-ts / tau_m_);
+  if (ts != cached_ts_ || tau_m_ != cached_tau_) {
+    cached_ts_ = ts;
+    cached_tau_ = tau_m_;
+    lag_a_ = -std::expm1(-ts / tau_m_);
+    // ∂a/∂τ_m = −(ts/τ_m²) exp(−ts/τ_m), for the sensitivity recursion below.
+    lag_da_ = -(ts / (tau_m_ * tau_m_)) * std::exp(-ts / tau_m_);
+    filter_b_ = -std::expm1(-ts / params_.lambda);
+  }
+  const double a = lag_a_;
   // ∂y/∂τ_m recursion (for the gradient of ½‖x − x̂‖² w.r.t. τ_m):
-  // s ← (1 − a) s + (∂a/∂τ_m)(δc − y), ∂a/∂τ_m = −(ts/τ_m²) exp(−ts/τ_m).
-  const double da = -(ts / (tau_m_ * tau_m_)) * std::exp(-ts / tau_m_);
+  // s ← (1 − a) s + (∂a/∂τ_m)(δc − y).
+  const double da = lag_da_;
   sensitivity_ = (1.0 - a) * sensitivity_ + da * (correction_ - lagged_);
   lagged_ += a * (correction_ - lagged_);
   x_hat_ = taught + lagged_;
@@ -55,8 +63,7 @@ Eigen::Vector2d CartesianImc::Step(const Eigen::Vector2d& taught, const Eigen::V
   }
 
   const Eigen::Vector2d v = shift - d_hat_;
-  const double b = -std::expm1(-ts / params_.lambda);
-  filter_ += b * (v - filter_);
+  filter_ += filter_b_ * (v - filter_);
   const Eigen::Vector2d filter_rate = (v - filter_) / params_.lambda;
   for (int i = 0; i < 2; ++i) {
     correction_[i] = Saturate(filter_[i] + tau_m_ * filter_rate[i], params_.max_correction);

@@ -36,8 +36,11 @@ double NeuroFuzzyJointController::Step(double q_ref, const JointTarget& desired,
   // Filtered backward difference: exact discretisation of 1/(τs + 1) on Δq/ts.
   const double raw_rate = (q_measured - previous_q_) / ts;
   previous_q_ = q_measured;
-  const double alpha = params_.rate_filter_tau > 0.0 ? -std::expm1(-ts / params_.rate_filter_tau) : 1.0;
-  rate_ += alpha * (raw_rate - rate_);
+  if (ts != cached_ts_) {
+    cached_ts_ = ts;
+    rate_alpha_ = params_.rate_filter_tau > 0.0 ? -std::expm1(-ts / params_.rate_filter_tau) : 1.0;
+  }
+  rate_ += rate_alpha_ * (raw_rate - rate_);
 
   u_ff_ = network_.Evaluate(Eigen::Vector3d(desired.q, desired.qd, desired.qdd));
   u_fb_ = feedback_.Step(q_ref - q_measured, desired.qd - rate_, ts);

@@ -42,6 +42,14 @@ void RobotController::SetLearningEnabled(bool enabled) noexcept {
 RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d, const Eigen::Vector2d& v_d,
                                          const Eigen::Vector2d& a_d, const Eigen::Vector2d& shift,
                                          const Eigen::Vector2d& q_measured, double ts) noexcept {
+  std::array<JointTarget, 2> desired;
+  const bool reachable = DesiredJointMotion(geometry_, params_.elbow, x_d, v_d, a_d, desired);
+  return Step(x_d, reachable ? &desired : nullptr, shift, q_measured, ts);
+}
+
+RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d, const std::array<JointTarget, 2>* desired,
+                                         const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured,
+                                         double ts) noexcept {
   RobotControlOutput out;
   out.x = model::ForwardKinematics(geometry_, q_measured);
   out.x_ref = x_d + shift;
@@ -52,7 +60,9 @@ RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d, const Eigen
   } else {
     out.status = RobotControlStatus::kCommandUnreachable;
   }
-  if (!DesiredJointMotion(geometry_, params_.elbow, x_d, v_d, a_d, desired_)) {
+  if (desired != nullptr) {
+    desired_ = *desired;
+  } else {
     out.status = RobotControlStatus::kDesiredUnreachable;  // keep last desired motion
   }
   out.q_ref = q_ref_;

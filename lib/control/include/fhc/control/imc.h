@@ -67,6 +67,10 @@ class CartesianImc {
   Eigen::Vector2d d_hat_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d sensitivity_ = Eigen::Vector2d::Zero();  // ∂x̂/∂τ_m, for adaptation
   double tau_m_ = 0.02;
+  // Discretisation coefficients, recomputed only when ts or τ_m change (exp is the costliest
+  // part of a tick).
+  double cached_ts_ = -1.0, cached_tau_ = -1.0;
+  double lag_a_ = 0.0, lag_da_ = 0.0, filter_b_ = 0.0;
 };
 
 }  // namespace fhc::control

@@ -64,6 +64,7 @@ class NeuroFuzzyJointController {
   double previous_q_ = 0.0;
   double rate_ = 0.0;
   double u_fb_ = 0.0, u_ff_ = 0.0;
+  double cached_ts_ = -1.0, rate_alpha_ = 1.0;  // filter coefficient for the last ts
 };
 
 }  // namespace fhc::control

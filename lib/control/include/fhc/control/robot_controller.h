@@ -59,6 +59,11 @@ class RobotController {
   /// angles (rad), sample time (s).
   RobotControlOutput Step(const Eigen::Vector2d& x_d, const Eigen::Vector2d& v_d, const Eigen::Vector2d& a_d,
                           const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured, double ts) noexcept;
+  /// The same with the desired joint motion already computed (DesiredJointMotion of x_d,
+  /// ẋ_d, ẍ_d; nullptr when x_d was unreachable): the loop precomputes it for the whole
+  /// taught trajectory, since it does not depend on the measurements.
+  RobotControlOutput Step(const Eigen::Vector2d& x_d, const std::array<JointTarget, 2>* desired,
+                          const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured, double ts) noexcept;
 
   /// Freeze or resume learning in both joint networks.
   void SetLearningEnabled(bool enabled) noexcept;
