@@ -1,0 +1,95 @@
+// ε sweeps (issue 6, DESIGN §9): every session × coordinator × ε combination replayed in
+// signal or closed mode, in parallel, each run written as a session-format directory
+// under the output directory, plus one summary.csv with a row per run.
+//
+//   OUT/summary.csv
+//   OUT/<session>-<coordinator>-eps<ε in mm>mm/{session.yaml,samples.csv}
+//
+// Runs are independent: each job owns its coordinator (signal) or its loop and plant
+// (closed); the loaded sessions are shared read-only. Results do not depend on --jobs.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fhc/coord/coordinator.h"
+#include "fhc/replay/closed_replay.h"
+#include "fhc/replay/metrics.h"
+
+namespace fhc::replay {
+
+enum class ReplayMode { kSignal, kClosed };
+constexpr auto EnumNames(ReplayMode) {
+  return std::array{std::pair{std::string_view("signal"), ReplayMode::kSignal},
+                    std::pair{std::string_view("closed"), ReplayMode::kClosed}};
+}
+
+struct ReplayRequest {
+  std::vector<std::filesystem::path> sessions;
+  std::vector<double> epsilons;  ///< [m], each > 0
+  ReplayMode mode = ReplayMode::kSignal;
+  /// Coordinators to sweep; empty: each session's own (its config's control.coordinator).
+  std::vector<coord::CoordinatorType> coordinators;
+  /// key.path=value applied to each session's config before the substitution.
+  std::vector<std::string> overrides;
+  std::filesystem::path out;
+  unsigned jobs = 0;  ///< 0: std::thread::hardware_concurrency()
+  bool allow_unfinished = false;
+  bool force = false;
+  /// Closed mode's plant; nullptr: each session's own simulated truth.
+  const PlantSource* plant = nullptr;
+};
+
+/// One run of the sweep.
+struct RunResult {
+  std::string session;  ///< the session's name (its directory name)
+  double epsilon = 0;   ///< [m]
+  coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
+  std::filesystem::path dir;  ///< where the run was written
+  RunMetrics metrics;
+  std::string note;  ///< e.g. a safety stop in closed mode
+};
+
+struct ReplayResult {
+  ReplayMode mode = ReplayMode::kSignal;
+  std::vector<RunResult> runs;  ///< session-major, then coordinator, then ε (request order)
+  std::filesystem::path summary_csv;
+  /// Things the user must know: unfinished sessions replayed, dropped partial rows.
+  std::vector<std::string> notes;
+};
+
+struct ReplayHooks {
+  /// Notices as they arise (also collected in ReplayResult::notes).
+  std::function<void(std::string_view)> note;
+  /// Work done of total (ticks over all runs), from the calling thread.
+  std::function<void(std::uint64_t done, std::uint64_t total)> progress;
+};
+
+/// Load and check every session (kNoInput missing, kDataError corrupt/incompatible, and
+/// kDataError for an unfinished one unless allow_unfinished), run the sweep with
+/// request.jobs threads, write the runs and summary.csv. An existing summary.csv or run
+/// directory is refused (kCantCreate) unless force.
+ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks = {});
+
+/// "1,2,3" in mm → metres. Each value must be a finite number in (0, 100] mm (the config
+/// schema's range of ε); else fhc::Error(kUsage) naming `option` and the value.
+std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option);
+/// "start:step:stop" in mm → start, start + step, ... up to stop inclusive (a stop within
+/// 1e-9 of a step counts as reached). Values rounded to 1 pm so 0.1-steps print as typed.
+std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view option);
+
+/// The run directory name: "<session>-<coordinator>-eps<mm>mm".
+std::string RunName(std::string_view session, coord::CoordinatorType type, double epsilon);
+
+/// summary.csv: header and one row per run (lengths in mm, fractions in [0, 1]).
+std::string SummaryCsv(const ReplayResult& result);
+/// The columns of summary.csv, in order.
+std::vector<std::string> SummaryColumns();
+/// A fixed-width table of the same numbers for stdout.
+std::string SummaryTable(const ReplayResult& result);
+
+}  // namespace fhc::replay

@@ -1,0 +1,114 @@
+#include "fhc/replay/command.h"
+
+#include <ostream>
+#include <string>
+
+#include "fhc/cli/progress.h"
+#include "fhc/replay/sweep.h"
+
+namespace fhc::replay {
+
+const cli::OptionTable& ReplayOptions() {
+  static const cli::OptionSpec kOptions[] = {
+      {"epsilon", 'e', cli::Arg::kRequired, "LIST",
+       "tolerances ε to replay, mm, comma separated (e.g. 1,2,3)"},
+      {"epsilon-range", 0, cli::Arg::kRequired, "A:S:B",
+       "tolerances from A to B (inclusive) in steps of S, mm (e.g. 0.5:0.5:6)"},
+      {"mode", 'm', cli::Arg::kRequired, "MODE",
+       "signal: the logged errors through the coordinator (what it would have commanded);\n"
+       "closed: the whole loop re-run on the session's simulated rig (how errors evolve)",
+       "signal"},
+      {"coordinator", 'c', cli::Arg::kRequired, "LIST",
+       "coordinators to sweep: none, crisp, fuzzy, comma separated", "the session's own"},
+      {"set",
+       's',
+       cli::Arg::kRequired,
+       "KEY=VALUE",
+       "override a value of the sessions' config (as fhc-capture's --set), e.g.\n"
+       "control.coordinator.release_ratio=0.3",
+       {},
+       true},
+      {"out", 'o', cli::Arg::kRequired, "DIR",
+       "output directory: one session per run + summary.csv"},
+      {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs", "number of cores"},
+      {"allow-unfinished", 0, cli::Arg::kNone, "",
+       "replay sessions whose recorder never closed them (status recording)"},
+      {"force", 'f', cli::Arg::kNone, "", "replace an existing summary.csv and run directories"},
+  };
+  static const cli::OptionTable table(
+      std::string(kReplayTool),
+      "SESSION... (--epsilon LIST | --epsilon-range A:S:B) --out DIR [options]",
+      "Replay recorded sessions through the coordinator with other tolerances ε (and "
+      "optionally other coordinators). Each run is written as a session directory under "
+      "DIR, and DIR/summary.csv gets one row per run: RMS and max tracking error per robot "
+      "and axis, max |e_A|, the fraction of time with |e_A| > ε, the engaged fraction, the "
+      "switch count and the RMS compensation. A readable table goes to stdout.",
+      kOptions,
+      "Exit codes: 0 ok, 64 usage (bad option or ε), 65 bad data (corrupt, incompatible or "
+      "unfinished session), 66 session missing, 73 output exists or cannot be created, 74 "
+      "I/O error, 78 invalid config value.");
+  return table;
+}
+
+ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = ReplayOptions();
+  const cli::ParsedArgs args = table.Parse(argc, argv);
+  if (args.help()) {
+    out << table.HelpText();
+    return ExitCode::kOk;
+  }
+  if (args.version()) {
+    out << cli::VersionText(kReplayTool) << '\n';
+    return ExitCode::kOk;
+  }
+  ReplayRequest request;
+  for (const std::string& p : args.positionals()) request.sessions.emplace_back(p);
+  if (request.sessions.empty()) throw cli::UsageError("no SESSION given");
+  const auto list = args.Get("epsilon");
+  const auto range = args.Get("epsilon-range");
+  if (list && range) throw cli::UsageError("give --epsilon or --epsilon-range, not both");
+  if (!list && !range) throw cli::UsageError("--epsilon LIST or --epsilon-range A:S:B is required");
+  request.epsilons =
+      list ? ParseEpsilonList(*list, "epsilon") : ParseEpsilonRange(*range, "epsilon-range");
+  const std::string mode = args.GetOr("mode", "signal");
+  const auto parsed_mode = session::ParseEnum<ReplayMode>(mode);
+  if (!parsed_mode) throw cli::UsageError("--mode: '" + mode + "' is not signal or closed");
+  request.mode = *parsed_mode;
+  if (const auto c = args.Get("coordinator")) {
+    for (const std::string& name : cli::SplitList(*c, "coordinator")) {
+      const auto type = session::ParseEnum<coord::CoordinatorType>(name);
+      if (!type) {
+        throw cli::UsageError("--coordinator: '" + name + "' is not one of none, crisp, fuzzy");
+      }
+      request.coordinators.push_back(*type);
+    }
+  }
+  request.overrides = args.GetAll("set");
+  const auto out_dir = args.Get("out");
+  if (!out_dir || out_dir->empty()) throw cli::UsageError("--out DIR is required");
+  request.out = *out_dir;
+  if (const auto jobs = args.GetInt("jobs")) {
+    if (*jobs < 1 || *jobs > 1024) throw cli::UsageError("--jobs: must be in [1, 1024]");
+    request.jobs = static_cast<unsigned>(*jobs);
+  }
+  request.allow_unfinished = args.Has("allow-unfinished");
+  request.force = args.Has("force");
+
+  const bool quiet = args.quiet();
+  cli::ProgressBar bar("replay", 1000,
+                       quiet ? cli::ProgressBar::Mode::kSilent : cli::ProgressBar::Mode::kAuto);
+  ReplayHooks hooks;
+  hooks.note = [&](std::string_view text) {
+    if (!quiet) cli::PrintWarning(kReplayTool, text);
+  };
+  hooks.progress = [&](std::uint64_t done, std::uint64_t total) {
+    bar.Update(total > 0 ? 1000 * done / total : 0);
+  };
+  const ReplayResult result = RunSweep(request, hooks);
+  bar.Finish();
+  out << SummaryTable(result);
+  if (!quiet) err << kReplayTool << ": wrote " << result.summary_csv.string() << '\n';
+  return ExitCode::kOk;
+}
+
+}  // namespace fhc::replay

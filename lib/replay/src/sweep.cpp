@@ -1,0 +1,426 @@
+#include "fhc/replay/sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "fhc/cli/options.h"
+#include "fhc/core/status.h"
+#include "fhc/core/version.h"
+#include "fhc/replay/command.h"
+#include "fhc/replay/signal_replay.h"
+#include "fhc/rig/capture.h"
+#include "fhc/session/number_format.h"
+#include "fhc/session/writer.h"
+
+namespace fhc::replay {
+namespace fs = std::filesystem;
+
+namespace {
+
+// ε in the schema's range (config_schema.h: control.coordinator.epsilon in [1e-6, 0.1] m).
+constexpr double kMaxEpsilonMm = 100.0;
+// Progress units per run, so runs of any length advance the bar evenly within themselves.
+constexpr std::uint64_t kRunUnits = 1000;
+
+double ParseMm(std::string_view text, std::string_view option) {
+  double v = 0;
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(first, last, v);
+  if (ec != std::errc() || ptr != last || !std::isfinite(v)) {
+    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) +
+                          "' is not a number of millimetres");
+  }
+  if (!(v > 0) || v > kMaxEpsilonMm) {
+    throw cli::UsageError("--" + std::string(option) + ": ε = " + std::string(text) +
+                          " mm is outside (0, 100] mm");
+  }
+  return v;
+}
+
+// mm → m by a correctly rounded division, so "3" becomes exactly the double nearest
+// 0.003 — the same bits as a config's "3e-3" or "3 mm" — and a replay with the logged ε
+// compares |e_A| against the very threshold the session used.
+double MmToMetres(double mm) { return mm / 1000.0; }
+// m → mm for names and tables, rounded to 1 pm so 2.5e-3 m prints as 2.5.
+double MetresToMm(double m) { return std::round(m * 1e12) / 1e9; }
+
+std::string Shortest(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string SessionName(const fs::path& path) {
+  fs::path p = path.lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  std::string name = p.filename().string();
+  return name.empty() || name == "." ? std::string("session") : name;
+}
+
+struct LoadedSession {
+  fs::path path;
+  std::string name;
+  session::Session session;
+  SessionSetup setup;
+  std::vector<coord::CoordinatorType> coordinators;
+};
+
+struct RunPlan {
+  std::size_t session = 0;
+  coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
+  double epsilon = 0;
+  fs::path dir;
+};
+
+YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mode,
+                      const PlantSource* plant) {
+  YAML::Node node(YAML::NodeType::Map);
+  node["mode"] = std::string(session::EnumName(mode));
+  node["source"] = fs::absolute(s.path).lexically_normal().string();
+  node["source_tool"] = s.session.metadata.tool;
+  node["source_start_time_utc"] = s.session.metadata.start_time_utc;
+  node["epsilon"] = session::FormatYamlNumber(run.epsilon);
+  node["coordinator"] = std::string(coord::CoordinatorTypeName(run.coordinator));
+  if (plant != nullptr) node["plant"] = plant->Name();
+  return node;
+}
+
+std::map<std::string, double> SummaryMap(const RunMetrics& m, double epsilon) {
+  std::map<std::string, double> s;
+  const char* axis[2] = {"x", "y"};
+  s["epsilon_m"] = epsilon;
+  s["samples"] = static_cast<double>(m.samples);
+  for (int i = 0; i < 2; ++i) {
+    for (int a = 0; a < 2; ++a) {
+      const std::string tag = "e" + std::to_string(i + 1) + "_" + axis[a] + "_m";
+      s["rms_" + tag] = m.rms_e[i][a];
+      s["max_abs_" + tag] = m.max_e[i][a];
+    }
+  }
+  s["max_abs_e_a_m"] = m.max_e_a;
+  s["frac_outside"] = m.frac_outside;
+  s["engaged_frac"] = m.engaged_frac;
+  s["switches"] = static_cast<double>(m.switches);
+  s["rms_r_m"] = m.rms_r;
+  return s;
+}
+
+// Signal mode: the counterfactual records written as a session beside the logged ones.
+std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan& run, bool force,
+                                           const YAML::Node& provenance) {
+  coord::CoordinatorParams<double> params = s.setup.config.control.coordinator_params;
+  params.epsilon = run.epsilon;
+  std::vector<session::TickRecord> records =
+      ReplaySignal(s.session.records, run.coordinator, params);
+
+  session::SessionMetadata meta;
+  meta.tool = std::string(kReplayTool);
+  meta.backend = "replay";
+  meta.rate_hz = s.session.metadata.rate_hz;
+  meta.sim_truth = s.session.metadata.sim_truth;
+  if (s.setup.has_config) {
+    rig::CaptureConfig config = s.setup.config;
+    config.control.coordinator = run.coordinator;
+    config.control.coordinator_params.epsilon = run.epsilon;
+    meta.config = session::WriteConfig(config);
+    if (!s.setup.capture_mode.empty()) meta.config["mode"] = s.setup.capture_mode;
+  } else {
+    meta.config = YAML::Node(YAML::NodeType::Map);
+  }
+  meta.config[kReplayConfigKey] = provenance;
+  std::unique_ptr<session::SessionWriter> writer =
+      session::SessionWriter::Open(run.dir, std::move(meta), force);
+  for (const session::TickRecord& r : records) writer->PushWait(r);
+  writer->Close(session::SessionStatus::kComplete, s.session.metadata.events,
+                SummaryMap(ComputeMetrics(records, run.epsilon), run.epsilon));
+  return records;
+}
+
+}  // namespace
+
+std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option) {
+  std::vector<double> out;
+  for (const std::string& piece : cli::SplitList(text, option)) {
+    out.push_back(MmToMetres(ParseMm(piece, option)));
+  }
+  return out;
+}
+
+std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view option) {
+  std::vector<std::string_view> parts;
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t colon = text.find(':', pos);
+    parts.push_back(text.substr(pos, colon == text.npos ? text.npos : colon - pos));
+    if (colon == text.npos) break;
+    pos = colon + 1;
+  }
+  if (parts.size() != 3) {
+    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) +
+                          "' is not START:STEP:STOP (mm)");
+  }
+  const double start = ParseMm(parts[0], option);
+  const double step = ParseMm(parts[1], option);
+  const double stop = ParseMm(parts[2], option);
+  if (stop < start) {
+    throw cli::UsageError("--" + std::string(option) + ": stop " + std::string(parts[2]) +
+                          " mm is below start " + std::string(parts[0]) + " mm");
+  }
+  // Inclusive of stop when it lies on the grid up to a relative 1e-9 of a step, the
+  // rounding error of (stop − start)/step for decimal inputs.
+  const double count = std::floor((stop - start) / step + 1e-9) + 1;
+  if (count > 10000) {
+    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) + "' gives " +
+                          Shortest(count) + " values (at most 10000)");
+  }
+  std::vector<double> out;
+  for (long i = 0; i < static_cast<long>(count); ++i) {
+    const double mm = std::round((start + static_cast<double>(i) * step) * 1e9) / 1e9;
+    out.push_back(MmToMetres(mm));
+  }
+  return out;
+}
+
+std::string RunName(std::string_view session, coord::CoordinatorType type, double epsilon) {
+  return std::string(session) + "-" + std::string(coord::CoordinatorTypeName(type)) + "-eps" +
+         Shortest(MetresToMm(epsilon)) + "mm";
+}
+
+std::vector<std::string> SummaryColumns() {
+  // The length columns carry their unit in the name; fhc-plot's sweep reader
+  // (plot::ReadSweepCsv) finds them by these names.
+  return {"session",     "mode",        "coordinator", "epsilon_mm",   "rms_e1_x_mm",
+          "rms_e1_y_mm", "rms_e2_x_mm", "rms_e2_y_mm", "max_e1_x_mm",  "max_e1_y_mm",
+          "max_e2_x_mm", "max_e2_y_mm", "max_eA_mm",   "frac_outside", "engaged_frac",
+          "switches",    "rms_R_mm",    "samples",     "run_dir",      "note"};
+}
+
+std::string SummaryCsv(const ReplayResult& result) {
+  std::ostringstream out;
+  const std::vector<std::string> columns = SummaryColumns();
+  for (std::size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
+  out << '\n';
+  auto mm = [](double m) { return Shortest(m * 1e3); };
+  for (const RunResult& r : result.runs) {
+    const RunMetrics& m = r.metrics;
+    std::string note = r.note;
+    std::replace(note.begin(), note.end(), ',', ';');  // one CSV field, no quoting needed
+    out << r.session << ',' << session::EnumName(result.mode) << ','
+        << coord::CoordinatorTypeName(r.coordinator) << ',' << Shortest(MetresToMm(r.epsilon));
+    for (int i = 0; i < 2; ++i) {
+      for (int a = 0; a < 2; ++a) out << ',' << mm(m.rms_e[i][a]);
+    }
+    for (int i = 0; i < 2; ++i) {
+      for (int a = 0; a < 2; ++a) out << ',' << mm(m.max_e[i][a]);
+    }
+    out << ',' << mm(m.max_e_a) << ',' << Shortest(m.frac_outside) << ','
+        << Shortest(m.engaged_frac) << ',' << m.switches << ',' << mm(m.rms_r) << ',' << m.samples
+        << ',' << r.dir.filename().string() << ',' << note << '\n';
+  }
+  return out.str();
+}
+
+std::string SummaryTable(const ReplayResult& result) {
+  std::ostringstream out;
+  char line[256];
+  std::snprintf(line, sizeof line, "%-20s %-6s %7s | %7s %7s %7s %7s | %7s %6s %6s %5s %7s\n",
+                "session", "coord", "eps mm", "e1x", "e1y", "e2x", "e2y", "max eA", "out%", "eng%",
+                "sw", "rms R");
+  out << line;
+  std::snprintf(line, sizeof line, "%-20s %-6s %7s | %-31s | %7s %6s %6s %5s %7s\n", "", "", "",
+                "RMS tracking error [mm]", "[mm]", "", "", "", "[mm]");
+  out << line << std::string(104, '-') << '\n';
+  for (const RunResult& r : result.runs) {
+    const RunMetrics& m = r.metrics;
+    std::string name = r.session.size() > 20 ? r.session.substr(0, 19) + "~" : r.session;
+    std::snprintf(line, sizeof line,
+                  "%-20s %-6s %7.3f | %7.3f %7.3f %7.3f %7.3f | %7.3f %6.1f %6.1f %5ld %7.3f%s%s\n",
+                  name.c_str(), std::string(coord::CoordinatorTypeName(r.coordinator)).c_str(),
+                  MetresToMm(r.epsilon), m.rms_e[0][0] * 1e3, m.rms_e[0][1] * 1e3,
+                  m.rms_e[1][0] * 1e3, m.rms_e[1][1] * 1e3, m.max_e_a * 1e3, 100 * m.frac_outside,
+                  100 * m.engaged_frac, m.switches, m.rms_r * 1e3, r.note.empty() ? "" : "  ",
+                  r.note.c_str());
+    out << line;
+  }
+  return out.str();
+}
+
+ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
+  if (request.sessions.empty()) throw cli::UsageError("no session given");
+  if (request.epsilons.empty()) throw cli::UsageError("no ε given (--epsilon or --epsilon-range)");
+  if (request.out.empty()) throw cli::UsageError("--out DIR is required");
+  for (double e : request.epsilons) {
+    if (!(e > 0) || !std::isfinite(e)) {
+      throw cli::UsageError("ε = " + Shortest(e) + " m: must be positive and finite");
+    }
+  }
+  ReplayResult result;
+  result.mode = request.mode;
+  auto note = [&](const std::string& text) {
+    result.notes.push_back(text);
+    if (hooks.note) hooks.note(text);
+  };
+
+  // Load and check everything before any output exists.
+  std::vector<LoadedSession> sessions;
+  std::set<std::string> names;
+  for (const fs::path& path : request.sessions) {
+    LoadedSession s;
+    s.path = path;
+    s.name = SessionName(path);
+    if (!names.insert(s.name).second) {
+      throw cli::UsageError("two sessions are named '" + s.name +
+                            "': their runs would share directories");
+    }
+    s.session = session::ReadSession(path);
+    if (s.session.unfinished()) {
+      if (!request.allow_unfinished) {
+        throw Error(ExitCode::kDataError,
+                    path.string() +
+                        ": unfinished session (status 'recording': the recorder "
+                        "never closed it); replay it anyway with --allow-unfinished");
+      }
+      note(path.string() + ": unfinished session, replaying its " +
+           std::to_string(s.session.records.size()) + " samples up to the last flush");
+    }
+    for (const std::string& w : s.session.warnings) note(path.string() + ": " + w);
+    if (s.session.records.empty()) {
+      throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
+    }
+    s.setup = ReadSessionSetup(s.session, request.overrides);
+    s.coordinators = request.coordinators.empty()
+                         ? std::vector<coord::CoordinatorType>{s.setup.config.control.coordinator}
+                         : request.coordinators;
+    sessions.push_back(std::move(s));
+  }
+  const SessionTruthPlant truth;
+  const PlantSource* plant =
+      request.mode == ReplayMode::kClosed ? (request.plant ? request.plant : &truth) : nullptr;
+
+  std::vector<RunPlan> plans;
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    for (coord::CoordinatorType type : sessions[i].coordinators) {
+      for (double e : request.epsilons) {
+        plans.push_back({i, type, e, request.out / RunName(sessions[i].name, type, e)});
+      }
+    }
+  }
+  result.summary_csv = request.out / "summary.csv";
+  std::error_code ec;
+  fs::create_directories(request.out, ec);
+  if (ec || !fs::is_directory(request.out)) {
+    throw Error(ExitCode::kCantCreate, request.out.string() +
+                                           ": cannot create the output directory" +
+                                           (ec ? " (" + ec.message() + ")" : ""));
+  }
+  if (!request.force) {
+    if (fs::exists(result.summary_csv)) {
+      throw Error(ExitCode::kCantCreate,
+                  result.summary_csv.string() + " exists (use --force to replace the sweep)");
+    }
+    for (const RunPlan& p : plans) {
+      if (fs::exists(p.dir)) {
+        throw Error(ExitCode::kCantCreate, p.dir.string() + " exists (use --force)");
+      }
+    }
+  }
+
+  // The pool: workers take runs by index; each run builds its own coordinator or loop and
+  // plant, so no mutable state is shared beyond the counters below.
+  const std::size_t n = plans.size();
+  result.runs.resize(n);
+  std::vector<std::exception_ptr> errors(n);
+  std::vector<std::atomic<std::uint64_t>> units(n);
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> finished{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;
+  std::condition_variable changed;
+  auto work = [&] {
+    while (!failed.load()) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= n) break;
+      const RunPlan& p = plans[k];
+      const LoadedSession& s = sessions[p.session];
+      try {
+        RunResult& r = result.runs[k];
+        r.session = s.name;
+        r.epsilon = p.epsilon;
+        r.coordinator = p.coordinator;
+        r.dir = p.dir;
+        const YAML::Node provenance = Provenance(s, p, request.mode, plant);
+        if (request.mode == ReplayMode::kSignal) {
+          r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance), p.epsilon);
+        } else {
+          const ClosedRun run = ReplayClosed(
+              s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force, provenance,
+              [&](long done, long total) {
+                units[k].store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
+                                               static_cast<std::uint64_t>(total)
+                                         : 0);
+                changed.notify_one();
+              });
+          r.metrics = ComputeMetrics(run.records, p.epsilon);
+          r.note = run.note;
+        }
+      } catch (...) {
+        errors[k] = std::current_exception();
+        failed.store(true);
+      }
+      units[k].store(kRunUnits);
+      finished.fetch_add(1);
+      changed.notify_one();
+    }
+  };
+  unsigned jobs =
+      request.jobs > 0 ? request.jobs : std::max(1u, std::thread::hardware_concurrency());
+  jobs = static_cast<unsigned>(std::min<std::size_t>(jobs, n));
+  std::vector<std::thread> pool;
+  for (unsigned j = 0; j < jobs; ++j) pool.emplace_back(work);
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    const std::uint64_t total = kRunUnits * n;
+    while (finished.load() < n && !failed.load()) {
+      changed.wait_for(lock, std::chrono::milliseconds(100));
+      if (hooks.progress) {
+        std::uint64_t done = 0;
+        for (const auto& u : units) done += u.load();
+        hooks.progress(done, total);
+      }
+    }
+  }
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  for (const RunResult& r : result.runs) {
+    if (!r.note.empty()) note(r.dir.filename().string() + ": " + r.note);
+  }
+
+  const std::string csv = SummaryCsv(result);
+  const fs::path tmp = result.summary_csv.string() + ".tmp";
+  {
+    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
+    file << csv;
+    file.close();
+    if (!file) throw Error(ExitCode::kIoError, tmp.string() + ": cannot write the summary");
+  }
+  fs::rename(tmp, result.summary_csv, ec);
+  if (ec) {
+    throw Error(ExitCode::kIoError, result.summary_csv.string() + ": " + ec.message());
+  }
+  return result;
+}
+
+}  // namespace fhc::replay

@@ -1,0 +1,402 @@
+// fhc-replay (issue 6 "What must be shown"): fidelity of both modes, monotone sanity on an
+// exercise with a load change, bad input, parallel = serial. The sessions replayed are real
+// fhc-capture sessions of the simulated rig (rig::CaptureWith, free-running), 3 s long with
+// the sudden load change at 1.5 s, so the whole binary runs in seconds.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fhc/cli/run.h"
+#include "fhc/model/rig.h"
+#include "fhc/replay/command.h"
+#include "fhc/replay/metrics.h"
+#include "fhc/replay/signal_replay.h"
+#include "fhc/replay/sweep.h"
+#include "fhc/rig/capture.h"
+#include "fhc/rig/config.h"
+#include "fhc/rig/sim_daq.h"
+#include "fhc/session/session.h"
+
+namespace fhc::replay {
+namespace {
+
+namespace fs = std::filesystem;
+using coord::CoordinatorType;
+using ::testing::HasSubstr;
+
+fs::path TestRoot() {
+  static const fs::path root =
+      fs::temp_directory_path() / ("fhc_replay_test_" + std::to_string(::getpid()));
+  return root;
+}
+
+// The loop timing columns are wall-clock measurements of the recording machine; every
+// other column is a function of the config and the seed.
+bool IsTimingColumn(const session::Column& c) {
+  return c.name == "latency_us" || c.name == "busy_us" || c.name == "overruns";
+}
+
+// First column and tick where two record sequences differ bitwise (NaN == NaN by bits),
+// or "" when they are identical. `only` restricts the comparison to those columns.
+std::string FirstDifference(const std::vector<session::TickRecord>& a,
+                            const std::vector<session::TickRecord>& b,
+                            const std::vector<std::string>& only = {}) {
+  if (a.size() != b.size()) {
+    return "sizes " + std::to_string(a.size()) + " vs " + std::to_string(b.size());
+  }
+  for (const session::Column& c : session::Columns(true)) {
+    if (IsTimingColumn(c)) continue;
+    if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const double x = session::ColumnValue(a[k], c);
+      const double y = session::ColumnValue(b[k], c);
+      if (std::bit_cast<std::uint64_t>(x) != std::bit_cast<std::uint64_t>(y)) {
+        std::ostringstream s;
+        s.precision(17);
+        s << c.name << " at tick " << k << ": " << x << " vs " << y;
+        return s.str();
+      }
+    }
+  }
+  return "";
+}
+
+// A capture of the default exercise (elbow flexion) shortened to 3 s, its load change (the
+// elbow torsion spring engaging) moved from 10 s to 1.5 s so it happens mid-motion.
+rig::CaptureConfig ShortExerciseConfig(CoordinatorType type, double epsilon) {
+  rig::CaptureConfig c = rig::DefaultCaptureConfig(model::DefaultRigParams());
+  c.exercise = rig::BuiltinExercise("elbow_flexion");
+  c.exercise.duration = 3.0;
+  for (model::LoadEvent& e : c.exercise.load_events) e.time = 1.5;
+  c.loop.pace = rig::Pace::kFree;
+  c.control.coordinator = type;
+  c.control.coordinator_params.epsilon = epsilon;
+  return c;
+}
+
+fs::path Capture(const std::string& name, const rig::CaptureConfig& config) {
+  rig::ResolvedConfig resolved;
+  resolved.config = config;
+  resolved.resolved = session::WriteConfig(config);
+  const fs::path dir = TestRoot() / "sessions" / name;
+  rig::SimDaq device(rig::SimRigFor(config));
+  const rig::CaptureResult r =
+      rig::CaptureWith(resolved, device, &device, dir, /*force=*/true, /*teach=*/false);
+  EXPECT_EQ(r.status, session::SessionStatus::kComplete) << name;
+  return dir;
+}
+
+class Replay : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(TestRoot());
+    fuzzy_ = Capture("fuzzy", ShortExerciseConfig(CoordinatorType::kFuzzy, 1.5e-3));
+    crisp_ = Capture("crisp", ShortExerciseConfig(CoordinatorType::kCrisp, 2e-3));
+  }
+  static void TearDownTestSuite() { fs::remove_all(TestRoot()); }
+
+  static ReplayResult Sweep(const std::string& out, std::vector<fs::path> sessions,
+                            std::vector<double> eps, ReplayMode mode,
+                            std::vector<CoordinatorType> coordinators = {}, unsigned jobs = 1) {
+    ReplayRequest r;
+    r.sessions = std::move(sessions);
+    r.epsilons = std::move(eps);
+    r.mode = mode;
+    r.coordinators = std::move(coordinators);
+    r.out = TestRoot() / "out" / out;
+    r.jobs = jobs;
+    return RunSweep(r);
+  }
+  static std::vector<session::TickRecord> Records(const fs::path& dir) {
+    return session::ReadSession(dir).records;
+  }
+
+  static inline fs::path fuzzy_;
+  static inline fs::path crisp_;
+};
+
+// Issue 6, shown 1: a closed-mode replay of a sim session with its own ε and coordinator
+// reproduces every logged sample exactly (all columns but the loop timings, bit for bit).
+TEST_F(Replay, ClosedModeWithTheLoggedEpsilonReproducesTheSessionBitForBit) {
+  for (const fs::path& source : {fuzzy_, crisp_}) {
+    const session::Session logged = session::ReadSession(source);
+    const double eps = logged.metadata.config["control"]["coordinator"]["epsilon"].as<double>();
+    const ReplayResult r = Sweep("closed_fidelity_" + source.filename().string(), {source}, {eps},
+                                 ReplayMode::kClosed);
+    ASSERT_EQ(r.runs.size(), 1u);
+    const std::vector<session::TickRecord> replayed = Records(r.runs[0].dir);
+    EXPECT_EQ(FirstDifference(logged.records, replayed), "") << source;
+    // Non-trivial: the coordinator did intervene in the logged session.
+    EXPECT_GT(r.runs[0].metrics.engaged_frac, 0.0) << source;
+    EXPECT_GT(r.runs[0].metrics.switches, 0) << source;
+  }
+}
+
+// Issue 6, shown 1: signal mode with the logged ε and coordinator gives the logged R1, R2,
+// engagement and shifted references exactly; another ε changes them (the replay computes).
+TEST_F(Replay, SignalModeWithTheLoggedEpsilonReproducesRAndEngagement) {
+  const std::vector<std::string> coordinator_columns = {
+      "R1_x",      "R1_y",    "R2_x",    "R2_y",    "engaged_x",
+      "engaged_y", "r1_xref", "r1_yref", "r2_xref", "r2_yref"};
+  for (const fs::path& source : {fuzzy_, crisp_}) {
+    const session::Session logged = session::ReadSession(source);
+    const double eps = logged.metadata.config["control"]["coordinator"]["epsilon"].as<double>();
+    const ReplayResult r = Sweep("signal_fidelity_" + source.filename().string(), {source},
+                                 {eps, 4 * eps}, ReplayMode::kSignal);
+    ASSERT_EQ(r.runs.size(), 2u);
+    for (const std::string& name : coordinator_columns) {
+      ASSERT_NE(session::FindColumn(name), nullptr) << name;
+    }
+    EXPECT_EQ(FirstDifference(logged.records, Records(r.runs[0].dir)), "") << source;
+    EXPECT_NE(FirstDifference(logged.records, Records(r.runs[1].dir), coordinator_columns), "")
+        << source;
+    EXPECT_GT(r.runs[0].metrics.engaged_frac, r.runs[1].metrics.engaged_frac) << source;
+  }
+}
+
+// Issue 6, shown 2: on the exercise with the load change the engaged fraction does not
+// grow with ε (closed and signal mode), and far above the largest |e_A| the coordinator
+// never engages and the closed-loop run equals the uncoordinated one bit for bit.
+TEST_F(Replay, EngagementDoesNotGrowWithEpsilonAndVanishesFarAboveTheLargestError) {
+  const std::vector<double> eps = {1e-3, 2e-3, 3e-3, 4e-3, 6e-3, 90e-3};
+  for (ReplayMode mode : {ReplayMode::kClosed, ReplayMode::kSignal}) {
+    const ReplayResult r =
+        Sweep(std::string("monotone_") + std::string(session::EnumName(mode)), {fuzzy_}, eps, mode,
+              {CoordinatorType::kFuzzy, CoordinatorType::kCrisp});
+    ASSERT_EQ(r.runs.size(), 2 * eps.size());
+    for (std::size_t c = 0; c < 2; ++c) {
+      const RunResult* runs = &r.runs[c * eps.size()];
+      EXPECT_GT(runs[0].metrics.engaged_frac, 0.0);
+      for (std::size_t i = 1; i < eps.size(); ++i) {
+        EXPECT_LE(runs[i].metrics.engaged_frac, runs[i - 1].metrics.engaged_frac)
+            << session::EnumName(mode) << " " << coord::CoordinatorTypeName(runs[i].coordinator)
+            << " eps " << runs[i].epsilon;
+      }
+      const RunResult& far = runs[eps.size() - 1];
+      ASSERT_LT(far.metrics.max_e_a, 0.5 * far.epsilon);  // "far above" holds
+      EXPECT_EQ(far.metrics.engaged_frac, 0.0);
+      EXPECT_EQ(far.metrics.switches, 0);
+      EXPECT_EQ(far.metrics.rms_r, 0.0);
+    }
+  }
+  const ReplayResult far = Sweep("far_vs_none", {fuzzy_}, {90e-3}, ReplayMode::kClosed,
+                                 {CoordinatorType::kFuzzy, CoordinatorType::kNone});
+  ASSERT_EQ(far.runs.size(), 2u);
+  EXPECT_EQ(FirstDifference(Records(far.runs[0].dir), Records(far.runs[1].dir)), "");
+}
+
+// Issue 6, shown 4: a parallel sweep gives the same numbers and records as a serial one.
+TEST_F(Replay, ParallelSweepsEqualSerialOnes) {
+  const std::vector<double> eps = {1.5e-3, 2.5e-3, 3.5e-3};
+  for (ReplayMode mode : {ReplayMode::kSignal, ReplayMode::kClosed}) {
+    const std::string m(session::EnumName(mode));
+    const ReplayResult serial = Sweep("serial_" + m, {fuzzy_, crisp_}, eps, mode,
+                                      {CoordinatorType::kFuzzy, CoordinatorType::kCrisp}, 1);
+    const ReplayResult parallel = Sweep("parallel_" + m, {fuzzy_, crisp_}, eps, mode,
+                                        {CoordinatorType::kFuzzy, CoordinatorType::kCrisp}, 3);
+    ASSERT_EQ(serial.runs.size(), 12u);
+    EXPECT_EQ(SummaryCsv(serial), SummaryCsv(parallel));
+    for (std::size_t i = 0; i < serial.runs.size(); ++i) {
+      EXPECT_EQ(FirstDifference(Records(serial.runs[i].dir), Records(parallel.runs[i].dir)), "")
+          << serial.runs[i].dir.filename();
+    }
+  }
+}
+
+// summary.csv carries the columns fhc-plot's sweep reader binds by name, one row per run.
+TEST_F(Replay, SummaryCsvHasOneRowPerRunWithThePlotColumns) {
+  const ReplayResult r = Sweep("summary", {crisp_}, {2e-3, 5e-3}, ReplayMode::kSignal);
+  std::ifstream in(r.summary_csv);
+  std::string header, row1, row2, extra;
+  std::getline(in, header);
+  std::getline(in, row1);
+  std::getline(in, row2);
+  EXPECT_FALSE(std::getline(in, extra));
+  for (const char* c :
+       {"epsilon_mm", "coordinator", "rms_e1_x_mm", "rms_e2_y_mm", "max_e1_y_mm", "max_eA_mm",
+        "frac_outside", "engaged_frac", "switches", "rms_R_mm", "session", "mode"}) {
+    EXPECT_THAT(header, HasSubstr(c));
+  }
+  EXPECT_THAT(row1, ::testing::StartsWith("crisp,signal,crisp,2,"));
+  EXPECT_THAT(row2, ::testing::StartsWith("crisp,signal,crisp,5,"));
+  // Recomputed from the run's own records: the row is the run's, not the source's.
+  const session::Session run = session::ReadSession(r.runs[1].dir);
+  EXPECT_EQ(run.metadata.tool, "fhc-replay");
+  EXPECT_EQ(run.metadata.config["replay"]["mode"].as<std::string>(), "signal");
+  EXPECT_EQ(run.metadata.summary.at("engaged_frac"),
+            ComputeMetrics(run.records, 5e-3).engaged_frac);
+}
+
+// ---- Issue 6, shown 3: bad input gives a clear message and the documented exit code.
+
+ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
+  try {
+    f();
+  } catch (const Error& e) {
+    if (message) *message = e.what();
+    return e.code();
+  }
+  return ExitCode::kOk;
+}
+
+TEST(ReplayEpsilon, ListsAndRangesParseInMillimetres) {
+  EXPECT_EQ(ParseEpsilonList("1, 2.5,3", "epsilon"), (std::vector<double>{1e-3, 2.5e-3, 3e-3}));
+  const std::vector<double> range = ParseEpsilonRange("0.5:0.5:6", "epsilon-range");
+  ASSERT_EQ(range.size(), 12u);
+  EXPECT_EQ(range.front(), 0.5e-3);
+  EXPECT_EQ(range.back(), 6e-3);
+  // 0.1 steps: (0.3 − 0.1)/0.1 = 1.9999999999999998 in doubles; the stop still counts.
+  EXPECT_EQ(ParseEpsilonRange("0.1:0.1:0.3", "epsilon-range"),
+            (std::vector<double>{0.1e-3, 0.2e-3, 0.3e-3}));
+  EXPECT_EQ(RunName("s", CoordinatorType::kFuzzy, 2.5e-3), "s-fuzzy-eps2.5mm");
+}
+
+TEST(ReplayEpsilon, NonPositiveOrNonNumericEpsilonIsAUsageError) {
+  for (const char* bad : {"0", "-1", "abc", "1,,2", "nan", "inf", "200", "2mm", ""}) {
+    std::string message;
+    EXPECT_EQ(CodeOf([&] { ParseEpsilonList(bad, "epsilon"); }, &message), ExitCode::kUsage) << bad;
+    EXPECT_THAT(message, HasSubstr("--epsilon")) << bad;
+  }
+  for (const char* bad : {"1:0:3", "3:1:1", "1:2", "1:x:3", "1:1:2:3", "0:1:3"}) {
+    EXPECT_EQ(CodeOf([&] { ParseEpsilonRange(bad, "epsilon-range"); }), ExitCode::kUsage) << bad;
+  }
+}
+
+TEST_F(Replay, MissingCorruptIncompatibleAndUnfinishedSessionsAreRefused) {
+  const fs::path root = TestRoot() / "bad";
+  fs::create_directories(root);
+  auto sweep = [&](const fs::path& s, bool allow_unfinished = false) {
+    ReplayRequest r;
+    r.sessions = {s};
+    r.epsilons = {2e-3};
+    r.out = root / ("out_" + s.filename().string() + (allow_unfinished ? "_allow" : ""));
+    r.allow_unfinished = allow_unfinished;
+    return RunSweep(r);
+  };
+  auto copy = [&](const std::string& name) {
+    const fs::path dir = root / name;
+    fs::copy(fuzzy_, dir, fs::copy_options::recursive);
+    return dir;
+  };
+  auto edit = [](const fs::path& file, const std::string& from, const std::string& to) {
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    const std::size_t at = s.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    s.replace(at, from.size(), to);
+    std::ofstream(file, std::ios::trunc) << s;
+  };
+  std::string message;
+
+  EXPECT_EQ(CodeOf([&] { sweep(root / "no_such_session"); }, &message), ExitCode::kNoInput);
+  EXPECT_THAT(message, HasSubstr("no_such_session"));
+
+  const fs::path corrupt = copy("corrupt");
+  {
+    // Row 10 (not the last, which a reader may drop as truncated) gets a non-number tick.
+    std::ifstream in(corrupt / "samples.csv");
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    in.close();
+    ASSERT_GT(lines.size(), 20u);
+    const std::size_t comma = lines[10].find(',');
+    lines[10] =
+        lines[10].substr(0, comma) + ",oops" + lines[10].substr(lines[10].find(',', comma + 1));
+    std::ofstream rewritten(corrupt / "samples.csv", std::ios::trunc);
+    for (const std::string& line : lines) rewritten << line << '\n';
+  }
+  EXPECT_EQ(CodeOf([&] { sweep(corrupt); }, &message), ExitCode::kDataError);
+  EXPECT_THAT(message, HasSubstr("samples.csv"));
+
+  const fs::path columns = copy("wrong_columns");
+  edit(columns / "samples.csv", "eA_x", "eA_z");
+  EXPECT_EQ(CodeOf([&] { sweep(columns); }, &message), ExitCode::kDataError);
+  EXPECT_THAT(message, HasSubstr("eA_z"));
+
+  const fs::path unfinished = copy("unfinished");
+  edit(unfinished / "session.yaml", "status: complete", "status: recording");
+  EXPECT_EQ(CodeOf([&] { sweep(unfinished); }, &message), ExitCode::kDataError);
+  EXPECT_THAT(message, HasSubstr("--allow-unfinished"));
+  const ReplayResult allowed = sweep(unfinished, true);
+  ASSERT_EQ(allowed.runs.size(), 1u);
+  ASSERT_FALSE(allowed.notes.empty());
+  EXPECT_THAT(allowed.notes[0], HasSubstr("unfinished session"));
+
+  // Existing output is not overwritten without --force.
+  EXPECT_EQ(CodeOf([&] { sweep(unfinished, true); }, &message), ExitCode::kCantCreate);
+  EXPECT_THAT(message, HasSubstr("--force"));
+}
+
+TEST_F(Replay, ClosedModeRefusesSessionsWithoutSimulatedTruth) {
+  const fs::path root = TestRoot() / "hardware";
+  fs::create_directories(root);
+  const fs::path dir = root / "comedi_session";
+  fs::copy(fuzzy_, dir, fs::copy_options::recursive);
+  std::ifstream in(dir / "session.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const std::size_t at = s.find("\n  backend: sim");
+  ASSERT_NE(at, std::string::npos);
+  s.replace(at, 15, "\n  backend: comedi");
+  const std::size_t pace = s.find("pace: free");
+  ASSERT_NE(pace, std::string::npos);
+  s.replace(pace, 10, "pace: realtime");  // hardware runs realtime (capture's own rule)
+  std::ofstream(dir / "session.yaml", std::ios::trunc) << s;
+  std::string message;
+  EXPECT_EQ(CodeOf([&] { Sweep("hw_closed", {dir}, {2e-3}, ReplayMode::kClosed); }, &message),
+            ExitCode::kDataError);
+  EXPECT_THAT(message, HasSubstr("comedi"));
+  // Signal mode needs no plant.
+  EXPECT_EQ(Sweep("hw_signal", {dir}, {2e-3}, ReplayMode::kSignal).runs.size(), 1u);
+}
+
+// The command line: documented exit codes through cli::RunTool, the table on stdout.
+int RunCli(std::vector<std::string> args, std::string* out_text = nullptr) {
+  args.insert(args.begin(), "fhc-replay");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::ostringstream out, err;
+  const int code = cli::RunTool("fhc-replay", [&] {
+    return RunReplay(static_cast<int>(args.size()), argv.data(), out, err);
+  });
+  if (out_text) *out_text = out.str();
+  return code;
+}
+
+TEST_F(Replay, CommandLineRunsASweepAndReportsErrorsWithExitCodes) {
+  std::string out;
+  EXPECT_EQ(RunCli({"--help"}, &out), 0);
+  EXPECT_THAT(out, HasSubstr("--epsilon-range"));
+  const std::string dir = (TestRoot() / "out" / "cli").string();
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon-range", "1:1:3", "--coordinator", "crisp,fuzzy",
+                    "--out", dir, "-q", "--jobs", "2"},
+                   &out),
+            0);
+  EXPECT_THAT(out, HasSubstr("fuzzy"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "summary.csv"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "fuzzy-crisp-eps2mm" / "samples.csv"));
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--out", dir, "-q"}), 73);  // exists
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "0", "--out", dir}), 64);
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2"}), 64);  // no --out
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--mode", "open", "--out", dir}), 64);
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--coordinator", "soft", "--out", dir}), 64);
+  EXPECT_EQ(RunCli({"/nonexistent/session", "--epsilon", "2", "--out", dir + "_x"}), 66);
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--set",
+                    "control.coordinator.release_ratio=7", "--out", dir + "_y"}),
+            78);
+}
+
+}  // namespace
+}  // namespace fhc::replay
