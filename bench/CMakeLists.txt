@@ -1,6 +1,7 @@
 # Google Benchmark programs (one per measured component; see README 'Benchmarks').
+fhc_add_bench(model_bench SOURCES model_bench.cpp DEPS fhc::model)
 fhc_add_bench(plot_bench SOURCES plot_bench.cpp DEPS fhc::plot opencv_imgcodecs)
 fhc_add_bench(session_bench SOURCES session_bench.cpp DEPS fhc::session)
-fhc_add_bench(model_bench SOURCES model_bench.cpp DEPS fhc::model)
 fhc_add_bench(fuzzy_bench SOURCES fuzzy_bench.cpp DEPS fhc::coord PkgConfig::FUZZYLITE)
+fhc_add_bench(plot_sets_bench SOURCES plot_sets_bench.cpp DEPS fhc::plot fhc::rig)
 fhc_add_bench(loop_bench SOURCES loop_bench.cpp DEPS fhc::rig)

@@ -207,7 +207,12 @@ TEST_F(FigureSetsTest, PaperSetHasFigs8To15OverlaysConnectionErrorAndCompensatio
                                              "fig14_robot2_y_without", "fig15_robot2_y_with"};
   ASSERT_GE(set.figures.size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(set.figures[i].stem, expected[i]);
-  EXPECT_EQ(set.figures.size(), 8u + 4u + 2u + 1u);
+  // Figs. 8–15, 4 overlays, the load-change zoom, e_A of both runs, R and its zoom.
+  EXPECT_EQ(set.figures.size(), 8u + 4u + 1u + 2u + 1u + 1u);
+  const Figure& zoom = Find(set, "load_change_zoom").figure;
+  ASSERT_EQ(zoom.panels.size(), 4u);
+  EXPECT_DOUBLE_EQ(*zoom.panels[0].x.min, 0.75);  // 0.25 s before the change at 1 s
+  EXPECT_EQ(zoom.panels[3].series.size(), 2u);
   EXPECT_THAT(Find(set, "fig13_robot2_x_with").figure.panels[0].title,
               HasSubstr("Fig. 13. Robot 2 X-coordinate trajectory error with coordination"));
 
@@ -620,7 +625,7 @@ TEST_F(FigureSetsTest, CliPaperSessionMfAndErrors) {
                                 " --out " + (root_ / "paper").string() + small,
                             root_);
   ASSERT_EQ(paper.code, 0) << paper.err;
-  EXPECT_EQ(std::count(paper.out.begin(), paper.out.end(), '\n'), 30);  // 15 figures × 2
+  EXPECT_EQ(std::count(paper.out.begin(), paper.out.end(), '\n'), 34);  // 17 figures × 2
   EXPECT_THAT(paper.out, HasSubstr("fig15_robot2_y_with.svg"));
   const cv::Mat png = cv::imread((root_ / "paper" / "fig08_robot1_x_without.png").string());
   EXPECT_EQ(png.cols, 800);

@@ -146,6 +146,12 @@ void CollectLoadEvents(const YAML::Node& node, std::vector<double>& times) {
   }
 }
 
+// The window of the zoomed figures around the first load change: the paper's transient
+// ("large errors especially at the instant of sudden load change", §5) settles within about
+// a second on the rig; 0.25 s before shows the steady tracking it starts from.
+constexpr double kZoomBefore_s = 0.25;
+constexpr double kZoomAfter_s = 1.25;
+
 double Period(const Session& s) { return 1.0 / s.metadata.rate_hz; }
 
 template <class F>
@@ -421,6 +427,7 @@ FigureSet PaperFigures(const Session& without, const Session& with, const PaperO
   // The marker goes where the exercise changes the load; with matching sessions load0 ==
   // load1, and under --allow-mismatch each run keeps its own.
   const std::vector<double> t0 = Times(without), t1 = Times(with);
+  std::vector<Panel> zoom_panels;
 
   for (int robot = 0; robot < 2; ++robot) {
     for (int axis = 0; axis < 2; ++axis) {
@@ -448,6 +455,20 @@ FigureSet PaperFigures(const Session& without, const Session& with, const PaperO
                                      quantity, load1);
       overlay.panels[0].y.min = f0.panels[0].y.min;
       overlay.panels[0].y.max = f0.panels[0].y.max;
+      // Before the load change both runs coincide (the coordinator is disengaged): the run
+      // without coordination is drawn wider underneath, so it shows as a rim around the
+      // coordinated trace instead of disappearing under it.
+      overlay.panels[0].series[0].width_pt = 2.0;
+      overlay.panels[0].series[1].width_pt = 0.9;
+      if (!load1.empty()) {
+        Panel zoom = overlay.panels[0];
+        zoom.title = std::string("Robot ") + std::to_string(robot + 1) + " " + kAxisName[axis];
+        zoom.x.min = load1.front() - kZoomBefore_s;
+        zoom.x.max = load1.front() + kZoomAfter_s;
+        zoom.y.min.reset();  // the window's own range
+        zoom.y.max.reset();
+        zoom_panels.push_back(std::move(zoom));
+      }
       const std::string stem = "robot" + std::to_string(robot + 1) + "_" + kAxisLower[axis];
       char num[8];
       std::snprintf(num, sizeof num, "%02d", fig);
@@ -461,6 +482,14 @@ FigureSet PaperFigures(const Session& without, const Session& with, const PaperO
   std::stable_partition(set.figures.begin(), set.figures.end(),
                         [](const NamedFigure& f) { return f.stem.rfind("fig", 0) == 0; });
 
+  if (!zoom_panels.empty()) {
+    Figure zoom;
+    zoom.title = "Tracking errors around the load change at " + Fmt(load1.front()) +
+                 " s, without and with coordination";
+    zoom.cols = 2;
+    zoom.panels = std::move(zoom_panels);
+    set.figures.push_back({"load_change_zoom", std::move(zoom)});
+  }
   Figure ea0 = ConnectionError(without, eps, load0,
                                "Connection-vector error e_A without coordination (eq. 6)");
   Figure ea1 =
@@ -472,6 +501,17 @@ FigureSet PaperFigures(const Session& without, const Session& with, const PaperO
       {"compensation_with", Compensation(with, load1,
                                          "Coordinator compensation R₁, R₂ with coordination "
                                          "(shaded: switch engaged)")});
+  if (!load1.empty()) {
+    // The switch engages for tens of milliseconds after the load change: invisible on 20 s.
+    Figure zoom = Compensation(with, load1,
+                               "Compensation R₁, R₂ around the load change (shaded: switch "
+                               "engaged)");
+    for (Panel& p : zoom.panels) {
+      p.x.min = load1.front() - kZoomBefore_s;
+      p.x.max = load1.front() + kZoomAfter_s;
+    }
+    set.figures.push_back({"compensation_with_zoom", std::move(zoom)});
+  }
   return set;
 }
 
@@ -510,7 +550,7 @@ FigureSet SessionFigures(const Session& s, std::optional<double> epsilon_m) {
        Compensation(s, load, "Compensation R₁, R₂ (shaded: switch engaged), session " + name)});
 
   Figure joints;
-  joints.title = "Joint angles q and references q_ref, session " + name;
+  joints.title = "Joint angles q (solid) and references q_ref (dashed), session " + name;
   joints.cols = 2;
   Figure volts;
   volts.title = "Drive voltage commands u, session " + name;
@@ -534,6 +574,9 @@ FigureSet SessionFigures(const Session& s, std::optional<double> epsilon_m) {
       qref.label = "reference q_ref";
       qref.style = LineStyle::kDashed;
       p.series = {std::move(q), std::move(qref)};
+      // Every panel has the same two series and the title names them by line style; a
+      // legend per panel would be pushed outside and squeeze the grid.
+      p.legend = LegendLocation::kNone;
       p.markers = LoadChangeMarkers(load);
       joints.panels.push_back(std::move(p));
 
