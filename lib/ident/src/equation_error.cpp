@@ -79,24 +79,31 @@ EquationErrorResult FitEquationError(const RobotSeries& data, const RobotStructu
     const double amplifier = std::sqrt(prior[kGain1 + j] * st.resistance[j] / prior[kBackEmf1 + j]);
     u_linear[j] = 0.98 * st.voltage_limit[j] / amplifier;
   }
+  // Rows of joint j: away from the ends (filter edge effects), both amplifiers unsaturated,
+  // and |q̇_j| ≥ kMinSpeed: near a reversal the filtered speed's sign is unreliable and the
+  // Coulomb term switches within v_ε, so those samples would bias τc.
+  constexpr double kMinSpeed = 0.05;  // [rad/s]
   const auto edge = static_cast<std::size_t>(std::ceil(0.3 / h));
-  std::vector<std::size_t> rows;
+  std::array<std::vector<std::size_t>, 2> rows;
   for (std::size_t i = edge; i + edge < m; ++i) {
-    if (std::abs(mid[i].u(0)) < u_linear[0] && std::abs(mid[i].u(1)) < u_linear[1]) {
-      rows.push_back(i);
+    if (std::abs(mid[i].u(0)) >= u_linear[0] || std::abs(mid[i].u(1)) >= u_linear[1]) continue;
+    for (int j = 0; j < 2; ++j) {
+      if (std::abs(mid[i].qd(j)) >= kMinSpeed) rows[j].push_back(i);
     }
   }
-  if (rows.size() < 100) {
-    throw Error(ExitCode::kDataError,
-                "equation error: only " + std::to_string(rows.size()) +
-                    " samples with unsaturated drives away from the ends; the amplifiers "
-                    "saturate (|u| >= " +
-                    std::to_string(u_linear[0]) + " V) most of the run");
+  if (std::min(rows[0].size(), rows[1].size()) < 100) {
+    std::ostringstream msg;
+    msg << "robot " << data.robot + 1
+        << ": the data cannot identify the dynamics (unidentifiable): only " << rows[0].size()
+        << " / " << rows[1].size() << " samples (joint 1 / 2) move faster than " << kMinSpeed
+        << " rad/s with unsaturated drives (|u| < " << u_linear[0]
+        << " V), so the regressor condition number is unbounded. Record an excitation session "
+           "in which both joints move through their range (configs/exercises/excitation.yaml)";
+    throw Error(ExitCode::kDataError, msg.str());
   }
-
   std::array<double, 2> e{}, eta{1.0, 1.0};
   EquationErrorResult result;
-  result.rows = rows.size();
+  result.rows = rows[0].size() + rows[1].size();
   const int passes = std::max(1, o.iterations);
   for (int pass = 0; pass < passes; ++pass) {
     const bool with_loss = pass > 0;
@@ -151,67 +158,86 @@ EquationErrorResult FitEquationError(const RobotSeries& data, const RobotStructu
         }
       }
     }
-    std::vector<int> free_cols;
-    for (int l = 0; l < kNumLin; ++l) {
-      if (!known[l]) free_cols.push_back(l);
-    }
-    const auto nrows = static_cast<Eigen::Index>(2 * rows.size());
-    const auto ncols = static_cast<Eigen::Index>(free_cols.size());
-    Eigen::MatrixXd a(nrows, ncols);
-    Eigen::VectorXd y = Eigen::VectorXd::Zero(nrows);
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      for (int j = 0; j < 2; ++j) {
-        const auto row = static_cast<Eigen::Index>(2 * r + j);
-        const std::size_t i = rows[r];
-        const double w = 1.0 / gain_nominal[j];  // torque → volts
-        for (Eigen::Index c = 0; c < ncols; ++c) a(row, c) = w * col[j][free_cols[c]][i];
-        for (int l = 0; l < kNumLin; ++l) {
-          if (known[l] && *known[l] != 0.0) y(row) -= w * *known[l] * col[j][l][i];
+    // Each joint's equation is solved on its own rows. Joint 1 carries the torque scale (k1
+    // known by default). Joint 2 is solved in its own volts, divided by k2 (unless k2 is
+    // fixed) so that its −u2 column has the known coefficient 1: without a known column its
+    // equation would be homogeneous, and the noise left in the regressors would shrink all
+    // its coefficients together. k2 then follows from the shared inertias:
+    // (p2, p3) from joint 1 = k2·(p2/k2, p3/k2) from joint 2, in the least-squares sense.
+    constexpr std::array<std::array<int, 7>, 2> kRowColumns = {
+        {{kLP1, kLP2, kLP3, kLD1, kLTc1, kLK1, kLA1},
+         {kLP2, kLP3, kLJr2, kLD2, kLTc2, kLK2, kLA2}}};
+    const bool normalised = !known[kLK2];
+    std::array<std::array<double, kNumLin>, 2> lin_j{};
+    double condition = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      std::array<std::optional<double>, kNumLin> kn = known;
+      double w = 1.0 / gain_nominal[j];  // torque → volts
+      if (j == 1 && normalised) {
+        kn[kLK2] = 1.0;
+        for (int l : {kLP2, kLP3, kLJr2, kLTc2}) kn[l].reset();  // fixed values are in N·m
+        w = 1.0;
+      }
+      std::vector<int> free_cols;
+      for (int l : kRowColumns[j]) {
+        if (!kn[l]) free_cols.push_back(l);
+      }
+      const auto nrows = static_cast<Eigen::Index>(rows[j].size());
+      const auto ncols = static_cast<Eigen::Index>(free_cols.size());
+      Eigen::MatrixXd a(nrows, ncols);
+      Eigen::VectorXd y = Eigen::VectorXd::Zero(nrows);
+      for (Eigen::Index r = 0; r < nrows; ++r) {
+        const std::size_t i = rows[j][static_cast<std::size_t>(r)];
+        for (Eigen::Index c = 0; c < ncols; ++c) a(r, c) = w * col[j][free_cols[c]][i];
+        for (int l : kRowColumns[j]) {
+          if (kn[l] && *kn[l] != 0.0) y(r) -= w * *kn[l] * col[j][l][i];
         }
       }
-    }
-    // Column scaling to unit RMS, so the condition number measures excitation, not units.
-    Eigen::VectorXd scale(ncols);
-    for (Eigen::Index c = 0; c < ncols; ++c) {
-      scale(c) = a.col(c).norm() / std::sqrt(static_cast<double>(nrows));
-    }
-    double condition = std::numeric_limits<double>::infinity();
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(ncols);
-    if ((scale.array() > 1e-12).all()) {
-      const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
-      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(as, Eigen::ComputeThinU | Eigen::ComputeThinV);
-      const Eigen::VectorXd sv = svd.singularValues();
-      condition = sv(0) / sv(sv.size() - 1);
-      if (std::isfinite(condition)) x = svd.solve(y).cwiseQuotient(scale);
+      // Column scaling to unit RMS, so the condition number measures excitation, not units.
+      Eigen::VectorXd scale(ncols);
+      for (Eigen::Index c = 0; c < ncols; ++c) {
+        scale(c) = a.col(c).norm() / std::sqrt(static_cast<double>(nrows));
+      }
+      double cond = std::numeric_limits<double>::infinity();
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(ncols);
+      if ((scale.array() > 1e-12).all()) {
+        const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
+        const Eigen::JacobiSVD<Eigen::MatrixXd> svd(as, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        const Eigen::VectorXd sv = svd.singularValues();
+        cond = sv(0) / sv(sv.size() - 1);
+        if (std::isfinite(cond)) x = svd.solve(y).cwiseQuotient(scale);
+      }
+      condition = std::max(condition, cond);
+      if (!(cond <= o.max_condition)) {
+        std::ostringstream msg;
+        msg << "robot " << data.robot + 1
+            << ": the data cannot identify the dynamics (unidentifiable): the column-scaled "
+               "regressor of joint "
+            << j + 1 << " has condition number " << cond << " (limit " << o.max_condition << ")";
+        for (int jj = 0; jj < 2; ++jj) {
+          double v2 = 0.0;
+          for (std::size_t i = edge; i + edge < m; ++i) v2 += mid[i].qd(jj) * mid[i].qd(jj);
+          const double v_rms = std::sqrt(v2 / static_cast<double>(m - 2 * edge));
+          msg << "; joint " << jj + 1 << " speed RMS " << v_rms << " rad/s";
+        }
+        msg << ". Record an excitation session in which both joints move through their range "
+               "(configs/exercises/excitation.yaml)";
+        throw Error(ExitCode::kDataError, msg.str());
+      }
+      for (int l = 0; l < kNumLin; ++l) lin_j[j][l] = kn[l] ? *kn[l] : 0.0;
+      for (Eigen::Index c = 0; c < ncols; ++c) lin_j[j][free_cols[c]] = x(c);
+      result.residual_rms[j] = (a * x - y).norm() / std::sqrt(static_cast<double>(nrows));
     }
     result.condition_number = condition;
-    if (!(condition <= o.max_condition)) {
-      std::ostringstream msg;
-      msg << "robot " << data.robot + 1
-          << ": the data cannot identify the dynamics (unidentifiable): the column-scaled "
-             "regressor has condition number "
-          << condition << " (limit " << o.max_condition << ")";
-      for (int j = 0; j < 2; ++j) {
-        double v2 = 0.0;
-        for (std::size_t i : rows) v2 += mid[i].qd(j) * mid[i].qd(j);
-        const double v_rms = std::sqrt(v2 / static_cast<double>(rows.size()));
-        msg << "; joint " << j + 1 << " speed RMS " << v_rms << " rad/s";
-      }
-      msg << ". Record an excitation session in which both joints move through their range "
-             "(configs/exercises/excitation.yaml)";
-      throw Error(ExitCode::kDataError, msg.str());
+    std::array<double, kNumLin> lin = lin_j[0];
+    double k2 = lin_j[1][kLK2];
+    if (normalised) {
+      const double r2 = lin_j[1][kLP2], r3 = lin_j[1][kLP3];
+      k2 = (lin[kLP2] * r2 + lin[kLP3] * r3) / (r2 * r2 + r3 * r3);
     }
-    std::array<double, kNumLin> lin{};
-    for (int l = 0; l < kNumLin; ++l) lin[l] = known[l] ? *known[l] : 0.0;
-    for (Eigen::Index c = 0; c < ncols; ++c) lin[free_cols[c]] = x(c);
-    const Eigen::VectorXd res = a * x - y;
-    for (int j = 0; j < 2; ++j) {
-      double s = 0.0;
-      for (std::size_t r = 0; r < rows.size(); ++r)
-        s += res(static_cast<Eigen::Index>(2 * r + j)) * res(static_cast<Eigen::Index>(2 * r + j));
-      result.residual_rms[j] = std::sqrt(s / static_cast<double>(rows.size()));
-    }
-
+    const double to_torque = normalised ? k2 : 1.0;
+    for (int l : {kLJr2, kLD2, kLTc2, kLA2}) lin[l] = to_torque * lin_j[1][l];
+    lin[kLK2] = k2;
     ParamVector& th = result.theta;
     th[kP1] = lin[kLP1];
     th[kP2] = lin[kLP2];
@@ -236,6 +262,9 @@ EquationErrorResult FitEquationError(const RobotSeries& data, const RobotStructu
         e[j] = (damping - th[kViscous1 + j]) / k;
       }
       th[kBackEmf1 + j] = e[j];
+    }
+    for (int p = 0; p < kNumParams; ++p) {
+      if (fixed[p]) th[p] = prior[p];
     }
   }
   return result;

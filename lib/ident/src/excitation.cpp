@@ -14,7 +14,9 @@ void Require(bool ok, const std::string& what) {
   if (!ok) throw Error(ExitCode::kConfig, "excitation: " + what);
 }
 
-// Fade w(t) = ½(1 − cos(π·t/T)) on [0, T], 1 in the middle, mirrored at the end; returns
+// Fade w(t): the quintic smoothstep w = τ³(10 − 15τ + 6τ²), τ = t/T, over the first T
+// seconds and mirrored over the last; w, w' and w'' are continuous everywhere (w' = w'' = 0
+// at both ends of the ramp), so the reference asks for no jump in acceleration. Returns
 // w, w', w''.
 std::array<double, 3> Fade(double t, double duration, double fade) {
   if (fade <= 0.0) return {1.0, 0.0, 0.0};
@@ -25,9 +27,10 @@ std::array<double, 3> Fade(double t, double duration, double fade) {
     sign = -1.0;  // d/dt of a mirrored ramp flips the odd derivative
   }
   if (tau >= fade) return {1.0, 0.0, 0.0};
-  const double a = kPi / fade;
-  return {0.5 * (1.0 - std::cos(a * tau)), sign * 0.5 * a * std::sin(a * tau),
-          0.5 * a * a * std::cos(a * tau)};
+  const double x = tau / fade;
+  return {x * x * x * (10.0 - 15.0 * x + 6.0 * x * x),
+          sign * 30.0 * x * x * (1.0 - x) * (1.0 - x) / fade,
+          60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / (fade * fade)};
 }
 
 }  // namespace

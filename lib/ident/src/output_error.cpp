@@ -91,7 +91,9 @@ OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& 
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.num_threads = std::max(1, o.threads);
   so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = 1e-8;
+  // Stop when the cost changes by < 1e-6 of itself: with ~10⁴ residuals of unit variance that
+  // is ≈ 0.01, far below the 0.5 by which one σ of any parameter changes the cost.
+  so.function_tolerance = 1e-6;
   so.parameter_tolerance = 1e-10;
   so.gradient_tolerance = 1e-12;
   ProgressCallback callback(data.robot, o.progress);

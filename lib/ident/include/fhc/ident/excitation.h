@@ -4,11 +4,12 @@
 // multiples so the two joints' inputs are orthogonal over a period; Schroeder phases
 // φ_l = −π·l·(l − 1)/L keep the crest factor low; the 1/(2π·f_l) weights give every
 // harmonic the same speed amplitude, so the acceleration content (which identifies the
-// inertias) grows with frequency while the excursion stays bounded. w(t) is a raised-cosine
-// fade in and out, so the motion starts and ends at rest at the centre c_j (the robot's
-// posture when the exercise begins). The scale a_j is the largest that keeps |q_j − c_j| ≤
-// amplitude_j and |q̇_j| ≤ max_speed_j over the whole run (found on a 1 ms grid), where the
-// amplitude is capped by the distance from c_j to the nearer joint stop (minus a margin).
+// inertias) grows with frequency while the excursion stays bounded. w(t) is a quintic
+// smoothstep fade in and out (continuous acceleration), so the motion starts and ends at rest at
+// the centre c_j (the robot's posture when the exercise begins). The scale a_j is the largest that
+// keeps |q_j − c_j| ≤ amplitude_j and |q̇_j| ≤ max_speed_j over the whole run (found on a 1 ms
+// grid), where the amplitude is capped by the distance from c_j to the nearer joint stop (minus a
+// margin).
 #pragma once
 
 #include <array>
@@ -26,7 +27,7 @@ struct ExcitationOptions {
   double duration = 20.0;       ///< [s] whole run including the fades
   double base_frequency = 0.1;  ///< f0 [Hz] harmonic spacing (period 1/f0)
   double max_frequency = 2.0;   ///< [Hz] highest harmonic (mechanical pole ≈ 6 Hz)
-  double fade = 1.0;            ///< [s] raised-cosine fade in at the start and out at the end
+  double fade = 1.0;            ///< [s] smoothstep fade in at the start and out at the end
   std::array<double, 2> amplitude{0.7, 1.0};  ///< [rad] largest |q_j − c_j| wanted
   std::array<double, 2> max_speed{1.5, 3.0};  ///< [rad/s] largest |q̇_j|
   double limit_margin = 0.1;                  ///< [rad] kept clear of the joint stops

@@ -83,7 +83,7 @@ struct IterationReport {
 };
 
 struct OutputErrorOptions {
-  double segment_seconds = 0.2;  ///< [s] shooting segment (≈ 7 mechanical time constants)
+  double segment_seconds = 0.3;  ///< [s] shooting segment (≈ 10 mechanical time constants)
   int substeps = 2;              ///< RK4 steps per control period (stiff Coulomb sign near 0)
   int threads = 2;
   int max_iterations = 50;

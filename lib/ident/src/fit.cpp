@@ -1,0 +1,129 @@
+#include "fhc/ident/fit.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "fhc/core/status.h"
+
+namespace fhc::ident {
+
+double NoiseSigma(const model::RigParams& rig, int robot) {
+  double s2 = 0.0;
+  for (const model::PotentiometerAdc& adc : rig.sensor[robot]) {
+    const double lsb = adc.Lsb();
+    s2 += lsb * lsb * (adc.noise_counts * adc.noise_counts + 1.0 / 12.0);
+  }
+  return std::sqrt(s2 / 2.0);
+}
+
+ParamMask ResolveFixed(const FitOptions& o, const ParamVector& nominal, ParamVector& values) {
+  ParamMask fixed{};
+  values = nominal;
+  fixed[kGain1] = true;
+  fixed[kViscous1] = fixed[kViscous2] = true;
+  auto lookup = [](const std::string& name, const char* option) {
+    const int p = FindParam(name);
+    if (p < 0) {
+      std::string valid;
+      for (const ParamInfo& info : ParamTable())
+        valid += (valid.empty() ? "" : ", ") + std::string(info.name);
+      throw Error(ExitCode::kUsage, std::string(option) + ": unknown parameter '" + name +
+                                        "' (valid: " + valid + ")");
+    }
+    return p;
+  };
+  for (const std::string& name : o.free) fixed[lookup(name, "--free")] = false;
+  bool other_scale = false;
+  for (const auto& [name, value] : o.fix) {
+    const int p = lookup(name, "--fix");
+    const ParamInfo& info = ParamTable()[p];
+    if (!(value >= info.lower && value <= info.upper)) {
+      std::ostringstream msg;
+      msg << "--fix " << name << "=" << value << ": outside the physical range [" << info.lower
+          << ", " << info.upper << "] " << info.unit;
+      throw Error(ExitCode::kUsage, msg.str());
+    }
+    fixed[p] = true;
+    values[p] = value;
+    if (info.torque_scaled && p != kGain1 && p != kViscous1 && p != kViscous2) other_scale = true;
+  }
+  // Another torque parameter now sets the scale, so k1 becomes identifiable.
+  if (other_scale && !o.fix.contains("k1")) fixed[kGain1] = false;
+  return fixed;
+}
+
+RobotFit FitRobot(const RobotSeries& train, const RobotSeries& held_out,
+                  const model::RigParams& rig, int robot, const FitOptions& o,
+                  std::optional<ParamVector> truth) {
+  RobotFit fit;
+  fit.robot = robot;
+  fit.method = o.method;
+  fit.truth = truth;
+  fit.structure = StructureOf(rig.robot[robot]);
+  fit.noise_sigma = NoiseSigma(rig, robot);
+  const ParamVector nominal = ParamsOf(model::MakeRobotModel(rig.robot[robot]));
+  ParamVector prior;
+  fit.fixed = ResolveFixed(o, nominal, prior);
+  fit.ee = FitEquationError(train, fit.structure, prior, fit.fixed, o.ee);
+  fit.estimate = fit.ee.theta;
+  if (o.method == Method::kOutputError) {
+    fit.oe = FitOutputError(train, fit.structure, fit.ee.theta, fit.fixed, fit.noise_sigma, o.oe);
+    fit.estimate = fit.oe->theta;
+    fit.sigma = fit.oe->sigma;
+    fit.at_bound = fit.oe->at_bound;
+    for (int a = 0; a < kNumParams; ++a) {
+      for (int b = a + 1; b < kNumParams; ++b) {
+        const double r = fit.oe->correlation(a, b);
+        if (std::abs(r) > 0.9) fit.correlations.push_back({a, b, r});
+      }
+    }
+  }
+  fit.validation = Validate(held_out, fit.estimate, fit.structure, rig.robot[robot].geometry,
+                            fit.noise_sigma, o.validation_window, o.oe.substeps);
+  return fit;
+}
+
+std::string FormatFitTable(const RobotFit& f) {
+  std::ostringstream out;
+  char line[256];
+  out << "robot " << f.robot + 1 << " ("
+      << (f.method == Method::kOutputError ? "output error, multiple shooting" : "equation error")
+      << "; regressor condition number " << f.ee.condition_number << ")\n";
+  std::snprintf(line, sizeof line, "  %-5s %13s %11s %13s %8s  %-10s %s\n", "param", "estimate",
+                "sigma", "truth", "error%", "unit", "note");
+  out << line;
+  for (int p = 0; p < kNumParams; ++p) {
+    const ParamInfo& info = ParamTable()[p];
+    char sigma[32] = "-", truth[32] = "-", err[32] = "-";
+    if (!f.fixed[p] && f.oe) std::snprintf(sigma, sizeof sigma, "%.3g", f.sigma[p]);
+    if (f.truth) {
+      std::snprintf(truth, sizeof truth, "%.6g", (*f.truth)[p]);
+      if ((*f.truth)[p] != 0.0) {
+        std::snprintf(err, sizeof err, "%+.2f", 100.0 * (f.estimate[p] / (*f.truth)[p] - 1.0));
+      }
+    }
+    std::string note = f.fixed[p] ? "fixed" : "";
+    if (f.at_bound[p]) note += "AT BOUND";
+    std::snprintf(line, sizeof line, "  %-5s %13.6g %11s %13s %8s  %-10s %s\n",
+                  std::string(info.name).c_str(), f.estimate[p], sigma, truth, err,
+                  std::string(info.unit).c_str(), note.c_str());
+    out << line;
+  }
+  for (const Correlation& c : f.correlations) {
+    out << "  correlation " << ParamTable()[c.a].name << "/" << ParamTable()[c.b].name << " = "
+        << c.r << "\n";
+  }
+  const ValidationReport& v = f.validation;
+  std::snprintf(line, sizeof line,
+                "  held-out free run (%.2g s windows, %zu samples): %.3g mrad RMS (noise floor "
+                "%.3g mrad, ratio %.2f), %.3g mm at the cuff (floor %.3g mm); NRMSE fit %.2f%% / "
+                "%.2f%%\n",
+                v.window, v.samples, 1e3 * v.free_run_rms, 1e3 * v.noise_floor, v.ratio(),
+                v.free_run_rms_mm, v.noise_floor_mm, v.nrmse_fit_percent[0],
+                v.nrmse_fit_percent[1]);
+  out << line;
+  return out.str();
+}
+
+}  // namespace fhc::ident

@@ -1,0 +1,237 @@
+#include "fhc/ident/plant_file.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "fhc/core/status.h"
+
+namespace fhc::ident {
+namespace {
+
+constexpr int kVersion = 1;
+
+YAML::Node Pair(const std::array<double, 2>& a) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  n.push_back(a[0]);
+  n.push_back(a[1]);
+  return n;
+}
+
+YAML::Node StructureNode(const RobotStructure& s) {
+  YAML::Node n;
+  n["gear_ratio"] = Pair(s.gear_ratio);
+  n["resistance"] = Pair(s.resistance);
+  n["voltage_limit"] = Pair(s.voltage_limit);
+  n["current_smoothing"] = Pair(s.current_smoothing);
+  n["speed_smoothing"] = Pair(s.speed_smoothing);
+  n["friction_smoothing"] = Pair(s.friction_smoothing);
+  return n;
+}
+
+[[noreturn]] void Bad(const std::filesystem::path& path, const std::string& key,
+                      const std::string& what) {
+  throw Error(ExitCode::kDataError, path.string() + ": " + key + ": " + what);
+}
+
+YAML::Node Require(const YAML::Node& parent, const std::string& key,
+                   const std::filesystem::path& path, const std::string& where) {
+  const YAML::Node n = parent[key];
+  if (!n) Bad(path, where + key, "missing");
+  return n;
+}
+
+double Number(const YAML::Node& n, const std::filesystem::path& path, const std::string& key) {
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    Bad(path, key, "not a number");
+  }
+  if (!std::isfinite(v)) Bad(path, key, "not finite");
+  return v;
+}
+
+std::array<double, 2> ReadPair(const YAML::Node& n, const std::filesystem::path& path,
+                               const std::string& key) {
+  if (!n.IsSequence() || n.size() != 2) Bad(path, key, "must be a list of 2 numbers");
+  return {Number(n[0], path, key + "[0]"), Number(n[1], path, key + "[1]")};
+}
+
+}  // namespace
+
+void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
+  YAML::Node root;
+  root["fhc_plant"] = kVersion;
+  root["source_session"] = plant.source_session;
+  root["validation_session"] = plant.validation_session;
+  root["method"] = plant.method;
+  root["torque_scale"] =
+      "one overall torque scale is not identifiable from volts and angles; the fixed "
+      "parameters (fixed: true) come from the rig config, k1 = N*Kt*G/R by default";
+  for (const RobotFit& f : plant.robots) {
+    YAML::Node r;
+    for (int p = 0; p < kNumParams; ++p) {
+      const ParamInfo& info = ParamTable()[p];
+      YAML::Node e;
+      e["value"] = f.estimate[p];
+      e["sigma"] = f.sigma[p];
+      e["unit"] = std::string(info.unit);
+      e["fixed"] = static_cast<bool>(f.fixed[p]);
+      e["at_bound"] = static_cast<bool>(f.at_bound[p]);
+      if (f.truth) e["truth"] = (*f.truth)[p];
+      r["parameters"][std::string(info.name)] = e;
+    }
+    r["structure"] = StructureNode(f.structure);
+    YAML::Node corr(YAML::NodeType::Sequence);
+    for (const Correlation& c : f.correlations) {
+      YAML::Node e;
+      e["a"] = std::string(ParamTable()[c.a].name);
+      e["b"] = std::string(ParamTable()[c.b].name);
+      e["r"] = c.r;
+      corr.push_back(e);
+    }
+    r["correlations"] = corr;
+    YAML::Node fit;
+    fit["condition_number"] = f.ee.condition_number;
+    fit["equation_error_rms_volts"] = Pair(f.ee.residual_rms);
+    if (f.oe) {
+      fit["residual_rms"] = f.oe->residual_rms;
+      fit["residual_variance"] = f.oe->residual_variance;
+      fit["iterations"] = f.oe->iterations;
+    }
+    const ValidationReport& v = f.validation;
+    fit["noise_floor"] = v.noise_floor;
+    fit["noise_floor_mm"] = v.noise_floor_mm;
+    fit["free_run_rms"] = v.free_run_rms;
+    fit["free_run_rms_mm"] = v.free_run_rms_mm;
+    fit["free_run_window"] = v.window;
+    fit["nrmse_fit_percent"] = Pair(v.nrmse_fit_percent);
+    r["fit"] = fit;
+    root["robots"]["robot" + std::to_string(f.robot + 1)] = r;
+  }
+  YAML::Emitter emitter;
+  emitter.SetDoublePrecision(17);
+  emitter << root;
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << "# fhc-fit plant model (SI units); see lib/ident/include/fhc/ident/plant_file.h\n"
+        << emitter.c_str() << "\n";
+    if (!out) throw Error(ExitCode::kCantCreate, "cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw Error(ExitCode::kCantCreate, "cannot create " + path.string() + ": " + ec.message());
+}
+
+PlantFile ReadPlantFile(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) {
+    throw Error(ExitCode::kNoInput, path.string() + ": no such plant file");
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path.string());
+  } catch (const YAML::Exception& e) {
+    Bad(path, "(file)", std::string("malformed YAML: ") + e.what());
+  }
+  if (Number(Require(root, "fhc_plant", path, ""), path, "fhc_plant") != kVersion) {
+    Bad(path, "fhc_plant", "unsupported version (this fhc reads version 1)");
+  }
+  PlantFile plant;
+  plant.source_session = Require(root, "source_session", path, "").as<std::string>();
+  plant.validation_session = Require(root, "validation_session", path, "").as<std::string>();
+  plant.method = Require(root, "method", path, "").as<std::string>();
+  const YAML::Node robots = Require(root, "robots", path, "");
+  for (int robot = 0; robot < 2; ++robot) {
+    const std::string rk = "robot" + std::to_string(robot + 1);
+    const YAML::Node r = robots[rk];
+    if (!r) continue;
+    RobotFit f;
+    f.robot = robot;
+    f.method = plant.method == "ee" ? Method::kEquationError : Method::kOutputError;
+    const std::string where = "robots." + rk + ".";
+    const YAML::Node params = Require(r, "parameters", path, where);
+    for (int p = 0; p < kNumParams; ++p) {
+      const std::string name(ParamTable()[p].name);
+      const YAML::Node e = Require(params, name, path, where + "parameters.");
+      const std::string key = where + "parameters." + name;
+      f.estimate[p] = Number(Require(e, "value", path, key + "."), path, key + ".value");
+      f.sigma[p] = Number(Require(e, "sigma", path, key + "."), path, key + ".sigma");
+      f.fixed[p] = e["fixed"] && e["fixed"].as<bool>();
+      f.at_bound[p] = e["at_bound"] && e["at_bound"].as<bool>();
+      const ParamInfo& info = ParamTable()[p];
+      if (!(f.estimate[p] >= info.lower && f.estimate[p] <= info.upper)) {
+        Bad(path, key + ".value", "outside the physical range of " + name);
+      }
+    }
+    const YAML::Node s = Require(r, "structure", path, where);
+    const std::string sk = where + "structure.";
+    f.structure.gear_ratio = ReadPair(Require(s, "gear_ratio", path, sk), path, sk + "gear_ratio");
+    f.structure.resistance = ReadPair(Require(s, "resistance", path, sk), path, sk + "resistance");
+    f.structure.voltage_limit =
+        ReadPair(Require(s, "voltage_limit", path, sk), path, sk + "voltage_limit");
+    f.structure.current_smoothing =
+        ReadPair(Require(s, "current_smoothing", path, sk), path, sk + "current_smoothing");
+    f.structure.speed_smoothing =
+        ReadPair(Require(s, "speed_smoothing", path, sk), path, sk + "speed_smoothing");
+    f.structure.friction_smoothing =
+        ReadPair(Require(s, "friction_smoothing", path, sk), path, sk + "friction_smoothing");
+    if (const YAML::Node fit = r["fit"]) {
+      if (fit["condition_number"]) f.ee.condition_number = fit["condition_number"].as<double>();
+      if (fit["noise_floor"]) f.validation.noise_floor = fit["noise_floor"].as<double>();
+      if (fit["free_run_rms"]) f.validation.free_run_rms = fit["free_run_rms"].as<double>();
+      if (fit["free_run_rms_mm"])
+        f.validation.free_run_rms_mm = fit["free_run_rms_mm"].as<double>();
+      if (fit["noise_floor_mm"]) f.validation.noise_floor_mm = fit["noise_floor_mm"].as<double>();
+    }
+    if (const YAML::Node corr = r["correlations"]) {
+      for (const YAML::Node& c : corr) {
+        f.correlations.push_back({FindParam(c["a"].as<std::string>()),
+                                  FindParam(c["b"].as<std::string>()), c["r"].as<double>()});
+      }
+    }
+    plant.robots.push_back(f);
+  }
+  if (plant.robots.empty()) Bad(path, "robots", "has neither robot1 nor robot2");
+  return plant;
+}
+
+model::RobotModel LoadPlantModel(const std::filesystem::path& path, const model::RigParams& rig,
+                                 int robot) {
+  const PlantFile plant = ReadPlantFile(path);
+  for (const RobotFit& f : plant.robots) {
+    if (f.robot != robot) continue;
+    const RobotStructure want = StructureOf(rig.robot[robot]);
+    const std::pair<const char*, std::pair<std::array<double, 2>, std::array<double, 2>>> checks[] =
+        {{"gear_ratio", {f.structure.gear_ratio, want.gear_ratio}},
+         {"resistance", {f.structure.resistance, want.resistance}},
+         {"voltage_limit", {f.structure.voltage_limit, want.voltage_limit}}};
+    for (const auto& [name, pair] : checks) {
+      for (int j = 0; j < 2; ++j) {
+        if (std::abs(pair.first[j] - pair.second[j]) > 1e-9 * std::abs(pair.second[j])) {
+          std::ostringstream msg;
+          msg << path.string() << ": robot" << robot + 1 << " joint" << j + 1 << " " << name
+              << " is " << pair.first[j] << " in the plant file but " << pair.second[j]
+              << " in the rig config: the plant was fitted on a different robot or config";
+          throw Error(ExitCode::kDataError, msg.str());
+        }
+      }
+    }
+    return ToRobotModel(f.estimate, f.structure);
+  }
+  throw Error(ExitCode::kDataError, path.string() + ": has no fit for robot" +
+                                        std::to_string(robot + 1) +
+                                        " (run fhc-fit with --robot both)");
+}
+
+std::array<model::RobotModel, 2> LoadPlantModels(const std::filesystem::path& path,
+                                                 const model::RigParams& rig) {
+  return {LoadPlantModel(path, rig, 0), LoadPlantModel(path, rig, 1)};
+}
+
+}  // namespace fhc::ident
