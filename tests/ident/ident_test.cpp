@@ -450,3 +450,38 @@ TEST(BadInput, CommandLineErrorsAreUsageErrors) {
 
 }  // namespace
 }  // namespace fhc::ident
+
+namespace fhc::ident {
+namespace {
+
+// End to end through the command line: a recorded session on disk → fhc-fit → plant.yaml
+// → LoadPlantModel. Equation error on robot 1 only keeps it quick; the fitted k2 must still
+// be within the equation-error bar of the truth, which shows the file carries the fit.
+TEST(CommandLine, FitsARecordedSessionAndWritesALoadablePlant) {
+  const auto root = std::filesystem::temp_directory_path() / "fhc_ident_cli";
+  std::filesystem::remove_all(root);
+  const model::RigParams rig = model::DefaultRigParams();
+  SimExcitationOptions so;
+  so.excitation.duration = 8.0;
+  {
+    session::SessionMetadata meta;
+    meta.tool = "ident_test";
+    meta.sim_truth = true;
+    auto writer = session::SessionWriter::Open(root / "excite", meta, true);
+    for (const session::TickRecord& r : RecordSimExcitation(rig, so)) writer->PushWait(r);
+    writer->Close(session::SessionStatus::kComplete);
+  }
+  const std::string out = (root / "plant.yaml").string();
+  ASSERT_EQ(RunFit({"fhc-fit", (root / "excite").string(), "--robot", "1", "--method", "ee",
+                    "--out", out, "-q"}),
+            ExitCode::kOk);
+  const model::RobotModel fitted = LoadPlantModel(out, rig, 0);
+  const ParamVector truth = ParamsOf(model::MakeRobotModel(rig.robot[0]));
+  EXPECT_NEAR(ParamsOf(fitted)[kGain2], truth[kGain2], 0.05 * truth[kGain2]);
+  EXPECT_NEAR(ParamsOf(fitted)[kP1], truth[kP1], 0.05 * truth[kP1]);
+  EXPECT_EQ(CodeOf([&] { LoadPlantModel(out, rig, 1); }), ExitCode::kDataError);
+  std::filesystem::remove_all(root);
+}
+
+}  // namespace
+}  // namespace fhc::ident
