@@ -17,7 +17,10 @@ cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DFHC_WERROR=ON)
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   build_dir="${FHC_BUILD_DIR:-$here/build-asan}"
-  cmake_args=(-DCMAKE_BUILD_TYPE=Debug -DFHC_SANITIZE=ON -DFHC_BUILD_BENCH=OFF -DFHC_WERROR=ON)
+  # Optimised (-O2 -g) so the Ceres and closed-loop tests stay fast under ASan + UBSan.
+  # (Warnings are enforced by the main build; sanitizer instrumentation makes GCC emit
+  # spurious -Wmaybe-uninitialized, so no -Werror here.)
+  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DFHC_SANITIZE=ON -DFHC_BUILD_BENCH=OFF)
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 fi
