@@ -2,7 +2,7 @@
 # this file reads back exactly equal to it). Every key is optional except waypoint angles
 # and load-event time/value; angles may be written in deg, times in s or ms.
 name: combined_reach
-description: reach out and back: shoulder 40-75 deg with elbow 95-45 deg together
+description: "reach out and back: shoulder 40-75 deg with elbow 95-45 deg together"
 duration: 20 s        # [s] total; the trajectory holds its last pose after its own end
 arm_attached: true    # false: the arm is detached (identification runs)
 # Minimum-jerk path in arm joint space [shoulder, elbow] (arm.h); the first waypoint is
@@ -20,8 +20,9 @@ waypoints:
   - {angles: [75 deg, 45 deg], move_time: 2 s, dwell_time: 0.25 s}
   - {angles: [40 deg, 95 deg], move_time: 2 s, dwell_time: 0.25 s}
   - {angles: [55 deg, 70 deg], move_time: 1.5 s, dwell_time: 0 s}
-# The paper's sudden load change (§5): at t = 10 s a torsion spring engages in the elbow: 10x its own 0.4 N·m/rad.
-# kind stiffness: value is the new torsion stiffness [N·m/rad]; kind torque: the new
-# added joint torque [N·m].
+# The paper's sudden load change (§5): at t = 10 s, mid-motion, the elbow suddenly resists
+# with a constant 2 N·m (a preloaded torsion spring engaging in the elbow; about 13 N at
+# robot 1's cuff). kind torque: value is the new added joint torque [N·m]; kind stiffness:
+# the new torsion stiffness [N·m/rad].
 load_events:
-  - {time: 10 s, joint: elbow, kind: stiffness, value: 4}
+  - {time: 10 s, joint: elbow, kind: torque, value: 2}

@@ -7,11 +7,14 @@
 # which this file states exactly (tests/rig/config_test.cpp checks it). Override any value
 # from the command line: fhc-capture --set sim.robot1.joint1.drive.gear_ratio=224 ...
 #
+# Left to the code because they derive from the simulated rig (stating them here would
+# silently go stale when the rig changes): each channel's adc_bits (the sensor's bits) and
+# amplifier_gain (the drive's), and the controllers' calibration (counts -> rad, the
+# nominal inverse of each simulated sensor). A real rig's file states them.
+#
 # Faults for testing the safety supervisor are injected under sim.faults (all absent here):
 #   --set sim.faults.sensor_stuck.time=1.5 --set sim.faults.sensor_stuck.robot=2
-#   sensor_stuck | sensor_rail | sensor_jump | joint_push | twist | overrun_burst
-# (keys: time [s]; robot, joint; rail: high; jump: counts; push: speed [rad/s], duration [s];
-#  twist: speed [m/s]; overrun_burst: ticks, stall [s]).
+# (the list is at the end of this file).
 backend: sim  # (optional) DAQ backend: sim | d2k | comedi
 daq:  # DAQ channel map and backend options
   channels:  # which AI/AO carries which joint, ranges and amplifier gains
@@ -19,45 +22,37 @@ daq:  # DAQ channel map and backend options
       ai_channel: 0  # range [0, 255] (optional) analog input of the potentiometer
       adc_min_v: -10  # [V] range [-100, 100] (optional) ADC range, lower end
       adc_max_v: 10  # [V] range [-100, 100] (optional) ADC range, upper end
-      adc_bits: 14  # range [1, 24] (optional) resolution of the counts
       sensor_polarity: 1  # range [-1, 1] (optional) +1, or -1 when the voltage falls as the angle rises
       ao_channel: 0  # range [0, 255] (optional) analog output to the amplifier
       ao_min_v: -10  # [V] range [-100, 0] (optional) AO range, lower end
       ao_max_v: 10  # [V] range [0, 100] (optional) AO range, upper end
-      amplifier_gain: 2.4  # [1] range [0.001, 1000] (optional) motor volts per AO volt
       motor_polarity: 1  # range [-1, 1] (optional) +1, or -1 for a motor wired in reverse
     robot1_joint2:  # robot 1 joint 2
       ai_channel: 1  # range [0, 255] (optional) analog input of the potentiometer
       adc_min_v: -10  # [V] range [-100, 100] (optional) ADC range, lower end
       adc_max_v: 10  # [V] range [-100, 100] (optional) ADC range, upper end
-      adc_bits: 14  # range [1, 24] (optional) resolution of the counts
       sensor_polarity: 1  # range [-1, 1] (optional) +1, or -1 when the voltage falls as the angle rises
       ao_channel: 1  # range [0, 255] (optional) analog output to the amplifier
       ao_min_v: -10  # [V] range [-100, 0] (optional) AO range, lower end
       ao_max_v: 10  # [V] range [0, 100] (optional) AO range, upper end
-      amplifier_gain: 2.4  # [1] range [0.001, 1000] (optional) motor volts per AO volt
       motor_polarity: 1  # range [-1, 1] (optional) +1, or -1 for a motor wired in reverse
     robot2_joint1:  # robot 2 joint 1
       ai_channel: 2  # range [0, 255] (optional) analog input of the potentiometer
       adc_min_v: -10  # [V] range [-100, 100] (optional) ADC range, lower end
       adc_max_v: 10  # [V] range [-100, 100] (optional) ADC range, upper end
-      adc_bits: 14  # range [1, 24] (optional) resolution of the counts
       sensor_polarity: 1  # range [-1, 1] (optional) +1, or -1 when the voltage falls as the angle rises
       ao_channel: 2  # range [0, 255] (optional) analog output to the amplifier
       ao_min_v: -10  # [V] range [-100, 0] (optional) AO range, lower end
       ao_max_v: 10  # [V] range [0, 100] (optional) AO range, upper end
-      amplifier_gain: 2.4  # [1] range [0.001, 1000] (optional) motor volts per AO volt
       motor_polarity: 1  # range [-1, 1] (optional) +1, or -1 for a motor wired in reverse
     robot2_joint2:  # robot 2 joint 2
       ai_channel: 3  # range [0, 255] (optional) analog input of the potentiometer
       adc_min_v: -10  # [V] range [-100, 100] (optional) ADC range, lower end
       adc_max_v: 10  # [V] range [-100, 100] (optional) ADC range, upper end
-      adc_bits: 14  # range [1, 24] (optional) resolution of the counts
       sensor_polarity: 1  # range [-1, 1] (optional) +1, or -1 when the voltage falls as the angle rises
       ao_channel: 3  # range [0, 255] (optional) analog output to the amplifier
       ao_min_v: -10  # [V] range [-100, 0] (optional) AO range, lower end
       ao_max_v: 10  # [V] range [0, 100] (optional) AO range, upper end
-      amplifier_gain: 2.4  # [1] range [0.001, 1000] (optional) motor volts per AO volt
       motor_polarity: 1  # range [-1, 1] (optional) +1, or -1 for a motor wired in reverse
   d2k:  # ADLINK D2K-DASK backend options
     library: libpci_dask2k.so  # (optional) dlopen() name or path of the D2K-DASK library
@@ -89,19 +84,6 @@ safety:  # safety supervisor limits
   frozen_min_volts: 2  # [V] range [0, 1000] (optional) a joint counts as driven above this |u|
   twist_limit: 0.015  # [m] range [1e-04, 1] (optional) largest |e_A| allowed (arm twist)
   max_consecutive_overruns: 10  # range [1, 1e+06] (optional) consecutive overrun ticks that end the run
-calibration:  # counts -> rad per joint as the controllers apply it (default: the nominal calibration of the simulated sensors)
-  robot1_joint1:  # potentiometer calibration
-    gain: 0.0003418177378990417  # range [-1, 1] (optional) [rad/count]
-    offset: -2.8  # [rad] range [-100, 100] (optional) angle at 0 counts
-  robot1_joint2:  # potentiometer calibration
-    gain: 0.0003418177378990417  # range [-1, 1] (optional) [rad/count]
-    offset: -2.8  # [rad] range [-100, 100] (optional) angle at 0 counts
-  robot2_joint1:  # potentiometer calibration
-    gain: 0.0003418177378990417  # range [-1, 1] (optional) [rad/count]
-    offset: -2.8  # [rad] range [-100, 100] (optional) angle at 0 counts
-  robot2_joint2:  # potentiometer calibration
-    gain: 0.0003418177378990417  # range [-1, 1] (optional) [rad/count]
-    offset: -2.8  # [rad] range [-100, 100] (optional) angle at 0 counts
 sim:  # the simulated rig (model/rig.h) and injected faults
   robot1:  # robot 1, holding the forearm
     geometry:  # link lengths, base pose, stops
@@ -257,6 +239,12 @@ sim:  # the simulated rig (model/rig.h) and injected faults
   arm_attached: true  # (optional) false: robots move free (identification); the exercise may also detach it
   load_events:  # load changes on top of the exercise's own (sorted by time)
     []
-  faults:  # faults to inject (sim backend only)
-# sensor_stuck: (optional section, absent) a potentiometer reading freezes  # sensor_rail: (optional section, absent) a reading goes to an ADC rail  # sensor_jump: (optional section, absent) a reading jumps by an offset  # joint_push: (optional section, absent) a joint is knocked  # twist: (optional section, absent) robot 1's cuff slips away (arm twist)  # overrun_burst: (optional section, absent) the loop stalls for some ticks
-    {}
+  # Faults to inject (sim backend only), each an optional section; none by default:
+  #   sensor_stuck:  {time, robot, joint}            a potentiometer reading freezes
+  #   sensor_rail:   {time, robot, joint, high}      a reading goes to an ADC rail
+  #   sensor_jump:   {time, robot, joint, counts}    a reading jumps by an offset
+  #   joint_push:    {time, robot, joint, speed, duration}  a joint is forced along [rad/s]
+  #   twist:         {time}                          robot 1's amplifiers fail: robot 2
+  #                                                  carries on and twists the arm
+  #   overrun_burst: {time, ticks, stall}            the loop stalls [s] for some ticks
+  faults: {}

@@ -5,3 +5,7 @@ fhc_add_test(fhc_rig_tests
 fhc_add_test(fhc_rig_realtime_tests
   SOURCES loop_realtime_test.cpp
   DEPS fhc::rig)
+# Capture: configs, the supervisor, the paced loop with fault injection, teach-in.
+fhc_add_test(fhc_capture_tests
+  SOURCES config_test.cpp supervisor_test.cpp capture_test.cpp ../session/alloc_counter.cpp
+  DEPS fhc::rig)

@@ -1,7 +1,5 @@
 #include "fhc/rig/capture.h"
 
-#include <Eigen/LU>
-#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -58,9 +56,11 @@ class SignalScope {
 // First tick at or after time t [s] (a fault at t acts on the reading of that tick).
 long TickAt(double t, double rate_hz) { return static_cast<long>(std::ceil(t * rate_hz - 1e-9)); }
 
-// The faults of SimFaults, applied around the DAQ read of the simulated rig. Plant
-// disturbances (push, twist) act before the read so the tick that starts them sees them;
-// sensor faults corrupt the reading the controllers and the supervisor get.
+// The faults of SimFaults, applied around the DAQ read and write of the simulated rig. A
+// push displaces the joint before the read, so the tick that starts it sees it; sensor
+// faults corrupt the reading the controllers and the supervisor get; the twist fault's
+// failed amplifiers replace robot 1's command by 0 V after the supervisor (the log keeps
+// what the controller commanded).
 class SimFaultInjector {
  public:
   SimFaultInjector(const SimFaults& faults, double rate_hz, SimDaq* sim)
@@ -92,23 +92,19 @@ class SimFaultInjector {
   void BeforeRead(long k) noexcept {
     if (sim_ == nullptr) return;
     const bool push = push_tick_ >= 0 && k >= push_tick_ && k < push_tick_ + push_ticks_;
-    const bool twist = twist_tick_ >= 0 && k >= twist_tick_;
-    if (!push && !twist) return;
+    if (!push) return;
     model::RigPlant& plant = sim_->plant();
     model::RigState state = plant.State();
-    if (push) {
-      const PushFault& f = *faults_.joint_push;
-      state.robot[U(f.robot - 1)].q(f.joint - 1) += f.speed / rate_;
-    }
-    if (twist) {
-      // Robot 1's cuff is carried along +x by v·Δt: Δq = J⁻¹·(v·Δt, 0).
-      const model::ScaraGeometry& g = plant.params().robot[0].geometry;
-      const Eigen::Matrix2d jac = model::Jacobian(g, Eigen::Vector2d(state.robot[0].q));
-      const Eigen::Vector2d dx(faults_.twist->speed / rate_, 0.0);
-      const double det = jac.determinant();
-      if (std::abs(det) > 1e-9) state.robot[0].q += jac.inverse() * dx;
-    }
+    const PushFault& f = *faults_.joint_push;
+    state.robot[U(f.robot - 1)].q(f.joint - 1) += f.speed / rate_;
     plant.SetState(state);
+  }
+
+  // What the failed amplifiers of the twist fault deliver instead of the command.
+  void BeforeWrite(long k, daq::DaqCommand& command) const noexcept {
+    if (sim_ == nullptr || twist_tick_ < 0 || k < twist_tick_) return;
+    command.motor_volts[U(daq::JointIndex(1, 1))] = 0.0;
+    command.motor_volts[U(daq::JointIndex(1, 2))] = 0.0;
   }
 
   void AfterRead(long k, daq::DaqReading& reading) noexcept {
@@ -367,6 +363,13 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
   meta.sim_truth = sim != nullptr;
   meta.config = YAML::Clone(resolved.resolved);
   meta.config["mode"] = teach ? "teach" : "exercise";
+  const bool realtime = c.loop.pace == Pace::kRealtime;
+  // Memory is locked before the session opens, so tick 0 follows the open within
+  // microseconds (the session's start time is the loop's) and the writer's buffers are
+  // locked too. A free-running loop at SCHED_FIFO would starve the writer thread; only
+  // paced loops ask for real-time scheduling.
+  std::optional<RealtimeScope> rt;
+  if (realtime) rt.emplace(c.loop);
   std::unique_ptr<session::SessionWriter> writer = session::SessionWriter::Open(out, meta, force);
 
   CaptureResult result;
@@ -375,12 +378,9 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
   std::vector<session::SessionEvent> events;
   SummaryAccumulator summary(ticks);
   std::vector<std::array<double, 4>> cuffs(teach ? static_cast<std::size_t>(ticks) : 0);
-  const bool realtime = c.loop.pace == Pace::kRealtime;
   {
-    // A free-running loop at SCHED_FIFO would starve the writer thread; only paced loops ask.
-    std::optional<RealtimeScope> rt;
-    if (realtime) rt.emplace(c.loop);
     if (rt) {
+      rt->ApplyToThisThread();
       for (const std::string& n : rt->notes()) {
         result.notes.push_back(n);
         if (hooks.note) hooks.note(n);
@@ -449,6 +449,7 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
         for (auto& robot : record.robot) robot.u = {0.0, 0.0};
         record.loop.fault = static_cast<std::int64_t>(supervisor.trip().cause);
       }
+      faults.BeforeWrite(k, command);
       device.Write(command);
       record.loop.busy_us = static_cast<double>(MonotonicNs() - begin) * 1e-3;
       if (realtime) {
@@ -462,6 +463,7 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
     }
     device.Deactivate();
   }
+  rt.reset();
   if (!realtime && hooks.progress) hooks.progress(summary.count(), summary.count());
 
   // Events: the load changes that happened, the trip, the overruns.

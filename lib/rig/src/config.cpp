@@ -103,6 +103,14 @@ ResolvedConfig ResolveConfig(const ConfigSources& sources) {
           : ResolveShipped(sources.control_file.string(), "configs", ".yaml");
   doc.AddFile(control_file, "control");
   if (!sources.exercise.empty()) AddExercise(doc, sources.exercise);
+  // Every key is optional, so a file may leave out whole sections; --set must still reach
+  // them (the document refuses overrides under top-level keys it does not have).
+  YAML::Node missing(YAML::NodeType::Map);
+  for (const char* key : {"daq", "loop", "safety", "calibration", "sim", "control"}) {
+    if (!HasKey(doc.root(), key)) missing[key] = YAML::Node(YAML::NodeType::Map);
+  }
+  if (!HasKey(doc.root(), "backend")) missing["backend"] = "sim";
+  if (missing.size() > 0) doc.AddNode(missing, "(defaults)");
   doc.ApplyOverrides(sources.overrides);
 
   // The defaults of the channel map and the controllers derive from the simulated rig and

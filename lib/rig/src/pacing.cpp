@@ -55,11 +55,7 @@ DeadlinePacer::Wake DeadlinePacer::WaitForTick() noexcept {
   return wake;
 }
 
-RealtimeScope::RealtimeScope(const LoopSettings& loop) {
-  pthread_t self = pthread_self();
-  pthread_getschedparam(self, &old_policy_, &old_param_);
-  CPU_ZERO(&old_affinity_);
-  pthread_getaffinity_np(self, sizeof old_affinity_, &old_affinity_);
+RealtimeScope::RealtimeScope(const LoopSettings& loop) : loop_(loop) {
   if (loop.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       locked_ = true;
@@ -68,6 +64,14 @@ RealtimeScope::RealtimeScope(const LoopSettings& loop) {
                        "): memory may be paged out during the run");
     }
   }
+}
+
+void RealtimeScope::ApplyToThisThread() {
+  const LoopSettings& loop = loop_;
+  pthread_t self = pthread_self();
+  pthread_getschedparam(self, &old_policy_, &old_param_);
+  CPU_ZERO(&old_affinity_);
+  pthread_getaffinity_np(self, sizeof old_affinity_, &old_affinity_);
   if (loop.sched_fifo) {
     sched_param p{};
     p.sched_priority = loop.fifo_priority;

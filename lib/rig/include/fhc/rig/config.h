@@ -188,20 +188,16 @@ void Visit(V& v, PushFault& f) {
   v.Field("duration", f.duration, Unit("s"), Range(0, 1e6), kOptional, "how long");
 }
 struct TwistFault {
+  /// [s] from then on robot 1's amplifiers fail (its motors get 0 V whatever the
+  /// controller commands), so robot 2 carries on along its path and the two cuffs drift
+  /// apart: the connection vector error e_A (eqs. 5–6) grows and twists the arm.
   double time = 0.0;
-  /// [m/s] robot 1's cuff is carried away from robot 2 at this speed along the table x
-  /// axis (a cuff slipping on the forearm): robot 1's joints are displaced by J⁻¹·v·Δt
-  /// every tick on top of their own motion.
-  double speed = 0.1;
 };
 template <class V>
 void Visit(V& v, TwistFault& f) {
-  using session::kOptional;
   using session::Range;
   using session::Unit;
-  v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when robot 1's cuff starts to slip");
-  v.Field("speed", f.speed, Unit("m/s"), Range(-10, 10), kOptional,
-          "slip speed of robot 1's cuff along the table x axis");
+  v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when robot 1's amplifiers fail");
 }
 struct OverrunFault {
   double time = 0.0;
@@ -232,7 +228,7 @@ void Visit(V& v, SimFaults& f) {
   v.Section("sensor_rail", f.sensor_rail, kOptional, "a reading goes to an ADC rail");
   v.Section("sensor_jump", f.sensor_jump, kOptional, "a reading jumps by an offset");
   v.Section("joint_push", f.joint_push, kOptional, "a joint is knocked");
-  v.Section("twist", f.twist, kOptional, "robot 1's cuff slips away (arm twist)");
+  v.Section("twist", f.twist, kOptional, "robot 1's amplifiers fail: robot 2 twists the arm");
   v.Section("overrun_burst", f.overrun_burst, kOptional, "the loop stalls for some ticks");
 }
 

@@ -53,7 +53,12 @@ class DeadlinePacer {
 
 class RealtimeScope {
  public:
+  /// Locks memory (process-wide) now; the thread's policy and affinity change only in
+  /// ApplyToThisThread, so threads started in between (the session writer) keep normal
+  /// scheduling.
   explicit RealtimeScope(const LoopSettings& loop);
+  /// SCHED_FIFO and CPU pinning for the calling thread (the loop).
+  void ApplyToThisThread();
   ~RealtimeScope();
   RealtimeScope(const RealtimeScope&) = delete;
   RealtimeScope& operator=(const RealtimeScope&) = delete;
@@ -69,6 +74,7 @@ class RealtimeScope {
   bool fifo_ = false;
   bool locked_ = false;
   bool pinned_ = false;
+  LoopSettings loop_;
   int old_policy_ = SCHED_OTHER;
   sched_param old_param_{};
   cpu_set_t old_affinity_{};
