@@ -191,6 +191,36 @@ TEST(FuzzyCoordinator, OutputIsLipschitzWithinEachSwitchState) {
   }
 }
 
+TEST(FuzzyCoordinator, OutputsUseTheClosedFormCentroidAndMatchTheSweep) {
+  // The N, Z, P output triangles overlap only neighbour to neighbour and edge to edge (for
+  // W <= R_max; N and P touch at 0), so both engines take the closed-form centre of area —
+  // the path the benchmark measures and the Jet test differentiates. Against the breakpoint
+  // sweep on random clip levels from random inputs: both exact, rounding ~1e-16 of the
+  // 12 mm range over an aggregate area >= 3W/4 -> agreement to 1e-17 m; 1e-16 m allowed.
+  const Params p;
+  const FuzzyCoordinator<double> c(p);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> ea(MmToM(-12), MmToM(12)), e(MmToM(-4), MmToM(4));
+  for (bool engaged : {false, true}) {
+    const auto& engine = c.engine(engaged);
+    for (int o = 0; o < 2; ++o) ASSERT_TRUE(engine.output(o).centroid.closed_form);
+    for (int s = 0; s < 20000; ++s) {
+      const auto clip = engine.Fire({ea(rng), e(rng), e(rng)});
+      for (int o = 0; o < 2; ++o) {
+        const auto& v = engine.output(o);
+        const double sweep = fuzzy::ExactCentroid(v.terms, v.num_terms, clip[o], v.minimum,
+                                                  v.maximum, v.default_value);
+        ASSERT_NEAR(engine.Defuzzify(o, clip[o]), sweep, 1e-16) << "sample " << s;
+      }
+    }
+  }
+  // Wider outputs (W > R_max) make N and P overlap around 0 together with Z: three sets at
+  // one point, so the engine falls back to the sweep.
+  Params wide;
+  wide.output_width = 1.5 * wide.r_max;
+  EXPECT_FALSE(FuzzyCoordinator<double>(wide).engine(true).output(0).centroid.closed_form);
+}
+
 TEST(FuzzyCoordinator, WithoutTheCompletionTheOutputJumps) {
   // Table 2 alone (rules 1–11) on the path e_A = 6 mm, e1 = 0, e2 from 0 to -3 mm: while e2
   // is Z only the uncovered combination (P, Z, Z) is active, no rule fires and R2 is the

@@ -7,7 +7,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "allocation_counter.h"
 #include "fhc/core/status.h"
@@ -249,6 +255,207 @@ TEST(Engine, JetDerivativesMatchCentralDifferences) {
               << "engine " << e << " parameter " << k << (of_output ? " of output" : " of input");
           ++checked;
         }
+      }
+    }
+  }
+  EXPECT_GT(checked, 300);
+}
+
+// --- closed-form centre of area ---------------------------------------------------------
+
+// Random output partitions on [0, 1] with the structure PlanCentroid accepts: terms in
+// order, each overlapping only its neighbours and edge to edge (the right one starts where
+// the left one is past its rise, the left one ends before the right one falls), a shoulder
+// or finite edge at either end. Every edge is >= kMinEdge wide. Vertices per term, shoulder
+// edges as infinities.
+constexpr double kMinEdge = 0.03;
+std::vector<std::array<double, 4>> RandomPartition(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = std::uniform_int_distribution<int>(2, 4)(rng);
+  auto in = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
+  while (true) {
+    std::vector<double> core(2 * n);
+    for (double& c : core) c = u(rng);
+    std::sort(core.begin(), core.end());
+    std::vector<std::array<double, 4>> t(n);
+    bool ok = true;
+    // Finite core [b, c] of each term (shoulders overwrite t's vertices with infinities).
+    std::vector<double> core_end(n);
+    for (int k = 0; k < n; ++k) {
+      t[k][1] = core[2 * k];
+      // A triangle or a trapezoid.
+      t[k][2] = core_end[k] = (u(rng) < 0.5) ? core[2 * k] : core[2 * k + 1];
+    }
+    for (int k = 0; k < n && ok; ++k) {
+      const double b = t[k][1], c = t[k][2];
+      if (k == 0 && u(rng) < 0.5) {
+        t[k][0] = t[k][1] = -kInfinity;
+      } else {
+        const double lo = k == 0 ? 0.0 : core[2 * k - 2];  // b of term k - 1
+        ok = b - kMinEdge > lo;
+        if (ok) t[k][0] = in(lo, b - kMinEdge);
+      }
+      if (k == n - 1 && u(rng) < 0.5) {
+        t[k][2] = t[k][3] = kInfinity;
+      } else {
+        const double hi = k == n - 1 ? 1.0 : core_end[k + 1];
+        ok = ok && hi > c + kMinEdge;
+        if (ok) t[k][3] = in(c + kMinEdge, hi);
+      }
+    }
+    // No three sets at one point: term k must end before term k + 2 starts.
+    for (int k = 0; ok && k + 2 < n; ++k) ok = t[k][3] <= t[k + 2][0];
+    if (ok) return t;
+  }
+}
+
+template <typename S>
+Engine<S> PartitionEngine(const std::vector<std::array<S, 4>>& terms) {
+  using MFS = MembershipFunction<S>;
+  EngineBuilder<S> b("partition");
+  b.AddInput("x", S(0), S(1)).AddTerm("all", MFS::Ramp(S(0), S(1)));
+  b.AddOutput("y", S(0), S(1), S(0.5));
+  for (std::size_t k = 0; k < terms.size(); ++k) {
+    b.AddTerm("B" + std::to_string(k),
+              MFS::Trapezoid(terms[k][0], terms[k][1], terms[k][2], terms[k][3]));
+    b.AddRule("if x is all then y is B" + std::to_string(k));
+  }
+  return b.Build();
+}
+
+Engine<double>::TermLevels RandomClips(std::mt19937& rng, int n) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Engine<double>::TermLevels clip{};
+  for (int k = 0; k < n; ++k) clip[k] = u(rng) < 0.25 ? 0.0 : u(rng) < 0.2 ? 1.0 : u(rng);
+  return clip;
+}
+
+TEST(ClosedFormCentroid, AgreesWithTheBreakpointSweepAndA100000SampleCentroid) {
+  // Two oracles. The breakpoint sweep (ExactCentroid) is exact too, by another route
+  // (sorted breakpoints, envelope crossings): both round at ~1e-16 of the range per piece,
+  // divided by the aggregate's area A (>= 1e-3 here) -> 1e-12 leaves a wide margin. The
+  // 1e5-sample midpoint centroid errs by <= N·Δs·h²/(8A) (see the random-engine test):
+  // slopes <= 1/kMinEdge ≈ 33, so Δs <= 67, N <= 4n + n = 20 kinks, h = 1e-5:
+  //   bound = 1.7e-8 / A.
+  std::mt19937 rng(1995);
+  int compared = 0;
+  double worst_sweep = 0, worst_sampled = 0;
+  for (int e = 0; e < 200; ++e) {
+    const auto terms = RandomPartition(rng);
+    const auto engine = PartitionEngine(terms);
+    const auto& v = engine.output(0);
+    ASSERT_TRUE(v.centroid.closed_form) << "partition " << e;
+    for (int s = 0; s < 20; ++s) {
+      const auto clip = RandomClips(rng, v.num_terms);
+      const double y = engine.Defuzzify(0, clip);
+      const double sweep =
+          ExactCentroid(v.terms, v.num_terms, clip, v.minimum, v.maximum, v.default_value);
+      double area = 0;
+      const double sampled = NumericCentroid(engine, 0, clip, 100000, &area);
+      if (area == 0) {
+        ASSERT_EQ(y, v.default_value);
+        continue;
+      }
+      if (area < 1e-3) continue;
+      ASSERT_NEAR(y, sweep, 1e-12) << "partition " << e << " sample " << s;
+      ASSERT_NEAR(y, sampled, 1.7e-8 / area) << "partition " << e << " sample " << s;
+      worst_sweep = std::max(worst_sweep, std::abs(y - sweep));
+      worst_sampled = std::max(worst_sampled, std::abs(y - sampled) * area);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 2500);
+  std::printf("closed form: worst |diff| vs sweep %.3g, worst A·|diff| vs 1e5 samples %.3g\n",
+              worst_sweep, worst_sampled);
+}
+
+TEST(ClosedFormCentroid, PlanFallsBackToTheSweepWhereTheIdentityDoesNotHold) {
+  // Each of these breaks one premise of the two-set inclusion–exclusion; the engine must
+  // then use the sweep, checked against the 1e5-sample centroid: edges >= 0.2 wide give
+  // Δs <= 10, N <= 4·3 + 3 = 15 kinks, so the oracle's error is <= N·Δs·h²/(8A) = 2e-9/A.
+  const std::vector<std::vector<std::array<double, 4>>> cases = {
+      {{0.0, 0.3, 0.3, 0.7}, {0.2, 0.5, 0.5, 0.8}, {0.4, 0.7, 0.7, 1.0}},  // three at 0.45
+      {{0.0, 0.5, 0.5, 1.0}, {0.3, 0.5, 0.5, 0.7}},                        // nested
+      {{0.0, 0.4, 0.4, 0.8}, {0.3, 0.6, 0.6, 1.0}},                 // 2nd rises under 1st's rise
+      {{-0.2, 0.3, 0.3, 0.6}, {0.4, 0.7, 0.7, 1.0}},                // leaves the range
+      {{-kInfinity, -kInfinity, -0.1, 0.5}, {0.4, 0.7, 0.7, 1.0}},  // shoulder cut by range
+  };
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    const auto engine = PartitionEngine(cases[c]);
+    EXPECT_FALSE(engine.output(0).centroid.closed_form) << "case " << c;
+    Engine<double>::TermLevels clip{};
+    for (std::size_t k = 0; k < cases[c].size(); ++k) clip[k] = 0.9 - 0.2 * k;
+    double area = 0;
+    const double sampled = NumericCentroid(engine, 0, clip, 100000, &area);
+    ASSERT_GE(area, 0.05);
+    EXPECT_NEAR(engine.Defuzzify(0, clip), sampled, 2e-9 / area) << "case " << c;
+  }
+  // The premises are about the supports: touching sets (the coordinator's N and P at 0)
+  // and a shoulder whose flat part reaches into the range still qualify.
+  EXPECT_TRUE(PartitionEngine<double>({{-kInfinity, -kInfinity, 0.2, 0.5},
+                                       {0.2, 0.5, 0.5, 0.8},
+                                       {0.5, 0.8, kInfinity, kInfinity}})
+                  .output(0)
+                  .centroid.closed_form);
+}
+
+TEST(ClosedFormCentroid, JetDerivativesMatchCentralDifferences) {
+  // d y / d(clip levels) and d y / d(every finite vertex) through the closed form, on random
+  // partitions at random clip levels. Central differences with h = 1e-6: truncation
+  // h²·y'''/6 with |y'''| <~ (1/kMinEdge)³/A ~ 4e4/A stays < 1e-8/A, rounding 1e-16/h =
+  // 1e-10; A >= 0.05 here, tolerance 1e-6. Points within h of a kink (a clip level equal to
+  // another, an overlap's height at its apex) have probability ~1e-5 and the seed avoids
+  // them.
+  using Jet = ceres::Jet<double, 20>;
+  std::mt19937 rng(1997);
+  const double h = 1e-6;
+  int checked = 0;
+  for (int e = 0; e < 60; ++e) {
+    const auto terms = RandomPartition(rng);
+    const int n = static_cast<int>(terms.size());
+    const auto clip = RandomClips(rng, n);
+    double area = 0;
+    NumericCentroid(PartitionEngine(terms), 0, clip, 1000, &area);
+    if (area < 0.05) continue;
+    // Slots: 4 per term (vertex k of term t at 4t + k) and 4 clip levels at 16 + t.
+    std::vector<std::array<Jet, 4>> jet_terms(n);
+    Engine<Jet>::TermLevels jet_clip{};
+    for (int t = 0; t < n; ++t) {
+      // A triangle's peak is stored twice (b = c) and moves as one vertex, slot 4t + 1.
+      for (int k = 0; k < 4; ++k) {
+        const int slot = k == 2 && terms[t][1] == terms[t][2] ? 4 * t + 1 : 4 * t + k;
+        jet_terms[t][k] = std::isfinite(terms[t][k]) ? Jet(terms[t][k], slot) : Jet(terms[t][k]);
+      }
+      jet_clip[t] = Jet(clip[t], 16 + t);
+    }
+    const auto jet_engine = PartitionEngine(jet_terms);
+    ASSERT_TRUE(jet_engine.output(0).centroid.closed_form);
+    const Jet y = jet_engine.Defuzzify(0, jet_clip);
+    for (int t = 0; t < n; ++t) {
+      if (clip[t] > 0 && clip[t] < 1) {
+        auto cp = clip, cm = clip;
+        cp[t] += h;
+        cm[t] -= h;
+        const auto engine = PartitionEngine(terms);
+        const double fd = (engine.Defuzzify(0, cp) - engine.Defuzzify(0, cm)) / (2 * h);
+        ASSERT_NEAR(y.v[16 + t], fd, 1e-6) << "partition " << e << " clip " << t;
+        ++checked;
+      }
+      const bool triangle = terms[t][1] == terms[t][2];
+      for (int k = 0; k < 4; ++k) {
+        if (!std::isfinite(terms[t][k]) || (triangle && k == 2)) continue;
+        auto tp = terms, tm = terms;
+        tp[t][k] += h;
+        tm[t][k] -= h;
+        if (triangle && k == 1) {
+          tp[t][2] += h;
+          tm[t][2] -= h;
+        }
+        const double fd =
+            (PartitionEngine(tp).Defuzzify(0, clip) - PartitionEngine(tm).Defuzzify(0, clip)) /
+            (2 * h);
+        ASSERT_NEAR(y.v[4 * t + k], fd, 1e-6) << "partition " << e << " vertex " << t << "," << k;
+        ++checked;
       }
     }
   }

@@ -14,12 +14,22 @@
 // Everything is templated on the scalar so ceres::Jet carries d y / d(parameters) through
 // the breakpoints. No allocation: all workspaces are fixed-size arrays on the stack.
 //
+// ClosedFormCentroid gets the same value without any breakpoint list when no three terms
+// overlap and neighbours overlap edge to edge (partitions such as the coordinator's N, Z, P):
+// the aggregate is then the sum of the clipped terms minus the pairwise minima, each a
+// clipped trapezoid with a closed-form area and moment precomputed up to its height
+// (PlanCentroid, at build time). The engine uses it whenever the plan allows and falls back
+// to ExactCentroid otherwise.
+//
 // When nothing fires (every alpha_k = 0) or the fired sets have no area inside the range,
 // the centroid is undefined and `default_value` is returned (fuzzylite's `default:`).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include "fhc/fuzzy/membership.h"
 #include "fhc/fuzzy/scalar.h"
@@ -199,6 +209,175 @@ T ExactCentroid(const std::array<MembershipFunction<T>, K>& terms, int num_terms
   }
   if (!(T(0) < sum.area)) return default_value;
   return centre + sum.moment / sum.area;
+}
+
+/// One closed-form piece of the aggregate: mu(x) = min(h, (x - a)/u, (d - x)/v) on [a, d]
+/// (0 outside), a clipped trapezoid of height h with edge widths per unit height u, v >= 0
+/// (u = 0: a vertical edge, as where a shoulder meets the range end). Coordinates are about
+/// the output range's centre. With L = a + h u, R = d - h v the ends of the flat top:
+///   2 ∫ mu dx     = h (d - a + R - L),
+///   6 ∫ x mu dx   = h (d² - a² + R² - L² + d R - a L)
+/// (sum of the rising triangle, the top rectangle and the falling triangle). A clip above
+/// `apex` = (d - a)/(u + v), where the edges meet, has no effect: h is capped there.
+template <typename T>
+struct CentroidShape {
+  T a = T(0);
+  T d = T(0);
+  T u = T(0);
+  T v = T(0);
+  T apex = T(1);
+  T d2_minus_a2 = T(0);  ///< d² - a², fixed by the shape
+
+  // Adds 2 ∫ mu and 6 ∫ x mu at height h (already capped, > 0) with the given sign.
+  void Accumulate(const T& h, T& area2, T& moment6) const noexcept {
+    const T left = a + h * u;
+    const T right = d - h * v;
+    const T top = right - left;
+    area2 += h * (d - a + top);
+    moment6 += h * (d2_minus_a2 + top * (right + left) + d * right - a * left);
+  }
+};
+
+/// What ClosedFormCentroid needs of an output variable, derived once from its terms and range
+/// (non-real-time, by PlanCentroid). closed_form is false when the terms do not have the
+/// structure below; the engine then uses ExactCentroid.
+template <typename T, std::size_t K>
+struct CentroidPlan {
+  bool closed_form = false;
+  T centre = T(0);
+  std::array<CentroidShape<T>, K> terms{};
+  /// Pairs of terms whose supports overlap: left term first, and min(left, right) on the
+  /// overlap as a shape (its height is min of the two clip levels).
+  int num_overlaps = 0;
+  std::array<std::array<std::int8_t, 2>, K> overlap_terms{};
+  std::array<CentroidShape<T>, K> overlaps{};
+};
+
+/// Decides whether an output's centroid has the closed form of ClosedFormCentroid and
+/// precomputes it. The aggregate mu = max_k min(alpha_k, mu_k) has
+///   ∫ mu = Σ_k ∫ min(alpha_k, mu_k) - Σ_{k<l} ∫ min(alpha_k, alpha_l, mu_k, mu_l)
+/// (and the same with x mu) exactly when no three terms are positive at one point
+/// (max(f, g) = f + g - min(f, g); with a third set the triple minimum would enter). Required,
+/// judged on the values of the parameters:
+///  - every term is piecewise linear and, restricted to [minimum, maximum], is one shape:
+///    finite vertices inside the range, or a shoulder whose flat part reaches into it (it
+///    becomes a vertical edge at the range end);
+///  - no three supports share a point;
+///  - two overlapping terms f (left), g overlap "edge to edge": f is past its rise where g
+///    starts (b_f <= a_g) and g has not begun to fall where f ends (d_f <= c_g). Then on the
+///    overlap (a_g, d_f) f = min(alpha_f, falling edge), g = min(alpha_g, rising edge), so
+///    min(f, g) is the shape (a_g, d_f, u_g, v_f) at height min(alpha_f, alpha_g).
+/// Partitions of unity such as the coordinator's N, Z, P triangles all qualify.
+template <typename T, std::size_t K>
+CentroidPlan<T, K> PlanCentroid(const std::array<MembershipFunction<T>, K>& terms, int num_terms,
+                                const T& minimum, const T& maximum) {
+  CentroidPlan<T, K> plan;
+  plan.centre = (minimum + maximum) * T(0.5);
+  const double lo = ScalarValue(minimum);
+  const double hi = ScalarValue(maximum);
+  // Vertices restricted to the range, as values, for the structural decisions.
+  std::array<std::array<double, 4>, K> q{};
+  for (int k = 0; k < num_terms; ++k) {
+    const MembershipFunction<T>& mf = terms[k];
+    if (!mf.IsPiecewiseLinear()) return plan;
+    CentroidShape<T>& s = plan.terms[k];
+    if (mf.HasLeftEdge()) {
+      if (ScalarValue(mf.p[0]) < lo) return plan;
+      s.a = mf.p[0] - plan.centre;
+      s.u = mf.p[1] - mf.p[0];
+    } else {
+      if (ScalarValue(mf.p[2]) < lo) return plan;
+      s.a = minimum - plan.centre;
+      s.u = T(0);
+    }
+    if (mf.HasRightEdge()) {
+      if (hi < ScalarValue(mf.p[3])) return plan;
+      s.d = mf.p[3] - plan.centre;
+      s.v = mf.p[3] - mf.p[2];
+    } else {
+      if (hi < ScalarValue(mf.p[1])) return plan;
+      s.d = maximum - plan.centre;
+      s.v = T(0);
+    }
+    if (!(ScalarValue(s.a) < ScalarValue(s.d))) return plan;
+    // A trapezoid's edges meet at height >= 1 >= any clip level: no cap needed.
+    s.apex = T(1);
+    s.d2_minus_a2 = s.d * s.d - s.a * s.a;
+    const double a = ScalarValue(s.a);
+    const double d = ScalarValue(s.d);
+    q[k] = {a, a + ScalarValue(s.u), d - ScalarValue(s.v), d};
+  }
+  auto overlap = [&](int i, int j) {
+    return std::max(q[i][0], q[j][0]) < std::min(q[i][3], q[j][3]);
+  };
+  for (int i = 0; i < num_terms; ++i) {
+    for (int j = i + 1; j < num_terms; ++j) {
+      if (!overlap(i, j)) continue;
+      for (int k = j + 1; k < num_terms; ++k) {
+        const double start = std::max({q[i][0], q[j][0], q[k][0]});
+        const double end = std::min({q[i][3], q[j][3], q[k][3]});
+        if (start < end) return plan;
+      }
+      int f = i;
+      int g = j;
+      auto edge_to_edge = [&] {
+        return q[f][1] <= q[g][0] && q[f][3] <= q[g][2] &&
+               0 < ScalarValue(plan.terms[f].v) + ScalarValue(plan.terms[g].u);
+      };
+      if (!edge_to_edge()) {
+        std::swap(f, g);
+        if (!edge_to_edge()) return plan;
+      }
+      const CentroidShape<T>& left = plan.terms[f];
+      const CentroidShape<T>& right = plan.terms[g];
+      CentroidShape<T>& s = plan.overlaps[plan.num_overlaps];
+      s.a = right.a;
+      s.d = left.d;
+      s.u = right.u;
+      s.v = left.v;
+      s.apex = (s.d - s.a) / (s.u + s.v);
+      s.d2_minus_a2 = s.d * s.d - s.a * s.a;
+      plan.overlap_terms[plan.num_overlaps] = {static_cast<std::int8_t>(f),
+                                               static_cast<std::int8_t>(g)};
+      // Without triple overlaps the overlap graph of intervals is a union of paths: fewer
+      // than K edges.
+      ++plan.num_overlaps;
+    }
+  }
+  plan.closed_form = true;
+  return plan;
+}
+
+/// Exact centre of area from a CentroidPlan with closed_form set: the same value as
+/// ExactCentroid up to rounding, in a fixed number of operations per fired term and overlap
+/// (no breakpoint sorting). Terms and overlaps with a zero clip level contribute nothing and
+/// are skipped; `default_value` when nothing fired.
+template <typename T, std::size_t K>
+T ClosedFormCentroid(const CentroidPlan<T, K>& plan, int num_terms, const std::array<T, K>& clip,
+                     const T& default_value) noexcept {
+  T area2 = T(0);
+  T moment6 = T(0);
+  bool fired = false;
+  for (int k = 0; k < num_terms; ++k) {
+    if (!(T(0) < clip[k])) continue;
+    fired = true;
+    plan.terms[k].Accumulate(Min(clip[k], T(1)), area2, moment6);
+  }
+  if (!fired) return default_value;
+  T overlap_area2 = T(0);
+  T overlap_moment6 = T(0);
+  for (int m = 0; m < plan.num_overlaps; ++m) {
+    const T& cf = clip[plan.overlap_terms[m][0]];
+    const T& cg = clip[plan.overlap_terms[m][1]];
+    if (!(T(0) < cf) || !(T(0) < cg)) continue;
+    const CentroidShape<T>& s = plan.overlaps[m];
+    s.Accumulate(Min(Min(Min(cf, cg), T(1)), s.apex), overlap_area2, overlap_moment6);
+  }
+  area2 -= overlap_area2;
+  moment6 -= overlap_moment6;
+  if (!(T(0) < area2)) return default_value;
+  // ∫ x mu / ∫ mu = (6 ∫ x mu) / (3 · 2 ∫ mu).
+  return plan.centre + moment6 / (T(3) * area2);
 }
 
 /// Sampled centroid with the midpoint rule on `resolution` cells of [minimum, maximum] —

@@ -58,6 +58,8 @@ struct CompiledVariable {
   T default_value = T(0);
   Defuzzifier defuzzifier = Defuzzifier::kExactCentroid;
   int resolution = 1000;
+  /// Derived from the terms and range (PlanCentroid) whenever they are set by Build/Cast.
+  CentroidPlan<T, kMaxTerms> centroid{};
 };
 
 template <EngineCapacity C>
@@ -127,6 +129,9 @@ class Engine {
       return SampledCentroid(v.terms, v.num_terms, clip, v.minimum, v.maximum, v.default_value,
                              v.resolution);
     }
+    if (v.centroid.closed_form) {
+      return ClosedFormCentroid(v.centroid, v.num_terms, clip, v.default_value);
+    }
     return ExactCentroid(v.terms, v.num_terms, clip, v.minimum, v.maximum, v.default_value);
   }
 
@@ -161,6 +166,7 @@ class Engine {
       w.default_value = U(v.default_value);
       w.defuzzifier = v.defuzzifier;
       w.resolution = v.resolution;
+      w.centroid = PlanCentroid(w.terms, w.num_terms, w.minimum, w.maximum);
       return w;
     };
     out.num_inputs_ = num_inputs_;

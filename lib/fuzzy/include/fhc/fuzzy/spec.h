@@ -172,6 +172,7 @@ CompiledVariable<T, kMaxTerms> CompileVariable(const VariableSpec<T>& v) {
   out.default_value = v.default_value;
   out.defuzzifier = v.defuzzifier;
   out.resolution = v.resolution;
+  out.centroid = PlanCentroid(out.terms, out.num_terms, out.minimum, out.maximum);
   return out;
 }
 
