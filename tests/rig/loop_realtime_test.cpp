@@ -55,7 +55,9 @@ TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
       engaged += record.coord.engaged[0] + record.coord.engaged[1];
     }
     EXPECT_EQ(g_allocations.load() - before, 0) << coord::CoordinatorTypeName(type);
-    if (type != coord::CoordinatorType::kNone) EXPECT_GT(engaged, 0) << "the coordinator must have worked";
+    if (type != coord::CoordinatorType::kNone) {
+      EXPECT_GT(engaged, 0) << "the coordinator must have worked";
+    }
   }
 }
 
