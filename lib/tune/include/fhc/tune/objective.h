@@ -1,0 +1,166 @@
+// The tuning objective (issue 9): closed-loop rollouts of whole exercises on a rig model,
+// scored per exercise by three terms, all integrals over the scored window [t0, t1]:
+//   outside  = ∫ Σ_axes max(0, |e_A| − ε)² dt   — time and depth outside the tolerance (eq. 5)
+//   tracking = ∫ Σ_robots Σ_axes e_i² dt         — tracking error of both cuffs (eq. 1)
+//   effort   = ∫ Σ_axes (R1² + R2²) dt           — compensation the coordinator injects
+// each in m²·s. J = Σ_exercises Σ_terms weight·term.
+//
+// How the rollout cost is made smooth enough for finite differences:
+//  * common random numbers: every rollout of an exercise starts from the same plant state
+//    with the same sensor-noise seed, so two parameter vectors see identical noise and the
+//    difference of their costs is the effect of the parameters alone;
+//  * frozen learning: one warm-up repetition of the exercise with the paper-shaped default
+//    coordinator trains the feedforward networks (feedback-error learning), then learning is
+//    frozen and every rollout starts from a copy of that trained controller, so a parameter
+//    change cannot act through a different learning history;
+//  * the cost integrates over thousands of ticks, so each switch event that moves by one
+//    tick changes it by O(1/ticks) of its size: central differences with a step of a few
+//    percent of ε average over many such events.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "fhc/coord/params.h"
+#include "fhc/model/rig.h"
+#include "fhc/rig/control_loop.h"
+#include "fhc/rig/exercise.h"
+#include "fhc/session/config.h"
+#include "fhc/tune/shape.h"
+
+namespace fhc::tune {
+
+/// The three terms of one exercise (SI: m²·s) and the largest |e_A| in the window [m].
+struct ObjectiveTerms {
+  double outside = 0;
+  double tracking = 0;
+  double effort = 0;
+  double max_e_a = 0;
+};
+
+struct TuneWeights {
+  double outside = 100.0;
+  double tracking = 1.0;
+  double effort = 0.1;
+};
+
+/// The scored part of each exercise. end = 0: the exercise's whole duration.
+struct ScoreWindow {
+  double start = 0.0;  ///< [s] the loop runs from 0; ticks before start are not scored
+  double end = 0.0;    ///< [s] the run stops here
+};
+
+struct SolverSettings {
+  int max_iterations = 8;
+  /// Central-difference step in scaled units (h: absolute; lengths: multiples of ε).
+  double fd_step = 0.08;
+  int threads = 2;
+  /// Ceres stops when the relative cost decrease of a step is below this.
+  double function_tolerance = 1e-4;
+};
+
+/// configs/tune.yaml.
+struct TuneSettings {
+  TuneWeights weights;
+  ShapeBounds bounds;
+  ScoreWindow window;
+  SolverSettings solver;
+};
+
+/// J of one exercise's terms.
+double WeightedCost(const ObjectiveTerms& t, const TuneWeights& w) noexcept;
+
+/// One exercise prepared for rollouts: its trajectory, rig, start posture and the trained
+/// controller (warm-up done, learning frozen).
+class TuneCase {
+ public:
+  /// Builds the trajectory and runs the warm-up repetition. Throws fhc::Error: kDataError
+  /// when the taught trajectory leaves a robot's workspace (naming the exercise and time),
+  /// kConfig for a bad window or setup.
+  TuneCase(const rig::Exercise& exercise, const model::RigParams& rig,
+           const rig::ControlSetup& setup, const ScoreWindow& window);
+  ~TuneCase();
+  TuneCase(TuneCase&&) noexcept;
+  TuneCase& operator=(TuneCase&&) noexcept;
+
+  /// One closed-loop rollout with the fuzzy coordinator shaped by `params`. Thread-safe:
+  /// each call owns its loop and plant.
+  ObjectiveTerms Rollout(const coord::CoordinatorParams<double>& params) const;
+
+  const std::string& name() const;
+  long ticks() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Rollouts of every (point, case) pair on `threads` threads; result[point][case].
+std::vector<std::vector<ObjectiveTerms>> EvaluateParallel(
+    std::span<const TuneCase> cases, const std::vector<coord::CoordinatorParams<double>>& points,
+    int threads);
+
+template <class V>
+void Visit(V& v, TuneWeights& w) {
+  using session::kOptional;
+  using session::Range;
+  using session::Unit;
+  v.Field("outside", w.outside, Unit("1"), Range(0, 1e9), kOptional,
+          "weight of ∫ max(0, |e_A| − ε)² dt (tolerance violation, eq. 5)");
+  v.Field("tracking", w.tracking, Unit("1"), Range(0, 1e9), kOptional,
+          "weight of ∫ Σ e_i² dt over both robots and axes (eq. 1)");
+  v.Field("effort", w.effort, Unit("1"), Range(0, 1e9), kOptional,
+          "weight of ∫ (R1² + R2²) dt (compensation effort)");
+}
+template <class V>
+void Visit(V& v, ShapeBounds& b) {
+  using session::kOptional;
+  static constexpr const char* kDocs[kNumShapeParams] = {
+      "[lower, upper] of h (release at h·ε)",
+      "[lower, upper] of δ in multiples of ε (keep upper < 0.5)",
+      "[lower, upper] of the e_i slope s in multiples of ε",
+      "[lower, upper] of the e_A slope w in multiples of ε (Fig. 5)",
+      "[lower, upper] of R_max in multiples of ε (Fig. 6)",
+      "[lower, upper] of the output half-width W in multiples of ε"};
+  for (int k = 0; k < kNumShapeParams; ++k) {
+    v.Field(kShapeParamNames[static_cast<std::size_t>(k)], b.range[static_cast<std::size_t>(k)],
+            kOptional, kDocs[k]);
+  }
+}
+template <class V>
+void Visit(V& v, ScoreWindow& w) {
+  using session::kOptional;
+  using session::Range;
+  using session::Unit;
+  v.Field("start", w.start, Unit("s"), Range(0, 1e5), kOptional,
+          "score from this time on (the loop always runs from 0)");
+  v.Field("end", w.end, Unit("s"), Range(0, 1e5), kOptional,
+          "stop each run here (0: the exercise's duration)");
+}
+template <class V>
+void Visit(V& v, SolverSettings& s) {
+  using session::kOptional;
+  using session::Range;
+  using session::Unit;
+  v.Field("max_iterations", s.max_iterations, Range(0, 1000), kOptional,
+          "Levenberg–Marquardt iterations");
+  v.Field("fd_step", s.fd_step, Unit("1"), Range(1e-4, 0.5), kOptional,
+          "central-difference step, scaled units (h absolute, lengths × ε)");
+  v.Field("threads", s.threads, Range(1, 64), kOptional, "parallel rollouts");
+  v.Field("function_tolerance", s.function_tolerance, Unit("1"), Range(0, 1), kOptional,
+          "stop when a step lowers the cost by less than this fraction");
+}
+template <class V>
+void Visit(V& v, TuneSettings& s) {
+  using session::kOptional;
+  v.Section("weights", s.weights, kOptional, "objective weights (terms in m²·s)");
+  v.Section("bounds", s.bounds, kOptional, "boxes of the shape parameters (ε is fixed)");
+  v.Section("window", s.window, kOptional, "the scored part of every exercise");
+  v.Section("solver", s.solver, kOptional, "Ceres settings");
+}
+
+}  // namespace fhc::tune

@@ -1,0 +1,114 @@
+// Ceres tuning of the fuzzy coordinator's membership functions (issue 9, DESIGN §9).
+//
+// Why finite differences and not Jets: the closed loop (plant, neuro-fuzzy controllers,
+// hysteresis switch) is double-only, and the switch makes the rollout cost piecewise
+// smooth in the shape parameters — a Jet through one rollout would give the derivative of
+// one switching pattern, blind to the switching times moving. RolloutCostFunction is a
+// ceres::CostFunction that estimates its Jacobian by central differences with a step far
+// above the rollout's numerical noise (a few % of ε; see objective.h for how the cost is
+// made smooth) and evaluates the 2n + 1 stencil rollouts in parallel — Ceres'
+// NumericDiffCostFunction would run them one after the other. Levenberg–Marquardt with
+// Ceres' box bounds (projected steps) then keeps every iterate inside the valid region.
+// The part that is analytically differentiable — the coordinator's output as a function
+// of its shape at fixed inputs — is Jet-capable in lib/coord and tested against central
+// differences in tests/tune.
+#pragma once
+
+#include <ceres/cost_function.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "fhc/coord/params.h"
+#include "fhc/tune/objective.h"
+#include "fhc/tune/shape.h"
+
+namespace fhc::tune {
+
+/// Residuals (3 per case): r = sqrt(weight·term) in mm·√s, so ½Σr² = ½·J·10⁶. Parameters:
+/// one block holding the free shape parameters in scaled units (shape.h), in index order.
+class RolloutCostFunction final : public ceres::CostFunction {
+ public:
+  RolloutCostFunction(const std::vector<TuneCase>& cases, coord::CoordinatorParams<double> start,
+                      FreeMask free, TuneSettings settings);
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+  /// The full parameter set for scaled free values x.
+  coord::CoordinatorParams<double> ParamsAt(const double* x) const;
+  /// The scaled free values of `p`.
+  std::vector<double> ScaledFree(const coord::CoordinatorParams<double>& p) const;
+  const std::vector<int>& free_indices() const { return free_indices_; }
+  /// Rollouts run so far (each case counts once).
+  long rollouts() const { return rollouts_; }
+
+ private:
+  void Residuals(const std::vector<ObjectiveTerms>& terms, double* out) const;
+
+  const std::vector<TuneCase>& cases_;
+  coord::CoordinatorParams<double> start_;
+  std::vector<int> free_indices_;
+  TuneSettings settings_;
+  mutable long rollouts_ = 0;
+};
+
+struct IterationReport {
+  int iteration = 0;
+  double cost = 0;  ///< J (weighted sum over cases)
+  double gradient_norm = 0;
+  bool step_accepted = false;
+};
+
+struct TuneResult {
+  coord::CoordinatorParams<double> initial;
+  coord::CoordinatorParams<double> tuned;
+  std::vector<std::string> case_names;
+  std::vector<ObjectiveTerms> before;  ///< per tuning case, initial parameters
+  std::vector<ObjectiveTerms> after;   ///< per tuning case, tuned parameters
+  double cost_before = 0;
+  double cost_after = 0;
+  int iterations = 0;
+  long rollouts = 0;
+  double wall_seconds = 0;
+  std::string solver_report;  ///< ceres::Solver::Summary::BriefReport()
+};
+
+/// Tune the free shape parameters of `start` (ε kept) on `cases`. Throws fhc::Error:
+/// kConfig for infeasible bounds (ValidateBounds) or no cases.
+TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorParams<double>& start,
+                const FreeMask& free, const TuneSettings& settings,
+                const std::function<void(const IterationReport&)>& progress = {});
+
+/// Held-out comparison of the default and tuned shapes on one exercise, and the same at
+/// other tolerances ε (the sweep).
+struct ValidationRow {
+  double epsilon = 0;  ///< [m]
+  ObjectiveTerms before;
+  ObjectiveTerms after;
+};
+struct ValidationResult {
+  std::string case_name;
+  ObjectiveTerms before;  ///< at the tuning ε
+  ObjectiveTerms after;
+  std::vector<ValidationRow> sweep;
+};
+/// `epsilon_factors` multiply ε for the sweep (both shapes keep their other values).
+ValidationResult Validate(const TuneCase& held_out, const coord::CoordinatorParams<double>& initial,
+                          const coord::CoordinatorParams<double>& tuned,
+                          const std::vector<double>& epsilon_factors, const TuneSettings& settings);
+
+/// The before/after table as Markdown (mm²·s and mm).
+std::string FormatReport(const TuneResult& result, const ValidationResult* validation,
+                         const TuneSettings& settings);
+
+/// The control file's coordinator section (`coordinator: {type: fuzzy, epsilon, …}`), as
+/// fhc-capture --control and fhc-replay read it, with units and ranges as comments.
+std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params);
+
+/// The engaged engine (the one whose output reaches the robots) as FLL / .fis text.
+std::string ExportCoordinator(const coord::CoordinatorParams<double>& params,
+                              const std::string& format);
+
+}  // namespace fhc::tune

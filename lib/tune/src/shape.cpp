@@ -1,0 +1,151 @@
+#include "fhc/tune/shape.h"
+
+#include <cmath>
+
+#include "fhc/cli/options.h"
+#include "fhc/core/status.h"
+#include "fhc/fuzzy/spec.h"
+
+namespace fhc::tune {
+
+namespace {
+
+std::string NameList() {
+  std::string names;
+  for (std::string_view n : kShapeParamNames) names += (names.empty() ? "" : ", ") + std::string(n);
+  return names;
+}
+
+std::string Num(double x) { return fuzzy::FormatNumber(x); }
+
+}  // namespace
+
+int ShapeParamIndex(std::string_view name) {
+  for (int k = 0; k < kNumShapeParams; ++k) {
+    if (kShapeParamNames[static_cast<std::size_t>(k)] == name) return k;
+  }
+  if (name == "epsilon") {
+    throw Error(ExitCode::kUsage,
+                "epsilon is the therapist's tolerance and is never tuned; tunable: " + NameList());
+  }
+  throw Error(ExitCode::kUsage,
+              "unknown shape parameter '" + std::string(name) + "'; tunable: " + NameList());
+}
+
+double GetShape(const coord::CoordinatorParams<double>& p, int k) {
+  switch (k) {
+    case 0:
+      return p.release_ratio;
+    case 1:
+      return p.zero_band;
+    case 2:
+      return p.error_slope;
+    case 3:
+      return p.band_slope;
+    case 4:
+      return p.r_max;
+    default:
+      return p.output_width;
+  }
+}
+
+void SetShape(coord::CoordinatorParams<double>& p, int k, double value) {
+  switch (k) {
+    case 0:
+      p.release_ratio = value;
+      break;
+    case 1:
+      p.zero_band = value;
+      break;
+    case 2:
+      p.error_slope = value;
+      break;
+    case 3:
+      p.band_slope = value;
+      break;
+    case 4:
+      p.r_max = value;
+      break;
+    default:
+      p.output_width = value;
+      break;
+  }
+}
+
+FreeMask ParseFreeMask(const std::vector<std::string>& free_lists,
+                       const std::vector<std::string>& fix_lists) {
+  FreeMask mask = kAllFree;
+  if (!free_lists.empty()) {
+    mask.fill(false);
+    for (const std::string& list : free_lists) {
+      for (const std::string& name : cli::SplitList(list, "--free")) {
+        mask[static_cast<std::size_t>(ShapeParamIndex(name))] = true;
+      }
+    }
+  }
+  for (const std::string& list : fix_lists) {
+    for (const std::string& name : cli::SplitList(list, "--fix")) {
+      mask[static_cast<std::size_t>(ShapeParamIndex(name))] = false;
+    }
+  }
+  bool any = false;
+  for (bool f : mask) any = any || f;
+  if (!any) throw Error(ExitCode::kUsage, "--free/--fix leave no shape parameter to tune");
+  return mask;
+}
+
+double Scale(int k, double epsilon) { return IsRatio(k) ? 1.0 : epsilon; }
+double LowerBound(const ShapeBounds& b, int k, double epsilon) {
+  return b.range[static_cast<std::size_t>(k)][0] * Scale(k, epsilon);
+}
+double UpperBound(const ShapeBounds& b, int k, double epsilon) {
+  return b.range[static_cast<std::size_t>(k)][1] * Scale(k, epsilon);
+}
+
+void ValidateBounds(const ShapeBounds& bounds, const coord::CoordinatorParams<double>& start,
+                    double fd_step) {
+  coord::Validate(start);
+  for (int k = 0; k < kNumShapeParams; ++k) {
+    const std::string name(kShapeParamNames[static_cast<std::size_t>(k)]);
+    const double lo = bounds.range[static_cast<std::size_t>(k)][0];
+    const double hi = bounds.range[static_cast<std::size_t>(k)][1];
+    const std::string box = "[" + Num(lo) + ", " + Num(hi) + "]";
+    const std::string unit = IsRatio(k) ? "" : " (multiples of ε)";
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
+      throw Error(ExitCode::kConfig, "tune: bounds." + name + " = " + box + unit +
+                                         " is empty: lower must be below upper");
+    }
+    // Every central-difference stencil point (x ± fd_step) must still be a valid
+    // coordinator: h in [0, 1], δ >= 0, widths > 0 (coord::Validate).
+    const bool may_be_zero = (k == 1);
+    if (!(may_be_zero ? lo - fd_step >= 0 : lo - fd_step > 0)) {
+      throw Error(ExitCode::kConfig, "tune: bounds." + name + " = " + box + unit +
+                                         " must keep lower − fd_step (" + Num(fd_step) + ") " +
+                                         (may_be_zero ? ">= 0" : "> 0") +
+                                         " so every finite-difference point is a valid set");
+    }
+    if (IsRatio(k) && !(hi + fd_step <= 1.0)) {
+      throw Error(ExitCode::kConfig, "tune: bounds." + name + " = " + box +
+                                         " must keep upper + fd_step (" + Num(fd_step) +
+                                         ") <= 1 (the switch releases at h·ε <= ε)");
+    }
+    if (k == 1 && !(hi + fd_step < 0.5)) {
+      throw Error(ExitCode::kConfig,
+                  "tune: bounds.zero_band = " + box + unit + " must keep upper + fd_step (" +
+                      Num(fd_step) +
+                      ") below 0.5: with δ >= ε/2 both errors can be 'zero' while |e_A| > ε "
+                      "(Table 1)");
+    }
+    const double v = GetShape(start, k);
+    const double lo_si = LowerBound(bounds, k, start.epsilon);
+    const double hi_si = UpperBound(bounds, k, start.epsilon);
+    if (!(v >= lo_si && v <= hi_si)) {
+      throw Error(ExitCode::kConfig, "tune: start value " + name + " = " + Num(v) +
+                                         (IsRatio(k) ? "" : " m") + " lies outside bounds." + name +
+                                         " = " + box + unit + " = [" + Num(lo_si) + ", " +
+                                         Num(hi_si) + "]" + (IsRatio(k) ? "" : " m"));
+    }
+  }
+}
+
+}  // namespace fhc::tune
