@@ -6,3 +6,4 @@ fhc_add_bench(fuzzy_bench SOURCES fuzzy_bench.cpp DEPS fhc::coord PkgConfig::FUZ
 fhc_add_bench(plot_sets_bench SOURCES plot_sets_bench.cpp DEPS fhc::plot fhc::rig)
 fhc_add_bench(loop_bench SOURCES loop_bench.cpp DEPS fhc::rig)
 fhc_add_bench(ident_bench SOURCES ident_bench.cpp DEPS fhc::ident)
+fhc_add_bench(capture_bench SOURCES capture_bench.cpp DEPS fhc::rig)

@@ -370,7 +370,13 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
   // paced loops ask for real-time scheduling.
   std::optional<RealtimeScope> rt;
   if (realtime) rt.emplace(c.loop);
-  std::unique_ptr<session::SessionWriter> writer = session::SessionWriter::Open(out, meta, force);
+  // A free-running sim capture is a deterministic computation that can be re-run, so it
+  // skips the periodic fdatasync (power-loss protection; it would make the run disk-bound)
+  // and syncs once at close; realtime captures, whose data cannot be recomputed, keep it.
+  session::WriterOptions writer_options;
+  if (!realtime) writer_options.sync_interval = std::chrono::milliseconds(0);
+  std::unique_ptr<session::SessionWriter> writer =
+      session::SessionWriter::Open(out, meta, force, writer_options);
 
   CaptureResult result;
   result.dir = out;
