@@ -6,7 +6,7 @@ fhc_add_library(plot
   # Figure sets (figure_sets.h, plot_command.h) read sessions, and take the membership figures
   # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates.
   DEPS fhc::core fhc::session fhc::coord opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE_DEPS fhc::cli Threads::Threads)
+  PRIVATE_DEPS fhc::cli fhc::ident Threads::Threads)
 if(TARGET opencv_freetype)
   target_link_libraries(fhc_plot PRIVATE opencv_freetype)
   target_compile_definitions(fhc_plot PRIVATE FHC_PLOT_HAVE_FREETYPE=1)

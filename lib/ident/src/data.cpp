@@ -101,4 +101,12 @@ RobotSeries Slice(const RobotSeries& series, std::size_t begin, std::size_t end)
   return s;
 }
 
+RobotSeries ToDaqVolts(const RobotSeries& series, const model::RobotParams& robot) {
+  RobotSeries out = series;
+  for (model::Vector2& u : out.u) {
+    for (int j = 0; j < 2; ++j) u(j) /= robot.drive[j].amplifier_gain;
+  }
+  return out;
+}
+
 }  // namespace fhc::ident

@@ -53,9 +53,11 @@ ParamMask ResolveFixed(const FitOptions& o, const ParamVector& nominal, ParamVec
   return fixed;
 }
 
-RobotFit FitRobot(const RobotSeries& train, const RobotSeries& held_out,
+RobotFit FitRobot(const RobotSeries& logged_train, const RobotSeries& logged_held_out,
                   const model::RigParams& rig, int robot, const FitOptions& o,
                   std::optional<ParamVector> truth) {
+  const RobotSeries train = ToDaqVolts(logged_train, rig.robot[robot]);
+  const RobotSeries held_out = ToDaqVolts(logged_held_out, rig.robot[robot]);
   RobotFit fit;
   fit.robot = robot;
   fit.method = o.method;

@@ -6,7 +6,11 @@
 
 #include "fhc/cli/options.h"
 #include "fhc/ident/fit.h"
+#include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
+#include "fhc/ident/sim_excitation.h"
+#include "fhc/rig/config.h"
+#include "fhc/session/config.h"
 #include "fhc/session/session.h"
 
 namespace fhc::ident {
@@ -46,7 +50,10 @@ const char* kEpilog =
     "alike, so replay and tuning are unaffected. Viscous friction b1, b2 is also fixed from the "
     "config: it adds to the back-EMF damping k*e (about 0.5 % of it on the lab rig) and is "
     "separable only through the gear's driving/braking asymmetry; --free b1 estimates it "
-    "anyway. Rig constants (gear ratios, resistance, sensors) are the lab defaults. "
+    "anyway. Rig constants (gear ratios, resistance, sensors, fixed parameters) come from the "
+    "session's resolved config (session.yaml), or the lab defaults for a session without one; "
+    "on the sim backend that config is also the truth column of the table. "
+    "'fhc-fit excitation --out FILE.csv' writes the excitation exercise's cuff trajectory. "
     "Progress per Ceres iteration goes to stderr, the table to stdout.";
 
 cli::OptionTable Table() {
@@ -54,11 +61,94 @@ cli::OptionTable Table() {
                           kEpilog);
 }
 
+const cli::OptionSpec kExcitationOptions[] = {
+    {"rig", 0, cli::Arg::kRequired, "FILE",
+     "rig config (default: the shipped configs/rig/sim.yaml)"},
+    {"duration", 'd', cli::Arg::kRequired, "S", "length of the excitation in seconds", "20"},
+    {"out", 'o', cli::Arg::kRequired, "FILE.csv", "trajectory CSV to write"},
+};
+
+cli::OptionTable ExcitationTable() {
+  return cli::OptionTable(
+      "fhc-fit excitation", "--out FILE.csv [--rig FILE] [--duration S]",
+      "Write the identification excitation as a taught cuff trajectory (t, x1d, y1d, x2d, y2d; "
+      "s, m) for fhc-capture: per robot the forward kinematics of a per-joint multi-sine "
+      "(joint 1 odd, joint 2 even harmonics of 0.1 Hz up to 2 Hz, Schroeder phases, 1 s "
+      "fades) around the robot's posture at the arm's rest cuffs, within 0.2 rad of the stops "
+      "and below 1.2 / 2.4 rad/s, sampled every 10 ms. Run it with the arm detached "
+      "(configs/exercises/excitation.yaml).",
+      kExcitationOptions, "");
+}
+
 }  // namespace
+
+SessionRig ReadSessionRig(const session::Session& s) {
+  SessionRig out;
+  out.rig = model::DefaultRigParams();
+  YAML::Node node = YAML::Clone(s.metadata.config);
+  if (!node.IsMap() || node.size() == 0) return out;
+  const std::string source = (s.dir / std::string(session::kSessionYaml)).string() + " (config)";
+  // Keys that fhc-capture ("mode") and fhc-replay ("replay") store beside the config proper.
+  node.remove("mode");
+  node.remove("replay");
+  session::ConfigDocument doc;
+  doc.AddNode(node, source);
+  rig::SimSection sim;
+  rig::LoopSettings loop;
+  try {
+    if (node["sim"].IsDefined() && !node["sim"].IsNull()) session::ReadConfig(doc, sim, "sim");
+    if (node["loop"].IsDefined() && !node["loop"].IsNull()) session::ReadConfig(doc, loop, "loop");
+  } catch (const Error& e) {
+    throw Error(ExitCode::kDataError, e.what());
+  }
+  out.rig = sim.rig;
+  out.rig.control_period = 1.0 / loop.rate_hz;
+  out.from_config = true;
+  const YAML::Node backend = node["backend"];
+  out.simulated =
+      !backend.IsDefined() || backend.IsNull() || (backend.IsScalar() && backend.Scalar() == "sim");
+  return out;
+}
+
+ExitCode RunExcitation(const std::vector<std::string>& argv) {
+  const cli::OptionTable table = ExcitationTable();
+  const cli::ParsedArgs args = table.Parse(argv);
+  if (args.help()) {
+    std::cout << table.HelpText();
+    return ExitCode::kOk;
+  }
+  if (args.version()) {
+    std::cout << cli::VersionText("fhc-fit") << "\n";
+    return ExitCode::kOk;
+  }
+  if (!args.positionals().empty()) {
+    throw cli::UsageError("unexpected argument '" + args.positionals().front() + "'");
+  }
+  const auto out = args.Get("out");
+  if (!out) throw cli::UsageError("--out FILE.csv is required");
+  rig::ConfigSources sources;
+  if (auto r = args.Get("rig")) sources.rig_file = *r;
+  const model::RigParams rig = rig::SimRigFor(rig::ResolveConfig(sources).config);
+  ExcitationOptions o = CaptureExcitationOptions();
+  if (auto d = args.GetDouble("duration")) {
+    if (!(*d >= 4.0 && *d <= 3600.0)) {
+      throw cli::UsageError("--duration must be in [4, 3600] s, got " + std::to_string(*d));
+    }
+    o.duration = *d;
+  }
+  WriteExcitationCsv(*out, rig, o);
+  if (!args.quiet()) std::fprintf(stderr, "fhc-fit: wrote %s\n", out->c_str());
+  return ExitCode::kOk;
+}
 
 std::string FitHelpText() { return Table().HelpText(); }
 
 ExitCode RunFit(const std::vector<std::string>& argv) {
+  if (argv.size() >= 2 && argv[1] == "excitation") {
+    std::vector<std::string> rest(argv.begin() + 1, argv.end());
+    rest[0] = "fhc-fit excitation";
+    return RunExcitation(rest);
+  }
   const cli::OptionTable table = Table();
   const cli::ParsedArgs args = table.Parse(argv);
   if (args.help()) {
@@ -126,7 +216,13 @@ ExitCode RunFit(const std::vector<std::string>& argv) {
   std::optional<session::Session> validate_session;
   if (auto v = args.Get("validate")) validate_session = session::ReadSession(*v);
   for (const auto& w : train_session.warnings) cli::PrintWarning("fhc-fit", w);
-  const model::RigParams rig = model::DefaultRigParams();
+  const SessionRig session_rig = ReadSessionRig(train_session);
+  const model::RigParams& rig = session_rig.rig;
+  if (!session_rig.from_config) {
+    cli::PrintWarning("fhc-fit", train_session.dir.string() +
+                                     " has no resolved config: using the default lab rig's "
+                                     "structure and fixed parameters");
+  }
 
   PlantFile plant;
   plant.source_session = train_session.dir.string();
@@ -145,7 +241,11 @@ ExitCode RunFit(const std::vector<std::string>& argv) {
       train = Slice(all, 0, split);
       held_out = Slice(all, split, all.size());
     }
-    RobotFit fit = FitRobot(train, held_out, rig, robot, o);
+    std::optional<ParamVector> truth;
+    if (session_rig.simulated && session_rig.from_config) {
+      truth = ParamsOf(model::MakeRobotModel(rig.robot[robot]));
+    }
+    RobotFit fit = FitRobot(train, held_out, rig, robot, o, truth);
     std::cout << FormatFitTable(fit) << std::flush;
     plant.robots.push_back(std::move(fit));
   }

@@ -1,9 +1,13 @@
 #include "fhc/ident/sim_excitation.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <fstream>
 #include <limits>
+#include <string>
 
+#include "fhc/core/status.h"
 #include "fhc/model/scara.h"
 #include "fhc/model/sensor.h"
 
@@ -65,7 +69,8 @@ std::vector<session::TickRecord> RecordSimExcitation(model::RigParams rig,
         rr.q[j] = q(j);
         rr.counts[j] = counts[r][j];
         rr.qref[j] = ref.q;
-        rr.u[j] = command[r](j);
+        // Logged as capture logs it: the motor volts the DAQ command asks of the amplifier.
+        rr.u[j] = rig.robot[r].drive[j].amplifier_gain * command[r](j);
         rec.truth.q[r][j] = plant.truth().q[r](j);
         rec.truth.tau[r][j] = 0.0;
       }
@@ -78,6 +83,44 @@ std::vector<session::TickRecord> RecordSimExcitation(model::RigParams rig,
     plant.Step(command);
   }
   return records;
+}
+
+ExcitationOptions CaptureExcitationOptions() {
+  ExcitationOptions o;
+  o.max_speed = {1.2, 2.4};
+  o.limit_margin = 0.2;
+  return o;
+}
+
+void WriteExcitationCsv(const std::filesystem::path& path, const model::RigParams& rig,
+                        const ExcitationOptions& options, double knot_interval) {
+  if (!(knot_interval > 0.0 && knot_interval <= 0.05)) {
+    throw Error(ExitCode::kConfig, "excitation: knot_interval must be in (0, 0.05] s, got " +
+                                       std::to_string(knot_interval));
+  }
+  const std::array<Excitation, 2> exc = DesignRigExcitation(rig, options);
+  std::ofstream out(path);
+  if (!out) throw Error(ExitCode::kCantCreate, path.string() + ": cannot create trajectory file");
+  out << "t,x1d,y1d,x2d,y2d\n";
+  char buf[32];
+  auto put = [&](double v, char sep) {
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.write(buf, r.ptr - buf);
+    out.put(sep);
+  };
+  const auto knots = static_cast<long>(std::llround(options.duration / knot_interval));
+  for (long k = 0; k <= knots; ++k) {
+    const double t = std::min(options.duration, static_cast<double>(k) * knot_interval);
+    put(t, ',');
+    for (int r = 0; r < 2; ++r) {
+      const model::Vector2 q(exc[r].Evaluate(0, t).q, exc[r].Evaluate(1, t).q);
+      const model::Vector2 x = model::ForwardKinematics(rig.robot[r].geometry, q);
+      put(x(0), ',');
+      put(x(1), r == 0 ? ',' : '\n');
+    }
+  }
+  out.close();
+  if (!out) throw Error(ExitCode::kIoError, path.string() + ": write failed");
 }
 
 }  // namespace fhc::ident

@@ -55,9 +55,9 @@ JointState<double> StartState(const RobotSeries& data, std::size_t begin, ParamV
 
 }  // namespace
 
-ValidationReport Validate(const RobotSeries& data, const ParamVector& theta,
-                          const RobotStructure& structure, const model::ScaraGeometry& geometry,
-                          double noise_sigma, double window, int substeps) {
+std::vector<model::Vector2> FreeRun(const RobotSeries& data, const ParamVector& theta,
+                                    const RobotStructure& structure, double noise_sigma,
+                                    double window, int substeps) {
   const auto len = static_cast<std::size_t>(std::round(window / data.period));
   if (len < 40 || data.size() < len) {
     throw Error(ExitCode::kDataError, "validation: " + std::to_string(data.duration()) +
@@ -65,6 +65,23 @@ ValidationReport Validate(const RobotSeries& data, const ParamVector& theta,
                                           std::to_string(window) + " s free-run window");
   }
   const model::RobotModel m = ToRobotModel(theta, structure);
+  std::vector<model::Vector2> q;
+  q.reserve(data.size() / len * len);
+  for (std::size_t begin = 0; begin + len <= data.size(); begin += len) {
+    JointState<double> x = StartState(data, begin, theta, structure, substeps, noise_sigma);
+    for (std::size_t i = 0; i < len; ++i) {
+      q.push_back(x.q);
+      StepJoints(m, data.u[begin + i], data.period, substeps, x);
+    }
+  }
+  return q;
+}
+
+ValidationReport Validate(const RobotSeries& data, const ParamVector& theta,
+                          const RobotStructure& structure, const model::ScaraGeometry& geometry,
+                          double noise_sigma, double window, int substeps) {
+  const std::vector<model::Vector2> sim =
+      FreeRun(data, theta, structure, noise_sigma, window, substeps);
   ValidationReport r;
   r.window = window;
   r.noise_floor = noise_sigma;
@@ -75,23 +92,18 @@ ValidationReport Validate(const RobotSeries& data, const ParamVector& theta,
     for (int j = 0; j < 2; ++j) mean[j] += data.q[k](j);
   }
   for (int j = 0; j < 2; ++j) mean[j] /= static_cast<double>(data.size());
-  for (std::size_t begin = 0; begin + len <= data.size(); begin += len) {
-    JointState<double> x = StartState(data, begin, theta, structure, substeps, noise_sigma);
-    for (std::size_t i = 0; i < len; ++i) {
-      const std::size_t k = begin + i;
-      const model::Vector2 e = x.q - data.q[k];
-      for (int j = 0; j < 2; ++j) {
-        err2[j] += e(j) * e(j);
-        const double d = data.q[k](j) - mean[j];
-        var[j] += d * d;
-      }
-      const model::Vector2 dx =
-          model::ForwardKinematics(geometry, x.q) - model::ForwardKinematics(geometry, data.q[k]);
-      mm2 += dx.squaredNorm();
-      floor_mm2 += model::Jacobian(geometry, data.q[k]).squaredNorm() * noise_sigma * noise_sigma;
-      ++count;
-      StepJoints(m, data.u[k], data.period, substeps, x);
+  for (std::size_t k = 0; k < sim.size(); ++k) {
+    const model::Vector2 e = sim[k] - data.q[k];
+    for (int j = 0; j < 2; ++j) {
+      err2[j] += e(j) * e(j);
+      const double d = data.q[k](j) - mean[j];
+      var[j] += d * d;
     }
+    const model::Vector2 dx =
+        model::ForwardKinematics(geometry, sim[k]) - model::ForwardKinematics(geometry, data.q[k]);
+    mm2 += dx.squaredNorm();
+    floor_mm2 += model::Jacobian(geometry, data.q[k]).squaredNorm() * noise_sigma * noise_sigma;
+    ++count;
   }
   r.samples = count;
   const double n = static_cast<double>(count);

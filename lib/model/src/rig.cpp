@@ -81,12 +81,62 @@ void ValidateRig(const RigParams& p) {
       ValidateSensor(p.sensor[r][j], RobotKey(r, jn + "sensor").c_str());
     }
   }
+  for (int r = 0; r < kNumRobots; ++r) {
+    if (!p.model_override[r]) continue;
+    const RobotModel& m = *p.model_override[r];
+    const std::string key = "model_override.";
+    // M(c2) is affine in c2 = cos q2, so positive definiteness at c2 = ±1 holds for every q2
+    // (the set of positive definite matrices is convex).
+    for (const double c2 : {-1.0, 1.0}) {
+      const Matrix2 mass = MassMatrix(m.inertia, c2);
+      const double det = mass(0, 0) * mass(1, 1) - mass(0, 1) * mass(1, 0);
+      Require(std::isfinite(det) && mass(0, 0) > 0.0 && det > 0.0,
+              RobotKey(r, key + "inertia (det M at cos q2 = " + std::to_string(c2) + ")"), det,
+              "> 0 (positive definite mass matrix)");
+    }
+    for (int j = 0; j < 2; ++j) {
+      const std::string jn = key + "joint" + std::to_string(j + 1) + ".";
+      const Drive& d = m.drive[j];
+      Require(d.torque_constant > 0.0 && std::isfinite(d.torque_constant),
+              RobotKey(r, jn + "torque_constant"), d.torque_constant, "> 0 N*m/A");
+      Require(d.resistance > 0.0 && std::isfinite(d.resistance), RobotKey(r, jn + "resistance"),
+              d.resistance, "> 0 ohm");
+      // The same RK4 stability bound on the electrical pole as for the physical drives.
+      Require(d.inductance == 0.0 || (d.inductance > 0.0 && h * d.resistance <= 2.5 * d.inductance),
+              RobotKey(r, jn + "inductance"), d.inductance, "0 H or > 0 H with h*R/L <= 2.5");
+      Require(d.gear_ratio >= 1.0 && std::isfinite(d.gear_ratio), RobotKey(r, jn + "gear_ratio"),
+              d.gear_ratio, ">= 1");
+      Require(d.efficiency > 0.0 && d.efficiency <= 1.0, RobotKey(r, jn + "efficiency"),
+              d.efficiency, "in (0, 1]");
+      Require(d.amplifier_gain > 0.0 && std::isfinite(d.amplifier_gain),
+              RobotKey(r, jn + "amplifier_gain"), d.amplifier_gain, "> 0");
+      Require(d.voltage_limit > 0.0, RobotKey(r, jn + "voltage_limit"), d.voltage_limit, "> 0 V");
+      Require(d.current_smoothing > 0.0, RobotKey(r, jn + "current_smoothing"), d.current_smoothing,
+              "> 0 A");
+      Require(d.speed_smoothing > 0.0, RobotKey(r, jn + "speed_smoothing"), d.speed_smoothing,
+              "> 0 rad/s");
+      const JointFriction& f = m.friction[j];
+      Require(f.viscous >= 0.0 && std::isfinite(f.viscous), RobotKey(r, jn + "viscous"), f.viscous,
+              ">= 0 N*m*s/rad");
+      Require(f.coulomb >= 0.0 && std::isfinite(f.coulomb), RobotKey(r, jn + "coulomb"), f.coulomb,
+              ">= 0 N*m");
+      Require(f.stribeck_peak >= 0.0, RobotKey(r, jn + "stribeck_peak"), f.stribeck_peak,
+              ">= 0 N*m");
+      Require(f.stribeck_speed > 0.0, RobotKey(r, jn + "stribeck_speed"), f.stribeck_speed,
+              "> 0 rad/s");
+      Require(f.smoothing_speed > 0.0, RobotKey(r, jn + "smoothing_speed"), f.smoothing_speed,
+              "> 0 rad/s");
+    }
+  }
   ValidateArm(p.arm, p.load_events);
 }
 
 RigPlant::RigPlant(RigParams params) : params_(std::move(params)) {
   ValidateRig(params_);
-  for (int r = 0; r < kNumRobots; ++r) models_[r] = MakeRobotModel(params_.robot[r]);
+  for (int r = 0; r < kNumRobots; ++r) {
+    models_[r] =
+        params_.model_override[r] ? *params_.model_override[r] : MakeRobotModel(params_.robot[r]);
+  }
   arm_inertia_ = ArmInertia(params_.arm);
   Reset();
 }

@@ -13,6 +13,12 @@
 #include "fhc/cli/options.h"
 #include "fhc/core/paths.h"
 #include "fhc/core/units.h"
+#include "fhc/ident/data.h"
+#include "fhc/ident/fit.h"
+#include "fhc/ident/parameters.h"
+#include "fhc/ident/plant_file.h"
+#include "fhc/ident/run_fit.h"
+#include "fhc/ident/validation.h"
 #include "fhc/plot/render.h"
 #include "fhc/session/session.h"
 
@@ -307,25 +313,60 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
   return Finish(SweepFigures(ReadSweepCsv(csv), csv.filename().string()), cmd, out, err);
 }
 
+namespace {
+
+// The session `measured` as the fitted plant would have run it: each robot's joint angles
+// replaced by lib/ident's windowed free run of its fitted model on the logged commands
+// (validation.h FreeRun: each window starts from its estimated state, so a back-EMF-driven
+// joint's slow drift does not hide the dynamics), on the samples its whole windows cover.
+session::Session SimulateFittedPlant(const std::filesystem::path& plant,
+                                     const session::Session& measured, double window) {
+  const ident::SessionRig session_rig = ident::ReadSessionRig(measured);
+  session::Session simulated = measured;
+  std::size_t n = measured.records.size();
+  for (int r = 0; r < 2; ++r) {
+    const model::RigParams& rig = session_rig.rig;
+    const model::RobotModel m = ident::LoadPlantModel(plant, rig, r);
+    const ident::RobotSeries series =
+        ident::ToDaqVolts(ident::ExtractRobotSeries(measured.records, r, false), rig.robot[r]);
+    const std::vector<model::Vector2> q =
+        ident::FreeRun(series, ident::ParamsOf(m), ident::StructureOf(rig.robot[r]),
+                       ident::NoiseSigma(rig, r), window);
+    n = std::min(n, q.size());
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      simulated.records[k].robot[r].q = {q[k](0), q[k](1)};
+    }
+  }
+  simulated.records.resize(n);
+  simulated.dir = measured.dir.string() + " on " + plant.filename().string();
+  return simulated;
+}
+
+}  // namespace
+
 ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const std::vector<OptionSpec> specs = WithOutputOptions({});
+  const std::vector<OptionSpec> specs = WithOutputOptions(
+      {{"window", 0, cli::Arg::kRequired, "S",
+        "PLANT form: free-run window in seconds (each starts from its estimated state)", "1"}});
   const cli::OptionTable table(
-      "fhc-plot fit", "MEASURED SIMULATED --out DIR [options]",
+      "fhc-plot fit", "(PLANT.yaml SESSION | MEASURED SIMULATED) --out DIR [options]",
       "Measured vs simulated joint angles on validation data (fit_joint_angles) and their "
-      "difference (fit_residual): MEASURED is the validation session, SIMULATED a session of "
-      "the same input run on the fitted plant (samples matched by tick). Reading plant.yaml "
-      "directly awaits fhc-fit's free-run simulation.",
+      "difference (fit_residual). PLANT.yaml SESSION: the robots fitted by fhc-fit are run "
+      "free on SESSION's logged commands (windowed free run, as fhc-fit validates; the rig "
+      "structure comes from SESSION's config). MEASURED SIMULATED: two sessions of the same "
+      "input, the second run on the fitted plant (samples matched by tick).",
       specs, kEpilog);
   Command cmd;
   if (!ParseCommand(table, argc, argv, 2, 2, out, cmd)) return ExitCode::kOk;
   const std::string a = cmd.args.positionals()[0], b = cmd.args.positionals()[1];
-  for (const std::string& p : {a, b}) {
-    if (std::filesystem::is_regular_file(p)) {
-      throw UsageError("'" + p +
-                       "' is a file: fit takes two session directories (measured, simulated); "
-                       "plotting from plant.yaml needs fhc-fit's free-run simulation, which "
-                       "is not available to fhc-plot yet");
-    }
+  if (std::filesystem::is_regular_file(b)) {
+    throw UsageError("'" + b + "' is a file: the second argument is a session directory");
+  }
+  if (std::filesystem::is_regular_file(a)) {
+    const double window = cmd.args.GetDouble("window").value_or(1.0);
+    if (!(window > 0.0)) throw UsageError("--window must be > 0 s");
+    const session::Session measured = Load(b, "measured");
+    return Finish(FitFigures(measured, SimulateFittedPlant(a, measured, window)), cmd, out, err);
   }
   const session::Session measured = Load(a, "measured");
   const session::Session simulated = Load(b, "simulated");

@@ -1,9 +1,11 @@
 #include "fhc/replay/command.h"
 
+#include <optional>
 #include <ostream>
 #include <string>
 
 #include "fhc/cli/progress.h"
+#include "fhc/replay/fitted_plant.h"
 #include "fhc/replay/sweep.h"
 
 namespace fhc::replay {
@@ -28,6 +30,9 @@ const cli::OptionTable& ReplayOptions() {
        "control.coordinator.release_ratio=0.3",
        {},
        true},
+      {"plant", 'p', cli::Arg::kRequired, "FILE",
+       "closed mode: run the robots on their models fitted by fhc-fit (plant.yaml) instead "
+       "of the session's simulated truth"},
       {"out", 'o', cli::Arg::kRequired, "DIR",
        "output directory: one session per run + summary.csv"},
       {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs", "number of cores"},
@@ -82,6 +87,14 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
       }
       request.coordinators.push_back(*type);
     }
+  }
+  std::optional<FittedPlant> fitted;
+  if (const auto plant = args.Get("plant")) {
+    if (request.mode != ReplayMode::kClosed) {
+      throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
+    }
+    fitted.emplace(*plant);
+    request.plant = &*fitted;
   }
   request.overrides = args.GetAll("set");
   const auto out_dir = args.Get("out");

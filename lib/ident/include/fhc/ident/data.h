@@ -7,6 +7,7 @@
 #include <span>
 #include <vector>
 
+#include "fhc/model/robot.h"
 #include "fhc/model/types.h"
 #include "fhc/session/record.h"
 
@@ -15,11 +16,13 @@ namespace fhc::ident {
 /// One robot's excitation data. u[k] is held over [t_k, t_k + period) and q[k] was read at
 /// t_k (simulate.h states the session convention).
 struct RobotSeries {
-  int robot = 0;                       ///< 0 = robot 1, 1 = robot 2
-  double period = 0.0;                 ///< [s] control period
-  double t0 = 0.0;                     ///< [s] session time of sample 0
-  std::vector<model::Vector2> q;       ///< measured joint angles [rad]
-  std::vector<model::Vector2> u;       ///< DAQ commands [V]
+  int robot = 0;                  ///< 0 = robot 1, 1 = robot 2
+  double period = 0.0;            ///< [s] control period
+  double t0 = 0.0;                ///< [s] session time of sample 0
+  std::vector<model::Vector2> q;  ///< measured joint angles [rad]
+  /// Drive voltage commands [V]: as logged, the motor volts (amplifier output, the session's
+  /// u column); ToDaqVolts gives the DAQ volts the identified model's gains k_j are per.
+  std::vector<model::Vector2> u;
   std::vector<model::Vector2> q_true;  ///< simulated true angles [rad]; empty without truth
   std::size_t size() const { return q.size(); }
   double duration() const { return period * static_cast<double>(q.size()); }
@@ -35,6 +38,11 @@ inline constexpr double kMinSessionSeconds = 4.0;
 /// caller knows from the session metadata whether they exist).
 RobotSeries ExtractRobotSeries(std::span<const session::TickRecord> records, int robot,
                                bool with_truth);
+
+/// The series with u in DAQ volts, u_daq = u / G_j (G_j the amplifier gain of `robot`'s
+/// drive j): the identified drive gain k_j = N·Kt·G/R is per DAQ volt (parameters.h), while
+/// the session logs the controllers' motor-volt commands.
+RobotSeries ToDaqVolts(const RobotSeries& series, const model::RobotParams& robot);
 
 /// Samples [begin, end) of a series.
 RobotSeries Slice(const RobotSeries& series, std::size_t begin, std::size_t end);

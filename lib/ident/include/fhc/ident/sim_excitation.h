@@ -1,12 +1,13 @@
 // A simulated identification run, recorded exactly as a capture session records it: the
 // rig plant with the arm detached, each joint following its multi-sine reference under a
 // joint PD with back-EMF feedforward, rows of session::TickRecord (angles from the ADC
-// counts through the nominal calibration, commanded volts, true angles). Tests and the
+// counts through the nominal calibration, the motor-volt commands, true angles). Tests and the
 // benchmark use it as their excitation session until fhc-capture records real ones; it is
 // also the oracle that shows what the excitation yields on the default rig.
 #pragma once
 
 #include <array>
+#include <filesystem>
 #include <vector>
 
 #include "fhc/ident/excitation.h"
@@ -33,5 +34,20 @@ std::array<Excitation, 2> DesignRigExcitation(const model::RigParams& rig,
 /// return one record per tick, with the true_ angle fields filled.
 std::vector<session::TickRecord> RecordSimExcitation(model::RigParams rig,
                                                      const SimExcitationOptions& options);
+
+/// Excitation options for a capture through fhc-capture's controllers (the cuff-space IMC
+/// tracks the FK of the joint references): the speed caps leave room under the safety
+/// supervisor's max_joint_speed (3 rad/s) for tracking overshoot, and the margin to the stops
+/// is twice the supervisor's joint_margin (0.1 rad).
+ExcitationOptions CaptureExcitationOptions();
+
+/// The excitation as a taught cuff trajectory (capture's CSV, t, x1d, y1d, x2d, y2d in s and
+/// m): x_i(t) = FK_i(q_i(t)) of each robot's multi-sine around its posture at the arm's rest
+/// cuffs (DesignRigExcitation), sampled every `knot_interval` seconds. The capture's natural
+/// cubic spline through 10 ms knots reproduces a 2 Hz harmonic to ~1e-7 m (error
+/// ≈ h⁴·max|x⁗|/384), far below the potentiometers' 0.1 mm quantisation. Throws
+/// fhc::Error(kConfig) for a bad interval or excitation, kCantCreate/kIoError for the file.
+void WriteExcitationCsv(const std::filesystem::path& path, const model::RigParams& rig,
+                        const ExcitationOptions& options, double knot_interval = 0.01);
 
 }  // namespace fhc::ident

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include "fhc/ident/data.h"
 #include "fhc/ident/parameters.h"
@@ -32,6 +33,14 @@ struct ValidationReport {
   /// free-run RMS over the noise floor (1 = as good as the sensor allows).
   double ratio() const { return noise_floor > 0.0 ? free_run_rms / noise_floor : 0.0; }
 };
+
+/// The windowed free run itself: the model's joint angles [rad] at samples
+/// [0, floor(n/len)·len) of `data` (len = window/period), each window started from its
+/// estimated state and driven by the logged commands (data.u in DAQ volts, ToDaqVolts).
+/// Throws fhc::Error(kDataError) when `data` is shorter than one window.
+std::vector<model::Vector2> FreeRun(const RobotSeries& data, const ParamVector& theta,
+                                    const RobotStructure& structure, double noise_sigma,
+                                    double window = 1.0, int substeps = 2);
 
 /// Throws fhc::Error(kDataError) when `data` is shorter than one window.
 ValidationReport Validate(const RobotSeries& data, const ParamVector& theta,

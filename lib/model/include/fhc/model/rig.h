@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "fhc/model/arm.h"
@@ -33,6 +34,10 @@ struct RigParams {
   std::uint64_t seed = 1;              ///< sensor noise seed
   bool arm_attached = true;            ///< false: robots move free (identification runs)
   std::vector<LoadEvent> load_events;  ///< sorted by time
+  /// Optional stand-in for MakeRobotModel(robot[r]): RigPlant then simulates robot r on this
+  /// dynamic model (an identified plant, fhc-fit's plant.yaml), while robot[r] still gives the
+  /// geometry, elbow branch and sensors. Not part of any config file.
+  std::array<std::optional<RobotModel>, kNumRobots> model_override;
 };
 
 /// The default lab rig (see rig_defaults.cpp for the source of every number).
@@ -40,7 +45,9 @@ RigParams DefaultRigParams();
 
 /// Throws fhc::Error(kConfig) naming the parameter and value at fault. Besides ranges it
 /// checks that RK4 is stable on the drives' electrical pole: h·R/L ≤ 2.5 with h the
-/// substep (RK4's real-axis stability limit is 2.785).
+/// substep (RK4's real-axis stability limit is 2.785). A model_override is checked too:
+/// finite, a mass matrix positive definite at every elbow angle (cos q2 = ±1 bound it, M is
+/// affine in cos q2), and its drives and friction within the same ranges.
 void ValidateRig(const RigParams& params);
 
 /// Full simulated state.
