@@ -6,6 +6,15 @@
 // is visited.
 //
 //   build-*/bench/fuzzy_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// Both fhc outputs take the closed-form centre of area (centroid.h: the coordinator's N, Z, P
+// overlap only edge to edge). On a busy shared machine instruction counts are the stable
+// measure. The fhc benchmarks are registered a second time with a fixed 2^17 iterations (one
+// run, no calibration trials), so callgrind's total over the benchmark function divided by
+// 131072 is instructions per evaluation, including the loop's few and the coordinator's
+// construction amortised (< 2 per evaluation):
+//   valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.out --toggle-collect='*BM_Fhc*'
+//     build-*/bench/fuzzy_bench --benchmark_filter='BM_FhcExactEngine/iterations'
 #include <benchmark/benchmark.h>
 #include <fl/Headers.h>
 
@@ -47,6 +56,7 @@ void BM_FhcExactEngine(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FhcExactEngine);
+BENCHMARK(BM_FhcExactEngine)->Iterations(1 << 17);
 
 void BM_FhcCoordinatorStep(benchmark::State& state) {
   FuzzyCoordinator<double> coordinator(CoordinatorParams<double>{});
@@ -60,6 +70,7 @@ void BM_FhcCoordinatorStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FhcCoordinatorStep);
+BENCHMARK(BM_FhcCoordinatorStep)->Iterations(1 << 17);
 
 void BM_Fuzzylite(benchmark::State& state) {
   const FuzzyCoordinator<double> coordinator(CoordinatorParams<double>{});

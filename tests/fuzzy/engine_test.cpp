@@ -371,12 +371,13 @@ TEST(ClosedFormCentroid, AgreesWithTheBreakpointSweepAndA100000SampleCentroid) {
 
 TEST(ClosedFormCentroid, PlanFallsBackToTheSweepWhereTheIdentityDoesNotHold) {
   // Each of these breaks one premise of the two-set inclusion–exclusion; the engine must
-  // then use the sweep, checked against the 1e5-sample centroid: edges >= 0.2 wide give
-  // Δs <= 10, N <= 4·3 + 3 = 15 kinks, so the oracle's error is <= N·Δs·h²/(8A) = 2e-9/A.
+  // then use the sweep, checked against the 1e5-sample centroid: edges >= 0.1 wide give
+  // Δs <= 20, N <= 4·3 + 3 = 15 kinks, so the oracle's error is <= N·Δs·h²/(8A) = 4e-9/A.
   const std::vector<std::vector<std::array<double, 4>>> cases = {
       {{0.0, 0.3, 0.3, 0.7}, {0.2, 0.5, 0.5, 0.8}, {0.4, 0.7, 0.7, 1.0}},  // three at 0.45
       {{0.0, 0.5, 0.5, 1.0}, {0.3, 0.5, 0.5, 0.7}},                        // nested
-      {{0.0, 0.4, 0.4, 0.8}, {0.3, 0.6, 0.6, 1.0}},                 // 2nd rises under 1st's rise
+      {{0.0, 0.6, 0.6, 0.8}, {0.1, 0.3, 0.9, 1.0}},                 // 2nd starts on the 1st's rise
+      {{0.0, 0.1, 0.7, 0.9}, {0.2, 0.4, 0.4, 1.0}},                 // 1st ends on the 2nd's fall
       {{-0.2, 0.3, 0.3, 0.6}, {0.4, 0.7, 0.7, 1.0}},                // leaves the range
       {{-kInfinity, -kInfinity, -0.1, 0.5}, {0.4, 0.7, 0.7, 1.0}},  // shoulder cut by range
   };
@@ -388,7 +389,7 @@ TEST(ClosedFormCentroid, PlanFallsBackToTheSweepWhereTheIdentityDoesNotHold) {
     double area = 0;
     const double sampled = NumericCentroid(engine, 0, clip, 100000, &area);
     ASSERT_GE(area, 0.05);
-    EXPECT_NEAR(engine.Defuzzify(0, clip), sampled, 2e-9 / area) << "case " << c;
+    EXPECT_NEAR(engine.Defuzzify(0, clip), sampled, 4e-9 / area) << "case " << c;
   }
   // The premises are about the supports: touching sets (the coordinator's N and P at 0)
   // and a shoulder whose flat part reaches into the range still qualify.
