@@ -9,6 +9,9 @@
 #include <sstream>
 
 #include "fhc/core/status.h"
+#include "fhc/ident/parameters.h"
+#include "fhc/ident/plant_file.h"
+#include "fhc/model/rig.h"
 #include "fhc/rig/config.h"
 
 namespace fhc::tune {
@@ -57,16 +60,71 @@ TEST(TuneCommand, UsageErrors) {
   const Outcome eps = RunCli({"--exercise", "elbow_flexion", "--free", "epsilon", "--out", "x"});
   EXPECT_EQ(eps.code, ExitCode::kUsage);
   EXPECT_NE(eps.message.find("never tuned"), std::string::npos) << eps.message;
-  const Outcome plant =
-      RunCli({"--exercise", "elbow_flexion", "--plant", "other.yaml", "--out", "x"});
-  EXPECT_EQ(plant.code, ExitCode::kUsage);
-  EXPECT_NE(plant.message.find("--plant"), std::string::npos) << plant.message;
   EXPECT_EQ(RunCli({"export", "control", "--format", "xml"}).code, ExitCode::kUsage);
 }
 
 TEST(TuneCommand, UnknownExerciseIsMissingInput) {
   const Outcome o = RunCli({"--exercise", "no_such_exercise", "--out", TempDir("noex").string()});
   EXPECT_EQ(o.code, ExitCode::kNoInput) << o.message;
+}
+
+// plant.yaml holding the sim truth's own dynamics, or with robot 2's gear ratios changed.
+fs::path WritePlant(const fs::path& dir, bool other_rig) {
+  const model::RigParams rig = model::DefaultRigParams();
+  ident::PlantFile plant;
+  plant.method = "oe";
+  for (int r = 0; r < 2; ++r) {
+    ident::RobotFit fit;
+    fit.robot = r;
+    fit.estimate = ident::ParamsOf(model::MakeRobotModel(rig.robot[static_cast<std::size_t>(r)]));
+    fit.structure = ident::StructureOf(rig.robot[static_cast<std::size_t>(r)]);
+    if (other_rig && r == 1) fit.structure.gear_ratio = {100.0, 50.0};
+    plant.robots.push_back(fit);
+  }
+  const fs::path file = dir / (other_rig ? "other_plant.yaml" : "plant.yaml");
+  ident::WritePlantFile(file, plant);
+  return file;
+}
+
+TEST(TuneCommand, PlantFromAnotherRigIsADataError) {
+  const fs::path dir = TempDir("plant");
+  fs::create_directories(dir);
+  const Outcome o = RunCli({"--exercise", "elbow_flexion", "--plant",
+                            WritePlant(dir, true).string(), "--out", (dir / "out").string()});
+  EXPECT_EQ(o.code, ExitCode::kDataError) << o.message;
+  EXPECT_NE(o.message.find("gear_ratio"), std::string::npos) << o.message;
+  EXPECT_EQ(RunCli({"--exercise", "elbow_flexion", "--plant", (dir / "missing.yaml").string(),
+                    "--out", (dir / "out").string()})
+                .code,
+            ExitCode::kNoInput);
+}
+
+TEST(TuneCommand, PlantFileRolloutsRunOnTheIdentifiedModel) {
+  // A plant.yaml with the simulated robots' own base parameters. The identification model
+  // keeps only what fhc-fit estimates (DESIGN §4: e.g. no winding inductance), so its rollouts
+  // are close to the sim truth's but not equal: J within 5 % shows the file's dynamics stand
+  // in for the robots, a difference shows they are really used.
+  const fs::path dir = TempDir("plant_same");
+  fs::create_directories(dir);
+  const std::vector<std::string> common = {"--exercise", "elbow_flexion",
+                                           "--set",      "window.start=9.5",
+                                           "--set",      "window.end=10.5",
+                                           "--set",      "solver.max_iterations=0",
+                                           "--free",     "r_max"};
+  auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = common;
+    a.insert(a.end(), extra.begin(), extra.end());
+    const Outcome o = RunCli(a);
+    EXPECT_EQ(o.code, ExitCode::kOk) << o.message;
+    const std::size_t at = o.out.find("Total J ");
+    return at == std::string::npos ? -1.0 : std::stod(o.out.substr(at + 8));
+  };
+  const double j_sim = run({"--out", (dir / "sim").string()});
+  const double j_file =
+      run({"--plant", WritePlant(dir, false).string(), "--out", (dir / "file").string()});
+  ASSERT_GT(j_sim, 0);
+  EXPECT_NE(j_file, j_sim);
+  EXPECT_NEAR(j_file, j_sim, 0.05 * j_sim);
 }
 
 TEST(TuneCommand, ExerciseLeavingTheWorkspaceIsADataError) {

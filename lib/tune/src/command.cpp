@@ -6,6 +6,7 @@
 
 #include "fhc/cli/options.h"
 #include "fhc/core/paths.h"
+#include "fhc/ident/plant_file.h"
 #include "fhc/rig/config.h"
 #include "fhc/rig/sim_run.h"
 #include "fhc/session/config.h"
@@ -24,8 +25,10 @@ const cli::OptionSpec kOptions[] = {
      "", true},
     {"validate", 0, cli::Arg::kRequired, "NAME|FILE",
      "held-out exercise: default vs tuned, and an ε sweep of both"},
-    {"plant", 0, cli::Arg::kRequired, "sim",
-     "the plant the rollouts run on: sim = the rig config's simulated truth", "sim"},
+    {"plant", 0, cli::Arg::kRequired, "sim|FILE",
+     "the plant the rollouts run on: sim = the rig config's simulated truth, or a plant.yaml "
+     "from fhc-fit (both robots' identified dynamics on the rig config's geometry and sensors)",
+     "sim"},
     {"rig", 0, cli::Arg::kRequired, "FILE", "rig config", "configs/rig/sim.yaml"},
     {"control", 0, cli::Arg::kRequired, "FILE",
      "controller config; its coordinator is the starting shape", "configs/control.yaml"},
@@ -114,10 +117,6 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   if (exercises.empty()) throw cli::UsageError("give at least one --exercise");
   if (!args.Has("out")) throw cli::UsageError("--out DIR is required");
   const std::string plant = args.GetOr("plant", "sim");
-  if (plant != "sim") {
-    throw cli::UsageError("--plant: this build tunes on the simulated truth only ('sim'), got '" +
-                          plant + "'");
-  }
   const FreeMask free = ParseFreeMask(args.GetAll("free"), args.GetAll("fix"));
 
   // Tune config and capture config, each with its own --set overrides.
@@ -139,6 +138,14 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const rig::CaptureConfig& config = resolved.config;
   const coord::CoordinatorParams<double> start = config.control.coordinator_params;
   ValidateBounds(settings.bounds, start, settings.solver.fd_step);
+  model::RigParams plant_rig = config.sim.rig;
+  if (plant != "sim") {
+    // kNoInput when missing, kDataError when fitted on another rig (gear ratios, winding
+    // resistance or voltage limit differ from the rig config's).
+    const std::array<model::RobotModel, 2> models = ident::LoadPlantModels(plant, plant_rig);
+    for (std::size_t r = 0; r < 2; ++r) plant_rig.model_override[r] = models[r];
+    model::ValidateRig(plant_rig);
+  }
 
   const fs::path dir = *args.Get("out");
   std::error_code ec;
@@ -153,11 +160,11 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   std::vector<TuneCase> cases;
   for (const std::string& name : exercises) {
     if (!quiet) err << kTuneTool << ": warm-up repetition of " << name << "\n";
-    cases.emplace_back(rig::LoadExercise(name), config.sim.rig, config.control, settings.window);
+    cases.emplace_back(rig::LoadExercise(name), plant_rig, config.control, settings.window);
   }
   std::optional<TuneCase> held_out;
   if (const auto name = args.Get("validate")) {
-    held_out.emplace(rig::LoadExercise(*name), config.sim.rig, config.control, settings.window);
+    held_out.emplace(rig::LoadExercise(*name), plant_rig, config.control, settings.window);
   }
 
   const TuneResult result = Tune(cases, start, free, settings, [&](const IterationReport& it) {
