@@ -241,14 +241,12 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   os << "## Shape parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
   os << "| parameter | default | tuned | bounds |\n|---|---|---|---|\n";
   for (int k = 0; k < kNumShapeParams; ++k) {
-    const auto& range = settings.bounds.range[static_cast<std::size_t>(k)];
     const bool ratio = IsRatio(k);
     const double s = ratio ? 1.0 : 1e3;
     os << "| " << kShapeParamNames[static_cast<std::size_t>(k)] << (ratio ? "" : " [mm]") << " | "
        << Fixed(GetShape(r.initial, k) * s, 4) << " | " << Fixed(GetShape(r.tuned, k) * s, 4)
        << " | [" << Fixed(LowerBound(settings.bounds, k, r.initial.epsilon) * s, 3) << ", "
        << Fixed(UpperBound(settings.bounds, k, r.initial.epsilon) * s, 3) << "] |\n";
-    (void)range;
   }
   os << "\n## Tuning exercises\n\n";
   os << "| exercise | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
