@@ -279,7 +279,14 @@ class DrawnTruthFit : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(DrawnTruthFit, SameBarsHoldWithoutStartingAtTheTruth) {
   const model::RigParams truth_rig = DrawRig(GetParam());
-  const model::RigParams config = model::DefaultRigParams();
+  // The lab's config knows its amplifier gains: they define the logged motor volts
+  // (u = G·DAQ volts), which the fit turns back into DAQ volts.
+  model::RigParams config = model::DefaultRigParams();
+  for (int r = 0; r < 2; ++r) {
+    for (int j = 0; j < 2; ++j) {
+      config.robot[r].drive[j].amplifier_gain = truth_rig.robot[r].drive[j].amplifier_gain;
+    }
+  }
   const auto records = Simulate(truth_rig);
   for (int r = 0; r < 2; ++r) {
     const Split data = SplitSeries(records, r);
