@@ -52,10 +52,12 @@ if [ "$quick" = 1 ]; then
   # 12 s: through the load change at t = 10 s; the excitation is shortened too.
   dur=(--duration 12)
   excitation_dur=(--duration 12)
+  tune_opts=(--set window.start=9 --set window.end=12 --set solver.max_iterations=3)
   eps_range="1:1:6"
 else
   dur=()
   excitation_dur=()
+  tune_opts=()
   eps_range="0.5:0.5:6"
 fi
 
@@ -78,7 +80,7 @@ step "fit: plant parameters from the excitation"
 
 step "tune: membership functions on the fitted plant, held-out combined reach"
 "$bin/fhc-tune" --plant "$out/plant.yaml" --exercise elbow_flexion --exercise shoulder_sweep \
-  --validate combined_reach "${dur[@]}" --out "$out/tune" -q
+  --validate combined_reach "${tune_opts[@]}" --out "$out/tune" --force -q
 
 step "plot: the paper's figures and the rest"
 "$bin/fhc-plot" paper --without "$sessions/without" --with "$sessions/with" --out "$figures" -q
@@ -105,7 +107,7 @@ step "report"
   echo
   awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
     { s = $col["session"]; sub(/.*\//, "", s);
-      printf "| %s | %s / %s | %s / %s | %s / %s | %s / %s | %s | %s |\n", s,
+      printf "| %s | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | %.2f / %.2f | %.2f | %.4f |\n", s,
         $col["rms_e1_x_mm"], $col["rms_e1_y_mm"], $col["rms_e2_x_mm"], $col["rms_e2_y_mm"],
         $col["max_e1_x_mm"], $col["max_e1_y_mm"], $col["max_e2_x_mm"], $col["max_e2_y_mm"],
         $col["max_eA_mm"], $col["frac_outside"] }' "$out/metrics/summary.csv" |
@@ -117,7 +119,7 @@ step "report"
   echo "See \`sweep/summary.csv\` and \`figures/sweep_*.png\`."
   echo
   awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) col[$i] = i; next }
-    { printf "| %s | %s | %s | %s | %s | %s |\n", $col["coordinator"], $col["epsilon_mm"],
+    { printf "| %s | %.2f | %.2f | %.4f | %.4f | %.3f |\n", $col["coordinator"], $col["epsilon_mm"],
         $col["max_eA_mm"], $col["frac_outside"], $col["engaged_frac"], $col["rms_R_mm"] }' \
     "$out/sweep/summary.csv" |
     { echo "| coordinator | ε mm | max abs(e_A) mm | frac outside | engaged frac | RMS R mm |";
