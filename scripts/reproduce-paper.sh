@@ -137,5 +137,21 @@ step "report"
   for f in "$figures"/*.png; do echo "- \`figures/$(basename "$f")\`"; done
 } > "$out/report.md"
 
+# The outputs must exist and be non-trivial: every paper figure, a report with its tables.
+missing=0
+for f in fig05_input_membership fig06_output_membership fig08_robot1_x_without fig09_robot1_x_with \
+         fig10_robot1_y_without fig11_robot1_y_with fig12_robot2_x_without fig13_robot2_x_with \
+         fig14_robot2_y_without fig15_robot2_y_with connection_error_with compensation_with; do
+  for ext in png svg; do
+    if [ ! -s "$figures/$f.$ext" ] || [ "$(stat -c %s "$figures/$f.$ext")" -lt 10000 ]; then
+      echo "reproduce-paper.sh: error: $figures/$f.$ext is missing or suspiciously small" >&2
+      missing=1
+    fi
+  done
+done
+grep -q "^| with |" "$out/report.md" && grep -q "^| fuzzy |" "$out/report.md" ||
+  { echo "reproduce-paper.sh: error: $out/report.md lacks its tables" >&2; missing=1; }
+[ "$missing" = 0 ] || exit 70
+
 step "done: $out/report.md"
 echo "figures: $(ls "$figures"/*.png | wc -l) PNG + $(ls "$figures"/*.svg 2>/dev/null | wc -l) SVG in $figures"
