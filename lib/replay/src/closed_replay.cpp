@@ -101,18 +101,17 @@ ClosedRun ReplayClosed(const SessionSetup& setup, coord::CoordinatorType type, d
   resolved.resolved = session::WriteConfig(resolved.config);
   resolved.resolved[kReplayConfigKey] = provenance;
   rig::SimDaq device(plant.Rig(setup));
+  ClosedRun run;
   rig::CaptureHooks hooks;
   hooks.progress = progress;
+  hooks.record = [&run](const session::TickRecord& r) { run.records.push_back(r); };
   const rig::CaptureResult result =
       rig::CaptureWith(resolved, device, &device, out, force, /*teach=*/false, hooks);
-  ClosedRun run;
   run.status = result.status;
   if (result.trip) {
     run.note = "safety stop at t = " + session::FormatYamlNumber(result.trip->t) + " s (" +
                std::string(rig::TripCauseName(result.trip->cause)) + ")";
   }
-  session::Session written = session::ReadSession(out);
-  run.records = std::move(written.records);
   return run;
 }
 

@@ -462,6 +462,7 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
         writer->Push(record);
       } else {
         writer->PushWait(record);
+        if (hooks.record) hooks.record(record);
       }
       summary.Add(record);
       if (tripped) break;

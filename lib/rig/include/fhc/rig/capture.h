@@ -53,6 +53,9 @@ struct CaptureHooks {
   std::function<void(std::string_view)> note;
   /// Free-running runs only, every 1000 ticks: ticks done of total.
   std::function<void(long done, long total)> progress;
+  /// Free-running runs only: every record, after it went to the writer (for in-process
+  /// consumers such as closed-mode replay, which then need not read the session back).
+  std::function<void(const session::TickRecord&)> record;
 };
 
 struct CaptureResult {
