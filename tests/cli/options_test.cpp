@@ -18,9 +18,9 @@ OptionTable Table() {
 }
 
 TEST(OptionTable, ParsesLongShortAttachedAndPositionalsInAnyOrder) {
-  const ParsedArgs a = Table().Parse(
-      {"fhc-test", "s1", "--epsilon", "2.5", "-oout", "--set", "a.b=1", "s2", "--set=c=2", "--force",
-       "-j4", "--", "--literal"});
+  const ParsedArgs a =
+      Table().Parse({"fhc-test", "s1", "--epsilon", "2.5", "-oout", "--set", "a.b=1", "s2",
+                     "--set=c=2", "--force", "-j4", "--", "--literal"});
   EXPECT_DOUBLE_EQ(*a.GetDouble("epsilon"), 2.5);
   EXPECT_EQ(*a.Get("out"), "out");
   EXPECT_EQ(a.GetAll("set"), (std::vector<std::string>{"a.b=1", "c=2"}));
@@ -98,7 +98,8 @@ TEST(OptionTable, HelpListsEveryOptionWithArgumentAndDefault) {
     std::size_t end = help.find('\n', start);
     if (end == std::string::npos) end = help.size();
     std::size_t width = 0;
-    for (std::size_t i = start; i < end; ++i) width += (static_cast<unsigned char>(help[i]) & 0xC0) != 0x80;
+    for (std::size_t i = start; i < end; ++i)
+      width += (static_cast<unsigned char>(help[i]) & 0xC0) != 0x80;
     EXPECT_LE(width, 80u) << help.substr(start, end - start);
     start = end + 1;
   }

@@ -42,7 +42,8 @@ TEST(FuzzyPd, ScalesGiveTheStatedGains) {
 }
 
 TEST(FuzzyPd, IntegralRemovesOffsetAndIsBounded) {
-  FuzzyPd pid(FuzzyPdParams{.e_scale = 0.01, .de_scale = 0.5, .u_scale = 10.0, .k_i = 1000.0, .i_limit = 0.5});
+  FuzzyPd pid(FuzzyPdParams{
+      .e_scale = 0.01, .de_scale = 0.5, .u_scale = 10.0, .k_i = 1000.0, .i_limit = 0.5});
   double u = 0.0;
   for (int k = 0; k < 10000; ++k) u = pid.Step(1e-4, 0.0, 1e-3);
   // P part is 0.1 V; the integral (1e-4 V per tick) has run into its 0.5 V bound.

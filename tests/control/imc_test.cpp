@@ -51,7 +51,8 @@ TEST(CartesianImc, TaughtMotionIsNotDelayedByTheFilter) {
   double worst = 0;
   for (int k = 0; k < 3000; ++k) {
     const Eigen::Vector2d taught(0.3 + 0.1 * std::sin(2.0 * k * ts), 0.1);
-    const Eigen::Vector2d c = imc.Step(taught, Eigen::Vector2d::Zero(), plant.Step(taught, taught, ts), ts);
+    const Eigen::Vector2d c =
+        imc.Step(taught, Eigen::Vector2d::Zero(), plant.Step(taught, taught, ts), ts);
     worst = std::max(worst, (c - taught).norm());
   }
   EXPECT_LT(worst, 1e-15);
@@ -75,8 +76,11 @@ TEST(CartesianImc, ConstantDisturbanceLeavesNoSteadyStateErrorEvenWithAWrongMode
 
 TEST(CartesianImc, AdaptationMovesTheModelTowardsThePlant) {
   const double ts = 1e-3;
-  CartesianImc imc(ImcParams{.lambda = 0.03, .model_tau = 0.01, .model_tau_min = 0.005,
-                             .model_tau_max = 0.2, .adapt_rate = 0.5});
+  CartesianImc imc(ImcParams{.lambda = 0.03,
+                             .model_tau = 0.01,
+                             .model_tau_min = 0.005,
+                             .model_tau_max = 0.2,
+                             .adapt_rate = 0.5});
   LagPlant plant{0.04};
   imc.Reset();
   const Eigen::Vector2d taught(0.3, 0.1);

@@ -25,10 +25,11 @@ TEST(MinimumJerk, HasZeroRateAndCurvatureAtBothEnds) {
 
 TEST(Trajectory, FromFunctionDerivativesMatchTheAnalyticOnes) {
   const double w = 2.0;
-  const Trajectory traj = Trajectory::FromFunction(2.0, 1000.0, [&](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
-    x1 = {0.1 * std::sin(w * t), 0.2};
-    x2 = {0.0, 0.05 * std::cos(w * t)};
-  });
+  const Trajectory traj = Trajectory::FromFunction(
+      2.0, 1000.0, [&](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
+        x1 = {0.1 * std::sin(w * t), 0.2};
+        x2 = {0.0, 0.05 * std::cos(w * t)};
+      });
   EXPECT_EQ(traj.size(), 2001);
   for (long k = 0; k < traj.size(); k += 97) {
     const double t = k / 1000.0;
@@ -71,10 +72,11 @@ TEST(Trajectory, SplineInterpolatesKnotsAndIsTwiceContinuouslyDifferentiable) {
 TEST(Trajectory, CsvRoundTripAndClearErrors) {
   const fs::path dir = fs::temp_directory_path() / "fhc_traj_test";
   fs::create_directories(dir);
-  const Trajectory a = Trajectory::FromFunction(1.0, 100.0, [](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
-    x1 = {0.3 + 0.01 * t, 0.1};
-    x2 = {0.1, 0.2 - 0.02 * t};
-  });
+  const Trajectory a =
+      Trajectory::FromFunction(1.0, 100.0, [](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
+        x1 = {0.3 + 0.01 * t, 0.1};
+        x2 = {0.1, 0.2 - 0.02 * t};
+      });
   a.SaveCsv(dir / "a.csv");
   const Trajectory b = Trajectory::LoadCsv(dir / "a.csv", 100.0);
   ASSERT_EQ(b.size(), a.size());
@@ -94,9 +96,12 @@ TEST(Trajectory, CsvRoundTripAndClearErrors) {
   };
   expect_error("t,x,y\n0,1,2\n", ExitCode::kDataError, ":1: header");
   expect_error("t,x1d,y1d,x2d,y2d\n0,0,0,0,0\n0.1,0,abc,0,0\n", ExitCode::kDataError, ":3: 'abc'");
-  expect_error("t,x1d,y1d,x2d,y2d\n0,0,0,0,0\n0.1,0,0,0\n", ExitCode::kDataError, "expected 5 values");
-  expect_error("t,x1d,y1d,x2d,y2d\n0,0,0,0,0\n0.1,0,0,0,0\n0.1,0,0,0,0\n", ExitCode::kDataError, "not after");
-  expect_error("t,x1d,y1d,x2d,y2d\n0,0,0,0,nan\n0.1,0,0,0,0\n", ExitCode::kDataError, "not a finite number");
+  expect_error("t,x1d,y1d,x2d,y2d\n0,0,0,0,0\n0.1,0,0,0\n", ExitCode::kDataError,
+               "expected 5 values");
+  expect_error("t,x1d,y1d,x2d,y2d\n0,0,0,0,0\n0.1,0,0,0,0\n0.1,0,0,0,0\n", ExitCode::kDataError,
+               "not after");
+  expect_error("t,x1d,y1d,x2d,y2d\n0,0,0,0,nan\n0.1,0,0,0,0\n", ExitCode::kDataError,
+               "not a finite number");
   expect_error("t,x1d,y1d,x2d,y2d\n0.5,0,0,0,0\n1,0,0,0,0\n", ExitCode::kDataError, "t = 0");
   expect_error("t,x1d,y1d,x2d,y2d\n", ExitCode::kDataError, "at least 2");
   EXPECT_THROW(Trajectory::LoadCsv(dir / "missing.csv", 100.0), Error);

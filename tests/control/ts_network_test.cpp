@@ -12,11 +12,14 @@ using Net = TakagiSugenoNetwork<3, 3>;
 
 // A smooth nonlinear "inverse dynamics" the network has to discover from its error signal
 // alone: linear terms (back-EMF, inertia) plus a smoothed Coulomb step in the velocity.
-double Target(const Net::Input& x) { return 0.5 + 4.0 * x[1] + 2.0 * x[2] + 1.5 * std::tanh(20.0 * x[1]) + 0.3 * x[0]; }
+double Target(const Net::Input& x) {
+  return 0.5 + 4.0 * x[1] + 2.0 * x[2] + 1.5 * std::tanh(20.0 * x[1]) + 0.3 * x[0];
+}
 
 Net MakeNet(double rate) {
   Net net;
-  net.Configure(Net::Input::Zero(), Net::Input(1.0, 1.0, 1.0), 0.5, TsLearning{.rate = rate, .momentum = 0.5, .max_step = 0.5});
+  net.Configure(Net::Input::Zero(), Net::Input(1.0, 1.0, 1.0), 0.5,
+                TsLearning{.rate = rate, .momentum = 0.5, .max_step = 0.5});
   return net;
 }
 
@@ -73,7 +76,8 @@ TEST(TakagiSugenoNetwork, FrozenNetworkKeepsItsWeightsAndRestoreReproducesOutput
 
 TEST(TakagiSugenoNetwork, OutputIsClippedAndStepsAreBounded) {
   Net net;
-  net.Configure(Net::Input::Zero(), Net::Input(1.0, 1.0, 1.0), 0.5, TsLearning{.rate = 1.0, .momentum = 0.0, .max_step = 0.01, .output_limit = 2.0});
+  net.Configure(Net::Input::Zero(), Net::Input(1.0, 1.0, 1.0), 0.5,
+                TsLearning{.rate = 1.0, .momentum = 0.0, .max_step = 0.01, .output_limit = 2.0});
   const Net::Input x(0.0, 0.0, 0.0);
   net.Evaluate(x);
   net.Learn(1e6);

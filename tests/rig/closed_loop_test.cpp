@@ -35,7 +35,8 @@ ErrorStats Stats(const std::vector<session::TickRecord>& records, long from, lon
       }
     }
     s.max_ea = std::max({s.max_ea, std::abs(r.coord.e_a[0]), std::abs(r.coord.e_a[1])});
-    if (std::abs(r.coord.e_a[0]) > kEpsilon || std::abs(r.coord.e_a[1]) > kEpsilon) s.time_outside += ts;
+    if (std::abs(r.coord.e_a[0]) > kEpsilon || std::abs(r.coord.e_a[1]) > kEpsilon)
+      s.time_outside += ts;
     if (r.coord.engaged[0] || r.coord.engaged[1]) s.engaged_time += ts;
   }
   for (auto& row : s.rms) {
@@ -84,8 +85,8 @@ TEST(ClosedLoop, TrackingAfterLearningIsWithinOneMillimetreRms) {
       }
     }
     EXPECT_EQ(reps[1].command_unreachable_ticks, 0) << name;
-    std::printf("[tracking] %-15s rms mm: r1 x %.3f y %.3f | r2 x %.3f y %.3f\n", name.c_str(), s.rms[0][0] * 1e3,
-                s.rms[0][1] * 1e3, s.rms[1][0] * 1e3, s.rms[1][1] * 1e3);
+    std::printf("[tracking] %-15s rms mm: r1 x %.3f y %.3f | r2 x %.3f y %.3f\n", name.c_str(),
+                s.rms[0][0] * 1e3, s.rms[0][1] * 1e3, s.rms[1][0] * 1e3, s.rms[1][1] * 1e3);
   }
 }
 
@@ -103,8 +104,9 @@ TEST(ClosedLoop, FeedbackErrorLearningLowersTheErrorOverRepetitions) {
   for (int i = 0; i < 2; ++i) {
     for (int a = 0; a < 2; ++a) {
       EXPECT_LE(third.rms[i][a], 0.7 * first.rms[i][a]) << "robot " << i + 1 << " axis " << a;
-      std::printf("[learning] robot %d axis %c: rep 1 %.3f mm -> rep 3 %.3f mm (%.0f%% lower)\n", i + 1, "xy"[a],
-                  first.rms[i][a] * 1e3, third.rms[i][a] * 1e3, 100.0 * (1.0 - third.rms[i][a] / first.rms[i][a]));
+      std::printf("[learning] robot %d axis %c: rep 1 %.3f mm -> rep 3 %.3f mm (%.0f%% lower)\n",
+                  i + 1, "xy"[a], first.rms[i][a] * 1e3, third.rms[i][a] * 1e3,
+                  100.0 * (1.0 - third.rms[i][a] / first.rms[i][a]));
     }
   }
 }
@@ -140,31 +142,37 @@ TEST(ClosedLoop, ImcRemovesAConstantForceOffsetThatJointControlAloneLeaves) {
   };
   const double with_imc = offset_after_step(true);
   const double joint_only = offset_after_step(false);
-  std::printf("[imc] steady-state offset 1 s after a 10 N step: IMC %.4f mm, joint control alone %.4f mm\n",
-              with_imc * 1e3, joint_only * 1e3);
+  std::printf(
+      "[imc] steady-state offset 1 s after a 10 N step: IMC %.4f mm, joint control alone %.4f mm\n",
+      with_imc * 1e3, joint_only * 1e3);
   EXPECT_LT(with_imc, 0.1e-3);
-  EXPECT_GT(joint_only, 0.3e-3) << "a PD joint loop must leave a visible offset under a constant load";
+  EXPECT_GT(joint_only, 0.3e-3)
+      << "a PD joint loop must leave a visible offset under a constant load";
 }
 
 // The paper's claim (§5), on each exercise with its sudden load change, for none / crisp /
 // fuzzy: the table is printed in Markdown (it is the README's table).
 TEST(PaperClaim, CoordinationCutsTheConnectionErrorAtTheLoadChange) {
-  std::printf("\n| exercise | coordinator | max abs(e_A) mm | time abs(e_A) > ε ms | engaged ms | "
-              "RMS e1 x/y mm | RMS e2 x/y mm | peak e1 x/y mm | peak e2 x/y mm |\n"
-              "|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| exercise | coordinator | max abs(e_A) mm | time abs(e_A) > ε ms | engaged ms | "
+      "RMS e1 x/y mm | RMS e2 x/y mm | peak e1 x/y mm | peak e2 x/y mm |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   for (const std::string& name : BuiltinExerciseNames()) {
     ErrorStats none{};
-    for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp, coord::CoordinatorType::kFuzzy}) {
+    for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
+                      coord::CoordinatorType::kFuzzy}) {
       ExerciseRun run(name);
       run.setup.coordinator = type;
       const SimRunResult res = run.Repeat(1)[0];
       // The window around the load change at t = 10 s: 0.5 s before to 1.5 s after.
       const ErrorStats s = Stats(res.records, 9500, 11500, 1e-3);
-      std::printf("| %s | %s | %.2f | %.0f | %.0f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | %.2f / %.2f |\n",
-                  name.c_str(), std::string(coord::CoordinatorTypeName(type)).c_str(), s.max_ea * 1e3,
-                  s.time_outside * 1e3, s.engaged_time * 1e3, s.rms[0][0] * 1e3, s.rms[0][1] * 1e3,
-                  s.rms[1][0] * 1e3, s.rms[1][1] * 1e3, s.peak[0][0] * 1e3, s.peak[0][1] * 1e3,
-                  s.peak[1][0] * 1e3, s.peak[1][1] * 1e3);
+      std::printf(
+          "| %s | %s | %.2f | %.0f | %.0f | %.3f / %.3f | %.3f / %.3f | %.2f / %.2f | %.2f / %.2f "
+          "|\n",
+          name.c_str(), std::string(coord::CoordinatorTypeName(type)).c_str(), s.max_ea * 1e3,
+          s.time_outside * 1e3, s.engaged_time * 1e3, s.rms[0][0] * 1e3, s.rms[0][1] * 1e3,
+          s.rms[1][0] * 1e3, s.rms[1][1] * 1e3, s.peak[0][0] * 1e3, s.peak[0][1] * 1e3,
+          s.peak[1][0] * 1e3, s.peak[1][1] * 1e3);
       if (type == coord::CoordinatorType::kNone) {
         none = s;
         EXPECT_EQ(s.engaged_time, 0.0);
@@ -173,7 +181,8 @@ TEST(PaperClaim, CoordinationCutsTheConnectionErrorAtTheLoadChange) {
       if (none.max_ea > kEpsilon) {
         // Expected from the paper: coordination cuts max |e_A| and the time outside ±ε.
         EXPECT_LT(s.max_ea, none.max_ea) << name << " " << coord::CoordinatorTypeName(type);
-        EXPECT_LT(s.time_outside, none.time_outside) << name << " " << coord::CoordinatorTypeName(type);
+        EXPECT_LT(s.time_outside, none.time_outside)
+            << name << " " << coord::CoordinatorTypeName(type);
         EXPECT_GT(s.engaged_time, 0.0);
       }
     }
@@ -203,7 +212,8 @@ TEST(ClosedLoop, StaysStableAcrossEpsilonAndPlantMismatch) {
       ExerciseRun run("elbow_flexion");
       run.setup.coordinator = type;
       run.setup.coordinator_params.epsilon = eps_mm * 1e-3;
-      const double worst = check(run.Repeat(1, 13000)[0], "epsilon " + std::to_string(eps_mm) + " mm");
+      const double worst =
+          check(run.Repeat(1, 13000)[0], "epsilon " + std::to_string(eps_mm) + " mm");
       std::printf("[robust] eps %.1f mm %s: worst |e_i| %.2f mm\n", eps_mm,
                   std::string(coord::CoordinatorTypeName(type)).c_str(), worst * 1e3);
     }

@@ -28,7 +28,8 @@ TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
   const Exercise exercise = BuiltinExercise("combined_reach");
   const model::RigParams rig = RigForExercise(model::DefaultRigParams(), exercise);
   const control::Trajectory trajectory = MakeTrajectory(exercise, rig.arm, 1000.0);
-  for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp, coord::CoordinatorType::kFuzzy}) {
+  for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
+                    coord::CoordinatorType::kFuzzy}) {
     ControlSetup setup = DefaultControlSetup(rig);
     setup.coordinator = type;
     SimDaq daq(rig);

@@ -65,7 +65,8 @@ std::string Wrap(std::string_view text, std::size_t indent, std::size_t first_co
 }  // namespace
 
 bool ParsedArgs::Has(std::string_view name) const {
-  return std::any_of(values_.begin(), values_.end(), [&](const auto& v) { return v.first == name; });
+  return std::any_of(values_.begin(), values_.end(),
+                     [&](const auto& v) { return v.first == name; });
 }
 
 std::optional<std::string> ParsedArgs::Get(std::string_view name) const {
@@ -114,12 +115,15 @@ std::optional<long> ParsedArgs::GetInt(std::string_view name) const {
 
 OptionTable::OptionTable(std::string tool, std::string usage, std::string description,
                          std::span<const OptionSpec> options, std::string epilog)
-    : tool_(std::move(tool)), usage_(std::move(usage)), description_(std::move(description)),
+    : tool_(std::move(tool)),
+      usage_(std::move(usage)),
+      description_(std::move(description)),
       epilog_(std::move(epilog)) {
   specs_.assign(options.begin(), options.end());
   for (const OptionSpec& common : kCommon) {
     const bool taken = std::any_of(specs_.begin(), specs_.end(), [&](const OptionSpec& s) {
-      return s.long_name == common.long_name || (common.short_name != 0 && s.short_name == common.short_name);
+      return s.long_name == common.long_name ||
+             (common.short_name != 0 && s.short_name == common.short_name);
     });
     if (!taken) specs_.push_back(common);
   }
@@ -141,7 +145,7 @@ ParsedArgs OptionTable::Parse(int argc, char** argv) const {
   std::string short_options = "-:";  // '-' : positionals in order; ':' : report missing args
   for (std::size_t i = 0; i < specs_.size(); ++i) {
     const OptionSpec& s = specs_[i];
-    const int has_arg = s.arg == Arg::kNone ? no_argument
+    const int has_arg = s.arg == Arg::kNone       ? no_argument
                         : s.arg == Arg::kRequired ? required_argument
                                                   : optional_argument;
     long_options.push_back({s.long_name.data(), has_arg, nullptr, static_cast<int>(1000 + i)});
@@ -161,7 +165,8 @@ ParsedArgs OptionTable::Parse(int argc, char** argv) const {
   };
   auto offending = [&]() -> std::string {
     const int idx = optind - 1;
-    return (idx >= 0 && idx < argc && argv[idx] != nullptr) ? std::string(argv[idx]) : std::string();
+    return (idx >= 0 && idx < argc && argv[idx] != nullptr) ? std::string(argv[idx])
+                                                            : std::string();
   };
 
   ParsedArgs parsed;
@@ -207,8 +212,10 @@ std::string OptionTable::HelpText(int width) const {
     std::string left = "  ";
     left += s.short_name != 0 ? std::string("-") + s.short_name + ", " : std::string("    ");
     left += "--" + std::string(s.long_name);
-    if (s.arg == Arg::kRequired) left += " " + std::string(s.arg_name.empty() ? "VALUE" : s.arg_name);
-    if (s.arg == Arg::kOptional) left += "[=" + std::string(s.arg_name.empty() ? "VALUE" : s.arg_name) + "]";
+    if (s.arg == Arg::kRequired)
+      left += " " + std::string(s.arg_name.empty() ? "VALUE" : s.arg_name);
+    if (s.arg == Arg::kOptional)
+      left += "[=" + std::string(s.arg_name.empty() ? "VALUE" : s.arg_name) + "]";
     std::string help(s.help);
     if (!s.default_text.empty()) help += " (default: " + std::string(s.default_text) + ")";
     if (s.repeatable) help += " [repeatable]";
@@ -225,13 +232,12 @@ std::string OptionTable::HelpText(int width) const {
   return out.str();
 }
 
-std::string VersionText(std::string_view tool) {
-  return std::string(tool) + " (fhc) " + kVersion;
-}
+std::string VersionText(std::string_view tool) { return std::string(tool) + " (fhc) " + kVersion; }
 
 void PrintError(std::string_view tool, const Error& error) {
   std::cerr << tool << ": error: " << error.what() << '\n';
-  if (error.code() == ExitCode::kUsage) std::cerr << "Try '" << tool << " --help' for more information.\n";
+  if (error.code() == ExitCode::kUsage)
+    std::cerr << "Try '" << tool << " --help' for more information.\n";
 }
 
 void PrintWarning(std::string_view tool, std::string_view message) {
@@ -243,10 +249,13 @@ std::vector<std::string> SplitList(std::string_view text, std::string_view optio
   std::size_t pos = 0;
   while (true) {
     const std::size_t comma = text.find(',', pos);
-    std::string_view piece = text.substr(pos, comma == std::string_view::npos ? text.npos : comma - pos);
+    std::string_view piece =
+        text.substr(pos, comma == std::string_view::npos ? text.npos : comma - pos);
     while (!piece.empty() && piece.front() == ' ') piece.remove_prefix(1);
     while (!piece.empty() && piece.back() == ' ') piece.remove_suffix(1);
-    if (piece.empty()) throw UsageError("--" + std::string(option) + ": empty item in list '" + std::string(text) + "'");
+    if (piece.empty())
+      throw UsageError("--" + std::string(option) + ": empty item in list '" + std::string(text) +
+                       "'");
     out.emplace_back(piece);
     if (comma == std::string_view::npos) break;
     pos = comma + 1;

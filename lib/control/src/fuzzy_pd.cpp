@@ -31,7 +31,8 @@ FuzzyPd::FuzzyPd(const FuzzyPdParams& params) : params_(params) {
     if (!ok) throw Error(ExitCode::kConfig, "fuzzy PD: " + what);
   };
   require(params.e_scale > 0.0, "e_scale must be > 0 rad, got " + std::to_string(params.e_scale));
-  require(params.de_scale > 0.0, "de_scale must be > 0 rad/s, got " + std::to_string(params.de_scale));
+  require(params.de_scale > 0.0,
+          "de_scale must be > 0 rad/s, got " + std::to_string(params.de_scale));
   require(params.u_scale > 0.0, "u_scale must be > 0 V, got " + std::to_string(params.u_scale));
   require(params.k_i >= 0.0, "k_i must be >= 0, got " + std::to_string(params.k_i));
   require(params.i_limit >= 0.0, "i_limit must be >= 0 V, got " + std::to_string(params.i_limit));

@@ -17,7 +17,8 @@ NeuroFuzzyJointController::NeuroFuzzyJointController(const JointControllerParams
   require(params.ff_sigma > 0.0, "ff_sigma must be > 0");
   require(params.rate_filter_tau >= 0.0, "rate_filter_tau must be >= 0 s");
   require(params.voltage_limit > 0.0, "voltage_limit must be > 0 V");
-  require(params.learning.rate >= 0.0 && params.learning.momentum >= 0.0 && params.learning.momentum < 1.0,
+  require(params.learning.rate >= 0.0 && params.learning.momentum >= 0.0 &&
+              params.learning.momentum < 1.0,
           "learning rate must be >= 0 and momentum in [0, 1)");
   require(params.learning.max_step > 0.0 && params.learning.output_limit > 0.0,
           "learning max_step and output_limit must be > 0");

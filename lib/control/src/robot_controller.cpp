@@ -4,8 +4,9 @@
 
 namespace fhc::control {
 
-bool DesiredJointMotion(const model::ScaraGeometry& geometry, model::Elbow elbow, const Eigen::Vector2d& x,
-                        const Eigen::Vector2d& v, const Eigen::Vector2d& a, std::array<JointTarget, 2>& out) noexcept {
+bool DesiredJointMotion(const model::ScaraGeometry& geometry, model::Elbow elbow,
+                        const Eigen::Vector2d& x, const Eigen::Vector2d& v,
+                        const Eigen::Vector2d& a, std::array<JointTarget, 2>& out) noexcept {
   const model::IkResult ik = model::InverseKinematics(geometry, x, elbow);
   if (!ik.ok()) return false;
   const model::ScaraTrig<double> trig = model::ComputeTrig(geometry.base.theta, ik.q);
@@ -15,16 +16,21 @@ bool DesiredJointMotion(const model::ScaraGeometry& geometry, model::Elbow elbow
   // J̇ q̇ of a 2R arm is the centripetal acceleration of the cuff:
   //   −[l1 cos φ1 q̇1² + l2 cos φ12 (q̇1+q̇2)²,  l1 sin φ1 q̇1² + l2 sin φ12 (q̇1+q̇2)²].
   const double w1 = qd[0], w12 = qd[0] + qd[1];
-  const Eigen::Vector2d jdot_qd(-geometry.l1 * trig.c1 * w1 * w1 - geometry.l2 * trig.c12 * w12 * w12,
-                                -geometry.l1 * trig.s1 * w1 * w1 - geometry.l2 * trig.s12 * w12 * w12);
+  const Eigen::Vector2d jdot_qd(
+      -geometry.l1 * trig.c1 * w1 * w1 - geometry.l2 * trig.c12 * w12 * w12,
+      -geometry.l1 * trig.s1 * w1 * w1 - geometry.l2 * trig.s12 * w12 * w12);
   const Eigen::Vector2d qdd = jac_inv * (a - jdot_qd);
   for (int j = 0; j < 2; ++j) out[static_cast<std::size_t>(j)] = {ik.q[j], qd[j], qdd[j]};
   return true;
 }
 
-RobotController::RobotController(const model::ScaraGeometry& geometry, const RobotControllerParams& params)
-    : geometry_(geometry), params_(params), imc_(params.imc),
-      joints_{NeuroFuzzyJointController(params.joints[0]), NeuroFuzzyJointController(params.joints[1])} {}
+RobotController::RobotController(const model::ScaraGeometry& geometry,
+                                 const RobotControllerParams& params)
+    : geometry_(geometry),
+      params_(params),
+      imc_(params.imc),
+      joints_{NeuroFuzzyJointController(params.joints[0]),
+              NeuroFuzzyJointController(params.joints[1])} {}
 
 void RobotController::Reset(const Eigen::Vector2d& q_measured) noexcept {
   imc_.Reset();
@@ -47,9 +53,10 @@ RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d, const Eigen
   return Step(x_d, reachable ? &desired : nullptr, shift, q_measured, ts);
 }
 
-RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d, const std::array<JointTarget, 2>* desired,
-                                         const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured,
-                                         double ts) noexcept {
+RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d,
+                                         const std::array<JointTarget, 2>* desired,
+                                         const Eigen::Vector2d& shift,
+                                         const Eigen::Vector2d& q_measured, double ts) noexcept {
   RobotControlOutput out;
   out.x = model::ForwardKinematics(geometry_, q_measured);
   out.x_ref = x_d + shift;
@@ -67,8 +74,8 @@ RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d, const std::
   }
   out.q_ref = q_ref_;
   for (int j = 0; j < 2; ++j) {
-    out.voltage[j] = joints_[static_cast<std::size_t>(j)].Step(q_ref_[j], desired_[static_cast<std::size_t>(j)],
-                                                               q_measured[j], ts);
+    out.voltage[j] = joints_[static_cast<std::size_t>(j)].Step(
+        q_ref_[j], desired_[static_cast<std::size_t>(j)], q_measured[j], ts);
   }
   return out;
 }

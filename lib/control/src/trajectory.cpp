@@ -45,8 +45,10 @@ class CubicSpline {
     i = lo;
     const double h = t_[i + 1] - t_[i];
     const double a = (t_[i + 1] - x) / h, b = (x - t_[i]) / h;
-    value = a * y_[i] + b * y_[i + 1] + ((a * a * a - a) * m_[i] + (b * b * b - b) * m_[i + 1]) * h * h / 6.0;
-    first = (y_[i + 1] - y_[i]) / h + (-(3.0 * a * a - 1.0) * m_[i] + (3.0 * b * b - 1.0) * m_[i + 1]) * h / 6.0;
+    value = a * y_[i] + b * y_[i + 1] +
+            ((a * a * a - a) * m_[i] + (b * b * b - b) * m_[i + 1]) * h * h / 6.0;
+    first = (y_[i + 1] - y_[i]) / h +
+            (-(3.0 * a * a - 1.0) * m_[i] + (3.0 * b * b - 1.0) * m_[i + 1]) * h / 6.0;
     second = a * m_[i] + b * m_[i + 1];
   }
 
@@ -83,7 +85,8 @@ void Trajectory::FinishSampling() {
   rest_.a2.setZero();
 }
 
-Trajectory Trajectory::FromFunction(double duration, double rate_hz, const PositionFunction& position) {
+Trajectory Trajectory::FromFunction(double duration, double rate_hz,
+                                    const PositionFunction& position) {
   if (!(duration > 0.0) || !(rate_hz > 0.0)) {
     throw Error(ExitCode::kConfig, "trajectory: duration and rate must be positive");
   }
@@ -110,7 +113,8 @@ Trajectory Trajectory::FromFunction(double duration, double rate_hz, const Posit
   return traj;
 }
 
-Trajectory Trajectory::FromKnots(const std::vector<double>& t, const std::vector<Eigen::Vector2d>& x1,
+Trajectory Trajectory::FromKnots(const std::vector<double>& t,
+                                 const std::vector<Eigen::Vector2d>& x1,
                                  const std::vector<Eigen::Vector2d>& x2, double rate_hz) {
   if (t.size() != x1.size() || t.size() != x2.size()) {
     throw Error(ExitCode::kDataError, "trajectory: time and position columns differ in length");
@@ -118,14 +122,17 @@ Trajectory Trajectory::FromKnots(const std::vector<double>& t, const std::vector
   if (t.size() < 2) throw Error(ExitCode::kDataError, "trajectory: needs at least 2 samples");
   if (!(rate_hz > 0.0)) throw Error(ExitCode::kConfig, "trajectory: rate must be positive");
   if (std::abs(t.front()) > 1e-9) {
-    throw Error(ExitCode::kDataError, "trajectory: first sample must be at t = 0, got " + std::to_string(t.front()));
+    throw Error(ExitCode::kDataError,
+                "trajectory: first sample must be at t = 0, got " + std::to_string(t.front()));
   }
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!std::isfinite(t[i]) || !x1[i].allFinite() || !x2[i].allFinite()) {
-      throw Error(ExitCode::kDataError, "trajectory: sample " + std::to_string(i) + " is not finite");
+      throw Error(ExitCode::kDataError,
+                  "trajectory: sample " + std::to_string(i) + " is not finite");
     }
     if (i > 0 && !(t[i] > t[i - 1])) {
-      throw Error(ExitCode::kDataError, "trajectory: time is not strictly increasing at sample " + std::to_string(i));
+      throw Error(ExitCode::kDataError,
+                  "trajectory: time is not strictly increasing at sample " + std::to_string(i));
     }
   }
   std::vector<CubicSpline> splines;
@@ -159,11 +166,14 @@ Trajectory Trajectory::LoadCsv(const std::filesystem::path& path, double rate_hz
   std::ifstream in(path);
   if (!in) throw Error(ExitCode::kNoInput, path.string() + ": cannot open trajectory file");
   std::string line;
-  if (!std::getline(in, line)) throw Error(ExitCode::kDataError, path.string() + ": empty trajectory file");
+  if (!std::getline(in, line))
+    throw Error(ExitCode::kDataError, path.string() + ": empty trajectory file");
   const std::vector<std::string> header = SplitCsvLine(line);
   const std::vector<std::string> expected = {"t", "x1d", "y1d", "x2d", "y2d"};
   if (header != expected) {
-    throw Error(ExitCode::kDataError, path.string() + ":1: header must be 't,x1d,y1d,x2d,y2d' (s, m), got '" + line + "'");
+    throw Error(
+        ExitCode::kDataError,
+        path.string() + ":1: header must be 't,x1d,y1d,x2d,y2d' (s, m), got '" + line + "'");
   }
   std::vector<double> t;
   std::vector<Eigen::Vector2d> x1, x2;
@@ -173,7 +183,8 @@ Trajectory Trajectory::LoadCsv(const std::filesystem::path& path, double rate_hz
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> cells = SplitCsvLine(line);
     if (cells.size() != 5) {
-      throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) + ": expected 5 values, got " +
+      throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) +
+                                            ": expected 5 values, got " +
                                             std::to_string(cells.size()));
     }
     double v[5];
@@ -181,13 +192,14 @@ Trajectory Trajectory::LoadCsv(const std::filesystem::path& path, double rate_hz
       const std::string& s = cells[static_cast<std::size_t>(i)];
       const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v[i]);
       if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v[i])) {
-        throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) + ": '" + s +
-                                              "' in column " + expected[static_cast<std::size_t>(i)] + " is not a finite number");
+        throw Error(ExitCode::kDataError,
+                    path.string() + ":" + std::to_string(line_no) + ": '" + s + "' in column " +
+                        expected[static_cast<std::size_t>(i)] + " is not a finite number");
       }
     }
     if (!t.empty() && !(v[0] > t.back())) {
-      throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) + ": time " + cells[0] +
-                                            " is not after the previous sample");
+      throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) + ": time " +
+                                            cells[0] + " is not after the previous sample");
     }
     t.push_back(v[0]);
     x1.emplace_back(v[1], v[2]);
@@ -222,7 +234,8 @@ void Trajectory::SaveCsv(const std::filesystem::path& path) const {
 }
 
 ArmJointPath::ArmJointPath(std::vector<ArmWaypoint> waypoints) : waypoints_(std::move(waypoints)) {
-  if (waypoints_.size() < 2) throw Error(ExitCode::kConfig, "exercise path needs at least two waypoints");
+  if (waypoints_.size() < 2)
+    throw Error(ExitCode::kConfig, "exercise path needs at least two waypoints");
   double t = waypoints_.front().dwell_time;
   start_times_.push_back(0.0);
   for (std::size_t i = 1; i < waypoints_.size(); ++i) {

@@ -53,8 +53,8 @@ fs::path ResolveShipped(const std::string& reference, const std::string& subdir,
     if (!extension.empty() && fs::exists(base / (reference + extension), ec)) {
       return base / (reference + extension);
     }
-    throw Error(ExitCode::kNoInput, "'" + reference + "' is neither a file nor a shipped entry in " +
-                                        (base).string());
+    throw Error(ExitCode::kNoInput,
+                "'" + reference + "' is neither a file nor a shipped entry in " + (base).string());
   }
   throw Error(ExitCode::kNoInput, "'" + reference + "': no such file");
 }

@@ -20,8 +20,9 @@ ControlLoop::ControlLoop(const ControlSetup& setup, const control::Trajectory& t
   if (!(setup.rate_hz > 0.0)) throw Error(ExitCode::kConfig, "control loop: rate must be > 0 Hz");
   if (trajectory.empty()) throw Error(ExitCode::kConfig, "control loop: empty trajectory");
   if (std::abs(trajectory.rate_hz() - setup.rate_hz) > 1e-9 * setup.rate_hz) {
-    throw Error(ExitCode::kConfig, "control loop: trajectory sampled at " + std::to_string(trajectory.rate_hz()) +
-                                       " Hz but the loop runs at " + std::to_string(setup.rate_hz) + " Hz");
+    throw Error(ExitCode::kConfig,
+                "control loop: trajectory sampled at " + std::to_string(trajectory.rate_hz()) +
+                    " Hz but the loop runs at " + std::to_string(setup.rate_hz) + " Hz");
   }
   const long n = trajectory.size();
   for (int r = 0; r < 2; ++r) {
@@ -29,19 +30,20 @@ ControlLoop::ControlLoop(const ControlSetup& setup, const control::Trajectory& t
     reachable_[U(r)].resize(static_cast<std::size_t>(n + 1));
     for (long k = 0; k <= n; ++k) {
       const control::CuffTarget& c = trajectory.At(k);  // k = n: the final pose at rest
-      reachable_[U(r)][static_cast<std::size_t>(k)] =
-          control::DesiredJointMotion(setup.geometry[U(r)], setup.controller[U(r)].elbow, r == 0 ? c.x1 : c.x2,
-                                      r == 0 ? c.v1 : c.v2, r == 0 ? c.a1 : c.a2,
-                                      desired_[U(r)][static_cast<std::size_t>(k)]);
+      reachable_[U(r)][static_cast<std::size_t>(k)] = control::DesiredJointMotion(
+          setup.geometry[U(r)], setup.controller[U(r)].elbow, r == 0 ? c.x1 : c.x2,
+          r == 0 ? c.v1 : c.v2, r == 0 ? c.a1 : c.a2, desired_[U(r)][static_cast<std::size_t>(k)]);
     }
   }
 }
 
-std::array<Eigen::Vector2d, 2> ControlLoop::Calibrate(const daq::DaqReading& reading) const noexcept {
+std::array<Eigen::Vector2d, 2> ControlLoop::Calibrate(
+    const daq::DaqReading& reading) const noexcept {
   std::array<Eigen::Vector2d, 2> q;
   for (int r = 0; r < 2; ++r) {
     for (int j = 0; j < 2; ++j) {
-      q[U(r)][j] = model::CountsToAngle(setup_.calibration[U(r)][U(j)], reading.counts[U(daq::JointIndex(r + 1, j + 1))]);
+      q[U(r)][j] = model::CountsToAngle(setup_.calibration[U(r)][U(j)],
+                                        reading.counts[U(daq::JointIndex(r + 1, j + 1))]);
     }
   }
   return q;
@@ -65,9 +67,13 @@ daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickR
   const coord::CoordinatorOutput c = coordinator_.Step(x[0], x[1], target.x1, target.x2);
 
   const std::size_t row = static_cast<std::size_t>(std::min(tick_, trajectory_->size()));
-  auto joint_targets = [&](int r) { return reachable_[U(r)][row] ? &desired_[U(r)][row] : nullptr; };
-  const control::RobotControlOutput out1 = robots_[0].Step(target.x1, joint_targets(0), c.r1, q[0], ts);
-  const control::RobotControlOutput out2 = robots_[1].Step(target.x2, joint_targets(1), c.r2, q[1], ts);
+  auto joint_targets = [&](int r) {
+    return reachable_[U(r)][row] ? &desired_[U(r)][row] : nullptr;
+  };
+  const control::RobotControlOutput out1 =
+      robots_[0].Step(target.x1, joint_targets(0), c.r1, q[0], ts);
+  const control::RobotControlOutput out2 =
+      robots_[1].Step(target.x2, joint_targets(1), c.r2, q[1], ts);
 
   status = {};
   daq::DaqCommand command;

@@ -8,15 +8,17 @@
 
 namespace fhc::rig {
 
-control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmParams& arm, double rate_hz) {
+control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmParams& arm,
+                                   double rate_hz) {
   if (!exercise.csv.empty()) return control::Trajectory::LoadCsv(exercise.csv, rate_hz);
   const control::ArmJointPath path(exercise.waypoints);
   const double duration = exercise.duration > 0.0 ? exercise.duration : path.duration();
-  return control::Trajectory::FromFunction(duration, rate_hz, [&](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
-    const auto cuffs = model::CuffPositions(arm, Eigen::Vector2d(path.AnglesAt(t)));
-    x1 = cuffs[model::kForearmCuff];
-    x2 = cuffs[model::kUpperArmCuff];
-  });
+  return control::Trajectory::FromFunction(
+      duration, rate_hz, [&](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
+        const auto cuffs = model::CuffPositions(arm, Eigen::Vector2d(path.AnglesAt(t)));
+        x1 = cuffs[model::kForearmCuff];
+        x2 = cuffs[model::kUpperArmCuff];
+      });
 }
 
 model::RigParams RigForExercise(const model::RigParams& rig, const Exercise& exercise) {
@@ -51,7 +53,9 @@ Eigen::Vector2d StartArmAngles(const Exercise& exercise, const model::ArmParams&
   return theta;
 }
 
-std::vector<std::string> BuiltinExerciseNames() { return {"elbow_flexion", "shoulder_sweep", "combined_reach"}; }
+std::vector<std::string> BuiltinExerciseNames() {
+  return {"elbow_flexion", "shoulder_sweep", "combined_reach"};
+}
 
 Exercise BuiltinExercise(const std::string& name) {
   // All three move around the arm's rest posture (θs = 55°, θe = 70°) within ±30°, at the
@@ -64,7 +68,8 @@ Exercise BuiltinExercise(const std::string& name) {
   Exercise ex;
   ex.name = name;
   ex.duration = 20.0;
-  const model::LoadEvent elbow_catch{10.0, model::ArmJoint::kElbow, model::LoadEventKind::kTorque, 2.0};
+  const model::LoadEvent elbow_catch{10.0, model::ArmJoint::kElbow, model::LoadEventKind::kTorque,
+                                     2.0};
   ex.load_events = {elbow_catch};
   if (name == "elbow_flexion") {
     ex.description = "elbow flexion-extension between 45 and 100 deg, shoulder held at 55 deg";

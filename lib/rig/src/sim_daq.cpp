@@ -14,7 +14,9 @@ daq::DaqChannelMap SimDaq::MatchingChannelMap(const model::RigParams& params) {
     for (int j = 0; j < 2; ++j) {
       daq::JointChannels& ch = map.joints[static_cast<std::size_t>(daq::JointIndex(r + 1, j + 1))];
       ch.adc_bits = params.sensor[static_cast<std::size_t>(r)][static_cast<std::size_t>(j)].bits;
-      ch.amplifier_gain = params.robot[static_cast<std::size_t>(r)].drive[static_cast<std::size_t>(j)].amplifier_gain;
+      ch.amplifier_gain = params.robot[static_cast<std::size_t>(r)]
+                              .drive[static_cast<std::size_t>(j)]
+                              .amplifier_gain;
     }
   }
   return map;
@@ -24,12 +26,15 @@ void SimDaq::OnConfigure(const daq::DaqConfig& config) {
   for (int r = 0; r < 2; ++r) {
     for (int j = 0; j < 2; ++j) {
       const int k = daq::JointIndex(r + 1, j + 1);
-      const int sim_bits = plant_.params().sensor[static_cast<std::size_t>(r)][static_cast<std::size_t>(j)].bits;
+      const int sim_bits =
+          plant_.params().sensor[static_cast<std::size_t>(r)][static_cast<std::size_t>(j)].bits;
       if (config.channels.joints[static_cast<std::size_t>(k)].adc_bits != sim_bits) {
-        throw Error(ExitCode::kConfig, std::string("sim backend: channel map says ") +
-                                           std::to_string(config.channels.joints[static_cast<std::size_t>(k)].adc_bits) +
-                                           "-bit ADC for " + daq::JointName(k) + " but the simulated sensor has " +
-                                           std::to_string(sim_bits) + " bits");
+        throw Error(
+            ExitCode::kConfig,
+            std::string("sim backend: channel map says ") +
+                std::to_string(config.channels.joints[static_cast<std::size_t>(k)].adc_bits) +
+                "-bit ADC for " + daq::JointName(k) + " but the simulated sensor has " +
+                std::to_string(sim_bits) + " bits");
       }
     }
   }
@@ -49,12 +54,14 @@ daq::DaqStatus SimDaq::OnRead(daq::DaqReading& reading, daq::DaqFault&) noexcept
   return daq::DaqStatus::kOk;
 }
 
-daq::DaqStatus SimDaq::OnWriteAo(const std::array<double, daq::kNumJoints>& ao_volts, daq::DaqFault&) noexcept {
+daq::DaqStatus SimDaq::OnWriteAo(const std::array<double, daq::kNumJoints>& ao_volts,
+                                 daq::DaqFault&) noexcept {
   if (!tick_pending_) return daq::DaqStatus::kOk;  // a safety zero write between ticks
   model::RigCommand command{};
   for (int r = 0; r < 2; ++r) {
     for (int j = 0; j < 2; ++j) {
-      command[static_cast<std::size_t>(r)][j] = ao_volts[static_cast<std::size_t>(daq::JointIndex(r + 1, j + 1))];
+      command[static_cast<std::size_t>(r)][j] =
+          ao_volts[static_cast<std::size_t>(daq::JointIndex(r + 1, j + 1))];
     }
   }
   plant_.Step(command);

@@ -20,7 +20,8 @@ ControlSetup DefaultControlSetup(const model::RigParams& rig) {
     // The fuzzy surface is linear up to |e/e_s + ė/ė_s| = 1 at u_scale = 24 V.
     c.joints[0].feedback = {.e_scale = 24.0 / 300.0, .de_scale = 24.0 / 2.8, .u_scale = 24.0};
     c.joints[1].feedback = {.e_scale = 24.0 / 140.0, .de_scale = 24.0 / 1.15, .u_scale = 24.0};
-    const model::IkResult rest = model::InverseKinematics(rig.robot[U(r)].geometry, rest_cuffs[U(r)], c.elbow);
+    const model::IkResult rest =
+        model::InverseKinematics(rig.robot[U(r)].geometry, rest_cuffs[U(r)], c.elbow);
     for (int j = 0; j < 2; ++j) {
       control::JointControllerParams& jp = c.joints[U(j)];
       jp.voltage_limit = rig.robot[U(r)].drive[U(j)].voltage_limit;

@@ -28,10 +28,10 @@ struct OptionSpec {
   std::string_view long_name;  ///< without the leading "--"
   char short_name = 0;         ///< 0 for none
   Arg arg = Arg::kNone;
-  std::string_view arg_name;   ///< shown in help, e.g. "MM"
-  std::string_view help;       ///< one sentence; may contain '\n' for extra lines
+  std::string_view arg_name;           ///< shown in help, e.g. "MM"
+  std::string_view help;               ///< one sentence; may contain '\n' for extra lines
   std::string_view default_text = {};  ///< shown as "(default: …)" when non-empty
-  bool repeatable = false;     ///< may be given more than once (e.g. --set)
+  bool repeatable = false;             ///< may be given more than once (e.g. --set)
 };
 
 /// Error in the command line: the message is printed as "tool: error: message" followed by
@@ -62,7 +62,9 @@ class ParsedArgs {
   bool verbose() const { return Has("verbose"); }
 
   // Filled by OptionTable::Parse.
-  void Add(std::string name, std::string value) { values_.emplace_back(std::move(name), std::move(value)); }
+  void Add(std::string name, std::string value) {
+    values_.emplace_back(std::move(name), std::move(value));
+  }
   void AddPositional(std::string value) { positionals_.push_back(std::move(value)); }
 
  private:

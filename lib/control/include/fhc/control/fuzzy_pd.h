@@ -24,11 +24,11 @@
 namespace fhc::control {
 
 struct FuzzyPdParams {
-  double e_scale = 0.02;    ///< rad: error at which e_n = 1
-  double de_scale = 0.4;    ///< rad/s: error rate at which d_n = 1
-  double u_scale = 12.0;    ///< V: output at full-scale rule consequent
-  double k_i = 0.0;         ///< V/(rad·s): integral gain (0 = fuzzy PD)
-  double i_limit = 2.0;     ///< V: bound on the integral contribution
+  double e_scale = 0.02;  ///< rad: error at which e_n = 1
+  double de_scale = 0.4;  ///< rad/s: error rate at which d_n = 1
+  double u_scale = 12.0;  ///< V: output at full-scale rule consequent
+  double k_i = 0.0;       ///< V/(rad·s): integral gain (0 = fuzzy PD)
+  double i_limit = 2.0;   ///< V: bound on the integral contribution
 };
 
 class FuzzyPd {

@@ -25,11 +25,11 @@
 namespace fhc::control {
 
 struct ImcParams {
-  double lambda = 0.03;        ///< s: IMC filter time constant λ
-  double model_tau = 0.02;     ///< s: initial forward-model time constant τ_m
+  double lambda = 0.03;     ///< s: IMC filter time constant λ
+  double model_tau = 0.02;  ///< s: initial forward-model time constant τ_m
   double model_tau_min = 0.005;
   double model_tau_max = 0.2;
-  double adapt_rate = 0.0;     ///< normalised gradient step for τ_m (0 = fixed model)
+  double adapt_rate = 0.0;       ///< normalised gradient step for τ_m (0 = fixed model)
   double max_correction = 0.02;  ///< m: bound on |δc| per axis (the IMC never moves the
                                  ///< command further than this from the taught path)
 };

@@ -26,9 +26,9 @@ struct JointControllerParams {
   /// exercises cover and its half-width (rad, rad/s, rad/s²).
   Eigen::Vector3d ff_centres{0.0, 0.0, 0.0};
   Eigen::Vector3d ff_scales{1.0, 1.0, 4.0};
-  double ff_sigma = 0.6;            ///< Gaussian width in normalised units
-  double rate_filter_tau = 0.004;   ///< s
-  double voltage_limit = 24.0;      ///< V: the amplifier's command range
+  double ff_sigma = 0.6;           ///< Gaussian width in normalised units
+  double rate_filter_tau = 0.004;  ///< s
+  double voltage_limit = 24.0;     ///< V: the amplifier's command range
 };
 
 /// Desired joint motion for one tick (from IK of the taught trajectory).

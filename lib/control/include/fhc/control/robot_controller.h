@@ -43,8 +43,8 @@ struct RobotControlOutput {
 /// Desired joint motion from a desired Cartesian motion (see header comment). Returns false
 /// when x_d is unreachable (outputs untouched).
 bool DesiredJointMotion(const model::ScaraGeometry& geometry, model::Elbow elbow,
-                        const Eigen::Vector2d& x, const Eigen::Vector2d& v, const Eigen::Vector2d& a,
-                        std::array<JointTarget, 2>& out) noexcept;
+                        const Eigen::Vector2d& x, const Eigen::Vector2d& v,
+                        const Eigen::Vector2d& a, std::array<JointTarget, 2>& out) noexcept;
 
 class RobotController {
  public:
@@ -57,18 +57,22 @@ class RobotController {
 
   /// One tick: desired cuff motion (x_d, ẋ_d, ẍ_d), coordinator shift R_i, measured joint
   /// angles (rad), sample time (s).
-  RobotControlOutput Step(const Eigen::Vector2d& x_d, const Eigen::Vector2d& v_d, const Eigen::Vector2d& a_d,
-                          const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured, double ts) noexcept;
+  RobotControlOutput Step(const Eigen::Vector2d& x_d, const Eigen::Vector2d& v_d,
+                          const Eigen::Vector2d& a_d, const Eigen::Vector2d& shift,
+                          const Eigen::Vector2d& q_measured, double ts) noexcept;
   /// The same with the desired joint motion already computed (DesiredJointMotion of x_d,
   /// ẋ_d, ẍ_d; nullptr when x_d was unreachable): the loop precomputes it for the whole
   /// taught trajectory, since it does not depend on the measurements.
   RobotControlOutput Step(const Eigen::Vector2d& x_d, const std::array<JointTarget, 2>* desired,
-                          const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured, double ts) noexcept;
+                          const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured,
+                          double ts) noexcept;
 
   /// Freeze or resume learning in both joint networks.
   void SetLearningEnabled(bool enabled) noexcept;
   NeuroFuzzyJointController& joint(int j) noexcept { return joints_[static_cast<std::size_t>(j)]; }
-  const NeuroFuzzyJointController& joint(int j) const noexcept { return joints_[static_cast<std::size_t>(j)]; }
+  const NeuroFuzzyJointController& joint(int j) const noexcept {
+    return joints_[static_cast<std::size_t>(j)];
+  }
   const CartesianImc& imc() const noexcept { return imc_; }
   const model::ScaraGeometry& geometry() const noexcept { return geometry_; }
   const RobotControllerParams& params() const noexcept { return params_; }

@@ -3,8 +3,8 @@
 // feedback command u_fb is the network's error signal, because u_fb ≠ 0 exactly when the
 // feedforward misses the plant's inverse dynamics).
 //
-// Inputs z ∈ R^K are normalised (z_k = (input_k − centre_k) / scale_k) and each is covered by G Gaussian
-// terms with centres evenly spread over [−1, 1] and a common width σ. Rule r (one per grid
+// Inputs z ∈ R^K are normalised (z_k = (input_k − centre_k) / scale_k) and each is covered by G
+// Gaussian terms with centres evenly spread over [−1, 1] and a common width σ. Rule r (one per grid
 // cell, G^K rules) fires w_r = Π_k exp(−(z_k − c_rk)² / 2σ²); with normalised strengths
 // ŵ_r = w_r / Σ w the output is
 //     y = Σ_r ŵ_r · θ_r · φ(z),   φ(z) = [1, z_1, …, z_K]
@@ -55,7 +55,8 @@ class TakagiSugenoNetwork {
   /// centres/scales: input values that map to z = 0 and the distance that maps to z = 1
   /// (units of each input); sigma: Gaussian width in normalised units. Non-real-time;
   /// caller validates (positive scales and sigma).
-  void Configure(const Input& centres, const Input& scales, double sigma, const TsLearning& learning) {
+  void Configure(const Input& centres, const Input& scales, double sigma,
+                 const TsLearning& learning) {
     centres_ = centres;
     scales_ = scales;
     sigma_ = sigma;

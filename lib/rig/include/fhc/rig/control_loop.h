@@ -21,8 +21,8 @@ namespace fhc::rig {
 /// Everything the controllers assume about the rig (their model, not the simulated truth).
 struct ControlSetup {
   double rate_hz = 1000.0;
-  std::array<model::ScaraGeometry, 2> geometry{};               ///< [robot]
-  std::array<control::RobotControllerParams, 2> controller{};   ///< [robot]
+  std::array<model::ScaraGeometry, 2> geometry{};                     ///< [robot]
+  std::array<control::RobotControllerParams, 2> controller{};         ///< [robot]
   std::array<std::array<model::AdcCalibration, 2>, 2> calibration{};  ///< [robot][joint]
   coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
   coord::CoordinatorParams<double> coordinator_params{};
@@ -53,7 +53,9 @@ class ControlLoop {
   double period() const noexcept { return 1.0 / setup_.rate_hz; }
   const ControlSetup& setup() const noexcept { return setup_; }
   control::RobotController& robot(int r) noexcept { return robots_[static_cast<std::size_t>(r)]; }
-  const control::RobotController& robot(int r) const noexcept { return robots_[static_cast<std::size_t>(r)]; }
+  const control::RobotController& robot(int r) const noexcept {
+    return robots_[static_cast<std::size_t>(r)];
+  }
   coord::Coordinator& coordinator() noexcept { return coordinator_; }
   const control::Trajectory& trajectory() const noexcept { return *trajectory_; }
 

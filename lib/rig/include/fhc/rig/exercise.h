@@ -34,7 +34,8 @@ struct Exercise {
 };
 
 /// Sample the exercise's cuff trajectory at rate_hz. Throws fhc::Error (kConfig/kDataError).
-control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmParams& arm, double rate_hz);
+control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmParams& arm,
+                                   double rate_hz);
 
 /// The rig as the exercise uses it: its load events and arm attachment applied.
 model::RigParams RigForExercise(const model::RigParams& rig, const Exercise& exercise);
