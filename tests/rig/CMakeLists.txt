@@ -3,7 +3,7 @@ fhc_add_test(fhc_rig_tests
   DEPS fhc::rig)
 # Separate binary: it replaces the global operator new to count allocations.
 fhc_add_test(fhc_rig_realtime_tests
-  SOURCES loop_realtime_test.cpp
+  SOURCES loop_realtime_test.cpp ../session/alloc_counter.cpp
   DEPS fhc::rig)
 # Capture: configs, the supervisor, the paced loop with fault injection, teach-in.
 fhc_add_test(fhc_capture_tests

@@ -1,25 +1,12 @@
 // The control tick is real-time code: noexcept and allocation-free (STYLE rule 5). A
-// counting global operator new (this test binary only) proves the latter.
+// counting global operator new (tests/session/alloc_counter.cpp) proves the latter.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <new>
 
+#include "../session/alloc_counter.h"
 #include "fhc/model/rig.h"
 #include "fhc/rig/sim_run.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace fhc::rig {
 namespace {
@@ -45,7 +32,7 @@ TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
     static_assert(noexcept(loop.Step(reading, record, status)));
     daq.Read(reading);
     loop.Reset(reading);
-    const long before = g_allocations.load();
+    testing_alloc::StartCounting();
     // 12 s: through the load change at 10 s, so the coordinators engage while counted.
     long engaged = 0;
     for (int k = 0; k < 12000; ++k) {
@@ -55,7 +42,7 @@ TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
       daq.Write(command);
       engaged += record.coord.engaged[0] + record.coord.engaged[1];
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << coord::CoordinatorTypeName(type);
+    EXPECT_EQ(testing_alloc::StopCounting(), 0u) << coord::CoordinatorTypeName(type);
     if (type != coord::CoordinatorType::kNone) {
       EXPECT_GT(engaged, 0) << "the coordinator must have worked";
     }
@@ -64,22 +51,3 @@ TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
 
 }  // namespace
 }  // namespace fhc::rig
-
-// The nothrow forms too (std::stable_sort's temporary buffer uses them): otherwise the
-// sanitizer runtime's own nothrow new would be paired with the replaced delete above.
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return ::operator new(size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return ::operator new[](size);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept { ::operator delete(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { ::operator delete[](p); }
