@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <utility>
+#include <vector>
 
 namespace fhc::model {
 namespace {
@@ -34,6 +38,32 @@ TEST(SinCos, MatchesLibmToAboutAnUlp) {
   EXPECT_EQ(c, std::cos(1e7));
   SinCos(std::nan(""), s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
+}
+
+TEST(SinCos2, GivesExactlyTheBitsOfTwoSinCosCalls) {
+  // The paired (SSE2) kernel must not change a single simulated bit: compare bit patterns
+  // over all quadrants, signed zeros, exact multiples of π/2 and the libm fallback lanes.
+  const auto bits = [](double v) {
+    std::uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  std::vector<double> xs = {0.0,       -0.0, M_PI / 4,     -M_PI / 4, M_PI / 2,
+                            -M_PI / 2, M_PI, 3 * M_PI / 2, 1e5,       -1e5,
+                            1e5 + 1,   1e7,  std::nan(""), INFINITY,  -INFINITY};
+  for (double x = -50.0; x <= 50.0; x += 0.0173) xs.push_back(x);
+  std::size_t mismatches = 0;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const double a = xs[i], b = xs[(i * 7 + 3) % xs.size()];
+    double sa, ca, sb, cb, s0, c0, s1, c1;
+    SinCos(a, sa, ca);
+    SinCos(b, sb, cb);
+    SinCos2(a, b, s0, c0, s1, c1);
+    for (const auto& [got, want] : {std::pair{s0, sa}, {c0, ca}, {s1, sb}, {c1, cb}}) {
+      if (std::isnan(want) ? !std::isnan(got) : bits(got) != bits(want)) ++mismatches;
+    }
+  }
+  EXPECT_EQ(mismatches, 0u) << "of " << 4 * xs.size() << " values";
 }
 
 TEST(SinCos, ForwardsJetsToTheirOwnSinCos) {

@@ -219,8 +219,8 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
   }
 }
 
-void RigPlant::Evaluate(const StateVector& x, const RigCommand& volts, StateVector& dx,
-                        RigTruth* truth) const noexcept {
+[[gnu::flatten]] void RigPlant::Evaluate(const StateVector& x, const RigCommand& volts,
+                                         StateVector& dx, RigTruth* truth) const noexcept {
   std::array<ScaraTrig<double>, kNumRobots> trig;
   std::array<Vector2, kNumRobots> position, velocity, load_torque;
   std::array<Matrix2, kNumRobots> jacobian;

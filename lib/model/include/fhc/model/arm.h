@@ -108,8 +108,7 @@ ArmTrig<T> MakeArmTrig(const T& ss, const T& cs, const T& se, const T& ce) {
 template <typename T>
 ArmTrig<T> ComputeArmTrig(const Vec2<T>& theta) {
   T ss, cs, se, ce;
-  SinCos(T(theta(0)), ss, cs);
-  SinCos(T(theta(1)), se, ce);
+  SinCos2(T(theta(0)), T(theta(1)), ss, cs, se, ce);
   return MakeArmTrig(ss, cs, se, ce);
 }
 

@@ -51,8 +51,7 @@ ScaraTrig<T> MakeScaraTrig(const T& s1, const T& c1, const T& s2, const T& c2) {
 template <typename T>
 ScaraTrig<T> ComputeTrig(double base_theta, const Vec2<T>& q) {
   T s1, c1, s2, c2;
-  SinCos(T(q(0) + T(base_theta)), s1, c1);
-  SinCos(T(q(1)), s2, c2);
+  SinCos2(T(q(0) + T(base_theta)), T(q(1)), s1, c1, s2, c2);
   return MakeScaraTrig(s1, c1, s2, c2);
 }
 
