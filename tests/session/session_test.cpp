@@ -162,6 +162,61 @@ TEST(Session, RoundTripIsBitForBitWithMetadata) {
   }
 }
 
+TEST(Session, WriterWithoutThreadWritesTheSameFile) {
+  // Replay sweeps format rows on the loop's own thread (writer_thread false): the file
+  // must be byte for byte what the threaded writer produces, 1 MiB buffer refills included.
+  std::mt19937_64 rng(7);
+  std::vector<TickRecord> records;
+  for (int i = 0; i < 5000; ++i) records.push_back(testing_util::RandomRecord(rng));
+  std::string csv[2];
+  for (const bool threaded : {true, false}) {
+    const fs::path dir = FreshDir(threaded ? "threaded" : "inline");
+    WriterOptions options;
+    options.writer_thread = threaded;
+    auto writer = SessionWriter::Open(dir, Metadata(true), false, options);
+    for (const TickRecord& r : records) writer->PushWait(r);
+    writer->Close(SessionStatus::kComplete);
+    EXPECT_EQ(writer->rows_written(), records.size());
+    csv[threaded] = ReadText(dir / "samples.csv");
+    EXPECT_EQ(ReadSession(dir).records.size(), records.size());
+    fs::remove_all(dir);
+  }
+  EXPECT_GT(csv[0].size(), std::size_t{1} << 20) << "the test must cross a buffer refill";
+  EXPECT_TRUE(csv[0] == csv[1]) << "inline and threaded samples.csv differ";
+}
+
+TEST(Session, WriterWithoutThreadFlushesOnTheIntervalAndOnDestruction) {
+  const fs::path dir = FreshDir("inline_flush");
+  WriterOptions options;
+  options.writer_thread = false;
+  options.flush_interval = std::chrono::milliseconds(20);
+  {
+    auto writer = SessionWriter::Open(dir, Metadata(false), false, options);
+    for (int i = 0; i < 64; ++i) {
+      TickRecord r{};
+      r.tick = i;
+      writer->PushWait(r);
+    }
+    EXPECT_EQ(writer->rows_written(), 0u) << "a fresh buffer is not flushed row by row";
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    for (int i = 64; i < 128; ++i) {
+      TickRecord r{};
+      r.tick = i;
+      writer->PushWait(r);
+    }
+    EXPECT_EQ(writer->rows_written(), 128u) << "the 128th row finds the interval passed";
+    for (int i = 128; i < 150; ++i) {
+      TickRecord r{};
+      r.tick = i;
+      writer->Push(r);
+    }
+  }  // destroyed without Close: what was buffered still reaches the file
+  const Session s = ReadSession(dir);
+  EXPECT_TRUE(s.unfinished());
+  EXPECT_EQ(s.records.size(), 150u);
+  fs::remove_all(dir);
+}
+
 TEST(Session, SessionYamlIsWrittenAtOpenWithStatusRecording) {
   const fs::path dir = FreshDir("at_open");
   auto writer = SessionWriter::Open(dir, Metadata(true), false);

@@ -103,8 +103,13 @@ ClosedRun ReplayClosed(const SessionSetup& setup, coord::CoordinatorType type, d
   rig::SimDaq device(plant.Rig(setup));
   ClosedRun run;
   rig::CaptureHooks hooks;
-  hooks.progress = progress;
+  hooks.progress = [&](long done, long total) {
+    if (done == 0) run.records.reserve(static_cast<std::size_t>(total));
+    if (progress) progress(done, total);
+  };
   hooks.record = [&run](const session::TickRecord& r) { run.records.push_back(r); };
+  // A sweep runs one job per core: each job formats its own rows.
+  hooks.write_on_loop_thread = true;
   const rig::CaptureResult result =
       rig::CaptureWith(resolved, device, &device, out, force, /*teach=*/false, hooks);
   run.status = result.status;

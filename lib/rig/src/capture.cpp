@@ -374,7 +374,10 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
   // skips the periodic fdatasync (power-loss protection; it would make the run disk-bound)
   // and syncs once at close; realtime captures, whose data cannot be recomputed, keep it.
   session::WriterOptions writer_options;
-  if (!realtime) writer_options.sync_interval = std::chrono::milliseconds(0);
+  if (!realtime) {
+    writer_options.sync_interval = std::chrono::milliseconds(0);
+    writer_options.writer_thread = !hooks.write_on_loop_thread;
+  }
   std::unique_ptr<session::SessionWriter> writer =
       session::SessionWriter::Open(out, meta, force, writer_options);
 

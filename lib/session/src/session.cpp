@@ -11,6 +11,7 @@
 #include <ctime>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "session_file.h"
@@ -92,19 +93,39 @@ std::string UtcNowIso8601() {
 
 namespace {
 
-std::string ReadWholeFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+// The whole file in one uninitialised buffer (a std::string would zero a 20 MB
+// samples.csv before reading it).
+struct FileBytes {
+  std::unique_ptr<char[]> data;
+  std::size_t size = 0;
+  std::string_view view() const { return {data.get(), size}; }
+};
+
+FileBytes ReadWholeFile(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
     throw Error(ExitCode::kDataError, path.string() + ": cannot open (the session is incomplete)");
   }
-  std::string text;
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  in.seekg(0, std::ios::beg);
-  text.resize(static_cast<std::size_t>(size));
-  in.read(text.data(), size);
-  if (!in) throw Error(ExitCode::kIoError, path.string() + ": read failed");
-  return text;
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  const off_t end = ::lseek(fd, 0, SEEK_END);
+  if (end < 0 || ::lseek(fd, 0, SEEK_SET) != 0) {
+    throw Error(ExitCode::kIoError, path.string() + ": cannot seek: " + std::strerror(errno));
+  }
+  FileBytes bytes;
+  bytes.data.reset(new char[static_cast<std::size_t>(end) + 1]);
+  while (bytes.size < static_cast<std::size_t>(end)) {
+    const ssize_t n =
+        ::read(fd, bytes.data.get() + bytes.size, static_cast<std::size_t>(end) - bytes.size);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0)
+      throw Error(ExitCode::kIoError, path.string() + ": read failed: " + std::strerror(errno));
+    if (n == 0) break;  // the file shrank meanwhile: parse what is there
+    bytes.size += static_cast<std::size_t>(n);
+  }
+  return bytes;
 }
 
 // The column list of session.yaml against fhc's column table: every problem, one per line.
@@ -168,9 +189,10 @@ Session ReadSession(const fs::path& dir) {
   session.metadata = std::move(file.metadata);
 
   const fs::path csv_path = dir / kSamplesCsv;
-  const std::string csv = ReadWholeFile(csv_path);
+  const FileBytes csv_bytes = ReadWholeFile(csv_path);
+  const std::string_view csv = csv_bytes.view();
   const std::size_t header_end = csv.find('\n');
-  if (header_end == std::string::npos) {
+  if (header_end == std::string_view::npos) {
     throw Error(ExitCode::kDataError, csv_path.string() + ":1: no complete header row");
   }
   // Map the header to the column table; it must list session.yaml's columns in order.

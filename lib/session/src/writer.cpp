@@ -85,22 +85,35 @@ std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionM
 }
 
 SessionWriter::SessionWriter(fs::path dir, SessionMetadata metadata, WriterOptions options, int fd)
-    : ring_(std::make_unique<Ring>()),
-      dir_(std::move(dir)),
+    : dir_(std::move(dir)),
       metadata_(std::move(metadata)),
       options_(options),
-      fd_(fd) {
-  thread_ = std::thread([this] { Run(); });
+      fd_(fd),
+      columns_(Columns(metadata_.sim_truth)),
+      buffer_(kBufferBytes + MaxRowChars(columns_.size())),
+      last_sync_(Clock::now()) {
+  if (options_.writer_thread) {
+    ring_ = std::make_unique<Ring>();
+    thread_ = std::thread([this] { Run(); });
+  }
 }
 
 SessionWriter::~SessionWriter() {
   if (!closed_) {
     StopThread();
-    if (fd_ >= 0) ::close(fd_);
+    Flush();
+    if (fd_ >= 0) {
+      ::fdatasync(fd_);
+      ::close(fd_);
+    }
   }
 }
 
 void SessionWriter::PushWait(const TickRecord& record) {
+  if (!ring_) {
+    AppendRow(record);
+    return;
+  }
   while (!ring_->TryPush(record)) std::this_thread::sleep_for(std::chrono::microseconds(50));
 }
 
@@ -119,54 +132,53 @@ bool SessionWriter::WriteOut(const char* data, std::size_t size) {
   return true;
 }
 
+void SessionWriter::Flush() noexcept {
+  if (used_ == 0) return;
+  if (WriteOut(buffer_.data(), used_)) {
+    rows_written_.fetch_add(pending_rows_, std::memory_order_relaxed);
+  }
+  used_ = 0;
+  pending_rows_ = 0;
+  unsynced_ = true;
+}
+
+void SessionWriter::AppendRow(const TickRecord& record) noexcept {
+  if (used_ == 0) first_pending_ = Clock::now();
+  used_ = static_cast<std::size_t>(FormatCsvRow(record, columns_, buffer_.data() + used_) -
+                                   buffer_.data());
+  ++pending_rows_;
+  if (used_ >= kBufferBytes ||
+      ((pending_rows_ & 63) == 0 && Clock::now() - first_pending_ >= options_.flush_interval)) {
+    Flush();
+    if (!options_.writer_thread) SyncIfDue(Clock::now());
+  }
+}
+
+void SessionWriter::SyncIfDue(Clock::time_point now) noexcept {
+  if (unsynced_ && options_.sync_interval.count() > 0 &&
+      now - last_sync_ >= options_.sync_interval) {
+    ::fdatasync(fd_);
+    last_sync_ = now;
+    unsynced_ = false;
+  }
+}
+
 void SessionWriter::Run() {
-  const std::span<const Column> columns = Columns(metadata_.sim_truth);
-  std::vector<char> buffer(kBufferBytes + MaxRowChars(columns.size()));
-  std::size_t used = 0;
-  std::uint64_t pending_rows = 0;
-  Clock::time_point first_pending{};
-  Clock::time_point last_sync = Clock::now();
-  bool unsynced = false;
-
-  const auto flush = [&] {
-    if (used == 0) return;
-    if (WriteOut(buffer.data(), used)) {
-      rows_written_.fetch_add(pending_rows, std::memory_order_relaxed);
-    }
-    used = 0;
-    pending_rows = 0;
-    unsynced = true;
-  };
-
   TickRecord record;
   for (;;) {
     // Read before draining: once stop is seen, the producer has pushed its last record.
     const bool stopping = stop_.load(std::memory_order_acquire);
     bool any = false;
     while (ring_->TryPop(record)) {
-      if (used == 0) first_pending = Clock::now();
-      used = static_cast<std::size_t>(FormatCsvRow(record, columns, buffer.data() + used) -
-                                      buffer.data());
-      ++pending_rows;
+      AppendRow(record);
       any = true;
-      if (used >= kBufferBytes ||
-          ((pending_rows & 63) == 0 && Clock::now() - first_pending >= options_.flush_interval)) {
-        flush();
-      }
     }
     const Clock::time_point now = Clock::now();
-    if (used > 0 && (stopping || now - first_pending >= options_.flush_interval)) flush();
-    if (unsynced && options_.sync_interval.count() > 0 &&
-        now - last_sync >= options_.sync_interval) {
-      ::fdatasync(fd_);
-      last_sync = now;
-      unsynced = false;
-    }
+    if (used_ > 0 && (stopping || now - first_pending_ >= options_.flush_interval)) Flush();
+    SyncIfDue(now);
     if (stopping && !any) break;
     if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  flush();
-  if (::fdatasync(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
 }
 
 void SessionWriter::StopThread() {
@@ -179,6 +191,8 @@ void SessionWriter::Close(SessionStatus status, std::vector<SessionEvent> events
                           std::map<std::string, double> summary) {
   if (closed_) throw Error(ExitCode::kSoftware, dir_.string() + ": session closed twice");
   StopThread();
+  Flush();
+  if (::fdatasync(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
   closed_ = true;
   if (::close(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
   fd_ = -1;

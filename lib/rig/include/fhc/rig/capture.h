@@ -56,6 +56,10 @@ struct CaptureHooks {
   /// Free-running runs only: every record, after it went to the writer (for in-process
   /// consumers such as closed-mode replay, which then need not read the session back).
   std::function<void(const session::TickRecord&)> record;
+  /// Free-running runs only: format and write the rows on the loop's own thread instead of
+  /// a writer thread (session::WriterOptions::writer_thread). For batch callers that run
+  /// one job per core (replay sweeps); a single interactive capture keeps the thread.
+  bool write_on_loop_thread = false;
 };
 
 struct CaptureResult {

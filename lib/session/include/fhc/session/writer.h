@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -30,6 +31,12 @@ struct WriterOptions {
   std::chrono::milliseconds flush_interval{50};
   /// fdatasync period (0: only at Close).
   std::chrono::milliseconds sync_interval{1000};
+  /// false: no writer thread and no ring. Each PushWait formats its row on the caller's
+  /// thread and write(2)s the buffer when it fills (1 MiB) or the flush interval has
+  /// passed. For batch jobs that are not real-time and already keep every core busy (a
+  /// replay sweep runs one job per core): a second thread per job would only compete with
+  /// the next job and copy each record twice.
+  bool writer_thread = true;
 };
 
 class SessionWriter {
@@ -54,7 +61,13 @@ class SessionWriter {
 
   /// Real-time side, one producer thread: copy the record into the ring. No allocation,
   /// lock, system call or exception. Returns false (and counts a drop) when the ring is full.
+  /// Without a writer thread (WriterOptions::writer_thread false) it formats inline like
+  /// PushWait and is not real-time.
   bool Push(const TickRecord& record) noexcept {
+    if (!ring_) {
+      AppendRow(record);
+      return true;
+    }
     if (ring_->TryPush(record)) return true;
     if (dropped_.fetch_add(1, std::memory_order_relaxed) == 0) {
       first_drop_t_.store(record.t, std::memory_order_relaxed);
@@ -84,6 +97,10 @@ class SessionWriter {
   void Run();
   void StopThread();
   bool WriteOut(const char* data, std::size_t size);
+  // Formatting state, owned by the writer thread or (without one) by the producer.
+  void AppendRow(const TickRecord& record) noexcept;
+  void Flush() noexcept;
+  void SyncIfDue(std::chrono::steady_clock::time_point now) noexcept;
 
   using Ring = SpscRing<TickRecord, kRingCapacity>;
   std::unique_ptr<Ring> ring_;
@@ -97,6 +114,13 @@ class SessionWriter {
   WriterOptions options_;
   int fd_ = -1;
   std::string io_error_;  // set by the writer thread, read after join
+  std::span<const Column> columns_;
+  std::vector<char> buffer_;
+  std::size_t used_ = 0;
+  std::uint64_t pending_rows_ = 0;
+  std::chrono::steady_clock::time_point first_pending_{};
+  std::chrono::steady_clock::time_point last_sync_{};
+  bool unsynced_ = false;
   bool closed_ = false;
   std::thread thread_;
 };
