@@ -13,6 +13,9 @@
 
 #include "fhc/control/trajectory.h"
 #include "fhc/core/status.h"
+#include "fhc/ident/data.h"
+#include "fhc/ident/filter.h"
+#include "fhc/ident/load_torque.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/ident/run_fit.h"
@@ -212,15 +215,16 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   rig::CaptureRequest exercise;
   exercise.sources.exercise = "elbow_flexion";
   exercise.pace = "free";
-  exercise.duration = 6.0;
+  exercise.duration = 12.0;  // through the 2 N·m elbow load change at 10 s
   exercise.out = root / "exercise";
   ASSERT_EQ(rig::RunCapture(exercise).status, session::SessionStatus::kComplete);
   const session::Session logged = session::ReadSession(exercise.out);
   const replay::SessionSetup setup = replay::ReadSessionSetup(logged, {});
   const replay::FittedPlant fitted(plant);
-  const replay::ClosedRun run = replay::ReplayClosed(
-      setup, setup.config.control.coordinator, setup.config.control.coordinator_params.epsilon,
-      fitted, root / "replayed", true, YAML::Node());
+  const replay::ClosedRun run =
+      replay::ReplayClosed(logged, setup, setup.config.control.coordinator,
+                           setup.config.control.coordinator_params.epsilon, fitted,
+                           root / "replayed", true, YAML::Node());
   ASSERT_EQ(run.status, session::SessionStatus::kComplete) << run.note;
   ASSERT_EQ(run.records.size(), logged.records.size());
   const double track1 = RmsDiff(run.records, logged.records, 0);
@@ -236,7 +240,85 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   // A plant fitted on another structure is refused.
   replay::SessionSetup other = setup;
   other.config.sim.rig.robot[0].drive[0].gear_ratio *= 2.0;
-  EXPECT_EQ(CodeOf([&] { (void)fitted.Rig(other); }), ExitCode::kDataError);
+  EXPECT_EQ(CodeOf([&] { (void)fitted.Rig(other, logged); }), ExitCode::kDataError);
+
+  // Sessions without simulated truth: the load each robot felt, estimated from the log and
+  // the fitted model, against the sim's true J_iᵀ·F_i (truth.tau) seen through the same
+  // 20 Hz zero-phase low-pass (the estimate cannot resolve the tissue springs' faster
+  // ripple, and need not: the closed loop filters it as well). Bar: RMS error within 10 %
+  // of the load's RMS or the joint's Coulomb level τc, whichever is larger — a joint at
+  // standstill holds any static friction in ±τc, which no log can tell from load (robot 2
+  // on the upper arm barely moves in elbow flexion). Measured with the fitted plant:
+  // 2.7-16 % (0.03-0.06 N·m, against τc = 0.05-0.1 N·m). The elbow's 2 N·m step at 10 s
+  // must show in the estimate of every joint as in the truth (to 10 % of the truth's change).
+  const model::RigParams rig = rig::SimRigFor(setup.config);
+  const auto models = LoadPlantModels(plant, rig);
+  for (int r = 0; r < 2; ++r) {
+    const RobotSeries series =
+        ToDaqVolts(ExtractRobotSeries(logged.records, r, false), rig.robot[r]);
+    const std::vector<model::Vector2> tau = EstimateLoadTorque(series, models[r]);
+    ASSERT_EQ(tau.size(), logged.records.size());
+    for (int j = 0; j < 2; ++j) {
+      // The record of tick k carries the truth after period k (the torque of period k+1).
+      std::vector<double> true_tau(tau.size());
+      for (std::size_t k = 1; k < tau.size(); ++k) {
+        true_tau[k] = logged.records[k - 1]
+                          .truth.tau[static_cast<std::size_t>(r)][static_cast<std::size_t>(j)];
+      }
+      true_tau[0] = true_tau[1];
+      true_tau = ZeroPhaseLowPass(true_tau, LoadTorqueOptions{}.cutoff, setup.config.loop.rate_hz);
+      double err2 = 0.0, ref2 = 0.0, before = 0.0, after = 0.0, true_before = 0.0, true_after = 0.0;
+      std::size_t counted = 0;
+      for (std::size_t k = 100; k + 100 < tau.size(); ++k) {
+        const double truth = true_tau[k];
+        err2 += (tau[k](j) - truth) * (tau[k](j) - truth);
+        ref2 += truth * truth;
+        ++counted;
+        const double t = logged.records[k].t;
+        if (t > 9.5 && t < 9.9) {
+          before += tau[k](j) / 400.0;
+          true_before += truth / 400.0;
+        } else if (t > 10.2 && t < 10.6) {
+          after += tau[k](j) / 400.0;
+          true_after += truth / 400.0;
+        }
+      }
+      const double rel = std::sqrt(err2 / ref2);
+      std::printf(
+          "robot %d joint %d: load estimate RMS error %.1f %% of %.3f N*m RMS; step %.3f "
+          "vs true %.3f N*m\n",
+          r + 1, j + 1, 100 * rel, std::sqrt(ref2 / static_cast<double>(counted)), after - before,
+          true_after - true_before);
+      const double coulomb = models[r].friction[j].coulomb;
+      EXPECT_LT(std::sqrt(err2 / static_cast<double>(counted)),
+                std::max(0.10 * std::sqrt(ref2 / static_cast<double>(counted)), coulomb))
+          << "robot " << r + 1 << " joint " << j + 1 << ", tau_c " << coulomb;
+      EXPECT_NEAR(after - before, true_after - true_before,
+                  0.10 * std::abs(true_after - true_before) + 0.01)
+          << "robot " << r + 1 << " joint " << j + 1;
+    }
+  }
+
+  // Closed replay with the estimated load instead of the arm model (what a hardware
+  // session gets): the same 0.3 mm bar on tracking and e_A.
+  const replay::FittedPlant estimated(plant, replay::LoadSource::kEstimated);
+  EXPECT_EQ(estimated.LoadFor(logged), replay::LoadSource::kEstimated);
+  EXPECT_EQ(fitted.LoadFor(logged), replay::LoadSource::kArm) << "auto on a sim session";
+  const replay::ClosedRun est =
+      replay::ReplayClosed(logged, setup, setup.config.control.coordinator,
+                           setup.config.control.coordinator_params.epsilon, estimated,
+                           root / "replayed_est", true, YAML::Node());
+  ASSERT_EQ(est.status, session::SessionStatus::kComplete) << est.note;
+  const double est1 = RmsDiff(est.records, logged.records, 0);
+  const double est2 = RmsDiff(est.records, logged.records, 1);
+  const double est_ea = RmsDiff(est.records, logged.records, 2);
+  std::printf(
+      "closed replay on the fitted plant with the estimated load: RMS diff tracking r1 %.4f mm, "
+      "r2 %.4f mm, e_A %.4f mm\n",
+      1e3 * est1, 1e3 * est2, 1e3 * est_ea);
+  EXPECT_LT(est1, 0.3e-3);
+  EXPECT_LT(est2, 0.3e-3);
+  EXPECT_LT(est_ea, 0.3e-3);
   fs::remove_all(root);
 }
 

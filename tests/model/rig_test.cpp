@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include "allocation_counter.h"
 #include "fhc/core/status.h"
@@ -260,6 +261,52 @@ TEST(RigPlant, LoadTorqueIsJacobianTransposeTimesCuffForce) {
     const Matrix2 j = Jacobian(plant.params().robot[r].geometry, t.q[r]);
     EXPECT_LT((t.load_torque[r] - j.transpose() * t.cuff_force[r]).norm(), 1e-12);
     EXPECT_GT(t.cuff_force[r].norm(), 0.1);  // the commands did strain the arm
+  }
+}
+
+TEST(RigPlant, ExternalTorqueProfileDoesExactlyItsWork) {
+  // Arm detached, lossless, amplifiers open: the only power into the robots is the profile's
+  // τ_k·q̇, so over each period the stored energy grows by τ_k·(q(t_k+1) − q(t_k)) (τ held
+  // constant). The sum over 3000 periods matches to RK4's error (1e-7 relative), and the
+  // truth reports the torque of the period in force.
+  RigParams p = Lossless();
+  p.arm_attached = false;
+  constexpr int kPeriods = 3000;
+  for (int r = 0; r < 2; ++r) {
+    for (int k = 0; k < kPeriods; ++k) {
+      const double t = 1e-3 * k;
+      p.joint_torque_profile[r].push_back(
+          Vector2(0.3 * std::sin(5.0 * t + r), -0.2 * std::cos(7.0 * t - r)));
+    }
+  }
+  RigPlant plant(p);
+  plant.SetDrivesEnabled(false);
+  EXPECT_EQ(plant.truth().load_torque[1], p.joint_torque_profile[1][0]);
+  const double e0 = plant.Energy();
+  double work = 0.0;
+  for (int k = 0; k < kPeriods; ++k) {
+    std::array<Vector2, 2> q0 = plant.truth().q;
+    plant.Step({Vector2::Zero(), Vector2::Zero()});
+    for (int r = 0; r < 2; ++r)
+      work += p.joint_torque_profile[r][k].dot(plant.truth().q[r] - q0[r]);
+    if (k + 1 < kPeriods) {
+      ASSERT_EQ(plant.truth().load_torque[0], p.joint_torque_profile[0][k + 1]) << k;
+    }
+  }
+  ASSERT_GT(std::abs(work), 1e-3) << "the profile must do real work";
+  EXPECT_NEAR(plant.Energy() - e0, work, 1e-7 * std::abs(work) + 1e-12);
+  // Past its end the last entry holds.
+  plant.Step({Vector2::Zero(), Vector2::Zero()});
+  EXPECT_EQ(plant.truth().load_torque[0], p.joint_torque_profile[0].back());
+  // A non-finite entry is a config error naming the profile.
+  p.joint_torque_profile[1][7](0) = std::nan("");
+  try {
+    RigPlant bad(p);
+    FAIL() << "a NaN torque was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("robot2.joint_torque_profile period 7"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -381,10 +381,18 @@ TEST_F(Replay, CommandLineRunsASweepAndReportsErrorsWithExitCodes) {
   EXPECT_THAT(out, HasSubstr("--epsilon-range"));
   const std::string dir = (TestRoot() / "out" / "cli").string();
   EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon-range", "1:1:3", "--coordinator", "crisp,fuzzy",
-                    "--out", dir, "-q", "--jobs", "2"},
+                    "--out", dir, "--jobs", "2"},
                    &out),
             0);
   EXPECT_THAT(out, HasSubstr("fuzzy"));
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--out", dir + "_q", "-q"}, &out), 0);
+  EXPECT_EQ(out, "") << "-q prints only errors";
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--load", "estimated", "--out", dir + "_l"}),
+            64)
+      << "--load without --plant";
+  EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--mode", "closed", "--plant",
+                    "/nonexistent/plant.yaml", "--out", dir + "_p"}),
+            66);
   EXPECT_TRUE(fs::exists(fs::path(dir) / "summary.csv"));
   EXPECT_TRUE(fs::exists(fs::path(dir) / "fuzzy-crisp-eps2mm" / "samples.csv"));
   EXPECT_EQ(RunCli({fuzzy_.string(), "--epsilon", "2", "--out", dir, "-q"}), 73);  // exists

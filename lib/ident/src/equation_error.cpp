@@ -9,7 +9,7 @@
 #include <string>
 
 #include "fhc/core/status.h"
-#include "filter.h"
+#include "fhc/ident/filter.h"
 
 namespace fhc::ident {
 namespace {
@@ -57,7 +57,7 @@ EquationErrorResult FitEquationError(const RobotSeries& data, const RobotStructu
   for (int j = 0; j < 2; ++j) {
     std::vector<double> x(n);
     for (std::size_t k = 0; k < n; ++k) x[k] = data.q[k](j);
-    qf[j] = internal::ZeroPhaseLowPass(x, o.cutoff, fs);
+    qf[j] = ZeroPhaseLowPass(x, o.cutoff, fs);
   }
   // Midpoints k = 1 .. n − 3 (index m = k − 1).
   const std::size_t m = n - 3;
@@ -134,7 +134,7 @@ EquationErrorResult FitEquationError(const RobotSeries& data, const RobotStructu
       }
     }
     for (auto& row : col)
-      for (auto& c : row) c = internal::ZeroPhaseLowPass(c, o.cutoff, fs);
+      for (auto& c : row) c = ZeroPhaseLowPass(c, o.cutoff, fs);
 
     // Known linear unknowns go to the right-hand side.
     std::array<std::optional<double>, kNumLin> known;

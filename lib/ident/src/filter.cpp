@@ -1,4 +1,4 @@
-#include "filter.h"
+#include "fhc/ident/filter.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 
 #include "fhc/core/units.h"
 
-namespace fhc::ident::internal {
+namespace fhc::ident {
 namespace {
 
 struct Biquad {
@@ -58,4 +58,4 @@ std::vector<double> ZeroPhaseLowPass(const std::vector<double>& x, double cutoff
                              y.begin() + static_cast<std::ptrdiff_t>(pad + n));
 }
 
-}  // namespace fhc::ident::internal
+}  // namespace fhc::ident

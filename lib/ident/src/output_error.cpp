@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "fhc/core/status.h"
-#include "filter.h"
+#include "fhc/ident/filter.h"
 
 namespace fhc::ident {
 namespace {
@@ -47,7 +47,7 @@ OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& 
   for (int j = 0; j < 2; ++j) {
     std::vector<double> x(data.size());
     for (std::size_t k = 0; k < data.size(); ++k) x[k] = data.q[k](j);
-    qf[j] = internal::ZeroPhaseLowPass(x, 20.0, 1.0 / h);
+    qf[j] = ZeroPhaseLowPass(x, 20.0, 1.0 / h);
   }
   const std::size_t count = data.size() / seg;
   std::vector<std::array<double, 4>> states(count);

@@ -246,7 +246,7 @@ ExitCode RunFit(const std::vector<std::string>& argv) {
       truth = ParamsOf(model::MakeRobotModel(rig.robot[robot]));
     }
     RobotFit fit = FitRobot(train, held_out, rig, robot, o, truth);
-    std::cout << FormatFitTable(fit) << std::flush;
+    if (!args.quiet()) std::cout << FormatFitTable(fit) << std::flush;
     plant.robots.push_back(std::move(fit));
   }
   WritePlantFile(*out, plant);

@@ -1,5 +1,6 @@
 #include "fhc/model/rig.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -128,6 +129,15 @@ void ValidateRig(const RigParams& p) {
               "> 0 rad/s");
     }
   }
+  for (int r = 0; r < kNumRobots; ++r) {
+    const auto& profile = p.joint_torque_profile[r];
+    for (std::size_t k = 0; k < profile.size(); ++k) {
+      if (!profile[k].allFinite()) {
+        throw Error(ExitCode::kConfig, RobotKey(r, "joint_torque_profile") + " period " +
+                                           std::to_string(k) + " is not finite");
+      }
+    }
+  }
   ValidateArm(p.arm, p.load_events);
 }
 
@@ -186,7 +196,20 @@ void RigPlant::SetState(const RigState& state) noexcept {
   next_event_ = 0;
   ApplyEventsUpTo(time_);
   for (auto& v : motor_volts_) v.setZero();
+  LoadExternalTorque();
   UpdateTruth();
+}
+
+void RigPlant::LoadExternalTorque() noexcept {
+  for (int r = 0; r < kNumRobots; ++r) {
+    const std::vector<Vector2>& profile = params_.joint_torque_profile[r];
+    if (profile.empty()) {
+      external_torque_[r].setZero();
+    } else {
+      const auto k = static_cast<std::size_t>(std::max<std::int64_t>(tick_, 0));
+      external_torque_[r] = profile[std::min(k, profile.size() - 1)];
+    }
+  }
 }
 
 RigState RigPlant::State() const noexcept {
@@ -231,7 +254,7 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
     position[r] = ForwardKinematics(g, trig[r]);
     jacobian[r] = Jacobian(g, trig[r]);
     velocity[r] = jacobian[r] * x.segment<2>(o + 2);
-    load_torque[r].setZero();
+    load_torque[r] = external_torque_[r];
   }
   ArmWrench<double> wrench;
   wrench.cuff_force = {Vector2::Zero(), Vector2::Zero()};
@@ -242,7 +265,7 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
     const ArmTrig<double> at = ComputeArmTrig(theta);
     wrench = ArmInteraction(params_.arm, load_, at, theta, theta_dot, position, velocity);
     for (int r = 0; r < kNumRobots; ++r) {
-      load_torque[r] = jacobian[r].transpose() * wrench.cuff_force[r];
+      load_torque[r] += jacobian[r].transpose() * wrench.cuff_force[r];
     }
     // Arm: M_a(θ)·θ̈ + c_a(θ, θ̇) = Q.
     dx.segment<2>(kArmQ) = theta_dot;
@@ -295,6 +318,7 @@ void RigPlant::Rk4(double h, const RigCommand& volts) noexcept {
 }
 
 void RigPlant::Step(const RigCommand& command) noexcept {
+  LoadExternalTorque();
   for (int r = 0; r < kNumRobots; ++r) {
     for (int j = 0; j < 2; ++j) {
       motor_volts_[r](j) =
@@ -320,6 +344,7 @@ void RigPlant::Step(const RigCommand& command) noexcept {
   }
   ApplyEventsUpTo(time_);
   ++tick_;
+  LoadExternalTorque();
   UpdateTruth();
 }
 

@@ -61,7 +61,8 @@ SessionSetup ReadSessionSetup(const session::Session& s, std::span<const std::st
   return setup;
 }
 
-model::RigParams SessionTruthPlant::Rig(const SessionSetup& setup) const {
+model::RigParams SessionTruthPlant::Rig(const SessionSetup& setup,
+                                        const session::Session& /*session*/) const {
   if (setup.config.backend != "sim") {
     throw Error(ExitCode::kDataError,
                 "the session was recorded on the " + setup.config.backend +
@@ -82,9 +83,9 @@ rig::CaptureConfig RunConfig(const SessionSetup& setup, coord::CoordinatorType t
   return c;
 }
 
-ClosedRun ReplayClosed(const SessionSetup& setup, coord::CoordinatorType type, double epsilon,
-                       const PlantSource& plant, const std::filesystem::path& out, bool force,
-                       const YAML::Node& provenance,
+ClosedRun ReplayClosed(const session::Session& session, const SessionSetup& setup,
+                       coord::CoordinatorType type, double epsilon, const PlantSource& plant,
+                       const std::filesystem::path& out, bool force, const YAML::Node& provenance,
                        const std::function<void(long, long)>& progress) {
   if (!setup.has_config) {
     throw Error(ExitCode::kDataError,
@@ -100,7 +101,7 @@ ClosedRun ReplayClosed(const SessionSetup& setup, coord::CoordinatorType type, d
   resolved.config = RunConfig(setup, type, epsilon);
   resolved.resolved = session::WriteConfig(resolved.config);
   resolved.resolved[kReplayConfigKey] = provenance;
-  rig::SimDaq device(plant.Rig(setup));
+  rig::SimDaq device(plant.Rig(setup, session));
   ClosedRun run;
   rig::CaptureHooks hooks;
   hooks.progress = [&](long done, long total) {

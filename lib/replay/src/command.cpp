@@ -33,6 +33,12 @@ const cli::OptionTable& ReplayOptions() {
       {"plant", 'p', cli::Arg::kRequired, "FILE",
        "closed mode: run the robots on their models fitted by fhc-fit (plant.yaml) instead "
        "of the session's simulated truth"},
+      {"load", 0, cli::Arg::kRequired, "SOURCE",
+       "with --plant, what loads the robots: arm (the config's arm model and load events), "
+       "estimated (the joint torque each robot felt, estimated from the log and the fitted "
+       "model, replayed with the arm detached), auto (arm for sim sessions, estimated for "
+       "sessions recorded on the rig)",
+       "auto"},
       {"out", 'o', cli::Arg::kRequired, "DIR",
        "output directory: one session per run + summary.csv"},
       {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs", "number of cores"},
@@ -93,8 +99,13 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
     if (request.mode != ReplayMode::kClosed) {
       throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
     }
-    fitted.emplace(*plant);
+    const std::string load = args.GetOr("load", "auto");
+    const auto source = session::ParseEnum<LoadSource>(load);
+    if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
+    fitted.emplace(*plant, *source);
     request.plant = &*fitted;
+  } else if (args.Has("load")) {
+    throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
   }
   request.overrides = args.GetAll("set");
   const auto out_dir = args.Get("out");
@@ -119,7 +130,7 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   };
   const ReplayResult result = RunSweep(request, hooks);
   bar.Finish();
-  out << SummaryTable(result);
+  if (!quiet) out << SummaryTable(result);
   if (!quiet) err << kReplayTool << ": wrote " << result.summary_csv.string() << '\n';
   return ExitCode::kOk;
 }

@@ -364,8 +364,8 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
           r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance), p.epsilon);
         } else {
           const ClosedRun run = ReplayClosed(
-              s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force, provenance,
-              [&](long done, long total) {
+              s.session, s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force,
+              provenance, [&](long done, long total) {
                 units[k].store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
                                                static_cast<std::uint64_t>(total)
                                          : 0);

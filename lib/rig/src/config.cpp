@@ -51,9 +51,18 @@ void AddExercise(session::ConfigDocument& doc, const std::string& reference) {
     if (!is_builtin) {
       std::string known;
       for (const std::string& n : builtin) known += (known.empty() ? "" : ", ") + n;
+      std::vector<std::string> shipped;
+      std::error_code ec;
+      for (const auto& entry : fs::directory_iterator(DataRoot() / "configs/exercises", ec)) {
+        if (entry.path().extension() == ".yaml") shipped.push_back(entry.path().stem().string());
+      }
+      std::sort(shipped.begin(), shipped.end());
+      std::string files;
+      for (const std::string& n : shipped) files += (files.empty() ? "" : ", ") + n;
       throw Error(ExitCode::kNoInput,
                   "exercise '" + reference +
-                      "': no such file or shipped exercise (built-in: " + known + ")");
+                      "': no such file or shipped exercise (built-in: " + known +
+                      (files.empty() ? "" : "; shipped in configs/exercises: " + files) + ")");
     }
     doc.AddNode(session::WriteConfig(BuiltinExercise(reference)), "built-in exercise " + reference,
                 "exercise");

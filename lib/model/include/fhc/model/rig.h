@@ -38,6 +38,12 @@ struct RigParams {
   /// dynamic model (an identified plant, fhc-fit's plant.yaml), while robot[r] still gives the
   /// geometry, elbow branch and sensors. Not part of any config file.
   std::array<std::optional<RobotModel>, kNumRobots> model_override;
+  /// Optional external joint torque [N·m] on robot r during control period k (zero-order
+  /// hold; past the end of the list the last entry holds): an exogenous load, such as the
+  /// one fhc-replay estimates from a hardware session for its fitted plant (the arm is then
+  /// detached). Added to the arm's J_iᵀ·F_i, part of the truth's load_torque. Not part of
+  /// any config file.
+  std::array<std::vector<Vector2>, kNumRobots> joint_torque_profile;
 };
 
 /// The default lab rig (see rig_defaults.cpp for the source of every number).
@@ -127,6 +133,7 @@ class RigPlant {
   void Rk4(double h, const RigCommand& volts) noexcept;
   void ApplyEventsUpTo(double t) noexcept;
   void UpdateTruth() noexcept;
+  void LoadExternalTorque() noexcept;
 
   RigParams params_;
   std::array<RobotModel, kNumRobots> models_;
@@ -138,6 +145,7 @@ class RigPlant {
   ArmLoad load_;
   bool drives_enabled_ = true;
   RigCommand motor_volts_{};
+  std::array<Vector2, kNumRobots> external_torque_{};  // this period's joint_torque_profile
   NormalSampler noise_;
   RigTruth truth_;
 };

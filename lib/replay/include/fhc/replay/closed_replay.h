@@ -45,9 +45,12 @@ class PlantSource {
   virtual ~PlantSource() = default;
   /// For summaries and provenance, e.g. "session sim truth" or "plant.yaml".
   virtual std::string Name() const = 0;
-  /// The rig to simulate for a run of `config` (its exercise's load events merged in).
-  /// Throws fhc::Error(kDataError) when this plant cannot stand in for the session.
-  virtual model::RigParams Rig(const SessionSetup& setup) const = 0;
+  /// The rig to simulate for a run of `setup` (its exercise's load events merged in);
+  /// `session` is the log itself, for plants that take something from it (the external
+  /// load of a hardware session). Throws fhc::Error(kDataError) when this plant cannot
+  /// stand in for the session.
+  virtual model::RigParams Rig(const SessionSetup& setup,
+                               const session::Session& session) const = 0;
 };
 
 /// The simulated truth a sim session ran on: rig::SimRigFor of its own config. Refuses
@@ -55,7 +58,7 @@ class PlantSource {
 class SessionTruthPlant final : public PlantSource {
  public:
   std::string Name() const override { return "session sim truth"; }
-  model::RigParams Rig(const SessionSetup& setup) const override;
+  model::RigParams Rig(const SessionSetup& setup, const session::Session& session) const override;
 };
 
 /// One counterfactual run: the session's config with `type` and ε substituted.
@@ -69,13 +72,13 @@ struct ClosedRun {
   std::string note;  ///< e.g. the safety trip that ended the run, else empty
 };
 
-/// Re-run the capture of `setup` with `type` and ε [m] on `plant`, recording the session
-/// into `out` (kCantCreate if it exists, unless `force`). `provenance` is stored under the
-/// config's "replay" key. `progress` (optional) receives ticks done, ticks total.
+/// Re-run the capture of `session` (its config read into `setup`) with `type` and ε [m] on `plant`,
+/// recording the session into `out` (kCantCreate if it exists, unless `force`). `provenance` is
+/// stored under the config's "replay" key. `progress` (optional) receives ticks done, ticks total.
 /// Errors: kDataError (no config, teach-in session, plant refuses), kConfig, kNoInput.
-ClosedRun ReplayClosed(const SessionSetup& setup, coord::CoordinatorType type, double epsilon,
-                       const PlantSource& plant, const std::filesystem::path& out, bool force,
-                       const YAML::Node& provenance,
+ClosedRun ReplayClosed(const session::Session& session, const SessionSetup& setup,
+                       coord::CoordinatorType type, double epsilon, const PlantSource& plant,
+                       const std::filesystem::path& out, bool force, const YAML::Node& provenance,
                        const std::function<void(long, long)>& progress = {});
 
 /// Key of the replay provenance inside a replayed session's config (ignored when such a

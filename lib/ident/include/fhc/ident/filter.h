@@ -8,10 +8,10 @@
 
 #include <vector>
 
-namespace fhc::ident::internal {
+namespace fhc::ident {
 
 /// Filter `x` sampled at `sample_rate` [Hz] with cut-off `cutoff` [Hz] (< sample_rate/2).
 std::vector<double> ZeroPhaseLowPass(const std::vector<double>& x, double cutoff,
                                      double sample_rate);
 
-}  // namespace fhc::ident::internal
+}  // namespace fhc::ident
