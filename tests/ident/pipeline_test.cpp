@@ -221,22 +221,26 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   const session::Session logged = session::ReadSession(exercise.out);
   const replay::SessionSetup setup = replay::ReadSessionSetup(logged, {});
   const replay::FittedPlant fitted(plant);
-  const replay::ClosedRun run =
-      replay::ReplayClosed(logged, setup, setup.config.control.coordinator,
-                           setup.config.control.coordinator_params.epsilon, fitted,
-                           root / "replayed", true, YAML::Node());
-  ASSERT_EQ(run.status, session::SessionStatus::kComplete) << run.note;
-  ASSERT_EQ(run.records.size(), logged.records.size());
-  const double track1 = RmsDiff(run.records, logged.records, 0);
-  const double track2 = RmsDiff(run.records, logged.records, 1);
-  const double ea = RmsDiff(run.records, logged.records, 2);
-  std::printf(
-      "closed replay on the fitted plant: RMS diff tracking r1 %.4f mm, r2 %.4f mm, "
-      "e_A %.4f mm\n",
-      1e3 * track1, 1e3 * track2, 1e3 * ea);
-  EXPECT_LT(track1, 0.3e-3);
-  EXPECT_LT(track2, 0.3e-3);
-  EXPECT_LT(ea, 0.3e-3);
+  // Replays the logged exercise on `on` and checks the 0.3 mm bar on both robots' tracking
+  // and on e_A.
+  const auto expect_reproduced = [&](const replay::FittedPlant& on, const char* label) {
+    const replay::ClosedRun run = replay::ReplayClosed(
+        logged, setup, setup.config.control.coordinator,
+        setup.config.control.coordinator_params.epsilon, on, root / "replayed", true, YAML::Node());
+    ASSERT_EQ(run.status, session::SessionStatus::kComplete) << run.note;
+    ASSERT_EQ(run.records.size(), logged.records.size());
+    const double track1 = RmsDiff(run.records, logged.records, 0);
+    const double track2 = RmsDiff(run.records, logged.records, 1);
+    const double ea = RmsDiff(run.records, logged.records, 2);
+    std::printf(
+        "closed replay on the fitted plant%s: RMS diff tracking r1 %.4f mm, r2 %.4f mm, "
+        "e_A %.4f mm\n",
+        label, 1e3 * track1, 1e3 * track2, 1e3 * ea);
+    EXPECT_LT(track1, 0.3e-3) << label;
+    EXPECT_LT(track2, 0.3e-3) << label;
+    EXPECT_LT(ea, 0.3e-3) << label;
+  };
+  expect_reproduced(fitted, "");
   // A plant fitted on another structure is refused.
   replay::SessionSetup other = setup;
   other.config.sim.rig.robot[0].drive[0].gear_ratio *= 2.0;
@@ -304,21 +308,7 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   const replay::FittedPlant estimated(plant, replay::LoadSource::kEstimated);
   EXPECT_EQ(estimated.LoadFor(logged), replay::LoadSource::kEstimated);
   EXPECT_EQ(fitted.LoadFor(logged), replay::LoadSource::kArm) << "auto on a sim session";
-  const replay::ClosedRun est =
-      replay::ReplayClosed(logged, setup, setup.config.control.coordinator,
-                           setup.config.control.coordinator_params.epsilon, estimated,
-                           root / "replayed_est", true, YAML::Node());
-  ASSERT_EQ(est.status, session::SessionStatus::kComplete) << est.note;
-  const double est1 = RmsDiff(est.records, logged.records, 0);
-  const double est2 = RmsDiff(est.records, logged.records, 1);
-  const double est_ea = RmsDiff(est.records, logged.records, 2);
-  std::printf(
-      "closed replay on the fitted plant with the estimated load: RMS diff tracking r1 %.4f mm, "
-      "r2 %.4f mm, e_A %.4f mm\n",
-      1e3 * est1, 1e3 * est2, 1e3 * est_ea);
-  EXPECT_LT(est1, 0.3e-3);
-  EXPECT_LT(est2, 0.3e-3);
-  EXPECT_LT(est_ea, 0.3e-3);
+  expect_reproduced(estimated, " with the estimated load");
   fs::remove_all(root);
 }
 
