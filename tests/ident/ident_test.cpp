@@ -308,14 +308,9 @@ TEST_P(DrawnTruthFit, SameBarsHoldWithoutStartingAtTheTruth) {
     ee_only.truth = truth;
     ee_only.method = Method::kEquationError;
     SCOPED_TRACE(FormatFitTable(ee_only));
-    // Issue bar: 5 %, met on the default rig (DefaultRigFit above) but not on every draw:
-    // the equation error is biased high by up to ≈ 6 % on Jr2 and ≈ 9 % on Coulomb friction
-    // here (the output error then removes the bias). Checked at 7 % and 10 % so a worse
-    // initial guess still fails; the shortfall is reported, not hidden.
-    ExpectRecovered(ee_only, truth, 0.07, false, {kCoulomb1, kCoulomb2});
-    for (int p : {kCoulomb1, kCoulomb2}) {
-      EXPECT_NEAR(ee_only.estimate[p], truth[p], 0.10 * truth[p]) << ParamTable()[p].name;
-    }
+    // Issue bar: 5 %. Measured with the 20 Hz regressor filter: ≤ 3.9 % on every parameter
+    // of both draws (the former 10 Hz filter left up to 9 % on τc2 and 6 % on Jr2).
+    ExpectRecovered(ee_only, truth, 0.05, false);
   }
 }
 

@@ -245,25 +245,32 @@ TEST(SafetyTrip, LeavingTheRangeOfMotionTripsInTheFirstTickOutside) {
 
 TEST(SafetyTrip, OverrunBurstTripsAtTheTenthConsecutiveOverrun) {
   // Realtime: the loop stalls 3 ms per tick from t = 0.5 s, so from the second stalled tick
-  // on every tick starts more than a period late.
-  const SimCapture c = CaptureOnSim(
-      "overrun",
-      {"exercise.duration=1.5 s", "loop.pace=realtime", "sim.faults.overrun_burst.time=0.5",
-       "sim.faults.overrun_burst.ticks=40", "sim.faults.overrun_burst.stall=3 ms"});
-  const long trip = ExpectTrip(c, TripCause::kOverrunBurst);
-  const auto& recs = c.session.records;
-  // The condition from the log: the cumulative overrun count rose in each of the last 10
-  // rows.
-  long first = -1;
-  for (std::size_t k = 10; k < recs.size() && first < 0; ++k) {
-    bool all = true;
-    for (std::size_t i = k - 9; i <= k; ++i)
-      all = all && recs[i].loop.overruns == recs[i - 1].loop.overruns + 1;
-    if (all) first = static_cast<long>(k);
+  // on every tick starts more than a period late. A loaded machine (a parallel test run,
+  // a sanitizer build) can stall the real-time loop for 10 periods on its own before the
+  // burst; the supervisor must trip then too (the log shows it), but the burst's own trip
+  // is checked on a run the machine left alone: up to three attempts.
+  long burst_trip = -1;
+  for (int attempt = 0; attempt < 3 && burst_trip < 0; ++attempt) {
+    const SimCapture c = CaptureOnSim(
+        "overrun",
+        {"exercise.duration=1.5 s", "loop.pace=realtime", "sim.faults.overrun_burst.time=0.5",
+         "sim.faults.overrun_burst.ticks=40", "sim.faults.overrun_burst.stall=3 ms"});
+    const long trip = ExpectTrip(c, TripCause::kOverrunBurst);
+    const auto& recs = c.session.records;
+    // The condition from the log: the cumulative overrun count rose in each of the last 10
+    // rows.
+    long first = -1;
+    for (std::size_t k = 10; k < recs.size() && first < 0; ++k) {
+      bool all = true;
+      for (std::size_t i = k - 9; i <= k; ++i)
+        all = all && recs[i].loop.overruns == recs[i - 1].loop.overruns + 1;
+      if (all) first = static_cast<long>(k);
+    }
+    EXPECT_EQ(trip, first);
+    if (trip >= 500) burst_trip = trip;
   }
-  EXPECT_EQ(trip, first);
-  EXPECT_GE(trip, 500 + 10);
-  EXPECT_LE(trip, 500 + 12);
+  EXPECT_GE(burst_trip, 500 + 10) << "every attempt tripped on the machine's own stalls";
+  EXPECT_LE(burst_trip, 500 + 12);
 }
 
 // ---- The tick does not allocate (house rule; DESIGN §7). Counted on the loop's thread

@@ -31,8 +31,13 @@ namespace fhc::ident {
 using ParamMask = std::array<bool, kNumParams>;
 
 struct EquationErrorOptions {
-  double cutoff = 10.0;  ///< [Hz] zero-phase filter cut-off (excitation ≤ 2 Hz, pole ≈ 6 Hz)
-  int iterations = 4;    ///< regime passes (1 = no gear-loss term)
+  /// [Hz] zero-phase filter cut-off. The excitation is ≤ 2 Hz but the motion it drives is
+  /// not: the mechanical poles (≈ 6 Hz on the default rig, faster on lighter robots) and the
+  /// drive regimes switching at every reversal put content up to ~20 Hz into q̈ and q̇, and a
+  /// 10 Hz filter biased the ±40 % draws by up to 9 % (τc). Above ~25 Hz the differentiated
+  /// 14-bit quantisation noise takes over (errors in variables bias τc low: −7 % at 30 Hz).
+  double cutoff = 20.0;
+  int iterations = 4;  ///< regime passes (1 = no gear-loss term)
   /// Refuse data whose column-scaled regressor has a larger 2-norm condition number: a
   /// robot that never moved (or moved one joint only) gives a rank-deficient regressor.
   double max_condition = 1e4;
