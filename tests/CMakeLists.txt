@@ -1,4 +1,9 @@
 include(GoogleTest)
+# The counting global operator new of the no-allocation tests (support/alloc_counter.h): an
+# object library, so its replaced new/delete always reach the test binary.
+add_library(fhc_test_alloc OBJECT support/alloc_counter.cpp)
+target_include_directories(fhc_test_alloc PUBLIC support)
+target_link_libraries(fhc_test_alloc PRIVATE fhc_build_flags)
 add_subdirectory(core)
 add_subdirectory(cli)
 add_subdirectory(daq)

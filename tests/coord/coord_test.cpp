@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "../fuzzy/allocation_counter.h"
+#include "alloc_counter.h"
 #include "fhc/coord/coordinator.h"
 #include "fhc/coord/crisp_coordinator.h"
 #include "fhc/coord/hysteresis_switch.h"

@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "../fuzzy/allocation_counter.h"
+#include "alloc_counter.h"
 #include "fhc/coord/crisp_coordinator.h"
 #include "fhc/core/units.h"
 #include "fhc/fuzzy/export.h"

@@ -11,7 +11,7 @@
 #include <limits>
 #include <string>
 
-#include "counting_new.h"
+#include "alloc_counter.h"
 #include "fhc/core/status.h"
 
 namespace fhc::daq {

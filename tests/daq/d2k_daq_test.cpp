@@ -9,7 +9,7 @@
 #include <limits>
 #include <memory>
 
-#include "counting_new.h"
+#include "alloc_counter.h"
 #include "fake_d2k.h"
 #include "fhc/core/status.h"
 

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "allocation_counter.h"
+#include "alloc_counter.h"
 #include "fhc/core/status.h"
 #include "fhc/fuzzy/spec.h"
 #include "random_engine.h"

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <string>
 
-#include "allocation_counter.h"
+#include "alloc_counter.h"
 #include "fhc/core/status.h"
 
 namespace fhc::model {

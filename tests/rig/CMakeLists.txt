@@ -3,9 +3,9 @@ fhc_add_test(fhc_rig_tests
   DEPS fhc::rig)
 # Separate binary: it replaces the global operator new to count allocations.
 fhc_add_test(fhc_rig_realtime_tests
-  SOURCES loop_realtime_test.cpp ../session/alloc_counter.cpp
-  DEPS fhc::rig)
+  SOURCES loop_realtime_test.cpp
+  DEPS fhc::rig fhc_test_alloc)
 # Capture: configs, the supervisor, the paced loop with fault injection, teach-in.
 fhc_add_test(fhc_capture_tests
-  SOURCES config_test.cpp supervisor_test.cpp capture_test.cpp ../session/alloc_counter.cpp
-  DEPS fhc::rig)
+  SOURCES config_test.cpp supervisor_test.cpp capture_test.cpp
+  DEPS fhc::rig fhc_test_alloc)

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "../session/alloc_counter.h"
+#include "alloc_counter.h"
 #include "fhc/rig/sim_run.h"
 #include "fhc/session/session.h"
 

@@ -1,10 +1,10 @@
 // The control tick is real-time code: noexcept and allocation-free (STYLE rule 5). A
-// counting global operator new (tests/session/alloc_counter.cpp) proves the latter.
+// counting global operator new (tests/support/alloc_counter.cpp) proves the latter.
 #include <gtest/gtest.h>
 
 #include <new>
 
-#include "../session/alloc_counter.h"
+#include "alloc_counter.h"
 #include "fhc/model/rig.h"
 #include "fhc/rig/sim_run.h"
 

@@ -10,7 +10,7 @@
 #include <functional>
 #include <limits>
 
-#include "../session/alloc_counter.h"
+#include "alloc_counter.h"
 #include "fhc/rig/sim_daq.h"
 #include "fhc/rig/sim_run.h"
 

@@ -1,29 +1,26 @@
-#include "allocation_counter.h"
+#include "alloc_counter.h"
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
 namespace {
-std::atomic<std::size_t> g_allocations{0};
+std::atomic<std::size_t> g_total{0};
+thread_local bool g_counting = false;
+thread_local std::size_t g_count = 0;
+}  // namespace
 
-void* CountedAllocate(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
+void* operator new(std::size_t size) {
+  g_total.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting) ++g_count;
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
-}  // namespace
-
-void* operator new(std::size_t size) { return CountedAllocate(size); }
-void* operator new[](std::size_t size) { return CountedAllocate(size); }
+void* operator new[](std::size_t size) { return ::operator new(size); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-
-namespace fhc::model::testing {
-std::size_t AllocationCount() noexcept { return g_allocations.load(std::memory_order_relaxed); }
-}  // namespace fhc::model::testing
 
 // The nothrow forms too (std::stable_sort's temporary buffer uses them): otherwise the
 // sanitizer runtime's own nothrow new would be paired with the replaced delete above.
@@ -43,3 +40,18 @@ void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
 }
 void operator delete(void* p, const std::nothrow_t&) noexcept { ::operator delete(p); }
 void operator delete[](void* p, const std::nothrow_t&) noexcept { ::operator delete[](p); }
+
+namespace fhc::testing {
+std::size_t AllocationCount() noexcept { return g_total.load(std::memory_order_relaxed); }
+}  // namespace fhc::testing
+
+namespace fhc::testing_alloc {
+void StartCounting() {
+  g_count = 0;
+  g_counting = true;
+}
+std::size_t StopCounting() {
+  g_counting = false;
+  return g_count;
+}
+}  // namespace fhc::testing_alloc
