@@ -126,11 +126,10 @@ TEST(Excitation, RefusesInconsistentOptionsAndPosturesAtAStop) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Parameter map: ToRobotModel(ParamsOf(m)) must be the same dynamics as m (with L = 0).
+// Parameter map: ToRobotModel(ParamsOf(m)) must be the same dynamics as m, currents included.
 
 TEST(Parameters, MapRoundTripReproducesTheRigModelsStateEquation) {
-  model::RobotModel truth = model::MakeRobotModel(model::DefaultRigParams().robot[0]);
-  for (auto& d : truth.drive) d.inductance = 0.0;
+  const model::RobotModel truth = model::MakeRobotModel(model::DefaultRigParams().robot[0]);
   const RobotStructure s = StructureOf(model::DefaultRigParams().robot[0]);
   const model::RobotModel back = ToRobotModel(ParamsOf(truth), s);
   model::NormalSampler noise(7);
@@ -138,12 +137,14 @@ TEST(Parameters, MapRoundTripReproducesTheRigModelsStateEquation) {
     model::RobotState x;
     x.q = model::Vector2(noise.Next(), 1.5 * noise.Next());
     x.qd = model::Vector2(noise.Next(), 2.0 * noise.Next());
+    x.current = model::Vector2(3.0 * noise.Next(), 3.0 * noise.Next());
     const model::Vector2 volts(8.0 * noise.Next(), 8.0 * noise.Next());
     const model::Vector2 zero = model::Vector2::Zero();
     const auto a = model::RobotStateDerivative(truth, x, volts, zero);
     const auto b = model::RobotStateDerivative(back, x, volts, zero);
     // Kt and G come back through a square root: agreement to rounding (1e-12 relative).
     EXPECT_NEAR((a.qd - b.qd).norm(), 0.0, 1e-10 * (1.0 + a.qd.norm()));
+    EXPECT_NEAR((a.current - b.current).norm(), 0.0, 1e-10 * (1.0 + a.current.norm()));
   }
 }
 

@@ -181,15 +181,16 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   ASSERT_EQ(file.robots.size(), 2u);
   for (const RobotFit& f : file.robots) {
     const ParamVector truth = ParamsOf(model::MakeRobotModel(session_rig.rig.robot[f.robot]));
-    // Issue 7 item 1's 2 % bar, on the shipped 20 s excitation captured through the real
-    // controllers (on 10 s robot 1's p2, p3, Jr2, k2 miss it by 2.6-3.2 %), for all but the Coulomb
-    // levels: on capture sessions tc1/tc2 come out 4-13 % high (on the recorder's PD excitation
-    // they meet 2 %), a bias not yet explained; 15 % catches a broken fit without hiding that the
-    // bar is not met there.
+    // Issue 7 item 1's bars, on the shipped 20 s excitation captured through the real
+    // controllers (on 10 s robot 1's p2, p3, Jr2, k2 miss 2 % by 2.6-3.2 %): every parameter
+    // within 2 % and 4σ. (With the motor currents taken as algebraic the Coulomb levels came
+    // out 4-13 % high: the controllers step the command every tick and each step's current
+    // lags by L/R; the fit now integrates the current.)
     for (int p = 0; p < kNumParams; ++p) {
       if (f.fixed[p]) continue;
-      const bool coulomb = p == kCoulomb1 || p == kCoulomb2;
-      EXPECT_NEAR(f.estimate[p], truth[p], (coulomb ? 0.15 : 0.02) * std::abs(truth[p]))
+      EXPECT_NEAR(f.estimate[p], truth[p], 0.02 * std::abs(truth[p]))
+          << "robot " << f.robot + 1 << " " << ParamTable()[p].name;
+      EXPECT_NEAR(f.estimate[p], truth[p], 4.0 * f.sigma[p])
           << "robot " << f.robot + 1 << " " << ParamTable()[p].name;
     }
   }

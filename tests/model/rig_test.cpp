@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "alloc_counter.h"
 #include "fhc/core/status.h"
@@ -312,10 +314,10 @@ TEST(RigPlant, ExternalTorqueProfileDoesExactlyItsWork) {
 
 TEST(RigPlant, ValidationNamesTheParameter) {
   RigParams p = DefaultRigParams();
-  p.robot[1].drive[0].inductance = 1e-5;  // R/L = 2.2e5 1/s: RK4 at h = 0.25 ms diverges
+  p.robot[1].drive[0].inductance = -1e-5;
   try {
     RigPlant plant(p);
-    FAIL() << "stiff inductance accepted";
+    FAIL() << "negative inductance accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kConfig);
     EXPECT_NE(std::string(e.what()).find("robot2.joint1.inductance"), std::string::npos);
@@ -326,12 +328,63 @@ TEST(RigPlant, ValidationNamesTheParameter) {
   p = DefaultRigParams();
   p.robot[0].geometry.base.x = 3.0;  // robot 1 cannot reach its cuff
   EXPECT_THROW(RigPlant{p}, Error);
-  // With L = 0 (algebraic current) the same substep is fine.
   p = DefaultRigParams();
-  p.robot[1].drive[0].inductance = 0.0;
-  RigPlant algebraic(p);
-  algebraic.Step({Vector2::Zero(), Vector2(2.0, 0.0)});
-  EXPECT_NE(algebraic.truth().current[1](0), 0.0);
+  p.model_override[0] = MakeRobotModel(p.robot[0]);
+  p.model_override[0]->drive[1].inductance = std::nan("");
+  EXPECT_THROW(RigPlant{p}, Error);
+}
+
+// Robot 1 of a detached rig driven by a voltage pattern that steps every period (what a
+// controller does), for `periods` periods at `substeps` per period.
+std::vector<RigTruth> DriveSteps(RigParams p, int substeps, int periods) {
+  p.arm_attached = false;
+  p.substeps = substeps;
+  RigPlant plant(p);
+  std::vector<RigTruth> out;
+  for (int k = 0; k < periods; ++k) {
+    const double u = 1.5 * std::sin(0.05 * k) + ((k % 3 == 0) ? 0.8 : -0.4);
+    plant.Step({Vector2(u, -0.7 * u), Vector2::Zero()});
+    out.push_back(plant.truth());
+  }
+  return out;
+}
+
+TEST(RigPlant, CurrentTransientsAreIntegratedAccuratelyAtTheDefaultSubsteps) {
+  // Against 64 substeps (h·R/L = 0.14, where any RK4 is accurate), the default 4 substeps
+  // (h·R/L = 2.27) must give the same currents and angles. Classic RK4 settled each voltage
+  // step 3x too slowly there (decay 0.46 instead of 0.10 per substep): its currents were off
+  // by 5 % of their range and the angles by 8.3e-4 rad after 0.4 s. ETDRK4 measured 3.8e-5
+  // rad (what is left is Simpson's quadrature of each step's transient in the torque).
+  const RigParams p = DefaultRigParams();
+  const std::vector<RigTruth> coarse = DriveSteps(p, 4, 400);
+  const std::vector<RigTruth> fine = DriveSteps(p, 64, 400);
+  double worst_i = 0.0, worst_q = 0.0, scale_i = 0.0;
+  for (std::size_t k = 0; k < coarse.size(); ++k) {
+    worst_i = std::max(worst_i, (coarse[k].current[0] - fine[k].current[0]).cwiseAbs().maxCoeff());
+    worst_q = std::max(worst_q, (coarse[k].q[0] - fine[k].q[0]).cwiseAbs().maxCoeff());
+    scale_i = std::max(scale_i, fine[k].current[0].cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst_i, 1e-3 * scale_i) << "current scale " << scale_i << " A";
+  EXPECT_LT(worst_q, 1e-4) << "rad";
+}
+
+TEST(RigPlant, StiffInductanceApproachesTheAlgebraicCurrent) {
+  // L = 1e-6 H (R/L = 2.2e6 1/s, h·R/L = 545, far past classic RK4's limit of 2.785):
+  // stable, and the angles match L = 0 closely. (The stage quadrature sees each voltage
+  // step's transient as a lag of up to h/6 = 42 µs instead of L/R = 0.46 µs; measured
+  // 2.4e-5 rad at worst over the run, a tenth of an LSB.)
+  RigParams stiff = DefaultRigParams(), algebraic = DefaultRigParams();
+  for (auto& d : stiff.robot[0].drive) d.inductance = 1e-6;
+  for (auto& d : algebraic.robot[0].drive) d.inductance = 0.0;
+  const std::vector<RigTruth> a = DriveSteps(stiff, 4, 400);
+  const std::vector<RigTruth> b = DriveSteps(algebraic, 4, 400);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    ASSERT_TRUE(a[k].q[0].allFinite()) << "period " << k;
+    worst = std::max(worst, (a[k].q[0] - b[k].q[0]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-4) << "rad";
+  EXPECT_GT(b.back().q[0].cwiseAbs().maxCoeff(), 0.0);
 }
 
 }  // namespace

@@ -381,13 +381,20 @@ INSTANTIATE_TEST_SUITE_P(
                 {"exercise.duration=-3"},
                 ExitCode::kConfig,
                 "exercise.duration"},
-        BadCase{"unstable_substeps",
+        BadCase{"zero_substeps",
                 "",
                 "",
                 kOkExercise,
-                {"sim.substeps=1", "loop.rate_hz=100"},
+                {"sim.substeps=0"},
                 ExitCode::kConfig,
-                "RK4"}),
+                "sim.substeps: 0 is out of range [1, 1000]"},
+        BadCase{"negative_inductance",
+                "",
+                "",
+                kOkExercise,
+                {"sim.robot2.joint1.drive.inductance=-1e-4"},
+                ExitCode::kConfig,
+                "sim.robot2.joint1.drive.inductance: -1e-4 is out of range [0, 1] H"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 
 }  // namespace

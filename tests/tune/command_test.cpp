@@ -68,8 +68,9 @@ TEST(TuneCommand, UnknownExerciseIsMissingInput) {
   EXPECT_EQ(o.code, ExitCode::kNoInput) << o.message;
 }
 
-// plant.yaml holding the sim truth's own dynamics, or with robot 2's gear ratios changed.
-fs::path WritePlant(const fs::path& dir, bool other_rig) {
+// plant.yaml holding the sim truth's own dynamics (times `inertia` on every inertia
+// parameter), or with robot 2's gear ratios changed.
+fs::path WritePlant(const fs::path& dir, bool other_rig, double inertia = 1.0) {
   const model::RigParams rig = model::DefaultRigParams();
   ident::PlantFile plant;
   plant.method = "oe";
@@ -78,10 +79,13 @@ fs::path WritePlant(const fs::path& dir, bool other_rig) {
     fit.robot = r;
     fit.estimate = ident::ParamsOf(model::MakeRobotModel(rig.robot[static_cast<std::size_t>(r)]));
     fit.structure = ident::StructureOf(rig.robot[static_cast<std::size_t>(r)]);
+    for (const int p : {ident::kP1, ident::kP2, ident::kP3, ident::kJr2})
+      fit.estimate[static_cast<std::size_t>(p)] *= inertia;
     if (other_rig && r == 1) fit.structure.gear_ratio = {100.0, 50.0};
     plant.robots.push_back(fit);
   }
-  const fs::path file = dir / (other_rig ? "other_plant.yaml" : "plant.yaml");
+  const fs::path file =
+      dir / (other_rig ? "other_plant.yaml" : "plant_" + std::to_string(inertia) + ".yaml");
   ident::WritePlantFile(file, plant);
   return file;
 }
@@ -100,10 +104,11 @@ TEST(TuneCommand, PlantFromAnotherRigIsADataError) {
 }
 
 TEST(TuneCommand, PlantFileRolloutsRunOnTheIdentifiedModel) {
-  // A plant.yaml with the simulated robots' own base parameters. The identification model
-  // keeps only what fhc-fit estimates (DESIGN §4: e.g. no winding inductance), so its rollouts
-  // are close to the sim truth's but not equal: J within 5 % shows the file's dynamics stand
-  // in for the robots, a difference shows they are really used.
+  // A plant.yaml with the simulated robots' own parameters stands in for them (J within
+  // 5 %: the identified model is the rig's up to the square roots that map k, e back to Kt,
+  // G, and the switch makes J rough at the percent level); one with four times their inertia
+  // must change J far beyond that roughness, which shows the file is really used. (Four
+  // or ten times their Coulomb friction changes J by only 3 %: the controllers take it.)
   const fs::path dir = TempDir("plant_same");
   fs::create_directories(dir);
   const std::vector<std::string> common = {"--exercise", "elbow_flexion",
@@ -122,9 +127,11 @@ TEST(TuneCommand, PlantFileRolloutsRunOnTheIdentifiedModel) {
   const double j_sim = run({"--out", (dir / "sim").string()});
   const double j_file =
       run({"--plant", WritePlant(dir, false).string(), "--out", (dir / "file").string()});
+  const double j_sticky =
+      run({"--plant", WritePlant(dir, false, 4.0).string(), "--out", (dir / "sticky").string()});
   ASSERT_GT(j_sim, 0);
-  EXPECT_NE(j_file, j_sim);
   EXPECT_NEAR(j_file, j_sim, 0.05 * j_sim);
+  EXPECT_GT(std::abs(j_sticky - j_sim), 0.2 * j_sim) << j_sticky << " vs " << j_sim;
 }
 
 TEST(TuneCommand, ExerciseLeavingTheWorkspaceIsADataError) {

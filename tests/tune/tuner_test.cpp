@@ -15,8 +15,11 @@
 namespace fhc::tune {
 namespace {
 
-// 3 s windows around the 10 s load change (scored 9.5–12 s): the part of each exercise
-// where the coordinator works. Four iterations keep the test near 10 s of CPU.
+// The whole exercise, four iterations (≈ 3 s of CPU). A short window around the 10 s load
+// change (9.5–12 s) was used before: there the objective is 80 % tracking error the shape
+// hardly moves and ±1 % roughness from the switch, and after the rig's current integration
+// changed (ETDRK4) its first four LM steps were all rejected; the whole run keeps the
+// coordinator's effect well above that roughness.
 struct Tuned {
   TuneSettings settings;
   TuneResult result;
@@ -26,7 +29,7 @@ struct Tuned {
 const Tuned& TunedOnElbowFlexion() {
   static const Tuned t = [] {
     Tuned out;
-    out.settings.window = {9.5, 12.0};
+    out.settings.window = {0.0, 0.0};
     out.settings.solver.max_iterations = 4;
     const model::RigParams rig = model::DefaultRigParams();
     const rig::ControlSetup setup = rig::DefaultControlSetup(rig);

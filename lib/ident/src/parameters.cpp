@@ -41,6 +41,7 @@ RobotStructure StructureOf(const model::RobotParams& robot) {
     const model::Drive& d = robot.drive[j];
     s.gear_ratio[j] = d.gear_ratio;
     s.resistance[j] = d.resistance;
+    s.inductance[j] = d.inductance;
     s.voltage_limit[j] = d.voltage_limit;
     s.current_smoothing[j] = d.current_smoothing;
     s.speed_smoothing[j] = d.speed_smoothing;

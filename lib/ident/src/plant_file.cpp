@@ -11,7 +11,8 @@
 namespace fhc::ident {
 namespace {
 
-constexpr int kVersion = 1;
+// Version 2 added structure.inductance: the fit integrates the motor currents.
+constexpr int kVersion = 2;
 
 YAML::Node Pair(const std::array<double, 2>& a) {
   YAML::Node n(YAML::NodeType::Sequence);
@@ -25,6 +26,7 @@ YAML::Node StructureNode(const RobotStructure& s) {
   YAML::Node n;
   n["gear_ratio"] = Pair(s.gear_ratio);
   n["resistance"] = Pair(s.resistance);
+  n["inductance"] = Pair(s.inductance);
   n["voltage_limit"] = Pair(s.voltage_limit);
   n["current_smoothing"] = Pair(s.current_smoothing);
   n["speed_smoothing"] = Pair(s.speed_smoothing);
@@ -139,8 +141,14 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     Bad(path, "(file)", std::string("malformed YAML: ") + e.what());
   }
-  if (Number(Require(root, "fhc_plant", path, ""), path, "fhc_plant") != kVersion) {
-    Bad(path, "fhc_plant", "unsupported version (this fhc reads version 1)");
+  const double version = Number(Require(root, "fhc_plant", path, ""), path, "fhc_plant");
+  if (version == 1) {
+    Bad(path, "fhc_plant",
+        "version 1 was fitted with algebraic motor currents, which biases Coulomb friction; "
+        "run fhc-fit again on its session");
+  }
+  if (version != kVersion) {
+    Bad(path, "fhc_plant", "unsupported version (this fhc reads version 2)");
   }
   PlantFile plant;
   plant.source_session = Require(root, "source_session", path, "").as<std::string>();
@@ -173,6 +181,10 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
     const std::string sk = where + "structure.";
     f.structure.gear_ratio = ReadPair(Require(s, "gear_ratio", path, sk), path, sk + "gear_ratio");
     f.structure.resistance = ReadPair(Require(s, "resistance", path, sk), path, sk + "resistance");
+    f.structure.inductance = ReadPair(Require(s, "inductance", path, sk), path, sk + "inductance");
+    for (int j = 0; j < 2; ++j) {
+      if (f.structure.inductance[j] < 0.0) Bad(path, sk + "inductance", "must be >= 0 H");
+    }
     f.structure.voltage_limit =
         ReadPair(Require(s, "voltage_limit", path, sk), path, sk + "voltage_limit");
     f.structure.current_smoothing =
@@ -210,10 +222,12 @@ model::RobotModel LoadPlantModel(const std::filesystem::path& path, const model:
     const std::pair<const char*, std::pair<std::array<double, 2>, std::array<double, 2>>> checks[] =
         {{"gear_ratio", {f.structure.gear_ratio, want.gear_ratio}},
          {"resistance", {f.structure.resistance, want.resistance}},
+         {"inductance", {f.structure.inductance, want.inductance}},
          {"voltage_limit", {f.structure.voltage_limit, want.voltage_limit}}};
     for (const auto& [name, pair] : checks) {
       for (int j = 0; j < 2; ++j) {
-        if (std::abs(pair.first[j] - pair.second[j]) > 1e-9 * std::abs(pair.second[j])) {
+        if (std::abs(pair.first[j] - pair.second[j]) > 1e-9 * std::abs(pair.second[j]) ||
+            (pair.second[j] == 0.0 && pair.first[j] != 0.0)) {
           std::ostringstream msg;
           msg << path.string() << ": robot" << robot + 1 << " joint" << j + 1 << " " << name
               << " is " << pair.first[j] << " in the plant file but " << pair.second[j]

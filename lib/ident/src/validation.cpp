@@ -50,6 +50,8 @@ JointState<double> StartState(const RobotSeries& data, std::size_t begin, ParamV
   JointState<double> x;
   x.q = model::Vector2(x0[0], x0[1]);
   x.qd = model::Vector2(x0[2], x0[3]);
+  x.current = HeldCurrent(ToRobotModel(theta, structure), data.u[begin > 0 ? begin - 1 : begin],
+                          x.qd);
   return x;
 }
 
@@ -65,13 +67,14 @@ std::vector<model::Vector2> FreeRun(const RobotSeries& data, const ParamVector& 
                                           std::to_string(window) + " s free-run window");
   }
   const model::RobotModel m = ToRobotModel(theta, structure);
+  const JointIntegrator integrator(structure, data.period, substeps);
   std::vector<model::Vector2> q;
   q.reserve(data.size() / len * len);
   for (std::size_t begin = 0; begin + len <= data.size(); begin += len) {
     JointState<double> x = StartState(data, begin, theta, structure, substeps, noise_sigma);
     for (std::size_t i = 0; i < len; ++i) {
       q.push_back(x.q);
-      StepJoints(m, data.u[begin + i], data.period, substeps, x);
+      StepJoints(m, data.u[begin + i], integrator, x);
     }
   }
   return q;

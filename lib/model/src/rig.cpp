@@ -32,7 +32,6 @@ void ValidateRig(const RigParams& p) {
   Require(p.control_period > 0.0 && std::isfinite(p.control_period), "control_period",
           p.control_period, "> 0 s");
   Require(p.substeps >= 1 && p.substeps <= 1000, "substeps", p.substeps, "in 1..1000");
-  const double h = p.control_period / p.substeps;
   for (int r = 0; r < kNumRobots; ++r) {
     const RobotParams& robot = p.robot[r];
     const ScaraGeometry& g = robot.geometry;
@@ -61,15 +60,6 @@ void ValidateRig(const RigParams& p) {
               "> 0 A");
       Require(d.speed_smoothing > 0.0, RobotKey(r, jn + "speed_smoothing"), d.speed_smoothing,
               "> 0 rad/s");
-      if (d.inductance > 0.0 && h * d.resistance / d.inductance > 2.5) {
-        throw Error(
-            ExitCode::kConfig,
-            RobotKey(r, jn + "inductance") + " = " + std::to_string(d.inductance) +
-                " H gives an electrical pole R/L = " + std::to_string(d.resistance / d.inductance) +
-                " 1/s that RK4 with substep " + std::to_string(h) +
-                " s cannot follow (h*R/L must be <= 2.5): raise substeps or set "
-                "inductance to 0 (algebraic current)");
-      }
       const JointFriction& f = robot.friction[j];
       Require(f.viscous >= 0.0, RobotKey(r, jn + "viscous"), f.viscous, ">= 0 N*m*s/rad");
       Require(f.coulomb >= 0.0, RobotKey(r, jn + "coulomb"), f.coulomb, ">= 0 N*m");
@@ -102,9 +92,8 @@ void ValidateRig(const RigParams& p) {
               RobotKey(r, jn + "torque_constant"), d.torque_constant, "> 0 N*m/A");
       Require(d.resistance > 0.0 && std::isfinite(d.resistance), RobotKey(r, jn + "resistance"),
               d.resistance, "> 0 ohm");
-      // The same RK4 stability bound on the electrical pole as for the physical drives.
-      Require(d.inductance == 0.0 || (d.inductance > 0.0 && h * d.resistance <= 2.5 * d.inductance),
-              RobotKey(r, jn + "inductance"), d.inductance, "0 H or > 0 H with h*R/L <= 2.5");
+      Require(d.inductance >= 0.0 && std::isfinite(d.inductance), RobotKey(r, jn + "inductance"),
+              d.inductance, ">= 0 H");
       Require(d.gear_ratio >= 1.0 && std::isfinite(d.gear_ratio), RobotKey(r, jn + "gear_ratio"),
               d.gear_ratio, ">= 1");
       Require(d.efficiency > 0.0 && d.efficiency <= 1.0, RobotKey(r, jn + "efficiency"),
@@ -174,6 +163,7 @@ void RigPlant::Reset(const Vector2& arm_angles) {
   }
   noise_.Seed(params_.seed);
   drives_enabled_ = true;
+  substep_ = MakeCoefficients(params_.control_period / params_.substeps);
   tick_ = 0;
   SetState(state);
 }
@@ -228,6 +218,7 @@ RigState RigPlant::State() const noexcept {
 
 void RigPlant::SetDrivesEnabled(bool enabled) noexcept {
   drives_enabled_ = enabled;
+  substep_ = MakeCoefficients(params_.control_period / params_.substeps);
   if (!enabled) {
     for (int r = 0; r < kNumRobots; ++r) x_.segment<2>(RobotOffset(r) + 4).setZero();
   }
@@ -282,8 +273,10 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
     s.qd = x.segment<2>(o + 2);
     s.current = x.segment<2>(o + 4);
     Vector2 current;
+    // The currents' linear terms −(R/L)·i are applied by the exponential integrator.
     const RobotState ds = RobotStateDerivative(models_[r], trig[r].c2, trig[r].s2, s, volts[r],
-                                               load_torque[r], drives_enabled_, &current);
+                                               load_torque[r], drives_enabled_, &current,
+                                               CurrentRate::kForcing);
     dx.segment<2>(o) = ds.q;
     dx.segment<2>(o + 2) = ds.qd;
     dx.segment<2>(o + 4) = ds.current;
@@ -308,13 +301,31 @@ void RigPlant::Derivative(const StateVector& x, const RigCommand& volts,
   Evaluate(x, volts, dx, nullptr);
 }
 
+RigPlant::Coefficients RigPlant::MakeCoefficients(double h) const noexcept {
+  std::array<int, 4> index{};
+  std::array<double, 4> rate{};
+  for (int r = 0; r < kNumRobots; ++r) {
+    for (int j = 0; j < 2; ++j) {
+      const int s = 2 * r + j;
+      const Drive& d = models_[r].drive[j];
+      index[s] = RobotOffset(r) + 4 + j;
+      // An integrated current has the pole R/L; an algebraic (L = 0) or open-circuit one is
+      // held at zero by its derivative and needs none.
+      rate[s] = drives_enabled_ && d.inductance > 0.0 ? d.resistance / d.inductance : 0.0;
+    }
+  }
+  return Coefficients(h, index, rate);
+}
+
 void RigPlant::Rk4(double h, const RigCommand& volts) noexcept {
-  StateVector k1, k2, k3, k4;
-  Derivative(x_, volts, k1);
-  Derivative(x_ + (0.5 * h) * k1, volts, k2);
-  Derivative(x_ + (0.5 * h) * k2, volts, k3);
-  Derivative(x_ + h * k3, volts, k4);
-  x_ += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  // The nominal substep (up to the rounding of the running time) uses the propagators made
+  // once; a substep cut short by a load event computes its own.
+  auto f = [&](const StateVector& x, StateVector& dx) { Derivative(x, volts, dx); };
+  if (std::abs(h - substep_.h) <= 1e-9 * substep_.h) {
+    EtdRk4Step(f, substep_, h, x_);
+  } else {
+    EtdRk4Step(f, MakeCoefficients(h), h, x_);
+  }
 }
 
 void RigPlant::Step(const RigCommand& command) noexcept {

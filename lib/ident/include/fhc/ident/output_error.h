@@ -36,7 +36,7 @@ struct SegmentError {
         begin_(begin),
         length_(length),
         structure_(structure),
-        substeps_(substeps),
+        integrator_(*structure, data->period, substeps),
         inv_sigma_(1.0 / noise_sigma) {}
 
   template <typename T>
@@ -45,13 +45,15 @@ struct SegmentError {
     JointState<T> x;
     x.q = model::Vec2<T>(x0[0], x0[1]);
     x.qd = model::Vec2<T>(x0[2], x0[3]);
+    const model::Vector2& held = data_->u[begin_ > 0 ? begin_ - 1 : begin_];
+    x.current = HeldCurrent(m, model::Vec2<T>(T(held(0)), T(held(1))), x.qd);
     for (std::size_t i = 0; i < length_; ++i) {
       const model::Vector2& measured = data_->q[begin_ + i];
       residuals[2 * i] = (x.q(0) - T(measured(0))) * T(inv_sigma_);
       residuals[2 * i + 1] = (x.q(1) - T(measured(1))) * T(inv_sigma_);
       if (i + 1 < length_) {
         const model::Vector2& u = data_->u[begin_ + i];
-        StepJoints(m, model::Vec2<T>(T(u(0)), T(u(1))), data_->period, substeps_, x);
+        StepJoints(m, model::Vec2<T>(T(u(0)), T(u(1))), integrator_, x);
       }
     }
     return true;
@@ -70,7 +72,7 @@ struct SegmentError {
   std::size_t begin_;
   std::size_t length_;
   const RobotStructure* structure_;
-  int substeps_;
+  JointIntegrator integrator_;
   double inv_sigma_;
 };
 
@@ -84,7 +86,9 @@ struct IterationReport {
 
 struct OutputErrorOptions {
   double segment_seconds = 0.3;  ///< [s] shooting segment (≈ 10 mechanical time constants)
-  int substeps = 2;              ///< RK4 steps per control period (stiff Coulomb sign near 0)
+  /// ETDRK4 steps per control period: 4, as the simulated rig, resolves both the stiff
+  /// Coulomb sign near zero speed and each command's current transient (L/R = 0.11 ms).
+  int substeps = 4;
   int threads = 2;
   int max_iterations = 50;
   /// Huber loss scale in units of σ_q; 0 = plain least squares.

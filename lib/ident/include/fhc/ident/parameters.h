@@ -1,15 +1,18 @@
 // The identifiable parameter set of one robot (issue 7, DESIGN §4) and its map onto the
 // rig model that simulation uses (model::RobotModelT).
 //
-// With the inductance dropped (L/R = 0.11 ms against a 1 ms control period) each joint j
-// obeys, with DAQ command u_j [V] and joint speed q̇_j [rad/s]:
+// In steady current (or with L = 0) each joint j obeys, with DAQ command u_j [V] and joint
+// speed q̇_j [rad/s]:
 //   M(q)·q̈ + c(q, q̇) + b_j·q̇_j + τc_j·σ(q̇_j)
 //       = k_j·(u_j − e_j·q̇_j)·[1 − (1 − η_j)·σ(i_j)·σ(q̇_j)]
 // where (drive.h) k_j = N·Kt·G/R [N·m/V] is the ideal stall torque per DAQ volt ("drive
 // gain"), e_j = Kt·N/G [V·s/rad] the back-EMF expressed in DAQ volts, η_j the gear head's
 // efficiency (torque η·k when the motor drives, (2 − η)·k when it is back-driven) and
 // i_j ∝ u_j − e_j·q̇_j the motor current. M and c are those of scara_dynamics.h in
-// P1 = p1 + Jr1, p2, p3, Jr2 (Jr1 only ever appears added to p1).
+// P1 = p1 + Jr1, p2, p3, Jr2 (Jr1 only ever appears added to p1). The current itself lags
+// each new command by L/R (0.11 ms for the lab motors, against a 1 ms period): the
+// simulation that output error and validation run (simulate.h) integrates it, with L and
+// R from the config like the gear ratio; equation error takes it as algebraic.
 //
 // Scale: multiplying every torque-like parameter (P1, p2, p3, Jr2, b, τc, k) by one factor
 // leaves the map from volts to angles unchanged, so one of them must be fixed. fhc fixes
@@ -65,12 +68,16 @@ const std::array<ParamInfo, kNumParams>& ParamTable();
 int FindParam(std::string_view name);
 
 /// What the fit takes from the rig config and never estimates: the gear ratio and winding
-/// resistance (only the combinations k and e enter the volts → angles map, so R is just the
-/// convention that turns them back into Kt and G), the saturation, and the widths of the
-/// smoothed signs, which are properties of the simulated model, not of the robot.
+/// resistance (only the combinations k and e enter the volts → angles map in steady current,
+/// so R is just the convention that turns them back into Kt and G), the inductance (its
+/// only effect, the current's lag L/R of a tenth of a period, is far too small to estimate
+/// but not to ignore: it biases Coulomb friction by 5–13 % when dropped), the saturation,
+/// and the widths of the smoothed signs, which are properties of the simulated model, not
+/// of the robot.
 struct RobotStructure {
   std::array<double, 2> gear_ratio{};
   std::array<double, 2> resistance{};
+  std::array<double, 2> inductance{};  ///< [H]; 0: algebraic current
   std::array<double, 2> voltage_limit{};
   std::array<double, 2> current_smoothing{};
   std::array<double, 2> speed_smoothing{};     ///< gear-loss sign width [rad/s]
@@ -81,12 +88,12 @@ struct RobotStructure {
 RobotStructure StructureOf(const model::RobotParams& robot);
 
 /// θ of a rig model: what identification should recover when the data come from a
-/// simulation of `model` (its inductance and Stribeck terms have no counterpart in θ).
+/// simulation of `model` (its Stribeck terms have no counterpart in θ).
 ParamVector ParamsOf(const model::RobotModel& model);
 
-/// The rig model described by θ (inductance zero, no Stribeck effect). Templated so Ceres
-/// differentiates through it: Kt = √(k·R·e)/N and G = √(k·R/e) invert k = N·Kt·G/R and
-/// e = Kt·N/G for the structure's R and N.
+/// The rig model described by θ (the structure's inductance, no Stribeck effect).
+/// Templated so Ceres differentiates through it: Kt = √(k·R·e)/N and G = √(k·R/e) invert
+/// k = N·Kt·G/R and e = Kt·N/G for the structure's R and N.
 template <typename T>
 model::RobotModelT<T> ToRobotModel(const T* theta, const RobotStructure& s) {
   using std::sqrt;
@@ -108,7 +115,7 @@ model::RobotModelT<T> ToRobotModel(const T* theta, const RobotStructure& s) {
     const T r = T(s.resistance[j]);
     d.gear_ratio = T(s.gear_ratio[j]);
     d.resistance = r;
-    d.inductance = T(0);
+    d.inductance = T(s.inductance[j]);
     d.torque_constant = sqrt(k * r * e) / d.gear_ratio;
     d.amplifier_gain = sqrt(k * r / e);
     d.efficiency = theta[kEfficiency1 + j];

@@ -1,13 +1,13 @@
 // plant.yaml: what fhc-fit writes and fhc-replay / fhc-tune read (issue 7, DESIGN §9).
 //
-//   fhc_plant: 1
+//   fhc_plant: 2
 //   source_session: sessions/excite       validation_session: (same, last 25 %) | path
 //   method: oe | ee
 //   robots:
 //     robot1:
 //       parameters: {P1: {value, sigma, unit, fixed, at_bound[, truth]}, ...}   (SI)
-//       structure: {gear_ratio: [N1, N2], resistance: [...], voltage_limit, current_smoothing,
-//                   speed_smoothing, friction_smoothing}
+//       structure: {gear_ratio: [N1, N2], resistance: [...], inductance, voltage_limit,
+//                   current_smoothing, speed_smoothing, friction_smoothing}
 //       correlations: [{a: p2, b: p3, r: 0.93}, ...]       (|r| > 0.9)
 //       fit: {condition_number, residual_rms, residual_variance, noise_floor,
 //             free_run_rms, free_run_rms_mm, noise_floor_mm, nrmse_fit_percent, window}
@@ -40,8 +40,8 @@ PlantFile ReadPlantFile(const std::filesystem::path& path);
 
 /// The fitted rig model of robot `robot` (0 or 1) for simulation on `rig`: throws
 /// kDataError when the file has no fit for that robot or when its structure does not match
-/// the rig's (different gear ratio, resistance, voltage limit: it was fitted on another
-/// robot or config).
+/// the rig's (different gear ratio, resistance, inductance, voltage limit: it was fitted on
+/// another robot or config).
 model::RobotModel LoadPlantModel(const std::filesystem::path& path, const model::RigParams& rig,
                                  int robot);
 

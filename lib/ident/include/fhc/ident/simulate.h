@@ -6,51 +6,91 @@
 // in tick k is held by the DAQ over [t_k, t_k + h), and the angles logged in tick k were
 // read at t_k, before u_k was written. Integrating the state from t_k with u_k therefore
 // predicts the angles of tick k + 1.
+//
+// The state includes the motor currents when the structure has an inductance: each new
+// command starts a transient of time constant L/R, a tenth of a period for the lab drives,
+// which ETDRK4 (model/etdrk4.h) propagates exactly, as the simulated rig does.
 #pragma once
 
+#include "fhc/ident/parameters.h"
+#include "fhc/model/etdrk4.h"
 #include "fhc/model/robot.h"
 
 namespace fhc::ident {
 
-/// Joint angles [rad] and speeds [rad/s] of one robot (the currents are algebraic: L = 0).
+/// Joint angles [rad], speeds [rad/s] and motor currents [A] of one robot (currents of
+/// drives with L = 0 are algebraic and kept at 0 here).
 template <typename T>
 struct JointState {
   model::Vec2<T> q = model::Vec2<T>::Zero();
   model::Vec2<T> qd = model::Vec2<T>::Zero();
+  model::Vec2<T> current = model::Vec2<T>::Zero();
 };
 
-/// Advance `x` by one control period `period` [s] holding DAQ command `u` [V], with
-/// `substeps` classic RK4 steps on M(q)·q̈ + c = τ_drive − τ_f (no external load: arm
-/// detached during identification runs).
+/// The fixed-step integrator of one robot's joints: `substeps` ETDRK4 steps per control
+/// period with the electrical poles R/L of the structure (no θ dependence: R and L are
+/// taken from the config).
+struct JointIntegrator {
+  JointIntegrator(const RobotStructure& s, double period, int steps)
+      : substeps(steps), h(period / steps), coefficients(h, {4, 5}, Rates(s)) {}
+
+  int substeps;
+  double h;
+  model::EtdRk4Coefficients<6, 2> coefficients;
+
+ private:
+  static std::array<double, 2> Rates(const RobotStructure& s) {
+    std::array<double, 2> r{};
+    for (int j = 0; j < 2; ++j)
+      r[j] = s.inductance[j] > 0.0 ? s.resistance[j] / s.inductance[j] : 0.0;
+    return r;
+  }
+};
+
+/// The currents a drive carries at the start of a period in which command `u_prev` [V] was
+/// held before: its steady value at speed `qd`, to within e^(−h·R/L) (1e-4 for the lab
+/// drives) of the true one.
 template <typename T>
-void StepJoints(const model::RobotModelT<T>& m, const model::Vec2<T>& u, double period,
-                int substeps, JointState<T>& x) {
+model::Vec2<T> HeldCurrent(const model::RobotModelT<T>& m, const model::Vec2<T>& u_prev,
+                           const model::Vec2<T>& qd) {
+  model::Vec2<T> i = model::Vec2<T>::Zero();
+  for (int j = 0; j < 2; ++j) {
+    const model::DriveT<T>& d = m.drive[j];
+    if (d.inductance > T(0))
+      i(j) = model::AlgebraicCurrent(d, model::AmplifierOutput(d, u_prev(j)), qd(j));
+  }
+  return i;
+}
+
+/// Advance `x` by one control period holding DAQ command `u` [V] on
+/// M(q)·q̈ + c = τ_drive − τ_f (no external load: arm detached during identification runs).
+template <typename T>
+void StepJoints(const model::RobotModelT<T>& m, const model::Vec2<T>& u,
+                const JointIntegrator& integrator, JointState<T>& x) {
   using std::cos;
   using std::sin;
+  using Vec6 = Eigen::Matrix<T, 6, 1>;
   const model::Vec2<T> volts(model::AmplifierOutput(m.drive[0], u(0)),
                              model::AmplifierOutput(m.drive[1], u(1)));
   const model::Vec2<T> no_load = model::Vec2<T>::Zero();
-  const T h = T(period / substeps);
-  const T half = T(0.5) * h;
-  auto acceleration = [&](const model::Vec2<T>& q, const model::Vec2<T>& qd) {
+  auto f = [&](const Vec6& y, Vec6& dy) {
     model::RobotStateT<T> s;
-    s.q = q;
-    s.qd = qd;
-    const T c2 = cos(q(1));
-    const T s2 = sin(q(1));
-    return model::RobotStateDerivative(m, c2, s2, s, volts, no_load, true).qd;
+    s.q = y.template segment<2>(0);
+    s.qd = y.template segment<2>(2);
+    s.current = y.template segment<2>(4);
+    const model::RobotStateT<T> ds =
+        model::RobotStateDerivative(m, T(cos(s.q(1))), T(sin(s.q(1))), s, volts, no_load, true,
+                                    static_cast<model::Vec2<T>*>(nullptr),
+                                    model::CurrentRate::kForcing);
+    dy << ds.q, ds.qd, ds.current;
   };
-  for (int k = 0; k < substeps; ++k) {
-    const model::Vec2<T> a1 = acceleration(x.q, x.qd);
-    const model::Vec2<T> v2 = x.qd + half * a1;
-    const model::Vec2<T> a2 = acceleration(x.q + half * x.qd, v2);
-    const model::Vec2<T> v3 = x.qd + half * a2;
-    const model::Vec2<T> a3 = acceleration(x.q + half * v2, v3);
-    const model::Vec2<T> v4 = x.qd + h * a3;
-    const model::Vec2<T> a4 = acceleration(x.q + h * v3, v4);
-    x.q += (h / T(6)) * (x.qd + T(2) * v2 + T(2) * v3 + v4);
-    x.qd += (h / T(6)) * (a1 + T(2) * a2 + T(2) * a3 + a4);
-  }
+  Vec6 y;
+  y << x.q, x.qd, x.current;
+  for (int k = 0; k < integrator.substeps; ++k)
+    model::EtdRk4Step(f, integrator.coefficients, integrator.h, y);
+  x.q = y.template segment<2>(0);
+  x.qd = y.template segment<2>(2);
+  x.current = y.template segment<2>(4);
 }
 
 }  // namespace fhc::ident

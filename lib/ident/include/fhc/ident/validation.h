@@ -40,11 +40,11 @@ struct ValidationReport {
 /// Throws fhc::Error(kDataError) when `data` is shorter than one window.
 std::vector<model::Vector2> FreeRun(const RobotSeries& data, const ParamVector& theta,
                                     const RobotStructure& structure, double noise_sigma,
-                                    double window = 1.0, int substeps = 2);
+                                    double window = 1.0, int substeps = 4);
 
 /// Throws fhc::Error(kDataError) when `data` is shorter than one window.
 ValidationReport Validate(const RobotSeries& data, const ParamVector& theta,
                           const RobotStructure& structure, const model::ScaraGeometry& geometry,
-                          double noise_sigma, double window = 1.0, int substeps = 2);
+                          double noise_sigma, double window = 1.0, int substeps = 4);
 
 }  // namespace fhc::ident

@@ -1,8 +1,9 @@
 // The simulated test bench (paper §5, DESIGN §4): two SCARA robots with geared DC drives
 // and potentiometers, coupled only through the human-arm model they hold.
 //
-// One Step advances everything by one control period with fixed-step RK4 substeps and a
-// zero-order hold on both robots' voltage pairs. Load events fall exactly at their time:
+// One Step advances everything by one control period with fixed-step RK4 substeps (ETDRK4,
+// etdrk4.h: RK4 with the drives' electrical poles R/L propagated exactly) and a zero-order
+// hold on both robots' voltage pairs. Load events fall exactly at their time:
 // a substep containing an event is split there. The state vector (16 entries) is
 //   [q, q̇, i] of robot 1, [q, q̇, i] of robot 2, [θ, θ̇] of the arm.
 // Step, ReadCounts and the accessors are real-time safe (noexcept, no allocation); the
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "fhc/model/arm.h"
+#include "fhc/model/etdrk4.h"
 #include "fhc/model/rng.h"
 #include "fhc/model/robot.h"
 #include "fhc/model/sensor.h"
@@ -49,9 +51,9 @@ struct RigParams {
 /// The default lab rig (see rig_defaults.cpp for the source of every number).
 RigParams DefaultRigParams();
 
-/// Throws fhc::Error(kConfig) naming the parameter and value at fault. Besides ranges it
-/// checks that RK4 is stable on the drives' electrical pole: h·R/L ≤ 2.5 with h the
-/// substep (RK4's real-axis stability limit is 2.785). A model_override is checked too:
+/// Throws fhc::Error(kConfig) naming the parameter and value at fault. Any inductance ≥ 0
+/// is fine: the integrator is exact on the electrical pole R/L whatever the substep (a
+/// stiff L only makes the current settle within the substep). A model_override is checked too:
 /// finite, a mass matrix positive definite at every elbow angle (cos q2 = ±1 bound it, M is
 /// affine in cos q2), and its drives and friction within the same ranges.
 void ValidateRig(const RigParams& params);
@@ -129,7 +131,10 @@ class RigPlant {
   // One evaluation of the state equation; fills `truth` (if given) with the same quantities.
   void Evaluate(const StateVector& x, const RigCommand& volts, StateVector& dx,
                 RigTruth* truth) const noexcept;
+  // dx of the currents leaves out −(R/L)·i (model::CurrentRate::kForcing): see Rk4.
   void Derivative(const StateVector& x, const RigCommand& volts, StateVector& dx) const noexcept;
+  using Coefficients = EtdRk4Coefficients<16, 4>;  // the four motor currents
+  Coefficients MakeCoefficients(double h) const noexcept;
   void Rk4(double h, const RigCommand& volts) noexcept;
   void ApplyEventsUpTo(double t) noexcept;
   void UpdateTruth() noexcept;
@@ -144,6 +149,7 @@ class RigPlant {
   std::size_t next_event_ = 0;
   ArmLoad load_;
   bool drives_enabled_ = true;
+  Coefficients substep_;  // propagators of the nominal substep for the drives' state
   RigCommand motor_volts_{};
   std::array<Vector2, kNumRobots> external_torque_{};  // this period's joint_torque_profile
   NormalSampler noise_;

@@ -52,6 +52,13 @@ struct RobotStateT {
 };
 using RobotState = RobotStateT<double>;
 
+/// What RobotStateDerivative reports as the derivative of an integrated (L > 0) current.
+enum class CurrentRate {
+  kFull,     ///< di/dt = (V − R·i − e·q̇)/L
+  kForcing,  ///< (V − e·q̇)/L: di/dt without its linear term −(R/L)·i, which an exponential
+             ///< integrator (etdrk4.h) applies exactly
+};
+
 /// Time derivative of the robot state for motor terminal voltages `volts` [V] (already
 /// amplified and saturated) and joint load torques `load` [N·m]. With drives_enabled false
 /// the amplifier outputs are open circuits (teach-in: the robots are moved by hand): no
@@ -59,12 +66,13 @@ using RobotState = RobotStateT<double>;
 /// (0 V with the amplifier enabled is different: the motor is shorted through R and brakes
 /// dynamically.) For a drive with L = 0 the current is algebraic, its derivative is
 /// reported as zero and `current` in the state is ignored. `current_out` (if given)
-/// receives the current actually flowing.
+/// receives the current actually flowing. `rate` chooses what dx.current holds for L > 0.
 template <typename T>
 RobotStateT<T> RobotStateDerivative(const RobotModelT<T>& m, const T& c2, const T& s2,
                                     const RobotStateT<T>& x, const Vec2<T>& volts,
                                     const Vec2<T>& load, bool drives_enabled,
-                                    Vec2<T>* current_out = nullptr) {
+                                    Vec2<T>* current_out = nullptr,
+                                    CurrentRate rate = CurrentRate::kFull) {
   RobotStateT<T> dx;
   dx.q = x.qd;
   Vec2<T> tau = load;
@@ -74,7 +82,9 @@ RobotStateT<T> RobotStateDerivative(const RobotModelT<T>& m, const T& c2, const 
     if (drives_enabled) {
       if (d.inductance > T(0)) {
         current(j) = x.current(j);
-        dx.current(j) = CurrentDerivative(d, volts(j), x.current(j), x.qd(j));
+        dx.current(j) = rate == CurrentRate::kFull
+                            ? CurrentDerivative(d, volts(j), x.current(j), x.qd(j))
+                            : (volts(j) - BackEmf(d, x.qd(j))) / d.inductance;
       } else {
         current(j) = AlgebraicCurrent(d, volts(j), x.qd(j));
         dx.current(j) = T(0);
