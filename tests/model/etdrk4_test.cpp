@@ -36,7 +36,7 @@ struct Forced {
 
 Eigen::Vector3d Integrate(const Forced& f, double t_end, int steps, double y10) {
   const double h = t_end / steps;
-  const EtdRk4Coefficients<3, 1> c(h, {1}, {f.lambda});
+  const EtdRk4Coefficients<3, 1> c(h, {f.lambda});
   Eigen::Vector3d y(0.0, y10, 0.0);
   for (int k = 0; k < steps; ++k) EtdRk4Step(f, c, h, y);
   return y;
@@ -47,7 +47,7 @@ TEST(EtdRk4, ConstantForcingIsExactAtEveryStepSize) {
   // φ-functions) through 1 (the switch to closed forms) to 100.
   for (const double hl : {1e-3, 0.3, 0.999, 1.0, 2.27, 4.5, 100.0}) {
     const double lambda = 9083.0, h = hl / lambda, g = 5e4, i0 = -3.0;
-    const EtdRk4Coefficients<1, 1> c(h, {0}, {lambda});
+    const EtdRk4Coefficients<1, 0> c(h, {lambda});
     auto f = [&](const Eigen::Matrix<double, 1, 1>&, Eigen::Matrix<double, 1, 1>& dy) {
       dy(0) = g;
     };
@@ -120,7 +120,7 @@ TEST(EtdRk4, UnlistedEntriesTakeClassicRk4BitForBit) {
     dy(0) = y(1);
     dy(1) = -9.81 * std::sin(y(0));
   };
-  const EtdRk4Coefficients<2, 1> c(1e-2, {1}, {0.0});
+  const EtdRk4Coefficients<2, 1> c(1e-2, {0.0});
   Eigen::Vector2d y(1.2, -0.3), z = y;
   const double h = 1e-2;
   for (int k = 0; k < 100; ++k) {
@@ -144,7 +144,7 @@ TEST(EtdRk4, JetDerivativeMatchesTheClosedForm) {
   using Jet = ceres::Jet<double, 1>;
   const Forced f{2000.0};
   const double h = 1e-3;
-  const EtdRk4Coefficients<3, 1> c(h, {1}, {f.lambda});
+  const EtdRk4Coefficients<3, 1> c(h, {f.lambda});
   Eigen::Matrix<Jet, 3, 1> y(Jet(0.0), Jet(0.5, 0), Jet(0.0));
   for (int k = 0; k < 2; ++k) EtdRk4Step(f, c, h, y);
   EXPECT_NEAR(y(1).v[0], std::exp(-f.lambda * 2e-3), 1e-15);

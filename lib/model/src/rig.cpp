@@ -302,19 +302,17 @@ void RigPlant::Derivative(const StateVector& x, const RigCommand& volts,
 }
 
 RigPlant::Coefficients RigPlant::MakeCoefficients(double h) const noexcept {
-  std::array<int, 4> index{};
   std::array<double, 4> rate{};
   for (int r = 0; r < kNumRobots; ++r) {
     for (int j = 0; j < 2; ++j) {
       const int s = 2 * r + j;
       const Drive& d = models_[r].drive[j];
-      index[s] = RobotOffset(r) + 4 + j;
       // An integrated current has the pole R/L; an algebraic (L = 0) or open-circuit one is
       // held at zero by its derivative and needs none.
       rate[s] = drives_enabled_ && d.inductance > 0.0 ? d.resistance / d.inductance : 0.0;
     }
   }
-  return Coefficients(h, index, rate);
+  return Coefficients(h, rate);
 }
 
 void RigPlant::Rk4(double h, const RigCommand& volts) noexcept {

@@ -32,11 +32,11 @@ struct JointState {
 /// taken from the config).
 struct JointIntegrator {
   JointIntegrator(const RobotStructure& s, double period, int steps)
-      : substeps(steps), h(period / steps), coefficients(h, {4, 5}, Rates(s)) {}
+      : substeps(steps), h(period / steps), coefficients(h, Rates(s)) {}
 
   int substeps;
   double h;
-  model::EtdRk4Coefficients<6, 2> coefficients;
+  model::EtdRk4Coefficients<6, 4, 5> coefficients;  // the two motor currents
 
  private:
   static std::array<double, 2> Rates(const RobotStructure& s) {

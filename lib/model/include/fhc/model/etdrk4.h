@@ -32,20 +32,21 @@
 
 namespace fhc::model {
 
-/// The S stiff entries of an EtdRk4Step on an N-vector: their indices and coefficients for
-/// one step size h and rates λ ≥ 0 (λ = 0 gives classic RK4's).
-template <int N, int S>
+/// The stiff entries `Index...` of an EtdRk4Step on an N-vector and their coefficients for
+/// one step size h and rates λ ≥ 0 (λ = 0 gives classic RK4's). The indices are template
+/// arguments so the step addresses them directly (the rig's period is 4 % slower with them
+/// read from memory).
+template <int N, int... Index>
 struct EtdRk4Coefficients {
+  static constexpr int S = sizeof...(Index);
+  static constexpr std::array<int, S> index{Index...};  ///< which entries of y
   double h = 0.0;
-  std::array<int, S> index{};   ///< which entries of y
   std::array<double, S> half{};  ///< E½ = e^(−λh/2)
   std::array<double, S> full{};  ///< E = e^(−λh)
   std::array<double, S> alpha{}, f1{}, f2{}, f3{};
 
   EtdRk4Coefficients() = default;
-  EtdRk4Coefficients(double step, const std::array<int, S>& indices,
-                     const std::array<double, S>& rates)
-      : h(step), index(indices) {
+  EtdRk4Coefficients(double step, const std::array<double, S>& rates) : h(step) {
     for (int s = 0; s < S; ++s) {
       const double z = -rates[s] * step;
       double p1 = 0.0, p2 = 0.0, p3 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0;
@@ -89,10 +90,11 @@ struct EtdRk4Coefficients {
 /// Advance y by `h` (equal to c.h). `f(const Vec& y, Vec& dy)` evaluates N: the derivative,
 /// except that the stiff entries listed in c leave out their −λ·y term. T may be a
 /// ceres::Jet; the coefficients are plain numbers (they depend on R and L, never on θ).
-template <typename T, int N, int S, typename F>
-void EtdRk4Step(const F& f, const EtdRk4Coefficients<N, S>& c, double h_step,
+template <typename T, int N, int... Index, typename F>
+void EtdRk4Step(const F& f, const EtdRk4Coefficients<N, Index...>& c, double h_step,
                 Eigen::Matrix<T, N, 1>& y) {
   using Vec = Eigen::Matrix<T, N, 1>;
+  constexpr int S = sizeof...(Index);
   const T h = T(h_step);
   const T h2 = T(0.5 * h_step);
   Vec k1, k2, k3, k4, a, stage;

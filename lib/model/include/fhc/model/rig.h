@@ -133,7 +133,7 @@ class RigPlant {
                 RigTruth* truth) const noexcept;
   // dx of the currents leaves out −(R/L)·i (model::CurrentRate::kForcing): see Rk4.
   void Derivative(const StateVector& x, const RigCommand& volts, StateVector& dx) const noexcept;
-  using Coefficients = EtdRk4Coefficients<16, 4>;  // the four motor currents
+  using Coefficients = EtdRk4Coefficients<16, 4, 5, 10, 11>;  // the four motor currents
   Coefficients MakeCoefficients(double h) const noexcept;
   void Rk4(double h, const RigCommand& volts) noexcept;
   void ApplyEventsUpTo(double t) noexcept;
