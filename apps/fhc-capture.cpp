@@ -37,8 +37,8 @@ const fhc::cli::OptionSpec kOptions[] = {
 };
 
 constexpr const char* kEpilog =
-    "Exit status: 0 complete, 3 safety stop, 130 interrupted (SIGINT/SIGTERM), 64 usage,\n"
-    "65 bad data, 66 missing input, 69 device or library missing, 73 cannot create the\n"
+    "Exit status: 0 complete, 3 safety stop, 130 interrupted (SIGINT/SIGTERM), 64 usage, "
+    "65 bad data, 66 missing input, 69 device or library missing, 73 cannot create the "
     "session, 74 I/O error, 78 bad config.";
 
 fhc::ExitCode Main(int argc, char** argv) {

@@ -50,9 +50,11 @@ const char* kEpilog =
     "alike, so replay and tuning are unaffected. Viscous friction b1, b2 is also fixed from the "
     "config: it adds to the back-EMF damping k*e (about 0.5 % of it on the lab rig) and is "
     "separable only through the gear's driving/braking asymmetry; --free b1 estimates it "
-    "anyway. Rig constants (gear ratios, resistance, sensors, fixed parameters) come from the "
+    "anyway. Rig constants (gear ratios, winding resistance and inductance, sensors, fixed "
+    "parameters) come from the "
     "session's resolved config (session.yaml), or the lab defaults for a session without one; "
-    "on the sim backend that config is also the truth column of the table. "
+    "on the sim backend that config is also the truth column of the table. The output-error "
+    "fit and the validation integrate the motor currents with that inductance and resistance. "
     "'fhc-fit excitation --out FILE.csv' writes the excitation exercise's cuff trajectory. "
     "Progress per Ceres iteration goes to stderr, the table to stdout.";
 

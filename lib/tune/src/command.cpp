@@ -51,9 +51,9 @@ const cli::OptionSpec kOptions[] = {
 };
 
 constexpr const char* kEpilog =
-    "fhc-tune export CONFIG [--format fll|fis] [--out FILE] writes the coordinator of a\n"
-    "control or coordinator.yaml file as a fuzzylite / MATLAB engine (stdout by default).\n"
-    "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace),\n"
+    "fhc-tune export CONFIG [--format fll|fis] [--out FILE] writes the coordinator of a "
+    "control or coordinator.yaml file as a fuzzylite / MATLAB engine (stdout by default).\n\n"
+    "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace), "
     "66 missing input, 73 cannot create the output, 78 bad config (e.g. infeasible bounds).";
 
 constexpr std::string_view kTuneSections[] = {"weights.", "bounds.", "window.", "solver."};
