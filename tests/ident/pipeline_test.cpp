@@ -194,6 +194,23 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
           << "robot " << f.robot + 1 << " " << ParamTable()[p].name;
     }
   }
+  // Equation error alone within 5 % on the same session (worst 4.8 %, robot 2's tc1, with the
+  // interval's mean current; 7.4 % when the current was taken as following each command at
+  // once).
+  {
+    const fs::path ee_plant = root / "plant_ee.yaml";
+    ASSERT_EQ(RunFit({"fhc-fit", excite.out.string(), "--method", "ee", "--out", ee_plant.string(),
+                      "-q"}),
+              ExitCode::kOk);
+    for (const RobotFit& f : ReadPlantFile(ee_plant).robots) {
+      const ParamVector truth = ParamsOf(model::MakeRobotModel(session_rig.rig.robot[f.robot]));
+      for (int p = 0; p < kNumParams; ++p) {
+        if (f.fixed[p]) continue;
+        EXPECT_NEAR(f.estimate[p], truth[p], 0.05 * std::abs(truth[p]))
+            << "equation error, robot " << f.robot + 1 << " " << ParamTable()[p].name;
+      }
+    }
+  }
 
   // fhc-plot fit PLANT SESSION: the fitted robots run free on the excitation's commands.
   {
