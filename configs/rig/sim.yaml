@@ -234,7 +234,7 @@ sim:  # the simulated rig (model/rig.h) and injected faults
     joint_stiffness: [0.6, 0.4]  # [N·m/rad] range [0, 1000] (optional) torsion springs κ [shoulder, elbow] (paper §5)
     joint_rest: [0.9599310885968813, 1.2217304763960306]  # [rad] range [-7, 7] (optional) spring rest angles = rest posture [shoulder, elbow]
     joint_damping: [0.05, 0.05]  # [N·m·s/rad] range [0, 100] (optional) joint viscosity β [shoulder, elbow]
-  substeps: 4  # range [1, 1000] (optional) RK4 steps per control period
+  substeps: 4  # range [1, 1000] (optional) integration steps per control period (ETDRK4: RK4 with the currents exact)
   seed: 1  # (optional) sensor noise seed
   arm_attached: true  # (optional) false: robots move free (identification); the exercise may also detach it
   load_events:  # load changes on top of the exercise's own (sorted by time)

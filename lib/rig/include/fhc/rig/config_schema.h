@@ -229,7 +229,8 @@ void Visit(V& v, RigParams& p) {
               r == 0 ? "robot 1, holding the forearm" : "robot 2, holding the upper arm");
   }
   v.Section("arm", p.arm, kOptional, "the patient's arm model (arm.h)");
-  v.Field("substeps", p.substeps, Range(1, 1000), kOptional, "RK4 steps per control period");
+  v.Field("substeps", p.substeps, Range(1, 1000), kOptional,
+          "integration steps per control period (ETDRK4: RK4 with the currents exact)");
   v.Field("seed", p.seed, kOptional, "sensor noise seed");
   v.Field("arm_attached", p.arm_attached, kOptional,
           "false: robots move free (identification); the exercise may also detach it");
