@@ -55,8 +55,8 @@ TEST(EtdRk4, ConstantForcingIsExactAtEveryStepSize) {
     for (int k = 1; k <= 20; ++k) {
       EtdRk4Step(f, c, h, y);
       const double exact = g / lambda + (i0 - g / lambda) * std::exp(-lambda * h * k);
-      ASSERT_NEAR(y(0), exact, 1e-13 * (std::abs(i0) + g / lambda)) << "h*lambda " << hl
-                                                                     << " step " << k;
+      ASSERT_NEAR(y(0), exact, 1e-13 * (std::abs(i0) + g / lambda))
+          << "h*lambda " << hl << " step " << k;
     }
   }
 }
@@ -64,7 +64,7 @@ TEST(EtdRk4, ConstantForcingIsExactAtEveryStepSize) {
 TEST(EtdRk4, PhiFunctionsAreContinuousAcrossTheSeriesSwitch) {
   double a1, a2, a3, b1, b2, b3;
   EtdRk4Coefficients<1, 1>::Phi(std::nextafter(-1.0, 0.0), a1, a2, a3);  // series
-  EtdRk4Coefficients<1, 1>::Phi(-1.0, b1, b2, b3);          // closed form
+  EtdRk4Coefficients<1, 1>::Phi(-1.0, b1, b2, b3);                       // closed form
   EXPECT_NEAR(a1, b1, 1e-14);
   EXPECT_NEAR(a2, b2, 1e-14);
   EXPECT_NEAR(a3, b3, 1e-14);

@@ -10,6 +10,7 @@
 
 #include "fhc/core/status.h"
 #include "fhc/ident/filter.h"
+#include "fhc/model/drive.h"
 
 namespace fhc::ident {
 namespace {
@@ -61,11 +62,9 @@ EquationErrorResult FitEquationError(const RobotSeries& data, const RobotStructu
   }
   // Midpoints k = 1 .. n − 3 (index m = k − 1).
   const std::size_t m = n - 3;
-  std::array<double, 2> lag{};
-  for (int j = 0; j < 2; ++j) {
-    const double tau = st.inductance[j] > 0.0 ? st.inductance[j] / st.resistance[j] : 0.0;
-    lag[j] = tau > 0.0 ? tau / h * -std::expm1(-h / tau) : 0.0;
-  }
+  const std::array<double, 2> lag = {
+      model::CurrentLagWeight(st.inductance[0], st.resistance[0], h),
+      model::CurrentLagWeight(st.inductance[1], st.resistance[1], h)};
   std::vector<Midpoint> mid(m);
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t k = i + 1;

@@ -57,7 +57,7 @@ std::vector<model::Vector2> EstimateLoadTorque(const RobotSeries& series,
     // its mean over the period is i_ss + (i_0 − i_ss)·(τ/h)·(1 − e^(−h/τ)).
     const double tau_e = d.inductance > 0.0 ? d.inductance / d.resistance : 0.0;
     const double decay = tau_e > 0.0 ? std::exp(-h / tau_e) : 0.0;
-    const double mean_weight = tau_e > 0.0 ? tau_e / h * (1.0 - decay) : 0.0;
+    const double mean_weight = model::CurrentLagWeight(d.inductance, d.resistance, h);
     double i0 = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
       const double volts = model::AmplifierOutput(d, series.u[k](j));

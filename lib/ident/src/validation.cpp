@@ -50,8 +50,8 @@ JointState<double> StartState(const RobotSeries& data, std::size_t begin, ParamV
   JointState<double> x;
   x.q = model::Vector2(x0[0], x0[1]);
   x.qd = model::Vector2(x0[2], x0[3]);
-  x.current = HeldCurrent(ToRobotModel(theta, structure), data.u[begin > 0 ? begin - 1 : begin],
-                          x.qd);
+  x.current =
+      HeldCurrent(ToRobotModel(theta, structure), data.u[begin > 0 ? begin - 1 : begin], x.qd);
   return x;
 }
 

@@ -274,9 +274,9 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
     s.current = x.segment<2>(o + 4);
     Vector2 current;
     // The currents' linear terms −(R/L)·i are applied by the exponential integrator.
-    const RobotState ds = RobotStateDerivative(models_[r], trig[r].c2, trig[r].s2, s, volts[r],
-                                               load_torque[r], drives_enabled_, &current,
-                                               CurrentRate::kForcing);
+    const RobotState ds =
+        RobotStateDerivative(models_[r], trig[r].c2, trig[r].s2, s, volts[r], load_torque[r],
+                             drives_enabled_, &current, CurrentRate::kForcing);
     dx.segment<2>(o) = ds.q;
     dx.segment<2>(o + 2) = ds.qd;
     dx.segment<2>(o + 4) = ds.current;

@@ -78,10 +78,9 @@ void StepJoints(const model::RobotModelT<T>& m, const model::Vec2<T>& u,
     s.q = y.template segment<2>(0);
     s.qd = y.template segment<2>(2);
     s.current = y.template segment<2>(4);
-    const model::RobotStateT<T> ds =
-        model::RobotStateDerivative(m, T(cos(s.q(1))), T(sin(s.q(1))), s, volts, no_load, true,
-                                    static_cast<model::Vec2<T>*>(nullptr),
-                                    model::CurrentRate::kForcing);
+    const model::RobotStateT<T> ds = model::RobotStateDerivative(
+        m, T(cos(s.q(1))), T(sin(s.q(1))), s, volts, no_load, true,
+        static_cast<model::Vec2<T>*>(nullptr), model::CurrentRate::kForcing);
     dy << ds.q, ds.qd, ds.current;
   };
   Vec6 y;

@@ -70,6 +70,15 @@ T CurrentDerivative(const DriveT<T>& d, const T& volts, const T& current, const 
   return (volts - d.resistance * current - BackEmf(d, qd)) / d.inductance;
 }
 
+/// For a current relaxing with τ = L/R towards a new steady value over an interval h: the
+/// fraction of the interval's mean current still carried by its start value,
+/// (τ/h)·(1 − e^(−h/τ)); 0 for L = 0.
+inline double CurrentLagWeight(double inductance, double resistance, double h) {
+  if (!(inductance > 0.0)) return 0.0;
+  const double tau = inductance / resistance;
+  return -tau / h * std::expm1(-h / tau);
+}
+
 /// Joint torque delivered by the gear [N·m].
 template <typename T>
 T DriveTorque(const DriveT<T>& d, const T& current, const T& qd) {
