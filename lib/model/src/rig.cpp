@@ -309,13 +309,13 @@ RigPlant::Coefficients RigPlant::MakeCoefficients(double h) const noexcept {
       const Drive& d = models_[r].drive[j];
       // An integrated current has the pole R/L; an algebraic (L = 0) or open-circuit one is
       // held at zero by its derivative and needs none.
-      rate[s] = drives_enabled_ && d.inductance > 0.0 ? d.resistance / d.inductance : 0.0;
+      rate[s] = drives_enabled_ ? ElectricalPole(d.inductance, d.resistance) : 0.0;
     }
   }
   return Coefficients(h, rate);
 }
 
-void RigPlant::Rk4(double h, const RigCommand& volts) noexcept {
+void RigPlant::Substep(double h, const RigCommand& volts) noexcept {
   // The nominal substep (up to the rounding of the running time) uses the propagators made
   // once; a substep cut short by a load event computes its own.
   auto f = [&](const StateVector& x, StateVector& dx) { Derivative(x, volts, dx); };
@@ -343,12 +343,12 @@ void RigPlant::Step(const RigCommand& command) noexcept {
     while (next_event_ < events.size() && events[next_event_].time < end) {
       const double event_time = events[next_event_].time;
       if (event_time > time_) {
-        Rk4(event_time - time_, motor_volts_);
+        Substep(event_time - time_, motor_volts_);
         time_ = event_time;
       }
       ApplyEventsUpTo(time_);
     }
-    Rk4(end - time_, motor_volts_);
+    Substep(end - time_, motor_volts_);
     time_ = end;
   }
   ApplyEventsUpTo(time_);

@@ -32,19 +32,12 @@ struct JointState {
 /// taken from the config).
 struct JointIntegrator {
   JointIntegrator(const RobotStructure& s, double period, int steps)
-      : substeps(steps), h(period / steps), coefficients(h, Rates(s)) {}
+      : substeps(steps),
+        coefficients(period / steps, {model::ElectricalPole(s.inductance[0], s.resistance[0]),
+                                      model::ElectricalPole(s.inductance[1], s.resistance[1])}) {}
 
   int substeps;
-  double h;
-  model::EtdRk4Coefficients<6, 4, 5> coefficients;  // the two motor currents
-
- private:
-  static std::array<double, 2> Rates(const RobotStructure& s) {
-    std::array<double, 2> r{};
-    for (int j = 0; j < 2; ++j)
-      r[j] = s.inductance[j] > 0.0 ? s.resistance[j] / s.inductance[j] : 0.0;
-    return r;
-  }
+  model::EtdRk4Coefficients<6, 4, 5> coefficients;  ///< the two motor currents; .h = substep
 };
 
 /// The currents a drive carries at the start of a period in which command `u_prev` [V] was
@@ -86,7 +79,7 @@ void StepJoints(const model::RobotModelT<T>& m, const model::Vec2<T>& u,
   Vec6 y;
   y << x.q, x.qd, x.current;
   for (int k = 0; k < integrator.substeps; ++k)
-    model::EtdRk4Step(f, integrator.coefficients, integrator.h, y);
+    model::EtdRk4Step(f, integrator.coefficients, integrator.coefficients.h, y);
   x.q = y.template segment<2>(0);
   x.qd = y.template segment<2>(2);
   x.current = y.template segment<2>(4);

@@ -70,6 +70,11 @@ T CurrentDerivative(const DriveT<T>& d, const T& volts, const T& current, const 
   return (volts - d.resistance * current - BackEmf(d, qd)) / d.inductance;
 }
 
+/// The electrical pole R/L [1/s] of an integrated current; 0 for L = 0 (algebraic current).
+inline double ElectricalPole(double inductance, double resistance) {
+  return inductance > 0.0 ? resistance / inductance : 0.0;
+}
+
 /// For a current relaxing with τ = L/R towards a new steady value over an interval h: the
 /// fraction of the interval's mean current still carried by its start value,
 /// (τ/h)·(1 − e^(−h/τ)); 0 for L = 0.

@@ -34,8 +34,7 @@ namespace fhc::model {
 
 /// The stiff entries `Index...` of an EtdRk4Step on an N-vector and their coefficients for
 /// one step size h and rates λ ≥ 0 (λ = 0 gives classic RK4's). The indices are template
-/// arguments so the step addresses them directly (the rig's period is 4 % slower with them
-/// read from memory).
+/// arguments so the step addresses them directly.
 template <int N, int... Index>
 struct EtdRk4Coefficients {
   static constexpr int S = sizeof...(Index);

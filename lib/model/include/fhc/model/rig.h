@@ -131,11 +131,11 @@ class RigPlant {
   // One evaluation of the state equation; fills `truth` (if given) with the same quantities.
   void Evaluate(const StateVector& x, const RigCommand& volts, StateVector& dx,
                 RigTruth* truth) const noexcept;
-  // dx of the currents leaves out −(R/L)·i (model::CurrentRate::kForcing): see Rk4.
+  // dx of the currents leaves out −(R/L)·i (model::CurrentRate::kForcing): see Substep.
   void Derivative(const StateVector& x, const RigCommand& volts, StateVector& dx) const noexcept;
   using Coefficients = EtdRk4Coefficients<16, 4, 5, 10, 11>;  // the four motor currents
   Coefficients MakeCoefficients(double h) const noexcept;
-  void Rk4(double h, const RigCommand& volts) noexcept;
+  void Substep(double h, const RigCommand& volts) noexcept;
   void ApplyEventsUpTo(double t) noexcept;
   void UpdateTruth() noexcept;
   void LoadExternalTorque() noexcept;
