@@ -390,7 +390,7 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
       "  session SESSION                the standard set of one session\n"
       "  mf [CONFIG]                    membership functions, Figs. 5–6\n"
       "  sweep SUMMARY.csv              metrics vs ε from fhc-replay\n"
-      "  fit MEASURED SIMULATED         measured vs simulated joint angles\n"
+      "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
       "`fhc-plot COMMAND --help` lists a command's options.",
       {}, kEpilog);
   if (argc < 2 || argv[1][0] == '-') {

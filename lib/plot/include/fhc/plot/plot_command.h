@@ -5,7 +5,7 @@
 //   fhc-plot session S --out DIR                      the standard set of one session
 //   fhc-plot mf [CONFIG] --out DIR                    Figs. 5–6 of the configured coordinator
 //   fhc-plot sweep summary.csv --out DIR              metrics vs ε (fhc-replay)
-//   fhc-plot fit MEASURED SIMULATED --out DIR         measured vs simulated joint angles
+//   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
 //
 // Every subcommand takes --format png,svg, --size WxH, --dpi, -q, -v, --help. The library
 // does not touch stdout/stderr itself: the list of files goes to `out`, warnings to `err`.
