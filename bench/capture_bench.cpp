@@ -66,12 +66,12 @@ void BM_LoggingPerTick(benchmark::State& state) {
 BENCHMARK(BM_LoggingPerTick)->UseManualTime()->Iterations(200000);
 
 void BM_FreeRunningCapture(benchmark::State& state) {
-  const rig::ResolvedConfig resolved =
-      rig::ResolveConfig({{}, {}, "combined_reach", {"exercise.duration=5 s", "loop.pace=free"}});
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(
+      {{}, {}, "combined_reach", {"exercise.duration=5 s", "loop.pace=free"}});
   double simulated = 0;
   double wall = 0;
   for (auto _ : state) {
-    rig::SimDaq sim(rig::SimRigFor(resolved.config));
+    rig::SimDaq sim(experiment::SimRigFor(resolved.config));
     const std::int64_t begin = rig::MonotonicNs();
     const rig::CaptureResult r =
         rig::CaptureWith(resolved, sim, &sim, BenchDir("free"), true, false);

@@ -10,10 +10,10 @@ namespace fhc::rig {
 namespace {
 
 struct Fixture {
-  Exercise exercise = BuiltinExercise("elbow_flexion");
-  model::RigParams rig = RigForExercise(model::DefaultRigParams(), exercise);
-  control::Trajectory trajectory = MakeTrajectory(exercise, rig.arm, 1000.0);
-  ControlSetup setup = DefaultControlSetup(rig);
+  experiment::Exercise exercise = experiment::BuiltinExercise("elbow_flexion");
+  model::RigParams rig = experiment::RigForExercise(model::DefaultRigParams(), exercise);
+  control::Trajectory trajectory = experiment::MakeTrajectory(exercise, rig.arm, 1000.0);
+  experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
 };
 
 // Controller tick alone: readings recorded from a real run are replayed into the loop, so the
@@ -24,8 +24,8 @@ void BM_ControllerTick(benchmark::State& state) {
   SimDaq daq(f.rig);
   ControlLoop recorder(f.setup, f.trajectory);
   std::vector<daq::DaqReading> readings;
-  RunOnSim(daq, recorder, StartArmAngles(f.exercise, f.rig.arm, f.trajectory), f.trajectory.size(),
-           [&](const session::TickRecord& r) {
+  RunOnSim(daq, recorder, experiment::StartArmAngles(f.exercise, f.rig.arm, f.trajectory),
+           f.trajectory.size(), [&](const session::TickRecord& r) {
              daq::DaqReading reading;
              for (int i = 0; i < 2; ++i)
                for (int j = 0; j < 2; ++j)
@@ -54,7 +54,7 @@ void BM_Exercise20s(benchmark::State& state) {
   Fixture f;
   SimDaq daq(f.rig);
   ControlLoop loop(f.setup, f.trajectory);
-  const Eigen::Vector2d start = StartArmAngles(f.exercise, f.rig.arm, f.trajectory);
+  const Eigen::Vector2d start = experiment::StartArmAngles(f.exercise, f.rig.arm, f.trajectory);
   for (auto _ : state) {
     const SimRunResult result = RunOnSim(daq, loop, start, f.trajectory.size());
     benchmark::DoNotOptimize(result.records.data());

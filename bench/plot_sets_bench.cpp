@@ -37,7 +37,7 @@ fs::path Root() {
 
 // The resolved config as the capture tool will store it: the coordinator section and the
 // exercise with its load events (the shape figure_sets.h documents).
-YAML::Node Config(const fhc::rig::Exercise& ex, const fhc::rig::ControlSetup& setup) {
+YAML::Node Config(const fhc::experiment::Exercise& ex, const fhc::experiment::ControlSetup& setup) {
   YAML::Node c(YAML::NodeType::Map);
   c["control"]["coordinator"]["type"] =
       std::string(fhc::coord::CoordinatorTypeName(setup.coordinator));
@@ -56,15 +56,17 @@ YAML::Node Config(const fhc::rig::Exercise& ex, const fhc::rig::ControlSetup& se
 fs::path Capture(const std::string& name, fhc::coord::CoordinatorType type) {
   using namespace fhc;
   const fs::path dir = Root() / name;
-  const rig::Exercise ex = rig::BuiltinExercise(rig::BuiltinExerciseNames().front());
-  const model::RigParams params = rig::RigForExercise(model::DefaultRigParams(), ex);
-  const control::Trajectory traj = rig::MakeTrajectory(ex, params.arm, 1.0 / params.control_period);
-  rig::ControlSetup setup = rig::DefaultControlSetup(params);
+  const experiment::Exercise ex =
+      experiment::BuiltinExercise(experiment::BuiltinExerciseNames().front());
+  const model::RigParams params = experiment::RigForExercise(model::DefaultRigParams(), ex);
+  const control::Trajectory traj =
+      experiment::MakeTrajectory(ex, params.arm, 1.0 / params.control_period);
+  experiment::ControlSetup setup = experiment::DefaultControlSetup(params);
   setup.coordinator = type;
   rig::SimDaq daq(params);
   rig::ControlLoop loop(setup, traj);
   const rig::SimRunResult run =
-      rig::RunOnSim(daq, loop, rig::StartArmAngles(ex, params.arm, traj), traj.size());
+      rig::RunOnSim(daq, loop, experiment::StartArmAngles(ex, params.arm, traj), traj.size());
   session::SessionMetadata meta;
   meta.tool = "plot_sets_bench";
   meta.rate_hz = 1.0 / params.control_period;

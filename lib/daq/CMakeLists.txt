@@ -26,7 +26,7 @@ set(_fhc_daq_sources src/channel_map.cpp src/daq_device.cpp src/d2k_daq.cpp src/
 if(_fhc_daq_comedi)
   list(APPEND _fhc_daq_sources src/comedi_daq.cpp)
 endif()
-fhc_add_library(daq SOURCES ${_fhc_daq_sources} DEPS fhc::core ${CMAKE_DL_LIBS})
+fhc_add_library(daq SOURCES ${_fhc_daq_sources} DEPS fhc::core fhc::config_fields ${CMAKE_DL_LIBS})
 if(_fhc_daq_comedi)
   target_compile_definitions(fhc_daq PUBLIC FHC_DAQ_HAVE_COMEDI=1)
   if(FHC_COMEDI_INCLUDE_DIRS)

@@ -3,4 +3,4 @@
 fhc_add_library(model
   SOURCES src/scara.cpp src/scara_dynamics.cpp src/robot.cpp src/sensor.cpp src/arm.cpp
           src/rig.cpp src/rig_defaults.cpp
-  DEPS fhc::core Eigen3::Eigen)
+  DEPS fhc::core fhc::config_fields Eigen3::Eigen)

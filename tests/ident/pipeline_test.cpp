@@ -13,6 +13,7 @@
 
 #include "fhc/control/trajectory.h"
 #include "fhc/core/status.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/ident/data.h"
 #include "fhc/ident/filter.h"
 #include "fhc/ident/load_torque.h"
@@ -27,7 +28,6 @@
 #include "fhc/replay/closed_replay.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/rig/capture.h"
-#include "fhc/rig/config.h"
 #include "fhc/session/session.h"
 
 namespace fhc::ident {
@@ -237,7 +237,7 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   exercise.out = root / "exercise";
   ASSERT_EQ(rig::RunCapture(exercise).status, session::SessionStatus::kComplete);
   const session::Session logged = session::ReadSession(exercise.out);
-  const replay::SessionSetup setup = replay::ReadSessionSetup(logged, {});
+  const experiment::SessionConfig setup = experiment::ReadSessionConfig(logged, {});
   const replay::FittedPlant fitted(plant);
   // Replays the logged exercise on `on` and checks the 0.3 mm bar on both robots' tracking
   // and on e_A.
@@ -260,7 +260,7 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   };
   expect_reproduced(fitted, "");
   // A plant fitted on another structure is refused.
-  replay::SessionSetup other = setup;
+  experiment::SessionConfig other = setup;
   other.config.sim.rig.robot[0].drive[0].gear_ratio *= 2.0;
   EXPECT_EQ(CodeOf([&] { (void)fitted.Rig(other, logged); }), ExitCode::kDataError);
 
@@ -273,7 +273,7 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   // on the upper arm barely moves in elbow flexion). Measured with the fitted plant:
   // 2.7-16 % (0.03-0.06 N·m, against τc = 0.05-0.1 N·m). The elbow's 2 N·m step at 10 s
   // must show in the estimate of every joint as in the truth (to 10 % of the truth's change).
-  const model::RigParams rig = rig::SimRigFor(setup.config);
+  const model::RigParams rig = experiment::SimRigFor(setup.config);
   const auto models = LoadPlantModels(plant, rig);
   for (int r = 0; r < 2; ++r) {
     const RobotSeries series =

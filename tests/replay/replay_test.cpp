@@ -15,13 +15,13 @@
 #include <vector>
 
 #include "fhc/cli/run.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/model/rig.h"
 #include "fhc/replay/command.h"
 #include "fhc/replay/metrics.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/replay/sweep.h"
 #include "fhc/rig/capture.h"
-#include "fhc/rig/config.h"
 #include "fhc/rig/sim_daq.h"
 #include "fhc/session/session.h"
 
@@ -71,23 +71,23 @@ std::string FirstDifference(const std::vector<session::TickRecord>& a,
 
 // A capture of the default exercise (elbow flexion) shortened to 3 s, its load change (the
 // elbow torsion spring engaging) moved from 10 s to 1.5 s so it happens mid-motion.
-rig::CaptureConfig ShortExerciseConfig(CoordinatorType type, double epsilon) {
-  rig::CaptureConfig c = rig::DefaultCaptureConfig(model::DefaultRigParams());
-  c.exercise = rig::BuiltinExercise("elbow_flexion");
+experiment::CaptureConfig ShortExerciseConfig(CoordinatorType type, double epsilon) {
+  experiment::CaptureConfig c = experiment::DefaultCaptureConfig(model::DefaultRigParams());
+  c.exercise = experiment::BuiltinExercise("elbow_flexion");
   c.exercise.duration = 3.0;
   for (model::LoadEvent& e : c.exercise.load_events) e.time = 1.5;
-  c.loop.pace = rig::Pace::kFree;
+  c.loop.pace = experiment::Pace::kFree;
   c.control.coordinator = type;
   c.control.coordinator_params.epsilon = epsilon;
   return c;
 }
 
-fs::path Capture(const std::string& name, const rig::CaptureConfig& config) {
-  rig::ResolvedConfig resolved;
+fs::path Capture(const std::string& name, const experiment::CaptureConfig& config) {
+  experiment::ResolvedConfig resolved;
   resolved.config = config;
-  resolved.resolved = session::WriteConfig(config);
+  resolved.resolved = config::WriteConfig(config);
   const fs::path dir = TestRoot() / "sessions" / name;
-  rig::SimDaq device(rig::SimRigFor(config));
+  rig::SimDaq device(experiment::SimRigFor(config));
   const rig::CaptureResult r =
       rig::CaptureWith(resolved, device, &device, dir, /*force=*/true, /*teach=*/false);
   EXPECT_EQ(r.status, session::SessionStatus::kComplete) << name;
@@ -169,7 +169,7 @@ TEST_F(Replay, EngagementDoesNotGrowWithEpsilonAndVanishesFarAboveTheLargestErro
   const std::vector<double> eps = {1e-3, 2e-3, 3e-3, 4e-3, 6e-3, 90e-3};
   for (ReplayMode mode : {ReplayMode::kClosed, ReplayMode::kSignal}) {
     const ReplayResult r =
-        Sweep(std::string("monotone_") + std::string(session::EnumName(mode)), {fuzzy_}, eps, mode,
+        Sweep(std::string("monotone_") + std::string(config::EnumName(mode)), {fuzzy_}, eps, mode,
               {CoordinatorType::kFuzzy, CoordinatorType::kCrisp});
     ASSERT_EQ(r.runs.size(), 2 * eps.size());
     for (std::size_t c = 0; c < 2; ++c) {
@@ -177,7 +177,7 @@ TEST_F(Replay, EngagementDoesNotGrowWithEpsilonAndVanishesFarAboveTheLargestErro
       EXPECT_GT(runs[0].metrics.engaged_frac, 0.0);
       for (std::size_t i = 1; i < eps.size(); ++i) {
         EXPECT_LE(runs[i].metrics.engaged_frac, runs[i - 1].metrics.engaged_frac)
-            << session::EnumName(mode) << " " << coord::CoordinatorTypeName(runs[i].coordinator)
+            << config::EnumName(mode) << " " << coord::CoordinatorTypeName(runs[i].coordinator)
             << " eps " << runs[i].epsilon;
       }
       const RunResult& far = runs[eps.size() - 1];
@@ -197,7 +197,7 @@ TEST_F(Replay, EngagementDoesNotGrowWithEpsilonAndVanishesFarAboveTheLargestErro
 TEST_F(Replay, ParallelSweepsEqualSerialOnes) {
   const std::vector<double> eps = {1.5e-3, 2.5e-3, 3.5e-3};
   for (ReplayMode mode : {ReplayMode::kSignal, ReplayMode::kClosed}) {
-    const std::string m(session::EnumName(mode));
+    const std::string m(config::EnumName(mode));
     const ReplayResult serial = Sweep("serial_" + m, {fuzzy_, crisp_}, eps, mode,
                                       {CoordinatorType::kFuzzy, CoordinatorType::kCrisp}, 1);
     const ReplayResult parallel = Sweep("parallel_" + m, {fuzzy_, crisp_}, eps, mode,

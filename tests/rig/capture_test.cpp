@@ -34,8 +34,9 @@ struct SimCapture {
 SimCapture CaptureOnSim(const std::string& name, std::vector<std::string> overrides,
                         const std::string& exercise = "elbow_flexion", bool teach = false,
                         const CaptureHooks& hooks = {}) {
-  const ResolvedConfig resolved = ResolveConfig({{}, {}, exercise, std::move(overrides)});
-  SimDaq sim(SimRigFor(resolved.config));
+  const experiment::ResolvedConfig resolved =
+      experiment::ResolveConfig({{}, {}, exercise, std::move(overrides)});
+  SimDaq sim(experiment::SimRigFor(resolved.config));
   const fs::path dir = fs::path(::testing::TempDir()) / ("fhc_capture_" + name);
   SimCapture out;
   out.result = CaptureWith(resolved, sim, &sim, dir, /*force=*/true, teach, hooks);
@@ -61,16 +62,17 @@ TEST(Capture, FreeRunningSessionEqualsTheInMemoryRunBitForBit) {
 
     // The in-memory run, built from the C++ defaults (not from the files the capture read).
     model::RigParams rig = model::DefaultRigParams();
-    Exercise exercise = BuiltinExercise("elbow_flexion");
+    experiment::Exercise exercise = experiment::BuiltinExercise("elbow_flexion");
     exercise.duration = 3.0;
     rig.load_events = exercise.load_events;
-    const control::Trajectory trajectory = MakeTrajectory(exercise, rig.arm, 1000.0);
-    ControlSetup setup = DefaultControlSetup(rig);
-    setup.coordinator = *session::ParseEnum<coord::CoordinatorType>(coordinator);
+    const control::Trajectory trajectory = experiment::MakeTrajectory(exercise, rig.arm, 1000.0);
+    experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
+    setup.coordinator = *config::ParseEnum<coord::CoordinatorType>(coordinator);
     SimDaq daq(rig);
     ControlLoop loop(setup, trajectory);
-    const SimRunResult run = RunOnSim(daq, loop, StartArmAngles(exercise, rig.arm, trajectory),
-                                      CaptureTicks(3.0, 1000.0));
+    const SimRunResult run =
+        RunOnSim(daq, loop, experiment::StartArmAngles(exercise, rig.arm, trajectory),
+                 CaptureTicks(3.0, 1000.0));
 
     ASSERT_EQ(c.session.records.size(), run.records.size());
     EXPECT_FALSE(c.session.unfinished());
@@ -312,9 +314,9 @@ TEST(Teach, RecordsTheTherapistsMotionWithDrivesOffAndTheCsvRunsAsAnExercise) {
   // The taught cuffs follow the exercise's cuff path: the robots, drives open, are dragged
   // through the cuff tissue (2 N/mm) by at most ~1 N of rotor inertia and friction, plus
   // 0.1 mm of potentiometer quantisation and the 20 ms knot averaging. 1.5 mm bounds it.
-  Exercise exercise = BuiltinExercise("combined_reach");
+  experiment::Exercise exercise = experiment::BuiltinExercise("combined_reach");
   const model::ArmParams arm = model::DefaultRigParams().arm;
-  const control::Trajectory planned = MakeTrajectory(exercise, arm, 1000.0);
+  const control::Trajectory planned = experiment::MakeTrajectory(exercise, arm, 1000.0);
   const control::Trajectory taught = control::Trajectory::LoadCsv(t.result.trajectory_csv, 1000.0);
   ASSERT_GE(taught.size(), 3900);
   double worst = 0;

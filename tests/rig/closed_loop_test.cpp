@@ -48,16 +48,16 @@ ErrorStats Stats(const std::vector<session::TickRecord>& records, long from, lon
 // One exercise on the default rig with the default controllers.
 struct ExerciseRun {
   model::RigParams rig;
-  Exercise exercise;
+  experiment::Exercise exercise;
   control::Trajectory trajectory;
-  ControlSetup setup;
+  experiment::ControlSetup setup;
 
   explicit ExerciseRun(const std::string& name, bool with_load_events = true) {
-    exercise = BuiltinExercise(name);
+    exercise = experiment::BuiltinExercise(name);
     if (!with_load_events) exercise.load_events.clear();
-    rig = RigForExercise(model::DefaultRigParams(), exercise);
-    trajectory = MakeTrajectory(exercise, rig.arm, 1.0 / rig.control_period);
-    setup = DefaultControlSetup(rig);
+    rig = experiment::RigForExercise(model::DefaultRigParams(), exercise);
+    trajectory = experiment::MakeTrajectory(exercise, rig.arm, 1.0 / rig.control_period);
+    setup = experiment::DefaultControlSetup(rig);
   }
   // Repeat the exercise `reps` times with one controller (learning carries over).
   std::vector<SimRunResult> Repeat(int reps, long ticks = -1) {
@@ -65,7 +65,7 @@ struct ExerciseRun {
     ControlLoop loop(setup, trajectory);
     std::vector<SimRunResult> out;
     for (int r = 0; r < reps; ++r) {
-      out.push_back(RunOnSim(daq, loop, StartArmAngles(exercise, rig.arm, trajectory),
+      out.push_back(RunOnSim(daq, loop, experiment::StartArmAngles(exercise, rig.arm, trajectory),
                              ticks > 0 ? ticks : trajectory.size()));
     }
     return out;
@@ -73,7 +73,7 @@ struct ExerciseRun {
 };
 
 TEST(ClosedLoop, TrackingAfterLearningIsWithinOneMillimetreRms) {
-  for (const std::string& name : BuiltinExerciseNames()) {
+  for (const std::string& name : experiment::BuiltinExerciseNames()) {
     ExerciseRun run(name, /*with_load_events=*/false);
     run.setup.coordinator = coord::CoordinatorType::kNone;
     const std::vector<SimRunResult> reps = run.Repeat(2);
@@ -115,14 +115,14 @@ TEST(ClosedLoop, ImcRemovesAConstantForceOffsetThatJointControlAloneLeaves) {
   // The taught motion holds still at the rest posture; at t = 1 s a constant 1.5 N·m torque
   // appears at the arm's elbow, i.e. a constant force (~10 N) on robot 1's forearm cuff.
   auto offset_after_step = [](bool cartesian_loop) {
-    Exercise hold;
+    experiment::Exercise hold;
     hold.name = "hold";
     hold.waypoints = {{model::DefaultRigParams().arm.joint_rest, 0.0, 0.0},
                       {model::DefaultRigParams().arm.joint_rest, 1.0, 2.0}};
     hold.load_events = {{1.0, model::ArmJoint::kElbow, model::LoadEventKind::kTorque, 1.5}};
-    const model::RigParams rig = RigForExercise(model::DefaultRigParams(), hold);
-    const control::Trajectory traj = MakeTrajectory(hold, rig.arm, 1000.0);
-    ControlSetup setup = DefaultControlSetup(rig);
+    const model::RigParams rig = experiment::RigForExercise(model::DefaultRigParams(), hold);
+    const control::Trajectory traj = experiment::MakeTrajectory(hold, rig.arm, 1000.0);
+    experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
     setup.coordinator = coord::CoordinatorType::kNone;
     for (auto& c : setup.controller) {
       c.cartesian_loop = cartesian_loop;
@@ -130,7 +130,8 @@ TEST(ClosedLoop, ImcRemovesAConstantForceOffsetThatJointControlAloneLeaves) {
     }
     SimDaq daq(rig);
     ControlLoop loop(setup, traj);
-    const SimRunResult res = RunOnSim(daq, loop, StartArmAngles(hold, rig.arm, traj), traj.size());
+    const SimRunResult res =
+        RunOnSim(daq, loop, experiment::StartArmAngles(hold, rig.arm, traj), traj.size());
     // Steady state 0.9–1.0 s after the step, averaged over 100 ticks so the ½-count sensor
     // noise (~0.05 mm per sample) does not decide the comparison.
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
@@ -157,7 +158,7 @@ TEST(PaperClaim, CoordinationCutsTheConnectionErrorAtTheLoadChange) {
       "\n| exercise | coordinator | max abs(e_A) mm | time abs(e_A) > ε ms | engaged ms | "
       "RMS e1 x/y mm | RMS e2 x/y mm | peak e1 x/y mm | peak e2 x/y mm |\n"
       "|---|---|---|---|---|---|---|---|---|\n");
-  for (const std::string& name : BuiltinExerciseNames()) {
+  for (const std::string& name : experiment::BuiltinExerciseNames()) {
     ErrorStats none{};
     for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
                       coord::CoordinatorType::kFuzzy}) {

@@ -2,8 +2,6 @@
 // (so those stay the single source of truth), overrides and shortcuts land where they
 // should, derived defaults follow the rig, and malformed configs are refused with the
 // file, line, key and the documented exit code.
-#include "fhc/rig/config.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -13,8 +11,9 @@
 #include <vector>
 
 #include "fhc/core/paths.h"
+#include "fhc/experiment/exercise.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/rig/capture.h"
-#include "fhc/rig/exercise.h"
 #include "fhc/rig/sim_daq.h"
 #include "fhc/rig/sim_run.h"
 
@@ -36,9 +35,9 @@ void Erase(YAML::Node node, const std::vector<std::string>& path) {
 }
 
 TEST(ShippedConfigs, RigFileStatesExactlyTheDefaults) {
-  CaptureConfig defaults = DefaultCaptureConfig(model::DefaultRigParams());
-  RigFileView view{defaults};
-  YAML::Node expected = YAML::Clone(session::WriteConfig(view));
+  experiment::CaptureConfig defaults = experiment::DefaultCaptureConfig(model::DefaultRigParams());
+  experiment::RigFileView view{defaults};
+  YAML::Node expected = YAML::Clone(config::WriteConfig(view));
   // Left to the code (the file's header says why): derived channel values, calibration.
   expected.remove("calibration");
   for (const char* joint : {"robot1_joint1", "robot1_joint2", "robot2_joint1", "robot2_joint2"}) {
@@ -46,12 +45,13 @@ TEST(ShippedConfigs, RigFileStatesExactlyTheDefaults) {
     Erase(expected, {"daq", "channels", joint, "amplifier_gain"});
   }
   const YAML::Node file = YAML::LoadFile((kSource / "configs/rig/sim.yaml").string());
-  EXPECT_EQ(session::FirstDifference(file, expected), "");
+  EXPECT_EQ(config::FirstDifference(file, expected), "");
 }
 
 TEST(ShippedConfigs, ControlFileStatesExactlyDefaultControlSetup) {
-  const ControlSetup defaults = DefaultControlSetup(model::DefaultRigParams());
-  YAML::Node expected = YAML::Clone(session::WriteConfig(defaults));
+  const experiment::ControlSetup defaults =
+      experiment::DefaultControlSetup(model::DefaultRigParams());
+  YAML::Node expected = YAML::Clone(config::WriteConfig(defaults));
   for (const char* robot : {"robot1", "robot2"}) {
     Erase(expected, {robot, "elbow"});
     for (const char* joint : {"joint1", "joint2"}) {
@@ -60,37 +60,37 @@ TEST(ShippedConfigs, ControlFileStatesExactlyDefaultControlSetup) {
     }
   }
   const YAML::Node file = YAML::LoadFile((kSource / "configs/control.yaml").string());
-  EXPECT_EQ(session::FirstDifference(file, expected), "");
+  EXPECT_EQ(config::FirstDifference(file, expected), "");
   // And read through the binder over the derived defaults it is the setup itself.
-  session::ConfigDocument doc;
+  config::ConfigDocument doc;
   doc.AddFile(kSource / "configs/control.yaml");
-  ControlSetup read = defaults;
-  session::ReadConfig(doc, read);
-  EXPECT_EQ(session::FirstDifference(session::WriteConfig(read), session::WriteConfig(defaults)),
-            "");
+  experiment::ControlSetup read = defaults;
+  config::ReadConfig(doc, read);
+  EXPECT_EQ(config::FirstDifference(config::WriteConfig(read), config::WriteConfig(defaults)), "");
 }
 
 TEST(ShippedConfigs, EachExerciseFileReadsBackAsTheBuiltIn) {
-  for (const std::string& name : BuiltinExerciseNames()) {
+  for (const std::string& name : experiment::BuiltinExerciseNames()) {
     SCOPED_TRACE(name);
-    const Exercise file = LoadExercise((kSource / "configs/exercises" / (name + ".yaml")).string());
-    EXPECT_EQ(session::FirstDifference(session::WriteConfig(file),
-                                       session::WriteConfig(BuiltinExercise(name))),
+    const experiment::Exercise file =
+        experiment::LoadExercise((kSource / "configs/exercises" / (name + ".yaml")).string());
+    EXPECT_EQ(config::FirstDifference(config::WriteConfig(file),
+                                      config::WriteConfig(experiment::BuiltinExercise(name))),
               "");
   }
 }
 
 TEST(ResolveConfig, ShippedFilesResolveToTheDefaults) {
-  const ResolvedConfig r = ResolveConfig({{}, {}, "elbow_flexion", {}});
-  CaptureConfig expected = DefaultCaptureConfig(model::DefaultRigParams());
-  expected.exercise = BuiltinExercise("elbow_flexion");
-  EXPECT_EQ(session::FirstDifference(r.resolved, session::WriteConfig(expected)), "");
+  const experiment::ResolvedConfig r = experiment::ResolveConfig({{}, {}, "elbow_flexion", {}});
+  experiment::CaptureConfig expected = experiment::DefaultCaptureConfig(model::DefaultRigParams());
+  expected.exercise = experiment::BuiltinExercise("elbow_flexion");
+  EXPECT_EQ(config::FirstDifference(r.resolved, config::WriteConfig(expected)), "");
   // The resolved tree reads back to the same config (what a replay of the session does).
-  session::ConfigDocument again;
+  config::ConfigDocument again;
   again.AddNode(r.resolved, "session.yaml");
-  CaptureConfig reread = DefaultCaptureConfig(model::DefaultRigParams());
-  session::ReadConfig(again, reread);
-  EXPECT_EQ(session::FirstDifference(session::WriteConfig(reread), r.resolved), "");
+  experiment::CaptureConfig reread = experiment::DefaultCaptureConfig(model::DefaultRigParams());
+  config::ReadConfig(again, reread);
+  EXPECT_EQ(config::FirstDifference(config::WriteConfig(reread), r.resolved), "");
 }
 
 TEST(ResolveConfig, OverridesAndShortcutsLandOnTheirFields) {
@@ -102,35 +102,35 @@ TEST(ResolveConfig, OverridesAndShortcutsLandOnTheirFields) {
   request.epsilon_mm = 5;
   request.duration = 2.5;
   request.pace = "free";
-  ConfigSources sources = request.sources;
+  experiment::ConfigSources sources = request.sources;
   for (const std::string& o : ShortcutOverrides(request)) sources.overrides.push_back(o);
-  const CaptureConfig c = ResolveConfig(sources).config;
+  const experiment::CaptureConfig c = experiment::ResolveConfig(sources).config;
   EXPECT_EQ(c.sim.rig.robot[0].drive[1].gear_ratio, 150);
   EXPECT_EQ(c.safety.twist_limit, 20 * 1e-3);  // one multiplication by the unit factor
   EXPECT_EQ(c.control.coordinator, coord::CoordinatorType::kCrisp);
   EXPECT_EQ(c.control.coordinator_params.epsilon, 5 * 1e-3);
   EXPECT_EQ(c.exercise.duration, 2.5);
-  EXPECT_EQ(c.loop.pace, Pace::kFree);
+  EXPECT_EQ(c.loop.pace, experiment::Pace::kFree);
   EXPECT_EQ(c.exercise.name, "shoulder_sweep");
 }
 
 TEST(ResolveConfig, DerivedDefaultsFollowTheSimulatedRig) {
   // 12-bit sensors: the channel map's default resolution and the calibration follow, so
   // the sim backend's own consistency check passes and counts still map to the true angle.
-  const ResolvedConfig r =
-      ResolveConfig({{},
-                     {},
-                     "elbow_flexion",
-                     {"sim.robot2.joint1.sensor.bits=12",
-                      "sim.robot1.joint1.drive.amplifier_gain=3", "loop.rate_hz=2000"}});
-  const CaptureConfig& c = r.config;
+  const experiment::ResolvedConfig r = experiment::ResolveConfig(
+      {{},
+       {},
+       "elbow_flexion",
+       {"sim.robot2.joint1.sensor.bits=12", "sim.robot1.joint1.drive.amplifier_gain=3",
+        "loop.rate_hz=2000"}});
+  const experiment::CaptureConfig& c = r.config;
   EXPECT_EQ(c.daq.channels.joints[2].adc_bits, 12);
   EXPECT_EQ(c.daq.channels.joints[0].amplifier_gain, 3);
   const model::AdcCalibration expected = model::NominalCalibration(c.sim.rig.sensor[1][0]);
   EXPECT_EQ(c.control.calibration[1][0].gain, expected.gain);
   EXPECT_EQ(c.control.calibration[1][0].offset, expected.offset);
   EXPECT_EQ(c.control.rate_hz, 2000);
-  EXPECT_EQ(SimRigFor(c).control_period, 1.0 / 2000);
+  EXPECT_EQ(experiment::SimRigFor(c).control_period, 1.0 / 2000);
 }
 
 TEST(ResolveConfig, SimRigMergesTheRigAndExerciseLoadEventsInTimeOrder) {
@@ -138,8 +138,8 @@ TEST(ResolveConfig, SimRigMergesTheRigAndExerciseLoadEventsInTimeOrder) {
   std::ofstream(rig) << "sim:\n  load_events:\n"
                         "    - {time: 5 s, joint: shoulder, kind: torque, value: 0.5}\n"
                         "    - {time: 12 s, joint: elbow, kind: torque, value: -0.25}\n";
-  const ResolvedConfig r = ResolveConfig({rig, {}, "elbow_flexion", {}});
-  const model::RigParams sim = SimRigFor(r.config);
+  const experiment::ResolvedConfig r = experiment::ResolveConfig({rig, {}, "elbow_flexion", {}});
+  const model::RigParams sim = experiment::SimRigFor(r.config);
   ASSERT_EQ(sim.load_events.size(), 3u);
   EXPECT_EQ(sim.load_events[0].time, 5);
   EXPECT_EQ(sim.load_events[1].time, 10);  // the exercise's own elbow load
@@ -170,7 +170,7 @@ fs::path WriteTemp(const std::string& name, const std::string& text) {
 
 TEST_P(MalformedConfig, IsRefusedWithFileLineKeyAndCode) {
   const BadCase& b = GetParam();
-  ConfigSources s;
+  experiment::ConfigSources s;
   if (b.rig_yaml == "MISSING") {
     s.rig_file = "/nonexistent/fhc/rig.yaml";
   } else if (!b.rig_yaml.empty()) {
@@ -184,7 +184,7 @@ TEST_P(MalformedConfig, IsRefusedWithFileLineKeyAndCode) {
                    : b.exercise;
   s.overrides = b.overrides;
   try {
-    ResolveConfig(s);
+    experiment::ResolveConfig(s);
     FAIL() << "accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), b.code) << e.what();

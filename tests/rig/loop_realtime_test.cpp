@@ -12,16 +12,16 @@ namespace fhc::rig {
 namespace {
 
 TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
-  const Exercise exercise = BuiltinExercise("combined_reach");
-  const model::RigParams rig = RigForExercise(model::DefaultRigParams(), exercise);
-  const control::Trajectory trajectory = MakeTrajectory(exercise, rig.arm, 1000.0);
+  const experiment::Exercise exercise = experiment::BuiltinExercise("combined_reach");
+  const model::RigParams rig = experiment::RigForExercise(model::DefaultRigParams(), exercise);
+  const control::Trajectory trajectory = experiment::MakeTrajectory(exercise, rig.arm, 1000.0);
   for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
                     coord::CoordinatorType::kFuzzy}) {
-    ControlSetup setup = DefaultControlSetup(rig);
+    experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
     setup.coordinator = type;
     SimDaq daq(rig);
     ControlLoop loop(setup, trajectory);
-    daq.plant().Reset(StartArmAngles(exercise, rig.arm, trajectory));
+    daq.plant().Reset(experiment::StartArmAngles(exercise, rig.arm, trajectory));
     daq::DaqConfig config;
     config.channels = SimDaq::MatchingChannelMap(rig);
     daq.Configure(config);

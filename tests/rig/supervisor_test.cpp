@@ -29,7 +29,7 @@ using Edit = std::function<void(long k, Tick& t)>;
 class Stream {
  public:
   Stream()
-      : setup_(DefaultControlSetup(model::DefaultRigParams())),
+      : setup_(experiment::DefaultControlSetup(model::DefaultRigParams())),
         channels_(SimDaq::MatchingChannelMap(model::DefaultRigParams())),
         supervisor_(limits_, setup_, channels_) {}
 
@@ -52,8 +52,8 @@ class Stream {
     }
     return -1;
   }
-  SafetyLimits limits_;
-  ControlSetup setup_;
+  experiment::SafetyLimits limits_;
+  experiment::ControlSetup setup_;
   daq::DaqChannelMap channels_;
   SafetySupervisor supervisor_;
 };

@@ -149,7 +149,7 @@ TEST(Session, RoundTripIsBitForBitWithMetadata) {
         std::regex_match(m.start_time_utc, std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z)")))
         << m.start_time_utc;
     EXPECT_FALSE(m.end_time_utc.empty());
-    EXPECT_EQ(FirstDifference(m.config, Metadata(truth).config), "");
+    EXPECT_EQ(config::FirstDifference(m.config, Metadata(truth).config), "");
     ASSERT_EQ(m.events.size(), 2u);
     EXPECT_EQ(m.events[1].t, 2.75);
     EXPECT_EQ(m.events[1].kind, "safety_trip");

@@ -9,10 +9,10 @@
 #include <sstream>
 
 #include "fhc/core/status.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/model/rig.h"
-#include "fhc/rig/config.h"
 
 namespace fhc::tune {
 namespace {
@@ -157,10 +157,10 @@ TEST(TuneCommand, ShortRunWritesFilesTheOtherToolsRead) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   // coordinator.yaml is a control file fhc-capture --control accepts.
-  rig::ConfigSources sources;
+  experiment::ConfigSources sources;
   sources.control_file = dir / "coordinator.yaml";
   sources.exercise = "elbow_flexion";
-  const rig::ResolvedConfig resolved = rig::ResolveConfig(sources);
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
   EXPECT_EQ(resolved.config.control.coordinator, coord::CoordinatorType::kFuzzy);
   EXPECT_EQ(resolved.config.control.coordinator_params.epsilon, 3e-3);
   // Refuses to overwrite without --force.

@@ -23,8 +23,8 @@ ScoreWindow ShortWindow() { return {9.5, 11.0}; }
 const TuneCase& ShortCase() {
   static const TuneCase c = [] {
     const model::RigParams rig = model::DefaultRigParams();
-    return TuneCase(rig::BuiltinExercise("elbow_flexion"), rig, rig::DefaultControlSetup(rig),
-                    ShortWindow());
+    return TuneCase(experiment::BuiltinExercise("elbow_flexion"), rig,
+                    experiment::DefaultControlSetup(rig), ShortWindow());
   }();
   return c;
 }
@@ -59,8 +59,8 @@ TEST(TuneObjective, CeresJacobianMatchesAnIndependentFiniteDifference) {
   //  * the gradient Jᵀr the solver follows points the same way: cosine >= 0.98.
   std::vector<TuneCase> cases;
   const model::RigParams rig = model::DefaultRigParams();
-  cases.emplace_back(rig::BuiltinExercise("elbow_flexion"), rig, rig::DefaultControlSetup(rig),
-                     ShortWindow());
+  cases.emplace_back(experiment::BuiltinExercise("elbow_flexion"), rig,
+                     experiment::DefaultControlSetup(rig), ShortWindow());
   TuneSettings settings;
   const coord::CoordinatorParams<double> start;
   RolloutCostFunction cost(cases, start, kAllFree, settings);
@@ -168,13 +168,13 @@ TEST(TuneObjective, JetDerivativeOfCoordinatorSequenceMatchesCentralDifferences)
 
 TEST(TuneObjective, ExerciseLeavingTheWorkspaceIsRefused) {
   // The shoulder swept to 2.5 rad carries both cuffs beyond the robots' reach.
-  rig::Exercise ex = rig::BuiltinExercise("elbow_flexion");
+  experiment::Exercise ex = experiment::BuiltinExercise("elbow_flexion");
   ex.name = "too_far";
   ex.waypoints = {{{0.3, 1.2}, 1.0, 0.2}, {{2.5, 1.2}, 2.0, 0.2}};
   ex.duration = 3.0;
   const model::RigParams rig = model::DefaultRigParams();
   try {
-    TuneCase c(ex, rig, rig::DefaultControlSetup(rig), ScoreWindow{});
+    TuneCase c(ex, rig, experiment::DefaultControlSetup(rig), ScoreWindow{});
     FAIL() << "accepted an exercise outside the workspace";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataError) << e.what();

@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include "fhc/config/binder.h"
 #include "fhc/core/paths.h"
 #include "fhc/core/status.h"
-#include "fhc/session/config.h"
 #include "fhc/tune/objective.h"
 
 namespace fhc::tune {
@@ -75,13 +75,12 @@ TEST(ShapeBounds, InfeasibleBoxesAreRefusedNamingTheParameter) {
 
 TEST(TuneConfig, ShippedFileIsExactlyTheDefaults) {
   // configs/tune.yaml documents every value; it must say what the code does without it.
-  session::ConfigDocument doc;
+  config::ConfigDocument doc;
   doc.AddFile(DataRoot() / "configs/tune.yaml");
   TuneSettings read;
-  session::ReadConfig(doc, read);
-  EXPECT_EQ(
-      session::FirstDifference(session::WriteConfig(read), session::WriteConfig(TuneSettings{})),
-      "");
+  config::ReadConfig(doc, read);
+  EXPECT_EQ(config::FirstDifference(config::WriteConfig(read), config::WriteConfig(TuneSettings{})),
+            "");
 }
 
 }  // namespace

@@ -5,12 +5,12 @@
 
 #include <cstdio>
 
+#include "fhc/config/binder.h"
+#include "fhc/experiment/capture_config.h"
 #include "fhc/fuzzy/engine.h"
 #include "fhc/model/rig.h"
-#include "fhc/rig/config_schema.h"
 #include "fhc/rig/control_loop.h"
 #include "fhc/rig/sim_run.h"
-#include "fhc/session/config.h"
 
 namespace fhc::tune {
 namespace {
@@ -32,10 +32,11 @@ const Tuned& TunedOnElbowFlexion() {
     out.settings.window = {0.0, 0.0};
     out.settings.solver.max_iterations = 4;
     const model::RigParams rig = model::DefaultRigParams();
-    const rig::ControlSetup setup = rig::DefaultControlSetup(rig);
+    const experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
     std::vector<TuneCase> cases;
-    cases.emplace_back(rig::BuiltinExercise("elbow_flexion"), rig, setup, out.settings.window);
-    const TuneCase held_out(rig::BuiltinExercise("combined_reach"), rig, setup,
+    cases.emplace_back(experiment::BuiltinExercise("elbow_flexion"), rig, setup,
+                       out.settings.window);
+    const TuneCase held_out(experiment::BuiltinExercise("combined_reach"), rig, setup,
                             out.settings.window);
     out.result = Tune(cases, setup.coordinator_params, kAllFree, out.settings);
     out.validation =
@@ -76,10 +77,10 @@ TEST(Tune, TunedSetsStayValidAndEpsilonIsUnchanged) {
   EXPECT_GT(p.output_width, 0);
   EXPECT_LT(p.release_ratio, 1);
   // The written coordinator section reads back through the capture schema exactly.
-  session::ConfigDocument doc;
+  config::ConfigDocument doc;
   doc.AddText(CoordinatorYaml(p), "coordinator.yaml");
-  rig::ControlSetup setup = rig::DefaultControlSetup(model::DefaultRigParams());
-  session::ReadConfig(doc, setup);
+  experiment::ControlSetup setup = experiment::DefaultControlSetup(model::DefaultRigParams());
+  config::ReadConfig(doc, setup);
   EXPECT_EQ(setup.coordinator, coord::CoordinatorType::kFuzzy);
   for (int k = 0; k < kNumShapeParams; ++k) {
     EXPECT_EQ(GetShape(setup.coordinator_params, k), GetShape(p, k)) << k;
@@ -92,9 +93,9 @@ TEST(Tune, FixedParametersStayAtTheirStartValues) {
   settings.window = {9.5, 11.0};
   settings.solver.max_iterations = 2;
   const model::RigParams rig = model::DefaultRigParams();
-  const rig::ControlSetup setup = rig::DefaultControlSetup(rig);
+  const experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
   std::vector<TuneCase> cases;
-  cases.emplace_back(rig::BuiltinExercise("shoulder_sweep"), rig, setup, settings.window);
+  cases.emplace_back(experiment::BuiltinExercise("shoulder_sweep"), rig, setup, settings.window);
   const FreeMask free = ParseFreeMask({"r_max"}, {});
   const TuneResult r = Tune(cases, setup.coordinator_params, free, settings);
   for (int k = 0; k < kNumShapeParams; ++k) {

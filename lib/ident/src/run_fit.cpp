@@ -5,12 +5,13 @@
 #include <optional>
 
 #include "fhc/cli/options.h"
+#include "fhc/config/binder.h"
+#include "fhc/experiment/resolve.h"
+#include "fhc/experiment/session_config.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/ident/sim_excitation.h"
-#include "fhc/rig/config.h"
-#include "fhc/session/config.h"
 #include "fhc/session/session.h"
 
 namespace fhc::ident {
@@ -87,28 +88,17 @@ cli::OptionTable ExcitationTable() {
 SessionRig ReadSessionRig(const session::Session& s) {
   SessionRig out;
   out.rig = model::DefaultRigParams();
-  YAML::Node node = YAML::Clone(s.metadata.config);
-  if (!node.IsMap() || node.size() == 0) return out;
-  const std::string source = (s.dir / std::string(session::kSessionYaml)).string() + " (config)";
-  // Keys that fhc-capture ("mode") and fhc-replay ("replay") store beside the config proper.
-  node.remove("mode");
-  node.remove("replay");
-  session::ConfigDocument doc;
-  doc.AddNode(node, source);
-  rig::SimSection sim;
-  rig::LoopSettings loop;
+  experiment::SessionConfig setup;
   try {
-    if (node["sim"].IsDefined() && !node["sim"].IsNull()) session::ReadConfig(doc, sim, "sim");
-    if (node["loop"].IsDefined() && !node["loop"].IsNull()) session::ReadConfig(doc, loop, "loop");
+    setup = experiment::ReadSessionConfig(s);
   } catch (const Error& e) {
+    // The session's own config is at fault (fit takes no overrides): bad data.
     throw Error(ExitCode::kDataError, e.what());
   }
-  out.rig = sim.rig;
-  out.rig.control_period = 1.0 / loop.rate_hz;
+  if (!setup.has_config) return out;
+  out.rig = setup.config.sim.rig;  // control period 1 / loop.rate_hz, as captured
   out.from_config = true;
-  const YAML::Node backend = node["backend"];
-  out.simulated =
-      !backend.IsDefined() || backend.IsNull() || (backend.IsScalar() && backend.Scalar() == "sim");
+  out.simulated = setup.config.backend == "sim";
   return out;
 }
 
@@ -128,9 +118,9 @@ ExitCode RunExcitation(const std::vector<std::string>& argv) {
   }
   const auto out = args.Get("out");
   if (!out) throw cli::UsageError("--out FILE.csv is required");
-  rig::ConfigSources sources;
+  experiment::ConfigSources sources;
   if (auto r = args.Get("rig")) sources.rig_file = *r;
-  const model::RigParams rig = rig::SimRigFor(rig::ResolveConfig(sources).config);
+  const model::RigParams rig = experiment::SimRigFor(experiment::ResolveConfig(sources).config);
   ExcitationOptions o = CaptureExcitationOptions();
   if (auto d = args.GetDouble("duration")) {
     if (!(*d >= 4.0 && *d <= 3600.0)) {

@@ -11,37 +11,20 @@
 #include <sstream>
 #include <string_view>
 
+#include "fhc/config/binder.h"
 #include "fhc/coord/fuzzy_coordinator.h"
+#include "fhc/coord/schema.h"
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
 #include "fhc/plot/builders.h"
 #include "fhc/plot/ticks.h"
-#include "fhc/session/config.h"
 
 namespace fhc::plot {
 
-// ---------------------------------------------------------------------------------------
-// The coordinator section as a config struct, so its numbers go through the session
-// binder (units such as "3 mm", ranges, messages naming the key). Only the keys below are
-// bound; whatever else the capture tool keeps in the section is not plot's business.
+// The coordinator section binds through coord's own schema (coord/schema.h: the ranges and
+// units every tool applies to ε and the shape parameters); only the parameter keys are
+// bound, whatever else the capture tool keeps in the section is not plot's business.
 namespace internal {
-struct CoordinatorFields {
-  coord::CoordinatorParams<double> p;
-};
-template <class V>
-void Visit(V& v, CoordinatorFields& c) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
-  v.Field("epsilon", c.p.epsilon, Unit("m"), Range(0, kInf), kOptional, "tolerance ε");
-  v.Field("release_ratio", c.p.release_ratio, Unit("1"), Range(0, 1), kOptional, "h");
-  v.Field("zero_band", c.p.zero_band, Unit("m"), Range(0, kInf), kOptional, "δ");
-  v.Field("error_slope", c.p.error_slope, Unit("m"), Range(0, kInf), kOptional, "s");
-  v.Field("band_slope", c.p.band_slope, Unit("m"), Range(0, kInf), kOptional, "w");
-  v.Field("r_max", c.p.r_max, Unit("m"), Range(0, kInf), kOptional, "R_max");
-  v.Field("output_width", c.p.output_width, Unit("m"), Range(0, kInf), kOptional, "W");
-}
 constexpr std::array<std::string_view, 7> kCoordinatorKeys = {
     "epsilon", "release_ratio", "zero_band", "error_slope", "band_slope", "r_max", "output_width"};
 }  // namespace internal
@@ -265,7 +248,7 @@ void CheckSameExperiment(const Session& without, const Session& with,
   const YAML::Node ex0 = FindKey(without.metadata.config, "exercise");
   const YAML::Node ex1 = FindKey(with.metadata.config, "exercise");
   if (ex0.IsDefined() && ex1.IsDefined()) {
-    const std::string diff = session::FirstDifference(ex0, ex1);
+    const std::string diff = config::FirstDifference(ex0, ex1);
     if (!diff.empty()) mismatches.push_back("their configs differ at exercise." + diff);
   }
   // The taught trajectories must agree sample by sample: both runs read x^d from the same
@@ -337,9 +320,13 @@ YAML::Node FindCoordinatorSection(const YAML::Node& config) {
 std::optional<double> ConfigEpsilon(const YAML::Node& config) {
   const YAML::Node section = FindCoordinatorSection(config);
   if (!section.IsDefined()) return std::nullopt;
-  const std::optional<double> eps = ScalarNumber(section["epsilon"]);
-  if (eps && std::isfinite(*eps) && *eps > 0) return eps;
-  return std::nullopt;
+  // Tolerant: a value the schema refuses is "no ε known" here (the reader then asks for
+  // --epsilon), not an error of the figure.
+  try {
+    return ConfigCoordinatorParams(config, "session config").epsilon;
+  } catch (const Error&) {
+    return std::nullopt;
+  }
 }
 
 std::string ConfigCoordinatorType(const YAML::Node& config) {
@@ -357,23 +344,23 @@ coord::CoordinatorParams<double> ConfigCoordinatorParams(const YAML::Node& confi
                                                          const std::string& source, bool* found) {
   const YAML::Node section = FindCoordinatorSection(config);
   if (found != nullptr) *found = section.IsDefined();
-  internal::CoordinatorFields fields;
-  if (!section.IsDefined()) return fields.p;
+  coord::CoordinatorParams<double> params;
+  if (!section.IsDefined()) return params;
   YAML::Node known(YAML::NodeType::Map);
   for (std::string_view key : internal::kCoordinatorKeys) {
     if (section[std::string(key)].IsDefined()) known[std::string(key)] = section[std::string(key)];
   }
-  session::ConfigDocument doc;
+  config::ConfigDocument doc;
   YAML::Node root(YAML::NodeType::Map);
   root["coordinator"] = known;
   doc.AddNode(root, source);
-  session::ReadConfig(doc, fields, "coordinator");
+  config::ReadConfig(doc, params, "coordinator");
   try {
-    coord::Validate(fields.p);
+    coord::Validate(params);
   } catch (const Error& e) {
     throw Error(ExitCode::kConfig, source + ": " + e.what());
   }
-  return fields.p;
+  return params;
 }
 
 std::vector<double> LoadChangeTimes(const Session& s) {

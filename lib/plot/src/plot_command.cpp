@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "fhc/cli/options.h"
+#include "fhc/coord/params.h"
 #include "fhc/core/paths.h"
 #include "fhc/core/units.h"
 #include "fhc/ident/data.h"
@@ -106,8 +107,7 @@ bool ParseCommand(const cli::OptionTable& table, int argc, char** argv, std::siz
 std::optional<double> EpsilonOption(const cli::ParsedArgs& args) {
   const std::optional<double> mm = args.GetDouble("epsilon");
   if (!mm) return std::nullopt;
-  if (!(*mm > 0) || !std::isfinite(*mm))
-    throw UsageError("--epsilon: ε must be a positive number of mm");
+  coord::CheckEpsilon(MmToM(*mm), "--epsilon", ExitCode::kUsage);
   return MmToM(*mm);
 }
 

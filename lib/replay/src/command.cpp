@@ -82,12 +82,12 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   request.epsilons =
       list ? ParseEpsilonList(*list, "epsilon") : ParseEpsilonRange(*range, "epsilon-range");
   const std::string mode = args.GetOr("mode", "signal");
-  const auto parsed_mode = session::ParseEnum<ReplayMode>(mode);
+  const auto parsed_mode = config::ParseEnum<ReplayMode>(mode);
   if (!parsed_mode) throw cli::UsageError("--mode: '" + mode + "' is not signal or closed");
   request.mode = *parsed_mode;
   if (const auto c = args.Get("coordinator")) {
     for (const std::string& name : cli::SplitList(*c, "coordinator")) {
-      const auto type = session::ParseEnum<coord::CoordinatorType>(name);
+      const auto type = config::ParseEnum<coord::CoordinatorType>(name);
       if (!type) {
         throw cli::UsageError("--coordinator: '" + name + "' is not one of none, crisp, fuzzy");
       }
@@ -100,7 +100,7 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
       throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
     }
     const std::string load = args.GetOr("load", "auto");
-    const auto source = session::ParseEnum<LoadSource>(load);
+    const auto source = config::ParseEnum<LoadSource>(load);
     if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
     fitted.emplace(*plant, *source);
     request.plant = &*fitted;

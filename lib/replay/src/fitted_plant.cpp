@@ -2,11 +2,11 @@
 
 #include <utility>
 
+#include "fhc/config/binder.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/ident/data.h"
 #include "fhc/ident/load_torque.h"
 #include "fhc/ident/plant_file.h"
-#include "fhc/rig/config.h"
-#include "fhc/session/config.h"
 
 namespace fhc::replay {
 
@@ -18,7 +18,7 @@ FittedPlant::FittedPlant(std::filesystem::path plant_file, LoadSource load)
 std::string FittedPlant::Name() const {
   std::string name = "fitted plant " + path_.string();
   if (load_ != LoadSource::kAuto) {
-    name += " (load: " + std::string(session::EnumName(load_)) + ")";
+    name += " (load: " + std::string(config::EnumName(load_)) + ")";
   }
   return name;
 }
@@ -28,9 +28,9 @@ LoadSource FittedPlant::LoadFor(const session::Session& session) const {
   return session.metadata.sim_truth ? LoadSource::kArm : LoadSource::kEstimated;
 }
 
-model::RigParams FittedPlant::Rig(const SessionSetup& setup,
+model::RigParams FittedPlant::Rig(const experiment::SessionConfig& setup,
                                   const session::Session& session) const {
-  model::RigParams rig = rig::SimRigFor(setup.config);
+  model::RigParams rig = experiment::SimRigFor(setup.config);
   const std::array<model::RobotModel, 2> models = ident::LoadPlantModels(path_, rig);
   for (int r = 0; r < model::kNumRobots; ++r) rig.model_override[r] = models[r];
   if (LoadFor(session) == LoadSource::kEstimated) {

@@ -14,12 +14,14 @@
 #include <thread>
 
 #include "fhc/cli/options.h"
+#include "fhc/coord/params.h"
+#include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
+#include "fhc/core/units.h"
 #include "fhc/core/version.h"
 #include "fhc/replay/command.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
-#include "fhc/session/number_format.h"
 #include "fhc/session/writer.h"
 
 namespace fhc::replay {
@@ -27,11 +29,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// ε in the schema's range (config_schema.h: control.coordinator.epsilon in [1e-6, 0.1] m).
-constexpr double kMaxEpsilonMm = 100.0;
 // Progress units per run, so runs of any length advance the bar evenly within themselves.
 constexpr std::uint64_t kRunUnits = 1000;
 
+// A number of millimetres (the START:STEP:STOP parts, the list elements): finite and > 0.
 double ParseMm(std::string_view text, std::string_view option) {
   double v = 0;
   const char* first = text.data();
@@ -41,17 +42,20 @@ double ParseMm(std::string_view text, std::string_view option) {
     throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) +
                           "' is not a number of millimetres");
   }
-  if (!(v > 0) || v > kMaxEpsilonMm) {
+  if (!(v > 0)) {
     throw cli::UsageError("--" + std::string(option) + ": ε = " + std::string(text) +
-                          " mm is outside (0, 100] mm");
+                          " mm is not positive");
   }
   return v;
 }
 
-// mm → m by a correctly rounded division, so "3" becomes exactly the double nearest
-// 0.003 — the same bits as a config's "3e-3" or "3 mm" — and a replay with the logged ε
-// compares |e_A| against the very threshold the session used.
-double MmToMetres(double mm) { return mm / 1000.0; }
+// ε in metres, within the one range coord::CheckEpsilon states.
+double EpsilonFromMm(double mm, std::string_view option) {
+  const double epsilon = MmToM(mm);
+  coord::CheckEpsilon(epsilon, "--" + std::string(option), ExitCode::kUsage);
+  return epsilon;
+}
+
 // m → mm for names and tables, rounded to 1 pm so 2.5e-3 m prints as 2.5.
 double MetresToMm(double m) { return std::round(m * 1e12) / 1e9; }
 
@@ -72,7 +76,7 @@ struct LoadedSession {
   fs::path path;
   std::string name;
   session::Session session;
-  SessionSetup setup;
+  experiment::SessionConfig setup;
   std::vector<coord::CoordinatorType> coordinators;
 };
 
@@ -86,11 +90,11 @@ struct RunPlan {
 YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mode,
                       const PlantSource* plant) {
   YAML::Node node(YAML::NodeType::Map);
-  node["mode"] = std::string(session::EnumName(mode));
+  node["mode"] = std::string(config::EnumName(mode));
   node["source"] = fs::absolute(s.path).lexically_normal().string();
   node["source_tool"] = s.session.metadata.tool;
   node["source_start_time_utc"] = s.session.metadata.start_time_utc;
-  node["epsilon"] = session::FormatYamlNumber(run.epsilon);
+  node["epsilon"] = FormatYamlNumber(run.epsilon);
   node["coordinator"] = std::string(coord::CoordinatorTypeName(run.coordinator));
   if (plant != nullptr) node["plant"] = plant->Name();
   return node;
@@ -130,15 +134,15 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
   meta.rate_hz = s.session.metadata.rate_hz;
   meta.sim_truth = s.session.metadata.sim_truth;
   if (s.setup.has_config) {
-    rig::CaptureConfig config = s.setup.config;
+    experiment::CaptureConfig config = s.setup.config;
     config.control.coordinator = run.coordinator;
     config.control.coordinator_params.epsilon = run.epsilon;
-    meta.config = session::WriteConfig(config);
+    meta.config = config::WriteConfig(config);
     if (!s.setup.capture_mode.empty()) meta.config["mode"] = s.setup.capture_mode;
   } else {
     meta.config = YAML::Node(YAML::NodeType::Map);
   }
-  meta.config[kReplayConfigKey] = provenance;
+  meta.config[experiment::kReplayConfigKey] = provenance;
   std::unique_ptr<session::SessionWriter> writer =
       session::SessionWriter::Open(run.dir, std::move(meta), force);
   for (const session::TickRecord& r : records) writer->PushWait(r);
@@ -152,7 +156,7 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
 std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option) {
   std::vector<double> out;
   for (const std::string& piece : cli::SplitList(text, option)) {
-    out.push_back(MmToMetres(ParseMm(piece, option)));
+    out.push_back(EpsilonFromMm(ParseMm(piece, option), option));
   }
   return out;
 }
@@ -187,7 +191,7 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
   std::vector<double> out;
   for (long i = 0; i < static_cast<long>(count); ++i) {
     const double mm = std::round((start + static_cast<double>(i) * step) * 1e9) / 1e9;
-    out.push_back(MmToMetres(mm));
+    out.push_back(EpsilonFromMm(mm, option));
   }
   return out;
 }
@@ -216,7 +220,7 @@ std::string SummaryCsv(const ReplayResult& result) {
     const RunMetrics& m = r.metrics;
     std::string note = r.note;
     std::replace(note.begin(), note.end(), ',', ';');  // one CSV field, no quoting needed
-    out << r.session << ',' << session::EnumName(result.mode) << ','
+    out << r.session << ',' << config::EnumName(result.mode) << ','
         << coord::CoordinatorTypeName(r.coordinator) << ',' << Shortest(MetresToMm(r.epsilon));
     for (int i = 0; i < 2; ++i) {
       for (int a = 0; a < 2; ++a) out << ',' << mm(m.rms_e[i][a]);
@@ -298,7 +302,7 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
     if (s.session.records.empty()) {
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
     }
-    s.setup = ReadSessionSetup(s.session, request.overrides);
+    s.setup = experiment::ReadSessionConfig(s.session, request.overrides);
     s.coordinators = request.coordinators.empty()
                          ? std::vector<coord::CoordinatorType>{s.setup.config.control.coordinator}
                          : request.coordinators;

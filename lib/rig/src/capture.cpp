@@ -9,11 +9,13 @@
 #include <sstream>
 
 #include "fhc/control/trajectory.h"
+#include "fhc/coord/params.h"
+#include "fhc/core/number_format.h"
+#include "fhc/core/units.h"
 #include "fhc/daq/factory.h"
 #include "fhc/model/scara.h"
 #include "fhc/rig/pacing.h"
 #include "fhc/rig/sim_run.h"
-#include "fhc/session/number_format.h"
 #include "fhc/session/writer.h"
 
 namespace fhc::rig {
@@ -63,7 +65,7 @@ long TickAt(double t, double rate_hz) { return static_cast<long>(std::ceil(t * r
 // what the controller commanded).
 class SimFaultInjector {
  public:
-  SimFaultInjector(const SimFaults& faults, double rate_hz, SimDaq* sim)
+  SimFaultInjector(const experiment::SimFaults& faults, double rate_hz, SimDaq* sim)
       : faults_(faults), rate_(rate_hz), sim_(sim) {
     auto at = [&](const auto& f) { return f ? TickAt(f->time, rate_hz) : -1; };
     stuck_tick_ = at(faults.sensor_stuck);
@@ -95,7 +97,7 @@ class SimFaultInjector {
     if (!push) return;
     model::RigPlant& plant = sim_->plant();
     model::RigState state = plant.State();
-    const PushFault& f = *faults_.joint_push;
+    const experiment::PushFault& f = *faults_.joint_push;
     state.robot[U(f.robot - 1)].q(f.joint - 1) += f.speed / rate_;
     plant.SetState(state);
   }
@@ -110,26 +112,26 @@ class SimFaultInjector {
   void AfterRead(long k, daq::DaqReading& reading) noexcept {
     if (sim_ == nullptr) return;
     if (stuck_tick_ >= 0 && k >= stuck_tick_) {
-      const SensorFault& f = *faults_.sensor_stuck;
+      const experiment::SensorFault& f = *faults_.sensor_stuck;
       const int j = daq::JointIndex(f.robot, f.joint);
       if (k == stuck_tick_) stuck_counts_ = reading.counts[U(j)];
       reading.counts[U(j)] = stuck_counts_;
     }
     if (jump_tick_ >= 0 && k >= jump_tick_) {
-      const JumpFault& f = *faults_.sensor_jump;
+      const experiment::JumpFault& f = *faults_.sensor_jump;
       const int j = daq::JointIndex(f.robot, f.joint);
       const std::int32_t full = daq::MaxCount(sim_->channel_map().joints[U(j)]);
       reading.counts[U(j)] = std::clamp(reading.counts[U(j)] + f.counts, 0, full);
     }
     if (rail_tick_ >= 0 && k >= rail_tick_) {
-      const RailFault& f = *faults_.sensor_rail;
+      const experiment::RailFault& f = *faults_.sensor_rail;
       const int j = daq::JointIndex(f.robot, f.joint);
       reading.counts[U(j)] = f.high ? daq::MaxCount(sim_->channel_map().joints[U(j)]) : 0;
     }
   }
 
  private:
-  SimFaults faults_;
+  experiment::SimFaults faults_;
   double rate_;
   SimDaq* sim_;
   long stuck_tick_ = -1, rail_tick_ = -1, jump_tick_ = -1, push_tick_ = -1, twist_tick_ = -1,
@@ -232,7 +234,7 @@ class SummaryAccumulator {
   double max_latency_us_ = 0;
 };
 
-std::string Num(double v) { return session::FormatYamlNumber(v); }
+std::string Num(double v) { return FormatYamlNumber(v); }
 
 // Teach-in output: window means of the measured cuff positions at 50 Hz knots (the natural
 // spline of Trajectory::LoadCsv through them is smooth; through raw 1 kHz samples it would
@@ -284,18 +286,14 @@ long CaptureTicks(double duration, double rate_hz) { return std::lround(duration
 std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
   std::vector<std::string> out;
   if (request.coordinator) {
-    if (!session::ParseEnum<coord::CoordinatorType>(*request.coordinator)) {
+    if (!config::ParseEnum<coord::CoordinatorType>(*request.coordinator)) {
       throw Error(ExitCode::kUsage,
                   "--coordinator: '" + *request.coordinator + "' is not one of none, crisp, fuzzy");
     }
     out.push_back("control.coordinator.type=" + *request.coordinator);
   }
   if (request.epsilon_mm) {
-    if (!(*request.epsilon_mm > 0) || !std::isfinite(*request.epsilon_mm)) {
-      throw Error(ExitCode::kUsage,
-                  "--epsilon: the tolerance must be a positive number of mm, got " +
-                      Num(*request.epsilon_mm));
-    }
+    coord::CheckEpsilon(MmToM(*request.epsilon_mm), "--epsilon", ExitCode::kUsage);
     out.push_back("control.coordinator.epsilon=" + Num(*request.epsilon_mm) + " mm");
   }
   if (request.duration) {
@@ -306,7 +304,7 @@ std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
     out.push_back("exercise.duration=" + Num(*request.duration) + " s");
   }
   if (request.pace) {
-    if (!session::ParseEnum<Pace>(*request.pace)) {
+    if (!config::ParseEnum<experiment::Pace>(*request.pace)) {
       throw Error(ExitCode::kUsage, "--pace: '" + *request.pace + "' is not one of realtime, free");
     }
     out.push_back("loop.pace=" + *request.pace);
@@ -314,9 +312,10 @@ std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
   return out;
 }
 
-CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device, SimDaq* sim,
-                          const fs::path& out, bool force, bool teach, const CaptureHooks& hooks) {
-  const CaptureConfig& c = resolved.config;
+CaptureResult CaptureWith(const experiment::ResolvedConfig& resolved, daq::DaqDevice& device,
+                          SimDaq* sim, const fs::path& out, bool force, bool teach,
+                          const CaptureHooks& hooks) {
+  const experiment::CaptureConfig& c = resolved.config;
   const double rate = c.loop.rate_hz;
   const bool have_exercise = !c.exercise.waypoints.empty() || !c.exercise.csv.empty();
   if (!have_exercise && !(teach && sim == nullptr)) {
@@ -329,11 +328,11 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
                 "--teach on the sim needs an exercise with waypoints (the "
                 "scripted therapist follows its arm path), not a CSV");
   }
-  const model::RigParams rig = SimRigFor(c);
+  const model::RigParams rig = experiment::SimRigFor(c);
   control::Trajectory trajectory;
-  if (have_exercise) trajectory = MakeTrajectory(c.exercise, rig.arm, rate);
+  if (have_exercise) trajectory = experiment::MakeTrajectory(c.exercise, rig.arm, rate);
   const double duration =
-      have_exercise ? ExerciseDuration(c.exercise, trajectory) : c.exercise.duration;
+      have_exercise ? experiment::ExerciseDuration(c.exercise, trajectory) : c.exercise.duration;
   if (!(duration > 0)) {
     throw Error(ExitCode::kConfig,
                 "exercise.duration: teach-in without an exercise needs a "
@@ -349,8 +348,9 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
   SafetySupervisor supervisor(c.safety, c.control, c.daq.channels);
   SimFaultInjector faults(c.sim.faults, rate, sim);
   if (sim != nullptr) {
-    const Eigen::Vector2d start =
-        have_exercise ? StartArmAngles(c.exercise, rig.arm, trajectory) : rig.arm.joint_rest;
+    const Eigen::Vector2d start = have_exercise
+                                      ? experiment::StartArmAngles(c.exercise, rig.arm, trajectory)
+                                      : rig.arm.joint_rest;
     sim->plant().Reset(start);
   }
   if (device.state() == daq::DaqState::kUnconfigured) device.Configure(c.daq);
@@ -363,7 +363,7 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
   meta.sim_truth = sim != nullptr;
   meta.config = YAML::Clone(resolved.resolved);
   meta.config["mode"] = teach ? "teach" : "exercise";
-  const bool realtime = c.loop.pace == Pace::kRealtime;
+  const bool realtime = c.loop.pace == experiment::Pace::kRealtime;
   // Memory is locked before the session opens, so tick 0 follows the open within
   // microseconds (the session's start time is the loop's) and the writer's buffers are
   // locked too. A free-running loop at SCHED_FIFO would starve the writer thread; only
@@ -482,8 +482,8 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
     if (e.time > end_t) continue;
     events.push_back({e.time,
                       "load_change",
-                      {{"joint", std::string(session::EnumName(e.joint))},
-                       {"kind", std::string(session::EnumName(e.kind))},
+                      {{"joint", std::string(config::EnumName(e.joint))},
+                       {"kind", std::string(config::EnumName(e.kind))},
                        {"value", Num(e.value)}}});
   }
   if (summary.overruns() > 0) {
@@ -520,9 +520,9 @@ CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device
 }
 
 std::string ResolvedConfigText(const CaptureRequest& request) {
-  ConfigSources sources = request.sources;
+  experiment::ConfigSources sources = request.sources;
   for (std::string& o : ShortcutOverrides(request)) sources.overrides.push_back(std::move(o));
-  return session::WriteAnnotatedYaml(ResolveConfig(sources).config);
+  return config::WriteAnnotatedYaml(experiment::ResolveConfig(sources).config);
 }
 
 CaptureResult RunCapture(const CaptureRequest& request, const CaptureHooks& hooks) {
@@ -530,12 +530,12 @@ CaptureResult RunCapture(const CaptureRequest& request, const CaptureHooks& hook
   if (request.sources.exercise.empty() && !request.teach) {
     throw Error(ExitCode::kUsage, "--exercise NAME|FILE is required");
   }
-  ConfigSources sources = request.sources;
+  experiment::ConfigSources sources = request.sources;
   for (std::string& o : ShortcutOverrides(request)) sources.overrides.push_back(std::move(o));
-  const ResolvedConfig resolved = ResolveConfig(sources);
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
   SignalScope signals;
   if (resolved.config.backend == "sim") {
-    SimDaq device(SimRigFor(resolved.config));
+    SimDaq device(experiment::SimRigFor(resolved.config));
     return CaptureWith(resolved, device, &device, request.out, request.force, request.teach, hooks);
   }
   std::unique_ptr<daq::DaqDevice> device =
@@ -551,7 +551,7 @@ std::string FormatCaptureSummary(const CaptureResult& r) {
   char line[256];
   std::string s;
   s += "session   " + r.dir.string() + "\n";
-  s += "status    " + std::string(session::EnumName(r.status));
+  s += "status    " + std::string(config::EnumName(r.status));
   if (r.trip) {
     s += " (" + std::string(TripCauseName(r.trip->cause));
     if (r.trip->joint >= 0) s += std::string(", ") + daq::JointName(r.trip->joint);

@@ -11,7 +11,8 @@ namespace {
 std::size_t U(int i) { return static_cast<std::size_t>(i); }
 }  // namespace
 
-ControlLoop::ControlLoop(const ControlSetup& setup, const control::Trajectory& trajectory)
+ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
+                         const control::Trajectory& trajectory)
     : setup_(setup),
       trajectory_(&trajectory),
       robots_{control::RobotController(setup.geometry[0], setup.controller[0]),

@@ -26,7 +26,7 @@ std::int64_t MonotonicNs() noexcept {
   return static_cast<std::int64_t>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
 }
 
-DeadlinePacer::DeadlinePacer(double period, Pace pace) noexcept
+DeadlinePacer::DeadlinePacer(double period, experiment::Pace pace) noexcept
     : period_ns_(static_cast<std::int64_t>(std::llround(period * 1e9))), pace_(pace) {}
 
 void DeadlinePacer::Start() noexcept {
@@ -37,7 +37,7 @@ void DeadlinePacer::Start() noexcept {
 
 DeadlinePacer::Wake DeadlinePacer::WaitForTick() noexcept {
   Wake wake;
-  if (pace_ == Pace::kFree) return wake;
+  if (pace_ == experiment::Pace::kFree) return wake;
   const std::int64_t deadline = next_deadline_ns_;
   const timespec ts = ToTimespec(deadline);
   // EINTR (a signal arrived): sleep again to the same absolute deadline.
@@ -55,7 +55,7 @@ DeadlinePacer::Wake DeadlinePacer::WaitForTick() noexcept {
   return wake;
 }
 
-RealtimeScope::RealtimeScope(const LoopSettings& loop) : loop_(loop) {
+RealtimeScope::RealtimeScope(const experiment::LoopSettings& loop) : loop_(loop) {
   if (loop.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       locked_ = true;
@@ -67,7 +67,7 @@ RealtimeScope::RealtimeScope(const LoopSettings& loop) : loop_(loop) {
 }
 
 void RealtimeScope::ApplyToThisThread() {
-  const LoopSettings& loop = loop_;
+  const experiment::LoopSettings& loop = loop_;
   pthread_t self = pthread_self();
   pthread_getschedparam(self, &old_policy_, &old_param_);
   CPU_ZERO(&old_affinity_);

@@ -1,6 +1,7 @@
 #include "fhc/rig/sim_daq.h"
 
 #include "fhc/core/status.h"
+#include "fhc/experiment/capture_config.h"
 
 namespace fhc::rig {
 
@@ -9,17 +10,7 @@ SimDaq::SimDaq(model::RigParams params) : plant_(std::move(params)) {}
 SimDaq::~SimDaq() { Shutdown(); }
 
 daq::DaqChannelMap SimDaq::MatchingChannelMap(const model::RigParams& params) {
-  daq::DaqChannelMap map = daq::DefaultChannelMap();
-  for (int r = 0; r < 2; ++r) {
-    for (int j = 0; j < 2; ++j) {
-      daq::JointChannels& ch = map.joints[static_cast<std::size_t>(daq::JointIndex(r + 1, j + 1))];
-      ch.adc_bits = params.sensor[static_cast<std::size_t>(r)][static_cast<std::size_t>(j)].bits;
-      ch.amplifier_gain = params.robot[static_cast<std::size_t>(r)]
-                              .drive[static_cast<std::size_t>(j)]
-                              .amplifier_gain;
-    }
-  }
-  return map;
+  return experiment::SimChannelMap(params);
 }
 
 void SimDaq::OnConfigure(const daq::DaqConfig& config) {

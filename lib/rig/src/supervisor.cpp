@@ -35,7 +35,8 @@ std::string_view TripCauseName(TripCause cause) noexcept {
   return "unknown";
 }
 
-SafetySupervisor::SafetySupervisor(const SafetyLimits& limits, const ControlSetup& setup,
+SafetySupervisor::SafetySupervisor(const experiment::SafetyLimits& limits,
+                                   const experiment::ControlSetup& setup,
                                    const daq::DaqChannelMap& channels)
     : limits_(limits),
       period_(1.0 / setup.rate_hz),

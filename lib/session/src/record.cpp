@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <cstring>
 
-#include "fhc/session/number_format.h"
+#include "fhc/core/number_format.h"
 
 namespace fhc::session {
 namespace {

@@ -25,7 +25,7 @@ std::string SessionYamlText(const SessionMetadata& metadata, std::span<const Col
   SessionFile file;
   file.metadata = metadata;
   for (const Column& c : columns) file.columns.push_back({c.name, c.unit});
-  YAML::Node node = WriteConfig(file);
+  YAML::Node node = config::WriteConfig(file);
   // One line per column keeps the file readable; the config stays in block style.
   for (std::size_t i = 0; i < node["columns"].size(); ++i) {
     node["columns"][i].SetStyle(YAML::EmitterStyle::Flow);
@@ -140,7 +140,8 @@ void CheckColumns(const fs::path& yaml_path, const internal::SessionFile& file) 
     if (std::find(seen.begin(), seen.end(), entry.name) != seen.end()) {
       problems.push_back("column '" + entry.name + "' is listed twice");
     } else if (column == nullptr) {
-      problems.push_back("unknown column '" + entry.name + "'" + SuggestNearest(entry.name, known));
+      problems.push_back("unknown column '" + entry.name + "'" +
+                         config::SuggestNearest(entry.name, known));
     } else if (column->unit != entry.unit) {
       problems.push_back("column '" + entry.name + "' is in '" + entry.unit +
                          "' but fhc's column table has it in '" + column->unit + "'");
@@ -175,9 +176,9 @@ Session ReadSession(const fs::path& dir) {
   }
   internal::SessionFile file;
   try {
-    ConfigDocument doc;
+    config::ConfigDocument doc;
     doc.AddFile(yaml_path);
-    ReadConfig(doc, file);
+    config::ReadConfig(doc, file);
   } catch (const Error& e) {
     if (e.code() == ExitCode::kNoInput) throw;
     throw Error(ExitCode::kDataError, e.what());

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fhc/session/config.h"
+#include "fhc/config/binder.h"
 #include "fhc/session/record.h"
 #include "fhc/session/session.h"
 
@@ -22,6 +22,10 @@ struct ColumnEntry {
 };
 template <class V>
 void Visit(V& v, ColumnEntry& c) {
+  using config::kAllowNan;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("name", c.name, "column name in samples.csv");
   v.Field("unit", c.unit, "its unit");
 }
@@ -33,6 +37,10 @@ struct SessionFile {
 };
 template <class V>
 void Visit(V& v, SessionFile& f) {
+  using config::kAllowNan;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("fhc_session", f.format, Range(1, 1), "session file format version");
   Visit(v, f.metadata);
   v.List("columns", f.columns, "samples.csv columns, in file order");

@@ -8,8 +8,8 @@
 #include <cstring>
 #include <system_error>
 
+#include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
-#include "fhc/session/number_format.h"
 #include "session_file.h"
 
 namespace fhc::session {

@@ -5,11 +5,11 @@
 #include <iostream>
 
 #include "fhc/cli/options.h"
+#include "fhc/config/binder.h"
 #include "fhc/core/paths.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/ident/plant_file.h"
-#include "fhc/rig/config.h"
 #include "fhc/rig/sim_run.h"
-#include "fhc/session/config.h"
 #include "fhc/tune/tuner.h"
 
 namespace fhc::tune {
@@ -76,10 +76,10 @@ ExitCode RunExport(const cli::ParsedArgs& args, std::ostream& out) {
   if (args.positionals().size() != 2) {
     throw cli::UsageError("export needs exactly one CONFIG file");
   }
-  session::ConfigDocument doc;
+  config::ConfigDocument doc;
   doc.AddFile(ResolveShipped(args.positionals()[1], "configs", ".yaml"));
-  rig::ControlSetup setup = rig::DefaultControlSetup(model::DefaultRigParams());
-  session::ReadConfig(doc, setup);
+  experiment::ControlSetup setup = experiment::DefaultControlSetup(model::DefaultRigParams());
+  config::ReadConfig(doc, setup);
   const std::string text = ExportCoordinator(setup.coordinator_params, args.GetOr("format", "fll"));
   if (const auto file = args.Get("out")) {
     WriteText(*file, text);
@@ -123,19 +123,19 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   std::vector<std::string> tune_sets, rig_sets;
   for (const std::string& s : args.GetAll("set"))
     (IsTuneKey(s) ? tune_sets : rig_sets).push_back(s);
-  session::ConfigDocument tune_doc;
+  config::ConfigDocument tune_doc;
   tune_doc.AddFile(args.Has("config") ? ResolveShipped(*args.Get("config"), "configs", ".yaml")
                                       : DataRoot() / "configs/tune.yaml");
   tune_doc.ApplyOverrides(tune_sets);
   TuneSettings settings;
-  session::ReadConfig(tune_doc, settings);
+  config::ReadConfig(tune_doc, settings);
 
-  rig::ConfigSources sources;
+  experiment::ConfigSources sources;
   sources.rig_file = args.GetOr("rig", "");
   sources.control_file = args.GetOr("control", "");
   sources.overrides = rig_sets;
-  const rig::ResolvedConfig resolved = rig::ResolveConfig(sources);
-  const rig::CaptureConfig& config = resolved.config;
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
+  const experiment::CaptureConfig& config = resolved.config;
   const coord::CoordinatorParams<double> start = config.control.coordinator_params;
   ValidateBounds(settings.bounds, start, settings.solver.fd_step);
   model::RigParams plant_rig = config.sim.rig;
@@ -160,11 +160,11 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   std::vector<TuneCase> cases;
   for (const std::string& name : exercises) {
     if (!quiet) err << kTuneTool << ": warm-up repetition of " << name << "\n";
-    cases.emplace_back(rig::LoadExercise(name), plant_rig, config.control, settings.window);
+    cases.emplace_back(experiment::LoadExercise(name), plant_rig, config.control, settings.window);
   }
   std::optional<TuneCase> held_out;
   if (const auto name = args.Get("validate")) {
-    held_out.emplace(rig::LoadExercise(*name), plant_rig, config.control, settings.window);
+    held_out.emplace(experiment::LoadExercise(*name), plant_rig, config.control, settings.window);
   }
 
   const TuneResult result = Tune(cases, start, free, settings, [&](const IterationReport& it) {

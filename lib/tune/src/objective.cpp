@@ -32,16 +32,16 @@ struct TuneCase::Impl {
   std::optional<rig::ControlLoop> warm;
 };
 
-TuneCase::TuneCase(const rig::Exercise& exercise, const model::RigParams& rig,
-                   const rig::ControlSetup& setup, const ScoreWindow& window)
+TuneCase::TuneCase(const experiment::Exercise& exercise, const model::RigParams& rig,
+                   const experiment::ControlSetup& setup, const ScoreWindow& window)
     : impl_(std::make_unique<Impl>()) {
   Impl& c = *impl_;
   c.name = exercise.name;
-  c.trajectory = rig::MakeTrajectory(exercise, rig.arm, setup.rate_hz);
-  c.rig = rig::RigForExercise(rig, exercise);
+  c.trajectory = experiment::MakeTrajectory(exercise, rig.arm, setup.rate_hz);
+  c.rig = experiment::RigForExercise(rig, exercise);
   c.period = 1.0 / setup.rate_hz;
   c.rig.control_period = c.period;
-  const double duration = rig::ExerciseDuration(exercise, c.trajectory);
+  const double duration = experiment::ExerciseDuration(exercise, c.trajectory);
   const double end = window.end > 0 ? window.end : duration;
   if (!(end <= duration + 0.5 * c.period)) {
     throw Error(ExitCode::kConfig, "tune: window.end = " + fuzzy::FormatNumber(end) +
@@ -55,7 +55,7 @@ TuneCase::TuneCase(const rig::Exercise& exercise, const model::RigParams& rig,
   }
   c.ticks = std::lround(end / c.period);
   c.score_from = std::lround(window.start / c.period);
-  c.arm_start = rig::StartArmAngles(exercise, rig.arm, c.trajectory);
+  c.arm_start = experiment::StartArmAngles(exercise, rig.arm, c.trajectory);
   c.warm.emplace(setup, c.trajectory);
 
   // Warm-up repetition with the configured coordinator and learning as configured; the

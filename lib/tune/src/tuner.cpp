@@ -7,11 +7,11 @@
 #include <cstdio>
 #include <sstream>
 
+#include "fhc/config/binder.h"
 #include "fhc/core/status.h"
+#include "fhc/experiment/capture_config.h"
 #include "fhc/fuzzy/export.h"
 #include "fhc/fuzzy/spec.h"
-#include "fhc/rig/config_schema.h"
-#include "fhc/session/config.h"
 
 namespace fhc::tune {
 
@@ -279,8 +279,8 @@ struct CoordinatorFile {
 };
 template <class V>
 void Visit(V& v, CoordinatorFile& f) {
-  rig::CoordinatorConfigView view{f.type, f.params};
-  v.Section("coordinator", view, session::kOptional,
+  experiment::CoordinatorConfigView view{f.type, f.params};
+  v.Section("coordinator", view, config::kOptional,
             "the coordinator (paper §3–4, params.h), shaped by fhc-tune");
 }
 
@@ -290,7 +290,7 @@ std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params) {
   CoordinatorFile file{coord::CoordinatorType::kFuzzy, params};
   return "# Written by fhc-tune: use as fhc-capture --control FILE or merge into a control "
          "file.\n" +
-         session::WriteAnnotatedYaml(file);
+         config::WriteAnnotatedYaml(file);
 }
 
 std::string ExportCoordinator(const coord::CoordinatorParams<double>& params,

@@ -12,6 +12,17 @@
 
 namespace fhc::coord {
 
+/// The range of the therapist's tolerance ε [m]: from 1 µm (below the potentiometers'
+/// noise an ε means nothing) to 100 mm (beyond any cuff offset an arm tolerates). The one
+/// statement of it: the config schema (coord/schema.h) and every --epsilon check use it.
+inline constexpr double kMinEpsilon = 1e-6;
+inline constexpr double kMaxEpsilon = 0.1;
+
+/// Throws fhc::Error(code) "WHAT: the tolerance ε = V mm is outside [0.001, 100] mm" unless epsilon
+/// [m] is finite and within [kMinEpsilon, kMaxEpsilon]. `what` names the source (an option or a
+/// file).
+void CheckEpsilon(double epsilon, const std::string& what, ExitCode code);
+
 template <typename T = double>
 struct CoordinatorParams {
   /// ε: tolerance on the connection-vector error |e_A| (eq. 5), set by the therapist;

@@ -9,8 +9,11 @@ namespace fhc {
 
 inline constexpr double kPi = std::numbers::pi;
 
-/// Millimetres -> metres (config shortcuts such as --epsilon take mm).
-constexpr double MmToM(double mm) { return mm * 1e-3; }
+/// Millimetres -> metres (--epsilon and the other command-line lengths take mm). A
+/// correctly rounded division, so "3" becomes exactly the double nearest 0.003: the same
+/// bits as "3e-3" or "3 mm" in a config file (the binder converts with this function too),
+/// and a replay with the logged ε compares |e_A| against the very threshold the session used.
+constexpr double MmToM(double mm) { return mm / 1000.0; }
 /// Metres -> millimetres (plots and tables).
 constexpr double MToMm(double m) { return m * 1e3; }
 constexpr double DegToRad(double deg) { return deg * kPi / 180.0; }

@@ -36,7 +36,8 @@ class FittedPlant final : public PlantSource {
   /// Throws kDataError when the file lacks a robot or was fitted on another rig structure
   /// (gear ratio, resistance, voltage limit) than the session's config, or when the log
   /// cannot give a load estimate (too short, non-finite angles or commands).
-  model::RigParams Rig(const SessionSetup& setup, const session::Session& session) const override;
+  model::RigParams Rig(const experiment::SessionConfig& setup,
+                       const session::Session& session) const override;
   /// The load source `session` gets (kAuto resolved).
   LoadSource LoadFor(const session::Session& session) const;
 

@@ -24,7 +24,7 @@
 
 #include "fhc/core/status.h"
 #include "fhc/daq/daq_device.h"
-#include "fhc/rig/config.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/rig/sim_daq.h"
 #include "fhc/rig/supervisor.h"
 #include "fhc/session/session.h"
@@ -33,7 +33,7 @@ namespace fhc::rig {
 
 /// What the command line asks for (apps/fhc-capture.cpp fills it).
 struct CaptureRequest {
-  ConfigSources sources;                   ///< files, exercise, --set overrides
+  experiment::ConfigSources sources;       ///< files, exercise, --set overrides
   std::optional<std::string> coordinator;  ///< --coordinator none|crisp|fuzzy
   std::optional<double> epsilon_mm;        ///< --epsilon MM
   std::optional<double> duration;          ///< --duration S
@@ -84,8 +84,8 @@ CaptureResult RunCapture(const CaptureRequest& request, const CaptureHooks& hook
 /// The same on a device the caller made (tests: a SimDaq they can inspect). `sim` is that
 /// device when it is the simulated rig (faults, truth columns, teach-in therapist), else
 /// nullptr. The device must be unconfigured or configured, not active.
-CaptureResult CaptureWith(const ResolvedConfig& resolved, daq::DaqDevice& device, SimDaq* sim,
-                          const std::filesystem::path& out, bool force, bool teach,
+CaptureResult CaptureWith(const experiment::ResolvedConfig& resolved, daq::DaqDevice& device,
+                          SimDaq* sim, const std::filesystem::path& out, bool force, bool teach,
                           const CaptureHooks& hooks = {});
 
 /// Control ticks an exercise runs: its duration at the loop rate, both ends included.

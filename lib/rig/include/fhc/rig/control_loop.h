@@ -12,21 +12,12 @@
 #include "fhc/control/trajectory.h"
 #include "fhc/coord/coordinator.h"
 #include "fhc/daq/daq_device.h"
+#include "fhc/experiment/control_setup.h"
 #include "fhc/model/scara.h"
 #include "fhc/model/sensor.h"
 #include "fhc/session/record.h"
 
 namespace fhc::rig {
-
-/// Everything the controllers assume about the rig (their model, not the simulated truth).
-struct ControlSetup {
-  double rate_hz = 1000.0;
-  std::array<model::ScaraGeometry, 2> geometry{};                     ///< [robot]
-  std::array<control::RobotControllerParams, 2> controller{};         ///< [robot]
-  std::array<std::array<model::AdcCalibration, 2>, 2> calibration{};  ///< [robot][joint]
-  coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
-  coord::CoordinatorParams<double> coordinator_params{};
-};
 
 /// Status of one tick, for the supervisor.
 struct TickStatus {
@@ -38,7 +29,7 @@ class ControlLoop {
  public:
   /// Validates and builds everything (throws fhc::Error(kConfig)). The trajectory must
   /// outlive the loop and be sampled at setup.rate_hz.
-  ControlLoop(const ControlSetup& setup, const control::Trajectory& trajectory);
+  ControlLoop(const experiment::ControlSetup& setup, const control::Trajectory& trajectory);
 
   /// Start at tick 0 from a first reading: controllers at rest at the measured posture,
   /// coordinator disengaged. Learned weights are kept (Reset between repetitions).
@@ -51,7 +42,7 @@ class ControlLoop {
 
   long tick() const noexcept { return tick_; }
   double period() const noexcept { return 1.0 / setup_.rate_hz; }
-  const ControlSetup& setup() const noexcept { return setup_; }
+  const experiment::ControlSetup& setup() const noexcept { return setup_; }
   control::RobotController& robot(int r) noexcept { return robots_[static_cast<std::size_t>(r)]; }
   const control::RobotController& robot(int r) const noexcept {
     return robots_[static_cast<std::size_t>(r)];
@@ -63,7 +54,7 @@ class ControlLoop {
   std::array<Eigen::Vector2d, 2> Calibrate(const daq::DaqReading& reading) const noexcept;
 
  private:
-  ControlSetup setup_;
+  experiment::ControlSetup setup_;
   const control::Trajectory* trajectory_;
   std::array<control::RobotController, 2> robots_;
   coord::Coordinator coordinator_;

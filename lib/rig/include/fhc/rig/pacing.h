@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "fhc/rig/config.h"
+#include "fhc/experiment/capture_config.h"
 
 namespace fhc::rig {
 
@@ -26,7 +26,7 @@ std::int64_t MonotonicNs() noexcept;
 class DeadlinePacer {
  public:
   /// period [s]; free pace never waits and reports zero latency and no overruns.
-  DeadlinePacer(double period, Pace pace) noexcept;
+  DeadlinePacer(double period, experiment::Pace pace) noexcept;
 
   /// The first deadline is now.
   void Start() noexcept;
@@ -45,7 +45,7 @@ class DeadlinePacer {
 
  private:
   std::int64_t period_ns_;
-  Pace pace_;
+  experiment::Pace pace_;
   std::int64_t next_deadline_ns_ = 0;
   long overruns_ = 0;
   int consecutive_ = 0;
@@ -56,7 +56,7 @@ class RealtimeScope {
   /// Locks memory (process-wide) now; the thread's policy and affinity change only in
   /// ApplyToThisThread, so threads started in between (the session writer) keep normal
   /// scheduling.
-  explicit RealtimeScope(const LoopSettings& loop);
+  explicit RealtimeScope(const experiment::LoopSettings& loop);
   /// SCHED_FIFO and CPU pinning for the calling thread (the loop).
   void ApplyToThisThread();
   ~RealtimeScope();
@@ -74,7 +74,7 @@ class RealtimeScope {
   bool fifo_ = false;
   bool locked_ = false;
   bool pinned_ = false;
-  LoopSettings loop_;
+  experiment::LoopSettings loop_;
   int old_policy_ = SCHED_OTHER;
   sched_param old_param_{};
   cpu_set_t old_affinity_{};

@@ -6,16 +6,13 @@
 #include <functional>
 #include <vector>
 
+#include "fhc/experiment/control_setup.h"
+#include "fhc/experiment/exercise.h"
 #include "fhc/rig/control_loop.h"
-#include "fhc/rig/exercise.h"
 #include "fhc/rig/sim_daq.h"
 #include "fhc/session/record.h"
 
 namespace fhc::rig {
-
-/// Controller assumptions matching a rig exactly (nominal geometry and calibration) with
-/// the default controller tuning.
-ControlSetup DefaultControlSetup(const model::RigParams& rig);
 
 /// The records of one run. truth columns are filled from the simulation.
 struct SimRunResult {

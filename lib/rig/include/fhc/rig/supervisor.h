@@ -24,7 +24,7 @@
 #include <string_view>
 
 #include "fhc/daq/daq_device.h"
-#include "fhc/rig/config.h"
+#include "fhc/experiment/capture_config.h"
 #include "fhc/rig/control_loop.h"
 #include "fhc/session/record.h"
 
@@ -69,7 +69,7 @@ struct SupervisorInput {
 class SafetySupervisor {
  public:
   /// Joint ranges from the controllers' geometry, rails from the channel map's ADC bits.
-  SafetySupervisor(const SafetyLimits& limits, const ControlSetup& setup,
+  SafetySupervisor(const experiment::SafetyLimits& limits, const experiment::ControlSetup& setup,
                    const daq::DaqChannelMap& channels);
 
   /// Forget the history (a new run starts at tick 0). Clears a latched trip.
@@ -86,7 +86,7 @@ class SafetySupervisor {
   void Latch(TripCause cause, const session::TickRecord& r, int joint, double value,
              double limit) noexcept;
 
-  SafetyLimits limits_;
+  experiment::SafetyLimits limits_;
   double period_;
   long frozen_ticks_;
   std::array<double, daq::kNumJoints> q_low_{}, q_high_{};

@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "fhc/config/binder.h"
 #include "fhc/core/version.h"
-#include "fhc/session/config.h"
 #include "fhc/session/record.h"
 
 namespace fhc::session {
@@ -38,6 +38,10 @@ struct SessionEvent {
 };
 template <class V>
 void Visit(V& v, SessionEvent& e) {
+  using config::kAllowNan;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("t", e.t, Unit("s"),
           Range(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()),
           "session time of the event");
@@ -62,6 +66,10 @@ struct SessionMetadata {
 };
 template <class V>
 void Visit(V& v, SessionMetadata& m) {
+  using config::kAllowNan;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("tool", m.tool, "program that recorded the session");
   v.Field("tool_version", m.tool_version, "its version");
   v.Field("start_time_utc", m.start_time_utc, "start, UTC ISO-8601");

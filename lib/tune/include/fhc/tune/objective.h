@@ -25,11 +25,11 @@
 #include <string>
 #include <vector>
 
+#include "fhc/config/binder.h"
 #include "fhc/coord/params.h"
+#include "fhc/experiment/exercise.h"
 #include "fhc/model/rig.h"
 #include "fhc/rig/control_loop.h"
-#include "fhc/rig/exercise.h"
-#include "fhc/session/config.h"
 #include "fhc/tune/shape.h"
 
 namespace fhc::tune {
@@ -81,8 +81,8 @@ class TuneCase {
   /// Builds the trajectory and runs the warm-up repetition. Throws fhc::Error: kDataError
   /// when the taught trajectory leaves a robot's workspace (naming the exercise and time),
   /// kConfig for a bad window or setup.
-  TuneCase(const rig::Exercise& exercise, const model::RigParams& rig,
-           const rig::ControlSetup& setup, const ScoreWindow& window);
+  TuneCase(const experiment::Exercise& exercise, const model::RigParams& rig,
+           const experiment::ControlSetup& setup, const ScoreWindow& window);
   ~TuneCase();
   TuneCase(TuneCase&&) noexcept;
   TuneCase& operator=(TuneCase&&) noexcept;
@@ -106,9 +106,9 @@ std::vector<std::vector<ObjectiveTerms>> EvaluateParallel(
 
 template <class V>
 void Visit(V& v, TuneWeights& w) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("outside", w.outside, Unit("1"), Range(0, 1e9), kOptional,
           "weight of ∫ max(0, |e_A| − ε)² dt (tolerance violation, eq. 5)");
   v.Field("tracking", w.tracking, Unit("1"), Range(0, 1e9), kOptional,
@@ -118,7 +118,7 @@ void Visit(V& v, TuneWeights& w) {
 }
 template <class V>
 void Visit(V& v, ShapeBounds& b) {
-  using session::kOptional;
+  using config::kOptional;
   static constexpr const char* kDocs[kNumShapeParams] = {
       "[lower, upper] of h (release at h·ε)",
       "[lower, upper] of δ in multiples of ε (keep upper < 0.5)",
@@ -133,9 +133,9 @@ void Visit(V& v, ShapeBounds& b) {
 }
 template <class V>
 void Visit(V& v, ScoreWindow& w) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("start", w.start, Unit("s"), Range(0, 1e5), kOptional,
           "score from this time on (the loop always runs from 0)");
   v.Field("end", w.end, Unit("s"), Range(0, 1e5), kOptional,
@@ -143,9 +143,9 @@ void Visit(V& v, ScoreWindow& w) {
 }
 template <class V>
 void Visit(V& v, SolverSettings& s) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("max_iterations", s.max_iterations, Range(0, 1000), kOptional,
           "Levenberg–Marquardt iterations");
   v.Field("fd_step", s.fd_step, Unit("1"), Range(1e-4, 0.5), kOptional,
@@ -156,7 +156,7 @@ void Visit(V& v, SolverSettings& s) {
 }
 template <class V>
 void Visit(V& v, TuneSettings& s) {
-  using session::kOptional;
+  using config::kOptional;
   v.Section("weights", s.weights, kOptional, "objective weights (terms in m²·s)");
   v.Section("bounds", s.bounds, kOptional, "boxes of the shape parameters (ε is fixed)");
   v.Section("window", s.window, kOptional, "the scored part of every exercise");

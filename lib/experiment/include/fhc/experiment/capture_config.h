@@ -10,8 +10,6 @@
 // session.yaml, so a session can be re-run exactly.
 #pragma once
 
-#include <yaml-cpp/yaml.h>
-
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -19,14 +17,15 @@
 #include <string>
 #include <vector>
 
+#include "fhc/config/field.h"
 #include "fhc/daq/daq_device.h"
+#include "fhc/daq/schema.h"
+#include "fhc/experiment/control_setup.h"
+#include "fhc/experiment/exercise.h"
 #include "fhc/model/rig.h"
-#include "fhc/rig/config_schema.h"
-#include "fhc/rig/control_loop.h"
-#include "fhc/rig/exercise.h"
-#include "fhc/session/config.h"
+#include "fhc/model/schema.h"
 
-namespace fhc::rig {
+namespace fhc::experiment {
 
 enum class Pace { kRealtime, kFree };
 constexpr auto EnumNames(Pace) {
@@ -48,9 +47,9 @@ struct LoopSettings {
 };
 template <class V>
 void Visit(V& v, LoopSettings& l) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("rate_hz", l.rate_hz, Unit("Hz"), Range(10, 20000), kOptional,
           "control rate (the sim's zero-order-hold period is 1 / rate)");
   v.Field("pace", l.pace, kOptional, "realtime: absolute deadlines; free: sim only, no waiting");
@@ -93,9 +92,9 @@ struct SafetyLimits {
 };
 template <class V>
 void Visit(V& v, SafetyLimits& s) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("joint_margin", s.joint_margin, Unit("rad"), Range(0, 1), kOptional,
           "software range of motion: this far inside the mechanical stops");
   v.Field("max_joint_speed", s.max_joint_speed, Unit("rad/s"), Range(0.01, 100), kOptional,
@@ -127,9 +126,9 @@ struct SensorFault {
 };
 template <class V>
 void Visit(V& v, SensorFault& f) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when it happens");
   v.Field("robot", f.robot, Range(1, 2), kOptional, "robot 1 or 2");
   v.Field("joint", f.joint, Range(1, 2), kOptional, "joint 1 or 2");
@@ -142,9 +141,9 @@ struct RailFault {
 };
 template <class V>
 void Visit(V& v, RailFault& f) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when the reading goes to the rail");
   v.Field("robot", f.robot, Range(1, 2), kOptional, "robot 1 or 2");
   v.Field("joint", f.joint, Range(1, 2), kOptional, "joint 1 or 2");
@@ -158,9 +157,9 @@ struct JumpFault {
 };
 template <class V>
 void Visit(V& v, JumpFault& f) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when the reading jumps");
   v.Field("robot", f.robot, Range(1, 2), kOptional, "robot 1 or 2");
   v.Field("joint", f.joint, Range(1, 2), kOptional, "joint 1 or 2");
@@ -177,9 +176,9 @@ struct PushFault {
 };
 template <class V>
 void Visit(V& v, PushFault& f) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when the joint is pushed");
   v.Field("robot", f.robot, Range(1, 2), kOptional, "robot 1 or 2");
   v.Field("joint", f.joint, Range(1, 2), kOptional, "joint 1 or 2");
@@ -195,8 +194,8 @@ struct TwistFault {
 };
 template <class V>
 void Visit(V& v, TwistFault& f) {
-  using session::Range;
-  using session::Unit;
+  using config::Range;
+  using config::Unit;
   v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when robot 1's amplifiers fail");
 }
 struct OverrunFault {
@@ -206,9 +205,9 @@ struct OverrunFault {
 };
 template <class V>
 void Visit(V& v, OverrunFault& f) {
-  using session::kOptional;
-  using session::Range;
-  using session::Unit;
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
   v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when the loop starts to stall");
   v.Field("ticks", f.ticks, Range(1, 1000000), kOptional, "how many ticks stall");
   v.Field("stall", f.stall, Unit("s"), Range(0, 1), kOptional, "extra time in each");
@@ -223,7 +222,7 @@ struct SimFaults {
 };
 template <class V>
 void Visit(V& v, SimFaults& f) {
-  using session::kOptional;
+  using config::kOptional;
   v.Section("sensor_stuck", f.sensor_stuck, kOptional, "a potentiometer reading freezes");
   v.Section("sensor_rail", f.sensor_rail, kOptional, "a reading goes to an ADC rail");
   v.Section("sensor_jump", f.sensor_jump, kOptional, "a reading jumps by an offset");
@@ -241,7 +240,7 @@ struct SimSection {
 template <class V>
 void Visit(V& v, SimSection& s) {
   Visit(v, s.rig);
-  v.Section("faults", s.faults, session::kOptional, "faults to inject (sim backend only)");
+  v.Section("faults", s.faults, config::kOptional, "faults to inject (sim backend only)");
 }
 
 /// counts → rad of each joint as the controllers apply it (q = gain·counts + offset).
@@ -254,7 +253,7 @@ void Visit(V& v, CalibrationView& c) {
                                             "robot2_joint2"};
   for (int k = 0; k < 4; ++k) {
     v.Section(kNames[k], c.cal[static_cast<std::size_t>(k / 2)][static_cast<std::size_t>(k % 2)],
-              session::kOptional, "potentiometer calibration");
+              config::kOptional, "potentiometer calibration");
   }
 }
 
@@ -274,7 +273,7 @@ struct RigFileView {
 };
 template <class V>
 void Visit(V& v, RigFileView& r) {
-  using session::kOptional;
+  using config::kOptional;
   CaptureConfig& c = r.config;
   v.Field("backend", c.backend, kOptional, "DAQ backend: sim | d2k | comedi");
   v.Section("daq", c.daq, kOptional, "DAQ channel map and backend options");
@@ -290,39 +289,17 @@ template <class V>
 void Visit(V& v, CaptureConfig& c) {
   RigFileView rig{c};
   Visit(v, rig);
-  v.Section("control", c.control, session::kOptional, "controllers and coordinator");
-  v.Section("exercise", c.exercise, session::kOptional, "the exercise to run");
+  v.Section("control", c.control, config::kOptional, "controllers and coordinator");
+  v.Section("exercise", c.exercise, config::kOptional, "the exercise to run");
 }
+
+/// The channel map matching the simulated rig's sensors and amplifiers (the sim backend's
+/// default: ADC resolution and amplifier gain per joint as the rig has them).
+daq::DaqChannelMap SimChannelMap(const model::RigParams& rig);
 
 /// The defaults of every section that derive from the simulated rig `rig` (channel map,
 /// controller setup and calibration) with the loop at `rate_hz`.
 CaptureConfig DefaultCaptureConfig(const model::RigParams& rig, double rate_hz = 1000.0);
-
-/// Where the files of a capture come from, and the command line's overrides.
-struct ConfigSources {
-  std::filesystem::path rig_file;      ///< empty: the shipped configs/rig/sim.yaml
-  std::filesystem::path control_file;  ///< empty: the shipped configs/control.yaml
-  /// NAME (configs/exercises/NAME.yaml, else a built-in), FILE.yaml, or FILE.csv (a taught
-  /// trajectory run as it is). Empty: no exercise (teach on hardware).
-  std::string exercise;
-  std::vector<std::string> overrides;  ///< --set and the shortcut options, in order
-};
-
-/// The merged document (files + overrides) and what it resolves to.
-struct ResolvedConfig {
-  session::ConfigDocument document;
-  CaptureConfig config;
-  YAML::Node resolved;  ///< WriteConfig(config): stored in session.yaml
-};
-
-/// Read, merge, override and validate. Throws fhc::Error: kNoInput (missing file or
-/// exercise), kConfig (malformed or invalid; messages name file:line: key), kUsage
-/// (malformed --set).
-ResolvedConfig ResolveConfig(const ConfigSources& sources);
-
-/// The exercise a reference names (see ConfigSources::exercise), with csv paths resolved.
-/// Throws kNoInput / kConfig.
-Exercise LoadExercise(const std::string& reference);
 
 /// The rig the sim backend runs: sim.rig with the exercise's load events merged in (sorted
 /// by time), the arm attached only if both say so, and the control period 1/loop.rate_hz.
@@ -332,4 +309,4 @@ model::RigParams SimRigFor(const CaptureConfig& config);
 /// channel map, fault joints, pace on hardware). Throws kConfig.
 void ValidateCaptureConfig(const CaptureConfig& config);
 
-}  // namespace fhc::rig
+}  // namespace fhc::experiment

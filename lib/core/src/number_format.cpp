@@ -1,8 +1,8 @@
-#include "fhc/session/number_format.h"
+#include "fhc/core/number_format.h"
 
 #include <cmath>
 
-namespace fhc::session {
+namespace fhc {
 
 std::string FormatYamlNumber(double value) {
   if (std::isnan(value)) return ".nan";
@@ -12,4 +12,4 @@ std::string FormatYamlNumber(double value) {
   return std::string(buffer, end);
 }
 
-}  // namespace fhc::session
+}  // namespace fhc

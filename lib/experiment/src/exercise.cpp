@@ -1,4 +1,4 @@
-#include "fhc/rig/exercise.h"
+#include "fhc/experiment/exercise.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
 
-namespace fhc::rig {
+namespace fhc::experiment {
 
 control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmParams& arm,
                                    double rate_hz) {
@@ -103,4 +103,4 @@ Exercise BuiltinExercise(const std::string& name) {
   return ex;
 }
 
-}  // namespace fhc::rig
+}  // namespace fhc::experiment

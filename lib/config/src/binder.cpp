@@ -1,4 +1,4 @@
-#include "fhc/session/config.h"
+#include "fhc/config/binder.h"
 
 #include <algorithm>
 #include <cctype>
@@ -9,9 +9,9 @@
 #include <sstream>
 #include <system_error>
 
-#include "fhc/session/number_format.h"
+#include "fhc/core/number_format.h"
 
-namespace fhc::session {
+namespace fhc::config {
 namespace {
 
 // At most this many problems are listed; a file with more is wrong from the start and the
@@ -45,28 +45,34 @@ std::string LineOf(const YAML::Node& node) {
   return std::to_string(mark.line + 1);
 }
 
-// One unit a value may be written in and its factor to the SI unit of the field (DESIGN §3:
-// SI inside; the files may say "5 mm" or "30 deg" as the paper does).
+// One unit a value may be written in and how it converts to the SI unit of the field
+// (DESIGN §3: SI inside; the files may say "5 mm" or "30 deg" as the paper does): SI value =
+// value · multiply / divide. Decimal sub-units divide by an exact power of ten, a correctly
+// rounded operation, so "3 mm" is the double nearest 0.003 — the same bits as "3e-3" and as
+// fhc::MmToM(3) (core/units.h), which every command-line length in mm goes through.
 struct UnitConversion {
   std::string_view symbol;
   std::string_view si;
-  double factor;
+  double multiply;
+  double divide = 1.0;
 };
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr UnitConversion kUnits[] = {
-    {"m", "m", 1.0},          {"cm", "m", 1e-2},
-    {"mm", "m", 1e-3},        {"um", "m", 1e-6},
-    {"rad", "rad", 1.0},      {"mrad", "rad", 1e-3},
+    {"m", "m", 1.0},          {"cm", "m", 1.0, 1e2},
+    {"mm", "m", 1.0, 1e3},    {"um", "m", 1.0, 1e6},
+    {"rad", "rad", 1.0},      {"mrad", "rad", 1.0, 1e3},
     {"deg", "rad", kDeg},     {"s", "s", 1.0},
-    {"ms", "s", 1e-3},        {"us", "s", 1e-6},
-    {"V", "V", 1.0},          {"mV", "V", 1e-3},
+    {"ms", "s", 1.0, 1e3},    {"us", "s", 1.0, 1e6},
+    {"V", "V", 1.0},          {"mV", "V", 1.0, 1e3},
     {"Hz", "Hz", 1.0},        {"kHz", "Hz", 1e3},
     {"N·m", "N·m", 1.0},      {"Nm", "N·m", 1.0},
     {"N*m", "N·m", 1.0},      {"rad/s", "rad/s", 1.0},
     {"deg/s", "rad/s", kDeg}, {"rpm", "rad/s", 2.0 * std::numbers::pi / 60.0},
-    {"m/s", "m/s", 1.0},      {"mm/s", "m/s", 1e-3},
-    {"A", "A", 1.0},          {"mA", "A", 1e-3},
+    {"m/s", "m/s", 1.0},      {"mm/s", "m/s", 1.0, 1e3},
+    {"A", "A", 1.0},          {"mA", "A", 1.0, 1e3},
 };
+static_assert(kUnits[2].symbol == "mm" && kUnits[2].multiply == 1.0 && kUnits[2].divide == 1e3,
+              "mm converts by dividing by 1000, as fhc::MmToM does");
 
 bool Dimensionless(std::string_view unit) { return unit.empty() || unit == "1"; }
 
@@ -122,7 +128,7 @@ std::string ParseQuantity(std::string_view raw, std::string_view unit, double& o
       return "'" + std::string(raw) + "': unit '" + std::string(suffix) + "' does not convert to " +
              std::string(unit);
     }
-    out = value * u.factor;
+    out = value * u.multiply / u.divide;
     return {};
   }
   return "'" + std::string(raw) + "': unknown unit '" + std::string(suffix) +
@@ -860,4 +866,4 @@ std::string FirstDifference(const YAML::Node& a, const YAML::Node& b) {
   return FirstDifferenceAt(a, b, "");
 }
 
-}  // namespace fhc::session
+}  // namespace fhc::config

@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <string>
 
-namespace fhc::session {
+namespace fhc {
 
 /// Longest text AppendShortest can produce ("-2.2250738585072014e-308" is 24 chars).
 inline constexpr int kMaxNumberChars = 32;
@@ -29,4 +29,4 @@ inline char* AppendInteger(char* first, char* last, std::int64_t value) noexcept
 /// non-finite values).
 std::string FormatYamlNumber(double value);
 
-}  // namespace fhc::session
+}  // namespace fhc

@@ -1,5 +1,6 @@
-// Config binding: every parameter struct lists its fields exactly once, in a Visit function
-// that serves every direction (DESIGN §8, issue 5 "Configs"):
+// Config binding (lib/config): every parameter struct lists its fields exactly once, in a
+// Visit function that serves every direction (DESIGN §8). The Visit functions live next to
+// the structs, in each library's schema.h, and need only the attributes of field.h:
 //
 //   struct DriveParams { double gear_ratio = 224; FrictionParams friction; };
 //   template <class V> void Visit(V& v, DriveParams& p) {
@@ -20,6 +21,7 @@
 // [1, 1000]" (or "--set rig.robot1...=0: ..." when the value came from the command line).
 // Numbers are SI; a number may carry a unit that converts to the field's SI unit ("5 mm" for
 // a field in m, "30 deg" for rad), so shipped files can be written as the paper states values.
+// Lengths in mm convert exactly as fhc::MmToM (core/units.h) does.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -40,73 +42,12 @@
 #include <utility>
 #include <vector>
 
+#include "fhc/config/field.h"
 #include "fhc/core/status.h"
 
-namespace fhc::session {
-
-// ---------------------------------------------------------------------------------------
-// Field attributes, given in any order after the value: Unit, Range, Size, kOptional, doc.
-
-/// SI unit symbol of a number ("m", "rad", "s", "V", "N·m", "1" for dimensionless).
-struct Unit {
-  constexpr explicit Unit(std::string_view s) : symbol(s) {}
-  std::string_view symbol;
-};
-/// Closed interval [lo, hi] a number (or every element of a vector) must lie in. Without a
-/// Range a number must be finite; an infinite bound admits that infinity.
-struct Range {
-  constexpr Range(double lo_, double hi_) : lo(lo_), hi(hi_) {}
-  double lo;
-  double hi;
-};
-/// Number of elements a variable-length vector or list must have: [min, max].
-struct Size {
-  constexpr explicit Size(std::size_t n) : min(n), max(n) {}
-  constexpr Size(std::size_t min_, std::size_t max_) : min(min_), max(max_) {}
-  std::size_t min;
-  std::size_t max;
-};
-/// The key may be absent; the struct's value (its default) is then kept.
-struct OptionalKey {};
-inline constexpr OptionalKey kOptional{};
-/// The number may be NaN (e.g. a summary metric of an empty interval). Parameters may not.
-struct AllowNanTag {};
-inline constexpr AllowNanTag kAllowNan{};
-
-/// Everything the attributes say about one field.
-struct FieldSpec {
-  std::string_view unit;
-  bool has_range = false;
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  std::size_t min_size = 0;
-  std::size_t max_size = std::numeric_limits<std::size_t>::max();
-  bool optional = false;
-  bool allow_nan = false;
-  std::string_view doc;
-};
+namespace fhc::config {
 
 namespace detail {
-constexpr void Apply(FieldSpec& s, Unit u) { s.unit = u.symbol; }
-constexpr void Apply(FieldSpec& s, Range r) {
-  s.has_range = true;
-  s.lo = r.lo;
-  s.hi = r.hi;
-}
-constexpr void Apply(FieldSpec& s, Size n) {
-  s.min_size = n.min;
-  s.max_size = n.max;
-}
-constexpr void Apply(FieldSpec& s, OptionalKey) { s.optional = true; }
-constexpr void Apply(FieldSpec& s, AllowNanTag) { s.allow_nan = true; }
-constexpr void Apply(FieldSpec& s, std::string_view doc) { s.doc = doc; }
-template <class... A>
-constexpr FieldSpec MakeSpec(const A&... attrs) {
-  FieldSpec spec;
-  (Apply(spec, attrs), ...);
-  return spec;
-}
-
 template <class T>
 struct IsStdOptional : std::false_type {};
 template <class T>
@@ -121,38 +62,6 @@ template <int N, int Options, int MaxRows, int MaxCols>
 struct IsEigenVector<Eigen::Matrix<double, N, 1, Options, MaxRows, MaxCols>>
     : std::bool_constant<(N > 0)> {};
 }  // namespace detail
-
-// ---------------------------------------------------------------------------------------
-// Enums: declare the name table once, next to the enum, as an ADL function
-//   constexpr auto EnumNames(CoordinatorType) {
-//     return std::array{std::pair{std::string_view("none"), CoordinatorType::kNone}, ...};
-//   }
-
-template <class E>
-concept NamedEnum = std::is_enum_v<E> && requires(E e) {
-  { EnumNames(e).begin()->first } -> std::convertible_to<std::string_view>;
-};
-
-template <NamedEnum E>
-std::string_view EnumName(E value) {
-  for (const auto& [name, v] : EnumNames(E{})) {
-    if (v == value) return name;
-  }
-  return {};
-}
-template <NamedEnum E>
-std::optional<E> ParseEnum(std::string_view name) {
-  for (const auto& [n, v] : EnumNames(E{})) {
-    if (n == name) return v;
-  }
-  return std::nullopt;
-}
-template <NamedEnum E>
-std::vector<std::string_view> EnumNameList() {
-  std::vector<std::string_view> names;
-  for (const auto& entry : EnumNames(E{})) names.push_back(entry.first);
-  return names;
-}
 
 /// Optimal-string-alignment edit distance (insert, delete, substitute, swap neighbours).
 std::size_t EditDistance(std::string_view a, std::string_view b);
@@ -598,4 +507,4 @@ std::string WriteAnnotatedYaml(const S& params) {
 /// as numbers when both parse as numbers (so "0.10" equals "0.1"), else as text.
 std::string FirstDifference(const YAML::Node& a, const YAML::Node& b);
 
-}  // namespace fhc::session
+}  // namespace fhc::config

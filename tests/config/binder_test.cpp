@@ -1,6 +1,6 @@
 // Config binding: values read with units and defaults, written back and re-read identically,
 // and every kind of malformed input refused with file, line, key path and exit code.
-#include "fhc/session/config.h"
+#include "fhc/config/binder.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace fhc::session {
+namespace fhc::config {
 namespace {
 
 using ::testing::AllOf;
@@ -600,4 +600,4 @@ TEST(Config, EditDistanceCountsTranspositionsAsOneEdit) {
 }
 
 }  // namespace
-}  // namespace fhc::session
+}  // namespace fhc::config

@@ -11,11 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "fhc/config/field.h"
+#include "fhc/control/schema.h"
 #include "fhc/control/trajectory.h"
 #include "fhc/model/arm.h"
 #include "fhc/model/rig.h"
+#include "fhc/model/schema.h"
 
-namespace fhc::rig {
+namespace fhc::experiment {
 
 struct Exercise {
   std::string name;
@@ -55,4 +58,26 @@ std::vector<std::string> BuiltinExerciseNames();
 /// Throws fhc::Error (kNoInput) listing the names when unknown.
 Exercise BuiltinExercise(const std::string& name);
 
-}  // namespace fhc::rig
+/// An exercise (Exercise). `csv` is a taught trajectory (t, x1d, y1d, x2d, y2d), found
+/// as given or under the data directory (fhc::ResolveShipped(csv, "data")).
+template <class V>
+void Visit(V& v, Exercise& e) {
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
+  v.Field("name", e.name, kOptional, "exercise name");
+  v.Field("description", e.description, kOptional, "what the patient's arm does");
+  v.List("waypoints", e.waypoints, kOptional,
+         "minimum-jerk arm path (first = start posture); used when csv is empty");
+  std::string csv = e.csv.string();
+  v.Field("csv", csv, kOptional, "or a taught trajectory CSV (t, x1d, y1d, x2d, y2d)");
+  if constexpr (V::kReads) e.csv = csv;
+  v.Field("duration", e.duration, Unit("s"), Range(0, 1e5), kOptional,
+          "total duration (0: the trajectory's own length)");
+  v.List("load_events", e.load_events, kOptional, "sudden load changes during the exercise");
+  v.Field("arm_attached", e.arm_attached, kOptional, "false: the arm is detached");
+  v.Check(e.csv.empty() ? e.waypoints.size() >= 2 : e.waypoints.empty(),
+          "give either csv or at least two waypoints (not both)");
+}
+
+}  // namespace fhc::experiment
