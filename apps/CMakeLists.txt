@@ -1,4 +1,5 @@
-# One thin main per tool (added as their issues land).
+# One thin main per tool: the work lives in the tool's library, the main runs it through
+# cli::RunTool (fhc-capture's main also parses its options and prints progress).
 fhc_add_app(fhc-plot SOURCES fhc-plot.cpp DEPS fhc::plot fhc::cli)
 fhc_add_app(fhc-replay SOURCES fhc-replay.cpp DEPS fhc::replay fhc::cli)
 fhc_add_app(fhc-fit SOURCES fhc-fit.cpp DEPS fhc::ident fhc::cli)

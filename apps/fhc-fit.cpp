@@ -1,5 +1,5 @@
 // fhc-fit: Ceres identification of each robot's dynamics from an excitation session
-// (issue 7). Everything lives in lib/ident (run_fit.h); this main only dispatches.
+// (DESIGN §9). Everything lives in lib/ident (run_fit.h); this main only dispatches.
 #include "fhc/cli/run.h"
 #include "fhc/ident/run_fit.h"
 

@@ -1,4 +1,4 @@
-// fhc-replay: replay recorded sessions with other tolerances ε (DESIGN §9, issue 6).
+// fhc-replay: replay recorded sessions with other tolerances ε (DESIGN §9).
 // Everything lives in lib/replay (command.h); this main only dispatches.
 #include <iostream>
 

@@ -1,5 +1,5 @@
-// fhc-tune: shape the fuzzy coordinator's membership functions for a rig (DESIGN §9,
-// issue 9). Everything lives in lib/tune (command.h); this main only dispatches.
+// fhc-tune: shape the fuzzy coordinator's membership functions for a rig (DESIGN §9).
+// Everything lives in lib/tune (command.h); this main only dispatches.
 #include <iostream>
 
 #include "fhc/cli/run.h"

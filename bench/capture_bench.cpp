@@ -1,4 +1,4 @@
-// Capture benchmarks (issue 5 "Benchmarks"; numbers in the README):
+// Capture benchmarks (numbers in the README):
 //   BM_LoggingPerTick      the logging share of one tick: the sim truth into the record plus
 //                          SessionWriter::Push, while the writer thread formats and writes
 //                          samples.csv behind it at one record per 20 us (50x the 1 kHz

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Realtime 1 kHz sim capture for 60 s (issue 5 "Benchmarks"): wake latency p50/p99/p99.9/max,
+# Realtime 1 kHz sim capture for 60 s: wake latency p50/p99/p99.9/max,
 # busy time and overruns, read from the session's summary. SCHED_FIFO and mlockall are used
 # when permitted (fhc-capture says so when not).
 #   bench/capture_realtime.sh [BUILD_DIR] [SECONDS]

@@ -1,4 +1,4 @@
-// Issue 7 benchmark: wall time to fit both robots (equation error + output error by
+// Identification benchmark: wall time to fit both robots (equation error + output error by
 // multiple shooting, 2 Ceres threads, held-out validation) from a 20 s excitation session
 // at 1 kHz. Bar: ≤ 10 s. Run: build-*/bench/ident_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-// Issue 4 benchmarks: one controller tick (both robots + coordinator) and a whole 20 s
+// Control-loop benchmarks: one controller tick (both robots + coordinator) and a whole 20 s
 // exercise in closed loop on the simulated rig, single thread.
 //   build/bench/loop_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>

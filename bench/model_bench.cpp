@@ -1,4 +1,4 @@
-// Cost of the simulated rig: one control period of both robots + arm with 4 RK4 substeps
+// Cost of the simulated rig: one control period of both robots + arm with 4 ETDRK4 substeps
 // (16 evaluations of the 16-state equation) must stay ≤ 2 µs, so the plant alone runs
 // ≥ 500× real time at 1 kHz and closed-loop replays and tuning sweeps stay cheap.
 //   ninja -C build-model model_bench && build-model/bench/model_bench

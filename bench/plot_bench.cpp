@@ -1,4 +1,4 @@
-// Figure rendering speed. The bar: all paper figures from two 20 s sessions in
+// Figure rendering speed. The bar: all paper figures from two 20 s sessions in
 // ≤ 1.5 s wall. Here: eight time plots (Figs. 8–15) of 20 000 samples each (20 s at 1 kHz),
 // laid out once and rendered to PNG (encoded in memory, as written to disk) and SVG.
 #include <benchmark/benchmark.h>

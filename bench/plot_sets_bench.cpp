@@ -1,4 +1,4 @@
-// fhc-plot paper end to end (issue 8's bar: all paper figures from two 20 s sessions in
+// fhc-plot paper end to end (bar: all paper figures from two 20 s sessions in
 // ≤ 1.5 s wall): read both sessions, check them, build Figs. 8–15, the four overlays, e_A of
 // both runs and R, and write every figure as PNG and SVG at 1600×1000 — the whole
 // RunPlot("paper"), timed in wall-clock time.

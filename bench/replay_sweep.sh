@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 6 benchmark: closed-mode replay of a 20 s sim session over 24 ε values
+# Replay benchmark: closed-mode replay of a 20 s sim session over 24 ε values
 # (0.25:0.25:6 mm), with 1 and with 2 jobs. Bar: ≤ 3 s wall with 2 jobs on 2 cores, and a
 # 2-job speed-up ≥ 1.7×. Prints every repetition (wall, user+sys CPU) and the medians.
 #

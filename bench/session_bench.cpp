@@ -1,4 +1,4 @@
-// Session logging costs (issue 5 "Benchmarks"): the real-time side's Push per tick (bar:
+// Session logging costs: the real-time side's Push per tick (bar:
 // ≤ 2 µs median) and the writer thread's throughput in rows/s (free-running capture must
 // log ≥ 100 kHz to run 100× faster than real time at 1 kHz).
 //

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmark (issue 9): fhc-tune on two 20 s exercises at 1 kHz on 2 cores, bar <= 60 s wall.
+# Benchmark: fhc-tune on two 20 s exercises at 1 kHz on 2 cores, bar <= 60 s wall.
 # Tunes all six shape parameters on elbow_flexion + shoulder_sweep with the shipped
 # configs/tune.yaml (8 Levenberg–Marquardt iterations, 2 rollout threads), validates on
 # combined_reach, and prints the wall time, the load average at the start and the verdict.

@@ -1,4 +1,4 @@
-# lib/ident: Ceres identification of each robot's link and drive dynamics (issue 7).
+# lib/ident: Ceres identification of each robot's link and drive dynamics.
 fhc_add_library(ident
   SOURCES src/parameters.cpp src/excitation.cpp src/data.cpp src/filter.cpp
           src/equation_error.cpp src/output_error.cpp src/validation.cpp src/fit.cpp

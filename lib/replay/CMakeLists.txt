@@ -1,5 +1,5 @@
 # lib/replay: ε sweeps over recorded sessions — signal replay through a coordinator and
-# closed-loop replay through the capture loop on a plant (DESIGN §9, issue 6).
+# closed-loop replay through the capture loop on a plant (DESIGN §9).
 fhc_add_library(replay
   SOURCES src/metrics.cpp src/signal_replay.cpp src/closed_replay.cpp src/sweep.cpp
           src/command.cpp src/fitted_plant.cpp

@@ -1,4 +1,4 @@
-# lib/tune: Ceres tuning of the fuzzy coordinator's membership functions (issue 9).
+# lib/tune: Ceres tuning of the fuzzy coordinator's membership functions.
 fhc_add_library(tune
   SOURCES src/shape.cpp src/objective.cpp src/tuner.cpp src/command.cpp
   DEPS fhc::core fhc::cli fhc::coord fhc::fuzzy fhc::model fhc::rig fhc::ident fhc::session Ceres::ceres

@@ -5,7 +5,7 @@ fhc_add_test(fhc_capture_cli_tests
 add_dependencies(fhc_capture_cli_tests fhc-capture)
 
 # The README's main job end to end on shortened exercises, with the tools just built
-# (issue 8): every step must succeed and the script checks its own outputs.
+# every step must succeed and the script checks its own outputs.
 add_test(NAME ReproducePaperQuick
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/reproduce-paper.sh --quick
           --bin $<TARGET_FILE_DIR:fhc-capture> ${CMAKE_CURRENT_BINARY_DIR}/reproduce-quick)

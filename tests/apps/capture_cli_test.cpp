@@ -1,4 +1,4 @@
-// fhc-capture end to end, as a subprocess (issue 5, "What must be shown" 2 and 4):
+// fhc-capture end to end, as a subprocess:
 //  - a capture from the command line records a session that reads back with the options'
 //    values in its resolved config;
 //  - SIGKILL at random times during a realtime capture leaves a session that opens, is

@@ -1,4 +1,4 @@
-// Identification tests (issue 7 "What must be shown" 1, 2 and 4). The excitation sessions
+// Identification tests: the default rig, a perturbed rig, and bad input. The excitation sessions
 // are simulated with RigPlant (arm detached, 14-bit angles, ½-count noise) and recorded as
 // TickRecords exactly as a capture session is; truth is the simulated rig's own model.
 #include <gtest/gtest.h>
@@ -149,7 +149,7 @@ TEST(Parameters, MapRoundTripReproducesTheRigModelsStateEquation) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Issue 7, shown 1: default rig.
+// Default rig.
 
 class DefaultRigFit : public ::testing::Test {
  protected:
@@ -247,7 +247,7 @@ TEST_F(DefaultRigFit, PlantFileRoundTripsAndRefusesAnotherRig) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Issue 7, shown 2: truth drawn up to ±40 % from the defaults. Every estimated parameter
+// Truth drawn up to ±40 % from the defaults. Every estimated parameter
 // starts from the equation-error fit, which uses no prior value of any of them; the fit is
 // given the true values of the parameters it holds fixed (k1, the torque scale a lab reads
 // off its data sheets, and b1, b2), as a lab's config would carry them.
@@ -309,7 +309,7 @@ TEST_P(DrawnTruthFit, SameBarsHoldWithoutStartingAtTheTruth) {
     ee_only.truth = truth;
     ee_only.method = Method::kEquationError;
     SCOPED_TRACE(FormatFitTable(ee_only));
-    // Issue bar: 5 %. Measured with the 20 Hz regressor filter: ≤ 3.9 % on every parameter
+    // Bar: 5 %. Measured with the 20 Hz regressor filter: ≤ 3.9 % on every parameter
     // of both draws (the former 10 Hz filter left up to 9 % on τc2 and 6 % on Jr2).
     ExpectRecovered(ee_only, truth, 0.05, false);
   }
@@ -318,7 +318,7 @@ TEST_P(DrawnTruthFit, SameBarsHoldWithoutStartingAtTheTruth) {
 INSTANTIATE_TEST_SUITE_P(Seeds, DrawnTruthFit, ::testing::Values(11u, 23u));
 
 // ---------------------------------------------------------------------------------------
-// Issue 7, shown 4: bad input.
+// Bad input.
 
 ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
   try {

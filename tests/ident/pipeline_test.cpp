@@ -1,4 +1,4 @@
-// Identification wired into the pipeline (issue 7 items 1 and 3): the excitation exercise
+// Identification wired into the pipeline: the excitation exercise
 // as a capture CSV, fhc-capture → fhc-fit on the session's own config, the rig plant on
 // fitted models (RigParams::model_override), and closed-mode replay of a sim session on its
 // fitted plant.yaml against the logged traces.
@@ -156,7 +156,7 @@ double RmsDiff(const std::vector<session::TickRecord>& a, const std::vector<sess
 // The whole chain on the sim: capture the shipped excitation exercise (arm detached; the
 // supervisor must not trip), fit it with fhc-fit reading the rig from the session's config
 // (so the table has the truth), capture an exercise with the fuzzy coordinator, and replay
-// it in closed mode on the fitted plant.yaml. Issue 7 item 3's bar: tracking errors of both
+// it in closed mode on the fitted plant.yaml. The bar: tracking errors of both
 // robots and e_A within 0.3 mm RMS of the logged ones.
 TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   const fs::path root = fs::temp_directory_path() / "fhc_ident_pipeline";
@@ -181,7 +181,7 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
   ASSERT_EQ(file.robots.size(), 2u);
   for (const RobotFit& f : file.robots) {
     const ParamVector truth = ParamsOf(model::MakeRobotModel(session_rig.rig.robot[f.robot]));
-    // Issue 7 item 1's bars, on the shipped 20 s excitation captured through the real
+    // The identification bars, on the shipped 20 s excitation captured through the real
     // controllers (on 10 s robot 1's p2, p3, Jr2, k2 miss 2 % by 2.6-3.2 %): every parameter
     // within 2 % and 4σ. (With the motor currents taken as algebraic the Coulomb levels came
     // out 4-13 % high: the controllers step the command every tick and each step's current

@@ -1,4 +1,4 @@
-// fhc-replay (issue 6 "What must be shown"): fidelity of both modes, monotone sanity on an
+// fhc-replay: fidelity of both modes, monotone sanity on an
 // exercise with a load change, bad input, parallel = serial. The sessions replayed are real
 // fhc-capture sessions of the simulated rig (rig::CaptureWith, free-running), 3 s long with
 // the sudden load change at 1.5 s, so the whole binary runs in seconds.
@@ -123,7 +123,7 @@ class Replay : public ::testing::Test {
   static inline fs::path crisp_;
 };
 
-// Issue 6, shown 1: a closed-mode replay of a sim session with its own ε and coordinator
+// Fidelity: a closed-mode replay of a sim session with its own ε and coordinator
 // reproduces every logged sample exactly (all columns but the loop timings, bit for bit).
 TEST_F(Replay, ClosedModeWithTheLoggedEpsilonReproducesTheSessionBitForBit) {
   for (const fs::path& source : {fuzzy_, crisp_}) {
@@ -140,7 +140,7 @@ TEST_F(Replay, ClosedModeWithTheLoggedEpsilonReproducesTheSessionBitForBit) {
   }
 }
 
-// Issue 6, shown 1: signal mode with the logged ε and coordinator gives the logged R1, R2,
+// Fidelity: signal mode with the logged ε and coordinator gives the logged R1, R2,
 // engagement and shifted references exactly; another ε changes them (the replay computes).
 TEST_F(Replay, SignalModeWithTheLoggedEpsilonReproducesRAndEngagement) {
   const std::vector<std::string> coordinator_columns = {
@@ -162,7 +162,7 @@ TEST_F(Replay, SignalModeWithTheLoggedEpsilonReproducesRAndEngagement) {
   }
 }
 
-// Issue 6, shown 2: on the exercise with the load change the engaged fraction does not
+// Monotone sanity: on the exercise with the load change the engaged fraction does not
 // grow with ε (closed and signal mode), and far above the largest |e_A| the coordinator
 // never engages and the closed-loop run equals the uncoordinated one bit for bit.
 TEST_F(Replay, EngagementDoesNotGrowWithEpsilonAndVanishesFarAboveTheLargestError) {
@@ -193,7 +193,7 @@ TEST_F(Replay, EngagementDoesNotGrowWithEpsilonAndVanishesFarAboveTheLargestErro
   EXPECT_EQ(FirstDifference(Records(far.runs[0].dir), Records(far.runs[1].dir)), "");
 }
 
-// Issue 6, shown 4: a parallel sweep gives the same numbers and records as a serial one.
+// Parallel = serial: a parallel sweep gives the same numbers and records as a serial one.
 TEST_F(Replay, ParallelSweepsEqualSerialOnes) {
   const std::vector<double> eps = {1.5e-3, 2.5e-3, 3.5e-3};
   for (ReplayMode mode : {ReplayMode::kSignal, ReplayMode::kClosed}) {
@@ -235,7 +235,7 @@ TEST_F(Replay, SummaryCsvHasOneRowPerRunWithThePlotColumns) {
             ComputeMetrics(run.records, 5e-3).engaged_frac);
 }
 
-// ---- Issue 6, shown 3: bad input gives a clear message and the documented exit code.
+// ---- Bad input gives a clear message and the documented exit code.
 
 ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
   try {

@@ -1,4 +1,4 @@
-// The capture loop on the simulated rig (issue 5, "What must be shown" 1 and 3):
+// The capture loop on the simulated rig:
 //  - a free-running capture read back from disk equals the in-memory closed-loop run
 //    (rig::RunOnSim on the C++ defaults) bit for bit;
 //  - every injected fault trips the supervisor within one tick of its condition, with 0 V

@@ -1,4 +1,4 @@
-// Issue 4, "What must be shown": the neuro-fuzzy controllers and the coordinators in the
+// The neuro-fuzzy controllers and the coordinators in the
 // closed loop on the simulated rig. Every run is deterministic (fixed noise seed).
 #include <gtest/gtest.h>
 

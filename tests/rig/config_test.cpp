@@ -1,4 +1,4 @@
-// The capture config (issue 5 "Configs"): the shipped files state exactly the C++ defaults
+// The capture config: the shipped files state exactly the C++ defaults
 // (so those stay the single source of truth), overrides and shortcuts land where they
 // should, derived defaults follow the rig, and malformed configs are refused with the
 // file, line, key and the documented exit code.

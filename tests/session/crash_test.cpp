@@ -1,4 +1,4 @@
-// Crash safety (issue 5, "What must be shown" 2): a child process records at 1 kHz with the
+// Crash safety: a child process records at 1 kHz with the
 // real SessionWriter and is SIGKILLed at random times; every session it leaves must open,
 // be reported unfinished, contain only intact rows in order, and miss at most the last
 // 200 ms of what the child had pushed.
@@ -122,7 +122,7 @@ TEST(CrashSafety, SigkillAtRandomTimesLosesAtMostTheLast200ms) {
     }
     const std::int64_t last_on_disk = s.records.empty() ? -1 : s.records.back().tick;
     // 1 kHz: 200 ticks = 200 ms. The writer flushes every 50 ms, so the expected loss is
-    // ~50 ticks; 200 is the bound the issue sets.
+    // ~50 ticks; 200 is the required bound.
     EXPECT_LE(last_pushed - last_on_disk, 200)
         << "pushed up to tick " << last_pushed << ", on disk up to " << last_on_disk;
     RecordProperty("lost_ticks_trial_" + std::to_string(trial),

@@ -20,7 +20,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// DESIGN §8 / issue 5 list the columns; this is that list typed from the brief, not from
+// DESIGN §8 lists the columns; this is that list typed from the brief, not from
 // the implementation, so a renamed or forgotten column fails here.
 std::vector<std::string> DesignColumnNames() {
   std::vector<std::string> names = {"t", "tick"};

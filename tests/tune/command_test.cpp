@@ -1,5 +1,5 @@
-// fhc-tune's command line in-process: bad input gives clear messages and exit codes
-// (issue 9 item 4), and a short run writes files the other tools read.
+// fhc-tune's command line in-process: bad input gives clear messages and exit codes,
+// and a short run writes files the other tools read.
 #include "fhc/tune/command.h"
 
 #include <gtest/gtest.h>

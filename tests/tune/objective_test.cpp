@@ -1,4 +1,4 @@
-// Rollout objective and its derivatives (issue 9 item 2, item 4 "leaves the workspace").
+// Rollout objective and its derivatives (including a rollout that leaves the workspace).
 #include "fhc/tune/objective.h"
 
 #include <ceres/jet.h>

@@ -1,4 +1,4 @@
-// Shape parameters, bounds and the shipped tune config (issue 9 items 3–4).
+// Shape parameters, bounds and the shipped tune config.
 #include "fhc/tune/shape.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,5 @@
-// Tuning on the simulated rig (issue 9 items 1 and 3).
+// Tuning on the simulated rig: the objective falls on tuning and held-out exercises, tuned
+// sets stay valid with ε unchanged, and fixed parameters keep their start values.
 #include "fhc/tune/tuner.h"
 
 #include <gtest/gtest.h>

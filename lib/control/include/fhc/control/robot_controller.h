@@ -24,7 +24,7 @@ struct RobotControllerParams {
   std::array<JointControllerParams, 2> joints{};
   model::Elbow elbow = model::Elbow::kPositive;
   /// false: the Cartesian loop is bypassed (q_ref = IK(x_d + R_i)): joint control alone, for
-  /// comparison with the IMC (issue 4, item 2).
+  /// comparison with the IMC.
   bool cartesian_loop = true;
 };
 

@@ -1,6 +1,7 @@
-// SI units inside fhc and in every file it writes (DESIGN §3). Human-facing tables and
-// figures show millimetres where the paper does; these helpers are the only place that
-// converts, so a "mm" never leaks into the model by accident.
+// SI units inside fhc and in its sessions and configs (DESIGN §3). Human-facing tables,
+// figures and the columns named *_mm (a sweep's summary.csv, plant.yaml's validation) show
+// millimetres where the paper does. These helpers convert at those edges: mm <-> m,
+// degrees <-> radians, rpm -> rad/s, and kPi.
 #pragma once
 
 #include <numbers>

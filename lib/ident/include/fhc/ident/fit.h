@@ -1,4 +1,4 @@
-// The whole identification of one robot (issue 7, DESIGN §9): equation error for the
+// The whole identification of one robot (DESIGN §9): equation error for the
 // initial guess, output error by multiple shooting (default), held-out validation, and the
 // readable table fhc-fit prints.
 //

@@ -1,5 +1,5 @@
-// External load torque from a log and a fitted robot model (issue 7: closed-mode replay of
-// sessions without simulated truth). Inverting each robot's joint equation (robot.h)
+// External load torque from a log and a fitted robot model, for closed-mode replay
+// of sessions without simulated truth. Inverting each robot's joint equation (robot.h)
 //   τ_load = M(q)·q̈ + c(q, q̇) + τ_f(q̇) − τ_drive(V, q̇)
 // with q, q̇, q̈ from the zero-phase low-passed measured angles at the middle of each hold
 // interval (as the equation-error fit forms them) and V the amplifier output of the

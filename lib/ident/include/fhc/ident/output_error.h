@@ -1,4 +1,4 @@
-// Output-error fit of one robot by multiple shooting (issue 7): the session is cut into
+// Output-error fit of one robot by multiple shooting: the session is cut into
 // short segments; each segment k has its own initial state x_k = (q, q̇) and is simulated
 // with the logged commands on the model θ (simulate.h); the residuals are the differences
 // between simulated and measured angles, in units of the sensor noise σ_q:

@@ -1,4 +1,4 @@
-// The identifiable parameter set of one robot (issue 7, DESIGN §4) and its map onto the
+// The identifiable parameter set of one robot (DESIGN §4) and its map onto the
 // rig model that simulation uses (model::RobotModelT).
 //
 // In steady current (or with L = 0) each joint j obeys, with DAQ command u_j [V] and joint

@@ -1,4 +1,4 @@
-// plant.yaml: what fhc-fit writes and fhc-replay / fhc-tune read (issue 7, DESIGN §9).
+// plant.yaml: what fhc-fit writes and fhc-replay / fhc-tune read (DESIGN §9).
 //
 //   fhc_plant: 2
 //   source_session: sessions/excite       validation_session: (same, last 25 %) | path

@@ -1,8 +1,9 @@
 // A simulated identification run, recorded exactly as a capture session records it: the
 // rig plant with the arm detached, each joint following its multi-sine reference under a
 // joint PD with back-EMF feedforward, rows of session::TickRecord (angles from the ADC
-// counts through the nominal calibration, the motor-volt commands, true angles). Tests and the
-// benchmark use it as their excitation session until fhc-capture records real ones; it is
+// counts through the nominal calibration, the motor-volt commands, true angles). The
+// identification tests and benchmark use it as a fast excitation session without the capture
+// loop (the pipeline test records one through fhc-capture, from WriteExcitationCsv); it is
 // also the oracle that shows what the excitation yields on the default rig.
 #pragma once
 

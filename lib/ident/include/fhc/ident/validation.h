@@ -1,4 +1,4 @@
-// Validation of an identified model on held-out data (issue 7): the model is run free on
+// Validation of an identified model on held-out data: the model is run free on
 // the logged commands over consecutive windows of the held-out data, each window starting
 // from the state that best explains its first 100 ms through the model (θ fixed, only the
 // start state estimated, as simulation-error validation does), and compared with the

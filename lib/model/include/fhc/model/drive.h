@@ -10,7 +10,7 @@
 // (2 − η)·N·Kt·i when the load back-drives the motor (first-order equal to the textbook
 // 1/η); either way the gear dissipates (1 − η)·N·Kt·|i|·|q̇| ≥ 0 and never creates energy.
 // |i| and sign(q̇) are smoothed (SmoothAbs, SmoothSign: C¹, exact beyond i_ε and v_ε) so
-// Jets and RK4 see a continuous-slope model.
+// Jets and the ETDRK4 integrator see a continuous-slope model.
 #pragma once
 
 #include <cmath>

@@ -32,7 +32,7 @@ struct RigParams {
   /// Potentiometer + ADC per robot and joint: sensor[robot][joint].
   std::array<std::array<PotentiometerAdc, 2>, kNumRobots> sensor;
   double control_period = 1e-3;        ///< [s] zero-order-hold period (1 kHz loop)
-  int substeps = 4;                    ///< RK4 steps per control period
+  int substeps = 4;                    ///< ETDRK4 substeps per control period
   std::uint64_t seed = 1;              ///< sensor noise seed
   bool arm_attached = true;            ///< false: robots move free (identification runs)
   std::vector<LoadEvent> load_events;  ///< sorted by time

@@ -1,4 +1,4 @@
-// Closed-loop replay (issue 6): the whole capture re-run — same exercise, load events,
+// Closed-loop replay: the whole capture re-run — same exercise, load events,
 // noise seed, controllers, safety supervisor and injected sim faults, all read back from
 // the resolved config in session.yaml with rig's own Visit bindings — with the swept ε and
 // coordinator substituted, on a plant model. The run goes through rig::CaptureWith (the
@@ -67,7 +67,7 @@ rig::CaptureConfig RunConfig(const SessionSetup& setup, coord::CoordinatorType t
 
 /// A closed-loop run as recorded.
 struct ClosedRun {
-  std::vector<session::TickRecord> records;  ///< read back from the written session
+  std::vector<session::TickRecord> records;  ///< every tick, collected in memory as the loop ran
   session::SessionStatus status = session::SessionStatus::kComplete;
   std::string note;  ///< e.g. the safety trip that ended the run, else empty
 };

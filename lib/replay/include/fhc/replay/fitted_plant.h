@@ -1,4 +1,4 @@
-// Closed-mode replay on a plant identified by fhc-fit (issue 7: `fhc-replay --mode closed
+// Closed-mode replay on a plant identified by fhc-fit (`fhc-replay --mode closed
 // --plant plant.yaml`): the rig of the session's own config (geometry, sensors, exercise,
 // noise seed) with each robot's dynamics replaced by its fitted model
 // (model::RigParams::model_override). What loads the robots is one of:

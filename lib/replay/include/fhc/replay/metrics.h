@@ -1,4 +1,4 @@
-// The statistics of one run that a sweep compares across ε (issue 6, DESIGN §9): how well
+// The statistics of one run that a sweep compares across ε (DESIGN §9): how well
 // each robot tracked its taught path, how far the connection vector strayed, and how much
 // the coordinator intervened. Computed from tick records alone, so a logged session, a
 // signal replay and a closed-loop replay are measured the same way.

@@ -1,4 +1,4 @@
-// Signal replay (issue 6): the logged errors through another coordinator. Per tick and
+// Signal replay: the logged errors through another coordinator. Per tick and
 // axis the coordinator sees what it saw during the session — e_A as logged (eq. 6) and
 // e_i = x_i − x_i^d from the logged cuff and taught positions (eq. 1), computed exactly as
 // the control loop computes it — and answers what it would have commanded: R1, R2, the

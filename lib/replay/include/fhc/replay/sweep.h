@@ -1,4 +1,4 @@
-// ε sweeps (issue 6, DESIGN §9): every session × coordinator × ε combination replayed in
+// ε sweeps (DESIGN §9): every session × coordinator × ε combination replayed in
 // signal or closed mode, in parallel, each run written as a session-format directory
 // under the output directory, plus one summary.csv with a row per run.
 //

@@ -1,4 +1,4 @@
-// fhc-capture's library side (issue 5): run an exercise on the rig (the simulated one by
+// fhc-capture's library side: run an exercise on the rig (the simulated one by
 // default, or real robots through a DAQ backend) and record a session (DESIGN §7–8).
 //
 // Per tick, paced on absolute deadlines:

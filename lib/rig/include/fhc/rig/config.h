@@ -1,4 +1,4 @@
-// The resolved configuration of one capture (DESIGN §7–8, issue 5 "Configs"): the rig file
+// The resolved configuration of one capture (DESIGN §7–8): the rig file
 // (configs/rig/sim.yaml: backend, DAQ channel map, loop, safety limits, the simulated rig
 // and its injectable faults, the controllers' calibration), the control file
 // (configs/control.yaml: controllers and coordinator) and the exercise
@@ -118,7 +118,7 @@ void Visit(V& v, SafetyLimits& s) {
           "consecutive overrun ticks that end the run");
 }
 
-/// Faults the sim can inject (issue 5: "every trip is tested"). Each is optional and set
+/// Faults the sim can inject, so that every supervisor trip has a test. Each is optional and set
 /// with --set sim.faults.NAME.time=T (plus its other keys). Joints are robot 1..2, joint 1..2.
 struct SensorFault {
   double time = 0.0;  ///< [s]

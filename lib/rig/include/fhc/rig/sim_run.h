@@ -1,6 +1,6 @@
 // In-memory closed-loop runs on the simulated rig: the capture sequence (read → tick →
 // write) without pacing, threads or files. Used by tests, replay (closed mode) and tuning;
-// a captured sim session and a SimRun with the same configuration give the same records.
+// a captured sim session and a RunOnSim with the same configuration give the same records.
 #pragma once
 
 #include <functional>

@@ -1,4 +1,4 @@
-// The safety supervisor (DESIGN §7, issue 5 "The loop and the supervisor"): checked every
+// The safety supervisor (DESIGN §7): checked every
 // tick between the controllers and the DAQ write. A patient's arm is in the loop, so any
 // implausible or dangerous condition stops the robots: the trip latches, the capture writes
 // 0 V on every motor in that same tick, logs the cause with its values and closes the

@@ -1,5 +1,5 @@
 // Config binding: every parameter struct lists its fields exactly once, in a Visit function
-// that serves every direction (DESIGN §8, issue 5 "Configs"):
+// that serves every direction (DESIGN §8):
 //
 //   struct DriveParams { double gear_ratio = 224; FrictionParams friction; };
 //   template <class V> void Visit(V& v, DriveParams& p) {

@@ -1,4 +1,4 @@
-// fhc-tune's command line (issue 9): `fhc-tune [options]` tunes, `fhc-tune export CONFIG
+// fhc-tune's command line: `fhc-tune [options]` tunes, `fhc-tune export CONFIG
 // --format fll|fis` exports the coordinator of a control/coordinator file. apps/fhc-tune.cpp
 // only dispatches here, so the whole command is testable in-process.
 #pragma once

@@ -1,4 +1,4 @@
-// The tuning objective (issue 9): closed-loop rollouts of whole exercises on a rig model,
+// The tuning objective: closed-loop rollouts of whole exercises on a rig model,
 // scored per exercise by three terms, all integrals over the scored window [t0, t1]:
 //   outside  = ∫ Σ_axes max(0, |e_A| − ε)² dt   — time and depth outside the tolerance (eq. 5)
 //   tracking = ∫ Σ_robots Σ_axes e_i² dt         — tracking error of both cuffs (eq. 1)

@@ -1,4 +1,4 @@
-// Ceres tuning of the fuzzy coordinator's membership functions (issue 9, DESIGN §9).
+// Ceres tuning of the fuzzy coordinator's membership functions (DESIGN §9).
 //
 // Why finite differences and not Jets: the closed loop (plant, neuro-fuzzy controllers,
 // hysteresis switch) is double-only, and the switch makes the rollout cost piecewise
