@@ -333,26 +333,29 @@ struct Margins {
   double marker_strip;  // height above the frame reserved for marker labels
 };
 
-PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Margins& m,
-                   bool outside_legend, const Style& st, const TextEngine& text) {
-  PanelWork w;
-  PanelLayout& o = w.out;
-  const Extents e = MeasureExtents(p);
-  o.no_data = !e.has_data;
-  o.plot = Rect{cell.x + m.left, cell.y + m.top, std::max(10.0, cell.width - m.left - m.right),
-                std::max(10.0, cell.height - m.top - m.bottom)};
-  const Rect& plot = o.plot;
-  o.y_ticks = YTicks(p.y, e, plot.height, st);
-  o.x_ticks = XTicks(p.x, e, plot.width, st, text);
-  o.x_map = AxisMap{o.x_ticks.lo, o.x_ticks.hi, plot.x, plot.Right()};
-  o.y_map = AxisMap{o.y_ticks.lo, o.y_ticks.hi, plot.Bottom(), plot.y};
+// The plot rectangle inside the cell's margins, its ticks and the data-to-pixel maps.
+void PlaceAxes(const Panel& p, const Extents& e, const Rect& cell, const Margins& m,
+               const Style& st, const TextEngine& text, PanelLayout* o) {
+  o->no_data = !e.has_data;
+  o->plot = Rect{cell.x + m.left, cell.y + m.top, std::max(10.0, cell.width - m.left - m.right),
+                 std::max(10.0, cell.height - m.top - m.bottom)};
+  const Rect& plot = o->plot;
+  o->y_ticks = YTicks(p.y, e, plot.height, st);
+  o->x_ticks = XTicks(p.x, e, plot.width, st, text);
+  o->x_map = AxisMap{o->x_ticks.lo, o->x_ticks.hi, plot.x, plot.Right()};
+  o->y_map = AxisMap{o->y_ticks.lo, o->y_ticks.hi, plot.Bottom(), plot.y};
+}
 
-  const TextExtent tick_ext = text.Measure("0", st.tick_px);
-  const TextExtent label_ext = text.Measure("0", st.label_px);
+// The column margins this panel asks for: y tick labels and title on the left, the last x
+// tick label on the right.
+void DesireMargins(const Style& st, const TextEngine& text, const TextExtent& label_ext,
+                   PanelWork* w) {
+  const PanelLayout& o = w->out;
+  const Rect& plot = o.plot;
   double widest_y = 0.0;
   for (const auto& l : o.y_ticks.labels)
     widest_y = std::max(widest_y, text.Measure(l, st.tick_px).width);
-  w.desired_left =
+  w->desired_left =
       0.5 * st.pad + label_ext.Height() + st.pad + widest_y + 0.6 * st.pad + st.tick_len;
   // The last x tick label is centred on its tick and may reach past the frame.
   double overhang = 0.0;
@@ -362,28 +365,36 @@ PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Marg
         std::max(0.0, last_px + 0.5 * text.Measure(o.x_ticks.labels.back(), st.tick_px).width -
                           plot.Right());
   }
-  w.desired_right = std::max(1.5 * st.pad, overhang + 0.5 * st.pad);
+  w->desired_right = std::max(1.5 * st.pad, overhang + 0.5 * st.pad);
+}
 
-  // Series: decimated in pixel space and clipped to the frame (half a pixel of slack so a
-  // line on the limit is not cut).
+// Series: decimated in pixel space and clipped to the frame (half a pixel of slack so a
+// line on the limit is not cut).
+void ClipSeries(const Panel& p, PanelWork* w) {
+  const PanelLayout& o = w->out;
+  const Rect& plot = o.plot;
   const Rect clip{plot.x - 0.5, plot.y - 0.5, plot.width + 1.0, plot.height + 1.0};
-  w.series_pieces.resize(p.series.size());
+  w->series_pieces.resize(p.series.size());
   for (std::size_t i = 0; i < p.series.size(); ++i) {
     const Series& s = p.series[i];
-    w.series_pieces[i] =
+    w->series_pieces[i] =
         ClipPieces(DecimateMinMax(s.x, s.y, o.x_map, o.y_map, s.kind == SeriesKind::kStep), clip);
   }
+}
 
-  // Below the data: spans, bands, grid.
+// Below the data: spans, bands, grid.
+void EmitBelowData(const Panel& p, int panel_index, const PanelLayout& o, const Style& st,
+                   std::vector<Primitive>* below) {
+  const Rect& plot = o.plot;
   for (const XSpan& s : p.spans) {
     const double x0 = std::max(plot.x, o.x_map.ToPixel(s.x_begin));
     const double x1 = std::min(plot.Right(), o.x_map.ToPixel(s.x_end));
-    if (x1 > x0) w.below.push_back(FillRect{Rect{x0, plot.y, x1 - x0, plot.height}, s.color});
+    if (x1 > x0) below->push_back(FillRect{Rect{x0, plot.y, x1 - x0, plot.height}, s.color});
   }
   for (const HorizontalBand& b : p.bands) {
     const double y0 = std::max(plot.y, o.y_map.ToPixel(b.y_high));
     const double y1 = std::min(plot.Bottom(), o.y_map.ToPixel(b.y_low));
-    if (y1 > y0) w.below.push_back(FillRect{Rect{plot.x, y0, plot.width, y1 - y0}, b.color});
+    if (y1 > y0) below->push_back(FillRect{Rect{plot.x, y0, plot.width, y1 - y0}, b.color});
   }
   if (p.grid) {
     Pieces grid;
@@ -395,101 +406,121 @@ PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Marg
       const double py = o.y_map.ToPixel(v);
       grid.push_back({{plot.x, py}, {plot.Right(), py}});
     }
-    w.below.push_back(
+    below->push_back(
         Stroke{grid, palette::kGrid, st.grid_w, LineStyle::kSolid, panel_index, -1, ""});
   }
+}
 
-  // Data.
+// Data.
+void EmitSeries(const Panel& p, int panel_index, const Style& st, PanelWork* w) {
   for (std::size_t i = 0; i < p.series.size(); ++i) {
     const Series& s = p.series[i];
-    if (w.series_pieces[i].empty()) continue;
+    if (w->series_pieces[i].empty()) continue;
     const Color c = s.color.value_or(palette::SeriesColor(i));
     const double width = s.width_pt * st.px_per_pt;
-    w.data.push_back(
-        Stroke{w.series_pieces[i], c, width, s.style, panel_index, static_cast<int>(i), s.label});
-    o.drawn_series.push_back(static_cast<int>(i));
+    w->data.push_back(
+        Stroke{w->series_pieces[i], c, width, s.style, panel_index, static_cast<int>(i), s.label});
+    w->out.drawn_series.push_back(static_cast<int>(i));
     if (s.point_markers) {
       Dots d{{}, kPointRadiusPerWidth * width, c, panel_index, static_cast<int>(i)};
-      for (const auto& piece : w.series_pieces[i])
+      for (const auto& piece : w->series_pieces[i])
         d.centers.insert(d.centers.end(), piece.begin(), piece.end());
-      w.data.push_back(std::move(d));
+      w->data.push_back(std::move(d));
     }
   }
-  // Markers span the plot; their labels sit in a strip above the frame (reserved by the
-  // row's top margin), centred on the marker, so they never hide data.
+}
+
+// Markers span the plot; their labels sit in a strip above the frame (reserved by the
+// row's top margin), centred on the marker, so they never hide data. Returns the marker
+// lines drawn, which the legend placement must not cover.
+Pieces EmitMarkers(const Panel& p, int panel_index, const PanelLayout& o, const Style& st,
+                   const TextEngine& text, PanelWork* w) {
+  const Rect& plot = o.plot;
   Pieces marker_lines;
   for (const VerticalMarker& mk : p.markers) {
     const double px = o.x_map.ToPixel(mk.x);
     if (px < plot.x - 0.5 || px > plot.Right() + 0.5) continue;
-    w.data.push_back(Stroke{Segment({px, plot.y}, {px, plot.Bottom()}), mk.color,
-                            mk.width_pt * st.px_per_pt, mk.style, panel_index, -1, ""});
+    w->data.push_back(Stroke{Segment({px, plot.y}, {px, plot.Bottom()}), mk.color,
+                             mk.width_pt * st.px_per_pt, mk.style, panel_index, -1, ""});
     marker_lines.push_back({{px, plot.y}, {px, plot.Bottom()}});
     if (mk.label.empty()) continue;
     const TextExtent le = text.Measure(mk.label, st.tick_px);
     const double tx =
         std::clamp(px - 0.5 * le.width, plot.x, std::max(plot.x, plot.Right() - le.width));
-    w.above.push_back(Text{mk.label,
-                           {tx, plot.y - 0.4 * st.pad - le.descent},
-                           st.tick_px,
-                           mk.color,
-                           TextAlign::kLeft,
-                           false,
-                           le.width});
+    w->above.push_back(Text{mk.label,
+                            {tx, plot.y - 0.4 * st.pad - le.descent},
+                            st.tick_px,
+                            mk.color,
+                            TextAlign::kLeft,
+                            false,
+                            le.width});
   }
+  return marker_lines;
+}
 
-  // Frame, ticks, tick labels, axis titles, panel title.
+// Frame, ticks, tick labels.
+void EmitFrameAndTicks(int panel_index, const PanelLayout& o, const Style& st,
+                       const TextEngine& text, const TextExtent& tick_ext,
+                       std::vector<Primitive>* above) {
+  const Rect& plot = o.plot;
   const Point tl{plot.x, plot.y}, tr{plot.Right(), plot.y}, br{plot.Right(), plot.Bottom()},
       bl{plot.x, plot.Bottom()};
-  w.above.push_back(Stroke{Pieces{{tl, tr, br, bl, tl}}, palette::kAxis, st.axis_w,
-                           LineStyle::kSolid, panel_index, -1, ""});
+  above->push_back(Stroke{Pieces{{tl, tr, br, bl, tl}}, palette::kAxis, st.axis_w,
+                          LineStyle::kSolid, panel_index, -1, ""});
   Pieces ticks;
   for (std::size_t i = 0; i < o.x_ticks.values.size(); ++i) {
     const double px = o.x_map.ToPixel(o.x_ticks.values[i]);
     ticks.push_back({{px, plot.Bottom()}, {px, plot.Bottom() + st.tick_len}});
     const std::string& l = o.x_ticks.labels[i];
-    w.above.push_back(Text{l,
-                           {px, plot.Bottom() + st.tick_len + 0.6 * st.pad + tick_ext.ascent},
-                           st.tick_px,
-                           palette::kAxis,
-                           TextAlign::kCenter,
-                           false,
-                           text.Measure(l, st.tick_px).width});
+    above->push_back(Text{l,
+                          {px, plot.Bottom() + st.tick_len + 0.6 * st.pad + tick_ext.ascent},
+                          st.tick_px,
+                          palette::kAxis,
+                          TextAlign::kCenter,
+                          false,
+                          text.Measure(l, st.tick_px).width});
   }
   for (std::size_t i = 0; i < o.y_ticks.values.size(); ++i) {
     const double py = o.y_map.ToPixel(o.y_ticks.values[i]);
     ticks.push_back({{plot.x - st.tick_len, py}, {plot.x, py}});
     const std::string& l = o.y_ticks.labels[i];
-    w.above.push_back(Text{l,
-                           {plot.x - st.tick_len - 0.6 * st.pad, py + 0.5 * tick_ext.ascent},
-                           st.tick_px,
-                           palette::kAxis,
-                           TextAlign::kRight,
-                           false,
-                           text.Measure(l, st.tick_px).width});
+    above->push_back(Text{l,
+                          {plot.x - st.tick_len - 0.6 * st.pad, py + 0.5 * tick_ext.ascent},
+                          st.tick_px,
+                          palette::kAxis,
+                          TextAlign::kRight,
+                          false,
+                          text.Measure(l, st.tick_px).width});
   }
-  w.above.push_back(
+  above->push_back(
       Stroke{ticks, palette::kAxis, st.axis_w, LineStyle::kSolid, panel_index, -1, ""});
+}
 
+// Axis titles, panel title.
+void EmitTitles(const Panel& p, const PanelLayout& o, const Rect& cell, const Margins& m,
+                const Style& st, const TextEngine& text, const TextExtent& tick_ext,
+                const TextExtent& label_ext, std::vector<Primitive>* above) {
+  const Rect& plot = o.plot;
   const std::string x_title = AxisTitle(p.x, o.x_ticks.exponent);
   const double x_title_baseline =
       plot.Bottom() + st.tick_len + 0.6 * st.pad + tick_ext.Height() + st.pad + label_ext.ascent;
-  w.above.push_back(Text{x_title,
-                         {plot.x + 0.5 * plot.width, x_title_baseline},
-                         st.label_px,
-                         palette::kAxis,
-                         TextAlign::kCenter,
-                         false,
-                         text.Measure(x_title, st.label_px).width});
+  above->push_back(Text{x_title,
+                        {plot.x + 0.5 * plot.width, x_title_baseline},
+                        st.label_px,
+                        palette::kAxis,
+                        TextAlign::kCenter,
+                        false,
+                        text.Measure(x_title, st.label_px).width});
   const std::string y_title = AxisTitle(p.y, o.y_ticks.exponent);
-  w.above.push_back(Text{y_title,
-                         {cell.x + 0.5 * st.pad + label_ext.ascent, plot.y + 0.5 * plot.height},
-                         st.label_px,
-                         palette::kAxis,
-                         TextAlign::kCenter,
-                         true,
-                         text.Measure(y_title, st.label_px).width});
+  above->push_back(Text{y_title,
+                        {cell.x + 0.5 * st.pad + label_ext.ascent, plot.y + 0.5 * plot.height},
+                        st.label_px,
+                        palette::kAxis,
+                        TextAlign::kCenter,
+                        true,
+                        text.Measure(y_title, st.label_px).width});
   if (!p.title.empty()) {
-    w.above.push_back(Text{
+    above->push_back(Text{
         p.title,
         {plot.x + 0.5 * plot.width, plot.y - m.marker_strip - 0.8 * st.pad - label_ext.descent},
         st.label_px,
@@ -498,60 +529,77 @@ PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Marg
         false,
         text.Measure(p.title, st.label_px).width});
   }
-  Rect no_data_box;
-  if (o.no_data) {
-    const std::string msg = "no data";
-    const TextExtent ne = text.Measure(msg, st.label_px);
-    const Point c{plot.x + 0.5 * plot.width, plot.y + 0.5 * plot.height};
-    // The baseline sits half a digit height below the centre.
-    no_data_box = Rect{c.x - 0.5 * ne.width, c.y - 0.5 * ne.ascent, ne.width, ne.Height()};
-    const double margin = 0.4 * st.label_px;
-    w.above.push_back(
-        FillRect{Rect{no_data_box.x - margin, no_data_box.y - margin,
-                      no_data_box.width + 2 * margin, no_data_box.height + 2 * margin},
-                 palette::kWhite});
-    w.above.push_back(Text{msg,
-                           {c.x, c.y + 0.5 * ne.ascent},
-                           st.label_px,
-                           palette::kMutedText,
-                           TextAlign::kCenter,
-                           false,
-                           ne.width});
-  }
+}
 
-  // Legend: each inside candidate is scored by the data length it would cover (markers and
-  // their labels count too); the least-covering wins, ties go to the earlier candidate.
-  const std::vector<LegendEntry> entries = LegendEntries(p, w.series_pieces, st);
-  if (p.legend == LegendLocation::kNone || entries.empty()) return w;
-  const LegendBox box = MeasureLegend(entries, st, text);
+// "no data" centred in the plot on a white patch; returns the text's box, which the legend
+// placement must not cover.
+Rect EmitNoDataNote(const Rect& plot, const Style& st, const TextEngine& text,
+                    std::vector<Primitive>* above) {
+  const std::string msg = "no data";
+  const TextExtent ne = text.Measure(msg, st.label_px);
+  const Point c{plot.x + 0.5 * plot.width, plot.y + 0.5 * plot.height};
+  // The baseline sits half a digit height below the centre.
+  const Rect no_data_box{c.x - 0.5 * ne.width, c.y - 0.5 * ne.ascent, ne.width, ne.Height()};
+  const double margin = 0.4 * st.label_px;
+  above->push_back(FillRect{Rect{no_data_box.x - margin, no_data_box.y - margin,
+                                 no_data_box.width + 2 * margin, no_data_box.height + 2 * margin},
+                            palette::kWhite});
+  above->push_back(Text{msg,
+                        {c.x, c.y + 0.5 * ne.ascent},
+                        st.label_px,
+                        palette::kMutedText,
+                        TextAlign::kCenter,
+                        false,
+                        ne.width});
+  return no_data_box;
+}
+
+// The legend's rectangle at `loc`: inside the plot at an inset, or right of the frame.
+Rect LegendCandidate(LegendLocation loc, const Rect& plot, const LegendBox& box, const Style& st) {
   const double inset = 0.6 * st.legend_px;
-  auto candidate = [&](LegendLocation loc) {
-    const double left = plot.x + inset, right = plot.Right() - inset - box.width;
-    const double center = plot.x + 0.5 * (plot.width - box.width);
-    const double top = plot.y + inset, bottom = plot.Bottom() - inset - box.height;
-    switch (loc) {
-      case LegendLocation::kUpperLeft:
-        return Rect{left, top, box.width, box.height};
-      case LegendLocation::kLowerRight:
-        return Rect{right, bottom, box.width, box.height};
-      case LegendLocation::kLowerLeft:
-        return Rect{left, bottom, box.width, box.height};
-      case LegendLocation::kUpperCenter:
-        return Rect{center, top, box.width, box.height};
-      case LegendLocation::kLowerCenter:
-        return Rect{center, bottom, box.width, box.height};
-      case LegendLocation::kOutsideRight:
-        return Rect{plot.Right() + st.pad, plot.y, box.width, box.height};
-      default:
-        return Rect{right, top, box.width, box.height};
-    }
-  };
+  const double left = plot.x + inset, right = plot.Right() - inset - box.width;
+  const double center = plot.x + 0.5 * (plot.width - box.width);
+  const double top = plot.y + inset, bottom = plot.Bottom() - inset - box.height;
+  switch (loc) {
+    case LegendLocation::kUpperLeft:
+      return Rect{left, top, box.width, box.height};
+    case LegendLocation::kLowerRight:
+      return Rect{right, bottom, box.width, box.height};
+    case LegendLocation::kLowerLeft:
+      return Rect{left, bottom, box.width, box.height};
+    case LegendLocation::kUpperCenter:
+      return Rect{center, top, box.width, box.height};
+    case LegendLocation::kLowerCenter:
+      return Rect{center, bottom, box.width, box.height};
+    case LegendLocation::kOutsideRight:
+      return Rect{plot.Right() + st.pad, plot.y, box.width, box.height};
+    default:
+      return Rect{right, top, box.width, box.height};
+  }
+}
+
+// What a legend at `r` would hide: series and marker length in px, plus the square root of
+// the area it takes from the "no data" note.
+double LegendOverlap(const Rect& r, const std::vector<Pieces>& series_pieces,
+                     const Pieces& marker_lines, const Rect& no_data_box) {
+  double covered = 0.0;
+  for (const Pieces& pc : series_pieces) covered += LengthInside(pc, r);
+  covered += LengthInside(marker_lines, r);
+  covered += std::sqrt(no_data_box.IntersectionArea(r));
+  return covered;
+}
+
+// Legend: each inside candidate is scored by the data length it would cover (markers and
+// their labels count too); the least-covering wins, ties go to the earlier candidate.
+void PlaceLegend(const Panel& p, bool outside_legend, const Pieces& marker_lines,
+                 const Rect& no_data_box, const Style& st, const TextEngine& text, PanelWork* w) {
+  PanelLayout& o = w->out;
+  const Rect& plot = o.plot;
+  const std::vector<LegendEntry> entries = LegendEntries(p, w->series_pieces, st);
+  if (p.legend == LegendLocation::kNone || entries.empty()) return;
+  const LegendBox box = MeasureLegend(entries, st, text);
   auto overlap = [&](const Rect& r) {
-    double covered = 0.0;
-    for (const Pieces& pc : w.series_pieces) covered += LengthInside(pc, r);
-    covered += LengthInside(marker_lines, r);
-    covered += std::sqrt(no_data_box.IntersectionArea(r));
-    return covered;
+    return LegendOverlap(r, w->series_pieces, marker_lines, no_data_box);
   };
   LegendLocation chosen = p.legend;
   if (outside_legend) {
@@ -562,7 +610,7 @@ PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Marg
         LegendLocation::kLowerLeft,  LegendLocation::kUpperCenter, LegendLocation::kLowerCenter};
     double best = INFINITY;
     for (LegendLocation loc : kOrder) {
-      const Rect r = candidate(loc);
+      const Rect r = LegendCandidate(loc, plot, box, st);
       if (r.x < plot.x || r.y < plot.y) continue;  // does not fit inside
       const double cover = overlap(r);
       if (cover < best) {
@@ -572,17 +620,37 @@ PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Marg
     }
     if (!(best <= 0.0)) {
       chosen = LegendLocation::kOutsideRight;
-      w.wants_outside_legend = true;
+      w->wants_outside_legend = true;
     }
   }
   if (chosen == LegendLocation::kOutsideRight) {
-    w.desired_right = std::max(w.desired_right, st.pad + box.width + st.pad);
-    w.wants_outside_legend = true;
+    w->desired_right = std::max(w->desired_right, st.pad + box.width + st.pad);
+    w->wants_outside_legend = true;
   }
   o.legend_location = chosen;
-  o.legend = candidate(chosen);
+  o.legend = LegendCandidate(chosen, plot, box, st);
   o.legend_overlap_px = chosen == LegendLocation::kOutsideRight ? 0.0 : overlap(o.legend);
-  EmitLegend(entries, box, o.legend, st, text, &w.above);
+  EmitLegend(entries, box, o.legend, st, text, &w->above);
+}
+
+PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Margins& m,
+                   bool outside_legend, const Style& st, const TextEngine& text) {
+  PanelWork w;
+  const Extents e = MeasureExtents(p);
+  PlaceAxes(p, e, cell, m, st, text, &w.out);
+
+  const TextExtent tick_ext = text.Measure("0", st.tick_px);
+  const TextExtent label_ext = text.Measure("0", st.label_px);
+  DesireMargins(st, text, label_ext, &w);
+  ClipSeries(p, &w);
+  EmitBelowData(p, panel_index, w.out, st, &w.below);
+  EmitSeries(p, panel_index, st, &w);
+  const Pieces marker_lines = EmitMarkers(p, panel_index, w.out, st, text, &w);
+  EmitFrameAndTicks(panel_index, w.out, st, text, tick_ext, &w.above);
+  EmitTitles(p, w.out, cell, m, st, text, tick_ext, label_ext, &w.above);
+  Rect no_data_box;
+  if (w.out.no_data) no_data_box = EmitNoDataNote(w.out.plot, st, text, &w.above);
+  PlaceLegend(p, outside_legend, marker_lines, no_data_box, st, text, &w);
   return w;
 }
 
@@ -610,6 +678,102 @@ int Layout::SeriesStrokeCount() const {
   }
   return n;
 }
+
+namespace {
+
+// Equal cells below the figure title, filled row by row.
+struct CellGrid {
+  int cols;
+  double pad, top, cell_w, cell_h;
+  Rect Cell(int i) const {
+    return Rect{0.5 * pad + (i % cols) * cell_w, top + (i / cols) * cell_h, cell_w, cell_h};
+  }
+};
+
+struct RowMargins {
+  std::vector<double> top, bottom, strip;
+};
+
+// Vertical margins depend on fonts only; a row with any panel title reserves its height.
+RowMargins VerticalMargins(const Figure& figure, int rows, const Style& st,
+                           const TextExtent& label_ext, const TextExtent& tick_ext) {
+  const int n = static_cast<int>(figure.panels.size());
+  const int cols = figure.cols;
+  RowMargins rm{std::vector<double>(rows, st.pad), std::vector<double>(rows, 0.0),
+                std::vector<double>(rows, 0.0)};
+  std::vector<bool> row_titled(rows, false);
+  for (int i = 0; i < n; ++i) {
+    const Panel& p = figure.panels[i];
+    if (!p.title.empty()) row_titled[i / cols] = true;
+    for (const VerticalMarker& m : p.markers) {
+      if (!m.label.empty()) rm.strip[i / cols] = tick_ext.Height() + 0.6 * st.pad;
+    }
+  }
+  for (int r = 0; r < rows; ++r) {
+    rm.top[r] = std::max(st.pad, rm.strip[r] + 0.5 * st.pad) +
+                (row_titled[r] ? 0.8 * st.pad + label_ext.Height() : 0.0);
+  }
+  for (int r = 0; r < rows; ++r) {
+    rm.bottom[r] =
+        st.tick_len + 0.6 * st.pad + tick_ext.Height() + st.pad + label_ext.Height() + 0.8 * st.pad;
+  }
+  return rm;
+}
+
+// Horizontal margins depend on the tick labels and the legend, which depend on the plot
+// width: iterate to a fixed point (two or three rounds), with columns aligned.
+std::vector<PanelWork> LayPanelsToFixedPoint(const Figure& figure, const CellGrid& grid,
+                                             const RowMargins& rm, const Style& st,
+                                             const TextEngine& text) {
+  const int n = static_cast<int>(figure.panels.size());
+  const int cols = figure.cols;
+  std::vector<double> col_left(cols, 0.0), col_right(cols, 0.0);
+  std::vector<bool> outside(n, false);
+  std::vector<PanelWork> work(n);
+  for (int round = 0; round < 4; ++round) {
+    bool changed = false;
+    std::vector<double> want_left(cols, 0.0), want_right(cols, 0.0);
+    for (int i = 0; i < n; ++i) {
+      const int c = i % cols, r = i / cols;
+      work[i] = LayPanel(figure.panels[i], i, grid.Cell(i),
+                         Margins{col_left[c], col_right[c], rm.top[r], rm.bottom[r], rm.strip[r]},
+                         outside[i], st, text);
+      want_left[c] = std::max(want_left[c], work[i].desired_left);
+      want_right[c] = std::max(want_right[c], work[i].desired_right);
+      if (work[i].wants_outside_legend && !outside[i]) {
+        outside[i] = true;
+        changed = true;
+      }
+    }
+    for (int c = 0; c < cols; ++c) {
+      if (want_left[c] > col_left[c] + 0.5 || want_right[c] > col_right[c] + 0.5) changed = true;
+      col_left[c] = std::max(col_left[c], want_left[c]);
+      col_right[c] = std::max(col_right[c], want_right[c]);
+    }
+    if (!changed) break;
+  }
+  return work;
+}
+
+// Drawing order: what lies below the data in every panel, then all data, then frames,
+// labels and legends, so no panel's data covers a neighbour's labels; the figure title last.
+void StackLayers(std::vector<PanelWork>* work, std::vector<Primitive>* figure_title,
+                 Layout* layout) {
+  const std::size_t n = work->size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto& p : (*work)[i].below) layout->primitives.push_back(std::move(p));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto& p : (*work)[i].data) layout->primitives.push_back(std::move(p));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto& p : (*work)[i].above) layout->primitives.push_back(std::move(p));
+    layout->panels.push_back(std::move((*work)[i].out));
+  }
+  for (auto& p : *figure_title) layout->primitives.push_back(std::move(p));
+}
+
+}  // namespace
 
 Layout ComputeLayout(const Figure& figure, const RenderOptions& options, const TextEngine& text) {
   options.Validate();
@@ -642,69 +806,11 @@ Layout ComputeLayout(const Figure& figure, const RenderOptions& options, const T
   }
   const double cell_w = (options.width_px - st.pad) / cols;
   const double cell_h = (options.height_px - top - 0.5 * st.pad) / rows;
-  auto cell_of = [&](int i) {
-    return Rect{0.5 * st.pad + (i % cols) * cell_w, top + (i / cols) * cell_h, cell_w, cell_h};
-  };
+  const CellGrid grid{cols, st.pad, top, cell_w, cell_h};
 
-  // Vertical margins depend on fonts only; a row with any panel title reserves its height.
-  std::vector<double> row_top(rows, st.pad), row_bottom(rows, 0.0), row_strip(rows, 0.0);
-  std::vector<bool> row_titled(rows, false);
-  for (int i = 0; i < n; ++i) {
-    const Panel& p = figure.panels[i];
-    if (!p.title.empty()) row_titled[i / cols] = true;
-    for (const VerticalMarker& m : p.markers) {
-      if (!m.label.empty()) row_strip[i / cols] = tick_ext.Height() + 0.6 * st.pad;
-    }
-  }
-  for (int r = 0; r < rows; ++r) {
-    row_top[r] = std::max(st.pad, row_strip[r] + 0.5 * st.pad) +
-                 (row_titled[r] ? 0.8 * st.pad + label_ext.Height() : 0.0);
-  }
-  for (int r = 0; r < rows; ++r) {
-    row_bottom[r] =
-        st.tick_len + 0.6 * st.pad + tick_ext.Height() + st.pad + label_ext.Height() + 0.8 * st.pad;
-  }
-
-  // Horizontal margins depend on the tick labels and the legend, which depend on the plot
-  // width: iterate to a fixed point (two or three rounds), with columns aligned.
-  std::vector<double> col_left(cols, 0.0), col_right(cols, 0.0);
-  std::vector<bool> outside(n, false);
-  std::vector<PanelWork> work(n);
-  for (int round = 0; round < 4; ++round) {
-    bool changed = false;
-    std::vector<double> want_left(cols, 0.0), want_right(cols, 0.0);
-    for (int i = 0; i < n; ++i) {
-      const int c = i % cols, r = i / cols;
-      work[i] =
-          LayPanel(figure.panels[i], i, cell_of(i),
-                   Margins{col_left[c], col_right[c], row_top[r], row_bottom[r], row_strip[r]},
-                   outside[i], st, text);
-      want_left[c] = std::max(want_left[c], work[i].desired_left);
-      want_right[c] = std::max(want_right[c], work[i].desired_right);
-      if (work[i].wants_outside_legend && !outside[i]) {
-        outside[i] = true;
-        changed = true;
-      }
-    }
-    for (int c = 0; c < cols; ++c) {
-      if (want_left[c] > col_left[c] + 0.5 || want_right[c] > col_right[c] + 0.5) changed = true;
-      col_left[c] = std::max(col_left[c], want_left[c]);
-      col_right[c] = std::max(col_right[c], want_right[c]);
-    }
-    if (!changed) break;
-  }
-
-  for (int i = 0; i < n; ++i) {
-    for (auto& p : work[i].below) layout.primitives.push_back(std::move(p));
-  }
-  for (int i = 0; i < n; ++i) {
-    for (auto& p : work[i].data) layout.primitives.push_back(std::move(p));
-  }
-  for (int i = 0; i < n; ++i) {
-    for (auto& p : work[i].above) layout.primitives.push_back(std::move(p));
-    layout.panels.push_back(std::move(work[i].out));
-  }
-  for (auto& p : figure_title) layout.primitives.push_back(std::move(p));
+  const RowMargins rm = VerticalMargins(figure, rows, st, label_ext, tick_ext);
+  std::vector<PanelWork> work = LayPanelsToFixedPoint(figure, grid, rm, st, text);
+  StackLayers(&work, &figure_title, &layout);
   return layout;
 }
 
