@@ -13,117 +13,138 @@ constexpr std::size_t kD = sizeof(double);
 constexpr std::size_t kI = sizeof(std::int64_t);
 static_assert(kD == kI, "offset arithmetic below assumes 8-byte cells");
 
-std::vector<Column> BuildColumns() {
-  std::vector<Column> c;
-  auto real = [&c](std::string name, std::string unit, std::string meaning, std::size_t offset,
-                   bool truth = false) {
-    c.push_back(
-        {std::move(name), std::move(unit), std::move(meaning), ColumnType::kReal, offset, truth});
-  };
-  auto integer = [&c](std::string name, std::string unit, std::string meaning, std::size_t offset) {
-    c.push_back({std::move(name), std::move(unit), std::move(meaning), ColumnType::kInteger, offset,
-                 false});
-  };
+constexpr ColumnType kReal = ColumnType::kReal;
+constexpr ColumnType kInteger = ColumnType::kInteger;
+
+// One row of the column table: `cells` (1 or 2) consecutive 8-byte cells from `offset`
+// inside its group's record. In name and meaning, {r} is the robot number, {j} the cell's
+// number (joint 1, 2) and {a} its axis letter (x, y).
+struct ColumnRow {
+  const char* name;
+  const char* unit;
+  ColumnType type;
+  std::size_t offset;
+  int cells;
+  const char* meaning;
+};
+
+// Rows whose record sits at `base` in TickRecord, repeated for `robots` robots
+// `robot_stride` bytes apart (robot outermost, then row, then cell).
+struct ColumnGroup {
+  std::span<const ColumnRow> rows;
+  std::size_t base;
+  int robots;
+  std::size_t robot_stride;
+  bool sim_truth;
+};
+
+constexpr ColumnRow kClockColumns[] = {
+    {"t", "s", kReal, offsetof(TickRecord, t), 1, "time since the start of the exercise"},
+    {"tick", "1", kInteger, offsetof(TickRecord, tick), 1, "control tick index (0, 1, 2, ...)"},
+};
+
+constexpr ColumnRow kRobotColumns[] = {
+    {"r{r}_q{j}", "rad", kReal, offsetof(RobotRecord, q), 2,
+     "robot {r} joint {j} angle, measured (calibrated pot)"},
+    {"r{r}_counts{j}", "count", kInteger, offsetof(RobotRecord, counts), 2,
+     "robot {r} joint {j} raw potentiometer ADC counts"},
+    {"r{r}_qref{j}", "rad", kReal, offsetof(RobotRecord, qref), 2,
+     "robot {r} joint {j} reference (inverse kinematics)"},
+    {"r{r}_u{j}", "V", kReal, offsetof(RobotRecord, u), 2,
+     "robot {r} joint {j} drive voltage command"},
+    {"r{r}_{a}", "m", kReal, offsetof(RobotRecord, x), 2,
+     "robot {r} cuff position x_{r} ({a}, forward kinematics of the measured angles)"},
+    {"r{r}_{a}d", "m", kReal, offsetof(RobotRecord, xd), 2,
+     "robot {r} taught trajectory x_{r}^d ({a}, eq. 1)"},
+    {"r{r}_{a}ref", "m", kReal, offsetof(RobotRecord, xref), 2,
+     "robot {r} Cartesian reference x^d + R_{r} ({a})"},
+};
+
+constexpr ColumnRow kCoordinatorColumns[] = {
+    {"eA_{a}", "m", kReal, offsetof(CoordinatorRecord, e_a), 2,
+     "connection-vector error e_A = A - A_o (eq. 5-6), {a}"},
+    {"R1_{a}", "m", kReal, offsetof(CoordinatorRecord, r1), 2,
+     "coordinator compensation R1 for robot 1 (Tables 1-2), {a}"},
+    {"R2_{a}", "m", kReal, offsetof(CoordinatorRecord, r2), 2,
+     "coordinator compensation R2 for robot 2 (Tables 1-2), {a}"},
+    {"engaged_{a}", "1", kInteger, offsetof(CoordinatorRecord, engaged), 2,
+     "hysteresis switch engaged (1) or not (0), {a}"},
+};
+
+constexpr ColumnRow kLoopColumns[] = {
+    {"latency_us", "us", kReal, offsetof(LoopRecord, latency_us), 1,
+     "wake-up latency after the tick's absolute deadline"},
+    {"busy_us", "us", kReal, offsetof(LoopRecord, busy_us), 1,
+     "time from wake-up to the end of the tick's work"},
+    {"overruns", "1", kInteger, offsetof(LoopRecord, overruns), 1,
+     "deadlines missed since the start (cumulative)"},
+    {"fault", "1", kInteger, offsetof(LoopRecord, fault), 1,
+     "safety supervisor fault code (0 = none; see session.yaml events)"},
+};
+
+// TruthRecord's q and tau are [robot][joint]: one group each, so that all angles come
+// before all torques.
+constexpr ColumnRow kTruthAngleColumns[] = {
+    {"true_r{r}_q{j}", "rad", kReal, offsetof(TruthRecord, q), 2,
+     "sim truth: robot {r} joint {j} angle"},
+};
+constexpr ColumnRow kTruthTorqueColumns[] = {
+    {"true_r{r}_tau{j}", "N·m", kReal, offsetof(TruthRecord, tau), 2,
+     "sim truth: robot {r} joint {j} torque due to the arm load"},
+};
+constexpr ColumnRow kTruthArmColumns[] = {
+    {"true_arm_q1", "rad", kReal, offsetof(TruthRecord, arm_q), 1, "sim truth: arm shoulder angle"},
+    {"true_arm_q2", "rad", kReal, offsetof(TruthRecord, arm_q) + kD, 1,
+     "sim truth: arm elbow angle"},
+};
+
+// File order; the sim-truth groups come last (Columns(false) is a prefix).
+constexpr ColumnGroup kColumnGroups[] = {
+    {kClockColumns, 0, 1, 0, false},
+    {kRobotColumns, offsetof(TickRecord, robot), 2, sizeof(RobotRecord), false},
+    {kCoordinatorColumns, offsetof(TickRecord, coord), 1, 0, false},
+    {kLoopColumns, offsetof(TickRecord, loop), 1, 0, false},
+    {kTruthAngleColumns, offsetof(TickRecord, truth), 2, 2 * kD, true},
+    {kTruthTorqueColumns, offsetof(TickRecord, truth), 2, 2 * kD, true},
+    {kTruthArmColumns, offsetof(TickRecord, truth), 1, 0, true},
+};
+
+// `pattern` with {r}, {j} and {a} filled in for robot r and cell c (both from 0).
+std::string FillPattern(std::string_view pattern, std::size_t r, std::size_t c) {
   const char* axis[2] = {"x", "y"};
+  std::string out;
+  for (std::size_t i = 0; i < pattern.size(); ++i) {
+    const std::string_view rest = pattern.substr(i);
+    if (rest.starts_with("{r}")) {
+      out += std::to_string(r + 1);
+    } else if (rest.starts_with("{j}")) {
+      out += std::to_string(c + 1);
+    } else if (rest.starts_with("{a}")) {
+      out += axis[c];
+    } else {
+      out += pattern[i];
+      continue;
+    }
+    i += 2;
+  }
+  return out;
+}
 
-  real("t", "s", "time since the start of the exercise", offsetof(TickRecord, t));
-  integer("tick", "1", "control tick index (0, 1, 2, ...)", offsetof(TickRecord, tick));
-  for (std::size_t r = 0; r < 2; ++r) {
-    const std::string p = "r" + std::to_string(r + 1) + "_";
-    const std::string who = "robot " + std::to_string(r + 1);
-    const std::size_t base = offsetof(TickRecord, robot) + r * sizeof(RobotRecord);
-    for (std::size_t j = 0; j < 2; ++j) {
-      const std::string jn = std::to_string(j + 1);
-      real(p + "q" + jn, "rad", who + " joint " + jn + " angle, measured (calibrated pot)",
-           base + offsetof(RobotRecord, q) + j * kD);
-    }
-    for (std::size_t j = 0; j < 2; ++j) {
-      const std::string jn = std::to_string(j + 1);
-      integer(p + "counts" + jn, "count", who + " joint " + jn + " raw potentiometer ADC counts",
-              base + offsetof(RobotRecord, counts) + j * kI);
-    }
-    for (std::size_t j = 0; j < 2; ++j) {
-      const std::string jn = std::to_string(j + 1);
-      real(p + "qref" + jn, "rad", who + " joint " + jn + " reference (inverse kinematics)",
-           base + offsetof(RobotRecord, qref) + j * kD);
-    }
-    for (std::size_t j = 0; j < 2; ++j) {
-      const std::string jn = std::to_string(j + 1);
-      real(p + "u" + jn, "V", who + " joint " + jn + " drive voltage command",
-           base + offsetof(RobotRecord, u) + j * kD);
-    }
-    for (std::size_t a = 0; a < 2; ++a) {
-      real(p + axis[a], "m",
-           who + " cuff position x_" + std::to_string(r + 1) + " (" + axis[a] +
-               ", forward kinematics of the measured angles)",
-           base + offsetof(RobotRecord, x) + a * kD);
-    }
-    for (std::size_t a = 0; a < 2; ++a) {
-      real(p + axis[a] + "d", "m",
-           who + " taught trajectory x_" + std::to_string(r + 1) + "^d (" + axis[a] + ", eq. 1)",
-           base + offsetof(RobotRecord, xd) + a * kD);
-    }
-    for (std::size_t a = 0; a < 2; ++a) {
-      real(p + axis[a] + "ref", "m",
-           who + " Cartesian reference x^d + R_" + std::to_string(r + 1) + " (" + axis[a] + ")",
-           base + offsetof(RobotRecord, xref) + a * kD);
+std::vector<Column> BuildColumns() {
+  std::vector<Column> columns;
+  for (const ColumnGroup& g : kColumnGroups) {
+    for (std::size_t r = 0; r < static_cast<std::size_t>(g.robots); ++r) {
+      for (const ColumnRow& row : g.rows) {
+        const std::size_t cell = row.type == kReal ? kD : kI;
+        for (std::size_t c = 0; c < static_cast<std::size_t>(row.cells); ++c) {
+          columns.push_back({FillPattern(row.name, r, c), row.unit, FillPattern(row.meaning, r, c),
+                             row.type, g.base + r * g.robot_stride + row.offset + c * cell,
+                             g.sim_truth});
+        }
+      }
     }
   }
-  const std::size_t coord = offsetof(TickRecord, coord);
-  for (std::size_t a = 0; a < 2; ++a) {
-    real(std::string("eA_") + axis[a], "m",
-         std::string("connection-vector error e_A = A - A_o (eq. 5-6), ") + axis[a],
-         coord + offsetof(CoordinatorRecord, e_a) + a * kD);
-  }
-  for (std::size_t a = 0; a < 2; ++a) {
-    real(std::string("R1_") + axis[a], "m",
-         std::string("coordinator compensation R1 for robot 1 (Tables 1-2), ") + axis[a],
-         coord + offsetof(CoordinatorRecord, r1) + a * kD);
-  }
-  for (std::size_t a = 0; a < 2; ++a) {
-    real(std::string("R2_") + axis[a], "m",
-         std::string("coordinator compensation R2 for robot 2 (Tables 1-2), ") + axis[a],
-         coord + offsetof(CoordinatorRecord, r2) + a * kD);
-  }
-  for (std::size_t a = 0; a < 2; ++a) {
-    integer(std::string("engaged_") + axis[a], "1",
-            std::string("hysteresis switch engaged (1) or not (0), ") + axis[a],
-            coord + offsetof(CoordinatorRecord, engaged) + a * kI);
-  }
-  const std::size_t loop = offsetof(TickRecord, loop);
-  real("latency_us", "us", "wake-up latency after the tick's absolute deadline",
-       loop + offsetof(LoopRecord, latency_us));
-  real("busy_us", "us", "time from wake-up to the end of the tick's work",
-       loop + offsetof(LoopRecord, busy_us));
-  integer("overruns", "1", "deadlines missed since the start (cumulative)",
-          loop + offsetof(LoopRecord, overruns));
-  integer("fault", "1", "safety supervisor fault code (0 = none; see session.yaml events)",
-          loop + offsetof(LoopRecord, fault));
-
-  const std::size_t truth = offsetof(TickRecord, truth);
-  for (std::size_t r = 0; r < 2; ++r) {
-    for (std::size_t j = 0; j < 2; ++j) {
-      const std::string rj = std::to_string(r + 1) + "_q" + std::to_string(j + 1);
-      real("true_r" + rj, "rad",
-           "sim truth: robot " + std::to_string(r + 1) + " joint " + std::to_string(j + 1) +
-               " angle",
-           truth + offsetof(TruthRecord, q) + (2 * r + j) * kD, true);
-    }
-  }
-  for (std::size_t r = 0; r < 2; ++r) {
-    for (std::size_t j = 0; j < 2; ++j) {
-      const std::string rj = std::to_string(r + 1) + "_tau" + std::to_string(j + 1);
-      real("true_r" + rj, "N·m",
-           "sim truth: robot " + std::to_string(r + 1) + " joint " + std::to_string(j + 1) +
-               " torque due to the arm load",
-           truth + offsetof(TruthRecord, tau) + (2 * r + j) * kD, true);
-    }
-  }
-  real("true_arm_q1", "rad", "sim truth: arm shoulder angle", truth + offsetof(TruthRecord, arm_q),
-       true);
-  real("true_arm_q2", "rad", "sim truth: arm elbow angle",
-       truth + offsetof(TruthRecord, arm_q) + kD, true);
-  return c;
+  return columns;
 }
 
 const std::vector<Column>& AllColumns() {

@@ -161,14 +161,13 @@ void CheckColumns(const fs::path& yaml_path, const internal::SessionFile& file) 
   throw Error(ExitCode::kDataError, message);
 }
 
-}  // namespace
-
-Session ReadSession(const fs::path& dir) {
+// session.yaml of `dir`, read and checked against fhc's column table. Problems in the file
+// are data errors; only a missing file stays kNoInput.
+internal::SessionFile ReadSessionYaml(const fs::path& dir, const fs::path& yaml_path) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     throw Error(ExitCode::kNoInput, dir.string() + ": no such session directory");
   }
-  const fs::path yaml_path = dir / kSessionYaml;
   if (!fs::exists(yaml_path, ec)) {
     throw Error(ExitCode::kNoInput,
                 yaml_path.string() + ": missing (is " + dir.string() + " a session?)");
@@ -183,6 +182,126 @@ Session ReadSession(const fs::path& dir) {
     throw Error(ExitCode::kDataError, e.what());
   }
   CheckColumns(yaml_path, file);
+  return file;
+}
+
+// Map the header to the column table; it must list session.yaml's columns in order.
+std::vector<const Column*> HeaderColumns(const fs::path& csv_path, std::string_view header,
+                                         const internal::SessionFile& file) {
+  std::vector<const Column*> order;
+  std::size_t index = 0;
+  while (true) {
+    const std::size_t comma = header.find(',');
+    const std::string_view name = header.substr(0, comma);
+    if (index >= file.columns.size() || name != file.columns[index].name) {
+      throw Error(ExitCode::kDataError,
+                  csv_path.string() + ":1: header column " + std::to_string(index + 1) + " is '" +
+                      std::string(name) + "' but session.yaml lists " +
+                      (index < file.columns.size() ? "'" + file.columns[index].name + "'"
+                                                   : std::string("no more columns")));
+    }
+    order.push_back(FindColumn(name));
+    ++index;
+    if (comma == std::string_view::npos) break;
+    header.remove_prefix(comma + 1);
+  }
+  if (index != file.columns.size()) {
+    throw Error(ExitCode::kDataError, csv_path.string() + ":1: header has " +
+                                          std::to_string(index) + " columns, session.yaml lists " +
+                                          std::to_string(file.columns.size()));
+  }
+  return order;
+}
+
+// The record each row starts from: a session without simulated truth has NaN in those
+// columns, which its CSV does not list.
+TickRecord RecordPrototype(bool sim_truth) {
+  TickRecord proto{};
+  if (!sim_truth) {
+    for (const Column& c : Columns(true)) {
+      if (!c.sim_truth) continue;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      std::memcpy(reinterpret_cast<unsigned char*>(&proto) + c.offset, &nan, sizeof nan);
+    }
+  }
+  return proto;
+}
+
+// What is wrong with `line`, whose field `bad` (or field count, when `bad` is past the
+// columns) ParseCsvRow rejected.
+std::string CorruptRowReason(std::string_view line, const std::vector<const Column*>& order,
+                             std::ptrdiff_t bad) {
+  std::string what;
+  if (static_cast<std::size_t>(bad) >= order.size()) {
+    const auto fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    what = "has " + std::to_string(fields) + " fields, expected " + std::to_string(order.size());
+  } else {
+    std::string_view field = line;
+    for (std::ptrdiff_t i = 0; i < bad; ++i)
+      field.remove_prefix(std::min(field.size(), field.find(',') + 1));
+    field = field.substr(0, field.find(','));
+    what = "column '" + order[static_cast<std::size_t>(bad)]->name + "': '" + std::string(field) +
+           "' is not " +
+           (order[static_cast<std::size_t>(bad)]->type == ColumnType::kReal ? "a number"
+                                                                            : "an integer");
+  }
+  return what;
+}
+
+// The rows after the header into session->records. A last row without its newline is
+// dropped with a warning (the recorder stopped mid-row); any other bad row is an error.
+void ParseRows(const fs::path& csv_path, std::string_view csv, std::size_t header_end,
+               const std::vector<const Column*>& order, Session* session) {
+  const TickRecord proto = RecordPrototype(session->metadata.sim_truth);
+  session->records.reserve(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')));
+  std::size_t pos = header_end + 1;
+  std::size_t line_no = 2;
+  while (pos < csv.size()) {
+    const char* start = csv.data() + pos;
+    const void* nl = std::memchr(start, '\n', csv.size() - pos);
+    if (nl == nullptr) {
+      session->truncated_last_row = true;
+      session->warnings.push_back(csv_path.string() + ":" + std::to_string(line_no) +
+                                  ": incomplete last row dropped (" +
+                                  std::to_string(csv.size() - pos) +
+                                  " bytes without a newline: the recorder stopped mid-row)");
+      break;
+    }
+    const std::string_view line(start, static_cast<const char*>(nl) - start);
+    TickRecord record = proto;
+    const std::ptrdiff_t bad = ParseCsvRow(line, order, record);
+    if (bad >= 0) {
+      throw Error(ExitCode::kDataError, csv_path.string() + ":" + std::to_string(line_no) +
+                                            ": corrupt row: " + CorruptRowReason(line, order, bad));
+    }
+    session->records.push_back(record);
+    pos = static_cast<std::size_t>(static_cast<const char*>(nl) - csv.data()) + 1;
+    ++line_no;
+  }
+}
+
+// A closed session must hold the sample count its session.yaml states; an unfinished one
+// keeps what was recovered, with a warning.
+void CheckRowCount(const fs::path& dir, const fs::path& yaml_path, const fs::path& csv_path,
+                   Session* session) {
+  if (session->unfinished()) {
+    session->warnings.push_back(dir.string() +
+                                ": unfinished session (status still 'recording': the recorder "
+                                "stopped without closing it); " +
+                                std::to_string(session->records.size()) + " rows recovered");
+  } else if (static_cast<std::size_t>(session->metadata.samples) != session->records.size()) {
+    throw Error(ExitCode::kDataError,
+                yaml_path.string() + ": says " + std::to_string(session->metadata.samples) +
+                    " samples but " + csv_path.string() + " has " +
+                    std::to_string(session->records.size()) + " complete rows");
+  }
+}
+
+}  // namespace
+
+Session ReadSession(const fs::path& dir) {
+  const fs::path yaml_path = dir / kSessionYaml;
+  internal::SessionFile file = ReadSessionYaml(dir, yaml_path);
 
   Session session;
   session.dir = dir;
@@ -195,93 +314,10 @@ Session ReadSession(const fs::path& dir) {
   if (header_end == std::string_view::npos) {
     throw Error(ExitCode::kDataError, csv_path.string() + ":1: no complete header row");
   }
-  // Map the header to the column table; it must list session.yaml's columns in order.
-  std::vector<const Column*> order;
-  {
-    std::string_view header(csv.data(), header_end);
-    std::size_t index = 0;
-    while (true) {
-      const std::size_t comma = header.find(',');
-      const std::string_view name = header.substr(0, comma);
-      if (index >= file.columns.size() || name != file.columns[index].name) {
-        throw Error(ExitCode::kDataError,
-                    csv_path.string() + ":1: header column " + std::to_string(index + 1) + " is '" +
-                        std::string(name) + "' but session.yaml lists " +
-                        (index < file.columns.size() ? "'" + file.columns[index].name + "'"
-                                                     : std::string("no more columns")));
-      }
-      order.push_back(FindColumn(name));
-      ++index;
-      if (comma == std::string_view::npos) break;
-      header.remove_prefix(comma + 1);
-    }
-    if (index != file.columns.size()) {
-      throw Error(ExitCode::kDataError,
-                  csv_path.string() + ":1: header has " + std::to_string(index) +
-                      " columns, session.yaml lists " + std::to_string(file.columns.size()));
-    }
-  }
-
-  TickRecord proto{};
-  if (!session.metadata.sim_truth) {
-    for (const Column& c : Columns(true)) {
-      if (!c.sim_truth) continue;
-      const double nan = std::numeric_limits<double>::quiet_NaN();
-      std::memcpy(reinterpret_cast<unsigned char*>(&proto) + c.offset, &nan, sizeof nan);
-    }
-  }
-  session.records.reserve(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')));
-  std::size_t pos = header_end + 1;
-  std::size_t line_no = 2;
-  while (pos < csv.size()) {
-    const char* start = csv.data() + pos;
-    const void* nl = std::memchr(start, '\n', csv.size() - pos);
-    if (nl == nullptr) {
-      session.truncated_last_row = true;
-      session.warnings.push_back(csv_path.string() + ":" + std::to_string(line_no) +
-                                 ": incomplete last row dropped (" +
-                                 std::to_string(csv.size() - pos) +
-                                 " bytes without a newline: the recorder stopped mid-row)");
-      break;
-    }
-    const std::string_view line(start, static_cast<const char*>(nl) - start);
-    TickRecord record = proto;
-    const std::ptrdiff_t bad = ParseCsvRow(line, order, record);
-    if (bad >= 0) {
-      std::string what;
-      if (static_cast<std::size_t>(bad) >= order.size()) {
-        const auto fields = static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
-        what =
-            "has " + std::to_string(fields) + " fields, expected " + std::to_string(order.size());
-      } else {
-        std::string_view field = line;
-        for (std::ptrdiff_t i = 0; i < bad; ++i)
-          field.remove_prefix(std::min(field.size(), field.find(',') + 1));
-        field = field.substr(0, field.find(','));
-        what = "column '" + order[static_cast<std::size_t>(bad)]->name + "': '" +
-               std::string(field) + "' is not " +
-               (order[static_cast<std::size_t>(bad)]->type == ColumnType::kReal ? "a number"
-                                                                                : "an integer");
-      }
-      throw Error(ExitCode::kDataError,
-                  csv_path.string() + ":" + std::to_string(line_no) + ": corrupt row: " + what);
-    }
-    session.records.push_back(record);
-    pos = static_cast<std::size_t>(static_cast<const char*>(nl) - csv.data()) + 1;
-    ++line_no;
-  }
-
-  if (session.unfinished()) {
-    session.warnings.push_back(dir.string() +
-                               ": unfinished session (status still 'recording': the recorder "
-                               "stopped without closing it); " +
-                               std::to_string(session.records.size()) + " rows recovered");
-  } else if (static_cast<std::size_t>(session.metadata.samples) != session.records.size()) {
-    throw Error(ExitCode::kDataError,
-                yaml_path.string() + ": says " + std::to_string(session.metadata.samples) +
-                    " samples but " + csv_path.string() + " has " +
-                    std::to_string(session.records.size()) + " complete rows");
-  }
+  const std::vector<const Column*> order =
+      HeaderColumns(csv_path, std::string_view(csv.data(), header_end), file);
+  ParseRows(csv_path, csv, header_end, order, &session);
+  CheckRowCount(dir, yaml_path, csv_path, &session);
   return session;
 }
 
