@@ -26,97 +26,90 @@ void Require(bool ok, const std::string& key, double value, const char* requirem
   }
 }
 
+// One joint's drive under `jn` ("joint1." …). With `finite` (model_override) the constants
+// checked for finiteness there must be finite as well as in range.
+void ValidateDrive(const Drive& d, int r, const std::string& jn, bool finite) {
+  const auto ok = [finite](double v) { return !finite || std::isfinite(v); };
+  Require(d.torque_constant > 0.0 && ok(d.torque_constant), RobotKey(r, jn + "torque_constant"),
+          d.torque_constant, "> 0 N*m/A");
+  Require(d.resistance > 0.0 && ok(d.resistance), RobotKey(r, jn + "resistance"), d.resistance,
+          "> 0 ohm");
+  Require(d.inductance >= 0.0 && ok(d.inductance), RobotKey(r, jn + "inductance"), d.inductance,
+          ">= 0 H");
+  Require(d.gear_ratio >= 1.0 && ok(d.gear_ratio), RobotKey(r, jn + "gear_ratio"), d.gear_ratio,
+          ">= 1");
+  Require(d.efficiency > 0.0 && d.efficiency <= 1.0, RobotKey(r, jn + "efficiency"), d.efficiency,
+          "in (0, 1]");
+  Require(d.amplifier_gain > 0.0 && ok(d.amplifier_gain), RobotKey(r, jn + "amplifier_gain"),
+          d.amplifier_gain, "> 0");
+  Require(d.voltage_limit > 0.0, RobotKey(r, jn + "voltage_limit"), d.voltage_limit, "> 0 V");
+  Require(d.current_smoothing > 0.0, RobotKey(r, jn + "current_smoothing"), d.current_smoothing,
+          "> 0 A");
+  Require(d.speed_smoothing > 0.0, RobotKey(r, jn + "speed_smoothing"), d.speed_smoothing,
+          "> 0 rad/s");
+}
+
+// One joint's friction under `jn`; `finite` as for ValidateDrive.
+void ValidateFriction(const JointFriction& f, int r, const std::string& jn, bool finite) {
+  const auto ok = [finite](double v) { return !finite || std::isfinite(v); };
+  Require(f.viscous >= 0.0 && ok(f.viscous), RobotKey(r, jn + "viscous"), f.viscous,
+          ">= 0 N*m*s/rad");
+  Require(f.coulomb >= 0.0 && ok(f.coulomb), RobotKey(r, jn + "coulomb"), f.coulomb, ">= 0 N*m");
+  Require(f.stribeck_peak >= 0.0, RobotKey(r, jn + "stribeck_peak"), f.stribeck_peak, ">= 0 N*m");
+  Require(f.stribeck_speed > 0.0, RobotKey(r, jn + "stribeck_speed"), f.stribeck_speed,
+          "> 0 rad/s");
+  Require(f.smoothing_speed > 0.0, RobotKey(r, jn + "smoothing_speed"), f.smoothing_speed,
+          "> 0 rad/s");
+}
+
+// Robot r's geometry, links and, per joint, drive, friction and sensor.
+void ValidateRobot(const RigParams& p, int r) {
+  const RobotParams& robot = p.robot[r];
+  const ScaraGeometry& g = robot.geometry;
+  Require(g.l1 > 0.0, RobotKey(r, "l1"), g.l1, "> 0 m");
+  Require(g.l2 > 0.0, RobotKey(r, "l2"), g.l2, "> 0 m");
+  for (int j = 0; j < 2; ++j) {
+    const std::string jn = "joint" + std::to_string(j + 1) + ".";
+    Require(g.q_min(j) < g.q_max(j), RobotKey(r, jn + "q_min"), g.q_min(j), "< q_max");
+    Require(robot.link[j].mass > 0.0, RobotKey(r, jn + "link_mass"), robot.link[j].mass, "> 0 kg");
+    Require(robot.link[j].inertia >= 0.0, RobotKey(r, jn + "link_inertia"), robot.link[j].inertia,
+            ">= 0 kg*m^2");
+    Require(robot.rotor_inertia[j] >= 0.0, RobotKey(r, jn + "rotor_inertia"),
+            robot.rotor_inertia[j], ">= 0 kg*m^2");
+    ValidateDrive(robot.drive[j], r, jn, false);
+    ValidateFriction(robot.friction[j], r, jn, false);
+    ValidateSensor(p.sensor[r][j], RobotKey(r, jn + "sensor").c_str());
+  }
+}
+
+// Robot r's fitted model: a positive definite mass matrix, then drives and friction.
+void ValidateModelOverride(const RobotModel& m, int r) {
+  const std::string key = "model_override.";
+  // M(c2) is affine in c2 = cos q2, so positive definiteness at c2 = ±1 holds for every q2
+  // (the set of positive definite matrices is convex).
+  for (const double c2 : {-1.0, 1.0}) {
+    const Matrix2 mass = MassMatrix(m.inertia, c2);
+    const double det = mass(0, 0) * mass(1, 1) - mass(0, 1) * mass(1, 0);
+    Require(std::isfinite(det) && mass(0, 0) > 0.0 && det > 0.0,
+            RobotKey(r, key + "inertia (det M at cos q2 = " + std::to_string(c2) + ")"), det,
+            "> 0 (positive definite mass matrix)");
+  }
+  for (int j = 0; j < 2; ++j) {
+    const std::string jn = key + "joint" + std::to_string(j + 1) + ".";
+    ValidateDrive(m.drive[j], r, jn, true);
+    ValidateFriction(m.friction[j], r, jn, true);
+  }
+}
+
 }  // namespace
 
 void ValidateRig(const RigParams& p) {
   Require(p.control_period > 0.0 && std::isfinite(p.control_period), "control_period",
           p.control_period, "> 0 s");
   Require(p.substeps >= 1 && p.substeps <= 1000, "substeps", p.substeps, "in 1..1000");
+  for (int r = 0; r < kNumRobots; ++r) ValidateRobot(p, r);
   for (int r = 0; r < kNumRobots; ++r) {
-    const RobotParams& robot = p.robot[r];
-    const ScaraGeometry& g = robot.geometry;
-    Require(g.l1 > 0.0, RobotKey(r, "l1"), g.l1, "> 0 m");
-    Require(g.l2 > 0.0, RobotKey(r, "l2"), g.l2, "> 0 m");
-    for (int j = 0; j < 2; ++j) {
-      const std::string jn = "joint" + std::to_string(j + 1) + ".";
-      Require(g.q_min(j) < g.q_max(j), RobotKey(r, jn + "q_min"), g.q_min(j), "< q_max");
-      Require(robot.link[j].mass > 0.0, RobotKey(r, jn + "link_mass"), robot.link[j].mass,
-              "> 0 kg");
-      Require(robot.link[j].inertia >= 0.0, RobotKey(r, jn + "link_inertia"), robot.link[j].inertia,
-              ">= 0 kg*m^2");
-      Require(robot.rotor_inertia[j] >= 0.0, RobotKey(r, jn + "rotor_inertia"),
-              robot.rotor_inertia[j], ">= 0 kg*m^2");
-      const Drive& d = robot.drive[j];
-      Require(d.torque_constant > 0.0, RobotKey(r, jn + "torque_constant"), d.torque_constant,
-              "> 0 N*m/A");
-      Require(d.resistance > 0.0, RobotKey(r, jn + "resistance"), d.resistance, "> 0 ohm");
-      Require(d.inductance >= 0.0, RobotKey(r, jn + "inductance"), d.inductance, ">= 0 H");
-      Require(d.gear_ratio >= 1.0, RobotKey(r, jn + "gear_ratio"), d.gear_ratio, ">= 1");
-      Require(d.efficiency > 0.0 && d.efficiency <= 1.0, RobotKey(r, jn + "efficiency"),
-              d.efficiency, "in (0, 1]");
-      Require(d.amplifier_gain > 0.0, RobotKey(r, jn + "amplifier_gain"), d.amplifier_gain, "> 0");
-      Require(d.voltage_limit > 0.0, RobotKey(r, jn + "voltage_limit"), d.voltage_limit, "> 0 V");
-      Require(d.current_smoothing > 0.0, RobotKey(r, jn + "current_smoothing"), d.current_smoothing,
-              "> 0 A");
-      Require(d.speed_smoothing > 0.0, RobotKey(r, jn + "speed_smoothing"), d.speed_smoothing,
-              "> 0 rad/s");
-      const JointFriction& f = robot.friction[j];
-      Require(f.viscous >= 0.0, RobotKey(r, jn + "viscous"), f.viscous, ">= 0 N*m*s/rad");
-      Require(f.coulomb >= 0.0, RobotKey(r, jn + "coulomb"), f.coulomb, ">= 0 N*m");
-      Require(f.stribeck_peak >= 0.0, RobotKey(r, jn + "stribeck_peak"), f.stribeck_peak,
-              ">= 0 N*m");
-      Require(f.stribeck_speed > 0.0, RobotKey(r, jn + "stribeck_speed"), f.stribeck_speed,
-              "> 0 rad/s");
-      Require(f.smoothing_speed > 0.0, RobotKey(r, jn + "smoothing_speed"), f.smoothing_speed,
-              "> 0 rad/s");
-      ValidateSensor(p.sensor[r][j], RobotKey(r, jn + "sensor").c_str());
-    }
-  }
-  for (int r = 0; r < kNumRobots; ++r) {
-    if (!p.model_override[r]) continue;
-    const RobotModel& m = *p.model_override[r];
-    const std::string key = "model_override.";
-    // M(c2) is affine in c2 = cos q2, so positive definiteness at c2 = ±1 holds for every q2
-    // (the set of positive definite matrices is convex).
-    for (const double c2 : {-1.0, 1.0}) {
-      const Matrix2 mass = MassMatrix(m.inertia, c2);
-      const double det = mass(0, 0) * mass(1, 1) - mass(0, 1) * mass(1, 0);
-      Require(std::isfinite(det) && mass(0, 0) > 0.0 && det > 0.0,
-              RobotKey(r, key + "inertia (det M at cos q2 = " + std::to_string(c2) + ")"), det,
-              "> 0 (positive definite mass matrix)");
-    }
-    for (int j = 0; j < 2; ++j) {
-      const std::string jn = key + "joint" + std::to_string(j + 1) + ".";
-      const Drive& d = m.drive[j];
-      Require(d.torque_constant > 0.0 && std::isfinite(d.torque_constant),
-              RobotKey(r, jn + "torque_constant"), d.torque_constant, "> 0 N*m/A");
-      Require(d.resistance > 0.0 && std::isfinite(d.resistance), RobotKey(r, jn + "resistance"),
-              d.resistance, "> 0 ohm");
-      Require(d.inductance >= 0.0 && std::isfinite(d.inductance), RobotKey(r, jn + "inductance"),
-              d.inductance, ">= 0 H");
-      Require(d.gear_ratio >= 1.0 && std::isfinite(d.gear_ratio), RobotKey(r, jn + "gear_ratio"),
-              d.gear_ratio, ">= 1");
-      Require(d.efficiency > 0.0 && d.efficiency <= 1.0, RobotKey(r, jn + "efficiency"),
-              d.efficiency, "in (0, 1]");
-      Require(d.amplifier_gain > 0.0 && std::isfinite(d.amplifier_gain),
-              RobotKey(r, jn + "amplifier_gain"), d.amplifier_gain, "> 0");
-      Require(d.voltage_limit > 0.0, RobotKey(r, jn + "voltage_limit"), d.voltage_limit, "> 0 V");
-      Require(d.current_smoothing > 0.0, RobotKey(r, jn + "current_smoothing"), d.current_smoothing,
-              "> 0 A");
-      Require(d.speed_smoothing > 0.0, RobotKey(r, jn + "speed_smoothing"), d.speed_smoothing,
-              "> 0 rad/s");
-      const JointFriction& f = m.friction[j];
-      Require(f.viscous >= 0.0 && std::isfinite(f.viscous), RobotKey(r, jn + "viscous"), f.viscous,
-              ">= 0 N*m*s/rad");
-      Require(f.coulomb >= 0.0 && std::isfinite(f.coulomb), RobotKey(r, jn + "coulomb"), f.coulomb,
-              ">= 0 N*m");
-      Require(f.stribeck_peak >= 0.0, RobotKey(r, jn + "stribeck_peak"), f.stribeck_peak,
-              ">= 0 N*m");
-      Require(f.stribeck_speed > 0.0, RobotKey(r, jn + "stribeck_speed"), f.stribeck_speed,
-              "> 0 rad/s");
-      Require(f.smoothing_speed > 0.0, RobotKey(r, jn + "smoothing_speed"), f.smoothing_speed,
-              "> 0 rad/s");
-    }
+    if (p.model_override[r]) ValidateModelOverride(*p.model_override[r], r);
   }
   for (int r = 0; r < kNumRobots; ++r) {
     const auto& profile = p.joint_torque_profile[r];

@@ -65,6 +65,121 @@ void SafetySupervisor::Latch(TripCause cause, const session::TickRecord& r, int 
   trip_ = {cause, static_cast<long>(r.tick), r.t, joint, value, limit};
 }
 
+namespace {
+
+// What one check found: the cause (kNone: it passed), the joint and the values to latch.
+// The checks below are tried in Check in the order of supervisor.h's list.
+struct Finding {
+  TripCause cause = TripCause::kNone;
+  int joint = -1;
+  double value = 0.0;
+  double limit = 0.0;
+};
+using JointValues = std::array<double, daq::kNumJoints>;
+template <std::size_t N>
+using AngleHistory = std::array<std::array<double, N>, daq::kNumJoints>;
+
+bool Passed(const Finding& f) noexcept { return f.cause == TripCause::kNone; }
+
+// interrupt, daq_fault.
+Finding CheckLoopInput(const SupervisorInput& in) noexcept {
+  if (in.stop_signal != 0)
+    return {TripCause::kInterrupt, -1, static_cast<double>(in.stop_signal), 0};
+  if (in.read_status != daq::DaqStatus::kOk && in.read_status != daq::DaqStatus::kClamped) {
+    return {TripCause::kDaqFault, -1, static_cast<double>(in.read_status), 0};
+  }
+  return {};
+}
+
+// adc_rail: a count within rail_margin of 0 or of the channel's full scale.
+Finding CheckAdcRails(const daq::DaqReading& reading,
+                      const std::array<std::int32_t, daq::kNumJoints>& max_count,
+                      int rail_margin) noexcept {
+  for (int j = 0; j < daq::kNumJoints; ++j) {
+    const std::int32_t c = reading.counts[U(j)];
+    if (c <= rail_margin) {
+      return {TripCause::kAdcRail, j, static_cast<double>(c), static_cast<double>(rail_margin)};
+    }
+    if (c >= max_count[U(j)] - rail_margin) {
+      return {TripCause::kAdcRail, j, static_cast<double>(c),
+              static_cast<double>(max_count[U(j)] - rail_margin)};
+    }
+  }
+  return {};
+}
+
+// sensor_jump: |q_k − q_{k−1}| against the previous tick's slot of the ring.
+template <std::size_t N>
+Finding CheckSensorJump(const JointValues& q, const AngleHistory<N>& history, int prev_slot,
+                        double max_angle_step) noexcept {
+  for (int j = 0; j < daq::kNumJoints; ++j) {
+    const double step = std::abs(q[U(j)] - history[U(j)][U(prev_slot)]);
+    if (!(step <= max_angle_step)) return {TripCause::kSensorJump, j, step, max_angle_step};
+  }
+  return {};
+}
+
+// sensor_frozen: the run of identical counts while driven, in seconds.
+Finding CheckFrozen(const std::array<long, daq::kNumJoints>& frozen_run, long frozen_ticks,
+                    double period, double frozen_time) noexcept {
+  for (int j = 0; j < daq::kNumJoints; ++j) {
+    if (frozen_run[U(j)] >= frozen_ticks) {
+      return {TripCause::kSensorFrozen, j, static_cast<double>(frozen_run[U(j)]) * period,
+              frozen_time};
+    }
+  }
+  return {};
+}
+
+// joint_range.
+Finding CheckJointRange(const JointValues& q, const JointValues& q_low,
+                        const JointValues& q_high) noexcept {
+  for (int j = 0; j < daq::kNumJoints; ++j) {
+    if (!(q[U(j)] >= q_low[U(j)])) return {TripCause::kJointRange, j, q[U(j)], q_low[U(j)]};
+    if (!(q[U(j)] <= q_high[U(j)])) return {TripCause::kJointRange, j, q[U(j)], q_high[U(j)]};
+  }
+  return {};
+}
+
+// joint_speed: |q_k − q_{k−n}| / (n·Δt), n = min(k, speed_window), from the ring of
+// `slots` angles (k > 0).
+template <std::size_t N>
+Finding CheckJointSpeed(const JointValues& q, const AngleHistory<N>& history, long k, int slots,
+                        int speed_window, double period, double max_joint_speed) noexcept {
+  const long n = k < speed_window ? k : speed_window;
+  const int then_slot = static_cast<int>((k - n) % slots);
+  for (int j = 0; j < daq::kNumJoints; ++j) {
+    const double speed =
+        std::abs(q[U(j)] - history[U(j)][U(then_slot)]) / (static_cast<double>(n) * period);
+    if (speed > max_joint_speed) return {TripCause::kJointSpeed, j, speed, max_joint_speed};
+  }
+  return {};
+}
+
+// motor_voltage: also trips on a command that is not finite.
+Finding CheckMotorVoltage(const JointValues& u, double max_motor_volts) noexcept {
+  for (int j = 0; j < daq::kNumJoints; ++j) {
+    if (!(std::abs(u[U(j)]) <= max_motor_volts)) {
+      return {TripCause::kMotorVoltage, j, u[U(j)], max_motor_volts};
+    }
+  }
+  return {};
+}
+
+// twist: |e_A| (eqs. 5–6); overrun_burst.
+Finding CheckTwistAndOverruns(const session::TickRecord& r, const SupervisorInput& in,
+                              const SafetyLimits& limits) noexcept {
+  const double twist = std::hypot(r.coord.e_a[0], r.coord.e_a[1]);
+  if (!(twist <= limits.twist_limit)) return {TripCause::kTwist, -1, twist, limits.twist_limit};
+  if (in.consecutive_overruns >= limits.max_consecutive_overruns) {
+    return {TripCause::kOverrunBurst, -1, static_cast<double>(in.consecutive_overruns),
+            static_cast<double>(limits.max_consecutive_overruns)};
+  }
+  return {};
+}
+
+}  // namespace
+
 bool SafetySupervisor::Check(const SupervisorInput& in) noexcept {
   if (tripped()) return true;
   const session::TickRecord& r = *in.record;
@@ -87,81 +202,23 @@ bool SafetySupervisor::Check(const SupervisorInput& in) noexcept {
     previous_volts_[U(j)] = u[U(j)];
   }
 
-  if (in.stop_signal != 0) {
-    Latch(TripCause::kInterrupt, r, -1, in.stop_signal, 0);
-    return true;
-  }
-  if (in.read_status != daq::DaqStatus::kOk && in.read_status != daq::DaqStatus::kClamped) {
-    Latch(TripCause::kDaqFault, r, -1, static_cast<double>(in.read_status), 0);
-    return true;
-  }
-  for (int j = 0; j < daq::kNumJoints; ++j) {
-    const std::int32_t c = reading.counts[U(j)];
-    if (c <= limits_.rail_margin_counts) {
-      Latch(TripCause::kAdcRail, r, j, c, limits_.rail_margin_counts);
-      return true;
-    }
-    if (c >= max_count_[U(j)] - limits_.rail_margin_counts) {
-      Latch(TripCause::kAdcRail, r, j, c, max_count_[U(j)] - limits_.rail_margin_counts);
-      return true;
-    }
-  }
-  if (k > 0) {
+  Finding f = CheckLoopInput(in);
+  if (Passed(f)) f = CheckAdcRails(reading, max_count_, limits_.rail_margin_counts);
+  if (Passed(f) && k > 0) {
     const int prev_slot = static_cast<int>((k - 1) % slots);
-    for (int j = 0; j < daq::kNumJoints; ++j) {
-      const double step = std::abs(q[U(j)] - q_history_[U(j)][U(prev_slot)]);
-      if (!(step <= limits_.max_angle_step)) {
-        Latch(TripCause::kSensorJump, r, j, step, limits_.max_angle_step);
-        return true;
-      }
-    }
+    f = CheckSensorJump(q, q_history_, prev_slot, limits_.max_angle_step);
   }
-  for (int j = 0; j < daq::kNumJoints; ++j) {
-    if (frozen_run_[U(j)] >= frozen_ticks_) {
-      Latch(TripCause::kSensorFrozen, r, j, static_cast<double>(frozen_run_[U(j)]) * period_,
-            limits_.frozen_time);
-      return true;
-    }
+  if (Passed(f)) f = CheckFrozen(frozen_run_, frozen_ticks_, period_, limits_.frozen_time);
+  if (Passed(f)) f = CheckJointRange(q, q_low_, q_high_);
+  if (Passed(f) && k > 0) {
+    f = CheckJointSpeed(q, q_history_, k, slots, limits_.speed_window, period_,
+                        limits_.max_joint_speed);
   }
-  for (int j = 0; j < daq::kNumJoints; ++j) {
-    if (!(q[U(j)] >= q_low_[U(j)])) {
-      Latch(TripCause::kJointRange, r, j, q[U(j)], q_low_[U(j)]);
-      return true;
-    }
-    if (!(q[U(j)] <= q_high_[U(j)])) {
-      Latch(TripCause::kJointRange, r, j, q[U(j)], q_high_[U(j)]);
-      return true;
-    }
-  }
-  if (k > 0) {
-    const long n = k < limits_.speed_window ? k : limits_.speed_window;
-    const int then_slot = static_cast<int>((k - n) % slots);
-    for (int j = 0; j < daq::kNumJoints; ++j) {
-      const double speed =
-          std::abs(q[U(j)] - q_history_[U(j)][U(then_slot)]) / (static_cast<double>(n) * period_);
-      if (speed > limits_.max_joint_speed) {
-        Latch(TripCause::kJointSpeed, r, j, speed, limits_.max_joint_speed);
-        return true;
-      }
-    }
-  }
-  for (int j = 0; j < daq::kNumJoints; ++j) {
-    if (!(std::abs(u[U(j)]) <= limits_.max_motor_volts)) {
-      Latch(TripCause::kMotorVoltage, r, j, u[U(j)], limits_.max_motor_volts);
-      return true;
-    }
-  }
-  const double twist = std::hypot(r.coord.e_a[0], r.coord.e_a[1]);
-  if (!(twist <= limits_.twist_limit)) {
-    Latch(TripCause::kTwist, r, -1, twist, limits_.twist_limit);
-    return true;
-  }
-  if (in.consecutive_overruns >= limits_.max_consecutive_overruns) {
-    Latch(TripCause::kOverrunBurst, r, -1, in.consecutive_overruns,
-          limits_.max_consecutive_overruns);
-    return true;
-  }
-  return false;
+  if (Passed(f)) f = CheckMotorVoltage(u, limits_.max_motor_volts);
+  if (Passed(f)) f = CheckTwistAndOverruns(r, in, limits_);
+  if (Passed(f)) return false;
+  Latch(f.cause, r, f.joint, f.value, f.limit);
+  return true;
 }
 
 }  // namespace fhc::rig
