@@ -49,23 +49,69 @@ ComediDaq::ComediDaq(const ComediApi& api) : api_(api) {}
 
 ComediDaq::~ComediDaq() { Shutdown(); }
 
-void ComediDaq::OnConfigure(const DaqConfig& config) {
-  const ComediOptions& options = config.comedi;
-  const std::string where = "comedi DAQ '" + options.device + "'";
-  const auto driver_error = [&]() {
-    const int err = api_.errno_value();
-    const char* text = api_.strerror(err);
-    return std::string(text ? text : "unknown error") + " (comedi errno " + std::to_string(err) +
-           ")";
-  };
+namespace {
 
-  comedi_t* device = api_.open(options.device.c_str());
+std::string DriverError(const ComediApi& api) {
+  const int err = api.errno_value();
+  const char* text = api.strerror(err);
+  return std::string(text ? text : "unknown error") + " (comedi errno " + std::to_string(err) + ")";
+}
+
+comedi_t* OpenDevice(const ComediApi& api, const std::string& path, const std::string& where) {
+  comedi_t* device = api.open(path.c_str());
   if (device == nullptr) {
     throw Error(ExitCode::kUnavailable,
-                where + ": comedi_open failed: " + driver_error() +
+                where + ": comedi_open failed: " + DriverError(api) +
                     "; is the card's comedi driver loaded (e.g. comedi_config) and the device "
                     "node readable?");
   }
+  return device;
+}
+
+// The configured subdevice, or (wanted < 0) the card's first of that type.
+unsigned FindSubdevice(const ComediApi& api, comedi_t* device, const std::string& where, int wanted,
+                       int type, const char* what) {
+  const int found = wanted >= 0 ? wanted : api.find_subdevice_by_type(device, type, 0);
+  if (found < 0) {
+    throw Error(ExitCode::kUnavailable,
+                where + ": the card has no " + what + " subdevice: " + DriverError(api));
+  }
+  return static_cast<unsigned>(found);
+}
+
+// Joint k's channel on `subdev` with a range covering [lo, hi] V. ChannelT is ComediDaq's
+// (private) Channel.
+template <typename ChannelT>
+ChannelT OpenChannel(const ComediApi& api, comedi_t* device, const std::string& where, int k,
+                     unsigned subdev, int chan, double lo, double hi, const char* what) {
+  ChannelT out;
+  out.channel = static_cast<unsigned>(chan);
+  // comedi_find_range picks the smallest hardware range that contains the wanted one.
+  const int range = api.find_range(device, subdev, out.channel, UNIT_volt, lo, hi);
+  if (range < 0) {
+    throw Error(ExitCode::kConfig, where + ": " + JointName(k) + ": no " + what +
+                                       " range of subdevice " + std::to_string(subdev) +
+                                       " channel " + std::to_string(chan) + " covers [" +
+                                       Volts(lo) + ", " + Volts(hi) + "] V");
+  }
+  out.range = static_cast<unsigned>(range);
+  out.range_info = api.get_range(device, subdev, out.channel, out.range);
+  out.maxdata = api.get_maxdata(device, subdev, out.channel);
+  if (out.range_info == nullptr || out.maxdata == 0) {
+    throw Error(ExitCode::kUnavailable, where + ": " + JointName(k) +
+                                            ": cannot query range/maxdata of subdevice " +
+                                            std::to_string(subdev) + " channel " +
+                                            std::to_string(chan) + ": " + DriverError(api));
+  }
+  return out;
+}
+
+}  // namespace
+
+void ComediDaq::OnConfigure(const DaqConfig& config) {
+  const ComediOptions& options = config.comedi;
+  const std::string where = "comedi DAQ '" + options.device + "'";
+  comedi_t* device = OpenDevice(api_, options.device, where);
   // Close the device again if any check below throws.
   struct CloseOnThrow {
     const ComediApi& api;
@@ -75,55 +121,26 @@ void ComediDaq::OnConfigure(const DaqConfig& config) {
     }
   } guard{api_, device};
 
-  const auto subdevice = [&](int wanted, int type, const char* what) -> unsigned {
-    const int found = wanted >= 0 ? wanted : api_.find_subdevice_by_type(device, type, 0);
-    if (found < 0) {
-      throw Error(ExitCode::kUnavailable,
-                  where + ": the card has no " + what + " subdevice: " + driver_error());
-    }
-    return static_cast<unsigned>(found);
-  };
-  const unsigned ai_subdevice = subdevice(options.ai_subdevice, COMEDI_SUBD_AI, "analog input");
-  const unsigned ao_subdevice = subdevice(options.ao_subdevice, COMEDI_SUBD_AO, "analog output");
+  const unsigned ai_subdevice =
+      FindSubdevice(api_, device, where, options.ai_subdevice, COMEDI_SUBD_AI, "analog input");
+  const unsigned ao_subdevice =
+      FindSubdevice(api_, device, where, options.ao_subdevice, COMEDI_SUBD_AO, "analog output");
   const int ai_count = api_.get_n_channels(device, ai_subdevice);
   const int ao_count = api_.get_n_channels(device, ao_subdevice);
   if (ai_count <= 0 || ao_count <= 0) {
     throw Error(ExitCode::kUnavailable, where + ": cannot count the channels of subdevices " +
                                             std::to_string(ai_subdevice) + " (AI) and " +
                                             std::to_string(ao_subdevice) +
-                                            " (AO): " + driver_error());
+                                            " (AO): " + DriverError(api_));
   }
   ValidateChannelMap(config.channels, ai_count, ao_count);
 
-  // comedi_find_range picks the smallest hardware range that contains the wanted one.
-  const auto channel = [&](int k, unsigned subdev, int chan, double lo, double hi,
-                           const char* what) {
-    Channel out;
-    out.channel = static_cast<unsigned>(chan);
-    const int range = api_.find_range(device, subdev, out.channel, UNIT_volt, lo, hi);
-    if (range < 0) {
-      throw Error(ExitCode::kConfig, where + ": " + JointName(k) + ": no " + what +
-                                         " range of subdevice " + std::to_string(subdev) +
-                                         " channel " + std::to_string(chan) + " covers [" +
-                                         Volts(lo) + ", " + Volts(hi) + "] V");
-    }
-    out.range = static_cast<unsigned>(range);
-    out.range_info = api_.get_range(device, subdev, out.channel, out.range);
-    out.maxdata = api_.get_maxdata(device, subdev, out.channel);
-    if (out.range_info == nullptr || out.maxdata == 0) {
-      throw Error(ExitCode::kUnavailable, where + ": " + JointName(k) +
-                                              ": cannot query range/maxdata of subdevice " +
-                                              std::to_string(subdev) + " channel " +
-                                              std::to_string(chan) + ": " + driver_error());
-    }
-    return out;
-  };
   for (int k = 0; k < kNumJoints; ++k) {
     const JointChannels& joint = config.channels.joints[k];
-    ai_[k] = channel(k, ai_subdevice, joint.ai_channel, joint.adc_min_v, joint.adc_max_v,
-                     "analog-input");
-    ao_[k] =
-        channel(k, ao_subdevice, joint.ao_channel, joint.ao_min_v, joint.ao_max_v, "analog-output");
+    ai_[k] = OpenChannel<Channel>(api_, device, where, k, ai_subdevice, joint.ai_channel,
+                                  joint.adc_min_v, joint.adc_max_v, "analog-input");
+    ao_[k] = OpenChannel<Channel>(api_, device, where, k, ao_subdevice, joint.ao_channel,
+                                  joint.ao_min_v, joint.ao_max_v, "analog-output");
   }
   joints_ = config.channels.joints;
   ai_subdevice_ = ai_subdevice;

@@ -190,6 +190,87 @@ D2kDaq::D2kDaq() = default;
 
 D2kDaq::~D2kDaq() { Shutdown(); }
 
+namespace {
+
+// Joint k's AD range code; its AO range must be ±ref or 0…ref.
+U16 AdRange(int k, const JointChannels& joint) {
+  const int code = D2kAdRangeCode(joint.adc_min_v, joint.adc_max_v);
+  if (code < 0) {
+    throw Error(ExitCode::kConfig, std::string("d2k DAQ: ") + JointName(k) + ": adc range [" +
+                                       Volts(joint.adc_min_v) + ", " + Volts(joint.adc_max_v) +
+                                       "] V is not a D2K-DASK AD range (e.g. ±10, ±5, "
+                                       "±2.5, ±1.25, 0…10, 0…5 V)");
+  }
+  const bool bipolar = joint.ao_min_v == -joint.ao_max_v;
+  if (!bipolar && joint.ao_min_v != 0.0) {
+    throw Error(ExitCode::kConfig, std::string("d2k DAQ: ") + JointName(k) + ": ao range [" +
+                                       Volts(joint.ao_min_v) + ", " + Volts(joint.ao_max_v) +
+                                       "] V must be ±ref (bipolar) or 0…ref (unipolar)");
+  }
+  return static_cast<U16>(code);
+}
+
+void* OpenLibrary(const std::string& library) {
+  dlerror();
+  void* handle = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* why = dlerror();
+    throw Error(ExitCode::kUnavailable,
+                "d2k DAQ: cannot load the ADLINK D2K-DASK library '" + library +
+                    "' (install it or set the d2k library path): " + (why ? why : "?"));
+  }
+  return handle;
+}
+
+void ResolveApi(void* handle, const std::string& library, D2kApi* api) {
+  Resolve(handle, library, "D2K_Register_Card", api->register_card);
+  Resolve(handle, library, "D2K_Release_Card", api->release_card);
+  Resolve(handle, library, "D2K_AI_CH_Config", api->ai_ch_config);
+  Resolve(handle, library, "D2K_AI_ReadChannel", api->ai_read_channel);
+  Resolve(handle, library, "D2K_AI_VoltScale", api->ai_volt_scale);
+  Resolve(handle, library, "D2K_AO_CH_Config", api->ao_ch_config);
+  Resolve(handle, library, "D2K_AO_VWriteChannel", api->ao_vwrite_channel);
+}
+
+U16 RegisterCard(const D2kApi& api, const D2kOptions& options) {
+  const I16 card = api.register_card(options.card_type, options.card_number);
+  if (card < 0) {
+    throw Error(ExitCode::kUnavailable,
+                "d2k DAQ: D2K_Register_Card(card type " + std::to_string(options.card_type) +
+                    " = " + CardTypeName(options.card_type) + ", card number " +
+                    std::to_string(options.card_number) + ") failed with " + D2kErrorText(card) +
+                    "; is the card installed and its driver loaded?");
+  }
+  return static_cast<U16>(card);
+}
+
+// A rejected channel or range is the config's fault; anything else is the driver's.
+[[noreturn]] void ThrowChannelError(int k, const char* call, int channel, I16 err) {
+  const bool config_fault = err == -6 || err == -7 || err == -23;
+  throw Error(config_fault ? ExitCode::kConfig : ExitCode::kUnavailable,
+              std::string("d2k DAQ: ") + call + " for " + JointName(k) + " (channel " +
+                  std::to_string(channel) + ") failed with " + D2kErrorText(err));
+}
+
+// Joint k's AI channel (range and reference) and AO channel (polarity and reference).
+void ConfigureJoint(const D2kApi& api, U16 card, int k, const JointChannels& joint, U16 ai_channel,
+                    U16 ad_range, U16 ao_channel, D2kOptions::AiReference ai_reference) {
+  const U16 ref_gnd = static_cast<U16>(ad_range | static_cast<U16>(ai_reference));
+  if (const I16 err = api.ai_ch_config(card, ai_channel, ref_gnd); err < 0) {
+    ThrowChannelError(k, "D2K_AI_CH_Config", joint.ai_channel, err);
+  }
+  // The card outputs ±ref or 0…ref; 10 V is the internal reference, any other span needs
+  // that voltage wired to the card's external D/A reference input.
+  const double ref = joint.ao_max_v;
+  const U16 polarity = joint.ao_min_v < 0.0 ? kDaBiPolar : kDaUniPolar;
+  const U16 source = ref == kDaIntRefVolts ? kDaIntRef : kDaExtRef;
+  if (const I16 err = api.ao_ch_config(card, ao_channel, polarity, source, ref); err < 0) {
+    ThrowChannelError(k, "D2K_AO_CH_Config", joint.ao_channel, err);
+  }
+}
+
+}  // namespace
+
 void D2kDaq::OnConfigure(const DaqConfig& config) {
   const D2kOptions& options = config.d2k;
   if (options.ai_channels < 1 || options.ao_channels < 1) {
@@ -205,75 +286,19 @@ void D2kDaq::OnConfigure(const DaqConfig& config) {
   impl->joints = config.channels.joints;
   for (int k = 0; k < kNumJoints; ++k) {
     const JointChannels& joint = config.channels.joints[k];
-    const int code = D2kAdRangeCode(joint.adc_min_v, joint.adc_max_v);
-    if (code < 0) {
-      throw Error(ExitCode::kConfig, std::string("d2k DAQ: ") + JointName(k) + ": adc range [" +
-                                         Volts(joint.adc_min_v) + ", " + Volts(joint.adc_max_v) +
-                                         "] V is not a D2K-DASK AD range (e.g. ±10, ±5, "
-                                         "±2.5, ±1.25, 0…10, 0…5 V)");
-    }
-    const bool bipolar = joint.ao_min_v == -joint.ao_max_v;
-    if (!bipolar && joint.ao_min_v != 0.0) {
-      throw Error(ExitCode::kConfig, std::string("d2k DAQ: ") + JointName(k) + ": ao range [" +
-                                         Volts(joint.ao_min_v) + ", " + Volts(joint.ao_max_v) +
-                                         "] V must be ±ref (bipolar) or 0…ref (unipolar)");
-    }
-    impl->ad_range[k] = static_cast<U16>(code);
+    impl->ad_range[k] = AdRange(k, joint);
     impl->ai_channel[k] = static_cast<U16>(joint.ai_channel);
     impl->ao_channel[k] = static_cast<U16>(joint.ao_channel);
   }
 
-  dlerror();
-  impl->handle = dlopen(options.library.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (impl->handle == nullptr) {
-    const char* why = dlerror();
-    throw Error(ExitCode::kUnavailable,
-                "d2k DAQ: cannot load the ADLINK D2K-DASK library '" + options.library +
-                    "' (install it or set the d2k library path): " + (why ? why : "?"));
-  }
-  D2kApi& api = impl->api;
-  Resolve(impl->handle, options.library, "D2K_Register_Card", api.register_card);
-  Resolve(impl->handle, options.library, "D2K_Release_Card", api.release_card);
-  Resolve(impl->handle, options.library, "D2K_AI_CH_Config", api.ai_ch_config);
-  Resolve(impl->handle, options.library, "D2K_AI_ReadChannel", api.ai_read_channel);
-  Resolve(impl->handle, options.library, "D2K_AI_VoltScale", api.ai_volt_scale);
-  Resolve(impl->handle, options.library, "D2K_AO_CH_Config", api.ao_ch_config);
-  Resolve(impl->handle, options.library, "D2K_AO_VWriteChannel", api.ao_vwrite_channel);
-
-  const I16 card = api.register_card(options.card_type, options.card_number);
-  if (card < 0) {
-    throw Error(ExitCode::kUnavailable,
-                "d2k DAQ: D2K_Register_Card(card type " + std::to_string(options.card_type) +
-                    " = " + CardTypeName(options.card_type) + ", card number " +
-                    std::to_string(options.card_number) + ") failed with " + D2kErrorText(card) +
-                    "; is the card installed and its driver loaded?");
-  }
-  impl->card = static_cast<U16>(card);
+  impl->handle = OpenLibrary(options.library);
+  ResolveApi(impl->handle, options.library, &impl->api);
+  impl->card = RegisterCard(impl->api, options);
   impl->registered = true;
 
-  // A rejected channel or range is the config's fault; anything else is the driver's.
-  const auto channel_error = [&](int k, const char* call, int channel, I16 err) {
-    const bool config_fault = err == -6 || err == -7 || err == -23;
-    throw Error(config_fault ? ExitCode::kConfig : ExitCode::kUnavailable,
-                std::string("d2k DAQ: ") + call + " for " + JointName(k) + " (channel " +
-                    std::to_string(channel) + ") failed with " + D2kErrorText(err));
-  };
   for (int k = 0; k < kNumJoints; ++k) {
-    const JointChannels& joint = config.channels.joints[k];
-    const U16 ref_gnd =
-        static_cast<U16>(impl->ad_range[k] | static_cast<U16>(options.ai_reference));
-    if (const I16 err = api.ai_ch_config(impl->card, impl->ai_channel[k], ref_gnd); err < 0) {
-      channel_error(k, "D2K_AI_CH_Config", joint.ai_channel, err);
-    }
-    // The card outputs ±ref or 0…ref; 10 V is the internal reference, any other span needs
-    // that voltage wired to the card's external D/A reference input.
-    const double ref = joint.ao_max_v;
-    const U16 polarity = joint.ao_min_v < 0.0 ? kDaBiPolar : kDaUniPolar;
-    const U16 source = ref == kDaIntRefVolts ? kDaIntRef : kDaExtRef;
-    if (const I16 err = api.ao_ch_config(impl->card, impl->ao_channel[k], polarity, source, ref);
-        err < 0) {
-      channel_error(k, "D2K_AO_CH_Config", joint.ao_channel, err);
-    }
+    ConfigureJoint(impl->api, impl->card, k, config.channels.joints[k], impl->ai_channel[k],
+                   impl->ad_range[k], impl->ao_channel[k], options.ai_reference);
   }
   impl_ = std::move(impl);
 }

@@ -176,102 +176,131 @@ CompiledVariable<T, kMaxTerms> CompileVariable(const VariableSpec<T>& v) {
   return out;
 }
 
+inline void CheckCount(const std::string& engine_where, std::size_t n, int capacity,
+                       const char* what) {
+  if (n == 0) ThrowSpecError(engine_where, std::string("has no ") + what);
+  if (static_cast<int>(n) > capacity) {
+    ThrowSpecError(engine_where, "has " + std::to_string(n) + " " + what +
+                                     ", more than the capacity " + std::to_string(capacity));
+  }
+}
+
+// The engine's name, its counts against the capacity, and every variable (unique names
+// across inputs and outputs).
+template <EngineCapacity C, typename T>
+void ValidateEngineSpec(const EngineSpec<T>& spec, const std::string& engine_where) {
+  if (!IsIdentifier(spec.name)) ThrowSpecError(engine_where, "name is not an identifier");
+  CheckCount(engine_where, spec.inputs.size(), C.inputs, "inputs");
+  CheckCount(engine_where, spec.outputs.size(), C.outputs, "outputs");
+  CheckCount(engine_where, spec.rules.size(), C.rules, "rules");
+
+  std::vector<std::string> seen;
+  auto check_variable = [&](const VariableSpec<T>& v, bool is_output) {
+    const std::string where = engine_where + (is_output ? " output " : " input ") + Quote(v.name);
+    if (!IsIdentifier(v.name)) ThrowSpecError(where, "name is not an identifier");
+    if (std::find(seen.begin(), seen.end(), v.name) != seen.end()) {
+      ThrowSpecError(where, "is defined twice");
+    }
+    seen.push_back(v.name);
+    ValidateVariable(v, where, C.terms, is_output);
+  };
+  for (const auto& v : spec.inputs) check_variable(v, false);
+  for (const auto& v : spec.outputs) check_variable(v, true);
+}
+
+template <typename T>
+EngineLabels MakeLabels(const EngineSpec<T>& spec) {
+  EngineLabels labels;
+  labels.engine = spec.name;
+  for (const auto& v : spec.inputs) {
+    labels.inputs.push_back(v.name);
+    labels.input_terms.emplace_back();
+    for (const auto& t : v.terms) labels.input_terms.back().push_back(t.name);
+  }
+  for (const auto& v : spec.outputs) {
+    labels.outputs.push_back(v.name);
+    labels.output_terms.emplace_back();
+    for (const auto& t : v.terms) labels.output_terms.back().push_back(t.name);
+  }
+  return labels;
+}
+
+// Resolve a clause to (variable index, term index) on its side: slots[variable] = term.
+template <typename T, std::size_t N>
+void ResolveClause(const std::vector<VariableSpec<T>>& side, const Clause& clause,
+                   const std::string& where, const char* side_name,
+                   std::array<std::int8_t, N>* slots) {
+  for (std::size_t v = 0; v < side.size(); ++v) {
+    if (side[v].name != clause.variable) continue;
+    for (std::size_t t = 0; t < side[v].terms.size(); ++t) {
+      if (side[v].terms[t].name != clause.term) continue;
+      if ((*slots)[v] != kNoTerm) {
+        ThrowSpecError(where, "mentions " + Quote(clause.variable) + " twice");
+      }
+      (*slots)[v] = static_cast<std::int8_t>(t);
+      return;
+    }
+    ThrowSpecError(where, "unknown term " + Quote(clause.term) + " of " + side_name + " " +
+                              Quote(clause.variable));
+  }
+  ThrowSpecError(where,
+                 std::string("unknown ") + side_name + " variable " + Quote(clause.variable));
+}
+
+// Rule r resolved against the variables, then packed for Fire() without the don't-cares.
+template <EngineCapacity C, typename T>
+CompiledRule<C> CompileRule(const EngineSpec<T>& spec, std::size_t r,
+                            const std::string& engine_where) {
+  const RuleSpec& rule = spec.rules[r];
+  const std::string where =
+      engine_where + " rule " + std::to_string(r + 1) + " (" + FormatRule(rule) + ")";
+  if (rule.antecedent.empty()) ThrowSpecError(where, "has no antecedent");
+  if (rule.consequent.empty()) ThrowSpecError(where, "has no consequent");
+  CompiledRule<C> compiled{};
+  compiled.antecedent.fill(kNoTerm);
+  compiled.consequent.fill(kNoTerm);
+  for (const Clause& c : rule.antecedent) {
+    ResolveClause(spec.inputs, c, where, "input", &compiled.antecedent);
+  }
+  for (const Clause& c : rule.consequent) {
+    ResolveClause(spec.outputs, c, where, "output", &compiled.consequent);
+  }
+  const int num_inputs = static_cast<int>(spec.inputs.size());
+  const int num_outputs = static_cast<int>(spec.outputs.size());
+  for (int i = 0; i < num_inputs; ++i) {
+    if (compiled.antecedent[i] == kNoTerm) continue;
+    compiled.membership_index[compiled.num_antecedents++] =
+        static_cast<std::uint8_t>(i * C.terms + compiled.antecedent[i]);
+  }
+  for (int o = 0; o < num_outputs; ++o) {
+    if (compiled.consequent[o] == kNoTerm) continue;
+    compiled.consequent_output[compiled.num_consequents] = static_cast<std::int8_t>(o);
+    compiled.consequent_term[compiled.num_consequents++] = compiled.consequent[o];
+  }
+  return compiled;
+}
+
 }  // namespace internal
 
 /// Validate `spec` and compile it. Throws fhc::Error(kConfig) on the first problem found.
 template <EngineCapacity C, typename T>
 Engine<T, C> Build(const EngineSpec<T>& spec) {
-  using internal::Quote;
-  using internal::ThrowSpecError;
-  const std::string engine_where = "fuzzy engine " + Quote(spec.name);
-  if (!internal::IsIdentifier(spec.name)) ThrowSpecError(engine_where, "name is not an identifier");
-  auto check_count = [&](std::size_t n, int capacity, const char* what) {
-    if (n == 0) ThrowSpecError(engine_where, std::string("has no ") + what);
-    if (static_cast<int>(n) > capacity) {
-      ThrowSpecError(engine_where, "has " + std::to_string(n) + " " + what +
-                                       ", more than the capacity " + std::to_string(capacity));
-    }
-  };
-  check_count(spec.inputs.size(), C.inputs, "inputs");
-  check_count(spec.outputs.size(), C.outputs, "outputs");
-  check_count(spec.rules.size(), C.rules, "rules");
-
-  std::vector<std::string> seen;
-  auto check_variable = [&](const VariableSpec<T>& v, bool is_output) {
-    const std::string where = engine_where + (is_output ? " output " : " input ") + Quote(v.name);
-    if (!internal::IsIdentifier(v.name)) ThrowSpecError(where, "name is not an identifier");
-    if (std::find(seen.begin(), seen.end(), v.name) != seen.end()) {
-      ThrowSpecError(where, "is defined twice");
-    }
-    seen.push_back(v.name);
-    internal::ValidateVariable(v, where, C.terms, is_output);
-  };
-  for (const auto& v : spec.inputs) check_variable(v, false);
-  for (const auto& v : spec.outputs) check_variable(v, true);
+  const std::string engine_where = "fuzzy engine " + internal::Quote(spec.name);
+  internal::ValidateEngineSpec<C>(spec, engine_where);
 
   Engine<T, C> engine;
   engine.num_inputs_ = static_cast<int>(spec.inputs.size());
   engine.num_outputs_ = static_cast<int>(spec.outputs.size());
   engine.num_rules_ = static_cast<int>(spec.rules.size());
-  EngineLabels& labels = engine.labels_;
-  labels.engine = spec.name;
   for (std::size_t i = 0; i < spec.inputs.size(); ++i) {
     engine.inputs_[i] = internal::CompileVariable<T, C.terms>(spec.inputs[i]);
-    labels.inputs.push_back(spec.inputs[i].name);
-    labels.input_terms.emplace_back();
-    for (const auto& t : spec.inputs[i].terms) labels.input_terms.back().push_back(t.name);
   }
   for (std::size_t o = 0; o < spec.outputs.size(); ++o) {
     engine.outputs_[o] = internal::CompileVariable<T, C.terms>(spec.outputs[o]);
-    labels.outputs.push_back(spec.outputs[o].name);
-    labels.output_terms.emplace_back();
-    for (const auto& t : spec.outputs[o].terms) labels.output_terms.back().push_back(t.name);
   }
-
-  // Resolve each clause to (variable index, term index) on its side.
-  auto resolve = [&](const std::vector<VariableSpec<T>>& side, const Clause& clause,
-                     const std::string& where, const char* side_name, auto& slots) -> void {
-    for (std::size_t v = 0; v < side.size(); ++v) {
-      if (side[v].name != clause.variable) continue;
-      for (std::size_t t = 0; t < side[v].terms.size(); ++t) {
-        if (side[v].terms[t].name != clause.term) continue;
-        if (slots[v] != kNoTerm) {
-          ThrowSpecError(where, "mentions " + Quote(clause.variable) + " twice");
-        }
-        slots[v] = static_cast<std::int8_t>(t);
-        return;
-      }
-      ThrowSpecError(where, "unknown term " + Quote(clause.term) + " of " + side_name + " " +
-                                Quote(clause.variable));
-    }
-    ThrowSpecError(where,
-                   std::string("unknown ") + side_name + " variable " + Quote(clause.variable));
-  };
+  engine.labels_ = internal::MakeLabels(spec);
   for (std::size_t r = 0; r < spec.rules.size(); ++r) {
-    const RuleSpec& rule = spec.rules[r];
-    const std::string where =
-        engine_where + " rule " + std::to_string(r + 1) + " (" + FormatRule(rule) + ")";
-    if (rule.antecedent.empty()) ThrowSpecError(where, "has no antecedent");
-    if (rule.consequent.empty()) ThrowSpecError(where, "has no consequent");
-    auto& compiled = engine.rules_[r];
-    compiled.antecedent.fill(kNoTerm);
-    compiled.consequent.fill(kNoTerm);
-    for (const Clause& c : rule.antecedent) {
-      resolve(spec.inputs, c, where, "input", compiled.antecedent);
-    }
-    for (const Clause& c : rule.consequent) {
-      resolve(spec.outputs, c, where, "output", compiled.consequent);
-    }
-    for (int i = 0; i < engine.num_inputs_; ++i) {
-      if (compiled.antecedent[i] == kNoTerm) continue;
-      compiled.membership_index[compiled.num_antecedents++] =
-          static_cast<std::uint8_t>(i * C.terms + compiled.antecedent[i]);
-    }
-    for (int o = 0; o < engine.num_outputs_; ++o) {
-      if (compiled.consequent[o] == kNoTerm) continue;
-      compiled.consequent_output[compiled.num_consequents] = static_cast<std::int8_t>(o);
-      compiled.consequent_term[compiled.num_consequents++] = compiled.consequent[o];
-    }
+    engine.rules_[r] = internal::CompileRule<C>(spec, r, engine_where);
   }
   return engine;
 }
