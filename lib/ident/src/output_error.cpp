@@ -25,6 +25,140 @@ class ProgressCallback : public ceres::IterationCallback {
   const std::function<void(const IterationReport&)>& f_;
 };
 
+// Initial segment states: angles and speeds of the low-passed measurement (20 Hz: far
+// above the excitation, far below the noise), central differences for the speed.
+std::vector<std::array<double, 4>> InitialSegmentStates(const RobotSeries& data, std::size_t seg) {
+  const double h = data.period;
+  std::array<std::vector<double>, 2> qf;
+  for (int j = 0; j < 2; ++j) {
+    std::vector<double> x(data.size());
+    for (std::size_t k = 0; k < data.size(); ++k) x[k] = data.q[k](j);
+    qf[j] = ZeroPhaseLowPass(x, 20.0, 1.0 / h);
+  }
+  const std::size_t count = data.size() / seg;
+  std::vector<std::array<double, 4>> states(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t b = k * seg;
+    for (int j = 0; j < 2; ++j) {
+      states[k][j] = qf[j][b];
+      const std::size_t lo = b == 0 ? 0 : b - 1;
+      const std::size_t hi = std::min(data.size() - 1, b + 1);
+      states[k][2 + j] = (qf[j][hi] - qf[j][lo]) / (h * static_cast<double>(hi - lo));
+    }
+  }
+  return states;
+}
+
+// Free parameters start inside their bounds, which the solver enforces.
+ParamVector ClampedStart(const ParamVector& initial, const ParamMask& fixed) {
+  ParamVector theta = initial;
+  for (int p = 0; p < kNumParams; ++p) {
+    const ParamInfo& info = ParamTable()[p];
+    if (!fixed[p]) theta[p] = std::clamp(theta[p], info.lower, info.upper);
+  }
+  return theta;
+}
+
+// Multiple shooting: one residual block per segment of `seg` samples (the last one takes the
+// remainder), each with its own initial state; θ is shared. `theta` and `states` must
+// outlive `problem`.
+void AddSegments(const RobotSeries& data, const RobotStructure& structure, std::size_t seg,
+                 double noise_sigma, const OutputErrorOptions& o, ParamVector* theta,
+                 std::vector<std::array<double, 4>>* states, ceres::Problem* problem) {
+  const std::size_t count = states->size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t b = k * seg;
+    const std::size_t len = (k + 1 == count) ? data.size() - b : seg;
+    ceres::LossFunction* loss = o.huber > 0.0 ? new ceres::HuberLoss(o.huber) : nullptr;
+    problem->AddResidualBlock(
+        SegmentError::Create(&data, b, len, &structure, o.substeps, noise_sigma), loss,
+        theta->data(), (*states)[k].data());
+  }
+}
+
+// Fixed parameters are held constant (all of θ, or a subset manifold); free ones are bounded
+// by the parameter table.
+void FixAndBound(const ParamMask& fixed, ParamVector* theta, ceres::Problem* problem) {
+  std::vector<int> fixed_indices;
+  for (int p = 0; p < kNumParams; ++p) {
+    if (fixed[p]) fixed_indices.push_back(p);
+  }
+  if (static_cast<int>(fixed_indices.size()) == kNumParams) {
+    problem->SetParameterBlockConstant(theta->data());
+  } else if (!fixed_indices.empty()) {
+    problem->SetManifold(theta->data(), new ceres::SubsetManifold(kNumParams, fixed_indices));
+  }
+  for (int p = 0; p < kNumParams; ++p) {
+    if (fixed[p]) continue;
+    problem->SetParameterLowerBound(theta->data(), p, ParamTable()[p].lower);
+    problem->SetParameterUpperBound(theta->data(), p, ParamTable()[p].upper);
+  }
+}
+
+ceres::Solver::Options SolverOptions(const OutputErrorOptions& o) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.num_threads = std::max(1, o.threads);
+  so.max_num_iterations = o.max_iterations;
+  // Stop when the cost changes by < 1e-6 of itself: with ~10⁴ residuals of unit variance that
+  // is ≈ 0.01, far below the 0.5 by which one σ of any parameter changes the cost.
+  so.function_tolerance = 1e-6;
+  so.parameter_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  return so;
+}
+
+// The fit's outcome without the covariance: residual variance per degree of freedom (the
+// residuals are in units of σ), RMS in rad, and which free parameters ended at a bound.
+OutputErrorResult Summarise(const ceres::Solver::Summary& summary, const ParamVector& theta,
+                            const ParamMask& fixed, double noise_sigma) {
+  OutputErrorResult r;
+  r.theta = theta;
+  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.solver_report = summary.BriefReport();
+  const double m = static_cast<double>(summary.num_residuals_reduced);
+  const double n = static_cast<double>(summary.num_effective_parameters_reduced);
+  r.residual_variance = 2.0 * summary.final_cost / std::max(1.0, m - n);
+  r.residual_rms = std::sqrt(2.0 * summary.final_cost / std::max(1.0, m)) * noise_sigma;
+  for (int p = 0; p < kNumParams; ++p) {
+    if (fixed[p]) continue;
+    const ParamInfo& info = ParamTable()[p];
+    const double span = info.upper - info.lower;
+    r.at_bound[p] = theta[p] - info.lower <= 1e-6 * span || info.upper - theta[p] <= 1e-6 * span;
+  }
+  return r;
+}
+
+// σ and correlations of θ from the covariance at the optimum, scaled by the residual
+// variance; leaves covariance_ok false when Compute fails.
+void EstimateCovariance(int num_threads, const ParamMask& fixed, ParamVector* theta,
+                        ceres::Problem* problem, OutputErrorResult* r) {
+  ceres::Covariance::Options co;
+  co.num_threads = num_threads;
+  // Sparse QR of the whole Jacobian (θ and every segment state): DENSE_SVD would be cubic
+  // in the hundreds of segment-state columns. A rank-deficient Jacobian makes Compute fail,
+  // reported as covariance_ok = false.
+  co.algorithm_type = ceres::SPARSE_QR;
+  ceres::Covariance covariance(co);
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {theta->data(), theta->data()}};
+  if (covariance.Compute(blocks, problem)) {
+    Eigen::Matrix<double, kNumParams, kNumParams, Eigen::RowMajor> c;
+    covariance.GetCovarianceBlock(theta->data(), theta->data(), c.data());
+    c *= r->residual_variance;
+    for (int p = 0; p < kNumParams; ++p)
+      r->sigma[p] = fixed[p] ? 0.0 : std::sqrt(std::max(0.0, c(p, p)));
+    for (int a = 0; a < kNumParams; ++a) {
+      for (int b = 0; b < kNumParams; ++b) {
+        const double d = r->sigma[a] * r->sigma[b];
+        r->correlation(a, b) = d > 0.0 ? c(a, b) / d : (a == b ? 1.0 : 0.0);
+      }
+    }
+    r->covariance_ok = true;
+  }
+}
+
 }  // namespace
 
 OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& structure,
@@ -41,105 +175,21 @@ OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& 
     throw Error(ExitCode::kConfig, "output error: sensor noise sigma must be > 0 rad, got " +
                                        std::to_string(noise_sigma));
   }
-  // Initial segment states: angles and speeds of the low-passed measurement (20 Hz: far
-  // above the excitation, far below the noise), central differences for the speed.
-  std::array<std::vector<double>, 2> qf;
-  for (int j = 0; j < 2; ++j) {
-    std::vector<double> x(data.size());
-    for (std::size_t k = 0; k < data.size(); ++k) x[k] = data.q[k](j);
-    qf[j] = ZeroPhaseLowPass(x, 20.0, 1.0 / h);
-  }
-  const std::size_t count = data.size() / seg;
-  std::vector<std::array<double, 4>> states(count);
-  ParamVector theta = initial;
-  for (int p = 0; p < kNumParams; ++p) {
-    const ParamInfo& info = ParamTable()[p];
-    if (!fixed[p]) theta[p] = std::clamp(theta[p], info.lower, info.upper);
-  }
+  std::vector<std::array<double, 4>> states = InitialSegmentStates(data, seg);
+  ParamVector theta = ClampedStart(initial, fixed);
 
   ceres::Problem problem;
-  for (std::size_t k = 0; k < count; ++k) {
-    const std::size_t b = k * seg;
-    const std::size_t len = (k + 1 == count) ? data.size() - b : seg;
-    for (int j = 0; j < 2; ++j) {
-      states[k][j] = qf[j][b];
-      const std::size_t lo = b == 0 ? 0 : b - 1;
-      const std::size_t hi = std::min(data.size() - 1, b + 1);
-      states[k][2 + j] = (qf[j][hi] - qf[j][lo]) / (h * static_cast<double>(hi - lo));
-    }
-    ceres::LossFunction* loss = o.huber > 0.0 ? new ceres::HuberLoss(o.huber) : nullptr;
-    problem.AddResidualBlock(
-        SegmentError::Create(&data, b, len, &structure, o.substeps, noise_sigma), loss,
-        theta.data(), states[k].data());
-  }
-  std::vector<int> fixed_indices;
-  for (int p = 0; p < kNumParams; ++p) {
-    if (fixed[p]) fixed_indices.push_back(p);
-  }
-  if (static_cast<int>(fixed_indices.size()) == kNumParams) {
-    problem.SetParameterBlockConstant(theta.data());
-  } else if (!fixed_indices.empty()) {
-    problem.SetManifold(theta.data(), new ceres::SubsetManifold(kNumParams, fixed_indices));
-  }
-  for (int p = 0; p < kNumParams; ++p) {
-    if (fixed[p]) continue;
-    problem.SetParameterLowerBound(theta.data(), p, ParamTable()[p].lower);
-    problem.SetParameterUpperBound(theta.data(), p, ParamTable()[p].upper);
-  }
+  AddSegments(data, structure, seg, noise_sigma, o, &theta, &states, &problem);
+  FixAndBound(fixed, &theta, &problem);
 
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.num_threads = std::max(1, o.threads);
-  so.max_num_iterations = o.max_iterations;
-  // Stop when the cost changes by < 1e-6 of itself: with ~10⁴ residuals of unit variance that
-  // is ≈ 0.01, far below the 0.5 by which one σ of any parameter changes the cost.
-  so.function_tolerance = 1e-6;
-  so.parameter_tolerance = 1e-10;
-  so.gradient_tolerance = 1e-12;
+  ceres::Solver::Options so = SolverOptions(o);
   ProgressCallback callback(data.robot, o.progress);
   so.callbacks.push_back(&callback);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
 
-  OutputErrorResult r;
-  r.theta = theta;
-  r.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  r.converged = summary.termination_type == ceres::CONVERGENCE;
-  r.solver_report = summary.BriefReport();
-  const double m = static_cast<double>(summary.num_residuals_reduced);
-  const double n = static_cast<double>(summary.num_effective_parameters_reduced);
-  r.residual_variance = 2.0 * summary.final_cost / std::max(1.0, m - n);
-  r.residual_rms = std::sqrt(2.0 * summary.final_cost / std::max(1.0, m)) * noise_sigma;
-  for (int p = 0; p < kNumParams; ++p) {
-    if (fixed[p]) continue;
-    const ParamInfo& info = ParamTable()[p];
-    const double span = info.upper - info.lower;
-    r.at_bound[p] = theta[p] - info.lower <= 1e-6 * span || info.upper - theta[p] <= 1e-6 * span;
-  }
-
-  ceres::Covariance::Options co;
-  co.num_threads = so.num_threads;
-  // Sparse QR of the whole Jacobian (θ and every segment state): DENSE_SVD would be cubic
-  // in the hundreds of segment-state columns. A rank-deficient Jacobian makes Compute fail,
-  // reported as covariance_ok = false.
-  co.algorithm_type = ceres::SPARSE_QR;
-  ceres::Covariance covariance(co);
-  const std::vector<std::pair<const double*, const double*>> blocks = {
-      {theta.data(), theta.data()}};
-  if (covariance.Compute(blocks, &problem)) {
-    Eigen::Matrix<double, kNumParams, kNumParams, Eigen::RowMajor> c;
-    covariance.GetCovarianceBlock(theta.data(), theta.data(), c.data());
-    c *= r.residual_variance;
-    for (int p = 0; p < kNumParams; ++p)
-      r.sigma[p] = fixed[p] ? 0.0 : std::sqrt(std::max(0.0, c(p, p)));
-    for (int a = 0; a < kNumParams; ++a) {
-      for (int b = 0; b < kNumParams; ++b) {
-        const double d = r.sigma[a] * r.sigma[b];
-        r.correlation(a, b) = d > 0.0 ? c(a, b) / d : (a == b ? 1.0 : 0.0);
-      }
-    }
-    r.covariance_ok = true;
-  }
+  OutputErrorResult r = Summarise(summary, theta, fixed, noise_sigma);
+  EstimateCovariance(so.num_threads, fixed, &theta, &problem, &r);
   return r;
 }
 
