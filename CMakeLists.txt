@@ -19,8 +19,16 @@ option(FHC_WERROR "Treat warnings as errors" OFF)
 option(FHC_BUILD_TESTS "Build the test suite" ON)
 option(FHC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 set(FHC_WITH_COMEDI "AUTO" CACHE STRING "Build the comedilib DAQ backend: ON, OFF or AUTO (on when found)")
+option(BUILD_SHARED_LIBS "Build the fhc libraries as shared libraries (default: static)" OFF)
 
 include(GNUInstallDirs)
+if(BUILD_SHARED_LIBS)
+  # Installed tools and libraries find the fhc libraries relative to themselves, so the
+  # install prefix can move (bin/../lib, lib/../lib), and external libraries outside the
+  # system directories where the build found them.
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
+endif()
 include(cmake/FhcHelpers.cmake)
 
 find_package(Threads REQUIRED)
@@ -51,16 +59,11 @@ if(FHC_BUILD_BENCH)
 endif()
 
 # --- install: tools, libraries with exported targets, shipped configs and data ---
-install(DIRECTORY configs/ DESTINATION ${FHC_INSTALL_DATADIR}/configs)
-install(DIRECTORY data/ DESTINATION ${FHC_INSTALL_DATADIR}/data)
-
-include(CMakePackageConfigHelpers)
-install(EXPORT fhcTargets NAMESPACE fhc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fhc)
-configure_package_config_file(cmake/fhcConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/fhcConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fhc)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/fhcConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/fhcConfig.cmake
-              ${CMAKE_CURRENT_BINARY_DIR}/fhcConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fhc)
+# Install components: one per library (its name: headers, library, fhc_NAMETargets.cmake),
+# "apps" (the tools), "data" (configs and trajectories), "cmake" (fhcConfig.cmake & co).
+# A plain `cmake --install BUILD` installs them all.
+install(DIRECTORY configs/ DESTINATION ${FHC_INSTALL_DATADIR}/configs COMPONENT data)
+install(DIRECTORY data/ DESTINATION ${FHC_INSTALL_DATADIR}/data COMPONENT data)
+# Last, when every fhc target is defined: the package files (and the apps' export), and
+# BUILD/fhc-deps.txt for scripts/dep-graph.sh.
+fhc_install_package()
