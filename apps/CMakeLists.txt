@@ -1,6 +1,4 @@
-# One thin main per tool (added as their issues land).
-fhc_add_app(fhc-plot SOURCES fhc-plot.cpp DEPS fhc::plot fhc::cli)
-fhc_add_app(fhc-replay SOURCES fhc-replay.cpp DEPS fhc::replay fhc::cli)
-fhc_add_app(fhc-fit SOURCES fhc-fit.cpp DEPS fhc::ident fhc::cli)
-fhc_add_app(fhc-capture SOURCES fhc-capture.cpp DEPS fhc::rig fhc::cli)
-fhc_add_app(fhc-tune SOURCES fhc-tune.cpp DEPS fhc::tune fhc::cli)
+# One thin main per tool, all alike: fhc::commands::Main dispatches (lib/commands).
+foreach(tool capture replay fit tune plot)
+  fhc_add_app(fhc-${tool} SOURCES fhc-${tool}.cpp DEPS fhc::commands)
+endforeach()

@@ -1,8 +1,4 @@
-// fhc-fit: Ceres identification of each robot's dynamics from an excitation session
-// (issue 7). Everything lives in lib/ident (run_fit.h); this main only dispatches.
-#include "fhc/cli/run.h"
-#include "fhc/ident/run_fit.h"
+// fhc-fit: everything lives in lib/commands (commands.h); this main only dispatches.
+#include "fhc/commands/commands.h"
 
-int main(int argc, char** argv) {
-  return fhc::cli::RunTool("fhc-fit", [&] { return fhc::ident::RunFit(argc, argv); });
-}
+int main(int argc, char** argv) { return fhc::commands::Main(fhc::commands::Tool::kFit, argc, argv); }

@@ -1,12 +1,4 @@
-// fhc-replay: replay recorded sessions with other tolerances ε (DESIGN §9, issue 6).
-// Everything lives in lib/replay (command.h); this main only dispatches.
-#include <iostream>
+// fhc-replay: everything lives in lib/commands (commands.h); this main only dispatches.
+#include "fhc/commands/commands.h"
 
-#include "fhc/cli/run.h"
-#include "fhc/replay/command.h"
-
-int main(int argc, char** argv) {
-  return fhc::cli::RunTool(fhc::replay::kReplayTool, [&] {
-    return fhc::replay::RunReplay(argc, argv, std::cout, std::cerr);
-  });
-}
+int main(int argc, char** argv) { return fhc::commands::Main(fhc::commands::Tool::kReplay, argc, argv); }

@@ -1,11 +1,4 @@
-// fhc-tune: shape the fuzzy coordinator's membership functions for a rig (DESIGN §9,
-// issue 9). Everything lives in lib/tune (command.h); this main only dispatches.
-#include <iostream>
+// fhc-tune: everything lives in lib/commands (commands.h); this main only dispatches.
+#include "fhc/commands/commands.h"
 
-#include "fhc/cli/run.h"
-#include "fhc/tune/command.h"
-
-int main(int argc, char** argv) {
-  return fhc::cli::RunTool(fhc::tune::kTuneTool,
-                           [&] { return fhc::tune::RunTune(argc, argv, std::cout, std::cerr); });
-}
+int main(int argc, char** argv) { return fhc::commands::Main(fhc::commands::Tool::kTune, argc, argv); }

@@ -12,3 +12,5 @@ add_subdirectory(rig)
 add_subdirectory(ident)
 add_subdirectory(replay)
 add_subdirectory(tune)
+# The command layer over all of them (the only user of cli).
+add_subdirectory(commands)

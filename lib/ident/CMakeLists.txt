@@ -3,4 +3,4 @@ fhc_add_library(ident
   SOURCES src/parameters.cpp src/excitation.cpp src/data.cpp src/filter.cpp
           src/equation_error.cpp src/output_error.cpp src/validation.cpp src/fit.cpp
           src/plant_file.cpp src/sim_excitation.cpp src/run_fit.cpp src/load_torque.cpp
-  DEPS fhc::model fhc::rig fhc::session fhc::cli Ceres::ceres Eigen3::Eigen yaml-cpp)
+  DEPS fhc::model fhc::rig fhc::session Ceres::ceres Eigen3::Eigen yaml-cpp)

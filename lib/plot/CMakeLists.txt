@@ -2,11 +2,12 @@
 # builders for fhc's figure kinds. Works on in-memory vectors; fhc-plot reads the sessions.
 fhc_add_library(plot
   SOURCES src/color.cpp src/ticks.cpp src/decimate.cpp src/text.cpp src/layout.cpp src/render.cpp
-          src/builders.cpp src/figure_sets.cpp src/plot_command.cpp
-  # Figure sets (figure_sets.h, plot_command.h) read sessions, and take the membership figures
-  # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates.
+          src/builders.cpp src/figure_sets.cpp src/figure_files.cpp
+  # Figure sets (figure_sets.h, figure_files.h) read sessions, and take the membership figures
+  # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates. The
+  # fit figures get their simulated traces as inputs (lib/commands runs lib/ident for them).
   DEPS fhc::core fhc::session fhc::coord opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE_DEPS fhc::cli fhc::ident Threads::Threads)
+  PRIVATE_DEPS Threads::Threads)
 if(TARGET opencv_freetype)
   target_link_libraries(fhc_plot PRIVATE opencv_freetype)
   target_compile_definitions(fhc_plot PRIVATE FHC_PLOT_HAVE_FREETYPE=1)

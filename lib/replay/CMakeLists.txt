@@ -2,5 +2,5 @@
 # closed-loop replay through the capture loop on a plant (DESIGN §9, issue 6).
 fhc_add_library(replay
   SOURCES src/metrics.cpp src/signal_replay.cpp src/closed_replay.cpp src/sweep.cpp
-          src/command.cpp src/fitted_plant.cpp
-  DEPS fhc::core fhc::coord fhc::session fhc::rig fhc::ident fhc::cli Threads::Threads)
+          src/fitted_plant.cpp
+  DEPS fhc::core fhc::coord fhc::session fhc::rig fhc::ident Threads::Threads)

@@ -105,6 +105,24 @@ TEST(OptionTable, HelpListsEveryOptionWithArgumentAndDefault) {
   }
 }
 
+TEST(OptionTable, AnUnknownLongOptionNamesTheNearestWhenATypoAway) {
+  auto message = [](std::vector<std::string> argv) {
+    try {
+      Table().Parse(argv);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message({"fhc-test", "--epsiln", "3"}),
+            "unknown option '--epsiln' (did you mean '--epsilon'?)");
+  EXPECT_EQ(message({"fhc-test", "--froce"}), "unknown option '--froce' (did you mean '--force'?)");
+  EXPECT_EQ(message({"fhc-test", "--verbsoe"}),
+            "unknown option '--verbsoe' (did you mean '--verbose'?)");
+  EXPECT_EQ(message({"fhc-test", "--coordinator", "x"}), "unknown option '--coordinator'");
+  EXPECT_EQ(message({"fhc-test", "-x"}), "unknown option '-x'");
+}
+
 TEST(SplitList, SplitsAndRejectsEmptyItems) {
   EXPECT_EQ(SplitList("1, 2,3", "epsilon"), (std::vector<std::string>{"1", "2", "3"}));
   EXPECT_THROW(SplitList("1,,3", "epsilon"), UsageError);

@@ -21,5 +21,13 @@ TEST(RunTool, MapsErrorsToTheirExitCodesAndMessages) {
   EXPECT_NE(err.find("internal error: oops"), std::string::npos) << err;
 }
 
+TEST(RunTool, AnyUsageErrorGetsTheHelpHint) {
+  // Domain libraries throw fhc::Error(kUsage, ...), not cli::UsageError: same message.
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(RunTool("fhc-x", []() -> ExitCode { throw Error(ExitCode::kUsage, "bad ε"); }), 64);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(),
+            "fhc-x: error: bad ε\nTry 'fhc-x --help' for more information.\n");
+}
+
 }  // namespace
 }  // namespace fhc::cli

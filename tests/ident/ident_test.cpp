@@ -7,11 +7,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <random>
 #include <string>
+#include <vector>
 
+#include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
 #include "fhc/ident/equation_error.h"
 #include "fhc/ident/excitation.h"
@@ -319,6 +322,14 @@ INSTANTIATE_TEST_SUITE_P(Seeds, DrawnTruthFit, ::testing::Values(11u, 23u));
 
 // ---------------------------------------------------------------------------------------
 // Issue 7, shown 4: bad input.
+
+// fhc-fit's command line (lib/commands) on a vector of arguments, output on the terminal.
+ExitCode RunFit(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return commands::RunFit(static_cast<int>(args.size()), argv.data(), std::cout, std::cerr);
+}
 
 ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
   try {

@@ -10,8 +10,10 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "fhc/control/trajectory.h"
+#include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
 #include "fhc/ident/data.h"
 #include "fhc/ident/filter.h"
@@ -23,7 +25,6 @@
 #include "fhc/model/arm.h"
 #include "fhc/model/rig.h"
 #include "fhc/model/scara.h"
-#include "fhc/plot/plot_command.h"
 #include "fhc/replay/closed_replay.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/rig/capture.h"
@@ -34,6 +35,14 @@ namespace fhc::ident {
 namespace {
 
 namespace fs = std::filesystem;
+
+// fhc-fit's command line (lib/commands) on a vector of arguments, output on the terminal.
+ExitCode RunFit(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return commands::RunFit(static_cast<int>(args.size()), argv.data(), std::cout, std::cerr);
+}
 
 template <class F>
 ExitCode CodeOf(F&& f, std::string* message = nullptr) {
@@ -225,7 +234,7 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     std::ostringstream out, err;
-    ASSERT_EQ(plot::RunPlotFit(static_cast<int>(argv.size()), argv.data(), out, err), ExitCode::kOk)
+    ASSERT_EQ(commands::RunPlotFit(static_cast<int>(argv.size()), argv.data(), out, err), ExitCode::kOk)
         << err.str();
     EXPECT_FALSE(fs::is_empty(root / "plots"));
   }

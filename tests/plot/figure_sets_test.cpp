@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "fhc/core/status.h"
-#include "fhc/plot/plot_command.h"
+#include "fhc/plot/figure_files.h"
 #include "fhc/plot/render.h"
 #include "fhc/session/session.h"
 #include "fhc/session/writer.h"

@@ -16,7 +16,7 @@
 
 #include "fhc/cli/run.h"
 #include "fhc/model/rig.h"
-#include "fhc/replay/command.h"
+#include "fhc/commands/commands.h"
 #include "fhc/replay/metrics.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/replay/sweep.h"
@@ -369,7 +369,7 @@ int RunCli(std::vector<std::string> args, std::string* out_text = nullptr) {
   argv.push_back(nullptr);
   std::ostringstream out, err;
   const int code = cli::RunTool("fhc-replay", [&] {
-    return RunReplay(static_cast<int>(args.size()), argv.data(), out, err);
+    return commands::RunReplay(static_cast<int>(args.size()), argv.data(), out, err);
   });
   if (out_text) *out_text = out.str();
   return code;

@@ -11,6 +11,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "fhc/core/split.h"
+#include "fhc/core/suggest.h"
 #include "fhc/core/version.h"
 
 namespace fhc::cli {
@@ -137,6 +139,18 @@ ParsedArgs OptionTable::Parse(const std::vector<std::string>& argv) const {
   return Parse(static_cast<int>(storage.size()), pointers.data());
 }
 
+// " (did you mean '--epsilon'?)" for "--epsiln" or "--epsiln=3", else "".
+std::string OptionTable::LongOptionHint(std::string_view given) const {
+  if (given.size() < 3 || given.substr(0, 2) != "--") return {};
+  given.remove_prefix(2);
+  given = given.substr(0, given.find('='));
+  std::vector<std::string_view> names;
+  for (const OptionSpec& s : specs_) names.push_back(s.long_name);
+  const std::string_view nearest = Nearest(given, names);
+  if (nearest.empty()) return {};
+  return " (did you mean '--" + std::string(nearest) + "'?)";
+}
+
 ParsedArgs OptionTable::Parse(int argc, char** argv) const {
   // getopt_long keeps global state; reset it so Parse can run more than once per process.
   optind = 0;
@@ -180,7 +194,7 @@ ParsedArgs OptionTable::Parse(int argc, char** argv) const {
       if (optopt != 0 && optopt < 1000) {
         throw UsageError("unknown option '-" + std::string(1, static_cast<char>(optopt)) + "'");
       }
-      throw UsageError("unknown option '" + offending() + "'");
+      throw UsageError("unknown option '" + offending() + "'" + LongOptionHint(offending()));
     }
     if (c == ':') {
       std::string name = offending();
@@ -245,22 +259,11 @@ void PrintWarning(std::string_view tool, std::string_view message) {
 }
 
 std::vector<std::string> SplitList(std::string_view text, std::string_view option) {
-  std::vector<std::string> out;
-  std::size_t pos = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', pos);
-    std::string_view piece =
-        text.substr(pos, comma == std::string_view::npos ? text.npos : comma - pos);
-    while (!piece.empty() && piece.front() == ' ') piece.remove_prefix(1);
-    while (!piece.empty() && piece.back() == ' ') piece.remove_suffix(1);
-    if (piece.empty())
-      throw UsageError("--" + std::string(option) + ": empty item in list '" + std::string(text) +
-                       "'");
-    out.emplace_back(piece);
-    if (comma == std::string_view::npos) break;
-    pos = comma + 1;
+  try {
+    return fhc::SplitList(text, option);
+  } catch (const Error& e) {
+    throw UsageError(e.what());
   }
-  return out;
 }
 
 }  // namespace fhc::cli

@@ -13,10 +13,9 @@
 #include <sstream>
 #include <thread>
 
-#include "fhc/cli/options.h"
+#include "fhc/core/split.h"
 #include "fhc/core/status.h"
 #include "fhc/core/version.h"
-#include "fhc/replay/command.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
 #include "fhc/session/number_format.h"
@@ -38,11 +37,11 @@ double ParseMm(std::string_view text, std::string_view option) {
   const char* last = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec != std::errc() || ptr != last || !std::isfinite(v)) {
-    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) +
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
                           "' is not a number of millimetres");
   }
   if (!(v > 0) || v > kMaxEpsilonMm) {
-    throw cli::UsageError("--" + std::string(option) + ": ε = " + std::string(text) +
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": ε = " + std::string(text) +
                           " mm is outside (0, 100] mm");
   }
   return v;
@@ -151,7 +150,7 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
 
 std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option) {
   std::vector<double> out;
-  for (const std::string& piece : cli::SplitList(text, option)) {
+  for (const std::string& piece : SplitList(text, option)) {
     out.push_back(MmToMetres(ParseMm(piece, option)));
   }
   return out;
@@ -167,21 +166,21 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
     pos = colon + 1;
   }
   if (parts.size() != 3) {
-    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) +
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
                           "' is not START:STEP:STOP (mm)");
   }
   const double start = ParseMm(parts[0], option);
   const double step = ParseMm(parts[1], option);
   const double stop = ParseMm(parts[2], option);
   if (stop < start) {
-    throw cli::UsageError("--" + std::string(option) + ": stop " + std::string(parts[2]) +
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": stop " + std::string(parts[2]) +
                           " mm is below start " + std::string(parts[0]) + " mm");
   }
   // Inclusive of stop when it lies on the grid up to a relative 1e-9 of a step, the
   // rounding error of (stop − start)/step for decimal inputs.
   const double count = std::floor((stop - start) / step + 1e-9) + 1;
   if (count > 10000) {
-    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) + "' gives " +
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) + "' gives " +
                           Shortest(count) + " values (at most 10000)");
   }
   std::vector<double> out;
@@ -257,12 +256,12 @@ std::string SummaryTable(const ReplayResult& result) {
 }
 
 ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
-  if (request.sessions.empty()) throw cli::UsageError("no session given");
-  if (request.epsilons.empty()) throw cli::UsageError("no ε given (--epsilon or --epsilon-range)");
-  if (request.out.empty()) throw cli::UsageError("--out DIR is required");
+  if (request.sessions.empty()) throw Error(ExitCode::kUsage, "no session given");
+  if (request.epsilons.empty()) throw Error(ExitCode::kUsage, "no ε given (--epsilon or --epsilon-range)");
+  if (request.out.empty()) throw Error(ExitCode::kUsage, "--out DIR is required");
   for (double e : request.epsilons) {
     if (!(e > 0) || !std::isfinite(e)) {
-      throw cli::UsageError("ε = " + Shortest(e) + " m: must be positive and finite");
+      throw Error(ExitCode::kUsage, "ε = " + Shortest(e) + " m: must be positive and finite");
     }
   }
   ReplayResult result;
@@ -280,7 +279,7 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
     s.path = path;
     s.name = SessionName(path);
     if (!names.insert(s.name).second) {
-      throw cli::UsageError("two sessions are named '" + s.name +
+      throw Error(ExitCode::kUsage, "two sessions are named '" + s.name +
                             "': their runs would share directories");
     }
     s.session = session::ReadSession(path);

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "fhc/cli/options.h"
+#include "fhc/core/split.h"
 #include "fhc/core/status.h"
 #include "fhc/fuzzy/spec.h"
 
@@ -78,13 +78,13 @@ FreeMask ParseFreeMask(const std::vector<std::string>& free_lists,
   if (!free_lists.empty()) {
     mask.fill(false);
     for (const std::string& list : free_lists) {
-      for (const std::string& name : cli::SplitList(list, "--free")) {
+      for (const std::string& name : SplitList(list, "--free")) {
         mask[static_cast<std::size_t>(ShapeParamIndex(name))] = true;
       }
     }
   }
   for (const std::string& list : fix_lists) {
-    for (const std::string& name : cli::SplitList(list, "--fix")) {
+    for (const std::string& name : SplitList(list, "--fix")) {
       mask[static_cast<std::size_t>(ShapeParamIndex(name))] = false;
     }
   }

@@ -80,7 +80,8 @@ class OptionTable {
               std::span<const OptionSpec> options, std::string epilog = {});
 
   /// Parse argv with getopt_long (permuting, so options and positionals mix). Throws
-  /// UsageError for unknown options, missing arguments and repeated non-repeatable options.
+  /// UsageError for unknown options (naming the nearest long option when the unknown one
+  /// is a typo away from it), missing arguments and repeated non-repeatable options.
   ParsedArgs Parse(int argc, char** argv) const;
   /// Convenience for tests and subcommands.
   ParsedArgs Parse(const std::vector<std::string>& argv) const;
@@ -88,9 +89,13 @@ class OptionTable {
   /// The --help text, wrapped to `width` columns.
   std::string HelpText(int width = 80) const;
   const std::string& tool() const { return tool_; }
+  const std::string& usage() const { return usage_; }
+  const std::string& description() const { return description_; }
+  const std::string& epilog() const { return epilog_; }
   const std::vector<OptionSpec>& specs() const { return specs_; }
 
  private:
+  std::string LongOptionHint(std::string_view given) const;
   std::string tool_, usage_, description_, epilog_;
   std::vector<OptionSpec> specs_;
 };
@@ -98,12 +103,12 @@ class OptionTable {
 /// "fhc 0.1.0" style version line for --version.
 std::string VersionText(std::string_view tool);
 
-/// Print "tool: error: message" on stderr (and for usage errors the --help hint).
+/// Print "tool: error: message" on stderr, and for any Error whose code is kUsage (a
+/// UsageError or a domain library's Error(kUsage, ...)) the --help hint.
 void PrintError(std::string_view tool, const Error& error);
 void PrintWarning(std::string_view tool, std::string_view message);
 
-/// Split "a,b,c" into trimmed non-empty pieces; throws UsageError naming `option` on an
-/// empty piece.
+/// fhc::SplitList (core/split.h), with its kUsage errors as UsageError.
 std::vector<std::string> SplitList(std::string_view text, std::string_view option);
 
 }  // namespace fhc::cli

@@ -1,13 +1,19 @@
-// fhc-fit's command line (apps/fhc-fit.cpp only dispatches here):
+// What fhc-fit runs (lib/commands/src/fit.cpp parses its command line):
 //   fhc-fit SESSION [--validate SESSION2] [--robot 1|2|both] [--method oe|ee]
-//           [--fix PARAM=VALUE]... [--free PARAM]... --out plant.yaml
-//   fhc-fit excitation [--rig FILE] [--duration S] --out FILE.csv
+//           [--fix PARAM=VALUE]... [--free PARAM]... --out plant.yaml   → FitPlant
+//   fhc-fit excitation [--rig FILE] [--duration S] --out FILE.csv       → WriteExcitation
 #pragma once
 
+#include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fhc/core/status.h"
+#include "fhc/ident/fit.h"
+#include "fhc/ident/sim_excitation.h"
 #include "fhc/model/rig.h"
 #include "fhc/session/session.h"
 
@@ -25,14 +31,30 @@ struct SessionRig {
 /// Throws fhc::Error(kDataError) naming session.yaml when its config is malformed.
 SessionRig ReadSessionRig(const session::Session& session);
 
-/// `fhc-fit excitation`: write the excitation as a cuff-trajectory CSV for fhc-capture.
-ExitCode RunExcitation(const std::vector<std::string>& argv);
+/// `fhc-fit excitation`: the excitation of the rig config's robots as a cuff-trajectory CSV.
+struct ExcitationRequest {
+  std::optional<std::filesystem::path> rig_file;  ///< nullopt: the shipped configs/rig/sim.yaml
+  ExcitationOptions options = CaptureExcitationOptions();
+  std::filesystem::path out;
+};
+void WriteExcitation(const ExcitationRequest& request);
 
-/// Parse, fit, print the table on stdout and progress on stderr, write plant.yaml.
-ExitCode RunFit(const std::vector<std::string>& argv);
-ExitCode RunFit(int argc, char** argv);
-
-/// The --help text (also the README's source for the torque-scale paragraph).
-std::string FitHelpText();
+/// `fhc-fit SESSION`: fit each robot of `robots` on the session (validated on `validate`,
+/// or on the last validation_fraction of it) and write plant.yaml.
+struct FitRequest {
+  std::filesystem::path session;
+  std::optional<std::filesystem::path> validate;
+  std::vector<int> robots = {0, 1};  ///< 0-based
+  std::string method = "oe";         ///< stored in plant.yaml; options.method does the work
+  FitOptions options;
+  std::filesystem::path out;
+};
+struct FitHooks {
+  std::function<void(const std::string&)> warning;  ///< session warnings, missing config
+  std::function<void(const RobotFit&)> robot_done;  ///< after each robot's fit
+};
+/// Throws fhc::Error: kNoInput / kDataError (sessions), kUsage (bad --fix/--free names),
+/// kCantCreate / kIoError (plant.yaml).
+void FitPlant(const FitRequest& request, const FitHooks& hooks = {});
 
 }  // namespace fhc::ident

@@ -22,6 +22,9 @@
 
 namespace fhc::replay {
 
+/// The tool named in the metadata of the sessions a sweep writes.
+inline constexpr std::string_view kReplayTool = "fhc-replay";
+
 enum class ReplayMode { kSignal, kClosed };
 constexpr auto EnumNames(ReplayMode) {
   return std::array{std::pair{std::string_view("signal"), ReplayMode::kSignal},

@@ -1,17 +1,23 @@
-#include "fhc/plot/plot_command.h"
-
+// fhc-plot (DESIGN §9–10): one Run… function per subcommand, each with its own option
+// table; lib/plot builds and writes the figures.
+//
+//   fhc-plot paper --without S0 --with S1 --out DIR   Figs. 8–15, overlays, e_A, R
+//   fhc-plot session S --out DIR                      the standard set of one session
+//   fhc-plot mf [CONFIG] --out DIR                    Figs. 5–6 of the configured coordinator
+//   fhc-plot sweep summary.csv --out DIR              metrics vs ε (fhc-replay)
+//   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
+//
+// Every subcommand takes --format png,svg, --size WxH, --dpi, -q, -v, --help. The list of
+// files goes to `out`, warnings to `err`. The PLANT form of `fit` runs lib/ident's free
+// run here and hands the simulated session to plot::FitFigures.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <exception>
-#include <mutex>
+#include <memory>
 #include <ostream>
-#include <set>
-#include <thread>
 
-#include "fhc/cli/options.h"
-#include "fhc/core/paths.h"
+#include "common.h"
+#include "fhc/commands/commands.h"
 #include "fhc/core/units.h"
 #include "fhc/ident/data.h"
 #include "fhc/ident/fit.h"
@@ -19,20 +25,24 @@
 #include "fhc/ident/plant_file.h"
 #include "fhc/ident/run_fit.h"
 #include "fhc/ident/validation.h"
-#include "fhc/plot/render.h"
+#include "fhc/plot/figure_files.h"
+#include "fhc/plot/figure_sets.h"
 #include "fhc/session/session.h"
 
-namespace fhc::plot {
+namespace fhc::commands {
 namespace {
 
 using cli::Arg;
 using cli::OptionSpec;
 using cli::UsageError;
+using plot::FigureSet;
+using plot::kPlotTool;
+using plot::OutputOptions;
 
 constexpr OptionSpec kOutputOptions[] = {
     {"out", 'o', Arg::kRequired, "DIR", "directory for the figures (created if missing)"},
-    {"format", 'f', Arg::kRequired, "LIST", "comma-separated output formats: png, svg", "png,svg"},
-    {"size", 's', Arg::kRequired, "WxH", "image size in pixels", "1600x1000"},
+    {"format", 0, Arg::kRequired, "LIST", "comma-separated output formats: png, svg", "png,svg"},
+    {"size", 0, Arg::kRequired, "WxH", "image size in pixels", "1600x1000"},
     {"dpi", 0, Arg::kRequired, "DPI",
      "resolution for text and line widths (1 pt = DPI/72 px): larger = bigger text", "150"},
 };
@@ -51,20 +61,17 @@ struct Command {
   cli::ParsedArgs args;
   OutputOptions output;
   std::filesystem::path dir;
+  std::unique_ptr<detail::Verbose> verbose;
 };
 
 // Parses argv with `table`; returns false when --help/--version answered the call.
 bool ParseCommand(const cli::OptionTable& table, int argc, char** argv, std::size_t positionals_min,
-                  std::size_t positionals_max, std::ostream& out, Command& cmd) {
-  cmd.args = table.Parse(argc, argv);
-  if (cmd.args.help()) {
-    out << table.HelpText();
-    return false;
-  }
-  if (cmd.args.version()) {
-    out << cli::VersionText(kPlotTool) << "\n";
-    return false;
-  }
+                  std::size_t positionals_max, std::ostream& out, std::ostream& err,
+                  Command& cmd) {
+  std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return false;
+  cmd.args = std::move(*parsed);
+  cmd.verbose = std::make_unique<detail::Verbose>(table, cmd.args, err);
   const std::size_t n = cmd.args.positionals().size();
   if (n < positionals_min) throw UsageError("missing argument(s); see --help");
   if (n > positionals_max) {
@@ -111,18 +118,10 @@ std::optional<double> EpsilonOption(const cli::ParsedArgs& args) {
   return MmToM(*mm);
 }
 
-session::Session Load(const std::string& dir, const std::string& role) {
-  try {
-    return session::ReadSession(dir);
-  } catch (const Error& e) {
-    throw Error(e.code(), (role.empty() ? "" : role + ": ") + e.what());
-  }
-}
-
 ExitCode Finish(const FigureSet& set, const Command& cmd, std::ostream& out, std::ostream& err) {
   std::vector<std::string> warnings = set.warnings;
-  const std::vector<std::filesystem::path> files =
-      WriteFigureSet(set, cmd.dir, cmd.output, &warnings);
+  const std::vector<std::filesystem::path> files = cmd.verbose->Step(
+      "render", [&] { return plot::WriteFigureSet(set, cmd.dir, cmd.output, &warnings); });
   for (const std::string& w : warnings) err << kPlotTool << ": warning: " << w << "\n";
   if (!cmd.args.quiet()) {
     for (const auto& f : files) out << f.string() << "\n";
@@ -132,62 +131,16 @@ ExitCode Finish(const FigureSet& set, const Command& cmd, std::ostream& out, std
 
 }  // namespace
 
-std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
-                                                  const std::filesystem::path& dir,
-                                                  const OutputOptions& options,
-                                                  std::vector<std::string>* warnings) {
-  if (!options.png && !options.svg) throw UsageError("no output format selected");
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    throw Error(ExitCode::kCantCreate,
-                dir.string() + ": cannot create the output directory" +
-                    (ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
-  }
-  const std::size_t n = set.figures.size();
-  std::vector<std::vector<std::string>> figure_warnings(n);
-  std::vector<std::exception_ptr> errors(n);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < n; i = next++) {
-      try {
-        figure_warnings[i] = WriteFigure(set.figures[i].figure, options.render,
-                                         dir / set.figures[i].stem, options.png, options.svg);
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-  };
-  const int threads = std::clamp(options.threads, 1, static_cast<int>(std::max<std::size_t>(n, 1)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  for (const std::exception_ptr& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-  std::vector<std::filesystem::path> files;
-  std::set<std::string> seen;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (options.png) files.push_back(dir / (set.figures[i].stem + ".png"));
-    if (options.svg) files.push_back(dir / (set.figures[i].stem + ".svg"));
-    for (const std::string& w : figure_warnings[i]) {
-      if (warnings != nullptr && seen.insert(w).second) warnings->push_back(w);
-    }
-  }
-  return files;
-}
-
-ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const std::vector<OptionSpec> specs = WithOutputOptions({
+const cli::OptionTable& PlotPaperOptions() {
+  static const std::vector<OptionSpec> specs = WithOutputOptions({
       {"without", 0, Arg::kRequired, "SESSION", "session recorded without coordination"},
       {"with", 0, Arg::kRequired, "SESSION", "session recorded with the coordinator"},
-      {"epsilon", 'e', Arg::kRequired, "MM", "tolerance ε for the ±ε band",
+      {"epsilon", 'E', Arg::kRequired, "MM", "tolerance ε for the ±ε band",
        "from the --with session's config"},
       {"allow-mismatch", 0, Arg::kNone, "",
        "plot sessions of different exercises or load changes (a warning instead of an error)"},
   });
-  const cli::OptionTable table(
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot paper", "--without SESSION --with SESSION --out DIR [options]",
       "The paper's Figs. 8–15: tracking errors e_i = x_i − x_i^d (mm) of robot 1 and 2 along X "
       "and Y, without and with coordination, each pair on a shared y scale "
@@ -196,9 +149,14 @@ ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& er
       "(connection_error_*), and R₁/R₂ with the engaged intervals shaded (compensation_with). "
       "The load-change instant (session events and the exercise's load events) is marked on "
       "every time plot. The two sessions must be the same exercise at the same rate.",
-      specs, kEpilog);
+      specs, kEpilog));
+  return table;
+}
+
+ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotPaperOptions();
   Command cmd;
-  if (!ParseCommand(table, argc, argv, 0, 0, out, cmd)) return ExitCode::kOk;
+  if (!ParseCommand(table, argc, argv, 0, 0, out, err, cmd)) return ExitCode::kOk;
   const std::optional<std::string> without = cmd.args.Get("without");
   const std::optional<std::string> with = cmd.args.Get("with");
   if (!without || !with) throw UsageError("both --without SESSION and --with SESSION are needed");
@@ -206,34 +164,39 @@ ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& er
   if (std::filesystem::equivalent(*without, *with, ec)) {
     throw UsageError("--without and --with name the same session '" + *with + "'");
   }
-  const session::Session s0 = Load(*without, "--without");
-  const session::Session s1 = Load(*with, "--with");
-  PaperOptions options;
+  const session::Session s0 = plot::LoadSession(*without, "--without");
+  const session::Session s1 = plot::LoadSession(*with, "--with");
+  plot::PaperOptions options;
   options.epsilon_m = EpsilonOption(cmd.args);
   options.allow_mismatch = cmd.args.Has("allow-mismatch");
-  return Finish(PaperFigures(s0, s1, options), cmd, out, err);
+  return Finish(plot::PaperFigures(s0, s1, options), cmd, out, err);
 }
 
-ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const std::vector<OptionSpec> specs = WithOutputOptions({
-      {"epsilon", 'e', Arg::kRequired, "MM", "tolerance ε for the ±ε band",
+const cli::OptionTable& PlotSessionOptions() {
+  static const std::vector<OptionSpec> specs = WithOutputOptions({
+      {"epsilon", 'E', Arg::kRequired, "MM", "tolerance ε for the ±ε band",
        "from the session's config"},
   });
-  const cli::OptionTable table(
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot session", "SESSION --out DIR [options]",
       "The standard figures of one session: tracking_errors (e_i of both robots along X and "
       "Y), connection_error (e_A with the ±ε band), compensation (R₁, R₂, engaged intervals "
       "shaded), joint_angles (q vs q_ref) and voltages (u), the load change marked.",
-      specs, kEpilog);
-  Command cmd;
-  if (!ParseCommand(table, argc, argv, 1, 1, out, cmd)) return ExitCode::kOk;
-  const session::Session s = Load(cmd.args.positionals()[0], "");
-  return Finish(SessionFigures(s, EpsilonOption(cmd.args)), cmd, out, err);
+      specs, kEpilog));
+  return table;
 }
 
-ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const std::vector<OptionSpec> specs = WithOutputOptions({});
-  const cli::OptionTable table(
+ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotSessionOptions();
+  Command cmd;
+  if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
+  const session::Session s = plot::LoadSession(cmd.args.positionals()[0], "");
+  return Finish(plot::SessionFigures(s, EpsilonOption(cmd.args)), cmd, out, err);
+}
+
+const cli::OptionTable& PlotMembershipOptions() {
+  static const std::vector<OptionSpec> specs = WithOutputOptions({});
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot mf", "[CONFIG] --out DIR [options]",
       "The fuzzy coordinator's membership functions (Figs. 5–6) for both switch states: "
       "fig05_input_membership (e_A with its band ε when disengaged and h·ε when engaged, e_i) "
@@ -243,62 +206,23 @@ ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostrea
       "band_slope, r_max, output_width; SI or with units, e.g. \"3 mm\"). Without CONFIG the "
       "shipped configs/control.yaml is used when it exists, otherwise the coordinator's "
       "built-in defaults (ε = 3 mm as in the paper).",
-      specs, kEpilog);
+      specs, kEpilog));
+  return table;
+}
+
+ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotMembershipOptions();
   Command cmd;
-  if (!ParseCommand(table, argc, argv, 0, 1, out, cmd)) return ExitCode::kOk;
-  std::vector<std::string> notes;
-  YAML::Node config;
-  std::string source;
-  std::filesystem::path file;
-  if (!cmd.args.positionals().empty()) {
-    file = cmd.args.positionals()[0];
-  } else {
-    try {
-      file = ResolveShipped("control", "configs", ".yaml");
-    } catch (const Error&) {
-      notes.push_back("no shipped configs/control.yaml found: showing the coordinator defaults");
-    }
-  }
-  if (!file.empty()) {
-    if (std::filesystem::is_directory(file)) {
-      const session::Session s = Load(file.string(), "");
-      config.reset(s.metadata.config);
-      source = "session " + file.filename().string();
-    } else {
-      if (!std::filesystem::exists(file))
-        throw Error(ExitCode::kNoInput, file.string() + ": no such config file or session");
-      try {
-        config.reset(YAML::LoadFile(file.string()));
-      } catch (const YAML::Exception& e) {
-        throw Error(ExitCode::kConfig,
-                    file.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-      }
-      source = file.filename().string();
-    }
-  }
-  bool found = false;
-  const coord::CoordinatorParams<double> params =
-      ConfigCoordinatorParams(config, source.empty() ? "defaults" : source, &found);
-  if (!file.empty() && !found) {
-    notes.push_back(file.string() +
-                    ": no coordinator section (a mapping with `epsilon` under a key "
-                    "containing \"coord\"): showing the coordinator defaults");
-  }
-  if (!found) source = "coordinator defaults";
-  const std::string type = ConfigCoordinatorType(config);
-  if (!type.empty() && type != "fuzzy") {
-    notes.push_back(source + " configures the '" + type +
-                    "' coordinator; these are the sets the fuzzy coordinator would use with "
-                    "its parameters");
-  }
-  FigureSet set = MembershipFigures(params, source);
-  set.warnings.insert(set.warnings.begin(), notes.begin(), notes.end());
+  if (!ParseCommand(table, argc, argv, 0, 1, out, err, cmd)) return ExitCode::kOk;
+  std::optional<std::filesystem::path> config;
+  if (!cmd.args.positionals().empty()) config = cmd.args.positionals()[0];
+  const FigureSet set = plot::ConfiguredMembershipFigures(config);
   return Finish(set, cmd, out, err);
 }
 
-ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const std::vector<OptionSpec> specs = WithOutputOptions({});
-  const cli::OptionTable table(
+const cli::OptionTable& PlotSweepOptions() {
+  static const std::vector<OptionSpec> specs = WithOutputOptions({});
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot sweep", "SUMMARY.csv --out DIR [options]",
       "Metrics of an ε sweep (fhc-replay's summary.csv) against ε, one series per metric and "
       "coordinator: sweep_tracking (RMS and max tracking error per robot and axis) and "
@@ -306,11 +230,16 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
       "compensation). Columns are found by header name: epsilon_mm, coordinator, "
       "rms_e{1,2}_{x,y}_mm, max_e{1,2}_{x,y}_mm, max_eA_mm, frac_outside, engaged_frac, "
       "switches, rms_R_mm (a length column without _mm is read in m).",
-      specs, kEpilog);
+      specs, kEpilog));
+  return table;
+}
+
+ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotSweepOptions();
   Command cmd;
-  if (!ParseCommand(table, argc, argv, 1, 1, out, cmd)) return ExitCode::kOk;
+  if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
   const std::filesystem::path csv = cmd.args.positionals()[0];
-  return Finish(SweepFigures(ReadSweepCsv(csv), csv.filename().string()), cmd, out, err);
+  return Finish(plot::SweepFigures(plot::ReadSweepCsv(csv), csv.filename().string()), cmd, out, err);
 }
 
 namespace {
@@ -344,20 +273,25 @@ session::Session SimulateFittedPlant(const std::filesystem::path& plant,
 
 }  // namespace
 
-ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const std::vector<OptionSpec> specs = WithOutputOptions(
+const cli::OptionTable& PlotFitOptions() {
+  static const std::vector<OptionSpec> specs = WithOutputOptions(
       {{"window", 0, cli::Arg::kRequired, "S",
         "PLANT form: free-run window in seconds (each starts from its estimated state)", "1"}});
-  const cli::OptionTable table(
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot fit", "(PLANT.yaml SESSION | MEASURED SIMULATED) --out DIR [options]",
       "Measured vs simulated joint angles on validation data (fit_joint_angles) and their "
       "difference (fit_residual). PLANT.yaml SESSION: the robots fitted by fhc-fit are run "
       "free on SESSION's logged commands (windowed free run, as fhc-fit validates; the rig "
       "structure comes from SESSION's config). MEASURED SIMULATED: two sessions of the same "
       "input, the second run on the fitted plant (samples matched by tick).",
-      specs, kEpilog);
+      specs, kEpilog));
+  return table;
+}
+
+ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotFitOptions();
   Command cmd;
-  if (!ParseCommand(table, argc, argv, 2, 2, out, cmd)) return ExitCode::kOk;
+  if (!ParseCommand(table, argc, argv, 2, 2, out, err, cmd)) return ExitCode::kOk;
   const std::string a = cmd.args.positionals()[0], b = cmd.args.positionals()[1];
   if (std::filesystem::is_regular_file(b)) {
     throw UsageError("'" + b + "' is a file: the second argument is a session directory");
@@ -365,25 +299,18 @@ ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err)
   if (std::filesystem::is_regular_file(a)) {
     const double window = cmd.args.GetDouble("window").value_or(1.0);
     if (!(window > 0.0)) throw UsageError("--window must be > 0 s");
-    const session::Session measured = Load(b, "measured");
-    return Finish(FitFigures(measured, SimulateFittedPlant(a, measured, window)), cmd, out, err);
+    const session::Session measured = plot::LoadSession(b, "measured");
+    const session::Session simulated = cmd.verbose->Step(
+        "free run", [&] { return SimulateFittedPlant(a, measured, window); });
+    return Finish(plot::FitFigures(measured, simulated), cmd, out, err);
   }
-  const session::Session measured = Load(a, "measured");
-  const session::Session simulated = Load(b, "simulated");
-  return Finish(FitFigures(measured, simulated), cmd, out, err);
+  const session::Session measured = plot::LoadSession(a, "measured");
+  const session::Session simulated = plot::LoadSession(b, "simulated");
+  return Finish(plot::FitFigures(measured, simulated), cmd, out, err);
 }
 
-ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  struct Sub {
-    std::string_view name;
-    ExitCode (*run)(int, char**, std::ostream&, std::ostream&);
-  };
-  static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},
-                                  {"session", RunPlotSession},
-                                  {"mf", RunPlotMembership},
-                                  {"sweep", RunPlotSweep},
-                                  {"fit", RunPlotFit}};
-  const cli::OptionTable top(
+const cli::OptionTable& PlotOptions() {
+  static const cli::OptionTable top = detail::Checked(cli::OptionTable(
       kPlotTool, "COMMAND [ARGS] --out DIR [options]",
       "Figures (PNG and SVG) from fhc sessions, sweeps and configs. Commands:\n"
       "  paper --without S0 --with S1   the paper's Figs. 8–15, overlays, e_A, R\n"
@@ -392,17 +319,22 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
       "  sweep SUMMARY.csv              metrics vs ε from fhc-replay\n"
       "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
       "`fhc-plot COMMAND --help` lists a command's options.",
-      {}, kEpilog);
+      {}, kEpilog));
+  return top;
+}
+
+ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  struct Sub {
+    std::string_view name;
+    CommandFunction run;
+  };
+  static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},
+                                  {"session", RunPlotSession},
+                                  {"mf", RunPlotMembership},
+                                  {"sweep", RunPlotSweep},
+                                  {"fit", RunPlotFit}};
   if (argc < 2 || argv[1][0] == '-') {
-    const cli::ParsedArgs args = top.Parse(argc, argv);
-    if (args.help()) {
-      out << top.HelpText();
-      return ExitCode::kOk;
-    }
-    if (args.version()) {
-      out << cli::VersionText(kPlotTool) << "\n";
-      return ExitCode::kOk;
-    }
+    if (!detail::ParseOrAnswer(PlotOptions(), argc, argv, out)) return ExitCode::kOk;
     throw UsageError("missing command (paper, session, mf, sweep or fit)");
   }
   const std::string_view name = argv[1];
@@ -413,4 +345,4 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
                    " (paper, session, mf, sweep or fit)");
 }
 
-}  // namespace fhc::plot
+}  // namespace fhc::commands

@@ -1,18 +1,22 @@
-#include "fhc/replay/command.h"
-
+// fhc-replay: the option table, the parsing of ε lists and ranges, and the dispatch to
+// replay::RunSweep (lib/replay does the work).
 #include <optional>
 #include <ostream>
 #include <string>
 
+#include "common.h"
 #include "fhc/cli/progress.h"
+#include "fhc/commands/commands.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/replay/sweep.h"
 
-namespace fhc::replay {
+namespace fhc::commands {
+
+using replay::kReplayTool;
 
 const cli::OptionTable& ReplayOptions() {
   static const cli::OptionSpec kOptions[] = {
-      {"epsilon", 'e', cli::Arg::kRequired, "LIST",
+      {"epsilon", 'E', cli::Arg::kRequired, "LIST",
        "tolerances ε to replay, mm, comma separated (e.g. 1,2,3)"},
       {"epsilon-range", 0, cli::Arg::kRequired, "A:S:B",
        "tolerances from A to B (inclusive) in steps of S, mm (e.g. 0.5:0.5:6)"},
@@ -46,7 +50,7 @@ const cli::OptionTable& ReplayOptions() {
        "replay sessions whose recorder never closed them (status recording)"},
       {"force", 'f', cli::Arg::kNone, "", "replace an existing summary.csv and run directories"},
   };
-  static const cli::OptionTable table(
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       std::string(kReplayTool),
       "SESSION... (--epsilon LIST | --epsilon-range A:S:B) --out DIR [options]",
       "Replay recorded sessions through the coordinator with other tolerances ε (and "
@@ -57,30 +61,26 @@ const cli::OptionTable& ReplayOptions() {
       kOptions,
       "Exit codes: 0 ok, 64 usage (bad option or ε), 65 bad data (corrupt, incompatible or "
       "unfinished session), 66 session missing, 73 output exists or cannot be created, 74 "
-      "I/O error, 78 invalid config value.");
+      "I/O error, 78 invalid config value."));
   return table;
 }
 
 ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const cli::OptionTable& table = ReplayOptions();
-  const cli::ParsedArgs args = table.Parse(argc, argv);
-  if (args.help()) {
-    out << table.HelpText();
-    return ExitCode::kOk;
-  }
-  if (args.version()) {
-    out << cli::VersionText(kReplayTool) << '\n';
-    return ExitCode::kOk;
-  }
-  ReplayRequest request;
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  using replay::LoadSource;
+  using replay::ReplayMode;
+  replay::ReplayRequest request;
   for (const std::string& p : args.positionals()) request.sessions.emplace_back(p);
   if (request.sessions.empty()) throw cli::UsageError("no SESSION given");
   const auto list = args.Get("epsilon");
   const auto range = args.Get("epsilon-range");
   if (list && range) throw cli::UsageError("give --epsilon or --epsilon-range, not both");
   if (!list && !range) throw cli::UsageError("--epsilon LIST or --epsilon-range A:S:B is required");
-  request.epsilons =
-      list ? ParseEpsilonList(*list, "epsilon") : ParseEpsilonRange(*range, "epsilon-range");
+  request.epsilons = list ? replay::ParseEpsilonList(*list, "epsilon")
+                          : replay::ParseEpsilonRange(*range, "epsilon-range");
   const std::string mode = args.GetOr("mode", "signal");
   const auto parsed_mode = session::ParseEnum<ReplayMode>(mode);
   if (!parsed_mode) throw cli::UsageError("--mode: '" + mode + "' is not signal or closed");
@@ -94,7 +94,8 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
       request.coordinators.push_back(*type);
     }
   }
-  std::optional<FittedPlant> fitted;
+  detail::Verbose verbose(table, args, err);
+  std::optional<replay::FittedPlant> fitted;
   if (const auto plant = args.Get("plant")) {
     if (request.mode != ReplayMode::kClosed) {
       throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
@@ -102,7 +103,7 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
     const std::string load = args.GetOr("load", "auto");
     const auto source = session::ParseEnum<LoadSource>(load);
     if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
-    fitted.emplace(*plant, *source);
+    verbose.Step("read plant", [&] { fitted.emplace(*plant, *source); });
     request.plant = &*fitted;
   } else if (args.Has("load")) {
     throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
@@ -117,22 +118,31 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   }
   request.allow_unfinished = args.Has("allow-unfinished");
   request.force = args.Has("force");
+  if (verbose.enabled()) {
+    std::string eps;
+    for (double e : request.epsilons) eps += (eps.empty() ? "" : ", ") + std::to_string(e * 1e3);
+    verbose.Input("ε [mm]", eps);
+    verbose.Input("runs", std::to_string(request.sessions.size() *
+                                         std::max<std::size_t>(1, request.coordinators.size()) *
+                                         request.epsilons.size()));
+  }
 
   const bool quiet = args.quiet();
   cli::ProgressBar bar("replay", 1000,
                        quiet ? cli::ProgressBar::Mode::kSilent : cli::ProgressBar::Mode::kAuto);
-  ReplayHooks hooks;
+  replay::ReplayHooks hooks;
   hooks.note = [&](std::string_view text) {
-    if (!quiet) cli::PrintWarning(kReplayTool, text);
+    if (!quiet) err << kReplayTool << ": warning: " << text << '\n';
   };
   hooks.progress = [&](std::uint64_t done, std::uint64_t total) {
     bar.Update(total > 0 ? 1000 * done / total : 0);
   };
-  const ReplayResult result = RunSweep(request, hooks);
+  const replay::ReplayResult result =
+      verbose.Step("sweep", [&] { return replay::RunSweep(request, hooks); });
   bar.Finish();
-  if (!quiet) out << SummaryTable(result);
+  if (!quiet) out << replay::SummaryTable(result);
   if (!quiet) err << kReplayTool << ": wrote " << result.summary_csv.string() << '\n';
   return ExitCode::kOk;
 }
 
-}  // namespace fhc::replay
+}  // namespace fhc::commands

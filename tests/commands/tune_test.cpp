@@ -1,6 +1,6 @@
 // fhc-tune's command line in-process: bad input gives clear messages and exit codes
 // (issue 9 item 4), and a short run writes files the other tools read.
-#include "fhc/tune/command.h"
+#include "fhc/commands/commands.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 #include "fhc/model/rig.h"
 #include "fhc/rig/config.h"
 
-namespace fhc::tune {
+namespace fhc::commands {
 namespace {
 
 namespace fs = std::filesystem;
@@ -177,4 +177,4 @@ TEST(TuneCommand, ShortRunWritesFilesTheOtherToolsRead) {
 }
 
 }  // namespace
-}  // namespace fhc::tune
+}  // namespace fhc::commands

@@ -1,0 +1,196 @@
+// fhc-fit: the option tables of `fhc-fit SESSION` and `fhc-fit excitation`, their parsing
+// and printing; lib/ident (run_fit.h) fits and writes.
+#include <cstdio>
+#include <optional>
+#include <ostream>
+
+#include "common.h"
+#include "fhc/commands/commands.h"
+#include "fhc/ident/fit.h"
+#include "fhc/ident/run_fit.h"
+
+namespace fhc::commands {
+namespace {
+
+constexpr const char* kTool = "fhc-fit";
+
+const cli::OptionSpec kOptions[] = {
+    {"validate", 0, cli::Arg::kRequired, "SESSION2",
+     "validate on this second excitation session instead of the last 25 % of SESSION"},
+    {"robot", 'r', cli::Arg::kRequired, "1|2|both", "which robot(s) to fit", "both"},
+    {"method", 0, cli::Arg::kRequired, "oe|ee",
+     "oe: output error by multiple shooting, initialised by equation error; ee: the "
+     "equation-error least squares alone",
+     "oe"},
+    {"fix", 0, cli::Arg::kRequired, "PARAM=VALUE",
+     "hold a parameter at VALUE (SI units); fixing a torque parameter other than k1 frees k1", "",
+     true},
+    {"free", 0, cli::Arg::kRequired, "PARAM",
+     "estimate a parameter that is fixed by default (b1, b2, k1)", "", true},
+    {"segment", 0, cli::Arg::kRequired, "S", "shooting segment length in seconds", "0.3"},
+    {"robust", 0, cli::Arg::kRequired, "K",
+     "Huber loss beyond K noise sigmas (0: plain least squares)", "0"},
+    {"threads", 0, cli::Arg::kRequired, "N", "threads for the Ceres Jacobians", "2"},
+    {"out", 'o', cli::Arg::kRequired, "FILE", "plant.yaml to write"},
+};
+
+const char* kDescription =
+    "Identify each robot's link and drive dynamics from an excitation session (arm "
+    "detached): base inertias P1 = p1 + Jr1, p2, p3, Jr2; Coulomb friction tc1, tc2; drive "
+    "gain k2 = N*Kt*G/R; back-EMF e1, e2 = Kt*N/G; gear efficiencies eta1, eta2.";
+
+const char* kEpilog =
+    "Torque scale: from voltage and angle alone one overall torque scale is not identifiable "
+    "(multiplying every inertia, friction and drive gain by the same factor leaves the "
+    "volts-to-angles map unchanged). fhc fixes k1, joint 1's drive gain N*Kt*G/R, from the rig "
+    "config (motor data sheet, gear ratio, amplifier gain): it is the one torque scale a lab "
+    "knows without dismantling the robot, and an error in it rescales all torque parameters "
+    "alike, so replay and tuning are unaffected. Viscous friction b1, b2 is also fixed from the "
+    "config: it adds to the back-EMF damping k*e (about 0.5 % of it on the lab rig) and is "
+    "separable only through the gear's driving/braking asymmetry; --free b1 estimates it "
+    "anyway. Rig constants (gear ratios, winding resistance and inductance, sensors, fixed "
+    "parameters) come from the "
+    "session's resolved config (session.yaml), or the lab defaults for a session without one; "
+    "on the sim backend that config is also the truth column of the table. The output-error "
+    "fit and the validation integrate the motor currents with that inductance and resistance. "
+    "'fhc-fit excitation --out FILE.csv' writes the excitation exercise's cuff trajectory. "
+    "Progress per Ceres iteration goes to stderr, the table to stdout.\n\n"
+    "Exit status: 0 ok, 64 usage, 65 bad data (unusable or malformed session), 66 missing "
+    "input, 73 cannot create the output, 74 I/O error, 78 bad config.";
+
+const cli::OptionSpec kExcitationOptions[] = {
+    {"rig", 0, cli::Arg::kRequired, "FILE",
+     "rig config (default: the shipped configs/rig/sim.yaml)"},
+    {"duration", 'd', cli::Arg::kRequired, "S", "length of the excitation in seconds", "20"},
+    {"out", 'o', cli::Arg::kRequired, "FILE.csv", "trajectory CSV to write"},
+};
+
+}  // namespace
+
+const cli::OptionTable& FitOptions() {
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
+      kTool, "SESSION --out plant.yaml [options]", kDescription, kOptions, kEpilog));
+  return table;
+}
+
+const cli::OptionTable& FitExcitationOptions() {
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
+      "fhc-fit excitation", "--out FILE.csv [--rig FILE] [--duration S]",
+      "Write the identification excitation as a taught cuff trajectory (t, x1d, y1d, x2d, y2d; "
+      "s, m) for fhc-capture: per robot the forward kinematics of a per-joint multi-sine "
+      "(joint 1 odd, joint 2 even harmonics of 0.1 Hz up to 2 Hz, Schroeder phases, 1 s "
+      "fades) around the robot's posture at the arm's rest cuffs, within 0.2 rad of the stops "
+      "and below 1.2 / 2.4 rad/s, sampled every 10 ms. Run it with the arm detached "
+      "(configs/exercises/excitation.yaml).",
+      kExcitationOptions, ""));
+  return table;
+}
+
+ExitCode RunFitExcitation(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = FitExcitationOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  detail::RejectPositionals(args);
+  const auto file = args.Get("out");
+  if (!file) throw cli::UsageError("--out FILE.csv is required");
+  ident::ExcitationRequest request;
+  if (auto r = args.Get("rig")) request.rig_file = *r;
+  request.out = *file;
+  if (auto d = args.GetDouble("duration")) {
+    if (!(*d >= 4.0 && *d <= 3600.0)) {
+      throw cli::UsageError("--duration must be in [4, 3600] s, got " + std::to_string(*d));
+    }
+    request.options.duration = *d;
+  }
+  detail::Verbose verbose(table, args, err);
+  verbose.Step("excitation", [&] { ident::WriteExcitation(request); });
+  if (!args.quiet()) err << kTool << ": wrote " << *file << '\n';
+  return ExitCode::kOk;
+}
+
+ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  if (argc >= 2 && std::string_view(argv[1]) == "excitation") {
+    std::vector<std::string> rest(argv + 1, argv + argc);
+    rest[0] = "fhc-fit excitation";
+    std::vector<char*> pointers;
+    for (std::string& s : rest) pointers.push_back(s.data());
+    pointers.push_back(nullptr);
+    return RunFitExcitation(static_cast<int>(rest.size()), pointers.data(), out, err);
+  }
+  const cli::OptionTable& table = FitOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  if (args.positionals().size() != 1) {
+    throw cli::UsageError("expected exactly one SESSION, got " +
+                          std::to_string(args.positionals().size()));
+  }
+  const auto file = args.Get("out");
+  if (!file) throw cli::UsageError("--out plant.yaml is required");
+  ident::FitRequest request;
+  ident::FitOptions& o = request.options;
+  const std::string method = args.GetOr("method", "oe");
+  if (method == "ee") {
+    o.method = ident::Method::kEquationError;
+  } else if (method != "oe") {
+    throw cli::UsageError("--method: expected oe or ee, got '" + method + "'");
+  }
+  const std::string which = args.GetOr("robot", "both");
+  if (which == "1") {
+    request.robots = {0};
+  } else if (which == "2") {
+    request.robots = {1};
+  } else if (which == "both") {
+    request.robots = {0, 1};
+  } else {
+    throw cli::UsageError("--robot: expected 1, 2 or both, got '" + which + "'");
+  }
+  for (const std::string& fix : args.GetAll("fix")) {
+    const auto eq = fix.find('=');
+    if (eq == std::string::npos)
+      throw cli::UsageError("--fix: expected PARAM=VALUE, got '" + fix + "'");
+    const std::string value = fix.substr(eq + 1);
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != value.size()) {
+      throw cli::UsageError("--fix " + fix + ": '" + value + "' is not a number");
+    }
+    o.fix[fix.substr(0, eq)] = v;
+  }
+  o.free = args.GetAll("free");
+  if (auto s = args.GetDouble("segment")) o.oe.segment_seconds = *s;
+  if (auto k = args.GetDouble("robust")) o.oe.huber = *k;
+  if (auto j = args.GetInt("threads")) o.oe.threads = static_cast<int>(*j);
+  if (!(o.oe.segment_seconds >= 0.01)) throw cli::UsageError("--segment must be >= 0.01 s");
+  if (!args.quiet()) {
+    o.oe.progress = [&err](const ident::IterationReport& it) {
+      char line[128];
+      std::snprintf(line, sizeof line, "fhc-fit: robot %d iteration %d cost %.6g |gradient| %.3g\n",
+                    it.robot + 1, it.iteration, it.cost, it.gradient_norm);
+      err << line << std::flush;
+    };
+  }
+  request.session = args.positionals()[0];
+  if (auto v = args.Get("validate")) request.validate = *v;
+  request.method = method;
+  request.out = *file;
+
+  detail::Verbose verbose(table, args, err);
+  ident::FitHooks hooks;
+  hooks.warning = [&err](const std::string& w) { err << kTool << ": warning: " << w << '\n'; };
+  hooks.robot_done = [&](const ident::RobotFit& fit) {
+    verbose.Input("fitted robot", std::to_string(fit.robot + 1));
+    if (!args.quiet()) out << ident::FormatFitTable(fit) << std::flush;
+  };
+  verbose.Step("fit", [&] { ident::FitPlant(request, hooks); });
+  if (!args.quiet()) err << kTool << ": wrote " << *file << '\n';
+  return ExitCode::kOk;
+}
+
+}  // namespace fhc::commands

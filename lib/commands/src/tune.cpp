@@ -1,0 +1,120 @@
+// fhc-tune: the option table, its parsing and printing; lib/tune (run_tune.h) resolves the
+// configs, tunes and writes. `fhc-tune export CONFIG` shares the table.
+#include <ostream>
+
+#include "common.h"
+#include "fhc/commands/commands.h"
+#include "fhc/tune/run_tune.h"
+#include "fhc/tune/shape.h"
+
+namespace fhc::commands {
+namespace {
+
+constexpr const char* kTuneTool = "fhc-tune";
+
+const cli::OptionSpec kOptions[] = {
+    {"exercise", 'e', cli::Arg::kRequired, "NAME|FILE",
+     "tuning exercise: a shipped name (elbow_flexion, shoulder_sweep, combined_reach) or an "
+     "exercise .yaml / taught .csv (repeatable)",
+     "", true},
+    {"validate", 0, cli::Arg::kRequired, "NAME|FILE",
+     "held-out exercise: default vs tuned, and an ε sweep of both"},
+    {"plant", 'p', cli::Arg::kRequired, "sim|FILE",
+     "the plant the rollouts run on: sim = the rig config's simulated truth, or a plant.yaml "
+     "from fhc-fit (both robots' identified dynamics on the rig config's geometry and sensors)",
+     "sim"},
+    {"rig", 0, cli::Arg::kRequired, "FILE", "rig config", "configs/rig/sim.yaml"},
+    {"control", 0, cli::Arg::kRequired, "FILE",
+     "controller config; its coordinator is the starting shape", "configs/control.yaml"},
+    {"config", 0, cli::Arg::kRequired, "FILE", "tune config (weights, bounds, window, solver)",
+     "configs/tune.yaml"},
+    {"set", 's', cli::Arg::kRequired, "KEY=VALUE",
+     "override a value: weights.*, bounds.*, window.*, solver.* go to the tune config, "
+     "everything else to the rig/control config (e.g. control.coordinator.r_max=4mm)",
+     "", true},
+    {"free", 0, cli::Arg::kRequired, "LIST",
+     "tune only these shape parameters (comma separated: release_ratio, zero_band, "
+     "error_slope, band_slope, r_max, output_width)",
+     "all", true},
+    {"fix", 0, cli::Arg::kRequired, "LIST", "keep these shape parameters at their start value", "",
+     true},
+    {"out", 'o', cli::Arg::kRequired, "DIR",
+     "output directory: coordinator.yaml, tuned.fll, tuned.fis, report.md"},
+    {"force", 'f', cli::Arg::kNone, "", "write into an existing non-empty DIR"},
+    {"format", 0, cli::Arg::kRequired, "fll|fis", "export: the engine format", "fll"},
+};
+
+constexpr const char* kEpilog =
+    "fhc-tune export CONFIG [--format fll|fis] [--out FILE] writes the coordinator of a "
+    "control or coordinator.yaml file as a fuzzylite / MATLAB engine (stdout by default).\n\n"
+    "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace), "
+    "66 missing input, 73 cannot create the output, 78 bad config (e.g. infeasible bounds).";
+
+ExitCode RunExport(const cli::ParsedArgs& args, std::ostream& out) {
+  if (args.positionals().size() != 2) {
+    throw cli::UsageError("export needs exactly one CONFIG file");
+  }
+  const std::string text =
+      tune::ExportCoordinatorFile(args.positionals()[1], args.GetOr("format", "fll"));
+  if (const auto file = args.Get("out")) {
+    tune::WriteText(*file, text);
+  } else {
+    out << text;
+  }
+  return ExitCode::kOk;
+}
+
+}  // namespace
+
+const cli::OptionTable& TuneOptions() {
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
+      kTuneTool, "--exercise A [--exercise B]... [--validate C] --out DIR [options]",
+      "Shape the fuzzy coordinator's membership functions (w, δ, h, R_max, output widths; ε "
+      "stays fixed) by Ceres on closed-loop simulations of the exercises, and write the "
+      "tuned coordinator, its FLL/.fis engine and a before/after report.",
+      kOptions, kEpilog));
+  return table;
+}
+
+ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = TuneOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  if (!args.positionals().empty() && args.positionals().front() == "export") {
+    detail::Verbose verbose(table, args, err);
+    return verbose.Step("export", [&] { return RunExport(args, out); });
+  }
+  detail::RejectPositionals(args);
+  tune::TuneRequest request;
+  request.exercises = args.GetAll("exercise");
+  if (request.exercises.empty()) throw cli::UsageError("give at least one --exercise");
+  if (!args.Has("out")) throw cli::UsageError("--out DIR is required");
+  request.plant = args.GetOr("plant", "sim");
+  request.free = tune::ParseFreeMask(args.GetAll("free"), args.GetAll("fix"));
+  request.validate = args.Get("validate");
+  request.rig_file = args.GetOr("rig", "");
+  request.control_file = args.GetOr("control", "");
+  request.config_file = args.Get("config");
+  request.overrides = args.GetAll("set");
+  request.out = *args.Get("out");
+  request.force = args.Has("force");
+
+  const bool quiet = args.quiet();
+  detail::Verbose verbose(table, args, err);
+  tune::TuneHooks hooks;
+  hooks.note = [&](const std::string& text) {
+    if (!quiet) err << kTuneTool << ": " << text << "\n";
+  };
+  hooks.iteration = [&](const tune::IterationReport& it) {
+    if (quiet) return;
+    err << kTuneTool << ": iteration " << it.iteration << "  J = " << it.cost * 1e6
+        << " mm²·s  |g|max = " << it.gradient_norm
+        << (it.step_accepted || it.iteration == 0 ? "" : "  (step rejected)") << "\n";
+  };
+  const std::string report = verbose.Step("tune", [&] { return tune::RunTuning(request, hooks); });
+  if (!quiet) out << report;
+  return ExitCode::kOk;
+}
+
+}  // namespace fhc::commands

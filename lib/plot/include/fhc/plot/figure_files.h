@@ -1,0 +1,48 @@
+// Figure sets onto disk, and the inputs of fhc-plot's figure sets that lib/plot reads
+// itself (sessions, the coordinator of a config). fhc-plot's command line is in
+// lib/commands (plot.cpp); it passes simulated traces (fit figures) in as sessions.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fhc/core/status.h"
+#include "fhc/plot/figure.h"
+#include "fhc/plot/figure_sets.h"
+#include "fhc/session/session.h"
+
+namespace fhc::plot {
+
+inline constexpr const char* kPlotTool = "fhc-plot";
+
+struct OutputOptions {
+  RenderOptions render;
+  bool png = true;
+  bool svg = true;
+  /// Figures rendered concurrently (each figure is independent; 2 = the lab PC's cores).
+  int threads = 2;
+};
+
+/// Renders every figure of `set` into `dir` (created with its parents) as stem.png/.svg.
+/// Returns the files written, in the set's order; renderer warnings (e.g. the Hershey
+/// fallback) are appended to *warnings once each. Errors: kUsage (no format selected),
+/// kCantCreate (directory or file), kIoError.
+std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
+                                                  const std::filesystem::path& dir,
+                                                  const OutputOptions& options,
+                                                  std::vector<std::string>* warnings);
+
+/// session::ReadSession(dir), its error messages prefixed with "role: " (e.g. "--with: ")
+/// when `role` is not empty.
+session::Session LoadSession(const std::string& dir, const std::string& role);
+
+/// Figs. 5–6 of the coordinator configured in `config` (a control YAML or a session
+/// directory); nullopt: the shipped configs/control.yaml when it exists, otherwise the
+/// coordinator's defaults. What was not found, or a non-fuzzy coordinator, is in the set's
+/// warnings. Errors: kNoInput (missing file), kConfig (malformed YAML), session errors.
+FigureSet ConfiguredMembershipFigures(const std::optional<std::filesystem::path>& config);
+
+}  // namespace fhc::plot

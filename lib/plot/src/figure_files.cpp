@@ -1,0 +1,119 @@
+#include "fhc/plot/figure_files.h"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <set>
+#include <thread>
+
+#include "fhc/core/paths.h"
+#include "fhc/plot/render.h"
+
+namespace fhc::plot {
+
+std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
+                                                  const std::filesystem::path& dir,
+                                                  const OutputOptions& options,
+                                                  std::vector<std::string>* warnings) {
+  if (!options.png && !options.svg) throw Error(ExitCode::kUsage, "no output format selected");
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw Error(ExitCode::kCantCreate,
+                dir.string() + ": cannot create the output directory" +
+                    (ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
+  }
+  const std::size_t n = set.figures.size();
+  std::vector<std::vector<std::string>> figure_warnings(n);
+  std::vector<std::exception_ptr> errors(n);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) {
+      try {
+        figure_warnings[i] = WriteFigure(set.figures[i].figure, options.render,
+                                         dir / set.figures[i].stem, options.png, options.svg);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const int threads = std::clamp(options.threads, 1, static_cast<int>(std::max<std::size_t>(n, 1)));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  std::vector<std::filesystem::path> files;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (options.png) files.push_back(dir / (set.figures[i].stem + ".png"));
+    if (options.svg) files.push_back(dir / (set.figures[i].stem + ".svg"));
+    for (const std::string& w : figure_warnings[i]) {
+      if (warnings != nullptr && seen.insert(w).second) warnings->push_back(w);
+    }
+  }
+  return files;
+}
+
+session::Session LoadSession(const std::string& dir, const std::string& role) {
+  try {
+    return session::ReadSession(dir);
+  } catch (const Error& e) {
+    throw Error(e.code(), (role.empty() ? "" : role + ": ") + e.what());
+  }
+}
+
+FigureSet ConfiguredMembershipFigures(const std::optional<std::filesystem::path>& config_file) {
+  std::vector<std::string> notes;
+  YAML::Node config;
+  std::string source;
+  std::filesystem::path file;
+  if (config_file) {
+    file = *config_file;
+  } else {
+    try {
+      file = ResolveShipped("control", "configs", ".yaml");
+    } catch (const Error&) {
+      notes.push_back("no shipped configs/control.yaml found: showing the coordinator defaults");
+    }
+  }
+  if (!file.empty()) {
+    if (std::filesystem::is_directory(file)) {
+      const session::Session s = LoadSession(file.string(), "");
+      config.reset(s.metadata.config);
+      source = "session " + file.filename().string();
+    } else {
+      if (!std::filesystem::exists(file))
+        throw Error(ExitCode::kNoInput, file.string() + ": no such config file or session");
+      try {
+        config.reset(YAML::LoadFile(file.string()));
+      } catch (const YAML::Exception& e) {
+        throw Error(ExitCode::kConfig,
+                    file.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+      }
+      source = file.filename().string();
+    }
+  }
+  bool found = false;
+  const coord::CoordinatorParams<double> params =
+      ConfigCoordinatorParams(config, source.empty() ? "defaults" : source, &found);
+  if (!file.empty() && !found) {
+    notes.push_back(file.string() +
+                    ": no coordinator section (a mapping with `epsilon` under a key "
+                    "containing \"coord\"): showing the coordinator defaults");
+  }
+  if (!found) source = "coordinator defaults";
+  const std::string type = ConfigCoordinatorType(config);
+  if (!type.empty() && type != "fuzzy") {
+    notes.push_back(source + " configures the '" + type +
+                    "' coordinator; these are the sets the fuzzy coordinator would use with "
+                    "its parameters");
+  }
+  FigureSet set = MembershipFigures(params, source);
+  set.warnings.insert(set.warnings.begin(), notes.begin(), notes.end());
+  return set;
+}
+
+}  // namespace fhc::plot

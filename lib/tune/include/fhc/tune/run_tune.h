@@ -1,0 +1,50 @@
+// What fhc-tune runs (lib/commands/src/tune.cpp parses its command line): `fhc-tune`
+// tunes (RunTuning), `fhc-tune export CONFIG --format fll|fis` exports the coordinator of a
+// control/coordinator file (ExportCoordinatorFile).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fhc/core/status.h"
+#include "fhc/tune/shape.h"
+#include "fhc/tune/tuner.h"
+
+namespace fhc::tune {
+
+struct TuneRequest {
+  std::vector<std::string> exercises;      ///< NAME|FILE, at least one
+  std::optional<std::string> validate;     ///< held-out exercise
+  std::string plant = "sim";               ///< sim | plant.yaml
+  std::filesystem::path rig_file;          ///< empty: the shipped rig config
+  std::filesystem::path control_file;      ///< empty: the shipped control config
+  std::optional<std::string> config_file;  ///< tune config; nullopt: configs/tune.yaml
+  /// --set: weights.*, bounds.*, window.*, solver.* go to the tune config, the rest to
+  /// the rig/control config.
+  std::vector<std::string> overrides;
+  FreeMask free = kAllFree;
+  std::filesystem::path out;
+  bool force = false;
+};
+
+struct TuneHooks {
+  std::function<void(const std::string&)> note;         ///< e.g. the warm-up repetitions
+  std::function<void(const IterationReport&)> iteration;  ///< each Ceres iteration
+};
+
+/// Resolve the configs and the plant, tune, validate, and write coordinator.yaml,
+/// tuned.fll, tuned.fis and report.md into request.out. Returns the report. Throws
+/// fhc::Error: kConfig (bad config, infeasible bounds), kNoInput, kDataError,
+/// kCantCreate (output).
+std::string RunTuning(const TuneRequest& request, const TuneHooks& hooks = {});
+
+/// The coordinator of a control or coordinator.yaml file as an FLL/.fis engine.
+std::string ExportCoordinatorFile(const std::string& config, const std::string& format);
+
+/// Write `text` to `path`; kCantCreate when that fails.
+void WriteText(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace fhc::tune

@@ -1,0 +1,11 @@
+# lib/commands: the five command lines in-process (tables, help, -v, typos, docs), and the
+# installed man pages and bash completions.
+fhc_add_test(fhc_commands_tests
+  SOURCES conventions_test.cpp tune_test.cpp
+  DEPS fhc::commands fhc::cli fhc::tune fhc::coord fhc::rig fhc::ident Ceres::ceres)
+
+# `cmake --install` into a scratch prefix, then man(1) and bash's completion on the result.
+add_test(NAME Commands.InstalledManPagesAndCompletions
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_docs_test.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/install_docs)
+set_tests_properties(Commands.InstalledManPagesAndCompletions PROPERTIES TIMEOUT 300)

@@ -1,0 +1,237 @@
+// The command-line conventions every tool shares (DESIGN §10, README "Command-line
+// conventions"): one short-flag table, --help that says the same, typo suggestions, -v,
+// and the man pages and completions generated from the same tables.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "fhc/cli/run.h"
+#include "fhc/cli/short_flags.h"
+#include "fhc/commands/commands.h"
+#include "fhc/commands/docs.h"
+
+namespace fhc::commands {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+struct Run {
+  int code = 0;
+  std::string out, err;
+};
+
+// One tool in-process as its main runs it (through cli::RunTool), stdout and stderr caught.
+Run RunTool(CommandFunction command, std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::ostringstream out, err;
+  Run r;
+  testing::internal::CaptureStderr();
+  r.code = cli::RunTool(args[0].substr(0, args[0].find(' ')), [&] {
+    return command(static_cast<int>(args.size()), argv.data(), out, err);
+  });
+  r.err = testing::internal::GetCapturedStderr() + err.str();
+  r.out = out.str();
+  return r;
+}
+
+fs::path Scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("fhc_commands_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir.parent_path());
+  return dir;
+}
+
+// Every option table of every tool: the tool's and each subcommand's.
+std::vector<const cli::OptionTable*> AllTables() {
+  std::vector<const cli::OptionTable*> tables;
+  for (const ToolInfo& tool : Tools()) {
+    tables.push_back(tool.table);
+    for (const Subcommand& sub : tool.subcommands) {
+      if (sub.table != nullptr) tables.push_back(sub.table);
+    }
+  }
+  return tables;
+}
+
+TEST(ShortFlags, EveryToolsTableAgreesWithTheOneTable) {
+  ASSERT_EQ(Tools().size(), 5u);
+  for (const cli::OptionTable* table : AllTables()) {
+    EXPECT_THAT(cli::ShortFlagViolations(table->specs()), testing::IsEmpty()) << table->tool();
+  }
+  // The table itself: one entry per letter and per long name.
+  std::map<char, int> letters;
+  std::map<std::string_view, int> names;
+  for (const cli::ShortFlag& f : cli::kShortFlags) {
+    EXPECT_EQ(++letters[f.letter], 1) << f.letter;
+    EXPECT_EQ(++names[f.long_name], 1) << f.long_name;
+  }
+}
+
+TEST(ShortFlags, ALetterAgainstTheTableIsCaught) {
+  const cli::OptionSpec specs[] = {
+      {"epsilon", 'e', cli::Arg::kRequired, "MM", "tolerance"},
+      {"size", 'z', cli::Arg::kRequired, "WxH", "size"},
+      {"out", 'o', cli::Arg::kRequired, "DIR", "output"},
+  };
+  const std::vector<std::string> v = cli::ShortFlagViolations(specs);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0], "-e is --epsilon, but the short-flag table says -e is --exercise");
+  EXPECT_THAT(v[1], HasSubstr("-z (--size) is not in the short-flag table"));
+}
+
+// What --help prints, read back: every "-X, --name" pair of every tool and subcommand is
+// the table's, and every option of the table is listed.
+TEST(ShortFlags, EachToolsHelpShowsTheTablesLetters) {
+  const std::regex pair(R"(^  -(.), --([a-z-]+))");
+  for (const ToolInfo& tool : Tools()) {
+    std::vector<std::vector<std::string>> invocations = {{std::string(tool.name), "--help"}};
+    for (const Subcommand& sub : tool.subcommands) {
+      if (sub.table != nullptr) invocations.push_back({std::string(tool.name), std::string(sub.name), "--help"});
+    }
+    for (const std::vector<std::string>& args : invocations) {
+      const Run r = RunTool(tool.run, args);
+      ASSERT_EQ(r.code, 0) << args[1] << r.err;
+      std::istringstream lines(r.out);
+      std::string line;
+      int pairs = 0;
+      while (std::getline(lines, line)) {
+        std::smatch m;
+        if (!std::regex_search(line, m, pair)) continue;
+        ++pairs;
+        const cli::ShortFlag* f = cli::FindShortFlag(m[1].str()[0]);
+        ASSERT_NE(f, nullptr) << tool.name << ": " << line;
+        EXPECT_EQ(f->long_name, m[2].str()) << tool.name << ": " << line;
+      }
+      EXPECT_GE(pairs, 3) << "-h, -q, -v at least: " << r.out;
+    }
+  }
+}
+
+// README.md "Command-line conventions" shows exactly this table.
+TEST(ShortFlags, TheReadmeShowsTheTable) {
+  std::ifstream in(fs::path(FHC_SOURCE_DIR) / "README.md");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string readme = text.str();
+  const std::size_t at = readme.find("## Command-line conventions");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = readme.substr(at, readme.find("\n## ", at + 1) - at);
+  const std::regex row(R"(\| `-(.)` \| `--([a-z-]+)` \|)");
+  std::map<char, std::string> shown;
+  for (std::sregex_iterator it(section.begin(), section.end(), row), end; it != end; ++it) {
+    shown[(*it)[1].str()[0]] = (*it)[2].str();
+  }
+  std::map<char, std::string> expected;
+  for (const cli::ShortFlag& f : cli::kShortFlags) expected[f.letter] = std::string(f.long_name);
+  EXPECT_EQ(shown, expected);
+}
+
+TEST(Typos, AnUnknownLongOptionNamesTheNearest) {
+  const Run r = RunTool(RunReplay, {"fhc-replay", "--epsiln", "3"});
+  EXPECT_EQ(r.code, 64);
+  EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: unknown option '--epsiln' (did you mean "
+                               "'--epsilon'?)\nTry 'fhc-replay --help' for more information.\n"));
+  const Run plot = RunTool(RunPlot, {"fhc-plot", "session", "s", "--ot", "x"});
+  EXPECT_THAT(plot.err, HasSubstr("unknown option '--ot' (did you mean '--out'?)"));
+  const Run far = RunTool(RunTune, {"fhc-tune", "--temperature", "3"});
+  EXPECT_THAT(far.err, HasSubstr("unknown option '--temperature'\n"));
+}
+
+TEST(Typos, DomainUsageErrorsGetTheHelpHintToo) {
+  // replay::ParseEpsilonList throws fhc::Error(kUsage), not a cli type.
+  const Run r = RunTool(RunReplay, {"fhc-replay", "s", "--epsilon", "0", "--out", "x"});
+  EXPECT_EQ(r.code, 64);
+  EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: --epsilon: ε = 0 mm is outside (0, 100] mm\n"
+                               "Try 'fhc-replay --help'"));
+}
+
+// -v: the resolved inputs (options given and defaults) and step timings on stderr, and
+// nothing of it without -v.
+TEST(Verbose, ShowsResolvedInputsAndStepTimesOnStderr) {
+  const fs::path csv = Scratch("excitation.csv");
+  const Run fit = RunTool(RunFit, {"fhc-fit", "excitation", "--out", csv.string(), "-v"});
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  EXPECT_THAT(fit.err, HasSubstr("fhc-fit: --out = " + csv.string() + "\n"));
+  EXPECT_THAT(fit.err, HasSubstr("fhc-fit: --duration = 20 (default)\n"));
+  EXPECT_THAT(fit.err, testing::ContainsRegex("fhc-fit: step excitation: [0-9.]+ s\n"));
+  EXPECT_THAT(fit.err, testing::ContainsRegex("fhc-fit: total: [0-9.]+ s\n"));
+
+  const Run tune = RunTool(RunTune, {"fhc-tune", "export", "control", "-v"});
+  ASSERT_EQ(tune.code, 0) << tune.err;
+  EXPECT_THAT(tune.err, HasSubstr("fhc-tune: argument: control\n"));
+  EXPECT_THAT(tune.err, HasSubstr("fhc-tune: --format = fll (default)\n"));
+  EXPECT_THAT(tune.err, testing::ContainsRegex("fhc-tune: step export: [0-9.]+ s"));
+  EXPECT_THAT(tune.out, HasSubstr("Engine"));
+
+  const Run plot = RunTool(RunPlot, {"fhc-plot", "mf", "--out", Scratch("mf").string(), "--format",
+                                     "svg", "--size", "400x300", "-v"});
+  ASSERT_EQ(plot.code, 0) << plot.err;
+  EXPECT_THAT(plot.err, HasSubstr("fhc-plot: command: fhc-plot mf\n"));
+  EXPECT_THAT(plot.err, HasSubstr("fhc-plot: --format = svg\n"));
+  EXPECT_THAT(plot.err, testing::ContainsRegex("fhc-plot: step render: [0-9.]+ s"));
+
+  const Run quiet = RunTool(RunTune, {"fhc-tune", "export", "control"});
+  EXPECT_EQ(quiet.err, "");
+}
+
+TEST(Verbose, CaptureAndReplayShowTheirInputsAndSteps) {
+  const fs::path session = Scratch("session");
+  const Run capture =
+      RunTool(RunCapture, {"fhc-capture", "-e", "elbow_flexion", "-d", "0.5", "--pace", "free",
+                           "-o", session.string(), "-q", "-v"});
+  ASSERT_EQ(capture.code, 0) << capture.err;
+  EXPECT_THAT(capture.err, HasSubstr("fhc-capture: --exercise = elbow_flexion\n"));
+  EXPECT_THAT(capture.err, HasSubstr("fhc-capture: --rig = configs/rig/sim.yaml (default)\n"));
+  EXPECT_THAT(capture.err, testing::ContainsRegex("fhc-capture: step capture: [0-9.]+ s"));
+  EXPECT_THAT(capture.err, HasSubstr("fhc-capture: session: " + session.string()));
+  EXPECT_EQ(capture.out, "") << "-q";
+
+  const Run replay = RunTool(RunReplay, {"fhc-replay", session.string(), "-E", "1,2", "-o",
+                                         Scratch("replay").string(), "-q", "-v"});
+  ASSERT_EQ(replay.code, 0) << replay.err;
+  EXPECT_THAT(replay.err, HasSubstr("fhc-replay: argument: " + session.string() + "\n"));
+  EXPECT_THAT(replay.err, HasSubstr("fhc-replay: --epsilon = 1,2\n"));
+  EXPECT_THAT(replay.err, HasSubstr("fhc-replay: --mode = signal (default)\n"));
+  EXPECT_THAT(replay.err, HasSubstr("fhc-replay: runs: 2\n"));
+  EXPECT_THAT(replay.err, testing::ContainsRegex("fhc-replay: step sweep: [0-9.]+ s"));
+}
+
+TEST(Docs, ManPagesHaveTheSectionsAndEveryOption) {
+  for (const ToolInfo& tool : Tools()) {
+    const std::string man = ManPage(tool);
+    for (const char* section : {".SH NAME", ".SH SYNOPSIS", ".SH DESCRIPTION", ".SH OPTIONS",
+                                ".SH EXIT STATUS", ".SH SEE ALSO"}) {
+      EXPECT_THAT(man, HasSubstr(section)) << tool.name;
+    }
+    for (const cli::OptionSpec& s : tool.table->specs()) {
+      std::string name = "\\-\\-";
+      for (char c : s.long_name) name += c == '-' ? std::string("\\-") : std::string(1, c);
+      EXPECT_THAT(man, HasSubstr(name)) << tool.name;
+    }
+  }
+  EXPECT_THAT(ManPage(Info(Tool::kReplay)), HasSubstr("\\fB\\-E\\fR, \\fB\\-\\-epsilon\\fR \\fILIST\\fR"));
+  EXPECT_THAT(ManPage(Info(Tool::kPlot)), HasSubstr(".SS \"Options of fhc\\-plot paper\""));
+}
+
+TEST(Docs, CompletionsOfferEveryOptionAndTheSubcommands) {
+  const std::string replay = BashCompletion(Info(Tool::kReplay));
+  EXPECT_THAT(replay, HasSubstr("--epsilon -E"));
+  EXPECT_THAT(replay, HasSubstr("complete -o filenames -o bashdefault -F _fhc_replay fhc-replay"));
+  EXPECT_THAT(BashCompletion(Info(Tool::kPlot)), HasSubstr("subs=\"paper session mf sweep fit\""));
+  EXPECT_THAT(BashCompletion(Info(Tool::kTune)), HasSubstr("subs=\"export\""));
+  EXPECT_THAT(BashCompletion(Info(Tool::kCapture)), Not(HasSubstr("subs=")));
+}
+
+}  // namespace
+}  // namespace fhc::commands
