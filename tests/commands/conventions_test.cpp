@@ -23,18 +23,18 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct Run {
+struct Outcome {
   int code = 0;
   std::string out, err;
 };
 
 // One tool in-process as its main runs it (through cli::RunTool), stdout and stderr caught.
-Run RunTool(CommandFunction command, std::vector<std::string> args) {
+Outcome RunTool(CommandFunction command, std::vector<std::string> args) {
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::ostringstream out, err;
-  Run r;
+  Outcome r;
   testing::internal::CaptureStderr();
   r.code = cli::RunTool(args[0].substr(0, args[0].find(' ')), [&] {
     return command(static_cast<int>(args.size()), argv.data(), out, err);
@@ -100,7 +100,7 @@ TEST(ShortFlags, EachToolsHelpShowsTheTablesLetters) {
       if (sub.table != nullptr) invocations.push_back({std::string(tool.name), std::string(sub.name), "--help"});
     }
     for (const std::vector<std::string>& args : invocations) {
-      const Run r = RunTool(tool.run, args);
+      const Outcome r = RunTool(tool.run, args);
       ASSERT_EQ(r.code, 0) << args[1] << r.err;
       std::istringstream lines(r.out);
       std::string line;
@@ -138,19 +138,19 @@ TEST(ShortFlags, TheReadmeShowsTheTable) {
 }
 
 TEST(Typos, AnUnknownLongOptionNamesTheNearest) {
-  const Run r = RunTool(RunReplay, {"fhc-replay", "--epsiln", "3"});
+  const Outcome r = RunTool(RunReplay, {"fhc-replay", "--epsiln", "3"});
   EXPECT_EQ(r.code, 64);
   EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: unknown option '--epsiln' (did you mean "
                                "'--epsilon'?)\nTry 'fhc-replay --help' for more information.\n"));
-  const Run plot = RunTool(RunPlot, {"fhc-plot", "session", "s", "--ot", "x"});
+  const Outcome plot = RunTool(RunPlot, {"fhc-plot", "session", "s", "--ot", "x"});
   EXPECT_THAT(plot.err, HasSubstr("unknown option '--ot' (did you mean '--out'?)"));
-  const Run far = RunTool(RunTune, {"fhc-tune", "--temperature", "3"});
+  const Outcome far = RunTool(RunTune, {"fhc-tune", "--temperature", "3"});
   EXPECT_THAT(far.err, HasSubstr("unknown option '--temperature'\n"));
 }
 
 TEST(Typos, DomainUsageErrorsGetTheHelpHintToo) {
   // replay::ParseEpsilonList throws fhc::Error(kUsage), not a cli type.
-  const Run r = RunTool(RunReplay, {"fhc-replay", "s", "--epsilon", "0", "--out", "x"});
+  const Outcome r = RunTool(RunReplay, {"fhc-replay", "s", "--epsilon", "0", "--out", "x"});
   EXPECT_EQ(r.code, 64);
   EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: --epsilon: ε = 0 mm is outside (0, 100] mm\n"
                                "Try 'fhc-replay --help'"));
@@ -160,34 +160,34 @@ TEST(Typos, DomainUsageErrorsGetTheHelpHintToo) {
 // nothing of it without -v.
 TEST(Verbose, ShowsResolvedInputsAndStepTimesOnStderr) {
   const fs::path csv = Scratch("excitation.csv");
-  const Run fit = RunTool(RunFit, {"fhc-fit", "excitation", "--out", csv.string(), "-v"});
+  const Outcome fit = RunTool(RunFit, {"fhc-fit", "excitation", "--out", csv.string(), "-v"});
   ASSERT_EQ(fit.code, 0) << fit.err;
   EXPECT_THAT(fit.err, HasSubstr("fhc-fit: --out = " + csv.string() + "\n"));
   EXPECT_THAT(fit.err, HasSubstr("fhc-fit: --duration = 20 (default)\n"));
   EXPECT_THAT(fit.err, testing::ContainsRegex("fhc-fit: step excitation: [0-9.]+ s\n"));
   EXPECT_THAT(fit.err, testing::ContainsRegex("fhc-fit: total: [0-9.]+ s\n"));
 
-  const Run tune = RunTool(RunTune, {"fhc-tune", "export", "control", "-v"});
+  const Outcome tune = RunTool(RunTune, {"fhc-tune", "export", "control", "-v"});
   ASSERT_EQ(tune.code, 0) << tune.err;
   EXPECT_THAT(tune.err, HasSubstr("fhc-tune: argument: control\n"));
   EXPECT_THAT(tune.err, HasSubstr("fhc-tune: --format = fll (default)\n"));
   EXPECT_THAT(tune.err, testing::ContainsRegex("fhc-tune: step export: [0-9.]+ s"));
   EXPECT_THAT(tune.out, HasSubstr("Engine"));
 
-  const Run plot = RunTool(RunPlot, {"fhc-plot", "mf", "--out", Scratch("mf").string(), "--format",
+  const Outcome plot = RunTool(RunPlot, {"fhc-plot", "mf", "--out", Scratch("mf").string(), "--format",
                                      "svg", "--size", "400x300", "-v"});
   ASSERT_EQ(plot.code, 0) << plot.err;
   EXPECT_THAT(plot.err, HasSubstr("fhc-plot: command: fhc-plot mf\n"));
   EXPECT_THAT(plot.err, HasSubstr("fhc-plot: --format = svg\n"));
   EXPECT_THAT(plot.err, testing::ContainsRegex("fhc-plot: step render: [0-9.]+ s"));
 
-  const Run quiet = RunTool(RunTune, {"fhc-tune", "export", "control"});
+  const Outcome quiet = RunTool(RunTune, {"fhc-tune", "export", "control"});
   EXPECT_EQ(quiet.err, "");
 }
 
 TEST(Verbose, CaptureAndReplayShowTheirInputsAndSteps) {
   const fs::path session = Scratch("session");
-  const Run capture =
+  const Outcome capture =
       RunTool(RunCapture, {"fhc-capture", "-e", "elbow_flexion", "-d", "0.5", "--pace", "free",
                            "-o", session.string(), "-q", "-v"});
   ASSERT_EQ(capture.code, 0) << capture.err;
@@ -197,7 +197,7 @@ TEST(Verbose, CaptureAndReplayShowTheirInputsAndSteps) {
   EXPECT_THAT(capture.err, HasSubstr("fhc-capture: session: " + session.string()));
   EXPECT_EQ(capture.out, "") << "-q";
 
-  const Run replay = RunTool(RunReplay, {"fhc-replay", session.string(), "-E", "1,2", "-o",
+  const Outcome replay = RunTool(RunReplay, {"fhc-replay", session.string(), "-E", "1,2", "-o",
                                          Scratch("replay").string(), "-q", "-v"});
   ASSERT_EQ(replay.code, 0) << replay.err;
   EXPECT_THAT(replay.err, HasSubstr("fhc-replay: argument: " + session.string() + "\n"));
