@@ -1,7 +1,7 @@
 // fhc-plot paper end to end (issue 8's bar: all paper figures from two 20 s sessions in
 // ≤ 1.5 s wall): read both sessions, check them, build Figs. 8–15, the four overlays, e_A of
 // both runs and R, and write every figure as PNG and SVG at 1600×1000 — the whole
-// RunPlot("paper"), timed in wall-clock time.
+// commands::RunPlot("paper"), timed in wall-clock time.
 //
 // The sessions are real closed-loop runs on the simulated rig (the default exercise with its
 // load change at 10 s, without and with the fuzzy coordinator), written with SessionWriter.
@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "fhc/model/rig.h"
-#include "fhc/plot/plot_command.h"
+#include "fhc/commands/commands.h"
 #include "fhc/rig/sim_run.h"
 #include "fhc/session/writer.h"
 
@@ -89,7 +89,7 @@ void BM_PaperFiguresEndToEnd(benchmark::State& state) {
   for (std::string& a : args) argv.push_back(a.data());
   for (auto _ : state) {
     std::ostringstream o, e;
-    fhc::plot::RunPlot(static_cast<int>(argv.size()), argv.data(), o, e);
+    fhc::commands::RunPlot(static_cast<int>(argv.size()), argv.data(), o, e);
     benchmark::DoNotOptimize(o);
   }
 }

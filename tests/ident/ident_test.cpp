@@ -331,6 +331,8 @@ ExitCode RunFit(std::vector<std::string> args) {
   return commands::RunFit(static_cast<int>(args.size()), argv.data(), std::cout, std::cerr);
 }
 
+std::string FitHelpText() { return commands::Info(commands::Tool::kFit).table->HelpText(); }
+
 ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
   try {
     f();
