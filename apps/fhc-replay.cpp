@@ -1,4 +1,6 @@
 // fhc-replay: everything lives in lib/commands (commands.h); this main only dispatches.
 #include "fhc/commands/commands.h"
 
-int main(int argc, char** argv) { return fhc::commands::Main(fhc::commands::Tool::kReplay, argc, argv); }
+int main(int argc, char** argv) {
+  return fhc::commands::Main(fhc::commands::Tool::kReplay, argc, argv);
+}

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "fhc/model/rig.h"
 #include "fhc/commands/commands.h"
+#include "fhc/model/rig.h"
 #include "fhc/rig/sim_run.h"
 #include "fhc/session/writer.h"
 

@@ -6,6 +6,7 @@ FHC_DEBIAN_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfuzzylite-dev fuzzylite libcomedi-dev
   fonts-dejavu-core libexpat1-dev
+  man-db groff-base
 )
 
 fhc_install_deps() {

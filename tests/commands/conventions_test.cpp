@@ -45,8 +45,8 @@ Outcome RunTool(CommandFunction command, std::vector<std::string> args) {
 }
 
 fs::path Scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("fhc_commands_test_" + std::to_string(::getpid())) / name;
+  const fs::path dir =
+      fs::temp_directory_path() / ("fhc_commands_test_" + std::to_string(::getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir.parent_path());
   return dir;
@@ -97,7 +97,8 @@ TEST(ShortFlags, EachToolsHelpShowsTheTablesLetters) {
   for (const ToolInfo& tool : Tools()) {
     std::vector<std::vector<std::string>> invocations = {{std::string(tool.name), "--help"}};
     for (const Subcommand& sub : tool.subcommands) {
-      if (sub.table != nullptr) invocations.push_back({std::string(tool.name), std::string(sub.name), "--help"});
+      if (sub.table != nullptr)
+        invocations.push_back({std::string(tool.name), std::string(sub.name), "--help"});
     }
     for (const std::vector<std::string>& args : invocations) {
       const Outcome r = RunTool(tool.run, args);
@@ -174,8 +175,8 @@ TEST(Verbose, ShowsResolvedInputsAndStepTimesOnStderr) {
   EXPECT_THAT(tune.err, testing::ContainsRegex("fhc-tune: step export: [0-9.]+ s"));
   EXPECT_THAT(tune.out, HasSubstr("Engine"));
 
-  const Outcome plot = RunTool(RunPlot, {"fhc-plot", "mf", "--out", Scratch("mf").string(), "--format",
-                                     "svg", "--size", "400x300", "-v"});
+  const Outcome plot = RunTool(RunPlot, {"fhc-plot", "mf", "--out", Scratch("mf").string(),
+                                         "--format", "svg", "--size", "400x300", "-v"});
   ASSERT_EQ(plot.code, 0) << plot.err;
   EXPECT_THAT(plot.err, HasSubstr("fhc-plot: command: fhc-plot mf\n"));
   EXPECT_THAT(plot.err, HasSubstr("fhc-plot: --format = svg\n"));
@@ -198,11 +199,12 @@ TEST(Verbose, CaptureAndReplayShowTheirInputsAndSteps) {
   EXPECT_EQ(capture.out, "") << "-q";
 
   const Outcome replay = RunTool(RunReplay, {"fhc-replay", session.string(), "-E", "1,2", "-o",
-                                         Scratch("replay").string(), "-q", "-v"});
+                                             Scratch("replay").string(), "-q", "-v"});
   ASSERT_EQ(replay.code, 0) << replay.err;
   EXPECT_THAT(replay.err, HasSubstr("fhc-replay: argument: " + session.string() + "\n"));
   EXPECT_THAT(replay.err, HasSubstr("fhc-replay: --epsilon = 1,2\n"));
   EXPECT_THAT(replay.err, HasSubstr("fhc-replay: --mode = signal (default)\n"));
+  EXPECT_THAT(replay.err, HasSubstr("fhc-replay: ε [mm]: 1, 2\n"));
   EXPECT_THAT(replay.err, HasSubstr("fhc-replay: runs: 2\n"));
   EXPECT_THAT(replay.err, testing::ContainsRegex("fhc-replay: step sweep: [0-9.]+ s"));
 }
@@ -220,7 +222,8 @@ TEST(Docs, ManPagesHaveTheSectionsAndEveryOption) {
       EXPECT_THAT(man, HasSubstr(name)) << tool.name;
     }
   }
-  EXPECT_THAT(ManPage(Info(Tool::kReplay)), HasSubstr("\\fB\\-E\\fR, \\fB\\-\\-epsilon\\fR \\fILIST\\fR"));
+  EXPECT_THAT(ManPage(Info(Tool::kReplay)),
+              HasSubstr("\\fB\\-E\\fR, \\fB\\-\\-epsilon\\fR \\fILIST\\fR"));
   EXPECT_THAT(ManPage(Info(Tool::kPlot)), HasSubstr(".SS \"Options of fhc\\-plot paper\""));
 }
 

@@ -1,13 +1,12 @@
 // fhc-tune's command line in-process: bad input gives clear messages and exit codes
 // (issue 9 item 4), and a short run writes files the other tools read.
-#include "fhc/commands/commands.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"

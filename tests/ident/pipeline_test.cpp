@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "fhc/control/trajectory.h"
 #include "fhc/commands/commands.h"
+#include "fhc/control/trajectory.h"
 #include "fhc/core/status.h"
 #include "fhc/ident/data.h"
 #include "fhc/ident/filter.h"
@@ -234,7 +234,8 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     std::ostringstream out, err;
-    ASSERT_EQ(commands::RunPlotFit(static_cast<int>(argv.size()), argv.data(), out, err), ExitCode::kOk)
+    ASSERT_EQ(commands::RunPlotFit(static_cast<int>(argv.size()), argv.data(), out, err),
+              ExitCode::kOk)
         << err.str();
     EXPECT_FALSE(fs::is_empty(root / "plots"));
   }

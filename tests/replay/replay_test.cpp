@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "fhc/cli/run.h"
-#include "fhc/model/rig.h"
 #include "fhc/commands/commands.h"
+#include "fhc/model/rig.h"
 #include "fhc/replay/metrics.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/replay/sweep.h"

@@ -16,8 +16,7 @@ std::vector<std::string> ShortFlagViolations(std::span<const OptionSpec> specs) 
     const std::string flag = std::string("-") + s.short_name;
     const ShortFlag* entry = FindShortFlag(s.short_name);
     if (entry == nullptr) {
-      out.push_back(flag + " (--" + std::string(s.long_name) +
-                    ") is not in the short-flag table");
+      out.push_back(flag + " (--" + std::string(s.long_name) + ") is not in the short-flag table");
     } else if (entry->long_name != s.long_name) {
       out.push_back(flag + " is --" + std::string(s.long_name) +
                     ", but the short-flag table says " + flag + " is --" +

@@ -1,12 +1,13 @@
 // fhc-capture: run an exercise on the rig (simulated by default) and record a session.
 // Everything but parsing and printing lives in lib/rig (capture.h).
+#include "fhc/rig/capture.h"
+
 #include <memory>
 #include <ostream>
 
 #include "common.h"
 #include "fhc/cli/progress.h"
 #include "fhc/commands/commands.h"
-#include "fhc/rig/capture.h"
 
 namespace fhc::commands {
 namespace {
@@ -81,7 +82,8 @@ ExitCode RunCapture(int argc, char** argv, std::ostream& out, std::ostream& err)
   hooks.note = [&err](std::string_view note) { err << kTool << ": warning: " << note << '\n'; };
   if (!args.quiet()) {
     hooks.progress = [&bar](long done, long total) {
-      if (!bar) bar = std::make_unique<cli::ProgressBar>("capture", static_cast<std::uint64_t>(total));
+      if (!bar)
+        bar = std::make_unique<cli::ProgressBar>("capture", static_cast<std::uint64_t>(total));
       bar->Update(static_cast<std::uint64_t>(done));
     };
   }

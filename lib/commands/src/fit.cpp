@@ -1,12 +1,13 @@
 // fhc-fit: the option tables of `fhc-fit SESSION` and `fhc-fit excitation`, their parsing
 // and printing; lib/ident (run_fit.h) fits and writes.
+#include "fhc/ident/fit.h"
+
 #include <cstdio>
 #include <optional>
 #include <ostream>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
-#include "fhc/ident/fit.h"
 #include "fhc/ident/run_fit.h"
 
 namespace fhc::commands {

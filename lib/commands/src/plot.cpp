@@ -66,8 +66,7 @@ struct Command {
 
 // Parses argv with `table`; returns false when --help/--version answered the call.
 bool ParseCommand(const cli::OptionTable& table, int argc, char** argv, std::size_t positionals_min,
-                  std::size_t positionals_max, std::ostream& out, std::ostream& err,
-                  Command& cmd) {
+                  std::size_t positionals_max, std::ostream& out, std::ostream& err, Command& cmd) {
   std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
   if (!parsed) return false;
   cmd.args = std::move(*parsed);
@@ -239,7 +238,8 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
   Command cmd;
   if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
   const std::filesystem::path csv = cmd.args.positionals()[0];
-  return Finish(plot::SweepFigures(plot::ReadSweepCsv(csv), csv.filename().string()), cmd, out, err);
+  return Finish(plot::SweepFigures(plot::ReadSweepCsv(csv), csv.filename().string()), cmd, out,
+                err);
 }
 
 namespace {
@@ -300,8 +300,8 @@ ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err)
     const double window = cmd.args.GetDouble("window").value_or(1.0);
     if (!(window > 0.0)) throw UsageError("--window must be > 0 s");
     const session::Session measured = plot::LoadSession(b, "measured");
-    const session::Session simulated = cmd.verbose->Step(
-        "free run", [&] { return SimulateFittedPlant(a, measured, window); });
+    const session::Session simulated =
+        cmd.verbose->Step("free run", [&] { return SimulateFittedPlant(a, measured, window); });
     return Finish(plot::FitFigures(measured, simulated), cmd, out, err);
   }
   const session::Session measured = plot::LoadSession(a, "measured");

@@ -2,6 +2,7 @@
 // replay::RunSweep (lib/replay does the work).
 #include <optional>
 #include <ostream>
+#include <sstream>
 #include <string>
 
 #include "common.h"
@@ -119,9 +120,9 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   request.allow_unfinished = args.Has("allow-unfinished");
   request.force = args.Has("force");
   if (verbose.enabled()) {
-    std::string eps;
-    for (double e : request.epsilons) eps += (eps.empty() ? "" : ", ") + std::to_string(e * 1e3);
-    verbose.Input("ε [mm]", eps);
+    std::ostringstream eps;
+    for (double e : request.epsilons) eps << (eps.tellp() > 0 ? ", " : "") << e * 1e3;
+    verbose.Input("ε [mm]", eps.str());
     verbose.Input("runs", std::to_string(request.sessions.size() *
                                          std::max<std::size_t>(1, request.coordinators.size()) *
                                          request.epsilons.size()));

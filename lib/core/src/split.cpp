@@ -14,8 +14,8 @@ std::vector<std::string> SplitList(std::string_view text, std::string_view optio
     while (!piece.empty() && piece.front() == ' ') piece.remove_prefix(1);
     while (!piece.empty() && piece.back() == ' ') piece.remove_suffix(1);
     if (piece.empty())
-      throw Error(ExitCode::kUsage, "--" + std::string(option) + ": empty item in list '" +
-                                        std::string(text) + "'");
+      throw Error(ExitCode::kUsage,
+                  "--" + std::string(option) + ": empty item in list '" + std::string(text) + "'");
     out.emplace_back(piece);
     if (comma == std::string_view::npos) break;
     pos = comma + 1;

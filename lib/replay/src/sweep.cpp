@@ -38,11 +38,11 @@ double ParseMm(std::string_view text, std::string_view option) {
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec != std::errc() || ptr != last || !std::isfinite(v)) {
     throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
-                          "' is not a number of millimetres");
+                                      "' is not a number of millimetres");
   }
   if (!(v > 0) || v > kMaxEpsilonMm) {
     throw Error(ExitCode::kUsage, "--" + std::string(option) + ": ε = " + std::string(text) +
-                          " mm is outside (0, 100] mm");
+                                      " mm is outside (0, 100] mm");
   }
   return v;
 }
@@ -167,21 +167,21 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
   }
   if (parts.size() != 3) {
     throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
-                          "' is not START:STEP:STOP (mm)");
+                                      "' is not START:STEP:STOP (mm)");
   }
   const double start = ParseMm(parts[0], option);
   const double step = ParseMm(parts[1], option);
   const double stop = ParseMm(parts[2], option);
   if (stop < start) {
     throw Error(ExitCode::kUsage, "--" + std::string(option) + ": stop " + std::string(parts[2]) +
-                          " mm is below start " + std::string(parts[0]) + " mm");
+                                      " mm is below start " + std::string(parts[0]) + " mm");
   }
   // Inclusive of stop when it lies on the grid up to a relative 1e-9 of a step, the
   // rounding error of (stop − start)/step for decimal inputs.
   const double count = std::floor((stop - start) / step + 1e-9) + 1;
   if (count > 10000) {
-    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) + "' gives " +
-                          Shortest(count) + " values (at most 10000)");
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
+                                      "' gives " + Shortest(count) + " values (at most 10000)");
   }
   std::vector<double> out;
   for (long i = 0; i < static_cast<long>(count); ++i) {
@@ -257,7 +257,8 @@ std::string SummaryTable(const ReplayResult& result) {
 
 ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
   if (request.sessions.empty()) throw Error(ExitCode::kUsage, "no session given");
-  if (request.epsilons.empty()) throw Error(ExitCode::kUsage, "no ε given (--epsilon or --epsilon-range)");
+  if (request.epsilons.empty())
+    throw Error(ExitCode::kUsage, "no ε given (--epsilon or --epsilon-range)");
   if (request.out.empty()) throw Error(ExitCode::kUsage, "--out DIR is required");
   for (double e : request.epsilons) {
     if (!(e > 0) || !std::isfinite(e)) {
@@ -279,8 +280,8 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
     s.path = path;
     s.name = SessionName(path);
     if (!names.insert(s.name).second) {
-      throw Error(ExitCode::kUsage, "two sessions are named '" + s.name +
-                            "': their runs would share directories");
+      throw Error(ExitCode::kUsage,
+                  "two sessions are named '" + s.name + "': their runs would share directories");
     }
     s.session = session::ReadSession(path);
     if (s.session.unfinished()) {

@@ -31,7 +31,7 @@ struct TuneRequest {
 };
 
 struct TuneHooks {
-  std::function<void(const std::string&)> note;         ///< e.g. the warm-up repetitions
+  std::function<void(const std::string&)> note;           ///< e.g. the warm-up repetitions
   std::function<void(const IterationReport&)> iteration;  ///< each Ceres iteration
 };
 
