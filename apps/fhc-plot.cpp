@@ -1,11 +1,6 @@
-// fhc-plot: figures from sessions, sweeps and configs (DESIGN §9). Everything lives in
-// lib/plot (plot_command.h); this main only dispatches.
-#include <iostream>
-
-#include "fhc/cli/run.h"
-#include "fhc/plot/plot_command.h"
+// fhc-plot: everything lives in lib/commands (commands.h); this main only dispatches.
+#include "fhc/commands/commands.h"
 
 int main(int argc, char** argv) {
-  return fhc::cli::RunTool(fhc::plot::kPlotTool,
-                           [&] { return fhc::plot::RunPlot(argc, argv, std::cout, std::cerr); });
+  return fhc::commands::Main(fhc::commands::Tool::kPlot, argc, argv);
 }

@@ -13,13 +13,12 @@
 #include <sstream>
 #include <thread>
 
-#include "fhc/cli/options.h"
 #include "fhc/coord/params.h"
 #include "fhc/core/number_format.h"
+#include "fhc/core/split.h"
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
 #include "fhc/core/version.h"
-#include "fhc/replay/command.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
 #include "fhc/session/writer.h"
@@ -39,12 +38,12 @@ double ParseMm(std::string_view text, std::string_view option) {
   const char* last = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec != std::errc() || ptr != last || !std::isfinite(v)) {
-    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) +
-                          "' is not a number of millimetres");
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
+                                      "' is not a number of millimetres");
   }
   if (!(v > 0)) {
-    throw cli::UsageError("--" + std::string(option) + ": ε = " + std::string(text) +
-                          " mm is not positive");
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": ε = " + std::string(text) +
+                                      " mm is not positive");
   }
   return v;
 }
@@ -155,7 +154,7 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
 
 std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option) {
   std::vector<double> out;
-  for (const std::string& piece : cli::SplitList(text, option)) {
+  for (const std::string& piece : SplitList(text, option)) {
     out.push_back(EpsilonFromMm(ParseMm(piece, option), option));
   }
   return out;
@@ -171,22 +170,22 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
     pos = colon + 1;
   }
   if (parts.size() != 3) {
-    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) +
-                          "' is not START:STEP:STOP (mm)");
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
+                                      "' is not START:STEP:STOP (mm)");
   }
   const double start = ParseMm(parts[0], option);
   const double step = ParseMm(parts[1], option);
   const double stop = ParseMm(parts[2], option);
   if (stop < start) {
-    throw cli::UsageError("--" + std::string(option) + ": stop " + std::string(parts[2]) +
-                          " mm is below start " + std::string(parts[0]) + " mm");
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": stop " + std::string(parts[2]) +
+                                      " mm is below start " + std::string(parts[0]) + " mm");
   }
   // Inclusive of stop when it lies on the grid up to a relative 1e-9 of a step, the
   // rounding error of (stop − start)/step for decimal inputs.
   const double count = std::floor((stop - start) / step + 1e-9) + 1;
   if (count > 10000) {
-    throw cli::UsageError("--" + std::string(option) + ": '" + std::string(text) + "' gives " +
-                          Shortest(count) + " values (at most 10000)");
+    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
+                                      "' gives " + Shortest(count) + " values (at most 10000)");
   }
   std::vector<double> out;
   for (long i = 0; i < static_cast<long>(count); ++i) {
@@ -261,12 +260,13 @@ std::string SummaryTable(const ReplayResult& result) {
 }
 
 ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
-  if (request.sessions.empty()) throw cli::UsageError("no session given");
-  if (request.epsilons.empty()) throw cli::UsageError("no ε given (--epsilon or --epsilon-range)");
-  if (request.out.empty()) throw cli::UsageError("--out DIR is required");
+  if (request.sessions.empty()) throw Error(ExitCode::kUsage, "no session given");
+  if (request.epsilons.empty())
+    throw Error(ExitCode::kUsage, "no ε given (--epsilon or --epsilon-range)");
+  if (request.out.empty()) throw Error(ExitCode::kUsage, "--out DIR is required");
   for (double e : request.epsilons) {
     if (!(e > 0) || !std::isfinite(e)) {
-      throw cli::UsageError("ε = " + Shortest(e) + " m: must be positive and finite");
+      throw Error(ExitCode::kUsage, "ε = " + Shortest(e) + " m: must be positive and finite");
     }
   }
   ReplayResult result;
@@ -284,8 +284,8 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
     s.path = path;
     s.name = SessionName(path);
     if (!names.insert(s.name).second) {
-      throw cli::UsageError("two sessions are named '" + s.name +
-                            "': their runs would share directories");
+      throw Error(ExitCode::kUsage,
+                  "two sessions are named '" + s.name + "': their runs would share directories");
     }
     s.session = session::ReadSession(path);
     if (s.session.unfinished()) {

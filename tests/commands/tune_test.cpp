@@ -1,20 +1,19 @@
 // fhc-tune's command line in-process: bad input gives clear messages and exit codes,
 // and a short run writes files the other tools read.
-#include "fhc/tune/command.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
 #include "fhc/experiment/resolve.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/model/rig.h"
 
-namespace fhc::tune {
+namespace fhc::commands {
 namespace {
 
 namespace fs = std::filesystem;
@@ -177,4 +176,4 @@ TEST(TuneCommand, ShortRunWritesFilesTheOtherToolsRead) {
 }
 
 }  // namespace
-}  // namespace fhc::tune
+}  // namespace fhc::commands
