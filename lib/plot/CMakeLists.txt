@@ -6,7 +6,7 @@ fhc_add_library(plot
   # Figure sets (figure_sets.h, figure_files.h) read sessions, and take the membership figures
   # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates. The
   # fit figures get their simulated traces as inputs (lib/commands runs lib/ident for them).
-  DEPS fhc::core fhc::session fhc::coord opencv_core opencv_imgproc opencv_imgcodecs
+  DEPS fhc::core fhc::config fhc::session fhc::coord opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_DEPS Threads::Threads)
 if(TARGET opencv_freetype)
   target_link_libraries(fhc_plot PRIVATE opencv_freetype)

@@ -3,4 +3,4 @@
 fhc_add_library(replay
   SOURCES src/metrics.cpp src/signal_replay.cpp src/closed_replay.cpp src/sweep.cpp
           src/fitted_plant.cpp
-  DEPS fhc::core fhc::coord fhc::session fhc::rig fhc::ident Threads::Threads)
+  DEPS fhc::core fhc::coord fhc::session fhc::experiment fhc::rig fhc::ident Threads::Threads)

@@ -1,5 +1,5 @@
 # lib/tune: Ceres tuning of the fuzzy coordinator's membership functions.
 fhc_add_library(tune
   SOURCES src/shape.cpp src/objective.cpp src/tuner.cpp src/run_tune.cpp
-  DEPS fhc::core fhc::coord fhc::fuzzy fhc::model fhc::rig fhc::ident fhc::session Ceres::ceres
+  DEPS fhc::core fhc::coord fhc::fuzzy fhc::model fhc::experiment fhc::rig fhc::ident fhc::session Ceres::ceres
        Threads::Threads)

@@ -169,7 +169,7 @@ Finding CheckMotorVoltage(const JointValues& u, double max_motor_volts) noexcept
 
 // twist: |e_A| (eqs. 5–6); overrun_burst.
 Finding CheckTwistAndOverruns(const session::TickRecord& r, const SupervisorInput& in,
-                              const SafetyLimits& limits) noexcept {
+                              const experiment::SafetyLimits& limits) noexcept {
   const double twist = std::hypot(r.coord.e_a[0], r.coord.e_a[1]);
   if (!(twist <= limits.twist_limit)) return {TripCause::kTwist, -1, twist, limits.twist_limit};
   if (in.consecutive_overruns >= limits.max_consecutive_overruns) {

@@ -5,9 +5,9 @@
 
 #include "fhc/core/paths.h"
 #include "fhc/ident/plant_file.h"
-#include "fhc/rig/config.h"
+#include "fhc/experiment/resolve.h"
 #include "fhc/rig/sim_run.h"
-#include "fhc/session/config.h"
+#include "fhc/config/binder.h"
 #include "fhc/tune/tuner.h"
 
 namespace fhc::tune {
@@ -35,10 +35,10 @@ void WriteText(const fs::path& path, const std::string& text) {
 }
 
 std::string ExportCoordinatorFile(const std::string& config, const std::string& format) {
-  session::ConfigDocument doc;
+  config::ConfigDocument doc;
   doc.AddFile(ResolveShipped(config, "configs", ".yaml"));
-  rig::ControlSetup setup = rig::DefaultControlSetup(model::DefaultRigParams());
-  session::ReadConfig(doc, setup);
+  experiment::ControlSetup setup = experiment::DefaultControlSetup(model::DefaultRigParams());
+  config::ReadConfig(doc, setup);
   return ExportCoordinator(setup.coordinator_params, format);
 }
 
@@ -50,19 +50,19 @@ std::string RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   // Tune config and capture config, each with its own --set overrides.
   std::vector<std::string> tune_sets, rig_sets;
   for (const std::string& s : request.overrides) (IsTuneKey(s) ? tune_sets : rig_sets).push_back(s);
-  session::ConfigDocument tune_doc;
+  config::ConfigDocument tune_doc;
   tune_doc.AddFile(request.config_file ? ResolveShipped(*request.config_file, "configs", ".yaml")
                                        : DataRoot() / "configs/tune.yaml");
   tune_doc.ApplyOverrides(tune_sets);
   TuneSettings settings;
-  session::ReadConfig(tune_doc, settings);
+  config::ReadConfig(tune_doc, settings);
 
-  rig::ConfigSources sources;
+  experiment::ConfigSources sources;
   sources.rig_file = request.rig_file;
   sources.control_file = request.control_file;
   sources.overrides = rig_sets;
-  const rig::ResolvedConfig resolved = rig::ResolveConfig(sources);
-  const rig::CaptureConfig& config = resolved.config;
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
+  const experiment::CaptureConfig& config = resolved.config;
   const coord::CoordinatorParams<double> start = config.control.coordinator_params;
   ValidateBounds(settings.bounds, start, settings.solver.fd_step);
   model::RigParams plant_rig = config.sim.rig;
@@ -86,11 +86,11 @@ std::string RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   std::vector<TuneCase> cases;
   for (const std::string& name : exercises) {
     if (hooks.note) hooks.note("warm-up repetition of " + name);
-    cases.emplace_back(rig::LoadExercise(name), plant_rig, config.control, settings.window);
+    cases.emplace_back(experiment::LoadExercise(name), plant_rig, config.control, settings.window);
   }
   std::optional<TuneCase> held_out;
   if (const auto& name = request.validate) {
-    held_out.emplace(rig::LoadExercise(*name), plant_rig, config.control, settings.window);
+    held_out.emplace(experiment::LoadExercise(*name), plant_rig, config.control, settings.window);
   }
 
   const TuneResult result = Tune(cases, start, free, settings, [&](const IterationReport& it) {
