@@ -153,8 +153,13 @@ TEST(Typos, DomainUsageErrorsGetTheHelpHintToo) {
   // replay::ParseEpsilonList throws fhc::Error(kUsage), not a cli type.
   const Outcome r = RunTool(RunReplay, {"fhc-replay", "s", "--epsilon", "0", "--out", "x"});
   EXPECT_EQ(r.code, 64);
-  EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: --epsilon: ε = 0 mm is outside (0, 100] mm\n"
+  EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: --epsilon: ε = 0 mm is not positive\n"
                                "Try 'fhc-replay --help'"));
+  // Out of the one ε range (coord::CheckEpsilon), with the same hint.
+  const Outcome big = RunTool(RunReplay, {"fhc-replay", "s", "--epsilon", "200", "--out", "x"});
+  EXPECT_EQ(big.code, 64);
+  EXPECT_THAT(big.err, HasSubstr("fhc-replay: error: --epsilon: the tolerance ε = 200 mm is "
+                                 "outside [0.001, 100] mm\nTry 'fhc-replay --help'"));
 }
 
 // -v: the resolved inputs (options given and defaults) and step timings on stderr, and

@@ -28,7 +28,7 @@ struct SessionConfig {
   bool has_config = false;
   /// capture's "mode" key: "exercise" or "teach" (empty when absent).
   std::string capture_mode;
-  /// The replay provenance ("replay" key) of a session fhc-replay wrote, else undefined.
+  /// The replay provenance ("replay" key) of a session fhc-replay wrote, else a null node.
   YAML::Node replay;
 };
 
