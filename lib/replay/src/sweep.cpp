@@ -42,8 +42,8 @@ double ParseMm(std::string_view text, std::string_view option) {
                                       "' is not a number of millimetres");
   }
   if (!(v > 0)) {
-    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": ε = " + std::string(text) +
-                                      " mm is not positive");
+    throw Error(ExitCode::kUsage,
+                "--" + std::string(option) + ": ε = " + std::string(text) + " mm is not positive");
   }
   return v;
 }
@@ -259,7 +259,15 @@ std::string SummaryTable(const ReplayResult& result) {
   return out.str();
 }
 
-ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
+namespace {
+
+// A notice: collected in the result and passed on as it arises.
+void Note(ReplayResult& result, const ReplayHooks& hooks, const std::string& text) {
+  result.notes.push_back(text);
+  if (hooks.note) hooks.note(text);
+}
+
+void CheckRequest(const ReplayRequest& request) {
   if (request.sessions.empty()) throw Error(ExitCode::kUsage, "no session given");
   if (request.epsilons.empty())
     throw Error(ExitCode::kUsage, "no ε given (--epsilon or --epsilon-range)");
@@ -269,14 +277,11 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
       throw Error(ExitCode::kUsage, "ε = " + Shortest(e) + " m: must be positive and finite");
     }
   }
-  ReplayResult result;
-  result.mode = request.mode;
-  auto note = [&](const std::string& text) {
-    result.notes.push_back(text);
-    if (hooks.note) hooks.note(text);
-  };
+}
 
-  // Load and check everything before any output exists.
+// The sessions read and checked, with the coordinators each is to be replayed under.
+std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResult& result,
+                                        const ReplayHooks& hooks) {
   std::vector<LoadedSession> sessions;
   std::set<std::string> names;
   for (const fs::path& path : request.sessions) {
@@ -295,10 +300,11 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
                         ": unfinished session (status 'recording': the recorder "
                         "never closed it); replay it anyway with --allow-unfinished");
       }
-      note(path.string() + ": unfinished session, replaying its " +
-           std::to_string(s.session.records.size()) + " samples up to the last flush");
+      Note(result, hooks,
+           path.string() + ": unfinished session, replaying its " +
+               std::to_string(s.session.records.size()) + " samples up to the last flush");
     }
-    for (const std::string& w : s.session.warnings) note(path.string() + ": " + w);
+    for (const std::string& w : s.session.warnings) Note(result, hooks, path.string() + ": " + w);
     if (s.session.records.empty()) {
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
     }
@@ -308,10 +314,12 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
                          : request.coordinators;
     sessions.push_back(std::move(s));
   }
-  const SessionTruthPlant truth;
-  const PlantSource* plant =
-      request.mode == ReplayMode::kClosed ? (request.plant ? request.plant : &truth) : nullptr;
+  return sessions;
+}
 
+// Every session × coordinator × ε, in that order, each into its own run directory.
+std::vector<RunPlan> PlanRuns(const ReplayRequest& request,
+                              const std::vector<LoadedSession>& sessions) {
   std::vector<RunPlan> plans;
   for (std::size_t i = 0; i < sessions.size(); ++i) {
     for (coord::CoordinatorType type : sessions[i].coordinators) {
@@ -320,7 +328,12 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
       }
     }
   }
-  result.summary_csv = request.out / "summary.csv";
+  return plans;
+}
+
+// The output directory exists, and nothing of the sweep is overwritten without --force.
+void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
+                   const std::vector<RunPlan>& plans) {
   std::error_code ec;
   fs::create_directories(request.out, ec);
   if (ec || !fs::is_directory(request.out)) {
@@ -329,9 +342,9 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
                                            (ec ? " (" + ec.message() + ")" : ""));
   }
   if (!request.force) {
-    if (fs::exists(result.summary_csv)) {
+    if (fs::exists(summary_csv)) {
       throw Error(ExitCode::kCantCreate,
-                  result.summary_csv.string() + " exists (use --force to replace the sweep)");
+                  summary_csv.string() + " exists (use --force to replace the sweep)");
     }
     for (const RunPlan& p : plans) {
       if (fs::exists(p.dir)) {
@@ -339,7 +352,38 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
       }
     }
   }
+}
 
+// One run of the plan into r; its progress goes to units, each step announced on changed.
+void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
+                const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
+                std::condition_variable& changed) {
+  r.session = s.name;
+  r.epsilon = p.epsilon;
+  r.coordinator = p.coordinator;
+  r.dir = p.dir;
+  const YAML::Node provenance = Provenance(s, p, request.mode, plant);
+  if (request.mode == ReplayMode::kSignal) {
+    r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance), p.epsilon);
+  } else {
+    const ClosedRun run =
+        ReplayClosed(s.session, s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force,
+                     provenance, [&](long done, long total) {
+                       units.store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
+                                                   static_cast<std::uint64_t>(total)
+                                             : 0);
+                       changed.notify_one();
+                     });
+    r.metrics = ComputeMetrics(run.records, p.epsilon);
+    r.note = run.note;
+  }
+}
+
+// Runs the plans in parallel into result.runs (one per plan, same order), reporting progress
+// from the calling thread; the first failed run's error is rethrown once all workers stopped.
+void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
+                 const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
+                 const PlantSource* plant, ReplayResult& result) {
   // The pool: workers take runs by index; each run builds its own coordinator or loop and
   // plant, so no mutable state is shared beyond the counters below.
   const std::size_t n = plans.size();
@@ -358,26 +402,7 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
       const RunPlan& p = plans[k];
       const LoadedSession& s = sessions[p.session];
       try {
-        RunResult& r = result.runs[k];
-        r.session = s.name;
-        r.epsilon = p.epsilon;
-        r.coordinator = p.coordinator;
-        r.dir = p.dir;
-        const YAML::Node provenance = Provenance(s, p, request.mode, plant);
-        if (request.mode == ReplayMode::kSignal) {
-          r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance), p.epsilon);
-        } else {
-          const ClosedRun run = ReplayClosed(
-              s.session, s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force,
-              provenance, [&](long done, long total) {
-                units[k].store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
-                                               static_cast<std::uint64_t>(total)
-                                         : 0);
-                changed.notify_one();
-              });
-          r.metrics = ComputeMetrics(run.records, p.epsilon);
-          r.note = run.note;
-        }
+        ExecuteRun(p, s, request, plant, result.runs[k], units[k], changed);
       } catch (...) {
         errors[k] = std::current_exception();
         failed.store(true);
@@ -408,22 +433,47 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
   for (const std::exception_ptr& e : errors) {
     if (e) std::rethrow_exception(e);
   }
-  for (const RunResult& r : result.runs) {
-    if (!r.note.empty()) note(r.dir.filename().string() + ": " + r.note);
-  }
+}
 
-  const std::string csv = SummaryCsv(result);
-  const fs::path tmp = result.summary_csv.string() + ".tmp";
+// The summary goes to a temporary file renamed into place, so it is whole or absent.
+void WriteSummary(const fs::path& summary_csv, const std::string& csv) {
+  const fs::path tmp = summary_csv.string() + ".tmp";
   {
     std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
     file << csv;
     file.close();
     if (!file) throw Error(ExitCode::kIoError, tmp.string() + ": cannot write the summary");
   }
-  fs::rename(tmp, result.summary_csv, ec);
+  std::error_code ec;
+  fs::rename(tmp, summary_csv, ec);
   if (ec) {
-    throw Error(ExitCode::kIoError, result.summary_csv.string() + ": " + ec.message());
+    throw Error(ExitCode::kIoError, summary_csv.string() + ": " + ec.message());
   }
+}
+
+}  // namespace
+
+ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
+  CheckRequest(request);
+  ReplayResult result;
+  result.mode = request.mode;
+
+  // Load and check everything before any output exists.
+  const std::vector<LoadedSession> sessions = LoadSessions(request, result, hooks);
+  const SessionTruthPlant truth;
+  const PlantSource* plant =
+      request.mode == ReplayMode::kClosed ? (request.plant ? request.plant : &truth) : nullptr;
+
+  const std::vector<RunPlan> plans = PlanRuns(request, sessions);
+  result.summary_csv = request.out / "summary.csv";
+  PrepareOutput(request, result.summary_csv, plans);
+
+  ExecuteRuns(request, hooks, sessions, plans, plant, result);
+  for (const RunResult& r : result.runs) {
+    if (!r.note.empty()) Note(result, hooks, r.dir.filename().string() + ": " + r.note);
+  }
+
+  WriteSummary(result.summary_csv, SummaryCsv(result));
   return result;
 }
 
