@@ -379,14 +379,11 @@ std::vector<double> LoadChangeTimes(const Session& s) {
   return merged;
 }
 
-FigureSet PaperFigures(const Session& without, const Session& with, const PaperOptions& options) {
-  FigureSet set;
-  AddSessionWarnings(without, "--without", set.warnings);
-  AddSessionWarnings(with, "--with", set.warnings);
-  const std::vector<double> load0 = LoadChangeTimes(without);
-  const std::vector<double> load1 = LoadChangeTimes(with);
-  CheckSameExperiment(without, with, load0, load1, options.allow_mismatch, set.warnings);
+namespace {
 
+// The ε of the ±ε band: --epsilon, else the one the --with session ran with.
+std::optional<double> PaperEpsilon(const Session& with, const PaperOptions& options,
+                                   std::vector<std::string>& warnings) {
   std::optional<double> eps = options.epsilon_m;
   const std::optional<double> config_eps = ConfigEpsilon(with.metadata.config);
   if (!eps) eps = config_eps;
@@ -396,87 +393,87 @@ FigureSet PaperFigures(const Session& without, const Session& with, const PaperO
                                           "--epsilon MM for the ±ε band");
   }
   if (options.epsilon_m && config_eps && std::abs(*config_eps - *options.epsilon_m) > 1e-12) {
-    set.warnings.push_back("--epsilon " + Fmt(MToMm(*options.epsilon_m)) + " mm differs from ε = " +
-                           Fmt(MToMm(*config_eps)) + " mm the --with session ran with");
+    warnings.push_back("--epsilon " + Fmt(MToMm(*options.epsilon_m)) + " mm differs from ε = " +
+                       Fmt(MToMm(*config_eps)) + " mm the --with session ran with");
   }
+  return eps;
+}
+
+// Whether --without looks coordinated or --with does not.
+void CheckCoordination(const Session& without, const Session& with,
+                       std::vector<std::string>& warnings) {
   const std::string type0 = ConfigCoordinatorType(without.metadata.config);
   const std::string type1 = ConfigCoordinatorType(with.metadata.config);
   if ((!type0.empty() && type0 != "none") || EverEngaged(without)) {
-    set.warnings.push_back("--without " + Name(without) + " looks coordinated (coordinator '" +
-                           (type0.empty() ? std::string("?") : type0) +
-                           (EverEngaged(without) ? "', engaged at times)" : "')"));
+    warnings.push_back("--without " + Name(without) + " looks coordinated (coordinator '" +
+                       (type0.empty() ? std::string("?") : type0) +
+                       (EverEngaged(without) ? "', engaged at times)" : "')"));
   }
   if (type1 == "none" || !EverEngaged(with)) {
-    set.warnings.push_back("--with " + Name(with) + ": the coordinator " +
-                           (type1 == "none" ? "is 'none'" : "never engaged") +
-                           "; its figures show an uncoordinated run");
+    warnings.push_back("--with " + Name(with) + ": the coordinator " +
+                       (type1 == "none" ? "is 'none'" : "never engaged") +
+                       "; its figures show an uncoordinated run");
   }
-  // The marker goes where the exercise changes the load; with matching sessions load0 ==
-  // load1, and under --allow-mismatch each run keeps its own.
-  const std::vector<double> t0 = Times(without), t1 = Times(with);
-  std::vector<Panel> zoom_panels;
+}
 
-  for (int robot = 0; robot < 2; ++robot) {
-    for (int axis = 0; axis < 2; ++axis) {
-      const int fig = 8 + 4 * robot + 2 * axis;
-      const std::vector<double> e0 = TrackingError(without, robot, axis);
-      const std::vector<double> e1 = TrackingError(with, robot, axis);
-      const std::string what = "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis] +
-                               "-coordinate trajectory error";
-      const std::string quantity =
-          std::string(kAxisName[axis]) + " tracking error " + RobotError(robot);
-      Figure f0 = TrackingErrorFigure(
-          TimeTrace{t0, e0, "without coordination"},
-          "Fig. " + std::to_string(fig) + ". " + what + " without coordination", quantity, load0);
-      Figure f1 = TrackingErrorFigure(
-          TimeTrace{t1, e1, "with coordination"},
-          "Fig. " + std::to_string(fig + 1) + ". " + what + " with coordination", quantity, load1);
-      // One trace per panel needs no legend; the title says which run it is.
-      f0.panels[0].legend = LegendLocation::kNone;
-      f1.panels[0].legend = LegendLocation::kNone;
-      ShareY({&f0.panels[0], &f1.panels[0]});
-      Figure overlay = OverlayFigure(TimeTrace{t0, e0, "without coordination"},
-                                     TimeTrace{t1, e1, "with coordination"},
-                                     what + " without and with coordination (Figs. " +
-                                         std::to_string(fig) + "–" + std::to_string(fig + 1) + ")",
-                                     quantity, load1);
-      overlay.panels[0].y.min = f0.panels[0].y.min;
-      overlay.panels[0].y.max = f0.panels[0].y.max;
-      // Before the load change both runs coincide (the coordinator is disengaged): the run
-      // without coordination is drawn wider underneath, so it shows as a rim around the
-      // coordinated trace instead of disappearing under it.
-      overlay.panels[0].series[0].width_pt = 2.0;
-      overlay.panels[0].series[1].width_pt = 0.9;
-      if (!load1.empty()) {
-        Panel zoom = overlay.panels[0];
-        zoom.title = std::string("Robot ") + std::to_string(robot + 1) + " " + kAxisName[axis];
-        zoom.x.min = load1.front() - kZoomBefore_s;
-        zoom.x.max = load1.front() + kZoomAfter_s;
-        zoom.y.min.reset();  // the window's own range
-        zoom.y.max.reset();
-        zoom_panels.push_back(std::move(zoom));
-      }
-      const std::string stem = "robot" + std::to_string(robot + 1) + "_" + kAxisLower[axis];
-      char num[8];
-      std::snprintf(num, sizeof num, "%02d", fig);
-      set.figures.push_back({"fig" + std::string(num) + "_" + stem + "_without", std::move(f0)});
-      std::snprintf(num, sizeof num, "%02d", fig + 1);
-      set.figures.push_back({"fig" + std::string(num) + "_" + stem + "_with", std::move(f1)});
-      set.figures.push_back({"overlay_" + stem, std::move(overlay)});
-    }
+// Figs. 8–15 for one robot and axis: without, with and their overlay; the overlay's window
+// around the first load change joins zoom_panels.
+void AddTrackingFigures(const Session& without, const Session& with, const std::vector<double>& t0,
+                        const std::vector<double>& t1, const std::vector<double>& load0,
+                        const std::vector<double>& load1, int robot, int axis, FigureSet& set,
+                        std::vector<Panel>& zoom_panels) {
+  const int fig = 8 + 4 * robot + 2 * axis;
+  const std::vector<double> e0 = TrackingError(without, robot, axis);
+  const std::vector<double> e1 = TrackingError(with, robot, axis);
+  const std::string what =
+      "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis] + "-coordinate trajectory error";
+  const std::string quantity =
+      std::string(kAxisName[axis]) + " tracking error " + RobotError(robot);
+  Figure f0 = TrackingErrorFigure(
+      TimeTrace{t0, e0, "without coordination"},
+      "Fig. " + std::to_string(fig) + ". " + what + " without coordination", quantity, load0);
+  Figure f1 = TrackingErrorFigure(
+      TimeTrace{t1, e1, "with coordination"},
+      "Fig. " + std::to_string(fig + 1) + ". " + what + " with coordination", quantity, load1);
+  // One trace per panel needs no legend; the title says which run it is.
+  f0.panels[0].legend = LegendLocation::kNone;
+  f1.panels[0].legend = LegendLocation::kNone;
+  ShareY({&f0.panels[0], &f1.panels[0]});
+  Figure overlay = OverlayFigure(TimeTrace{t0, e0, "without coordination"},
+                                 TimeTrace{t1, e1, "with coordination"},
+                                 what + " without and with coordination (Figs. " +
+                                     std::to_string(fig) + "–" + std::to_string(fig + 1) + ")",
+                                 quantity, load1);
+  overlay.panels[0].y.min = f0.panels[0].y.min;
+  overlay.panels[0].y.max = f0.panels[0].y.max;
+  // Before the load change both runs coincide (the coordinator is disengaged): the run
+  // without coordination is drawn wider underneath, so it shows as a rim around the
+  // coordinated trace instead of disappearing under it.
+  overlay.panels[0].series[0].width_pt = 2.0;
+  overlay.panels[0].series[1].width_pt = 0.9;
+  if (!load1.empty()) {
+    Panel zoom = overlay.panels[0];
+    zoom.title = std::string("Robot ") + std::to_string(robot + 1) + " " + kAxisName[axis];
+    zoom.x.min = load1.front() - kZoomBefore_s;
+    zoom.x.max = load1.front() + kZoomAfter_s;
+    zoom.y.min.reset();  // the window's own range
+    zoom.y.max.reset();
+    zoom_panels.push_back(std::move(zoom));
   }
-  // Sort so fig08..fig15 come first in the listing, overlays after.
-  std::stable_partition(set.figures.begin(), set.figures.end(),
-                        [](const NamedFigure& f) { return f.stem.rfind("fig", 0) == 0; });
+  const std::string stem = "robot" + std::to_string(robot + 1) + "_" + kAxisLower[axis];
+  char num[8];
+  std::snprintf(num, sizeof num, "%02d", fig);
+  set.figures.push_back({"fig" + std::string(num) + "_" + stem + "_without", std::move(f0)});
+  std::snprintf(num, sizeof num, "%02d", fig + 1);
+  set.figures.push_back({"fig" + std::string(num) + "_" + stem + "_with", std::move(f1)});
+  set.figures.push_back({"overlay_" + stem, std::move(overlay)});
+}
 
-  if (!zoom_panels.empty()) {
-    Figure zoom;
-    zoom.title = "Tracking errors around the load change at " + Fmt(load1.front()) +
-                 " s, without and with coordination";
-    zoom.cols = 2;
-    zoom.panels = std::move(zoom_panels);
-    set.figures.push_back({"load_change_zoom", std::move(zoom)});
-  }
+// The connection-vector error of both runs on shared axes, and the --with run's compensation
+// (zoomed onto the first load change too, when there is one).
+void AddCoordinationFigures(const Session& without, const Session& with, std::optional<double> eps,
+                            const std::vector<double>& load0, const std::vector<double>& load1,
+                            FigureSet& set) {
   Figure ea0 = ConnectionError(without, eps, load0,
                                "Connection-vector error e_A without coordination (eq. 6)");
   Figure ea1 =
@@ -499,8 +496,108 @@ FigureSet PaperFigures(const Session& without, const Session& with, const PaperO
     }
     set.figures.push_back({"compensation_with_zoom", std::move(zoom)});
   }
+}
+
+}  // namespace
+
+FigureSet PaperFigures(const Session& without, const Session& with, const PaperOptions& options) {
+  FigureSet set;
+  AddSessionWarnings(without, "--without", set.warnings);
+  AddSessionWarnings(with, "--with", set.warnings);
+  const std::vector<double> load0 = LoadChangeTimes(without);
+  const std::vector<double> load1 = LoadChangeTimes(with);
+  CheckSameExperiment(without, with, load0, load1, options.allow_mismatch, set.warnings);
+
+  const std::optional<double> eps = PaperEpsilon(with, options, set.warnings);
+  CheckCoordination(without, with, set.warnings);
+  // The marker goes where the exercise changes the load; with matching sessions load0 ==
+  // load1, and under --allow-mismatch each run keeps its own.
+  const std::vector<double> t0 = Times(without), t1 = Times(with);
+  std::vector<Panel> zoom_panels;
+
+  for (int robot = 0; robot < 2; ++robot) {
+    for (int axis = 0; axis < 2; ++axis) {
+      AddTrackingFigures(without, with, t0, t1, load0, load1, robot, axis, set, zoom_panels);
+    }
+  }
+  // Sort so fig08..fig15 come first in the listing, overlays after.
+  std::stable_partition(set.figures.begin(), set.figures.end(),
+                        [](const NamedFigure& f) { return f.stem.rfind("fig", 0) == 0; });
+
+  if (!zoom_panels.empty()) {
+    Figure zoom;
+    zoom.title = "Tracking errors around the load change at " + Fmt(load1.front()) +
+                 " s, without and with coordination";
+    zoom.cols = 2;
+    zoom.panels = std::move(zoom_panels);
+    set.figures.push_back({"load_change_zoom", std::move(zoom)});
+  }
+  AddCoordinationFigures(without, with, eps, load0, load1, set);
   return set;
 }
+
+namespace {
+
+// The four tracking errors of one session, one panel each.
+Figure SessionTrackingErrors(const Session& s, const std::vector<double>& t,
+                             const std::vector<double>& load, const std::string& name) {
+  Figure tracking;
+  tracking.title = "Tracking errors e_i = x_i − x_i^d (eq. 1), session " + name;
+  tracking.cols = 2;
+  for (int robot = 0; robot < 2; ++robot) {
+    for (int axis = 0; axis < 2; ++axis) {
+      const std::vector<double> e = TrackingError(s, robot, axis);
+      Figure one = TrackingErrorFigure(
+          TimeTrace{t, e, ""}, "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis],
+          std::string(kAxisName[axis]) + " error " + RobotError(robot), load);
+      one.panels[0].legend = LegendLocation::kNone;
+      tracking.panels.push_back(std::move(one.panels[0]));
+    }
+  }
+  return tracking;
+}
+
+// One joint's angle q against its reference q_ref.
+Panel JointAnglePanel(const Session& s, const std::vector<double>& t,
+                      const std::vector<double>& load, int robot, int j, const std::string& title) {
+  Panel p;
+  p.title = title;
+  p.x = Axis{"time t", "s", std::nullopt, std::nullopt};
+  p.y = Axis{std::string("joint angle q") + kSub[j + 1], "\u00b0", std::nullopt, std::nullopt};
+  Series q;
+  q.x = t;
+  q.y = Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].q[j]); });
+  q.label = "measured q";
+  Series qref;
+  qref.x = t;
+  qref.y = Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].qref[j]); });
+  qref.label = "reference q_ref";
+  qref.style = LineStyle::kDashed;
+  p.series = {std::move(q), std::move(qref)};
+  // Every panel has the same two series and the title names them by line style; a
+  // legend per panel would be pushed outside and squeeze the grid.
+  p.legend = LegendLocation::kNone;
+  p.markers = LoadChangeMarkers(load);
+  return p;
+}
+
+// One joint's drive voltage command u.
+Panel VoltagePanel(const Session& s, const std::vector<double>& t, const std::vector<double>& load,
+                   int robot, int j, const std::string& title) {
+  Panel v;
+  v.title = title;
+  v.x = Axis{"time t", "s", std::nullopt, std::nullopt};
+  v.y = Axis{std::string("voltage u") + kSub[j + 1], "V", std::nullopt, std::nullopt};
+  Series u;
+  u.x = t;
+  u.y = Column(s, [robot, j](const TickRecord& r) { return r.robot[robot].u[j]; });
+  v.series = {std::move(u)};
+  v.legend = LegendLocation::kNone;
+  v.markers = LoadChangeMarkers(load);
+  return v;
+}
+
+}  // namespace
 
 FigureSet SessionFigures(const Session& s, std::optional<double> epsilon_m) {
   FigureSet set;
@@ -515,20 +612,7 @@ FigureSet SessionFigures(const Session& s, std::optional<double> epsilon_m) {
   const std::string name = Name(s);
   const std::vector<double> t = Times(s);
 
-  Figure tracking;
-  tracking.title = "Tracking errors e_i = x_i − x_i^d (eq. 1), session " + name;
-  tracking.cols = 2;
-  for (int robot = 0; robot < 2; ++robot) {
-    for (int axis = 0; axis < 2; ++axis) {
-      const std::vector<double> e = TrackingError(s, robot, axis);
-      Figure one = TrackingErrorFigure(
-          TimeTrace{t, e, ""}, "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis],
-          std::string(kAxisName[axis]) + " error " + RobotError(robot), load);
-      one.panels[0].legend = LegendLocation::kNone;
-      tracking.panels.push_back(std::move(one.panels[0]));
-    }
-  }
-  set.figures.push_back({"tracking_errors", std::move(tracking)});
+  set.figures.push_back({"tracking_errors", SessionTrackingErrors(s, t, load, name)});
   set.figures.push_back({"connection_error",
                          ConnectionError(s, epsilon_m, load,
                                          "Connection-vector error e_A (eq. 6), session " + name)});
@@ -546,38 +630,8 @@ FigureSet SessionFigures(const Session& s, std::optional<double> epsilon_m) {
     for (int j = 0; j < 2; ++j) {
       const std::string title =
           "Robot " + std::to_string(robot + 1) + ", joint " + std::to_string(j + 1);
-      Panel p;
-      p.title = title;
-      p.x = Axis{"time t", "s", std::nullopt, std::nullopt};
-      p.y = Axis{std::string("joint angle q") + kSub[j + 1], "\u00b0", std::nullopt, std::nullopt};
-      Series q;
-      q.x = t;
-      q.y = Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].q[j]); });
-      q.label = "measured q";
-      Series qref;
-      qref.x = t;
-      qref.y =
-          Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].qref[j]); });
-      qref.label = "reference q_ref";
-      qref.style = LineStyle::kDashed;
-      p.series = {std::move(q), std::move(qref)};
-      // Every panel has the same two series and the title names them by line style; a
-      // legend per panel would be pushed outside and squeeze the grid.
-      p.legend = LegendLocation::kNone;
-      p.markers = LoadChangeMarkers(load);
-      joints.panels.push_back(std::move(p));
-
-      Panel v;
-      v.title = title;
-      v.x = Axis{"time t", "s", std::nullopt, std::nullopt};
-      v.y = Axis{std::string("voltage u") + kSub[j + 1], "V", std::nullopt, std::nullopt};
-      Series u;
-      u.x = t;
-      u.y = Column(s, [robot, j](const TickRecord& r) { return r.robot[robot].u[j]; });
-      v.series = {std::move(u)};
-      v.legend = LegendLocation::kNone;
-      v.markers = LoadChangeMarkers(load);
-      volts.panels.push_back(std::move(v));
+      joints.panels.push_back(JointAnglePanel(s, t, load, robot, j, title));
+      volts.panels.push_back(VoltagePanel(s, t, load, robot, j, title));
     }
   }
   set.figures.push_back({"joint_angles", std::move(joints)});
@@ -718,24 +772,25 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return out;
 }
 
-}  // namespace
+// A length column is in m under its bare name, in mm with the "_mm" suffix.
+struct Binding {
+  std::string name;
+  std::size_t column;
+  double scale;
+};
 
-std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(ExitCode::kNoInput, file.string() + ": cannot open the sweep summary");
-  std::string line;
-  if (!std::getline(in, line)) throw Error(ExitCode::kDataError, file.string() + ": empty file");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = SplitCsv(line);
+// Where each column ReadSweepCsv reads sits in the header, and its scale to SI.
+struct SweepColumns {
+  Binding eps, coordinator;
+  Binding rms[2][2], max[2][2];
+  Binding max_ea, rms_r, outside, engaged, switches;
+};
+
+SweepColumns BindColumns(const std::vector<std::string>& header,
+                         const std::filesystem::path& file) {
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < header.size(); ++i) index.emplace(header[i], i);
 
-  // A length column is in m under its bare name, in mm with the "_mm" suffix.
-  struct Binding {
-    std::string name;
-    std::size_t column;
-    double scale;
-  };
   std::vector<std::string> missing;
   auto length_column = [&](const std::string& name) {
     if (auto it = index.find(name + "_mm"); it != index.end())
@@ -749,21 +804,21 @@ std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file) {
     missing.push_back(name);
     return Binding{name, 0, 0.0};
   };
-  const Binding eps = length_column("epsilon");
-  const Binding coordinator = plain_column("coordinator");
-  Binding rms[2][2], max[2][2];
+  SweepColumns c;
+  c.eps = length_column("epsilon");
+  c.coordinator = plain_column("coordinator");
   for (int r = 0; r < 2; ++r) {
     for (int a = 0; a < 2; ++a) {
       const std::string suffix = "e" + std::to_string(r + 1) + "_" + kAxisLower[a];
-      rms[r][a] = length_column("rms_" + suffix);
-      max[r][a] = length_column("max_" + suffix);
+      c.rms[r][a] = length_column("rms_" + suffix);
+      c.max[r][a] = length_column("max_" + suffix);
     }
   }
-  const Binding max_ea = length_column("max_eA");
-  const Binding rms_r = length_column("rms_R");
-  const Binding outside = plain_column("frac_outside");
-  const Binding engaged = plain_column("engaged_frac");
-  const Binding switches = plain_column("switches");
+  c.max_ea = length_column("max_eA");
+  c.rms_r = length_column("rms_R");
+  c.outside = plain_column("frac_outside");
+  c.engaged = plain_column("engaged_frac");
+  c.switches = plain_column("switches");
   if (!missing.empty()) {
     std::string list;
     for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
@@ -771,6 +826,57 @@ std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file) {
                 file.string() + ": the header lacks column(s) " + list +
                     " (a length column may also be given in m under its name without _mm)");
   }
+  return c;
+}
+
+// One data line's cells (as many as the header's) as a row.
+SweepRow ParseSweepRow(const std::vector<std::string>& cells, const SweepColumns& c,
+                       const std::vector<std::string>& header, const std::filesystem::path& file,
+                       int line_no) {
+  auto number = [&](const Binding& b) {
+    const std::string& cell = cells[b.column];
+    if (cell.empty() || cell == "nan" || cell == "NaN")
+      return std::numeric_limits<double>::quiet_NaN();
+    char* end = nullptr;
+    const double v = std::strtod(cell.c_str(), &end);
+    if (end == cell.c_str() || *end != '\0') {
+      throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) +
+                                            ": column " + header[b.column] + ": '" + cell +
+                                            "' is not a number");
+    }
+    return v * b.scale;
+  };
+  SweepRow row;
+  row.epsilon_m = number(c.eps);
+  if (!std::isfinite(row.epsilon_m)) {
+    throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) + ": column " +
+                                          header[c.eps.column] + " must be a finite ε");
+  }
+  row.coordinator = cells[c.coordinator.column];
+  for (int r = 0; r < 2; ++r) {
+    for (int a = 0; a < 2; ++a) {
+      row.rms[r][a] = number(c.rms[r][a]);
+      row.max[r][a] = number(c.max[r][a]);
+    }
+  }
+  row.max_e_a = number(c.max_ea);
+  row.rms_r = number(c.rms_r);
+  row.frac_outside = number(c.outside);
+  row.engaged_frac = number(c.engaged);
+  row.switches = number(c.switches);
+  return row;
+}
+
+}  // namespace
+
+std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw Error(ExitCode::kNoInput, file.string() + ": cannot open the sweep summary");
+  std::string line;
+  if (!std::getline(in, line)) throw Error(ExitCode::kDataError, file.string() + ": empty file");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  const std::vector<std::string> header = SplitCsv(line);
+  const SweepColumns columns = BindColumns(header, file);
 
   std::vector<SweepRow> rows;
   int line_no = 1;
@@ -784,39 +890,7 @@ std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file) {
                                             std::to_string(cells.size()) + " fields, header has " +
                                             std::to_string(header.size()));
     }
-    auto number = [&](const Binding& b) {
-      const std::string& cell = cells[b.column];
-      if (cell.empty() || cell == "nan" || cell == "NaN")
-        return std::numeric_limits<double>::quiet_NaN();
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || *end != '\0') {
-        throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) +
-                                              ": column " + header[b.column] + ": '" + cell +
-                                              "' is not a number");
-      }
-      return v * b.scale;
-    };
-    SweepRow row;
-    row.epsilon_m = number(eps);
-    if (!std::isfinite(row.epsilon_m)) {
-      throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) +
-                                            ": column " + header[eps.column] +
-                                            " must be a finite ε");
-    }
-    row.coordinator = cells[coordinator.column];
-    for (int r = 0; r < 2; ++r) {
-      for (int a = 0; a < 2; ++a) {
-        row.rms[r][a] = number(rms[r][a]);
-        row.max[r][a] = number(max[r][a]);
-      }
-    }
-    row.max_e_a = number(max_ea);
-    row.rms_r = number(rms_r);
-    row.frac_outside = number(outside);
-    row.engaged_frac = number(engaged);
-    row.switches = number(switches);
-    rows.push_back(row);
+    rows.push_back(ParseSweepRow(cells, columns, header, file, line_no));
   }
   return rows;
 }
