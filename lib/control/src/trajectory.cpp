@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
 
 namespace fhc::control {
@@ -213,23 +214,27 @@ Trajectory Trajectory::LoadCsv(const std::filesystem::path& path, double rate_hz
 }
 
 void Trajectory::SaveCsv(const std::filesystem::path& path) const {
+  std::vector<CuffCsvRow> rows;
+  rows.reserve(static_cast<std::size_t>(size()));
+  for (long k = 0; k < size(); ++k) {
+    const CuffTarget& c = At(k);
+    rows.push_back({k / rate_hz_, c.x1.x(), c.x1.y(), c.x2.x(), c.x2.y()});
+  }
+  WriteCuffCsv(path, rows);
+}
+
+void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows) {
   std::ofstream out(path);
   if (!out) throw Error(ExitCode::kCantCreate, path.string() + ": cannot create trajectory file");
   out << "t,x1d,y1d,x2d,y2d\n";
-  char buf[32];
-  auto put = [&](double v, char sep) {
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    out.write(buf, r.ptr - buf);
-    out.put(sep);
-  };
-  for (long k = 0; k < size(); ++k) {
-    const CuffTarget& c = At(k);
-    put(k / rate_hz_, ',');
-    put(c.x1.x(), ',');
-    put(c.x1.y(), ',');
-    put(c.x2.x(), ',');
-    put(c.x2.y(), '\n');
+  char buf[kMaxNumberChars];
+  for (const CuffCsvRow& row : rows) {
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      out.write(buf, AppendShortest(buf, buf + sizeof buf, row[c]) - buf);
+      out.put(c + 1 < row.size() ? ',' : '\n');
+    }
   }
+  out.close();
   if (!out) throw Error(ExitCode::kIoError, path.string() + ": write failed");
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "fhc/control/trajectory.h"
 #include "fhc/core/status.h"
 #include "fhc/model/scara.h"
 #include "fhc/model/sensor.h"
@@ -99,28 +100,21 @@ void WriteExcitationCsv(const std::filesystem::path& path, const model::RigParam
                                        std::to_string(knot_interval));
   }
   const std::array<Excitation, 2> exc = DesignRigExcitation(rig, options);
-  std::ofstream out(path);
-  if (!out) throw Error(ExitCode::kCantCreate, path.string() + ": cannot create trajectory file");
-  out << "t,x1d,y1d,x2d,y2d\n";
-  char buf[32];
-  auto put = [&](double v, char sep) {
-    const auto r = std::to_chars(buf, buf + sizeof buf, v);
-    out.write(buf, r.ptr - buf);
-    out.put(sep);
-  };
   const auto knots = static_cast<long>(std::llround(options.duration / knot_interval));
+  std::vector<control::CuffCsvRow> rows;
+  rows.reserve(static_cast<std::size_t>(knots + 1));
   for (long k = 0; k <= knots; ++k) {
     const double t = std::min(options.duration, static_cast<double>(k) * knot_interval);
-    put(t, ',');
+    control::CuffCsvRow& row = rows.emplace_back();
+    row[0] = t;
     for (int r = 0; r < 2; ++r) {
       const model::Vector2 q(exc[r].Evaluate(0, t).q, exc[r].Evaluate(1, t).q);
       const model::Vector2 x = model::ForwardKinematics(rig.robot[r].geometry, q);
-      put(x(0), ',');
-      put(x(1), r == 0 ? ',' : '\n');
+      row[static_cast<std::size_t>(1 + 2 * r)] = x(0);
+      row[static_cast<std::size_t>(2 + 2 * r)] = x(1);
     }
   }
-  out.close();
-  if (!out) throw Error(ExitCode::kIoError, path.string() + ": write failed");
+  control::WriteCuffCsv(path, rows);
 }
 
 }  // namespace fhc::ident

@@ -244,8 +244,7 @@ void WriteTaughtTrajectory(const fs::path& path, const std::vector<std::array<do
   constexpr double kKnotInterval = 0.02;  // s
   const long half = std::max<long>(1, std::lround(0.5 * kKnotInterval * rate_hz));
   const long n = static_cast<long>(cuffs.size());
-  std::ostringstream out;
-  out << "t,x1d,y1d,x2d,y2d\n";
+  std::vector<control::CuffCsvRow> rows;
   const long step = 2 * half;
   for (long centre = 0; centre < n; centre += step) {
     std::array<double, 4> mean{};
@@ -254,15 +253,11 @@ void WriteTaughtTrajectory(const fs::path& path, const std::vector<std::array<do
       for (int c = 0; c < 4; ++c) mean[U(c)] += cuffs[static_cast<std::size_t>(k)][U(c)];
       ++count;
     }
-    out << Num(static_cast<double>(centre) / rate_hz);
-    for (int c = 0; c < 4; ++c) out << ',' << Num(mean[U(c)] / static_cast<double>(count));
-    out << '\n';
+    control::CuffCsvRow& row = rows.emplace_back();
+    row[0] = static_cast<double>(centre) / rate_hz;
+    for (int c = 0; c < 4; ++c) row[U(c + 1)] = mean[U(c)] / static_cast<double>(count);
   }
-  std::ofstream file(path);
-  file << out.str();
-  file.close();
-  if (!file)
-    throw Error(ExitCode::kIoError, path.string() + ": cannot write the taught trajectory");
+  control::WriteCuffCsv(path, rows);
 }
 
 session::SessionEvent TripEvent(const Trip& trip) {

@@ -8,8 +8,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -91,5 +93,14 @@ class ArmJointPath {
   std::vector<double> start_times_;  // start of the move into waypoint i
   double duration_ = 0.0;
 };
+
+/// One row of a taught-trajectory CSV: t [s], x1d, y1d, x2d, y2d [m].
+using CuffCsvRow = std::array<double, 5>;
+
+/// Write rows as a taught-trajectory CSV (header "t,x1d,y1d,x2d,y2d", the format
+/// Trajectory::LoadCsv reads), numbers in shortest round-trip form. The one writer of the
+/// format: sampled trajectories, teach-in output and the identification excitation use it.
+/// Throws fhc::Error: kCantCreate (cannot open), kIoError (a write failed).
+void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows);
 
 }  // namespace fhc::control
