@@ -312,211 +312,325 @@ std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
   return out;
 }
 
-CaptureResult CaptureWith(const experiment::ResolvedConfig& resolved, daq::DaqDevice& device,
-                          SimDaq* sim, const fs::path& out, bool force, bool teach,
-                          const CaptureHooks& hooks) {
-  const experiment::CaptureConfig& c = resolved.config;
-  const double rate = c.loop.rate_hz;
-  const bool have_exercise = !c.exercise.waypoints.empty() || !c.exercise.csv.empty();
-  if (!have_exercise && !(teach && sim == nullptr)) {
-    throw Error(ExitCode::kUsage, teach ? "--teach on the sim needs --exercise: the scripted "
-                                          "therapist moves the arm along its arm path"
-                                        : "no exercise given (--exercise NAME|FILE)");
+namespace {
+
+// One capture: the per-run state, prepared before the loop (non-real-time: validates,
+// allocates, opens the session, may throw), ticked like a ros2_control cycle
+// (read → update → write, then record) and finished after it (the session closed with
+// its status, events and summary).
+class CaptureRun {
+ public:
+  CaptureRun(const experiment::ResolvedConfig& resolved, daq::DaqDevice& device, SimDaq* sim,
+             const fs::path& out, bool force, bool teach, const CaptureHooks& hooks)
+      : c_(resolved.config), device_(device), sim_(sim), teach_(teach), hooks_(hooks) {
+    Plan();
+    PrepareRig();
+    OpenSession(resolved, out, force);
+    result_.dir = out;
+    result_.teach = teach_;
+    summary_.emplace(ticks_);
+    cuffs_.resize(teach_ ? static_cast<std::size_t>(ticks_) : 0);
   }
-  if (teach && sim != nullptr && c.exercise.waypoints.empty()) {
+
+  void Run();
+  CaptureResult Finish();
+
+ private:
+  void Plan();
+  void PrepareRig();
+  void OpenSession(const experiment::ResolvedConfig& resolved, const fs::path& out, bool force);
+  void AddEvents();
+
+  // The tick. Record is not noexcept: free runs wait for the writer (PushWait may throw
+  // its I/O error) and call the record hook; realtime runs only Push.
+  void Tick() {
+    Read();
+    Update();
+    Write();
+    Record();
+  }
+  void Read() noexcept;
+  void Update() noexcept;
+  void Write() noexcept;
+  void Record();
+  void MoveArm() noexcept;
+  void MeasureCuffs() noexcept;
+  void Supervise() noexcept;
+
+  const experiment::CaptureConfig& c_;
+  daq::DaqDevice& device_;
+  SimDaq* sim_;
+  const bool teach_;
+  const CaptureHooks& hooks_;
+  double rate_ = 0;
+  bool have_exercise_ = false;
+  model::RigParams rig_;
+  control::Trajectory trajectory_;
+  long ticks_ = 0;
+  // Optionals are emplaced by the setup steps, so each is built after the checks before it
+  // and in the order the steps act (config refusals, then the device, then the session).
+  std::optional<ControlLoop> loop_;
+  std::optional<control::ArmJointPath> therapist_;
+  std::optional<SafetySupervisor> supervisor_;
+  std::optional<SimFaultInjector> faults_;
+  bool realtime_ = false;
+  std::optional<RealtimeScope> rt_;
+  std::unique_ptr<session::SessionWriter> writer_;
+  CaptureResult result_;
+  std::vector<session::SessionEvent> events_;
+  std::optional<SummaryAccumulator> summary_;
+  std::vector<std::array<double, 4>> cuffs_;
+
+  // Per tick.
+  std::optional<DeadlinePacer> pacer_;
+  daq::DaqReading reading_;
+  long k_ = 0;
+  DeadlinePacer::Wake wake_{};
+  std::int64_t begin_ = 0;
+  daq::DaqStatus read_status_ = daq::DaqStatus::kOk;
+  session::TickRecord record_{};
+  daq::DaqCommand command_{};
+  bool tripped_ = false;
+};
+
+// The exercise's trajectory and length; refuses runs that have nothing to follow.
+void CaptureRun::Plan() {
+  rate_ = c_.loop.rate_hz;
+  have_exercise_ = !c_.exercise.waypoints.empty() || !c_.exercise.csv.empty();
+  if (!have_exercise_ && !(teach_ && sim_ == nullptr)) {
+    throw Error(ExitCode::kUsage, teach_ ? "--teach on the sim needs --exercise: the scripted "
+                                           "therapist moves the arm along its arm path"
+                                         : "no exercise given (--exercise NAME|FILE)");
+  }
+  if (teach_ && sim_ != nullptr && c_.exercise.waypoints.empty()) {
     throw Error(ExitCode::kUsage,
                 "--teach on the sim needs an exercise with waypoints (the "
                 "scripted therapist follows its arm path), not a CSV");
   }
-  const model::RigParams rig = experiment::SimRigFor(c);
-  control::Trajectory trajectory;
-  if (have_exercise) trajectory = experiment::MakeTrajectory(c.exercise, rig.arm, rate);
-  const double duration =
-      have_exercise ? experiment::ExerciseDuration(c.exercise, trajectory) : c.exercise.duration;
+  rig_ = experiment::SimRigFor(c_);
+  if (have_exercise_) trajectory_ = experiment::MakeTrajectory(c_.exercise, rig_.arm, rate_);
+  const double duration = have_exercise_ ? experiment::ExerciseDuration(c_.exercise, trajectory_)
+                                         : c_.exercise.duration;
   if (!(duration > 0)) {
     throw Error(ExitCode::kConfig,
                 "exercise.duration: teach-in without an exercise needs a "
                 "duration (--duration S)");
   }
-  const long ticks = CaptureTicks(duration, rate);
+  ticks_ = CaptureTicks(duration, rate_);
+}
 
+void CaptureRun::PrepareRig() {
   // Everything that can refuse the configuration does so before the session exists.
-  std::optional<ControlLoop> loop;
-  if (!teach) loop.emplace(c.control, trajectory);
-  std::optional<control::ArmJointPath> therapist;
-  if (teach && sim != nullptr) therapist.emplace(c.exercise.waypoints);
-  SafetySupervisor supervisor(c.safety, c.control, c.daq.channels);
-  SimFaultInjector faults(c.sim.faults, rate, sim);
-  if (sim != nullptr) {
-    const Eigen::Vector2d start = have_exercise
-                                      ? experiment::StartArmAngles(c.exercise, rig.arm, trajectory)
-                                      : rig.arm.joint_rest;
-    sim->plant().Reset(start);
+  if (!teach_) loop_.emplace(c_.control, trajectory_);
+  if (teach_ && sim_ != nullptr) therapist_.emplace(c_.exercise.waypoints);
+  supervisor_.emplace(c_.safety, c_.control, c_.daq.channels);
+  faults_.emplace(c_.sim.faults, rate_, sim_);
+  if (sim_ != nullptr) {
+    const Eigen::Vector2d start =
+        have_exercise_ ? experiment::StartArmAngles(c_.exercise, rig_.arm, trajectory_)
+                       : rig_.arm.joint_rest;
+    sim_->plant().Reset(start);
   }
-  if (device.state() == daq::DaqState::kUnconfigured) device.Configure(c.daq);
-  if (teach && sim != nullptr) sim->plant().SetDrivesEnabled(false);
+  if (device_.state() == daq::DaqState::kUnconfigured) device_.Configure(c_.daq);
+  if (teach_ && sim_ != nullptr) sim_->plant().SetDrivesEnabled(false);
+}
 
+void CaptureRun::OpenSession(const experiment::ResolvedConfig& resolved, const fs::path& out,
+                             bool force) {
   session::SessionMetadata meta;
   meta.tool = "fhc-capture";
-  meta.backend = std::string(device.Backend());
-  meta.rate_hz = rate;
-  meta.sim_truth = sim != nullptr;
+  meta.backend = std::string(device_.Backend());
+  meta.rate_hz = rate_;
+  meta.sim_truth = sim_ != nullptr;
   meta.config = YAML::Clone(resolved.resolved);
-  meta.config["mode"] = teach ? "teach" : "exercise";
-  const bool realtime = c.loop.pace == experiment::Pace::kRealtime;
+  meta.config["mode"] = teach_ ? "teach" : "exercise";
+  realtime_ = c_.loop.pace == experiment::Pace::kRealtime;
   // Memory is locked before the session opens, so tick 0 follows the open within
   // microseconds (the session's start time is the loop's) and the writer's buffers are
   // locked too. A free-running loop at SCHED_FIFO would starve the writer thread; only
   // paced loops ask for real-time scheduling.
-  std::optional<RealtimeScope> rt;
-  if (realtime) rt.emplace(c.loop);
+  if (realtime_) rt_.emplace(c_.loop);
   // A free-running sim capture is a deterministic computation that can be re-run, so it
   // skips the periodic fdatasync (power-loss protection; it would make the run disk-bound)
   // and syncs once at close; realtime captures, whose data cannot be recomputed, keep it.
   session::WriterOptions writer_options;
-  if (!realtime) {
+  if (!realtime_) {
     writer_options.sync_interval = std::chrono::milliseconds(0);
-    writer_options.writer_thread = !hooks.write_on_loop_thread;
+    writer_options.writer_thread = !hooks_.write_on_loop_thread;
   }
-  std::unique_ptr<session::SessionWriter> writer =
-      session::SessionWriter::Open(out, meta, force, writer_options);
+  writer_ = session::SessionWriter::Open(out, meta, force, writer_options);
+}
 
-  CaptureResult result;
-  result.dir = out;
-  result.teach = teach;
-  std::vector<session::SessionEvent> events;
-  SummaryAccumulator summary(ticks);
-  std::vector<std::array<double, 4>> cuffs(teach ? static_cast<std::size_t>(ticks) : 0);
-  {
-    if (rt) {
-      rt->ApplyToThisThread();
-      for (const std::string& n : rt->notes()) {
-        result.notes.push_back(n);
-        if (hooks.note) hooks.note(n);
-        events.push_back({0.0, "scheduling", {{"note", n}}});
-      }
+void CaptureRun::Run() {
+  if (rt_) {
+    rt_->ApplyToThisThread();
+    for (const std::string& n : rt_->notes()) {
+      result_.notes.push_back(n);
+      if (hooks_.note) hooks_.note(n);
+      events_.push_back({0.0, "scheduling", {{"note", n}}});
     }
-    device.Activate();
-    DeadlinePacer pacer(1.0 / rate, c.loop.pace);
-    daq::DaqReading reading;
-    const daq::DaqCommand zero{};
-    pacer.Start();
-    for (long k = 0; k < ticks; ++k) {
-      const DeadlinePacer::Wake wake = pacer.WaitForTick();
-      const std::int64_t begin = MonotonicNs();
-      SpinFor(faults.StallSeconds(k));
-      faults.BeforeRead(k);
-      if (therapist) {
-        // The scripted therapist: the arm follows the exercise's arm path exactly (the
-        // infinitely stiff limit of a virtual spring on the arm joints); the robots, drives
-        // open, are dragged along through the cuff tissue.
-        const double t = static_cast<double>(k) / rate;
-        constexpr double kH = 1e-4;  // s, central difference of the smooth path
-        model::RigState state = sim->plant().State();
-        state.arm_q = therapist->AnglesAt(t);
-        state.arm_qd = (therapist->AnglesAt(t + kH) - therapist->AnglesAt(t - kH)) / (2 * kH);
-        sim->plant().SetState(state);
-      }
-      const daq::DaqStatus read_status = device.Read(reading);
-      faults.AfterRead(k, reading);
-      session::TickRecord record{};
-      daq::DaqCommand command{};
-      if (loop) {
-        if (k == 0) loop->Reset(reading);
-        TickStatus status;
-        command = loop->Step(reading, record, status);
-      } else {
-        // Teach-in: measured cuffs are the taught trajectory; the drives stay at 0 V.
-        record.t = static_cast<double>(k) / rate;
-        record.tick = k;
-        for (int r = 0; r < 2; ++r) {
-          Eigen::Vector2d q;
-          for (int j = 0; j < 2; ++j) {
-            const std::int32_t counts = reading.counts[U(daq::JointIndex(r + 1, j + 1))];
-            q[j] = model::CountsToAngle(c.control.calibration[U(r)][U(j)], counts);
-            record.robot[U(r)].counts[U(j)] = counts;
-            record.robot[U(r)].q[U(j)] = q[j];
-          }
-          const Eigen::Vector2d x = model::ForwardKinematics(c.control.geometry[U(r)], q);
-          for (int a = 0; a < 2; ++a) {
-            record.robot[U(r)].x[U(a)] = x[a];
-            record.robot[U(r)].xd[U(a)] = x[a];
-            record.robot[U(r)].xref[U(a)] = x[a];
-            record.robot[U(r)].qref[U(a)] = q[a];
-          }
-        }
-        cuffs[static_cast<std::size_t>(k)] = {record.robot[0].x[0], record.robot[0].x[1],
-                                              record.robot[1].x[0], record.robot[1].x[1]};
-      }
-      if (sim != nullptr) FillTruth(sim->plant().truth(), record);
-      record.loop.latency_us = static_cast<double>(wake.latency_ns) * 1e-3;
-      record.loop.overruns = pacer.overruns();
-      const bool tripped = supervisor.Check(
-          {&reading, &record, read_status, pacer.consecutive_overruns(), PendingStopSignal()});
-      if (tripped) {
-        command = zero;
-        for (auto& robot : record.robot) robot.u = {0.0, 0.0};
-        record.loop.fault = static_cast<std::int64_t>(supervisor.trip().cause);
-      }
-      faults.BeforeWrite(k, command);
-      device.Write(command);
-      record.loop.busy_us = static_cast<double>(MonotonicNs() - begin) * 1e-3;
-      if (realtime) {
-        writer->Push(record);
-      } else {
-        writer->PushWait(record);
-        if (hooks.record) hooks.record(record);
-      }
-      summary.Add(record);
-      if (tripped) break;
-      if (!realtime && hooks.progress && k % 1000 == 0) hooks.progress(k, ticks);
-    }
-    device.Deactivate();
   }
-  rt.reset();
-  if (!realtime && hooks.progress) hooks.progress(summary.count(), summary.count());
+  device_.Activate();
+  pacer_.emplace(1.0 / rate_, c_.loop.pace);
+  pacer_->Start();
+  for (k_ = 0; k_ < ticks_; ++k_) {
+    wake_ = pacer_->WaitForTick();
+    Tick();
+    if (tripped_) break;
+    if (!realtime_ && hooks_.progress && k_ % 1000 == 0) hooks_.progress(k_, ticks_);
+  }
+  device_.Deactivate();
+  rt_.reset();
+  if (!realtime_ && hooks_.progress) hooks_.progress(summary_->count(), summary_->count());
+}
 
-  // Events: the load changes that happened, the trip, the overruns.
-  const double end_t = summary.count() > 0 ? static_cast<double>(summary.count() - 1) / rate : 0.0;
-  for (const model::LoadEvent& e : rig.load_events) {
+// The simulated world moves (overrun stall, joint push, therapist), then the DAQ reads and
+// the sensor faults corrupt the reading.
+void CaptureRun::Read() noexcept {
+  begin_ = MonotonicNs();
+  SpinFor(faults_->StallSeconds(k_));
+  faults_->BeforeRead(k_);
+  if (therapist_) MoveArm();
+  read_status_ = device_.Read(reading_);
+  faults_->AfterRead(k_, reading_);
+}
+
+void CaptureRun::MoveArm() noexcept {
+  // The scripted therapist: the arm follows the exercise's arm path exactly (the
+  // infinitely stiff limit of a virtual spring on the arm joints); the robots, drives
+  // open, are dragged along through the cuff tissue.
+  const double t = static_cast<double>(k_) / rate_;
+  constexpr double kH = 1e-4;  // s, central difference of the smooth path
+  model::RigState state = sim_->plant().State();
+  state.arm_q = therapist_->AnglesAt(t);
+  state.arm_qd = (therapist_->AnglesAt(t + kH) - therapist_->AnglesAt(t - kH)) / (2 * kH);
+  sim_->plant().SetState(state);
+}
+
+void CaptureRun::Update() noexcept {
+  record_ = session::TickRecord{};
+  command_ = daq::DaqCommand{};
+  if (loop_) {
+    if (k_ == 0) loop_->Reset(reading_);
+    TickStatus status;
+    command_ = loop_->Step(reading_, record_, status);
+  } else {
+    MeasureCuffs();
+  }
+  if (sim_ != nullptr) FillTruth(sim_->plant().truth(), record_);
+  record_.loop.latency_us = static_cast<double>(wake_.latency_ns) * 1e-3;
+  record_.loop.overruns = pacer_->overruns();
+  Supervise();
+}
+
+void CaptureRun::MeasureCuffs() noexcept {
+  // Teach-in: measured cuffs are the taught trajectory; the drives stay at 0 V.
+  record_.t = static_cast<double>(k_) / rate_;
+  record_.tick = k_;
+  for (int r = 0; r < 2; ++r) {
+    Eigen::Vector2d q;
+    for (int j = 0; j < 2; ++j) {
+      const std::int32_t counts = reading_.counts[U(daq::JointIndex(r + 1, j + 1))];
+      q[j] = model::CountsToAngle(c_.control.calibration[U(r)][U(j)], counts);
+      record_.robot[U(r)].counts[U(j)] = counts;
+      record_.robot[U(r)].q[U(j)] = q[j];
+    }
+    const Eigen::Vector2d x = model::ForwardKinematics(c_.control.geometry[U(r)], q);
+    for (int a = 0; a < 2; ++a) {
+      record_.robot[U(r)].x[U(a)] = x[a];
+      record_.robot[U(r)].xd[U(a)] = x[a];
+      record_.robot[U(r)].xref[U(a)] = x[a];
+      record_.robot[U(r)].qref[U(a)] = q[a];
+    }
+  }
+  cuffs_[static_cast<std::size_t>(k_)] = {record_.robot[0].x[0], record_.robot[0].x[1],
+                                          record_.robot[1].x[0], record_.robot[1].x[1]};
+}
+
+void CaptureRun::Supervise() noexcept {
+  tripped_ = supervisor_->Check(
+      {&reading_, &record_, read_status_, pacer_->consecutive_overruns(), PendingStopSignal()});
+  if (tripped_) {
+    command_ = daq::DaqCommand{};
+    for (auto& robot : record_.robot) robot.u = {0.0, 0.0};
+    record_.loop.fault = static_cast<std::int64_t>(supervisor_->trip().cause);
+  }
+}
+
+void CaptureRun::Write() noexcept {
+  faults_->BeforeWrite(k_, command_);
+  device_.Write(command_);
+  record_.loop.busy_us = static_cast<double>(MonotonicNs() - begin_) * 1e-3;
+}
+
+void CaptureRun::Record() {
+  if (realtime_) {
+    writer_->Push(record_);
+  } else {
+    writer_->PushWait(record_);
+    if (hooks_.record) hooks_.record(record_);
+  }
+  summary_->Add(record_);
+}
+
+void CaptureRun::AddEvents() {
+  const long count = summary_->count();
+  const double end_t = count > 0 ? static_cast<double>(count - 1) / rate_ : 0.0;
+  for (const model::LoadEvent& e : rig_.load_events) {
     if (e.time > end_t) continue;
-    events.push_back({e.time,
-                      "load_change",
-                      {{"joint", std::string(config::EnumName(e.joint))},
-                       {"kind", std::string(config::EnumName(e.kind))},
-                       {"value", Num(e.value)}}});
+    events_.push_back({e.time,
+                       "load_change",
+                       {{"joint", std::string(config::EnumName(e.joint))},
+                        {"kind", std::string(config::EnumName(e.kind))},
+                        {"value", Num(e.value)}}});
   }
-  if (summary.overruns() > 0) {
-    events.push_back({end_t,
-                      "overruns",
-                      {{"count", std::to_string(summary.overruns())},
-                       {"max_latency_us", Num(summary.max_latency_us())}}});
+  if (summary_->overruns() > 0) {
+    events_.push_back({end_t,
+                       "overruns",
+                       {{"count", std::to_string(summary_->overruns())},
+                        {"max_latency_us", Num(summary_->max_latency_us())}}});
   }
+}
+
+CaptureResult CaptureRun::Finish() {
+  // Events: the load changes that happened, the trip, the overruns.
+  AddEvents();
   session::SessionStatus status = session::SessionStatus::kComplete;
-  if (supervisor.tripped()) {
-    result.trip = supervisor.trip();
-    events.push_back(TripEvent(*result.trip));
-    status = result.trip->cause == TripCause::kInterrupt ? session::SessionStatus::kInterrupted
-                                                         : session::SessionStatus::kSafetyStop;
+  if (supervisor_->tripped()) {
+    result_.trip = supervisor_->trip();
+    events_.push_back(TripEvent(*result_.trip));
+    status = result_.trip->cause == TripCause::kInterrupt ? session::SessionStatus::kInterrupted
+                                                          : session::SessionStatus::kSafetyStop;
   }
   std::stable_sort(
-      events.begin(), events.end(),
+      events_.begin(), events_.end(),
       [](const session::SessionEvent& a, const session::SessionEvent& b) { return a.t < b.t; });
-  result.summary = summary.Finish(teach);
-  result.summary["dropped_records"] = static_cast<double>(writer->dropped());
-  if (teach) {
-    result.trajectory_csv = out / "trajectory.csv";
+  result_.summary = summary_->Finish(teach_);
+  result_.summary["dropped_records"] = static_cast<double>(writer_->dropped());
+  const long count = summary_->count();
+  if (teach_) {
+    result_.trajectory_csv = result_.dir / "trajectory.csv";
     WriteTaughtTrajectory(
-        result.trajectory_csv,
-        std::vector<std::array<double, 4>>(cuffs.begin(), cuffs.begin() + summary.count()), rate);
+        result_.trajectory_csv,
+        std::vector<std::array<double, 4>>(cuffs_.begin(), cuffs_.begin() + count), rate_);
   }
-  writer->Close(status, events, result.summary);
-  result.status = status;
-  result.samples = summary.count();
-  result.exit_code = status == session::SessionStatus::kComplete      ? ExitCode::kOk
-                     : status == session::SessionStatus::kInterrupted ? ExitCode::kInterrupted
-                                                                      : ExitCode::kSafetyStop;
-  return result;
+  writer_->Close(status, events_, result_.summary);
+  result_.status = status;
+  result_.samples = count;
+  result_.exit_code = status == session::SessionStatus::kComplete      ? ExitCode::kOk
+                      : status == session::SessionStatus::kInterrupted ? ExitCode::kInterrupted
+                                                                       : ExitCode::kSafetyStop;
+  return std::move(result_);
+}
+
+}  // namespace
+
+CaptureResult CaptureWith(const experiment::ResolvedConfig& resolved, daq::DaqDevice& device,
+                          SimDaq* sim, const fs::path& out, bool force, bool teach,
+                          const CaptureHooks& hooks) {
+  CaptureRun run(resolved, device, sim, out, force, teach, hooks);
+  run.Run();
+  return run.Finish();
 }
 
 std::string ResolvedConfigText(const CaptureRequest& request) {
