@@ -53,7 +53,7 @@ void ValidateCaptureConfig(const CaptureConfig& config) {
       std::vector<std::string_view> names = {"sim"};
       for (const std::string& n : known) names.push_back(n);
       throw Error(ExitCode::kConfig, "backend: unknown DAQ backend '" + config.backend + "'" +
-                                         config::SuggestNearest(config.backend, names));
+                                         SuggestNearest(config.backend, names));
     }
     if (config.loop.pace == Pace::kFree) {
       throw Error(ExitCode::kConfig, "loop.pace: 'free' runs only on the sim backend; the " +

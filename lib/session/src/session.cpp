@@ -140,8 +140,7 @@ void CheckColumns(const fs::path& yaml_path, const internal::SessionFile& file) 
     if (std::find(seen.begin(), seen.end(), entry.name) != seen.end()) {
       problems.push_back("column '" + entry.name + "' is listed twice");
     } else if (column == nullptr) {
-      problems.push_back("unknown column '" + entry.name + "'" +
-                         config::SuggestNearest(entry.name, known));
+      problems.push_back("unknown column '" + entry.name + "'" + SuggestNearest(entry.name, known));
     } else if (column->unit != entry.unit) {
       problems.push_back("column '" + entry.name + "' is in '" + entry.unit +
                          "' but fhc's column table has it in '" + column->unit + "'");

@@ -3,11 +3,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "fhc/core/paths.h"
-#include "fhc/ident/plant_file.h"
-#include "fhc/experiment/resolve.h"
-#include "fhc/rig/sim_run.h"
 #include "fhc/config/binder.h"
+#include "fhc/core/paths.h"
+#include "fhc/experiment/resolve.h"
+#include "fhc/ident/plant_file.h"
+#include "fhc/rig/sim_run.h"
 #include "fhc/tune/tuner.h"
 
 namespace fhc::tune {

@@ -44,6 +44,7 @@
 
 #include "fhc/config/field.h"
 #include "fhc/core/status.h"
+#include "fhc/core/suggest.h"
 
 namespace fhc::config {
 
@@ -63,11 +64,7 @@ struct IsEigenVector<Eigen::Matrix<double, N, 1, Options, MaxRows, MaxCols>>
     : std::bool_constant<(N > 0)> {};
 }  // namespace detail
 
-/// Optimal-string-alignment edit distance (insert, delete, substitute, swap neighbours).
-std::size_t EditDistance(std::string_view a, std::string_view b);
-/// " (did you mean 'x'?)" for the nearest close candidate, else " (valid: a, b, c)"; empty
-/// when there are no candidates.
-std::string SuggestNearest(std::string_view wrong, std::span<const std::string_view> candidates);
+// Unknown keys and names are answered with fhc::SuggestNearest (core/suggest.h).
 
 // ---------------------------------------------------------------------------------------
 // The document: YAML trees from files, text, nodes and --set overrides, remembering where
