@@ -65,10 +65,10 @@ function(fhc_add_library name)
   set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME ${name} PARENT_SCOPE)
 endfunction()
 
-# fhc_add_test(NAME SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s])
+# fhc_add_test(NAME [SERIAL] SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s])
 # One GoogleTest executable registered with ctest (test cases discovered individually).
 function(fhc_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main fhc_build_flags)
   target_compile_definitions(${name} PRIVATE
@@ -76,8 +76,14 @@ function(fhc_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  # SERIAL: the binary's tests measure wall-clock behaviour of a realtime process (how much
+  # of a run survives SIGKILL), so ctest runs each of them with no other test beside it.
+  set(serial FALSE)
+  if(ARG_SERIAL)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} RUN_SERIAL ${serial} LABELS "${ARG_LABELS}")
 endfunction()
 
 # fhc_add_app(NAME SOURCES ... DEPS ...): an installed command-line tool (install component

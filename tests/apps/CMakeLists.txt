@@ -1,5 +1,7 @@
 # End-to-end tests of the command-line tools, run as subprocesses.
-fhc_add_test(fhc_capture_cli_tests
+# SERIAL: the SIGKILL test bounds the data a killed realtime capture loses (200 ms); beside a
+# 2-thread Ceres test on a 2-core machine the capture itself is starved for longer than that.
+fhc_add_test(fhc_capture_cli_tests SERIAL
   SOURCES capture_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_capture_cli_tests fhc-capture)
