@@ -4,7 +4,8 @@ fhc_add_library(commands
   SOURCES src/common.cpp src/tools.cpp src/capture.cpp src/replay.cpp src/fit.cpp
           src/tune.cpp src/plot.cpp src/docs.cpp
   DEPS fhc::core fhc::cli
-  PRIVATE_DEPS fhc::rig fhc::replay fhc::ident fhc::tune fhc::plot fhc::session)
+  PRIVATE_DEPS fhc::rig fhc::replay fhc::ident fhc::tune fhc::plot fhc::experiment fhc::config
+               fhc::session)
 
 # Man pages and bash completions, generated from the same option tables at build time and
 # installed with the tools.

@@ -4,8 +4,9 @@ fhc_add_library(plot
   SOURCES src/color.cpp src/ticks.cpp src/decimate.cpp src/text.cpp src/layout.cpp src/render.cpp
           src/builders.cpp src/figure_sets.cpp src/figure_files.cpp
   # Figure sets (figure_sets.h, figure_files.h) read sessions, and take the membership figures
-  # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates. The
-  # fit figures get their simulated traces as inputs (lib/commands runs lib/ident for them).
+  # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates. What
+  # a session's config says, the coordinator parameters and the fit figures' simulated
+  # traces are inputs: lib/commands decodes configs (lib/experiment) and runs lib/ident.
   DEPS fhc::core fhc::config fhc::session fhc::coord opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE_DEPS Threads::Threads)
 if(TARGET opencv_freetype)

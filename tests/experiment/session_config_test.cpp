@@ -122,5 +122,60 @@ TEST(ReadSessionConfig, MalformedConfigsAreRefusedNamingTheSession) {
   EXPECT_EQ(CodeOf([&] { ReadSessionConfig(SessionWith(mode)); }), ExitCode::kDataError);
 }
 
+// The coordinator a session ran with is the control section's, read through coord's
+// schema: units converted, defaults kept for what is not stated, values validated.
+TEST(ReadSessionConfig, CoordinatorWithUnitsDefaultsAndValidation) {
+  const YAML::Node nested = YAML::Load(
+      "control:\n  coordinator:\n    type: crisp\n    epsilon: 2 mm\n    band_slope: 0.004\n");
+  const SessionConfig read = ReadSessionConfig(SessionWith(nested));
+  const coord::CoordinatorParams<double>& p = read.config.control.coordinator_params;
+  EXPECT_EQ(read.config.control.coordinator, coord::CoordinatorType::kCrisp);
+  EXPECT_DOUBLE_EQ(p.epsilon, 2e-3);
+  EXPECT_DOUBLE_EQ(p.band_slope, 4e-3);
+  EXPECT_DOUBLE_EQ(p.r_max, coord::CoordinatorParams<double>{}.r_max);  // default kept
+
+  // An epsilon elsewhere is not the coordinator's: it is refused, not taken for ε.
+  std::string message;
+  EXPECT_EQ(CodeOf([&] { ReadSessionConfig(SessionWith(YAML::Load("safety: {epsilon: 0.1}"))); },
+                   &message),
+            ExitCode::kConfig);
+  EXPECT_THAT(message, HasSubstr("epsilon"));
+
+  for (const char* bad :
+       {"control: {coordinator: {epsilon: -1}}", "control: {coordinator: {epsilon: 3 V}}",
+        "control: {coordinator: {epsilon: 0.003, release_ratio: 2}}"}) {
+    EXPECT_EQ(CodeOf([&] { ReadSessionConfig(SessionWith(YAML::Load(bad))); }, &message),
+              ExitCode::kConfig)
+        << bad;
+    EXPECT_THAT(message, HasSubstr("sessions/test/session.yaml")) << bad;
+  }
+}
+
+// Load changes: the logged load_change events and the configured load events are one list,
+// an event logged within half a control period of a configured instant is the same change.
+TEST(LoadChangeTimes, MergeEventsAndConfig) {
+  auto session = [](bool in_config, std::vector<double> events) {
+    const ResolvedConfig resolved =
+        Resolve("elbow_flexion",
+                {in_config ? "exercise.load_events.0.time=0.75" : "exercise.load_events=[]"});
+    session::Session s = SessionWith(resolved.resolved);
+    s.metadata.rate_hz = 1000.0;
+    for (double t : events) s.metadata.events.push_back({t, "load_change", {}});
+    return s;
+  };
+  auto times = [](const session::Session& s) { return LoadChangeTimes(s, ReadSessionConfig(s)); };
+  EXPECT_EQ(times(session(true, {0.75})), std::vector<double>{0.75});
+  EXPECT_EQ(times(session(false, {0.75})), std::vector<double>{0.75});
+  EXPECT_EQ(times(session(true, {})), std::vector<double>{0.75});
+  EXPECT_EQ(times(session(true, {0.7504})), std::vector<double>{0.75});
+  EXPECT_EQ(times(session(true, {0.7506})), (std::vector<double>{0.75, 0.7506}));
+  // Without a config only the logged events count.
+  session::Session bare = SessionWith(YAML::Node());
+  bare.metadata.rate_hz = 1000.0;
+  bare.metadata.events.push_back({2.5, "load_change", {}});
+  bare.metadata.events.push_back({1.0, "safety_stop", {}});
+  EXPECT_EQ(times(bare), std::vector<double>{2.5});
+}
+
 }  // namespace
 }  // namespace fhc::experiment

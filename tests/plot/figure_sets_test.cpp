@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
@@ -53,6 +54,10 @@ YAML::Node SyntheticConfig(const SyntheticRun& run) {
   config["control"]["coordinator"]["release_ratio"] = 0.5;
   config["exercise"]["name"] = run.exercise;
   config["exercise"]["duration"] = 2.0;  // a shorter run is one cut short
+  // A config fhc-capture could have written: the exercise's arm path (not what the
+  // synthetic records follow; the figures read x^d from the records).
+  config["exercise"]["waypoints"] =
+      YAML::Load("[{angles: [0.3, 1.2]}, {angles: [0.3, 1.4], move_time: 2}]");
   if (run.load_in_config && run.load_s >= 0) {
     YAML::Node event(YAML::NodeType::Map);
     event["time"] = run.load_s;
@@ -122,6 +127,17 @@ fs::path WriteSession(const fs::path& dir, const SyntheticRun& run) {
   return dir;
 }
 
+// What fhc-plot's command decodes from such a session's config (experiment's session-config
+// reader, covered in tests/experiment): stated here from the run that was synthesised.
+RunConfig ConfigOf(const SyntheticRun& run) {
+  RunConfig c;
+  c.epsilon_m = run.epsilon_m;
+  c.coordinator = run.coordinator;
+  if (run.load_s >= 0 && (run.load_in_config || run.load_as_event)) c.load_changes_s = {run.load_s};
+  c.exercise = SyntheticConfig(run)["exercise"];
+  return c;
+}
+
 class FigureSetsTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -134,7 +150,17 @@ class FigureSetsTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(root_); }
 
   session::Session Make(const std::string& name, const SyntheticRun& run) {
-    return session::ReadSession(WriteSession(root_ / name, run));
+    session::Session s = session::ReadSession(WriteSession(root_ / name, run));
+    configs_[s.dir.string()] = ConfigOf(run);
+    return s;
+  }
+  // The config of a session Make wrote.
+  const RunConfig& ConfigFor(const session::Session& s) const {
+    return configs_.at(s.dir.string());
+  }
+  FigureSet Paper(const session::Session& without, const session::Session& with,
+                  const PaperOptions& options) const {
+    return PaperFigures(without, ConfigFor(without), with, ConfigFor(with), options);
   }
   SyntheticRun With() const {
     SyntheticRun r;
@@ -143,6 +169,7 @@ class FigureSetsTest : public ::testing::Test {
     return r;
   }
   fs::path root_;
+  std::map<std::string, RunConfig> configs_;
 };
 
 // ---- SVG scan: a real XML parser counts the series paths.
@@ -199,7 +226,7 @@ const NamedFigure& Find(const FigureSet& set, const std::string& stem) {
 TEST_F(FigureSetsTest, PaperSetHasFigs8To15OverlaysConnectionErrorAndCompensation) {
   const session::Session s0 = Make("without", SyntheticRun{});
   const session::Session s1 = Make("with", With());
-  const FigureSet set = PaperFigures(s0, s1, {});
+  const FigureSet set = Paper(s0, s1, {});
   EXPECT_TRUE(set.warnings.empty()) << set.warnings.front();
   const std::vector<std::string> expected = {"fig08_robot1_x_without", "fig09_robot1_x_with",
                                              "fig10_robot1_y_without", "fig11_robot1_y_with",
@@ -240,7 +267,7 @@ TEST_F(FigureSetsTest, PaperSetHasFigs8To15OverlaysConnectionErrorAndCompensatio
 }
 
 TEST_F(FigureSetsTest, EachPairSharesOneYScaleThatHoldsBothRuns) {
-  const FigureSet set = PaperFigures(Make("without", SyntheticRun{}), Make("with", With()), {});
+  const FigureSet set = Paper(Make("without", SyntheticRun{}), Make("with", With()), {});
   for (const std::string stem : {"robot1_x", "robot1_y", "robot2_x", "robot2_y"}) {
     const Panel* panels[3] = {};
     int k = 0;
@@ -273,7 +300,7 @@ TEST_F(FigureSetsTest, Fig09LoadChangeMarkerSitsInTheColumnOfItsTime) {
   with.load_s = 1.25;
   SyntheticRun without;
   without.load_s = 1.25;
-  const FigureSet set = PaperFigures(Make("without", without), Make("with", with), {});
+  const FigureSet set = Paper(Make("without", without), Make("with", with), {});
   const Figure& fig09 = Find(set, "fig09_robot1_x_with").figure;
   ASSERT_EQ(fig09.panels[0].markers.size(), 1u);
   const RenderedFigure r = RenderFigure(fig09, RenderOptions{}, true, false);
@@ -302,7 +329,7 @@ TEST_F(FigureSetsTest, MismatchedSessionsAreRefusedWithTheDataErrorCode) {
   const session::Session s0 = Make("without", SyntheticRun{});
   auto expect_data_error = [&](const session::Session& s1, const std::string& what) {
     try {
-      PaperFigures(s0, s1, {});
+      Paper(s0, s1, {});
       ADD_FAILURE() << "accepted: " << what;
     } catch (const Error& e) {
       EXPECT_EQ(e.code(), ExitCode::kDataError);
@@ -329,7 +356,7 @@ TEST_F(FigureSetsTest, MismatchedSessionsAreRefusedWithTheDataErrorCode) {
   later.load_in_config = false;
   later.load_s = 1.5;
   try {
-    PaperFigures(Make("event0", event_only), Make("event1", later), {});
+    Paper(Make("event0", event_only), Make("event1", later), {});
     ADD_FAILURE();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataError);
@@ -339,9 +366,9 @@ TEST_F(FigureSetsTest, MismatchedSessionsAreRefusedWithTheDataErrorCode) {
   // --allow-mismatch turns exercise mismatches into warnings; a rate mismatch stays fatal.
   PaperOptions allow;
   allow.allow_mismatch = true;
-  const FigureSet set = PaperFigures(s0, Make("exercise2", exercise), allow);
+  const FigureSet set = Paper(s0, Make("exercise2", exercise), allow);
   EXPECT_THAT(set.warnings.at(0), HasSubstr("not the same experiment"));
-  EXPECT_THROW(PaperFigures(s0, Make("rate2", rate), allow), Error);
+  EXPECT_THROW(Paper(s0, Make("rate2", rate), allow), Error);
 }
 
 TEST_F(FigureSetsTest, MissingLoadEventShorterRunAndUncoordinatedWithAreWarnings) {
@@ -351,7 +378,7 @@ TEST_F(FigureSetsTest, MissingLoadEventShorterRunAndUncoordinatedWithAreWarnings
   with.load_s = -1;
   with.transient_m = 0;  // |e_A| stays far below ε: never engages
   with.duration_s = 1.5;
-  const FigureSet set = PaperFigures(Make("without", without), Make("with", with), {});
+  const FigureSet set = Paper(Make("without", without), Make("with", with), {});
   const std::string all = ::testing::PrintToString(set.warnings);
   EXPECT_THAT(all, HasSubstr("no load-change marker"));
   EXPECT_THAT(all, HasSubstr("different durations"));
@@ -364,72 +391,25 @@ TEST_F(FigureSetsTest, EpsilonComesFromTheConfigOrTheOptionOrIsAnError) {
   with.epsilon_m = 2.5e-3;
   const session::Session s0 = Make("without", SyntheticRun{});
   const session::Session s1 = Make("with", with);
-  const FigureSet set = PaperFigures(s0, s1, {});
+  const FigureSet set = Paper(s0, s1, {});
   EXPECT_DOUBLE_EQ(Find(set, "connection_error_with").figure.panels[0].bands.at(0).y_high, 2.5);
 
   PaperOptions opt;
   opt.epsilon_m = 4e-3;
-  const FigureSet forced = PaperFigures(s0, s1, opt);
+  const FigureSet forced = Paper(s0, s1, opt);
   EXPECT_DOUBLE_EQ(Find(forced, "connection_error_with").figure.panels[1].bands.at(0).y_low, -4.0);
   EXPECT_THAT(::testing::PrintToString(forced.warnings), HasSubstr("differs from"));
 
-  session::Session no_eps = s1;
-  no_eps.metadata.config = YAML::Node(YAML::NodeType::Map);
+  // A session that carries no config: only its logged load_change event is known.
+  const session::Session& no_eps = s1;
+  RunConfig no_config;
+  no_config.load_changes_s = ConfigFor(s1).load_changes_s;
   try {
-    PaperFigures(s0, no_eps, {});
+    PaperFigures(s0, ConfigFor(s0), no_eps, no_config, {});
     ADD_FAILURE();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataError);
     EXPECT_THAT(e.what(), HasSubstr("--epsilon"));
-  }
-}
-
-TEST_F(FigureSetsTest, LoadChangeTimesMergeEventsAndConfig) {
-  SyntheticRun both;
-  both.load_s = 0.75;
-  EXPECT_EQ(LoadChangeTimes(Make("both", both)), std::vector<double>{0.75});
-  SyntheticRun event_only = both;
-  event_only.load_in_config = false;
-  EXPECT_EQ(LoadChangeTimes(Make("event", event_only)), std::vector<double>{0.75});
-  SyntheticRun config_only = both;
-  config_only.load_as_event = false;
-  EXPECT_EQ(LoadChangeTimes(Make("config", config_only)), std::vector<double>{0.75});
-}
-
-TEST(ConfigCoordinator, FoundByShapeWithUnitsAndValidated) {
-  const YAML::Node nested = YAML::Load(
-      "control:\n  robots: {gain: 1}\n  coordinator:\n    type: crisp\n    epsilon: 2 mm\n"
-      "    band_slope: 0.004\n    twist_limit: 0.02\n");
-  bool found = false;
-  const auto p = ConfigCoordinatorParams(nested, "control.yaml", &found);
-  EXPECT_TRUE(found);
-  EXPECT_DOUBLE_EQ(p.epsilon, 2e-3);
-  EXPECT_DOUBLE_EQ(p.band_slope, 4e-3);
-  EXPECT_DOUBLE_EQ(p.r_max, coord::CoordinatorParams<double>{}.r_max);  // default kept
-  EXPECT_EQ(ConfigCoordinatorType(nested), "crisp");
-  EXPECT_DOUBLE_EQ(ConfigEpsilon(nested).value(), 2e-3);
-
-  // The other layout: the type beside a parameter section.
-  const YAML::Node flat =
-      YAML::Load("coordinator: fuzzy\ncoordinator_params: {epsilon: 0.004, release_ratio: 0.3}\n");
-  EXPECT_EQ(ConfigCoordinatorType(flat), "fuzzy");
-  EXPECT_DOUBLE_EQ(ConfigCoordinatorParams(flat, "f").release_ratio, 0.3);
-
-  // An epsilon elsewhere (not under a coordinator key) is not the coordinator's.
-  const YAML::Node none = YAML::Load("safety: {epsilon: 0.1}\n");
-  EXPECT_FALSE(ConfigEpsilon(none).has_value());
-  ConfigCoordinatorParams(none, "x", &found);
-  EXPECT_FALSE(found);
-
-  for (const char* bad : {"coordinator: {epsilon: -1}", "coordinator: {epsilon: 3 V}",
-                          "coordinator: {epsilon: 0.003, release_ratio: 2}"}) {
-    try {
-      ConfigCoordinatorParams(YAML::Load(bad), "bad.yaml");
-      ADD_FAILURE() << bad;
-    } catch (const Error& e) {
-      EXPECT_EQ(e.code(), ExitCode::kConfig) << bad;
-      EXPECT_THAT(e.what(), HasSubstr("bad.yaml")) << bad;
-    }
   }
 }
 
@@ -577,14 +557,14 @@ TEST_F(FigureSetsTest, NanOnlyAndEmptySessionsRenderAsNoData) {
   SyntheticRun nan_run = With();
   nan_run.nan_positions = true;
   const session::Session s = Make("nan", nan_run);
-  const FigureSet set = SessionFigures(s, std::nullopt);
+  const FigureSet set = SessionFigures(s, ConfigFor(s), std::nullopt);
   EXPECT_EQ(set.figures.size(), 5u);
   const RenderedFigure r = RenderFigure(Find(set, "tracking_errors").figure, RenderOptions{});
   for (const PanelLayout& p : r.layout.panels) EXPECT_TRUE(p.no_data);
 
   session::Session empty = s;
   empty.records.clear();
-  const FigureSet none = SessionFigures(empty, 3e-3);
+  const FigureSet none = SessionFigures(empty, ConfigFor(empty), 3e-3);
   EXPECT_THAT(::testing::PrintToString(none.warnings), HasSubstr("no samples"));
   EXPECT_NO_THROW(WriteFigureSet(none, root_ / "empty", SmallOutput(), nullptr));
   EXPECT_TRUE(fs::exists(root_ / "empty" / "voltages.png"));
@@ -644,6 +624,17 @@ TEST_F(FigureSetsTest, CliPaperSessionMfAndErrors) {
   ASSERT_EQ(mf.code, 0) << mf.err;
   EXPECT_TRUE(fs::exists(root_ / "mf" / "fig05_input_membership.png"));
   EXPECT_TRUE(fs::exists(root_ / "mf" / "fig06_output_membership.svg"));
+  // A control file is read as fhc-capture reads it: units, the type, validation.
+  std::ofstream(root_ / "crisp.yaml") << "coordinator:\n  type: crisp\n  epsilon: 2 mm\n";
+  const CliRun crisp = Plot(
+      "mf " + (root_ / "crisp.yaml").string() + " --out " + (root_ / "mf").string() + small, root_);
+  ASSERT_EQ(crisp.code, 0) << crisp.err;
+  EXPECT_THAT(crisp.err, HasSubstr("configures the 'crisp' coordinator"));
+  std::ofstream(root_ / "volts.yaml") << "coordinator:\n  epsilon: 2 V\n";
+  const CliRun volts = Plot(
+      "mf " + (root_ / "volts.yaml").string() + " --out " + (root_ / "mf").string() + small, root_);
+  EXPECT_EQ(volts.code, 78);
+  EXPECT_THAT(volts.err, HasSubstr("control.coordinator.epsilon"));
 
   EXPECT_EQ(Plot("--help", root_).code, 0);
   const CliRun help = Plot("paper --help", root_);

@@ -8,7 +8,9 @@
 //   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
 //
 // Every subcommand takes --format png,svg, --size WxH, --dpi, -q, -v, --help. The list of
-// files goes to `out`, warnings to `err`. The PLANT form of `fit` runs lib/ident's free
+// files goes to `out`, warnings to `err`. The sessions' configs are decoded here by the one
+// session-config reader (experiment::ReadSessionConfig) and reach lib/plot as plain inputs
+// (plot::RunConfig, coordinator parameters); the PLANT form of `fit` runs lib/ident's free
 // run here and hands the simulated session to plot::FitFigures.
 #include <algorithm>
 #include <cmath>
@@ -18,8 +20,12 @@
 
 #include "common.h"
 #include "fhc/commands/commands.h"
+#include "fhc/config/binder.h"
 #include "fhc/coord/params.h"
+#include "fhc/core/paths.h"
 #include "fhc/core/units.h"
+#include "fhc/experiment/resolve.h"
+#include "fhc/experiment/session_config.h"
 #include "fhc/ident/data.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/parameters.h"
@@ -117,6 +123,25 @@ std::optional<double> EpsilonOption(const cli::ParsedArgs& args) {
   return MmToM(*mm);
 }
 
+// What a session's config says that its figures use, read by the one session-config
+// reader; errors are prefixed with "role: " (e.g. "--with: ") when `role` is not empty.
+plot::RunConfig ReadRunConfig(const session::Session& s, const std::string& role) {
+  experiment::SessionConfig read;
+  try {
+    read = experiment::ReadSessionConfig(s);
+  } catch (const Error& e) {
+    throw Error(e.code(), (role.empty() ? "" : role + ": ") + e.what());
+  }
+  plot::RunConfig run;
+  run.load_changes_s = experiment::LoadChangeTimes(s, read);
+  if (read.has_config) {
+    run.epsilon_m = read.config.control.coordinator_params.epsilon;
+    run.coordinator = std::string(config::EnumName(read.config.control.coordinator));
+    run.exercise = config::WriteConfig(read.config.exercise);
+  }
+  return run;
+}
+
 ExitCode Finish(const FigureSet& set, const Command& cmd, std::ostream& out, std::ostream& err) {
   std::vector<std::string> warnings = set.warnings;
   const std::vector<std::filesystem::path> files = cmd.verbose->Step(
@@ -168,7 +193,9 @@ ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& er
   plot::PaperOptions options;
   options.epsilon_m = EpsilonOption(cmd.args);
   options.allow_mismatch = cmd.args.Has("allow-mismatch");
-  return Finish(plot::PaperFigures(s0, s1, options), cmd, out, err);
+  const plot::RunConfig c0 = ReadRunConfig(s0, "--without");
+  const plot::RunConfig c1 = ReadRunConfig(s1, "--with");
+  return Finish(plot::PaperFigures(s0, c0, s1, c1, options), cmd, out, err);
 }
 
 const cli::OptionTable& PlotSessionOptions() {
@@ -190,7 +217,8 @@ ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& 
   Command cmd;
   if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
   const session::Session s = plot::LoadSession(cmd.args.positionals()[0], "");
-  return Finish(plot::SessionFigures(s, EpsilonOption(cmd.args)), cmd, out, err);
+  return Finish(plot::SessionFigures(s, ReadRunConfig(s, ""), EpsilonOption(cmd.args)), cmd, out,
+                err);
 }
 
 const cli::OptionTable& PlotMembershipOptions() {
@@ -200,14 +228,87 @@ const cli::OptionTable& PlotMembershipOptions() {
       "The fuzzy coordinator's membership functions (Figs. 5–6) for both switch states: "
       "fig05_input_membership (e_A with its band ε when disengaged and h·ε when engaged, e_i) "
       "and fig06_output_membership (R_i). CONFIG is a control YAML or a session directory "
-      "(its resolved config); the coordinator section is the mapping holding `epsilon` under "
-      "a key containing \"coord\" (keys epsilon, release_ratio, zero_band, error_slope, "
-      "band_slope, r_max, output_width; SI or with units, e.g. \"3 mm\"). Without CONFIG the "
-      "shipped configs/control.yaml is used when it exists, otherwise the coordinator's "
-      "built-in defaults (ε = 3 mm as in the paper).",
+      "(its resolved config), read as fhc-capture reads them: the coordinator is the control "
+      "file's `coordinator` section (control.coordinator of a session; keys type, epsilon, "
+      "release_ratio, zero_band, error_slope, band_slope, r_max, output_width; SI or with "
+      "units, e.g. \"3 mm\"). Without CONFIG the shipped configs/control.yaml is used when it "
+      "exists, otherwise the coordinator's built-in defaults (ε = 3 mm as in the paper).",
       specs, kEpilog));
   return table;
 }
+
+namespace {
+
+// The coordinator a control file (as fhc-capture --control reads it) or a session's config
+// configures; `notes` gets what was not found.
+struct ConfiguredCoordinator {
+  coord::CoordinatorParams<double> params;
+  coord::CoordinatorType type = coord::CoordinatorType::kFuzzy;
+  std::string source;  ///< empty: the defaults
+};
+
+ConfiguredCoordinator ReadConfiguredCoordinator(const std::filesystem::path& file,
+                                                std::vector<std::string>& notes) {
+  ConfiguredCoordinator c;
+  if (std::filesystem::is_directory(file)) {
+    const session::Session s = plot::LoadSession(file.string(), "");
+    const experiment::SessionConfig read = experiment::ReadSessionConfig(s);
+    if (!read.has_config) {
+      notes.push_back(file.string() +
+                      ": the session has no config: showing the coordinator "
+                      "defaults");
+      return c;
+    }
+    c.params = read.config.control.coordinator_params;
+    c.type = read.config.control.coordinator;
+    c.source = "session " + file.filename().string();
+    return c;
+  }
+  if (!std::filesystem::exists(file))
+    throw Error(ExitCode::kNoInput, file.string() + ": no such config file or session");
+  experiment::ConfigSources sources;
+  sources.control_file = file;
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
+  const YAML::Node control = resolved.document.root()["control"];
+  if (!control.IsMap() || !control["coordinator"].IsDefined()) {
+    notes.push_back(file.string() + ": no coordinator section: showing the coordinator defaults");
+    return c;
+  }
+  c.params = resolved.config.control.coordinator_params;
+  c.type = resolved.config.control.coordinator;
+  c.source = file.filename().string();
+  return c;
+}
+
+// Figs. 5–6 of the coordinator configured in `config_file`; nullopt: the shipped
+// configs/control.yaml when it exists, otherwise the coordinator's defaults. What was not
+// found, or a non-fuzzy coordinator, is in the set's warnings.
+FigureSet ConfiguredMembershipFigures(const std::optional<std::filesystem::path>& config_file) {
+  std::vector<std::string> notes;
+  std::filesystem::path file;
+  if (config_file) {
+    file = *config_file;
+  } else {
+    try {
+      file = ResolveShipped("control", "configs", ".yaml");
+    } catch (const Error&) {
+      notes.push_back("no shipped configs/control.yaml found: showing the coordinator defaults");
+    }
+  }
+  ConfiguredCoordinator c;
+  if (!file.empty()) c = ReadConfiguredCoordinator(file, notes);
+  const std::string source = c.source.empty() ? "coordinator defaults" : c.source;
+  if (c.type != coord::CoordinatorType::kFuzzy) {
+    notes.push_back(source + " configures the '" + std::string(config::EnumName(c.type)) +
+                    "' coordinator; these are the sets the fuzzy coordinator would use with "
+                    "its parameters");
+  }
+  FigureSet set = plot::MembershipFigures(c.params, source);
+  set.warnings.insert(set.warnings.begin(), notes.begin(), notes.end());
+  return set;
+}
+
+}  // namespace
 
 ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const cli::OptionTable& table = PlotMembershipOptions();
@@ -215,7 +316,7 @@ ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostrea
   if (!ParseCommand(table, argc, argv, 0, 1, out, err, cmd)) return ExitCode::kOk;
   std::optional<std::filesystem::path> config;
   if (!cmd.args.positionals().empty()) config = cmd.args.positionals()[0];
-  const FigureSet set = plot::ConfiguredMembershipFigures(config);
+  const FigureSet set = ConfiguredMembershipFigures(config);
   return Finish(set, cmd, out, err);
 }
 

@@ -1,5 +1,7 @@
 #include "fhc/experiment/session_config.h"
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "fhc/config/binder.h"
@@ -57,6 +59,26 @@ SessionConfig ReadSessionConfig(const session::Session& s, std::span<const std::
   ValidateCaptureConfig(config);
   out.config = std::move(config);
   return out;
+}
+
+std::vector<double> LoadChangeTimes(const session::Session& s, const SessionConfig& config) {
+  std::vector<double> times;
+  for (const session::SessionEvent& e : s.metadata.events) {
+    if (e.kind == "load_change" && std::isfinite(e.t)) times.push_back(e.t);
+  }
+  if (config.has_config) {
+    for (const auto* events :
+         {&config.config.exercise.load_events, &config.config.sim.rig.load_events}) {
+      for (const model::LoadEvent& e : *events) times.push_back(e.time);
+    }
+  }
+  std::sort(times.begin(), times.end());
+  const double merge = 0.5 / s.metadata.rate_hz;
+  std::vector<double> merged;
+  for (double t : times) {
+    if (merged.empty() || t - merged.back() > merge) merged.push_back(t);
+  }
+  return merged;
 }
 
 }  // namespace fhc::experiment

@@ -6,7 +6,6 @@
 #include <set>
 #include <thread>
 
-#include "fhc/core/paths.h"
 #include "fhc/plot/render.h"
 
 namespace fhc::plot {
@@ -63,57 +62,6 @@ session::Session LoadSession(const std::string& dir, const std::string& role) {
   } catch (const Error& e) {
     throw Error(e.code(), (role.empty() ? "" : role + ": ") + e.what());
   }
-}
-
-FigureSet ConfiguredMembershipFigures(const std::optional<std::filesystem::path>& config_file) {
-  std::vector<std::string> notes;
-  YAML::Node config;
-  std::string source;
-  std::filesystem::path file;
-  if (config_file) {
-    file = *config_file;
-  } else {
-    try {
-      file = ResolveShipped("control", "configs", ".yaml");
-    } catch (const Error&) {
-      notes.push_back("no shipped configs/control.yaml found: showing the coordinator defaults");
-    }
-  }
-  if (!file.empty()) {
-    if (std::filesystem::is_directory(file)) {
-      const session::Session s = LoadSession(file.string(), "");
-      config.reset(s.metadata.config);
-      source = "session " + file.filename().string();
-    } else {
-      if (!std::filesystem::exists(file))
-        throw Error(ExitCode::kNoInput, file.string() + ": no such config file or session");
-      try {
-        config.reset(YAML::LoadFile(file.string()));
-      } catch (const YAML::Exception& e) {
-        throw Error(ExitCode::kConfig,
-                    file.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-      }
-      source = file.filename().string();
-    }
-  }
-  bool found = false;
-  const coord::CoordinatorParams<double> params =
-      ConfigCoordinatorParams(config, source.empty() ? "defaults" : source, &found);
-  if (!file.empty() && !found) {
-    notes.push_back(file.string() +
-                    ": no coordinator section (a mapping with `epsilon` under a key "
-                    "containing \"coord\"): showing the coordinator defaults");
-  }
-  if (!found) source = "coordinator defaults";
-  const std::string type = ConfigCoordinatorType(config);
-  if (!type.empty() && type != "fuzzy") {
-    notes.push_back(source + " configures the '" + type +
-                    "' coordinator; these are the sets the fuzzy coordinator would use with "
-                    "its parameters");
-  }
-  FigureSet set = MembershipFigures(params, source);
-  set.warnings.insert(set.warnings.begin(), notes.begin(), notes.end());
-  return set;
 }
 
 }  // namespace fhc::plot

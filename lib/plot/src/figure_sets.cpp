@@ -13,21 +13,12 @@
 
 #include "fhc/config/binder.h"
 #include "fhc/coord/fuzzy_coordinator.h"
-#include "fhc/coord/schema.h"
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
 #include "fhc/plot/builders.h"
 #include "fhc/plot/ticks.h"
 
 namespace fhc::plot {
-
-// The coordinator section binds through coord's own schema (coord/schema.h: the ranges and
-// units every tool applies to ε and the shape parameters); only the parameter keys are
-// bound, whatever else the capture tool keeps in the section is not plot's business.
-namespace internal {
-constexpr std::array<std::string_view, 7> kCoordinatorKeys = {
-    "epsilon", "release_ratio", "zero_band", "error_slope", "band_slope", "r_max", "output_width"};
-}  // namespace internal
 
 namespace {
 
@@ -43,90 +34,6 @@ std::string Fmt(double v, const char* format = "%g") {
   char buf[64];
   std::snprintf(buf, sizeof buf, format, v);
   return buf;
-}
-
-bool Contains(std::string_view haystack, std::string_view needle) {
-  std::string h(haystack);
-  std::transform(h.begin(), h.end(), h.begin(), [](unsigned char c) { return std::tolower(c); });
-  return h.find(needle) != std::string::npos;
-}
-
-// A scalar as a number in SI seconds/metres: plain numbers, or "<number> s" / "<number> ms".
-std::optional<double> ScalarNumber(const YAML::Node& node) {
-  if (!node.IsDefined() || !node.IsScalar()) return std::nullopt;
-  const std::string text = node.Scalar();
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str()) return std::nullopt;
-  std::string rest(end);
-  rest.erase(std::remove(rest.begin(), rest.end(), ' '), rest.end());
-  if (rest.empty() || rest == "s" || rest == "m") return v;
-  if (rest == "ms" || rest == "mm") return v * 1e-3;
-  return std::nullopt;
-}
-
-struct CoordinatorHit {
-  YAML::Node section;
-  YAML::Node parent;
-};
-
-// Depth first, document order: the first mapping with an `epsilon` scalar under a key that
-// names the coordinator.
-bool FindCoordinator(const YAML::Node& node, const YAML::Node& parent, bool under_coord,
-                     CoordinatorHit& hit) {
-  if (node.IsMap()) {
-    if (under_coord && node["epsilon"].IsDefined() && node["epsilon"].IsScalar()) {
-      hit.section.reset(node);
-      hit.parent.reset(parent);
-      return true;
-    }
-    for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>("");
-      if (FindCoordinator(kv.second, node, under_coord || Contains(key, "coord"), hit)) return true;
-    }
-  } else if (node.IsSequence()) {
-    for (const auto& item : node) {
-      if (FindCoordinator(item, parent, under_coord, hit)) return true;
-    }
-  }
-  return false;
-}
-
-YAML::Node FindKey(const YAML::Node& node, std::string_view key) {
-  if (node.IsMap()) {
-    for (const auto& kv : node) {
-      if (kv.first.as<std::string>("") == key) return kv.second;
-    }
-    for (const auto& kv : node) {
-      YAML::Node found = FindKey(kv.second, key);
-      if (found.IsDefined()) return found;
-    }
-  } else if (node.IsSequence()) {
-    for (const auto& item : node) {
-      YAML::Node found = FindKey(item, key);
-      if (found.IsDefined()) return found;
-    }
-  }
-  return YAML::Node(YAML::NodeType::Undefined);
-}
-
-void CollectLoadEvents(const YAML::Node& node, std::vector<double>& times) {
-  if (node.IsMap()) {
-    for (const auto& kv : node) {
-      if (kv.first.as<std::string>("") == "load_events" && kv.second.IsSequence()) {
-        for (const auto& event : kv.second) {
-          if (!event.IsMap()) continue;
-          std::optional<double> t = ScalarNumber(event["time"]);
-          if (!t) t = ScalarNumber(event["t"]);
-          if (t && std::isfinite(*t)) times.push_back(*t);
-        }
-      } else {
-        CollectLoadEvents(kv.second, times);
-      }
-    }
-  } else if (node.IsSequence()) {
-    for (const auto& item : node) CollectLoadEvents(item, times);
-  }
 }
 
 // The window of the zoomed figures around the first load change: the paper's transient
@@ -235,9 +142,11 @@ Figure Compensation(const Session& s, std::span<const double> load, const std::s
 }
 
 // Where two sessions of one "without vs with" comparison disagree about the experiment.
-void CheckSameExperiment(const Session& without, const Session& with,
-                         std::span<const double> load_without, std::span<const double> load_with,
-                         bool allow_mismatch, std::vector<std::string>& warnings) {
+void CheckSameExperiment(const Session& without, const RunConfig& config0, const Session& with,
+                         const RunConfig& config1, bool allow_mismatch,
+                         std::vector<std::string>& warnings) {
+  const std::vector<double>& load_without = config0.load_changes_s;
+  const std::vector<double>& load_with = config1.load_changes_s;
   const double rate0 = without.metadata.rate_hz, rate1 = with.metadata.rate_hz;
   if (std::abs(rate0 - rate1) > 1e-9 * std::max(rate0, rate1)) {
     throw Error(ExitCode::kDataError, "the sessions ran at different control rates: --without " +
@@ -245,9 +154,9 @@ void CheckSameExperiment(const Session& without, const Session& with,
                                           Name(with) + " at " + Fmt(rate1) + " Hz");
   }
   std::vector<std::string> mismatches;
-  const YAML::Node ex0 = FindKey(without.metadata.config, "exercise");
-  const YAML::Node ex1 = FindKey(with.metadata.config, "exercise");
-  if (ex0.IsDefined() && ex1.IsDefined()) {
+  const YAML::Node& ex0 = config0.exercise;
+  const YAML::Node& ex1 = config1.exercise;
+  if (ex0.IsDefined() && !ex0.IsNull() && ex1.IsDefined() && !ex1.IsNull()) {
     const std::string diff = config::FirstDifference(ex0, ex1);
     if (!diff.empty()) mismatches.push_back("their configs differ at exercise." + diff);
   }
@@ -309,83 +218,14 @@ void CheckSameExperiment(const Session& without, const Session& with,
 
 }  // namespace
 
-// ---------------------------------------------------------------------------------------
-
-YAML::Node FindCoordinatorSection(const YAML::Node& config) {
-  CoordinatorHit hit;
-  if (config.IsDefined() && FindCoordinator(config, YAML::Node(), false, hit)) return hit.section;
-  return YAML::Node(YAML::NodeType::Undefined);
-}
-
-std::optional<double> ConfigEpsilon(const YAML::Node& config) {
-  const YAML::Node section = FindCoordinatorSection(config);
-  if (!section.IsDefined()) return std::nullopt;
-  // Tolerant: a value the schema refuses is "no ε known" here (the reader then asks for
-  // --epsilon), not an error of the figure.
-  try {
-    return ConfigCoordinatorParams(config, "session config").epsilon;
-  } catch (const Error&) {
-    return std::nullopt;
-  }
-}
-
-std::string ConfigCoordinatorType(const YAML::Node& config) {
-  CoordinatorHit hit;
-  if (!config.IsDefined() || !FindCoordinator(config, YAML::Node(), false, hit)) return {};
-  if (hit.section["type"].IsDefined() && hit.section["type"].IsScalar())
-    return hit.section["type"].Scalar();
-  if (hit.parent.IsMap() && hit.parent["coordinator"].IsDefined() &&
-      hit.parent["coordinator"].IsScalar())
-    return hit.parent["coordinator"].Scalar();
-  return {};
-}
-
-coord::CoordinatorParams<double> ConfigCoordinatorParams(const YAML::Node& config,
-                                                         const std::string& source, bool* found) {
-  const YAML::Node section = FindCoordinatorSection(config);
-  if (found != nullptr) *found = section.IsDefined();
-  coord::CoordinatorParams<double> params;
-  if (!section.IsDefined()) return params;
-  YAML::Node known(YAML::NodeType::Map);
-  for (std::string_view key : internal::kCoordinatorKeys) {
-    if (section[std::string(key)].IsDefined()) known[std::string(key)] = section[std::string(key)];
-  }
-  config::ConfigDocument doc;
-  YAML::Node root(YAML::NodeType::Map);
-  root["coordinator"] = known;
-  doc.AddNode(root, source);
-  config::ReadConfig(doc, params, "coordinator");
-  try {
-    coord::Validate(params);
-  } catch (const Error& e) {
-    throw Error(ExitCode::kConfig, source + ": " + e.what());
-  }
-  return params;
-}
-
-std::vector<double> LoadChangeTimes(const Session& s) {
-  std::vector<double> times;
-  for (const session::SessionEvent& e : s.metadata.events) {
-    if (e.kind == "load_change" && std::isfinite(e.t)) times.push_back(e.t);
-  }
-  CollectLoadEvents(s.metadata.config, times);
-  std::sort(times.begin(), times.end());
-  // An event logged at the tick it took effect and the configured instant are one change.
-  const double merge = 0.5 * Period(s);
-  std::vector<double> merged;
-  for (double t : times) {
-    if (merged.empty() || t - merged.back() > merge) merged.push_back(t);
-  }
-  return merged;
-}
-
 namespace {
 
 // The ε of the ±ε band: --epsilon, else the one the --with session ran with.
-std::optional<double> PaperEpsilon(const Session& with, const PaperOptions& options,
+std::optional<double> PaperEpsilon(const Session& with, const RunConfig& with_config,
+                                   const PaperOptions& options,
                                    std::vector<std::string>& warnings) {
   std::optional<double> eps = options.epsilon_m;
-  const std::optional<double> config_eps = ConfigEpsilon(with.metadata.config);
+  const std::optional<double> config_eps = with_config.epsilon_m;
   if (!eps) eps = config_eps;
   if (!eps) {
     throw Error(ExitCode::kDataError, "--with " + Name(with) +
@@ -400,10 +240,10 @@ std::optional<double> PaperEpsilon(const Session& with, const PaperOptions& opti
 }
 
 // Whether --without looks coordinated or --with does not.
-void CheckCoordination(const Session& without, const Session& with,
-                       std::vector<std::string>& warnings) {
-  const std::string type0 = ConfigCoordinatorType(without.metadata.config);
-  const std::string type1 = ConfigCoordinatorType(with.metadata.config);
+void CheckCoordination(const Session& without, const RunConfig& config0, const Session& with,
+                       const RunConfig& config1, std::vector<std::string>& warnings) {
+  const std::string& type0 = config0.coordinator;
+  const std::string& type1 = config1.coordinator;
   if ((!type0.empty() && type0 != "none") || EverEngaged(without)) {
     warnings.push_back("--without " + Name(without) + " looks coordinated (coordinator '" +
                        (type0.empty() ? std::string("?") : type0) +
@@ -500,16 +340,18 @@ void AddCoordinationFigures(const Session& without, const Session& with, std::op
 
 }  // namespace
 
-FigureSet PaperFigures(const Session& without, const Session& with, const PaperOptions& options) {
+FigureSet PaperFigures(const Session& without, const RunConfig& without_config, const Session& with,
+                       const RunConfig& with_config, const PaperOptions& options) {
   FigureSet set;
   AddSessionWarnings(without, "--without", set.warnings);
   AddSessionWarnings(with, "--with", set.warnings);
-  const std::vector<double> load0 = LoadChangeTimes(without);
-  const std::vector<double> load1 = LoadChangeTimes(with);
-  CheckSameExperiment(without, with, load0, load1, options.allow_mismatch, set.warnings);
+  const std::vector<double>& load0 = without_config.load_changes_s;
+  const std::vector<double>& load1 = with_config.load_changes_s;
+  CheckSameExperiment(without, without_config, with, with_config, options.allow_mismatch,
+                      set.warnings);
 
-  const std::optional<double> eps = PaperEpsilon(with, options, set.warnings);
-  CheckCoordination(without, with, set.warnings);
+  const std::optional<double> eps = PaperEpsilon(with, with_config, options, set.warnings);
+  CheckCoordination(without, without_config, with, with_config, set.warnings);
   // The marker goes where the exercise changes the load; with matching sessions load0 ==
   // load1, and under --allow-mismatch each run keeps its own.
   const std::vector<double> t0 = Times(without), t1 = Times(with);
@@ -599,11 +441,12 @@ Panel VoltagePanel(const Session& s, const std::vector<double>& t, const std::ve
 
 }  // namespace
 
-FigureSet SessionFigures(const Session& s, std::optional<double> epsilon_m) {
+FigureSet SessionFigures(const Session& s, const RunConfig& config,
+                         std::optional<double> epsilon_m) {
   FigureSet set;
   AddSessionWarnings(s, "", set.warnings);
-  const std::vector<double> load = LoadChangeTimes(s);
-  if (!epsilon_m) epsilon_m = ConfigEpsilon(s.metadata.config);
+  const std::vector<double>& load = config.load_changes_s;
+  if (!epsilon_m) epsilon_m = config.epsilon_m;
   if (!epsilon_m) {
     set.warnings.push_back(Name(s) +
                            ": no coordinator epsilon in its config and no --epsilon: e_A is "

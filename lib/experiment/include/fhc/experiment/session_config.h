@@ -10,6 +10,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "fhc/experiment/capture_config.h"
 #include "fhc/session/session.h"
@@ -40,5 +41,12 @@ struct SessionConfig {
 /// mapping), kUsage (malformed --set).
 SessionConfig ReadSessionConfig(const session::Session& session,
                                 std::span<const std::string> overrides = {});
+
+/// The load-change instants (s) of a session: its logged events of kind "load_change" and
+/// the load events its config schedules (the exercise's and the simulated rig's; none when
+/// the session carries no config), sorted, instants within half a control period of each
+/// other merged — an event logged at the tick it took effect and its configured instant
+/// are one change.
+std::vector<double> LoadChangeTimes(const session::Session& session, const SessionConfig& config);
 
 }  // namespace fhc::experiment

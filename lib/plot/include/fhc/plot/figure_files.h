@@ -1,6 +1,7 @@
-// Figure sets onto disk, and the inputs of fhc-plot's figure sets that lib/plot reads
-// itself (sessions, the coordinator of a config). fhc-plot's command line is in
-// lib/commands (plot.cpp); it passes simulated traces (fit figures) in as sessions.
+// Figure sets onto disk, and the sessions fhc-plot's figure sets are made from. fhc-plot's
+// command line is in lib/commands (plot.cpp); it decodes the sessions' configs
+// (RunConfig), builds the configured coordinator (membership figures) and passes
+// simulated traces (fit figures) in as sessions.
 #pragma once
 
 #include <filesystem>
@@ -38,11 +39,5 @@ std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
 /// session::ReadSession(dir), its error messages prefixed with "role: " (e.g. "--with: ")
 /// when `role` is not empty.
 session::Session LoadSession(const std::string& dir, const std::string& role);
-
-/// Figs. 5–6 of the coordinator configured in `config` (a control YAML or a session
-/// directory); nullopt: the shipped configs/control.yaml when it exists, otherwise the
-/// coordinator's defaults. What was not found, or a non-fuzzy coordinator, is in the set's
-/// warnings. Errors: kNoInput (missing file), kConfig (malformed YAML), session errors.
-FigureSet ConfiguredMembershipFigures(const std::optional<std::filesystem::path>& config);
 
 }  // namespace fhc::plot

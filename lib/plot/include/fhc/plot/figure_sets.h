@@ -7,15 +7,9 @@
 // is merely poorer (no load event, an unfinished session, differing durations). Empty or
 // NaN-only series are left to the renderer, which draws "no data".
 //
-// Reading the resolved config of a session. session.yaml stores the config the run used,
-// but its layout belongs to the capture tool; these functions look for what they need by
-// shape, so they keep working when sections move:
-//   - the coordinator section is the first mapping (depth first, document order) that has a
-//     numeric key `epsilon` and sits under a key whose name contains "coord"; its type is
-//     its `type` key or, failing that, a scalar `coordinator` key beside it;
-//   - load changes are every element of any `load_events` sequence (key `time` or `t`, s),
-//     merged with the session's events of kind "load_change";
-//   - the exercise is the mapping under the first key `exercise`.
+// What a session's resolved config says (ε, coordinator, load changes, exercise) reaches
+// the sets as a RunConfig: fhc-plot's command decodes session.yaml's config with the one
+// session-config reader (experiment::ReadSessionConfig), and lib/plot decodes none itself.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -42,30 +36,25 @@ struct FigureSet {
   std::vector<std::string> warnings;  ///< for the reader; the library never prints
 };
 
-// ---- What the resolved config says.
+// ---- What the run's resolved config says.
 
-/// The coordinator section found by shape (see the file comment), or an undefined node.
-YAML::Node FindCoordinatorSection(const YAML::Node& config);
-/// ε (m) of the coordinator section, if any.
-std::optional<double> ConfigEpsilon(const YAML::Node& config);
-/// "none" | "crisp" | "fuzzy" as the config states it, or empty.
-std::string ConfigCoordinatorType(const YAML::Node& config);
-/// Coordinator parameters: CoordinatorParams defaults overridden by the keys the section has
-/// (epsilon, release_ratio, zero_band, error_slope, band_slope, r_max, output_width; SI, or a
-/// number with a unit such as "3 mm"), validated (fhc::Error kConfig naming `source`, the
-/// key and the value). No section: the defaults, and *found = false.
-coord::CoordinatorParams<double> ConfigCoordinatorParams(const YAML::Node& config,
-                                                         const std::string& source,
-                                                         bool* found = nullptr);
-
-/// Load-change instants (s) of a session: events of kind "load_change" and the load events
-/// of its resolved config, sorted, duplicates within half a control period merged.
-std::vector<double> LoadChangeTimes(const session::Session& s);
+/// The facts of one session's config that the figures use, decoded outside lib/plot.
+struct RunConfig {
+  /// ε (m) the run's coordinator used; empty when unknown (the session carries no config).
+  std::optional<double> epsilon_m;
+  /// "none" | "crisp" | "fuzzy" as the run was configured, or empty when unknown.
+  std::string coordinator;
+  /// Load-change instants (s), sorted: logged events and configured load events merged.
+  std::vector<double> load_changes_s;
+  /// The exercise as the run resolved it (a YAML tree, compared key by key between two
+  /// runs), or an undefined or null node when unknown.
+  YAML::Node exercise{YAML::NodeType::Undefined};
+};
 
 // ---- Figure sets.
 
 struct PaperOptions {
-  /// ε (m) for the ±ε band; empty = from the --with session's config.
+  /// ε (m) for the ±ε band; empty = the one the --with session's config states.
   std::optional<double> epsilon_m;
   /// Turn exercise/load mismatches between the two sessions into warnings.
   bool allow_mismatch = false;
@@ -74,17 +63,19 @@ struct PaperOptions {
 /// Figs. 8–15 (tracking error e_i = x_i − x_i^d, eq. 1, in mm vs s; robot 1 X, Y and robot 2
 /// X, Y, each without and with coordination, every pair on a shared y scale), the overlay
 /// of each pair, e_A (eq. 6) of both runs with the ±ε band, and R₁/R₂ with the engaged
-/// intervals shaded. Errors: sessions at different rates (kDataError); different exercises
-/// (config `exercise` sections or taught trajectories x^d that differ, or different load
-/// changes) kDataError unless allow_mismatch; no ε anywhere (kDataError, asks for
-/// --epsilon).
-FigureSet PaperFigures(const session::Session& without, const session::Session& with,
+/// intervals shaded; `*_config` are the runs' configs. Errors: sessions at different rates
+/// (kDataError); different exercises (RunConfig::exercise or taught trajectories x^d that
+/// differ, or different load changes) kDataError unless allow_mismatch; no ε anywhere
+/// (kDataError, asks for --epsilon).
+FigureSet PaperFigures(const session::Session& without, const RunConfig& without_config,
+                       const session::Session& with, const RunConfig& with_config,
                        const PaperOptions& options);
 
 /// The standard set for one session: tracking errors, e_A with the ±ε band (no band, with a
-/// warning, when no ε is known), R with engagement, joint angles vs their references,
-/// drive voltages.
-FigureSet SessionFigures(const session::Session& s, std::optional<double> epsilon_m);
+/// warning, when no ε is known: neither `epsilon_m` nor the run's config), R with
+/// engagement, joint angles vs their references, drive voltages.
+FigureSet SessionFigures(const session::Session& s, const RunConfig& config,
+                         std::optional<double> epsilon_m);
 
 /// Figs. 5–6 from the fuzzy coordinator these parameters build (coord::FuzzyCoordinator's
 /// engines, so the curves are the sets the coordinator evaluates): inputs e_A and e_i, and
