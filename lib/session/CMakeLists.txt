@@ -1,4 +1,5 @@
-# lib/session: the session record (column table, writer thread, reader) and session.yaml.
+# lib/session: the session record (column table, writer thread, reader), session.yaml and
+# the run metrics its summary (and fhc-replay's summary.csv) report.
 fhc_add_library(session
-  SOURCES src/record.cpp src/session.cpp src/writer.cpp
+  SOURCES src/record.cpp src/session.cpp src/writer.cpp src/metrics.cpp
   DEPS fhc::core fhc::config yaml-cpp Eigen3::Eigen Threads::Threads)

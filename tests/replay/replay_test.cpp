@@ -18,11 +18,11 @@
 #include "fhc/commands/commands.h"
 #include "fhc/experiment/resolve.h"
 #include "fhc/model/rig.h"
-#include "fhc/replay/metrics.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/replay/sweep.h"
 #include "fhc/rig/capture.h"
 #include "fhc/rig/sim_daq.h"
+#include "fhc/session/metrics.h"
 #include "fhc/session/session.h"
 
 namespace fhc::replay {
@@ -30,6 +30,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using coord::CoordinatorType;
+using session::ComputeMetrics;
 using ::testing::HasSubstr;
 
 fs::path TestRoot() {

@@ -21,10 +21,13 @@
 #include "fhc/core/version.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
+#include "fhc/session/metrics.h"
 #include "fhc/session/writer.h"
 
 namespace fhc::replay {
 namespace fs = std::filesystem;
+using session::ComputeMetrics;
+using session::RunMetrics;
 
 namespace {
 
@@ -99,23 +102,11 @@ YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mod
   return node;
 }
 
+// The replayed session's summary: the run metrics (session.yaml keys) and the ε they used.
 std::map<std::string, double> SummaryMap(const RunMetrics& m, double epsilon) {
   std::map<std::string, double> s;
-  const char* axis[2] = {"x", "y"};
   s["epsilon_m"] = epsilon;
-  s["samples"] = static_cast<double>(m.samples);
-  for (int i = 0; i < 2; ++i) {
-    for (int a = 0; a < 2; ++a) {
-      const std::string tag = "e" + std::to_string(i + 1) + "_" + axis[a] + "_m";
-      s["rms_" + tag] = m.rms_e[i][a];
-      s["max_abs_" + tag] = m.max_e[i][a];
-    }
-  }
-  s["max_abs_e_a_m"] = m.max_e_a;
-  s["frac_outside"] = m.frac_outside;
-  s["engaged_frac"] = m.engaged_frac;
-  s["switches"] = static_cast<double>(m.switches);
-  s["rms_r_m"] = m.rms_r;
+  session::AddMetricsToSummary(m, s);
   return s;
 }
 

@@ -16,6 +16,7 @@
 #include "fhc/model/scara.h"
 #include "fhc/rig/pacing.h"
 #include "fhc/rig/sim_run.h"
+#include "fhc/session/metrics.h"
 #include "fhc/session/writer.h"
 
 namespace fhc::rig {
@@ -147,11 +148,14 @@ void SpinFor(double seconds) noexcept {
   }
 }
 
-// Running summary of the tick records (allocation-free Add; storage reserved up front).
+// Running summary of the tick records (allocation-free Add; storage reserved up front): the
+// loop's timing here, the run metrics by lib/session's one implementation.
 class SummaryAccumulator {
  public:
-  explicit SummaryAccumulator(long ticks)
-      : latency_us_(static_cast<std::size_t>(ticks)), busy_us_(static_cast<std::size_t>(ticks)) {}
+  SummaryAccumulator(long ticks, double epsilon)
+      : latency_us_(static_cast<std::size_t>(ticks)),
+        busy_us_(static_cast<std::size_t>(ticks)),
+        metrics_(epsilon) {}
 
   void Add(const session::TickRecord& r) noexcept {
     if (n_ < static_cast<long>(latency_us_.size())) {
@@ -159,18 +163,7 @@ class SummaryAccumulator {
       busy_us_[static_cast<std::size_t>(n_)] = r.loop.busy_us;
     }
     ++n_;
-    for (int i = 0; i < 2; ++i) {
-      for (int a = 0; a < 2; ++a) {
-        const double e = r.robot[U(i)].x[U(a)] - r.robot[U(i)].xd[U(a)];
-        sum_sq_[i][a] += e * e;
-        max_abs_e_[i][a] = std::max(max_abs_e_[i][a], std::abs(e));
-      }
-    }
-    for (int a = 0; a < 2; ++a) {
-      max_abs_ea_[a] = std::max(max_abs_ea_[a], std::abs(r.coord.e_a[U(a)]));
-      engaged_[a] += r.coord.engaged[U(a)] != 0;
-    }
-    max_ea_norm_ = std::max(max_ea_norm_, std::hypot(r.coord.e_a[0], r.coord.e_a[1]));
+    metrics_.Add(r);
     last_t_ = r.t;
     overruns_ = r.loop.overruns;
     if (r.loop.latency_us > max_latency_us_) max_latency_us_ = r.loop.latency_us;
@@ -182,7 +175,6 @@ class SummaryAccumulator {
 
   std::map<std::string, double> Finish(bool teach) {
     std::map<std::string, double> s;
-    const double n = static_cast<double>(std::max<long>(n_, 1));
     s["samples"] = static_cast<double>(n_);
     s["duration_s"] = n_ > 0 ? last_t_ : 0.0;
     s["overruns"] = static_cast<double>(overruns_);
@@ -190,19 +182,7 @@ class SummaryAccumulator {
     Percentiles("latency_us", latency_us_, m, s);
     Percentiles("busy_us", busy_us_, m, s);
     if (teach) return s;
-    const char* axis[2] = {"x", "y"};
-    for (int i = 0; i < 2; ++i) {
-      for (int a = 0; a < 2; ++a) {
-        const std::string tag = "e" + std::to_string(i + 1) + "_" + axis[a] + "_m";
-        s["rms_" + tag] = std::sqrt(sum_sq_[i][a] / n);
-        s["max_abs_" + tag] = max_abs_e_[i][a];
-      }
-    }
-    for (int a = 0; a < 2; ++a) {
-      s[std::string("max_abs_e_a_") + axis[a] + "_m"] = max_abs_ea_[a];
-      s[std::string("engaged_fraction_") + axis[a]] = static_cast<double>(engaged_[a]) / n;
-    }
-    s["max_e_a_norm_m"] = max_ea_norm_;
+    session::AddMetricsToSummary(metrics_.Result(), s);
     return s;
   }
 
@@ -223,12 +203,8 @@ class SummaryAccumulator {
   }
 
   std::vector<double> latency_us_, busy_us_;
+  session::MetricsAccumulator metrics_;
   long n_ = 0;
-  double sum_sq_[2][2] = {};
-  double max_abs_e_[2][2] = {};
-  double max_abs_ea_[2] = {};
-  long engaged_[2] = {};
-  double max_ea_norm_ = 0;
   double last_t_ = 0;
   std::int64_t overruns_ = 0;
   double max_latency_us_ = 0;
@@ -323,7 +299,7 @@ class CaptureRun {
     OpenSession(resolved, out, force);
     result_.dir = out;
     result_.teach = teach_;
-    summary_.emplace(ticks_);
+    summary_.emplace(ticks_, c_.control.coordinator_params.epsilon);
     cuffs_.resize(teach_ ? static_cast<std::size_t>(ticks_) : 0);
   }
 

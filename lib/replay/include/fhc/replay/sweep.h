@@ -18,7 +18,7 @@
 
 #include "fhc/coord/coordinator.h"
 #include "fhc/replay/closed_replay.h"
-#include "fhc/replay/metrics.h"
+#include "fhc/session/metrics.h"
 
 namespace fhc::replay {
 
@@ -53,7 +53,7 @@ struct RunResult {
   double epsilon = 0;   ///< [m]
   coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
   std::filesystem::path dir;  ///< where the run was written
-  RunMetrics metrics;
+  session::RunMetrics metrics;
   std::string note;  ///< e.g. a safety stop in closed mode
 };
 
