@@ -476,10 +476,10 @@ TEST_F(FigureSetsTest, SweepCsvByHeaderNameAndFigures) {
       }
     }
   }
-  const std::vector<SweepRow> rows = ReadSweepCsv(csv);
+  const std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(csv);
   ASSERT_EQ(rows.size(), 6u);
   EXPECT_DOUBLE_EQ(rows[1].epsilon_m, 1e-3);
-  EXPECT_DOUBLE_EQ(rows[0].rms[1][0], 1.2e-3);
+  EXPECT_DOUBLE_EQ(rows[0].rms_e[1][0], 1.2e-3);
   EXPECT_DOUBLE_EQ(rows[0].rms_r, 5e-4);
   EXPECT_TRUE(std::isnan(rows[2].rms_r));
   const FigureSet set = SweepFigures(rows, "summary.csv");
@@ -499,7 +499,7 @@ TEST_F(FigureSetsTest, SweepCsvByHeaderNameAndFigures) {
   const fs::path bad = root_ / "bad.csv";
   std::ofstream(bad) << "epsilon_mm,coordinator,rms_e1_x_mm\n3,fuzzy,1\n";
   try {
-    ReadSweepCsv(bad);
+    session::ReadSummaryCsv(bad);
     ADD_FAILURE();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataError);
@@ -516,7 +516,7 @@ TEST_F(FigureSetsTest, SweepCsvByHeaderNameAndFigures) {
   text.replace(text.find(",0.1,"), 5, ",abc,");
   std::ofstream(bad) << text;
   try {
-    ReadSweepCsv(bad);
+    session::ReadSummaryCsv(bad);
     ADD_FAILURE();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataError);
@@ -525,7 +525,7 @@ TEST_F(FigureSetsTest, SweepCsvByHeaderNameAndFigures) {
   EXPECT_EQ(
       [&] {
         try {
-          ReadSweepCsv(root_ / "missing.csv");
+          session::ReadSummaryCsv(root_ / "missing.csv");
         } catch (const Error& e) {
           return e.code();
         }

@@ -339,7 +339,7 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
   Command cmd;
   if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
   const std::filesystem::path csv = cmd.args.positionals()[0];
-  return Finish(plot::SweepFigures(plot::ReadSweepCsv(csv), csv.filename().string()), cmd, out,
+  return Finish(plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string()), cmd, out,
                 err);
 }
 

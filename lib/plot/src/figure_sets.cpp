@@ -4,11 +4,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
-#include <map>
 #include <set>
-#include <sstream>
 #include <string_view>
 
 #include "fhc/config/binder.h"
@@ -594,174 +591,31 @@ FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
 // ---------------------------------------------------------------------------------------
 // Sweeps.
 
-namespace {
-
-std::string Trim(std::string_view s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return std::string(s.substr(b, e - b));
-}
-
-std::vector<std::string> SplitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(Trim(std::string_view(line).substr(start, comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
-// A length column is in m under its bare name, in mm with the "_mm" suffix.
-struct Binding {
-  std::string name;
-  std::size_t column;
-  double scale;
-};
-
-// Where each column ReadSweepCsv reads sits in the header, and its scale to SI.
-struct SweepColumns {
-  Binding eps, coordinator;
-  Binding rms[2][2], max[2][2];
-  Binding max_ea, rms_r, outside, engaged, switches;
-};
-
-SweepColumns BindColumns(const std::vector<std::string>& header,
-                         const std::filesystem::path& file) {
-  std::map<std::string, std::size_t> index;
-  for (std::size_t i = 0; i < header.size(); ++i) index.emplace(header[i], i);
-
-  std::vector<std::string> missing;
-  auto length_column = [&](const std::string& name) {
-    if (auto it = index.find(name + "_mm"); it != index.end())
-      return Binding{name, it->second, 1e-3};
-    if (auto it = index.find(name); it != index.end()) return Binding{name, it->second, 1.0};
-    missing.push_back(name + "_mm");
-    return Binding{name, 0, 0.0};
-  };
-  auto plain_column = [&](const std::string& name) {
-    if (auto it = index.find(name); it != index.end()) return Binding{name, it->second, 1.0};
-    missing.push_back(name);
-    return Binding{name, 0, 0.0};
-  };
-  SweepColumns c;
-  c.eps = length_column("epsilon");
-  c.coordinator = plain_column("coordinator");
-  for (int r = 0; r < 2; ++r) {
-    for (int a = 0; a < 2; ++a) {
-      const std::string suffix = "e" + std::to_string(r + 1) + "_" + kAxisLower[a];
-      c.rms[r][a] = length_column("rms_" + suffix);
-      c.max[r][a] = length_column("max_" + suffix);
-    }
-  }
-  c.max_ea = length_column("max_eA");
-  c.rms_r = length_column("rms_R");
-  c.outside = plain_column("frac_outside");
-  c.engaged = plain_column("engaged_frac");
-  c.switches = plain_column("switches");
-  if (!missing.empty()) {
-    std::string list;
-    for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
-    throw Error(ExitCode::kDataError,
-                file.string() + ": the header lacks column(s) " + list +
-                    " (a length column may also be given in m under its name without _mm)");
-  }
-  return c;
-}
-
-// One data line's cells (as many as the header's) as a row.
-SweepRow ParseSweepRow(const std::vector<std::string>& cells, const SweepColumns& c,
-                       const std::vector<std::string>& header, const std::filesystem::path& file,
-                       int line_no) {
-  auto number = [&](const Binding& b) {
-    const std::string& cell = cells[b.column];
-    if (cell.empty() || cell == "nan" || cell == "NaN")
-      return std::numeric_limits<double>::quiet_NaN();
-    char* end = nullptr;
-    const double v = std::strtod(cell.c_str(), &end);
-    if (end == cell.c_str() || *end != '\0') {
-      throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) +
-                                            ": column " + header[b.column] + ": '" + cell +
-                                            "' is not a number");
-    }
-    return v * b.scale;
-  };
-  SweepRow row;
-  row.epsilon_m = number(c.eps);
-  if (!std::isfinite(row.epsilon_m)) {
-    throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) + ": column " +
-                                          header[c.eps.column] + " must be a finite ε");
-  }
-  row.coordinator = cells[c.coordinator.column];
-  for (int r = 0; r < 2; ++r) {
-    for (int a = 0; a < 2; ++a) {
-      row.rms[r][a] = number(c.rms[r][a]);
-      row.max[r][a] = number(c.max[r][a]);
-    }
-  }
-  row.max_e_a = number(c.max_ea);
-  row.rms_r = number(c.rms_r);
-  row.frac_outside = number(c.outside);
-  row.engaged_frac = number(c.engaged);
-  row.switches = number(c.switches);
-  return row;
-}
-
-}  // namespace
-
-std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw Error(ExitCode::kNoInput, file.string() + ": cannot open the sweep summary");
-  std::string line;
-  if (!std::getline(in, line)) throw Error(ExitCode::kDataError, file.string() + ": empty file");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = SplitCsv(line);
-  const SweepColumns columns = BindColumns(header, file);
-
-  std::vector<SweepRow> rows;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (Trim(line).empty()) continue;
-    const std::vector<std::string> cells = SplitCsv(line);
-    if (cells.size() != header.size()) {
-      throw Error(ExitCode::kDataError, file.string() + ":" + std::to_string(line_no) + ": " +
-                                            std::to_string(cells.size()) + " fields, header has " +
-                                            std::to_string(header.size()));
-    }
-    rows.push_back(ParseSweepRow(cells, columns, header, file, line_no));
-  }
-  return rows;
-}
-
-FigureSet SweepFigures(const std::vector<SweepRow>& rows, const std::string& source) {
+FigureSet SweepFigures(const std::vector<session::SummaryRow>& rows, const std::string& source) {
   if (rows.empty()) throw Error(ExitCode::kDataError, source + ": the sweep has no rows");
   FigureSet set;
   std::vector<std::string> groups;
-  for (const SweepRow& r : rows) {
+  for (const session::SummaryRow& r : rows) {
     if (std::find(groups.begin(), groups.end(), r.coordinator) == groups.end())
       groups.push_back(r.coordinator);
   }
   Figure tracking, coordination;
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    std::vector<SweepRow> mine;
-    for (const SweepRow& r : rows) {
+    std::vector<session::SummaryRow> mine;
+    for (const session::SummaryRow& r : rows) {
       if (r.coordinator == groups[g]) mine.push_back(r);
     }
-    std::stable_sort(mine.begin(), mine.end(), [](const SweepRow& a, const SweepRow& b) {
-      return a.epsilon_m < b.epsilon_m;
-    });
+    std::stable_sort(mine.begin(), mine.end(),
+                     [](const session::SummaryRow& a, const session::SummaryRow& b) {
+                       return a.epsilon_m < b.epsilon_m;
+                     });
     std::vector<double> eps;
-    for (const SweepRow& r : mine) eps.push_back(r.epsilon_m);
+    for (const session::SummaryRow& r : mine) eps.push_back(r.epsilon_m);
     const std::string tag = groups.size() > 1 ? " (" + groups[g] + ")" : "";
     auto metric = [&](std::string label, std::string quantity, std::string unit, double scale,
                       auto get) {
       SweepMetric m{std::move(label) + tag, std::move(quantity), std::move(unit), scale, {}};
-      for (const SweepRow& r : mine) m.values.push_back(get(r));
+      for (const session::SummaryRow& r : mine) m.values.push_back(get(r));
       return m;
     };
     std::vector<SweepMetric> track, coord_metrics;
@@ -769,26 +623,28 @@ FigureSet SweepFigures(const std::vector<SweepRow>& rows, const std::string& sou
       for (int a = 0; a < 2; ++a) {
         const std::string e = RobotError(r) + "," + kAxisLower[a];
         track.push_back(metric("RMS " + e, "RMS tracking error", "mm", 1e3,
-                               [r, a](const SweepRow& row) { return row.rms[r][a]; }));
+                               [r, a](const session::SummaryRow& row) { return row.rms_e[r][a]; }));
       }
     }
     for (int r = 0; r < 2; ++r) {
       for (int a = 0; a < 2; ++a) {
         const std::string e = RobotError(r) + "," + kAxisLower[a];
         track.push_back(metric("max |" + e + "|", "max |tracking error|", "mm", 1e3,
-                               [r, a](const SweepRow& row) { return row.max[r][a]; }));
+                               [r, a](const session::SummaryRow& row) { return row.max_e[r][a]; }));
       }
     }
     coord_metrics.push_back(metric("max |e_A|", "max |e_A|", "mm", 1e3,
-                                   [](const SweepRow& row) { return row.max_e_a; }));
-    coord_metrics.push_back(metric("|e_A| > ε", "fraction of time", "%", 100.0,
-                                   [](const SweepRow& row) { return row.frac_outside; }));
-    coord_metrics.push_back(metric("engaged", "fraction of time", "%", 100.0,
-                                   [](const SweepRow& row) { return row.engaged_frac; }));
+                                   [](const session::SummaryRow& row) { return row.max_e_a; }));
+    coord_metrics.push_back(
+        metric("|e_A| > ε", "fraction of time", "%", 100.0,
+               [](const session::SummaryRow& row) { return row.frac_outside; }));
+    coord_metrics.push_back(
+        metric("engaged", "fraction of time", "%", 100.0,
+               [](const session::SummaryRow& row) { return row.engaged_frac; }));
     coord_metrics.push_back(metric("switches", "switch engagements", "", 1.0,
-                                   [](const SweepRow& row) { return row.switches; }));
+                                   [](const session::SummaryRow& row) { return row.switches; }));
     coord_metrics.push_back(metric("RMS R", "RMS compensation R", "mm", 1e3,
-                                   [](const SweepRow& row) { return row.rms_r; }));
+                                   [](const session::SummaryRow& row) { return row.rms_r; }));
     Figure ft = SweepFigure(eps, track, "Tracking error vs tolerance ε (" + source + ")");
     Figure fc = SweepFigure(eps, coord_metrics, "Coordination vs tolerance ε (" + source + ")");
     // Later coordinators join the first one's panels: same metric, same colour, another dash.

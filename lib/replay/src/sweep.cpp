@@ -22,6 +22,7 @@
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
 #include "fhc/session/metrics.h"
+#include "fhc/session/summary_csv.h"
 #include "fhc/session/writer.h"
 
 namespace fhc::replay {
@@ -191,38 +192,18 @@ std::string RunName(std::string_view session, coord::CoordinatorType type, doubl
          Shortest(MetresToMm(epsilon)) + "mm";
 }
 
-std::vector<std::string> SummaryColumns() {
-  // The length columns carry their unit in the name; fhc-plot's sweep reader
-  // (plot::ReadSweepCsv) finds them by these names.
-  return {"session",     "mode",        "coordinator", "epsilon_mm",   "rms_e1_x_mm",
-          "rms_e1_y_mm", "rms_e2_x_mm", "rms_e2_y_mm", "max_e1_x_mm",  "max_e1_y_mm",
-          "max_e2_x_mm", "max_e2_y_mm", "max_eA_mm",   "frac_outside", "engaged_frac",
-          "switches",    "rms_R_mm",    "samples",     "run_dir",      "note"};
-}
-
 std::string SummaryCsv(const ReplayResult& result) {
-  std::ostringstream out;
-  const std::vector<std::string> columns = SummaryColumns();
-  for (std::size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
-  out << '\n';
-  auto mm = [](double m) { return Shortest(m * 1e3); };
+  std::vector<session::SummaryRow> rows;
   for (const RunResult& r : result.runs) {
-    const RunMetrics& m = r.metrics;
-    std::string note = r.note;
-    std::replace(note.begin(), note.end(), ',', ';');  // one CSV field, no quoting needed
-    out << r.session << ',' << config::EnumName(result.mode) << ','
-        << coord::CoordinatorTypeName(r.coordinator) << ',' << Shortest(MetresToMm(r.epsilon));
-    for (int i = 0; i < 2; ++i) {
-      for (int a = 0; a < 2; ++a) out << ',' << mm(m.rms_e[i][a]);
-    }
-    for (int i = 0; i < 2; ++i) {
-      for (int a = 0; a < 2; ++a) out << ',' << mm(m.max_e[i][a]);
-    }
-    out << ',' << mm(m.max_e_a) << ',' << Shortest(m.frac_outside) << ','
-        << Shortest(m.engaged_frac) << ',' << m.switches << ',' << mm(m.rms_r) << ',' << m.samples
-        << ',' << r.dir.filename().string() << ',' << note << '\n';
+    session::SummaryRow& row = rows.emplace_back(session::SummaryRowOf(r.metrics));
+    row.session = r.session;
+    row.mode = std::string(config::EnumName(result.mode));
+    row.coordinator = std::string(coord::CoordinatorTypeName(r.coordinator));
+    row.epsilon_m = r.epsilon;
+    row.run_dir = r.dir.filename().string();
+    row.note = r.note;
   }
-  return out.str();
+  return session::FormatSummaryCsv(rows);
 }
 
 std::string SummaryTable(const ReplayResult& result) {

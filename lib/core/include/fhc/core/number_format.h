@@ -25,6 +25,12 @@ inline char* AppendInteger(char* first, char* last, std::int64_t value) noexcept
   return std::to_chars(first, last, value).ptr;
 }
 
+/// Shortest round-trip text of `value` (CSV spelling of non-finite values: "inf", "nan").
+inline std::string FormatShortest(double value) {
+  char buf[kMaxNumberChars];
+  return std::string(buf, AppendShortest(buf, buf + sizeof buf, value));
+}
+
 /// Shortest round-trip text of `value` as a YAML scalar (".inf", "-.inf", ".nan" for
 /// non-finite values).
 std::string FormatYamlNumber(double value);

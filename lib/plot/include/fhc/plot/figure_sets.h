@@ -1,5 +1,5 @@
 // Figure sets: the figures fhc-plot writes, assembled from sessions (DESIGN §8), replay
-// sweep summaries and the configured coordinator (DESIGN §9).
+// sweep summaries (summary.csv rows) and the configured coordinator (DESIGN §9).
 //
 // Every set is a list of named figures plus warnings for the reader. Sets validate their
 // inputs loudly (fhc::Error with an ExitCode) where a figure would mislead — two sessions
@@ -22,6 +22,7 @@
 #include "fhc/coord/params.h"
 #include "fhc/plot/figure.h"
 #include "fhc/session/session.h"
+#include "fhc/session/summary_csv.h"
 
 namespace fhc::plot {
 
@@ -84,29 +85,10 @@ FigureSet SessionFigures(const session::Session& s, const RunConfig& config,
 FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
                             const std::string& source);
 
-/// One row of an ε sweep's summary.csv (fhc-replay), SI (fractions in [0, 1]).
-struct SweepRow {
-  double epsilon_m = 0;
-  std::string coordinator;
-  double rms[2][2] = {};  ///< [robot][axis] RMS tracking error (m)
-  double max[2][2] = {};  ///< [robot][axis] max |tracking error| (m)
-  double max_e_a = 0;     ///< max |e_A| (m)
-  double frac_outside = 0;
-  double engaged_frac = 0;
-  double switches = 0;
-  double rms_r = 0;  ///< RMS compensation (m)
-};
-
-/// Reads summary.csv by header name. Columns: epsilon_mm (or epsilon in m), coordinator,
-/// rms_e{1,2}_{x,y}, max_e{1,2}_{x,y}, max_eA, rms_R (m, or mm with a "_mm" suffix),
-/// frac_outside, engaged_frac (fractions), switches; other columns are ignored. Missing
-/// file kNoInput; missing columns (all named), bad numbers (file:line, column) kDataError.
-/// Empty cells and "nan" are NaN.
-std::vector<SweepRow> ReadSweepCsv(const std::filesystem::path& file);
-
-/// Metrics vs ε, one series per metric and coordinator: sweep_tracking (RMS and max
-/// tracking errors) and sweep_coordination (max |e_A|, time fractions, switches, RMS R).
-FigureSet SweepFigures(const std::vector<SweepRow>& rows, const std::string& source);
+/// Metrics vs ε of an ε sweep's summary.csv (session::ReadSummaryCsv), one series per metric
+/// and coordinator: sweep_tracking (RMS and max tracking errors) and sweep_coordination
+/// (max |e_A|, time fractions, switches, RMS R).
+FigureSet SweepFigures(const std::vector<session::SummaryRow>& rows, const std::string& source);
 
 /// Measured vs simulated joint angles (both robots, both joints) and their difference, on
 /// the samples the two sessions share (matched by tick). Different rates: kDataError.

@@ -88,10 +88,9 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
 /// The run directory name: "<session>-<coordinator>-eps<mm>mm".
 std::string RunName(std::string_view session, coord::CoordinatorType type, double epsilon);
 
-/// summary.csv: header and one row per run (lengths in mm, fractions in [0, 1]).
+/// summary.csv (session::FormatSummaryCsv): header and one row per run (lengths in mm,
+/// fractions in [0, 1]).
 std::string SummaryCsv(const ReplayResult& result);
-/// The columns of summary.csv, in order.
-std::vector<std::string> SummaryColumns();
 /// A fixed-width table of the same numbers for stdout.
 std::string SummaryTable(const ReplayResult& result);
 
