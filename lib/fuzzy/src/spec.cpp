@@ -1,11 +1,11 @@
 #include "fhc/fuzzy/spec.h"
 
-#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
 #include "fhc/fuzzy/membership.h"
 
@@ -26,12 +26,9 @@ std::string_view MembershipKindName(MembershipKind kind) {
 }
 
 std::string FormatNumber(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  if (value == 0) return "0";  // also folds -0
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
+  if (std::isnan(value)) return "nan";  // whatever its sign
+  if (value == 0) return "0";           // also folds -0
+  return FormatShortest(value);
 }
 
 namespace internal {

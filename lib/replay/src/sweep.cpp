@@ -62,12 +62,6 @@ double EpsilonFromMm(double mm, std::string_view option) {
 // m → mm for names and tables, rounded to 1 pm so 2.5e-3 m prints as 2.5.
 double MetresToMm(double m) { return std::round(m * 1e12) / 1e9; }
 
-std::string Shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 std::string SessionName(const fs::path& path) {
   fs::path p = path.lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
@@ -177,7 +171,8 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
   const double count = std::floor((stop - start) / step + 1e-9) + 1;
   if (count > 10000) {
     throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
-                                      "' gives " + Shortest(count) + " values (at most 10000)");
+                                      "' gives " + FormatShortest(count) +
+                                      " values (at most 10000)");
   }
   std::vector<double> out;
   for (long i = 0; i < static_cast<long>(count); ++i) {
@@ -189,7 +184,7 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
 
 std::string RunName(std::string_view session, coord::CoordinatorType type, double epsilon) {
   return std::string(session) + "-" + std::string(coord::CoordinatorTypeName(type)) + "-eps" +
-         Shortest(MetresToMm(epsilon)) + "mm";
+         FormatShortest(MetresToMm(epsilon)) + "mm";
 }
 
 std::string SummaryCsv(const ReplayResult& result) {
@@ -246,7 +241,7 @@ void CheckRequest(const ReplayRequest& request) {
   if (request.out.empty()) throw Error(ExitCode::kUsage, "--out DIR is required");
   for (double e : request.epsilons) {
     if (!(e > 0) || !std::isfinite(e)) {
-      throw Error(ExitCode::kUsage, "ε = " + Shortest(e) + " m: must be positive and finite");
+      throw Error(ExitCode::kUsage, "ε = " + FormatShortest(e) + " m: must be positive and finite");
     }
   }
 }
