@@ -24,6 +24,7 @@
 #include "fhc/rig/sim_daq.h"
 #include "fhc/session/metrics.h"
 #include "fhc/session/session.h"
+#include "fhc/session/summary_csv.h"
 
 namespace fhc::replay {
 namespace {
@@ -234,6 +235,25 @@ TEST_F(Replay, SummaryCsvHasOneRowPerRunWithThePlotColumns) {
   EXPECT_EQ(run.metadata.config["replay"]["mode"].as<std::string>(), "signal");
   EXPECT_EQ(run.metadata.summary.at("engaged_frac"),
             ComputeMetrics(run.records, 5e-3).engaged_frac);
+}
+
+// A session whose name holds a comma and quotes: its rows are quoted (RFC 4180) and read
+// back by the one summary.csv reader with the name, the metrics and the ε the runs used.
+TEST_F(Replay, HostileSessionNameRoundTripsThroughSummaryCsv) {
+  const fs::path hostile = TestRoot() / "sessions" / "left, \"right\"";
+  fs::remove_all(hostile);
+  fs::copy(crisp_, hostile, fs::copy_options::recursive);
+  const ReplayResult r = Sweep("hostile", {hostile}, {2e-3, 5e-3}, ReplayMode::kSignal);
+  const std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(r.summary_csv);
+  ASSERT_EQ(rows.size(), r.runs.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].session, "left, \"right\"");
+    EXPECT_EQ(rows[i].run_dir, r.runs[i].dir.filename().string());
+    EXPECT_EQ(rows[i].mode, "signal");
+    EXPECT_EQ(rows[i].switches, static_cast<double>(r.runs[i].metrics.switches));
+    EXPECT_EQ(rows[i].engaged_frac, r.runs[i].metrics.engaged_frac);
+    EXPECT_NEAR(rows[i].epsilon_m, r.runs[i].epsilon, 1e-15);
+  }
 }
 
 // ---- Bad input gives a clear message and the documented exit code.
