@@ -82,6 +82,14 @@ TEST(ReadSessionConfig, TeachInAndReplayedSessionsKeepTheirExtraKeysApart) {
   ASSERT_TRUE(read.replay.IsMap());
   EXPECT_EQ(read.replay["mode"].Scalar(), "closed");
   EXPECT_EQ(config::FirstDifference(config::WriteConfig(read.config), resolved.resolved), "");
+
+  // The replay of a session without a config carries only the provenance: no config (not
+  // the defaults passed off as the run's).
+  YAML::Node bare(YAML::NodeType::Map);
+  bare[kReplayConfigKey]["mode"] = "signal";
+  const SessionConfig provenance_only = ReadSessionConfig(SessionWith(bare));
+  EXPECT_FALSE(provenance_only.has_config);
+  EXPECT_TRUE(provenance_only.replay.IsMap());
 }
 
 TEST(ReadSessionConfig, OverridesApplyAsOnTheCaptureCommandLine) {

@@ -36,7 +36,8 @@ SessionConfig ReadSessionConfig(const session::Session& s, std::span<const std::
     if (HasKey(node, kReplayConfigKey)) out.replay = YAML::Clone(node[kReplayConfigKey]);
     node.remove(kReplayConfigKey);
     doc.AddNode(node, SessionYaml(s) + " (config)");
-    out.has_config = true;
+    // Only the tools' own keys (a replay of a session without a config): no capture config.
+    out.has_config = node.size() > 0;
   } else if (node.IsDefined() && !node.IsNull() && !node.IsMap()) {
     throw Error(ExitCode::kDataError, SessionYaml(s) + ": config is not a mapping");
   }

@@ -24,7 +24,8 @@ inline constexpr const char* kReplayConfigKey = "replay";
 /// What a session's session.yaml says about how it was run.
 struct SessionConfig {
   /// The capture config (with the overrides applied), or the defaults of the simulated rig
-  /// when the session carries no config (then has_config is false).
+  /// when the session carries no config, or only the keys the tools add beside it (then
+  /// has_config is false).
   CaptureConfig config;
   bool has_config = false;
   /// capture's "mode" key: "exercise" or "teach" (empty when absent).
