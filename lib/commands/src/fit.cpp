@@ -3,6 +3,7 @@
 #include "fhc/ident/fit.h"
 
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <ostream>
 
@@ -32,7 +33,10 @@ const cli::OptionSpec kOptions[] = {
     {"robust", 0, cli::Arg::kRequired, "K",
      "Huber loss beyond K noise sigmas (0: plain least squares)", "0"},
     {"threads", 0, cli::Arg::kRequired, "N", "threads for the Ceres Jacobians", "2"},
-    {"out", 'o', cli::Arg::kRequired, "FILE", "plant.yaml to write"},
+    {"out", 'o', cli::Arg::kRequired, "FILE", "plant.yaml to write (never inside SESSION)"},
+    {"force", 'f', cli::Arg::kNone, "",
+     "overwrite an existing FILE; fit a session the gate refuses and write a rejected fit, "
+     "marked verdict: rejected (the exit status stays 65)"},
 };
 
 const char* kDescription =
@@ -55,9 +59,19 @@ const char* kEpilog =
     "on the sim backend that config is also the truth column of the table. The output-error "
     "fit and the validation integrate the motor currents with that inductance and resistance. "
     "'fhc-fit excitation --out FILE.csv' writes the excitation exercise's cuff trajectory. "
-    "Progress per Ceres iteration goes to stderr, the table to stdout.\n\n"
-    "Exit status: 0 ok, 64 usage, 65 bad data (unusable or malformed session), 66 missing "
-    "input, 73 cannot create the output, 74 I/O error, 78 bad config.";
+    "Progress per Ceres iteration goes to stderr, the table and the verdict to stdout; "
+    "Ceres' own log only with -v.\n\n"
+    "Quality gate: a session that cannot identify the model (arm attached or load events, a "
+    "robot that is still, a joint swept less than 0.2 rad, more than 2 % of a joint's "
+    "commands at the voltage limit, regressor condition number above 1000) is refused before "
+    "the fit; a fit whose covariance failed, with a parameter on its bound, a held-out free "
+    "run above 3x the noise floor, two parameters correlated beyond |r| = 0.995 or a mass "
+    "matrix that is not positive definite is rejected: nothing is written (with --force it "
+    "is written marked rejected, which fhc-replay and fhc-tune refuse without their own "
+    "--force). Remedy: the shipped excitation exercise (fhc-fit excitation).\n\n"
+    "Exit status: 0 ok (fit accepted), 64 usage, 65 bad data (session refused, fit rejected, "
+    "malformed session), 66 missing input, 73 cannot create the output (exists without "
+    "--force), 74 I/O error, 78 bad config.";
 
 const cli::OptionSpec kExcitationOptions[] = {
     {"rig", 0, cli::Arg::kRequired, "FILE",
@@ -110,44 +124,24 @@ ExitCode RunFitExcitation(int argc, char** argv, std::ostream& out, std::ostream
   return ExitCode::kOk;
 }
 
-ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  if (argc >= 2 && std::string_view(argv[1]) == "excitation") {
-    std::vector<std::string> rest(argv + 1, argv + argc);
-    rest[0] = "fhc-fit excitation";
-    std::vector<char*> pointers;
-    for (std::string& s : rest) pointers.push_back(s.data());
-    pointers.push_back(nullptr);
-    return RunFitExcitation(static_cast<int>(rest.size()), pointers.data(), out, err);
-  }
-  const cli::OptionTable& table = FitOptions();
-  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
-  if (!parsed) return ExitCode::kOk;
-  const cli::ParsedArgs& args = *parsed;
-  if (args.positionals().size() != 1) {
-    throw cli::UsageError("expected exactly one SESSION, got " +
-                          std::to_string(args.positionals().size()));
-  }
-  const auto file = args.Get("out");
-  if (!file) throw cli::UsageError("--out plant.yaml is required");
-  ident::FitRequest request;
-  ident::FitOptions& o = request.options;
-  const std::string method = args.GetOr("method", "oe");
-  if (method == "ee") {
-    o.method = ident::Method::kEquationError;
-  } else if (method != "oe") {
-    throw cli::UsageError("--method: expected oe or ee, got '" + method + "'");
-  }
-  const std::string which = args.GetOr("robot", "both");
-  if (which == "1") {
-    request.robots = {0};
-  } else if (which == "2") {
-    request.robots = {1};
-  } else if (which == "both") {
-    request.robots = {0, 1};
-  } else {
-    throw cli::UsageError("--robot: expected 1, 2 or both, got '" + which + "'");
-  }
-  for (const std::string& fix : args.GetAll("fix")) {
+namespace {
+
+ident::Method ParseMethod(const std::string& method) {
+  if (method == "ee") return ident::Method::kEquationError;
+  if (method != "oe") throw cli::UsageError("--method: expected oe or ee, got '" + method + "'");
+  return ident::Method::kOutputError;
+}
+
+std::vector<int> ParseRobots(const std::string& which) {
+  if (which == "1") return {0};
+  if (which == "2") return {1};
+  if (which == "both") return {0, 1};
+  throw cli::UsageError("--robot: expected 1, 2 or both, got '" + which + "'");
+}
+
+std::map<std::string, double> ParseFixes(const std::vector<std::string>& fixes) {
+  std::map<std::string, double> out;
+  for (const std::string& fix : fixes) {
     const auto eq = fix.find('=');
     if (eq == std::string::npos)
       throw cli::UsageError("--fix: expected PARAM=VALUE, got '" + fix + "'");
@@ -162,26 +156,82 @@ ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
     if (used == 0 || used != value.size()) {
       throw cli::UsageError("--fix " + fix + ": '" + value + "' is not a number");
     }
-    o.fix[fix.substr(0, eq)] = v;
+    out[fix.substr(0, eq)] = v;
   }
+  return out;
+}
+
+ident::FitRequest ParseFitRequest(const cli::ParsedArgs& args) {
+  if (args.positionals().size() != 1) {
+    throw cli::UsageError("expected exactly one SESSION, got " +
+                          std::to_string(args.positionals().size()));
+  }
+  const auto file = args.Get("out");
+  if (!file) throw cli::UsageError("--out plant.yaml is required");
+  ident::FitRequest request;
+  ident::FitOptions& o = request.options;
+  request.method = args.GetOr("method", "oe");
+  o.method = ParseMethod(request.method);
+  request.robots = ParseRobots(args.GetOr("robot", "both"));
+  o.fix = ParseFixes(args.GetAll("fix"));
   o.free = args.GetAll("free");
   if (auto s = args.GetDouble("segment")) o.oe.segment_seconds = *s;
   if (auto k = args.GetDouble("robust")) o.oe.huber = *k;
   if (auto j = args.GetInt("threads")) o.oe.threads = static_cast<int>(*j);
   if (!(o.oe.segment_seconds >= 0.01)) throw cli::UsageError("--segment must be >= 0.01 s");
+  request.session = args.positionals()[0];
+  if (auto v = args.Get("validate")) request.validate = *v;
+  request.out = *file;
+  request.force = args.Has("force");
+  return request;
+}
+
+// The verdict on stdout ("verdict: accepted" or "verdict: rejected" and one "reason:" line
+// each); the exit status and the closing stderr line.
+ExitCode ReportOutcome(const ident::FitOutcome& outcome, const ident::FitRequest& request,
+                       bool quiet, std::ostream& out, std::ostream& err) {
+  out << "verdict: " << (outcome.accepted ? "accepted" : "rejected") << '\n';
+  for (const std::string& r : outcome.reasons) out << "reason: " << r << '\n';
+  out << std::flush;
+  if (outcome.accepted) {
+    if (!quiet) err << kTool << ": wrote " << request.out.string() << '\n';
+    return ExitCode::kOk;
+  }
+  if (outcome.written) {
+    err << kTool << ": error: fit rejected; wrote " << request.out.string()
+        << " marked verdict: rejected (--force)\n";
+  } else {
+    err << kTool << ": error: fit rejected, nothing written (the reasons are on stdout; "
+        << "--force writes it marked rejected). Remedy: " << ident::kExcitationRemedy << '\n';
+  }
+  return ExitCode::kDataError;
+}
+
+}  // namespace
+
+ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  if (argc >= 2 && std::string_view(argv[1]) == "excitation") {
+    std::vector<std::string> rest(argv + 1, argv + argc);
+    rest[0] = "fhc-fit excitation";
+    std::vector<char*> pointers;
+    for (std::string& s : rest) pointers.push_back(s.data());
+    pointers.push_back(nullptr);
+    return RunFitExcitation(static_cast<int>(rest.size()), pointers.data(), out, err);
+  }
+  const cli::OptionTable& table = FitOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  ident::FitRequest request = ParseFitRequest(args);
   if (!args.quiet()) {
-    o.oe.progress = [&err](const ident::IterationReport& it) {
+    request.options.oe.progress = [&err](const ident::IterationReport& it) {
       char line[128];
       std::snprintf(line, sizeof line, "fhc-fit: robot %d iteration %d cost %.6g |gradient| %.3g\n",
                     it.robot + 1, it.iteration, it.cost, it.gradient_norm);
       err << line << std::flush;
     };
   }
-  request.session = args.positionals()[0];
-  if (auto v = args.Get("validate")) request.validate = *v;
-  request.method = method;
-  request.out = *file;
-
+  ident::SetSolverLogging(args.verbose());
   detail::Verbose verbose(table, args, err);
   ident::FitHooks hooks;
   hooks.warning = [&err](const std::string& w) { err << kTool << ": warning: " << w << '\n'; };
@@ -189,9 +239,9 @@ ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
     verbose.Input("fitted robot", std::to_string(fit.robot + 1));
     if (!args.quiet()) out << ident::FormatFitTable(fit) << std::flush;
   };
-  verbose.Step("fit", [&] { ident::FitPlant(request, hooks); });
-  if (!args.quiet()) err << kTool << ": wrote " << *file << '\n';
-  return ExitCode::kOk;
+  const ident::FitOutcome outcome =
+      verbose.Step("fit", [&] { return ident::FitPlant(request, hooks); });
+  return ReportOutcome(outcome, request, args.quiet(), out, err);
 }
 
 }  // namespace fhc::commands

@@ -98,7 +98,13 @@ std::string FormatFitTable(const RobotFit& f) {
   for (int p = 0; p < kNumParams; ++p) {
     const ParamInfo& info = ParamTable()[p];
     char sigma[32] = "-", truth[32] = "-", err[32] = "-";
-    if (!f.fixed[p] && f.oe) std::snprintf(sigma, sizeof sigma, "%.3g", f.sigma[p]);
+    if (!f.fixed[p]) {
+      if (f.oe && std::isfinite(f.sigma[p])) {
+        std::snprintf(sigma, sizeof sigma, "%.3g", f.sigma[p]);
+      } else {
+        std::snprintf(sigma, sizeof sigma, "%s", "unavailable");
+      }
+    }
     if (f.truth) {
       std::snprintf(truth, sizeof truth, "%.6g", (*f.truth)[p]);
       if ((*f.truth)[p] != 0.0) {
@@ -125,6 +131,14 @@ std::string FormatFitTable(const RobotFit& f) {
                 v.free_run_rms_mm, v.noise_floor_mm, v.nrmse_fit_percent[0],
                 v.nrmse_fit_percent[1]);
   out << line;
+  if (f.oe)
+    out << "  output error: " << f.oe->termination << " after " << f.oe->iterations
+        << " iterations\n";
+  if (f.problems.empty()) {
+    out << "  gate: accepted\n";
+  } else {
+    for (const std::string& p : f.problems) out << "  gate: REJECTED: " << p << "\n";
+  }
   return out.str();
 }
 

@@ -1,7 +1,10 @@
 #include "fhc/ident/output_error.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -105,6 +108,10 @@ ceres::Solver::Options SolverOptions(const OutputErrorOptions& o) {
   so.function_tolerance = 1e-6;
   so.parameter_tolerance = 1e-10;
   so.gradient_tolerance = 1e-12;
+  // Progress goes through the iteration callback (fhc-fit prints it); Ceres' own log only
+  // through glog, which fhc-fit silences unless -v (SetSolverLogging).
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
   return so;
 }
 
@@ -116,6 +123,7 @@ OutputErrorResult Summarise(const ceres::Solver::Summary& summary, const ParamVe
   r.theta = theta;
   r.iterations = static_cast<int>(summary.iterations.size()) - 1;
   r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.termination = ceres::TerminationTypeToString(summary.termination_type);
   r.solver_report = summary.BriefReport();
   const double m = static_cast<double>(summary.num_residuals_reduced);
   const double n = static_cast<double>(summary.num_effective_parameters_reduced);
@@ -156,10 +164,21 @@ void EstimateCovariance(int num_threads, const ParamMask& fixed, ParamVector* th
       }
     }
     r->covariance_ok = true;
+  } else {
+    // No σ is known: NaN, so no reader can take it for a confident 0.
+    for (int p = 0; p < kNumParams; ++p) {
+      r->sigma[p] = fixed[p] ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+    }
   }
 }
 
 }  // namespace
+
+void SetSolverLogging(bool verbose) {
+  // Without InitGoogleLogging glog writes every message at or above minloglevel to stderr:
+  // the minimizer's warnings and SuiteSparse's CHOLMOD/QR messages of a failed covariance.
+  FLAGS_minloglevel = verbose ? google::GLOG_INFO : google::GLOG_FATAL;
+}
 
 OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& structure,
                                  const ParamVector& initial, const ParamMask& fixed,

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "fhc/core/status.h"
@@ -63,7 +64,35 @@ std::array<double, 2> ReadPair(const YAML::Node& n, const std::filesystem::path&
   return {Number(n[0], path, key + "[0]"), Number(n[1], path, key + "[1]")};
 }
 
+// verdict / reasons: optional (files written before the quality gate have neither), but
+// when present they must be well formed.
+void ReadVerdict(const YAML::Node& root, const std::filesystem::path& path, PlantFile& plant) {
+  if (const YAML::Node v = root["verdict"]) {
+    plant.verdict = v.IsScalar() ? v.Scalar() : std::string();
+    if (plant.verdict != "accepted" && plant.verdict != "rejected") {
+      Bad(path, "verdict", "must be accepted or rejected");
+    }
+  }
+  if (const YAML::Node r = root["reasons"]) {
+    if (!r.IsSequence()) Bad(path, "reasons", "must be a list of strings");
+    for (const YAML::Node& reason : r) {
+      if (!reason.IsScalar()) Bad(path, "reasons", "must be a list of strings");
+      plant.reasons.push_back(reason.Scalar());
+    }
+  }
+}
+
 }  // namespace
+
+void RequireAcceptedPlant(const PlantFile& plant, const std::filesystem::path& path, bool force,
+                          const std::string& force_option) {
+  if (plant.verdict != "rejected" || force) return;
+  std::string why;
+  for (const std::string& r : plant.reasons) why += "; " + r;
+  throw Error(ExitCode::kDataError, path.string() + ": fhc-fit rejected this plant" + why +
+                                        ". Refit on an excitation session, or pass " +
+                                        force_option + " to use it anyway");
+}
 
 void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
   YAML::Node root;
@@ -71,6 +100,10 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
   root["source_session"] = plant.source_session;
   root["validation_session"] = plant.validation_session;
   root["method"] = plant.method;
+  root["verdict"] = plant.verdict;
+  YAML::Node reasons(YAML::NodeType::Sequence);
+  for (const std::string& r : plant.reasons) reasons.push_back(r);
+  root["reasons"] = reasons;
   root["torque_scale"] =
       "one overall torque scale is not identifiable from volts and angles; the fixed "
       "parameters (fixed: true) come from the rig config, k1 = N*Kt*G/R by default";
@@ -80,7 +113,15 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
       const ParamInfo& info = ParamTable()[p];
       YAML::Node e;
       e["value"] = f.estimate[p];
-      e["sigma"] = f.sigma[p];
+      // A σ that was never computed (equation error) or whose covariance failed is written
+      // as unavailable, never as a number a reader could take for a confident estimate.
+      if (f.fixed[p]) {
+        e["sigma"] = 0.0;
+      } else if (std::isfinite(f.sigma[p]) && f.oe && f.oe->covariance_ok) {
+        e["sigma"] = f.sigma[p];
+      } else {
+        e["sigma"] = "unavailable";
+      }
       e["unit"] = std::string(info.unit);
       e["fixed"] = static_cast<bool>(f.fixed[p]);
       e["at_bound"] = static_cast<bool>(f.at_bound[p]);
@@ -154,6 +195,7 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
   plant.source_session = Require(root, "source_session", path, "").as<std::string>();
   plant.validation_session = Require(root, "validation_session", path, "").as<std::string>();
   plant.method = Require(root, "method", path, "").as<std::string>();
+  ReadVerdict(root, path, plant);
   const YAML::Node robots = Require(root, "robots", path, "");
   for (int robot = 0; robot < 2; ++robot) {
     const std::string rk = "robot" + std::to_string(robot + 1);
@@ -169,7 +211,12 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
       const YAML::Node e = Require(params, name, path, where + "parameters.");
       const std::string key = where + "parameters." + name;
       f.estimate[p] = Number(Require(e, "value", path, key + "."), path, key + ".value");
-      f.sigma[p] = Number(Require(e, "sigma", path, key + "."), path, key + ".sigma");
+      const YAML::Node sigma = Require(e, "sigma", path, key + ".");
+      if (sigma.IsScalar() && sigma.Scalar() == "unavailable") {
+        f.sigma[p] = std::numeric_limits<double>::quiet_NaN();
+      } else {
+        f.sigma[p] = Number(sigma, path, key + ".sigma");
+      }
       f.fixed[p] = e["fixed"] && e["fixed"].as<bool>();
       f.at_bound[p] = e["at_bound"] && e["at_bound"].as<bool>();
       const ParamInfo& info = ParamTable()[p];

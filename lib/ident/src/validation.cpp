@@ -45,6 +45,7 @@ JointState<double> StartState(const RobotSeries& data, std::size_t begin, ParamV
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::DENSE_QR;
   o.max_num_iterations = 20;
+  o.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(o, &problem, &summary);
   JointState<double> x;

@@ -59,6 +59,7 @@ struct RobotFit {
   EquationErrorResult ee;
   std::optional<OutputErrorResult> oe;
   ValidationReport validation;
+  std::vector<std::string> problems;  ///< why the gate rejects this fit (gate.h); empty: accepted
 };
 
 /// Sensor noise floor σ_q [rad] of robot `robot`: ½ LSB uniform quantisation and the

@@ -98,7 +98,7 @@ struct OutputErrorOptions {
 
 struct OutputErrorResult {
   ParamVector theta{};
-  ParamVector sigma{};  ///< 1σ; 0 for fixed parameters
+  ParamVector sigma{};  ///< 1σ; 0 for fixed parameters, NaN when the covariance failed
   Eigen::Matrix<double, kNumParams, kNumParams> correlation =
       Eigen::Matrix<double, kNumParams, kNumParams>::Zero();
   std::array<bool, kNumParams> at_bound{};
@@ -107,8 +107,12 @@ struct OutputErrorResult {
   int iterations = 0;
   bool converged = false;
   bool covariance_ok = false;
+  std::string termination;    ///< Ceres' termination type (CONVERGENCE, NO_CONVERGENCE, ...)
   std::string solver_report;  ///< Ceres' one-line summary
 };
+
+/// Ceres' (glog's) own log: on stderr when `verbose`, silenced otherwise (fhc-fit -v).
+void SetSolverLogging(bool verbose);
 
 /// Fit θ starting from `initial` (the equation-error result), with the `fixed` parameters
 /// held at their `initial` values. `noise_sigma` [rad] is σ_q of the angle sensors.

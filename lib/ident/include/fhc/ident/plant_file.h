@@ -3,9 +3,12 @@
 //   fhc_plant: 2
 //   source_session: sessions/excite       validation_session: (same, last 25 %) | path
 //   method: oe | ee
+//   verdict: accepted | rejected       reasons: [...]   (the fit quality gate, gate.h; a file
+//                                      without a verdict predates the gate)
 //   robots:
 //     robot1:
-//       parameters: {P1: {value, sigma, unit, fixed, at_bound[, truth]}, ...}   (SI)
+//       parameters: {P1: {value, sigma, unit, fixed, at_bound[, truth]}, ...}   (SI;
+//                   sigma: unavailable when no covariance was computed or it failed)
 //       structure: {gear_ratio: [N1, N2], resistance: [...], inductance, voltage_limit,
 //                   current_smoothing, speed_smoothing, friction_smoothing}
 //       correlations: [{a: p2, b: p3, r: 0.93}, ...]       (|r| > 0.9)
@@ -27,8 +30,11 @@ namespace fhc::ident {
 struct PlantFile {
   std::string source_session;
   std::string validation_session;
-  std::string method;            ///< "oe" or "ee"
-  std::vector<RobotFit> robots;  ///< the robots fitted (one or both)
+  std::string method;  ///< "oe" or "ee"
+  /// "accepted", "rejected", or empty for a file written before the quality gate.
+  std::string verdict;
+  std::vector<std::string> reasons;  ///< why it was rejected (empty when accepted)
+  std::vector<RobotFit> robots;      ///< the robots fitted (one or both)
 };
 
 /// Write atomically (temporary file + rename). kCantCreate when it cannot.
@@ -37,6 +43,11 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant);
 /// Read and validate. kNoInput when missing; kDataError naming the key for anything
 /// malformed (missing parameter, non-finite value, wrong version).
 PlantFile ReadPlantFile(const std::filesystem::path& path);
+
+/// Throws fhc::Error(kDataError) naming the file and its reasons when `plant` is marked
+/// rejected and `force` is false; the message names `force_option` as the override.
+void RequireAcceptedPlant(const PlantFile& plant, const std::filesystem::path& path, bool force,
+                          const std::string& force_option = "--force");
 
 /// The fitted rig model of robot `robot` (0 or 1) for simulation on `rig`: throws
 /// kDataError when the file has no fit for that robot or when its structure does not match

@@ -13,6 +13,7 @@
 
 #include "fhc/core/status.h"
 #include "fhc/ident/fit.h"
+#include "fhc/ident/gate.h"
 #include "fhc/ident/sim_excitation.h"
 #include "fhc/model/rig.h"
 #include "fhc/session/session.h"
@@ -27,6 +28,7 @@ struct SessionRig {
   model::RigParams rig;
   bool from_config = false;
   bool simulated = false;  ///< backend sim: rig is the truth the session ran on
+  SessionLoad load;        ///< the arm and load events during the recording (gate.h)
 };
 /// Throws fhc::Error(kDataError) naming session.yaml when its config is malformed.
 SessionRig ReadSessionRig(const session::Session& session);
@@ -47,14 +49,29 @@ struct FitRequest {
   std::vector<int> robots = {0, 1};  ///< 0-based
   std::string method = "oe";         ///< stored in plant.yaml; options.method does the work
   FitOptions options;
+  GateOptions gate;
   std::filesystem::path out;
+  /// Overwrite `out`, fit past a pre-fit refusal, and write a rejected fit (marked so).
+  bool force = false;
+};
+struct FitOutcome {
+  bool accepted = false;
+  std::vector<std::string> reasons;  ///< pre-fit refusals (with force) and post-fit problems
+  bool written = false;              ///< plant.yaml was written
 };
 struct FitHooks {
   std::function<void(const std::string&)> warning;  ///< session warnings, missing config
   std::function<void(const RobotFit&)> robot_done;  ///< after each robot's fit
 };
-/// Throws fhc::Error: kNoInput / kDataError (sessions), kUsage (bad --fix/--free names),
-/// kCantCreate / kIoError (plant.yaml).
-void FitPlant(const FitRequest& request, const FitHooks& hooks = {});
+/// Runs the quality gate (gate.h): a session that cannot identify the model is refused
+/// before fitting (kDataError naming every reason and the remedy) unless `force`; a
+/// rejected fit is written (marked rejected) only with `force`. Throws fhc::Error:
+/// kNoInput / kDataError (sessions), kUsage (bad --fix/--free names, `out` inside an input
+/// session), kCantCreate (`out` exists without `force`, or cannot be written), kIoError.
+FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks = {});
+
+/// The --out checks FitPlant makes before reading anything: `out` must not lie inside (or
+/// be) an input session, and may exist only with `force`.
+void CheckFitOutput(const FitRequest& request);
 
 }  // namespace fhc::ident
