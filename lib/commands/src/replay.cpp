@@ -49,7 +49,7 @@ const cli::OptionTable& ReplayOptions() {
       {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs", "number of cores"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
-      {"force", 'f', cli::Arg::kNone, "", "replace an existing summary.csv and run directories"},
+      {"force", 'f', cli::Arg::kNone, "", "replace an existing summary.csv and run directories; use a --plant that fhc-fit marked rejected"},
   };
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       std::string(kReplayTool),
@@ -104,7 +104,7 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
     const std::string load = args.GetOr("load", "auto");
     const auto source = config::ParseEnum<LoadSource>(load);
     if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
-    verbose.Step("read plant", [&] { fitted.emplace(*plant, *source); });
+    verbose.Step("read plant", [&] { fitted.emplace(*plant, *source, args.Has("force")); });
     request.plant = &*fitted;
   } else if (args.Has("load")) {
     throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");

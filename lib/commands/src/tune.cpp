@@ -40,14 +40,18 @@ const cli::OptionSpec kOptions[] = {
      true},
     {"out", 'o', cli::Arg::kRequired, "DIR",
      "output directory: coordinator.yaml, tuned.fll, tuned.fis, report.md"},
-    {"force", 'f', cli::Arg::kNone, "", "write into an existing non-empty DIR"},
+    {"force", 'f', cli::Arg::kNone, "", "write into an existing non-empty DIR; use a --plant that fhc-fit marked rejected"},
     {"format", 0, cli::Arg::kRequired, "fll|fis", "export: the engine format", "fll"},
 };
 
 constexpr const char* kEpilog =
     "fhc-tune export CONFIG [--format fll|fis] [--out FILE] writes the coordinator of a "
     "control or coordinator.yaml file as a fuzzylite / MATLAB engine (stdout by default).\n\n"
-    "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace), "
+    "The report and stdout state Ceres' termination (convergence) and the tuned parameters "
+    "on their bounds. A --plant that fhc-fit marked rejected is refused unless --force.\n\n"
+    "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
+    "rejected plant, or a --validate exercise whose J the tuned shapes did not lower: the "
+    "files are still written), "
     "66 missing input, 73 cannot create the output, 78 bad config (e.g. infeasible bounds).";
 
 ExitCode RunExport(const cli::ParsedArgs& args, std::ostream& out) {
@@ -112,8 +116,20 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
         << " mm²·s  |g|max = " << it.gradient_norm
         << (it.step_accepted || it.iteration == 0 ? "" : "  (step rejected)") << "\n";
   };
-  const std::string report = verbose.Step("tune", [&] { return tune::RunTuning(request, hooks); });
-  if (!quiet) out << report;
+  const tune::TuneOutcome outcome =
+      verbose.Step("tune", [&] { return tune::RunTuning(request, hooks); });
+  if (!quiet) {
+    out << outcome.report;
+    out << "convergence: " << outcome.termination << '\n';
+    std::string bound;
+    for (const std::string& b : outcome.at_bound) bound += (bound.empty() ? "" : ", ") + b;
+    out << "at bound: " << (bound.empty() ? "none" : bound) << '\n';
+  }
+  if (outcome.held_out_improved && !*outcome.held_out_improved) {
+    err << kTuneTool << ": error: the tuned shapes did not improve the held-out objective J on "
+        << *request.validate << " (files written; report.md says so)\n";
+    return ExitCode::kDataError;
+  }
   return ExitCode::kOk;
 }
 

@@ -100,10 +100,13 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
   root["source_session"] = plant.source_session;
   root["validation_session"] = plant.validation_session;
   root["method"] = plant.method;
-  root["verdict"] = plant.verdict;
-  YAML::Node reasons(YAML::NodeType::Sequence);
-  for (const std::string& r : plant.reasons) reasons.push_back(r);
-  root["reasons"] = reasons;
+  // A plant written without the gate's verdict (an empty one) carries none.
+  if (!plant.verdict.empty()) {
+    root["verdict"] = plant.verdict;
+    YAML::Node reasons(YAML::NodeType::Sequence);
+    for (const std::string& r : plant.reasons) reasons.push_back(r);
+    root["reasons"] = reasons;
+  }
   root["torque_scale"] =
       "one overall torque scale is not identifiable from volts and angles; the fixed "
       "parameters (fixed: true) come from the rig config, k1 = N*Kt*G/R by default";

@@ -10,9 +10,9 @@
 
 namespace fhc::replay {
 
-FittedPlant::FittedPlant(std::filesystem::path plant_file, LoadSource load)
+FittedPlant::FittedPlant(std::filesystem::path plant_file, LoadSource load, bool accept_rejected)
     : path_(std::move(plant_file)), load_(load) {
-  (void)ident::ReadPlantFile(path_);
+  ident::RequireAcceptedPlant(ident::ReadPlantFile(path_), path_, accept_rejected);
 }
 
 std::string FittedPlant::Name() const {

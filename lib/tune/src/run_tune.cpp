@@ -42,7 +42,7 @@ std::string ExportCoordinatorFile(const std::string& config, const std::string& 
   return ExportCoordinator(setup.coordinator_params, format);
 }
 
-std::string RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
+TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   const std::vector<std::string>& exercises = request.exercises;
   const std::string& plant = request.plant;
   const FreeMask& free = request.free;
@@ -68,7 +68,9 @@ std::string RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   model::RigParams plant_rig = config.sim.rig;
   if (plant != "sim") {
     // kNoInput when missing, kDataError when fitted on another rig (gear ratios, winding
-    // resistance or voltage limit differ from the rig config's).
+    // resistance or voltage limit differ from the rig config's); a plant fhc-fit rejected
+    // only with --force.
+    ident::RequireAcceptedPlant(ident::ReadPlantFile(plant), plant, request.force);
     const std::array<model::RobotModel, 2> models = ident::LoadPlantModels(plant, plant_rig);
     for (std::size_t r = 0; r < 2; ++r) plant_rig.model_override[r] = models[r];
     model::ValidateRig(plant_rig);
@@ -106,7 +108,12 @@ std::string RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   WriteText(dir / "tuned.fll", ExportCoordinator(result.tuned, "fll"));
   WriteText(dir / "tuned.fis", ExportCoordinator(result.tuned, "fis"));
   WriteText(dir / "report.md", report);
-  return report;
+  TuneOutcome outcome;
+  outcome.report = report;
+  outcome.termination = result.termination;
+  outcome.at_bound = result.at_bound;
+  if (validation) outcome.held_out_improved = HeldOutImproved(*validation, settings.weights);
+  return outcome;
 }
 
 }  // namespace fhc::tune

@@ -181,6 +181,16 @@ TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorPara
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.rollouts = cost.rollouts() + 2 * static_cast<long>(cases.size());
   result.solver_report = summary.BriefReport();
+  result.termination = ceres::TerminationTypeToString(summary.termination_type);
+  const std::vector<double> tuned_x = cost.ScaledFree(result.tuned);
+  for (std::size_t j = 0; j < tuned_x.size(); ++j) {
+    const auto k = static_cast<std::size_t>(cost.free_indices()[j]);
+    const auto& range = settings.bounds.range[k];
+    const double tol = 1e-6 * (range[1] - range[0]);
+    if (tuned_x[j] - range[0] <= tol || range[1] - tuned_x[j] <= tol) {
+      result.at_bound.emplace_back(kShapeParamNames[k]);
+    }
+  }
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
@@ -208,6 +218,10 @@ ValidationResult Validate(const TuneCase& held_out, const coord::CoordinatorPara
         {epsilon_factors[i] * initial.epsilon, terms[2 + 2 * i][0], terms[3 + 2 * i][0]});
   }
   return v;
+}
+
+bool HeldOutImproved(const ValidationResult& v, const TuneWeights& weights) {
+  return WeightedCost(v.after, weights) < WeightedCost(v.before, weights);
 }
 
 namespace {
@@ -265,6 +279,19 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
     os << "| ε [mm] | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
     for (const ValidationRow& row : v->sweep)
       TermsRow(os, Mm(row.epsilon), row.before, row.after, w);
+  }
+  os << "\n## Convergence\n\n";
+  os << "Ceres termination: " << r.termination << " after " << r.iterations << " iterations"
+     << (r.termination == "CONVERGENCE" ? "" : " (the optimum was not reached)") << ".\n";
+  std::string bound;
+  for (const std::string& b : r.at_bound) bound += (bound.empty() ? "" : ", ") + b;
+  os << "Parameters on their bounds: " << (bound.empty() ? "none" : bound) << ".\n";
+  if (v != nullptr) {
+    os << "Held-out objective: " << (HeldOutImproved(*v, w) ? "improved" : "NOT improved")
+       << " (J " << Mm2s(WeightedCost(v->before, w)) << " → " << Mm2s(WeightedCost(v->after, w))
+       << " mm²·s).\n";
+  } else {
+    os << "Held-out objective: not evaluated (no --validate exercise).\n";
   }
   os << "\nSolver: " << r.solver_report << "\n";
   return os.str();

@@ -30,8 +30,11 @@ constexpr auto EnumNames(LoadSource) {
 class FittedPlant final : public PlantSource {
  public:
   /// Reads and validates the file now: kNoInput when missing, kDataError when malformed.
-  /// kAuto: kArm for sessions with simulated truth, kEstimated for the others.
-  explicit FittedPlant(std::filesystem::path plant_file, LoadSource load = LoadSource::kAuto);
+  /// kAuto: kArm for sessions with simulated truth, kEstimated for the others. A plant that
+  /// fhc-fit marked rejected is refused (kDataError, with its reasons) unless
+  /// `accept_rejected` (fhc-replay --force).
+  explicit FittedPlant(std::filesystem::path plant_file, LoadSource load = LoadSource::kAuto,
+                       bool accept_rejected = false);
   std::string Name() const override;
   /// Throws kDataError when the file lacks a robot or was fitted on another rig structure
   /// (gear ratio, resistance, voltage limit) than the session's config, or when the log

@@ -35,11 +35,20 @@ struct TuneHooks {
   std::function<void(const IterationReport&)> iteration;  ///< each Ceres iteration
 };
 
+/// What RunTuning reports besides the files.
+struct TuneOutcome {
+  std::string report;                 ///< report.md
+  std::string termination;            ///< Ceres' termination type
+  std::vector<std::string> at_bound;  ///< tuned shape parameters on a bound
+  /// With a held-out exercise: whether the tuned shapes lowered its J (else nullopt).
+  std::optional<bool> held_out_improved;
+};
+
 /// Resolve the configs and the plant, tune, validate, and write coordinator.yaml,
-/// tuned.fll, tuned.fis and report.md into request.out. Returns the report. Throws
-/// fhc::Error: kConfig (bad config, infeasible bounds), kNoInput, kDataError,
-/// kCantCreate (output).
-std::string RunTuning(const TuneRequest& request, const TuneHooks& hooks = {});
+/// tuned.fll, tuned.fis and report.md into request.out. Throws fhc::Error: kConfig (bad
+/// config, infeasible bounds), kNoInput, kDataError (also a plant fhc-fit marked rejected,
+/// unless request.force), kCantCreate (output).
+TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks = {});
 
 /// The coordinator of a control or coordinator.yaml file as an FLL/.fis engine.
 std::string ExportCoordinatorFile(const std::string& config, const std::string& format);

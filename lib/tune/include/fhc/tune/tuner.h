@@ -73,6 +73,8 @@ struct TuneResult {
   long rollouts = 0;
   double wall_seconds = 0;
   std::string solver_report;  ///< ceres::Solver::Summary::BriefReport()
+  std::string termination;    ///< Ceres' termination type (CONVERGENCE, NO_CONVERGENCE, ...)
+  std::vector<std::string> at_bound;  ///< free shape parameters whose tuned value is on a bound
 };
 
 /// Tune the free shape parameters of `start` (ε kept) on `cases`. Throws fhc::Error:
@@ -98,6 +100,9 @@ struct ValidationResult {
 ValidationResult Validate(const TuneCase& held_out, const coord::CoordinatorParams<double>& initial,
                           const coord::CoordinatorParams<double>& tuned,
                           const std::vector<double>& epsilon_factors, const TuneSettings& settings);
+
+/// Whether the tuned shapes lower the held-out objective J at the tuning ε (strictly).
+bool HeldOutImproved(const ValidationResult& v, const TuneWeights& weights);
 
 /// The before/after table as Markdown (mm²·s and mm).
 std::string FormatReport(const TuneResult& result, const ValidationResult* validation,
