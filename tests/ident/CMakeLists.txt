@@ -2,3 +2,9 @@ fhc_add_test(fhc_ident_tests
   SOURCES ident_test.cpp pipeline_test.cpp
   DEPS fhc::ident fhc::session fhc::replay fhc::rig fhc::control fhc::plot fhc::commands
   TIMEOUT 600)
+
+# The fit quality gate on sessions the test captures (two 10 s output-error fits).
+fhc_add_test(fhc_ident_gate_tests
+  SOURCES gate_test.cpp
+  DEPS fhc::ident fhc::session fhc::replay fhc::rig fhc::commands
+  TIMEOUT 300)

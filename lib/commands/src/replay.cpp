@@ -49,7 +49,9 @@ const cli::OptionTable& ReplayOptions() {
       {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs", "number of cores"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
-      {"force", 'f', cli::Arg::kNone, "", "replace an existing summary.csv and run directories; use a --plant that fhc-fit marked rejected"},
+      {"force", 'f', cli::Arg::kNone, "",
+       "replace an existing summary.csv and run directories; use a --plant that fhc-fit marked "
+       "rejected"},
   };
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       std::string(kReplayTool),

@@ -40,7 +40,8 @@ const cli::OptionSpec kOptions[] = {
      true},
     {"out", 'o', cli::Arg::kRequired, "DIR",
      "output directory: coordinator.yaml, tuned.fll, tuned.fis, report.md"},
-    {"force", 'f', cli::Arg::kNone, "", "write into an existing non-empty DIR; use a --plant that fhc-fit marked rejected"},
+    {"force", 'f', cli::Arg::kNone, "",
+     "write into an existing non-empty DIR; use a --plant that fhc-fit marked rejected"},
     {"format", 0, cli::Arg::kRequired, "fll|fis", "export: the engine format", "fll"},
 };
 

@@ -55,7 +55,9 @@ RobotSeries ExtractRobotSeries(std::span<const session::TickRecord> records, int
   if (duration < kMinSessionSeconds) {
     std::ostringstream msg;
     msg << "session is too short: " << duration << " s (" << records.size()
-        << " rows); identification needs at least " << kMinSessionSeconds << " s of excitation";
+        << " rows); identification needs at least " << kMinSessionSeconds
+        << " s of excitation (the shipped one runs 20 s: fhc-capture --exercise excitation "
+           "--coordinator none)";
     Refuse(msg.str());
   }
   s.t0 = records.front().t;

@@ -19,9 +19,8 @@ void LoadProblems(const RobotSeries& s, const SessionLoad& load, std::vector<std
   if (!load.known) return;
   if (load.arm_attached) {
     out.push_back(RobotName(s.robot) +
-                  ": the arm was attached during the recording (the session's config has "
-                  "arm_attached: true): its tissue and joint torques act on the robots, and "
-                  "the identified model has no external torque");
+                  ": the arm was attached during the recording (session config: arm_attached "
+                  "true): its torques on the robot are not in the identified model");
   }
   if (!load.load_event_times.empty()) {
     std::ostringstream msg;
@@ -49,6 +48,7 @@ void MotionProblems(const RobotSeries& s, const model::RobotParams& robot, const
     saturated[j] = static_cast<double>(at_limit) / static_cast<double>(s.size());
   }
   std::ostringstream msg;
+  msg << std::setprecision(3);
   if (sweep[0] < o.min_still_sweep && sweep[1] < o.min_still_sweep) {
     msg << RobotName(s.robot) << " was still: its joints swept " << sweep[0] << " and " << sweep[1]
         << " rad (a moving robot sweeps at least " << o.min_still_sweep
@@ -66,7 +66,7 @@ void MotionProblems(const RobotSeries& s, const model::RobotParams& robot, const
     }
     if (saturated[j] > o.max_saturation_share) {
       msg.str("");
-      msg << RobotName(s.robot) << ": joint " << j + 1 << " command at the " << std::setprecision(3)
+      msg << RobotName(s.robot) << ": joint " << j + 1 << " command at the "
           << robot.drive[j].voltage_limit << " V limit in " << 100.0 * saturated[j]
           << " % of the samples (at most " << 100.0 * o.max_saturation_share
           << " % allowed): the amplifier's output is not the logged command";
@@ -106,16 +106,24 @@ std::vector<std::string> PostFitProblems(const RobotFit& f, const model::ScaraGe
   std::vector<std::string> out;
   const std::string who = RobotName(f.robot) + ": ";
   std::ostringstream msg;
+  msg << std::setprecision(4);
   if (f.oe && !f.oe->covariance_ok) {
     out.push_back(who +
                   "the covariance of the estimate could not be computed (rank-deficient "
                   "Jacobian): no σ is available");
   }
-  std::string bound;
+  std::string bound, outside;
   for (int p = 0; p < kNumParams; ++p) {
-    if (f.at_bound[p]) bound += (bound.empty() ? "" : ", ") + std::string(ParamTable()[p].name);
+    const ParamInfo& info = ParamTable()[p];
+    const std::string name(info.name);
+    if (f.at_bound[p]) bound += (bound.empty() ? "" : ", ") + name;
+    // Equation error is unconstrained: its estimate may leave the physical range.
+    if (!f.fixed[p] && !(f.estimate[p] >= info.lower && f.estimate[p] <= info.upper)) {
+      outside += (outside.empty() ? "" : ", ") + name;
+    }
   }
   if (!bound.empty()) out.push_back(who + "parameters on their physical bounds: " + bound);
+  if (!outside.empty()) out.push_back(who + "parameters outside their physical range: " + outside);
   const double ratio = f.validation.ratio();
   if (!std::isfinite(f.validation.free_run_rms) || !(ratio <= o.max_validation_ratio)) {
     msg << who << "held-out free run " << 1e3 * f.validation.free_run_rms << " mrad RMS is "

@@ -222,6 +222,12 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
       }
       f.fixed[p] = e["fixed"] && e["fixed"].as<bool>();
       f.at_bound[p] = e["at_bound"] && e["at_bound"].as<bool>();
+      if (const YAML::Node t = e["truth"]) {
+        if (!f.truth) f.truth = ParamVector{};
+        (*f.truth)[p] = Number(t, path, key + ".truth");
+      } else if (p > 0 && f.truth) {
+        Bad(path, key + ".truth", "missing (the other parameters have one)");
+      }
       const ParamInfo& info = ParamTable()[p];
       if (!(f.estimate[p] >= info.lower && f.estimate[p] <= info.upper)) {
         Bad(path, key + ".value", "outside the physical range of " + name);

@@ -287,8 +287,8 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   for (const std::string& b : r.at_bound) bound += (bound.empty() ? "" : ", ") + b;
   os << "Parameters on their bounds: " << (bound.empty() ? "none" : bound) << ".\n";
   if (v != nullptr) {
-    os << "Held-out objective: " << (HeldOutImproved(*v, w) ? "improved" : "NOT improved")
-       << " (J " << Mm2s(WeightedCost(v->before, w)) << " → " << Mm2s(WeightedCost(v->after, w))
+    os << "Held-out objective: " << (HeldOutImproved(*v, w) ? "improved" : "NOT improved") << " (J "
+       << Mm2s(WeightedCost(v->before, w)) << " → " << Mm2s(WeightedCost(v->after, w))
        << " mm²·s).\n";
   } else {
     os << "Held-out objective: not evaluated (no --validate exercise).\n";
