@@ -3,6 +3,7 @@
 #include "fhc/ident/fit.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -78,6 +79,7 @@ const cli::OptionSpec kExcitationOptions[] = {
      "rig config (default: the shipped configs/rig/sim.yaml)"},
     {"duration", 'd', cli::Arg::kRequired, "S", "length of the excitation in seconds", "20"},
     {"out", 'o', cli::Arg::kRequired, "FILE.csv", "trajectory CSV to write"},
+    {"force", 'f', cli::Arg::kNone, "", "overwrite an existing FILE.csv"},
 };
 
 }  // namespace
@@ -90,7 +92,7 @@ const cli::OptionTable& FitOptions() {
 
 const cli::OptionTable& FitExcitationOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      "fhc-fit excitation", "--out FILE.csv [--rig FILE] [--duration S]",
+      "fhc-fit excitation", "--out FILE.csv [--rig FILE] [--duration S] [--force]",
       "Write the identification excitation as a taught cuff trajectory (t, x1d, y1d, x2d, y2d; "
       "s, m) for fhc-capture: per robot the forward kinematics of a per-joint multi-sine "
       "(joint 1 odd, joint 2 even harmonics of 0.1 Hz up to 2 Hz, Schroeder phases, 1 s "
@@ -112,6 +114,9 @@ ExitCode RunFitExcitation(int argc, char** argv, std::ostream& out, std::ostream
   ident::ExcitationRequest request;
   if (auto r = args.Get("rig")) request.rig_file = *r;
   request.out = *file;
+  if (std::filesystem::exists(request.out) && !args.Has("force")) {
+    throw Error(ExitCode::kCantCreate, *file + " exists (use --force to overwrite it)");
+  }
   if (auto d = args.GetDouble("duration")) {
     if (!(*d >= 4.0 && *d <= 3600.0)) {
       throw cli::UsageError("--duration must be in [4, 3600] s, got " + std::to_string(*d));
