@@ -5,3 +5,13 @@ fhc_add_library(ident
           src/plant_file.cpp src/sim_excitation.cpp src/run_fit.cpp src/load_torque.cpp
           src/gate.cpp
   DEPS fhc::model fhc::experiment fhc::session Ceres::ceres Eigen3::Eigen yaml-cpp)
+
+# SuiteSparse (through Ceres' covariance) prints CHOLMOD errors with printf on stdout; fhc-fit
+# routes them to stderr under -v and silences them otherwise (SetSolverLogging).
+find_library(FHC_SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+find_path(FHC_SUITESPARSECONFIG_INCLUDE SuiteSparse_config.h PATH_SUFFIXES suitesparse)
+if(FHC_SUITESPARSECONFIG_LIBRARY AND FHC_SUITESPARSECONFIG_INCLUDE)
+  target_link_libraries(fhc_ident PRIVATE ${FHC_SUITESPARSECONFIG_LIBRARY})
+  target_include_directories(fhc_ident SYSTEM PRIVATE ${FHC_SUITESPARSECONFIG_INCLUDE})
+  target_compile_definitions(fhc_ident PRIVATE FHC_HAVE_SUITESPARSE_CONFIG=1)
+endif()

@@ -125,7 +125,9 @@ std::vector<std::string> PostFitProblems(const RobotFit& f, const model::ScaraGe
   if (!bound.empty()) out.push_back(who + "parameters on their physical bounds: " + bound);
   if (!outside.empty()) out.push_back(who + "parameters outside their physical range: " + outside);
   const double ratio = f.validation.ratio();
-  if (!std::isfinite(f.validation.free_run_rms) || !(ratio <= o.max_validation_ratio)) {
+  if (!std::isfinite(f.validation.free_run_rms)) {
+    out.push_back(who + "the held-out free run is not finite: the fitted model diverges");
+  } else if (!(ratio <= o.max_validation_ratio)) {
     msg << who << "held-out free run " << 1e3 * f.validation.free_run_rms << " mrad RMS is "
         << ratio << "x the noise floor (at most " << o.max_validation_ratio << "x accepted)";
     out.push_back(msg.str());

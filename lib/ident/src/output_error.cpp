@@ -2,6 +2,13 @@
 
 #include <glog/logging.h>
 
+#ifdef FHC_HAVE_SUITESPARSE_CONFIG
+#include <SuiteSparse_config.h>
+
+#include <cstdarg>
+#include <cstdio>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -174,10 +181,27 @@ void EstimateCovariance(int num_threads, const ParamMask& fixed, ParamVector* th
 
 }  // namespace
 
+#ifdef FHC_HAVE_SUITESPARSE_CONFIG
+namespace {
+// SuiteSparse's printf hook (CHOLMOD's error messages of a failed covariance), to stderr.
+int PrintToStderr(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  const int n = std::vfprintf(stderr, format, args);
+  va_end(args);
+  return n;
+}
+}  // namespace
+#endif
+
 void SetSolverLogging(bool verbose) {
   // Without InitGoogleLogging glog writes every message at or above minloglevel to stderr:
-  // the minimizer's warnings and SuiteSparse's CHOLMOD/QR messages of a failed covariance.
+  // the minimizer's warnings and Ceres' "SuiteSparseQR returned R = nullptr".
   FLAGS_minloglevel = verbose ? google::GLOG_INFO : google::GLOG_FATAL;
+#ifdef FHC_HAVE_SUITESPARSE_CONFIG
+  // CHOLMOD prints its own errors through SuiteSparse's printf hook, on stdout by default.
+  SuiteSparse_config.printf_func = verbose ? &PrintToStderr : nullptr;
+#endif
 }
 
 OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& structure,
