@@ -5,6 +5,7 @@
 // with robot 2 still are refused before the fit with their reason; a forced rejected plant
 // is marked so and fhc-replay's plant reader and fhc-tune refuse it without --force.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -60,9 +61,11 @@ CliRun Fit(std::vector<std::string> args) {
 class FitGate : public ::testing::Test {
  protected:
   void SetUp() override {
+    // The pid keeps concurrent runs (other build trees on the machine) apart.
     dir_ = fs::temp_directory_path() /
            ("fhc_fit_gate_" +
-            std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
+            std::string(testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -288,7 +291,8 @@ TEST(PlantFileGate, UnavailableSigmaAndVerdictRoundTrip) {
   fit.structure = StructureOf(rig.robot[0]);
   fit.fixed[kGain1] = true;
   plant.robots.push_back(fit);
-  const fs::path path = fs::temp_directory_path() / "fhc_gate_sigma.yaml";
+  const fs::path path =
+      fs::temp_directory_path() / ("fhc_gate_sigma_" + std::to_string(::getpid()) + ".yaml");
   WritePlantFile(path, plant);
   const PlantFile back = ReadPlantFile(path);
   EXPECT_EQ(back.verdict, "rejected");
