@@ -1,7 +1,17 @@
 #include "fhc/ident/output_error.h"
 
+#include <glog/logging.h>
+
+#ifdef FHC_HAVE_SUITESPARSE_CONFIG
+#include <SuiteSparse_config.h>
+
+#include <cstdarg>
+#include <cstdio>
+#endif
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -105,6 +115,10 @@ ceres::Solver::Options SolverOptions(const OutputErrorOptions& o) {
   so.function_tolerance = 1e-6;
   so.parameter_tolerance = 1e-10;
   so.gradient_tolerance = 1e-12;
+  // Progress goes through the iteration callback (fhc-fit prints it); Ceres' own log only
+  // through glog, which fhc-fit silences unless -v (SetSolverLogging).
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
   return so;
 }
 
@@ -116,6 +130,7 @@ OutputErrorResult Summarise(const ceres::Solver::Summary& summary, const ParamVe
   r.theta = theta;
   r.iterations = static_cast<int>(summary.iterations.size()) - 1;
   r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.termination = ceres::TerminationTypeToString(summary.termination_type);
   r.solver_report = summary.BriefReport();
   const double m = static_cast<double>(summary.num_residuals_reduced);
   const double n = static_cast<double>(summary.num_effective_parameters_reduced);
@@ -156,10 +171,38 @@ void EstimateCovariance(int num_threads, const ParamMask& fixed, ParamVector* th
       }
     }
     r->covariance_ok = true;
+  } else {
+    // No σ is known: NaN, so no reader can take it for a confident 0.
+    for (int p = 0; p < kNumParams; ++p) {
+      r->sigma[p] = fixed[p] ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+    }
   }
 }
 
 }  // namespace
+
+#ifdef FHC_HAVE_SUITESPARSE_CONFIG
+namespace {
+// SuiteSparse's printf hook (CHOLMOD's error messages of a failed covariance), to stderr.
+int PrintToStderr(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  const int n = std::vfprintf(stderr, format, args);
+  va_end(args);
+  return n;
+}
+}  // namespace
+#endif
+
+void SetSolverLogging(bool verbose) {
+  // Without InitGoogleLogging glog writes every message at or above minloglevel to stderr:
+  // the minimizer's warnings and Ceres' "SuiteSparseQR returned R = nullptr".
+  FLAGS_minloglevel = verbose ? google::GLOG_INFO : google::GLOG_FATAL;
+#ifdef FHC_HAVE_SUITESPARSE_CONFIG
+  // CHOLMOD prints its own errors through SuiteSparse's printf hook, on stdout by default.
+  SuiteSparse_config.printf_func = verbose ? &PrintToStderr : nullptr;
+#endif
+}
 
 OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& structure,
                                  const ParamVector& initial, const ParamMask& fixed,
