@@ -305,7 +305,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{"duration_zero",
                 {"--exercise", "elbow_flexion", "--duration", "0", "--out", "@OUT"},
                 64,
-                "--duration: must be a positive"},
+                "--duration: the duration = 0 s is outside"},
         BadArgs{"pace",
                 {"--exercise", "elbow_flexion", "--pace", "slow", "--out", "@OUT"},
                 64,

@@ -153,13 +153,73 @@ TEST(Typos, DomainUsageErrorsGetTheHelpHintToo) {
   // replay::ParseEpsilonList throws fhc::Error(kUsage), not a cli type.
   const Outcome r = RunTool(RunReplay, {"fhc-replay", "s", "--epsilon", "0", "--out", "x"});
   EXPECT_EQ(r.code, 64);
-  EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: --epsilon: ε = 0 mm is not positive\n"
+  EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: --epsilon: the tolerance ε = 0 mm is outside "
+                               "the plausible range [0.05, 50] mm\n"
                                "Try 'fhc-replay --help'"));
-  // Out of the one ε range (coord::CheckEpsilon), with the same hint.
+  // Out of the one ε range (coord::kEpsilonQuantity), with the same hint.
   const Outcome big = RunTool(RunReplay, {"fhc-replay", "s", "--epsilon", "200", "--out", "x"});
   EXPECT_EQ(big.code, 64);
   EXPECT_THAT(big.err, HasSubstr("fhc-replay: error: --epsilon: the tolerance ε = 200 mm is "
-                                 "outside [0.001, 100] mm\nTry 'fhc-replay --help'"));
+                                 "outside the plausible range [0.05, 50] mm"));
+}
+
+// Lengths and times on every command line take a unit as config values do; a bare number
+// keeps its documented unit, and one that is implausible in it is refused with the
+// spelling that would be plausible.
+TEST(Units, EpsilonAndDurationOptionsTakeUnitsAndCatchUnitSlips) {
+  for (const auto& [tool, command] : std::vector<std::pair<std::string, CommandFunction>>{
+           {"fhc-capture", RunCapture}, {"fhc-replay", RunReplay}}) {
+    SCOPED_TRACE(tool);
+    std::vector<std::string> args = {tool, "--epsilon", "0.003", "--out", "x"};
+    if (tool == "fhc-replay") args.insert(args.begin() + 1, "s");
+    if (tool == "fhc-capture") args.insert(args.end(), {"--exercise", "elbow_flexion"});
+    const Outcome slip = RunTool(command, args);
+    EXPECT_EQ(slip.code, 64);
+    EXPECT_THAT(slip.err,
+                HasSubstr(tool + ": error: --epsilon: the tolerance ε = 0.003 mm is outside the "
+                                 "plausible range [0.05, 50] mm; did you mean '0.003 m'? (a bare "
+                                 "number is in mm)\n"));
+  }
+  const Outcome plot =
+      RunTool(RunPlot, {"fhc-plot", "sweep", "s.csv", "--epsilon", "80", "--out", "x"});
+  EXPECT_EQ(plot.code, 64);
+  EXPECT_THAT(plot.err, HasSubstr("--epsilon: the tolerance ε = 80 mm is outside the plausible "
+                                  "range [0.05, 50] mm; did you mean '80 um'?"));
+  const Outcome unit = RunTool(
+      RunCapture, {"fhc-capture", "--exercise", "elbow_flexion", "--epsilon", "3 s", "--out", "x"});
+  EXPECT_EQ(unit.code, 64);
+  EXPECT_THAT(unit.err, HasSubstr("--epsilon: '3 s': unit 's' does not convert to m"));
+  const Outcome dur = RunTool(RunCapture, {"fhc-capture", "--exercise", "elbow_flexion",
+                                           "--duration", "2 mm", "--out", "x"});
+  EXPECT_EQ(dur.code, 64);
+  EXPECT_THAT(dur.err, HasSubstr("--duration: '2 mm': unit 'mm' does not convert to s"));
+}
+
+TEST(Units, CaptureRecordsTheSameEpsilonWhateverTheSpelling) {
+  // "3", "3mm", "3 mm", "0.003 m" and "3000um" are one ε, to the bit, in the session.
+  std::string first;
+  for (const char* spelling : {"3", "3mm", "3 mm", "0.003 m", "3000um"}) {
+    SCOPED_TRACE(spelling);
+    const fs::path dir =
+        fs::temp_directory_path() / ("fhc_units_" + std::to_string(getpid()) + "_" +
+                                     std::to_string(std::hash<std::string>{}(spelling)));
+    fs::remove_all(dir);
+    const Outcome r =
+        RunTool(RunCapture, {"fhc-capture", "--exercise", "elbow_flexion", "--duration", "50 ms",
+                             "--pace", "free", "--epsilon", spelling, "--out", dir.string(), "-q"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::ifstream yaml(dir / "session.yaml");
+    std::string text((std::istreambuf_iterator<char>(yaml)), std::istreambuf_iterator<char>());
+    const std::smatch m = [&] {
+      std::smatch match;
+      std::regex_search(text, match, std::regex("\n +epsilon: ([^\n]+)\n"));
+      return match;
+    }();
+    ASSERT_FALSE(m.empty()) << text;
+    EXPECT_EQ(m[1].str(), "0.003");
+    EXPECT_NE(text.find("duration: 0.05"), std::string::npos);
+    fs::remove_all(dir);
+  }
 }
 
 // -v: the resolved inputs (options given and defaults) and step timings on stderr, and

@@ -257,10 +257,14 @@ TEST(ReplayEpsilon, ListsAndRangesParseInMillimetres) {
   EXPECT_EQ(ParseEpsilonRange("0.1:0.1:0.3", "epsilon-range"),
             (std::vector<double>{0.1e-3, 0.2e-3, 0.3e-3}));
   EXPECT_EQ(RunName("s", CoordinatorType::kFuzzy, 2.5e-3), "s-fuzzy-eps2.5mm");
+  // Units as config values take them; the same doubles as the bare mm spelling.
+  EXPECT_EQ(ParseEpsilonList("2mm, 0.003 m,3000um,2.5 mm", "epsilon"),
+            (std::vector<double>{2e-3, 3e-3, 3e-3, 2.5e-3}));
+  EXPECT_EQ(ParseEpsilonRange("0.5mm:0.5mm:0.006m", "epsilon-range"), range);
 }
 
 TEST(ReplayEpsilon, NonPositiveOrNonNumericEpsilonIsAUsageError) {
-  for (const char* bad : {"0", "-1", "abc", "1,,2", "nan", "inf", "200", "2mm", ""}) {
+  for (const char* bad : {"0", "-1", "abc", "1,,2", "nan", "inf", "200", "0.003", "2 s", ""}) {
     std::string message;
     EXPECT_EQ(CodeOf([&] { ParseEpsilonList(bad, "epsilon"); }, &message), ExitCode::kUsage) << bad;
     EXPECT_THAT(message, HasSubstr("--epsilon")) << bad;

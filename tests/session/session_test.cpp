@@ -112,7 +112,7 @@ TEST(Session, RoundTripIsBitForBitWithMetadata) {
     std::vector<TickRecord> written;
     auto writer = SessionWriter::Open(dir, Metadata(truth), false);
     for (int i = 0; i < 3000; ++i) {
-      written.push_back(testing_util::RandomRecord(rng));
+      written.push_back(testing_util::FiniteRandomRecord(rng, i));
       writer->PushWait(written.back());
     }
     const std::vector<SessionEvent> events = {
@@ -167,7 +167,7 @@ TEST(Session, WriterWithoutThreadWritesTheSameFile) {
   // must be byte for byte what the threaded writer produces, 1 MiB buffer refills included.
   std::mt19937_64 rng(7);
   std::vector<TickRecord> records;
-  for (int i = 0; i < 5000; ++i) records.push_back(testing_util::RandomRecord(rng));
+  for (int i = 0; i < 5000; ++i) records.push_back(testing_util::FiniteRandomRecord(rng, i));
   std::string csv[2];
   for (const bool threaded : {true, false}) {
     const fs::path dir = FreshDir(threaded ? "threaded" : "inline");
@@ -194,6 +194,7 @@ TEST(Session, WriterWithoutThreadFlushesOnTheIntervalAndOnDestruction) {
     auto writer = SessionWriter::Open(dir, Metadata(false), false, options);
     for (int i = 0; i < 64; ++i) {
       TickRecord r{};
+      r.t = i * 1e-3;
       r.tick = i;
       writer->PushWait(r);
     }
@@ -201,12 +202,14 @@ TEST(Session, WriterWithoutThreadFlushesOnTheIntervalAndOnDestruction) {
     std::this_thread::sleep_for(std::chrono::milliseconds(30));
     for (int i = 64; i < 128; ++i) {
       TickRecord r{};
+      r.t = i * 1e-3;
       r.tick = i;
       writer->PushWait(r);
     }
     EXPECT_EQ(writer->rows_written(), 128u) << "the 128th row finds the interval passed";
     for (int i = 128; i < 150; ++i) {
       TickRecord r{};
+      r.t = i * 1e-3;
       r.tick = i;
       writer->Push(r);
     }
@@ -236,6 +239,7 @@ TEST(Session, UnclosedSessionIsReportedUnfinishedWithItsRows) {
     auto writer = SessionWriter::Open(dir, Metadata(false), false);
     for (int i = 0; i < 500; ++i) {
       TickRecord r{};
+      r.t = i * 1e-3;
       r.tick = i;
       writer->PushWait(r);
     }
@@ -254,6 +258,7 @@ TEST(Session, TruncatedLastRowIsDroppedAndReported) {
     auto writer = SessionWriter::Open(dir, Metadata(false), false);
     for (int i = 0; i < 300; ++i) {
       TickRecord r{};
+      r.t = i * 1e-3;
       r.tick = i;
       writer->PushWait(r);
     }
@@ -291,6 +296,51 @@ TEST(Session, CorruptRowInTheMiddleIsRefusedWithFileAndLine) {
   lines[9] = ReplaceOnce(lines[9], ",8,", ",8.5,");
   WriteText(dir / "samples.csv", JoinLines(lines));
   ExpectReadError(dir, ExitCode::kDataError, {"samples.csv:10: corrupt row: column 'tick'"});
+  fs::remove_all(dir);
+}
+
+// A row of numbers can still be unusable: NaN where fhc never writes one, ±Inf anywhere,
+// time that stands still or runs back. Each is refused naming file, line and column; NaN
+// where it means "not applicable" (a joint-space exercise's x^d) is read as NaN.
+TEST(Session, NonFiniteValuesAndTimeThatDoesNotAdvanceAreRefused) {
+  const fs::path dir = MakeClosedSession("nonfinite", 5);
+  const std::string csv = ReadText(dir / "samples.csv");
+  std::vector<std::string> lines = Lines(csv);
+  const std::vector<std::string> header = [&] {
+    std::vector<std::string> names;
+    std::stringstream h(lines[0]);
+    for (std::string n; std::getline(h, n, ',');) names.push_back(n);
+    return names;
+  }();
+  auto with_field = [&](std::size_t line, const std::string& column, const std::string& value) {
+    std::vector<std::string> copy = lines;
+    std::vector<std::string> fields;
+    std::stringstream row(copy[line - 1]);  // `line` counts from 1, the header
+    for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
+    const auto at = std::find(header.begin(), header.end(), column) - header.begin();
+    fields.at(static_cast<std::size_t>(at)) = value;
+    std::string joined;
+    for (std::size_t i = 0; i < fields.size(); ++i) joined += (i ? "," : "") + fields[i];
+    copy[line - 1] = joined;
+    return JoinLines(copy);
+  };
+  const fs::path samples = dir / "samples.csv";
+  WriteText(samples, with_field(3, "eA_x", "nan"));
+  ExpectReadError(dir, ExitCode::kDataError,
+                  {"samples.csv:3: column 'eA_x' is .nan: a session holds finite values only"});
+  WriteText(samples, with_field(2, "r2_u1", "-inf"));
+  ExpectReadError(dir, ExitCode::kDataError, {"samples.csv:2: column 'r2_u1' is -.inf"});
+  WriteText(samples, with_field(4, "r1_xd", "inf"));
+  ExpectReadError(dir, ExitCode::kDataError, {"samples.csv:4: column 'r1_xd' is .inf"});
+  WriteText(samples, with_field(4, "t", "0.001"));  // row 3 (line 4) repeats row 2's time
+  ExpectReadError(dir, ExitCode::kDataError,
+                  {"samples.csv:4: column 't' = 0.001 s does not advance past the previous "
+                   "row's 0.001 s"});
+  WriteText(samples, with_field(5, "t", "0"));
+  ExpectReadError(dir, ExitCode::kDataError, {"samples.csv:5: column 't' = 0 s"});
+  WriteText(samples, with_field(3, "r1_xd", "nan"));
+  const Session s = ReadSession(dir);
+  EXPECT_TRUE(std::isnan(s.records[1].robot[0].xd[0])) << "x^d may be NaN: not applicable";
   fs::remove_all(dir);
 }
 

@@ -118,4 +118,20 @@ inline TickRecord RandomRecord(std::mt19937_64& rng) {
   return r;
 }
 
+/// RandomRecord as a readable session holds it: every double finite (a non-finite draw is
+/// replaced by another adversarial finite one: denormals, ±max, many digits) and the time of
+/// row `index` advancing (ReadSession refuses NaN/Inf and time that does not increase).
+inline TickRecord FiniteRandomRecord(std::mt19937_64& rng, int index) {
+  TickRecord r;
+  ForEachField(
+      r,
+      [&](double& v) {
+        do v = AdversarialDouble(rng);
+        while (!std::isfinite(v));
+      },
+      [&](std::int64_t& v) { v = AdversarialInteger(rng); });
+  r.t = index * 1e-3;
+  return r;
+}
+
 }  // namespace fhc::session::testing_util

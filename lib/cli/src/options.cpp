@@ -104,6 +104,13 @@ std::optional<double> ParsedArgs::GetDouble(std::string_view name) const {
   return d;
 }
 
+std::optional<double> ParsedArgs::GetQuantity(std::string_view name,
+                                              const QuantitySpec& spec) const {
+  const auto v = Get(name);
+  if (!v) return std::nullopt;
+  return ParseQuantityOption(*v, "--" + std::string(name), spec);
+}
+
 std::optional<long> ParsedArgs::GetInt(std::string_view name) const {
   const auto v = Get(name);
   if (!v) return std::nullopt;

@@ -8,6 +8,8 @@
 #include "common.h"
 #include "fhc/cli/progress.h"
 #include "fhc/commands/commands.h"
+#include "fhc/coord/params.h"
+#include "fhc/experiment/exercise.h"
 
 namespace fhc::commands {
 namespace {
@@ -23,8 +25,10 @@ const cli::OptionSpec kOptions[] = {
     {"coordinator", 'c', cli::Arg::kRequired, "TYPE",
      "none | crisp (Table 1) | fuzzy (Table 2): sets control.coordinator.type"},
     {"epsilon", 'E', cli::Arg::kRequired, "MM",
-     "coordination tolerance ε in mm: sets control.coordinator.epsilon"},
-    {"duration", 'd', cli::Arg::kRequired, "S", "run this many seconds: sets exercise.duration"},
+     "coordination tolerance ε, a bare number in mm (or 3mm, 0.003m): sets "
+     "control.coordinator.epsilon"},
+    {"duration", 'd', cli::Arg::kRequired, "S",
+     "run this long, a bare number in s (or 500ms, 2min): sets exercise.duration"},
     {"pace", 0, cli::Arg::kRequired, "MODE",
      "realtime (absolute deadlines) | free (as fast as possible, sim only): sets loop.pace"},
     {"set", 's', cli::Arg::kRequired, "KEY=VALUE",
@@ -65,8 +69,8 @@ ExitCode RunCapture(int argc, char** argv, std::ostream& out, std::ostream& err)
   request.sources.control_file = args.GetOr("control", "");
   request.sources.overrides = args.GetAll("set");
   request.coordinator = args.Get("coordinator");
-  request.epsilon_mm = args.GetDouble("epsilon");
-  request.duration = args.GetDouble("duration");
+  request.epsilon = args.GetQuantity("epsilon", coord::kEpsilonQuantity);
+  request.duration = args.GetQuantity("duration", experiment::kDurationQuantity);
   request.pace = args.Get("pace");
   request.teach = args.Has("teach");
   request.out = args.GetOr("out", "");

@@ -111,10 +111,7 @@ bool ParseCommand(const cli::OptionTable& table, int argc, char** argv, std::siz
 }
 
 std::optional<double> EpsilonOption(const cli::ParsedArgs& args) {
-  const std::optional<double> mm = args.GetDouble("epsilon");
-  if (!mm) return std::nullopt;
-  coord::CheckEpsilon(MmToM(*mm), "--epsilon", ExitCode::kUsage);
-  return MmToM(*mm);
+  return args.GetQuantity("epsilon", coord::kEpsilonQuantity);
 }
 
 ExitCode Finish(const FigureSet& set, const Command& cmd, std::ostream& out, std::ostream& err) {
@@ -134,7 +131,8 @@ const cli::OptionTable& PlotPaperOptions() {
   static const std::vector<OptionSpec> specs = WithOutputOptions({
       {"without", 0, Arg::kRequired, "SESSION", "session recorded without coordination"},
       {"with", 0, Arg::kRequired, "SESSION", "session recorded with the coordinator"},
-      {"epsilon", 'E', Arg::kRequired, "MM", "tolerance ε for the ±ε band",
+      {"epsilon", 'E', Arg::kRequired, "MM",
+       "tolerance ε for the ±ε band, a bare number in mm (or 3mm, 0.003m)",
        "from the --with session's config"},
       {"allow-mismatch", 0, Arg::kNone, "",
        "plot sessions of different exercises or load changes (a warning instead of an error)"},
@@ -173,7 +171,8 @@ ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& er
 
 const cli::OptionTable& PlotSessionOptions() {
   static const std::vector<OptionSpec> specs = WithOutputOptions({
-      {"epsilon", 'E', Arg::kRequired, "MM", "tolerance ε for the ±ε band",
+      {"epsilon", 'E', Arg::kRequired, "MM",
+       "tolerance ε for the ±ε band, a bare number in mm (or 3mm, 0.003m)",
        "from the session's config"},
   });
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
@@ -297,8 +296,8 @@ ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err)
     throw UsageError("'" + b + "' is a file: the second argument is a session directory");
   }
   if (std::filesystem::is_regular_file(a)) {
-    const double window = cmd.args.GetDouble("window").value_or(1.0);
-    if (!(window > 0.0)) throw UsageError("--window must be > 0 s");
+    constexpr QuantitySpec kWindow{"the free-run window", "s", "s", 1e-3, 1e5};
+    const double window = cmd.args.GetQuantity("window", kWindow).value_or(1.0);
     const session::Session measured = plot::LoadSession(b, "measured");
     const session::Session simulated =
         cmd.verbose->Step("free run", [&] { return SimulateFittedPlant(a, measured, window); });

@@ -18,7 +18,7 @@ using replay::kReplayTool;
 const cli::OptionTable& ReplayOptions() {
   static const cli::OptionSpec kOptions[] = {
       {"epsilon", 'E', cli::Arg::kRequired, "LIST",
-       "tolerances ε to replay, mm, comma separated (e.g. 1,2,3)"},
+       "tolerances ε to replay, comma separated; bare numbers in mm (e.g. 1,2,3 or 2mm,0.003m)"},
       {"epsilon-range", 0, cli::Arg::kRequired, "A:S:B",
        "tolerances from A to B (inclusive) in steps of S, mm (e.g. 0.5:0.5:6)"},
       {"mode", 'm', cli::Arg::kRequired, "MODE",

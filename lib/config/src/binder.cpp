@@ -5,11 +5,11 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <numbers>
 #include <sstream>
 #include <system_error>
 
 #include "fhc/core/number_format.h"
+#include "fhc/core/quantity.h"
 
 namespace fhc::config {
 namespace {
@@ -43,96 +43,6 @@ std::string LineOf(const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
   if (mark.is_null() || mark.line < 0) return {};
   return std::to_string(mark.line + 1);
-}
-
-// One unit a value may be written in and how it converts to the SI unit of the field
-// (DESIGN §3: SI inside; the files may say "5 mm" or "30 deg" as the paper does): SI value =
-// value · multiply / divide. Decimal sub-units divide by an exact power of ten, a correctly
-// rounded operation, so "3 mm" is the double nearest 0.003 — the same bits as "3e-3" and as
-// fhc::MmToM(3) (core/units.h), which every command-line length in mm goes through.
-struct UnitConversion {
-  std::string_view symbol;
-  std::string_view si;
-  double multiply;
-  double divide = 1.0;
-};
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr UnitConversion kUnits[] = {
-    {"m", "m", 1.0},          {"cm", "m", 1.0, 1e2},
-    {"mm", "m", 1.0, 1e3},    {"um", "m", 1.0, 1e6},
-    {"rad", "rad", 1.0},      {"mrad", "rad", 1.0, 1e3},
-    {"deg", "rad", kDeg},     {"s", "s", 1.0},
-    {"ms", "s", 1.0, 1e3},    {"us", "s", 1.0, 1e6},
-    {"V", "V", 1.0},          {"mV", "V", 1.0, 1e3},
-    {"Hz", "Hz", 1.0},        {"kHz", "Hz", 1e3},
-    {"N·m", "N·m", 1.0},      {"Nm", "N·m", 1.0},
-    {"N*m", "N·m", 1.0},      {"rad/s", "rad/s", 1.0},
-    {"deg/s", "rad/s", kDeg}, {"rpm", "rad/s", 2.0 * std::numbers::pi / 60.0},
-    {"m/s", "m/s", 1.0},      {"mm/s", "m/s", 1.0, 1e3},
-    {"A", "A", 1.0},          {"mA", "A", 1.0, 1e3},
-};
-static_assert(kUnits[2].symbol == "mm" && kUnits[2].multiply == 1.0 && kUnits[2].divide == 1e3,
-              "mm converts by dividing by 1000, as fhc::MmToM does");
-
-bool Dimensionless(std::string_view unit) { return unit.empty() || unit == "1"; }
-
-// Parse a plain number in YAML or C spelling ("1e-3", "-.inf", ".nan", "inf"). Returns the
-// number of characters consumed (0: not a number).
-std::size_t ParseNumberPrefix(std::string_view text, double& out) {
-  std::size_t token_end = 0;
-  while (token_end < text.size() && !std::isspace(static_cast<unsigned char>(text[token_end]))) {
-    ++token_end;
-  }
-  const std::string token = Lower(text.substr(0, token_end));
-  if (token == ".inf" || token == "+.inf" || token == "inf" || token == "+inf") {
-    out = std::numeric_limits<double>::infinity();
-    return token_end;
-  }
-  if (token == "-.inf" || token == "-inf") {
-    out = -std::numeric_limits<double>::infinity();
-    return token_end;
-  }
-  if (token == ".nan" || token == "nan") {
-    out = std::numeric_limits<double>::quiet_NaN();
-    return token_end;
-  }
-  std::size_t start = (!text.empty() && text.front() == '+') ? 1 : 0;
-  const char* first = text.data() + start;
-  const auto [ptr, ec] = std::from_chars(first, text.data() + text.size(), out);
-  if (ec != std::errc() || ptr == first) return 0;
-  return static_cast<std::size_t>(ptr - text.data());
-}
-
-// "<number>[ <unit>]" -> SI value in `out`; returns an error message or "".
-std::string ParseQuantity(std::string_view raw, std::string_view unit, double& out) {
-  const std::string_view text = Trim(raw);
-  const std::string unit_note = Dimensionless(unit) ? "" : " [" + std::string(unit) + "]";
-  double value = 0;
-  const std::size_t used = ParseNumberPrefix(text, value);
-  if (used == 0) return "expected a number" + unit_note + ", got '" + std::string(raw) + "'";
-  const std::string_view suffix = Trim(text.substr(used));
-  if (suffix.empty()) {
-    out = value;
-    return {};
-  }
-  if (Dimensionless(unit)) {
-    return "'" + std::string(raw) + "' has a unit, but this value is a plain number";
-  }
-  if (suffix == unit) {
-    out = value;
-    return {};
-  }
-  for (const UnitConversion& u : kUnits) {
-    if (u.symbol != suffix) continue;
-    if (u.si != unit) {
-      return "'" + std::string(raw) + "': unit '" + std::string(suffix) + "' does not convert to " +
-             std::string(unit);
-    }
-    out = value * u.multiply / u.divide;
-    return {};
-  }
-  return "'" + std::string(raw) + "': unknown unit '" + std::string(suffix) +
-         "' (this value is in " + std::string(unit) + ")";
 }
 
 struct PathSegment {

@@ -14,4 +14,8 @@ void CheckEpsilon(double epsilon, const std::string& what, ExitCode code) {
                         FormatYamlNumber(MToMm(kMaxEpsilon)) + "] mm");
 }
 
+double ParseEpsilon(std::string_view text, std::string_view option) {
+  return ParseQuantityOption(text, option, kEpsilonQuantity);
+}
+
 }  // namespace fhc::coord

@@ -48,6 +48,21 @@ ClosedRun ReplayClosed(const session::Session& session, const experiment::Sessio
   }
   experiment::ResolvedConfig resolved;
   resolved.config = RunConfig(setup, type, epsilon);
+  // A session that did not run to its end (unfinished, interrupted, safety-stopped) is
+  // re-run over the span it recorded, not the whole exercise, so its runs compare like
+  // with like; the run's note says so.
+  std::string span_note;
+  if (session.metadata.status != session::SessionStatus::kComplete) {
+    const double span = session.records.empty() ? 0.0 : session.records.back().t;
+    if (!(span > 0.0)) {
+      throw Error(ExitCode::kDataError, "the session recorded no time span to re-run (status '" +
+                                            std::string(config::EnumName(session.metadata.status)) +
+                                            "')");
+    }
+    resolved.config.exercise.duration = span;
+    span_note = "recorded span only (0-" + FormatYamlNumber(span) + " s of a session '" +
+                std::string(config::EnumName(session.metadata.status)) + "')";
+  }
   resolved.resolved = config::WriteConfig(resolved.config);
   resolved.resolved[experiment::kReplayConfigKey] = provenance;
   rig::SimDaq device(plant.Rig(setup, session));
@@ -63,9 +78,11 @@ ClosedRun ReplayClosed(const session::Session& session, const experiment::Sessio
   const rig::CaptureResult result =
       rig::CaptureWith(resolved, device, &device, out, force, /*teach=*/false, hooks);
   run.status = result.status;
+  run.note = span_note;
   if (result.trip) {
-    run.note = "safety stop at t = " + FormatYamlNumber(result.trip->t) + " s (" +
-               std::string(rig::TripCauseName(result.trip->cause)) + ")";
+    run.note += std::string(run.note.empty() ? "" : "; ") +
+                "safety stop at t = " + FormatYamlNumber(result.trip->t) + " s (" +
+                std::string(rig::TripCauseName(result.trip->cause)) + ")";
   }
   return run;
 }

@@ -15,6 +15,7 @@
 
 #include "fhc/coord/params.h"
 #include "fhc/core/number_format.h"
+#include "fhc/core/quantity.h"
 #include "fhc/core/split.h"
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
@@ -31,21 +32,23 @@ namespace {
 // Progress units per run, so runs of any length advance the bar evenly within themselves.
 constexpr std::uint64_t kRunUnits = 1000;
 
-// A number of millimetres (the START:STEP:STOP parts, the list elements): finite and > 0.
+// A START:STEP:STOP part in millimetres: a bare number is mm, "2mm" and "0.002 m" too; it
+// must be finite and > 0. Bare numbers are kept as typed (so a grid of decimal mm values
+// lands on the same doubles as a list); others are converted and rounded to 1 pm.
 double ParseMm(std::string_view text, std::string_view option) {
-  double v = 0;
-  const char* first = text.data();
-  const char* last = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(first, last, v);
-  if (ec != std::errc() || ptr != last || !std::isfinite(v)) {
-    throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
-                                      "' is not a number of millimetres");
+  const std::string what = "--" + std::string(option);
+  double si = 0;
+  const std::string error = ParseQuantity(text, "m", si, "mm");
+  if (!error.empty()) throw Error(ExitCode::kUsage, what + ": " + error);
+  double mm = std::round(si * 1e12) / 1e9;
+  if (IsBareNumber(text)) {
+    const std::size_t first = text.find_first_not_of(" \t");
+    ParseNumberPrefix(text.substr(first), mm);
   }
-  if (!(v > 0)) {
-    throw Error(ExitCode::kUsage,
-                "--" + std::string(option) + ": ε = " + std::string(text) + " mm is not positive");
+  if (!std::isfinite(mm) || !(mm > 0)) {
+    throw Error(ExitCode::kUsage, what + ": '" + std::string(text) + "' is not a positive length");
   }
-  return v;
+  return mm;
 }
 
 // ε in metres, within the one range coord::CheckEpsilon states.
@@ -155,7 +158,7 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
 std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option) {
   std::vector<double> out;
   for (const std::string& piece : SplitList(text, option)) {
-    out.push_back(EpsilonFromMm(ParseMm(piece, option), option));
+    out.push_back(coord::ParseEpsilon(piece, "--" + std::string(option)));
   }
   return out;
 }
@@ -171,14 +174,17 @@ std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view op
   }
   if (parts.size() != 3) {
     throw Error(ExitCode::kUsage, "--" + std::string(option) + ": '" + std::string(text) +
-                                      "' is not START:STEP:STOP (mm)");
+                                      "' is not START:STEP:STOP (bare numbers in mm)");
   }
+  // The ends get ε's own check first (with its "did you mean" for a unit slip).
+  coord::ParseEpsilon(parts[0], "--" + std::string(option));
+  coord::ParseEpsilon(parts[2], "--" + std::string(option));
   const double start = ParseMm(parts[0], option);
   const double step = ParseMm(parts[1], option);
   const double stop = ParseMm(parts[2], option);
   if (stop < start) {
     throw Error(ExitCode::kUsage, "--" + std::string(option) + ": stop " + std::string(parts[2]) +
-                                      " mm is below start " + std::string(parts[0]) + " mm");
+                                      " is below start " + std::string(parts[0]));
   }
   // Inclusive of stop when it lies on the grid up to a relative 1e-9 of a step, the
   // rounding error of (stop − start)/step for decimal inputs.

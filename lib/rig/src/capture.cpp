@@ -287,9 +287,9 @@ std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
     }
     out.push_back("control.coordinator.type=" + *request.coordinator);
   }
-  if (request.epsilon_mm) {
-    coord::CheckEpsilon(MmToM(*request.epsilon_mm), "--epsilon", ExitCode::kUsage);
-    out.push_back("control.coordinator.epsilon=" + Num(*request.epsilon_mm) + " mm");
+  if (request.epsilon) {
+    coord::CheckEpsilon(*request.epsilon, "--epsilon", ExitCode::kUsage);
+    out.push_back("control.coordinator.epsilon=" + Num(*request.epsilon) + " m");
   }
   if (request.duration) {
     if (!(*request.duration > 0) || !std::isfinite(*request.duration)) {

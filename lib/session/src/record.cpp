@@ -26,6 +26,7 @@ struct ColumnRow {
   std::size_t offset;
   int cells;
   const char* meaning;
+  bool may_be_nan = false;  // NaN: "not applicable" (see Column::may_be_nan)
 };
 
 // Rows whose record sits at `base` in TickRecord, repeated for `robots` robots
@@ -55,9 +56,9 @@ constexpr ColumnRow kRobotColumns[] = {
     {"r{r}_{a}", "m", kReal, offsetof(RobotRecord, x), 2,
      "robot {r} cuff position x_{r} ({a}, forward kinematics of the measured angles)"},
     {"r{r}_{a}d", "m", kReal, offsetof(RobotRecord, xd), 2,
-     "robot {r} taught trajectory x_{r}^d ({a}, eq. 1)"},
+     "robot {r} taught trajectory x_{r}^d ({a}, eq. 1); NaN in a joint-space exercise", true},
     {"r{r}_{a}ref", "m", kReal, offsetof(RobotRecord, xref), 2,
-     "robot {r} Cartesian reference x^d + R_{r} ({a})"},
+     "robot {r} Cartesian reference x^d + R_{r} ({a}); NaN in a joint-space exercise", true},
 };
 
 constexpr ColumnRow kCoordinatorColumns[] = {
@@ -93,9 +94,10 @@ constexpr ColumnRow kTruthTorqueColumns[] = {
      "sim truth: robot {r} joint {j} torque due to the arm load"},
 };
 constexpr ColumnRow kTruthArmColumns[] = {
-    {"true_arm_q1", "rad", kReal, offsetof(TruthRecord, arm_q), 1, "sim truth: arm shoulder angle"},
+    {"true_arm_q1", "rad", kReal, offsetof(TruthRecord, arm_q), 1,
+     "sim truth: arm shoulder angle (NaN: the arm is detached)", true},
     {"true_arm_q2", "rad", kReal, offsetof(TruthRecord, arm_q) + kD, 1,
-     "sim truth: arm elbow angle"},
+     "sim truth: arm elbow angle (NaN: the arm is detached)", true},
 };
 
 // File order; the sim-truth groups come last (Columns(false) is a prefix).
@@ -139,7 +141,7 @@ std::vector<Column> BuildColumns() {
         for (std::size_t c = 0; c < static_cast<std::size_t>(row.cells); ++c) {
           columns.push_back({FillPattern(row.name, r, c), row.unit, FillPattern(row.meaning, r, c),
                              row.type, g.base + r * g.robot_stride + row.offset + c * cell,
-                             g.sim_truth});
+                             g.sim_truth, row.may_be_nan});
         }
       }
     }

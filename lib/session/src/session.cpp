@@ -14,6 +14,7 @@
 #include <memory>
 #include <sstream>
 
+#include "fhc/core/number_format.h"
 #include "session_file.h"
 
 namespace fhc::session {
@@ -248,6 +249,31 @@ std::string CorruptRowReason(std::string_view line, const std::vector<const Colu
   return what;
 }
 
+// What makes a parsed row unusable though every field is a number: ±Inf anywhere, NaN in a
+// column where it is not fhc's "not applicable" (Column::may_be_nan) — from_chars takes
+// "nan" and "inf", fhc writes neither there, so the file was damaged or edited — or a time
+// that does not advance past the previous row's. Empty when the row is fine.
+std::string BadValueReason(const std::vector<const Column*>& order, const TickRecord& record,
+                           const double* previous_t) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(&record);
+  for (const Column* c : order) {
+    if (c->type != ColumnType::kReal) continue;
+    double v;
+    std::memcpy(&v, bytes + c->offset, sizeof v);
+    if (!std::isfinite(v) && !(std::isnan(v) && c->may_be_nan)) {
+      return "column '" + c->name + "' is " + FormatYamlNumber(v) +
+             ": a session holds finite values only";
+    }
+  }
+  if (previous_t != nullptr && !(record.t > *previous_t)) {
+    return "column 't' = " + FormatYamlNumber(record.t) +
+           " s does not advance past the previous "
+           "row's " +
+           FormatYamlNumber(*previous_t) + " s: time must increase row by row";
+  }
+  return {};
+}
+
 // The rows after the header into session->records. A last row without its newline is
 // dropped with a warning (the recorder stopped mid-row); any other bad row is an error.
 void ParseRows(const fs::path& csv_path, std::string_view csv, std::size_t header_end,
@@ -273,6 +299,12 @@ void ParseRows(const fs::path& csv_path, std::string_view csv, std::size_t heade
     if (bad >= 0) {
       throw Error(ExitCode::kDataError, csv_path.string() + ":" + std::to_string(line_no) +
                                             ": corrupt row: " + CorruptRowReason(line, order, bad));
+    }
+    const std::string reason = BadValueReason(
+        order, record, session->records.empty() ? nullptr : &session->records.back().t);
+    if (!reason.empty()) {
+      throw Error(ExitCode::kDataError,
+                  csv_path.string() + ":" + std::to_string(line_no) + ": " + reason);
     }
     session->records.push_back(record);
     pos = static_cast<std::size_t>(static_cast<const char*>(nl) - csv.data()) + 1;

@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fhc/core/quantity.h"
 #include "fhc/core/status.h"
 
 namespace fhc::cli {
@@ -54,6 +55,10 @@ class ParsedArgs {
   /// Typed accessors: the whole value must parse; otherwise UsageError("--name: ...").
   std::optional<double> GetDouble(std::string_view name) const;
   std::optional<long> GetInt(std::string_view name) const;
+  /// A length/time option: "3", "3mm", "0.003 m", "250 ms" → SI; a bare number is in
+  /// spec.bare. Outside spec's plausible range: UsageError with the range and, for a bare
+  /// number in the wrong unit, "did you mean …?" (fhc::ParseQuantityOption).
+  std::optional<double> GetQuantity(std::string_view name, const QuantitySpec& spec) const;
 
   const std::vector<std::string>& positionals() const { return positionals_; }
   bool help() const { return Has("help"); }

@@ -5,23 +5,35 @@
 
 #include <cmath>
 #include <string>
+#include <string_view>
 
+#include "fhc/core/quantity.h"
 #include "fhc/core/status.h"
 #include "fhc/fuzzy/scalar.h"
 #include "fhc/fuzzy/spec.h"
 
 namespace fhc::coord {
 
-/// The range of the therapist's tolerance ε [m]: from 1 µm (below the potentiometers'
-/// noise an ε means nothing) to 100 mm (beyond any cuff offset an arm tolerates). The one
-/// statement of it: the config schema (coord/schema.h) and every --epsilon check use it.
-inline constexpr double kMinEpsilon = 1e-6;
-inline constexpr double kMaxEpsilon = 0.1;
+/// The plausible range of the therapist's tolerance ε [m]: from 0.05 mm (a tenth of the
+/// default zero band δ, half the potentiometer/FK noise: an ε below it means nothing) to
+/// 50 mm (beyond any cuff offset an arm tolerates). The one statement of it: the config
+/// schema (coord/schema.h), every --epsilon option (kEpsilonQuantity) and CheckEpsilon use
+/// it. A value outside is almost always a unit slip ("--epsilon 0.003" meant metres).
+inline constexpr double kMinEpsilon = 5e-5;
+inline constexpr double kMaxEpsilon = 0.05;
 
-/// Throws fhc::Error(code) "WHAT: the tolerance ε = V mm is outside [0.001, 100] mm" unless epsilon
-/// [m] is finite and within [kMinEpsilon, kMaxEpsilon]. `what` names the source (an option or a
-/// file).
+/// --epsilon on every command line: a bare number is in mm; "3mm", "0.003 m", "3000 um" too.
+inline constexpr QuantitySpec kEpsilonQuantity{"the tolerance ε", "m", "mm", kMinEpsilon,
+                                               kMaxEpsilon};
+
+/// Throws fhc::Error(code) "WHAT: the tolerance ε = V mm is outside [0.05, 50] mm" unless
+/// epsilon [m] is finite and within [kMinEpsilon, kMaxEpsilon]. `what` names the source (an
+/// option or a file).
 void CheckEpsilon(double epsilon, const std::string& what, ExitCode code);
+
+/// An ε option's text ("3", "3 mm", "0.003m") → metres, or Error(kUsage) "OPTION: …" with a
+/// "did you mean" for a bare number in the wrong unit (fhc::ParseQuantityOption).
+double ParseEpsilon(std::string_view text, std::string_view option);
 
 template <typename T = double>
 struct CoordinatorParams {

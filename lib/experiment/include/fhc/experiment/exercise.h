@@ -14,11 +14,16 @@
 #include "fhc/config/field.h"
 #include "fhc/control/schema.h"
 #include "fhc/control/trajectory.h"
+#include "fhc/core/quantity.h"
 #include "fhc/model/arm.h"
 #include "fhc/model/rig.h"
 #include "fhc/model/schema.h"
 
 namespace fhc::experiment {
+
+/// --duration on the command line: a bare number is in seconds ("90", "1.5 min", "500 ms"),
+/// from one 1 kHz tick to the exercise schema's 1e5 s.
+inline constexpr QuantitySpec kDurationQuantity{"the duration", "s", "s", 1e-3, 1e5};
 
 struct Exercise {
   std::string name;

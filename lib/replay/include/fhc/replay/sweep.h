@@ -78,10 +78,11 @@ struct ReplayHooks {
 /// directory is refused (kCantCreate) unless force.
 ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks = {});
 
-/// "1,2,3" in mm → metres. Each value must be a finite number in (0, 100] mm (the config
-/// schema's range of ε); else fhc::Error(kUsage) naming `option` and the value.
+/// "1,2.5mm,0.003 m" → metres: bare numbers in mm, units as config values take them. Each
+/// value must lie in ε's plausible range (coord::kEpsilonQuantity); else fhc::Error(kUsage)
+/// naming `option`, the value and, for a bare number in the wrong unit, "did you mean".
 std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option);
-/// "start:step:stop" in mm → start, start + step, ... up to stop inclusive (a stop within
+/// "start:step:stop" (bare numbers in mm, or with units) → start, start + step, ... up to stop inclusive (a stop within
 /// 1e-9 of a step counts as reached). Values rounded to 1 pm so 0.1-steps print as typed.
 std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view option);
 

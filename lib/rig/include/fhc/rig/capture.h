@@ -35,7 +35,7 @@ namespace fhc::rig {
 struct CaptureRequest {
   experiment::ConfigSources sources;       ///< files, exercise, --set overrides
   std::optional<std::string> coordinator;  ///< --coordinator none|crisp|fuzzy
-  std::optional<double> epsilon_mm;        ///< --epsilon MM
+  std::optional<double> epsilon;           ///< --epsilon, in metres
   std::optional<double> duration;          ///< --duration S
   std::optional<std::string> pace;         ///< --pace realtime|free
   bool teach = false;

@@ -74,6 +74,10 @@ struct Column {
   ColumnType type = ColumnType::kReal;
   std::size_t offset = 0;  ///< byte offset of the double / int64 inside TickRecord
   bool sim_truth = false;  ///< present only in sessions with simulated truth
+  /// NaN is a value of this column meaning "not applicable" (a joint-space exercise has no
+  /// Cartesian target; a detached arm has no angles). Every other real column is finite
+  /// in a readable session (ReadSession refuses NaN and ±Inf there).
+  bool may_be_nan = false;
 };
 
 /// Every column in file order; the sim-truth columns come last, so a session without truth
