@@ -4,7 +4,7 @@
 fhc_add_test(fhc_capture_cli_tests SERIAL
   SOURCES capture_cli_test.cpp
   DEPS fhc::session)
-add_dependencies(fhc_capture_cli_tests fhc-capture)
+add_dependencies(fhc_capture_cli_tests fhc-capture fhc-fit)
 
 # The README's main job end to end on shortened exercises, with the tools just built
 # every step must succeed and the script checks its own outputs.

@@ -235,6 +235,178 @@ TEST(CaptureCli, SafetyTripExitsWithCodeThree) {
   fs::remove_all(dir);
 }
 
+// An IMC command driven out of robot 1's workspace (fault injection: a 1 m shift) trips in
+// the tick it happens with 0 V; -q still prints the safety stop (and nothing else).
+TEST(CaptureCli, UnreachableCommandTripsInItsTickAndQuietStillSaysSo) {
+  const fs::path dir = Temp("unreachable");
+  fs::remove_all(dir);
+  const Result r =
+      RunTool({"--exercise", "elbow_flexion", "--duration", "2", "--pace", "free", "--set",
+               "sim.faults.command_offset.time=0.5", "--set",
+               "sim.faults.command_offset.offset=[1 m, 0 m]", "-q", "--out", dir.string()});
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_THAT(r.err, HasSubstr("fhc-capture: safety stop at t = 0.500 s (tick 500): "
+                               "command_unreachable, robot 1 command at ("));
+  EXPECT_THAT(r.err, HasSubstr("out of reach"));
+  const fhc::session::Session s = fhc::session::ReadSession(dir);
+  EXPECT_EQ(s.metadata.status, fhc::session::SessionStatus::kSafetyStop);
+  ASSERT_FALSE(s.records.empty());
+  EXPECT_EQ(s.records.back().tick, 500);
+  EXPECT_EQ(s.records.back().loop.fault, 11);
+  for (int rb = 0; rb < 2; ++rb)
+    for (int j = 0; j < 2; ++j) EXPECT_EQ(s.records.back().robot[rb].u[j], 0.0);
+  bool event = false;
+  for (const fhc::session::SessionEvent& e : s.metadata.events) {
+    event = event || (e.kind == "safety_trip" && e.detail.at("cause") == "command_unreachable" &&
+                      e.detail.at("robot") == "1");
+  }
+  EXPECT_TRUE(event);
+  fs::remove_all(dir);
+}
+
+// A taught CSV with one bad row anywhere is refused before anything runs, naming the file,
+// the row (line and time) and why: unreachable in the middle, at the end, or too fast.
+TEST(CaptureCli, TrajectoryWithOneBadRowAnywhereIsRefusedAtLoad) {
+  const std::string good = Slurp(FHC_SOURCE_DIR "/tests/apps/data/short.csv");
+  std::vector<std::string> lines;
+  std::stringstream in(good);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 51u);
+  // Row i (1-based data row) is line i + 1; set its x1d (and optionally y1d).
+  auto with_row = [&](std::size_t row, const std::string& x1d, const std::string& dy) {
+    std::vector<std::string> out = lines;
+    std::stringstream cells(out[row]);
+    std::vector<std::string> c;
+    for (std::string v; std::getline(cells, v, ',');) c.push_back(v);
+    if (!x1d.empty()) c[1] = x1d;
+    if (!dy.empty()) c[2] = std::to_string(std::stod(c[2]) + std::stod(dy));
+    out[row] = c[0] + "," + c[1] + "," + c[2] + "," + c[3] + "," + c[4];
+    std::string text;
+    for (const std::string& l : out) text += l + "\n";
+    return text;
+  };
+  struct Case {
+    const char* name;
+    std::string csv;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"middle", with_row(25, "5", ""),
+       "bad_middle.csv:26: row 25 (t = 0.48 s): robot 1: cuff position (5, "},
+      {"end", with_row(50, "5", ""), "bad_end.csv:51: row 50 (t = 0.98 s): robot 1: cuff position"},
+      // 3 cm in 20 ms and back: about 2.5 m/s at the cuff.
+      {"fast", with_row(30, "", "0.03"), "above safety.max_joint_speed = 3 rad/s"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path csv = Temp(std::string("bad_") + c.name + ".csv");
+    std::ofstream(csv) << c.csv;
+    const fs::path dir = Temp(std::string("bad_row_") + c.name);
+    fs::remove_all(dir);
+    const Result r =
+        RunTool({"--exercise", csv.string(), "--pace", "free", "-q", "--out", dir.string()});
+    EXPECT_EQ(r.code, 78) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("fhc-capture: error: " + csv.parent_path().string()));
+    EXPECT_THAT(r.err, HasSubstr(c.message));
+    EXPECT_THAT(r.err, HasSubstr("the trajectory is refused"));
+    EXPECT_FALSE(fs::exists(dir));
+    fs::remove(csv);
+  }
+  if (!HasFailure()) {
+    // The unmodified file runs (the check is not what refuses).
+    const fs::path dir = Temp("good_rows");
+    const Result ok = RunTool({"--exercise", FHC_SOURCE_DIR "/tests/apps/data/short.csv", "--pace",
+                               "free", "-q", "--out", dir.string(), "--force"});
+    EXPECT_EQ(ok.code, 0) << ok.err;
+    fs::remove_all(dir);
+  }
+}
+
+// The documented identification path: the excitation fhc-fit writes runs as it is, with the
+// arm detached (the CSV says so), without extra flags.
+TEST(CaptureCli, ExcitationWrittenByFhcFitRunsWithTheArmDetached) {
+  const fs::path csv = Temp("exc.csv");
+  const fs::path dir = Temp("exc_run");
+  fs::remove_all(dir);
+  const std::string fit = std::string(FHC_BINARY_DIR) + "/apps/fhc-fit";
+  ASSERT_EQ(std::system((fit + " excitation --out " + csv.string() + " -q").c_str()), 0);
+  EXPECT_THAT(Slurp(csv), ::testing::StartsWith("# arm_attached: false\nt,x1d,y1d,x2d,y2d\n"));
+  const Result r = RunTool(
+      {"--exercise", csv.string(), "--duration", "3", "--pace", "free", "--out", dir.string()});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("status    complete"));
+  const fhc::session::Session s = fhc::session::ReadSession(dir);
+  EXPECT_FALSE(s.metadata.config["exercise"]["arm_attached"].as<bool>());
+  // A CSV without the line runs with the arm attached (README), as a taught one should.
+  const fs::path dir2 = Temp("csv_default");
+  const Result d = RunTool({"--exercise", FHC_SOURCE_DIR "/tests/apps/data/short.csv", "--pace",
+                            "free", "-q", "--out", dir2.string(), "--force"});
+  EXPECT_EQ(d.code, 0) << d.err;
+  EXPECT_TRUE(
+      fhc::session::ReadSession(dir2).metadata.config["exercise"]["arm_attached"].as<bool>());
+  fs::remove(csv);
+  fs::remove_all(dir);
+  fs::remove_all(dir2);
+}
+
+// An empty config file is refused, not taken as "all defaults".
+TEST(CaptureCli, AnEmptyConfigFileIsRefused) {
+  for (const char* text : {"", "# nothing but a comment\n\n"}) {
+    for (const char* option : {"--rig", "--control"}) {
+      SCOPED_TRACE(std::string(option) + " '" + text + "'");
+      const fs::path file = Temp("empty.yaml");
+      std::ofstream(file) << text;
+      const fs::path dir = Temp("empty_run");
+      fs::remove_all(dir);
+      const Result r = RunTool({"--exercise", "elbow_flexion", "--duration", "0.2", "--pace",
+                                "free", option, file.string(), "-q", "--out", dir.string()});
+      EXPECT_EQ(r.code, 78);
+      EXPECT_THAT(r.err, HasSubstr("fhc-capture: error: " + file.string() +
+                                   ": the config file is empty (no keys)"));
+      EXPECT_FALSE(fs::exists(dir));
+      fs::remove(file);
+    }
+  }
+}
+
+// A realtime capture shows its progress on stderr about once per second (not with -q), and
+// an overrun-burst stop says why and what to do about it.
+TEST(CaptureCli, RealtimeShowsProgressAndExplainsAnOverrunBurst) {
+  const fs::path dir = Temp("rt_progress");
+  fs::remove_all(dir);
+  std::vector<std::string> args = {"--exercise", "elbow_flexion", "--duration",
+                                   "2.5",        "--out",         dir.string()};
+  args.insert(args.end(), kTolerant.begin(), kTolerant.end());
+  const Result r = RunTool(args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  std::size_t lines = 0;
+  for (std::size_t at = r.err.find(" / 2.5 s, "); at != std::string::npos;
+       at = r.err.find(" / 2.5 s, ", at + 1)) {
+    ++lines;
+  }
+  EXPECT_THAT(r.err, testing::ContainsRegex(
+                         "fhc-capture: [0-9.]+ / 2\\.5 s, [0-9]+ overruns, wake latency p99 "
+                         "[0-9]+ us \\(last second\\), max [0-9]+ us\n"));
+  EXPECT_GE(lines, 2u) << r.err;
+  args.push_back("-q");
+  args.push_back("--force");
+  const Result quiet = RunTool(args);
+  EXPECT_EQ(quiet.code, 0) << quiet.err;
+  EXPECT_THAT(quiet.err, testing::Not(HasSubstr("wake latency p99")));
+
+  const Result burst =
+      RunTool({"--exercise", "elbow_flexion", "--duration", "1", "--set",
+               "sim.faults.overrun_burst.time=0.3", "--set", "sim.faults.overrun_burst.ticks=40",
+               "-q", "--force", "--out", dir.string()});
+  EXPECT_EQ(burst.code, 3) << burst.err;
+  EXPECT_THAT(burst.err, HasSubstr("overrun_burst"));
+  EXPECT_THAT(burst.err, HasSubstr("missed 10 deadlines in a row"));
+  EXPECT_THAT(burst.err, HasSubstr("Remedies: --pace free"));
+  EXPECT_THAT(burst.err, HasSubstr("isolcpus"));
+  fs::remove_all(dir);
+}
+
 TEST(CaptureCli, TeachWritesATrajectoryThatRunsAsAnExercise) {
   const fs::path dir = Temp("teach");
   const fs::path run = Temp("teach_run");
@@ -323,6 +495,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadArgs{"missing_rig", Ok({"--rig", "/nonexistent/rig.yaml"}), 66, "/nonexistent/rig.yaml"},
         BadArgs{"missing_control", Ok({"--control", "nosuch"}), 66, "nosuch"},
         BadArgs{"set_unknown_key", Ok({"--set", "safety.twist_limt=0.01"}), 78,
+                "did you mean 'twist_limit'"},
+        BadArgs{"quiet_still_prints_errors", Ok({"-q", "--set", "safety.twist_limt=0.01"}), 78,
                 "did you mean 'twist_limit'"},
         BadArgs{"set_range", Ok({"--set", "safety.twist_limit=2"}), 78, "out of range"},
         BadArgs{"set_type", Ok({"--set", "loop.sched_fifo=maybe"}), 78, "loop.sched_fifo"},

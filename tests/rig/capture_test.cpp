@@ -232,17 +232,63 @@ TEST(SafetyTrip, MotorVoltageAboveTheLimitTripsInTheSameTick) {
 }
 
 TEST(SafetyTrip, LeavingTheRangeOfMotionTripsInTheFirstTickOutside) {
-  // Robot 1's elbow flexes from 2.06 rad down to ~1.75 rad in this exercise; stops at
-  // [1.75, 2.6] rad put the software limit (0.1 rad inside) at 1.85 rad.
-  const SimCapture c = CaptureOnSim("range", Free({"sim.robot1.geometry.q_min=[-2.4, 1.75]"}));
+  // Robot 1's elbow flexes from 2.06 rad down to ~1.75 rad in this exercise. Stops at
+  // [1.75, 2.6] rad put the software limit (0.1 rad inside) at 1.85 rad, which the
+  // exercise itself crosses: the load-time trajectory check refuses it before anything runs.
+  try {
+    CaptureOnSim("range_refused", Free({"sim.robot1.geometry.q_min=[-2.4, 1.75]"}));
+    ADD_FAILURE() << "a trajectory outside the range of motion was run";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("outside the software range"), std::string::npos)
+        << e.what();
+  }
+  // The plan's lowest elbow angle is 1.7472–1.7477 rad; the robot overshoots it by about
+  // 0.3 mrad near t = 2.44 s. A software limit at 1.7471 rad (stops at 1.6471) lets the
+  // plan through the load-time check and trips on the overshoot, in its first tick.
+  const SimCapture c = CaptureOnSim("range", Free({"sim.robot1.geometry.q_min=[-2.4, 1.6471]"}));
   const long trip = ExpectTrip(c, TripCause::kJointRange);
   const auto& recs = c.session.records;
   long first = -1;
   for (std::size_t k = 0; k < recs.size() && first < 0; ++k) {
-    if (recs[k].robot[0].q[1] < 1.85) first = static_cast<long>(k);
+    if (recs[k].robot[0].q[1] < 1.7471) first = static_cast<long>(k);
   }
   EXPECT_EQ(trip, first);
+  EXPECT_GT(trip, 0);
   EXPECT_EQ(c.result.trip->joint, daq::JointIndex(1, 2));
+}
+
+TEST(SafetyTrip, ImcCommandOutsideTheWorkspaceTripsInTheTickItLeaves) {
+  // A 1 m offset on robot 1's IMC command puts it 1 m away from a cuff path that lies well
+  // inside the 0.28 + 0.28 m reach: IK fails in that very tick.
+  const SimCapture c = CaptureOnSim(
+      "command_offset",
+      Free({"sim.faults.command_offset.time=1", "sim.faults.command_offset.offset=[1, 0]"}));
+  const long trip = ExpectTrip(c, TripCause::kCommandUnreachable);
+  EXPECT_EQ(trip, kFaultTick);
+  EXPECT_EQ(c.result.trip->robot, 1);
+  EXPECT_EQ(c.result.trip->reason, "out of reach");
+  EXPECT_GT(c.result.trip->value, c.result.trip->limit);
+  // The joint references are the stale ones (what the joint controllers would have chased).
+  const auto& recs = c.session.records;
+  ASSERT_GE(recs.size(), 2u);
+  EXPECT_EQ(recs.back().robot[0].qref, recs[recs.size() - 2].robot[0].qref);
+  bool detailed = false;
+  for (const session::SessionEvent& e : c.session.metadata.events) {
+    if (e.kind == "safety_trip") {
+      detailed = e.detail.count("robot") && e.detail.at("robot") == "1" &&
+                 e.detail.count("reason") && e.detail.at("reason") == "out of reach" &&
+                 e.detail.count("x") && e.detail.count("y");
+    }
+  }
+  EXPECT_TRUE(detailed) << "safety_trip event without robot, point and reason";
+  // Robot 2's offset trips the same way; nothing before the fault reports a bad command.
+  const SimCapture c2 =
+      CaptureOnSim("command_offset2",
+                   Free({"sim.faults.command_offset.time=1", "sim.faults.command_offset.robot=2",
+                         "sim.faults.command_offset.offset=[0, -2 m]"}));
+  EXPECT_EQ(ExpectTrip(c2, TripCause::kCommandUnreachable), kFaultTick);
+  EXPECT_EQ(c2.result.trip->robot, 2);
 }
 
 TEST(SafetyTrip, OverrunBurstTripsAtTheTenthConsecutiveOverrun) {

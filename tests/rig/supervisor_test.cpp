@@ -22,6 +22,7 @@ namespace {
 struct Tick {
   daq::DaqReading reading;
   session::TickRecord record{};
+  TickStatus status{};
   SupervisorInput input;
 };
 using Edit = std::function<void(long k, Tick& t)>;
@@ -47,6 +48,7 @@ class Stream {
       }
       t.input.reading = &t.reading;
       t.input.record = &t.record;
+      t.input.status = &t.status;
       if (edit) edit(k, t);
       if (supervisor_.Check(t.input)) return k;
     }
@@ -243,6 +245,86 @@ TEST(Supervisor, FirstCauseInOrderWinsAndTheTripLatches) {
   EXPECT_EQ(s.supervisor_.trip().tick, 20);
   s.supervisor_.Reset();
   EXPECT_FALSE(s.supervisor_.tripped());
+}
+
+TEST(Supervisor, UnreachableCommandTripsInTheTickTheLoopReportsIt) {
+  Stream s;
+  const model::ScaraGeometry& g = s.setup_.geometry[1];
+  const Eigen::Vector2d far(g.base.x + 2.0, g.base.y);  // 2 m from robot 2's base
+  EXPECT_EQ(s.Run(100,
+                  [&](long k, Tick& t) {
+                    if (k == 30) {
+                      t.status.command_unreachable = true;
+                      t.status.robot = 2;
+                      t.status.point = far;
+                      t.status.ik = model::IkStatus::kOutOfReach;
+                    }
+                  }),
+            30);
+  const Trip& trip = s.supervisor_.trip();
+  EXPECT_EQ(trip.cause, TripCause::kCommandUnreachable);
+  EXPECT_EQ(TripCauseName(trip.cause), "command_unreachable");
+  EXPECT_EQ(trip.robot, 2);
+  EXPECT_EQ(trip.joint, -1);
+  EXPECT_DOUBLE_EQ(trip.value, 2.0);
+  EXPECT_DOUBLE_EQ(trip.limit, g.l1 + g.l2);
+  EXPECT_EQ(trip.x, far.x());
+  EXPECT_EQ(trip.reason, "out of reach");
+  // The taught point itself failing is its own cause.
+  Stream s2;
+  EXPECT_EQ(s2.Run(100,
+                   [&](long k, Tick& t) {
+                     if (k == 3) {
+                       t.status.desired_unreachable = true;
+                       t.status.robot = 2;
+                       t.status.point = far;
+                       t.status.ik = model::IkStatus::kOutOfReach;
+                     }
+                   }),
+            3);
+  EXPECT_EQ(s2.supervisor_.trip().cause, TripCause::kDesiredUnreachable);
+  EXPECT_EQ(TripCauseName(s2.supervisor_.trip().cause), "desired_unreachable");
+  // A joint-limit refusal says so.
+  Stream s3;
+  EXPECT_EQ(s3.Run(100,
+                   [&](long k, Tick& t) {
+                     if (k == 4) {
+                       t.status.command_unreachable = true;
+                       t.status.robot = 1;
+                       t.status.ik = model::IkStatus::kOutsideJointLimits;
+                     }
+                   }),
+            4);
+  EXPECT_EQ(s3.supervisor_.trip().reason, "outside the joint limits");
+  // No status (teach-in: no controller ran) is not checked.
+  Stream s4;
+  EXPECT_EQ(s4.Run(200, [](long, Tick& t) { t.input.status = nullptr; }), -1);
+}
+
+TEST(Supervisor, SensorCausesBeatAnUnreachableCommandInTheSameTick) {
+  // A bad reading can make the Cartesian loop command nonsense; the root cause is named.
+  Stream s;
+  EXPECT_EQ(s.Run(100,
+                  [](long k, Tick& t) {
+                    if (k == 10) {
+                      Q(t, 1) = 5.0;  // a jump (and out of range)
+                      t.status.command_unreachable = true;
+                      t.status.robot = 1;
+                    }
+                  }),
+            10);
+  EXPECT_EQ(s.supervisor_.trip().cause, TripCause::kSensorJump);
+  Stream s2;
+  EXPECT_EQ(s2.Run(100,
+                   [](long k, Tick& t) {
+                     if (k == 10) {
+                       Volts(t, 0) = 100.0;  // motor_voltage comes after the reach check
+                       t.status.command_unreachable = true;
+                       t.status.robot = 1;
+                     }
+                   }),
+            10);
+  EXPECT_EQ(s2.supervisor_.trip().cause, TripCause::kCommandUnreachable);
 }
 
 TEST(Supervisor, CheckDoesNotAllocate) {

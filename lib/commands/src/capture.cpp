@@ -86,11 +86,19 @@ ExitCode RunCapture(int argc, char** argv, std::ostream& out, std::ostream& err)
         bar = std::make_unique<cli::ProgressBar>("capture", static_cast<std::uint64_t>(total));
       bar->Update(static_cast<std::uint64_t>(done));
     };
+    // From the capture's monitor thread, about once per second; err is not written by the
+    // capture thread meanwhile (notes come before the loop starts).
+    hooks.realtime_progress = [&err](const rig::RealtimeProgress& p) {
+      err << kTool << ": " << rig::FormatRealtimeProgress(p) << std::endl;
+    };
   }
   const rig::CaptureResult result =
       verbose.Step("capture", [&] { return rig::RunCapture(request, hooks); });
   if (bar) bar->Finish();
   verbose.Input("session", result.dir.string());
+  // A safety stop is never silent, not even with -q.
+  const std::string stop = rig::FormatStopReason(result);
+  if (!stop.empty()) err << kTool << ": " << stop << '\n';
   if (!args.quiet()) out << rig::FormatCaptureSummary(result);
   return result.exit_code;
 }

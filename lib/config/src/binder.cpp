@@ -320,7 +320,15 @@ void ConfigDocument::AddFile(const std::filesystem::path& file, std::string_view
   if (!in) throw Error(ExitCode::kNoInput, file.string() + ": cannot open config file");
   std::ostringstream text;
   text << in.rdbuf();
-  AddText(text.str(), file.string(), under);
+  const YAML::Node node = ParseYaml(text.str(), file.string(), true);
+  // An empty file (or one of comments only) is almost always a mistake (a truncated copy, the
+  // wrong path); taking it as "all defaults" would run with settings nobody chose.
+  if (!node.IsDefined() || node.IsNull()) {
+    throw Error(ExitCode::kConfig, file.string() +
+                                       ": the config file is empty (no keys); give at least one "
+                                       "key, or leave the file out to use the defaults");
+  }
+  AddNode(node, file.string(), under);
 }
 
 void ConfigDocument::AddText(std::string_view yaml, const std::string& source,

@@ -60,7 +60,8 @@ RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d,
   RobotControlOutput out;
   out.x = model::ForwardKinematics(geometry_, q_measured);
   out.x_ref = x_d + shift;
-  out.command = params_.cartesian_loop ? imc_.Step(x_d, shift, out.x, ts) : out.x_ref;
+  out.command =
+      (params_.cartesian_loop ? imc_.Step(x_d, shift, out.x, ts) : out.x_ref) + command_offset_;
   const model::IkResult ik = model::InverseKinematics(geometry_, out.command, params_.elbow);
   if (ik.ok()) {
     q_ref_ = ik.q;

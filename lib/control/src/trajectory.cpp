@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 #include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
@@ -163,51 +164,108 @@ Trajectory Trajectory::FromKnots(const std::vector<double>& t,
   return traj;
 }
 
+namespace {
+
+bool IsCommentLine(const std::string& line) { return !line.empty() && line[0] == '#'; }
+
+std::string Trim(std::string_view s) {
+  const std::size_t b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const std::size_t e = s.find_last_not_of(" \t\r");
+  return std::string(s.substr(b, e - b + 1));
+}
+
+// One "# key: value" line (false for a plain comment).
+bool ParseAttribute(const std::string& line, std::string& key, std::string& value) {
+  const std::string body = Trim(std::string_view(line).substr(1));
+  const std::size_t colon = body.find(':');
+  if (colon == std::string::npos) return false;
+  key = Trim(std::string_view(body).substr(0, colon));
+  value = Trim(std::string_view(body).substr(colon + 1));
+  return !key.empty() && key.find(' ') == std::string::npos;
+}
+
+// One data row: five finite numbers, time after the previous row's.
+std::array<double, 5> ParseRow(const std::filesystem::path& path, int line_no,
+                               const std::string& line, const std::vector<double>& t) {
+  static const char* const kColumns[5] = {"t", "x1d", "y1d", "x2d", "y2d"};
+  const std::vector<std::string> cells = SplitCsvLine(line);
+  const std::string where = path.string() + ":" + std::to_string(line_no) + ": ";
+  if (cells.size() != 5) {
+    throw Error(ExitCode::kDataError,
+                where + "expected 5 values, got " + std::to_string(cells.size()));
+  }
+  std::array<double, 5> v{};
+  for (std::size_t i = 0; i < 5; ++i) {
+    const std::string& s = cells[i];
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v[i]);
+    if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v[i])) {
+      throw Error(ExitCode::kDataError,
+                  where + "'" + s + "' in column " + kColumns[i] + " is not a finite number");
+    }
+  }
+  if (!t.empty() && !(v[0] > t.back())) {
+    throw Error(ExitCode::kDataError,
+                where + "time " + cells[0] + " is not after the previous sample");
+  }
+  return v;
+}
+
+}  // namespace
+
+CuffCsvAttributes ReadCuffCsvAttributes(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(ExitCode::kNoInput, path.string() + ": cannot open trajectory file");
+  CuffCsvAttributes out;
+  std::string line, key, value;
+  for (int line_no = 1; std::getline(in, line) && IsCommentLine(line); ++line_no) {
+    if (!ParseAttribute(line, key, value)) continue;
+    if (key == "arm_attached" && value != "true" && value != "false") {
+      throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) +
+                                            ": arm_attached must be true or false, got '" + value +
+                                            "'");
+    }
+    out.emplace_back(key, value);
+  }
+  return out;
+}
+
 Trajectory Trajectory::LoadCsv(const std::filesystem::path& path, double rate_hz) {
+  ReadCuffCsvAttributes(path);  // refuses a bad attribute by its line
   std::ifstream in(path);
   if (!in) throw Error(ExitCode::kNoInput, path.string() + ": cannot open trajectory file");
   std::string line;
-  if (!std::getline(in, line))
-    throw Error(ExitCode::kDataError, path.string() + ": empty trajectory file");
+  int line_no = 0;
+  bool have_header = false;
+  while (!have_header && std::getline(in, line)) {
+    ++line_no;
+    have_header = !IsCommentLine(line);
+  }
+  if (!have_header) throw Error(ExitCode::kDataError, path.string() + ": empty trajectory file");
   const std::vector<std::string> header = SplitCsvLine(line);
   const std::vector<std::string> expected = {"t", "x1d", "y1d", "x2d", "y2d"};
   if (header != expected) {
-    throw Error(
-        ExitCode::kDataError,
-        path.string() + ":1: header must be 't,x1d,y1d,x2d,y2d' (s, m), got '" + line + "'");
+    throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) +
+                                          ": header must be 't,x1d,y1d,x2d,y2d' (s, m), got '" +
+                                          line + "'");
   }
   std::vector<double> t;
   std::vector<Eigen::Vector2d> x1, x2;
-  int line_no = 1;
+  std::vector<SourceRow> rows;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> cells = SplitCsvLine(line);
-    if (cells.size() != 5) {
-      throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) +
-                                            ": expected 5 values, got " +
-                                            std::to_string(cells.size()));
-    }
-    double v[5];
-    for (int i = 0; i < 5; ++i) {
-      const std::string& s = cells[static_cast<std::size_t>(i)];
-      const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v[i]);
-      if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v[i])) {
-        throw Error(ExitCode::kDataError,
-                    path.string() + ":" + std::to_string(line_no) + ": '" + s + "' in column " +
-                        expected[static_cast<std::size_t>(i)] + " is not a finite number");
-      }
-    }
-    if (!t.empty() && !(v[0] > t.back())) {
-      throw Error(ExitCode::kDataError, path.string() + ":" + std::to_string(line_no) + ": time " +
-                                            cells[0] + " is not after the previous sample");
-    }
+    const std::array<double, 5> v = ParseRow(path, line_no, line, t);
     t.push_back(v[0]);
     x1.emplace_back(v[1], v[2]);
     x2.emplace_back(v[3], v[4]);
+    rows.push_back({line_no, v[0], x1.back(), x2.back()});
   }
   try {
-    return FromKnots(t, x1, x2, rate_hz);
+    Trajectory traj = FromKnots(t, x1, x2, rate_hz);
+    traj.source_file_ = path;
+    traj.source_rows_ = std::move(rows);
+    return traj;
   } catch (const Error& e) {
     throw Error(e.code(), path.string() + ": " + e.what());
   }
@@ -223,9 +281,11 @@ void Trajectory::SaveCsv(const std::filesystem::path& path) const {
   WriteCuffCsv(path, rows);
 }
 
-void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows) {
+void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows,
+                  const CuffCsvAttributes& attributes) {
   std::ofstream out(path);
   if (!out) throw Error(ExitCode::kCantCreate, path.string() + ": cannot create trajectory file");
+  for (const auto& [key, value] : attributes) out << "# " << key << ": " << value << '\n';
   out << "t,x1d,y1d,x2d,y2d\n";
   char buf[kMaxNumberChars];
   for (const CuffCsvRow& row : rows) {

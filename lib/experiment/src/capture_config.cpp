@@ -62,7 +62,7 @@ void ValidateCaptureConfig(const CaptureConfig& config) {
     }
     const SimFaults& f = config.sim.faults;
     if (f.sensor_stuck || f.sensor_rail || f.sensor_jump || f.joint_push || f.twist ||
-        f.overrun_burst) {
+        f.overrun_burst || f.command_offset) {
       throw Error(ExitCode::kConfig,
                   "sim.faults: faults can be injected only on the sim "
                   "backend (backend is " +

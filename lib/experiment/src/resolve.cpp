@@ -35,6 +35,11 @@ void AddExercise(config::ConfigDocument& doc, const std::string& reference) {
     node["name"] = csv.stem().string();
     node["description"] = "taught trajectory " + csv.string();
     node["csv"] = csv.string();
+    // The CSV says how it is meant to run ("# arm_attached: false" from fhc-fit excitation);
+    // without it a taught trajectory runs with the arm attached, as it was taught.
+    for (const auto& [key, value] : control::ReadCuffCsvAttributes(csv)) {
+      if (key == "arm_attached") node["arm_attached"] = value == "true";
+    }
     doc.AddNode(node, "--exercise " + reference, "exercise");
     return;
   }

@@ -114,7 +114,8 @@ void WriteExcitationCsv(const std::filesystem::path& path, const model::RigParam
       row[static_cast<std::size_t>(2 + 2 * r)] = x(1);
     }
   }
-  control::WriteCuffCsv(path, rows);
+  // Identification runs with the arm detached: the CSV says so, so that it runs as written.
+  control::WriteCuffCsv(path, rows, {{"arm_attached", "false"}});
 }
 
 }  // namespace fhc::ident

@@ -1,18 +1,24 @@
 #include "fhc/rig/capture.h"
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "fhc/control/trajectory.h"
 #include "fhc/coord/params.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/units.h"
 #include "fhc/daq/factory.h"
+#include "fhc/experiment/trajectory_check.h"
 #include "fhc/model/scara.h"
 #include "fhc/rig/pacing.h"
 #include "fhc/rig/sim_run.h"
@@ -74,12 +80,21 @@ class SimFaultInjector {
     push_tick_ = at(faults.joint_push);
     twist_tick_ = at(faults.twist);
     overrun_tick_ = at(faults.overrun_burst);
+    offset_tick_ = at(faults.command_offset);
     if (faults.joint_push) push_ticks_ = std::lround(faults.joint_push->duration * rate_hz);
   }
 
   bool active() const noexcept {
-    return sim_ != nullptr && (stuck_tick_ >= 0 || rail_tick_ >= 0 || jump_tick_ >= 0 ||
-                               push_tick_ >= 0 || twist_tick_ >= 0 || overrun_tick_ >= 0);
+    return sim_ != nullptr &&
+           (stuck_tick_ >= 0 || rail_tick_ >= 0 || jump_tick_ >= 0 || push_tick_ >= 0 ||
+            twist_tick_ >= 0 || overrun_tick_ >= 0 || offset_tick_ >= 0);
+  }
+
+  // The command offset takes effect in the tick it is due (ControlLoop keeps it).
+  void BeforeStep(long k, ControlLoop& loop) const noexcept {
+    if (sim_ == nullptr || k != offset_tick_) return;
+    const experiment::CommandOffsetFault& f = *faults_.command_offset;
+    loop.SetCommandOffset(f.robot - 1, f.offset);
   }
 
   // Extra time the tick spends (overrun burst) [s].
@@ -135,7 +150,7 @@ class SimFaultInjector {
   double rate_;
   SimDaq* sim_;
   long stuck_tick_ = -1, rail_tick_ = -1, jump_tick_ = -1, push_tick_ = -1, twist_tick_ = -1,
-       overrun_tick_ = -1;
+       overrun_tick_ = -1, offset_tick_ = -1;
   long push_ticks_ = 0;
   std::int32_t stuck_counts_ = 0;
 };
@@ -236,6 +251,96 @@ class SummaryAccumulator {
 
 std::string Num(double v) { return FormatYamlNumber(v); }
 
+// Progress of a realtime run, published by the loop through relaxed atomics (a lock-free
+// latency histogram, no allocation, no lock) and reported about once per second by a
+// monitor thread at normal scheduling.
+class RealtimeMonitor {
+ public:
+  static constexpr int kBins = 256;  // 10 µs bins: 0 … 2.55 ms, the last open-ended
+  static constexpr double kBinUs = 10.0;
+
+  RealtimeMonitor(double rate_hz, long ticks, std::function<void(const RealtimeProgress&)> hook)
+      : rate_(rate_hz), ticks_total_(ticks), hook_(std::move(hook)) {
+    for (auto& b : bins_) b.store(0, std::memory_order_relaxed);
+  }
+  ~RealtimeMonitor() { Stop(); }
+  RealtimeMonitor(const RealtimeMonitor&) = delete;
+  RealtimeMonitor& operator=(const RealtimeMonitor&) = delete;
+
+  // Start before the loop thread takes SCHED_FIFO (a new thread inherits the policy).
+  void Start() {
+    thread_ = std::thread([this] { Watch(); });
+  }
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  // The loop, every tick. noexcept, lock-free.
+  void Add(long tick, double latency_us, long overruns) noexcept {
+    const int bin = std::clamp(static_cast<int>(latency_us / kBinUs), 0, kBins - 1);
+    bins_[U(bin)].fetch_add(1, std::memory_order_relaxed);
+    overruns_.store(overruns, std::memory_order_relaxed);
+    if (latency_us > max_us_.load(std::memory_order_relaxed))
+      max_us_.store(latency_us, std::memory_order_relaxed);
+    ticks_.store(tick + 1, std::memory_order_release);
+  }
+
+ private:
+  void Watch() {
+    std::array<std::uint64_t, kBins> seen{};
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!wake_.wait_for(lock, std::chrono::seconds(1), [this] { return stop_; })) {
+      RealtimeProgress p;
+      const long done = ticks_.load(std::memory_order_acquire);
+      p.elapsed_s = static_cast<double>(std::max<long>(done - 1, 0)) / rate_;
+      p.total_s = static_cast<double>(ticks_total_ - 1) / rate_;
+      p.overruns = overruns_.load(std::memory_order_relaxed);
+      p.latency_max_us = max_us_.load(std::memory_order_relaxed);
+      std::array<std::uint64_t, kBins> now{};
+      std::uint64_t n = 0;
+      for (int b = 0; b < kBins; ++b) {
+        now[U(b)] = bins_[U(b)].load(std::memory_order_relaxed);
+        n += now[U(b)] - seen[U(b)];
+      }
+      std::uint64_t below = 0;
+      const std::uint64_t rank = n - n / 100;  // the p99 sample's rank (1-based)
+      for (int b = 0; b < kBins && n > 0; ++b) {
+        below += now[U(b)] - seen[U(b)];
+        if (below >= rank) {
+          p.latency_p99_us = b + 1 < kBins ? (b + 1) * kBinUs : p.latency_max_us;
+          break;
+        }
+      }
+      seen = now;
+      lock.unlock();
+      try {
+        hook_(p);
+      } catch (...) {  // a failing progress line must not end the capture
+      }
+      lock.lock();
+    }
+  }
+
+  double rate_;
+  long ticks_total_;
+  std::function<void(const RealtimeProgress&)> hook_;
+  std::array<std::atomic<std::uint64_t>, kBins> bins_;
+  std::atomic<long> ticks_{0};
+  std::atomic<long> overruns_{0};
+  std::atomic<double> max_us_{0.0};
+  std::thread thread_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+};
+static_assert(std::atomic<std::uint64_t>::is_always_lock_free);
+static_assert(std::atomic<double>::is_always_lock_free);
+
 // Teach-in output: window means of the measured cuff positions at 50 Hz knots (the natural
 // spline of Trajectory::LoadCsv through them is smooth; through raw 1 kHz samples it would
 // carry the potentiometers' 0.1 mm quantisation into the feedforward's accelerations).
@@ -269,6 +374,12 @@ session::SessionEvent TripEvent(const Trip& trip) {
   e.detail["value"] = Num(trip.value);
   e.detail["limit"] = Num(trip.limit);
   if (trip.joint >= 0) e.detail["joint"] = daq::JointName(trip.joint);
+  if (trip.robot > 0) {
+    e.detail["robot"] = std::to_string(trip.robot);
+    e.detail["x"] = Num(trip.x);
+    e.detail["y"] = Num(trip.y);
+    e.detail["reason"] = std::string(trip.reason);
+  }
   return e;
 }
 
@@ -375,6 +486,7 @@ class CaptureRun {
   std::vector<session::SessionEvent> events_;
   std::optional<SummaryAccumulator> summary_;
   std::vector<std::array<double, 4>> cuffs_;
+  std::unique_ptr<RealtimeMonitor> monitor_;
 
   // Per tick.
   std::optional<DeadlinePacer> pacer_;
@@ -384,6 +496,7 @@ class CaptureRun {
   std::int64_t begin_ = 0;
   daq::DaqStatus read_status_ = daq::DaqStatus::kOk;
   session::TickRecord record_{};
+  TickStatus status_{};
   daq::DaqCommand command_{};
   bool tripped_ = false;
 };
@@ -416,7 +529,13 @@ void CaptureRun::Plan() {
 
 void CaptureRun::PrepareRig() {
   // Everything that can refuse the configuration does so before the session exists.
-  if (!teach_) loop_.emplace(c_.control, trajectory_);
+  if (!teach_) {
+    const std::string source =
+        c_.exercise.csv.empty() ? "exercise '" + c_.exercise.name + "'" : c_.exercise.csv.string();
+    experiment::CheckTrajectory(trajectory_, c_.control,
+                                {c_.safety.joint_margin, c_.safety.max_joint_speed}, source);
+    loop_.emplace(c_.control, trajectory_);
+  }
   if (teach_ && sim_ != nullptr) therapist_.emplace(c_.exercise.waypoints);
   supervisor_.emplace(c_.safety, c_.control, c_.daq.channels);
   faults_.emplace(c_.sim.faults, rate_, sim_);
@@ -457,6 +576,10 @@ void CaptureRun::OpenSession(const experiment::ResolvedConfig& resolved, const f
 }
 
 void CaptureRun::Run() {
+  if (realtime_ && hooks_.realtime_progress) {
+    monitor_ = std::make_unique<RealtimeMonitor>(rate_, ticks_, hooks_.realtime_progress);
+    monitor_->Start();
+  }
   if (rt_) {
     rt_->ApplyToThisThread();
     for (const std::string& n : rt_->notes()) {
@@ -476,6 +599,7 @@ void CaptureRun::Run() {
   }
   device_.Deactivate();
   rt_.reset();
+  if (monitor_) monitor_->Stop();
   if (!realtime_ && hooks_.progress) hooks_.progress(summary_->count(), summary_->count());
 }
 
@@ -507,9 +631,10 @@ void CaptureRun::Update() noexcept {
   command_ = daq::DaqCommand{};
   if (loop_) {
     if (k_ == 0) loop_->Reset(reading_);
-    TickStatus status;
-    command_ = loop_->Step(reading_, record_, status);
+    faults_->BeforeStep(k_, *loop_);
+    command_ = loop_->Step(reading_, record_, status_);
   } else {
+    status_ = {};
     MeasureCuffs();
   }
   if (sim_ != nullptr) FillTruth(sim_->plant().truth(), record_);
@@ -543,8 +668,8 @@ void CaptureRun::MeasureCuffs() noexcept {
 }
 
 void CaptureRun::Supervise() noexcept {
-  tripped_ = supervisor_->Check(
-      {&reading_, &record_, read_status_, pacer_->consecutive_overruns(), PendingStopSignal()});
+  tripped_ = supervisor_->Check({&reading_, &record_, read_status_, pacer_->consecutive_overruns(),
+                                 PendingStopSignal(), loop_ ? &status_ : nullptr});
   if (tripped_) {
     command_ = daq::DaqCommand{};
     for (auto& robot : record_.robot) robot.u = {0.0, 0.0};
@@ -561,6 +686,8 @@ void CaptureRun::Write() noexcept {
 void CaptureRun::Record() {
   if (realtime_) {
     writer_->Push(record_);
+    if (monitor_)
+      monitor_->Add(k_, record_.loop.latency_us, static_cast<long>(record_.loop.overruns));
   } else {
     writer_->PushWait(record_);
     if (hooks_.record) hooks_.record(record_);
@@ -664,6 +791,11 @@ std::string FormatCaptureSummary(const CaptureResult& r) {
   if (r.trip) {
     s += " (" + std::string(TripCauseName(r.trip->cause));
     if (r.trip->joint >= 0) s += std::string(", ") + daq::JointName(r.trip->joint);
+    if (r.trip->robot > 0) {
+      std::snprintf(line, sizeof line, ", robot %d at (%.4g, %.4g) m %s", r.trip->robot, r.trip->x,
+                    r.trip->y, std::string(r.trip->reason).c_str());
+      s += line;
+    }
     std::snprintf(line, sizeof line, ", value %.6g, limit %.6g, t = %.3f s)", r.trip->value,
                   r.trip->limit, r.trip->t);
     s += line;
@@ -691,6 +823,45 @@ std::string FormatCaptureSummary(const CaptureResult& r) {
                 get("latency_us_max"), get("busy_us_p50"));
   s += line;
   return s;
+}
+
+std::string FormatStopReason(const CaptureResult& r) {
+  if (!r.trip) return {};
+  const Trip& trip = *r.trip;
+  char line[320];
+  std::string s = r.status == session::SessionStatus::kInterrupted ? "interrupted" : "safety stop";
+  std::snprintf(line, sizeof line, " at t = %.3f s (tick %ld): %s", trip.t, trip.tick,
+                std::string(TripCauseName(trip.cause)).c_str());
+  s += line;
+  if (trip.joint >= 0) s += std::string(", ") + daq::JointName(trip.joint);
+  if (trip.robot > 0) {
+    std::snprintf(line, sizeof line, ", robot %d command at (%.4g, %.4g) m is %s", trip.robot,
+                  trip.x, trip.y, std::string(trip.reason).c_str());
+    s += line;
+  }
+  std::snprintf(line, sizeof line, ", value %.6g, limit %.6g; 0 V written, session %s closed",
+                trip.value, trip.limit, r.dir.string().c_str());
+  s += line;
+  if (trip.cause == TripCause::kOverrunBurst) {
+    std::snprintf(line, sizeof line,
+                  "\nthe control loop missed %.0f deadlines in a row: this machine did not give "
+                  "it its time (other load, no real-time priority).",
+                  trip.value);
+    s += line;
+    s += " Remedies: --pace free (the sim only: no deadlines, same result); an idle machine; "
+         "real-time priority (run with CAP_SYS_NICE or as root, e.g. under chrt, so that "
+         "loop.sched_fifo is granted) and a core of its own (boot with isolcpus=N and set "
+         "--set loop.cpu=N)";
+  }
+  return s;
+}
+
+std::string FormatRealtimeProgress(const RealtimeProgress& p) {
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "%.1f / %.1f s, %ld overruns, wake latency p99 %.0f us (last second), max %.0f us",
+                p.elapsed_s, p.total_s, p.overruns, p.latency_p99_us, p.latency_max_us);
+  return line;
 }
 
 }  // namespace fhc::rig

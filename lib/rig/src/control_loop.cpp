@@ -57,6 +57,24 @@ void ControlLoop::Reset(const daq::DaqReading& reading) noexcept {
   tick_ = 0;
 }
 
+void ControlLoop::NoteUnreachable(int r, const control::RobotControlOutput& o,
+                                  const Eigen::Vector2d& desired,
+                                  TickStatus& status) const noexcept {
+  // RobotController reports one status; a failed desired point overrides a failed command,
+  // so the command is checked here again (IK is closed form: no allocation).
+  const model::ScaraGeometry& g = setup_.geometry[U(r)];
+  const model::Elbow elbow = setup_.controller[U(r)].elbow;
+  const model::IkStatus command_ik = model::InverseKinematics(g, o.command, elbow).status;
+  const bool command_bad = command_ik != model::IkStatus::kOk;
+  const bool desired_bad = o.status == control::RobotControlStatus::kDesiredUnreachable;
+  status.command_unreachable |= command_bad;
+  status.desired_unreachable |= desired_bad;
+  if (status.robot != 0 || !(command_bad || desired_bad)) return;
+  status.robot = r + 1;
+  status.point = command_bad ? o.command : desired;
+  status.ik = command_bad ? command_ik : model::InverseKinematics(g, desired, elbow).status;
+}
+
 daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickRecord& record,
                                   TickStatus& status) noexcept {
   const double ts = period();
@@ -95,8 +113,7 @@ daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickR
       rr.xref[U(j)] = o.x_ref[j];
       command.motor_volts[U(daq::JointIndex(r + 1, j + 1))] = o.voltage[j];
     }
-    status.command_unreachable |= o.status == control::RobotControlStatus::kCommandUnreachable;
-    status.desired_unreachable |= o.status == control::RobotControlStatus::kDesiredUnreachable;
+    NoteUnreachable(r, o, *desired[r], status);
   }
   for (int a = 0; a < 2; ++a) {
     record.coord.e_a[U(a)] = c.e_a[a];

@@ -31,6 +31,10 @@ std::string_view TripCauseName(TripCause cause) noexcept {
       return "twist";
     case TripCause::kOverrunBurst:
       return "overrun_burst";
+    case TripCause::kCommandUnreachable:
+      return "command_unreachable";
+    case TripCause::kDesiredUnreachable:
+      return "desired_unreachable";
   }
   return "unknown";
 }
@@ -40,7 +44,8 @@ SafetySupervisor::SafetySupervisor(const experiment::SafetyLimits& limits,
                                    const daq::DaqChannelMap& channels)
     : limits_(limits),
       period_(1.0 / setup.rate_hz),
-      frozen_ticks_(std::lround(limits.frozen_time * setup.rate_hz)) {
+      frozen_ticks_(std::lround(limits.frozen_time * setup.rate_hz)),
+      geometry_(setup.geometry) {
   if (limits_.speed_window > kMaxWindow) limits_.speed_window = kMaxWindow;
   if (limits_.speed_window < 1) limits_.speed_window = 1;
   if (frozen_ticks_ < 1) frozen_ticks_ = 1;
@@ -63,7 +68,31 @@ void SafetySupervisor::Reset() noexcept {
 
 void SafetySupervisor::Latch(TripCause cause, const session::TickRecord& r, int joint, double value,
                              double limit) noexcept {
-  trip_ = {cause, static_cast<long>(r.tick), r.t, joint, value, limit};
+  trip_ = Trip{};
+  trip_.cause = cause;
+  trip_.tick = static_cast<long>(r.tick);
+  trip_.t = r.t;
+  trip_.joint = joint;
+  trip_.value = value;
+  trip_.limit = limit;
+}
+
+bool SafetySupervisor::CheckReach(const TickStatus& status, const session::TickRecord& r) noexcept {
+  if (!status.command_unreachable && !status.desired_unreachable) return false;
+  const TripCause cause =
+      status.command_unreachable ? TripCause::kCommandUnreachable : TripCause::kDesiredUnreachable;
+  const int robot = status.robot >= 1 && status.robot <= 2 ? status.robot : 1;
+  const model::ScaraGeometry& g = geometry_[U(robot - 1)];
+  const double distance = std::hypot(status.point.x() - g.base.x, status.point.y() - g.base.y);
+  const double inner = std::abs(g.l1 - g.l2);
+  const bool out_of_reach = status.ik == model::IkStatus::kOutOfReach;
+  const double limit = out_of_reach && distance < inner ? inner : g.l1 + g.l2;
+  Latch(cause, r, -1, distance, limit);
+  trip_.robot = robot;
+  trip_.x = status.point.x();
+  trip_.y = status.point.y();
+  trip_.reason = out_of_reach ? "out of reach" : "outside the joint limits";
+  return true;
 }
 
 namespace {
@@ -215,6 +244,7 @@ bool SafetySupervisor::Check(const SupervisorInput& in) noexcept {
     f = CheckJointSpeed(q, q_history_, k, slots, limits_.speed_window, period_,
                         limits_.max_joint_speed);
   }
+  if (Passed(f) && in.status != nullptr && CheckReach(*in.status, r)) return true;
   if (Passed(f)) f = CheckMotorVoltage(u, limits_.max_motor_volts);
   if (Passed(f)) f = CheckTwistAndOverruns(r, in, limits_);
   if (Passed(f)) return false;

@@ -77,7 +77,7 @@ class ConfigDocument {
   /// Merge a YAML file: its top-level mapping goes under `under` (a new top-level key) or,
   /// when `under` is empty, its top-level keys join the document's (a key already present
   /// is an error naming both files). Missing/unreadable file: kNoInput; malformed YAML,
-  /// duplicate keys, non-mapping top level: kConfig.
+  /// duplicate keys, non-mapping top level, an empty file (no keys, comments only): kConfig.
   void AddFile(const std::filesystem::path& file, std::string_view under = {});
   /// Same for YAML text; `source` names it in messages.
   void AddText(std::string_view yaml, const std::string& source, std::string_view under = {});

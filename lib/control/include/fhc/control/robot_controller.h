@@ -77,12 +77,17 @@ class RobotController {
   const model::ScaraGeometry& geometry() const noexcept { return geometry_; }
   const RobotControllerParams& params() const noexcept { return params_; }
 
+  /// Fault injection (tests, the capture's sim faults): added to the IMC's output from the
+  /// next Step on, as a corrupted command would be. Zero by default; Reset keeps it.
+  void SetCommandOffset(const Eigen::Vector2d& offset) noexcept { command_offset_ = offset; }
+
  private:
   model::ScaraGeometry geometry_{};
   RobotControllerParams params_{};
   CartesianImc imc_{};
   std::array<NeuroFuzzyJointController, 2> joints_{};
   Eigen::Vector2d q_ref_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d command_offset_ = Eigen::Vector2d::Zero();
   std::array<JointTarget, 2> desired_{};
 };
 

@@ -13,6 +13,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fhc::control {
@@ -44,8 +45,9 @@ class Trajectory {
   static Trajectory FromKnots(const std::vector<double>& t, const std::vector<Eigen::Vector2d>& x1,
                               const std::vector<Eigen::Vector2d>& x2, double rate_hz);
 
-  /// Read a CSV with header "t,x1d,y1d,x2d,y2d". Throws fhc::Error: kNoInput (missing file),
-  /// kDataError (bad header, non-numeric, non-finite, non-increasing time; message has line).
+  /// Read a CSV with header "t,x1d,y1d,x2d,y2d", optionally preceded by "# ..." comment
+  /// lines (ReadCuffCsvAttributes). Throws fhc::Error: kNoInput (missing file), kDataError
+  /// (bad header, non-numeric, non-finite, non-increasing time; message has line).
   static Trajectory LoadCsv(const std::filesystem::path& path, double rate_hz);
   /// Write the sampled positions in the same CSV format (round trip with LoadCsv).
   void SaveCsv(const std::filesystem::path& path) const;
@@ -61,9 +63,21 @@ class Trajectory {
   double duration() const noexcept { return samples_.empty() ? 0.0 : (size() - 1) / rate_hz_; }
   bool empty() const noexcept { return samples_.empty(); }
 
+  /// A CSV row the trajectory was made from (LoadCsv): its line in the file, time and cuffs.
+  struct SourceRow {
+    int line = 0;
+    double t = 0.0;
+    Eigen::Vector2d x1 = Eigen::Vector2d::Zero(), x2 = Eigen::Vector2d::Zero();
+  };
+  /// The CSV file the trajectory was read from (empty for generated ones) and its rows.
+  const std::filesystem::path& source_file() const noexcept { return source_file_; }
+  const std::vector<SourceRow>& source_rows() const noexcept { return source_rows_; }
+
  private:
   void FinishSampling();
   std::vector<CuffTarget> samples_;
+  std::filesystem::path source_file_;
+  std::vector<SourceRow> source_rows_;
   CuffTarget rest_;
   double rate_hz_ = 1000.0;
 };
@@ -97,10 +111,21 @@ class ArmJointPath {
 /// One row of a taught-trajectory CSV: t [s], x1d, y1d, x2d, y2d [m].
 using CuffCsvRow = std::array<double, 5>;
 
-/// Write rows as a taught-trajectory CSV (header "t,x1d,y1d,x2d,y2d", the format
-/// Trajectory::LoadCsv reads), numbers in shortest round-trip form. The one writer of the
-/// format: sampled trajectories, teach-in output and the identification excitation use it.
+/// Attributes of a taught-trajectory CSV: "# key: value" lines before its header. Known key:
+/// "arm_attached" (true | false), how the trajectory is meant to run (a CSV exercise without
+/// it runs with the arm attached). Other "#" lines are comments.
+using CuffCsvAttributes = std::vector<std::pair<std::string, std::string>>;
+
+/// The attributes of a taught-trajectory CSV, in file order. Throws fhc::Error: kNoInput
+/// (cannot open), kDataError (a known key with a value it does not take; names the line).
+CuffCsvAttributes ReadCuffCsvAttributes(const std::filesystem::path& path);
+
+/// Write rows as a taught-trajectory CSV (the attributes as "# key: value" lines, then the
+/// header "t,x1d,y1d,x2d,y2d", the format Trajectory::LoadCsv reads), numbers in shortest
+/// round-trip form. The one writer of the format: sampled trajectories, teach-in output and
+/// the identification excitation use it.
 /// Throws fhc::Error: kCantCreate (cannot open), kIoError (a write failed).
-void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows);
+void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows,
+                  const CuffCsvAttributes& attributes = {});
 
 }  // namespace fhc::control

@@ -198,6 +198,23 @@ void Visit(V& v, TwistFault& f) {
   using config::Unit;
   v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when robot 1's amplifiers fail");
 }
+struct CommandOffsetFault {
+  /// [s] from then on robot `robot`'s IMC command carries `offset` on top (a corrupted
+  /// command): with a large offset it leaves the robot's workspace in that tick.
+  double time = 0.0;
+  int robot = 1;
+  Eigen::Vector2d offset{1.0, 0.0};  ///< [m]
+};
+template <class V>
+void Visit(V& v, CommandOffsetFault& f) {
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
+  v.Field("time", f.time, Unit("s"), Range(0, 1e6), "when the command is displaced");
+  v.Field("robot", f.robot, Range(1, 2), kOptional, "robot 1 or 2");
+  v.Field("offset", f.offset, Unit("m"), Range(-100, 100), kOptional,
+          "added to the robot's IMC command from then on (x, y)");
+}
 struct OverrunFault {
   double time = 0.0;
   int ticks = 20;       ///< stalled ticks
@@ -219,6 +236,7 @@ struct SimFaults {
   std::optional<PushFault> joint_push;
   std::optional<TwistFault> twist;
   std::optional<OverrunFault> overrun_burst;
+  std::optional<CommandOffsetFault> command_offset;
 };
 template <class V>
 void Visit(V& v, SimFaults& f) {
@@ -229,6 +247,8 @@ void Visit(V& v, SimFaults& f) {
   v.Section("joint_push", f.joint_push, kOptional, "a joint is knocked");
   v.Section("twist", f.twist, kOptional, "robot 1's amplifiers fail: robot 2 twists the arm");
   v.Section("overrun_burst", f.overrun_burst, kOptional, "the loop stalls for some ticks");
+  v.Section("command_offset", f.command_offset, kOptional,
+            "a robot's command is displaced (e.g. out of its workspace)");
 }
 
 /// The `sim` section: the simulated rig (the truth on the sim backend, and on every

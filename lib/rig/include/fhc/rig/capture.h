@@ -47,8 +47,20 @@ struct CaptureRequest {
 /// Throws fhc::Error(kUsage) for values the options do not accept.
 std::vector<std::string> ShortcutOverrides(const CaptureRequest& request);
 
+/// How a realtime capture is doing (CaptureHooks::realtime_progress).
+struct RealtimeProgress {
+  double elapsed_s = 0;       ///< exercise time done [s]
+  double total_s = 0;         ///< exercise length [s]
+  long overruns = 0;          ///< so far
+  double latency_p99_us = 0;  ///< wake latency p99 since the previous report (bin upper edge)
+  double latency_max_us = 0;  ///< largest wake latency so far
+};
+
 /// Callbacks from the (non-real-time parts of the) capture; all optional.
 struct CaptureHooks {
+  /// Realtime runs only: about once per second, from a monitor thread at normal scheduling
+  /// (never from the loop's thread; the loop only updates lock-free counters).
+  std::function<void(const RealtimeProgress&)> realtime_progress;
   /// Once per scheduling wish that was not granted, and similar notices.
   std::function<void(std::string_view)> note;
   /// Free-running runs only, every 1000 ticks: ticks done of total.
@@ -93,6 +105,14 @@ long CaptureTicks(double duration, double rate_hz);
 
 /// The one-screen summary fhc-capture prints at the end.
 std::string FormatCaptureSummary(const CaptureResult& result);
+
+/// For a run that ended on a trip, what stopped it and, where there is one, the remedy (an
+/// overrun burst: the machine did not give the loop its time); "" for a complete run.
+/// fhc-capture prints it on stderr, also with -q.
+std::string FormatStopReason(const CaptureResult& result);
+
+/// One progress line of a realtime capture ("3.0 / 20.0 s, 0 overruns, wake latency p99 …").
+std::string FormatRealtimeProgress(const RealtimeProgress& progress);
 
 /// SIGINT/SIGTERM seen since the handlers were installed (0: none). Async-signal-safe flag.
 int PendingStopSignal() noexcept;

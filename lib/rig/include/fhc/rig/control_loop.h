@@ -19,10 +19,18 @@
 
 namespace fhc::rig {
 
-/// Status of one tick, for the supervisor.
+/// Status of one tick, for the supervisor (SupervisorInput::status): a command the joint
+/// controllers cannot follow (IK failed) means the robot is being driven towards its last
+/// valid joint reference instead of the command, i.e. the loop is no longer doing what it
+/// was asked to.
 struct TickStatus {
   bool command_unreachable = false;  ///< a robot's IMC command left its workspace
   bool desired_unreachable = false;  ///< the taught trajectory left a robot's workspace
+  /// The first robot (1 or 2) whose point failed, 0: none; the point (the IMC command, or
+  /// the desired cuff position when only that failed) [m] and why IK refused it.
+  int robot = 0;
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();
+  model::IkStatus ik = model::IkStatus::kOk;
 };
 
 class ControlLoop {
@@ -50,10 +58,19 @@ class ControlLoop {
   coord::Coordinator& coordinator() noexcept { return coordinator_; }
   const control::Trajectory& trajectory() const noexcept { return *trajectory_; }
 
+  /// Fault injection (the capture's sim.faults.command_offset): from the next Step on, robot
+  /// r's (0-based) IMC command carries `offset` [m] (RobotController::SetCommandOffset).
+  void SetCommandOffset(int r, const Eigen::Vector2d& offset) noexcept {
+    robots_[static_cast<std::size_t>(r)].SetCommandOffset(offset);
+  }
+
   /// Measured joint angles [robot] from a reading (calibration applied).
   std::array<Eigen::Vector2d, 2> Calibrate(const daq::DaqReading& reading) const noexcept;
 
  private:
+  void NoteUnreachable(int r, const control::RobotControlOutput& o, const Eigen::Vector2d& desired,
+                       TickStatus& status) const noexcept;
+
   experiment::ControlSetup setup_;
   const control::Trajectory* trajectory_;
   std::array<control::RobotController, 2> robots_;

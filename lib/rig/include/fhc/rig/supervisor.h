@@ -13,6 +13,11 @@
 //                   (|u| > frozen_min_volts in the previous tick)
 //   joint_range     q outside [q_min + margin, q_max − margin] (the controllers' geometry)
 //   joint_speed     |q_k − q_{k−n}| / (n·Δt) > max_joint_speed, n = min(k, speed_window)
+//   command_unreachable  a robot's IMC command has no inverse kinematics (out of reach or
+//                   outside the joint limits): the joint controllers would hold a stale
+//                   reference while the Cartesian loop winds up (ControlLoop's TickStatus)
+//   desired_unreachable  the taught point itself has no inverse kinematics (a trajectory
+//                   that passed the load-time check never does this)
 //   motor_voltage   |u| > max_motor_volts or u not finite
 //   twist           |e_A| = √(e_Ax² + e_Ay²) > twist_limit (eqs. 5–6)
 //   overrun_burst   max_consecutive_overruns deadlines missed in a row
@@ -43,6 +48,8 @@ enum class TripCause : std::int64_t {
   kMotorVoltage = 8,
   kTwist = 9,
   kOverrunBurst = 10,
+  kCommandUnreachable = 11,
+  kDesiredUnreachable = 12,
 };
 /// "interrupt", "adc_rail", … (as in session.yaml and the README).
 std::string_view TripCauseName(TripCause cause) noexcept;
@@ -55,6 +62,13 @@ struct Trip {
   int joint = -1;    ///< joint index 0..3 (robot 1 joint 1 … robot 2 joint 2), −1: none
   double value = 0;  ///< the offending quantity (SI; counts for adc_rail; signal number)
   double limit = 0;  ///< the limit it broke (same unit)
+  /// command_unreachable / desired_unreachable only: the robot (1, 2), the point [m, table
+  /// frame] and why IK refused it ("out of reach", "outside the joint limits"). value is
+  /// the point's distance from the robot's base, limit the reach bound (l1 + l2, or
+  /// |l1 − l2| for a point inside the inner dead zone; l1 + l2 for a joint-limit refusal).
+  int robot = 0;
+  double x = 0, y = 0;
+  std::string_view reason;  ///< a string literal (no allocation in the tick)
 };
 
 /// One tick's evidence. The record is the one ControlLoop::Step filled (q, u, e_A).
@@ -64,6 +78,8 @@ struct SupervisorInput {
   daq::DaqStatus read_status = daq::DaqStatus::kOk;
   int consecutive_overruns = 0;
   int stop_signal = 0;  ///< the signal number that asked to stop, 0: none
+  /// ControlLoop::Step's status of this tick; nullptr when no controller ran (teach-in).
+  const TickStatus* status = nullptr;
 };
 
 class SafetySupervisor {
@@ -85,12 +101,15 @@ class SafetySupervisor {
   static constexpr int kMaxWindow = 100;  // SafetyLimits::speed_window's upper bound
   void Latch(TripCause cause, const session::TickRecord& r, int joint, double value,
              double limit) noexcept;
+  // command_unreachable / desired_unreachable from the tick status (kNone: none).
+  bool CheckReach(const TickStatus& status, const session::TickRecord& r) noexcept;
 
   experiment::SafetyLimits limits_;
   double period_;
   long frozen_ticks_;
   std::array<double, daq::kNumJoints> q_low_{}, q_high_{};
   std::array<std::int32_t, daq::kNumJoints> max_count_{};
+  std::array<model::ScaraGeometry, 2> geometry_{};
   // History: the last kMaxWindow + 1 angles per joint (ring), previous counts and volts.
   std::array<std::array<double, kMaxWindow + 1>, daq::kNumJoints> q_history_{};
   std::array<std::int32_t, daq::kNumJoints> previous_counts_{};
