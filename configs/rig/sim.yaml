@@ -247,4 +247,5 @@ sim:  # the simulated rig (model/rig.h) and injected faults
   #   twist:         {time}                          robot 1's amplifiers fail: robot 2
   #                                                  carries on and twists the arm
   #   overrun_burst: {time, ticks, stall}            the loop stalls [s] for some ticks
+  #   command_offset: {time, robot, offset}          a robot's IMC command is displaced [m]
   faults: {}

@@ -6,6 +6,7 @@
 
 #include "alloc_counter.h"
 #include "fhc/model/rig.h"
+#include "fhc/experiment/capture_config.h"
 #include "fhc/rig/sim_run.h"
 
 namespace fhc::rig {
@@ -23,7 +24,7 @@ TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
     ControlLoop loop(setup, trajectory);
     daq.plant().Reset(experiment::StartArmAngles(exercise, rig.arm, trajectory));
     daq::DaqConfig config;
-    config.channels = SimDaq::MatchingChannelMap(rig);
+    config.channels = experiment::SimChannelMap(rig);
     daq.Configure(config);
     daq.Activate();
     daq::DaqReading reading;

@@ -31,7 +31,7 @@ class Stream {
  public:
   Stream()
       : setup_(experiment::DefaultControlSetup(model::DefaultRigParams())),
-        channels_(SimDaq::MatchingChannelMap(model::DefaultRigParams())),
+        channels_(experiment::SimChannelMap(model::DefaultRigParams())),
         supervisor_(limits_, setup_, channels_) {}
 
   // Runs up to `ticks` ticks; returns the tick of the trip, or -1.

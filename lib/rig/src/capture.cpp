@@ -563,6 +563,12 @@ void CaptureRun::OpenSession(const experiment::ResolvedConfig& resolved, const f
   // microseconds (the session's start time is the loop's) and the writer's buffers are
   // locked too. A free-running loop at SCHED_FIFO would starve the writer thread; only
   // paced loops ask for real-time scheduling.
+  // The progress monitor starts first: its thread keeps normal scheduling and its stack is
+  // not part of the memory lock, and the session's start time stays the loop's.
+  if (realtime_ && hooks_.realtime_progress) {
+    monitor_ = std::make_unique<RealtimeMonitor>(rate_, ticks_, hooks_.realtime_progress);
+    monitor_->Start();
+  }
   if (realtime_) rt_.emplace(c_.loop);
   // A free-running sim capture is a deterministic computation that can be re-run, so it
   // skips the periodic fdatasync (power-loss protection; it would make the run disk-bound)
@@ -576,10 +582,6 @@ void CaptureRun::OpenSession(const experiment::ResolvedConfig& resolved, const f
 }
 
 void CaptureRun::Run() {
-  if (realtime_ && hooks_.realtime_progress) {
-    monitor_ = std::make_unique<RealtimeMonitor>(rate_, ticks_, hooks_.realtime_progress);
-    monitor_->Start();
-  }
   if (rt_) {
     rt_->ApplyToThisThread();
     for (const std::string& n : rt_->notes()) {

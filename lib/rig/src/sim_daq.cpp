@@ -9,10 +9,6 @@ SimDaq::SimDaq(model::RigParams params) : plant_(std::move(params)) {}
 
 SimDaq::~SimDaq() { Shutdown(); }
 
-daq::DaqChannelMap SimDaq::MatchingChannelMap(const model::RigParams& params) {
-  return experiment::SimChannelMap(params);
-}
-
 void SimDaq::OnConfigure(const daq::DaqConfig& config) {
   for (int r = 0; r < 2; ++r) {
     for (int j = 0; j < 2; ++j) {

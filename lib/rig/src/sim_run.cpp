@@ -1,5 +1,7 @@
 #include "fhc/rig/sim_run.h"
 
+#include "fhc/experiment/capture_config.h"
+
 namespace fhc::rig {
 namespace {
 std::size_t U(int i) { return static_cast<std::size_t>(i); }
@@ -20,7 +22,7 @@ SimRunResult RunOnSim(SimDaq& daq, ControlLoop& loop, const Eigen::Vector2d& arm
   daq.plant().Reset(arm_start);
   if (daq.state() == daq::DaqState::kUnconfigured) {
     daq::DaqConfig config;
-    config.channels = SimDaq::MatchingChannelMap(daq.plant().params());
+    config.channels = experiment::SimChannelMap(daq.plant().params());
     daq.Configure(config);
   }
   if (daq.state() != daq::DaqState::kActive) daq.Activate();

@@ -24,10 +24,6 @@ class SimDaq final : public daq::DaqDevice {
   model::RigPlant& plant() noexcept { return plant_; }
   const model::RigPlant& plant() const noexcept { return plant_; }
 
-  /// The channel map that matches the simulated hardware: the ADC resolution of each
-  /// joint's sensor, and amplifier gains equal to the simulated drives' nominal gains.
-  static daq::DaqChannelMap MatchingChannelMap(const model::RigParams& params);
-
  protected:
   void OnConfigure(const daq::DaqConfig& config) override;
   daq::DaqStatus OnRead(daq::DaqReading& reading, daq::DaqFault& fault) noexcept override;
