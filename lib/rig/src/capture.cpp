@@ -649,12 +649,11 @@ void CaptureRun::MeasureCuffs() noexcept {
   // Teach-in: measured cuffs are the taught trajectory; the drives stay at 0 V.
   record_.t = static_cast<double>(k_) / rate_;
   record_.tick = k_;
+  const std::array<Eigen::Vector2d, 2> angles = CalibratedAngles(c_.control, reading_);
   for (int r = 0; r < 2; ++r) {
-    Eigen::Vector2d q;
+    const Eigen::Vector2d& q = angles[U(r)];
     for (int j = 0; j < 2; ++j) {
-      const std::int32_t counts = reading_.counts[U(daq::JointIndex(r + 1, j + 1))];
-      q[j] = model::CountsToAngle(c_.control.calibration[U(r)][U(j)], counts);
-      record_.robot[U(r)].counts[U(j)] = counts;
+      record_.robot[U(r)].counts[U(j)] = reading_.counts[U(daq::JointIndex(r + 1, j + 1))];
       record_.robot[U(r)].q[U(j)] = q[j];
     }
     const Eigen::Vector2d x = model::ForwardKinematics(c_.control.geometry[U(r)], q);

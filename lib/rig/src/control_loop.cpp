@@ -38,16 +38,21 @@ ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
   }
 }
 
-std::array<Eigen::Vector2d, 2> ControlLoop::Calibrate(
-    const daq::DaqReading& reading) const noexcept {
+std::array<Eigen::Vector2d, 2> CalibratedAngles(const experiment::ControlSetup& setup,
+                                                const daq::DaqReading& reading) noexcept {
   std::array<Eigen::Vector2d, 2> q;
   for (int r = 0; r < 2; ++r) {
     for (int j = 0; j < 2; ++j) {
-      q[U(r)][j] = model::CountsToAngle(setup_.calibration[U(r)][U(j)],
+      q[U(r)][j] = model::CountsToAngle(setup.calibration[U(r)][U(j)],
                                         reading.counts[U(daq::JointIndex(r + 1, j + 1))]);
     }
   }
   return q;
+}
+
+std::array<Eigen::Vector2d, 2> ControlLoop::Calibrate(
+    const daq::DaqReading& reading) const noexcept {
+  return CalibratedAngles(setup_, reading);
 }
 
 void ControlLoop::Reset(const daq::DaqReading& reading) noexcept {

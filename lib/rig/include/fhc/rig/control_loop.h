@@ -33,6 +33,11 @@ struct TickStatus {
   model::IkStatus ik = model::IkStatus::kOk;
 };
 
+/// Measured joint angles [robot] from a reading, with the controllers' calibration (the one
+/// implementation of this step: the control loop and teach-in both use it). noexcept.
+std::array<Eigen::Vector2d, 2> CalibratedAngles(const experiment::ControlSetup& setup,
+                                                const daq::DaqReading& reading) noexcept;
+
 class ControlLoop {
  public:
   /// Validates and builds everything (throws fhc::Error(kConfig)). The trajectory must
