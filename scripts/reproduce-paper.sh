@@ -76,7 +76,7 @@ step "capture: excitation (arm detached) for identification"
 "$bin/fhc-capture" --exercise excitation --coordinator none --pace free "${excitation_dur[@]}" \
   --out "$sessions/excitation" --force -q
 step "fit: plant parameters from the excitation"
-"$bin/fhc-fit" "$sessions/excitation" --out "$out/plant.yaml" -q
+"$bin/fhc-fit" "$sessions/excitation" --out "$out/plant.yaml" --force -q
 
 step "tune: membership functions on the fitted plant, held-out combined reach"
 "$bin/fhc-tune" --plant "$out/plant.yaml" --exercise elbow_flexion --exercise shoulder_sweep \

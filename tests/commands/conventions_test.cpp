@@ -181,7 +181,7 @@ TEST(Units, EpsilonAndDurationOptionsTakeUnitsAndCatchUnitSlips) {
                                  "number is in mm)\n"));
   }
   const Outcome plot =
-      RunTool(RunPlot, {"fhc-plot", "sweep", "s.csv", "--epsilon", "80", "--out", "x"});
+      RunTool(RunPlot, {"fhc-plot", "session", "s", "--epsilon", "80", "--out", "x"});
   EXPECT_EQ(plot.code, 64);
   EXPECT_THAT(plot.err, HasSubstr("--epsilon: the tolerance ε = 80 mm is outside the plausible "
                                   "range [0.05, 50] mm; did you mean '80 um'?"));

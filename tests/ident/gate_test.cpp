@@ -93,8 +93,11 @@ class FitGate : public ::testing::Test {
     const fs::path csv = dir_ / "still_robot2.csv";
     std::ofstream out(csv);
     std::string line, first_x2;
-    std::getline(in, line);
-    out << line << '\n';
+    // The "# key: value" attribute lines and the header are copied as they are.
+    while (std::getline(in, line)) {
+      out << line << '\n';
+      if (!line.starts_with("#")) break;
+    }
     while (std::getline(in, line)) {
       std::size_t comma = 0;
       for (int i = 0; i < 3; ++i) comma = line.find(',', comma) + 1;

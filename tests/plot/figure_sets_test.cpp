@@ -556,7 +556,19 @@ TEST_F(FigureSetsTest, FitFiguresShowMeasuredSimulatedAndTheirDifference) {
 TEST_F(FigureSetsTest, NanOnlyAndEmptySessionsRenderAsNoData) {
   SyntheticRun nan_run = With();
   nan_run.nan_positions = true;
-  const session::Session s = Make("nan", nan_run);
+  // On disk, NaN where fhc never writes one is refused by the reader, naming the column.
+  try {
+    session::ReadSession(WriteSession(root_ / "nan_file", nan_run));
+    ADD_FAILURE() << "a session with NaN cuff positions was read";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kDataError);
+    EXPECT_THAT(e.what(), HasSubstr("samples.csv:2: column 'r1_x' is .nan"));
+  }
+  // In memory (a caller's own traces), plot still renders NaN-only traces as "no data".
+  session::Session s = Make("nan", With());
+  for (session::TickRecord& r : s.records) {
+    for (auto& robot : r.robot) robot.x = {std::nan(""), std::nan("")};
+  }
   const FigureSet set = SessionFigures(s, ConfigFor(s), std::nullopt);
   EXPECT_EQ(set.figures.size(), 5u);
   const RenderedFigure r = RenderFigure(Find(set, "tracking_errors").figure, RenderOptions{});

@@ -117,10 +117,8 @@ ExitCode RunFitExcitation(int argc, char** argv, std::ostream& out, std::ostream
   if (std::filesystem::exists(request.out) && !args.Has("force")) {
     throw Error(ExitCode::kCantCreate, *file + " exists (use --force to overwrite it)");
   }
-  if (auto d = args.GetDouble("duration")) {
-    if (!(*d >= 4.0 && *d <= 3600.0)) {
-      throw cli::UsageError("--duration must be in [4, 3600] s, got " + std::to_string(*d));
-    }
+  constexpr QuantitySpec kExcitationDuration{"the excitation's duration", "s", "s", 4.0, 3600.0};
+  if (auto d = args.GetQuantity("duration", kExcitationDuration)) {
     request.options.duration = *d;
   }
   detail::Verbose verbose(table, args, err);
@@ -180,7 +178,8 @@ ident::FitRequest ParseFitRequest(const cli::ParsedArgs& args) {
   request.robots = ParseRobots(args.GetOr("robot", "both"));
   o.fix = ParseFixes(args.GetAll("fix"));
   o.free = args.GetAll("free");
-  if (auto s = args.GetDouble("segment")) o.oe.segment_seconds = *s;
+  constexpr QuantitySpec kSegment{"the shooting segment", "s", "s", 0.01, 1e3};
+  if (auto s = args.GetQuantity("segment", kSegment)) o.oe.segment_seconds = *s;
   if (auto k = args.GetDouble("robust")) o.oe.huber = *k;
   if (auto j = args.GetInt("threads")) o.oe.threads = static_cast<int>(*j);
   if (!(o.oe.segment_seconds >= 0.01)) throw cli::UsageError("--segment must be >= 0.01 s");

@@ -186,10 +186,10 @@ ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& er
   if (std::filesystem::equivalent(*without, *with, ec)) {
     throw UsageError("--without and --with name the same session '" + *with + "'");
   }
+  plot::PaperOptions options;
+  options.epsilon_m = EpsilonOption(cmd.args);  // a usage error before any session is read
   const session::Session s0 = plot::LoadSession(*without, "--without");
   const session::Session s1 = plot::LoadSession(*with, "--with");
-  plot::PaperOptions options;
-  options.epsilon_m = EpsilonOption(cmd.args);
   options.allow_mismatch = cmd.args.Has("allow-mismatch");
   const plot::RunConfig c0 = ReadRunConfig(s0, "--without");
   const plot::RunConfig c1 = ReadRunConfig(s1, "--with");
@@ -215,9 +215,9 @@ ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& 
   const cli::OptionTable& table = PlotSessionOptions();
   Command cmd;
   if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
+  const std::optional<double> epsilon = EpsilonOption(cmd.args);  // before the session is read
   const session::Session s = plot::LoadSession(cmd.args.positionals()[0], "");
-  return Finish(plot::SessionFigures(s, ReadRunConfig(s, ""), EpsilonOption(cmd.args)), cmd, out,
-                err);
+  return Finish(plot::SessionFigures(s, ReadRunConfig(s, ""), epsilon), cmd, out, err);
 }
 
 const cli::OptionTable& PlotMembershipOptions() {
