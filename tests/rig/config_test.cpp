@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "fhc/core/units.h"
 #include "fhc/core/paths.h"
+#include "fhc/core/units.h"
 #include "fhc/experiment/exercise.h"
 #include "fhc/experiment/resolve.h"
 #include "fhc/rig/capture.h"
@@ -100,7 +100,7 @@ TEST(ResolveConfig, OverridesAndShortcutsLandOnTheirFields) {
   request.sources.overrides = {"sim.robot1.joint2.drive.gear_ratio=150", "safety.twist_limit=20 mm",
                                "control.coordinator.type=none"};
   request.coordinator = "crisp";  // the shortcut comes after --set and wins
-  request.epsilon = MmToM(5);  // the command layer parses --epsilon 5 to metres
+  request.epsilon = MmToM(5);     // the command layer parses --epsilon 5 to metres
   request.duration = 2.5;
   request.pace = "free";
   experiment::ConfigSources sources = request.sources;

@@ -5,8 +5,8 @@
 #include <new>
 
 #include "alloc_counter.h"
-#include "fhc/model/rig.h"
 #include "fhc/experiment/capture_config.h"
+#include "fhc/model/rig.h"
 #include "fhc/rig/sim_run.h"
 
 namespace fhc::rig {

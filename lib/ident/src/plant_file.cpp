@@ -175,6 +175,78 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
     throw Error(ExitCode::kCantCreate, "cannot create " + path.string() + ": " + ec.message());
 }
 
+namespace {
+
+// robots.robotN.parameters: value, σ ("unavailable" reads as NaN), fixed, at_bound, truth.
+void ReadParameters(const YAML::Node& r, const std::filesystem::path& path,
+                    const std::string& where, RobotFit& f) {
+  const YAML::Node params = Require(r, "parameters", path, where);
+  for (int p = 0; p < kNumParams; ++p) {
+    const std::string name(ParamTable()[p].name);
+    const YAML::Node e = Require(params, name, path, where + "parameters.");
+    const std::string key = where + "parameters." + name;
+    f.estimate[p] = Number(Require(e, "value", path, key + "."), path, key + ".value");
+    const YAML::Node sigma = Require(e, "sigma", path, key + ".");
+    if (sigma.IsScalar() && sigma.Scalar() == "unavailable") {
+      f.sigma[p] = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      f.sigma[p] = Number(sigma, path, key + ".sigma");
+    }
+    f.fixed[p] = e["fixed"] && e["fixed"].as<bool>();
+    f.at_bound[p] = e["at_bound"] && e["at_bound"].as<bool>();
+    if (const YAML::Node t = e["truth"]) {
+      if (!f.truth) f.truth = ParamVector{};
+      (*f.truth)[p] = Number(t, path, key + ".truth");
+    } else if (p > 0 && f.truth) {
+      Bad(path, key + ".truth", "missing (the other parameters have one)");
+    }
+    const ParamInfo& info = ParamTable()[p];
+    if (!(f.estimate[p] >= info.lower && f.estimate[p] <= info.upper)) {
+      Bad(path, key + ".value", "outside the physical range of " + name);
+    }
+  }
+}
+
+// robots.robotN.structure: the drive constants the fit did not estimate.
+void ReadStructure(const YAML::Node& r, const std::filesystem::path& path, const std::string& where,
+                   RobotFit& f) {
+  const YAML::Node s = Require(r, "structure", path, where);
+  const std::string sk = where + "structure.";
+  f.structure.gear_ratio = ReadPair(Require(s, "gear_ratio", path, sk), path, sk + "gear_ratio");
+  f.structure.resistance = ReadPair(Require(s, "resistance", path, sk), path, sk + "resistance");
+  f.structure.inductance = ReadPair(Require(s, "inductance", path, sk), path, sk + "inductance");
+  for (int j = 0; j < 2; ++j) {
+    if (f.structure.inductance[j] < 0.0) Bad(path, sk + "inductance", "must be >= 0 H");
+  }
+  f.structure.voltage_limit =
+      ReadPair(Require(s, "voltage_limit", path, sk), path, sk + "voltage_limit");
+  f.structure.current_smoothing =
+      ReadPair(Require(s, "current_smoothing", path, sk), path, sk + "current_smoothing");
+  f.structure.speed_smoothing =
+      ReadPair(Require(s, "speed_smoothing", path, sk), path, sk + "speed_smoothing");
+  f.structure.friction_smoothing =
+      ReadPair(Require(s, "friction_smoothing", path, sk), path, sk + "friction_smoothing");
+}
+
+// robots.robotN.fit and .correlations: the diagnostics, optional.
+void ReadDiagnostics(const YAML::Node& r, RobotFit& f) {
+  if (const YAML::Node fit = r["fit"]) {
+    if (fit["condition_number"]) f.ee.condition_number = fit["condition_number"].as<double>();
+    if (fit["noise_floor"]) f.validation.noise_floor = fit["noise_floor"].as<double>();
+    if (fit["free_run_rms"]) f.validation.free_run_rms = fit["free_run_rms"].as<double>();
+    if (fit["free_run_rms_mm"]) f.validation.free_run_rms_mm = fit["free_run_rms_mm"].as<double>();
+    if (fit["noise_floor_mm"]) f.validation.noise_floor_mm = fit["noise_floor_mm"].as<double>();
+  }
+  if (const YAML::Node corr = r["correlations"]) {
+    for (const YAML::Node& c : corr) {
+      f.correlations.push_back({FindParam(c["a"].as<std::string>()),
+                                FindParam(c["b"].as<std::string>()), c["r"].as<double>()});
+    }
+  }
+}
+
+}  // namespace
+
 PlantFile ReadPlantFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) {
     throw Error(ExitCode::kNoInput, path.string() + ": no such plant file");
@@ -208,61 +280,9 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
     f.robot = robot;
     f.method = plant.method == "ee" ? Method::kEquationError : Method::kOutputError;
     const std::string where = "robots." + rk + ".";
-    const YAML::Node params = Require(r, "parameters", path, where);
-    for (int p = 0; p < kNumParams; ++p) {
-      const std::string name(ParamTable()[p].name);
-      const YAML::Node e = Require(params, name, path, where + "parameters.");
-      const std::string key = where + "parameters." + name;
-      f.estimate[p] = Number(Require(e, "value", path, key + "."), path, key + ".value");
-      const YAML::Node sigma = Require(e, "sigma", path, key + ".");
-      if (sigma.IsScalar() && sigma.Scalar() == "unavailable") {
-        f.sigma[p] = std::numeric_limits<double>::quiet_NaN();
-      } else {
-        f.sigma[p] = Number(sigma, path, key + ".sigma");
-      }
-      f.fixed[p] = e["fixed"] && e["fixed"].as<bool>();
-      f.at_bound[p] = e["at_bound"] && e["at_bound"].as<bool>();
-      if (const YAML::Node t = e["truth"]) {
-        if (!f.truth) f.truth = ParamVector{};
-        (*f.truth)[p] = Number(t, path, key + ".truth");
-      } else if (p > 0 && f.truth) {
-        Bad(path, key + ".truth", "missing (the other parameters have one)");
-      }
-      const ParamInfo& info = ParamTable()[p];
-      if (!(f.estimate[p] >= info.lower && f.estimate[p] <= info.upper)) {
-        Bad(path, key + ".value", "outside the physical range of " + name);
-      }
-    }
-    const YAML::Node s = Require(r, "structure", path, where);
-    const std::string sk = where + "structure.";
-    f.structure.gear_ratio = ReadPair(Require(s, "gear_ratio", path, sk), path, sk + "gear_ratio");
-    f.structure.resistance = ReadPair(Require(s, "resistance", path, sk), path, sk + "resistance");
-    f.structure.inductance = ReadPair(Require(s, "inductance", path, sk), path, sk + "inductance");
-    for (int j = 0; j < 2; ++j) {
-      if (f.structure.inductance[j] < 0.0) Bad(path, sk + "inductance", "must be >= 0 H");
-    }
-    f.structure.voltage_limit =
-        ReadPair(Require(s, "voltage_limit", path, sk), path, sk + "voltage_limit");
-    f.structure.current_smoothing =
-        ReadPair(Require(s, "current_smoothing", path, sk), path, sk + "current_smoothing");
-    f.structure.speed_smoothing =
-        ReadPair(Require(s, "speed_smoothing", path, sk), path, sk + "speed_smoothing");
-    f.structure.friction_smoothing =
-        ReadPair(Require(s, "friction_smoothing", path, sk), path, sk + "friction_smoothing");
-    if (const YAML::Node fit = r["fit"]) {
-      if (fit["condition_number"]) f.ee.condition_number = fit["condition_number"].as<double>();
-      if (fit["noise_floor"]) f.validation.noise_floor = fit["noise_floor"].as<double>();
-      if (fit["free_run_rms"]) f.validation.free_run_rms = fit["free_run_rms"].as<double>();
-      if (fit["free_run_rms_mm"])
-        f.validation.free_run_rms_mm = fit["free_run_rms_mm"].as<double>();
-      if (fit["noise_floor_mm"]) f.validation.noise_floor_mm = fit["noise_floor_mm"].as<double>();
-    }
-    if (const YAML::Node corr = r["correlations"]) {
-      for (const YAML::Node& c : corr) {
-        f.correlations.push_back({FindParam(c["a"].as<std::string>()),
-                                  FindParam(c["b"].as<std::string>()), c["r"].as<double>()});
-      }
-    }
+    ReadParameters(r, path, where, f);
+    ReadStructure(r, path, where, f);
+    ReadDiagnostics(r, f);
     plant.robots.push_back(f);
   }
   if (plant.robots.empty()) Bad(path, "robots", "has neither robot1 nor robot2");

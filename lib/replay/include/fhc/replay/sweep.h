@@ -82,8 +82,9 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks = {
 /// value must lie in ε's plausible range (coord::kEpsilonQuantity); else fhc::Error(kUsage)
 /// naming `option`, the value and, for a bare number in the wrong unit, "did you mean".
 std::vector<double> ParseEpsilonList(std::string_view text, std::string_view option);
-/// "start:step:stop" (bare numbers in mm, or with units) → start, start + step, ... up to stop inclusive (a stop within
-/// 1e-9 of a step counts as reached). Values rounded to 1 pm so 0.1-steps print as typed.
+/// "start:step:stop" (bare numbers in mm, or with units) → start, start + step, ... up to stop
+/// inclusive (a stop within 1e-9 of a step counts as reached). Values rounded to 1 pm so 0.1-steps
+/// print as typed.
 std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view option);
 
 /// The run directory name: "<session>-<coordinator>-eps<mm>mm".
