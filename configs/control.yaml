@@ -94,7 +94,7 @@ robot2:  # controller of robot 2 (upper arm)
   cartesian_loop: true  # (optional) false: bypass the IMC (joint control alone)
 coordinator:  # the coordinator (paper §3–4, params.h)
   type: fuzzy  # one of none|crisp|fuzzy (optional) none: independent controllers; crisp: Table 1; fuzzy: Table 2 (paper §3–4)
-  epsilon: 0.003  # [m] range [1e-06, 0.1] (optional) tolerance ε on |e_A| (eq. 5), the therapist's; 3 mm in the paper (§5)
+  epsilon: 0.003  # [m] range [5e-05, 0.05] (optional) tolerance ε on |e_A| (eq. 5), the therapist's; 3 mm in the paper (§5)
   release_ratio: 0.5  # [1] range [0, 1] (optional) h: the switch releases at |e_A| <= h·ε
   zero_band: 5e-04  # [m] range [0, 0.1] (optional) δ: |e_i| <= δ is 'zero' (Table 1) / fully Z (Table 2)
   error_slope: 0.001  # [m] range [1e-06, 0.1] (optional) width of the fuzzy e_i transitions beyond ±δ

@@ -362,6 +362,48 @@ TEST_F(Replay, MissingCorruptIncompatibleAndUnfinishedSessionsAreRefused) {
   EXPECT_THAT(message, HasSubstr("--force"));
 }
 
+// A session cut short is re-run in closed mode over the span it recorded, not the whole
+// exercise, and the run's note says so (before, a 1.24 s session re-ran all 10 s).
+TEST_F(Replay, ClosedModeOfACutShortSessionRunsItsRecordedSpanAndSaysSo) {
+  const fs::path dir = TestRoot() / "cut_short";
+  fs::remove_all(dir);
+  fs::copy(fuzzy_, dir, fs::copy_options::recursive);
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(dir / "samples.csv");
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  ASSERT_GT(lines.size(), 402u);
+  {
+    std::ofstream out(dir / "samples.csv", std::ios::trunc);
+    for (std::size_t i = 0; i <= 400; ++i) out << lines[i] << '\n';  // header + 400 rows
+  }
+  std::string yaml;
+  {
+    std::ifstream in(dir / "session.yaml");
+    std::stringstream text;
+    text << in.rdbuf();
+    yaml = text.str();
+  }
+  const std::size_t at = yaml.find("status: complete");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 16, "status: recording");
+  std::ofstream(dir / "session.yaml", std::ios::trunc) << yaml;
+
+  ReplayRequest r;
+  r.sessions = {dir};
+  r.epsilons = {2e-3};
+  r.mode = ReplayMode::kClosed;
+  r.allow_unfinished = true;
+  r.out = TestRoot() / "out_cut_short";
+  fs::remove_all(r.out);
+  const ReplayResult result = RunSweep(r);
+  ASSERT_EQ(result.runs.size(), 1u);
+  EXPECT_EQ(result.runs[0].metrics.samples, 400);
+  EXPECT_THAT(result.runs[0].note, HasSubstr("recorded span only (0-0.399 s of a session "
+                                             "'recording')"));
+}
+
 TEST_F(Replay, ClosedModeRefusesSessionsWithoutSimulatedTruth) {
   const fs::path root = TestRoot() / "hardware";
   fs::create_directories(root);
