@@ -10,6 +10,7 @@
 
 #include "fhc/core/number_format.h"
 #include "fhc/core/quantity.h"
+#include "fhc/core/text.h"
 
 namespace fhc::config {
 namespace {
@@ -17,18 +18,6 @@ namespace {
 // At most this many problems are listed; a file with more is wrong from the start and the
 // first screenful is what a user can act on.
 constexpr std::size_t kMaxReported = 25;
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 // What a YAML node holds, for "expected X, got Y" messages.
 std::string DescribeNode(const YAML::Node& node) {
@@ -162,8 +151,8 @@ YAML::Node ParseYaml(std::string_view text, const std::string& source, bool with
 }
 
 bool BothNumbers(const YAML::Node& a, const YAML::Node& b, double& x, double& y) {
-  const std::string_view ta = Trim(a.Scalar());
-  const std::string_view tb = Trim(b.Scalar());
+  const std::string_view ta = TrimSpace(a.Scalar());
+  const std::string_view tb = TrimSpace(b.Scalar());
   return ParseNumberPrefix(ta, x) == ta.size() && !ta.empty() &&
          ParseNumberPrefix(tb, y) == tb.size() && !tb.empty();
 }
@@ -287,13 +276,13 @@ void ConfigDocument::ApplyOverride(std::string_view assignment) {
   if (eq == std::string_view::npos || eq == 0) {
     throw Error(ExitCode::kUsage, shown + ": expected key.path=value");
   }
-  const std::string_view key_text = Trim(assignment.substr(0, eq));
+  const std::string_view key_text = TrimSpace(assignment.substr(0, eq));
   const std::optional<std::vector<PathSegment>> segments = ParsePath(key_text);
   if (!segments) {
     throw Error(ExitCode::kUsage,
                 shown + ": '" + std::string(key_text) + "' is not a key path like a.b.c or a.b[2]");
   }
-  const std::string value_text(Trim(assignment.substr(eq + 1)));
+  const std::string value_text(TrimSpace(assignment.substr(eq + 1)));
   const YAML::Node value = ParseYaml(value_text, shown, false);
   if (!value.IsDefined() || value.IsNull()) {
     throw Error(ExitCode::kConfig, shown + ": no value after '='");
@@ -544,7 +533,7 @@ bool ConfigReader::ReadValue(const YAML::Node& node, std::string_view key, const
 bool ConfigReader::ReadValue(const YAML::Node& node, std::string_view key, const FieldSpec&,
                              bool& v) {
   if (node.IsScalar()) {
-    const std::string text = Lower(Trim(node.Scalar()));
+    const std::string text = ToLowerAscii(TrimSpace(node.Scalar()));
     if (text == "true" || text == "yes" || text == "on") {
       v = true;
       return true;
@@ -621,7 +610,7 @@ bool ConfigReader::ReadInteger(const YAML::Node& node, std::string_view key, con
     Report(node, key, "expected an integer, got " + DescribeNode(node));
     return false;
   }
-  const std::string_view text = Trim(node.Scalar());
+  const std::string_view text = TrimSpace(node.Scalar());
   const std::size_t start = (!text.empty() && text.front() == '+') ? 1 : 0;
   std::int64_t value = 0;
   const auto [ptr, ec] = std::from_chars(text.data() + start, text.data() + text.size(), value);
@@ -654,7 +643,7 @@ bool ConfigReader::ReadName(const YAML::Node& node, std::string_view key,
     Report(node, key, "expected one of " + choices + ", got " + DescribeNode(node));
     return false;
   }
-  const std::string text(Trim(node.Scalar()));
+  const std::string text(TrimSpace(node.Scalar()));
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == text) {
       index = i;
@@ -738,7 +727,7 @@ std::string ConfigAnnotator::Describe(const FieldSpec& spec, const std::string& 
   if (!choices.empty()) d += choices + " ";
   if (spec.optional) d += "(optional) ";
   if (!spec.doc.empty()) d += std::string(spec.doc);
-  return std::string(Trim(d));
+  return std::string(TrimSpace(d));
 }
 
 std::string FirstDifference(const YAML::Node& a, const YAML::Node& b) {

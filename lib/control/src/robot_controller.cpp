@@ -63,6 +63,7 @@ RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d,
   out.command =
       (params_.cartesian_loop ? imc_.Step(x_d, shift, out.x, ts) : out.x_ref) + command_offset_;
   const model::IkResult ik = model::InverseKinematics(geometry_, out.command, params_.elbow);
+  out.command_ik = ik.status;
   if (ik.ok()) {
     q_ref_ = ik.q;
   } else {

@@ -9,21 +9,10 @@
 
 #include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
+#include "fhc/core/text.h"
 
 namespace fhc {
 namespace {
-
-std::string_view Trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr UnitConversion kUnits[] = {
@@ -74,7 +63,7 @@ std::size_t ParseNumberPrefix(std::string_view text, double& out) {
   while (token_end < text.size() && !std::isspace(static_cast<unsigned char>(text[token_end]))) {
     ++token_end;
   }
-  const std::string token = Lower(text.substr(0, token_end));
+  const std::string token = ToLowerAscii(text.substr(0, token_end));
   if (token == ".inf" || token == "+.inf" || token == "inf" || token == "+inf") {
     out = std::numeric_limits<double>::infinity();
     return token_end;
@@ -95,7 +84,7 @@ std::size_t ParseNumberPrefix(std::string_view text, double& out) {
 }
 
 bool IsBareNumber(std::string_view raw) {
-  const std::string_view text = Trim(raw);
+  const std::string_view text = TrimSpace(raw);
   double value = 0;
   const std::size_t used = ParseNumberPrefix(text, value);
   return used != 0 && used == text.size();
@@ -103,13 +92,13 @@ bool IsBareNumber(std::string_view raw) {
 
 std::string ParseQuantity(std::string_view raw, std::string_view unit, double& out,
                           std::string_view bare_unit) {
-  const std::string_view text = Trim(raw);
+  const std::string_view text = TrimSpace(raw);
   const std::string_view shown = bare_unit.empty() ? unit : bare_unit;
   const std::string unit_note = Dimensionless(unit) ? "" : " [" + std::string(shown) + "]";
   double value = 0;
   const std::size_t used = ParseNumberPrefix(text, value);
   if (used == 0) return "expected a number" + unit_note + ", got '" + std::string(raw) + "'";
-  std::string_view suffix = Trim(text.substr(used));
+  std::string_view suffix = TrimSpace(text.substr(used));
   if (suffix.empty()) {
     if (bare_unit.empty() || bare_unit == unit) {
       out = value;
@@ -152,7 +141,7 @@ double ParseQuantityOption(std::string_view text, std::string_view option,
   const std::string prefix = std::string(option) + ": ";
   const std::string_view shown = spec.bare.empty() ? spec.si : spec.bare;
   double value = 0;
-  if (ParseNumberPrefix(Trim(text), value) == 0) {
+  if (ParseNumberPrefix(TrimSpace(text), value) == 0) {
     throw Error(ExitCode::kUsage, prefix + "'" + std::string(text) + "' is not a number (" +
                                       std::string(shown) + ", or with a unit: 3" +
                                       std::string(shown) + ", 3 " + std::string(shown) + ")");
@@ -174,7 +163,7 @@ double ParseQuantityOption(std::string_view text, std::string_view option,
                         in_shown(spec.lo) + ", " + in_shown(spec.hi) + "] " + std::string(shown);
   if (IsBareNumber(text)) {
     double bare = 0;
-    ParseNumberPrefix(Trim(text), bare);
+    ParseNumberPrefix(TrimSpace(text), bare);
     if (const auto spelled = PlausibleSpelling(bare, shown, spec.si, spec.lo, spec.hi)) {
       message +=
           "; did you mean '" + *spelled + "'? (a bare number is in " + std::string(shown) + ")";

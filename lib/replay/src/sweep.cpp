@@ -18,6 +18,7 @@
 #include "fhc/core/quantity.h"
 #include "fhc/core/split.h"
 #include "fhc/core/status.h"
+#include "fhc/core/text.h"
 #include "fhc/core/units.h"
 #include "fhc/core/version.h"
 #include "fhc/replay/signal_replay.h"
@@ -46,8 +47,7 @@ double ParseMm(std::string_view text, std::string_view option) {
   if (!error.empty()) throw Error(ExitCode::kUsage, what + ": " + error);
   double mm = std::round(si * 1e12) / 1e9;
   if (IsBareNumber(text)) {
-    const std::size_t first = text.find_first_not_of(" \t");
-    ParseNumberPrefix(text.substr(first), mm);
+    ParseNumberPrefix(TrimSpace(text), mm);
   }
   if (!std::isfinite(mm) || !(mm > 0)) {
     throw Error(ExitCode::kUsage, what + ": '" + std::string(text) + "' is not a positive length");

@@ -65,11 +65,11 @@ void ControlLoop::Reset(const daq::DaqReading& reading) noexcept {
 void ControlLoop::NoteUnreachable(int r, const control::RobotControlOutput& o,
                                   const Eigen::Vector2d& desired,
                                   TickStatus& status) const noexcept {
-  // RobotController reports one status; a failed desired point overrides a failed command,
-  // so the command is checked here again (IK is closed form: no allocation).
+  // The command's own IK status comes with the output (a failed desired point overrides
+  // `o.status`); only a failed desired point is solved again, to name why.
   const model::ScaraGeometry& g = setup_.geometry[U(r)];
   const model::Elbow elbow = setup_.controller[U(r)].elbow;
-  const model::IkStatus command_ik = model::InverseKinematics(g, o.command, elbow).status;
+  const model::IkStatus command_ik = o.command_ik;
   const bool command_bad = command_ik != model::IkStatus::kOk;
   const bool desired_bad = o.status == control::RobotControlStatus::kDesiredUnreachable;
   status.command_unreachable |= command_bad;

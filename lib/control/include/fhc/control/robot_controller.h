@@ -38,6 +38,9 @@ struct RobotControlOutput {
   Eigen::Vector2d command = Eigen::Vector2d::Zero();  ///< IMC output c, m
   Eigen::Vector2d q_ref = Eigen::Vector2d::Zero();    ///< joint references, rad
   RobotControlStatus status = RobotControlStatus::kOk;
+  /// The IK status of `command` (kOk, or why it is unreachable): reported even when a
+  /// failed desired point sets `status`, so the supervisor sees both.
+  model::IkStatus command_ik = model::IkStatus::kOk;
 };
 
 /// Desired joint motion from a desired Cartesian motion (see header comment). Returns false
