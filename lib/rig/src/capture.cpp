@@ -410,6 +410,8 @@ class CaptureRun {
     OpenSession(resolved, out, force);
     result_.dir = out;
     result_.teach = teach_;
+    result_.coordinator = c_.control.coordinator;
+    result_.epsilon = c_.control.coordinator_params.epsilon;
     summary_.emplace(ticks_, c_.control.coordinator_params.epsilon);
     cuffs_.resize(teach_ ? static_cast<std::size_t>(ticks_) : 0);
   }
@@ -783,6 +785,11 @@ std::string FormatCaptureSummary(const CaptureResult& r) {
   if (r.teach) {
     s += "taught    " + r.trajectory_csv.string() + "\n";
   } else {
+    std::snprintf(line, sizeof line,
+                  "coord     %s, ε = %.6g mm; |e_A| outside ±ε %.2f %% of ticks, engaged %.2f %%\n",
+                  std::string(coord::CoordinatorTypeName(r.coordinator)).c_str(), r.epsilon * 1e3,
+                  100 * get("frac_outside"), 100 * get("engaged_frac"));
+    s += line;
     std::snprintf(line, sizeof line, "max |e_A| x %.3f mm, y %.3f mm, |e_A| %.3f mm\n",
                   get("max_abs_e_a_x_m") * 1e3, get("max_abs_e_a_y_m") * 1e3,
                   get("max_e_a_norm_m") * 1e3);

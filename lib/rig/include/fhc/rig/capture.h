@@ -22,6 +22,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fhc/coord/coordinator.h"
 #include "fhc/core/status.h"
 #include "fhc/daq/daq_device.h"
 #include "fhc/experiment/resolve.h"
@@ -84,6 +85,9 @@ struct CaptureResult {
   std::filesystem::path trajectory_csv;   ///< teach-in output, else empty
   bool teach = false;
   std::vector<std::string> notes;
+  /// The coordinator and ε [m] the run used, for every summary to state.
+  coord::CoordinatorType coordinator = coord::CoordinatorType::kNone;
+  double epsilon = 0;
 };
 
 /// The config a request resolves to, as annotated YAML (fhc-capture --print-config).
