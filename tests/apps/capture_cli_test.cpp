@@ -13,6 +13,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -133,6 +134,14 @@ TEST(CaptureCli, RecordsASessionWithTheOptionsInItsResolvedConfig) {
   EXPECT_THAT(r.out, HasSubstr("RMS error"));
   EXPECT_THAT(r.out, HasSubstr("overruns"));
   const fhc::session::Session s = fhc::session::ReadSession(dir);
+  // The on-screen summary names the coordinator and ε it ran with, and its fractions are
+  // the ones session.yaml records.
+  char coord[160];
+  std::snprintf(coord, sizeof coord,
+                "coord     crisp, ε = 4 mm; |e_A| outside ±ε %.2f %% of ticks, engaged %.2f %%",
+                100 * s.metadata.summary.at("frac_outside"),
+                100 * s.metadata.summary.at("engaged_frac"));
+  EXPECT_THAT(r.out, HasSubstr(coord));
   EXPECT_EQ(s.records.size(), 1501u);
   EXPECT_EQ(s.metadata.status, fhc::session::SessionStatus::kComplete);
   EXPECT_EQ(s.metadata.tool, "fhc-capture");

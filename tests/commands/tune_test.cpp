@@ -133,7 +133,8 @@ TEST(TuneCommand, PlantFileRolloutsRunOnTheIdentifiedModel) {
   EXPECT_GT(std::abs(j_sticky - j_sim), 0.2 * j_sim) << j_sticky << " vs " << j_sim;
 }
 
-TEST(TuneCommand, ExerciseLeavingTheWorkspaceIsADataError) {
+// Refused at load with the code and message capture gives the same exercise (78).
+TEST(TuneCommand, ExerciseLeavingTheWorkspaceIsRefusedAsCaptureRefusesIt) {
   const fs::path dir = TempDir("far");
   fs::create_directories(dir);
   const fs::path ex = dir / "too_far.yaml";
@@ -141,8 +142,10 @@ TEST(TuneCommand, ExerciseLeavingTheWorkspaceIsADataError) {
                        "  - {angles: [0.3, 1.2], move_time: 1, dwell_time: 0.2}\n"
                        "  - {angles: [2.5, 1.2], move_time: 2, dwell_time: 0.2}\n";
   const Outcome o = RunCli({"--exercise", ex.string(), "--out", (dir / "out").string()});
-  EXPECT_EQ(o.code, ExitCode::kDataError) << o.message;
-  EXPECT_NE(o.message.find("workspace"), std::string::npos) << o.message;
+  EXPECT_EQ(o.code, ExitCode::kConfig) << o.message;
+  EXPECT_NE(o.message.find("exercise 'too_far': at t = "), std::string::npos) << o.message;
+  EXPECT_NE(o.message.find("the trajectory is refused (nothing was run)"), std::string::npos)
+      << o.message;
 }
 
 TEST(TuneCommand, ShortRunWritesFilesTheOtherToolsRead) {

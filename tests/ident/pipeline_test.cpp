@@ -3,6 +3,7 @@
 // fitted models (RigParams::model_override), and closed-mode replay of a sim session on its
 // fitted plant.yaml against the logged traces.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -168,7 +169,8 @@ double RmsDiff(const std::vector<session::TickRecord>& a, const std::vector<sess
 // it in closed mode on the fitted plant.yaml. The bar: tracking errors of both
 // robots and e_A within 0.3 mm RMS of the logged ones.
 TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
-  const fs::path root = fs::temp_directory_path() / "fhc_ident_pipeline";
+  const fs::path root =
+      fs::temp_directory_path() / ("fhc_ident_pipeline_" + std::to_string(::getpid()));
   fs::remove_all(root);
   fs::create_directories(root);
   rig::CaptureRequest excite;
@@ -238,6 +240,21 @@ TEST(Pipeline, ClosedReplayOnTheFittedPlantReproducesTheSession) {
               ExitCode::kOk)
         << err.str();
     EXPECT_FALSE(fs::is_empty(root / "plots"));
+    // The free run covers the session but its last partial 1 s window: nothing to warn of.
+    EXPECT_EQ(err.str().find("warning"), std::string::npos) << err.str();
+    // With 7 s windows it covers 14 of the 20 s, and says so.
+    args[4] = (root / "plots7").string();
+    args.insert(args.end(), {"--window", "7"});
+    argv.clear();
+    for (std::string& a : args) argv.push_back(a.data());
+    std::ostringstream out7, err7;
+    ASSERT_EQ(commands::RunPlotFit(static_cast<int>(argv.size()), argv.data(), out7, err7),
+              ExitCode::kOk)
+        << err7.str();
+    EXPECT_NE(err7.str().find("the free run covers whole 7 s windows: comparing the first 14000 "
+                              "of 20001 samples"),
+              std::string::npos)
+        << err7.str();
   }
 
   rig::CaptureRequest exercise;

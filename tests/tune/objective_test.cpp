@@ -177,9 +177,11 @@ TEST(TuneObjective, ExerciseLeavingTheWorkspaceIsRefused) {
     TuneCase c(ex, rig, experiment::DefaultControlSetup(rig), ScoreWindow{});
     FAIL() << "accepted an exercise outside the workspace";
   } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::kDataError) << e.what();
-    EXPECT_NE(std::string(e.what()).find("too_far"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("workspace"), std::string::npos) << e.what();
+    // Refused at load, as capture refuses it (78), naming the exercise, time and reason.
+    EXPECT_EQ(e.code(), ExitCode::kConfig) << e.what();
+    EXPECT_NE(std::string(e.what()).find("exercise 'too_far'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the trajectory is refused"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -22,6 +22,7 @@
 #include "fhc/commands/commands.h"
 #include "fhc/config/binder.h"
 #include "fhc/coord/params.h"
+#include "fhc/core/number_format.h"
 #include "fhc/core/paths.h"
 #include "fhc/core/units.h"
 #include "fhc/experiment/resolve.h"
@@ -399,10 +400,22 @@ ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err)
   if (std::filesystem::is_regular_file(a)) {
     constexpr QuantitySpec kWindow{"the free-run window", "s", "s", 1e-3, 1e5};
     const double window = cmd.args.GetQuantity("window", kWindow).value_or(1.0);
-    const session::Session measured = plot::LoadSession(b, "measured");
+    session::Session measured = plot::LoadSession(b, "measured");
     const session::Session simulated =
         cmd.verbose->Step("free run", [&] { return SimulateFittedPlant(a, measured, window); });
-    return Finish(plot::FitFigures(measured, simulated), cmd, out, err);
+    // The free run covers whole windows only: compare on the span it covers (the figures'
+    // time axis shows it), and say so where more than the last partial window is missing.
+    const std::size_t recorded = measured.records.size();
+    measured.records.resize(simulated.records.size());
+    plot::FigureSet set = plot::FitFigures(measured, simulated);
+    if (recorded > 0 && simulated.records.size() + 1 < recorded &&
+        recorded - simulated.records.size() > recorded / 100) {
+      set.warnings.push_back("the free run covers whole " + FormatShortest(window) +
+                             " s windows: comparing the first " +
+                             std::to_string(simulated.records.size()) + " of " +
+                             std::to_string(recorded) + " samples");
+    }
+    return Finish(set, cmd, out, err);
   }
   const session::Session measured = plot::LoadSession(a, "measured");
   const session::Session simulated = plot::LoadSession(b, "simulated");

@@ -33,11 +33,15 @@ struct TuneCase::Impl {
 };
 
 TuneCase::TuneCase(const experiment::Exercise& exercise, const model::RigParams& rig,
-                   const experiment::ControlSetup& setup, const ScoreWindow& window)
+                   const experiment::ControlSetup& setup, const ScoreWindow& window,
+                   const experiment::TrajectoryLimits& limits)
     : impl_(std::make_unique<Impl>()) {
   Impl& c = *impl_;
   c.name = exercise.name;
   c.trajectory = experiment::MakeTrajectory(exercise, rig.arm, setup.rate_hz);
+  experiment::CheckTrajectory(
+      c.trajectory, setup, limits,
+      exercise.csv.empty() ? "exercise '" + exercise.name + "'" : exercise.csv.string());
   c.rig = experiment::RigForExercise(rig, exercise);
   c.period = 1.0 / setup.rate_hz;
   c.rig.control_period = c.period;

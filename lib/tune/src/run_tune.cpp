@@ -85,14 +85,18 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   fs::create_directories(dir, ec);
   if (ec) throw Error(ExitCode::kCantCreate, "cannot create " + dir.string() + ": " + ec.message());
 
+  const experiment::TrajectoryLimits limits{config.safety.joint_margin,
+                                            config.safety.max_joint_speed};
   std::vector<TuneCase> cases;
   for (const std::string& name : exercises) {
     if (hooks.note) hooks.note("warm-up repetition of " + name);
-    cases.emplace_back(experiment::LoadExercise(name), plant_rig, config.control, settings.window);
+    cases.emplace_back(experiment::LoadExercise(name), plant_rig, config.control, settings.window,
+                       limits);
   }
   std::optional<TuneCase> held_out;
   if (const auto& name = request.validate) {
-    held_out.emplace(experiment::LoadExercise(*name), plant_rig, config.control, settings.window);
+    held_out.emplace(experiment::LoadExercise(*name), plant_rig, config.control, settings.window,
+                     limits);
   }
 
   const TuneResult result = Tune(cases, start, free, settings, [&](const IterationReport& it) {

@@ -28,6 +28,7 @@
 #include "fhc/config/binder.h"
 #include "fhc/coord/params.h"
 #include "fhc/experiment/exercise.h"
+#include "fhc/experiment/trajectory_check.h"
 #include "fhc/model/rig.h"
 #include "fhc/rig/control_loop.h"
 #include "fhc/tune/shape.h"
@@ -78,11 +79,14 @@ double WeightedCost(const ObjectiveTerms& t, const TuneWeights& w) noexcept;
 /// controller (warm-up done, learning frozen).
 class TuneCase {
  public:
-  /// Builds the trajectory and runs the warm-up repetition. Throws fhc::Error: kDataError
-  /// when the taught trajectory leaves a robot's workspace (naming the exercise and time),
-  /// kConfig for a bad window or setup.
+  /// Builds the trajectory, checks it as capture does (experiment::CheckTrajectory: every row
+  /// and sample reachable, inside the software joint range and speed `limits`) and runs the
+  /// warm-up repetition. Throws fhc::Error: kConfig for a trajectory the robots cannot follow
+  /// (naming the exercise, the row or time and why), a bad window or setup; kDataError when
+  /// the warm-up repetition still leaves a robot's workspace.
   TuneCase(const experiment::Exercise& exercise, const model::RigParams& rig,
-           const experiment::ControlSetup& setup, const ScoreWindow& window);
+           const experiment::ControlSetup& setup, const ScoreWindow& window,
+           const experiment::TrajectoryLimits& limits = {});
   ~TuneCase();
   TuneCase(TuneCase&&) noexcept;
   TuneCase& operator=(TuneCase&&) noexcept;
