@@ -242,6 +242,13 @@ TEST_F(FigureSetsTest, PaperSetHasFigs8To15OverlaysConnectionErrorAndCompensatio
   EXPECT_EQ(zoom.panels[3].series.size(), 2u);
   EXPECT_THAT(Find(set, "fig13_robot2_x_with").figure.panels[0].title,
               HasSubstr("Fig. 13. Robot 2 X-coordinate trajectory error with coordination"));
+  // Every figure of the coordinated run names its coordinator and ε.
+  for (const char* stem :
+       {"fig13_robot2_x_with", "overlay_robot2_x", "connection_error_with", "compensation_with"}) {
+    const Figure& f = Find(set, stem).figure;
+    const std::string& title = f.panels.size() == 1 ? f.panels[0].title : f.title;
+    EXPECT_THAT(title, HasSubstr("fuzzy, ε = 3 mm")) << stem;
+  }
 
   // Fig. 8 is e₁ₓ = x₁ − x₁^d of the run without coordination, in mm: sample 1500 (t =
   // 1.5 s) read straight from the records.
@@ -553,6 +560,23 @@ TEST_F(FigureSetsTest, FitFiguresShowMeasuredSimulatedAndTheirDifference) {
 }
 
 // NaN-only and empty series are "no data" panels, never a crash.
+TEST_F(FigureSetsTest, SessionTitlesNameTheCoordinatorAndEpsilonAndAnOverriddenBand) {
+  SyntheticRun crisp = With();
+  crisp.coordinator = "crisp";
+  crisp.epsilon_m = 2.5e-3;
+  const session::Session s = Make("crisp", crisp);
+  for (const NamedFigure& f : SessionFigures(s, ConfigFor(s), std::nullopt).figures) {
+    EXPECT_THAT(f.figure.title, HasSubstr("session crisp (crisp, ε = 2.5 mm)")) << f.stem;
+  }
+  for (const NamedFigure& f : SessionFigures(s, ConfigFor(s), 4e-3).figures) {
+    EXPECT_THAT(f.figure.title, HasSubstr("(crisp, ε = 2.5 mm; band ±4 mm)")) << f.stem;
+  }
+  RunConfig unknown;
+  for (const NamedFigure& f : SessionFigures(s, unknown, 3e-3).figures) {
+    EXPECT_THAT(f.figure.title, HasSubstr("(coordinator unknown; band ±3 mm)")) << f.stem;
+  }
+}
+
 TEST_F(FigureSetsTest, NanOnlyAndEmptySessionsRenderAsNoData) {
   SyntheticRun nan_run = With();
   nan_run.nan_positions = true;

@@ -253,11 +253,24 @@ void CheckCoordination(const Session& without, const RunConfig& config0, const S
   }
 }
 
+// "fuzzy, ε = 3 mm": the coordinator and ε a run was configured with, for titles; with the
+// band `band_m` drawn at another ε (an --epsilon override), that too.
+std::string RunLabel(const RunConfig& config, std::optional<double> band_m) {
+  std::string label = config.coordinator.empty() ? "coordinator unknown" : config.coordinator;
+  if (config.epsilon_m) label += ", ε = " + Fmt(MToMm(*config.epsilon_m), "%.4g") + " mm";
+  if (band_m && (!config.epsilon_m || *band_m != *config.epsilon_m)) {
+    label += "; band ±" + Fmt(MToMm(*band_m), "%.4g") + " mm";
+  }
+  return label;
+}
+
 // Figs. 8–15 for one robot and axis: without, with and their overlay; the overlay's window
-// around the first load change joins zoom_panels.
+// around the first load change joins zoom_panels. `with_run` names the coordinated run's
+// coordinator and ε for its titles.
 void AddTrackingFigures(const Session& without, const Session& with, const std::vector<double>& t0,
                         const std::vector<double>& t1, const std::vector<double>& load0,
-                        const std::vector<double>& load1, int robot, int axis, FigureSet& set,
+                        const std::vector<double>& load1, int robot, int axis,
+                        const std::string& with_run, FigureSet& set,
                         std::vector<Panel>& zoom_panels) {
   const int fig = 8 + 4 * robot + 2 * axis;
   const std::vector<double> e0 = TrackingError(without, robot, axis);
@@ -271,14 +284,15 @@ void AddTrackingFigures(const Session& without, const Session& with, const std::
       "Fig. " + std::to_string(fig) + ". " + what + " without coordination", quantity, load0);
   Figure f1 = TrackingErrorFigure(
       TimeTrace{t1, e1, "with coordination"},
-      "Fig. " + std::to_string(fig + 1) + ". " + what + " with coordination", quantity, load1);
+      "Fig. " + std::to_string(fig + 1) + ". " + what + " with coordination (" + with_run + ")",
+      quantity, load1);
   // One trace per panel needs no legend; the title says which run it is.
   f0.panels[0].legend = LegendLocation::kNone;
   f1.panels[0].legend = LegendLocation::kNone;
   ShareY({&f0.panels[0], &f1.panels[0]});
   Figure overlay = OverlayFigure(TimeTrace{t0, e0, "without coordination"},
                                  TimeTrace{t1, e1, "with coordination"},
-                                 what + " without and with coordination (Figs. " +
+                                 what + " without and with coordination (" + with_run + "; Figs. " +
                                      std::to_string(fig) + "–" + std::to_string(fig + 1) + ")",
                                  quantity, load1);
   overlay.panels[0].y.min = f0.panels[0].y.min;
@@ -310,18 +324,18 @@ void AddTrackingFigures(const Session& without, const Session& with, const std::
 // (zoomed onto the first load change too, when there is one).
 void AddCoordinationFigures(const Session& without, const Session& with, std::optional<double> eps,
                             const std::vector<double>& load0, const std::vector<double>& load1,
-                            FigureSet& set) {
+                            const std::string& with_run, FigureSet& set) {
   Figure ea0 = ConnectionError(without, eps, load0,
                                "Connection-vector error e_A without coordination (eq. 6)");
-  Figure ea1 =
-      ConnectionError(with, eps, load1, "Connection-vector error e_A with coordination (eq. 6)");
+  Figure ea1 = ConnectionError(
+      with, eps, load1, "Connection-vector error e_A with coordination (" + with_run + "; eq. 6)");
   for (std::size_t p = 0; p < ea0.panels.size(); ++p) ShareY({&ea0.panels[p], &ea1.panels[p]});
   set.figures.push_back({"connection_error_without", std::move(ea0)});
   set.figures.push_back({"connection_error_with", std::move(ea1)});
   set.figures.push_back(
       {"compensation_with", Compensation(with, load1,
-                                         "Coordinator compensation R₁, R₂ with coordination "
-                                         "(shaded: switch engaged)")});
+                                         "Coordinator compensation R₁, R₂ with coordination (" +
+                                             with_run + "; shaded: switch engaged)")});
   if (!load1.empty()) {
     // The switch engages for tens of milliseconds after the load change: invisible on 20 s.
     Figure zoom = Compensation(with, load1,
@@ -352,11 +366,13 @@ FigureSet PaperFigures(const Session& without, const RunConfig& without_config, 
   // The marker goes where the exercise changes the load; with matching sessions load0 ==
   // load1, and under --allow-mismatch each run keeps its own.
   const std::vector<double> t0 = Times(without), t1 = Times(with);
+  const std::string with_run = RunLabel(with_config, eps);
   std::vector<Panel> zoom_panels;
 
   for (int robot = 0; robot < 2; ++robot) {
     for (int axis = 0; axis < 2; ++axis) {
-      AddTrackingFigures(without, with, t0, t1, load0, load1, robot, axis, set, zoom_panels);
+      AddTrackingFigures(without, with, t0, t1, load0, load1, robot, axis, with_run, set,
+                         zoom_panels);
     }
   }
   // Sort so fig08..fig15 come first in the listing, overlays after.
@@ -371,7 +387,7 @@ FigureSet PaperFigures(const Session& without, const RunConfig& without_config, 
     zoom.panels = std::move(zoom_panels);
     set.figures.push_back({"load_change_zoom", std::move(zoom)});
   }
-  AddCoordinationFigures(without, with, eps, load0, load1, set);
+  AddCoordinationFigures(without, with, eps, load0, load1, with_run, set);
   return set;
 }
 
@@ -449,7 +465,8 @@ FigureSet SessionFigures(const Session& s, const RunConfig& config,
                            ": no coordinator epsilon in its config and no --epsilon: e_A is "
                            "drawn without the ±ε band");
   }
-  const std::string name = Name(s);
+  // Every title names the run: session, coordinator and ε.
+  const std::string name = Name(s) + " (" + RunLabel(config, epsilon_m) + ")";
   const std::vector<double> t = Times(s);
 
   set.figures.push_back({"tracking_errors", SessionTrackingErrors(s, t, load, name)});
