@@ -4,7 +4,7 @@ fhc_add_library(ident
           src/equation_error.cpp src/output_error.cpp src/validation.cpp src/fit.cpp
           src/plant_file.cpp src/sim_excitation.cpp src/run_fit.cpp src/load_torque.cpp
           src/gate.cpp
-  DEPS fhc::model fhc::experiment fhc::session Ceres::ceres Eigen3::Eigen yaml-cpp)
+  DEPS fhc::model fhc::experiment fhc::session fhc::config Ceres::ceres Eigen3::Eigen yaml-cpp)
 
 # SuiteSparse (through Ceres' covariance) prints CHOLMOD errors with printf on stdout; fhc-fit
 # routes them to stderr under -v and silences them otherwise (SetSolverLogging).

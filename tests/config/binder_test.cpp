@@ -499,6 +499,50 @@ TEST(Config, DuplicateKeyIsRefusedNotSilentlyShadowed) {
   }
 }
 
+// Nine levels of nine aliases: 500 bytes that a tree walk visits 9⁹ times. The scan before
+// the tree is built sees each alias once and refuses the expansion at once.
+TEST(Config, AliasExpansionSecondDocumentsAndDeepNestingAreRefused) {
+  std::string bomb = "a: &a [x, x, x, x, x, x, x, x, x]\n";
+  for (char c = 'b'; c <= 'i'; ++c) {
+    bomb += std::string(1, c) + ": &" + c + " [";
+    for (int k = 0; k < 9; ++k) bomb += std::string(k ? ", " : "") + "*" + char(c - 1);
+    bomb += "]\n";
+  }
+  ASSERT_LT(bomb.size(), 600u);
+  try {
+    ConfigDocument doc;
+    doc.AddText(bomb, "bomb.yaml");
+    FAIL() << "an alias bomb was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kConfig);
+    EXPECT_THAT(e.what(), HasSubstr("bomb.yaml:7: the YAML expands to more than 1000000 nodes"));
+  }
+  // Aliases within the bound still work: they are YAML, and the key check sees them.
+  ConfigDocument small;
+  small.AddText("a: &a [1, 2]\nb: *a\n", "small.yaml");
+  EXPECT_EQ(small.root()["b"][1].as<int>(), 2);
+
+  try {
+    ConfigDocument doc;
+    doc.AddText("a: 1\n---\nb: 2\n", "two.yaml");
+    FAIL() << "a second document was ignored";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kConfig);
+    EXPECT_THAT(e.what(), HasSubstr("two.yaml:2: a second YAML document"));
+  }
+  std::string deep = "a: ";
+  for (int k = 0; k < 100; ++k) deep += "[";
+  for (int k = 0; k < 100; ++k) deep += "]";
+  try {
+    ConfigDocument doc;
+    doc.AddText(deep + "\n", "deep.yaml");
+    FAIL() << "100 levels of nesting were accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kConfig);
+    EXPECT_THAT(e.what(), HasSubstr("deep.yaml:1: YAML nested deeper than 64 levels"));
+  }
+}
+
 TEST(Config, TopLevelMustBeAMapping) {
   try {
     Doc("- 1\n- 2\n");

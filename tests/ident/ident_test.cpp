@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -235,6 +236,34 @@ TEST_F(DefaultRigFit, PlantFileRoundTripsAndRefusesAnotherRig) {
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kDataError);
     EXPECT_NE(std::string(e.what()).find("gear_ratio"), std::string::npos) << e.what();
+  }
+  // A duplicated key (yaml-cpp would answer with the first) or a second document is refused.
+  {
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string original = text.str();
+    const auto bad = std::filesystem::temp_directory_path() / "fhc_ident_plant_dup.yaml";
+    std::ofstream(bad) << original << "fhc_plant: 2\n";
+    try {
+      ReadPlantFile(bad);
+      FAIL() << "a duplicate top-level key was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ExitCode::kDataError);
+      EXPECT_NE(std::string(e.what()).find("fhc_plant: duplicate key (first given at line"),
+                std::string::npos)
+          << e.what();
+    }
+    std::ofstream(bad) << original << "---\nfhc_plant: 2\n";
+    try {
+      ReadPlantFile(bad);
+      FAIL() << "a second document was ignored";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ExitCode::kDataError);
+      EXPECT_NE(std::string(e.what()).find("a second YAML document"), std::string::npos)
+          << e.what();
+    }
+    std::filesystem::remove(bad);
   }
   std::filesystem::remove(path);
   EXPECT_EQ(

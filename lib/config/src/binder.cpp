@@ -1,10 +1,14 @@
 #include "fhc/config/binder.h"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <system_error>
 
@@ -138,8 +142,103 @@ void CheckKeys(const YAML::Node& node, const std::string& source, const std::str
   }
 }
 
+// The shape of a YAML text as yaml-cpp's event parser sees it, before any tree is built: the
+// parser reports each alias once, so the scan is linear in the text however deeply aliases
+// nest, while anything that walks the tree (key checks, the binding, a copy) visits an
+// aliased node once per reference — 9 levels of 9 aliases are 9⁹ visits from 500 bytes.
+class ShapeScan final : public YAML::EventHandler {
+ public:
+  explicit ShapeScan(const std::string& source) : source_(source) {}
+  std::uint64_t documents = 0;
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents > 1) {
+      throw Error(ExitCode::kConfig,
+                  source_ + ":" + std::to_string(mark.line + 1) +
+                      ": a second YAML document ('---'): fhc reads one document per file");
+    }
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { Leaf(mark, anchor, 1); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = sizes_.find(anchor);
+    Leaf(mark, 0, it == sizes_.end() ? 1 : it->second);
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                const std::string&) override {
+    Leaf(mark, anchor, 1);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    Open(mark, anchor);
+  }
+  void OnSequenceEnd() override { Close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    Open(mark, anchor);
+  }
+  void OnMapEnd() override { Close(); }
+
+ private:
+  struct Frame {
+    std::uint64_t size = 1;
+    YAML::anchor_t anchor = YAML::NullAnchor;
+  };
+  void Open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (stack_.size() >= kMaxYamlDepth) {
+      throw Error(ExitCode::kConfig, source_ + ":" + std::to_string(mark.line + 1) +
+                                         ": YAML nested deeper than " +
+                                         std::to_string(kMaxYamlDepth) + " levels");
+    }
+    mark_ = mark;
+    stack_.push_back({1, anchor});
+  }
+  void Close() {
+    const Frame f = stack_.back();
+    stack_.pop_back();
+    Add(f.size, f.anchor);
+  }
+  void Leaf(const YAML::Mark& mark, YAML::anchor_t anchor, std::uint64_t size) {
+    mark_ = mark;
+    Add(size, anchor);
+  }
+  // Counts `size` nodes into the enclosing collection (or the document's total).
+  void Add(std::uint64_t size, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) sizes_[anchor] = size;
+    std::uint64_t& into = stack_.empty() ? total_ : stack_.back().size;
+    into += size;
+    if (into > kMaxYamlNodes) {
+      throw Error(ExitCode::kConfig,
+                  source_ + ":" + std::to_string(mark_.line + 1) +
+                      ": the YAML expands to more than " + std::to_string(kMaxYamlNodes) +
+                      " nodes (aliases '*name' repeat what they refer to); refused");
+    }
+  }
+  const std::string& source_;
+  std::vector<Frame> stack_;
+  std::map<YAML::anchor_t, std::uint64_t> sizes_;
+  std::uint64_t total_ = 0;
+  YAML::Mark mark_;
+};
+
+// Refuses what yaml-cpp would accept but fhc must not read: more than one document, a text
+// over kMaxYamlBytes, aliases expanding past kMaxYamlNodes, nesting past kMaxYamlDepth.
+void CheckYamlShape(std::string_view text, const std::string& source) {
+  if (text.size() > kMaxYamlBytes) {
+    throw Error(ExitCode::kConfig, source + ": " + std::to_string(text.size()) +
+                                       " bytes of YAML, more than fhc reads (" +
+                                       std::to_string(kMaxYamlBytes) + ")");
+  }
+  std::istringstream in{std::string(text)};
+  YAML::Parser parser(in);
+  ShapeScan scan(source);
+  while (parser.HandleNextDocument(scan)) {
+  }
+}
+
 YAML::Node ParseYaml(std::string_view text, const std::string& source, bool with_position) {
   try {
+    CheckYamlShape(text, source);
     return YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
     std::string where = source;
@@ -204,6 +303,12 @@ std::string FormatBound(double v) { return FormatYamlNumber(v); }
 // ---------------------------------------------------------------------------------------
 
 // ---------------------------------------------------------------------------------------
+
+YAML::Node ParseYamlDocument(std::string_view text, const std::string& source) {
+  YAML::Node node = ParseYaml(text, source, true);
+  CheckKeys(node, source, "");
+  return node;
+}
 
 ConfigDocument::ConfigDocument() : root_(YAML::NodeType::Map) {}
 

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "fhc/config/binder.h"
 #include "fhc/core/status.h"
 
 namespace fhc::ident {
@@ -251,11 +252,17 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) {
     throw Error(ExitCode::kNoInput, path.string() + ": no such plant file");
   }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw Error(ExitCode::kIoError, path.string() + ": cannot read");
+  // The reader every YAML file goes through: one document, bounded size and aliases,
+  // duplicate keys refused (yaml-cpp would answer a lookup with the first of two).
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path.string());
-  } catch (const YAML::Exception& e) {
-    Bad(path, "(file)", std::string("malformed YAML: ") + e.what());
+    root = config::ParseYamlDocument(text.str(), path.string());
+  } catch (const Error& e) {
+    throw Error(ExitCode::kDataError, e.what());
   }
   const double version = Number(Require(root, "fhc_plant", path, ""), path, "fhc_plant");
   if (version == 1) {

@@ -70,6 +70,17 @@ struct IsEigenVector<Eigen::Matrix<double, N, 1, Options, MaxRows, MaxCols>>
 // The document: YAML trees from files, text, nodes and --set overrides, remembering where
 // every value came from.
 
+/// Bounds on every YAML text fhc reads (configs, exercises, session.yaml, plant.yaml): larger,
+/// more deeply nested, or alias-expanding-past-the-bound texts are refused (kConfig) before a
+/// tree is built, as is a second document in one file.
+inline constexpr std::size_t kMaxYamlBytes = 64u << 20;
+inline constexpr std::uint64_t kMaxYamlNodes = 1'000'000;
+inline constexpr std::size_t kMaxYamlDepth = 64;
+
+/// Parses one YAML document from `text` as ConfigDocument does (the bounds above, duplicate
+/// keys refused, malformed YAML with its line); `source` names it in messages. kConfig.
+YAML::Node ParseYamlDocument(std::string_view text, const std::string& source);
+
 class ConfigDocument {
  public:
   ConfigDocument();
