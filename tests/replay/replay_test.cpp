@@ -428,6 +428,34 @@ TEST_F(Replay, ClosedModeRefusesSessionsWithoutSimulatedTruth) {
   EXPECT_EQ(Sweep("hw_signal", {dir}, {2e-3}, ReplayMode::kSignal).runs.size(), 1u);
 }
 
+// A session whose config lacks the exercise is a data error naming what is missing, not a
+// usage error pointing at an --exercise option fhc-replay does not have.
+TEST_F(Replay, ClosedModeOfASessionWithoutItsExerciseIsADataError) {
+  const fs::path dir = TestRoot() / "no_exercise";
+  fs::create_directories(dir.parent_path());
+  fs::copy(fuzzy_, dir, fs::copy_options::recursive);
+  std::ifstream in(dir / "session.yaml");
+  std::string line, kept;
+  bool in_exercise = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("  exercise:", 0) == 0) {
+      in_exercise = true;
+      continue;
+    }
+    if (in_exercise && line.rfind("    ", 0) == 0) continue;
+    in_exercise = false;
+    kept += line + "\n";
+  }
+  in.close();
+  ASSERT_EQ(kept.find("waypoints"), std::string::npos);
+  std::ofstream(dir / "session.yaml", std::ios::trunc) << kept;
+  std::string message;
+  EXPECT_EQ(CodeOf([&] { Sweep("no_ex", {dir}, {2e-3}, ReplayMode::kClosed); }, &message),
+            ExitCode::kDataError);
+  EXPECT_THAT(message, HasSubstr("the session's config has no exercise"));
+  EXPECT_THAT(message, Not(HasSubstr("--exercise")));
+}
+
 // The command line: documented exit codes through cli::RunTool, the table on stdout.
 int RunCli(std::vector<std::string> args, std::string* out_text = nullptr) {
   args.insert(args.begin(), "fhc-replay");

@@ -46,6 +46,11 @@ ClosedRun ReplayClosed(const session::Session& session, const experiment::Sessio
                 "a teach-in session (drives off, no controllers) cannot be replayed in closed "
                 "mode");
   }
+  if (setup.config.exercise.waypoints.empty() && setup.config.exercise.csv.empty()) {
+    throw Error(ExitCode::kDataError,
+                "the session's config has no exercise (no waypoints, no trajectory CSV): closed "
+                "mode re-runs the exercise the session followed (signal mode does not need it)");
+  }
   experiment::ResolvedConfig resolved;
   resolved.config = RunConfig(setup, type, epsilon);
   // A session that did not run to its end (unfinished, interrupted, safety-stopped) is
