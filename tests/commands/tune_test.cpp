@@ -41,6 +41,11 @@ Outcome RunCli(std::vector<std::string> args) {
   return o;
 }
 
+std::string ReadAll(const fs::path& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 fs::path TempDir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("fhc_tune_test_" + name);
   fs::remove_all(dir);
@@ -59,7 +64,7 @@ TEST(TuneCommand, UsageErrors) {
   const Outcome eps = RunCli({"--exercise", "elbow_flexion", "--free", "epsilon", "--out", "x"});
   EXPECT_EQ(eps.code, ExitCode::kUsage);
   EXPECT_NE(eps.message.find("never tuned"), std::string::npos) << eps.message;
-  EXPECT_EQ(RunCli({"export", "control", "--format", "xml"}).code, ExitCode::kUsage);
+  EXPECT_EQ(RunCli({"export", "control", "--format", "xml", "--out", "x"}).code, ExitCode::kUsage);
 }
 
 TEST(TuneCommand, UnknownExerciseIsMissingInput) {
@@ -152,7 +157,8 @@ TEST(TuneCommand, ShortRunWritesFilesTheOtherToolsRead) {
               "window.start=9.5", "--set", "window.end=11", "--set", "solver.max_iterations=1",
               "--free", "r_max,band_slope", "-q", "--out", dir.string()});
   ASSERT_EQ(o.code, ExitCode::kOk) << o.message;
-  for (const char* f : {"coordinator.yaml", "tuned.fll", "tuned.fis", "report.md"}) {
+  for (const char* f : {"coordinator.yaml", "tuned_engaged.fll", "tuned_disengaged.fll",
+                        "tuned_engaged.fis", "tuned_disengaged.fis", "tuned.yaml", "report.md"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   // coordinator.yaml is a control file fhc-capture --control accepts.
@@ -165,14 +171,18 @@ TEST(TuneCommand, ShortRunWritesFilesTheOtherToolsRead) {
   // Refuses to overwrite without --force.
   EXPECT_EQ(RunCli({"--exercise", "elbow_flexion", "--out", dir.string()}).code,
             ExitCode::kCantCreate);
-  // export reads it back as an engine.
-  const Outcome fll = RunCli({"export", (dir / "coordinator.yaml").string(), "--format", "fll"});
+  // export reads it back: the same engines (only the sidecar's name in the description
+  // differs with the prefix).
+  const Outcome fll = RunCli({"export", (dir / "coordinator.yaml").string(), "--format", "fll,fis",
+                              "--out", (dir / "again").string()});
   ASSERT_EQ(fll.code, ExitCode::kOk) << fll.message;
-  std::ifstream written(dir / "tuned.fll");
-  const std::string text((std::istreambuf_iterator<char>(written)),
-                         std::istreambuf_iterator<char>());
-  EXPECT_EQ(fll.out, text);
-  EXPECT_NE(text.find("Engine:"), std::string::npos);
+  for (const char* f : {"_engaged.fll", "_disengaged.fll", "_engaged.fis", "_disengaged.fis"}) {
+    std::string text = ReadAll(dir / ("tuned" + std::string(f)));
+    const std::size_t at = text.find("tuned.yaml");
+    ASSERT_NE(at, std::string::npos) << f;
+    text.replace(at, 5, "again");
+    EXPECT_EQ(ReadAll(dir / ("again" + std::string(f))), text) << f;
+  }
 }
 
 }  // namespace

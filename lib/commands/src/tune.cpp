@@ -1,9 +1,13 @@
 // fhc-tune: the option table, its parsing and printing; lib/tune (run_tune.h) resolves the
 // configs, tunes and writes. `fhc-tune export CONFIG` shares the table.
+#include <algorithm>
+#include <fstream>
+#include <initializer_list>
 #include <ostream>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
+#include "fhc/tune/coordinator_files.h"
 #include "fhc/tune/run_tune.h"
 #include "fhc/tune/shape.h"
 
@@ -39,15 +43,26 @@ const cli::OptionSpec kOptions[] = {
     {"fix", 0, cli::Arg::kRequired, "LIST", "keep these shape parameters at their start value", "",
      true},
     {"out", 'o', cli::Arg::kRequired, "DIR",
-     "output directory: coordinator.yaml, tuned.fll, tuned.fis, report.md"},
+     "output directory: coordinator.yaml, tuned_engaged/_disengaged .fll and .fis, tuned.yaml, "
+     "report.md; export: the file prefix; eval: the CSV (default stdout)"},
     {"force", 'f', cli::Arg::kNone, "",
      "write into an existing non-empty DIR; use a --plant that fhc-fit marked rejected"},
-    {"format", 0, cli::Arg::kRequired, "fll|fis", "export: the engine format", "fll"},
+    {"format", 0, cli::Arg::kRequired, "fll|fis|fll,fis", "export: the engine format(s)", "fll"},
+    {"unit", 0, cli::Arg::kRequired, "mm|m", "export, eval: the length unit of the files", "mm"},
+    {"resolution", 0, cli::Arg::kRequired, "N", "export: the centroid resolution", "1000"},
+    {"in", 0, cli::Arg::kRequired, "FILE", "eval: CSV with columns e_A, e_1, e_2, engaged"},
 };
 
 constexpr const char* kEpilog =
-    "fhc-tune export CONFIG [--format fll|fis] [--out FILE] writes the coordinator of a "
-    "control or coordinator.yaml file as a fuzzylite / MATLAB engine (stdout by default).\n\n"
+    "fhc-tune export CONFIG --out PREFIX [--format fll|fis|fll,fis] [--unit mm|m] "
+    "[--resolution N] [--set KEY=VALUE]... writes the whole fuzzy coordinator of a control or "
+    "coordinator.yaml file for fuzzylite / MATLAB / Octave: PREFIX_engaged.EXT and "
+    "PREFIX_disengaged.EXT (one engine per switch state) and PREFIX.yaml (the switch "
+    "thresholds ε, h·ε and the parameters).\n\n"
+    "fhc-tune eval CONFIG --in POINTS.csv [--out FILE] [--unit mm|m] [--set KEY=VALUE]... "
+    "adds R1, R2 (the engine of each row's switch state) and in_range to a CSV of e_A, e_1, "
+    "e_2, engaged, for a point-by-point comparison with evalfis. Options that do not apply "
+    "to export or eval are refused.\n\n"
     "The report and stdout state Ceres' termination (convergence) and the tuned parameters "
     "on their bounds. A --plant that fhc-fit marked rejected is refused unless --force.\n\n"
     "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
@@ -55,16 +70,68 @@ constexpr const char* kEpilog =
     "files are still written), "
     "66 missing input, 73 cannot create the output, 78 bad config (e.g. infeasible bounds).";
 
-ExitCode RunExport(const cli::ParsedArgs& args, std::ostream& out) {
-  if (args.positionals().size() != 2) {
-    throw cli::UsageError("export needs exactly one CONFIG file");
+// Options of the main (tuning) mode that export and eval do not take, and the reverse.
+void RefuseOptions(const cli::ParsedArgs& args, const cli::OptionTable& table,
+                   std::initializer_list<std::string_view> allowed, const std::string& mode) {
+  for (const cli::OptionSpec& spec : table.specs()) {
+    const std::string_view name = spec.long_name;
+    if (name == "help" || name == "version" || name == "quiet" || name == "verbose") continue;
+    if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
+    if (args.Has(name)) {
+      throw cli::UsageError("--" + std::string(name) + " does not apply to " + mode);
+    }
   }
-  const std::string text =
-      tune::ExportCoordinatorFile(args.positionals()[1], args.GetOr("format", "fll"));
+}
+
+const std::string& OneConfig(const cli::ParsedArgs& args, const char* mode) {
+  if (args.positionals().size() != 2) {
+    throw cli::UsageError(std::string(mode) + " needs exactly one CONFIG file");
+  }
+  return args.positionals()[1];
+}
+
+ExitCode RunExport(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out) {
+  RefuseOptions(args, table, {"set", "format", "unit", "resolution", "out"}, "export");
+  const std::string& config = OneConfig(args, "export");
+  const auto prefix = args.Get("out");
+  if (!prefix) {
+    throw cli::UsageError("export needs --out PREFIX (it writes two engines and a sidecar)");
+  }
+  tune::CoordinatorExportOptions options;
+  tune::ParseExportFormats(args.GetOr("format", "fll"), options);
+  options.unit = tune::ParseLengthUnit(args.GetOr("unit", "mm"), "--unit");
+  if (const auto n = args.GetInt("resolution")) {
+    if (*n < 1 || *n > 10000000) throw cli::UsageError("--resolution must be in [1, 1e7]");
+    options.resolution = static_cast<int>(*n);
+  }
+  const auto params = tune::ReadCoordinatorConfig(config, args.GetAll("set"));
+  for (const auto& path : tune::WriteCoordinatorFiles(params, options, *prefix)) {
+    if (!args.quiet()) out << path.string() << '\n';
+  }
+  return ExitCode::kOk;
+}
+
+ExitCode RunEval(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
+                 std::ostream& err) {
+  RefuseOptions(args, table, {"set", "unit", "in", "out"}, "eval");
+  const std::string& config = OneConfig(args, "eval");
+  const auto input = args.Get("in");
+  if (!input) throw cli::UsageError("eval needs --in POINTS.csv");
+  const tune::LengthUnit unit = tune::ParseLengthUnit(args.GetOr("unit", "mm"), "--unit");
+  const auto params = tune::ReadCoordinatorConfig(config, args.GetAll("set"));
+  std::ifstream in(*input);
+  if (!in) throw Error(ExitCode::kNoInput, "cannot read " + *input);
+  const tune::CoordinatorEvaluation result = tune::EvaluateCoordinatorCsv(params, unit, in, *input);
   if (const auto file = args.Get("out")) {
-    tune::WriteText(*file, text);
+    tune::WriteText(*file, result.csv);
   } else {
-    out << text;
+    out << result.csv;
+  }
+  if (result.out_of_range > 0) {
+    err << kTuneTool << ": warning: " << result.out_of_range << " of " << result.rows
+        << " rows have an input outside the exported ranges (in_range = 0): there the files' "
+           "closed shoulders give 0 unless the input is clamped to its range (fuzzylite's FLL "
+           "clamps; with evalfis clamp first)\n";
   }
   return ExitCode::kOk;
 }
@@ -88,9 +155,18 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const cli::ParsedArgs& args = *parsed;
   if (!args.positionals().empty() && args.positionals().front() == "export") {
     detail::Verbose verbose(table, args, err);
-    return verbose.Step("export", [&] { return RunExport(args, out); });
+    return verbose.Step("export", [&] { return RunExport(args, table, out); });
+  }
+  if (!args.positionals().empty() && args.positionals().front() == "eval") {
+    detail::Verbose verbose(table, args, err);
+    return verbose.Step("eval", [&] { return RunEval(args, table, out, err); });
   }
   detail::RejectPositionals(args);
+  for (const char* name : {"format", "unit", "resolution", "in"}) {
+    if (args.Has(name)) {
+      throw cli::UsageError("--" + std::string(name) + " applies only to export / eval");
+    }
+  }
   tune::TuneRequest request;
   request.exercises = args.GetAll("exercise");
   if (request.exercises.empty()) throw cli::UsageError("give at least one --exercise");

@@ -1,5 +1,8 @@
 #include "fhc/fuzzy/export.h"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <string>
 
 #include "fhc/core/status.h"
@@ -18,6 +21,42 @@ void CheckOptions(const ExportOptions& options) {
     throw Error(ExitCode::kConfig, "fuzzy export: centroid_resolution must be >= 1, got " +
                                        std::to_string(options.centroid_resolution));
   }
+  if (options.description.find_first_of("\r\n") != std::string::npos) {
+    throw Error(ExitCode::kConfig, "fuzzy export: the description must be one line");
+  }
+}
+
+// The four vertices of a shoulder or ramp closed at the range of `v` (ExportOptions).
+std::array<double, 4> ClosedVertices(const MembershipFunction<double>& mf,
+                                     const VariableSpec<double>& v) {
+  std::array<double, 4> p = {mf.p[0], mf.p[1], mf.p[2], mf.p[3]};
+  const double foot = kShoulderFoot * (v.maximum - v.minimum);
+  if (std::isinf(p[0])) {
+    p[1] = std::isinf(p[1]) ? v.minimum : std::min(p[1], v.minimum);
+    p[0] = p[1] - foot;
+  }
+  if (std::isinf(p[3])) {
+    p[2] = std::isinf(p[2]) ? v.maximum : std::max(p[2], v.maximum);
+    p[3] = p[2] + foot;
+  }
+  if (!(p[0] < p[1] && p[1] <= p[2] && p[2] < p[3]) || !std::isfinite(p[0]) ||
+      !std::isfinite(p[3])) {
+    throw Error(ExitCode::kConfig, "fuzzy export: variable '" + v.name +
+                                       "': a shoulder's inner vertex lies outside the range [" +
+                                       FormatNumber(v.minimum) + ", " + FormatNumber(v.maximum) +
+                                       "]; it cannot be closed there");
+  }
+  return p;
+}
+
+bool IsOpen(const MembershipFunction<double>& mf) {
+  return (mf.kind == MembershipKind::kTrapezoid || mf.kind == MembershipKind::kRamp) &&
+         (std::isinf(mf.p[0]) || std::isinf(mf.p[3]));
+}
+
+std::string Vertices(const std::array<double, 4>& p, double scale) {
+  return FormatNumber(p[0] * scale) + " " + FormatNumber(p[1] * scale) + " " +
+         FormatNumber(p[2] * scale) + " " + FormatNumber(p[3] * scale);
 }
 
 // The user-facing parameters of a term (fuzzylite order), scaled.
@@ -67,17 +106,24 @@ std::string ExportFll(const EngineSpec<double>& spec, const ExportOptions& optio
   auto range = [s](const VariableSpec<double>& v) {
     return "  range: " + FormatNumber(v.minimum * s) + " " + FormatNumber(v.maximum * s) + "\n";
   };
-  auto terms = [s](const VariableSpec<double>& v) {
+  auto terms = [&](const VariableSpec<double>& v) {
     std::string t;
     for (const auto& term : v.terms) {
+      if (options.closed_shoulders && IsOpen(term.mf)) {
+        t +=
+            "  term: " + term.name + " Trapezoid " + Vertices(ClosedVertices(term.mf, v), s) + "\n";
+        continue;
+      }
       t += "  term: " + term.name + " " + std::string(MembershipKindName(term.mf.kind)) + " " +
            FllParameters(term.mf, s) + "\n";
     }
     return t;
   };
+  if (!options.description.empty()) out += "description: " + options.description + "\n";
+  const std::string lock = options.lock_input_range ? "true" : "false";
   for (const auto& v : spec.inputs) {
-    out += "InputVariable: " + v.name + "\n  enabled: true\n" + range(v) + "  lock-range: false\n" +
-           terms(v);
+    out += "InputVariable: " + v.name + "\n  enabled: true\n" + range(v) + "  lock-range: " + lock +
+           "\n" + terms(v);
   }
   for (const auto& v : spec.outputs) {
     out += "OutputVariable: " + v.name + "\n  enabled: true\n" + range(v) +
@@ -96,20 +142,25 @@ std::string ExportFll(const EngineSpec<double>& spec, const ExportOptions& optio
 std::string ExportFis(const EngineSpec<double>& spec, const ExportOptions& options) {
   CheckOptions(options);
   const double s = options.unit_scale;
-  std::string out = "[System]\nName='" + spec.name + "'\nType='mamdani'\nVersion=2.0\nNumInputs=" +
-                    std::to_string(spec.inputs.size()) +
-                    "\nNumOutputs=" + std::to_string(spec.outputs.size()) +
-                    "\nNumRules=" + std::to_string(spec.rules.size()) +
-                    "\nAndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\n"
-                    "DefuzzMethod='centroid'\n";
-  auto variable = [s](const char* section, std::size_t index, const VariableSpec<double>& v) {
+  std::string out = options.description.empty() ? "" : "% " + options.description + "\n";
+  out += "[System]\nName='" + spec.name +
+         "'\nType='mamdani'\nVersion=2.0\nNumInputs=" + std::to_string(spec.inputs.size()) +
+         "\nNumOutputs=" + std::to_string(spec.outputs.size()) +
+         "\nNumRules=" + std::to_string(spec.rules.size()) +
+         "\nAndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\n"
+         "DefuzzMethod='centroid'\n";
+  auto variable = [&](const char* section, std::size_t index, const VariableSpec<double>& v) {
     std::string t = "\n[" + std::string(section) + std::to_string(index + 1) + "]\nName='" +
                     v.name + "'\nRange=[" + FormatNumber(v.minimum * s) + " " +
                     FormatNumber(v.maximum * s) + "]\nNumMFs=" + std::to_string(v.terms.size()) +
                     "\n";
     for (std::size_t k = 0; k < v.terms.size(); ++k) {
-      t += "MF" + std::to_string(k + 1) + "='" + v.terms[k].name +
-           "':" + FisTerm(v.terms[k].mf, s) + "\n";
+      const auto& mf = v.terms[k].mf;
+      t += "MF" + std::to_string(k + 1) + "='" + v.terms[k].name + "':" +
+           (options.closed_shoulders && IsOpen(mf)
+                ? "'trapmf',[" + Vertices(ClosedVertices(mf, v), s) + "]"
+                : FisTerm(mf, s)) +
+           "\n";
     }
     return t;
   };

@@ -8,6 +8,7 @@
 #include "fhc/experiment/resolve.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/rig/sim_run.h"
+#include "fhc/tune/coordinator_files.h"
 #include "fhc/tune/tuner.h"
 
 namespace fhc::tune {
@@ -32,14 +33,6 @@ void WriteText(const fs::path& path, const std::string& text) {
   f << text;
   f.close();
   if (!f) throw Error(ExitCode::kCantCreate, "cannot write " + path.string());
-}
-
-std::string ExportCoordinatorFile(const std::string& config, const std::string& format) {
-  config::ConfigDocument doc;
-  doc.AddFile(ResolveShipped(config, "configs", ".yaml"));
-  experiment::ControlSetup setup = experiment::DefaultControlSetup(model::DefaultRigParams());
-  config::ReadConfig(doc, setup);
-  return ExportCoordinator(setup.coordinator_params, format);
 }
 
 TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
@@ -105,8 +98,9 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   }
   const std::string report = FormatReport(result, validation ? &*validation : nullptr, settings);
   WriteText(dir / "coordinator.yaml", CoordinatorYaml(result.tuned));
-  WriteText(dir / "tuned.fll", ExportCoordinator(result.tuned, "fll"));
-  WriteText(dir / "tuned.fis", ExportCoordinator(result.tuned, "fis"));
+  CoordinatorExportOptions files;
+  files.fis = true;
+  WriteCoordinatorFiles(result.tuned, files, dir / "tuned");
   WriteText(dir / "report.md", report);
   TuneOutcome outcome;
   outcome.report = report;

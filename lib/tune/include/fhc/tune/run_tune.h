@@ -1,6 +1,5 @@
 // What fhc-tune runs (lib/commands/src/tune.cpp parses its command line): `fhc-tune`
-// tunes (RunTuning), `fhc-tune export CONFIG --format fll|fis` exports the coordinator of a
-// control/coordinator file (ExportCoordinatorFile).
+// tunes (RunTuning); `fhc-tune export` / `eval` are in coordinator_files.h.
 #pragma once
 
 #include <filesystem>
@@ -45,13 +44,10 @@ struct TuneOutcome {
 };
 
 /// Resolve the configs and the plant, tune, validate, and write coordinator.yaml,
-/// tuned.fll, tuned.fis and report.md into request.out. Throws fhc::Error: kConfig (bad
-/// config, infeasible bounds), kNoInput, kDataError (also a plant fhc-fit marked rejected,
-/// unless request.force), kCantCreate (output).
+/// the coordinator files (coordinator_files.h, prefix "tuned", FLL and .fis, mm) and report.md into
+/// request.out. Throws fhc::Error: kConfig (bad config, infeasible bounds), kNoInput, kDataError
+/// (also a plant fhc-fit marked rejected, unless request.force), kCantCreate (output).
 TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks = {});
-
-/// The coordinator of a control or coordinator.yaml file as an FLL/.fis engine.
-std::string ExportCoordinatorFile(const std::string& config, const std::string& format);
 
 /// Write `text` to `path`; kCantCreate when that fails.
 void WriteText(const std::filesystem::path& path, const std::string& text);
