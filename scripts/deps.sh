@@ -7,6 +7,7 @@ FHC_DEBIAN_PACKAGES=(
   libfuzzylite-dev fuzzylite libcomedi-dev
   fonts-dejavu-core libexpat1-dev
   man-db groff-base
+  octave octave-fuzzy-logic-toolkit
 )
 
 fhc_install_deps() {
