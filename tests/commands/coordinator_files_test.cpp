@@ -1,6 +1,7 @@
-// fhc-tune export / eval in-process: the whole coordinator (both switch states, sidecar read
-// back), every --set honoured, options that do not apply refused, units, resolution, and eval
-// on points whose outputs Table 2 fixes (consequent peaks).
+// fhc-tune export / eval / import in-process: the whole coordinator (both switch states,
+// sidecar read back), every --set honoured, options that do not apply refused, units,
+// resolution, eval on points whose outputs Table 2 fixes (consequent peaks), and import:
+// export -> import -> capture reproduces the session, edits are read or refused.
 #include "fhc/tune/coordinator_files.h"
 
 #include <gmock/gmock.h>
@@ -12,6 +13,8 @@
 
 #include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
+#include "fhc/tune/run_tune.h"
+#include "fhc/tune/tuner.h"
 
 namespace fhc::commands {
 namespace {
@@ -209,6 +212,154 @@ TEST(CoordinatorEval, BadInputIsADataErrorNamingTheLine) {
   EXPECT_EQ(RunCli({"eval", "control", "--in", (dir / "missing.csv").string()}).code,
             ExitCode::kNoInput);
   EXPECT_EQ(RunCli({"eval", "control"}).code, ExitCode::kUsage);
+}
+
+}  // namespace
+}  // namespace fhc::commands
+
+namespace fhc::commands {
+namespace {
+
+ExitCode RunCaptureCli(std::vector<std::string> args) {
+  args.insert(args.begin(), "fhc-capture");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::ostringstream out, err;
+  try {
+    return RunCapture(static_cast<int>(args.size()), argv.data(), out, err);
+  } catch (const Error& e) {
+    ADD_FAILURE() << e.what();
+    return e.code();
+  }
+}
+
+void Replace(const fs::path& file, const std::string& from, const std::string& to) {
+  std::string text = ReadAll(file);
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from << " in " << file;
+  text.replace(at, from.size(), to);
+  std::ofstream(file) << text;
+}
+
+// A coordinator with values whose mm form does not convert back exactly (e.g. (h·ε + w)·1000),
+// and ε small enough that elbow_flexion's load change engages it.
+coord::CoordinatorParams<double> Awkward() {
+  coord::CoordinatorParams<double> p;
+  p.epsilon = 1.3e-3;
+  p.release_ratio = 0.55;
+  p.zero_band = 0.45e-3;
+  p.error_slope = 1.1e-3;
+  p.band_slope = 2.9e-3;
+  p.r_max = 3.7e-3;
+  p.output_width = 2.7e-3;
+  return p;
+}
+
+TEST(CoordinatorImport, RoundTripReproducesTheCoordinatorAndItsCaptureBitForBit) {
+  const fs::path dir = TempDir("roundtrip");
+  tune::WriteText(dir / "orig.yaml", tune::CoordinatorYaml(Awkward()));
+  for (const char* format : {"fll", "fis"}) {
+    const std::string f = format;
+    ASSERT_EQ(RunCli({"export", (dir / "orig.yaml").string(), "--format", f, "--out",
+                      (dir / ("c_" + f)).string()})
+                  .code,
+              ExitCode::kOk);
+    const Outcome o = RunCli({"import", (dir / ("c_" + f + ".yaml")).string(), "--out",
+                              (dir / ("imported_" + f + ".yaml")).string()});
+    ASSERT_EQ(o.code, ExitCode::kOk) << o.message;
+    // The same parameters to the bit: the files' text equals.
+    EXPECT_EQ(ReadAll(dir / ("imported_" + f + ".yaml")), ReadAll(dir / "orig.yaml")) << f;
+  }
+  // samples.csv without the loop's wall-clock columns (busy_us, latency_us), the only ones a
+  // rerun of the same config may change.
+  auto capture = [&](const std::string& control, const std::string& name) {
+    EXPECT_EQ(RunCaptureCli({"--exercise", "elbow_flexion", "--duration", "12", "--pace", "free",
+                             "--control", control, "-q", "--out", (dir / name).string()}),
+              ExitCode::kOk);
+    std::istringstream in(ReadAll(dir / name / "samples.csv"));
+    std::vector<std::vector<std::string>> rows;
+    for (std::string line; std::getline(in, line);) {
+      std::vector<std::string> row;
+      std::istringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) row.push_back(f);
+      rows.push_back(row);
+    }
+    const std::vector<std::string> header = rows.at(0);
+    for (auto& row : rows) {
+      for (std::size_t c = header.size(); c-- > 0;) {
+        if (header[c] == "busy_us" || header[c] == "latency_us") row.erase(row.begin() + c);
+      }
+    }
+    return rows;
+  };
+  const auto original = capture((dir / "orig.yaml").string(), "s_orig");
+  ASSERT_GT(original.size(), 1000u);
+  // The coordinator acted (engaged, non-zero R1_x), so its parameters shaped the session.
+  const auto col = std::find(original[0].begin(), original[0].end(), "R1_x") - original[0].begin();
+  ASSERT_LT(col, static_cast<long>(original[0].size()));
+  int acting = 0;
+  for (std::size_t r = 1; r < original.size(); ++r) acting += std::stod(original[r][col]) != 0;
+  EXPECT_GT(acting, 10);
+  EXPECT_TRUE(original == capture((dir / "imported_fis.yaml").string(), "s_fis"));
+  EXPECT_TRUE(original == capture((dir / "imported_fll.yaml").string(), "s_fll"));
+}
+
+TEST(CoordinatorImport, AnEditThatKeepsTheStructureIsRead) {
+  // δ 0.5 -> 0.6 mm in both engines (the e_i range ±(δ + s) unchanged: s becomes 0.9 mm).
+  const fs::path dir = TempDir("edit");
+  ASSERT_EQ(RunCli({"export", "control", "--out", (dir / "c").string()}).code, ExitCode::kOk);
+  for (const char* state : {"c_engaged.fll", "c_disengaged.fll"}) {
+    for (int k = 0; k < 2; ++k) {  // e1 and e2
+      Replace(dir / state, "Trapezoid -1.5 -0.5 0.5 1.5", "Trapezoid -1.5 -0.6 0.6 1.5");
+      Replace(dir / state, "Trapezoid -3.006 -3 -1.5 -0.5\n", "Trapezoid -3.006 -3 -1.5 -0.6\n");
+      Replace(dir / state, "Trapezoid 0.5 1.5 3 3.006", "Trapezoid 0.6 1.5 3 3.006");
+    }
+  }
+  const Outcome o = RunCli({"import", (dir / "c.yaml").string(), "--format", "fll", "--out",
+                            (dir / "edited.yaml").string()});
+  ASSERT_EQ(o.code, ExitCode::kOk) << o.message;
+  const coord::CoordinatorParams<double> p =
+      tune::ReadCoordinatorConfig((dir / "edited.yaml").string(), {});
+  EXPECT_NEAR(p.zero_band, 0.6e-3, 1e-15);
+  EXPECT_NEAR(p.error_slope, 0.9e-3, 1e-15);
+  EXPECT_EQ(p.r_max, coord::CoordinatorParams<double>{}.r_max);
+}
+
+TEST(CoordinatorImport, AnEditThatBreaksTheStructureIsRefused) {
+  const fs::path dir = TempDir("broken");
+  auto fresh = [&] {
+    EXPECT_EQ(
+        RunCli({"export", "control", "--format", "fll,fis", "--out", (dir / "c").string()}).code,
+        ExitCode::kOk);
+  };
+  auto import = [&](const char* format) {
+    return RunCli({"import", (dir / "c.yaml").string(), "--format", format, "--out",
+                   (dir / "x.yaml").string()});
+  };
+  fresh();
+  Replace(dir / "c_engaged.fll", "term: P Trapezoid 0.5 1.5 3 3.006",
+          "term: P Trapezoid 0.7 1.5 3 3.006");
+  Outcome o = import("fll");
+  EXPECT_EQ(o.code, ExitCode::kConfig);
+  EXPECT_THAT(o.message, HasSubstr("c_engaged.fll: the file no longer has the coordinator's "
+                                   "structure: variable 'e1' term 'P'"));
+  fresh();
+  Replace(dir / "c_engaged.fis", "3 3 3, 1 2 (1) : 1", "3 3 3, 2 2 (1) : 1");
+  o = import("fis");
+  EXPECT_EQ(o.code, ExitCode::kConfig);
+  EXPECT_THAT(o.message, HasSubstr("rules differ"));
+  fresh();
+  Replace(dir / "c_disengaged.fis", "MF2='Z':'trapmf',[-6 -3 3 6]", "MF2='Z':'trapmf',[-6 -2 2 6]");
+  o = import("fis");
+  EXPECT_EQ(o.code, ExitCode::kConfig);
+  EXPECT_THAT(o.message, HasSubstr("sidecar's switch thresholds"));
+  fresh();
+  Replace(dir / "c_engaged.fis", "MF3='P':'trimf'", "MF3='Q':'trimf'");
+  EXPECT_EQ(import("fis").code, ExitCode::kConfig);
+  EXPECT_EQ(RunCli({"import", (dir / "c.yaml").string()}).code, ExitCode::kUsage);  // no --out
+  EXPECT_EQ(RunCli({"import", (dir / "none.yaml").string(), "--out", "x"}).code,
+            ExitCode::kNoInput);
 }
 
 }  // namespace

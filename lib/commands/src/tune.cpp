@@ -63,6 +63,9 @@ constexpr const char* kEpilog =
     "adds R1, R2 (the engine of each row's switch state) and in_range to a CSV of e_A, e_1, "
     "e_2, engaged, for a point-by-point comparison with evalfis. Options that do not apply "
     "to export or eval are refused.\n\n"
+    "fhc-tune import PREFIX.yaml --out coordinator.yaml [--format fll|fis] reads an exported "
+    "(perhaps edited) pair back into a control file's coordinator section for fhc-capture / "
+    "fhc-replay --control; an edit that breaks the coordinator's structure is refused.\n\n"
     "The report and stdout state Ceres' termination (convergence) and the tuned parameters "
     "on their bounds. A --plant that fhc-fit marked rejected is refused unless --force.\n\n"
     "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
@@ -136,6 +139,21 @@ ExitCode RunEval(const cli::ParsedArgs& args, const cli::OptionTable& table, std
   return ExitCode::kOk;
 }
 
+ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
+  RefuseOptions(args, table, {"format", "out"}, "import");
+  const std::string& sidecar = OneConfig(args, "import");
+  const auto file = args.Get("out");
+  if (!file) throw cli::UsageError("import needs --out FILE (the coordinator.yaml to write)");
+  std::string format = args.GetOr("format", "");
+  if (format.empty()) {
+    format = tune::ReadCoordinatorSidecar(sidecar).engaged.count("fll") ? "fll" : "fis";
+  } else if (format != "fll" && format != "fis") {
+    throw cli::UsageError("--format must be fll or fis for import, got '" + format + "'");
+  }
+  tune::WriteText(*file, tune::CoordinatorYaml(tune::ImportCoordinator(sidecar, format)));
+  return ExitCode::kOk;
+}
+
 }  // namespace
 
 const cli::OptionTable& TuneOptions() {
@@ -156,6 +174,10 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   if (!args.positionals().empty() && args.positionals().front() == "export") {
     detail::Verbose verbose(table, args, err);
     return verbose.Step("export", [&] { return RunExport(args, table, out); });
+  }
+  if (!args.positionals().empty() && args.positionals().front() == "import") {
+    detail::Verbose verbose(table, args, err);
+    return verbose.Step("import", [&] { return RunImport(args, table); });
   }
   if (!args.positionals().empty() && args.positionals().front() == "eval") {
     detail::Verbose verbose(table, args, err);

@@ -75,6 +75,16 @@ CoordinatorSidecar ReadCoordinatorSidecar(const std::filesystem::path& file);
 coord::CoordinatorParams<double> ReadCoordinatorConfig(const std::string& config,
                                                        const std::vector<std::string>& overrides);
 
+/// The coordinator of an exported (possibly edited) pair: the sidecar and the engine files
+/// of `format` (fll | fis) it names. The parameters are recovered from the files (the
+/// sidecar's exact values where a file value is theirs up to unit rounding, 1e-9 relative),
+/// then the files must be what those parameters export to (names, rules, every vertex to
+/// 1e-9 of the range): otherwise Error(kConfig) naming the file and what no longer has the
+/// coordinator's structure. Also kConfig when the engines' bands and the sidecar's switch
+/// thresholds disagree; kNoInput for a missing file.
+coord::CoordinatorParams<double> ImportCoordinator(const std::filesystem::path& sidecar,
+                                                   const std::string& format);
+
 struct CoordinatorEvaluation {
   std::string csv;  ///< the input columns, then R1, R2, in_range
   std::size_t rows = 0;
