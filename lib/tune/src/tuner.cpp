@@ -320,12 +320,4 @@ std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params) {
          config::WriteAnnotatedYaml(file);
 }
 
-std::string ExportCoordinator(const coord::CoordinatorParams<double>& params,
-                              const std::string& format) {
-  const fuzzy::EngineSpec<double> spec = coord::FuzzyCoordinatorSpec(params, true);
-  if (format == "fll") return fuzzy::ExportFll(spec);
-  if (format == "fis") return fuzzy::ExportFis(spec);
-  throw Error(ExitCode::kUsage, "--format must be fll or fis, got '" + format + "'");
-}
-
 }  // namespace fhc::tune

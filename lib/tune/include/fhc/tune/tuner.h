@@ -112,8 +112,4 @@ std::string FormatReport(const TuneResult& result, const ValidationResult* valid
 /// fhc-capture --control and fhc-replay read it, with units and ranges as comments.
 std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params);
 
-/// The engaged engine (the one whose output reaches the robots) as FLL / .fis text.
-std::string ExportCoordinator(const coord::CoordinatorParams<double>& params,
-                              const std::string& format);
-
 }  // namespace fhc::tune
