@@ -233,12 +233,13 @@ TEST(Verbose, ShowsResolvedInputsAndStepTimesOnStderr) {
   EXPECT_THAT(fit.err, testing::ContainsRegex("fhc-fit: step excitation: [0-9.]+ s\n"));
   EXPECT_THAT(fit.err, testing::ContainsRegex("fhc-fit: total: [0-9.]+ s\n"));
 
-  const Outcome tune = RunTool(RunTune, {"fhc-tune", "export", "control", "-v"});
+  const std::string prefix = Scratch("coordinator").string();
+  const Outcome tune = RunTool(RunTune, {"fhc-tune", "export", "control", "--out", prefix, "-v"});
   ASSERT_EQ(tune.code, 0) << tune.err;
   EXPECT_THAT(tune.err, HasSubstr("fhc-tune: argument: control\n"));
   EXPECT_THAT(tune.err, HasSubstr("fhc-tune: --format = fll (default)\n"));
   EXPECT_THAT(tune.err, testing::ContainsRegex("fhc-tune: step export: [0-9.]+ s"));
-  EXPECT_THAT(tune.out, HasSubstr("Engine"));
+  EXPECT_THAT(tune.out, HasSubstr(prefix + "_engaged.fll\n"));
 
   const Outcome plot = RunTool(RunPlot, {"fhc-plot", "mf", "--out", Scratch("mf").string(),
                                          "--format", "svg", "--size", "400x300", "-v"});
@@ -247,7 +248,7 @@ TEST(Verbose, ShowsResolvedInputsAndStepTimesOnStderr) {
   EXPECT_THAT(plot.err, HasSubstr("fhc-plot: --format = svg\n"));
   EXPECT_THAT(plot.err, testing::ContainsRegex("fhc-plot: step render: [0-9.]+ s"));
 
-  const Outcome quiet = RunTool(RunTune, {"fhc-tune", "export", "control"});
+  const Outcome quiet = RunTool(RunTune, {"fhc-tune", "export", "control", "--out", prefix});
   EXPECT_EQ(quiet.err, "");
 }
 
@@ -297,7 +298,7 @@ TEST(Docs, CompletionsOfferEveryOptionAndTheSubcommands) {
   EXPECT_THAT(replay, HasSubstr("--epsilon -E"));
   EXPECT_THAT(replay, HasSubstr("complete -o filenames -o bashdefault -F _fhc_replay fhc-replay"));
   EXPECT_THAT(BashCompletion(Info(Tool::kPlot)), HasSubstr("subs=\"paper session mf sweep fit\""));
-  EXPECT_THAT(BashCompletion(Info(Tool::kTune)), HasSubstr("subs=\"export\""));
+  EXPECT_THAT(BashCompletion(Info(Tool::kTune)), HasSubstr("subs=\"export eval import\""));
   EXPECT_THAT(BashCompletion(Info(Tool::kCapture)), Not(HasSubstr("subs=")));
 }
 
