@@ -48,25 +48,28 @@ fs::path TempDir(const std::string& name) {
 // thresholds ε and h·ε) and of e_i (±δ, ±(δ + s)), at offsets from 1e-7 mm (inside
 // fuzzylite's comparison tolerance) to 1e-3 mm, plus a few interior values.
 std::vector<double> AroundBreakpoints(const std::vector<double>& breakpoints_m,
-                                      const std::vector<double>& extra_mm) {
+                                      const std::vector<double>& extra_mm,
+                                      const std::vector<double>& offsets_mm) {
   std::vector<double> v = extra_mm;
   for (const double b : breakpoints_m) {
     for (const double s : {-1.0, 1.0}) {
-      for (const double off : {-1e-3, -1e-7, 0.0, 1e-7, 1e-3}) v.push_back(s * b * kMm + off);
+      for (const double off : offsets_mm) v.push_back(s * b * kMm + off);
     }
   }
   return v;
 }
 
+const std::vector<double> kOffsets = {-1e-3, -1e-7, 0.0, 1e-7, 1e-3};
+
 struct Axes {
   std::vector<double> e_a, e_i;
 };
-Axes GridAxes() {
+Axes GridAxes(const std::vector<double>& offsets = kOffsets) {
   const coord::CoordinatorParams<double> p;
   const double off = p.epsilon * p.release_ratio;
   return {AroundBreakpoints({off, off + p.band_slope, p.epsilon, p.epsilon + p.band_slope},
-                            {0.0, 2.2, -3.7, 7.0}),
-          AroundBreakpoints({p.zero_band, p.zero_band + p.error_slope}, {0.0, 0.8, -2.4})};
+                            {0.0, 2.2, -3.7, 7.0}, offsets),
+          AroundBreakpoints({p.zero_band, p.zero_band + p.error_slope}, {0.0, 0.8, -2.4}, offsets)};
 }
 
 struct Point {
@@ -176,9 +179,11 @@ TEST(CoordinatorOracle, FuzzyliteClampsInputsOutsideTheRangesAsFhcContinuesTheSh
 
 // Lines through the grid (one input over its breakpoint values, the other two fixed at a few
 // mixed-membership values): Octave's evalfis is ~0.1 s per point at 1000 samples, so the
-// tensor grid of the fuzzylite test would take an hour; this keeps the test under a minute.
+// tensor grid of the fuzzylite test would take an hour. Octave compares exactly (no
+// tolerance), so the ±1e-7 mm offsets aimed at fuzzylite's are left out: the test stays
+// well under a minute.
 std::vector<Point> GridLines() {
-  const Axes axes = GridAxes();
+  const Axes axes = GridAxes({-1e-3, 0.0, 1e-3});
   std::vector<Point> points;
   for (std::size_t k = 0; k < axes.e_a.size(); ++k) {
     points.push_back(k % 2 ? Point{axes.e_a[k], 2.2, 0.2} : Point{axes.e_a[k], 0.7, -1.2});
