@@ -12,3 +12,10 @@ add_test(NAME ReproducePaperQuick
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/reproduce-paper.sh --quick
           --bin $<TARGET_FILE_DIR:fhc-capture> ${CMAKE_CURRENT_BINARY_DIR}/reproduce-quick)
 set_tests_properties(ReproducePaperQuick PROPERTIES TIMEOUT 1200 LABELS "e2e")
+
+# fhc-replay and fhc-plot sweep at lab scale: status column, grouping, run ids, --jobs, --keep,
+# atomic runs and --resume after SIGTERM.
+fhc_add_test(fhc_replay_scale_cli_tests
+  SOURCES replay_scale_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_replay_scale_cli_tests fhc-capture fhc-replay fhc-plot)

@@ -43,6 +43,10 @@ SummaryRow Row(const std::string& session, const std::string& note, double epsil
   row.epsilon_m = epsilon;
   row.run_dir = session + "-fuzzy-eps2.5mm";
   row.note = note;
+  row.status = note.empty() ? "complete" : "safety_stop";
+  row.cause = note;
+  row.source = "/sessions/" + session;
+  row.source_status = "complete";
   return row;
 }
 
@@ -87,6 +91,11 @@ TEST_F(SummaryCsv, HostileNamesAndNotesRoundTripWithEveryNumberBitExact) {
     EXPECT_EQ(back[i].mode, "signal");
     EXPECT_EQ(back[i].coordinator, "fuzzy");
     EXPECT_EQ(back[i].run_dir, rows[i].run_dir) << i;
+    EXPECT_EQ(back[i].status, rows[i].status) << i;
+    EXPECT_EQ(back[i].cause, rows[i].cause) << i;
+    EXPECT_EQ(back[i].source, rows[i].source) << i;
+    EXPECT_EQ(back[i].source_status, "complete") << i;
+    EXPECT_EQ(back[i].Complete(), rows[i].note.empty()) << i;
     // Lengths go through mm and back: within one rounding of each conversion.
     EXPECT_NEAR(back[i].epsilon_m, rows[i].epsilon_m, 1e-18);
     for (int r = 0; r < 2; ++r) {
@@ -115,10 +124,15 @@ TEST_F(SummaryCsv, OrdinaryRowsAreUnquotedWithLengthsInMm) {
   }
   row.engaged_frac = 0.25;
   row.epsilon_m = 0.1 * 0.025;  // 0.0025000000000000005: prints as 2.5
+  row.status = "safety_stop";
+  row.cause = "safety stop at t = 1.2 s (joint_speed)";
+  row.source = "/data/p01/elbow";
+  row.source_status = "complete";
   const std::string text = FormatSummaryCsv(std::vector<SummaryRow>{row});
   EXPECT_EQ(text.substr(text.find('\n') + 1),
             "elbow,signal,fuzzy,2.5,1,1,1,1,1,1,1,1,3.25,0.0125,0.25,7,0.11,20000,"
-            "elbow-fuzzy-eps2.5mm,\n");
+            "elbow-fuzzy-eps2.5mm,,safety_stop,safety stop at t = 1.2 s (joint_speed),"
+            "/data/p01/elbow,complete\n");
   EXPECT_THAT(text, ::testing::StartsWith("session,mode,coordinator,epsilon_mm,rms_e1_x_mm,"));
   EXPECT_EQ(CsvField("a\"b"), "\"a\"\"b\"");
   EXPECT_EQ(CsvField("ab"), "ab");
@@ -133,7 +147,8 @@ TEST_F(SummaryCsv, MalformedFilesNameFileLineAndColumn) {
     return CodeOf([&] { ReadSummaryCsv(Write(name, text)); }, &message);
   };
   // A quoted note spanning two lines: the next row starts on line 4.
-  const std::string two_line = "s,signal,fuzzy,2,1,1,1,1,1,1,1,1,1,0,0,0,1,5,d,\"a\nb\"\n";
+  const std::string two_line =
+      "s,signal,fuzzy,2,1,1,1,1,1,1,1,1,1,0,0,0,1,5,d,\"a\nb\",complete,,/s,complete\n";
   std::string bad_row = row;
   bad_row.replace(bad_row.find(",0.0125,"), 8, ",abc,");
   EXPECT_EQ(code("nan.csv", header + two_line + bad_row), ExitCode::kDataError);
@@ -160,7 +175,7 @@ TEST_F(SummaryCsv, MalformedFilesNameFileLineAndColumn) {
   EXPECT_THAT(message, HasSubstr("after.csv:2: field 1: text after the closing quote"));
 
   EXPECT_EQ(code("short.csv", header + "s,signal,fuzzy,2\n"), ExitCode::kDataError);
-  EXPECT_THAT(message, HasSubstr("short.csv:2: 4 fields, header has 20"));
+  EXPECT_THAT(message, HasSubstr("short.csv:2: 4 fields, header has 24"));
 
   EXPECT_EQ(code("cols.csv", "epsilon_mm,coordinator,rms_e1_x_mm\n3,fuzzy,1\n"),
             ExitCode::kDataError);

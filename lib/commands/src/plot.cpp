@@ -320,15 +320,23 @@ ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostrea
 }
 
 const cli::OptionTable& PlotSweepOptions() {
-  static const std::vector<OptionSpec> specs = WithOutputOptions({});
+  static const std::vector<OptionSpec> specs = WithOutputOptions({
+      {"include-incomplete", 0, Arg::kNone, "",
+       "draw runs that are not complete (status or source_status in summary.csv other than "
+       "complete) as lines of their own, dotted and marked [not complete], instead of refusing "
+       "the summary"},
+  });
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot sweep", "SUMMARY.csv --out DIR [options]",
-      "Metrics of an ε sweep (fhc-replay's summary.csv) against ε, one series per metric and "
-      "coordinator: sweep_tracking (RMS and max tracking error per robot and axis) and "
-      "sweep_coordination (max |e_A|, time with |e_A| > ε, engaged time, switch count, RMS "
-      "compensation). Columns are found by header name: epsilon_mm, coordinator, "
-      "rms_e{1,2}_{x,y}_mm, max_e{1,2}_{x,y}_mm, max_eA_mm, frac_outside, engaged_frac, "
-      "switches, rms_R_mm (a length column without _mm is read in m).",
+      "Metrics of an ε sweep (fhc-replay's summary.csv) against ε, one line per metric and per "
+      "session, mode and coordinator (the legend names them): sweep_tracking (RMS and max "
+      "tracking error per robot and axis) and sweep_coordination (max |e_A|, time with |e_A| > "
+      "ε, engaged time, switch count, RMS compensation). Columns are found by header name: "
+      "epsilon_mm, coordinator, rms_e{1,2}_{x,y}_mm, max_e{1,2}_{x,y}_mm, max_eA_mm, "
+      "frac_outside, engaged_frac, switches, rms_R_mm (a length column without _mm is read in "
+      "m); session, source, mode, status and source_status when present. A summary with runs "
+      "that are not complete is refused (exit 65) unless --include-incomplete; so is one whose "
+      "rows cannot be grouped into lines (two rows of one session and coordinator at one ε).",
       specs, kEpilog));
   return table;
 }
@@ -338,8 +346,9 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
   Command cmd;
   if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
   const std::filesystem::path csv = cmd.args.positionals()[0];
-  return Finish(plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string()), cmd, out,
-                err);
+  return Finish(plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string(),
+                                   cmd.args.Has("include-incomplete")),
+                cmd, out, err);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <set>
 #include <string_view>
 
@@ -591,69 +592,176 @@ FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
 // ---------------------------------------------------------------------------------------
 // Sweeps.
 
-FigureSet SweepFigures(const std::vector<session::SummaryRow>& rows, const std::string& source) {
+namespace {
+
+// The rows of one line of a sweep figure: one session (by its path where the summary states
+// it), one mode, one coordinator, and either only complete runs or only the others.
+struct SweepGroup {
+  std::string session, source, mode, coordinator;
+  bool complete = true;
+  std::vector<std::size_t> rows;  // indices into the summary, sorted by ε
+};
+
+std::string GroupKeyOf(const session::SummaryRow& r, bool complete) {
+  return (r.source.empty() ? r.session : r.source) + '\n' + r.mode + '\n' + r.coordinator + '\n' +
+         (complete ? "1" : "0");
+}
+
+std::string RowNames(const std::vector<session::SummaryRow>& rows,
+                     const std::vector<std::size_t>& which) {
+  std::string list;
+  for (std::size_t k = 0; k < which.size() && k < 5; ++k) {
+    const session::SummaryRow& r = rows[which[k]];
+    list += (list.empty() ? "" : "; ") + (r.run_dir.empty() ? r.session : r.run_dir) + " (" +
+            (r.status.empty() ? "no status" : r.status) +
+            (r.source_status == "complete" ? "" : ", session " + r.source_status) +
+            (r.cause.empty() ? "" : ": " + r.cause) + ")";
+  }
+  if (which.size() > 5) list += "; ...";
+  return list;
+}
+
+// Groups by session, mode and coordinator; refuses rows that would put two points at one ε
+// on a line (summaries of two sweeps of equally named sessions concatenated), and runs
+// that are not complete unless they are to be drawn as lines of their own.
+std::vector<SweepGroup> GroupSweepRows(const std::vector<session::SummaryRow>& rows,
+                                       const std::string& source, bool include_incomplete,
+                                       std::vector<std::string>& warnings) {
+  bool any_status = false;
+  for (const session::SummaryRow& r : rows) any_status = any_status || !r.status.empty();
+  std::vector<std::size_t> incomplete;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (any_status && !rows[i].Complete()) incomplete.push_back(i);
+  }
+  if (!any_status) {
+    warnings.push_back(source +
+                       " has no status column: whether its runs ran to their end is unknown");
+  } else if (!incomplete.empty() && !include_incomplete) {
+    throw Error(ExitCode::kDataError,
+                source + ": " + std::to_string(incomplete.size()) + " of " +
+                    std::to_string(rows.size()) +
+                    " runs are not complete: " + RowNames(rows, incomplete) +
+                    " (plot them as lines of their own, marked, with --include-incomplete)");
+  } else if (!incomplete.empty()) {
+    warnings.push_back(std::to_string(incomplete.size()) +
+                       " runs not complete, drawn as lines "
+                       "marked [not complete]: " +
+                       RowNames(rows, incomplete));
+  }
+  std::vector<SweepGroup> groups;
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const session::SummaryRow& r = rows[i];
+    const bool complete = !any_status || r.Complete();
+    auto [it, added] = index.emplace(GroupKeyOf(r, complete), groups.size());
+    if (added) groups.push_back({r.session, r.source, r.mode, r.coordinator, complete, {}});
+    groups[it->second].rows.push_back(i);
+  }
+  for (SweepGroup& g : groups) {
+    std::stable_sort(g.rows.begin(), g.rows.end(), [&](std::size_t a, std::size_t b) {
+      return rows[a].epsilon_m < rows[b].epsilon_m;
+    });
+    for (std::size_t k = 1; k < g.rows.size(); ++k) {
+      if (rows[g.rows[k]].epsilon_m == rows[g.rows[k - 1]].epsilon_m) {
+        throw Error(ExitCode::kDataError,
+                    source + ": cannot group rows " + std::to_string(g.rows[k - 1] + 1) + " and " +
+                        std::to_string(g.rows[k] + 1) + ": both are session '" + g.session +
+                        "', coordinator " + g.coordinator +
+                        " at ε = " + Fmt(rows[g.rows[k]].epsilon_m * 1e3) +
+                        " mm (two sweeps in one summary? the summary names no session path "
+                        "that tells them apart)");
+      }
+    }
+  }
+  return groups;
+}
+
+// The legend tag of a group: the parts that tell it from the other groups.
+std::string GroupTag(const std::vector<SweepGroup>& groups, const SweepGroup& g) {
+  auto varies = [&](auto field) {
+    for (const SweepGroup& o : groups) {
+      if (field(o) != field(groups.front())) return true;
+    }
+    return false;
+  };
+  // Sessions of one name from different directories are told apart by their paths.
+  bool namesake = false;
+  for (const SweepGroup& o : groups)
+    namesake = namesake || (o.session == g.session && o.source != g.source);
+  std::vector<std::string> parts;
+  if (namesake) {
+    parts.push_back(g.source);
+  } else if (varies([](const SweepGroup& o) { return o.session; })) {
+    parts.push_back(g.session);
+  }
+  if (varies([](const SweepGroup& o) { return o.mode; })) parts.push_back(g.mode);
+  if (varies([](const SweepGroup& o) { return o.coordinator; })) parts.push_back(g.coordinator);
+  std::string tag;
+  for (const std::string& p : parts) tag += (tag.empty() ? "" : ", ") + p;
+  if (!tag.empty()) tag = " (" + tag + ")";
+  return tag + (g.complete ? "" : " [not complete]");
+}
+
+std::pair<std::vector<SweepMetric>, std::vector<SweepMetric>> GroupMetrics(
+    const std::vector<session::SummaryRow>& rows, const SweepGroup& g, const std::string& tag) {
+  auto metric = [&](std::string label, std::string quantity, std::string unit, double scale,
+                    auto get) {
+    SweepMetric m{std::move(label) + tag, std::move(quantity), std::move(unit), scale, {}};
+    for (std::size_t i : g.rows) m.values.push_back(get(rows[i]));
+    return m;
+  };
+  std::vector<SweepMetric> track, coord_metrics;
+  for (int r = 0; r < 2; ++r) {
+    for (int a = 0; a < 2; ++a) {
+      const std::string e = RobotError(r) + "," + kAxisLower[a];
+      track.push_back(metric("RMS " + e, "RMS tracking error", "mm", 1e3,
+                             [r, a](const session::SummaryRow& row) { return row.rms_e[r][a]; }));
+    }
+  }
+  for (int r = 0; r < 2; ++r) {
+    for (int a = 0; a < 2; ++a) {
+      const std::string e = RobotError(r) + "," + kAxisLower[a];
+      track.push_back(metric("max |" + e + "|", "max |tracking error|", "mm", 1e3,
+                             [r, a](const session::SummaryRow& row) { return row.max_e[r][a]; }));
+    }
+  }
+  coord_metrics.push_back(metric("max |e_A|", "max |e_A|", "mm", 1e3,
+                                 [](const session::SummaryRow& row) { return row.max_e_a; }));
+  coord_metrics.push_back(metric("|e_A| > ε", "fraction of time", "%", 100.0,
+                                 [](const session::SummaryRow& row) { return row.frac_outside; }));
+  coord_metrics.push_back(metric("engaged", "fraction of time", "%", 100.0,
+                                 [](const session::SummaryRow& row) { return row.engaged_frac; }));
+  coord_metrics.push_back(metric("switches", "switch engagements", "", 1.0,
+                                 [](const session::SummaryRow& row) { return row.switches; }));
+  coord_metrics.push_back(metric("RMS R", "RMS compensation R", "mm", 1e3,
+                                 [](const session::SummaryRow& row) { return row.rms_r; }));
+  return {std::move(track), std::move(coord_metrics)};
+}
+
+}  // namespace
+
+FigureSet SweepFigures(const std::vector<session::SummaryRow>& rows, const std::string& source,
+                       bool include_incomplete) {
   if (rows.empty()) throw Error(ExitCode::kDataError, source + ": the sweep has no rows");
   FigureSet set;
-  std::vector<std::string> groups;
-  for (const session::SummaryRow& r : rows) {
-    if (std::find(groups.begin(), groups.end(), r.coordinator) == groups.end())
-      groups.push_back(r.coordinator);
-  }
+  const std::vector<SweepGroup> groups =
+      GroupSweepRows(rows, source, include_incomplete, set.warnings);
   Figure tracking, coordination;
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    std::vector<session::SummaryRow> mine;
-    for (const session::SummaryRow& r : rows) {
-      if (r.coordinator == groups[g]) mine.push_back(r);
-    }
-    std::stable_sort(mine.begin(), mine.end(),
-                     [](const session::SummaryRow& a, const session::SummaryRow& b) {
-                       return a.epsilon_m < b.epsilon_m;
-                     });
     std::vector<double> eps;
-    for (const session::SummaryRow& r : mine) eps.push_back(r.epsilon_m);
-    const std::string tag = groups.size() > 1 ? " (" + groups[g] + ")" : "";
-    auto metric = [&](std::string label, std::string quantity, std::string unit, double scale,
-                      auto get) {
-      SweepMetric m{std::move(label) + tag, std::move(quantity), std::move(unit), scale, {}};
-      for (const session::SummaryRow& r : mine) m.values.push_back(get(r));
-      return m;
-    };
-    std::vector<SweepMetric> track, coord_metrics;
-    for (int r = 0; r < 2; ++r) {
-      for (int a = 0; a < 2; ++a) {
-        const std::string e = RobotError(r) + "," + kAxisLower[a];
-        track.push_back(metric("RMS " + e, "RMS tracking error", "mm", 1e3,
-                               [r, a](const session::SummaryRow& row) { return row.rms_e[r][a]; }));
-      }
-    }
-    for (int r = 0; r < 2; ++r) {
-      for (int a = 0; a < 2; ++a) {
-        const std::string e = RobotError(r) + "," + kAxisLower[a];
-        track.push_back(metric("max |" + e + "|", "max |tracking error|", "mm", 1e3,
-                               [r, a](const session::SummaryRow& row) { return row.max_e[r][a]; }));
-      }
-    }
-    coord_metrics.push_back(metric("max |e_A|", "max |e_A|", "mm", 1e3,
-                                   [](const session::SummaryRow& row) { return row.max_e_a; }));
-    coord_metrics.push_back(
-        metric("|e_A| > ε", "fraction of time", "%", 100.0,
-               [](const session::SummaryRow& row) { return row.frac_outside; }));
-    coord_metrics.push_back(
-        metric("engaged", "fraction of time", "%", 100.0,
-               [](const session::SummaryRow& row) { return row.engaged_frac; }));
-    coord_metrics.push_back(metric("switches", "switch engagements", "", 1.0,
-                                   [](const session::SummaryRow& row) { return row.switches; }));
-    coord_metrics.push_back(metric("RMS R", "RMS compensation R", "mm", 1e3,
-                                   [](const session::SummaryRow& row) { return row.rms_r; }));
+    for (std::size_t i : groups[g].rows) eps.push_back(rows[i].epsilon_m);
+    auto [track, coord_metrics] = GroupMetrics(rows, groups[g], GroupTag(groups, groups[g]));
     Figure ft = SweepFigure(eps, track, "Tracking error vs tolerance ε (" + source + ")");
     Figure fc = SweepFigure(eps, coord_metrics, "Coordination vs tolerance ε (" + source + ")");
-    // Later coordinators join the first one's panels: same metric, same colour, another dash.
+    // Later groups join the first one's panels: each group of three its own colours, within
+    // it one dash per group (an incomplete group always dotted).
     for (auto [merged, part] : {std::pair{&tracking, &ft}, std::pair{&coordination, &fc}}) {
       for (Panel& p : part->panels) {
-        for (std::size_t i = 0; i < p.series.size(); ++i) {
-          p.series[i].color = palette::SeriesColor(i);
-          if (g == 1) p.series[i].style = LineStyle::kDashed;
-          if (g >= 2) p.series[i].style = LineStyle::kDotted;
+        const std::size_t n = p.series.size();
+        for (std::size_t i = 0; i < n; ++i) {
+          p.series[i].color = palette::SeriesColor(i + n * (g / 3));
+          if (g % 3 == 1) p.series[i].style = LineStyle::kDashed;
+          if (g % 3 == 2 || !groups[g].complete) p.series[i].style = LineStyle::kDotted;
         }
       }
       if (g == 0) {

@@ -80,9 +80,9 @@ ClosedRun ReplayClosed(const session::Session& session, const experiment::Sessio
   run.status = result.status;
   run.note = span_note;
   if (result.trip) {
-    run.note += std::string(run.note.empty() ? "" : "; ") +
-                "safety stop at t = " + FormatYamlNumber(result.trip->t) + " s (" +
+    run.cause = "safety stop at t = " + FormatYamlNumber(result.trip->t) + " s (" +
                 std::string(rig::TripCauseName(result.trip->cause)) + ")";
+    run.note += std::string(run.note.empty() ? "" : "; ") + run.cause;
   }
   return run;
 }

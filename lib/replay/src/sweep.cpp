@@ -72,6 +72,13 @@ std::string SessionName(const fs::path& path) {
   return name.empty() || name == "." ? std::string("session") : name;
 }
 
+// A session's status as summary.csv states it: "recording" after the run means the
+// recorder never closed it, so the session is unfinished.
+std::string SourceStatusName(session::SessionStatus status) {
+  return status == session::SessionStatus::kRecording ? "unfinished"
+                                                      : std::string(config::EnumName(status));
+}
+
 struct LoadedSession {
   fs::path path;
   std::string name;
@@ -203,6 +210,10 @@ std::string SummaryCsv(const ReplayResult& result) {
     row.epsilon_m = r.epsilon;
     row.run_dir = r.dir.filename().string();
     row.note = r.note;
+    row.status = r.status;
+    row.cause = r.cause;
+    row.source = r.source.string();
+    row.source_status = r.source_status;
   }
   return session::FormatSummaryCsv(rows);
 }
@@ -335,6 +346,8 @@ void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
   r.epsilon = p.epsilon;
   r.coordinator = p.coordinator;
   r.dir = p.dir;
+  r.source = fs::absolute(s.path).lexically_normal();
+  r.source_status = SourceStatusName(s.session.metadata.status);
   const YAML::Node provenance = Provenance(s, p, request.mode, plant);
   if (request.mode == ReplayMode::kSignal) {
     r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance), p.epsilon);
@@ -349,6 +362,8 @@ void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
                      });
     r.metrics = ComputeMetrics(run.records, p.epsilon);
     r.note = run.note;
+    r.status = std::string(config::EnumName(run.status));
+    r.cause = run.cause;
   }
 }
 

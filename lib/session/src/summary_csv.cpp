@@ -91,6 +91,7 @@ struct Binding {
 
 struct SummaryColumns {
   Binding session, mode, coordinator, eps, samples, run_dir, note;
+  Binding status, cause, source, source_status;
   Binding rms[2][2], max[2][2];
   Binding max_ea, rms_r, outside, engaged, switches;
 };
@@ -131,6 +132,10 @@ SummaryColumns BindColumns(const std::vector<std::string>& header, const std::st
   c.samples = plain("samples", false);
   c.run_dir = plain("run_dir", false);
   c.note = plain("note", false);
+  c.status = plain("status", false);
+  c.cause = plain("cause", false);
+  c.source = plain("source", false);
+  c.source_status = plain("source_status", false);
   if (!missing.empty()) {
     std::string list;
     for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
@@ -183,6 +188,10 @@ SummaryRow ParseRow(const CsvRecord& record, const SummaryColumns& c,
   row.samples = number(c.samples);
   row.run_dir = text(c.run_dir);
   row.note = text(c.note);
+  row.status = text(c.status);
+  row.cause = text(c.cause);
+  row.source = text(c.source);
+  row.source_status = text(c.source_status);
   return row;
 }
 
@@ -209,7 +218,8 @@ std::vector<std::string> SummaryCsvColumns() {
   return {"session",     "mode",        "coordinator", "epsilon_mm",   "rms_e1_x_mm",
           "rms_e1_y_mm", "rms_e2_x_mm", "rms_e2_y_mm", "max_e1_x_mm",  "max_e1_y_mm",
           "max_e2_x_mm", "max_e2_y_mm", "max_eA_mm",   "frac_outside", "engaged_frac",
-          "switches",    "rms_R_mm",    "samples",     "run_dir",      "note"};
+          "switches",    "rms_R_mm",    "samples",     "run_dir",      "note",
+          "status",      "cause",       "source",      "source_status"};
 }
 
 std::string CsvField(std::string_view value) {
@@ -242,7 +252,8 @@ std::string FormatSummaryCsv(std::span<const SummaryRow> rows) {
     out += ',' + Mm(r.max_e_a) + ',' + FormatShortest(r.frac_outside) + ',' +
            FormatShortest(r.engaged_frac) + ',' + FormatShortest(r.switches) + ',' + Mm(r.rms_r) +
            ',' + FormatShortest(r.samples) + ',' + CsvField(r.run_dir) + ',' + CsvField(r.note) +
-           '\n';
+           ',' + CsvField(r.status) + ',' + CsvField(r.cause) + ',' + CsvField(r.source) + ',' +
+           CsvField(r.source_status) + '\n';
   }
   return out;
 }

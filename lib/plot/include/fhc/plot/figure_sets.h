@@ -85,10 +85,16 @@ FigureSet SessionFigures(const session::Session& s, const RunConfig& config,
 FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
                             const std::string& source);
 
-/// Metrics vs ε of an ε sweep's summary.csv (session::ReadSummaryCsv), one series per metric
-/// and coordinator: sweep_tracking (RMS and max tracking errors) and sweep_coordination
-/// (max |e_A|, time fractions, switches, RMS R).
-FigureSet SweepFigures(const std::vector<session::SummaryRow>& rows, const std::string& source);
+/// Metrics vs ε of an ε sweep's summary.csv (session::ReadSummaryCsv): sweep_tracking (RMS and
+/// max tracking errors) and sweep_coordination (max |e_A|, time fractions, switches, RMS R),
+/// one line per metric and group (session, mode, coordinator), the legend naming the group.
+/// Runs that are not complete (status or source_status other than complete) are refused
+/// (kDataError listing them) unless include_incomplete, which draws them as lines of their
+/// own marked "[not complete]" (dotted). Two rows of one group at one ε (summaries of
+/// equally named sessions without a source path, concatenated) cannot be grouped:
+/// kDataError. A summary without a status column is drawn with a warning.
+FigureSet SweepFigures(const std::vector<session::SummaryRow>& rows, const std::string& source,
+                       bool include_incomplete = false);
 
 /// Measured vs simulated joint angles (both robots, both joints) and their difference, on
 /// the samples the two sessions share (matched by tick). Different rates: kDataError.

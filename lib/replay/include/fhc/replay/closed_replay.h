@@ -54,7 +54,8 @@ experiment::CaptureConfig RunConfig(const experiment::SessionConfig& setup,
 struct ClosedRun {
   std::vector<session::TickRecord> records;  ///< every tick, collected in memory as the loop ran
   session::SessionStatus status = session::SessionStatus::kComplete;
-  std::string note;  ///< e.g. the safety trip that ended the run, else empty
+  std::string note;   ///< e.g. the safety trip that ended the run, else empty
+  std::string cause;  ///< what ended a run that is not complete (the trip), else empty
 };
 
 /// Re-run the capture of `session` (its config read into `setup`) with `type` and ε [m] on `plant`,

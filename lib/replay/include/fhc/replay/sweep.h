@@ -55,6 +55,12 @@ struct RunResult {
   std::filesystem::path dir;  ///< where the run was written
   session::RunMetrics metrics;
   std::string note;  ///< e.g. a safety stop in closed mode
+  /// How the run ended (summary.csv's status): complete | safety_stop | interrupted.
+  std::string status = "complete";
+  std::string cause;             ///< why it is not complete (the safety trip), else ""
+  std::filesystem::path source;  ///< the replayed session, absolute
+  /// The replayed session's own status: complete | safety_stop | interrupted | unfinished.
+  std::string source_status;
 };
 
 struct ReplayResult {

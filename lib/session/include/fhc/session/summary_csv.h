@@ -32,6 +32,15 @@ struct SummaryRow {
   double samples = 0;
   std::string run_dir;  ///< the run's directory, relative to the sweep's
   std::string note;
+  /// How the run ended: complete | safety_stop | interrupted | unfinished | io_error; empty
+  /// when the file has no status column (a summary written before it existed: unknown).
+  std::string status;
+  std::string cause;          ///< why a run is not complete (the trip, the I/O error), else ""
+  std::string source;         ///< the replayed session's path (absolute)
+  std::string source_status;  ///< that session's own status (complete, safety_stop, ...)
+
+  /// The run and the session it replayed both ran to their end.
+  bool Complete() const { return status == "complete" && source_status == "complete"; }
 };
 
 /// A row with the metrics of one run (RunMetrics, the one implementation).
@@ -39,7 +48,8 @@ SummaryRow SummaryRowOf(const RunMetrics& m);
 
 /// The columns, in the order FormatSummaryCsv writes them: session, mode, coordinator,
 /// epsilon_mm, rms_e{1,2}_{x,y}_mm, max_e{1,2}_{x,y}_mm, max_eA_mm, frac_outside,
-/// engaged_frac, switches, rms_R_mm, samples, run_dir, note.
+/// engaged_frac, switches, rms_R_mm, samples, run_dir, note, status, cause, source,
+/// source_status.
 std::vector<std::string> SummaryCsvColumns();
 
 /// The whole file: the header and one row per element (numbers in shortest round-trip form;
@@ -49,7 +59,8 @@ std::string FormatSummaryCsv(std::span<const SummaryRow> rows);
 /// Reads summary.csv by header name (any column order; unknown columns are ignored).
 /// Required: epsilon_mm, coordinator, rms_e{1,2}_{x,y}, max_e{1,2}_{x,y}, max_eA, rms_R
 /// (in mm with the "_mm" suffix, or in m under the bare name), frac_outside, engaged_frac,
-/// switches; optional: session, mode, samples, run_dir, note. Unquoted fields are trimmed.
+/// switches; optional: session, mode, samples, run_dir, note, status, cause, source,
+/// source_status. Unquoted fields are trimmed.
 /// Errors: missing file kNoInput; missing columns (all named), a row with a different
 /// number of fields, an unterminated or misplaced quote, a cell that is not a number, an
 /// infinite number, a non-finite ε — kDataError naming FILE:LINE and the column.

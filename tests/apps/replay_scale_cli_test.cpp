@@ -1,0 +1,153 @@
+// fhc-replay and fhc-plot sweep at lab scale, end to end as subprocesses on sessions the
+// test records with fhc-capture on the simulated rig (2 s, free-running):
+//  - summary.csv states every run's status and cause and the replayed session's status;
+//    fhc-plot sweep refuses runs that are not complete (or draws them marked), draws one
+//    line per session and refuses a summary whose rows it cannot group.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "cli_process.h"
+#include "fhc/session/summary_csv.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using fhc::session::ReadSummaryCsv;
+using fhc::session::SummaryRow;
+using fhc::testing_cli::Run;
+using fhc::testing_cli::Slurp;
+using fhc::testing_cli::Tool;
+using ::testing::HasSubstr;
+
+fs::path Root() {
+  static const fs::path root =
+      fs::path(::testing::TempDir()) / ("fhc_replay_scale_" + std::to_string(::getpid()));
+  return root;
+}
+
+fhc::testing_cli::Result Fhc(const std::string& tool, std::vector<std::string> args,
+                             const std::string& tag) {
+  args.insert(args.begin(), Tool(tool));
+  return Run(args, Root() / tag);
+}
+
+// A 2 s elbow flexion session; `extra` options go to fhc-capture (e.g. a tight safety limit).
+fs::path Capture(const std::string& rel, std::vector<std::string> extra = {}, int expect = 0) {
+  const fs::path dir = Root() / "sessions" / rel;
+  std::vector<std::string> args = {"--exercise", "elbow_flexion", "-d", "2", "--pace", "free", "-q",
+                                   "--out",      dir.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const auto r = Fhc("fhc-capture", args, "capture_" + dir.filename().string());
+  EXPECT_EQ(r.code, expect) << r.err;
+  return dir;
+}
+
+class ReplayScale : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fs::remove_all(Root());
+    fs::create_directories(Root());
+    good_ = Capture("good");
+    other_ = Capture("other");
+    // |e_A| reaches 0.26 mm within 2 ms: a 0.2 mm twist limit stops the session there.
+    stopped_ = Capture("stopped", {"--set", "safety.twist_limit=0.0002"}, 3);
+  }
+  static void TearDownTestSuite() { fs::remove_all(Root()); }
+  static inline fs::path good_, other_, stopped_;
+};
+
+TEST_F(ReplayScale, SummaryStatesEachRunsStatusAndTheSourceSessionsStatus) {
+  const fs::path out = Root() / "status";
+  auto r = Fhc("fhc-replay", {good_.string(), stopped_.string(), "-E", "1,2", "-o", out.string()},
+               "status");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<SummaryRow> rows = ReadSummaryCsv(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  for (const SummaryRow& row : rows) {
+    EXPECT_EQ(row.status, "complete") << row.run_dir;  // signal mode computes every tick
+    EXPECT_EQ(fs::path(row.source).filename(), row.session);
+    EXPECT_TRUE(fs::path(row.source).is_absolute()) << row.source;
+  }
+  EXPECT_EQ(rows[0].source_status, "complete");
+  EXPECT_EQ(rows[2].source_status, "safety_stop");
+  EXPECT_FALSE(rows[2].Complete());
+
+  // Closed mode under the tight twist limit: the runs themselves stop, and say why.
+  const fs::path closed = Root() / "status_closed";
+  r = Fhc("fhc-replay",
+          {good_.string(), "-E", "1", "--mode", "closed", "--set", "safety.twist_limit=0.0002",
+           "-o", closed.string()},
+          "status_closed");
+  ASSERT_EQ(r.code, 0) << r.err;
+  rows = ReadSummaryCsv(closed / "summary.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].status, "safety_stop");
+  EXPECT_THAT(rows[0].cause, HasSubstr("twist"));
+  EXPECT_EQ(rows[0].source_status, "complete");
+}
+
+TEST_F(ReplayScale, PlotSweepRefusesIncompleteRunsOrDrawsThemMarked) {
+  const fs::path out = Root() / "plot_incomplete";
+  auto r = Fhc("fhc-replay",
+               {good_.string(), stopped_.string(), "-E", "1,2,3", "-o", out.string(), "-q"},
+               "plot_incomplete");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = (out / "summary.csv").string();
+  r = Fhc("fhc-plot", {"sweep", csv, "-o", (Root() / "fig_refused").string()}, "plot_refused");
+  EXPECT_EQ(r.code, 65);
+  EXPECT_THAT(r.err, HasSubstr("3 of 6 runs are not complete"));
+  EXPECT_THAT(r.err, HasSubstr("stopped-fuzzy-eps1mm (complete, session safety_stop)"));
+  EXPECT_THAT(r.err, HasSubstr("--include-incomplete"));
+  EXPECT_FALSE(fs::exists(Root() / "fig_refused" / "sweep_tracking.svg"));
+
+  const fs::path figs = Root() / "fig_marked";
+  r = Fhc("fhc-plot",
+          {"sweep", csv, "--include-incomplete", "--format", "svg", "-o", figs.string()},
+          "plot_marked");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("3 runs not complete"));
+  const std::string svg = Slurp(figs / "sweep_tracking.svg");
+  EXPECT_THAT(svg, HasSubstr("(stopped) [not complete]"));
+  EXPECT_THAT(svg, HasSubstr("(good)"));
+}
+
+// Two sessions give two lines, named in the legend; rows the plot cannot tell apart (two
+// sweeps of sessions of one name, concatenated, without the source column) are refused
+// instead of being joined into one zig-zag line.
+TEST_F(ReplayScale, PlotSweepDrawsOneLinePerSessionAndRefusesRowsItCannotGroup) {
+  const fs::path out = Root() / "two";
+  auto r = Fhc("fhc-replay",
+               {good_.string(), other_.string(), "-E", "1,2,3", "-o", out.string(), "-q"}, "two");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path figs = Root() / "fig_two";
+  r = Fhc("fhc-plot",
+          {"sweep", (out / "summary.csv").string(), "--format", "svg", "-o", figs.string()},
+          "plot_two");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string svg = Slurp(figs / "sweep_tracking.svg");
+  EXPECT_THAT(svg, HasSubstr("RMS e"));
+  EXPECT_THAT(svg, HasSubstr("(good)"));
+  EXPECT_THAT(svg, HasSubstr("(other)"));
+
+  // The same session's name in two sweeps, concatenated with the session path hidden.
+  std::string text = Slurp(out / "summary.csv");
+  std::string rows = text.substr(text.find('\n') + 1);
+  std::string renamed = rows;
+  for (std::size_t at = 0; (at = renamed.find("other,", at)) != std::string::npos;) {
+    renamed.replace(at, 6, "good,");
+  }
+  std::string header = text.substr(0, text.find('\n') + 1);
+  header.replace(header.find(",source,"), 8, ",origin,");
+  const fs::path mixed = Root() / "mixed.csv";
+  std::ofstream(mixed) << header << renamed;
+  r = Fhc("fhc-plot", {"sweep", mixed.string(), "-o", (Root() / "fig_mixed").string()},
+          "plot_mixed");
+  EXPECT_EQ(r.code, 65);
+  EXPECT_THAT(r.err, HasSubstr("cannot group rows 1 and 4"));
+}
+
+}  // namespace
