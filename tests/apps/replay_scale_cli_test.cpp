@@ -2,7 +2,8 @@
 // test records with fhc-capture on the simulated rig (2 s, free-running):
 //  - summary.csv states every run's status and cause and the replayed session's status;
 //    fhc-plot sweep refuses runs that are not complete (or draws them marked), draws one
-//    line per session and refuses a summary whose rows it cannot group.
+//    line per session and refuses a summary whose rows it cannot group;
+//  - sessions of one name in different directories get distinct, readable run ids.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -55,9 +56,11 @@ class ReplayScale : public ::testing::Test {
     other_ = Capture("other");
     // |e_A| reaches 0.26 mm within 2 ms: a 0.2 mm twist limit stops the session there.
     stopped_ = Capture("stopped", {"--set", "safety.twist_limit=0.0002"}, 3);
+    p01_ = Capture("p01/day1");
+    p02_ = Capture("p02/day1");
   }
   static void TearDownTestSuite() { fs::remove_all(Root()); }
-  static inline fs::path good_, other_, stopped_;
+  static inline fs::path good_, other_, stopped_, p01_, p02_;
 };
 
 TEST_F(ReplayScale, SummaryStatesEachRunsStatusAndTheSourceSessionsStatus) {
@@ -148,6 +151,37 @@ TEST_F(ReplayScale, PlotSweepDrawsOneLinePerSessionAndRefusesRowsItCannotGroup) 
           "plot_mixed");
   EXPECT_EQ(r.code, 65);
   EXPECT_THAT(r.err, HasSubstr("cannot group rows 1 and 4"));
+}
+
+TEST_F(ReplayScale, SessionsOfOneNameGetRunIdsFromTheirParentDirectories) {
+  const fs::path out = Root() / "namesakes";
+  auto r = Fhc("fhc-replay", {p01_.string(), p02_.string(), "-E", "1,2", "-o", out.string()},
+               "namesakes");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<SummaryRow> rows = ReadSummaryCsv(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].session, "p01_day1");
+  EXPECT_EQ(rows[0].run_dir, "p01_day1-fuzzy-eps1mm");
+  EXPECT_EQ(rows[0].source, fs::absolute(p01_).string());
+  EXPECT_EQ(rows[3].session, "p02_day1");
+  EXPECT_EQ(rows[3].run_dir, "p02_day1-fuzzy-eps2mm");
+  EXPECT_EQ(rows[3].source, fs::absolute(p02_).string());
+  for (const SummaryRow& row : rows) {
+    EXPECT_TRUE(fs::exists(out / row.run_dir / "session.yaml")) << row.run_dir;
+  }
+  // Alone, a session keeps its plain name.
+  r = Fhc("fhc-replay", {p01_.string(), "-E", "1", "-o", (Root() / "alone").string(), "-q"},
+          "alone");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(Root() / "alone" / "day1-fuzzy-eps1mm"));
+  // One session twice (as two spellings of its path) is a usage error, and nothing is made.
+  r = Fhc("fhc-replay",
+          {p01_.string(), (p01_ / ".." / "day1").string(), "-E", "1", "-o",
+           (Root() / "twice").string()},
+          "twice");
+  EXPECT_EQ(r.code, 64);
+  EXPECT_THAT(r.err, HasSubstr("are the same session"));
+  EXPECT_FALSE(fs::exists(Root() / "twice"));
 }
 
 }  // namespace

@@ -65,12 +65,59 @@ double EpsilonFromMm(double mm, std::string_view option) {
 // m → mm for names and tables, rounded to 1 pm so 2.5e-3 m prints as 2.5.
 double MetresToMm(double m) { return std::round(m * 1e12) / 1e9; }
 
-std::string SessionName(const fs::path& path) {
-  fs::path p = path.lexically_normal();
-  if (p.filename().empty()) p = p.parent_path();
-  std::string name = p.filename().string();
-  return name.empty() || name == "." ? std::string("session") : name;
+// The directory names of a session's absolute path, outermost first.
+std::vector<std::string> PathNames(const fs::path& path) {
+  std::vector<std::string> names;
+  for (const fs::path& part : fs::absolute(path).lexically_normal().relative_path()) {
+    if (!part.empty() && part != ".") names.push_back(part.string());
+  }
+  if (names.empty()) names.push_back("session");
+  return names;
 }
+
+}  // namespace
+
+std::vector<std::string> SessionIds(const std::vector<fs::path>& sessions) {
+  std::vector<std::vector<std::string>> names;
+  for (const fs::path& p : sessions) names.push_back(PathNames(p));
+  std::vector<std::size_t> depth(sessions.size(), 1);
+  auto id = [&](std::size_t i) {
+    std::string out;
+    for (std::size_t k = names[i].size() - depth[i]; k < names[i].size(); ++k) {
+      out += (out.empty() ? "" : "_") + names[i][k];
+    }
+    return out;
+  };
+  // Sessions sharing an id take one more parent directory each round, until all differ.
+  for (;;) {
+    std::map<std::string, std::vector<std::size_t>> by_id;
+    for (std::size_t i = 0; i < sessions.size(); ++i) by_id[id(i)].push_back(i);
+    bool grew = false;
+    for (const auto& [text, members] : by_id) {
+      if (members.size() < 2) continue;
+      bool group_grew = false;
+      for (std::size_t i : members) {
+        if (depth[i] < names[i].size()) {
+          ++depth[i];
+          group_grew = true;
+        }
+      }
+      grew = grew || group_grew;
+      if (!group_grew) {
+        throw Error(ExitCode::kUsage, sessions[members[0]].string() + " and " +
+                                          sessions[members[1]].string() +
+                                          " are the same session (or their paths read the same "
+                                          "as run names): give each once");
+      }
+    }
+    if (!grew) break;
+  }
+  std::vector<std::string> ids;
+  for (std::size_t i = 0; i < sessions.size(); ++i) ids.push_back(id(i));
+  return ids;
+}
+
+namespace {
 
 // A session's status as summary.csv states it: "recording" after the run means the
 // recorder never closed it, so the session is unfinished.
@@ -267,15 +314,12 @@ void CheckRequest(const ReplayRequest& request) {
 std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResult& result,
                                         const ReplayHooks& hooks) {
   std::vector<LoadedSession> sessions;
-  std::set<std::string> names;
-  for (const fs::path& path : request.sessions) {
+  const std::vector<std::string> ids = SessionIds(request.sessions);
+  for (std::size_t i = 0; i < request.sessions.size(); ++i) {
+    const fs::path& path = request.sessions[i];
     LoadedSession s;
     s.path = path;
-    s.name = SessionName(path);
-    if (!names.insert(s.name).second) {
-      throw Error(ExitCode::kUsage,
-                  "two sessions are named '" + s.name + "': their runs would share directories");
-    }
+    s.name = ids[i];
     s.session = session::ReadSession(path);
     if (s.session.unfinished()) {
       if (!request.allow_unfinished) {

@@ -49,7 +49,7 @@ struct ReplayRequest {
 
 /// One run of the sweep.
 struct RunResult {
-  std::string session;  ///< the session's name (its directory name)
+  std::string session;  ///< the session's id (SessionIds: its name, made unique)
   double epsilon = 0;   ///< [m]
   coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
   std::filesystem::path dir;  ///< where the run was written
@@ -93,7 +93,13 @@ std::vector<double> ParseEpsilonList(std::string_view text, std::string_view opt
 /// print as typed.
 std::vector<double> ParseEpsilonRange(std::string_view text, std::string_view option);
 
-/// The run directory name: "<session>-<coordinator>-eps<mm>mm".
+/// Each session's id in run names and summary rows: its directory name, or where sessions
+/// share one, as many parent directories joined by "_" as tell them apart (p01/day1 and
+/// p02/day1 → p01_day1, p02_day1). Deterministic for a given list. The same session given
+/// twice: fhc::Error(kUsage).
+std::vector<std::string> SessionIds(const std::vector<std::filesystem::path>& sessions);
+
+/// The run directory name: "<session id>-<coordinator>-eps<mm>mm".
 std::string RunName(std::string_view session, coord::CoordinatorType type, double epsilon);
 
 /// summary.csv (session::FormatSummaryCsv): header and one row per run (lengths in mm,
