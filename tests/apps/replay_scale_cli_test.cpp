@@ -3,7 +3,8 @@
 //  - summary.csv states every run's status and cause and the replayed session's status;
 //    fhc-plot sweep refuses runs that are not complete (or draws them marked), draws one
 //    line per session and refuses a summary whose rows it cannot group;
-//  - sessions of one name in different directories get distinct, readable run ids.
+//  - sessions of one name in different directories get distinct, readable run ids;
+//  - --jobs defaults to the CPUs the process may use (taskset, Slurm).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "cli_process.h"
+#include "fhc/core/cpus.h"
 #include "fhc/session/summary_csv.h"
 
 namespace {
@@ -182,6 +184,35 @@ TEST_F(ReplayScale, SessionsOfOneNameGetRunIdsFromTheirParentDirectories) {
   EXPECT_EQ(r.code, 64);
   EXPECT_THAT(r.err, HasSubstr("are the same session"));
   EXPECT_FALSE(fs::exists(Root() / "twice"));
+}
+
+// The jobs a sweep starts by default, as -v reports them, under a launcher prefix.
+std::string DefaultJobs(const fs::path& session, const std::vector<std::string>& prefix,
+                        const std::string& tag) {
+  const fhc::testing_cli::Result r = Run(
+      {Tool("fhc-replay"), session.string(), "-E", "1,2,3", "-v", "-o", (Root() / tag).string()},
+      Root() / tag, prefix);
+  EXPECT_EQ(r.code, 0) << r.err;
+  const std::string key = "fhc-replay: jobs: ";
+  const std::size_t at = r.err.find(key);
+  if (at == std::string::npos) return "(no jobs line in: " + r.err + ")";
+  return r.err.substr(at + key.size(), r.err.find('\n', at) - at - key.size());
+}
+
+TEST_F(ReplayScale, JobsDefaultToTheCpusTheProcessMayUse) {
+  const std::vector<std::string> no_slurm = {"env", "-u", "SLURM_CPUS_PER_TASK", "-u",
+                                             "SLURM_CPUS_ON_NODE"};
+  std::vector<std::string> pinned = no_slurm;
+  for (const char* a : {"taskset", "-c", "0"}) pinned.push_back(a);
+  EXPECT_EQ(DefaultJobs(good_, pinned, "jobs_taskset"), "1");
+  std::vector<std::string> slurm = no_slurm;
+  slurm.push_back("SLURM_CPUS_PER_TASK=1");
+  EXPECT_EQ(DefaultJobs(good_, slurm, "jobs_slurm"), "1");
+  // Unconfined, the count is this test's own mask (the machine's CPUs unless the test
+  // itself runs pinned).
+  ::unsetenv("SLURM_CPUS_PER_TASK");
+  ::unsetenv("SLURM_CPUS_ON_NODE");
+  EXPECT_EQ(DefaultJobs(good_, no_slurm, "jobs_free"), std::to_string(fhc::UsableCpus()));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "common.h"
 #include "fhc/cli/progress.h"
 #include "fhc/commands/commands.h"
+#include "fhc/core/cpus.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/replay/sweep.h"
 
@@ -46,7 +47,9 @@ const cli::OptionTable& ReplayOptions() {
        "auto"},
       {"out", 'o', cli::Arg::kRequired, "DIR",
        "output directory: one session per run + summary.csv"},
-      {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs", "number of cores"},
+      {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs",
+       "the CPUs this process may use (its affinity mask, e.g. taskset; at most "
+       "SLURM_CPUS_PER_TASK, else SLURM_CPUS_ON_NODE, when set)"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
       {"force", 'f', cli::Arg::kNone, "",
@@ -118,6 +121,8 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   if (const auto jobs = args.GetInt("jobs")) {
     if (*jobs < 1 || *jobs > 1024) throw cli::UsageError("--jobs: must be in [1, 1024]");
     request.jobs = static_cast<unsigned>(*jobs);
+  } else {
+    request.jobs = UsableCpus();
   }
   request.allow_unfinished = args.Has("allow-unfinished");
   request.force = args.Has("force");
@@ -125,6 +130,7 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
     std::ostringstream eps;
     for (double e : request.epsilons) eps << (eps.tellp() > 0 ? ", " : "") << e * 1e3;
     verbose.Input("ε [mm]", eps.str());
+    verbose.Input("jobs", std::to_string(request.jobs));
     verbose.Input("runs", std::to_string(request.sessions.size() *
                                          std::max<std::size_t>(1, request.coordinators.size()) *
                                          request.epsilons.size()));

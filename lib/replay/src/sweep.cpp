@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "fhc/coord/params.h"
+#include "fhc/core/cpus.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/quantity.h"
 #include "fhc/core/split.h"
@@ -444,8 +445,7 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
       changed.notify_one();
     }
   };
-  unsigned jobs =
-      request.jobs > 0 ? request.jobs : std::max(1u, std::thread::hardware_concurrency());
+  unsigned jobs = request.jobs > 0 ? request.jobs : UsableCpus();
   jobs = static_cast<unsigned>(std::min<std::size_t>(jobs, n));
   std::vector<std::thread> pool;
   for (unsigned j = 0; j < jobs; ++j) pool.emplace_back(work);

@@ -40,7 +40,7 @@ struct ReplayRequest {
   /// key.path=value applied to each session's config before the substitution.
   std::vector<std::string> overrides;
   std::filesystem::path out;
-  unsigned jobs = 0;  ///< 0: std::thread::hardware_concurrency()
+  unsigned jobs = 0;  ///< 0: fhc::UsableCpus() (affinity mask, Slurm allocation)
   bool allow_unfinished = false;
   bool force = false;
   /// Closed mode's plant; nullptr: each session's own simulated truth.
