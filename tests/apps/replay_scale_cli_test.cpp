@@ -4,7 +4,9 @@
 //    fhc-plot sweep refuses runs that are not complete (or draws them marked), draws one
 //    line per session and refuses a summary whose rows it cannot group;
 //  - sessions of one name in different directories get distinct, readable run ids;
-//  - --jobs defaults to the CPUs the process may use (taskset, Slurm).
+//  - --jobs defaults to the CPUs the process may use (taskset, Slurm);
+//  - --keep summary|failed drop the samples of all runs or of the complete ones, and the
+//    summary is the same as with every sample kept.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -213,6 +215,57 @@ TEST_F(ReplayScale, JobsDefaultToTheCpusTheProcessMayUse) {
   ::unsetenv("SLURM_CPUS_PER_TASK");
   ::unsetenv("SLURM_CPUS_ON_NODE");
   EXPECT_EQ(DefaultJobs(good_, no_slurm, "jobs_free"), std::to_string(fhc::UsableCpus()));
+}
+
+// The run directories of a sweep that have a samples.csv.
+std::vector<std::string> RunsWithSamples(const fs::path& out) {
+  std::vector<std::string> runs;
+  for (const SummaryRow& row : ReadSummaryCsv(out / "summary.csv")) {
+    EXPECT_TRUE(fs::exists(out / row.run_dir / "session.yaml")) << row.run_dir;
+    if (fs::exists(out / row.run_dir / "samples.csv")) runs.push_back(row.run_dir);
+  }
+  return runs;
+}
+
+TEST_F(ReplayScale, KeepSummaryOrFailedDropsSamplesButNotTheSummary) {
+  auto sweep = [&](const std::string& tag, std::vector<std::string> extra) {
+    std::vector<std::string> args = {good_.string(), stopped_.string(),      "-E", "1,2", "-q",
+                                     "-o",           (Root() / tag).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = Fhc("fhc-replay", args, tag);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return Root() / tag;
+  };
+  const fs::path all = sweep("keep_samples", {});
+  const fs::path summary = sweep("keep_summary", {"--keep", "summary"});
+  const fs::path failed = sweep("keep_failed", {"--keep", "failed"});
+  EXPECT_EQ(RunsWithSamples(all).size(), 4u);
+  EXPECT_TRUE(RunsWithSamples(summary).empty());
+  EXPECT_EQ(RunsWithSamples(failed),
+            (std::vector<std::string>{"stopped-fuzzy-eps1mm", "stopped-fuzzy-eps2mm"}));
+  const std::string reference = Slurp(all / "summary.csv");
+  EXPECT_EQ(Slurp(summary / "summary.csv"), reference);
+  EXPECT_EQ(Slurp(failed / "summary.csv"), reference);
+  EXPECT_THAT(Slurp(summary / "good-fuzzy-eps1mm" / "session.yaml"), HasSubstr("samples: 2001"));
+
+  // Closed mode: a run that stops keeps its samples under --keep failed, a complete one not.
+  for (const char* limit : {"0.0002", "0.015"}) {
+    const std::string tag = std::string("keep_failed_closed_") + limit;
+    const auto r =
+        Fhc("fhc-replay",
+            {good_.string(), "-E", "1", "--mode", "closed", "--keep", "failed", "--set",
+             std::string("safety.twist_limit=") + limit, "-q", "-o", (Root() / tag).string()},
+            tag);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(RunsWithSamples(Root() / tag).size(), std::string(limit) == "0.0002" ? 1u : 0u)
+        << limit;
+  }
+  const auto bad =
+      Fhc("fhc-replay",
+          {good_.string(), "-E", "1", "--keep", "some", "-o", (Root() / "keep_bad").string()},
+          "keep_bad");
+  EXPECT_EQ(bad.code, 64);
+  EXPECT_THAT(bad.err, HasSubstr("--keep: 'some' is not one of samples, summary, failed"));
 }
 
 }  // namespace

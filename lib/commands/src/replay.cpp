@@ -50,6 +50,11 @@ const cli::OptionTable& ReplayOptions() {
       {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs",
        "the CPUs this process may use (its affinity mask, e.g. taskset; at most "
        "SLURM_CPUS_PER_TASK, else SLURM_CPUS_ON_NODE, when set)"},
+      {"keep", 0, cli::Arg::kRequired, "WHAT",
+       "what each run directory keeps besides its session.yaml: samples (its samples.csv), "
+       "summary (none: the run's summary row only, and no samples are written at all), failed "
+       "(samples.csv only of runs that are not complete)",
+       "samples"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
       {"force", 'f', cli::Arg::kNone, "",
@@ -125,6 +130,12 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
     request.jobs = UsableCpus();
   }
   request.allow_unfinished = args.Has("allow-unfinished");
+  const std::string keep = args.GetOr("keep", "samples");
+  const auto parsed_keep = config::ParseEnum<replay::KeepSamples>(keep);
+  if (!parsed_keep) {
+    throw cli::UsageError("--keep: '" + keep + "' is not one of samples, summary, failed");
+  }
+  request.keep = *parsed_keep;
   request.force = args.Has("force");
   if (verbose.enabled()) {
     std::ostringstream eps;

@@ -35,7 +35,7 @@ experiment::CaptureConfig RunConfig(const experiment::SessionConfig& setup,
 ClosedRun ReplayClosed(const session::Session& session, const experiment::SessionConfig& setup,
                        coord::CoordinatorType type, double epsilon, const PlantSource& plant,
                        const std::filesystem::path& out, bool force, const YAML::Node& provenance,
-                       const std::function<void(long, long)>& progress) {
+                       const std::function<void(long, long)>& progress, bool write_samples) {
   if (!setup.has_config) {
     throw Error(ExitCode::kDataError,
                 "the session has no resolved config in session.yaml: closed mode needs the "
@@ -75,6 +75,7 @@ ClosedRun ReplayClosed(const session::Session& session, const experiment::Sessio
   hooks.record = [&run](const session::TickRecord& r) { run.records.push_back(r); };
   // A sweep runs one job per core: each job formats its own rows.
   hooks.write_on_loop_thread = true;
+  hooks.write_samples = write_samples;
   const rig::CaptureResult result =
       rig::CaptureWith(resolved, device, &device, out, force, /*teach=*/false, hooks);
   run.status = result.status;

@@ -143,7 +143,7 @@ struct RunPlan {
 };
 
 YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mode,
-                      const PlantSource* plant) {
+                      const PlantSource* plant, KeepSamples keep) {
   YAML::Node node(YAML::NodeType::Map);
   node["mode"] = std::string(config::EnumName(mode));
   node["source"] = fs::absolute(s.path).lexically_normal().string();
@@ -152,6 +152,7 @@ YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mod
   node["epsilon"] = FormatYamlNumber(run.epsilon);
   node["coordinator"] = std::string(coord::CoordinatorTypeName(run.coordinator));
   if (plant != nullptr) node["plant"] = plant->Name();
+  node["keep"] = std::string(config::EnumName(keep));
   return node;
 }
 
@@ -165,7 +166,7 @@ std::map<std::string, double> SummaryMap(const RunMetrics& m, double epsilon) {
 
 // Signal mode: the counterfactual records written as a session beside the logged ones.
 std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan& run, bool force,
-                                           const YAML::Node& provenance) {
+                                           const YAML::Node& provenance, bool write_samples) {
   coord::CoordinatorParams<double> params = s.setup.config.control.coordinator_params;
   params.epsilon = run.epsilon;
   std::vector<session::TickRecord> records =
@@ -186,8 +187,10 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
     meta.config = YAML::Node(YAML::NodeType::Map);
   }
   meta.config[experiment::kReplayConfigKey] = provenance;
+  session::WriterOptions options;
+  options.samples = write_samples;
   std::unique_ptr<session::SessionWriter> writer =
-      session::SessionWriter::Open(run.dir, std::move(meta), force);
+      session::SessionWriter::Open(run.dir, std::move(meta), force, options);
   for (const session::TickRecord& r : records) writer->PushWait(r);
   writer->Close(session::SessionStatus::kComplete, s.session.metadata.events,
                 SummaryMap(ComputeMetrics(records, run.epsilon), run.epsilon));
@@ -393,22 +396,37 @@ void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
   r.dir = p.dir;
   r.source = fs::absolute(s.path).lexically_normal();
   r.source_status = SourceStatusName(s.session.metadata.status);
-  const YAML::Node provenance = Provenance(s, p, request.mode, plant);
+  const YAML::Node provenance = Provenance(s, p, request.mode, plant, request.keep);
+  const bool source_complete = r.source_status == "complete";
   if (request.mode == ReplayMode::kSignal) {
-    r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance), p.epsilon);
-  } else {
-    const ClosedRun run =
-        ReplayClosed(s.session, s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force,
-                     provenance, [&](long done, long total) {
-                       units.store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
-                                                   static_cast<std::uint64_t>(total)
-                                             : 0);
-                       changed.notify_one();
-                     });
-    r.metrics = ComputeMetrics(run.records, p.epsilon);
-    r.note = run.note;
-    r.status = std::string(config::EnumName(run.status));
-    r.cause = run.cause;
+    // A signal run is complete; whether --keep failed keeps its samples is known up front.
+    const bool samples = request.keep == KeepSamples::kSamples ||
+                         (request.keep == KeepSamples::kFailed && !source_complete);
+    r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance, samples), p.epsilon);
+    return;
+  }
+  const ClosedRun run = ReplayClosed(
+      s.session, s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force, provenance,
+      [&](long done, long total) {
+        units.store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
+                                    static_cast<std::uint64_t>(total)
+                              : 0);
+        changed.notify_one();
+      },
+      request.keep != KeepSamples::kSummary);
+  r.metrics = ComputeMetrics(run.records, p.epsilon);
+  r.note = run.note;
+  r.status = std::string(config::EnumName(run.status));
+  r.cause = run.cause;
+  // --keep failed: whether a closed run completes is known only at its end.
+  if (request.keep == KeepSamples::kFailed && source_complete &&
+      run.status == session::SessionStatus::kComplete) {
+    std::error_code ec;
+    fs::remove(p.dir / session::kSamplesCsv, ec);
+    if (ec) {
+      throw Error(ExitCode::kIoError,
+                  (p.dir / session::kSamplesCsv).string() + ": cannot remove: " + ec.message());
+    }
   }
 }
 

@@ -553,6 +553,7 @@ void CaptureRun::OpenSession(const experiment::ResolvedConfig& resolved, const f
   if (!realtime_) {
     writer_options.sync_interval = std::chrono::milliseconds(0);
     writer_options.writer_thread = !hooks_.write_on_loop_thread;
+    writer_options.samples = hooks_.write_samples;
   }
   writer_ = session::SessionWriter::Open(out, meta, force, writer_options);
 }

@@ -67,11 +67,13 @@ std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionM
     metadata.samples = 0;
     metadata.end_time_utc.clear();
     const fs::path csv = dir / kSamplesCsv;
-    fd = ::open(csv.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd < 0) CantCreate(csv, std::string("cannot create: ") + std::strerror(errno));
-    const std::string header = CsvHeader(Columns(metadata.sim_truth));
-    if (::write(fd, header.data(), header.size()) != static_cast<ssize_t>(header.size())) {
-      CantCreate(csv, std::string("cannot write the header: ") + std::strerror(errno));
+    if (options.samples) {
+      fd = ::open(csv.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+      if (fd < 0) CantCreate(csv, std::string("cannot create: ") + std::strerror(errno));
+      const std::string header = CsvHeader(Columns(metadata.sim_truth));
+      if (::write(fd, header.data(), header.size()) != static_cast<ssize_t>(header.size())) {
+        CantCreate(csv, std::string("cannot write the header: ") + std::strerror(errno));
+      }
     }
     internal::WriteFileAtomically(dir / kSessionYaml,
                                   internal::SessionYamlText(metadata, Columns(metadata.sim_truth)));
@@ -90,9 +92,9 @@ SessionWriter::SessionWriter(fs::path dir, SessionMetadata metadata, WriterOptio
       options_(options),
       fd_(fd),
       columns_(Columns(metadata_.sim_truth)),
-      buffer_(kBufferBytes + MaxRowChars(columns_.size())),
+      buffer_(options_.samples ? kBufferBytes + MaxRowChars(columns_.size()) : 0),
       last_sync_(Clock::now()) {
-  if (options_.writer_thread) {
+  if (options_.writer_thread && options_.samples) {
     ring_ = std::make_unique<Ring>();
     thread_ = std::thread([this] { Run(); });
   }
@@ -143,6 +145,10 @@ void SessionWriter::Flush() noexcept {
 }
 
 void SessionWriter::AppendRow(const TickRecord& record) noexcept {
+  if (!options_.samples) {
+    rows_written_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
   if (used_ == 0) first_pending_ = Clock::now();
   used_ = static_cast<std::size_t>(FormatCsvRow(record, columns_, buffer_.data() + used_) -
                                    buffer_.data());
@@ -192,10 +198,12 @@ void SessionWriter::Close(SessionStatus status, std::vector<SessionEvent> events
   if (closed_) throw Error(ExitCode::kSoftware, dir_.string() + ": session closed twice");
   StopThread();
   Flush();
-  if (::fdatasync(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
   closed_ = true;
-  if (::close(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
-  fd_ = -1;
+  if (fd_ >= 0) {
+    if (::fdatasync(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
+    if (::close(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
+    fd_ = -1;
+  }
 
   metadata_.status = status;
   metadata_.end_time_utc = UtcNowIso8601();

@@ -61,10 +61,12 @@ struct ClosedRun {
 /// Re-run the capture of `session` (its config read into `setup`) with `type` and ε [m] on `plant`,
 /// recording the session into `out` (kCantCreate if it exists, unless `force`). `provenance` is
 /// stored under the config's "replay" key. `progress` (optional) receives ticks done, ticks total.
+/// `write_samples` false writes the run's session.yaml only (the records are still returned).
 /// Errors: kDataError (no config, teach-in session, plant refuses), kConfig, kNoInput.
 ClosedRun ReplayClosed(const session::Session& session, const experiment::SessionConfig& setup,
                        coord::CoordinatorType type, double epsilon, const PlantSource& plant,
                        const std::filesystem::path& out, bool force, const YAML::Node& provenance,
-                       const std::function<void(long, long)>& progress = {});
+                       const std::function<void(long, long)>& progress = {},
+                       bool write_samples = true);
 
 }  // namespace fhc::replay

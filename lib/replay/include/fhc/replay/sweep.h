@@ -31,6 +31,18 @@ constexpr auto EnumNames(ReplayMode) {
                     std::pair{std::string_view("closed"), ReplayMode::kClosed}};
 }
 
+/// What a run directory keeps besides its session.yaml (--keep).
+enum class KeepSamples {
+  kSamples,  ///< every run's samples.csv
+  kSummary,  ///< none: the session.yaml and the run's summary row only
+  kFailed,   ///< samples.csv only of runs that are not complete (run or replayed session)
+};
+constexpr auto EnumNames(KeepSamples) {
+  return std::array{std::pair{std::string_view("samples"), KeepSamples::kSamples},
+                    std::pair{std::string_view("summary"), KeepSamples::kSummary},
+                    std::pair{std::string_view("failed"), KeepSamples::kFailed}};
+}
+
 struct ReplayRequest {
   std::vector<std::filesystem::path> sessions;
   std::vector<double> epsilons;  ///< [m], each > 0
@@ -43,6 +55,7 @@ struct ReplayRequest {
   unsigned jobs = 0;  ///< 0: fhc::UsableCpus() (affinity mask, Slurm allocation)
   bool allow_unfinished = false;
   bool force = false;
+  KeepSamples keep = KeepSamples::kSamples;
   /// Closed mode's plant; nullptr: each session's own simulated truth.
   const PlantSource* plant = nullptr;
 };

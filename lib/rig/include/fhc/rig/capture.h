@@ -72,6 +72,9 @@ struct CaptureHooks {
   /// a writer thread (session::WriterOptions::writer_thread). For batch callers that run
   /// one job per core (replay sweeps); a single interactive capture keeps the thread.
   bool write_on_loop_thread = false;
+  /// Free-running runs only: false writes no samples.csv (session::WriterOptions::samples),
+  /// for batch callers that keep only the records they receive through `record`.
+  bool write_samples = true;
 };
 
 struct CaptureResult {

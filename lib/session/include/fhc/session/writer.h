@@ -37,6 +37,10 @@ struct WriterOptions {
   /// replay sweep runs one job per core): a second thread per job would only compete with
   /// the next job and copy each record twice.
   bool writer_thread = true;
+  /// false: no samples.csv at all. Rows are counted (session.yaml's samples), not
+  /// formatted or written, and there is no writer thread: for batch runs whose samples are
+  /// not kept (a replay sweep's --keep summary), where the CSV would be most of the work.
+  bool samples = true;
 };
 
 class SessionWriter {
