@@ -6,12 +6,18 @@
 //  - sessions of one name in different directories get distinct, readable run ids;
 //  - --jobs defaults to the CPUs the process may use (taskset, Slurm);
 //  - --keep summary|failed drop the samples of all runs or of the complete ones, and the
-//    summary is the same as with every sample kept.
+//    summary is the same as with every sample kept;
+//  - SIGTERM or SIGKILL mid-sweep, then --resume: the summary equals an uninterrupted
+//    sweep's byte for byte, and no run is computed twice.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
+#include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli_process.h"
@@ -266,6 +272,102 @@ TEST_F(ReplayScale, KeepSummaryOrFailedDropsSamplesButNotTheSummary) {
           "keep_bad");
   EXPECT_EQ(bad.code, 64);
   EXPECT_THAT(bad.err, HasSubstr("--keep: 'some' is not one of samples, summary, failed"));
+}
+
+// The complete run directories of a sweep (partial ones start with a dot) with the
+// modification time of their session.yaml.
+std::map<std::string, fs::file_time_type> RunDirs(const fs::path& out) {
+  std::map<std::string, fs::file_time_type> runs;
+  if (!fs::exists(out)) return runs;
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_directory() && name[0] != '.') {
+      runs[name] = fs::last_write_time(e.path() / "session.yaml");
+    }
+  }
+  return runs;
+}
+
+// A closed sweep of 20 ε on one core, stopped by `sig` once `after` runs are done, then
+// resumed: the result equals the uninterrupted sweep's and every run was computed once.
+void ExpectResumeCompletes(const fs::path& session, int sig, std::size_t after,
+                           const std::string& tag) {
+  auto args = [&](const fs::path& out) {
+    return std::vector<std::string>{Tool("fhc-replay"),
+                                    session.string(),
+                                    "--epsilon-range",
+                                    "0.5:0.5:10",
+                                    "--mode",
+                                    "closed",
+                                    "--jobs",
+                                    "1",
+                                    "-o",
+                                    out.string()};
+  };
+  const fs::path reference = Root() / (tag + "_reference");
+  ASSERT_EQ(Run(args(reference), Root() / (tag + "_reference")).code, 0);
+
+  const fs::path out = Root() / tag;
+  const fhc::testing_cli::Child child = fhc::testing_cli::Spawn(args(out), Root() / tag);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (RunDirs(out).size() < after && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ::kill(child.pid, sig);
+  const int code = fhc::testing_cli::Wait(child.pid);
+  ASSERT_EQ(code, sig == SIGKILL ? 128 + SIGKILL : 130) << Slurp(child.err);
+  const std::map<std::string, fs::file_time_type> before = RunDirs(out);
+  ASSERT_GE(before.size(), after);
+  ASSERT_LT(before.size(), 20u) << "the sweep ended before the signal: nothing to resume";
+  if (sig != SIGKILL) {
+    // A consistent summary of the runs that finished, each a complete run directory.
+    const std::vector<SummaryRow> rows = ReadSummaryCsv(out / "summary.csv");
+    EXPECT_EQ(rows.size(), before.size());
+    for (const SummaryRow& row : rows) EXPECT_TRUE(before.count(row.run_dir)) << row.run_dir;
+    EXPECT_THAT(Slurp(child.err), HasSubstr("--resume"));
+  }
+
+  std::vector<std::string> resume = args(out);
+  resume.push_back("--resume");
+  const auto r = Run(resume, Root() / (tag + "_resume"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(std::to_string(20 - before.size()) + " runs computed, " +
+                               std::to_string(before.size()) + " kept from an earlier sweep"));
+  EXPECT_EQ(Slurp(out / "summary.csv"), Slurp(reference / "summary.csv"));
+  const std::map<std::string, fs::file_time_type> final_runs = RunDirs(out);
+  EXPECT_EQ(final_runs.size(), 20u);
+  for (const auto& [name, mtime] : before) {
+    EXPECT_EQ(final_runs.at(name), mtime) << name << " was computed again";
+  }
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_NE(e.path().filename().string()[0], '.') << "left behind: " << e.path();
+  }
+}
+
+TEST_F(ReplayScale, SigtermThenResumeEqualsAnUninterruptedSweep) {
+  ExpectResumeCompletes(good_, SIGTERM, 3, "resume_term");
+}
+
+TEST_F(ReplayScale, SigkillThenResumeEqualsAnUninterruptedSweep) {
+  ExpectResumeCompletes(good_, SIGKILL, 5, "resume_kill");
+}
+
+// Runs made with other options are not kept: --resume recomputes them.
+TEST_F(ReplayScale, ResumeRecomputesRunsMadeWithOtherOptions) {
+  const fs::path out = Root() / "resume_other";
+  auto sweep = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {good_.string(), "-E", "1,2", "-o", out.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return Fhc("fhc-replay", args, "resume_other");
+  };
+  ASSERT_EQ(sweep({}).code, 0);
+  auto r = sweep({"--resume", "--set", "control.coordinator.release_ratio=0.3"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("2 runs computed, 0 kept"));
+  r = sweep({"--resume", "--set", "control.coordinator.release_ratio=0.3"});
+  EXPECT_THAT(r.err, HasSubstr("0 runs computed, 2 kept"));
+  EXPECT_EQ(sweep({}).code, 73) << "without --resume or --force an existing sweep is kept";
+  EXPECT_EQ(sweep({"--resume", "--force"}).code, 64);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 // fhc-replay: the option table, the parsing of ε lists and ranges, and the dispatch to
 // replay::RunSweep (lib/replay does the work).
+#include <atomic>
+#include <csignal>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -13,6 +15,36 @@
 #include "fhc/replay/sweep.h"
 
 namespace fhc::commands {
+namespace {
+
+// SIGINT/SIGTERM during a sweep: the handler only stores the signal (async-signal-safe); the
+// sweep starts no new run, finishes those in flight and writes the summary of the runs done.
+std::atomic<int> g_stop_signal{0};
+extern "C" void OnReplayStopSignal(int sig) { g_stop_signal.store(sig); }
+
+class StopSignalScope {
+ public:
+  StopSignalScope() {
+    g_stop_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = OnReplayStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignalScope() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+}  // namespace
 
 using replay::kReplayTool;
 
@@ -57,6 +89,9 @@ const cli::OptionTable& ReplayOptions() {
        "samples"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
+      {"resume", 0, cli::Arg::kNone, "",
+       "keep the run directories in DIR that a sweep with the same sessions, options and ε "
+       "completed, compute the others, and rewrite summary.csv from all runs"},
       {"force", 'f', cli::Arg::kNone, "",
        "replace an existing summary.csv and run directories; use a --plant that fhc-fit marked "
        "rejected"},
@@ -72,7 +107,8 @@ const cli::OptionTable& ReplayOptions() {
       kOptions,
       "Exit codes: 0 ok, 64 usage (bad option or ε), 65 bad data (corrupt, incompatible or "
       "unfinished session), 66 session missing, 73 output exists or cannot be created, 74 "
-      "I/O error, 78 invalid config value."));
+      "I/O error, 78 invalid config value, 130 stopped by SIGINT/SIGTERM (summary.csv lists "
+      "the runs done; --resume completes the sweep)."));
   return table;
 }
 
@@ -137,6 +173,7 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   }
   request.keep = *parsed_keep;
   request.force = args.Has("force");
+  request.resume = args.Has("resume");
   if (verbose.enabled()) {
     std::ostringstream eps;
     for (double e : request.epsilons) eps << (eps.tellp() > 0 ? ", " : "") << e * 1e3;
@@ -157,11 +194,23 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   hooks.progress = [&](std::uint64_t done, std::uint64_t total) {
     bar.Update(total > 0 ? 1000 * done / total : 0);
   };
+  const StopSignalScope signals;
+  request.stop = &g_stop_signal;
   const replay::ReplayResult result =
       verbose.Step("sweep", [&] { return replay::RunSweep(request, hooks); });
   bar.Finish();
   if (!quiet) out << replay::SummaryTable(result);
-  if (!quiet) err << kReplayTool << ": wrote " << result.summary_csv.string() << '\n';
+  if (!quiet) {
+    err << kReplayTool << ": " << result.computed << " runs computed, " << result.resumed
+        << " kept from an earlier sweep, of " << result.planned << "; wrote "
+        << result.summary_csv.string() << '\n';
+  }
+  if (result.interrupted) {
+    err << kReplayTool << ": stopped by signal " << g_stop_signal.load() << ": "
+        << result.runs.size() << " of " << result.planned
+        << " runs done; run the same command with --resume to complete the sweep\n";
+    return ExitCode::kInterrupted;
+  }
   return ExitCode::kOk;
 }
 

@@ -9,6 +9,7 @@
 #include <exception>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -133,6 +134,7 @@ struct LoadedSession {
   session::Session session;
   experiment::SessionConfig setup;
   std::vector<coord::CoordinatorType> coordinators;
+  std::vector<std::string> overrides;
 };
 
 struct RunPlan {
@@ -140,6 +142,7 @@ struct RunPlan {
   coord::CoordinatorType coordinator = coord::CoordinatorType::kFuzzy;
   double epsilon = 0;
   fs::path dir;
+  fs::path partial;  // where the run is computed before it is renamed to dir
 };
 
 YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mode,
@@ -153,6 +156,9 @@ YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mod
   node["coordinator"] = std::string(coord::CoordinatorTypeName(run.coordinator));
   if (plant != nullptr) node["plant"] = plant->Name();
   node["keep"] = std::string(config::EnumName(keep));
+  YAML::Node overrides(YAML::NodeType::Sequence);
+  for (const std::string& o : s.overrides) overrides.push_back(o);
+  node["overrides"] = overrides;
   return node;
 }
 
@@ -190,7 +196,7 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
   session::WriterOptions options;
   options.samples = write_samples;
   std::unique_ptr<session::SessionWriter> writer =
-      session::SessionWriter::Open(run.dir, std::move(meta), force, options);
+      session::SessionWriter::Open(run.partial, std::move(meta), force, options);
   for (const session::TickRecord& r : records) writer->PushWait(r);
   writer->Close(session::SessionStatus::kComplete, s.session.metadata.events,
                 SummaryMap(ComputeMetrics(records, run.epsilon), run.epsilon));
@@ -251,22 +257,39 @@ std::string RunName(std::string_view session, coord::CoordinatorType type, doubl
          FormatShortest(MetresToMm(epsilon)) + "mm";
 }
 
+namespace {
+
+session::SummaryRow SummaryRowOfRun(const RunResult& r, ReplayMode mode) {
+  session::SummaryRow row = session::SummaryRowOf(r.metrics);
+  row.session = r.session;
+  row.mode = std::string(config::EnumName(mode));
+  row.coordinator = std::string(coord::CoordinatorTypeName(r.coordinator));
+  row.epsilon_m = r.epsilon;
+  row.run_dir = r.dir.filename().string();
+  row.note = r.note;
+  row.status = r.status;
+  row.cause = r.cause;
+  row.source = r.source.string();
+  row.source_status = r.source_status;
+  return row;
+}
+
+std::string SummaryHeader() { return session::FormatSummaryCsv({}); }
+
+// The row as FormatSummaryCsv writes it, without the header.
+std::string SummaryLine(const RunResult& r, ReplayMode mode) {
+  const std::vector<session::SummaryRow> rows = {SummaryRowOfRun(r, mode)};
+  return session::FormatSummaryCsv(rows).substr(SummaryHeader().size());
+}
+
+}  // namespace
+
 std::string SummaryCsv(const ReplayResult& result) {
-  std::vector<session::SummaryRow> rows;
+  std::string csv = SummaryHeader();
   for (const RunResult& r : result.runs) {
-    session::SummaryRow& row = rows.emplace_back(session::SummaryRowOf(r.metrics));
-    row.session = r.session;
-    row.mode = std::string(config::EnumName(result.mode));
-    row.coordinator = std::string(coord::CoordinatorTypeName(r.coordinator));
-    row.epsilon_m = r.epsilon;
-    row.run_dir = r.dir.filename().string();
-    row.note = r.note;
-    row.status = r.status;
-    row.cause = r.cause;
-    row.source = r.source.string();
-    row.source_status = r.source_status;
+    csv += r.summary_line.empty() ? SummaryLine(r, result.mode) : r.summary_line;
   }
-  return session::FormatSummaryCsv(rows);
+  return csv;
 }
 
 std::string SummaryTable(const ReplayResult& result) {
@@ -307,6 +330,9 @@ void CheckRequest(const ReplayRequest& request) {
   if (request.epsilons.empty())
     throw Error(ExitCode::kUsage, "no ε given (--epsilon or --epsilon-range)");
   if (request.out.empty()) throw Error(ExitCode::kUsage, "--out DIR is required");
+  if (request.force && request.resume) {
+    throw Error(ExitCode::kUsage, "give --resume (keep the runs done) or --force (replace them)");
+  }
   for (double e : request.epsilons) {
     if (!(e > 0) || !std::isfinite(e)) {
       throw Error(ExitCode::kUsage, "ε = " + FormatShortest(e) + " m: must be positive and finite");
@@ -341,6 +367,7 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
     }
     s.setup = experiment::ReadSessionConfig(s.session, request.overrides);
+    s.overrides = request.overrides;
     s.coordinators = request.coordinators.empty()
                          ? std::vector<coord::CoordinatorType>{s.setup.config.control.coordinator}
                          : request.coordinators;
@@ -356,7 +383,8 @@ std::vector<RunPlan> PlanRuns(const ReplayRequest& request,
   for (std::size_t i = 0; i < sessions.size(); ++i) {
     for (coord::CoordinatorType type : sessions[i].coordinators) {
       for (double e : request.epsilons) {
-        plans.push_back({i, type, e, request.out / RunName(sessions[i].name, type, e)});
+        const std::string name = RunName(sessions[i].name, type, e);
+        plans.push_back({i, type, e, request.out / name, request.out / (".partial-" + name)});
       }
     }
   }
@@ -373,21 +401,35 @@ void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
                                            ": cannot create the output directory" +
                                            (ec ? " (" + ec.message() + ")" : ""));
   }
-  if (!request.force) {
+  if (!request.force && !request.resume) {
     if (fs::exists(summary_csv)) {
       throw Error(ExitCode::kCantCreate,
                   summary_csv.string() + " exists (use --force to replace the sweep)");
     }
     for (const RunPlan& p : plans) {
       if (fs::exists(p.dir)) {
-        throw Error(ExitCode::kCantCreate, p.dir.string() + " exists (use --force)");
+        throw Error(ExitCode::kCantCreate,
+                    p.dir.string() +
+                        " exists (use --resume to keep the runs done, --force to "
+                        "replace them)");
       }
+    }
+  }
+  // A run directory may be replaced; anything else under its name is never deleted.
+  for (const RunPlan& p : plans) {
+    if (fs::exists(fs::symlink_status(p.dir, ec)) &&
+        !(fs::is_directory(fs::symlink_status(p.dir, ec)) &&
+          (fs::exists(p.dir / session::kSessionYaml, ec) || fs::is_empty(p.dir, ec)))) {
+      throw Error(ExitCode::kCantCreate, p.dir.string() +
+                                             " exists and is not a run directory (no "
+                                             "session.yaml): not replacing it");
     }
   }
 }
 
-// One run of the plan into r; its progress goes to units, each step announced on changed.
-void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
+// One run of the plan into r, in its partial directory; its progress goes to units, each
+// step announced on changed.
+void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
                 const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
                 std::condition_variable& changed) {
   r.session = s.name;
@@ -402,11 +444,11 @@ void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
     // A signal run is complete; whether --keep failed keeps its samples is known up front.
     const bool samples = request.keep == KeepSamples::kSamples ||
                          (request.keep == KeepSamples::kFailed && !source_complete);
-    r.metrics = ComputeMetrics(RunSignal(s, p, request.force, provenance, samples), p.epsilon);
+    r.metrics = ComputeMetrics(RunSignal(s, p, /*force=*/true, provenance, samples), p.epsilon);
     return;
   }
   const ClosedRun run = ReplayClosed(
-      s.session, s.setup, p.coordinator, p.epsilon, *plant, p.dir, request.force, provenance,
+      s.session, s.setup, p.coordinator, p.epsilon, *plant, p.partial, /*force=*/true, provenance,
       [&](long done, long total) {
         units.store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
                                     static_cast<std::uint64_t>(total)
@@ -422,60 +464,162 @@ void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
   if (request.keep == KeepSamples::kFailed && source_complete &&
       run.status == session::SessionStatus::kComplete) {
     std::error_code ec;
-    fs::remove(p.dir / session::kSamplesCsv, ec);
+    fs::remove(p.partial / session::kSamplesCsv, ec);
     if (ec) {
       throw Error(ExitCode::kIoError,
-                  (p.dir / session::kSamplesCsv).string() + ": cannot remove: " + ec.message());
+                  (p.partial / session::kSamplesCsv).string() + ": cannot remove: " + ec.message());
     }
   }
 }
 
-// Runs the plans in parallel into result.runs (one per plan, same order), reporting progress
-// from the calling thread; the first failed run's error is rethrown once all workers stopped.
+void WriteSummary(const fs::path& summary_csv, const std::string& csv);
+
+// The finished run in its partial directory becomes the run directory (replacing one that
+// PrepareOutput let go: --force, or --resume of a run made by another request).
+void Publish(const fs::path& partial, const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec))) {
+    fs::remove_all(dir, ec);
+    if (ec) throw Error(ExitCode::kCantCreate, dir.string() + ": cannot replace: " + ec.message());
+  }
+  fs::rename(partial, dir, ec);
+  if (ec) {
+    throw Error(ExitCode::kIoError,
+                partial.string() + ": cannot rename to " + dir.string() + ": " + ec.message());
+  }
+}
+
+// One run computed, its summary row written beside its session.yaml, then renamed into
+// place: a run directory is whole or absent.
+void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
+                const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
+                std::condition_variable& changed) {
+  ComputeRun(p, s, request, plant, r, units, changed);
+  r.summary_line = SummaryLine(r, request.mode);
+  WriteSummary(p.partial / "summary.csv", SummaryHeader() + r.summary_line);
+  Publish(p.partial, p.dir);
+}
+
+std::string ReadText(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The metrics a summary row states (lengths through mm: for the table only).
+RunResult RunOfRow(const session::SummaryRow& row, const RunPlan& p) {
+  RunResult r;
+  r.session = row.session;
+  r.epsilon = p.epsilon;
+  r.coordinator = p.coordinator;
+  r.dir = p.dir;
+  for (int i = 0; i < 2; ++i) {
+    for (int a = 0; a < 2; ++a) {
+      r.metrics.rms_e[i][a] = row.rms_e[i][a];
+      r.metrics.max_e[i][a] = row.max_e[i][a];
+    }
+  }
+  r.metrics.max_e_a = row.max_e_a;
+  r.metrics.frac_outside = row.frac_outside;
+  r.metrics.engaged_frac = row.engaged_frac;
+  r.metrics.switches = static_cast<long>(row.switches);
+  r.metrics.rms_r = row.rms_r;
+  r.metrics.samples = static_cast<long>(row.samples);
+  r.note = row.note;
+  r.status = row.status;
+  r.cause = row.cause;
+  r.source = row.source;
+  r.source_status = row.source_status;
+  return r;
+}
+
+// --resume: the run directory as a result when this same request made it (the provenance
+// in its session.yaml equals the plan's key for key, and its summary row reads back);
+// otherwise nothing, and the run is computed again.
+std::optional<RunResult> KeptRun(const RunPlan& p, const LoadedSession& s,
+                                 const ReplayRequest& request, const PlantSource* plant) {
+  std::error_code ec;
+  const fs::path row_file = p.dir / "summary.csv";
+  if (!fs::exists(p.dir / session::kSessionYaml, ec) || !fs::exists(row_file, ec)) return {};
+  try {
+    const YAML::Node yaml = YAML::LoadFile((p.dir / session::kSessionYaml).string());
+    const YAML::Node kept = yaml["config"][experiment::kReplayConfigKey];
+    const YAML::Node wanted = Provenance(s, p, request.mode, plant, request.keep);
+    if (!kept.IsMap() || kept.size() != wanted.size()) return {};
+    for (const auto& item : wanted) {
+      const std::string key = item.first.as<std::string>();
+      if (!kept[key] || YAML::Dump(kept[key]) != YAML::Dump(item.second)) return {};
+    }
+    const std::string text = ReadText(row_file);
+    const std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(row_file);
+    if (text.rfind(SummaryHeader(), 0) != 0 || rows.size() != 1 ||
+        rows[0].run_dir != p.dir.filename().string()) {
+      return {};
+    }
+    RunResult r = RunOfRow(rows[0], p);
+    r.summary_line = text.substr(SummaryHeader().size());
+    r.resumed = true;
+    return r;
+  } catch (const std::exception&) {
+    return {};  // unreadable: computed again
+  }
+}
+
+// Runs the plans not yet done in parallel into result.runs (one per plan, same order),
+// reporting progress from the calling thread; once request.stop is set no run starts. The
+// first failed run's error is rethrown once all workers stopped.
 void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
                  const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
-                 const PlantSource* plant, ReplayResult& result) {
+                 const PlantSource* plant, std::vector<char>& done, ReplayResult& result) {
   // The pool: workers take runs by index; each run builds its own coordinator or loop and
   // plant, so no mutable state is shared beyond the counters below.
   const std::size_t n = plans.size();
-  result.runs.resize(n);
   std::vector<std::exception_ptr> errors(n);
   std::vector<std::atomic<std::uint64_t>> units(n);
+  for (std::size_t k = 0; k < n; ++k) units[k].store(done[k] ? kRunUnits : 0);
   std::atomic<std::size_t> next{0};
-  std::atomic<std::size_t> finished{0};
   std::atomic<bool> failed{false};
   std::mutex mutex;
   std::condition_variable changed;
+  auto stopping = [&] { return failed.load() || (request.stop && request.stop->load() != 0); };
   auto work = [&] {
-    while (!failed.load()) {
+    while (!stopping()) {
       const std::size_t k = next.fetch_add(1);
       if (k >= n) break;
-      const RunPlan& p = plans[k];
-      const LoadedSession& s = sessions[p.session];
+      if (done[k]) continue;
       try {
-        ExecuteRun(p, s, request, plant, result.runs[k], units[k], changed);
+        ExecuteRun(plans[k], sessions[plans[k].session], request, plant, result.runs[k], units[k],
+                   changed);
+        done[k] = 1;  // each index is written by the one worker that took it
       } catch (...) {
         errors[k] = std::current_exception();
         failed.store(true);
       }
       units[k].store(kRunUnits);
-      finished.fetch_add(1);
       changed.notify_one();
     }
   };
   unsigned jobs = request.jobs > 0 ? request.jobs : UsableCpus();
-  jobs = static_cast<unsigned>(std::min<std::size_t>(jobs, n));
+  jobs = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, n)));
+  std::atomic<unsigned> active{jobs};
   std::vector<std::thread> pool;
-  for (unsigned j = 0; j < jobs; ++j) pool.emplace_back(work);
+  for (unsigned j = 0; j < jobs; ++j) {
+    pool.emplace_back([&] {
+      work();
+      active.fetch_sub(1);
+      changed.notify_one();
+    });
+  }
   {
     std::unique_lock<std::mutex> lock(mutex);
     const std::uint64_t total = kRunUnits * n;
-    while (finished.load() < n && !failed.load()) {
+    while (active.load() > 0) {
       changed.wait_for(lock, std::chrono::milliseconds(100));
       if (hooks.progress) {
-        std::uint64_t done = 0;
-        for (const auto& u : units) done += u.load();
-        hooks.progress(done, total);
+        std::uint64_t sum = 0;
+        for (const auto& u : units) sum += u.load();
+        hooks.progress(sum, total);
       }
     }
   }
@@ -518,9 +662,30 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
   result.summary_csv = request.out / "summary.csv";
   PrepareOutput(request, result.summary_csv, plans);
 
-  ExecuteRuns(request, hooks, sessions, plans, plant, result);
+  result.planned = plans.size();
+  result.runs.resize(plans.size());
+  std::vector<char> done(plans.size(), 0);
+  for (std::size_t k = 0; request.resume && k < plans.size(); ++k) {
+    if (std::optional<RunResult> kept =
+            KeptRun(plans[k], sessions[plans[k].session], request, plant)) {
+      result.runs[k] = std::move(*kept);
+      done[k] = 1;
+      ++result.resumed;
+    }
+  }
+  ExecuteRuns(request, hooks, sessions, plans, plant, done, result);
+  // Interrupted: the summary lists the runs that are done, in plan order.
+  std::vector<RunResult> finished;
+  for (std::size_t k = 0; k < plans.size(); ++k) {
+    if (done[k]) finished.push_back(std::move(result.runs[k]));
+  }
+  result.runs = std::move(finished);
+  result.interrupted = result.runs.size() < plans.size();
+  result.computed = result.runs.size() - result.resumed;
   for (const RunResult& r : result.runs) {
-    if (!r.note.empty()) Note(result, hooks, r.dir.filename().string() + ": " + r.note);
+    if (!r.note.empty() && !r.resumed) {
+      Note(result, hooks, r.dir.filename().string() + ": " + r.note);
+    }
   }
 
   WriteSummary(result.summary_csv, SummaryCsv(result));

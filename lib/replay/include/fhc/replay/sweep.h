@@ -3,12 +3,17 @@
 // under the output directory, plus one summary.csv with a row per run.
 //
 //   OUT/summary.csv
-//   OUT/<session>-<coordinator>-eps<ε in mm>mm/{session.yaml,samples.csv}
+//   OUT/<session>-<coordinator>-eps<ε in mm>mm/{session.yaml,summary.csv,samples.csv}
+//
+// A run is computed in OUT/.partial-<run> and renamed to its name when it is complete, so a
+// run directory is whole or absent; its own summary.csv holds its row. --resume keeps the
+// run directories of an earlier sweep with the same provenance and computes the rest.
 //
 // Runs are independent: each job owns its coordinator (signal) or its loop and plant
 // (closed); the loaded sessions are shared read-only. Results do not depend on --jobs.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -56,6 +61,12 @@ struct ReplayRequest {
   bool allow_unfinished = false;
   bool force = false;
   KeepSamples keep = KeepSamples::kSamples;
+  /// Keep the run directories that are complete and were made by this same request (their
+  /// recorded provenance matches), compute the others, rewrite summary.csv from all.
+  bool resume = false;
+  /// Set (nonzero) from a signal handler: start no new run; runs in flight finish, and the
+  /// summary lists the runs done (ReplayResult::interrupted).
+  const std::atomic<int>* stop = nullptr;
   /// Closed mode's plant; nullptr: each session's own simulated truth.
   const PlantSource* plant = nullptr;
 };
@@ -74,11 +85,19 @@ struct RunResult {
   std::filesystem::path source;  ///< the replayed session, absolute
   /// The replayed session's own status: complete | safety_stop | interrupted | unfinished.
   std::string source_status;
+  /// The run's summary.csv row as written (also OUT/<run>/summary.csv after its header).
+  std::string summary_line;
+  bool resumed = false;  ///< kept from an earlier sweep (--resume), not computed now
 };
 
 struct ReplayResult {
   ReplayMode mode = ReplayMode::kSignal;
   std::vector<RunResult> runs;  ///< session-major, then coordinator, then ε (request order)
+  std::size_t planned = 0;      ///< runs the request asked for
+  std::size_t resumed = 0;      ///< of them, kept from an earlier sweep
+  std::size_t computed = 0;     ///< of them, computed now
+  /// Stopped by request.stop: runs holds only the runs done (resumed + computed < planned).
+  bool interrupted = false;
   std::filesystem::path summary_csv;
   /// Things the user must know: unfinished sessions replayed, dropped partial rows.
   std::vector<std::string> notes;
