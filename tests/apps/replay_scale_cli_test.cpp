@@ -8,7 +8,8 @@
 //  - --keep summary|failed drop the samples of all runs or of the complete ones, and the
 //    summary is the same as with every sample kept;
 //  - SIGTERM or SIGKILL mid-sweep, then --resume: the summary equals an uninterrupted
-//    sweep's byte for byte, and no run is computed twice.
+//    sweep's byte for byte, and no run is computed twice;
+//  - a session's subject (--set subject.id=...) reaches every summary row.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -368,6 +369,37 @@ TEST_F(ReplayScale, ResumeRecomputesRunsMadeWithOtherOptions) {
   EXPECT_THAT(r.err, HasSubstr("0 runs computed, 2 kept"));
   EXPECT_EQ(sweep({}).code, 73) << "without --resume or --force an existing sweep is kept";
   EXPECT_EQ(sweep({"--resume", "--force"}).code, 64);
+}
+
+TEST_F(ReplayScale, SubjectOfTheSessionReachesEverySummaryRow) {
+  const fs::path p =
+      Capture("subject/p07", {"--set", "subject.id=P07", "--set", "subject.group=stroke", "--set",
+                              "subject.notes=left arm, week 2"});
+  const fs::path out = Root() / "subject_sweep";
+  const auto r =
+      Fhc("fhc-replay",
+          {p.string(), good_.string(), "-E", "1,2", "-q", "--mode", "closed", "-o", out.string()},
+          "subject_sweep");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<SummaryRow> rows = ReadSummaryCsv(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  for (int i : {0, 1}) {
+    EXPECT_EQ(rows[i].subject_id, "P07");
+    EXPECT_EQ(rows[i].subject_group, "stroke");
+  }
+  EXPECT_EQ(rows[2].subject_id, "") << "a session without a subject";
+  EXPECT_THAT(Slurp(p / "session.yaml"), HasSubstr("notes: left arm, week 2"));
+
+  // Validated at capture: an id that cannot name a row or file, and keys that do not exist.
+  for (const char* bad : {"subject.id=P 07", "subject.group=a/b", "patient=P01"}) {
+    const fs::path dir = Root() / "sessions" / "bad_subject";
+    const auto c = Fhc("fhc-capture",
+                       {"--exercise", "elbow_flexion", "-d", "1", "--pace", "free", "-q", "--set",
+                        bad, "--out", dir.string()},
+                       "bad_subject");
+    EXPECT_EQ(c.code, 78) << bad;
+    EXPECT_FALSE(fs::exists(dir)) << bad;
+  }
 }
 
 }  // namespace

@@ -128,11 +128,13 @@ TEST_F(SummaryCsv, OrdinaryRowsAreUnquotedWithLengthsInMm) {
   row.cause = "safety stop at t = 1.2 s (joint_speed)";
   row.source = "/data/p01/elbow";
   row.source_status = "complete";
+  row.subject_id = "P01";
+  row.subject_group = "stroke";
   const std::string text = FormatSummaryCsv(std::vector<SummaryRow>{row});
   EXPECT_EQ(text.substr(text.find('\n') + 1),
             "elbow,signal,fuzzy,2.5,1,1,1,1,1,1,1,1,3.25,0.0125,0.25,7,0.11,20000,"
             "elbow-fuzzy-eps2.5mm,,safety_stop,safety stop at t = 1.2 s (joint_speed),"
-            "/data/p01/elbow,complete\n");
+            "/data/p01/elbow,complete,P01,stroke\n");
   EXPECT_THAT(text, ::testing::StartsWith("session,mode,coordinator,epsilon_mm,rms_e1_x_mm,"));
   EXPECT_EQ(CsvField("a\"b"), "\"a\"\"b\"");
   EXPECT_EQ(CsvField("ab"), "ab");
@@ -148,7 +150,7 @@ TEST_F(SummaryCsv, MalformedFilesNameFileLineAndColumn) {
   };
   // A quoted note spanning two lines: the next row starts on line 4.
   const std::string two_line =
-      "s,signal,fuzzy,2,1,1,1,1,1,1,1,1,1,0,0,0,1,5,d,\"a\nb\",complete,,/s,complete\n";
+      "s,signal,fuzzy,2,1,1,1,1,1,1,1,1,1,0,0,0,1,5,d,\"a\nb\",complete,,/s,complete,,\n";
   std::string bad_row = row;
   bad_row.replace(bad_row.find(",0.0125,"), 8, ",abc,");
   EXPECT_EQ(code("nan.csv", header + two_line + bad_row), ExitCode::kDataError);
@@ -175,7 +177,7 @@ TEST_F(SummaryCsv, MalformedFilesNameFileLineAndColumn) {
   EXPECT_THAT(message, HasSubstr("after.csv:2: field 1: text after the closing quote"));
 
   EXPECT_EQ(code("short.csv", header + "s,signal,fuzzy,2\n"), ExitCode::kDataError);
-  EXPECT_THAT(message, HasSubstr("short.csv:2: 4 fields, header has 24"));
+  EXPECT_THAT(message, HasSubstr("short.csv:2: 4 fields, header has 26"));
 
   EXPECT_EQ(code("cols.csv", "epsilon_mm,coordinator,rms_e1_x_mm\n3,fuzzy,1\n"),
             ExitCode::kDataError);

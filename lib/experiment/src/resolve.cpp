@@ -107,7 +107,7 @@ ResolvedConfig ResolveConfig(const ConfigSources& sources) {
   // Every key is optional, so a file may leave out whole sections; --set must still reach
   // them (the document refuses overrides under top-level keys it does not have).
   YAML::Node missing(YAML::NodeType::Map);
-  for (const char* key : {"daq", "loop", "safety", "calibration", "sim", "control"}) {
+  for (const char* key : {"daq", "loop", "safety", "calibration", "sim", "control", "subject"}) {
     if (!HasKey(doc.root(), key)) missing[key] = YAML::Node(YAML::NodeType::Map);
   }
   if (!HasKey(doc.root(), "backend")) missing["backend"] = "sim";

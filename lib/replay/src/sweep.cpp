@@ -271,6 +271,8 @@ session::SummaryRow SummaryRowOfRun(const RunResult& r, ReplayMode mode) {
   row.cause = r.cause;
   row.source = r.source.string();
   row.source_status = r.source_status;
+  row.subject_id = r.subject_id;
+  row.subject_group = r.subject_group;
   return row;
 }
 
@@ -438,6 +440,8 @@ void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
   r.dir = p.dir;
   r.source = fs::absolute(s.path).lexically_normal();
   r.source_status = SourceStatusName(s.session.metadata.status);
+  r.subject_id = s.setup.config.subject.id;
+  r.subject_group = s.setup.config.subject.group;
   const YAML::Node provenance = Provenance(s, p, request.mode, plant, request.keep);
   const bool source_complete = r.source_status == "complete";
   if (request.mode == ReplayMode::kSignal) {
@@ -531,6 +535,8 @@ RunResult RunOfRow(const session::SummaryRow& row, const RunPlan& p) {
   r.cause = row.cause;
   r.source = row.source;
   r.source_status = row.source_status;
+  r.subject_id = row.subject_id;
+  r.subject_group = row.subject_group;
   return r;
 }
 

@@ -91,7 +91,7 @@ struct Binding {
 
 struct SummaryColumns {
   Binding session, mode, coordinator, eps, samples, run_dir, note;
-  Binding status, cause, source, source_status;
+  Binding status, cause, source, source_status, subject_id, subject_group;
   Binding rms[2][2], max[2][2];
   Binding max_ea, rms_r, outside, engaged, switches;
 };
@@ -136,6 +136,8 @@ SummaryColumns BindColumns(const std::vector<std::string>& header, const std::st
   c.cause = plain("cause", false);
   c.source = plain("source", false);
   c.source_status = plain("source_status", false);
+  c.subject_id = plain("subject_id", false);
+  c.subject_group = plain("subject_group", false);
   if (!missing.empty()) {
     std::string list;
     for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
@@ -192,6 +194,8 @@ SummaryRow ParseRow(const CsvRecord& record, const SummaryColumns& c,
   row.cause = text(c.cause);
   row.source = text(c.source);
   row.source_status = text(c.source_status);
+  row.subject_id = text(c.subject_id);
+  row.subject_group = text(c.subject_group);
   return row;
 }
 
@@ -215,11 +219,12 @@ SummaryRow SummaryRowOf(const RunMetrics& m) {
 }
 
 std::vector<std::string> SummaryCsvColumns() {
-  return {"session",     "mode",        "coordinator", "epsilon_mm",   "rms_e1_x_mm",
-          "rms_e1_y_mm", "rms_e2_x_mm", "rms_e2_y_mm", "max_e1_x_mm",  "max_e1_y_mm",
-          "max_e2_x_mm", "max_e2_y_mm", "max_eA_mm",   "frac_outside", "engaged_frac",
-          "switches",    "rms_R_mm",    "samples",     "run_dir",      "note",
-          "status",      "cause",       "source",      "source_status"};
+  return {"session",      "mode",        "coordinator", "epsilon_mm",    "rms_e1_x_mm",
+          "rms_e1_y_mm",  "rms_e2_x_mm", "rms_e2_y_mm", "max_e1_x_mm",   "max_e1_y_mm",
+          "max_e2_x_mm",  "max_e2_y_mm", "max_eA_mm",   "frac_outside",  "engaged_frac",
+          "switches",     "rms_R_mm",    "samples",     "run_dir",       "note",
+          "status",       "cause",       "source",      "source_status", "subject_id",
+          "subject_group"};
 }
 
 std::string CsvField(std::string_view value) {
@@ -253,7 +258,8 @@ std::string FormatSummaryCsv(std::span<const SummaryRow> rows) {
            FormatShortest(r.engaged_frac) + ',' + FormatShortest(r.switches) + ',' + Mm(r.rms_r) +
            ',' + FormatShortest(r.samples) + ',' + CsvField(r.run_dir) + ',' + CsvField(r.note) +
            ',' + CsvField(r.status) + ',' + CsvField(r.cause) + ',' + CsvField(r.source) + ',' +
-           CsvField(r.source_status) + '\n';
+           CsvField(r.source_status) + ',' + CsvField(r.subject_id) + ',' +
+           CsvField(r.subject_group) + '\n';
   }
   return out;
 }

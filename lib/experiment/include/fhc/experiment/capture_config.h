@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fhc/config/field.h"
@@ -278,6 +279,34 @@ void Visit(V& v, CalibrationView& c) {
 }
 
 /// Everything a capture runs from.
+/// Who a session was recorded with. fhc-replay carries id and group into every summary row
+/// (subject_id, subject_group), so a cohort's sweeps group by subject.
+struct SubjectInfo {
+  std::string id;     ///< e.g. P01
+  std::string group;  ///< e.g. stroke, control
+  std::string notes;  ///< free text
+};
+/// An id or group: empty, or at most 64 letters, digits, '_', '-', '.' (they name rows,
+/// figure legends and file names).
+inline bool IsSubjectToken(std::string_view text) {
+  if (text.size() > 64) return false;
+  for (char c : text) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+template <class V>
+void Visit(V& v, SubjectInfo& s) {
+  using config::kOptional;
+  v.Field("id", s.id, kOptional, "subject (patient) id, e.g. P01: letters, digits, _ - . (<= 64)");
+  v.Field("group", s.group, kOptional, "the subject's cohort group, e.g. stroke; as id");
+  v.Field("notes", s.notes, kOptional, "free notes");
+  v.Check(IsSubjectToken(s.id), "id must be at most 64 letters, digits, '_', '-' or '.'");
+  v.Check(IsSubjectToken(s.group), "group must be at most 64 letters, digits, '_', '-' or '.'");
+}
+
 struct CaptureConfig {
   std::string backend = "sim";  ///< sim | d2k | comedi (daq::KnownDaqBackends)
   daq::DaqConfig daq;           ///< default: the channel map matching the simulated rig
@@ -286,6 +315,7 @@ struct CaptureConfig {
   SimSection sim;
   ControlSetup control;  ///< default: DefaultControlSetup(sim.rig)
   Exercise exercise;
+  SubjectInfo subject;
 };
 /// The sections of the rig file (configs/rig/*.yaml), which sit at the document's top level.
 struct RigFileView {
@@ -311,6 +341,8 @@ void Visit(V& v, CaptureConfig& c) {
   Visit(v, rig);
   v.Section("control", c.control, config::kOptional, "controllers and coordinator");
   v.Section("exercise", c.exercise, config::kOptional, "the exercise to run");
+  v.Section("subject", c.subject, config::kOptional,
+            "who the session is recorded with (e.g. --set subject.id=P01)");
 }
 
 /// The channel map matching the simulated rig's sensors and amplifiers (the sim backend's

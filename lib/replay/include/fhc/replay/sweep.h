@@ -85,6 +85,7 @@ struct RunResult {
   std::filesystem::path source;  ///< the replayed session, absolute
   /// The replayed session's own status: complete | safety_stop | interrupted | unfinished.
   std::string source_status;
+  std::string subject_id, subject_group;  ///< the session's subject (config subject.id/group)
   /// The run's summary.csv row as written (also OUT/<run>/summary.csv after its header).
   std::string summary_line;
   bool resumed = false;  ///< kept from an earlier sweep (--resume), not computed now

@@ -38,6 +38,8 @@ struct SummaryRow {
   std::string cause;          ///< why a run is not complete (the trip, the I/O error), else ""
   std::string source;         ///< the replayed session's path (absolute)
   std::string source_status;  ///< that session's own status (complete, safety_stop, ...)
+  std::string subject_id;     ///< the session's subject.id (its config), else ""
+  std::string subject_group;  ///< the session's subject.group, else ""
 
   /// The run and the session it replayed both ran to their end.
   bool Complete() const { return status == "complete" && source_status == "complete"; }
@@ -49,7 +51,7 @@ SummaryRow SummaryRowOf(const RunMetrics& m);
 /// The columns, in the order FormatSummaryCsv writes them: session, mode, coordinator,
 /// epsilon_mm, rms_e{1,2}_{x,y}_mm, max_e{1,2}_{x,y}_mm, max_eA_mm, frac_outside,
 /// engaged_frac, switches, rms_R_mm, samples, run_dir, note, status, cause, source,
-/// source_status.
+/// source_status, subject_id, subject_group.
 std::vector<std::string> SummaryCsvColumns();
 
 /// The whole file: the header and one row per element (numbers in shortest round-trip form;
@@ -60,7 +62,7 @@ std::string FormatSummaryCsv(std::span<const SummaryRow> rows);
 /// Required: epsilon_mm, coordinator, rms_e{1,2}_{x,y}, max_e{1,2}_{x,y}, max_eA, rms_R
 /// (in mm with the "_mm" suffix, or in m under the bare name), frac_outside, engaged_frac,
 /// switches; optional: session, mode, samples, run_dir, note, status, cause, source,
-/// source_status. Unquoted fields are trimmed.
+/// source_status, subject_id, subject_group. Unquoted fields are trimmed.
 /// Errors: missing file kNoInput; missing columns (all named), a row with a different
 /// number of fields, an unterminated or misplaced quote, a cell that is not a number, an
 /// infinite number, a non-finite ε — kDataError naming FILE:LINE and the column.
