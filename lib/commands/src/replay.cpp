@@ -1,5 +1,7 @@
 // fhc-replay: the option table, the parsing of ε lists and ranges, and the dispatch to
 // replay::RunSweep (lib/replay does the work).
+#include <atomic>
+#include <csignal>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -8,10 +10,41 @@
 #include "common.h"
 #include "fhc/cli/progress.h"
 #include "fhc/commands/commands.h"
+#include "fhc/core/cpus.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/replay/sweep.h"
 
 namespace fhc::commands {
+namespace {
+
+// SIGINT/SIGTERM during a sweep: the handler only stores the signal (async-signal-safe); the
+// sweep starts no new run, finishes those in flight and writes the summary of the runs done.
+std::atomic<int> g_stop_signal{0};
+extern "C" void OnReplayStopSignal(int sig) { g_stop_signal.store(sig); }
+
+class StopSignalScope {
+ public:
+  StopSignalScope() {
+    g_stop_signal.store(0);
+    struct sigaction sa {};
+    sa.sa_handler = OnReplayStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignalScope() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+}  // namespace
 
 using replay::kReplayTool;
 
@@ -46,9 +79,19 @@ const cli::OptionTable& ReplayOptions() {
        "auto"},
       {"out", 'o', cli::Arg::kRequired, "DIR",
        "output directory: one session per run + summary.csv"},
-      {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs", "number of cores"},
+      {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs",
+       "the CPUs this process may use (its affinity mask, e.g. taskset; at most "
+       "SLURM_CPUS_PER_TASK, else SLURM_CPUS_ON_NODE, when set)"},
+      {"keep", 0, cli::Arg::kRequired, "WHAT",
+       "what each run directory keeps besides its session.yaml: samples (its samples.csv), "
+       "summary (none: the run's summary row only, and no samples are written at all), failed "
+       "(samples.csv only of runs that are not complete)",
+       "samples"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
+      {"resume", 0, cli::Arg::kNone, "",
+       "keep the run directories in DIR that a sweep with the same sessions, options and ε "
+       "completed, compute the others, and rewrite summary.csv from all runs"},
       {"force", 'f', cli::Arg::kNone, "",
        "replace an existing summary.csv and run directories; use a --plant that fhc-fit marked "
        "rejected"},
@@ -64,7 +107,8 @@ const cli::OptionTable& ReplayOptions() {
       kOptions,
       "Exit codes: 0 ok, 64 usage (bad option or ε), 65 bad data (corrupt, incompatible or "
       "unfinished session), 66 session missing, 73 output exists or cannot be created, 74 "
-      "I/O error, 78 invalid config value."));
+      "I/O error, 78 invalid config value, 130 stopped by SIGINT/SIGTERM (summary.csv lists "
+      "the runs done; --resume completes the sweep)."));
   return table;
 }
 
@@ -118,13 +162,23 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   if (const auto jobs = args.GetInt("jobs")) {
     if (*jobs < 1 || *jobs > 1024) throw cli::UsageError("--jobs: must be in [1, 1024]");
     request.jobs = static_cast<unsigned>(*jobs);
+  } else {
+    request.jobs = UsableCpus();
   }
   request.allow_unfinished = args.Has("allow-unfinished");
+  const std::string keep = args.GetOr("keep", "samples");
+  const auto parsed_keep = config::ParseEnum<replay::KeepSamples>(keep);
+  if (!parsed_keep) {
+    throw cli::UsageError("--keep: '" + keep + "' is not one of samples, summary, failed");
+  }
+  request.keep = *parsed_keep;
   request.force = args.Has("force");
+  request.resume = args.Has("resume");
   if (verbose.enabled()) {
     std::ostringstream eps;
     for (double e : request.epsilons) eps << (eps.tellp() > 0 ? ", " : "") << e * 1e3;
     verbose.Input("ε [mm]", eps.str());
+    verbose.Input("jobs", std::to_string(request.jobs));
     verbose.Input("runs", std::to_string(request.sessions.size() *
                                          std::max<std::size_t>(1, request.coordinators.size()) *
                                          request.epsilons.size()));
@@ -140,11 +194,23 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   hooks.progress = [&](std::uint64_t done, std::uint64_t total) {
     bar.Update(total > 0 ? 1000 * done / total : 0);
   };
+  const StopSignalScope signals;
+  request.stop = &g_stop_signal;
   const replay::ReplayResult result =
       verbose.Step("sweep", [&] { return replay::RunSweep(request, hooks); });
   bar.Finish();
   if (!quiet) out << replay::SummaryTable(result);
-  if (!quiet) err << kReplayTool << ": wrote " << result.summary_csv.string() << '\n';
+  if (!quiet) {
+    err << kReplayTool << ": " << result.computed << " runs computed, " << result.resumed
+        << " kept from an earlier sweep, of " << result.planned << "; wrote "
+        << result.summary_csv.string() << '\n';
+  }
+  if (result.interrupted) {
+    err << kReplayTool << ": stopped by signal " << g_stop_signal.load() << ": "
+        << result.runs.size() << " of " << result.planned
+        << " runs done; run the same command with --resume to complete the sweep\n";
+    return ExitCode::kInterrupted;
+  }
   return ExitCode::kOk;
 }
 
