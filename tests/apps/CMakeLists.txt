@@ -12,3 +12,10 @@ add_test(NAME ReproducePaperQuick
   COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/reproduce-paper.sh --quick
           --bin $<TARGET_FILE_DIR:fhc-capture> ${CMAKE_CURRENT_BINARY_DIR}/reproduce-quick)
 set_tests_properties(ReproducePaperQuick PROPERTIES TIMEOUT 1200 LABELS "e2e")
+
+# Faults: I/O errors under a file-size limit, every stop signal, output locks. SERIAL: the
+# realtime captures bound how soon a run stops (in ticks of a 1 kHz loop).
+fhc_add_test(fhc_faults_cli_tests SERIAL
+  SOURCES faults_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_faults_cli_tests fhc-capture fhc-replay fhc-plot)

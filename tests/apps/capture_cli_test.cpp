@@ -8,6 +8,7 @@
 //    never a crash and never a session directory.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,91 +24,14 @@
 #include <thread>
 #include <vector>
 
+#include "cli_test_util.h"
 #include "fhc/session/session.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-const std::string kTool = std::string(FHC_BINARY_DIR) + "/apps/fhc-capture";
-
-fs::path Temp(const std::string& name) {
-  return fs::path(::testing::TempDir()) / ("fhc_cli_" + std::to_string(::getpid()) + "_" + name);
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct Child {
-  pid_t pid = -1;
-  fs::path out, err;
-};
-
-Child Spawn(const std::vector<std::string>& args, const std::string& tag) {
-  Child c;
-  c.out = Temp(tag + ".stdout");
-  c.err = Temp(tag + ".stderr");
-  c.pid = fork();
-  if (c.pid == 0) {
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(kTool.c_str()));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    if (!freopen(c.out.c_str(), "w", stdout) || !freopen(c.err.c_str(), "w", stderr)) _exit(99);
-    execv(kTool.c_str(), argv.data());
-    _exit(98);
-  }
-  return c;
-}
-
-// Exit code, or 128 + signal for a child killed by a signal.
-int Wait(pid_t pid) {
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return -1;
-}
-
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result RunTool(const std::vector<std::string>& args, const std::string& tag = "run") {
-  const Child c = Spawn(args, tag);
-  const int code = Wait(c.pid);
-  return {code, Slurp(c.out), Slurp(c.err)};
-}
-
-bool WaitForFile(const fs::path& p, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (fs::exists(p)) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return false;
-}
-
-// "2026-12-14T03:32:03.123Z" → ms since the epoch (UTC).
-double IsoToEpochSeconds(const std::string& iso) {
-  std::tm tm{};
-  int ms = 0;
-  std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
-              &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms);
-  tm.tm_year -= 1900;
-  tm.tm_mon -= 1;
-  return static_cast<double>(timegm(&tm)) + ms * 1e-3;
-}
-
-double NowEpochSeconds() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+using namespace fhc_cli_test;
 
 TEST(CaptureCli, HelpListsEveryOptionAndTheExitCodes) {
   const Result r = RunTool({"--help"});

@@ -277,6 +277,12 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
            path.string() + ": unfinished session, replaying its " +
                std::to_string(s.session.records.size()) + " samples up to the last flush");
     }
+    if (s.session.cut_by_io_error() && !request.allow_unfinished) {
+      throw Error(ExitCode::kDataError,
+                  path.string() +
+                      ": the recording was cut short by an I/O error (status 'io_error'); "
+                      "replay what it holds anyway with --allow-unfinished");
+    }
     for (const std::string& w : s.session.warnings) Note(result, hooks, path.string() + ": " + w);
     if (s.session.records.empty()) {
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");

@@ -645,8 +645,9 @@ void CaptureRun::MeasureCuffs() noexcept {
 }
 
 void CaptureRun::Supervise() noexcept {
-  tripped_ = supervisor_->Check({&reading_, &record_, read_status_, pacer_->consecutive_overruns(),
-                                 PendingStopSignal(), loop_ ? &status_ : nullptr});
+  tripped_ =
+      supervisor_->Check({&reading_, &record_, read_status_, pacer_->consecutive_overruns(),
+                          PendingStopSignal(), writer_->failed(), loop_ ? &status_ : nullptr});
   if (tripped_) {
     command_ = daq::DaqCommand{};
     for (auto& robot : record_.robot) robot.u = {0.0, 0.0};
@@ -699,6 +700,7 @@ CaptureResult CaptureRun::Finish() {
     result_.trip = supervisor_->trip();
     events_.push_back(TripEvent(*result_.trip));
     status = result_.trip->cause == TripCause::kInterrupt ? session::SessionStatus::kInterrupted
+             : result_.trip->cause == TripCause::kIoError ? session::SessionStatus::kIoError
                                                           : session::SessionStatus::kSafetyStop;
   }
   std::stable_sort(
@@ -713,7 +715,15 @@ CaptureResult CaptureRun::Finish() {
         result_.trajectory_csv,
         std::vector<std::array<double, 4>>(cuffs_.begin(), cuffs_.begin() + count), rate_);
   }
-  writer_->Close(status, events_, result_.summary);
+  try {
+    writer_->Close(status, events_, result_.summary);
+  } catch (const Error& e) {
+    if (e.code() != ExitCode::kIoError || !result_.trip) throw;
+    char stop[160];
+    std::snprintf(stop, sizeof stop, "; the run was stopped at t = %.3f s (tick %ld), 0 V written",
+                  result_.trip->t, result_.trip->tick);
+    throw Error(ExitCode::kIoError, e.what() + std::string(stop));
+  }
   result_.status = status;
   result_.samples = count;
   result_.exit_code = status == session::SessionStatus::kComplete      ? ExitCode::kOk

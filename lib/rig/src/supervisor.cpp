@@ -35,6 +35,8 @@ std::string_view TripCauseName(TripCause cause) noexcept {
       return "command_unreachable";
     case TripCause::kDesiredUnreachable:
       return "desired_unreachable";
+    case TripCause::kIoError:
+      return "io_error";
   }
   return "unknown";
 }
@@ -111,10 +113,11 @@ using AngleHistory = std::array<std::array<double, N>, daq::kNumJoints>;
 
 bool Passed(const Finding& f) noexcept { return f.cause == TripCause::kNone; }
 
-// interrupt, daq_fault.
+// interrupt, io_error, daq_fault.
 Finding CheckLoopInput(const SupervisorInput& in) noexcept {
   if (in.stop_signal != 0)
     return {TripCause::kInterrupt, -1, static_cast<double>(in.stop_signal), 0};
+  if (in.output_failed) return {TripCause::kIoError, -1, 0, 0};
   if (in.read_status != daq::DaqStatus::kOk && in.read_status != daq::DaqStatus::kClamped) {
     return {TripCause::kDaqFault, -1, static_cast<double>(in.read_status), 0};
   }

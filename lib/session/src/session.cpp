@@ -40,9 +40,12 @@ std::string SessionYamlText(const SessionMetadata& metadata, std::span<const Col
 
 void WriteFileAtomically(const fs::path& target, const std::string& text) {
   const fs::path tmp = fs::path(target.string() + ".tmp");
+  // On failure the temporary is removed: nothing partial is left under either name.
   const auto fail = [&](const fs::path& what, const char* step) {
+    const int saved = errno;
+    ::unlink(tmp.c_str());
     throw Error(ExitCode::kIoError,
-                what.string() + ": cannot " + step + ": " + std::strerror(errno));
+                what.string() + ": cannot " + step + ": " + std::strerror(saved));
   };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail(tmp, "create");
@@ -326,6 +329,18 @@ void CheckRowCount(const fs::path& dir, const fs::path& yaml_path, const fs::pat
                 yaml_path.string() + ": says " + std::to_string(session->metadata.samples) +
                     " samples but " + csv_path.string() + " has " +
                     std::to_string(session->records.size()) + " complete rows");
+  }
+  if (session->cut_by_io_error()) {
+    std::string why = "an I/O error";
+    for (const SessionEvent& e : session->metadata.events) {
+      const auto message = e.detail.find("message");
+      if (e.kind == "io_error" && message != e.detail.end()) why += " (" + message->second + ")";
+    }
+    session->warnings.push_back(
+        dir.string() + ": the recording was cut short by " + why + ": samples.csv holds " +
+        std::to_string(session->records.size()) + " rows, up to t = " +
+        FormatYamlNumber(session->records.empty() ? 0.0 : session->records.back().t) +
+        " s; the rest of the run was not recorded");
   }
 }
 

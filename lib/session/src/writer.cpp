@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -21,6 +22,9 @@ namespace {
 // 1 MiB of rows (~1700 ticks) per write(2) when the producer outruns the flush interval
 // (free-running simulation); at 1 kHz the flush interval triggers first.
 constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
+// Rows per buffer at most (a flush when full): a row is at least ~150 bytes, so 1 MiB holds
+// fewer than 8192 rows and the byte limit usually comes first.
+constexpr std::size_t kMaxBufferedRows = 8192;
 
 // The topmost directory that create_directories(dir) will create, so a failed Open can
 // remove exactly what it made.
@@ -75,7 +79,8 @@ std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionM
     }
     internal::WriteFileAtomically(dir / kSessionYaml,
                                   internal::SessionYamlText(metadata, Columns(metadata.sim_truth)));
-    return std::unique_ptr<SessionWriter>(new SessionWriter(dir, std::move(metadata), options, fd));
+    return std::unique_ptr<SessionWriter>(
+        new SessionWriter(dir, std::move(metadata), options, fd, header.size()));
   } catch (const Error& e) {
     if (fd >= 0) ::close(fd);
     fs::remove_all(created.empty() ? dir : created, ec);
@@ -84,14 +89,17 @@ std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionM
   }
 }
 
-SessionWriter::SessionWriter(fs::path dir, SessionMetadata metadata, WriterOptions options, int fd)
+SessionWriter::SessionWriter(fs::path dir, SessionMetadata metadata, WriterOptions options, int fd,
+                             std::uint64_t header_bytes)
     : dir_(std::move(dir)),
       metadata_(std::move(metadata)),
       options_(options),
       fd_(fd),
       columns_(Columns(metadata_.sim_truth)),
       buffer_(kBufferBytes + MaxRowChars(columns_.size())),
+      file_bytes_(header_bytes),
       last_sync_(Clock::now()) {
+  marks_.reserve(kMaxBufferedRows);
   if (options_.writer_thread) {
     ring_ = std::make_unique<Ring>();
     thread_ = std::thread([this] { Run(); });
@@ -117,28 +125,56 @@ void SessionWriter::PushWait(const TickRecord& record) {
   while (!ring_->TryPush(record)) std::this_thread::sleep_for(std::chrono::microseconds(50));
 }
 
-bool SessionWriter::WriteOut(const char* data, std::size_t size) {
-  if (!io_error_.empty()) return false;
-  while (size > 0) {
-    const ssize_t n = ::write(fd_, data, size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      io_error_ = std::strerror(errno);
-      return false;
-    }
-    data += n;
-    size -= static_cast<std::size_t>(n);
+void SessionWriter::SetIoError(const char* step, int error) noexcept {
+  if (failed_.load(std::memory_order_relaxed)) return;
+  try {
+    io_error_ = std::string(step) + ": " + std::strerror(error);
+  } catch (...) {
+    io_error_.clear();  // out of memory: the status still says io_error
   }
-  return true;
+  failed_.store(true, std::memory_order_release);
+}
+
+std::size_t SessionWriter::WriteOut(const char* data, std::size_t size) noexcept {
+  if (failed_.load(std::memory_order_relaxed)) return 0;
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd_, data + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      // A write that returns 0 for a non-empty buffer makes no progress: treat it as full.
+      SetIoError("write", n < 0 ? errno : ENOSPC);
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return done;
 }
 
 void SessionWriter::Flush() noexcept {
   if (used_ == 0) return;
-  if (WriteOut(buffer_.data(), used_)) {
-    rows_written_.fetch_add(pending_rows_, std::memory_order_relaxed);
+  const std::size_t done = WriteOut(buffer_.data(), used_);
+  // The rows that reached the file whole; after a short write the partial row is cut off
+  // (if ftruncate fails too, the reader drops a last row without its newline).
+  std::size_t rows = marks_.size();
+  if (done < used_) {
+    rows = static_cast<std::size_t>(
+        std::upper_bound(marks_.begin(), marks_.end(), done,
+                         [](std::size_t d, const RowMark& m) { return d < m.end; }) -
+        marks_.begin());
+    const std::size_t kept = rows > 0 ? marks_[rows - 1].end : 0;
+    if (done > kept) {
+      [[maybe_unused]] const int ignored = ::ftruncate(fd_, static_cast<off_t>(file_bytes_ + kept));
+    }
+  }
+  if (rows > 0) {
+    file_bytes_ += marks_[rows - 1].end;
+    last_tick_ = marks_[rows - 1].tick;
+    last_t_ = marks_[rows - 1].t;
+    rows_written_.fetch_add(rows, std::memory_order_relaxed);
   }
   used_ = 0;
-  pending_rows_ = 0;
+  marks_.clear();
   unsynced_ = true;
 }
 
@@ -146,9 +182,10 @@ void SessionWriter::AppendRow(const TickRecord& record) noexcept {
   if (used_ == 0) first_pending_ = Clock::now();
   used_ = static_cast<std::size_t>(FormatCsvRow(record, columns_, buffer_.data() + used_) -
                                    buffer_.data());
-  ++pending_rows_;
-  if (used_ >= kBufferBytes ||
-      ((pending_rows_ & 63) == 0 && Clock::now() - first_pending_ >= options_.flush_interval)) {
+  marks_.push_back({used_, record.tick, record.t});  // capacity reserved: no allocation
+  const std::size_t pending = marks_.size();
+  if (used_ >= kBufferBytes || pending == marks_.capacity() ||
+      ((pending & 63) == 0 && Clock::now() - first_pending_ >= options_.flush_interval)) {
     Flush();
     if (!options_.writer_thread) SyncIfDue(Clock::now());
   }
@@ -157,7 +194,9 @@ void SessionWriter::AppendRow(const TickRecord& record) noexcept {
 void SessionWriter::SyncIfDue(Clock::time_point now) noexcept {
   if (unsynced_ && options_.sync_interval.count() > 0 &&
       now - last_sync_ >= options_.sync_interval) {
-    ::fdatasync(fd_);
+    if (!failed_.load(std::memory_order_relaxed) && ::fdatasync(fd_) != 0) {
+      SetIoError("fdatasync", errno);
+    }
     last_sync_ = now;
     unsynced_ = false;
   }
@@ -187,17 +226,34 @@ void SessionWriter::StopThread() {
   thread_.join();
 }
 
+// The failure as session.yaml states it: the event, and the summary's counts made those of
+// the rows on disk (the caller counted every tick it ran).
+void SessionWriter::RecordIoError(std::map<std::string, double>& summary) {
+  const std::uint64_t rows = rows_written();
+  metadata_.events.push_back(
+      {last_t_,
+       "io_error",
+       {{"file", std::string(kSamplesCsv)},
+        {"message", io_error_.empty() ? std::string("unknown I/O error") : io_error_},
+        {"rows", std::to_string(rows)},
+        {"last_tick", std::to_string(last_tick_)},
+        {"last_t", FormatYamlNumber(rows > 0 ? last_t_ : 0.0)}}});
+  if (summary.count("samples")) summary["samples"] = static_cast<double>(rows);
+  if (summary.count("duration_s")) summary["duration_s"] = rows > 0 ? last_t_ : 0.0;
+}
+
 void SessionWriter::Close(SessionStatus status, std::vector<SessionEvent> events,
                           std::map<std::string, double> summary) {
   if (closed_) throw Error(ExitCode::kSoftware, dir_.string() + ": session closed twice");
   StopThread();
   Flush();
-  if (::fdatasync(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
+  if (!failed() && ::fdatasync(fd_) != 0) SetIoError("fdatasync", errno);
   closed_ = true;
-  if (::close(fd_) != 0 && io_error_.empty()) io_error_ = std::strerror(errno);
+  if (::close(fd_) != 0) SetIoError("close", errno);
   fd_ = -1;
 
-  metadata_.status = status;
+  const bool io_error = failed();
+  metadata_.status = io_error ? SessionStatus::kIoError : status;
   metadata_.end_time_utc = UtcNowIso8601();
   metadata_.samples = static_cast<std::int64_t>(rows_written());
   metadata_.events = std::move(events);
@@ -208,17 +264,24 @@ void SessionWriter::Close(SessionStatus status, std::vector<SessionEvent> events
                                 {{"count", std::to_string(drops)},
                                  {"reason", "record ring full: the writer thread fell behind"}}});
   }
-  if (!io_error_.empty()) {
-    metadata_.events.push_back(
-        {0.0, "io_error", {{"file", std::string(kSamplesCsv)}, {"message", io_error_}}});
-  }
+  if (io_error) RecordIoError(summary);
   metadata_.summary = std::move(summary);
   metadata_.summary["dropped_records"] = static_cast<double>(drops);
-  internal::WriteFileAtomically(dir_ / kSessionYaml,
-                                internal::SessionYamlText(metadata_, Columns(metadata_.sim_truth)));
-  if (!io_error_.empty()) {
-    throw Error(ExitCode::kIoError, (dir_ / kSamplesCsv).string() + ": " + io_error_ +
-                                        " (rows after the failure are lost)");
+  const fs::path csv = dir_ / kSamplesCsv;
+  try {
+    internal::WriteFileAtomically(
+        dir_ / kSessionYaml, internal::SessionYamlText(metadata_, Columns(metadata_.sim_truth)));
+  } catch (const Error& e) {
+    if (!io_error) throw;
+    throw Error(ExitCode::kIoError, csv.string() + ": " + io_error_ + "; and " + e.what() +
+                                        " (session.yaml still says 'recording')");
+  }
+  if (io_error) {
+    throw Error(ExitCode::kIoError, csv.string() + ": " + io_error_ +
+                                        ": the session is closed with status io_error, " +
+                                        std::to_string(rows_written()) + " rows kept (up to t = " +
+                                        FormatYamlNumber(rows_written() > 0 ? last_t_ : 0.0) +
+                                        " s); the rest of the run was not recorded");
   }
 }
 

@@ -2,10 +2,14 @@
 // tick between the controllers and the DAQ write. A patient's arm is in the loop, so any
 // implausible or dangerous condition stops the robots: the trip latches, the capture writes
 // 0 V on every motor in that same tick, logs the cause with its values and closes the
-// session (status safety_stop, exit code 3; interrupted, 130, for SIGINT/SIGTERM).
+// session (status safety_stop, exit code 3; interrupted, 130, for a stop signal; io_error,
+// 74, when the session can no longer be written).
 //
 // Checks, in the order they are tried (the first that fires is the cause):
-//   interrupt       SIGINT/SIGTERM seen (async-signal-safe flag)
+//   interrupt       a stop signal arrived (SIGINT, SIGTERM, SIGHUP, …: the signal thread's
+//                   flag; value is the signal number)
+//   io_error        the session writer failed (full disk, file-size limit, EIO): a run
+//                   that is no longer recorded does not go on
 //   daq_fault       the DAQ read failed (the backend has already written 0 V)
 //   adc_rail        a reading within rail_margin_counts of 0 or full scale
 //   sensor_jump     |q_k − q_{k−1}| > max_angle_step
@@ -50,6 +54,7 @@ enum class TripCause : std::int64_t {
   kOverrunBurst = 10,
   kCommandUnreachable = 11,
   kDesiredUnreachable = 12,
+  kIoError = 13,
 };
 /// "interrupt", "adc_rail", … (as in session.yaml and the README).
 std::string_view TripCauseName(TripCause cause) noexcept;
@@ -77,7 +82,8 @@ struct SupervisorInput {
   const session::TickRecord* record = nullptr;
   daq::DaqStatus read_status = daq::DaqStatus::kOk;
   int consecutive_overruns = 0;
-  int stop_signal = 0;  ///< the signal number that asked to stop, 0: none
+  int stop_signal = 0;         ///< the signal number that asked to stop, 0: none
+  bool output_failed = false;  ///< the session writer has failed (SessionWriter::failed)
   /// ControlLoop::Step's status of this tick; nullptr when no controller ran (teach-in).
   const TickStatus* status = nullptr;
 };

@@ -22,12 +22,16 @@ namespace fhc::session {
 
 /// Where a session stands. `recording` on disk after the run means the recorder never
 /// closed it (crash, SIGKILL, power loss): the data up to the last flush is still valid.
-enum class SessionStatus { kRecording, kComplete, kInterrupted, kSafetyStop };
+/// `io_error`: writing samples.csv failed (full disk, file-size limit, EIO); the recorder
+/// stopped at once and samples.csv holds the rows up to the failure, no more (the
+/// "io_error" event names the error and the last row kept).
+enum class SessionStatus { kRecording, kComplete, kInterrupted, kSafetyStop, kIoError };
 constexpr auto EnumNames(SessionStatus) {
   return std::array{std::pair{std::string_view("recording"), SessionStatus::kRecording},
                     std::pair{std::string_view("complete"), SessionStatus::kComplete},
                     std::pair{std::string_view("interrupted"), SessionStatus::kInterrupted},
-                    std::pair{std::string_view("safety_stop"), SessionStatus::kSafetyStop}};
+                    std::pair{std::string_view("safety_stop"), SessionStatus::kSafetyStop},
+                    std::pair{std::string_view("io_error"), SessionStatus::kIoError}};
 }
 
 /// Something that happened during the run: a load change, a safety trip, dropped records.
@@ -98,6 +102,8 @@ struct Session {
 
   /// Still "recording" on disk: the recorder never closed it.
   bool unfinished() const { return metadata.status == SessionStatus::kRecording; }
+  /// Closed with status io_error: the run went on past the rows samples.csv holds.
+  bool cut_by_io_error() const { return metadata.status == SessionStatus::kIoError; }
 };
 
 /// Load sessions/NAME. Missing directory or session.yaml: kNoInput. Malformed session.yaml,

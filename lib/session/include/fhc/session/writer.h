@@ -7,6 +7,12 @@
 // flush interval plus what was still in the ring. fdatasync every sync_interval protects
 // against power loss as well. session.yaml is written at Open (status: recording) and
 // replaced atomically (write tmp, fsync, rename, fsync dir) by Close.
+//
+// The first failed write, short write or fdatasync (ENOSPC, EFBIG, EIO) latches: failed()
+// turns true (the capture's supervisor reads it every tick and stops the run), no further
+// row is written, a partly written row is cut off, and Close records status io_error with
+// the error and the last row kept. samples in session.yaml is always the number of complete
+// rows in samples.csv.
 #pragma once
 
 #include <atomic>
@@ -80,8 +86,10 @@ class SessionWriter {
 
   /// Drain the ring, flush and sync samples.csv, and atomically replace session.yaml with
   /// `status`, the events (plus a "dropped_records" event if any were dropped), the summary
-  /// and the sample count. Throws fhc::Error(kIoError) if any row could not be written
-  /// (session.yaml then says so in an "io_error" event).
+  /// and the sample count. After an I/O error the status is io_error whatever `status`
+  /// says, an "io_error" event names the error and the last row kept (tick, t), and the
+  /// summary's "samples" and "duration_s" (when given) are those of the rows on disk; then
+  /// Close throws fhc::Error(kIoError) saying so.
   void Close(SessionStatus status, std::vector<SessionEvent> events = {},
              std::map<std::string, double> summary = {});
 
@@ -91,12 +99,17 @@ class SessionWriter {
   std::uint64_t rows_written() const noexcept {
     return rows_written_.load(std::memory_order_relaxed);
   }
+  /// Writing samples.csv has failed; nothing more will be written. Real-time safe.
+  bool failed() const noexcept { return failed_.load(std::memory_order_acquire); }
 
  private:
-  SessionWriter(std::filesystem::path dir, SessionMetadata metadata, WriterOptions options, int fd);
+  SessionWriter(std::filesystem::path dir, SessionMetadata metadata, WriterOptions options, int fd,
+                std::uint64_t header_bytes);
   void Run();
   void StopThread();
-  bool WriteOut(const char* data, std::size_t size);
+  std::size_t WriteOut(const char* data, std::size_t size) noexcept;
+  void SetIoError(const char* step, int error) noexcept;
+  void RecordIoError(std::map<std::string, double>& summary);
   // Formatting state, owned by the writer thread or (without one) by the producer.
   void AppendRow(const TickRecord& record) noexcept;
   void Flush() noexcept;
@@ -108,6 +121,7 @@ class SessionWriter {
   std::atomic<double> first_drop_t_{0};
   std::atomic<std::uint64_t> rows_written_{0};
   std::atomic<bool> stop_{false};
+  std::atomic<bool> failed_{false};
 
   std::filesystem::path dir_;
   SessionMetadata metadata_;
@@ -117,7 +131,16 @@ class SessionWriter {
   std::span<const Column> columns_;
   std::vector<char> buffer_;
   std::size_t used_ = 0;
-  std::uint64_t pending_rows_ = 0;
+  // Where each buffered row ends, so a short write can tell which rows made it whole.
+  struct RowMark {
+    std::size_t end;
+    std::int64_t tick;
+    double t;
+  };
+  std::vector<RowMark> marks_;
+  std::uint64_t file_bytes_ = 0;  // complete rows (and the header) in samples.csv
+  std::int64_t last_tick_ = -1;   // of the last complete row written
+  double last_t_ = 0;
   std::chrono::steady_clock::time_point first_pending_{};
   std::chrono::steady_clock::time_point last_sync_{};
   bool unsynced_ = false;

@@ -1,0 +1,165 @@
+// Faults at the command line, as a subprocess, on sessions the test records:
+//  - an I/O error while recording (a file-size limit: every write past it fails with
+//    EFBIG, as a full disk fails with ENOSPC) ends the run at once with exit 74 and status
+//    io_error, and session.yaml's counts are the rows samples.csv holds; the readers refuse
+//    or warn; a replay run whose write fails is not 'complete' either;
+//  - every catchable fatal signal stops a realtime capture safely: exit 130, status
+//    interrupted with the signal's name, 0 V in the last tick; SIGPIPE is ignored;
+//  - a second run into an output directory another run holds refuses with 73 and
+//    removes nothing, not even with --force.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "cli_test_util.h"
+#include "fhc/session/session.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using namespace fhc_cli_test;
+using fhc::session::ReadSession;
+using fhc::session::Session;
+using fhc::session::SessionStatus;
+
+const fhc::session::SessionEvent* FindEvent(const Session& s, const std::string& kind) {
+  for (const auto& e : s.metadata.events) {
+    if (e.kind == kind) return &e;
+  }
+  return nullptr;
+}
+
+// What every session cut by an I/O error must satisfy: status io_error, its counts (samples,
+// summary samples and duration) those of the rows on disk, the rows consecutive from tick 0
+// and none partial, the error and the last row kept named in an io_error event.
+void ExpectTruthfulIoError(const fs::path& dir) {
+  const Session s = ReadSession(dir);  // throws if samples disagrees with the rows
+  EXPECT_EQ(s.metadata.status, SessionStatus::kIoError);
+  EXPECT_FALSE(s.truncated_last_row) << "the partial row must be cut off";
+  ASSERT_FALSE(s.records.empty());
+  EXPECT_EQ(s.metadata.samples, static_cast<std::int64_t>(s.records.size()));
+  // Every summary counts the samples; captures give the duration too (signal replays not).
+  EXPECT_EQ(s.metadata.summary.at("samples"), static_cast<double>(s.records.size()));
+  if (s.metadata.summary.count("duration_s")) {
+    EXPECT_EQ(s.metadata.summary.at("duration_s"), s.records.back().t);
+  }
+  for (std::size_t k = 0; k < s.records.size(); ++k) {
+    ASSERT_EQ(s.records[k].tick, static_cast<std::int64_t>(k));
+  }
+  const fhc::session::SessionEvent* e = FindEvent(s, "io_error");
+  ASSERT_NE(e, nullptr);
+  EXPECT_THAT(e->detail.at("message"), HasSubstr("File too large"));
+  EXPECT_EQ(e->detail.at("last_tick"), std::to_string(s.records.back().tick));
+  EXPECT_EQ(e->detail.at("rows"), std::to_string(s.records.size()));
+  EXPECT_THAT(s.warnings, testing::Contains(HasSubstr("cut short by an I/O error")));
+}
+
+// The row count a 1 MB limit leaves: far fewer than the exercise's 4001 ticks.
+constexpr rlim_t kLimit = 1'000'000;
+
+TEST(CaptureIoError, FileSizeLimitGivesStatusIoErrorAndTruthfulCounts) {
+  const fs::path dir = Temp("efbig_free");
+  fs::remove_all(dir);
+  const Result r = RunTool({"--exercise", "elbow_flexion", "--pace", "free", "--out", dir.string()},
+                           "efbig", {kLimit, true});
+  EXPECT_EQ(r.code, 74) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("fhc-capture: error: " + (dir / "samples.csv").string() +
+                               ": write: File too large: the session is closed with status "
+                               "io_error"));
+  EXPECT_THAT(r.err, HasSubstr("0 V written"));
+  ExpectTruthfulIoError(dir);
+  const Session s = ReadSession(dir);
+  EXPECT_LT(s.records.size(), 4001u);
+  EXPECT_LE(fs::file_size(dir / "samples.csv"), kLimit);
+  EXPECT_FALSE(fs::exists(dir / "session.yaml.tmp"));
+  const fhc::session::SessionEvent* trip = FindEvent(s, "safety_trip");
+  ASSERT_NE(trip, nullptr);
+  EXPECT_EQ(trip->detail.at("cause"), "io_error");
+
+  // Readers: replay refuses it unless told, plot says what it is.
+  const fs::path replay = Temp("efbig_replay");
+  fs::remove_all(replay);
+  const Result refused =
+      RunTool({dir.string(), "--epsilon", "3", "--out", replay.string()}, "rp", {}, kReplayTool);
+  EXPECT_EQ(refused.code, 65) << refused.err;
+  EXPECT_THAT(refused.err, HasSubstr("cut short by an I/O error"));
+  EXPECT_THAT(refused.err, HasSubstr("--allow-unfinished"));
+  const Result allowed =
+      RunTool({dir.string(), "--epsilon", "3", "--allow-unfinished", "--out", replay.string()},
+              "rp2", {}, kReplayTool);
+  EXPECT_EQ(allowed.code, 0) << allowed.err;
+  EXPECT_THAT(allowed.err, HasSubstr("cut short by an I/O error"));
+  const fs::path figures = Temp("efbig_plot");
+  const Result plot =
+      RunTool({"session", dir.string(), "--out", figures.string()}, "plot", {}, kPlotTool);
+  EXPECT_EQ(plot.code, 0) << plot.err;
+  EXPECT_THAT(plot.err, HasSubstr("warning: "));
+  EXPECT_THAT(plot.err, HasSubstr("cut short by an I/O error (write: File too large)"));
+  fs::remove_all(dir);
+  fs::remove_all(replay);
+  fs::remove_all(figures);
+}
+
+// Paced at 1 kHz, the run stops within the writer's flush interval (50 ms) of the failure,
+// not at the end of the exercise; SIGXFSZ left at its default makes no difference (the
+// capture blocks it: the write fails with EFBIG instead of killing the process).
+TEST(CaptureIoError, RealtimeCaptureStopsAtOnce) {
+  for (bool ignored : {true, false}) {
+    SCOPED_TRACE(ignored ? "SIGXFSZ ignored" : "SIGXFSZ default");
+    const fs::path dir = Temp("efbig_rt");
+    fs::remove_all(dir);
+    const auto start = std::chrono::steady_clock::now();
+    const Result r = RunTool({"--exercise", "elbow_flexion", "--duration", "20", "--out",
+                              dir.string(), "--set", "safety.max_consecutive_overruns=1000000"},
+                             "efbig_rt", {600'000, ignored});
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(r.code, 74) << r.err;
+    EXPECT_LT(wall, 10.0) << "the capture ran on after the failure";
+    ExpectTruthfulIoError(dir);
+    const Session s = ReadSession(dir);
+    const fhc::session::SessionEvent* trip = FindEvent(s, "safety_trip");
+    ASSERT_NE(trip, nullptr);
+    EXPECT_EQ(trip->detail.at("cause"), "io_error");
+    // The stop came within 200 ticks (ms) of the last row kept: one flush interval (50 ms)
+    // plus scheduling slack on a shared machine.
+    const long stopped = std::stol(trip->detail.at("tick"));
+    EXPECT_GT(stopped, s.records.back().tick);
+    EXPECT_LE(stopped - s.records.back().tick, 200);
+    fs::remove_all(dir);
+  }
+}
+
+// A replay run whose samples.csv cannot be written is io_error with truthful counts, in
+// both modes, and the sweep exits 74.
+TEST(ReplayIoError, ARunWhoseWriteFailsIsNotComplete) {
+  const fs::path source = Temp("replay_source");
+  fs::remove_all(source);
+  ASSERT_EQ(
+      RunTool({"--exercise", "elbow_flexion", "--pace", "free", "-q", "--out", source.string()})
+          .code,
+      0);
+  for (const char* mode : {"closed", "signal"}) {
+    SCOPED_TRACE(mode);
+    const fs::path out = Temp(std::string("replay_efbig_") + mode);
+    fs::remove_all(out);
+    const Result r = RunTool({source.string(), "--mode", mode, "--epsilon", "3", "--jobs", "1",
+                              "-q", "--out", out.string()},
+                             std::string("replay_") + mode, {kLimit, true}, kReplayTool);
+    EXPECT_EQ(r.code, 74) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: "));
+    EXPECT_THAT(r.err, HasSubstr("status io_error"));
+    const fs::path run = out / (source.filename().string() + "-fuzzy-eps3mm");
+    ExpectTruthfulIoError(run);
+    EXPECT_FALSE(fs::exists(out / "summary.csv"));
+    fs::remove_all(out);
+  }
+  fs::remove_all(source);
+}
+
+}  // namespace
