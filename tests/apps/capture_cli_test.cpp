@@ -3,7 +3,8 @@
 //    values in its resolved config;
 //  - SIGKILL at random times during a realtime capture leaves a session that opens, is
 //    reported unfinished, has no corrupt row and lost at most the last 200 ms;
-//  - SIGINT / SIGTERM stop it with status interrupted, 0 V in the last tick, exit code 130;
+//  - SIGINT / SIGTERM stop it with status interrupted, 0 V in the last tick, exit code 130
+//    (every other stop signal: faults_cli_test.cpp);
 //  - malformed arguments and configs give a clear message and the documented exit code,
 //    never a crash and never a session directory.
 #include <gmock/gmock.h>

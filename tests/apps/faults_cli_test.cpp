@@ -162,4 +162,74 @@ TEST(ReplayIoError, ARunWhoseWriteFailsIsNotComplete) {
   fs::remove_all(source);
 }
 
+// ---- Signals: each catchable fatal signal, sent from outside after the loop started.
+
+struct StopSignal {
+  int number;
+  const char* name;
+};
+
+class CaptureSignal : public ::testing::TestWithParam<StopSignal> {};
+
+const std::vector<std::string> kTolerant = {"--set", "safety.max_consecutive_overruns=1000000"};
+
+TEST_P(CaptureSignal, StopsSafelyWithStatusInterruptedAndTheSignalsName) {
+  const StopSignal sig = GetParam();
+  const fs::path dir = Temp(std::string("sig_") + sig.name);
+  fs::remove_all(dir);
+  std::vector<std::string> args = {"--exercise", "elbow_flexion", "--duration",
+                                   "10",         "--out",         dir.string()};
+  args.insert(args.end(), kTolerant.begin(), kTolerant.end());
+  const Child c = Spawn(args, sig.name);
+  ASSERT_TRUE(WaitForFile(dir / "session.yaml", std::chrono::seconds(10))) << Slurp(c.err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_EQ(kill(c.pid, sig.number), 0);
+  EXPECT_EQ(Wait(c.pid), 130) << Slurp(c.err);
+  EXPECT_THAT(Slurp(c.err), HasSubstr(std::string("(") + sig.name + "), value"));
+  const Session s = ReadSession(dir);
+  EXPECT_EQ(s.metadata.status, SessionStatus::kInterrupted);
+  EXPECT_EQ(s.metadata.samples, static_cast<std::int64_t>(s.records.size()));
+  ASSERT_FALSE(s.records.empty());
+  EXPECT_GT(s.records.back().t, 0.3);
+  EXPECT_LT(s.records.back().t, 5.0) << "the run went on after the signal";
+  const fhc::session::TickRecord& last = s.records.back();
+  EXPECT_EQ(last.loop.fault, 1) << "fault code 1 = interrupt";
+  for (int r = 0; r < 2; ++r) {
+    for (int j = 0; j < 2; ++j) EXPECT_EQ(last.robot[r].u[j], 0.0) << "drives at 0 V";
+  }
+  const fhc::session::SessionEvent* trip = FindEvent(s, "safety_trip");
+  ASSERT_NE(trip, nullptr);
+  EXPECT_EQ(trip->detail.at("cause"), "interrupt");
+  EXPECT_EQ(trip->detail.at("signal"), sig.name);
+  EXPECT_EQ(trip->detail.at("value"), std::to_string(sig.number));
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Each, CaptureSignal,
+    ::testing::Values(StopSignal{SIGHUP, "SIGHUP"}, StopSignal{SIGINT, "SIGINT"},
+                      StopSignal{SIGTERM, "SIGTERM"}, StopSignal{SIGQUIT, "SIGQUIT"},
+                      StopSignal{SIGXFSZ, "SIGXFSZ"}, StopSignal{SIGUSR1, "SIGUSR1"},
+                      StopSignal{SIGUSR2, "SIGUSR2"}, StopSignal{SIGALRM, "SIGALRM"},
+                      StopSignal{SIGXCPU, "SIGXCPU"}, StopSignal{SIGVTALRM, "SIGVTALRM"}),
+    [](const ::testing::TestParamInfo<StopSignal>& info) { return std::string(info.param.name); });
+
+// SIGPIPE does not stop a capture (a write to a closed pipe fails with EPIPE instead).
+TEST(CaptureSignal, SigpipeIsIgnored) {
+  const fs::path dir = Temp("sigpipe");
+  fs::remove_all(dir);
+  std::vector<std::string> args = {"--exercise", "elbow_flexion", "--duration", "1.5",
+                                   "-q",         "--out",         dir.string()};
+  args.insert(args.end(), kTolerant.begin(), kTolerant.end());
+  const Child c = Spawn(args, "sigpipe");
+  ASSERT_TRUE(WaitForFile(dir / "session.yaml", std::chrono::seconds(10))) << Slurp(c.err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(kill(c.pid, SIGPIPE), 0);
+  EXPECT_EQ(Wait(c.pid), 0) << Slurp(c.err);
+  const Session s = ReadSession(dir);
+  EXPECT_EQ(s.metadata.status, SessionStatus::kComplete);
+  EXPECT_EQ(s.records.size(), 1501u);
+  fs::remove_all(dir);
+}
+
 }  // namespace

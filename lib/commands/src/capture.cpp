@@ -42,9 +42,11 @@ const cli::OptionSpec kOptions[] = {
 };
 
 constexpr const char* kEpilog =
-    "Exit status: 0 complete, 3 safety stop, 130 interrupted (SIGINT/SIGTERM), 64 usage, "
+    "Exit status: 0 complete, 3 safety stop, 130 interrupted (by any stop signal: SIGINT, "
+    "SIGTERM, SIGHUP, SIGQUIT, SIGXFSZ, SIGUSR1, ...; session.yaml names it), 64 usage, "
     "65 bad data, 66 missing input, 69 device or library missing, 73 cannot create the "
-    "session, 74 I/O error, 78 bad config.";
+    "session (or another run holds DIR), 74 I/O error (the session is closed with status "
+    "io_error), 78 bad config.";
 
 }  // namespace
 

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -22,6 +21,7 @@
 #include "fhc/model/scara.h"
 #include "fhc/rig/pacing.h"
 #include "fhc/rig/sim_run.h"
+#include "fhc/rig/stop_signals.h"
 #include "fhc/session/metrics.h"
 #include "fhc/session/writer.h"
 
@@ -31,36 +31,6 @@ namespace fs = std::filesystem;
 namespace {
 
 std::size_t U(int i) { return static_cast<std::size_t>(i); }
-
-// ---- SIGINT/SIGTERM: the handler only stores the signal number (async-signal-safe); the
-// supervisor reads it every tick.
-std::atomic<int> g_stop_signal{0};
-static_assert(std::atomic<int>::is_always_lock_free);
-
-extern "C" void OnStopSignal(int sig) { g_stop_signal.store(sig, std::memory_order_relaxed); }
-
-class SignalScope {
- public:
-  SignalScope() {
-    g_stop_signal.store(0);
-    struct sigaction sa {};
-    sa.sa_handler = OnStopSignal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = 0;  // no SA_RESTART: the loop's clock_nanosleep retries by itself
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~SignalScope() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-  SignalScope(const SignalScope&) = delete;
-  SignalScope& operator=(const SignalScope&) = delete;
-
- private:
-  struct sigaction old_int_ {};
-  struct sigaction old_term_ {};
-};
 
 // First tick at or after time t [s] (a fault at t acts on the reading of that tick).
 long TickAt(double t, double rate_hz) { return static_cast<long>(std::ceil(t * rate_hz - 1e-9)); }
@@ -349,6 +319,9 @@ session::SessionEvent TripEvent(const Trip& trip) {
   e.detail["tick"] = std::to_string(trip.tick);
   e.detail["value"] = Num(trip.value);
   e.detail["limit"] = Num(trip.limit);
+  if (trip.cause == TripCause::kInterrupt) {
+    e.detail["signal"] = StopSignalName(static_cast<int>(trip.value));
+  }
   if (trip.joint >= 0) e.detail["joint"] = daq::JointName(trip.joint);
   if (trip.robot > 0) {
     e.detail["robot"] = std::to_string(trip.robot);
@@ -360,8 +333,6 @@ session::SessionEvent TripEvent(const Trip& trip) {
 }
 
 }  // namespace
-
-int PendingStopSignal() noexcept { return g_stop_signal.load(std::memory_order_relaxed); }
 
 long CaptureTicks(double duration, double rate_hz) { return std::lround(duration * rate_hz) + 1; }
 
@@ -756,7 +727,7 @@ CaptureResult RunCapture(const CaptureRequest& request, const CaptureHooks& hook
   experiment::ConfigSources sources = request.sources;
   for (std::string& o : ShortcutOverrides(request)) sources.overrides.push_back(std::move(o));
   const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
-  SignalScope signals;
+  StopSignalScope signals;
   if (resolved.config.backend == "sim") {
     SimDaq device(experiment::SimRigFor(resolved.config));
     return CaptureWith(resolved, device, &device, request.out, request.force, request.teach, hooks);
@@ -820,6 +791,8 @@ std::string FormatStopReason(const CaptureResult& r) {
   std::snprintf(line, sizeof line, " at t = %.3f s (tick %ld): %s", trip.t, trip.tick,
                 std::string(TripCauseName(trip.cause)).c_str());
   s += line;
+  if (trip.cause == TripCause::kInterrupt)
+    s += " (" + StopSignalName(static_cast<int>(trip.value)) + ")";
   if (trip.joint >= 0) s += std::string(", ") + daq::JointName(trip.joint);
   if (trip.robot > 0) {
     std::snprintf(line, sizeof line, ", robot %d command at (%.4g, %.4g) m is %s", trip.robot,

@@ -23,7 +23,7 @@ enum class ExitCode : int {
   kIoError = 74,       ///< EX_IOERR: I/O failed while reading or writing
   kConfig = 78,        ///< EX_CONFIG: a configuration file or value is invalid
   kUnavailable = 69,   ///< EX_UNAVAILABLE: a device or library is missing
-  kInterrupted = 130,  ///< capture: stopped by SIGINT/SIGTERM (128 + SIGINT)
+  kInterrupted = 130,  ///< capture: stopped by a stop signal, whichever (128 + SIGINT)
 };
 
 /// Numeric value of an exit code, for main().

@@ -5,7 +5,8 @@
 //   wait → read counts → ControlLoop::Step → safety supervisor → write volts → push record
 // The tick does not allocate, lock, throw or do I/O: records leave through the
 // SessionWriter's SPSC ring to its writer thread. A supervisor trip writes 0 V in the tick
-// that detects it and ends the run; so does SIGINT/SIGTERM. The session is then closed
+// that detects it and ends the run; so does a stop signal (stop_signals.h) or a failed
+// session write (status io_error). The session is then closed
 // properly with its status (complete | safety_stop | interrupted), the events (load
 // changes, the trip, overruns, scheduling notes) and the summary metrics.
 //
@@ -90,7 +91,8 @@ struct CaptureResult {
 std::string ResolvedConfigText(const CaptureRequest& request);
 
 /// Resolve the config (kConfig, kNoInput, kUsage), open the backend (kUnavailable), record.
-/// SIGINT/SIGTERM handlers are installed for the run and restored after it.
+/// For the run, the stop signals end it safely (StopSignalScope, stop_signals.h: status
+/// interrupted, exit 130) and SIGPIPE is ignored; both are restored after it.
 CaptureResult RunCapture(const CaptureRequest& request, const CaptureHooks& hooks = {});
 
 /// The same on a device the caller made (tests: a SimDaq they can inspect). `sim` is that
@@ -113,8 +115,5 @@ std::string FormatStopReason(const CaptureResult& result);
 
 /// One progress line of a realtime capture ("3.0 / 20.0 s, 0 overruns, wake latency p99 …").
 std::string FormatRealtimeProgress(const RealtimeProgress& progress);
-
-/// SIGINT/SIGTERM seen since the handlers were installed (0: none). Async-signal-safe flag.
-int PendingStopSignal() noexcept;
 
 }  // namespace fhc::rig
