@@ -7,6 +7,7 @@
 //    interrupted with the signal's name, 0 V in the last tick; SIGPIPE is ignored;
 //  - a second run into an output directory another run holds refuses with 73 and
 //    removes nothing, not even with --force.
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
@@ -230,6 +231,110 @@ TEST(CaptureSignal, SigpipeIsIgnored) {
   EXPECT_EQ(s.metadata.status, SessionStatus::kComplete);
   EXPECT_EQ(s.records.size(), 1501u);
   fs::remove_all(dir);
+}
+
+// ---- Locks: one run per output directory.
+
+// A lock the test holds on `dir`, as a running fhc tool would.
+struct HeldLock {
+  int fd;
+  explicit HeldLock(const fs::path& dir) : fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY)) {
+    EXPECT_GE(fd, 0);
+    EXPECT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  }
+  ~HeldLock() { ::close(fd); }
+};
+
+TEST(OutputLock, ASecondCaptureIntoTheSameDirectoryRefusesAndRemovesNothing) {
+  const fs::path dir = Temp("lock_capture");
+  fs::remove_all(dir);
+  std::vector<std::string> first = {"--exercise", "elbow_flexion", "--duration", "2",
+                                    "-q",         "--out",         dir.string()};
+  first.insert(first.end(), kTolerant.begin(), kTolerant.end());
+  const Child a = Spawn(first, "lock_a");
+  ASSERT_TRUE(WaitForFile(dir / "session.yaml", std::chrono::seconds(10))) << Slurp(a.err);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::vector<std::string> second = {"--exercise", "elbow_flexion", "--duration",
+                                           "0.5",        "--pace",        "free",
+                                           "-q",         "--out",         dir.string()};
+  const Result plain = RunTool(second, "lock_b");
+  EXPECT_EQ(plain.code, 73) << plain.err;
+  EXPECT_THAT(plain.err, HasSubstr("a session already exists here"));
+  std::vector<std::string> forced = second;
+  forced.push_back("--force");
+  const Result force = RunTool(forced, "lock_c");
+  EXPECT_EQ(force.code, 73) << force.err;
+  EXPECT_THAT(force.err, HasSubstr("fhc-capture: error: " + dir.string() +
+                                   ": another fhc run is writing into this directory"));
+  EXPECT_EQ(Wait(a.pid), 0) << Slurp(a.err);
+  const Session s = ReadSession(dir);  // the first run's session, whole
+  EXPECT_EQ(s.metadata.status, SessionStatus::kComplete);
+  EXPECT_EQ(s.records.size(), 2001u);
+  // Once the first run has ended, --force replaces its session.
+  EXPECT_EQ(RunTool(forced, "lock_d").code, 0);
+  EXPECT_EQ(ReadSession(dir).records.size(), 501u);
+  fs::remove_all(dir);
+}
+
+// A held lock (as a run in progress holds it) is refused with --force, before anything is
+// removed; a replay sweep refuses an output directory another sweep holds.
+TEST(OutputLock, HeldDirectoriesAreRefusedByCaptureAndReplay) {
+  const fs::path dir = Temp("lock_held");
+  fs::remove_all(dir);
+  const std::vector<std::string> capture = {"--exercise", "elbow_flexion", "--duration", "0.5",
+                                            "--pace",     "free",          "-q",         "--force",
+                                            "--out",      dir.string()};
+  ASSERT_EQ(RunTool(capture).code, 0);
+  const std::string before = Slurp(dir / "samples.csv");
+  const fs::path out = Temp("lock_replay");
+  fs::remove_all(out);
+  fs::create_directories(out);
+  {
+    HeldLock held(dir);
+    const Result r = RunTool(capture, "held_capture");
+    EXPECT_EQ(r.code, 73) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("another fhc run is writing into this directory"));
+    EXPECT_EQ(Slurp(dir / "samples.csv"), before);
+
+    HeldLock held_out(out);
+    const Result rp = RunTool({dir.string(), "--epsilon", "2,3", "-q", "--out", out.string()},
+                              "held_replay", {}, kReplayTool);
+    EXPECT_EQ(rp.code, 73) << rp.err;
+    EXPECT_THAT(rp.err, HasSubstr("fhc-replay: error: " + out.string() +
+                                  ": another fhc run is writing into this directory"));
+    EXPECT_TRUE(fs::is_empty(out));
+  }
+  const Result rp = RunTool({dir.string(), "--epsilon", "2,3", "-q", "--out", out.string()},
+                            "free_replay", {}, kReplayTool);
+  EXPECT_EQ(rp.code, 0) << rp.err;
+  EXPECT_TRUE(fs::exists(out / "summary.csv"));
+  fs::remove_all(dir);
+  fs::remove_all(out);
+}
+
+// --force on a symlinked --out removes the link only: the session it points to stays.
+TEST(OutputLock, ForceOnASymlinkRemovesOnlyTheLink) {
+  const fs::path target = Temp("link_target");
+  const fs::path link = Temp("link");
+  fs::remove_all(target);
+  fs::remove_all(link);
+  const std::vector<std::string> args = {"--exercise", "elbow_flexion", "--duration", "0.5",
+                                         "--pace",     "free",          "-q"};
+  std::vector<std::string> first = args;
+  first.insert(first.end(), {"--out", target.string()});
+  ASSERT_EQ(RunTool(first).code, 0);
+  const std::string before = Slurp(target / "samples.csv");
+  fs::create_directory_symlink(target, link);
+  std::vector<std::string> second = args;
+  second.insert(second.end(), {"--duration", "0.3", "--force", "--out", link.string()});
+  second.erase(second.begin() + 2, second.begin() + 4);  // the first --duration
+  const Result r = RunTool(second, "link");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::is_symlink(link));
+  EXPECT_EQ(ReadSession(link).records.size(), 301u);
+  EXPECT_EQ(Slurp(target / "samples.csv"), before);
+  fs::remove_all(target);
+  fs::remove_all(link);
 }
 
 }  // namespace

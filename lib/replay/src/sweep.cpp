@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "fhc/coord/params.h"
+#include "fhc/core/dir_lock.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/quantity.h"
 #include "fhc/core/split.h"
@@ -310,9 +311,10 @@ std::vector<RunPlan> PlanRuns(const ReplayRequest& request,
   return plans;
 }
 
-// The output directory exists, and nothing of the sweep is overwritten without --force.
-void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
-                   const std::vector<RunPlan>& plans) {
+// The output directory exists and is locked for the sweep (a second sweep into it refuses),
+// and nothing of the sweep is overwritten without --force.
+DirectoryLock PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
+                            const std::vector<RunPlan>& plans) {
   std::error_code ec;
   fs::create_directories(request.out, ec);
   if (ec || !fs::is_directory(request.out)) {
@@ -320,6 +322,7 @@ void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
                                            ": cannot create the output directory" +
                                            (ec ? " (" + ec.message() + ")" : ""));
   }
+  DirectoryLock lock(request.out);
   if (!request.force) {
     if (fs::exists(summary_csv)) {
       throw Error(ExitCode::kCantCreate,
@@ -331,6 +334,7 @@ void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
       }
     }
   }
+  return lock;
 }
 
 // One run of the plan into r; its progress goes to units, each step announced on changed.
@@ -445,7 +449,7 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
 
   const std::vector<RunPlan> plans = PlanRuns(request, sessions);
   result.summary_csv = request.out / "summary.csv";
-  PrepareOutput(request, result.summary_csv, plans);
+  const DirectoryLock lock = PrepareOutput(request, result.summary_csv, plans);
 
   ExecuteRuns(request, hooks, sessions, plans, plant, result);
   for (const RunResult& r : result.runs) {

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <system_error>
 
 #include "fhc/core/number_format.h"
@@ -43,27 +44,64 @@ fs::path FirstMissingAncestor(const fs::path& dir) {
   throw Error(ExitCode::kCantCreate, what.string() + ": " + why);
 }
 
-}  // namespace
-
-std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionMetadata metadata,
-                                                   bool force, WriterOptions options) {
+// Empty an old session directory for --force, keeping the directory itself: the lock held
+// on it stays valid, so a run that comes later finds it locked, not replaced.
+void RemoveContents(const fs::path& dir) {
   std::error_code ec;
-  if (fs::exists(fs::symlink_status(dir, ec))) {
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, ec)) {
+    fs::remove_all(entry.path(), ec);  // a symlink inside: only the link goes
+    if (ec) break;
+  }
+  if (ec) CantCreate(dir, "cannot remove the old session: " + ec.message());
+}
+
+// The session directory, locked for this run and empty: created if missing; with `force`
+// an old session (or an empty directory) there is emptied, and a symlink there is removed
+// (the link only: the session it points to stays) and replaced by a new directory. A
+// directory another run holds is refused before anything is removed. *created: what a
+// failed Open removes again.
+DirectoryLock PrepareSessionDir(const fs::path& dir, bool force, fs::path* created) {
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(dir, ec);
+  if (fs::exists(link)) {
     if (!force) CantCreate(dir, "a session already exists here (use --force to replace it)");
     if (!fs::is_directory(dir, ec)) CantCreate(dir, "exists and is not a directory");
-    const bool empty = fs::is_empty(dir, ec);
-    if (!empty && !fs::exists(dir / kSessionYaml, ec)) {
+    std::optional<DirectoryLock> lock;
+    if (!fs::is_symlink(link)) lock.emplace(dir);
+    if (!fs::is_empty(dir, ec) && !fs::exists(dir / kSessionYaml, ec)) {
       CantCreate(dir,
                  "exists and is not a session (no session.yaml): not deleting it, even "
                  "with --force");
     }
-    fs::remove_all(dir, ec);
-    if (ec) CantCreate(dir, "cannot remove the old session: " + ec.message());
+    if (lock) {
+      RemoveContents(dir);
+      *created = dir;
+      return std::move(*lock);
+    }
+    fs::remove(dir, ec);
+    if (ec) CantCreate(dir, "cannot remove the symlink: " + ec.message());
   }
-  const fs::path created = FirstMissingAncestor(dir);
-  fs::create_directories(dir, ec);
-  if (ec) CantCreate(dir, "cannot create the session directory: " + ec.message());
+  *created = FirstMissingAncestor(dir);
+  if (dir.has_parent_path()) fs::create_directories(dir.parent_path(), ec);
+  if (!ec && !fs::create_directory(dir, ec) && !ec) {
+    created->clear();  // another run made it meanwhile: it is that run's
+    CantCreate(dir, "another run created this session directory meanwhile");
+  }
+  if (ec) {
+    const std::string why = ec.message();
+    if (!created->empty()) fs::remove_all(*created, ec);
+    CantCreate(dir, "cannot create the session directory: " + why);
+  }
+  return DirectoryLock(dir);
+}
 
+}  // namespace
+
+std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionMetadata metadata,
+                                                   bool force, WriterOptions options) {
+  fs::path created;
+  DirectoryLock lock = PrepareSessionDir(dir, force, &created);
+  std::error_code ec;
   int fd = -1;
   try {
     if (metadata.start_time_utc.empty()) metadata.start_time_utc = UtcNowIso8601();
@@ -80,18 +118,19 @@ std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionM
     internal::WriteFileAtomically(dir / kSessionYaml,
                                   internal::SessionYamlText(metadata, Columns(metadata.sim_truth)));
     return std::unique_ptr<SessionWriter>(
-        new SessionWriter(dir, std::move(metadata), options, fd, header.size()));
+        new SessionWriter(dir, std::move(metadata), options, fd, header.size(), std::move(lock)));
   } catch (const Error& e) {
     if (fd >= 0) ::close(fd);
-    fs::remove_all(created.empty() ? dir : created, ec);
+    fs::remove_all(created, ec);
     if (e.code() == ExitCode::kIoError) throw Error(ExitCode::kCantCreate, e.what());
     throw;
   }
 }
 
 SessionWriter::SessionWriter(fs::path dir, SessionMetadata metadata, WriterOptions options, int fd,
-                             std::uint64_t header_bytes)
-    : dir_(std::move(dir)),
+                             std::uint64_t header_bytes, DirectoryLock lock)
+    : lock_(std::move(lock)),
+      dir_(std::move(dir)),
       metadata_(std::move(metadata)),
       options_(options),
       fd_(fd),

@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "fhc/core/dir_lock.h"
 #include "fhc/core/spsc_ring.h"
 #include "fhc/session/record.h"
 #include "fhc/session/session.h"
@@ -52,10 +53,13 @@ class SessionWriter {
   static constexpr std::size_t kRingCapacity = 8192;
 
   /// Create `dir` (and its parents) with session.yaml (status recording) and the CSV header,
-  /// and start the writer thread. An existing `dir` is refused unless `force`; with `force`
-  /// it is deleted first, but only if it is empty or holds a session.yaml (never an
-  /// arbitrary directory). Errors: kCantCreate (exists, not a session, unwritable). On
-  /// error nothing is left behind that Open created.
+  /// and start the writer thread. `dir` is locked (DirectoryLock) until the writer is
+  /// destroyed: a second writer into it, in this process or another, is refused. An
+  /// existing `dir` is refused unless `force`; with `force` it is emptied first, but only
+  /// if it is empty or holds a session.yaml (never an arbitrary directory) and no other run
+  /// holds it; a symlink at `dir` is removed (the link only) and replaced by a directory.
+  /// Errors: kCantCreate (exists, not a session, locked, unwritable). On error nothing is
+  /// left behind that Open created.
   static std::unique_ptr<SessionWriter> Open(const std::filesystem::path& dir,
                                              SessionMetadata metadata, bool force,
                                              WriterOptions options = {});
@@ -104,7 +108,7 @@ class SessionWriter {
 
  private:
   SessionWriter(std::filesystem::path dir, SessionMetadata metadata, WriterOptions options, int fd,
-                std::uint64_t header_bytes);
+                std::uint64_t header_bytes, DirectoryLock lock);
   void Run();
   void StopThread();
   std::size_t WriteOut(const char* data, std::size_t size) noexcept;
@@ -116,6 +120,7 @@ class SessionWriter {
   void SyncIfDue(std::chrono::steady_clock::time_point now) noexcept;
 
   using Ring = SpscRing<TickRecord, kRingCapacity>;
+  DirectoryLock lock_;  // first member: released last, after the files are closed
   std::unique_ptr<Ring> ring_;
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<double> first_drop_t_{0};
