@@ -1,5 +1,5 @@
 fhc_add_library(core
-  SOURCES src/status.cpp src/paths.cpp src/number_format.cpp src/suggest.cpp src/split.cpp src/quantity.cpp src/text.cpp src/dir_lock.cpp
+  SOURCES src/status.cpp src/paths.cpp src/number_format.cpp src/suggest.cpp src/split.cpp src/quantity.cpp src/text.cpp src/dir_lock.cpp src/atomic_file.cpp
   DEPS Threads::Threads)
 target_compile_definitions(fhc_core PRIVATE
   FHC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

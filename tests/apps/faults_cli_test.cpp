@@ -13,6 +13,7 @@
 #include <sys/file.h>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -310,6 +311,41 @@ TEST(OutputLock, HeldDirectoriesAreRefusedByCaptureAndReplay) {
   EXPECT_TRUE(fs::exists(out / "summary.csv"));
   fs::remove_all(dir);
   fs::remove_all(out);
+}
+
+// A symlink planted at the sweep's temporary summary name, or (with --force) at summary.csv
+// itself, is never written through: its victim is untouched.
+TEST(OutputPaths, ASymlinkPlantedAtTheSummaryIsNotFollowed) {
+  const fs::path session = Temp("plant_src");
+  fs::remove_all(session);
+  ASSERT_EQ(RunTool({"--exercise", "elbow_flexion", "--duration", "0.5", "--pace", "free", "-q",
+                     "--out", session.string()})
+                .code,
+            0);
+  const fs::path out = Temp("plant_out");
+  const fs::path victim = Temp("plant_victim.txt");
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::ofstream(victim) << "precious";
+  fs::create_symlink(victim, out / "summary.csv.tmp");
+  const std::vector<std::string> args = {session.string(), "--epsilon", "3", "-q",
+                                         "--out",          out.string()};
+  Result r = RunTool(args, "plant_tmp", {}, kReplayTool);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Slurp(victim), "precious");
+  EXPECT_FALSE(fs::is_symlink(out / "summary.csv"));
+  fs::remove(out / "summary.csv");
+  fs::create_symlink(victim, out / "summary.csv");
+  std::vector<std::string> forced = args;
+  forced.push_back("--force");
+  r = RunTool(forced, "plant_final", {}, kReplayTool);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Slurp(victim), "precious");
+  EXPECT_FALSE(fs::is_symlink(out / "summary.csv"));
+  EXPECT_THAT(Slurp(out / "summary.csv"), HasSubstr("epsilon_mm"));
+  fs::remove_all(session);
+  fs::remove_all(out);
+  fs::remove(victim);
 }
 
 // --force on a symlinked --out removes the link only: the session it points to stays.

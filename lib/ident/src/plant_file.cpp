@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/status.h"
 
 namespace fhc::ident {
@@ -162,17 +163,11 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
   YAML::Emitter emitter;
   emitter.SetDoublePrecision(17);
   emitter << root;
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << "# fhc-fit plant model (SI units); see lib/ident/include/fhc/ident/plant_file.h\n"
-        << emitter.c_str() << "\n";
-    if (!out) throw Error(ExitCode::kCantCreate, "cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw Error(ExitCode::kCantCreate, "cannot create " + path.string() + ": " + ec.message());
+  WriteFileAtomically(path,
+                      std::string("# fhc-fit plant model (SI units); see "
+                                  "lib/ident/include/fhc/ident/plant_file.h\n") +
+                          emitter.c_str() + "\n",
+                      ExitCode::kCantCreate);
 }
 
 namespace {

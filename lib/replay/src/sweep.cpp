@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "fhc/coord/params.h"
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/dir_lock.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/quantity.h"
@@ -418,20 +419,10 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
   }
 }
 
-// The summary goes to a temporary file renamed into place, so it is whole or absent.
+// The summary goes to a temporary file renamed into place, so it is whole or absent
+// (WriteFileAtomically: a symlink planted at either name is never written through).
 void WriteSummary(const fs::path& summary_csv, const std::string& csv) {
-  const fs::path tmp = summary_csv.string() + ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    file << csv;
-    file.close();
-    if (!file) throw Error(ExitCode::kIoError, tmp.string() + ": cannot write the summary");
-  }
-  std::error_code ec;
-  fs::rename(tmp, summary_csv, ec);
-  if (ec) {
-    throw Error(ExitCode::kIoError, summary_csv.string() + ": " + ec.message());
-  }
+  WriteFileAtomically(summary_csv, csv);
 }
 
 }  // namespace

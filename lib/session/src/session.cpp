@@ -38,46 +38,6 @@ std::string SessionYamlText(const SessionMetadata& metadata, std::span<const Col
   return std::string(out.c_str()) + "\n";
 }
 
-void WriteFileAtomically(const fs::path& target, const std::string& text) {
-  const fs::path tmp = fs::path(target.string() + ".tmp");
-  // On failure the temporary is removed: nothing partial is left under either name.
-  const auto fail = [&](const fs::path& what, const char* step) {
-    const int saved = errno;
-    ::unlink(tmp.c_str());
-    throw Error(ExitCode::kIoError,
-                what.string() + ": cannot " + step + ": " + std::strerror(saved));
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail(tmp, "create");
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int saved = errno;
-      ::close(fd);
-      errno = saved;
-      fail(tmp, "write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const int saved = errno;
-    ::close(fd);
-    errno = saved;
-    fail(tmp, "fsync");
-  }
-  if (::close(fd) != 0) fail(tmp, "close");
-  if (::rename(tmp.c_str(), target.c_str()) != 0) fail(target, "rename into place");
-  // The rename is durable only once the directory entry is on disk.
-  const int dir_fd = ::open(target.parent_path().empty() ? "." : target.parent_path().c_str(),
-                            O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
-}
-
 }  // namespace internal
 
 std::string UtcNowIso8601() {

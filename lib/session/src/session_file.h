@@ -49,8 +49,4 @@ void Visit(V& v, SessionFile& f) {
 /// session.yaml text for this metadata and these columns.
 std::string SessionYamlText(const SessionMetadata& metadata, std::span<const Column> columns);
 
-/// Replace `target` atomically: write `target`.tmp, fsync it, rename over `target`, fsync
-/// the directory. Throws fhc::Error(kIoError) naming the file.
-void WriteFileAtomically(const std::filesystem::path& target, const std::string& text);
-
 }  // namespace fhc::session::internal

@@ -10,6 +10,7 @@
 #include <optional>
 #include <system_error>
 
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
 #include "session_file.h"
@@ -115,8 +116,8 @@ std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionM
     if (::write(fd, header.data(), header.size()) != static_cast<ssize_t>(header.size())) {
       CantCreate(csv, std::string("cannot write the header: ") + std::strerror(errno));
     }
-    internal::WriteFileAtomically(dir / kSessionYaml,
-                                  internal::SessionYamlText(metadata, Columns(metadata.sim_truth)));
+    WriteFileAtomically(dir / kSessionYaml,
+                        internal::SessionYamlText(metadata, Columns(metadata.sim_truth)));
     return std::unique_ptr<SessionWriter>(
         new SessionWriter(dir, std::move(metadata), options, fd, header.size(), std::move(lock)));
   } catch (const Error& e) {
@@ -308,8 +309,8 @@ void SessionWriter::Close(SessionStatus status, std::vector<SessionEvent> events
   metadata_.summary["dropped_records"] = static_cast<double>(drops);
   const fs::path csv = dir_ / kSamplesCsv;
   try {
-    internal::WriteFileAtomically(
-        dir_ / kSessionYaml, internal::SessionYamlText(metadata_, Columns(metadata_.sim_truth)));
+    WriteFileAtomically(dir_ / kSessionYaml,
+                        internal::SessionYamlText(metadata_, Columns(metadata_.sim_truth)));
   } catch (const Error& e) {
     if (!io_error) throw;
     throw Error(ExitCode::kIoError, csv.string() + ": " + io_error_ + "; and " + e.what() +
