@@ -11,6 +11,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <fstream>
@@ -346,6 +347,77 @@ TEST(OutputPaths, ASymlinkPlantedAtTheSummaryIsNotFollowed) {
   fs::remove_all(session);
   fs::remove_all(out);
   fs::remove(victim);
+}
+
+// The exit code of a child that must end within `seconds`; -1 (and the child killed) if it
+// blocks.
+int WaitAtMost(pid_t pid, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  kill(pid, SIGKILL);
+  Wait(pid);
+  return -1;
+}
+
+// A FIFO or a directory where a reader expects a file is refused at once with 65, naming
+// what it is, instead of blocking forever (FIFO) or failing as an internal error.
+TEST(InputPaths, AFifoOrADirectoryWhereAFileBelongsIsRefusedAtOnce) {
+  const fs::path session = Temp("fifo_src");
+  fs::remove_all(session);
+  ASSERT_EQ(RunTool({"--exercise", "elbow_flexion", "--duration", "0.3", "--pace", "free", "-q",
+                     "--out", session.string()})
+                .code,
+            0);
+  const fs::path out = Temp("fifo_out");
+  struct Case {
+    const char* name;
+    fs::path path;
+    bool fifo;
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const fs::path plant = Temp("fifo_plant.yaml");
+  const std::vector<Case> cases = {
+      {"samples_fifo", session / "samples.csv", true, {}, "samples.csv: is a FIFO, not a"},
+      {"samples_dir", session / "samples.csv", false, {}, "samples.csv: is a directory, not a"},
+      {"yaml_fifo", session / "session.yaml", true, {}, "session.yaml: is a FIFO, not a"},
+      {"plant_fifo",
+       plant,
+       true,
+       {"--mode", "closed", "--plant", plant.string()},
+       "fifo_plant.yaml: is a FIFO, not a plant file"},
+      {"plant_dir",
+       plant,
+       false,
+       {"--mode", "closed", "--plant", plant.string()},
+       "fifo_plant.yaml: is a directory, not a plant file"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path saved = Temp("fifo_saved");
+    const bool existed = fs::exists(c.path);
+    if (existed) fs::rename(c.path, saved);
+    if (c.fifo) {
+      ASSERT_EQ(mkfifo(c.path.c_str(), 0644), 0);
+    } else {
+      fs::create_directory(c.path);
+    }
+    fs::remove_all(out);
+    std::vector<std::string> args = {session.string(), "--epsilon", "3", "-q",
+                                     "--out",          out.string()};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const Child child = Spawn(args, c.name, {}, kReplayTool);
+    EXPECT_EQ(WaitAtMost(child.pid, 20), 65) << Slurp(child.err);
+    EXPECT_THAT(Slurp(child.err), HasSubstr(c.message));
+    fs::remove_all(c.path);
+    if (existed) fs::rename(saved, c.path);
+  }
+  fs::remove_all(session);
+  fs::remove_all(out);
 }
 
 // --force on a symlinked --out removes the link only: the session it points to stays.

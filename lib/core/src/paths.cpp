@@ -59,4 +59,16 @@ fs::path ResolveShipped(const std::string& reference, const std::string& subdir,
   throw Error(ExitCode::kNoInput, "'" + reference + "': no such file");
 }
 
+void RequireRegularFile(const fs::path& path, ExitCode code, std::string_view what) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);  // stat(2): does not open a FIFO
+  if (ec || !fs::exists(status) || fs::is_regular_file(status)) return;
+  const char* kind = fs::is_directory(status)                                     ? "a directory"
+                     : fs::is_fifo(status)                                        ? "a FIFO"
+                     : fs::is_socket(status)                                      ? "a socket"
+                     : fs::is_block_file(status) || fs::is_character_file(status) ? "a device"
+                                                                                  : "not a file";
+  throw Error(code, path.string() + ": is " + kind + ", not " + std::string(what));
+}
+
 }  // namespace fhc

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "fhc/core/atomic_file.h"
+#include "fhc/core/paths.h"
 #include "fhc/core/status.h"
 
 namespace fhc::ident {
@@ -246,6 +247,7 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) {
     throw Error(ExitCode::kNoInput, path.string() + ": no such plant file");
   }
+  RequireRegularFile(path, ExitCode::kDataError, "a plant file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path.string());

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "fhc/core/number_format.h"
+#include "fhc/core/paths.h"
 #include "session_file.h"
 
 namespace fhc::session {
@@ -66,6 +67,7 @@ struct FileBytes {
 };
 
 FileBytes ReadWholeFile(const fs::path& path) {
+  RequireRegularFile(path, ExitCode::kDataError, "a session's samples file");
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     throw Error(ExitCode::kDataError, path.string() + ": cannot open (the session is incomplete)");
@@ -136,6 +138,7 @@ internal::SessionFile ReadSessionYaml(const fs::path& dir, const fs::path& yaml_
     throw Error(ExitCode::kNoInput,
                 yaml_path.string() + ": missing (is " + dir.string() + " a session?)");
   }
+  RequireRegularFile(yaml_path, ExitCode::kDataError, "a session file");
   internal::SessionFile file;
   try {
     config::ConfigDocument doc;

@@ -5,6 +5,9 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
+
+#include "fhc/core/status.h"
 
 namespace fhc {
 
@@ -18,5 +21,10 @@ std::filesystem::path DataRoot();
 /// configs/exercises/excitation.yaml). Throws fhc::Error (kNoInput) when nothing matches.
 std::filesystem::path ResolveShipped(const std::string& reference, const std::string& subdir,
                                      const std::string& extension = "");
+
+/// Refuse at once, with `code`, an input that exists but is not a regular file (a directory,
+/// a FIFO that would block the reader forever, a device, a socket): "PATH: is a FIFO, not
+/// WHAT". A missing path is left to the caller (its own kNoInput message).
+void RequireRegularFile(const std::filesystem::path& path, ExitCode code, std::string_view what);
 
 }  // namespace fhc
