@@ -420,6 +420,22 @@ TEST(InputPaths, AFifoOrADirectoryWhereAFileBelongsIsRefusedAtOnce) {
   fs::remove_all(out);
 }
 
+// A relative --out without a parent ("S") is created in the working directory.
+TEST(OutputLock, ARelativeOutWithoutAParentIsCreated) {
+  const fs::path here = fs::current_path();
+  const fs::path work = Temp("relative");
+  fs::remove_all(work);
+  fs::create_directories(work);
+  fs::current_path(work);  // the child inherits it
+  const Result r = RunTool(
+      {"--exercise", "elbow_flexion", "--duration", "0.2", "--pace", "free", "-q", "--out", "S"},
+      "relative");
+  fs::current_path(here);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(ReadSession(work / "S").records.size(), 201u);
+  fs::remove_all(work);
+}
+
 // --force on a symlinked --out removes the link only: the session it points to stays.
 TEST(OutputLock, ForceOnASymlinkRemovesOnlyTheLink) {
   const fs::path target = Temp("link_target");

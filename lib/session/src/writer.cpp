@@ -83,6 +83,7 @@ DirectoryLock PrepareSessionDir(const fs::path& dir, bool force, fs::path* creat
     if (ec) CantCreate(dir, "cannot remove the symlink: " + ec.message());
   }
   *created = FirstMissingAncestor(dir);
+  ec.clear();  // symlink_status of a missing path set it
   if (dir.has_parent_path()) fs::create_directories(dir.parent_path(), ec);
   if (!ec && !fs::create_directory(dir, ec) && !ec) {
     created->clear();  // another run made it meanwhile: it is that run's
