@@ -19,3 +19,9 @@ fhc_add_test(fhc_replay_scale_cli_tests
   SOURCES replay_scale_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_replay_scale_cli_tests fhc-capture fhc-replay fhc-plot)
+# Faults: I/O errors under a file-size limit, every stop signal, output locks. SERIAL: the
+# realtime captures bound how soon a run stops (in ticks of a 1 kHz loop).
+fhc_add_test(fhc_faults_cli_tests SERIAL
+  SOURCES faults_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_faults_cli_tests fhc-capture fhc-replay fhc-plot)

@@ -8,6 +8,8 @@
 #include <sstream>
 
 #include "fhc/config/binder.h"
+#include "fhc/core/atomic_file.h"
+#include "fhc/core/paths.h"
 #include "fhc/core/status.h"
 
 namespace fhc::ident {
@@ -163,17 +165,11 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
   YAML::Emitter emitter;
   emitter.SetDoublePrecision(17);
   emitter << root;
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << "# fhc-fit plant model (SI units); see lib/ident/include/fhc/ident/plant_file.h\n"
-        << emitter.c_str() << "\n";
-    if (!out) throw Error(ExitCode::kCantCreate, "cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw Error(ExitCode::kCantCreate, "cannot create " + path.string() + ": " + ec.message());
+  WriteFileAtomically(path,
+                      std::string("# fhc-fit plant model (SI units); see "
+                                  "lib/ident/include/fhc/ident/plant_file.h\n") +
+                          emitter.c_str() + "\n",
+                      ExitCode::kCantCreate);
 }
 
 namespace {
@@ -252,6 +248,7 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) {
     throw Error(ExitCode::kNoInput, path.string() + ": no such plant file");
   }
+  RequireRegularFile(path, ExitCode::kDataError, "a plant file");
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();

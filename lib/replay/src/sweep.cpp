@@ -15,7 +15,9 @@
 #include <thread>
 
 #include "fhc/coord/params.h"
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/cpus.h"
+#include "fhc/core/dir_lock.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/quantity.h"
 #include "fhc/core/split.h"
@@ -364,6 +366,12 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
            path.string() + ": unfinished session, replaying its " +
                std::to_string(s.session.records.size()) + " samples up to the last flush");
     }
+    if (s.session.cut_by_io_error() && !request.allow_unfinished) {
+      throw Error(ExitCode::kDataError,
+                  path.string() +
+                      ": the recording was cut short by an I/O error (status 'io_error'); "
+                      "replay what it holds anyway with --allow-unfinished");
+    }
     for (const std::string& w : s.session.warnings) Note(result, hooks, path.string() + ": " + w);
     if (s.session.records.empty()) {
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
@@ -393,9 +401,10 @@ std::vector<RunPlan> PlanRuns(const ReplayRequest& request,
   return plans;
 }
 
-// The output directory exists, and nothing of the sweep is overwritten without --force.
-void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
-                   const std::vector<RunPlan>& plans) {
+// The output directory exists and is locked for the sweep (a second sweep into it refuses),
+// and nothing of the sweep is overwritten without --force.
+DirectoryLock PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
+                            const std::vector<RunPlan>& plans) {
   std::error_code ec;
   fs::create_directories(request.out, ec);
   if (ec || !fs::is_directory(request.out)) {
@@ -403,6 +412,7 @@ void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
                                            ": cannot create the output directory" +
                                            (ec ? " (" + ec.message() + ")" : ""));
   }
+  DirectoryLock lock(request.out);
   if (!request.force && !request.resume) {
     if (fs::exists(summary_csv)) {
       throw Error(ExitCode::kCantCreate,
@@ -427,6 +437,7 @@ void PrepareOutput(const ReplayRequest& request, const fs::path& summary_csv,
                                              "session.yaml): not replacing it");
     }
   }
+  return lock;
 }
 
 // One run of the plan into r, in its partial directory; its progress goes to units, each
@@ -635,20 +646,10 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
   }
 }
 
-// The summary goes to a temporary file renamed into place, so it is whole or absent.
+// The summary goes to a temporary file renamed into place, so it is whole or absent
+// (WriteFileAtomically: a symlink planted at either name is never written through).
 void WriteSummary(const fs::path& summary_csv, const std::string& csv) {
-  const fs::path tmp = summary_csv.string() + ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    file << csv;
-    file.close();
-    if (!file) throw Error(ExitCode::kIoError, tmp.string() + ": cannot write the summary");
-  }
-  std::error_code ec;
-  fs::rename(tmp, summary_csv, ec);
-  if (ec) {
-    throw Error(ExitCode::kIoError, summary_csv.string() + ": " + ec.message());
-  }
+  WriteFileAtomically(summary_csv, csv);
 }
 
 }  // namespace
@@ -666,7 +667,7 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
 
   const std::vector<RunPlan> plans = PlanRuns(request, sessions);
   result.summary_csv = request.out / "summary.csv";
-  PrepareOutput(request, result.summary_csv, plans);
+  const DirectoryLock lock = PrepareOutput(request, result.summary_csv, plans);
 
   result.planned = plans.size();
   result.runs.resize(plans.size());

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "fhc/core/number_format.h"
+#include "fhc/core/paths.h"
 #include "session_file.h"
 
 namespace fhc::session {
@@ -36,43 +37,6 @@ std::string SessionYamlText(const SessionMetadata& metadata, std::span<const Col
       << YAML::Newline;
   out << node;
   return std::string(out.c_str()) + "\n";
-}
-
-void WriteFileAtomically(const fs::path& target, const std::string& text) {
-  const fs::path tmp = fs::path(target.string() + ".tmp");
-  const auto fail = [&](const fs::path& what, const char* step) {
-    throw Error(ExitCode::kIoError,
-                what.string() + ": cannot " + step + ": " + std::strerror(errno));
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail(tmp, "create");
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int saved = errno;
-      ::close(fd);
-      errno = saved;
-      fail(tmp, "write");
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const int saved = errno;
-    ::close(fd);
-    errno = saved;
-    fail(tmp, "fsync");
-  }
-  if (::close(fd) != 0) fail(tmp, "close");
-  if (::rename(tmp.c_str(), target.c_str()) != 0) fail(target, "rename into place");
-  // The rename is durable only once the directory entry is on disk.
-  const int dir_fd = ::open(target.parent_path().empty() ? "." : target.parent_path().c_str(),
-                            O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
 }
 
 }  // namespace internal
@@ -103,6 +67,7 @@ struct FileBytes {
 };
 
 FileBytes ReadWholeFile(const fs::path& path) {
+  RequireRegularFile(path, ExitCode::kDataError, "a session's samples file");
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     throw Error(ExitCode::kDataError, path.string() + ": cannot open (the session is incomplete)");
@@ -173,6 +138,7 @@ internal::SessionFile ReadSessionYaml(const fs::path& dir, const fs::path& yaml_
     throw Error(ExitCode::kNoInput,
                 yaml_path.string() + ": missing (is " + dir.string() + " a session?)");
   }
+  RequireRegularFile(yaml_path, ExitCode::kDataError, "a session file");
   internal::SessionFile file;
   try {
     config::ConfigDocument doc;
@@ -326,6 +292,18 @@ void CheckRowCount(const fs::path& dir, const fs::path& yaml_path, const fs::pat
                 yaml_path.string() + ": says " + std::to_string(session->metadata.samples) +
                     " samples but " + csv_path.string() + " has " +
                     std::to_string(session->records.size()) + " complete rows");
+  }
+  if (session->cut_by_io_error()) {
+    std::string why = "an I/O error";
+    for (const SessionEvent& e : session->metadata.events) {
+      const auto message = e.detail.find("message");
+      if (e.kind == "io_error" && message != e.detail.end()) why += " (" + message->second + ")";
+    }
+    session->warnings.push_back(
+        dir.string() + ": the recording was cut short by " + why + ": samples.csv holds " +
+        std::to_string(session->records.size()) + " rows, up to t = " +
+        FormatYamlNumber(session->records.empty() ? 0.0 : session->records.back().t) +
+        " s; the rest of the run was not recorded");
   }
 }
 
