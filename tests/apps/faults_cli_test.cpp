@@ -157,8 +157,11 @@ TEST(ReplayIoError, ARunWhoseWriteFailsIsNotComplete) {
     EXPECT_EQ(r.code, 74) << r.err;
     EXPECT_THAT(r.err, HasSubstr("fhc-replay: error: "));
     EXPECT_THAT(r.err, HasSubstr("status io_error"));
-    const fs::path run = out / (source.filename().string() + "-fuzzy-eps3mm");
-    ExpectTruthfulIoError(run);
+    // Runs are computed in OUT/.partial-RUN and renamed only when complete: the failed run
+    // never appears under its final name, and its partial directory tells the truth.
+    const std::string run = source.filename().string() + "-fuzzy-eps3mm";
+    EXPECT_FALSE(fs::exists(out / run));
+    ExpectTruthfulIoError(out / (".partial-" + run));
     EXPECT_FALSE(fs::exists(out / "summary.csv"));
     fs::remove_all(out);
   }
