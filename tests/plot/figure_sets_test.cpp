@@ -577,6 +577,27 @@ TEST_F(FigureSetsTest, SessionTitlesNameTheCoordinatorAndEpsilonAndAnOverriddenB
   }
 }
 
+// Figures are written whole-or-absent through a temporary: a symlink planted at a figure's
+// name is replaced, its target untouched, and no temporary is left behind.
+TEST_F(FigureSetsTest, ASymlinkPlantedAtAFigureNameIsReplacedNotWrittenThrough) {
+  const session::Session s = Make("linked", With());
+  const fs::path out = root_ / "figs";
+  fs::create_directories(out);
+  const fs::path victim = root_ / "victim.txt";
+  std::ofstream(victim) << "keep me";
+  fs::create_symlink(victim, out / "connection_error.svg");
+  fs::create_symlink(victim, out / "voltages.png.tmp");
+  WriteFigureSet(SessionFigures(s, ConfigFor(s), std::nullopt), out, SmallOutput(), nullptr);
+  std::ifstream in(victim);
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "keep me");
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(out / "connection_error.svg")));
+  EXPECT_TRUE(ScanSvg(out / "connection_error.svg").well_formed);
+  EXPECT_FALSE(fs::exists(fs::symlink_status(out / "voltages.png.tmp")));
+  EXPECT_TRUE(fs::is_regular_file(out / "voltages.png"));
+}
+
 TEST_F(FigureSetsTest, NanOnlyAndEmptySessionsRenderAsNoData) {
   SyntheticRun nan_run = With();
   nan_run.nan_positions = true;

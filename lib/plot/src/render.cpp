@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/status.h"
 
 namespace fhc::plot {
@@ -169,12 +170,11 @@ std::string Paint(const char* attribute, Color c) {
   return s;
 }
 
+// Whole or absent: a temporary renamed into place (a full disk leaves the old figure or none,
+// never a truncated one; a symlink at either name is never written through), and the error
+// names the file, the step and the system's reason.
 void WriteFile(const std::filesystem::path& path, const char* data, std::size_t size) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw Error(ExitCode::kCantCreate, "cannot create figure file '" + path.string() + "'");
-  f.write(data, static_cast<std::streamsize>(size));
-  f.close();
-  if (!f) throw Error(ExitCode::kIoError, "writing figure file '" + path.string() + "' failed");
+  WriteFileAtomically(path, std::string_view(data, size));
 }
 
 }  // namespace
