@@ -112,12 +112,10 @@ const cli::OptionTable& ReplayOptions() {
   return table;
 }
 
-ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const cli::OptionTable& table = ReplayOptions();
-  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
-  if (!parsed) return ExitCode::kOk;
-  const cli::ParsedArgs& args = *parsed;
-  using replay::LoadSource;
+namespace {
+
+// The sweep the options ask for, but its plant (read by the caller, which owns it).
+replay::ReplayRequest RequestFrom(const cli::ParsedArgs& args) {
   using replay::ReplayMode;
   replay::ReplayRequest request;
   for (const std::string& p : args.positionals()) request.sessions.emplace_back(p);
@@ -141,20 +139,6 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
       request.coordinators.push_back(*type);
     }
   }
-  detail::Verbose verbose(table, args, err);
-  std::optional<replay::FittedPlant> fitted;
-  if (const auto plant = args.Get("plant")) {
-    if (request.mode != ReplayMode::kClosed) {
-      throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
-    }
-    const std::string load = args.GetOr("load", "auto");
-    const auto source = config::ParseEnum<LoadSource>(load);
-    if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
-    verbose.Step("read plant", [&] { fitted.emplace(*plant, *source, args.Has("force")); });
-    request.plant = &*fitted;
-  } else if (args.Has("load")) {
-    throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
-  }
   request.overrides = args.GetAll("set");
   const auto out_dir = args.Get("out");
   if (!out_dir || out_dir->empty()) throw cli::UsageError("--out DIR is required");
@@ -174,6 +158,33 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   request.keep = *parsed_keep;
   request.force = args.Has("force");
   request.resume = args.Has("resume");
+  return request;
+}
+
+}  // namespace
+
+ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = ReplayOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  using replay::LoadSource;
+  using replay::ReplayMode;
+  replay::ReplayRequest request = RequestFrom(args);
+  detail::Verbose verbose(table, args, err);
+  std::optional<replay::FittedPlant> fitted;
+  if (const auto plant = args.Get("plant")) {
+    if (request.mode != ReplayMode::kClosed) {
+      throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
+    }
+    const std::string load = args.GetOr("load", "auto");
+    const auto source = config::ParseEnum<LoadSource>(load);
+    if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
+    verbose.Step("read plant", [&] { fitted.emplace(*plant, *source, args.Has("force")); });
+    request.plant = &*fitted;
+  } else if (args.Has("load")) {
+    throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
+  }
   if (verbose.enabled()) {
     std::ostringstream eps;
     for (double e : request.epsilons) eps << (eps.tellp() > 0 ? ", " : "") << e * 1e3;

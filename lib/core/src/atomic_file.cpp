@@ -45,8 +45,12 @@ void WriteFileAtomically(const fs::path& target, std::string_view text, ExitCode
   const auto fail = [&](const fs::path& what, const char* step) {
     const int saved = errno;
     if (fd >= 0) ::close(fd);
-    if (std::string_view(step) != "create") ::unlink(tmp.c_str());
-    throw Error(code, what.string() + ": cannot " + step + ": " + std::strerror(saved));
+    const bool create = std::string_view(step) == "create";
+    if (!create) ::unlink(tmp.c_str());
+    // A file that cannot be created at all is sysexits' "can't create" whatever the caller's
+    // code for a failed write.
+    throw Error(create ? ExitCode::kCantCreate : code,
+                what.string() + ": cannot " + step + ": " + std::strerror(saved));
   };
   fd = CreateTemporary(tmp);
   if (fd < 0) fail(tmp, "create");

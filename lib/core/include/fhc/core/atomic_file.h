@@ -15,8 +15,9 @@
 namespace fhc {
 
 /// Replace `target` atomically with `text`: write `target`.tmp, fsync it, rename it over
-/// `target`, fsync the directory. On failure the temporary is removed and fhc::Error(`code`)
-/// names the file, the step and the system's reason.
+/// `target`, fsync the directory. On failure the temporary is removed and fhc::Error(`code`;
+/// kCantCreate when the temporary cannot be created) names the file, the step and the
+/// system's reason.
 void WriteFileAtomically(const std::filesystem::path& target, std::string_view text,
                          ExitCode code = ExitCode::kIoError);
 
