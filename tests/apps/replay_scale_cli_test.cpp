@@ -16,6 +16,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <thread>
@@ -328,6 +329,16 @@ void ExpectResumeCompletes(const fs::path& session, int sig, std::size_t after,
     EXPECT_THAT(Slurp(child.err), HasSubstr("--resume"));
   }
 
+  if (sig == SIGKILL) {
+    // Killed between creating a run's partial directory and its session.yaml: the resumed
+    // sweep discards what it left.
+    for (const auto& [name, mtime] : RunDirs(reference)) {
+      if (before.count(name)) continue;
+      fs::create_directories(out / (".partial-" + name));
+      std::ofstream(out / (".partial-" + name) / "samples.csv") << "t,tick\n";
+      break;
+    }
+  }
   std::vector<std::string> resume = args(out);
   resume.push_back("--resume");
   const auto r = Run(resume, Root() / (tag + "_resume"));

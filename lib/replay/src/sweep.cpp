@@ -509,6 +509,15 @@ void Publish(const fs::path& partial, const fs::path& dir) {
 void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
                 const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
                 std::condition_variable& changed) {
+  // A partial directory left by a sweep that was killed is this sweep's to discard: its
+  // hidden name lives in an --out that this sweep holds locked (a symlink there: the link
+  // only goes).
+  std::error_code ec;
+  fs::remove_all(p.partial, ec);
+  if (ec) {
+    throw Error(ExitCode::kCantCreate,
+                p.partial.string() + ": cannot remove the partial run: " + ec.message());
+  }
   ComputeRun(p, s, request, plant, r, units, changed);
   r.summary_line = SummaryLine(r, request.mode);
   WriteSummary(p.partial / "summary.csv", SummaryHeader() + r.summary_line);
