@@ -7,3 +7,6 @@ fhc_add_bench(plot_sets_bench SOURCES plot_sets_bench.cpp DEPS fhc::commands fhc
 fhc_add_bench(loop_bench SOURCES loop_bench.cpp DEPS fhc::rig)
 fhc_add_bench(ident_bench SOURCES ident_bench.cpp DEPS fhc::ident)
 fhc_add_bench(capture_bench SOURCES capture_bench.cpp DEPS fhc::rig)
+# Not a Google Benchmark: fixed work for callgrind's instruction counts (README 'Benchmarks').
+add_executable(tick_count tick_count.cpp)
+target_link_libraries(tick_count PRIVATE fhc::rig fhc_build_flags)

@@ -1,5 +1,5 @@
 fhc_add_test(fhc_rig_tests
-  SOURCES closed_loop_test.cpp
+  SOURCES closed_loop_test.cpp fingerprint_test.cpp
   DEPS fhc::rig)
 # Separate binary: it replaces the global operator new to count allocations.
 fhc_add_test(fhc_rig_realtime_tests

@@ -20,6 +20,10 @@
 #include <cmath>
 #include <cstddef>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "fhc/core/math.h"
 
 namespace fhc::control {
@@ -102,14 +106,10 @@ class TakagiSugenoNetwork {
     if (!learning_.enabled) return;
     const double gain = learning_.rate * feedback_command / (1.0 + phi_.squaredNorm());
     for (int r = 0; r < kRules; ++r) {
-      for (int j = 0; j < kRegressors; ++j) {
-        const double step = learning_.momentum * velocity_(j, r) + gain * strength_[r] * phi_[j];
-        velocity_(j, r) = Saturate(step, learning_.max_step);
-        theta_(j, r) += velocity_(j, r);
-      }
+      // Rule r's regressor weights are one contiguous column of velocity_ and theta_.
+      LearnColumn(gain * strength_[r], velocity_.col(r).data(), theta_.col(r).data());
     }
   }
-
   void SetLearningEnabled(bool enabled) noexcept { learning_.enabled = enabled; }
   bool learning_enabled() const noexcept { return learning_.enabled; }
 
@@ -121,6 +121,31 @@ class TakagiSugenoNetwork {
   }
 
  private:
+  // velocity = Saturate(β·velocity + gs·φ, max_step), theta += velocity for one rule, gs its
+  // gain times strength. Two regressors per SSE2 operation: the same IEEE operations in the
+  // same order per element (maxpd(lo, x) and minpd(hi, x) are Saturate's x < lo ? lo : x and
+  // hi < x ? hi : x, NaN passing through), so the weights are bit-identical to the scalar loop.
+  void LearnColumn(double gs, double* velocity, double* theta) const noexcept {
+    const double beta = learning_.momentum;
+    const double limit = learning_.max_step;
+    int j = 0;
+#if defined(__SSE2__)
+    const __m128d vbeta = _mm_set1_pd(beta), vgs = _mm_set1_pd(gs);
+    const __m128d hi = _mm_set1_pd(limit), lo = _mm_set1_pd(-limit);
+    for (; j + 2 <= kRegressors; j += 2) {
+      const __m128d step = _mm_add_pd(_mm_mul_pd(vbeta, _mm_loadu_pd(velocity + j)),
+                                      _mm_mul_pd(vgs, _mm_loadu_pd(phi_.data() + j)));
+      const __m128d v = _mm_min_pd(hi, _mm_max_pd(lo, step));
+      _mm_storeu_pd(velocity + j, v);
+      _mm_storeu_pd(theta + j, _mm_add_pd(_mm_loadu_pd(theta + j), v));
+    }
+#endif
+    for (; j < kRegressors; ++j) {
+      velocity[j] = Saturate(beta * velocity[j] + gs * phi_[j], limit);
+      theta[j] += velocity[j];
+    }
+  }
+
   Input centres_;
   Input scales_;
   double sigma_ = 0.5;

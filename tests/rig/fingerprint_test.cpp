@@ -1,0 +1,112 @@
+// Bit-for-bit regression of the closed loop: the faster tick (vectorised learning, shared
+// trigonometry, the plant's per-substep work) must compute the same IEEE results as the
+// straightforward code it replaced. The constants below are fingerprints (FNV-1a over the
+// bits of every double of every record) of the records that code produced; a change of one
+// ulp anywhere in a 2 s closed loop changes them. A deliberate change of the arithmetic must
+// re-baseline them and say so. (They hold for this toolchain and flags: x86-64 SSE2, no FMA
+// contraction; another compiler may round differently.)
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdint>
+#include <cstring>
+
+#include "fhc/model/rig.h"
+#include "fhc/rig/sim_run.h"
+
+namespace fhc::rig {
+namespace {
+
+struct Fnv {
+  std::uint64_t h = 1469598103934665603ull;
+  void Add(double v) {
+    const auto bits = std::bit_cast<std::uint64_t>(v);
+    for (int b = 0; b < 8; ++b) {
+      h ^= (bits >> (8 * b)) & 0xffu;
+      h *= 1099511628211ull;
+    }
+  }
+};
+
+std::uint64_t RecordsFingerprint(const std::vector<session::TickRecord>& records) {
+  Fnv f;
+  for (const session::TickRecord& r : records) {
+    for (const session::RobotRecord& rr : r.robot) {
+      for (int j = 0; j < 2; ++j) {
+        f.Add(rr.q[j]);
+        f.Add(rr.qref[j]);
+        f.Add(rr.u[j]);
+        f.Add(rr.x[j]);
+        f.Add(rr.xref[j]);
+        f.Add(static_cast<double>(rr.counts[j]));
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      f.Add(r.coord.e_a[a]);
+      f.Add(r.coord.r1[a]);
+      f.Add(r.coord.r2[a]);
+      f.Add(r.coord.engaged[a]);
+    }
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        f.Add(r.truth.q[i][j]);
+        f.Add(r.truth.tau[i][j]);
+      }
+    }
+    f.Add(r.truth.arm_q[0]);
+    f.Add(r.truth.arm_q[1]);
+  }
+  return f.h;
+}
+
+std::uint64_t ClosedLoopFingerprint(const char* exercise_name, double seconds) {
+  const experiment::Exercise exercise = experiment::BuiltinExercise(exercise_name);
+  const model::RigParams rig = experiment::RigForExercise(model::DefaultRigParams(), exercise);
+  const control::Trajectory trajectory = experiment::MakeTrajectory(exercise, rig.arm, 1000.0);
+  const experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
+  SimDaq daq(rig);
+  ControlLoop loop(setup, trajectory);
+  const SimRunResult result =
+      RunOnSim(daq, loop, experiment::StartArmAngles(exercise, rig.arm, trajectory),
+               static_cast<long>(seconds * 1000.0));
+  return RecordsFingerprint(result.records);
+}
+
+// The plant alone under a fixed command pattern (every state of the rig, all periods).
+std::uint64_t PlantFingerprint(long periods) {
+  model::RigPlant plant(model::DefaultRigParams());
+  Fnv f;
+  for (long k = 0; k < periods; ++k) {
+    const double s = std::sin(2e-3 * static_cast<double>(k % 3142));
+    plant.Step({model::Vector2(1.5 * s, -1.0 * s), model::Vector2(-0.8 * s, 1.2 * s)});
+    const model::RigTruth& t = plant.truth();
+    for (int r = 0; r < 2; ++r) {
+      for (int j = 0; j < 2; ++j) {
+        f.Add(t.q[r](j));
+        f.Add(t.qd[r](j));
+        f.Add(t.current[r](j));
+        f.Add(t.position[r](j));
+        f.Add(t.cuff_force[r](j));
+        f.Add(t.load_torque[r](j));
+      }
+    }
+    f.Add(t.arm_q(0));
+    f.Add(t.arm_q(1));
+    f.Add(t.arm_qd(0));
+    f.Add(t.arm_qd(1));
+    f.Add(t.arm_joint_torque(0));
+    f.Add(t.arm_joint_torque(1));
+  }
+  return f.h;
+}
+
+TEST(ClosedLoopFingerprint, ElbowFlexionTwoSecondsIsBitIdentical) {
+  EXPECT_EQ(ClosedLoopFingerprint("elbow_flexion", 2.0), 16064665486273414028ull);
+}
+
+TEST(ClosedLoopFingerprint, PlantFiveThousandPeriodsIsBitIdentical) {
+  EXPECT_EQ(PlantFingerprint(5000), 8364087738025762734ull);
+}
+
+}  // namespace
+}  // namespace fhc::rig
