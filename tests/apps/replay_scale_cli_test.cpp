@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -410,6 +411,66 @@ TEST_F(ReplayScale, SubjectOfTheSessionReachesEverySummaryRow) {
                        "bad_subject");
     EXPECT_EQ(c.code, 78) << bad;
     EXPECT_FALSE(fs::exists(dir)) << bad;
+  }
+}
+
+// The summary-only fast paths (signal: the records stream from the coordinator into the
+// metrics; closed: the loop's records are not kept) give summary rows and run summaries
+// byte for byte those of the runs that write every sample, for every coordinator, and for a
+// closed run that ends in a safety stop.
+TEST_F(ReplayScale, SummaryOnlyRunsStateTheSameRowsAsRunsThatKeepTheirSamples) {
+  auto sweep = [&](const std::string& tag, std::vector<std::string> extra) {
+    std::vector<std::string> args = {good_.string(),
+                                     stopped_.string(),
+                                     "-E",
+                                     "0.5,3",
+                                     "-q",
+                                     "--coordinator",
+                                     "fuzzy,crisp,none",
+                                     "-o",
+                                     (Root() / tag).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = Fhc("fhc-replay", args, tag);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return Root() / tag;
+  };
+  // The run summary in session.yaml without the loop timings (wall-clock measurements of
+  // this machine: latency, busy time, overruns).
+  auto summary_of = [](const fs::path& run) {
+    const std::string yaml = Slurp(run / "session.yaml");
+    const std::size_t at = yaml.find("\nsummary:");
+    EXPECT_NE(at, std::string::npos) << run;
+    std::istringstream lines(at == std::string::npos ? std::string() : yaml.substr(at));
+    std::string kept, line;
+    std::getline(lines, line);  // the newline before "summary:"
+    std::getline(lines, line);  // "summary:"
+    while (std::getline(lines, line) && line.rfind("  ", 0) == 0) {  // its entries
+      if (line.find("latency") == std::string::npos && line.find("busy") == std::string::npos &&
+          line.find("overrun") == std::string::npos) {
+        kept += line + "\n";
+      }
+    }
+    EXPECT_THAT(kept, HasSubstr("rms_e1_x_m")) << run;
+    return kept;
+  };
+  for (const std::string mode : {"signal", "closed"}) {
+    std::vector<std::string> extra = {"--mode", mode};
+    if (mode == "closed") {
+      // Stops some closed runs (the twist limit), so both statuses are compared.
+      extra.insert(extra.end(), {"--set", "safety.twist_limit=0.0025"});
+    }
+    std::vector<std::string> with_samples = extra, summary_only = extra;
+    summary_only.insert(summary_only.end(), {"--keep", "summary"});
+    const fs::path all = sweep("fast_all_" + mode, with_samples);
+    const fs::path fast = sweep("fast_summary_" + mode, summary_only);
+    EXPECT_TRUE(RunsWithSamples(fast).empty()) << mode;
+    const std::string reference = Slurp(all / "summary.csv");
+    EXPECT_EQ(Slurp(fast / "summary.csv"), reference) << mode;
+    const std::vector<SummaryRow> rows = ReadSummaryCsv(all / "summary.csv");
+    ASSERT_EQ(rows.size(), 12u) << mode;
+    for (const SummaryRow& row : rows) {
+      EXPECT_EQ(summary_of(fast / row.run_dir), summary_of(all / row.run_dir)) << row.run_dir;
+    }
   }
 }
 

@@ -8,6 +8,7 @@
 #include "fhc/experiment/resolve.h"
 #include "fhc/rig/capture.h"
 #include "fhc/rig/sim_daq.h"
+#include "fhc/session/metrics.h"
 
 namespace fhc::replay {
 model::RigParams SessionTruthPlant::Rig(const experiment::SessionConfig& setup,
@@ -74,15 +75,22 @@ ClosedRun ReplayClosed(const session::Session& session, const experiment::Sessio
   ClosedRun run;
   rig::CaptureHooks hooks;
   hooks.progress = [&](long done, long total) {
-    if (done == 0) run.records.reserve(static_cast<std::size_t>(total));
+    if (done == 0 && write_samples) run.records.reserve(static_cast<std::size_t>(total));
     if (progress) progress(done, total);
   };
-  hooks.record = [&run](const session::TickRecord& r) { run.records.push_back(r); };
+  // The metrics accumulate as the loop runs; the records are kept only for a caller that
+  // writes them (a summary-only run holds none of its ticks).
+  session::MetricsAccumulator metrics(epsilon);
+  hooks.record = [&run, &metrics, write_samples](const session::TickRecord& r) {
+    metrics.Add(r);
+    if (write_samples) run.records.push_back(r);
+  };
   // A sweep runs one job per core: each job formats its own rows.
   hooks.write_on_loop_thread = true;
   hooks.write_samples = write_samples;
   const rig::CaptureResult result =
       rig::CaptureWith(resolved, device, &device, out, force, /*teach=*/false, hooks);
+  run.metrics = metrics.Result();
   run.status = result.status;
   run.note = span_note;
   if (result.trip) {

@@ -172,13 +172,19 @@ std::map<std::string, double> SummaryMap(const RunMetrics& m, double epsilon) {
   return s;
 }
 
-// Signal mode: the counterfactual records written as a session beside the logged ones.
-std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan& run, bool force,
-                                           const YAML::Node& provenance, bool write_samples) {
+// Signal mode: the counterfactual records written as a session beside the logged ones; the
+// run's metrics. Without samples.csv the records stream from the coordinator into the
+// metrics and the writer's row count, none of them kept.
+RunMetrics RunSignal(const LoadedSession& s, const RunPlan& run, bool force,
+                     const YAML::Node& provenance, bool write_samples) {
   coord::CoordinatorParams<double> params = s.setup.config.control.coordinator_params;
   params.epsilon = run.epsilon;
-  std::vector<session::TickRecord> records =
-      ReplaySignal(s.session.records, run.coordinator, params);
+  std::vector<session::TickRecord> records;
+  if (write_samples) {
+    records = ReplaySignal(s.session.records, run.coordinator, params);
+  } else {
+    coord::Coordinator check(run.coordinator, params);  // bad parameters: before any output
+  }
 
   session::SessionMetadata meta;
   meta.tool = std::string(kReplayTool);
@@ -199,10 +205,20 @@ std::vector<session::TickRecord> RunSignal(const LoadedSession& s, const RunPlan
   options.samples = write_samples;
   std::unique_ptr<session::SessionWriter> writer =
       session::SessionWriter::Open(run.partial, std::move(meta), force, options);
-  for (const session::TickRecord& r : records) writer->PushWait(r);
+  session::MetricsAccumulator metrics(run.epsilon);
+  const auto add = [&](const session::TickRecord& r) {
+    metrics.Add(r);
+    writer->PushWait(r);
+  };
+  if (write_samples) {
+    for (const session::TickRecord& r : records) add(r);
+  } else {
+    ReplaySignalEach(s.session.records, run.coordinator, params, add);
+  }
+  const RunMetrics result = metrics.Result();
   writer->Close(session::SessionStatus::kComplete, s.session.metadata.events,
-                SummaryMap(ComputeMetrics(records, run.epsilon), run.epsilon));
-  return records;
+                SummaryMap(result, run.epsilon));
+  return result;
 }
 
 }  // namespace
@@ -459,7 +475,7 @@ void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
     // A signal run is complete; whether --keep failed keeps its samples is known up front.
     const bool samples = request.keep == KeepSamples::kSamples ||
                          (request.keep == KeepSamples::kFailed && !source_complete);
-    r.metrics = ComputeMetrics(RunSignal(s, p, /*force=*/true, provenance, samples), p.epsilon);
+    r.metrics = RunSignal(s, p, /*force=*/true, provenance, samples);
     return;
   }
   const ClosedRun run = ReplayClosed(
@@ -471,7 +487,7 @@ void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
         changed.notify_one();
       },
       request.keep != KeepSamples::kSummary);
-  r.metrics = ComputeMetrics(run.records, p.epsilon);
+  r.metrics = run.metrics;
   r.note = run.note;
   r.status = std::string(config::EnumName(run.status));
   r.cause = run.cause;

@@ -17,6 +17,7 @@
 #include "fhc/experiment/capture_config.h"
 #include "fhc/experiment/session_config.h"
 #include "fhc/model/rig.h"
+#include "fhc/session/metrics.h"
 #include "fhc/session/session.h"
 
 namespace fhc::replay {
@@ -52,7 +53,9 @@ experiment::CaptureConfig RunConfig(const experiment::SessionConfig& setup,
 
 /// A closed-loop run as recorded.
 struct ClosedRun {
-  std::vector<session::TickRecord> records;  ///< every tick, collected in memory as the loop ran
+  /// Every tick, collected in memory as the loop ran; empty when write_samples is false.
+  std::vector<session::TickRecord> records;
+  session::RunMetrics metrics;  ///< of every tick the loop ran, against the run's ε
   session::SessionStatus status = session::SessionStatus::kComplete;
   std::string note;   ///< e.g. the safety trip that ended the run, else empty
   std::string cause;  ///< what ended a run that is not complete (the trip), else empty
@@ -61,7 +64,8 @@ struct ClosedRun {
 /// Re-run the capture of `session` (its config read into `setup`) with `type` and ε [m] on `plant`,
 /// recording the session into `out` (kCantCreate if it exists, unless `force`). `provenance` is
 /// stored under the config's "replay" key. `progress` (optional) receives ticks done, ticks total.
-/// `write_samples` false writes the run's session.yaml only (the records are still returned).
+/// `write_samples` false writes the run's session.yaml only and keeps no records (the metrics
+/// are still returned).
 /// Errors: kDataError (no config, teach-in session, plant refuses), kConfig, kNoInput.
 ClosedRun ReplayClosed(const session::Session& session, const experiment::SessionConfig& setup,
                        coord::CoordinatorType type, double epsilon, const PlantSource& plant,
