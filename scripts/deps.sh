@@ -8,6 +8,7 @@ FHC_DEBIAN_PACKAGES=(
   fonts-dejavu-core libexpat1-dev
   man-db groff-base
   octave octave-fuzzy-logic-toolkit
+  libmatio-dev libcairo2-dev poppler-utils
 )
 
 fhc_install_deps() {

@@ -74,6 +74,7 @@ const cli::OptionTable& PlotPaperOptions();
 const cli::OptionTable& PlotSessionOptions();
 const cli::OptionTable& PlotMembershipOptions();
 const cli::OptionTable& PlotSweepOptions();
+const cli::OptionTable& PlotExportOptions();
 const cli::OptionTable& PlotFitOptions();
 
 }  // namespace fhc::commands

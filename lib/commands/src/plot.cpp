@@ -6,6 +6,7 @@
 //   fhc-plot mf [CONFIG] --out DIR                    Figs. 5–6 of the configured coordinator
 //   fhc-plot sweep summary.csv --out DIR              metrics vs ε (fhc-replay)
 //   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
+//   fhc-plot export SESSION --out FILE.mat            the session as MATLAB v7.3 (plot_export.cpp)
 //
 // Every subcommand takes --format png,svg, --size WxH, --dpi, -q, -v, --help. The list of
 // files goes to `out`, warnings to `err`. The sessions' configs are decoded here by the one
@@ -440,6 +441,7 @@ const cli::OptionTable& PlotOptions() {
       "  mf [CONFIG]                    membership functions, Figs. 5–6\n"
       "  sweep SUMMARY.csv              metrics vs ε from fhc-replay\n"
       "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
+      "  export SESSION --out FILE.mat  the session for MATLAB/Octave (v7.3 .mat)\n"
       "`fhc-plot COMMAND --help` lists a command's options.",
       {}, kEpilog));
   return top;
@@ -450,21 +452,19 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
     std::string_view name;
     CommandFunction run;
   };
-  static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},
-                                  {"session", RunPlotSession},
-                                  {"mf", RunPlotMembership},
-                                  {"sweep", RunPlotSweep},
-                                  {"fit", RunPlotFit}};
+  static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},   {"session", RunPlotSession},
+                                  {"mf", RunPlotMembership}, {"sweep", RunPlotSweep},
+                                  {"fit", RunPlotFit},       {"export", RunPlotExport}};
   if (argc < 2 || argv[1][0] == '-') {
     if (!detail::ParseOrAnswer(PlotOptions(), argc, argv, out)) return ExitCode::kOk;
-    throw UsageError("missing command (paper, session, mf, sweep or fit)");
+    throw UsageError("missing command (paper, session, mf, sweep, fit or export)");
   }
   const std::string_view name = argv[1];
   for (const Sub& s : kSubs) {
     if (s.name == name) return s.run(argc - 1, argv + 1, out, err);
   }
   throw UsageError("unknown command '" + std::string(name) + "'" +
-                   " (paper, session, mf, sweep or fit)");
+                   " (paper, session, mf, sweep, fit or export)");
 }
 
 }  // namespace fhc::commands

@@ -43,7 +43,8 @@ std::span<const ToolInfo> Tools() {
         {"session", &PlotSessionOptions()},
         {"mf", &PlotMembershipOptions()},
         {"sweep", &PlotSweepOptions()},
-        {"fit", &PlotFitOptions()}}},
+        {"fit", &PlotFitOptions()},
+        {"export", &PlotExportOptions()}}},
   };
   return kTools;
 }

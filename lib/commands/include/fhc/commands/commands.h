@@ -33,6 +33,7 @@ ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& 
 ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err);
+ExitCode RunPlotExport(int argc, char** argv, std::ostream& out, std::ostream& err);
 
 enum class Tool { kCapture, kReplay, kFit, kTune, kPlot };
 
