@@ -269,7 +269,8 @@ TEST_F(FigureSetsTest, PaperSetHasFigs8To15OverlaysConnectionErrorAndCompensatio
   }
   EXPECT_EQ(SeriesIn(Find(set, "fig09_robot1_x_with").figure), 1);
   EXPECT_EQ(SeriesIn(Find(set, "overlay_robot1_x").figure), 2);
-  EXPECT_EQ(SeriesIn(Find(set, "connection_error_with").figure), 2);
+  // e_A per axis and its max |e_A| point per axis.
+  EXPECT_EQ(SeriesIn(Find(set, "connection_error_with").figure), 4);
   EXPECT_EQ(SeriesIn(Find(set, "compensation_with").figure), 4);
 }
 

@@ -8,7 +8,8 @@
 //   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
 //   fhc-plot export SESSION --out FILE.mat            the session as MATLAB v7.3 (plot_export.cpp)
 //
-// Every subcommand takes --format png,svg, --size WxH, --dpi, -q, -v, --help. The list of
+// Every figure subcommand takes --format png,svg,pdf, --size WxH[px|mm|in], --dpi,
+// --font-size, --no-title, -q, -v, --help. The list of
 // files goes to `out`, warnings to `err`. The sessions' configs are decoded here by the one
 // session-config reader (experiment::ReadSessionConfig) and reach lib/plot as plain inputs
 // (plot::RunConfig, coordinator parameters); the PLANT form of `fit` runs lib/ident's free
@@ -50,10 +51,22 @@ using plot::OutputOptions;
 
 constexpr OptionSpec kOutputOptions[] = {
     {"out", 'o', Arg::kRequired, "DIR", "directory for the figures (created if missing)"},
-    {"format", 0, Arg::kRequired, "LIST", "comma-separated output formats: png, svg", "png,svg"},
-    {"size", 0, Arg::kRequired, "WxH", "image size in pixels", "1600x1000"},
+    {"format", 0, Arg::kRequired, "LIST",
+     "comma-separated output formats: png, svg, pdf (vector, the figure's physical size)",
+     "png,svg"},
+    {"size", 0, Arg::kRequired, "WxH[UNIT]",
+     "figure size: pixels (1600x1000, 1600x1000px) or physical at --dpi (85x60mm, 3.5x2.5in)",
+     "1600x1000"},
     {"dpi", 0, Arg::kRequired, "DPI",
      "resolution for text and line widths (1 pt = DPI/72 px): larger = bigger text", "150"},
+    {"font-size", 0, Arg::kRequired, "PT",
+     "text size in points (tick labels, axis labels, legends; titles 1.2×)", "10-11 pt"},
+    {"figures", 0, Arg::kRequired, "LIST",
+     "comma-separated figure names (file stems, e.g. fig08_robot1_x_without) to render; the "
+     "others are left out",
+     "all"},
+    {"no-title", 0, Arg::kNone, "",
+     "leave out the figure titles (\"Fig. N. ...\"; a single panel's title is its figure's)"},
 };
 
 constexpr const char* kEpilog =
@@ -64,6 +77,36 @@ std::vector<OptionSpec> WithOutputOptions(std::initializer_list<OptionSpec> own)
   std::vector<OptionSpec> specs(own);
   specs.insert(specs.end(), std::begin(kOutputOptions), std::end(kOutputOptions));
   return specs;
+}
+
+// --size: "WxH" or "WxHpx" in pixels, "WxHmm" / "WxHin" converted at the render's dpi.
+void ParseSize(const std::string& size, plot::RenderOptions& render) {
+  double w = 0.0, h = 0.0;
+  char x = 0;
+  char unit[8] = {0};
+  const int n = std::sscanf(size.c_str(), "%lf%c%lf%7s", &w, &x, &h, unit);
+  const std::string u = n == 4 ? unit : "";
+  double px_per_unit = 0.0;
+  if (u.empty() || u == "px") {
+    px_per_unit = 1.0;
+  } else if (u == "mm") {
+    px_per_unit = render.dpi / 25.4;
+  } else if (u == "in") {
+    px_per_unit = render.dpi;
+  }
+  if (n < 3 || (x != 'x' && x != 'X') || px_per_unit == 0.0 || !(w > 0.0) || !(h > 0.0) ||
+      !std::isfinite(w) || !std::isfinite(h) ||
+      (px_per_unit == 1.0 && (w != std::floor(w) || h != std::floor(h)))) {
+    throw UsageError(
+        "--size: expected WxH in pixels (1600x1000) or with a unit mm, in or px "
+        "(85x60mm, 3.5x2.5in), got '" +
+        size + "'");
+  }
+  if (w * px_per_unit > 1e6 || h * px_per_unit > 1e6) {
+    throw UsageError("--size: '" + size + "' is too large");
+  }
+  render.width_px = static_cast<int>(std::lround(w * px_per_unit));
+  render.height_px = static_cast<int>(std::lround(h * px_per_unit));
 }
 
 struct Command {
@@ -95,25 +138,26 @@ bool ParseCommand(const cli::OptionTable& table, int argc, char** argv, std::siz
         cmd.output.png = true;
       } else if (f == "svg") {
         cmd.output.svg = true;
+      } else if (f == "pdf") {
+        cmd.output.pdf = true;
       } else {
-        throw UsageError("--format: unknown format '" + f + "' (png, svg)");
+        throw UsageError("--format: unknown format '" + f + "' (png, svg, pdf)");
       }
     }
   }
-  if (const auto size = cmd.args.Get("size")) {
-    int w = 0, h = 0;
-    char x = 0, rest = 0;
-    if (std::sscanf(size->c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X')) {
-      throw UsageError("--size: expected WxH in pixels (e.g. 1600x1000), got '" + *size + "'");
-    }
-    cmd.output.render.width_px = w;
-    cmd.output.render.height_px = h;
-  }
   if (const auto dpi = cmd.args.GetDouble("dpi")) cmd.output.render.dpi = *dpi;
+  if (const auto size = cmd.args.Get("size")) ParseSize(*size, cmd.output.render);
+  if (const auto pt = cmd.args.GetDouble("font-size")) {
+    cmd.output.render.label_pt = cmd.output.render.tick_pt = cmd.output.render.legend_pt = *pt;
+    cmd.output.render.title_pt = 1.2 * *pt;
+  }
+  cmd.output.no_title = cmd.args.Has("no-title");
+  // Text that would overlap other text or leave the image is refused, never drawn.
+  cmd.output.render.refuse_overlapping_text = true;
   try {
     cmd.output.render.Validate();
   } catch (const Error& e) {
-    throw UsageError(std::string("--size/--dpi: ") + e.what());
+    throw UsageError(std::string("--size/--dpi/--font-size: ") + e.what());
   }
   return true;
 }
@@ -141,7 +185,31 @@ plot::RunConfig ReadRunConfig(const session::Session& s, const std::string& role
   return run;
 }
 
-ExitCode Finish(const FigureSet& set, const Command& cmd, std::ostream& out, std::ostream& err) {
+// The figures --figures names, in the set's order; a name the set does not have is a usage
+// error listing the names it has.
+FigureSet SelectFigures(const FigureSet& all, const cli::ParsedArgs& args) {
+  const std::optional<std::string> list = args.Get("figures");
+  if (!list) return all;
+  const std::vector<std::string> names = cli::SplitList(*list, "--figures");
+  FigureSet set;
+  set.warnings = all.warnings;
+  for (const std::string& name : names) {
+    const bool known = std::any_of(all.figures.begin(), all.figures.end(),
+                                   [&](const auto& f) { return f.stem == name; });
+    if (!known) {
+      std::string have;
+      for (const auto& f : all.figures) have += (have.empty() ? "" : ", ") + f.stem;
+      throw UsageError("--figures: no figure '" + name + "' here (" + have + ")");
+    }
+  }
+  for (const auto& f : all.figures) {
+    if (std::find(names.begin(), names.end(), f.stem) != names.end()) set.figures.push_back(f);
+  }
+  return set;
+}
+
+ExitCode Finish(const FigureSet& all, const Command& cmd, std::ostream& out, std::ostream& err) {
+  const FigureSet set = SelectFigures(all, cmd.args);
   std::vector<std::string> warnings = set.warnings;
   const std::vector<std::filesystem::path> files = cmd.verbose->Step(
       "render", [&] { return plot::WriteFigureSet(set, cmd.dir, cmd.output, &warnings); });
@@ -435,7 +503,7 @@ ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err)
 const cli::OptionTable& PlotOptions() {
   static const cli::OptionTable top = detail::Checked(cli::OptionTable(
       kPlotTool, "COMMAND [ARGS] --out DIR [options]",
-      "Figures (PNG and SVG) from fhc sessions, sweeps and configs. Commands:\n"
+      "Figures (PNG, SVG, PDF) from fhc sessions, sweeps and configs. Commands:\n"
       "  paper --without S0 --with S1   the paper's Figs. 8–15, overlays, e_A, R\n"
       "  session SESSION                the standard set of one session\n"
       "  mf [CONFIG]                    membership functions, Figs. 5–6\n"

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
+#include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
 
@@ -106,6 +108,31 @@ Figure OverlayFigure(const TimeTrace& first_m, const TimeTrace& second_m, const 
   return f;
 }
 
+// The sample of largest |v| (the first of equal ones) as one marked point labelled
+// "max |name| = … mm at … s"; nullopt without a finite sample.
+static std::optional<Series> PeakMarker(std::span<const double> t_s, std::span<const double> v_m,
+                                        const std::string& name) {
+  std::optional<std::size_t> at;
+  for (std::size_t i = 0; i < v_m.size() && i < t_s.size(); ++i) {
+    if (std::isfinite(v_m[i]) && std::isfinite(t_s[i]) &&
+        (!at || std::abs(v_m[i]) > std::abs(v_m[*at]))) {
+      at = i;
+    }
+  }
+  if (!at) return std::nullopt;
+  Series s;
+  s.x = {t_s[*at]};
+  s.y = {MToMm(v_m[*at])};
+  char mm[32];
+  std::snprintf(mm, sizeof mm, "%.3g", MToMm(std::abs(v_m[*at])));
+  s.label = "max |" + name + "| = " + mm + " mm at " +
+            FormatShortest(std::round(t_s[*at] * 1e3) / 1e3) + " s";
+  s.color = palette::kBlack;
+  s.point_markers = true;
+  s.width_pt = 1.5;
+  return s;
+}
+
 Figure ConnectionErrorFigure(std::span<const double> t_s, std::span<const double> e_a_x_m,
                              std::span<const double> e_a_y_m, double epsilon_m,
                              std::span<const double> load_change_s, const std::string& title) {
@@ -122,6 +149,9 @@ Figure ConnectionErrorFigure(std::span<const double> t_s, std::span<const double
     p.x = TimeAxis();
     p.y = Axis{"connection error e_A," + axis, "mm", std::nullopt, std::nullopt};
     p.series.push_back(TraceSeries(TimeTrace{t_s, values, "e_A," + axis}, "connection error"));
+    if (std::optional<Series> peak = PeakMarker(t_s, values, "e_A," + axis)) {
+      p.series.push_back(std::move(*peak));
+    }
     p.bands.push_back(HorizontalBand{-MToMm(epsilon_m), MToMm(epsilon_m), eps, palette::kBand});
     p.markers = LoadChangeMarkers(load_change_s);
     f.panels.push_back(std::move(p));

@@ -14,7 +14,8 @@ std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
                                                   const std::filesystem::path& dir,
                                                   const OutputOptions& options,
                                                   std::vector<std::string>* warnings) {
-  if (!options.png && !options.svg) throw Error(ExitCode::kUsage, "no output format selected");
+  if (!options.png && !options.svg && !options.pdf)
+    throw Error(ExitCode::kUsage, "no output format selected");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec || !std::filesystem::is_directory(dir)) {
@@ -29,8 +30,21 @@ std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
   auto work = [&] {
     for (std::size_t i = next++; i < n; i = next++) {
       try {
-        figure_warnings[i] = WriteFigure(set.figures[i].figure, options.render,
-                                         dir / set.figures[i].stem, options.png, options.svg);
+        const Figure* figure = &set.figures[i].figure;
+        Figure untitled;
+        // A single panel's title is the figure's ("Fig. 8. ..."); several panels keep theirs,
+        // which say which panel is which.
+        const bool single = figure->panels.size() == 1 && !figure->panels[0].title.empty();
+        if (options.no_title && (!figure->title.empty() || single)) {
+          untitled = *figure;
+          untitled.title.clear();
+          if (single) untitled.panels[0].title.clear();
+          figure = &untitled;
+        }
+        figure_warnings[i] = WriteFigure(*figure, options.render, dir / set.figures[i].stem,
+                                         options.png, options.svg, options.pdf);
+      } catch (const Error& e) {
+        errors[i] = std::make_exception_ptr(Error(e.code(), set.figures[i].stem + ": " + e.what()));
       } catch (...) {
         errors[i] = std::current_exception();
       }
@@ -49,6 +63,7 @@ std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
   for (std::size_t i = 0; i < n; ++i) {
     if (options.png) files.push_back(dir / (set.figures[i].stem + ".png"));
     if (options.svg) files.push_back(dir / (set.figures[i].stem + ".svg"));
+    if (options.pdf) files.push_back(dir / (set.figures[i].stem + ".pdf"));
     for (const std::string& w : figure_warnings[i]) {
       if (warnings != nullptr && seen.insert(w).second) warnings->push_back(w);
     }

@@ -496,6 +496,26 @@ void EmitFrameAndTicks(int panel_index, const PanelLayout& o, const Style& st,
       Stroke{ticks, palette::kAxis, st.axis_w, LineStyle::kSolid, panel_index, -1, ""});
 }
 
+// A title's size: its own, or smaller (down to 75 %) so that it fits `available` px; the
+// text check refuses what still does not fit.
+double FittedSize(const std::string& utf8, double size_px, double available,
+                  const TextEngine& text) {
+  const double width = text.Measure(utf8, size_px).width;
+  if (width <= available || width <= 0.0) return size_px;
+  return std::max(0.75 * size_px, size_px * available / width);
+}
+
+Text TitleText(const std::string& utf8, Point anchor, double size_px, bool vertical,
+               const TextEngine& text) {
+  return Text{utf8,
+              anchor,
+              size_px,
+              palette::kAxis,
+              TextAlign::kCenter,
+              vertical,
+              text.Measure(utf8, size_px).width};
+}
+
 // Axis titles, panel title.
 void EmitTitles(const Panel& p, const PanelLayout& o, const Rect& cell, const Margins& m,
                 const Style& st, const TextEngine& text, const TextExtent& tick_ext,
@@ -504,30 +524,24 @@ void EmitTitles(const Panel& p, const PanelLayout& o, const Rect& cell, const Ma
   const std::string x_title = AxisTitle(p.x, o.x_ticks.exponent);
   const double x_title_baseline =
       plot.Bottom() + st.tick_len + 0.6 * st.pad + tick_ext.Height() + st.pad + label_ext.ascent;
-  above->push_back(Text{x_title,
-                        {plot.x + 0.5 * plot.width, x_title_baseline},
-                        st.label_px,
-                        palette::kAxis,
-                        TextAlign::kCenter,
-                        false,
-                        text.Measure(x_title, st.label_px).width});
+  const double x_centre = plot.x + 0.5 * plot.width;
+  const double x_room =
+      2.0 * std::min(x_centre - cell.x - label_ext.Height() - st.pad, cell.Right() - x_centre);
+  above->push_back(TitleText(x_title, {x_centre, x_title_baseline},
+                             FittedSize(x_title, st.label_px, x_room, text), false, text));
   const std::string y_title = AxisTitle(p.y, o.y_ticks.exponent);
-  above->push_back(Text{y_title,
-                        {cell.x + 0.5 * st.pad + label_ext.ascent, plot.y + 0.5 * plot.height},
-                        st.label_px,
-                        palette::kAxis,
-                        TextAlign::kCenter,
-                        true,
-                        text.Measure(y_title, st.label_px).width});
+  const double y_centre = plot.y + 0.5 * plot.height;
+  const double y_room = 2.0 * std::min(y_centre - cell.y, cell.Bottom() - y_centre) - st.pad;
+  above->push_back(TitleText(y_title, {cell.x + 0.5 * st.pad + label_ext.ascent, y_centre},
+                             FittedSize(y_title, st.label_px, y_room, text), true, text));
   if (!p.title.empty()) {
-    above->push_back(Text{
-        p.title,
-        {plot.x + 0.5 * plot.width, plot.y - m.marker_strip - 0.8 * st.pad - label_ext.descent},
-        st.label_px,
-        palette::kAxis,
-        TextAlign::kCenter,
-        false,
-        text.Measure(p.title, st.label_px).width});
+    // Centred on the plot, which sits right of the cell's centre: the room is twice the
+    // nearer side.
+    const double centre = plot.x + 0.5 * plot.width;
+    const double room = 2.0 * std::min(centre - cell.x, cell.Right() - centre) - st.pad;
+    above->push_back(TitleText(p.title,
+                               {centre, plot.y - m.marker_strip - 0.8 * st.pad - label_ext.descent},
+                               FittedSize(p.title, st.label_px, room, text), false, text));
   }
 }
 
@@ -611,14 +625,19 @@ void PlaceLegend(const Panel& p, bool outside_legend, const Pieces& marker_lines
     double best = INFINITY;
     for (LegendLocation loc : kOrder) {
       const Rect r = LegendCandidate(loc, plot, box, st);
-      if (r.x < plot.x || r.y < plot.y) continue;  // does not fit inside
+      if (r.x < plot.x || r.y < plot.y || r.Right() > plot.Right() || r.Bottom() > plot.Bottom())
+        continue;  // does not fit inside
       const double cover = overlap(r);
       if (cover < best) {
         best = cover;
         chosen = loc;
       }
     }
-    if (!(best <= 0.0)) {
+    // Outside unless that would take more than half the plot's width (a small figure with
+    // large text): then the inside place covering least data.
+    const bool inside_fits = std::isfinite(best);
+    const bool outside_too_wide = box.width + 2.0 * st.pad > 0.5 * plot.width;
+    if (!(best <= 0.0) && !(inside_fits && outside_too_wide)) {
       chosen = LegendLocation::kOutsideRight;
       w->wants_outside_legend = true;
     }
@@ -795,13 +814,9 @@ Layout ComputeLayout(const Figure& figure, const RenderOptions& options, const T
   double top = st.pad;
   std::vector<Primitive> figure_title;
   if (!figure.title.empty()) {
-    figure_title.push_back(Text{figure.title,
-                                {0.5 * options.width_px, top + title_ext.ascent},
-                                st.title_px,
-                                palette::kAxis,
-                                TextAlign::kCenter,
-                                false,
-                                text.Measure(figure.title, st.title_px).width});
+    figure_title.push_back(TitleText(
+        figure.title, {0.5 * options.width_px, top + title_ext.ascent},
+        FittedSize(figure.title, st.title_px, options.width_px - 2.0 * st.pad, text), false, text));
     top += title_ext.Height() + st.pad;
   }
   const double cell_w = (options.width_px - st.pad) / cols;
@@ -811,6 +826,23 @@ Layout ComputeLayout(const Figure& figure, const RenderOptions& options, const T
   const RowMargins rm = VerticalMargins(figure, rows, st, label_ext, tick_ext);
   std::vector<PanelWork> work = LayPanelsToFixedPoint(figure, grid, rm, st, text);
   StackLayers(&work, &figure_title, &layout);
+  for (Primitive& p : layout.primitives) {
+    if (auto* t = std::get_if<Text>(&p)) {
+      const TextExtent e = text.Measure(t->utf8, t->size_px);
+      t->ascent_px = e.ascent;
+      t->descent_px = e.descent;
+    }
+  }
+  if (options.refuse_overlapping_text) {
+    const std::string problem = TextLayoutProblem(layout);
+    if (!problem.empty()) {
+      throw Error(ExitCode::kUsage,
+                  std::string("the figure does not fit ") + std::to_string(options.width_px) + "×" +
+                      std::to_string(options.height_px) + " px at " + Num(options.label_pt) +
+                      " pt: " + problem +
+                      "; use a larger --size, a smaller --font-size or --no-title");
+    }
+  }
   return layout;
 }
 

@@ -10,7 +10,6 @@
 #include "fhc/core/status.h"
 
 namespace fhc::plot {
-namespace {
 
 // Dash patterns in multiples of the line width (on, off, on, off, ...), shared by both
 // backends so a dashed marker looks the same in PNG and SVG.
@@ -27,6 +26,8 @@ std::vector<double> DashPattern(LineStyle style) {
   }
   return {};
 }
+
+namespace {
 
 // Cuts a polyline into its "on" dashes, continuing the pattern across vertices.
 Pieces SplitDashes(const Pieces& pieces, const std::vector<double>& pattern, double width) {
@@ -279,8 +280,8 @@ std::vector<unsigned char> EncodePng(const cv::Mat& image) {
   return bytes;
 }
 
-RenderedFigure RenderFigure(const Figure& figure, const RenderOptions& options, bool png,
-                            bool svg) {
+RenderedFigure RenderFigure(const Figure& figure, const RenderOptions& options, bool png, bool svg,
+                            bool pdf) {
   options.Validate();
   RenderedFigure r;
   const TextEngine text(options.font_path, options.force_hershey, &r.warnings);
@@ -288,12 +289,14 @@ RenderedFigure RenderFigure(const Figure& figure, const RenderOptions& options, 
   r.layout.warnings = r.warnings;
   if (png) r.png = RenderPng(r.layout, text);
   if (svg) r.svg = RenderSvg(r.layout);
+  if (pdf) r.pdf = RenderPdf(r.layout, options.dpi);
   return r;
 }
 
 std::vector<std::string> WriteFigure(const Figure& figure, const RenderOptions& options,
-                                     const std::filesystem::path& stem, bool png, bool svg) {
-  RenderedFigure r = RenderFigure(figure, options, png, svg);
+                                     const std::filesystem::path& stem, bool png, bool svg,
+                                     bool pdf) {
+  RenderedFigure r = RenderFigure(figure, options, png, svg, pdf);
   if (png) {
     const std::vector<unsigned char> bytes = EncodePng(r.png);
     std::filesystem::path p = stem;
@@ -304,6 +307,11 @@ std::vector<std::string> WriteFigure(const Figure& figure, const RenderOptions& 
     std::filesystem::path p = stem;
     p += ".svg";
     WriteFile(p, r.svg.data(), r.svg.size());
+  }
+  if (pdf) {
+    std::filesystem::path p = stem;
+    p += ".pdf";
+    WriteFile(p, r.pdf.data(), r.pdf.size());
   }
   return r.warnings;
 }

@@ -109,6 +109,9 @@ struct RenderOptions {
   double label_pt = 11.0;
   double tick_pt = 10.0;
   double legend_pt = 10.0;
+  /// Refuse (fhc::Error kUsage) a layout whose text boxes intersect or leave the canvas
+  /// instead of drawing it (fhc-plot always sets it).
+  bool refuse_overlapping_text = false;
 
   /// Throws fhc::Error(kConfig) naming the bad value.
   void Validate() const;

@@ -23,6 +23,8 @@ struct OutputOptions {
   RenderOptions render;
   bool png = true;
   bool svg = true;
+  bool pdf = false;
+  bool no_title = false;  ///< leave out the figures' titles (a journal sets its own caption)
   /// Figures rendered concurrently (each figure is independent; 2 = the lab PC's cores).
   int threads = 2;
 };

@@ -56,8 +56,14 @@ struct Text {
   Color color = palette::kAxis;
   TextAlign align = TextAlign::kLeft;
   bool vertical = false;
-  double width_px = 0.0;  ///< measured advance width
+  double width_px = 0.0;    ///< measured advance width
+  double ascent_px = 0.0;   ///< the font's ascent at size_px (set by ComputeLayout)
+  double descent_px = 0.0;  ///< the font's descent at size_px (set by ComputeLayout)
 };
+
+/// The rectangle `text` covers on the canvas (advance width × font ascent + descent;
+/// rotated for vertical text).
+Rect TextBox(const Text& text);
 
 using Primitive = std::variant<FillRect, Stroke, Dots, Text>;
 
@@ -90,5 +96,10 @@ struct Layout {
 /// Validates `figure` and `options` (fhc::Error kDataError / kConfig naming the panel,
 /// series and value at fault) and lays it out with `text` measuring.
 Layout ComputeLayout(const Figure& figure, const RenderOptions& options, const TextEngine& text);
+
+/// Why `layout`'s text cannot be read: the first two text boxes that intersect, or the first
+/// that leaves the canvas, or a plot rectangle squeezed below a readable size, as a
+/// sentence; empty when every text box is clear of every other and inside the canvas.
+std::string TextLayoutProblem(const Layout& layout);
 
 }  // namespace fhc::plot
