@@ -8,3 +8,8 @@ fhc_add_test(fhc_plot_sets_tests SOURCES figure_sets_test.cpp
   DEPS fhc::plot fhc::session EXPAT::EXPAT opencv_imgcodecs)
 target_compile_definitions(fhc_plot_sets_tests PRIVATE FHC_PLOT_BINARY="$<TARGET_FILE:fhc-plot>")
 add_dependencies(fhc_plot_sets_tests fhc-plot)
+# Publication figures: journal sizes, text boxes, the PDF through poppler's pdftoppm
+# (poppler-utils), on sessions fhc-capture records.
+fhc_add_test(fhc_plot_publication_tests SOURCES publication_test.cpp
+  DEPS fhc::plot fhc::session opencv_imgcodecs opencv_imgproc)
+add_dependencies(fhc_plot_publication_tests fhc-plot fhc-capture)
