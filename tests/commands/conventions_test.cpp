@@ -242,7 +242,7 @@ TEST(Verbose, ShowsResolvedInputsAndStepTimesOnStderr) {
   EXPECT_THAT(tune.out, HasSubstr(prefix + "_engaged.fll\n"));
 
   const Outcome plot = RunTool(RunPlot, {"fhc-plot", "mf", "--out", Scratch("mf").string(),
-                                         "--format", "svg", "--size", "400x300", "-v"});
+                                         "--format", "svg", "--size", "1000x700", "-v"});
   ASSERT_EQ(plot.code, 0) << plot.err;
   EXPECT_THAT(plot.err, HasSubstr("fhc-plot: command: fhc-plot mf\n"));
   EXPECT_THAT(plot.err, HasSubstr("fhc-plot: --format = svg\n"));
@@ -297,7 +297,8 @@ TEST(Docs, CompletionsOfferEveryOptionAndTheSubcommands) {
   const std::string replay = BashCompletion(Info(Tool::kReplay));
   EXPECT_THAT(replay, HasSubstr("--epsilon -E"));
   EXPECT_THAT(replay, HasSubstr("complete -o filenames -o bashdefault -F _fhc_replay fhc-replay"));
-  EXPECT_THAT(BashCompletion(Info(Tool::kPlot)), HasSubstr("subs=\"paper session mf sweep fit export\""));
+  EXPECT_THAT(BashCompletion(Info(Tool::kPlot)),
+              HasSubstr("subs=\"paper session mf sweep fit export\""));
   EXPECT_THAT(BashCompletion(Info(Tool::kTune)), HasSubstr("subs=\"export eval import\""));
   EXPECT_THAT(BashCompletion(Info(Tool::kCapture)), Not(HasSubstr("subs=")));
 }

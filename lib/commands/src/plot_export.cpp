@@ -61,8 +61,11 @@ ExitCode RunPlotExport(int argc, char** argv, std::ostream& out, std::ostream& e
   for (const std::string& w : s.warnings) err << plot::kPlotTool << ": warning: " << w << "\n";
   const matfile::MatExportStats stats =
       verbose.Step("write", [&] { return matfile::WriteSessionMat(s, target); });
+  if (args.verbose()) {
+    err << plot::kPlotTool << ": " << stats.columns << " columns × " << stats.rows << " rows, "
+        << stats.events << " events\n";
+  }
   if (!args.quiet()) out << target.string() << "\n";
-  (void)stats;
   return ExitCode::kOk;
 }
 

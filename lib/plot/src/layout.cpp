@@ -536,9 +536,10 @@ void EmitTitles(const Panel& p, const PanelLayout& o, const Rect& cell, const Ma
                              FittedSize(y_title, st.label_px, y_room, text), true, text));
   if (!p.title.empty()) {
     // Centred on the plot, which sits right of the cell's centre: the room is twice the
-    // nearer side.
+    // nearer side, the y-axis title's column excluded.
     const double centre = plot.x + 0.5 * plot.width;
-    const double room = 2.0 * std::min(centre - cell.x, cell.Right() - centre) - st.pad;
+    const double room =
+        2.0 * std::min(centre - cell.x - label_ext.Height() - st.pad, cell.Right() - centre);
     above->push_back(TitleText(p.title,
                                {centre, plot.y - m.marker_strip - 0.8 * st.pad - label_ext.descent},
                                FittedSize(p.title, st.label_px, room, text), false, text));
