@@ -18,6 +18,9 @@ option(FHC_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" O
 option(FHC_WERROR "Treat warnings as errors" OFF)
 option(FHC_BUILD_TESTS "Build the test suite" ON)
 option(FHC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+# libFuzzer harnesses of the parsers (clang only; scripts/fuzz.sh): every fhc library is
+# instrumented for coverage under ASan + UBSan and tests/fuzz builds one fuzzer per parser.
+option(FHC_FUZZ "Build the libFuzzer parser harnesses (needs clang and libFuzzer)" OFF)
 set(FHC_WITH_COMEDI "AUTO" CACHE STRING "Build the comedilib DAQ backend: ON, OFF or AUTO (on when found)")
 option(BUILD_SHARED_LIBS "Build the fhc libraries as shared libraries (default: static)" OFF)
 
@@ -43,7 +46,9 @@ set(FHC_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/fhc")
 add_subdirectory(lib)
 add_subdirectory(apps)
 
-if(FHC_BUILD_TESTS)
+if(FHC_FUZZ)
+  add_subdirectory(tests/fuzz)
+elseif(FHC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)

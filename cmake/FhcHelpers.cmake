@@ -12,7 +12,15 @@ target_compile_options(fhc_build_flags INTERFACE -Wall -Wextra -Wpedantic)
 if(FHC_WERROR)
   target_compile_options(fhc_build_flags INTERFACE -Werror)
 endif()
-if(FHC_SANITIZE)
+if(FHC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FHC_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  target_compile_options(fhc_build_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                   -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=undefined)
+  target_link_options(fhc_build_flags INTERFACE -fsanitize=address,undefined)
+elseif(FHC_SANITIZE)
   target_compile_options(fhc_build_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                    -fno-sanitize-recover=undefined)
   target_link_options(fhc_build_flags INTERFACE -fsanitize=address,undefined)
