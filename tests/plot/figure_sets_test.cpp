@@ -502,6 +502,19 @@ TEST_F(FigureSetsTest, SweepCsvByHeaderNameAndFigures) {
   EXPECT_EQ(coordination.panels[1].series[0].y[0], 10.0);  // 0.1 → 10 %
   WriteFigureSet(set, root_ / "out", SmallOutput(), nullptr);
   EXPECT_EQ(ScanSvg(root_ / "out" / "sweep_tracking.svg").series_paths, 16);
+  // The title names what every line shares; here the coordinator varies (legend) and the
+  // rows name no session or mode.
+  EXPECT_EQ(coordination.title, "Coordination vs tolerance ε (summary.csv)");
+  std::vector<session::SummaryRow> fuzzy_rows;
+  for (session::SummaryRow r : rows) {
+    if (r.coordinator != "fuzzy") continue;
+    r.session = r.source = "day1";
+    r.mode = "signal";
+    fuzzy_rows.push_back(r);
+  }
+  const FigureSet one = SweepFigures(fuzzy_rows, "summary.csv");
+  EXPECT_EQ(one.figures[0].figure.title,
+            "Tracking error vs tolerance ε (session day1, signal replay, fuzzy; summary.csv)");
 
   const fs::path bad = root_ / "bad.csv";
   std::ofstream(bad) << "epsilon_mm,coordinator,rms_e1_x_mm\n3,fuzzy,1\n";

@@ -719,6 +719,25 @@ std::string GroupTag(const std::vector<SweepGroup>& groups, const SweepGroup& g)
   return tag + (g.complete ? "" : " [not complete]");
 }
 
+// What every group shares (session, mode, coordinator), for the figure title: a reader
+// must see which runs a figure shows even when the legend does not vary them.
+std::string SharedTag(const std::vector<SweepGroup>& groups) {
+  auto shared = [&](auto field) {
+    for (const SweepGroup& o : groups) {
+      if (field(o) != field(groups.front())) return false;
+    }
+    return !field(groups.front()).empty();
+  };
+  std::string tag;
+  auto add = [&](const std::string& part) { tag += (tag.empty() ? "" : ", ") + part; };
+  if (shared([](const SweepGroup& o) { return o.source; })) {
+    add("session " + groups.front().session);
+  }
+  if (shared([](const SweepGroup& o) { return o.mode; })) add(groups.front().mode + " replay");
+  if (shared([](const SweepGroup& o) { return o.coordinator; })) add(groups.front().coordinator);
+  return tag;
+}
+
 std::pair<std::vector<SweepMetric>, std::vector<SweepMetric>> GroupMetrics(
     const std::vector<session::SummaryRow>& rows, const SweepGroup& g, const std::string& tag) {
   auto metric = [&](std::string label, std::string quantity, std::string unit, double scale,
@@ -764,12 +783,14 @@ FigureSet SweepFigures(const std::vector<session::SummaryRow>& rows, const std::
   const std::vector<SweepGroup> groups =
       GroupSweepRows(rows, source, include_incomplete, set.warnings);
   Figure tracking, coordination;
+  const std::string shared = SharedTag(groups);
+  const std::string of = " (" + (shared.empty() ? "" : shared + "; ") + source + ")";
   for (std::size_t g = 0; g < groups.size(); ++g) {
     std::vector<double> eps;
     for (std::size_t i : groups[g].rows) eps.push_back(rows[i].epsilon_m);
     auto [track, coord_metrics] = GroupMetrics(rows, groups[g], GroupTag(groups, groups[g]));
-    Figure ft = SweepFigure(eps, track, "Tracking error vs tolerance ε (" + source + ")");
-    Figure fc = SweepFigure(eps, coord_metrics, "Coordination vs tolerance ε (" + source + ")");
+    Figure ft = SweepFigure(eps, track, "Tracking error vs tolerance ε" + of);
+    Figure fc = SweepFigure(eps, coord_metrics, "Coordination vs tolerance ε" + of);
     // Later groups join the first one's panels: each group of three its own colours, within
     // it one dash per group (an incomplete group always dotted).
     for (auto [merged, part] : {std::pair{&tracking, &ft}, std::pair{&coordination, &fc}}) {
