@@ -88,6 +88,18 @@ TEST(CoordinatorExport, WritesBothSwitchStatesAndASidecarFhcReadsBack) {
   EXPECT_EQ(s.disengaged.at("fll"), "fhc_coordinator_disengaged.fll");
 }
 
+TEST(CoordinatorExport, MakesAMissingOutputDirectoryAndRefusesOneItCannotMake) {
+  const fs::path dir = TempDir("mkdir");
+  const Outcome made =
+      RunCli({"export", "control", "--out", (dir / "a" / "b" / "fhc_coordinator").string()});
+  ASSERT_EQ(made.code, ExitCode::kOk) << made.message;
+  EXPECT_TRUE(fs::is_regular_file(dir / "a" / "b" / "fhc_coordinator.yaml"));
+  std::ofstream(dir / "file") << "x";
+  const Outcome refused = RunCli({"export", "control", "--out", (dir / "file" / "c").string()});
+  EXPECT_EQ(refused.code, ExitCode::kCantCreate);
+  EXPECT_THAT(refused.message, HasSubstr("cannot create directory"));
+}
+
 TEST(CoordinatorExport, HonoursEverySetUnitAndResolution) {
   const fs::path dir = TempDir("set");
   const Outcome o = RunCli({"export", "control", "--unit", "m", "--resolution", "2500", "--set",

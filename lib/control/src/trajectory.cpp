@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
 
@@ -283,19 +284,17 @@ void Trajectory::SaveCsv(const std::filesystem::path& path) const {
 
 void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows,
                   const CuffCsvAttributes& attributes) {
-  std::ofstream out(path);
-  if (!out) throw Error(ExitCode::kCantCreate, path.string() + ": cannot create trajectory file");
-  for (const auto& [key, value] : attributes) out << "# " << key << ": " << value << '\n';
-  out << "t,x1d,y1d,x2d,y2d\n";
+  std::string text;
+  for (const auto& [key, value] : attributes) text += "# " + key + ": " + value + '\n';
+  text += "t,x1d,y1d,x2d,y2d\n";
   char buf[kMaxNumberChars];
   for (const CuffCsvRow& row : rows) {
     for (std::size_t c = 0; c < row.size(); ++c) {
-      out.write(buf, AppendShortest(buf, buf + sizeof buf, row[c]) - buf);
-      out.put(c + 1 < row.size() ? ',' : '\n');
+      text.append(buf, AppendShortest(buf, buf + sizeof buf, row[c]));
+      text += c + 1 < row.size() ? ',' : '\n';
     }
   }
-  out.close();
-  if (!out) throw Error(ExitCode::kIoError, path.string() + ": write failed");
+  WriteFileAtomically(path, text, ExitCode::kIoError);
 }
 
 ArmJointPath::ArmJointPath(std::vector<ArmWaypoint> waypoints) : waypoints_(std::move(waypoints)) {

@@ -43,10 +43,21 @@ YAML::Node StructureNode(const RobotStructure& s) {
   throw Error(ExitCode::kDataError, path.string() + ": " + key + ": " + what);
 }
 
+// The file and the node's line ("plant.yaml:12"), for messages a user can jump to.
+std::filesystem::path At(const std::filesystem::path& path, const YAML::Node& n) {
+  const YAML::Mark mark = n.Mark();
+  if (mark.is_null()) return path;
+  return path.string() + ":" + std::to_string(mark.line + 1);
+}
+
 YAML::Node Require(const YAML::Node& parent, const std::string& key,
                    const std::filesystem::path& path, const std::string& where) {
+  if (!parent.IsMap()) {
+    Bad(At(path, parent), where.empty() ? std::string("the document") : where,
+        "must be a mapping of keys");
+  }
   const YAML::Node n = parent[key];
-  if (!n) Bad(path, where + key, "missing");
+  if (!n) Bad(At(path, parent), where + key, "missing");
   return n;
 }
 
@@ -55,9 +66,9 @@ double Number(const YAML::Node& n, const std::filesystem::path& path, const std:
   try {
     v = n.as<double>();
   } catch (const YAML::Exception&) {
-    Bad(path, key, "not a number");
+    Bad(At(path, n), key, "not a number");
   }
-  if (!std::isfinite(v)) Bad(path, key, "not finite");
+  if (!std::isfinite(v)) Bad(At(path, n), key, "not finite");
   return v;
 }
 
@@ -242,25 +253,7 @@ void ReadDiagnostics(const YAML::Node& r, RobotFit& f) {
   }
 }
 
-}  // namespace
-
-PlantFile ReadPlantFile(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) {
-    throw Error(ExitCode::kNoInput, path.string() + ": no such plant file");
-  }
-  RequireRegularFile(path, ExitCode::kDataError, "a plant file");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw Error(ExitCode::kIoError, path.string() + ": cannot read");
-  // The reader every YAML file goes through: one document, bounded size and aliases,
-  // duplicate keys refused (yaml-cpp would answer a lookup with the first of two).
-  YAML::Node root;
-  try {
-    root = config::ParseYamlDocument(text.str(), path.string());
-  } catch (const Error& e) {
-    throw Error(ExitCode::kDataError, e.what());
-  }
+PlantFile PlantFromYaml(const YAML::Node& root, const std::filesystem::path& path) {
   const double version = Number(Require(root, "fhc_plant", path, ""), path, "fhc_plant");
   if (version == 1) {
     Bad(path, "fhc_plant",
@@ -291,6 +284,34 @@ PlantFile ReadPlantFile(const std::filesystem::path& path) {
   }
   if (plant.robots.empty()) Bad(path, "robots", "has neither robot1 nor robot2");
   return plant;
+}
+
+}  // namespace
+
+PlantFile ReadPlantFile(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) {
+    throw Error(ExitCode::kNoInput, path.string() + ": no such plant file");
+  }
+  RequireRegularFile(path, ExitCode::kDataError, "a plant file");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw Error(ExitCode::kIoError, path.string() + ": cannot read");
+  // The reader every YAML file goes through: one document, bounded size and aliases,
+  // duplicate keys refused (yaml-cpp would answer a lookup with the first of two).
+  YAML::Node root;
+  try {
+    root = config::ParseYamlDocument(text.str(), path.string());
+  } catch (const Error& e) {
+    throw Error(ExitCode::kDataError, e.what());
+  }
+  try {
+    return PlantFromYaml(root, path);
+  } catch (const YAML::Exception& e) {
+    // A value of the wrong kind where the reader expects a scalar, list or mapping.
+    const std::string line = e.mark.is_null() ? "" : ":" + std::to_string(e.mark.line + 1);
+    throw Error(ExitCode::kDataError, path.string() + line + ": malformed plant file: " + e.msg);
+  }
 }
 
 model::RobotModel LoadPlantModel(const std::filesystem::path& path, const model::RigParams& rig,

@@ -131,6 +131,15 @@ std::vector<fs::path> WriteCoordinatorFiles(const coord::CoordinatorParams<doubl
     throw Error(ExitCode::kUsage, "--out needs a file prefix (e.g. out/fhc_coordinator), got '" +
                                       prefix.string() + "'");
   }
+  // The prefix's directory is made as capture makes its --out.
+  if (!prefix.parent_path().empty()) {
+    std::error_code ec;
+    fs::create_directories(prefix.parent_path(), ec);
+    if (ec) {
+      throw Error(ExitCode::kCantCreate,
+                  prefix.parent_path().string() + ": cannot create directory: " + ec.message());
+    }
+  }
   std::vector<fs::path> written;
   for (const auto& [name, text] : CoordinatorFiles(params, options, stem)) {
     written.push_back(prefix.parent_path() / name);

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "fhc/config/binder.h"
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/paths.h"
 #include "fhc/experiment/resolve.h"
 #include "fhc/ident/plant_file.h"
@@ -29,10 +30,7 @@ bool IsTuneKey(const std::string& assignment) {
 }  // namespace
 
 void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  f.close();
-  if (!f) throw Error(ExitCode::kCantCreate, "cannot write " + path.string());
+  WriteFileAtomically(path, text, ExitCode::kIoError);
 }
 
 TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {

@@ -124,7 +124,8 @@ CuffCsvAttributes ReadCuffCsvAttributes(const std::filesystem::path& path);
 /// header "t,x1d,y1d,x2d,y2d", the format Trajectory::LoadCsv reads), numbers in shortest
 /// round-trip form. The one writer of the format: sampled trajectories, teach-in output and
 /// the identification excitation use it.
-/// Throws fhc::Error: kCantCreate (cannot open), kIoError (a write failed).
+/// Written whole or not at all (WriteFileAtomically). Throws fhc::Error: kCantCreate (cannot
+/// create), kIoError (a write failed).
 void WriteCuffCsv(const std::filesystem::path& path, std::span<const CuffCsvRow> rows,
                   const CuffCsvAttributes& attributes = {});
 

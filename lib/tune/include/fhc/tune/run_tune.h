@@ -49,7 +49,8 @@ struct TuneOutcome {
 /// (also a plant fhc-fit marked rejected, unless request.force), kCantCreate (output).
 TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks = {});
 
-/// Write `text` to `path`; kCantCreate when that fails.
+/// Write `text` to `path` whole or not at all (WriteFileAtomically): kCantCreate when the
+/// file cannot be created, kIoError when a write fails.
 void WriteText(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace fhc::tune
