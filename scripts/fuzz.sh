@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Fuzz fhc's parsers with libFuzzer under ASan + UBSan (clang; Debian clang + libfuzzer-14-dev).
 #
-#   scripts/fuzz.sh                    # every harness for 30 s (the CI run)
+#   scripts/fuzz.sh                    # every harness for 30 s
 #   scripts/fuzz.sh --time 600         # longer: seconds per harness
 #   scripts/fuzz.sh --time 60 session  # only the named harness(es)
+#   scripts/fuzz.sh --runs 500         # CI: a fixed number of inputs from a fixed seed, so
+#                                      # a run is repeatable (the same inputs every time)
 #
 # Harnesses and seed corpora: tests/fuzz (README 'Fuzzing'). The seeds are copied into
 # build-fuzz/corpus/NAME, where the fuzzer adds what it finds, so the repository is never
@@ -17,11 +19,11 @@ source "$here/scripts/deps.sh"
 FHC_DEBIAN_PACKAGES+=(clang libfuzzer-14-dev)
 fhc_install_deps
 
-seconds=30
-if [ "${1:-}" = "--time" ]; then
-  seconds="${2:?--time needs seconds}"
-  shift 2
-fi
+limit=(-max_total_time=30)
+case "${1:-}" in
+  --time) limit=(-max_total_time="${2:?--time needs seconds}"); shift 2 ;;
+  --runs) limit=(-runs="${2:?--runs needs a count}" -seed=1); shift 2 ;;
+esac
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(config exercise session plant summary coordinator)
 
@@ -49,7 +51,7 @@ for h in "${harnesses[@]}"; do
   rc=0
   # -rss_limit_mb / -malloc_limit_mb: a parser that allocates by what a file claims (a
   # trajectory sampled up to a far timestamp) is a finding, not a slow input.
-  TMPDIR="$scratch" "$build_dir/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -timeout=10 \
+  TMPDIR="$scratch" "$build_dir/tests/fuzz/fuzz_$h" "${limit[@]}" -timeout=10 \
     -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 \
     -artifact_prefix="$artifacts" "$corpus" >"$log" 2>&1 || rc=$?
   execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)"
