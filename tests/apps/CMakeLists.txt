@@ -25,3 +25,8 @@ fhc_add_test(fhc_faults_cli_tests SERIAL
   SOURCES faults_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_faults_cli_tests fhc-capture fhc-replay fhc-plot)
+# Cohort scale: --shard K/N and fhc-replay merge (rule, refusals, kill + resume + merge).
+fhc_add_test(fhc_cohort_cli_tests
+  SOURCES cohort_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_cohort_cli_tests fhc-capture fhc-replay)

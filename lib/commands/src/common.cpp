@@ -1,5 +1,6 @@
 #include "common.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <stdexcept>
@@ -38,6 +39,18 @@ std::optional<cli::ParsedArgs> ParseOrAnswer(const cli::OptionTable& table, int 
     return std::nullopt;
   }
   return args;
+}
+
+void RefuseOptions(const cli::ParsedArgs& args, const cli::OptionTable& table,
+                   std::initializer_list<std::string_view> allowed, const std::string& mode) {
+  for (const cli::OptionSpec& spec : table.specs()) {
+    const std::string_view name = spec.long_name;
+    if (name == "help" || name == "version" || name == "quiet" || name == "verbose") continue;
+    if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
+    if (args.Has(name)) {
+      throw cli::UsageError("--" + std::string(name) + " does not apply to " + mode);
+    }
+  }
 }
 
 void RejectPositionals(const cli::ParsedArgs& args) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <initializer_list>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -21,6 +22,11 @@ cli::OptionTable Checked(cli::OptionTable table);
 /// returns nullopt then; otherwise the parsed arguments.
 std::optional<cli::ParsedArgs> ParseOrAnswer(const cli::OptionTable& table, int argc, char** argv,
                                              std::ostream& out);
+
+/// A usage error for any option of `table` that `args` gives and the mode (a subcommand such
+/// as "export" or "merge") does not take; --help, --version, -q and -v always pass.
+void RefuseOptions(const cli::ParsedArgs& args, const cli::OptionTable& table,
+                   std::initializer_list<std::string_view> allowed, const std::string& mode);
 
 /// "unexpected argument 'X'" unless there are no positionals.
 void RejectPositionals(const cli::ParsedArgs& args);

@@ -92,18 +92,26 @@ const cli::OptionTable& ReplayOptions() {
       {"resume", 0, cli::Arg::kNone, "",
        "keep the run directories in DIR that a sweep with the same sessions, options and ε "
        "completed, compute the others, and rewrite summary.csv from all runs"},
+      {"shard", 0, cli::Arg::kRequired, "K/N",
+       "compute only shard K of N of the run list: run k (0-based, in summary order: session, "
+       "coordinator, ε as given) is in shard (k mod N) + 1; DIR gets shard.yaml for 'merge'"},
       {"force", 'f', cli::Arg::kNone, "",
        "replace an existing summary.csv and run directories; use a --plant that fhc-fit marked "
        "rejected"},
   };
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       std::string(kReplayTool),
-      "SESSION... (--epsilon LIST | --epsilon-range A:S:B) --out DIR [options]",
+      "SESSION... (--epsilon LIST | --epsilon-range A:S:B) --out DIR [options]\n"
+      "       fhc-replay merge SHARD_DIR... --out DIR [--force]",
       "Replay recorded sessions through the coordinator with other tolerances ε (and "
       "optionally other coordinators). Each run is written as a session directory under "
       "DIR, and DIR/summary.csv gets one row per run: RMS and max tracking error per robot "
       "and axis, max |e_A|, the fraction of time with |e_A| > ε, the engaged fraction, the "
-      "switch count and the RMS compensation. A readable table goes to stdout.",
+      "switch count and the RMS compensation. A readable table goes to stdout.\n\n"
+      "fhc-replay merge SHARD_DIR... --out DIR combines the summaries of the shards of one "
+      "sweep (--shard K/N, same sessions and options) into DIR/summary.csv, equal to the "
+      "summary of the unsharded sweep; the run directories stay in their shard directories. "
+      "Shards of different sweeps, a run in two shards and a run in none are refused (65).",
       kOptions,
       "Exit codes: 0 ok, 64 usage (bad option or ε), 65 bad data (corrupt, incompatible or "
       "unfinished session), 66 session missing, 73 output exists or cannot be created, 74 "
@@ -158,7 +166,28 @@ replay::ReplayRequest RequestFrom(const cli::ParsedArgs& args) {
   request.keep = *parsed_keep;
   request.force = args.Has("force");
   request.resume = args.Has("resume");
+  if (const auto shard = args.Get("shard")) request.shard = replay::ParseShard(*shard);
   return request;
+}
+
+}  // namespace
+
+namespace {
+
+// fhc-replay merge SHARD_DIR... --out DIR
+ExitCode RunMerge(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& err) {
+  detail::RefuseOptions(args, table, {"out", "force"}, "merge");
+  const std::vector<std::string>& positionals = args.positionals();
+  if (positionals.size() < 2) throw cli::UsageError("merge needs at least one SHARD_DIR");
+  const auto out_dir = args.Get("out");
+  if (!out_dir || out_dir->empty()) throw cli::UsageError("merge needs --out DIR");
+  std::vector<std::filesystem::path> shards(positionals.begin() + 1, positionals.end());
+  const replay::MergeResult merged = replay::MergeShards(shards, *out_dir, args.Has("force"));
+  if (!args.quiet()) {
+    err << kReplayTool << ": merged " << merged.runs << " runs of " << merged.shards
+        << " shards into " << merged.summary_csv.string() << '\n';
+  }
+  return ExitCode::kOk;
 }
 
 }  // namespace
@@ -168,6 +197,10 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
   if (!parsed) return ExitCode::kOk;
   const cli::ParsedArgs& args = *parsed;
+  if (!args.positionals().empty() && args.positionals().front() == "merge") {
+    detail::Verbose verbose(table, args, err);
+    return verbose.Step("merge", [&] { return RunMerge(args, table, err); });
+  }
   using replay::LoadSource;
   using replay::ReplayMode;
   replay::ReplayRequest request = RequestFrom(args);
@@ -213,8 +246,12 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   if (!quiet) out << replay::SummaryTable(result);
   if (!quiet) {
     err << kReplayTool << ": " << result.computed << " runs computed, " << result.resumed
-        << " kept from an earlier sweep, of " << result.planned << "; wrote "
-        << result.summary_csv.string() << '\n';
+        << " kept from an earlier sweep, of " << result.planned;
+    if (request.shard.Sharded()) {
+      err << " (shard " << request.shard.index << " of " << request.shard.count << ", "
+          << result.listed << " runs in all)";
+    }
+    err << "; wrote " << result.summary_csv.string() << '\n';
   }
   if (result.interrupted) {
     err << kReplayTool << ": stopped by signal " << g_stop_signal.load() << ": "

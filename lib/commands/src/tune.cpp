@@ -73,19 +73,6 @@ constexpr const char* kEpilog =
     "files are still written), "
     "66 missing input, 73 cannot create the output, 78 bad config (e.g. infeasible bounds).";
 
-// Options of the main (tuning) mode that export and eval do not take, and the reverse.
-void RefuseOptions(const cli::ParsedArgs& args, const cli::OptionTable& table,
-                   std::initializer_list<std::string_view> allowed, const std::string& mode) {
-  for (const cli::OptionSpec& spec : table.specs()) {
-    const std::string_view name = spec.long_name;
-    if (name == "help" || name == "version" || name == "quiet" || name == "verbose") continue;
-    if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
-    if (args.Has(name)) {
-      throw cli::UsageError("--" + std::string(name) + " does not apply to " + mode);
-    }
-  }
-}
-
 const std::string& OneConfig(const cli::ParsedArgs& args, const char* mode) {
   if (args.positionals().size() != 2) {
     throw cli::UsageError(std::string(mode) + " needs exactly one CONFIG file");
@@ -94,7 +81,7 @@ const std::string& OneConfig(const cli::ParsedArgs& args, const char* mode) {
 }
 
 ExitCode RunExport(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out) {
-  RefuseOptions(args, table, {"set", "format", "unit", "resolution", "out"}, "export");
+  detail::RefuseOptions(args, table, {"set", "format", "unit", "resolution", "out"}, "export");
   const std::string& config = OneConfig(args, "export");
   const auto prefix = args.Get("out");
   if (!prefix) {
@@ -116,7 +103,7 @@ ExitCode RunExport(const cli::ParsedArgs& args, const cli::OptionTable& table, s
 
 ExitCode RunEval(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
                  std::ostream& err) {
-  RefuseOptions(args, table, {"set", "unit", "in", "out"}, "eval");
+  detail::RefuseOptions(args, table, {"set", "unit", "in", "out"}, "eval");
   const std::string& config = OneConfig(args, "eval");
   const auto input = args.Get("in");
   if (!input) throw cli::UsageError("eval needs --in POINTS.csv");
@@ -140,7 +127,7 @@ ExitCode RunEval(const cli::ParsedArgs& args, const cli::OptionTable& table, std
 }
 
 ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
-  RefuseOptions(args, table, {"format", "out"}, "import");
+  detail::RefuseOptions(args, table, {"format", "out"}, "import");
   const std::string& sidecar = OneConfig(args, "import");
   const auto file = args.Get("out");
   if (!file) throw cli::UsageError("import needs --out FILE (the coordinator.yaml to write)");

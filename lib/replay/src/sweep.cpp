@@ -386,7 +386,8 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
   return sessions;
 }
 
-// Every session × coordinator × ε, in that order, each into its own run directory.
+// Every session × coordinator × ε, in that order, each into its own run directory (all
+// shards: the caller keeps its shard's).
 std::vector<RunPlan> PlanRuns(const ReplayRequest& request,
                               const std::vector<LoadedSession>& sessions) {
   std::vector<RunPlan> plans;
@@ -661,6 +662,39 @@ void WriteSummary(const fs::path& summary_csv, const std::string& csv) {
   WriteFileAtomically(summary_csv, csv);
 }
 
+// OUT/shard.yaml: the shard, what decides the sweep's runs and rows (compared by the merge)
+// and the full run list.
+void WriteShardFile(const ReplayRequest& request, const std::vector<LoadedSession>& sessions,
+                    const std::vector<RunPlan>& all_plans, const PlantSource* plant) {
+  YAML::Node provenance(YAML::NodeType::Map);
+  provenance["tool_version"] = std::string(kVersion);
+  provenance["mode"] = std::string(config::EnumName(request.mode));
+  if (plant != nullptr) provenance["plant"] = plant->Name();
+  provenance["keep"] = std::string(config::EnumName(request.keep));
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const LoadedSession& s : sessions) {
+    YAML::Node entry(YAML::NodeType::Map);
+    entry["path"] = fs::absolute(s.path).lexically_normal().string();
+    entry["start_time_utc"] = s.session.metadata.start_time_utc;
+    YAML::Node coordinators(YAML::NodeType::Sequence);
+    for (coord::CoordinatorType c : s.coordinators) {
+      coordinators.push_back(std::string(coord::CoordinatorTypeName(c)));
+    }
+    entry["coordinators"] = coordinators;
+    list.push_back(entry);
+  }
+  provenance["sessions"] = list;
+  YAML::Node epsilons(YAML::NodeType::Sequence);
+  for (double e : request.epsilons) epsilons.push_back(FormatYamlNumber(e));
+  provenance["epsilon_m"] = epsilons;
+  YAML::Node overrides(YAML::NodeType::Sequence);
+  for (const std::string& o : request.overrides) overrides.push_back(o);
+  provenance["overrides"] = overrides;
+  std::vector<std::string> runs;
+  for (const RunPlan& p : all_plans) runs.push_back(p.dir.filename().string());
+  WriteFileAtomically(request.out / kShardYaml, ShardFileText(request.shard, provenance, runs));
+}
+
 }  // namespace
 
 ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
@@ -674,9 +708,20 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
   const PlantSource* plant =
       request.mode == ReplayMode::kClosed ? (request.plant ? request.plant : &truth) : nullptr;
 
-  const std::vector<RunPlan> plans = PlanRuns(request, sessions);
+  const std::vector<RunPlan> all_plans = PlanRuns(request, sessions);
+  std::vector<RunPlan> plans;
+  for (std::size_t k = 0; k < all_plans.size(); ++k) {
+    if (request.shard.Contains(k)) plans.push_back(all_plans[k]);
+  }
+  result.listed = all_plans.size();
   result.summary_csv = request.out / "summary.csv";
   const DirectoryLock lock = PrepareOutput(request, result.summary_csv, plans);
+  if (request.shard.Sharded()) {
+    WriteShardFile(request, sessions, all_plans, plant);
+  } else {
+    std::error_code ec;  // an unsharded sweep into a shard's directory is a shard no more
+    fs::remove(request.out / kShardYaml, ec);
+  }
 
   result.planned = plans.size();
   result.runs.resize(plans.size());

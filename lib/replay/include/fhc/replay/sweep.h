@@ -23,6 +23,7 @@
 
 #include "fhc/coord/coordinator.h"
 #include "fhc/replay/closed_replay.h"
+#include "fhc/replay/shard.h"
 #include "fhc/session/metrics.h"
 
 namespace fhc::replay {
@@ -69,6 +70,9 @@ struct ReplayRequest {
   const std::atomic<int>* stop = nullptr;
   /// Closed mode's plant; nullptr: each session's own simulated truth.
   const PlantSource* plant = nullptr;
+  /// Compute only this shard of the run list (ShardSpec's rule) and write OUT/shard.yaml
+  /// for MergeShards; not sharded: every run, no shard.yaml.
+  ShardSpec shard;
 };
 
 /// One run of the sweep.
@@ -94,7 +98,8 @@ struct RunResult {
 struct ReplayResult {
   ReplayMode mode = ReplayMode::kSignal;
   std::vector<RunResult> runs;  ///< session-major, then coordinator, then ε (request order)
-  std::size_t planned = 0;      ///< runs the request asked for
+  std::size_t planned = 0;      ///< runs the request asked for (of its shard)
+  std::size_t listed = 0;       ///< runs of the full list (all shards)
   std::size_t resumed = 0;      ///< of them, kept from an earlier sweep
   std::size_t computed = 0;     ///< of them, computed now
   /// Stopped by request.stop: runs holds only the runs done (resumed + computed < planned).
