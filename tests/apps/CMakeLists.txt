@@ -30,3 +30,9 @@ fhc_add_test(fhc_cohort_cli_tests
   SOURCES cohort_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_cohort_cli_tests fhc-capture fhc-replay)
+# gzip-compressed samples: written by capture/replay --compress, read by every tool, refused
+# when ambiguous, truncated or corrupt. gzip(1) is the independent oracle.
+fhc_add_test(fhc_compressed_cli_tests
+  SOURCES compressed_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_compressed_cli_tests fhc-capture fhc-replay fhc-plot)

@@ -10,6 +10,7 @@
 #include "fhc/commands/commands.h"
 #include "fhc/coord/params.h"
 #include "fhc/experiment/exercise.h"
+#include "fhc/session/compressed_samples.h"
 
 namespace fhc::commands {
 namespace {
@@ -37,6 +38,9 @@ const cli::OptionSpec kOptions[] = {
      "teach-in: record the cuffs with the drives at 0 V and write DIR/trajectory.csv"},
     {"out", 'o', cli::Arg::kRequired, "DIR", "session directory to create"},
     {"force", 'f', cli::Arg::kNone, "", "replace an existing session in DIR"},
+    {"compress", 0, cli::Arg::kNone, "",
+     "store the samples gzip-compressed (samples.csv.gz, compressed once the session is "
+     "closed; every fhc tool reads it)"},
     {"print-config", 0, cli::Arg::kNone, "",
      "print the resolved config (files + overrides) with units and ranges, and exit"},
 };
@@ -101,6 +105,9 @@ ExitCode RunCapture(int argc, char** argv, std::ostream& out, std::ostream& err)
   const rig::CaptureResult result =
       verbose.Step("capture", [&] { return rig::RunCapture(request, hooks); });
   if (bar) bar->Finish();
+  if (args.Has("compress") && !result.dir.empty()) {
+    verbose.Step("compress", [&] { session::CompressSamples(result.dir); });
+  }
   verbose.Input("session", result.dir.string());
   // A safety stop is never silent, not even with -q.
   const std::string stop = rig::FormatStopReason(result);

@@ -87,6 +87,8 @@ const cli::OptionTable& ReplayOptions() {
        "summary (none: the run's summary row only, and no samples are written at all), failed "
        "(samples.csv only of runs that are not complete)",
        "samples"},
+      {"compress", 0, cli::Arg::kNone, "",
+       "store each kept samples file gzip-compressed (samples.csv.gz)"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
       {"resume", 0, cli::Arg::kNone, "",
@@ -164,6 +166,7 @@ replay::ReplayRequest RequestFrom(const cli::ParsedArgs& args) {
     throw cli::UsageError("--keep: '" + keep + "' is not one of samples, summary, failed");
   }
   request.keep = *parsed_keep;
+  request.compress = args.Has("compress");
   request.force = args.Has("force");
   request.resume = args.Has("resume");
   if (const auto shard = args.Get("shard")) request.shard = replay::ParseShard(*shard);

@@ -27,6 +27,7 @@
 #include "fhc/core/version.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
+#include "fhc/session/compressed_samples.h"
 #include "fhc/session/metrics.h"
 #include "fhc/session/summary_csv.h"
 #include "fhc/session/writer.h"
@@ -148,7 +149,7 @@ struct RunPlan {
 };
 
 YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mode,
-                      const PlantSource* plant, KeepSamples keep) {
+                      const PlantSource* plant, KeepSamples keep, bool compress) {
   YAML::Node node(YAML::NodeType::Map);
   node["mode"] = std::string(config::EnumName(mode));
   node["source"] = fs::absolute(s.path).lexically_normal().string();
@@ -158,6 +159,7 @@ YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mod
   node["coordinator"] = std::string(coord::CoordinatorTypeName(run.coordinator));
   if (plant != nullptr) node["plant"] = plant->Name();
   node["keep"] = std::string(config::EnumName(keep));
+  if (compress) node["compress"] = true;  // absent when false: runs made before it stay kept
   YAML::Node overrides(YAML::NodeType::Sequence);
   for (const std::string& o : s.overrides) overrides.push_back(o);
   node["overrides"] = overrides;
@@ -454,7 +456,8 @@ void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
   r.source_status = SourceStatusName(s.session.metadata.status);
   r.subject_id = s.setup.config.subject.id;
   r.subject_group = s.setup.config.subject.group;
-  const YAML::Node provenance = Provenance(s, p, request.mode, plant, request.keep);
+  const YAML::Node provenance =
+      Provenance(s, p, request.mode, plant, request.keep, request.compress);
   const bool source_complete = r.source_status == "complete";
   if (request.mode == ReplayMode::kSignal) {
     // A signal run is complete; whether --keep failed keeps its samples is known up front.
@@ -520,6 +523,7 @@ void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
                 p.partial.string() + ": cannot remove the partial run: " + ec.message());
   }
   ComputeRun(p, s, request, plant, r, units, changed);
+  if (request.compress) session::CompressSamples(p.partial);
   r.summary_line = SummaryLine(r, request.mode);
   WriteSummary(p.partial / "summary.csv", SummaryHeader() + r.summary_line);
   Publish(p.partial, p.dir);
@@ -572,7 +576,7 @@ std::optional<RunResult> KeptRun(const RunPlan& p, const LoadedSession& s,
   try {
     const YAML::Node yaml = YAML::LoadFile((p.dir / session::kSessionYaml).string());
     const YAML::Node kept = yaml["config"][experiment::kReplayConfigKey];
-    const YAML::Node wanted = Provenance(s, p, request.mode, plant, request.keep);
+    const YAML::Node wanted = Provenance(s, p, request.mode, plant, request.keep, request.compress);
     if (!kept.IsMap() || kept.size() != wanted.size()) return {};
     for (const auto& item : wanted) {
       const std::string key = item.first.as<std::string>();
@@ -671,6 +675,7 @@ void WriteShardFile(const ReplayRequest& request, const std::vector<LoadedSessio
   provenance["mode"] = std::string(config::EnumName(request.mode));
   if (plant != nullptr) provenance["plant"] = plant->Name();
   provenance["keep"] = std::string(config::EnumName(request.keep));
+  provenance["compress"] = request.compress;
   YAML::Node list(YAML::NodeType::Sequence);
   for (const LoadedSession& s : sessions) {
     YAML::Node entry(YAML::NodeType::Map);

@@ -16,6 +16,7 @@
 
 #include "fhc/core/number_format.h"
 #include "fhc/core/paths.h"
+#include "fhc/session/compressed_samples.h"
 #include "session_file.h"
 
 namespace fhc::session {
@@ -317,9 +318,14 @@ Session ReadSession(const fs::path& dir) {
   session.dir = dir;
   session.metadata = std::move(file.metadata);
 
-  const fs::path csv_path = dir / kSamplesCsv;
+  const fs::path csv_path = SamplesFile(dir);
   const FileBytes csv_bytes = ReadWholeFile(csv_path);
-  const std::string_view csv = csv_bytes.view();
+  std::string inflated;
+  std::string_view csv = csv_bytes.view();
+  if (csv_path.filename() == kSamplesCsvGz) {
+    inflated = InflateGzip(csv, csv_path);
+    csv = inflated;
+  }
   const std::size_t header_end = csv.find('\n');
   if (header_end == std::string_view::npos) {
     throw Error(ExitCode::kDataError, csv_path.string() + ":1: no complete header row");

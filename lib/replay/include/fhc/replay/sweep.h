@@ -62,6 +62,8 @@ struct ReplayRequest {
   bool allow_unfinished = false;
   bool force = false;
   KeepSamples keep = KeepSamples::kSamples;
+  /// Store each kept samples file as samples.csv.gz (session::CompressSamples).
+  bool compress = false;
   /// Keep the run directories that are complete and were made by this same request (their
   /// recorded provenance matches), compute the others, rewrite summary.csv from all.
   bool resume = false;
