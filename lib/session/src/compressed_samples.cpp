@@ -87,7 +87,7 @@ std::string InflateGzip(std::string_view bytes, const fs::path& file) {
 
 std::string DeflateGzip(std::string_view text) {
   z_stream z{};
-  if (deflateInit2(&z, 6, Z_DEFLATED, kGzipWindowBits, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+  if (deflateInit2(&z, Z_BEST_SPEED, Z_DEFLATED, kGzipWindowBits, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
     throw Error(ExitCode::kSoftware, "cannot start zlib");
   }
   struct End {
