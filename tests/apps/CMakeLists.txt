@@ -36,3 +36,8 @@ fhc_add_test(fhc_compressed_cli_tests
   SOURCES compressed_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_compressed_cli_tests fhc-capture fhc-replay fhc-plot)
+# Cohort manifests: fhc-replay --manifest against the same sessions on the command line.
+fhc_add_test(fhc_manifest_cli_tests
+  SOURCES manifest_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_manifest_cli_tests fhc-capture fhc-replay fhc-fit)

@@ -2,6 +2,8 @@
 // replay::RunSweep (lib/replay does the work).
 #include <atomic>
 #include <csignal>
+#include <list>
+#include <map>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include "fhc/cli/progress.h"
 #include "fhc/commands/commands.h"
 #include "fhc/core/cpus.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/replay/sweep.h"
 
@@ -77,6 +80,10 @@ const cli::OptionTable& ReplayOptions() {
        "model, replayed with the arm detached), auto (arm for sim sessions, estimated for "
        "sessions recorded on the rig)",
        "auto"},
+      {"manifest", 0, cli::Arg::kRequired, "FILE",
+       "the sessions from a cohort manifest (CSV: session, subject, plant, tags; paths relative "
+       "to the file) instead of SESSION...: each row's subject goes into its summary rows, and "
+       "closed mode runs each session on its row's plant"},
       {"out", 'o', cli::Arg::kRequired, "DIR",
        "output directory: one session per run + summary.csv"},
       {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs",
@@ -129,7 +136,12 @@ replay::ReplayRequest RequestFrom(const cli::ParsedArgs& args) {
   using replay::ReplayMode;
   replay::ReplayRequest request;
   for (const std::string& p : args.positionals()) request.sessions.emplace_back(p);
-  if (request.sessions.empty()) throw cli::UsageError("no SESSION given");
+  if (args.Has("manifest") && !request.sessions.empty()) {
+    throw cli::UsageError("give SESSION... or --manifest FILE, not both");
+  }
+  if (request.sessions.empty() && !args.Has("manifest")) {
+    throw cli::UsageError("no SESSION given");
+  }
   const auto list = args.Get("epsilon");
   const auto range = args.Get("epsilon-range");
   if (list && range) throw cli::UsageError("give --epsilon or --epsilon-range, not both");
@@ -195,6 +207,42 @@ ExitCode RunMerge(const cli::ParsedArgs& args, const cli::OptionTable& table, st
 
 }  // namespace
 
+// The fitted plants the request runs on: --plant for every session, or each manifest row's.
+// The plants live in `fitted` (one per file), which the caller keeps for the sweep.
+void ReadPlants(const cli::ParsedArgs& args, const std::vector<experiment::ManifestEntry>& rows,
+                replay::ReplayRequest& request, std::list<replay::FittedPlant>& fitted) {
+  using replay::LoadSource;
+  const auto plant = args.Get("plant");
+  bool listed = false;
+  for (const auto& row : rows) listed = listed || !row.plant.empty();
+  const bool closed = request.mode == replay::ReplayMode::kClosed;
+  if (plant && !closed) {
+    throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
+  }
+  if (plant && listed) throw cli::UsageError("give --plant or a manifest's plant column, not both");
+  if (args.Has("load") && !plant && !(listed && closed)) {
+    throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
+  }
+  if (!closed || (!plant && !listed)) return;
+  const std::string load = args.GetOr("load", "auto");
+  const auto source = config::ParseEnum<LoadSource>(load);
+  if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
+  if (plant) {
+    request.plant = &fitted.emplace_back(*plant, *source, args.Has("force"));
+    return;
+  }
+  std::map<std::filesystem::path, const replay::FittedPlant*> by_file;
+  for (const auto& row : rows) {
+    const replay::FittedPlant* p = nullptr;
+    if (!row.plant.empty()) {
+      auto [it, fresh] = by_file.emplace(row.plant, nullptr);
+      if (fresh) it->second = &fitted.emplace_back(row.plant, *source, args.Has("force"));
+      p = it->second;
+    }
+    request.plants.push_back(p);
+  }
+}
+
 ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const cli::OptionTable& table = ReplayOptions();
   const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
@@ -208,19 +256,16 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   using replay::ReplayMode;
   replay::ReplayRequest request = RequestFrom(args);
   detail::Verbose verbose(table, args, err);
-  std::optional<replay::FittedPlant> fitted;
-  if (const auto plant = args.Get("plant")) {
-    if (request.mode != ReplayMode::kClosed) {
-      throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
+  std::vector<experiment::ManifestEntry> rows;
+  if (const auto manifest = args.Get("manifest")) {
+    rows = experiment::ReadManifest(*manifest);
+    for (const auto& row : rows) {
+      request.sessions.push_back(row.session);
+      request.subjects.push_back(row.subject);
     }
-    const std::string load = args.GetOr("load", "auto");
-    const auto source = config::ParseEnum<LoadSource>(load);
-    if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
-    verbose.Step("read plant", [&] { fitted.emplace(*plant, *source, args.Has("force")); });
-    request.plant = &*fitted;
-  } else if (args.Has("load")) {
-    throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
   }
+  std::list<replay::FittedPlant> fitted;
+  verbose.Step("read plant", [&] { ReadPlants(args, rows, request, fitted); });
   if (verbose.enabled()) {
     std::ostringstream eps;
     for (double e : request.epsilons) eps << (eps.tellp() > 0 ? ", " : "") << e * 1e3;

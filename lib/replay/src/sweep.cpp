@@ -138,6 +138,7 @@ struct LoadedSession {
   experiment::SessionConfig setup;
   std::vector<coord::CoordinatorType> coordinators;
   std::vector<std::string> overrides;
+  const PlantSource* plant = nullptr;  // closed mode: this session's plant (else nullptr)
 };
 
 struct RunPlan {
@@ -346,6 +347,18 @@ void CheckRequest(const ReplayRequest& request) {
   }
 }
 
+// A subject the manifest names for session i: the session's own when it has none; a
+// session recorded with another subject is a data error, not a row to mislabel.
+void ApplyListedSubject(const ReplayRequest& request, std::size_t i, LoadedSession& s) {
+  if (i >= request.subjects.size() || request.subjects[i].empty()) return;
+  std::string& id = s.setup.config.subject.id;
+  if (!id.empty() && id != request.subjects[i]) {
+    throw Error(ExitCode::kDataError, s.path.string() + ": recorded with subject '" + id +
+                                          "' but the manifest says '" + request.subjects[i] + "'");
+  }
+  id = request.subjects[i];
+}
+
 // The sessions read and checked, with the coordinators each is to be replayed under.
 std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResult& result,
                                         const ReplayHooks& hooks) {
@@ -379,6 +392,7 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
     }
     s.setup = experiment::ReadSessionConfig(s.session, request.overrides);
+    ApplyListedSubject(request, i, s);
     s.overrides = request.overrides;
     s.coordinators = request.coordinators.empty()
                          ? std::vector<coord::CoordinatorType>{s.setup.config.control.coordinator}
@@ -602,7 +616,7 @@ std::optional<RunResult> KeptRun(const RunPlan& p, const LoadedSession& s,
 // first failed run's error is rethrown once all workers stopped.
 void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
                  const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
-                 const PlantSource* plant, std::vector<char>& done, ReplayResult& result) {
+                 std::vector<char>& done, ReplayResult& result) {
   // The pool: workers take runs by index; each run builds its own coordinator or loop and
   // plant, so no mutable state is shared beyond the counters below.
   const std::size_t n = plans.size();
@@ -620,8 +634,8 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
       if (k >= n) break;
       if (done[k]) continue;
       try {
-        ExecuteRun(plans[k], sessions[plans[k].session], request, plant, result.runs[k], units[k],
-                   changed);
+        const LoadedSession& s = sessions[plans[k].session];
+        ExecuteRun(plans[k], s, request, s.plant, result.runs[k], units[k], changed);
         done[k] = 1;  // each index is written by the one worker that took it
       } catch (...) {
         errors[k] = std::current_exception();
@@ -681,6 +695,7 @@ void WriteShardFile(const ReplayRequest& request, const std::vector<LoadedSessio
     YAML::Node entry(YAML::NodeType::Map);
     entry["path"] = fs::absolute(s.path).lexically_normal().string();
     entry["start_time_utc"] = s.session.metadata.start_time_utc;
+    if (s.plant != nullptr && s.plant != plant) entry["plant"] = s.plant->Name();
     YAML::Node coordinators(YAML::NodeType::Sequence);
     for (coord::CoordinatorType c : s.coordinators) {
       coordinators.push_back(std::string(coord::CoordinatorTypeName(c)));
@@ -708,10 +723,14 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
   result.mode = request.mode;
 
   // Load and check everything before any output exists.
-  const std::vector<LoadedSession> sessions = LoadSessions(request, result, hooks);
+  std::vector<LoadedSession> sessions = LoadSessions(request, result, hooks);
   const SessionTruthPlant truth;
   const PlantSource* plant =
       request.mode == ReplayMode::kClosed ? (request.plant ? request.plant : &truth) : nullptr;
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    const bool own = i < request.plants.size() && request.plants[i] != nullptr;
+    sessions[i].plant = plant != nullptr && own ? request.plants[i] : plant;
+  }
 
   const std::vector<RunPlan> all_plans = PlanRuns(request, sessions);
   std::vector<RunPlan> plans;
@@ -732,14 +751,14 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
   result.runs.resize(plans.size());
   std::vector<char> done(plans.size(), 0);
   for (std::size_t k = 0; request.resume && k < plans.size(); ++k) {
-    if (std::optional<RunResult> kept =
-            KeptRun(plans[k], sessions[plans[k].session], request, plant)) {
+    if (std::optional<RunResult> kept = KeptRun(plans[k], sessions[plans[k].session], request,
+                                                sessions[plans[k].session].plant)) {
       result.runs[k] = std::move(*kept);
       done[k] = 1;
       ++result.resumed;
     }
   }
-  ExecuteRuns(request, hooks, sessions, plans, plant, done, result);
+  ExecuteRuns(request, hooks, sessions, plans, done, result);
   // Interrupted: the summary lists the runs that are done, in plan order.
   std::vector<RunResult> finished;
   for (std::size_t k = 0; k < plans.size(); ++k) {

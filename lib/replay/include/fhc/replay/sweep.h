@@ -72,6 +72,11 @@ struct ReplayRequest {
   const std::atomic<int>* stop = nullptr;
   /// Closed mode's plant; nullptr: each session's own simulated truth.
   const PlantSource* plant = nullptr;
+  /// Per session (a manifest's rows; shorter or empty: none): its subject id, carried into
+  /// its rows (a session recorded with another id: kDataError), and its closed-mode plant
+  /// (nullptr: `plant`).
+  std::vector<std::string> subjects;
+  std::vector<const PlantSource*> plants;
   /// Compute only this shard of the run list (ShardSpec's rule) and write OUT/shard.yaml
   /// for MergeShards; not sharded: every run, no shard.yaml.
   ShardSpec shard;
