@@ -242,8 +242,11 @@ TEST_F(Cohort, ShardsKilledAtRandomPointsResumeAndMergeToTheUnshardedSummary) {
     }
     ::kill(child.pid, signals[k - 1]);
     const int code = fhc::testing_cli::Wait(child.pid);
-    // The shard may have finished before the signal arrived (0).
-    EXPECT_TRUE(code == 0 || code == 130 || code == 128 + SIGKILL) << code;
+    // The shard may have finished before the signal arrived (0); a SIGTERM that arrives
+    // before fhc-replay installed its handler (at once after the start) kills it as SIGKILL
+    // would (128 + SIGTERM), which --resume handles the same way.
+    const bool killed = code == 128 + SIGKILL || code == 128 + SIGTERM;
+    EXPECT_TRUE(code == 0 || code == 130 || killed) << code;
     const std::map<std::string, fs::file_time_type> before = RunDirs(out);
     ASSERT_LE(before.size(), 8u);
 
@@ -254,7 +257,7 @@ TEST_F(Cohort, ShardsKilledAtRandomPointsResumeAndMergeToTheUnshardedSummary) {
     // Runs computed: by the first process (its run directories; SIGTERM and a finished
     // shard also say so) and by the resumed one (it says so).
     const std::size_t first = before.size();
-    if (code != 128 + SIGKILL) {
+    if (!killed) {
       EXPECT_EQ(ComputedRuns(Slurp(child.err)), first);
     }
     EXPECT_THAT(r.err, HasSubstr(std::to_string(before.size()) + " kept from an earlier sweep"));

@@ -696,6 +696,7 @@ void WriteShardFile(const ReplayRequest& request, const std::vector<LoadedSessio
     entry["path"] = fs::absolute(s.path).lexically_normal().string();
     entry["start_time_utc"] = s.session.metadata.start_time_utc;
     if (s.plant != nullptr && s.plant != plant) entry["plant"] = s.plant->Name();
+    entry["subject"] = s.setup.config.subject.id;  // a manifest's, or the session's own
     YAML::Node coordinators(YAML::NodeType::Sequence);
     for (coord::CoordinatorType c : s.coordinators) {
       coordinators.push_back(std::string(coord::CoordinatorTypeName(c)));
