@@ -25,3 +25,19 @@ fhc_add_test(fhc_faults_cli_tests SERIAL
   SOURCES faults_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_faults_cli_tests fhc-capture fhc-replay fhc-plot)
+# Cohort scale: --shard K/N and fhc-replay merge (rule, refusals, kill + resume + merge).
+fhc_add_test(fhc_cohort_cli_tests
+  SOURCES cohort_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_cohort_cli_tests fhc-capture fhc-replay)
+# gzip-compressed samples: written by capture/replay --compress, read by every tool, refused
+# when ambiguous, truncated or corrupt. gzip(1) is the independent oracle.
+fhc_add_test(fhc_compressed_cli_tests
+  SOURCES compressed_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_compressed_cli_tests fhc-capture fhc-replay fhc-plot)
+# Cohort manifests: fhc-replay --manifest against the same sessions on the command line.
+fhc_add_test(fhc_manifest_cli_tests
+  SOURCES manifest_cli_test.cpp
+  DEPS fhc::session)
+add_dependencies(fhc_manifest_cli_tests fhc-capture fhc-replay fhc-fit)

@@ -2,6 +2,8 @@
 // replay::RunSweep (lib/replay does the work).
 #include <atomic>
 #include <csignal>
+#include <list>
+#include <map>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include "fhc/cli/progress.h"
 #include "fhc/commands/commands.h"
 #include "fhc/core/cpus.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/replay/sweep.h"
 
@@ -77,6 +80,10 @@ const cli::OptionTable& ReplayOptions() {
        "model, replayed with the arm detached), auto (arm for sim sessions, estimated for "
        "sessions recorded on the rig)",
        "auto"},
+      {"manifest", 0, cli::Arg::kRequired, "FILE",
+       "the sessions from a cohort manifest (CSV: session, subject, plant, tags; paths relative "
+       "to the file) instead of SESSION...: each row's subject goes into its summary rows, and "
+       "closed mode runs each session on its row's plant"},
       {"out", 'o', cli::Arg::kRequired, "DIR",
        "output directory: one session per run + summary.csv"},
       {"jobs", 'j', cli::Arg::kRequired, "N", "parallel runs",
@@ -87,23 +94,33 @@ const cli::OptionTable& ReplayOptions() {
        "summary (none: the run's summary row only, and no samples are written at all), failed "
        "(samples.csv only of runs that are not complete)",
        "samples"},
+      {"compress", 0, cli::Arg::kNone, "",
+       "store each kept samples file gzip-compressed (samples.csv.gz)"},
       {"allow-unfinished", 0, cli::Arg::kNone, "",
        "replay sessions whose recorder never closed them (status recording)"},
       {"resume", 0, cli::Arg::kNone, "",
        "keep the run directories in DIR that a sweep with the same sessions, options and ε "
        "completed, compute the others, and rewrite summary.csv from all runs"},
+      {"shard", 0, cli::Arg::kRequired, "K/N",
+       "compute only shard K of N of the run list: run k (0-based, in summary order: session, "
+       "coordinator, ε as given) is in shard (k mod N) + 1; DIR gets shard.yaml for 'merge'"},
       {"force", 'f', cli::Arg::kNone, "",
        "replace an existing summary.csv and run directories; use a --plant that fhc-fit marked "
        "rejected"},
   };
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       std::string(kReplayTool),
-      "SESSION... (--epsilon LIST | --epsilon-range A:S:B) --out DIR [options]",
+      "SESSION... (--epsilon LIST | --epsilon-range A:S:B) --out DIR [options]\n"
+      "       fhc-replay merge SHARD_DIR... --out DIR [--force]",
       "Replay recorded sessions through the coordinator with other tolerances ε (and "
       "optionally other coordinators). Each run is written as a session directory under "
       "DIR, and DIR/summary.csv gets one row per run: RMS and max tracking error per robot "
       "and axis, max |e_A|, the fraction of time with |e_A| > ε, the engaged fraction, the "
-      "switch count and the RMS compensation. A readable table goes to stdout.",
+      "switch count and the RMS compensation. A readable table goes to stdout.\n\n"
+      "fhc-replay merge SHARD_DIR... --out DIR combines the summaries of the shards of one "
+      "sweep (--shard K/N, same sessions and options) into DIR/summary.csv, equal to the "
+      "summary of the unsharded sweep; the run directories stay in their shard directories. "
+      "Shards of different sweeps, a run in two shards and a run in none are refused (65).",
       kOptions,
       "Exit codes: 0 ok, 64 usage (bad option or ε), 65 bad data (corrupt, incompatible or "
       "unfinished session), 66 session missing, 73 output exists or cannot be created, 74 "
@@ -119,7 +136,12 @@ replay::ReplayRequest RequestFrom(const cli::ParsedArgs& args) {
   using replay::ReplayMode;
   replay::ReplayRequest request;
   for (const std::string& p : args.positionals()) request.sessions.emplace_back(p);
-  if (request.sessions.empty()) throw cli::UsageError("no SESSION given");
+  if (args.Has("manifest") && !request.sessions.empty()) {
+    throw cli::UsageError("give SESSION... or --manifest FILE, not both");
+  }
+  if (request.sessions.empty() && !args.Has("manifest")) {
+    throw cli::UsageError("no SESSION given");
+  }
   const auto list = args.Get("epsilon");
   const auto range = args.Get("epsilon-range");
   if (list && range) throw cli::UsageError("give --epsilon or --epsilon-range, not both");
@@ -156,35 +178,94 @@ replay::ReplayRequest RequestFrom(const cli::ParsedArgs& args) {
     throw cli::UsageError("--keep: '" + keep + "' is not one of samples, summary, failed");
   }
   request.keep = *parsed_keep;
+  request.compress = args.Has("compress");
   request.force = args.Has("force");
   request.resume = args.Has("resume");
+  if (const auto shard = args.Get("shard")) request.shard = replay::ParseShard(*shard);
   return request;
 }
 
 }  // namespace
+
+namespace {
+
+// fhc-replay merge SHARD_DIR... --out DIR
+ExitCode RunMerge(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& err) {
+  detail::RefuseOptions(args, table, {"out", "force"}, "merge");
+  const std::vector<std::string>& positionals = args.positionals();
+  if (positionals.size() < 2) throw cli::UsageError("merge needs at least one SHARD_DIR");
+  const auto out_dir = args.Get("out");
+  if (!out_dir || out_dir->empty()) throw cli::UsageError("merge needs --out DIR");
+  std::vector<std::filesystem::path> shards(positionals.begin() + 1, positionals.end());
+  const replay::MergeResult merged = replay::MergeShards(shards, *out_dir, args.Has("force"));
+  if (!args.quiet()) {
+    err << kReplayTool << ": merged " << merged.runs << " runs of " << merged.shards
+        << " shards into " << merged.summary_csv.string() << '\n';
+  }
+  return ExitCode::kOk;
+}
+
+}  // namespace
+
+// The fitted plants the request runs on: --plant for every session, or each manifest row's.
+// The plants live in `fitted` (one per file), which the caller keeps for the sweep.
+void ReadPlants(const cli::ParsedArgs& args, const std::vector<experiment::ManifestEntry>& rows,
+                replay::ReplayRequest& request, std::list<replay::FittedPlant>& fitted) {
+  using replay::LoadSource;
+  const auto plant = args.Get("plant");
+  bool listed = false;
+  for (const auto& row : rows) listed = listed || !row.plant.empty();
+  const bool closed = request.mode == replay::ReplayMode::kClosed;
+  if (plant && !closed) {
+    throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
+  }
+  if (plant && listed) throw cli::UsageError("give --plant or a manifest's plant column, not both");
+  if (args.Has("load") && !plant && !(listed && closed)) {
+    throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
+  }
+  if (!closed || (!plant && !listed)) return;
+  const std::string load = args.GetOr("load", "auto");
+  const auto source = config::ParseEnum<LoadSource>(load);
+  if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
+  if (plant) {
+    request.plant = &fitted.emplace_back(*plant, *source, args.Has("force"));
+    return;
+  }
+  std::map<std::filesystem::path, const replay::FittedPlant*> by_file;
+  for (const auto& row : rows) {
+    const replay::FittedPlant* p = nullptr;
+    if (!row.plant.empty()) {
+      auto [it, fresh] = by_file.emplace(row.plant, nullptr);
+      if (fresh) it->second = &fitted.emplace_back(row.plant, *source, args.Has("force"));
+      p = it->second;
+    }
+    request.plants.push_back(p);
+  }
+}
 
 ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const cli::OptionTable& table = ReplayOptions();
   const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
   if (!parsed) return ExitCode::kOk;
   const cli::ParsedArgs& args = *parsed;
+  if (!args.positionals().empty() && args.positionals().front() == "merge") {
+    detail::Verbose verbose(table, args, err);
+    return verbose.Step("merge", [&] { return RunMerge(args, table, err); });
+  }
   using replay::LoadSource;
   using replay::ReplayMode;
   replay::ReplayRequest request = RequestFrom(args);
   detail::Verbose verbose(table, args, err);
-  std::optional<replay::FittedPlant> fitted;
-  if (const auto plant = args.Get("plant")) {
-    if (request.mode != ReplayMode::kClosed) {
-      throw cli::UsageError("--plant needs --mode closed (signal mode runs no plant)");
+  std::vector<experiment::ManifestEntry> rows;
+  if (const auto manifest = args.Get("manifest")) {
+    rows = experiment::ReadManifest(*manifest);
+    for (const auto& row : rows) {
+      request.sessions.push_back(row.session);
+      request.subjects.push_back(row.subject);
     }
-    const std::string load = args.GetOr("load", "auto");
-    const auto source = config::ParseEnum<LoadSource>(load);
-    if (!source) throw cli::UsageError("--load: '" + load + "' is not one of auto, arm, estimated");
-    verbose.Step("read plant", [&] { fitted.emplace(*plant, *source, args.Has("force")); });
-    request.plant = &*fitted;
-  } else if (args.Has("load")) {
-    throw cli::UsageError("--load needs --plant (it chooses the fitted plant's load)");
   }
+  std::list<replay::FittedPlant> fitted;
+  verbose.Step("read plant", [&] { ReadPlants(args, rows, request, fitted); });
   if (verbose.enabled()) {
     std::ostringstream eps;
     for (double e : request.epsilons) eps << (eps.tellp() > 0 ? ", " : "") << e * 1e3;
@@ -213,8 +294,12 @@ ExitCode RunReplay(int argc, char** argv, std::ostream& out, std::ostream& err) 
   if (!quiet) out << replay::SummaryTable(result);
   if (!quiet) {
     err << kReplayTool << ": " << result.computed << " runs computed, " << result.resumed
-        << " kept from an earlier sweep, of " << result.planned << "; wrote "
-        << result.summary_csv.string() << '\n';
+        << " kept from an earlier sweep, of " << result.planned;
+    if (request.shard.Sharded()) {
+      err << " (shard " << request.shard.index << " of " << request.shard.count << ", "
+          << result.listed << " runs in all)";
+    }
+    err << "; wrote " << result.summary_csv.string() << '\n';
   }
   if (result.interrupted) {
     err << kReplayTool << ": stopped by signal " << g_stop_signal.load() << ": "

@@ -27,6 +27,7 @@
 #include "fhc/core/version.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
+#include "fhc/session/compressed_samples.h"
 #include "fhc/session/metrics.h"
 #include "fhc/session/summary_csv.h"
 #include "fhc/session/writer.h"
@@ -137,6 +138,7 @@ struct LoadedSession {
   experiment::SessionConfig setup;
   std::vector<coord::CoordinatorType> coordinators;
   std::vector<std::string> overrides;
+  const PlantSource* plant = nullptr;  // closed mode: this session's plant (else nullptr)
 };
 
 struct RunPlan {
@@ -148,7 +150,7 @@ struct RunPlan {
 };
 
 YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mode,
-                      const PlantSource* plant, KeepSamples keep) {
+                      const PlantSource* plant, KeepSamples keep, bool compress) {
   YAML::Node node(YAML::NodeType::Map);
   node["mode"] = std::string(config::EnumName(mode));
   node["source"] = fs::absolute(s.path).lexically_normal().string();
@@ -158,6 +160,7 @@ YAML::Node Provenance(const LoadedSession& s, const RunPlan& run, ReplayMode mod
   node["coordinator"] = std::string(coord::CoordinatorTypeName(run.coordinator));
   if (plant != nullptr) node["plant"] = plant->Name();
   node["keep"] = std::string(config::EnumName(keep));
+  if (compress) node["compress"] = true;  // absent when false: runs made before it stay kept
   YAML::Node overrides(YAML::NodeType::Sequence);
   for (const std::string& o : s.overrides) overrides.push_back(o);
   node["overrides"] = overrides;
@@ -360,6 +363,18 @@ void CheckRequest(const ReplayRequest& request) {
   }
 }
 
+// A subject the manifest names for session i: the session's own when it has none; a
+// session recorded with another subject is a data error, not a row to mislabel.
+void ApplyListedSubject(const ReplayRequest& request, std::size_t i, LoadedSession& s) {
+  if (i >= request.subjects.size() || request.subjects[i].empty()) return;
+  std::string& id = s.setup.config.subject.id;
+  if (!id.empty() && id != request.subjects[i]) {
+    throw Error(ExitCode::kDataError, s.path.string() + ": recorded with subject '" + id +
+                                          "' but the manifest says '" + request.subjects[i] + "'");
+  }
+  id = request.subjects[i];
+}
+
 // The sessions read and checked, with the coordinators each is to be replayed under.
 std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResult& result,
                                         const ReplayHooks& hooks) {
@@ -393,6 +408,7 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
     }
     s.setup = experiment::ReadSessionConfig(s.session, request.overrides);
+    ApplyListedSubject(request, i, s);
     s.overrides = request.overrides;
     s.coordinators = request.coordinators.empty()
                          ? std::vector<coord::CoordinatorType>{s.setup.config.control.coordinator}
@@ -402,7 +418,8 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
   return sessions;
 }
 
-// Every session × coordinator × ε, in that order, each into its own run directory.
+// Every session × coordinator × ε, in that order, each into its own run directory (all
+// shards: the caller keeps its shard's).
 std::vector<RunPlan> PlanRuns(const ReplayRequest& request,
                               const std::vector<LoadedSession>& sessions) {
   std::vector<RunPlan> plans;
@@ -469,7 +486,8 @@ void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
   r.source_status = SourceStatusName(s.session.metadata.status);
   r.subject_id = s.setup.config.subject.id;
   r.subject_group = s.setup.config.subject.group;
-  const YAML::Node provenance = Provenance(s, p, request.mode, plant, request.keep);
+  const YAML::Node provenance =
+      Provenance(s, p, request.mode, plant, request.keep, request.compress);
   const bool source_complete = r.source_status == "complete";
   if (request.mode == ReplayMode::kSignal) {
     // A signal run is complete; whether --keep failed keeps its samples is known up front.
@@ -535,6 +553,7 @@ void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
                 p.partial.string() + ": cannot remove the partial run: " + ec.message());
   }
   ComputeRun(p, s, request, plant, r, units, changed);
+  if (request.compress) session::CompressSamples(p.partial);
   r.summary_line = SummaryLine(r, request.mode);
   WriteSummary(p.partial / "summary.csv", SummaryHeader() + r.summary_line);
   Publish(p.partial, p.dir);
@@ -587,7 +606,7 @@ std::optional<RunResult> KeptRun(const RunPlan& p, const LoadedSession& s,
   try {
     const YAML::Node yaml = YAML::LoadFile((p.dir / session::kSessionYaml).string());
     const YAML::Node kept = yaml["config"][experiment::kReplayConfigKey];
-    const YAML::Node wanted = Provenance(s, p, request.mode, plant, request.keep);
+    const YAML::Node wanted = Provenance(s, p, request.mode, plant, request.keep, request.compress);
     if (!kept.IsMap() || kept.size() != wanted.size()) return {};
     for (const auto& item : wanted) {
       const std::string key = item.first.as<std::string>();
@@ -613,7 +632,7 @@ std::optional<RunResult> KeptRun(const RunPlan& p, const LoadedSession& s,
 // first failed run's error is rethrown once all workers stopped.
 void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
                  const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
-                 const PlantSource* plant, std::vector<char>& done, ReplayResult& result) {
+                 std::vector<char>& done, ReplayResult& result) {
   // The pool: workers take runs by index; each run builds its own coordinator or loop and
   // plant, so no mutable state is shared beyond the counters below.
   const std::size_t n = plans.size();
@@ -631,8 +650,8 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
       if (k >= n) break;
       if (done[k]) continue;
       try {
-        ExecuteRun(plans[k], sessions[plans[k].session], request, plant, result.runs[k], units[k],
-                   changed);
+        const LoadedSession& s = sessions[plans[k].session];
+        ExecuteRun(plans[k], s, request, s.plant, result.runs[k], units[k], changed);
         done[k] = 1;  // each index is written by the one worker that took it
       } catch (...) {
         errors[k] = std::current_exception();
@@ -677,6 +696,42 @@ void WriteSummary(const fs::path& summary_csv, const std::string& csv) {
   WriteFileAtomically(summary_csv, csv);
 }
 
+// OUT/shard.yaml: the shard, what decides the sweep's runs and rows (compared by the merge)
+// and the full run list.
+void WriteShardFile(const ReplayRequest& request, const std::vector<LoadedSession>& sessions,
+                    const std::vector<RunPlan>& all_plans, const PlantSource* plant) {
+  YAML::Node provenance(YAML::NodeType::Map);
+  provenance["tool_version"] = std::string(kVersion);
+  provenance["mode"] = std::string(config::EnumName(request.mode));
+  if (plant != nullptr) provenance["plant"] = plant->Name();
+  provenance["keep"] = std::string(config::EnumName(request.keep));
+  provenance["compress"] = request.compress;
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const LoadedSession& s : sessions) {
+    YAML::Node entry(YAML::NodeType::Map);
+    entry["path"] = fs::absolute(s.path).lexically_normal().string();
+    entry["start_time_utc"] = s.session.metadata.start_time_utc;
+    if (s.plant != nullptr && s.plant != plant) entry["plant"] = s.plant->Name();
+    entry["subject"] = s.setup.config.subject.id;  // a manifest's, or the session's own
+    YAML::Node coordinators(YAML::NodeType::Sequence);
+    for (coord::CoordinatorType c : s.coordinators) {
+      coordinators.push_back(std::string(coord::CoordinatorTypeName(c)));
+    }
+    entry["coordinators"] = coordinators;
+    list.push_back(entry);
+  }
+  provenance["sessions"] = list;
+  YAML::Node epsilons(YAML::NodeType::Sequence);
+  for (double e : request.epsilons) epsilons.push_back(FormatYamlNumber(e));
+  provenance["epsilon_m"] = epsilons;
+  YAML::Node overrides(YAML::NodeType::Sequence);
+  for (const std::string& o : request.overrides) overrides.push_back(o);
+  provenance["overrides"] = overrides;
+  std::vector<std::string> runs;
+  for (const RunPlan& p : all_plans) runs.push_back(p.dir.filename().string());
+  WriteFileAtomically(request.out / kShardYaml, ShardFileText(request.shard, provenance, runs));
+}
+
 }  // namespace
 
 ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
@@ -685,27 +740,42 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
   result.mode = request.mode;
 
   // Load and check everything before any output exists.
-  const std::vector<LoadedSession> sessions = LoadSessions(request, result, hooks);
+  std::vector<LoadedSession> sessions = LoadSessions(request, result, hooks);
   const SessionTruthPlant truth;
   const PlantSource* plant =
       request.mode == ReplayMode::kClosed ? (request.plant ? request.plant : &truth) : nullptr;
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    const bool own = i < request.plants.size() && request.plants[i] != nullptr;
+    sessions[i].plant = plant != nullptr && own ? request.plants[i] : plant;
+  }
 
-  const std::vector<RunPlan> plans = PlanRuns(request, sessions);
+  const std::vector<RunPlan> all_plans = PlanRuns(request, sessions);
+  std::vector<RunPlan> plans;
+  for (std::size_t k = 0; k < all_plans.size(); ++k) {
+    if (request.shard.Contains(k)) plans.push_back(all_plans[k]);
+  }
+  result.listed = all_plans.size();
   result.summary_csv = request.out / "summary.csv";
   const DirectoryLock lock = PrepareOutput(request, result.summary_csv, plans);
+  if (request.shard.Sharded()) {
+    WriteShardFile(request, sessions, all_plans, plant);
+  } else {
+    std::error_code ec;  // an unsharded sweep into a shard's directory is a shard no more
+    fs::remove(request.out / kShardYaml, ec);
+  }
 
   result.planned = plans.size();
   result.runs.resize(plans.size());
   std::vector<char> done(plans.size(), 0);
   for (std::size_t k = 0; request.resume && k < plans.size(); ++k) {
-    if (std::optional<RunResult> kept =
-            KeptRun(plans[k], sessions[plans[k].session], request, plant)) {
+    if (std::optional<RunResult> kept = KeptRun(plans[k], sessions[plans[k].session], request,
+                                                sessions[plans[k].session].plant)) {
       result.runs[k] = std::move(*kept);
       done[k] = 1;
       ++result.resumed;
     }
   }
-  ExecuteRuns(request, hooks, sessions, plans, plant, done, result);
+  ExecuteRuns(request, hooks, sessions, plans, done, result);
   // Interrupted: the summary lists the runs that are done, in plan order.
   std::vector<RunResult> finished;
   for (std::size_t k = 0; k < plans.size(); ++k) {
