@@ -78,4 +78,16 @@ inline Result Run(const std::vector<std::string>& argv, const fs::path& stem,
   return {code, Slurp(c.out), Slurp(c.err)};
 }
 
+/// The scratch directory of one test binary's process: TempDir()/fhc_NAME_PID.
+inline fs::path ScratchRoot(const std::string& name) {
+  return fs::path(::testing::TempDir()) / ("fhc_" + name + "_" + std::to_string(::getpid()));
+}
+
+/// Runs the built tool `tool` with `args`; its outputs go to root/tag.stdout and .stderr.
+inline Result RunTool(const fs::path& root, const std::string& tool, std::vector<std::string> args,
+                      const std::string& tag) {
+  args.insert(args.begin(), Tool(tool));
+  return Run(args, root / tag);
+}
+
 }  // namespace fhc::testing_cli

@@ -25,15 +25,13 @@ using fhc::testing_cli::Tool;
 using ::testing::HasSubstr;
 
 fs::path Root() {
-  static const fs::path root =
-      fs::path(::testing::TempDir()) / ("fhc_gz_" + std::to_string(::getpid()));
+  static const fs::path root = fhc::testing_cli::ScratchRoot("gz");
   return root;
 }
 
 fhc::testing_cli::Result Fhc(const std::string& tool, std::vector<std::string> args,
                              const std::string& tag) {
-  args.insert(args.begin(), Tool(tool));
-  return fhc::testing_cli::Run(args, Root() / tag);
+  return fhc::testing_cli::RunTool(Root(), tool, std::move(args), tag);
 }
 
 int Shell(const std::string& command) { return std::system(command.c_str()); }

@@ -22,15 +22,13 @@ using fhc::testing_cli::Tool;
 using ::testing::HasSubstr;
 
 fs::path Root() {
-  static const fs::path root =
-      fs::path(::testing::TempDir()) / ("fhc_manifest_" + std::to_string(::getpid()));
+  static const fs::path root = fhc::testing_cli::ScratchRoot("manifest");
   return root;
 }
 
 fhc::testing_cli::Result Fhc(const std::string& tool, std::vector<std::string> args,
                              const std::string& tag) {
-  args.insert(args.begin(), Tool(tool));
-  return fhc::testing_cli::Run(args, Root() / tag);
+  return fhc::testing_cli::RunTool(Root(), tool, std::move(args), tag);
 }
 
 fs::path Capture(const std::string& rel, std::vector<std::string> extra = {},

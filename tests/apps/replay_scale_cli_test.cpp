@@ -38,15 +38,13 @@ using fhc::testing_cli::Tool;
 using ::testing::HasSubstr;
 
 fs::path Root() {
-  static const fs::path root =
-      fs::path(::testing::TempDir()) / ("fhc_replay_scale_" + std::to_string(::getpid()));
+  static const fs::path root = fhc::testing_cli::ScratchRoot("replay_scale");
   return root;
 }
 
 fhc::testing_cli::Result Fhc(const std::string& tool, std::vector<std::string> args,
                              const std::string& tag) {
-  args.insert(args.begin(), Tool(tool));
-  return Run(args, Root() / tag);
+  return fhc::testing_cli::RunTool(Root(), tool, std::move(args), tag);
 }
 
 // A 2 s elbow flexion session; `extra` options go to fhc-capture (e.g. a tight safety limit).

@@ -28,15 +28,13 @@ using fhc::testing_cli::Tool;
 using ::testing::HasSubstr;
 
 fs::path Root() {
-  static const fs::path root =
-      fs::path(::testing::TempDir()) / ("fhc_matfile_" + std::to_string(::getpid()));
+  static const fs::path root = fhc::testing_cli::ScratchRoot("matfile");
   return root;
 }
 
 fhc::testing_cli::Result Fhc(const std::string& tool, std::vector<std::string> args,
                              const std::string& tag) {
-  args.insert(args.begin(), Tool(tool));
-  return Run(args, Root() / tag);
+  return fhc::testing_cli::RunTool(Root(), tool, std::move(args), tag);
 }
 
 std::vector<std::string> Split(const std::string& line, char sep) {
