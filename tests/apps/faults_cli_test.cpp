@@ -317,6 +317,27 @@ TEST(OutputLock, HeldDirectoriesAreRefusedByCaptureAndReplay) {
   fs::remove_all(out);
 }
 
+// fhc-plot holds the same lock on its --out directory while it writes figures: with the lock
+// held elsewhere it refuses (73) and writes no figure; once released the same call draws.
+TEST(OutputLock, AHeldFigureDirectoryIsRefusedByPlot) {
+  const fs::path out = Temp("lock_plot");
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const std::vector<std::string> mf = {"mf", "--out", out.string(), "-q"};
+  {
+    HeldLock held(out);
+    const Result r = RunTool(mf, "held_plot", {}, kPlotTool);
+    EXPECT_EQ(r.code, 73) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("fhc-plot: error: " + out.string() +
+                                 ": another fhc run is writing into this directory"));
+    EXPECT_TRUE(fs::is_empty(out));
+  }
+  const Result r = RunTool(mf, "free_plot", {}, kPlotTool);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "fig05_input_membership.png"));
+  fs::remove_all(out);
+}
+
 // A symlink planted at the sweep's temporary summary name, or (with --force) at summary.csv
 // itself, is never written through: its victim is untouched.
 TEST(OutputPaths, ASymlinkPlantedAtTheSummaryIsNotFollowed) {

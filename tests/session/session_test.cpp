@@ -233,6 +233,30 @@ TEST(Session, SessionYamlIsWrittenAtOpenWithStatusRecording) {
   fs::remove_all(dir);
 }
 
+// Open stamps the start time before writing session.yaml; MarkLoopStart moves it to tick 0
+// and the writer thread rewrites the recording session.yaml with it (what a SIGKILL leaves).
+TEST(Session, MarkLoopStartRestampsTheRecordingSessionYaml) {
+  const fs::path dir = FreshDir("loop_start");
+  SessionMetadata meta = Metadata(false);
+  meta.start_time_utc.clear();
+  auto writer = SessionWriter::Open(dir, meta, false);
+  const std::string at_open = ReadSession(dir).metadata.start_time_utc;
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const std::string before = UtcNowIso8601();
+  writer->MarkLoopStart();
+  std::string now = at_open;
+  for (int i = 0; i < 400 && now == at_open; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    now = ReadSession(dir).metadata.start_time_utc;  // replaced atomically: always whole
+  }
+  EXPECT_NE(now, at_open) << "session.yaml was not rewritten";
+  EXPECT_GE(now, before) << "ISO 8601 UTC strings of one format compare as times";
+  EXPECT_THAT(ReadText(dir / "session.yaml"), HasSubstr("status: recording"));
+  writer->Close(SessionStatus::kComplete);
+  EXPECT_EQ(ReadSession(dir).metadata.start_time_utc, now);
+  fs::remove_all(dir);
+}
+
 TEST(Session, UnclosedSessionIsReportedUnfinishedWithItsRows) {
   const fs::path dir = FreshDir("unfinished");
   {

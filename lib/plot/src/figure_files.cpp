@@ -6,6 +6,7 @@
 #include <set>
 #include <thread>
 
+#include "fhc/core/dir_lock.h"
 #include "fhc/plot/render.h"
 
 namespace fhc::plot {
@@ -23,6 +24,9 @@ std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
                 dir.string() + ": cannot create the output directory" +
                     (ec ? ": " + ec.message() : std::string(" (a file is in the way)")));
   }
+  // Another fhc-plot (or any fhc run) writing into the same directory is refused (73) before a
+  // figure is written, rather than interleaving its figures with this one's.
+  const DirectoryLock lock(dir);
   const std::size_t n = set.figures.size();
   std::vector<std::vector<std::string>> figure_warnings(n);
   std::vector<std::exception_ptr> errors(n);

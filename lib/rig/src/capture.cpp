@@ -542,6 +542,7 @@ void CaptureRun::Run() {
   }
   device_.Activate();
   pacer_.emplace(1.0 / rate_, c_.loop.pace);
+  writer_->MarkLoopStart();  // the session's start time is tick 0's, not the open's
   pacer_->Start();
   for (k_ = 0; k_ < ticks_; ++k_) {
     wake_ = pacer_->WaitForTick();

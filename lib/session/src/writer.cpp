@@ -146,7 +146,9 @@ SessionWriter::SessionWriter(fs::path dir, SessionMetadata metadata, WriterOptio
   if (options_.samples) marks_.reserve(kMaxBufferedRows);
   if (options_.writer_thread && options_.samples) {
     ring_ = std::make_unique<Ring>();
+    async_sync_ = options_.sync_interval.count() > 0;
     thread_ = std::thread([this] { Run(); });
+    if (async_sync_) sync_thread_ = std::thread([this] { SyncLoop(); });
   }
 }
 
@@ -161,6 +163,30 @@ SessionWriter::~SessionWriter() {
   }
 }
 
+void SessionWriter::MarkLoopStart() {
+  // metadata_ is the producer's until the release below hands it, read-only, to the writer
+  // thread; the producer touches it again only in Close, after joining that thread.
+  metadata_.start_time_utc = UtcNowIso8601();
+  if (ring_) restamp_.store(true, std::memory_order_release);
+}
+
+void SessionWriter::RewriteRecordingYaml() noexcept {
+  try {
+    WriteFileAtomically(dir_ / kSessionYaml, internal::SessionYamlText(metadata_, columns_));
+  } catch (const std::exception& e) {
+    // session.yaml from Open stays (its start time a little early); the failure is the
+    // session's I/O error like any other write's.
+    if (!error_claimed_.exchange(true, std::memory_order_acq_rel)) {
+      try {
+        io_error_ = std::string("session.yaml: ") + e.what();
+      } catch (...) {
+        io_error_.clear();
+      }
+      failed_.store(true, std::memory_order_release);
+    }
+  }
+}
+
 void SessionWriter::PushWait(const TickRecord& record) {
   if (!ring_) {
     AppendRow(record);
@@ -170,7 +196,7 @@ void SessionWriter::PushWait(const TickRecord& record) {
 }
 
 void SessionWriter::SetIoError(const char* step, int error) noexcept {
-  if (failed_.load(std::memory_order_relaxed)) return;
+  if (error_claimed_.exchange(true, std::memory_order_acq_rel)) return;
   try {
     io_error_ = std::string(step) + ": " + std::strerror(error);
   } catch (...) {
@@ -219,7 +245,7 @@ void SessionWriter::Flush() noexcept {
   }
   used_ = 0;
   marks_.clear();
-  unsynced_ = true;
+  unsynced_.store(true, std::memory_order_release);
 }
 
 void SessionWriter::AppendRow(const TickRecord& record) noexcept {
@@ -240,13 +266,28 @@ void SessionWriter::AppendRow(const TickRecord& record) noexcept {
 }
 
 void SessionWriter::SyncIfDue(Clock::time_point now) noexcept {
-  if (unsynced_ && options_.sync_interval.count() > 0 &&
+  if (async_sync_) return;  // the sync thread's job
+  if (unsynced_.load(std::memory_order_acquire) && options_.sync_interval.count() > 0 &&
       now - last_sync_ >= options_.sync_interval) {
     if (!failed_.load(std::memory_order_relaxed) && ::fdatasync(fd_) != 0) {
       SetIoError("fdatasync", errno);
     }
     last_sync_ = now;
-    unsynced_ = false;
+    unsynced_.store(false, std::memory_order_release);
+  }
+}
+
+void SessionWriter::SyncLoop() noexcept {
+  std::unique_lock<std::mutex> lock(sync_mutex_);
+  for (;;) {
+    sync_wake_.wait_for(lock, options_.sync_interval, [this] { return sync_stop_; });
+    if (sync_stop_) return;  // Close syncs once more itself, after the last flush
+    if (!unsynced_.exchange(false, std::memory_order_acq_rel)) continue;
+    lock.unlock();
+    if (!failed_.load(std::memory_order_relaxed) && ::fdatasync(fd_) != 0) {
+      SetIoError("fdatasync", errno);
+    }
+    lock.lock();
   }
 }
 
@@ -255,6 +296,7 @@ void SessionWriter::Run() {
   for (;;) {
     // Read before draining: once stop is seen, the producer has pushed its last record.
     const bool stopping = stop_.load(std::memory_order_acquire);
+    if (restamp_.exchange(false, std::memory_order_acq_rel)) RewriteRecordingYaml();
     bool any = false;
     while (ring_->TryPop(record)) {
       AppendRow(record);
@@ -269,6 +311,14 @@ void SessionWriter::Run() {
 }
 
 void SessionWriter::StopThread() {
+  if (sync_thread_.joinable()) {
+    {
+      const std::lock_guard<std::mutex> guard(sync_mutex_);
+      sync_stop_ = true;
+    }
+    sync_wake_.notify_one();
+    sync_thread_.join();
+  }
   if (!thread_.joinable()) return;
   stop_.store(true, std::memory_order_release);
   thread_.join();

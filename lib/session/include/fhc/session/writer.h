@@ -17,10 +17,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <thread>
@@ -101,6 +103,14 @@ class SessionWriter {
   void Close(SessionStatus status, std::vector<SessionEvent> events = {},
              std::map<std::string, double> summary = {});
 
+  /// The loop is about to run its first tick: the session's start time becomes now. Open
+  /// stamped it before writing session.yaml, which takes tens of milliseconds on a busy disk
+  /// (fsync, rename, fsync of the directory), so without this the start time runs ahead of
+  /// tick 0. The writer thread rewrites session.yaml (still `recording`) with it off the loop;
+  /// without a writer thread, Close writes it. Call before the loop (it allocates), at most
+  /// once.
+  void MarkLoopStart();
+
   const std::filesystem::path& dir() const { return dir_; }
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
   /// Rows handed to the kernel so far.
@@ -122,6 +132,8 @@ class SessionWriter {
   void AppendRow(const TickRecord& record) noexcept;
   void Flush() noexcept;
   void SyncIfDue(std::chrono::steady_clock::time_point now) noexcept;
+  void SyncLoop() noexcept;
+  void RewriteRecordingYaml() noexcept;
 
   using Ring = SpscRing<TickRecord, kRingCapacity>;
   DirectoryLock lock_;  // first member: released last, after the files are closed
@@ -131,6 +143,8 @@ class SessionWriter {
   std::atomic<std::uint64_t> rows_written_{0};
   std::atomic<bool> stop_{false};
   std::atomic<bool> failed_{false};
+  std::atomic<bool> error_claimed_{false};  // the first SetIoError, of either thread, wins
+  std::atomic<bool> restamp_{false};        // MarkLoopStart: rewrite session.yaml
 
   std::filesystem::path dir_;
   SessionMetadata metadata_;
@@ -152,9 +166,17 @@ class SessionWriter {
   double last_t_ = 0;
   std::chrono::steady_clock::time_point first_pending_{};
   std::chrono::steady_clock::time_point last_sync_{};
-  bool unsynced_ = false;
+  std::atomic<bool> unsynced_{false};
   bool closed_ = false;
   std::thread thread_;
+  // With a writer thread and a sync_interval, fdatasync runs on a thread of its own: a sync
+  // that takes hundreds of milliseconds on a busy disk must not hold back the write(2)s
+  // that make the rows survive SIGKILL.
+  std::thread sync_thread_;
+  std::mutex sync_mutex_;
+  std::condition_variable sync_wake_;
+  bool sync_stop_ = false;  // guarded by sync_mutex_
+  bool async_sync_ = false;  // set before either thread starts, then only read
 };
 
 }  // namespace fhc::session
