@@ -184,6 +184,8 @@ void SessionWriter::RewriteRecordingYaml() noexcept {
       }
       failed_.store(true, std::memory_order_release);
     }
+  } catch (...) {
+    SetIoError("session.yaml", EIO);
   }
 }
 
