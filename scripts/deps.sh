@@ -10,11 +10,19 @@ FHC_DEBIAN_PACKAGES=(
   octave octave-fuzzy-logic-toolkit
   libmatio-dev libcairo2-dev poppler-utils
 )
+# Only the report-page test (tests/apps/report-page-test.sh) needs a browser: it installs
+# these itself on first use, so a build or reproduce-paper.sh does not pull in Chromium.
+FHC_BROWSER_PACKAGES=(chromium)
 
 fhc_install_deps() {
+  fhc_install_packages "${FHC_DEBIAN_PACKAGES[@]}"
+}
+
+# Installs those of the named Debian packages that are missing.
+fhc_install_packages() {
   local missing=()
   local p
-  for p in "${FHC_DEBIAN_PACKAGES[@]}"; do
+  for p in "$@"; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
       missing+=("$p")
     fi

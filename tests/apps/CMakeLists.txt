@@ -41,3 +41,11 @@ fhc_add_test(fhc_manifest_cli_tests
   SOURCES manifest_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_manifest_cli_tests fhc-capture fhc-replay fhc-fit)
+
+# The reproduction's report page (OUT/report.html) in headless Chromium: every figure decodes,
+# no console error, a screenshot (tests/apps/report-page/report.png). Installs Debian chromium
+# when missing (scripts/deps.sh FHC_BROWSER_PACKAGES).
+add_test(NAME ReportPageChromium
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report-page-test.sh ${PROJECT_SOURCE_DIR}
+          $<TARGET_FILE_DIR:fhc-capture> ${CMAKE_CURRENT_BINARY_DIR}/report-page)
+set_tests_properties(ReportPageChromium PROPERTIES TIMEOUT 120 LABELS "e2e;browser")

@@ -1,7 +1,7 @@
 # The SVG test parses the output with a real XML parser (expat), not with string matching.
 find_package(EXPAT REQUIRED)
 fhc_add_test(fhc_plot_tests
-  SOURCES ticks_test.cpp decimate_test.cpp render_test.cpp builders_test.cpp
+  SOURCES ticks_test.cpp decimate_test.cpp render_test.cpp builders_test.cpp report_page_test.cpp
   DEPS fhc::plot EXPAT::EXPAT opencv_imgcodecs)
 # Figure sets and the fhc-plot command, end to end through the binary.
 fhc_add_test(fhc_plot_sets_tests SOURCES figure_sets_test.cpp

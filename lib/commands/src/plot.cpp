@@ -7,6 +7,7 @@
 //   fhc-plot sweep summary.csv --out DIR              metrics vs ε (fhc-replay)
 //   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
 //   fhc-plot export SESSION --out FILE.mat            the session as MATLAB v7.3 (plot_export.cpp)
+//   fhc-plot report OUT                               the reproduction's page (plot_report.cpp)
 //
 // Every figure subcommand takes --format png,svg,pdf, --size WxH[px|mm|in], --dpi,
 // --font-size, --no-title, -q, -v, --help. The list of
@@ -238,7 +239,7 @@ const cli::OptionTable& PlotPaperOptions() {
       "and Y, without and with coordination, each pair on a shared y scale "
       "(fig08_robot1_x_without … fig15_robot2_y_with), an overlay of each pair "
       "(overlay_robot*_*), the connection error e_A with the ±ε band of both runs "
-      "(connection_error_*), and R₁/R₂ with the engaged intervals shaded (compensation_with). "
+      "(connection_error_*), and R_1/R_2 with the engaged intervals shaded (compensation_with). "
       "The load-change instant (session events and the exercise's load events) is marked on "
       "every time plot. The two sessions must be the same exercise at the same rate.",
       specs, kEpilog));
@@ -275,7 +276,7 @@ const cli::OptionTable& PlotSessionOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot session", "SESSION --out DIR [options]",
       "The standard figures of one session: tracking_errors (e_i of both robots along X and "
-      "Y), connection_error (e_A with the ±ε band), compensation (R₁, R₂, engaged intervals "
+      "Y), connection_error (e_A with the ±ε band), compensation (R_1, R_2, engaged intervals "
       "shaded), joint_angles (q vs q_ref) and voltages (u), the load change marked.",
       specs, kEpilog));
   return table;
@@ -510,6 +511,7 @@ const cli::OptionTable& PlotOptions() {
       "  sweep SUMMARY.csv              metrics vs ε from fhc-replay\n"
       "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
       "  export SESSION --out FILE.mat  the session for MATLAB/Octave (v7.3 .mat)\n"
+      "  report OUT                     OUT/report.html + report.md of scripts/reproduce-paper.sh\n"
       "`fhc-plot COMMAND --help` lists a command's options.",
       {}, kEpilog));
   return top;
@@ -522,17 +524,18 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
   };
   static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},   {"session", RunPlotSession},
                                   {"mf", RunPlotMembership}, {"sweep", RunPlotSweep},
-                                  {"fit", RunPlotFit},       {"export", RunPlotExport}};
+                                  {"fit", RunPlotFit},       {"export", RunPlotExport},
+                                  {"report", RunPlotReport}};
   if (argc < 2 || argv[1][0] == '-') {
     if (!detail::ParseOrAnswer(PlotOptions(), argc, argv, out)) return ExitCode::kOk;
-    throw UsageError("missing command (paper, session, mf, sweep, fit or export)");
+    throw UsageError("missing command (paper, session, mf, sweep, fit, export or report)");
   }
   const std::string_view name = argv[1];
   for (const Sub& s : kSubs) {
     if (s.name == name) return s.run(argc - 1, argv + 1, out, err);
   }
   throw UsageError("unknown command '" + std::string(name) + "'" +
-                   " (paper, session, mf, sweep, fit or export)");
+                   " (paper, session, mf, sweep, fit, export or report)");
 }
 
 }  // namespace fhc::commands

@@ -44,7 +44,8 @@ std::span<const ToolInfo> Tools() {
         {"mf", &PlotMembershipOptions()},
         {"sweep", &PlotSweepOptions()},
         {"fit", &PlotFitOptions()},
-        {"export", &PlotExportOptions()}}},
+        {"export", &PlotExportOptions()},
+        {"report", &PlotReportOptions()}}},
   };
   return kTools;
 }

@@ -34,6 +34,7 @@ ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostrea
 ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotExport(int argc, char** argv, std::ostream& out, std::ostream& err);
+ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& err);
 
 enum class Tool { kCapture, kReplay, kFit, kTune, kPlot };
 
