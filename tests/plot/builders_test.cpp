@@ -32,7 +32,7 @@ TEST(TrackingErrorFigure, ShowsMillimetresAgainstSecondsWithTheLoadChange) {
   const std::vector<double> e = {0.001, -0.002, 0.0005};
   const std::vector<double> load = {1.5};
   const Figure f = TrackingErrorFigure({t, e, "without coordination"}, "Robot 1 X",
-                                       "X tracking error e\u2081\u2093", load);
+                                       "X tracking error e_1,x", load);
   ASSERT_EQ(f.panels.size(), 1u);
   const Panel& p = f.panels[0];
   EXPECT_EQ(p.x.unit, "s");
@@ -82,7 +82,7 @@ TEST(SweepFigure, GroupsMetricsByQuantityAndUnit) {
   const std::vector<double> eps = {0.001, 0.002, 0.003};
   const Figure f =
       SweepFigure(eps,
-                  {{"RMS e\u2081\u2093", "tracking error", "mm", 1e3, {0.001, 0.0012, 0.0015}},
+                  {{"RMS e_1,x", "tracking error", "mm", 1e3, {0.001, 0.0012, 0.0015}},
                    {"max |e_A|", "tracking error", "mm", 1e3, {0.004, 0.005, 0.006}},
                    {"engaged", "engaged fraction", "%", 100.0, {0.3, 0.2, 0.1}}},
                   "sweep");

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -467,6 +468,160 @@ TEST(MembershipFigures, BothSwitchStatesWithTheirBands) {
   coord::CoordinatorParams<double> bad;
   bad.epsilon = 0;
   EXPECT_THROW(MembershipFigures(bad, "bad"), Error);
+}
+
+// Fig. 6: the R sets are the same in both states, so each state's panel adds its own e_A Z
+// set (the rule "e_A is Z → R is Z"): flat to the state's band, gone at band + w. The two
+// panels differ exactly there, and each is titled with its state.
+TEST(MembershipFigures, Fig6PanelsShowWhatDiffersBetweenTheSwitchStates) {
+  coord::CoordinatorParams<double> p;
+  p.epsilon = 3e-3;
+  p.release_ratio = 0.5;
+  p.band_slope = 2e-3;
+  const FigureSet set = MembershipFigures(p, "test");
+  const Figure& out = set.figures[1].figure;
+  ASSERT_EQ(out.panels.size(), 2u);
+  EXPECT_THAT(out.panels[0].title, HasSubstr("switch disengaged"));
+  EXPECT_THAT(out.panels[0].title, HasSubstr("(e_A Z: ε = 3 mm)"));
+  EXPECT_THAT(out.title, HasSubstr("R_max = 3 mm"));
+  EXPECT_THAT(out.panels[1].title, HasSubstr("switch engaged"));
+  EXPECT_THAT(out.panels[1].title, HasSubstr("(e_A Z: hε = 1.5 mm)"));
+  auto series = [](const Panel& panel, const std::string& label) -> const Series& {
+    for (const Series& s : panel.series) {
+      if (s.label == label) return s;
+    }
+    throw std::runtime_error("no series " + label + " in " + panel.title);
+  };
+  auto at = [](const Series& s, double x_mm) {
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (std::abs(s.x[i] - x_mm) < 1e-9) return s.y[i];
+    }
+    return std::nan("");
+  };
+  const Series& z_off = series(out.panels[0], "e_A Z (disengaged)");
+  const Series& z_on = series(out.panels[1], "e_A Z (engaged)");
+  EXPECT_EQ(z_off.style, LineStyle::kDashed);
+  // Disengaged: Z = 1 up to ε = 3 mm, 0 from ε + w = 5 mm; engaged: 1 to 1.5, 0 from 3.5.
+  EXPECT_NEAR(at(z_off, 3.0), 1.0, 1e-9);
+  EXPECT_NEAR(at(z_off, 5.0), 0.0, 1e-9);
+  EXPECT_NEAR(at(z_on, 1.5), 1.0, 1e-9);
+  EXPECT_NEAR(at(z_on, 3.5), 0.0, 1e-9);
+  EXPECT_NEAR(at(z_on, 3.0), 0.25, 1e-9);  // on the ramp: (3.5 − 3) / 2
+  EXPECT_NEAR(at(z_off, 3.0) - at(z_on, 3.0), 0.75, 1e-9);
+  // The R sets themselves are the same in both panels, drawn only over R's range (±R_max).
+  for (const char* term : {"N", "Z", "P"}) {
+    const Series& a = series(out.panels[0], term);
+    const Series& b = series(out.panels[1], term);
+    EXPECT_NEAR(at(a, 3.0), at(b, 3.0), 0.0) << term;
+    // Drawn over R's own range only: NaN (not drawn) at the ends of the wider e_A axis,
+    // numbers over one contiguous span inside it.
+    std::size_t first = a.y.size(), last = 0, nan = 0;
+    for (std::size_t i = 0; i < a.y.size(); ++i) {
+      if (std::isnan(a.y[i])) {
+        ++nan;
+      } else {
+        first = std::min(first, i);
+        last = i;
+      }
+    }
+    EXPECT_GT(nan, 0u) << term;
+    EXPECT_EQ(last - first + 1 + nan, a.y.size()) << term;
+    EXPECT_TRUE(std::isnan(a.y.front()) && std::isnan(a.y.back())) << term;
+  }
+  EXPECT_NEAR(at(series(out.panels[0], "P"), 3.0), 1.0, 1e-9);  // peak at R_max
+  // Each panel marks its own band (R_max is in the title: ±R_max would collide with ±ε when
+  // they are equal, as in the paper).
+  auto has_mark = [](const Panel& panel, double x_mm) {
+    for (const VerticalMarker& m : panel.markers) {
+      if (std::abs(m.x - x_mm) < 1e-9) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has_mark(out.panels[0], 3.0));
+  EXPECT_TRUE(has_mark(out.panels[1], 1.5));
+  EXPECT_FALSE(has_mark(out.panels[0], 1.5));
+}
+
+// One label typography: ASCII subscripts (e_1, R_2, q_1, e_A, e_1,x), never a Unicode
+// subscript character (U+2080–U+209C, U+1D62–U+1D6A) nor a bare index (e1, R2, q1) in any
+// title, axis label, legend or marker label of any figure set.
+std::vector<std::string> LabelsOf(const FigureSet& set) {
+  std::vector<std::string> labels;
+  for (const NamedFigure& f : set.figures) {
+    labels.push_back(f.stem + ": " + f.figure.title);
+    for (const Panel& p : f.figure.panels) {
+      labels.push_back(f.stem + ": " + p.title);
+      labels.push_back(f.stem + ": " + p.x.label);
+      labels.push_back(f.stem + ": " + p.y.label);
+      for (const Series& s : p.series) labels.push_back(f.stem + ": " + s.label);
+      for (const HorizontalBand& b : p.bands) labels.push_back(f.stem + ": " + b.label);
+      for (const VerticalMarker& m : p.markers) labels.push_back(f.stem + ": " + m.label);
+      for (const XSpan& x : p.spans) labels.push_back(f.stem + ": " + x.label);
+    }
+  }
+  return labels;
+}
+
+std::string OtherTypography(const std::string& label) {
+  for (std::size_t i = 0; i + 2 < label.size(); ++i) {
+    const auto b0 = static_cast<unsigned char>(label[i]);
+    const auto b1 = static_cast<unsigned char>(label[i + 1]);
+    const auto b2 = static_cast<unsigned char>(label[i + 2]);
+    const unsigned cp = b0 == 0xE2 || b0 == 0xE1
+                            ? ((b0 & 0x0Fu) << 12) | ((b1 & 0x3Fu) << 6) | (b2 & 0x3Fu)
+                            : 0;
+    if ((cp >= 0x2080 && cp <= 0x209C) || (cp >= 0x1D62 && cp <= 0x1D6A)) {
+      return "Unicode subscript in '" + label + "'";
+    }
+  }
+  for (std::size_t i = 0; i + 1 < label.size(); ++i) {
+    const char c = label[i];
+    const bool start = i == 0 || !std::isalnum(static_cast<unsigned char>(label[i - 1]));
+    const bool end = i + 2 >= label.size() || !std::isalnum(static_cast<unsigned char>(label[i + 2]));
+    if (start && end && (c == 'e' || c == 'R' || c == 'q' || c == 'u') &&
+        (label[i + 1] == '1' || label[i + 1] == '2' || label[i + 1] == 'A')) {
+      return "bare index in '" + label + "'";
+    }
+  }
+  return "";
+}
+
+TEST_F(FigureSetsTest, EveryFigureSetUsesOneLabelTypography) {
+  // The scan itself finds both other conventions.
+  EXPECT_NE(OtherTypography("tracking error e\u2081"), "");
+  EXPECT_NE(OtherTypography("R\u2082,x"), "");
+  EXPECT_NE(OtherTypography("e1, switch engaged"), "");
+  EXPECT_EQ(OtherTypography("e_1,x and R_2, q_1 (δ, ε, μ, −hε)"), "");
+
+  const session::Session s0 = Make("without", SyntheticRun{});
+  const session::Session s1 = Make("with", With());
+  std::vector<FigureSet> sets;
+  sets.push_back(Paper(s0, s1, {}));
+  sets.push_back(SessionFigures(s1, ConfigFor(s1), std::nullopt));
+  coord::CoordinatorParams<double> p;
+  sets.push_back(MembershipFigures(p, "defaults"));
+  session::SummaryRow row;
+  row.session = "with";
+  row.mode = "closed";
+  row.coordinator = "fuzzy";
+  row.status = row.source_status = "complete";
+  std::vector<session::SummaryRow> rows;
+  for (double eps : {1e-3, 2e-3, 3e-3}) {
+    row.epsilon_m = eps;
+    rows.push_back(row);
+  }
+  sets.push_back(SweepFigures(rows, "summary.csv"));
+  session::Session simulated = s0;
+  for (auto& r : simulated.records) r.robot[0].q[1] += 0.01;
+  sets.push_back(FitFigures(s0, simulated));
+  int scanned = 0;
+  for (const FigureSet& set : sets) {
+    for (const std::string& label : LabelsOf(set)) {
+      EXPECT_EQ(OtherTypography(label), "");
+      ++scanned;
+    }
+  }
+  EXPECT_GT(scanned, 200);
 }
 
 TEST_F(FigureSetsTest, SweepCsvByHeaderNameAndFigures) {

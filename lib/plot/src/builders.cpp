@@ -169,8 +169,8 @@ Figure CompensationFigure(std::span<const double> t_s, const std::vector<Compens
     Panel p;
     p.x = TimeAxis();
     p.y = Axis{a.axis + " compensation R", "mm", std::nullopt, std::nullopt};
-    p.series.push_back(TraceSeries(TimeTrace{t_s, a.r1_m, "R\u2081," + a.axis}, "compensation"));
-    p.series.push_back(TraceSeries(TimeTrace{t_s, a.r2_m, "R\u2082," + a.axis}, "compensation"));
+    p.series.push_back(TraceSeries(TimeTrace{t_s, a.r1_m, "R_1," + a.axis}, "compensation"));
+    p.series.push_back(TraceSeries(TimeTrace{t_s, a.r2_m, "R_2," + a.axis}, "compensation"));
     p.spans = EngagementSpans(t_s, a.engaged, "coordinator engaged");
     p.markers = LoadChangeMarkers(load_change_s);
     f.panels.push_back(std::move(p));
@@ -199,6 +199,7 @@ Figure MembershipFigure(const std::vector<MembershipPanel>& panels, const std::s
       s.x = x;
       s.y = c.degree;
       s.label = c.term;
+      s.style = c.style;
       p.series.push_back(std::move(s));
     }
     CheckLength(mp.marks.size(), mp.mark_labels.size(), "mark labels of '" + mp.title + "'",

@@ -25,8 +25,9 @@ using session::TickRecord;
 
 constexpr const char* kAxisName[2] = {"X", "Y"};
 constexpr const char* kAxisLower[2] = {"x", "y"};
-// Subscript digits for e₁, e₂, R₁, R₂, q₁, q₂.
-constexpr const char* kSub[3] = {"\u2080", "\u2081", "\u2082"};
+// One label typography across the figures: ASCII subscripts with an underscore (e_1, R_2,
+// q_1, e_A; an axis after a comma: e_1,x), since e_A has no Unicode subscript capital.
+constexpr const char* kSub[3] = {"_0", "_1", "_2"};
 
 std::string Fmt(double v, const char* format = "%g") {
   char buf[64];
@@ -335,12 +336,12 @@ void AddCoordinationFigures(const Session& without, const Session& with, std::op
   set.figures.push_back({"connection_error_with", std::move(ea1)});
   set.figures.push_back(
       {"compensation_with", Compensation(with, load1,
-                                         "Coordinator compensation R₁, R₂ with coordination (" +
+                                         "Coordinator compensation R_1, R_2 with coordination (" +
                                              with_run + "; shaded: switch engaged)")});
   if (!load1.empty()) {
     // The switch engages for tens of milliseconds after the load change: invisible on 20 s.
     Figure zoom = Compensation(with, load1,
-                               "Compensation R₁, R₂ around the load change (shaded: switch "
+                               "Compensation R_1, R_2 around the load change (shaded: switch "
                                "engaged)");
     for (Panel& p : zoom.panels) {
       p.x.min = load1.front() - kZoomBefore_s;
@@ -476,7 +477,7 @@ FigureSet SessionFigures(const Session& s, const RunConfig& config,
                                          "Connection-vector error e_A (eq. 6), session " + name)});
   set.figures.push_back(
       {"compensation",
-       Compensation(s, load, "Compensation R₁, R₂ (shaded: switch engaged), session " + name)});
+       Compensation(s, load, "Compensation R_1, R_2 (shaded: switch engaged), session " + name)});
 
   Figure joints;
   joints.title = "Joint angles q (solid) and references q_ref (dashed), session " + name;
@@ -532,6 +533,12 @@ std::vector<double> Universe(const Variable& v) {
   return x;
 }
 
+// An engine variable's name as the figures write it: one ASCII subscript convention
+// (e1 → e_1, R2 → R_2, eA → e_A).
+std::string DisplayName(const std::string& name) {
+  return name.size() >= 2 ? name.substr(0, 1) + "_" + name.substr(1) : name;
+}
+
 MembershipPanel PanelOf(const Variable& v, const std::vector<std::string>& terms,
                         const std::string& title, const std::string& variable,
                         const std::vector<double>& marks, const std::vector<std::string>& labels) {
@@ -577,23 +584,65 @@ FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
       } else {
         const bool shared = name == "e1" && i + 1 < engine.num_inputs() &&
                             SameSets(engine.input(i), engine.input(i + 1));
-        const std::string var = shared ? "e_i" : name;
+        const std::string var = shared ? "e_i" : DisplayName(name);
         inputs.push_back(
             PanelOf(engine.input(i), labels.input_terms[i],
                     var + ", switch " + state + " (zero band δ = " + Fmt(MToMm(delta)) + " mm)",
                     "tracking error " + var, {-delta, delta}, {"\u2212δ", "δ"}));
       }
     }
+    // Fig. 6: the output sets are the same in both states; what differs is when they act —
+    // the rule "e_A is Z → R is Z" holds over the state's band. Each state's panel draws
+    // its R sets (solid, over R's range) and its engine's e_A Z set (dashed) on one mm axis.
+    const Variable* e_a = nullptr;
+    const std::vector<std::string>* ea_terms = nullptr;
+    for (int i = 0; i < engine.num_inputs(); ++i) {
+      if (labels.inputs[static_cast<std::size_t>(i)] != "eA") continue;
+      e_a = &engine.input(i);
+      ea_terms = &labels.input_terms[static_cast<std::size_t>(i)];
+    }
     for (int o = 0; o < engine.num_outputs(); ++o) {
       const std::string& name = labels.outputs[static_cast<std::size_t>(o)];
       if (name == "R2" && o > 0 && SameSets(engine.output(o), engine.output(o - 1))) continue;
       const bool shared = name == "R1" && o + 1 < engine.num_outputs() &&
                           SameSets(engine.output(o), engine.output(o + 1));
-      const std::string var = shared ? "R_i" : name;
-      outputs.push_back(
-          PanelOf(engine.output(o), labels.output_terms[o],
-                  var + ", switch " + state + " (R_max = " + Fmt(MToMm(params.r_max)) + " mm)",
-                  "compensation " + var, {-params.r_max, params.r_max}, {"\u2212R_max", "R_max"}));
+      const std::string var = shared ? "R_i" : DisplayName(name);
+      const Variable& r = engine.output(o);
+      MembershipPanel panel =
+          PanelOf(r, labels.output_terms[o],
+                  var + ", switch " + state + " (e_A Z: " + band_name + " = " +
+                      Fmt(MToMm(band)) + " mm)",
+                  "compensation " + var + ", connection error e_A", {}, {});
+      if (e_a != nullptr) {
+        const std::vector<double> own = panel.universe;
+        std::vector<double> x = own;
+        const std::vector<double> ea = Universe(*e_a);
+        x.insert(x.end(), ea.begin(), ea.end());
+        std::sort(x.begin(), x.end());
+        x.erase(std::unique(x.begin(), x.end()), x.end());
+        panel.universe = x;
+        for (std::size_t t = 0; t < panel.curves.size(); ++t) {
+          std::vector<double>& d = panel.curves[t].degree;
+          d.clear();
+          for (double v : x) {
+            d.push_back(v < r.minimum || v > r.maximum ? std::nan("") : r.terms[t](v));
+          }
+        }
+        for (int t = 0; t < e_a->num_terms; ++t) {
+          if ((*ea_terms)[static_cast<std::size_t>(t)] != "Z") continue;
+          MembershipCurve c;
+          c.term = "e_A Z (" + state + ")";
+          c.style = LineStyle::kDashed;
+          for (double v : x) c.degree.push_back(e_a->terms[t](v));
+          panel.curves.push_back(std::move(c));
+        }
+        panel.marks.push_back(-band);
+        panel.marks.push_back(band);
+        // One label (at +band): ±hε can be too close to label both at a small size.
+        panel.mark_labels.push_back("");
+        panel.mark_labels.push_back("\u00b1" + band_name);
+      }
+      outputs.push_back(std::move(panel));
     }
   }
   set.figures.push_back(
@@ -602,7 +651,9 @@ FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
                                     ", h = " + Fmt(h) + "; " + source + ")")});
   set.figures.push_back(
       {"fig06_output_membership",
-       MembershipFigure(outputs, "Fig. 6. Output membership functions (" + source + ")")});
+       MembershipFigure(outputs, "Fig. 6. Output membership functions (R_max = " +
+                                     Fmt(MToMm(params.r_max)) + " mm; dashed: the state's e_A Z; " +
+                                     source + ")")});
   return set;
 }
 

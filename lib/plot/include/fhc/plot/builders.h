@@ -34,7 +34,7 @@ std::vector<XSpan> EngagementSpans(std::span<const double> t_s, std::span<const 
                                    const std::string& label);
 
 /// Figs. 8–15: one tracking error (m) in mm against time (s). `quantity` names the error,
-/// e.g. "X tracking error e₁ₓ".
+/// e.g. "X tracking error e_1,x".
 Figure TrackingErrorFigure(const TimeTrace& error_m, const std::string& title,
                            const std::string& quantity, std::span<const double> load_change_s);
 
@@ -50,18 +50,19 @@ Figure ConnectionErrorFigure(std::span<const double> t_s, std::span<const double
 /// The coordinator's output along one Cartesian axis.
 struct CompensationAxis {
   std::string axis;                 ///< "x" or "y"
-  std::span<const double> r1_m;     ///< R₁ (m)
-  std::span<const double> r2_m;     ///< R₂ (m)
+  std::span<const double> r1_m;     ///< R_1 (m)
+  std::span<const double> r2_m;     ///< R_2 (m)
   std::span<const double> engaged;  ///< hysteresis switch state, 0/1
 };
 
-/// R₁ and R₂ in mm with the engaged intervals shaded, one panel per axis.
+/// R_1 and R_2 in mm with the engaged intervals shaded, one panel per axis.
 Figure CompensationFigure(std::span<const double> t_s, const std::vector<CompensationAxis>& axes,
                           std::span<const double> load_change_s, const std::string& title);
 
 struct MembershipCurve {
-  std::string term;            ///< "N", "Z", "P"
-  std::vector<double> degree;  ///< μ at each universe point, in [0, 1]
+  std::string term;            ///< "N", "Z", "P" (legend text)
+  std::vector<double> degree;  ///< μ at each universe point, in [0, 1]; NaN: not drawn there
+  LineStyle style = LineStyle::kSolid;
 };
 
 /// One membership-function panel (Figs. 5–6): several terms over one universe.
@@ -82,7 +83,7 @@ Figure MembershipFigure(const std::vector<MembershipPanel>& panels, const std::s
 
 /// One metric of an ε sweep.
 struct SweepMetric {
-  std::string label;           ///< legend text, e.g. "RMS e₁ₓ"
+  std::string label;           ///< legend text, e.g. "RMS e_1,x"
   std::string quantity;        ///< y-axis quantity of its panel, e.g. "tracking error"
   std::string unit;            ///< display unit ("mm", "%", "")
   double display_scale = 1.0;  ///< display value = value × scale

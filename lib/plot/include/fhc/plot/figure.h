@@ -72,7 +72,7 @@ struct XSpan {
 };
 
 struct Axis {
-  std::string label;          ///< quantity, e.g. "tracking error e₁ₓ"
+  std::string label;          ///< quantity, e.g. "tracking error e_1,x"
   std::string unit;           ///< e.g. "mm"; empty only for dimensionless quantities
   std::optional<double> min;  ///< explicit limit; automatic when empty
   std::optional<double> max;

@@ -63,7 +63,7 @@ struct PaperOptions {
 
 /// Figs. 8–15 (tracking error e_i = x_i − x_i^d, eq. 1, in mm vs s; robot 1 X, Y and robot 2
 /// X, Y, each without and with coordination, every pair on a shared y scale), the overlay
-/// of each pair, e_A (eq. 6) of both runs with the ±ε band, and R₁/R₂ with the engaged
+/// of each pair, e_A (eq. 6) of both runs with the ±ε band, and R_1/R_2 with the engaged
 /// intervals shaded; `*_config` are the runs' configs. Errors: sessions at different rates
 /// (kDataError); different exercises (RunConfig::exercise or taught trajectories x^d that
 /// differ, or different load changes) kDataError unless allow_mismatch; no ε anywhere
@@ -80,8 +80,11 @@ FigureSet SessionFigures(const session::Session& s, const RunConfig& config,
 
 /// Figs. 5–6 from the fuzzy coordinator these parameters build (coord::FuzzyCoordinator's
 /// engines, so the curves are the sets the coordinator evaluates): inputs e_A and e_i, and
-/// outputs R_i, for both switch states. Variables with identical sets (e₁ ≡ e₂, R₁ ≡ R₂)
-/// share a panel. `source` names where the parameters came from (figure title).
+/// outputs R_i, for both switch states. Variables with identical sets (e_1 ≡ e_2, R_1 ≡ R_2)
+/// share a panel. The output sets are the same in both states; each state's Fig. 6 panel
+/// also draws that state's e_A Z set (dashed, series "e_A Z (STATE)"; NaN outside R's range
+/// for the R curves) and marks its band (ε or hε), so the two panels show what differs.
+/// `source` names where the parameters came from (figure title).
 FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
                             const std::string& source);
 
