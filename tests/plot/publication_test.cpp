@@ -30,6 +30,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::string kBin = FHC_BINARY_DIR;
 
@@ -136,6 +137,16 @@ TEST_F(Publication, At85x60mm8ptEveryFigureIsClearOrRefused) {
     } catch (const Error& e) {
       EXPECT_EQ(e.code(), ExitCode::kUsage) << named.stem;
       EXPECT_THAT(e.what(), HasSubstr("does not fit 1004×709 px at 8 pt")) << named.stem;
+      // The advice is actionable: --no-title is not suggested when there is no title left.
+      EXPECT_THAT(e.what(), HasSubstr("a larger --size or a smaller --font-size")) << named.stem;
+      EXPECT_THAT(e.what(), Not(HasSubstr("--no-title"))) << named.stem;
+      // The same figure with its title is refused too, and then --no-title is advice.
+      Figure titled = named.figure;
+      try {
+        ComputeLayout(titled, o, text);
+      } catch (const Error& t) {
+        EXPECT_THAT(t.what(), HasSubstr("or --no-title")) << named.stem;
+      }
     }
   }
   // The single-panel figures (Figs. 8–15, the overlays) fit a journal column.
