@@ -3,4 +3,4 @@
 # scripts/deps.sh installs).
 fhc_add_test(fhc_interop_tests
   SOURCES coordinator_oracle_test.cpp
-  DEPS fhc::commands fhc::tune fhc::coord PkgConfig::FUZZYLITE)
+  DEPS fhc::commands fhc::tune fhc::coord fhc::session PkgConfig::FUZZYLITE)

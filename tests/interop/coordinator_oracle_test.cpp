@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "fhc/coord/params.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
+#include "fhc/session/session.h"
 #include "fhc/tune/coordinator_files.h"
 
 namespace fhc {
@@ -248,6 +250,136 @@ TEST(CoordinatorOracle, OctaveFuzzyLogicToolkitEvaluatesTheExportedFisAsFhcDoes)
         "octave fuzzy-logic-toolkit vs fhc, %s, %zu points, resolution %d: worst "
         "|diff| %.3g m\n",
         state.c_str(), n, sidecar.centroid_resolution, worst);
+  }
+}
+
+
+// The rows of a captured session: (e_A, e_1 = x_1 − x_1^d, e_2 = x_2 − x_2^d) of both axes
+// as fhc-capture logged them (samples.csv), each row in the switch state it was logged in,
+// through fhc-tune eval, fuzzylite (FLL and .fis) and Octave's evalfis. Up to kPerState rows
+// of each state (evenly spaced, plus every row where the switch changes and its neighbours).
+TEST(CoordinatorOracle, CapturedSessionRowsInBothSwitchStates) {
+  if (std::system("command -v octave > /dev/null 2>&1") != 0) {
+    FAIL() << "octave is not installed: scripts/deps.sh installs octave and "
+              "octave-fuzzy-logic-toolkit (Debian)";
+  }
+  const fs::path dir = TempDir("session_rows");
+  {
+    std::vector<std::string> args = {"fhc-capture", "--exercise", "elbow_flexion",
+                                     "--coordinator", "fuzzy", "--epsilon", "3",
+                                     "--pace", "free", "--duration", "12",
+                                     "--out", (dir / "s").string(), "-q"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::ostringstream out, err;
+    ASSERT_EQ(commands::RunCapture(static_cast<int>(args.size()), argv.data(), out, err),
+              ExitCode::kOk)
+        << err.str();
+  }
+  const session::Session s = session::ReadSession(dir / "s");
+  struct Row {
+    Point p;
+    bool engaged;
+    bool near_switch;
+  };
+  std::vector<Row> rows;
+  for (std::size_t k = 1; k + 1 < s.records.size(); ++k) {
+    for (int a = 0; a < 2; ++a) {
+      const session::TickRecord& r = s.records[k];
+      const auto& c = r.coord;
+      const bool near = s.records[k - 1].coord.engaged[a] != c.engaged[a] ||
+                        s.records[k + 1].coord.engaged[a] != c.engaged[a];
+      rows.push_back({{c.e_a[a] * kMm, (r.robot[0].x[a] - r.robot[0].xd[a]) * kMm,
+                       (r.robot[1].x[a] - r.robot[1].xd[a]) * kMm},
+                      c.engaged[a] != 0,
+                      near});
+    }
+  }
+  constexpr std::size_t kPerState = 120;
+  std::map<bool, std::vector<Point>> points;
+  for (const bool engaged : {true, false}) {
+    std::vector<std::size_t> of_state;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (rows[i].engaged == engaged) of_state.push_back(i);
+    }
+    ASSERT_GT(of_state.size(), 10u) << "the session has too few "
+                                    << (engaged ? "engaged" : "disengaged") << " rows";
+    const std::size_t step = std::max<std::size_t>(1, of_state.size() / kPerState);
+    for (std::size_t j = 0; j < of_state.size(); ++j) {
+      const Row& r = rows[of_state[j]];
+      if (j % step == 0 || r.near_switch) points[engaged].push_back(r.p);
+    }
+  }
+  const fs::path prefix = Export(dir);
+  const tune::CoordinatorSidecar sidecar = tune::ReadCoordinatorSidecar(prefix.string() + ".yaml");
+  std::string script = "pkg load fuzzy-logic-toolkit;\n";
+  std::map<bool, std::vector<std::array<double, 2>>> fhc;
+  for (const bool engaged : {true, false}) {
+    const std::string state = engaged ? "engaged" : "disengaged";
+    fhc[engaged] = FhcEval(points[engaged], engaged, dir);  // writes points_<state>.csv
+    const auto& files = engaged ? sidecar.engaged : sidecar.disengaged;
+    std::unique_ptr<fl::Engine> fll(fl::FllImporter().fromFile((dir / files.at("fll")).string()));
+    std::unique_ptr<fl::Engine> fis(fl::FisImporter().fromFile((dir / files.at("fis")).string()));
+    for (int o = 0; o < 2; ++o) {
+      fis->getOutputVariable(o)->setDefuzzifier(new fl::Centroid(sidecar.centroid_resolution));
+    }
+    double worst_fll = 0, worst_fis = 0, largest_r = 0;
+    for (std::size_t k = 0; k < points[engaged].size(); ++k) {
+      const auto y_fll = Process(*fll, points[engaged][k]);
+      const auto y_fis = Process(*fis, points[engaged][k]);
+      for (int o = 0; o < 2; ++o) {
+        worst_fll = std::max(worst_fll, std::abs(y_fll[o] - fhc[engaged][k][o]) / kMm);
+        worst_fis = std::max(worst_fis, std::abs(y_fis[o] - fhc[engaged][k][o]) / kMm);
+        largest_r = std::max(largest_r, std::abs(fhc[engaged][k][o]) / kMm);
+      }
+    }
+    std::printf(
+        "session rows, fuzzylite vs fhc, %s, %zu rows (largest |R| %.3g m): worst |diff| FLL "
+        "%.3g m, .fis %.3g m\n",
+        state.c_str(), points[engaged].size(), largest_r, worst_fll, worst_fis);
+    EXPECT_LE(worst_fll, kAsked) << state;
+    EXPECT_LE(worst_fis, kAsked) << state;
+    // evalfis refuses inputs outside a variable's range (a session's e_i can leave it);
+    // the sets end in flat shoulders there, so the range's end is the same input (fhc
+    // continues the shoulders: FuzzyliteClampsInputsOutsideTheRangesAsFhcContinuesTheShoulders).
+    script += "x = dlmread('" + (dir / ("points_" + state + ".csv")).string() +
+              "', ',', 1, 0);\nfis = readfis('" + (dir / files.at("fis")).string() +
+              "');\nfor j = 1:3\n  r = fis.input(j).range;\n  x(:, j) = min(max(x(:, j), r(1)), "
+              "r(2));\nend\ny = evalfis(x(:, 1:3), fis, " +
+              std::to_string(sidecar.centroid_resolution) +
+              ");\nf = fopen('" + (dir / ("octave_" + state + ".csv")).string() +
+              "', 'w'); fprintf(f, '%.17g,%.17g\\n', y'); fclose(f);\n";
+  }
+  // The engaged rows must include some where the coordinator commands a compensation, or
+  // the comparison would only be of zeros.
+  double engaged_r = 0;
+  for (const auto& y : fhc[true]) engaged_r = std::max({engaged_r, std::abs(y[0]), std::abs(y[1])});
+  EXPECT_GT(engaged_r, 0.1) << "no engaged row with |R| > 0.1 mm";
+  std::ofstream(dir / "oracle.m") << script;
+  const std::string command = "cd '" + dir.string() +
+                              "' && octave --no-gui --no-window-system --quiet --eval "
+                              "\"source('oracle.m')\" > octave.log 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0)
+      << "octave failed; see " << (dir / "octave.log").string();
+  for (const bool engaged : {true, false}) {
+    const std::string state = engaged ? "engaged" : "disengaged";
+    std::ifstream theirs(dir / ("octave_" + state + ".csv"));
+    double worst = 0;
+    std::size_t n = 0;
+    for (std::string line; std::getline(theirs, line) && n < fhc[engaged].size(); ++n) {
+      const std::size_t comma = line.find(',');
+      ASSERT_NE(comma, std::string::npos) << line;
+      const double y[2] = {std::stod(line.substr(0, comma)), std::stod(line.substr(comma + 1))};
+      for (int o = 0; o < 2; ++o) {
+        const double diff = std::abs(y[o] - fhc[engaged][n][o]) / kMm;
+        worst = std::max(worst, diff);
+        EXPECT_LE(diff, kAsked) << state << " row " << n;
+      }
+    }
+    EXPECT_EQ(n, fhc[engaged].size()) << state;
+    std::printf("session rows, octave evalfis vs fhc, %s, %zu rows: worst |diff| %.3g m\n",
+                state.c_str(), n, worst);
   }
 }
 
