@@ -2,7 +2,7 @@
 # help, printing; the domain libraries do the work. The only library that links fhc::cli.
 fhc_add_library(commands
   SOURCES src/common.cpp src/tools.cpp src/capture.cpp src/replay.cpp src/fit.cpp
-          src/tune.cpp src/plot.cpp src/plot_export.cpp src/docs.cpp
+          src/tune.cpp src/plot.cpp src/plot_export.cpp src/plot_cohort.cpp src/docs.cpp
   DEPS fhc::core fhc::cli
   PRIVATE_DEPS fhc::rig fhc::replay fhc::ident fhc::tune fhc::plot fhc::matfile fhc::experiment fhc::config
                fhc::session)

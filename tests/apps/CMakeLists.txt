@@ -41,3 +41,9 @@ fhc_add_test(fhc_manifest_cli_tests
   SOURCES manifest_cli_test.cpp
   DEPS fhc::session)
 add_dependencies(fhc_manifest_cli_tests fhc-capture fhc-replay fhc-fit)
+# Cohort figures and table: fhc-plot sweep --group session|subject|cohort (means with ±SD,
+# refusals) and fhc-plot cohort, on sweeps fhc-replay makes of sessions of two subjects.
+fhc_add_test(fhc_cohort_plot_cli_tests
+  SOURCES cohort_plot_cli_test.cpp
+  DEPS fhc::session fhc::plot)
+add_dependencies(fhc_cohort_plot_cli_tests fhc-capture fhc-replay fhc-plot)

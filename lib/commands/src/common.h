@@ -81,6 +81,7 @@ const cli::OptionTable& PlotSessionOptions();
 const cli::OptionTable& PlotMembershipOptions();
 const cli::OptionTable& PlotSweepOptions();
 const cli::OptionTable& PlotExportOptions();
+const cli::OptionTable& PlotCohortOptions();
 const cli::OptionTable& PlotFitOptions();
 
 }  // namespace fhc::commands

@@ -5,6 +5,7 @@
 //   fhc-plot session S --out DIR                      the standard set of one session
 //   fhc-plot mf [CONFIG] --out DIR                    Figs. 5–6 of the configured coordinator
 //   fhc-plot sweep summary.csv --out DIR              metrics vs ε (fhc-replay)
+//   fhc-plot cohort summary.csv --out DIR             the cohort table (plot_cohort.cpp)
 //   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
 //   fhc-plot export SESSION --out FILE.mat            the session as MATLAB v7.3 (plot_export.cpp)
 //
@@ -35,6 +36,7 @@
 #include "fhc/ident/plant_file.h"
 #include "fhc/ident/run_fit.h"
 #include "fhc/ident/validation.h"
+#include "fhc/plot/cohort.h"
 #include "fhc/plot/figure_files.h"
 #include "fhc/plot/figure_sets.h"
 #include "fhc/session/session.h"
@@ -394,7 +396,13 @@ const cli::OptionTable& PlotSweepOptions() {
       {"include-incomplete", 0, Arg::kNone, "",
        "draw runs that are not complete (status or source_status in summary.csv other than "
        "complete) as lines of their own, dotted and marked [not complete], instead of refusing "
-       "the summary"},
+       "the summary (--group session only: a mean takes complete runs only)"},
+      {"group", 0, Arg::kRequired, "session|subject|cohort",
+       "what a line stands for: one session (by its source path), mode and coordinator; "
+       "subject: the mean ± SD (bars) over the sessions of each subject_id, per mode and "
+       "coordinator; cohort: the mean ± SD over all sessions, per mode and coordinator. A mean "
+       "needs every session of it swept at one ε list (else exit 65)",
+       "session"},
   });
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-plot sweep", "SUMMARY.csv --out DIR [options]",
@@ -406,7 +414,9 @@ const cli::OptionTable& PlotSweepOptions() {
       "frac_outside, engaged_frac, switches, rms_R_mm (a length column without _mm is read in "
       "m); session, source, mode, status and source_status when present. A summary with runs "
       "that are not complete is refused (exit 65) unless --include-incomplete; so is one whose "
-      "rows cannot be grouped into lines (two rows of one session and coordinator at one ε).",
+      "rows cannot be grouped into lines (two rows of one session and coordinator at one ε), "
+      "and, for --group subject or cohort, one whose sessions of a group were swept at "
+      "different ε lists or (subject) name no subject.",
       specs, kEpilog));
   return table;
 }
@@ -416,9 +426,25 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
   Command cmd;
   if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
   const std::filesystem::path csv = cmd.args.positionals()[0];
-  return Finish(plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string(),
-                                   cmd.args.Has("include-incomplete")),
-                cmd, out, err);
+  plot::SweepOptions options;
+  options.include_incomplete = cmd.args.Has("include-incomplete");
+  const std::string group = cmd.args.Get("group").value_or("session");
+  if (group == "session") {
+    options.grouping = plot::SweepGrouping::kSession;
+  } else if (group == "subject") {
+    options.grouping = plot::SweepGrouping::kSubject;
+  } else if (group == "cohort") {
+    options.grouping = plot::SweepGrouping::kCohort;
+  } else {
+    throw UsageError("--group: unknown grouping '" + group + "' (session, subject, cohort)");
+  }
+  if (options.include_incomplete && options.grouping != plot::SweepGrouping::kSession) {
+    throw UsageError("--include-incomplete draws runs as lines of their own: --group session "
+                     "only (a mean takes complete runs only)");
+  }
+  return Finish(
+      plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string(), options), cmd,
+      out, err);
 }
 
 namespace {
@@ -507,7 +533,8 @@ const cli::OptionTable& PlotOptions() {
       "  paper --without S0 --with S1   the paper's Figs. 8–15, overlays, e_A, R\n"
       "  session SESSION                the standard set of one session\n"
       "  mf [CONFIG]                    membership functions, Figs. 5–6\n"
-      "  sweep SUMMARY.csv              metrics vs ε from fhc-replay\n"
+      "  sweep SUMMARY.csv              metrics vs ε from fhc-replay (per session, subject, cohort)\n"
+      "  cohort SUMMARY.csv             per-subject table: ε for |e_A| > ε under a threshold\n"
       "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
       "  export SESSION --out FILE.mat  the session for MATLAB/Octave (v7.3 .mat)\n"
       "`fhc-plot COMMAND --help` lists a command's options.",
@@ -522,17 +549,18 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
   };
   static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},   {"session", RunPlotSession},
                                   {"mf", RunPlotMembership}, {"sweep", RunPlotSweep},
-                                  {"fit", RunPlotFit},       {"export", RunPlotExport}};
+                                  {"cohort", RunPlotCohort}, {"fit", RunPlotFit},
+                                  {"export", RunPlotExport}};
   if (argc < 2 || argv[1][0] == '-') {
     if (!detail::ParseOrAnswer(PlotOptions(), argc, argv, out)) return ExitCode::kOk;
-    throw UsageError("missing command (paper, session, mf, sweep, fit or export)");
+    throw UsageError("missing command (paper, session, mf, sweep, cohort, fit or export)");
   }
   const std::string_view name = argv[1];
   for (const Sub& s : kSubs) {
     if (s.name == name) return s.run(argc - 1, argv + 1, out, err);
   }
   throw UsageError("unknown command '" + std::string(name) + "'" +
-                   " (paper, session, mf, sweep, fit or export)");
+                   " (paper, session, mf, sweep, cohort, fit or export)");
 }
 
 }  // namespace fhc::commands

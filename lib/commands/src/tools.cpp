@@ -43,6 +43,7 @@ std::span<const ToolInfo> Tools() {
         {"session", &PlotSessionOptions()},
         {"mf", &PlotMembershipOptions()},
         {"sweep", &PlotSweepOptions()},
+        {"cohort", &PlotCohortOptions()},
         {"fit", &PlotFitOptions()},
         {"export", &PlotExportOptions()}}},
   };

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include "fhc/core/number_format.h"
@@ -241,6 +242,20 @@ Figure SweepFigure(std::span<const double> epsilon_m, const std::vector<SweepMet
     s.label = m.label;
     s.point_markers = true;
     it->series.push_back(std::move(s));
+    if (!m.spread.empty()) {
+      CheckLength(epsilon_m.size(), m.spread.size(), "spread of sweep metric '" + m.label + "'",
+                  "the ε list");
+      constexpr double kGap = std::numeric_limits<double>::quiet_NaN();
+      Series bars;
+      for (std::size_t i = 0; i < eps_mm.size(); ++i) {
+        const double mid = m.values[i] * m.display_scale;
+        const double half = m.spread[i] * m.display_scale;
+        bars.x.insert(bars.x.end(), {eps_mm[i], eps_mm[i], kGap});
+        bars.y.insert(bars.y.end(), {mid - half, mid + half, kGap});
+      }
+      bars.width_pt = 1.0;
+      it->series.push_back(std::move(bars));
+    }
   }
   f.cols = f.panels.size() > 2 ? 2 : 1;
   return f;

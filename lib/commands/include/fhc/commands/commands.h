@@ -32,6 +32,7 @@ ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& er
 ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& err);
+ExitCode RunPlotCohort(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotExport(int argc, char** argv, std::ostream& out, std::ostream& err);
 

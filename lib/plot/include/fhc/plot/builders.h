@@ -87,10 +87,14 @@ struct SweepMetric {
   std::string unit;            ///< display unit ("mm", "%", "")
   double display_scale = 1.0;  ///< display value = value × scale
   std::vector<double> values;  ///< one per ε
+  /// ± spread about each value (e.g. the SD over sessions of a mean), drawn as a vertical
+  /// bar at each ε; empty = none, NaN at an ε = no bar there.
+  std::vector<double> spread = {};
 };
 
 /// Metrics against ε (m, shown in mm); metrics with the same quantity and unit share a
-/// panel. Points are marked: a sweep has few samples.
+/// panel. Points are marked: a sweep has few samples. A metric with a spread gets its bars
+/// as an unlabelled series right after its own (NaN-separated vertical segments).
 Figure SweepFigure(std::span<const double> epsilon_m, const std::vector<SweepMetric>& metrics,
                    const std::string& title);
 
