@@ -9,6 +9,7 @@ FHC_DEBIAN_PACKAGES=(
   man-db groff-base
   octave octave-fuzzy-logic-toolkit
   libmatio-dev libcairo2-dev poppler-utils
+  slurm-wlm munge snakemake
 )
 
 fhc_install_deps() {
