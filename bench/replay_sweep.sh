@@ -17,7 +17,9 @@ work="$(mktemp -d "${TMPDIR:-/tmp}/fhc_replay_bench.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 
 "$capture" --exercise elbow_flexion --pace free --duration 20 --out "$work/session" -q
-median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+# shellcheck source=lib.sh
+source "$here/bench/lib.sh"
+median() { bench_median; }
 
 declare -A wall_median
 for jobs in 1 2; do

@@ -19,7 +19,9 @@ done
 work="$(mktemp -d "${TMPDIR:-/tmp}/fhc_replay_throughput.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 "$capture" --exercise elbow_flexion --pace free --duration 20 --out "$work/session" -q
-median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+# shellcheck source=lib.sh
+source "$here/bench/lib.sh"
+median() { bench_median; }
 
 for mode in signal closed; do
   : > "$work/times"
