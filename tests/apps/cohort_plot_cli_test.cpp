@@ -311,6 +311,7 @@ TEST_F(CohortPlot, CohortTableFollowsItsDefinitionOnTheSummaryRows) {
       EXPECT_EQ(row.at("sessions"), subject == "(all)" ? "4" : "2");
       EXPECT_EQ(row.at("epsilons"), "6");
       EXPECT_EQ(row.at("mode"), "signal");
+      EXPECT_EQ(row.at("summary"), csv);
       auto below = [&](double eps) {
         for (const SummaryRow* s : by_eps.at(eps)) {
           if (!(s->frac_outside < limit)) return false;

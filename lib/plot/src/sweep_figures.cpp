@@ -471,14 +471,15 @@ TableCells Cells(const CohortTable& table) {
   c.header = {"subject",         "subject_group",    "mode",          "coordinator",
               "sessions",        "epsilons",         "epsilon_min_mm", "epsilon_max_mm",
               "threshold_percent", "epsilon_below_mm", "at_epsilon_mm", "max_eA_mm",
-              "engaged_percent", "outside_percent"};
+              "engaged_percent", "outside_percent", "summary"};
   for (const CohortTableRow& r : table.rows) {
     c.rows.push_back({r.subject, r.subject_group, r.mode, r.coordinator,
                       std::to_string(r.sessions), std::to_string(r.epsilon_m.size()),
                       Mm(r.epsilon_m.front()), Mm(r.epsilon_m.back()),
                       Percent(table.threshold_frac),
                       r.epsilon_below_m ? Mm(*r.epsilon_below_m) : "none", Mm(r.at_epsilon_m),
-                      Mm(r.max_e_a_m), Percent(r.engaged_frac_mean), Percent(r.outside_frac_max)});
+                      Mm(r.max_e_a_m), Percent(r.engaged_frac_mean), Percent(r.outside_frac_max),
+                      table.source});
   }
   return c;
 }

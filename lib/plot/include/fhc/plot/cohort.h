@@ -74,7 +74,7 @@ CohortTable MakeCohortTable(const std::vector<session::SummaryRow>& rows,
                             const std::string& source, double threshold_frac);
 
 /// cohort.csv: a header and one row per table row; ε and |e_A| in mm, fractions in %,
-/// "none" for a missing epsilon_below.
+/// "none" for a missing epsilon_below; the last column names the summary it was made from.
 std::string FormatCohortCsv(const CohortTable& table);
 
 /// cohort.md: a title naming the summary and threshold, and the same table as GitHub markdown.
