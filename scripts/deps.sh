@@ -9,6 +9,7 @@ FHC_DEBIAN_PACKAGES=(
   man-db groff-base
   octave octave-fuzzy-logic-toolkit
   libmatio-dev libcairo2-dev poppler-utils
+  slurm-wlm munge snakemake
 )
 # Only the report-page test (tests/apps/report-page-test.sh) needs a browser: it installs
 # these itself on first use, so a build or reproduce-paper.sh does not pull in Chromium.

@@ -49,3 +49,9 @@ add_test(NAME ReportPageChromium
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report-page-test.sh ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE_DIR:fhc-capture> ${CMAKE_CURRENT_BINARY_DIR}/report-page)
 set_tests_properties(ReportPageChromium PROPERTIES TIMEOUT 120 LABELS "e2e;browser")
+# Cohort figures and table: fhc-plot sweep --group session|subject|cohort (means with ±SD,
+# refusals) and fhc-plot cohort, on sweeps fhc-replay makes of sessions of two subjects.
+fhc_add_test(fhc_cohort_plot_cli_tests
+  SOURCES cohort_plot_cli_test.cpp
+  DEPS fhc::session fhc::plot)
+add_dependencies(fhc_cohort_plot_cli_tests fhc-capture fhc-replay fhc-plot)

@@ -82,6 +82,7 @@ const cli::OptionTable& PlotMembershipOptions();
 const cli::OptionTable& PlotSweepOptions();
 const cli::OptionTable& PlotExportOptions();
 const cli::OptionTable& PlotReportOptions();
+const cli::OptionTable& PlotCohortOptions();
 const cli::OptionTable& PlotFitOptions();
 
 }  // namespace fhc::commands
