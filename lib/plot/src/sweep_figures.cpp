@@ -20,7 +20,7 @@ namespace {
 using session::SummaryRow;
 
 constexpr const char* kAxisLower[2] = {"x", "y"};
-constexpr const char* kSub[3] = {"\u2080", "\u2081", "\u2082"};
+constexpr const char* kSub[3] = {"_0", "_1", "_2"};
 constexpr const char* kAllSubjects = "(all)";
 
 std::string Fmt(double v, const char* format = "%g") {
