@@ -11,6 +11,9 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # shellcheck source=deps.sh
 source "$here/scripts/deps.sh"
 fhc_install_deps
+# The report-page test's browser: installed here, before the suite, so no test spends its
+# timeout on apt-get.
+fhc_install_packages "${FHC_BROWSER_PACKAGES[@]}"
 
 build_dir="${FHC_BUILD_DIR:-$here/build}"
 cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DFHC_WERROR=ON)

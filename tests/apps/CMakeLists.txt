@@ -48,7 +48,9 @@ add_dependencies(fhc_manifest_cli_tests fhc-capture fhc-replay fhc-fit)
 add_test(NAME ReportPageChromium
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/report-page-test.sh ${PROJECT_SOURCE_DIR}
           $<TARGET_FILE_DIR:fhc-capture> ${CMAKE_CURRENT_BINARY_DIR}/report-page)
-set_tests_properties(ReportPageChromium PROPERTIES TIMEOUT 120 LABELS "e2e;browser")
+# 900 s: the reproduction inside it takes ~30 s on the idle machine, several times that under
+# ASan + UBSan beside the rest of the suite.
+set_tests_properties(ReportPageChromium PROPERTIES TIMEOUT 900 LABELS "e2e;browser")
 # Cohort figures and table: fhc-plot sweep --group session|subject|cohort (means with ±SD,
 # refusals) and fhc-plot cohort, on sweeps fhc-replay makes of sessions of two subjects.
 fhc_add_test(fhc_cohort_plot_cli_tests
