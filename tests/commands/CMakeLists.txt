@@ -9,3 +9,9 @@ add_test(NAME Commands.InstalledManPagesAndCompletions
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_docs_test.sh ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/install_docs)
 set_tests_properties(Commands.InstalledManPagesAndCompletions PROPERTIES TIMEOUT 300)
+
+# fhc-tune --session: sessions captured in the test, tuned, held out, refused; the identity with
+# the shipped exercise; no per-tick allocation in a session's rollout (the counting new).
+fhc_add_test(fhc_tune_sessions_tests
+  SOURCES tune_sessions_test.cpp
+  DEPS fhc::commands fhc::tune fhc::replay fhc::ident fhc_test_alloc)

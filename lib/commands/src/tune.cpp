@@ -1,6 +1,7 @@
 // fhc-tune: the option table, its parsing and printing; lib/tune (run_tune.h) resolves the
 // configs, tunes and writes. `fhc-tune export CONFIG` shares the table.
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <ostream>
@@ -23,10 +24,21 @@ const cli::OptionSpec kOptions[] = {
      "", true},
     {"validate", 0, cli::Arg::kRequired, "NAME|FILE",
      "held-out exercise: default vs tuned, and an ε sweep of both"},
+    {"session", 0, cli::Arg::kRequired, "DIR",
+     "tune on a recorded session instead of exercises (repeatable): a rollout of the exercise "
+     "it followed under its recorded config, on --plant with the load closed replay gives it",
+     "", true},
+    {"validate-session", 0, cli::Arg::kRequired, "DIR",
+     "held-out recorded session of the same subject (repeatable)", "", true},
     {"plant", 'p', cli::Arg::kRequired, "sim|FILE",
-     "the plant the rollouts run on: sim = the rig config's simulated truth, or a plant.yaml "
-     "from fhc-fit (both robots' identified dynamics on the rig config's geometry and sensors)",
+     "the plant the rollouts run on: sim = the rig config's simulated truth (with sessions: each "
+     "session's own), or a plant.yaml from fhc-fit (both robots' identified dynamics on the rig "
+     "config's geometry and sensors)",
      "sim"},
+    {"load", 0, cli::Arg::kRequired, "auto|arm|estimated",
+     "sessions on a fitted plant: what loads the robots, as fhc-replay --load (auto: the arm "
+     "model for sim sessions, the load estimated from the log for hardware ones)",
+     "auto"},
     {"rig", 0, cli::Arg::kRequired, "FILE", "rig config", "configs/rig/sim.yaml"},
     {"control", 0, cli::Arg::kRequired, "FILE",
      "controller config; its coordinator is the starting shape", "configs/control.yaml"},
@@ -68,6 +80,12 @@ constexpr const char* kEpilog =
     "fhc-replay --control; an edit that breaks the coordinator's structure is refused.\n\n"
     "The report and stdout state Ceres' termination (convergence) and the tuned parameters "
     "on their bounds. A --plant that fhc-fit marked rejected is refused unless --force.\n\n"
+    "With --session the rollouts are the sessions' exercises under their recorded configs "
+    "(controllers, loop rate, noise seed), on each session's simulated truth or --plant with "
+    "the load closed replay gives it (--load), scored over the tune config's window; ε and the "
+    "start shape are the coordinator the sessions were recorded with (they must agree), and "
+    "every training and held-out session must be of one subject (config subject.id). A session "
+    "that did not run to its end is scored over the span it recorded.\n\n"
     "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
     "rejected plant, or a --validate exercise whose J the tuned shapes did not lower: the "
     "files are still written), "
@@ -141,11 +159,49 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
   return ExitCode::kOk;
 }
 
+// Exercises or recorded sessions, never both; the options that belong to the other kind are
+// refused rather than ignored.
+void RefuseMixedSources(const cli::ParsedArgs& args, const tune::TuneRequest& request) {
+  const bool sessions = !request.sessions.empty();
+  if (sessions && !request.exercises.empty()) {
+    throw cli::UsageError("give --exercise or --session, not both (tune on exercises on a plant, "
+                          "or on one subject's recorded sessions)");
+  }
+  for (const std::string& e : request.exercises) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(std::filesystem::path(e) / "session.yaml", ec)) {
+      throw cli::UsageError("--exercise " + e + " is a recorded session: tune on it with "
+                            "--session " + e);
+    }
+  }
+  if (!sessions && request.exercises.empty()) {
+    throw cli::UsageError("give at least one --exercise or --session");
+  }
+  if (sessions && args.Has("validate")) {
+    throw cli::UsageError("--validate holds out an exercise; with --session hold out sessions of "
+                          "the same subject with --validate-session");
+  }
+  if (!sessions && !request.validate_sessions.empty()) {
+    throw cli::UsageError("--validate-session needs --session (hold out an exercise with "
+                          "--validate)");
+  }
+  if (sessions && (args.Has("rig") || args.Has("control"))) {
+    throw cli::UsageError("--rig and --control do not apply to --session: each session runs "
+                          "under the config its session.yaml records (change a value with --set)");
+  }
+  if (args.Has("load") && !(sessions && args.GetOr("plant", "sim") != "sim")) {
+    throw cli::UsageError("--load needs --session and --plant FILE (it chooses the fitted "
+                          "plant's load)");
+  }
+}
+
 }  // namespace
 
 const cli::OptionTable& TuneOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      kTuneTool, "--exercise A [--exercise B]... [--validate C] --out DIR [options]",
+      kTuneTool,
+      "(--exercise A [--exercise B]... [--validate C] | --session DIR... "
+      "[--validate-session DIR]...) --out DIR [options]",
       "Shape the fuzzy coordinator's membership functions (w, δ, h, R_max, output widths; ε "
       "stays fixed) by Ceres on closed-loop simulations of the exercises, and write the "
       "tuned coordinator, its FLL/.fis engine and a before/after report.",
@@ -178,9 +234,14 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   }
   tune::TuneRequest request;
   request.exercises = args.GetAll("exercise");
-  if (request.exercises.empty()) throw cli::UsageError("give at least one --exercise");
+  for (const std::string& dir : args.GetAll("session")) request.sessions.push_back({dir, "", ""});
+  for (const std::string& dir : args.GetAll("validate-session")) {
+    request.validate_sessions.push_back({dir, "", ""});
+  }
+  RefuseMixedSources(args, request);
   if (!args.Has("out")) throw cli::UsageError("--out DIR is required");
   request.plant = args.GetOr("plant", "sim");
+  request.load = args.GetOr("load", "auto");
   request.free = tune::ParseFreeMask(args.GetAll("free"), args.GetAll("fix"));
   request.validate = args.Get("validate");
   request.rig_file = args.GetOr("rig", "");
@@ -212,8 +273,12 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
     out << "at bound: " << (bound.empty() ? "none" : bound) << '\n';
   }
   if (outcome.held_out_improved && !*outcome.held_out_improved) {
+    std::string held = request.validate.value_or("");
+    for (const tune::TuneSession& s : request.validate_sessions) {
+      held += (held.empty() ? "" : ", ") + s.dir.string();
+    }
     err << kTuneTool << ": error: the tuned shapes did not improve the held-out objective J on "
-        << *request.validate << " (files written; report.md says so)\n";
+        << held << " (files written; report.md says so)\n";
     return ExitCode::kDataError;
   }
   return ExitCode::kOk;

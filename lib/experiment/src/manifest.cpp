@@ -149,4 +149,15 @@ std::vector<ManifestEntry> ReadManifest(const fs::path& file) {
   return entries;
 }
 
+void ApplyListedSubject(const std::string& listed, const std::filesystem::path& session,
+                        std::string& recorded_id) {
+  if (listed.empty()) return;
+  if (!recorded_id.empty() && recorded_id != listed) {
+    throw Error(ExitCode::kDataError, session.string() + ": recorded with subject '" +
+                                          recorded_id + "' but the manifest says '" + listed +
+                                          "'");
+  }
+  recorded_id = listed;
+}
+
 }  // namespace fhc::experiment

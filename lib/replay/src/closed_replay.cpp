@@ -22,6 +22,37 @@ model::RigParams SessionTruthPlant::Rig(const experiment::SessionConfig& setup,
   return experiment::SimRigFor(setup.config);
 }
 
+void RequireRerunnable(const experiment::SessionConfig& setup, std::string_view purpose,
+                       std::string_view aside) {
+  const std::string p(purpose), a(aside);
+  if (!setup.has_config) {
+    throw Error(ExitCode::kDataError,
+                "the session has no resolved config in session.yaml: " + p +
+                    " needs the exercise, controllers and rig it ran with" + a);
+  }
+  if (setup.capture_mode == "teach") {
+    throw Error(ExitCode::kDataError,
+                "a teach-in session (drives off, no controllers) cannot be re-run: " + p +
+                    " needs the controllers it ran with");
+  }
+  if (setup.config.exercise.waypoints.empty() && setup.config.exercise.csv.empty()) {
+    throw Error(ExitCode::kDataError,
+                "the session's config has no exercise (no waypoints, no trajectory CSV): " + p +
+                    " re-runs the exercise the session followed" + a);
+  }
+}
+
+double RerunSpan(const session::Session& session) {
+  if (session.metadata.status == session::SessionStatus::kComplete) return 0.0;
+  const double span = session.records.empty() ? 0.0 : session.records.back().t;
+  if (!(span > 0.0)) {
+    throw Error(ExitCode::kDataError, "the session recorded no time span to re-run (status '" +
+                                          std::string(config::EnumName(session.metadata.status)) +
+                                          "')");
+  }
+  return span;
+}
+
 experiment::CaptureConfig RunConfig(const experiment::SessionConfig& setup,
                                     coord::CoordinatorType type, double epsilon) {
   experiment::CaptureConfig c = setup.config;
@@ -37,34 +68,14 @@ ClosedRun ReplayClosed(const session::Session& session, const experiment::Sessio
                        coord::CoordinatorType type, double epsilon, const PlantSource& plant,
                        const std::filesystem::path& out, bool force, const YAML::Node& provenance,
                        const std::function<void(long, long)>& progress, bool write_samples) {
-  if (!setup.has_config) {
-    throw Error(ExitCode::kDataError,
-                "the session has no resolved config in session.yaml: closed mode needs the "
-                "exercise, controllers and rig it ran with (signal mode does not)");
-  }
-  if (setup.capture_mode == "teach") {
-    throw Error(ExitCode::kDataError,
-                "a teach-in session (drives off, no controllers) cannot be replayed in closed "
-                "mode");
-  }
-  if (setup.config.exercise.waypoints.empty() && setup.config.exercise.csv.empty()) {
-    throw Error(ExitCode::kDataError,
-                "the session's config has no exercise (no waypoints, no trajectory CSV): closed "
-                "mode re-runs the exercise the session followed (signal mode does not need it)");
-  }
+  RequireRerunnable(setup, "closed mode", " (signal mode does not)");
   experiment::ResolvedConfig resolved;
   resolved.config = RunConfig(setup, type, epsilon);
   // A session that did not run to its end (unfinished, interrupted, safety-stopped) is
   // re-run over the span it recorded, not the whole exercise, so its runs compare like
   // with like; the run's note says so.
   std::string span_note;
-  if (session.metadata.status != session::SessionStatus::kComplete) {
-    const double span = session.records.empty() ? 0.0 : session.records.back().t;
-    if (!(span > 0.0)) {
-      throw Error(ExitCode::kDataError, "the session recorded no time span to re-run (status '" +
-                                            std::string(config::EnumName(session.metadata.status)) +
-                                            "')");
-    }
+  if (const double span = RerunSpan(session); span > 0.0) {
     resolved.config.exercise.duration = span;
     span_note = "recorded span only (0-" + FormatYamlNumber(span) + " s of a session '" +
                 std::string(config::EnumName(session.metadata.status)) + "')";

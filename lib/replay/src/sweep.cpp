@@ -25,6 +25,7 @@
 #include "fhc/core/text.h"
 #include "fhc/core/units.h"
 #include "fhc/core/version.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/replay/signal_replay.h"
 #include "fhc/rig/capture.h"
 #include "fhc/session/compressed_samples.h"
@@ -366,13 +367,8 @@ void CheckRequest(const ReplayRequest& request) {
 // A subject the manifest names for session i: the session's own when it has none; a
 // session recorded with another subject is a data error, not a row to mislabel.
 void ApplyListedSubject(const ReplayRequest& request, std::size_t i, LoadedSession& s) {
-  if (i >= request.subjects.size() || request.subjects[i].empty()) return;
-  std::string& id = s.setup.config.subject.id;
-  if (!id.empty() && id != request.subjects[i]) {
-    throw Error(ExitCode::kDataError, s.path.string() + ": recorded with subject '" + id +
-                                          "' but the manifest says '" + request.subjects[i] + "'");
-  }
-  id = request.subjects[i];
+  if (i >= request.subjects.size()) return;
+  experiment::ApplyListedSubject(request.subjects[i], s.path, s.setup.config.subject.id);
 }
 
 // The sessions read and checked, with the coordinators each is to be replayed under.

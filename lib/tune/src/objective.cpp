@@ -35,31 +35,39 @@ struct TuneCase::Impl {
 TuneCase::TuneCase(const experiment::Exercise& exercise, const model::RigParams& rig,
                    const experiment::ControlSetup& setup, const ScoreWindow& window,
                    const experiment::TrajectoryLimits& limits)
+    : TuneCase(exercise.name, "exercise '" + exercise.name + "'", exercise,
+               experiment::RigForExercise(rig, exercise), setup, window, limits, 0.0) {}
+
+TuneCase::TuneCase(std::string name, std::string label, const experiment::Exercise& exercise,
+                   const model::RigParams& rig_as_run, const experiment::ControlSetup& setup,
+                   const ScoreWindow& window, const experiment::TrajectoryLimits& limits,
+                   double span)
     : impl_(std::make_unique<Impl>()) {
   Impl& c = *impl_;
-  c.name = exercise.name;
-  c.trajectory = experiment::MakeTrajectory(exercise, rig.arm, setup.rate_hz);
-  experiment::CheckTrajectory(
-      c.trajectory, setup, limits,
-      exercise.csv.empty() ? "exercise '" + exercise.name + "'" : exercise.csv.string());
-  c.rig = experiment::RigForExercise(rig, exercise);
+  c.name = std::move(name);
+  c.trajectory = experiment::MakeTrajectory(exercise, rig_as_run.arm, setup.rate_hz);
+  experiment::CheckTrajectory(c.trajectory, setup, limits,
+                              exercise.csv.empty() ? label : exercise.csv.string());
+  c.rig = rig_as_run;
   c.period = 1.0 / setup.rate_hz;
   c.rig.control_period = c.period;
-  const double duration = experiment::ExerciseDuration(exercise, c.trajectory);
+  const double duration =
+      span > 0.0 ? span : experiment::ExerciseDuration(exercise, c.trajectory);
   const double end = window.end > 0 ? window.end : duration;
   if (!(end <= duration + 0.5 * c.period)) {
     throw Error(ExitCode::kConfig, "tune: window.end = " + fuzzy::FormatNumber(end) +
-                                       " s is past the end of exercise '" + c.name + "' (" +
-                                       fuzzy::FormatNumber(duration) + " s)");
+                                       " s is past the end of " + label + " (" +
+                                       fuzzy::FormatNumber(duration) + " s" +
+                                       (span > 0.0 ? " recorded" : "") + ")");
   }
   if (!(window.start >= 0 && window.start < end)) {
     throw Error(ExitCode::kConfig, "tune: window.start = " + fuzzy::FormatNumber(window.start) +
                                        " s must lie in [0, end = " + fuzzy::FormatNumber(end) +
-                                       " s) for exercise '" + c.name + "'");
+                                       " s) for " + label);
   }
   c.ticks = std::lround(end / c.period);
   c.score_from = std::lround(window.start / c.period);
-  c.arm_start = experiment::StartArmAngles(exercise, rig.arm, c.trajectory);
+  c.arm_start = experiment::StartArmAngles(exercise, rig_as_run.arm, c.trajectory);
   c.warm.emplace(setup, c.trajectory);
 
   // Warm-up repetition with the configured coordinator and learning as configured; the
@@ -67,8 +75,8 @@ TuneCase::TuneCase(const experiment::Exercise& exercise, const model::RigParams&
   rig::SimDaq daq(c.rig);
   const rig::SimRunResult run = rig::RunOnSim(daq, *c.warm, c.arm_start, c.ticks);
   if (run.desired_unreachable_ticks > 0) {
-    throw Error(ExitCode::kDataError, "tune: exercise '" + c.name +
-                                          "' leaves the robots' workspace: the taught " +
+    throw Error(ExitCode::kDataError, "tune: " + label +
+                                          " leaves the robots' workspace: the taught " +
                                           "trajectory is unreachable in " +
                                           std::to_string(run.desired_unreachable_ticks) + " of " +
                                           std::to_string(c.ticks) + " ticks");

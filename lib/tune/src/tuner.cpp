@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -196,7 +197,20 @@ TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorPara
   return result;
 }
 
-ValidationResult Validate(const TuneCase& held_out, const coord::CoordinatorParams<double>& initial,
+namespace {
+
+// Terms of several cases as one: integrals add, the largest |e_A| is the largest.
+void Accumulate(ObjectiveTerms& total, const ObjectiveTerms& t) {
+  total.outside += t.outside;
+  total.tracking += t.tracking;
+  total.effort += t.effort;
+  total.max_e_a = std::max(total.max_e_a, t.max_e_a);
+}
+
+}  // namespace
+
+ValidationResult Validate(std::span<const TuneCase> held_out,
+                          const coord::CoordinatorParams<double>& initial,
                           const coord::CoordinatorParams<double>& tuned,
                           const std::vector<double>& epsilon_factors,
                           const TuneSettings& settings) {
@@ -207,15 +221,22 @@ ValidationResult Validate(const TuneCase& held_out, const coord::CoordinatorPara
       points.push_back(p);
     }
   }
-  const auto terms =
-      EvaluateParallel(std::span<const TuneCase>(&held_out, 1), points, settings.solver.threads);
+  const auto terms = EvaluateParallel(held_out, points, settings.solver.threads);
   ValidationResult v;
-  v.case_name = held_out.name();
-  v.before = terms[0][0];
-  v.after = terms[1][0];
+  for (std::size_t c = 0; c < held_out.size(); ++c) {
+    v.case_names.push_back(held_out[c].name());
+    v.case_before.push_back(terms[0][c]);
+    v.case_after.push_back(terms[1][c]);
+    Accumulate(v.before, terms[0][c]);
+    Accumulate(v.after, terms[1][c]);
+  }
   for (std::size_t i = 0; i < epsilon_factors.size(); ++i) {
-    v.sweep.push_back(
-        {epsilon_factors[i] * initial.epsilon, terms[2 + 2 * i][0], terms[3 + 2 * i][0]});
+    ValidationRow row{epsilon_factors[i] * initial.epsilon, {}, {}};
+    for (std::size_t c = 0; c < held_out.size(); ++c) {
+      Accumulate(row.before, terms[2 + 2 * i][c]);
+      Accumulate(row.after, terms[3 + 2 * i][c]);
+    }
+    v.sweep.push_back(row);
   }
   return v;
 }
@@ -246,10 +267,12 @@ void TermsRow(std::ostringstream& os, const std::string& label, const ObjectiveT
 }  // namespace
 
 std::string FormatReport(const TuneResult& r, const ValidationResult* v,
-                         const TuneSettings& settings) {
+                         const TuneSettings& settings, const ReportProvenance& provenance) {
   const TuneWeights& w = settings.weights;
+  const char* kind = provenance.sessions ? "session" : "exercise";
   std::ostringstream os;
   os << "# fhc-tune report\n\n";
+  if (!provenance.markdown.empty()) os << provenance.markdown << "\n";
   os << "Weights: outside " << w.outside << ", tracking " << w.tracking << ", effort " << w.effort
      << ". Terms in mm²·s, |e_A| in mm; each cell is default → tuned.\n\n";
   os << "## Shape parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
@@ -262,8 +285,8 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
        << " | [" << Fixed(LowerBound(settings.bounds, k, r.initial.epsilon) * s, 3) << ", "
        << Fixed(UpperBound(settings.bounds, k, r.initial.epsilon) * s, 3) << "] |\n";
   }
-  os << "\n## Tuning exercises\n\n";
-  os << "| exercise | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
+  os << "\n## Tuning " << kind << "s\n\n";
+  os << "| " << kind << " | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
   for (std::size_t c = 0; c < r.case_names.size(); ++c) {
     TermsRow(os, r.case_names[c], r.before[c], r.after[c], w);
   }
@@ -271,11 +294,15 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
      << r.iterations << " iterations, " << r.rollouts << " rollouts, " << Fixed(r.wall_seconds, 1)
      << " s wall.\n";
   if (v != nullptr) {
-    os << "\n## Held-out exercise\n\n";
-    os << "| exercise | J | outside | tracking | effort | max abs e_A "
+    const bool several = v->case_names.size() > 1;
+    os << "\n## Held-out " << kind << (several ? "s" : "") << "\n\n";
+    os << "| " << kind << " | J | outside | tracking | effort | max abs e_A "
           "|\n|---|---|---|---|---|---|\n";
-    TermsRow(os, v->case_name, v->before, v->after, w);
-    os << "\n## ε sweep on the held-out exercise\n\n";
+    for (std::size_t c = 0; c < v->case_names.size(); ++c) {
+      TermsRow(os, v->case_names[c], v->case_before[c], v->case_after[c], w);
+    }
+    if (several) TermsRow(os, "all held out", v->before, v->after, w);
+    os << "\n## ε sweep on the held-out " << kind << (several ? "s (totals)" : "") << "\n\n";
     os << "| ε [mm] | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
     for (const ValidationRow& row : v->sweep)
       TermsRow(os, Mm(row.epsilon), row.before, row.after, w);
@@ -291,7 +318,7 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
        << Mm2s(WeightedCost(v->before, w)) << " → " << Mm2s(WeightedCost(v->after, w))
        << " mm²·s).\n";
   } else {
-    os << "Held-out objective: not evaluated (no --validate exercise).\n";
+    os << "Held-out objective: not evaluated (no held-out " << kind << ").\n";
   }
   os << "\nSolver: " << r.solver_report << "\n";
   return os.str();
@@ -313,11 +340,14 @@ void Visit(V& v, CoordinatorFile& f) {
 
 }  // namespace
 
-std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params) {
+std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params,
+                            const std::vector<std::string>& provenance) {
   CoordinatorFile file{coord::CoordinatorType::kFuzzy, params};
-  return "# Written by fhc-tune: use as fhc-capture --control FILE or merge into a control "
-         "file.\n" +
-         config::WriteAnnotatedYaml(file);
+  std::string header =
+      "# Written by fhc-tune: use as fhc-capture --control FILE or merge into a control "
+      "file.\n";
+  for (const std::string& line : provenance) header += "# " + line + "\n";
+  return header + config::WriteAnnotatedYaml(file);
 }
 
 }  // namespace fhc::tune

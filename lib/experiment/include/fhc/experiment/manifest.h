@@ -35,4 +35,11 @@ struct ManifestEntry {
 /// file:line.
 std::vector<ManifestEntry> ReadManifest(const std::filesystem::path& file);
 
+/// A row's subject applied to the session it names: `recorded_id` (the session's config
+/// subject.id) takes `listed` when it has none; a session recorded with another subject is
+/// refused (kDataError naming `session` and both ids) rather than mislabelled. An empty
+/// `listed` changes nothing. fhc-replay and fhc-tune share the rule.
+void ApplyListedSubject(const std::string& listed, const std::filesystem::path& session,
+                        std::string& recorded_id);
+
 }  // namespace fhc::experiment

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fhc/coord/coordinator.h"
@@ -46,6 +47,18 @@ class SessionTruthPlant final : public PlantSource {
   model::RigParams Rig(const experiment::SessionConfig& setup,
                        const session::Session& session) const override;
 };
+
+/// Refuses (kDataError) a session the capture loop cannot re-run: no resolved config, a
+/// teach-in session, no exercise in its config. `purpose` names who re-runs it ("closed
+/// mode", "tuning") and `aside` follows the reason (e.g. what signal mode needs instead).
+/// Closed replay and fhc-tune's session rollouts share these checks.
+void RequireRerunnable(const experiment::SessionConfig& setup, std::string_view purpose,
+                       std::string_view aside = "");
+
+/// The time span a re-run of `session` covers: 0 for a complete session (its whole exercise),
+/// else the last recorded tick's t [s] (an unfinished, interrupted or safety-stopped session
+/// is re-run over what it recorded). kDataError when such a session recorded no span.
+double RerunSpan(const session::Session& session);
 
 /// One counterfactual run: the session's config with `type` and ε substituted.
 experiment::CaptureConfig RunConfig(const experiment::SessionConfig& setup,

@@ -87,6 +87,14 @@ class TuneCase {
   TuneCase(const experiment::Exercise& exercise, const model::RigParams& rig,
            const experiment::ControlSetup& setup, const ScoreWindow& window,
            const experiment::TrajectoryLimits& limits = {});
+  /// A case whose rig is already as the rollout runs it (`rig_as_run`: the exercise's load
+  /// events and arm attachment, or a recorded session's plant and estimated load, applied),
+  /// e.g. a recorded session's (session_case.h). `name` labels it in the report, `label` in
+  /// messages ("session DIR"). `span` > 0 ends the exercise there (a session that did not run
+  /// to its end is scored over what it recorded), 0 = the exercise's duration.
+  TuneCase(std::string name, std::string label, const experiment::Exercise& exercise,
+           const model::RigParams& rig_as_run, const experiment::ControlSetup& setup,
+           const ScoreWindow& window, const experiment::TrajectoryLimits& limits, double span);
   ~TuneCase();
   TuneCase(TuneCase&&) noexcept;
   TuneCase& operator=(TuneCase&&) noexcept;

@@ -14,10 +14,25 @@
 
 namespace fhc::tune {
 
+/// A recorded session to tune on or hold out (session_case.h).
+struct TuneSession {
+  std::filesystem::path dir;
+  std::string subject;          ///< a manifest row's subject ("" = the session's own)
+  std::filesystem::path plant;  ///< a manifest row's plant.yaml; empty: TuneRequest::plant
+};
+
 struct TuneRequest {
-  std::vector<std::string> exercises;      ///< NAME|FILE, at least one
+  std::vector<std::string> exercises;      ///< NAME|FILE; or sessions, not both
   std::optional<std::string> validate;     ///< held-out exercise
-  std::string plant = "sim";               ///< sim | plant.yaml
+  /// Recorded sessions to tune on instead of exercises, and held-out sessions of the same
+  /// subject. Each runs under its own recorded config (rig_file / control_file must be
+  /// empty); the non-tune overrides apply to every session's config, as fhc-replay --set.
+  std::vector<TuneSession> sessions;
+  std::vector<TuneSession> validate_sessions;
+  /// sim | plant.yaml. With sessions, sim = each session's own simulated truth.
+  std::string plant = "sim";
+  /// With a fitted plant and sessions: the load (replay::LoadSource name: auto, arm, estimated).
+  std::string load = "auto";
   std::filesystem::path rig_file;          ///< empty: the shipped rig config
   std::filesystem::path control_file;      ///< empty: the shipped control config
   std::optional<std::string> config_file;  ///< tune config; nullopt: configs/tune.yaml
@@ -39,7 +54,9 @@ struct TuneOutcome {
   std::string report;                 ///< report.md
   std::string termination;            ///< Ceres' termination type
   std::vector<std::string> at_bound;  ///< tuned shape parameters on a bound
-  /// With a held-out exercise: whether the tuned shapes lowered its J (else nullopt).
+  /// The subject of the sessions tuned on ("" for exercises or sessions without one).
+  std::string subject;
+  /// With held-out exercises or sessions: whether the tuned shapes lowered their J (else nullopt).
   std::optional<bool> held_out_improved;
 };
 

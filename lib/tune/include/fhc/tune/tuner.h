@@ -17,6 +17,7 @@
 #include <ceres/cost_function.h>
 
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -83,33 +84,55 @@ TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorPara
                 const FreeMask& free, const TuneSettings& settings,
                 const std::function<void(const IterationReport&)>& progress = {});
 
-/// Held-out comparison of the default and tuned shapes on one exercise, and the same at
-/// other tolerances ε (the sweep).
+/// Held-out comparison of the default and tuned shapes on held-out cases (exercises or
+/// recorded sessions), and the same at other tolerances ε (the sweep). With several cases
+/// `before`/`after` and the sweep are totals: terms summed, max |e_A| the largest.
 struct ValidationRow {
   double epsilon = 0;  ///< [m]
   ObjectiveTerms before;
   ObjectiveTerms after;
 };
 struct ValidationResult {
-  std::string case_name;
-  ObjectiveTerms before;  ///< at the tuning ε
+  std::vector<std::string> case_names;
+  std::vector<ObjectiveTerms> case_before;  ///< per case, at the tuning ε
+  std::vector<ObjectiveTerms> case_after;
+  ObjectiveTerms before;  ///< all cases, at the tuning ε
   ObjectiveTerms after;
   std::vector<ValidationRow> sweep;
 };
 /// `epsilon_factors` multiply ε for the sweep (both shapes keep their other values).
-ValidationResult Validate(const TuneCase& held_out, const coord::CoordinatorParams<double>& initial,
+ValidationResult Validate(std::span<const TuneCase> held_out,
+                          const coord::CoordinatorParams<double>& initial,
                           const coord::CoordinatorParams<double>& tuned,
                           const std::vector<double>& epsilon_factors, const TuneSettings& settings);
+inline ValidationResult Validate(const TuneCase& held_out,
+                                 const coord::CoordinatorParams<double>& initial,
+                                 const coord::CoordinatorParams<double>& tuned,
+                                 const std::vector<double>& epsilon_factors,
+                                 const TuneSettings& settings) {
+  return Validate(std::span<const TuneCase>(&held_out, 1), initial, tuned, epsilon_factors,
+                  settings);
+}
 
 /// Whether the tuned shapes lower the held-out objective J at the tuning ε (strictly).
 bool HeldOutImproved(const ValidationResult& v, const TuneWeights& weights);
 
+/// What the report says produced it: the data (exercises or recorded sessions), subject,
+/// plant and coordinator, as Markdown lines; `sessions` words the tables for sessions.
+struct ReportProvenance {
+  bool sessions = false;
+  std::string markdown;
+};
+
 /// The before/after table as Markdown (mm²·s and mm).
 std::string FormatReport(const TuneResult& result, const ValidationResult* validation,
-                         const TuneSettings& settings);
+                         const TuneSettings& settings, const ReportProvenance& provenance = {});
 
 /// The control file's coordinator section (`coordinator: {type: fuzzy, epsilon, …}`), as
 /// fhc-capture --control and fhc-replay read it, with units and ranges as comments.
-std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params);
+/// `provenance` (optional, one line each) goes into the file's header comment: what the
+/// shape was tuned on.
+std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params,
+                            const std::vector<std::string>& provenance = {});
 
 }  // namespace fhc::tune
