@@ -4,8 +4,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -107,6 +110,70 @@ TEST_F(ManifestCli, ClosedReplayRunsEachRowOnItsPlantAsTheCommandLineWould) {
   const std::vector<SummaryRow> rows = ReadSummaryCsv(Root() / "named" / "summary.csv");
   ASSERT_EQ(rows.size(), 1u);
   EXPECT_EQ(rows[0].subject_id, "P02");
+}
+
+// Two plant.yaml texts token for token, numbers within 1e-9 relative.
+bool SamePlantText(const std::string& a, const std::string& b) {
+  auto tokens = [](std::string text) {
+    for (char& c : text) {
+      if (c == '[' || c == ']' || c == ',' || c == '\n') c = ' ';
+    }
+    std::vector<std::string> out;
+    std::stringstream in(text);
+    for (std::string t; in >> t;) out.push_back(t);
+    return out;
+  };
+  const std::vector<std::string> x = tokens(a), y = tokens(b);
+  if (x.size() != y.size()) return false;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] == y[i]) continue;
+    char* end_x = nullptr;
+    char* end_y = nullptr;
+    const double u = std::strtod(x[i].c_str(), &end_x), v = std::strtod(y[i].c_str(), &end_y);
+    if (*end_x != '\0' || *end_y != '\0' || !(std::abs(u - v) <= 1e-9 * std::abs(v))) {
+      ADD_FAILURE() << x[i] << " vs " << y[i];
+      return false;
+    }
+  }
+  return true;
+}
+
+// fhc-fit --manifest: each row's session fitted into the plant its row names, the same file
+// as fhc-fit SESSION --out; refusals before any fit.
+TEST_F(ManifestCli, FitWritesEachRowsPlantAsTheCommandLineWould) {
+  const fs::path rigs = Manifest("rigs.csv", "session,plant,tags\n../exc_session,rig1m/plant.yaml,\n");
+  const auto r = Fhc("fhc-fit", {"--manifest", rigs.string(), "-q"}, "fit_manifest");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Equal but for the last bits of numbers: the fit's two Ceres threads sum Jacobian blocks
+  // in the order they finish (two direct fits differ the same way).
+  EXPECT_TRUE(SamePlantText(Slurp(Root() / "cohort" / "rig1m" / "plant.yaml"), Slurp(plant_)));
+  EXPECT_THAT(r.out, HasSubstr("plant: " + (Root() / "cohort" / "rig1m" / "plant.yaml").string() +
+                               " (session " + (Root() / "exc_session").string() + ")"));
+  EXPECT_THAT(r.out, HasSubstr("verdict: accepted"));
+  // Again without --force: the plant exists (73), nothing is fitted.
+  const auto again = Fhc("fhc-fit", {"--manifest", rigs.string(), "-q"}, "fit_again");
+  EXPECT_EQ(again.code, 73);
+  EXPECT_THAT(again.err, HasSubstr("rig1m/plant.yaml exists (use --force to overwrite it)"));
+  struct Refusal {
+    std::string text;
+    int code;
+    std::string message;
+  };
+  for (const Refusal& k : {
+           Refusal{"session,plant\n../exc_session,\n", 65, "rows.csv:2: no plant"},
+           Refusal{"session,plant\n../exc_session,p.yaml\ns1,p.yaml\n", 65,
+                   "rows.csv:3: plant " + (Root() / "cohort" / "p.yaml").string() +
+                       " already has a session (line 2)"},
+           Refusal{"session,plant,tags\ns1,p.yaml,validate\n", 65,
+                   "has a held-out session but none to fit"},
+       }) {
+    const fs::path file = Manifest("rows.csv", k.text);
+    const auto o = Fhc("fhc-fit", {"--manifest", file.string(), "-q"}, "fit_refused");
+    EXPECT_EQ(o.code, k.code) << k.message;
+    EXPECT_THAT(o.err, HasSubstr(k.message));
+  }
+  EXPECT_EQ(Fhc("fhc-fit", {"--manifest", rigs.string(), "--out", "x.yaml"}, "fit_out").code, 64);
+  EXPECT_EQ(Fhc("fhc-fit", {s1_.string(), "--manifest", rigs.string()}, "fit_pos").code, 64);
 }
 
 TEST_F(ManifestCli, BadManifestsAreRefusedWithTheirLine) {

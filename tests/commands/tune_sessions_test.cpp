@@ -365,5 +365,79 @@ TEST_F(TuneSessions, SessionsThatCannotBeTunedOnAreRefused) {
           "window.end = 12 s is past the end of session " + p01_a_.string());
 }
 
+
+// --manifest FILE [--subject ID]: the rows of one subject, those tagged `validate` held out,
+// each on its row's plant. The oracle is the command line with the same sessions as --session
+// / --validate-session and the row's --plant: the same report tables.
+TEST_F(TuneSessions, ManifestRowsTuneAsTheSameSessionsOnTheCommandLine) {
+  const fs::path plant = TruePlant();
+  const fs::path manifest = Root() / "cohort.csv";
+  std::ofstream(manifest) << "session,subject,plant,tags\n"
+                          << "p01_a,P01," << plant.filename().string() << ",\n"
+                          << "p01_c,P01,,validate\n"
+                          << "p02,P02,,\n";
+  const std::vector<std::string> start = With({"--set", "solver.max_iterations=0"}, kShort);
+  const Outcome m = Tune(With({"--manifest", manifest.string(), "--subject", "P01", "--out",
+                               (Root() / "m_manifest").string()}, start));
+  ASSERT_TRUE(m.code == ExitCode::kOk || m.code == ExitCode::kDataError) << m.message;
+  const Outcome c = Tune(With({"--session", p01_a_.string(), "--plant", plant.string(),
+                               "--validate-session", p01_c_.string(), "--out",
+                               (Root() / "m_cli").string()}, start));
+  ASSERT_EQ(m.code, c.code) << c.message;
+  auto tables = [](const std::string& out) {  // from the tuning table on (paths are the same)
+    const std::size_t at = out.find("## Tuning sessions");
+    const std::size_t end = out.find("\nTotal J");
+    return at == std::string::npos ? std::string() : out.substr(at, end - at);
+  };
+  EXPECT_FALSE(tables(m.out).empty()) << m.out;
+  EXPECT_EQ(tables(m.out), tables(c.out));
+  EXPECT_THAT(m.out, HasSubstr("| training | " + p01_a_.string() +
+                               " | elbow_flexion | complete | whole exercise | fitted plant " +
+                               plant.string()))
+      << m.out;
+  EXPECT_THAT(m.out, HasSubstr("fitted plant " + plant.string()));
+  EXPECT_THAT(m.out, HasSubstr("| held out | " + p01_c_.string() + " |"));
+}
+
+TEST_F(TuneSessions, ManifestRefusals) {
+  const fs::path manifest = Root() / "two_subjects.csv";
+  std::ofstream(manifest) << "session,subject,tags\np01_a,P01,\np02,P02,\n";
+  const std::string out = (Root() / "m_refused").string();
+  auto tune = [&](std::vector<std::string> args) { return Tune(With(With(args, {"--out", out}), kShort)); };
+  const Outcome two = tune({"--manifest", manifest.string()});
+  EXPECT_EQ(two.code, ExitCode::kDataError);
+  EXPECT_THAT(two.message, HasSubstr("lists the subjects P01, P02: fhc-tune tunes one subject's "
+                                     "coordinator; choose one with --subject ID"));
+  const Outcome none = tune({"--manifest", manifest.string(), "--subject", "P03"});
+  EXPECT_EQ(none.code, ExitCode::kDataError);
+  EXPECT_THAT(none.message, HasSubstr("no rows of subject 'P03' (the subjects listed: P01, P02)"));
+  const fs::path held = Root() / "all_held.csv";
+  std::ofstream(held) << "session,subject,tags\np01_a,P01,validate\n";
+  const Outcome all = tune({"--manifest", held.string()});
+  EXPECT_EQ(all.code, ExitCode::kDataError);
+  EXPECT_THAT(all.message, HasSubstr("is tagged 'validate': nothing to tune on"));
+  // A manifest's subject the session contradicts (p02 was recorded with P02).
+  const fs::path wrong = Root() / "wrong_subject.csv";
+  std::ofstream(wrong) << "session,subject\np02,P01\n";
+  const Outcome w = tune({"--manifest", wrong.string()});
+  EXPECT_EQ(w.code, ExitCode::kDataError);
+  EXPECT_THAT(w.message, HasSubstr("recorded with subject 'P02' but the manifest says 'P01'"));
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--manifest", manifest.string(), "--session", p01_a_.string()},
+        {"--manifest", manifest.string(), "--validate-session", p01_c_.string()},
+        {"--manifest", manifest.string(), "--exercise", "elbow_flexion"},
+        {"--subject", "P01", "--session", p01_a_.string()}}) {
+    const Outcome o = tune(args);
+    EXPECT_EQ(o.code, ExitCode::kUsage) << args[2];
+  }
+  const fs::path planted = Root() / "planted.csv";
+  std::ofstream(planted) << "session,subject,plant\np01_a,P01," << TruePlant().filename().string()
+                         << "\n";
+  const Outcome both = tune({"--manifest", planted.string(), "--plant", TruePlant().string()});
+  EXPECT_EQ(both.code, ExitCode::kUsage);
+  EXPECT_THAT(both.message, HasSubstr("give --plant or a manifest's plant column, not both"));
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace
 }  // namespace fhc::commands

@@ -2,6 +2,7 @@
 // and printing; lib/ident (run_fit.h) fits and writes.
 #include "fhc/ident/fit.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include "common.h"
 #include "fhc/commands/commands.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/ident/run_fit.h"
 
 namespace fhc::commands {
@@ -35,6 +37,10 @@ const cli::OptionSpec kOptions[] = {
      "Huber loss beyond K noise sigmas (0: plain least squares)", "0"},
     {"threads", 0, cli::Arg::kRequired, "N", "threads for the Ceres Jacobians", "2"},
     {"out", 'o', cli::Arg::kRequired, "FILE", "plant.yaml to write (never inside SESSION)"},
+    {"manifest", 0, cli::Arg::kRequired, "FILE",
+     "fit every rig of a manifest instead of SESSION --out (CSV: session, plant, tags; paths "
+     "relative to the file): each row's session is fitted into the plant.yaml its plant column "
+     "names; a row tagged 'validate' is the held-out session of the plant it names"},
     {"force", 'f', cli::Arg::kNone, "",
      "overwrite an existing FILE; fit a session the gate refuses and write a rejected fit, "
      "marked verdict: rejected (the exit status stays 65)"},
@@ -86,7 +92,8 @@ const cli::OptionSpec kExcitationOptions[] = {
 
 const cli::OptionTable& FitOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      kTool, "SESSION --out plant.yaml [options]", kDescription, kOptions, kEpilog));
+      kTool, "(SESSION --out plant.yaml | --manifest FILE) [options]", kDescription, kOptions,
+      kEpilog));
   return table;
 }
 
@@ -164,13 +171,8 @@ std::map<std::string, double> ParseFixes(const std::vector<std::string>& fixes) 
   return out;
 }
 
-ident::FitRequest ParseFitRequest(const cli::ParsedArgs& args) {
-  if (args.positionals().size() != 1) {
-    throw cli::UsageError("expected exactly one SESSION, got " +
-                          std::to_string(args.positionals().size()));
-  }
-  const auto file = args.Get("out");
-  if (!file) throw cli::UsageError("--out plant.yaml is required");
+// The fit's options, shared by one SESSION and every row of a --manifest.
+ident::FitRequest ParseFitOptions(const cli::ParsedArgs& args) {
   ident::FitRequest request;
   ident::FitOptions& o = request.options;
   request.method = args.GetOr("method", "oe");
@@ -183,10 +185,21 @@ ident::FitRequest ParseFitRequest(const cli::ParsedArgs& args) {
   if (auto k = args.GetDouble("robust")) o.oe.huber = *k;
   if (auto j = args.GetInt("threads")) o.oe.threads = static_cast<int>(*j);
   if (!(o.oe.segment_seconds >= 0.01)) throw cli::UsageError("--segment must be >= 0.01 s");
+  request.force = args.Has("force");
+  return request;
+}
+
+ident::FitRequest ParseFitRequest(const cli::ParsedArgs& args) {
+  if (args.positionals().size() != 1) {
+    throw cli::UsageError("expected exactly one SESSION, got " +
+                          std::to_string(args.positionals().size()));
+  }
+  const auto file = args.Get("out");
+  if (!file) throw cli::UsageError("--out plant.yaml is required");
+  ident::FitRequest request = ParseFitOptions(args);
   request.session = args.positionals()[0];
   if (auto v = args.Get("validate")) request.validate = *v;
   request.out = *file;
-  request.force = args.Has("force");
   return request;
 }
 
@@ -211,6 +224,112 @@ ExitCode ReportOutcome(const ident::FitOutcome& outcome, const ident::FitRequest
   return ExitCode::kDataError;
 }
 
+// One fit of a manifest: the plant it writes, its session and held-out session (rows).
+struct ManifestFit {
+  std::filesystem::path plant;
+  const experiment::ManifestEntry* session = nullptr;
+  const experiment::ManifestEntry* validate = nullptr;
+};
+
+// The manifest's fits, one per plant in the order the plants first appear; refuses (65)
+// rows without a plant, a plant named by two sessions (or two held-out ones) and a held-out
+// row without a session to fit, and (73) plants that exist without --force — all before any
+// fit runs.
+std::vector<ManifestFit> ManifestFits(const std::string& file,
+                                      const std::vector<experiment::ManifestEntry>& rows,
+                                      bool force) {
+  std::vector<ManifestFit> fits;
+  auto where = [&](const experiment::ManifestEntry& row) {
+    return file + ":" + std::to_string(row.line) + ": ";
+  };
+  for (const experiment::ManifestEntry& row : rows) {
+    if (row.plant.empty()) {
+      throw Error(ExitCode::kDataError, where(row) + "no plant: fhc-fit --manifest writes each "
+                                                     "row's fit to the file its plant column names");
+    }
+    auto it = std::find_if(fits.begin(), fits.end(),
+                           [&](const ManifestFit& f) { return f.plant == row.plant; });
+    if (it == fits.end()) it = fits.insert(fits.end(), ManifestFit{row.plant});
+    const bool held_out = std::find(row.tags.begin(), row.tags.end(), "validate") != row.tags.end();
+    const experiment::ManifestEntry*& slot = held_out ? it->validate : it->session;
+    if (slot != nullptr) {
+      throw Error(ExitCode::kDataError,
+                  where(row) + "plant " + row.plant.string() + " already has a" +
+                      (held_out ? " held-out" : "") + " session (line " +
+                      std::to_string(slot->line) + "): fhc-fit fits one session per plant" +
+                      (held_out ? "" : ", tag the held-out one 'validate'"));
+    }
+    slot = &row;
+  }
+  for (const ManifestFit& f : fits) {
+    if (f.session == nullptr) {
+      throw Error(ExitCode::kDataError, where(*f.validate) + "plant " + f.plant.string() +
+                                            " has a held-out session but none to fit");
+    }
+    if (std::filesystem::exists(f.plant) && !force) {
+      throw Error(ExitCode::kCantCreate,
+                  where(*f.session) + f.plant.string() + " exists (use --force to overwrite it)");
+    }
+  }
+  // A rig's directory may not exist yet (rigs/rig3/plant.yaml): made before any fit runs.
+  for (const ManifestFit& f : fits) {
+    std::error_code ec;
+    std::filesystem::create_directories(f.plant.parent_path(), ec);
+    if (ec) {
+      throw Error(ExitCode::kCantCreate, where(*f.session) + "cannot create " +
+                                             f.plant.parent_path().string() + ": " + ec.message());
+    }
+  }
+  return fits;
+}
+
+// fhc-fit --manifest FILE: every plant of the manifest fitted in turn. A fit that fails
+// (refused session, rejected fit) writes nothing and the others still run; the exit status is
+// the first failure's.
+ExitCode RunFitManifest(const cli::ParsedArgs& args, const std::string& file, std::ostream& out,
+                        std::ostream& err) {
+  if (!args.positionals().empty()) throw cli::UsageError("give SESSION or --manifest FILE, not both");
+  for (const char* other : {"out", "validate"}) {
+    if (args.Has(other)) {
+      throw cli::UsageError("--" + std::string(other) +
+                            " does not apply to --manifest (each row's plant column is its "
+                            "output; tag a held-out session 'validate')");
+    }
+  }
+  const std::vector<experiment::ManifestEntry> rows =
+      experiment::ReadManifest(file, experiment::ManifestPlants::kOutputs);
+  const std::vector<ManifestFit> fits = ManifestFits(file, rows, args.Has("force"));
+  const bool quiet = args.quiet();
+  ident::SetSolverLogging(args.verbose());
+  ExitCode status = ExitCode::kOk;
+  std::size_t accepted = 0;
+  for (const ManifestFit& f : fits) {
+    ident::FitRequest request = ParseFitOptions(args);
+    request.session = f.session->session;
+    if (f.validate != nullptr) request.validate = f.validate->session;
+    request.out = f.plant;
+    out << "plant: " << f.plant.string() << " (session " << request.session.string()
+        << (f.validate ? ", held out " + f.validate->session.string() : std::string()) << ")\n";
+    ident::FitHooks hooks;
+    hooks.warning = [&err](const std::string& w) { err << kTool << ": warning: " << w << '\n'; };
+    hooks.robot_done = [&](const ident::RobotFit& fit) {
+      if (!quiet) out << ident::FormatFitTable(fit) << std::flush;
+    };
+    ExitCode code = ExitCode::kOk;
+    try {
+      code = ReportOutcome(ident::FitPlant(request, hooks), request, quiet, out, err);
+    } catch (const Error& e) {
+      err << kTool << ": error: " << f.plant.string() << ": " << e.what() << '\n';
+      code = e.code();
+    }
+    if (code == ExitCode::kOk) ++accepted;
+    if (status == ExitCode::kOk) status = code;
+  }
+  if (!quiet || status != ExitCode::kOk) {
+    err << kTool << ": " << accepted << " of " << fits.size() << " plants fitted and written\n";
+  }
+  return status;
+}
 }  // namespace
 
 ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
@@ -226,6 +345,10 @@ ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
   if (!parsed) return ExitCode::kOk;
   const cli::ParsedArgs& args = *parsed;
+  if (const auto manifest = args.Get("manifest")) {
+    detail::Verbose verbose(table, args, err);
+    return verbose.Step("fit", [&] { return RunFitManifest(args, *manifest, out, err); });
+  }
   ident::FitRequest request = ParseFitRequest(args);
   if (!args.quiet()) {
     request.options.oe.progress = [&err](const ident::IterationReport& it) {

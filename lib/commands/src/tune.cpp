@@ -5,9 +5,11 @@
 #include <fstream>
 #include <initializer_list>
 #include <ostream>
+#include <set>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/tune/coordinator_files.h"
 #include "fhc/tune/run_tune.h"
 #include "fhc/tune/shape.h"
@@ -25,11 +27,17 @@ const cli::OptionSpec kOptions[] = {
     {"validate", 0, cli::Arg::kRequired, "NAME|FILE",
      "held-out exercise: default vs tuned, and an ε sweep of both"},
     {"session", 0, cli::Arg::kRequired, "DIR",
-     "tune on a recorded session instead of exercises (repeatable): a rollout of the exercise "
+     "tune on a recorded session instead of exercises: a rollout of the exercise "
      "it followed under its recorded config, on --plant with the load closed replay gives it",
      "", true},
     {"validate-session", 0, cli::Arg::kRequired, "DIR",
-     "held-out recorded session of the same subject (repeatable)", "", true},
+     "held-out recorded session of the same subject", "", true},
+    {"manifest", 0, cli::Arg::kRequired, "FILE",
+     "the sessions from a cohort manifest (CSV: session, subject, plant, tags; paths relative "
+     "to the file) instead of --session: rows tagged 'validate' are held out, the others tuned "
+     "on; each row runs on its plant (rows without one on their simulated truth)"},
+    {"subject", 0, cli::Arg::kRequired, "ID",
+     "with --manifest: only the rows of this subject (a cohort manifest lists many)"},
     {"plant", 'p', cli::Arg::kRequired, "sim|FILE",
      "the plant the rollouts run on: sim = the rig config's simulated truth (with sessions: each "
      "session's own), or a plant.yaml from fhc-fit (both robots' identified dynamics on the rig "
@@ -159,6 +167,49 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
   return ExitCode::kOk;
 }
 
+// --manifest FILE [--subject ID]: the subject's rows, those tagged `validate` held out.
+void ReadTuneManifest(const cli::ParsedArgs& args, const std::string& file,
+                      tune::TuneRequest& request) {
+  for (const char* other : {"session", "validate-session", "exercise", "validate"}) {
+    if (args.Has(other)) {
+      throw cli::UsageError("give --manifest FILE or --" + std::string(other) +
+                            ", not both (the manifest lists the sessions; tag held-out rows "
+                            "'validate')");
+    }
+  }
+  const std::vector<experiment::ManifestEntry> rows = experiment::ReadManifest(file);
+  std::set<std::string> subjects;
+  for (const auto& row : rows) subjects.insert(row.subject);
+  std::string listed;
+  for (const std::string& s : subjects) listed += (listed.empty() ? "" : ", ") + (s.empty() ? "(none)" : s);
+  const auto subject = args.Get("subject");
+  if (!subject && subjects.size() > 1) {
+    throw Error(ExitCode::kDataError, file + " lists the subjects " + listed +
+                                          ": fhc-tune tunes one subject's coordinator; choose "
+                                          "one with --subject ID");
+  }
+  bool any_plant = false;
+  for (const auto& row : rows) {
+    if (subject && row.subject != *subject) continue;
+    const bool held_out = std::find(row.tags.begin(), row.tags.end(), "validate") != row.tags.end();
+    (held_out ? request.validate_sessions : request.sessions)
+        .push_back({row.session, row.subject, row.plant});
+    any_plant = any_plant || !row.plant.empty();
+  }
+  if (request.sessions.empty() && request.validate_sessions.empty()) {
+    throw Error(ExitCode::kDataError,
+                file + ": no rows of subject '" + *subject + "' (the subjects listed: " + listed + ")");
+  }
+  if (request.sessions.empty()) {
+    throw Error(ExitCode::kDataError, file + ": every row" +
+                                          (subject ? " of subject '" + *subject + "'" : "") +
+                                          " is tagged 'validate': nothing to tune on");
+  }
+  if (any_plant && args.GetOr("plant", "sim") != "sim") {
+    throw cli::UsageError("give --plant or a manifest's plant column, not both");
+  }
+}
+
 // Exercises or recorded sessions, never both; the options that belong to the other kind are
 // refused rather than ignored.
 void RefuseMixedSources(const cli::ParsedArgs& args, const tune::TuneRequest& request) {
@@ -189,7 +240,9 @@ void RefuseMixedSources(const cli::ParsedArgs& args, const tune::TuneRequest& re
     throw cli::UsageError("--rig and --control do not apply to --session: each session runs "
                           "under the config its session.yaml records (change a value with --set)");
   }
-  if (args.Has("load") && !(sessions && args.GetOr("plant", "sim") != "sim")) {
+  bool fitted = args.GetOr("plant", "sim") != "sim";
+  for (const tune::TuneSession& s : request.sessions) fitted = fitted || !s.plant.empty();
+  if (args.Has("load") && !(sessions && fitted)) {
     throw cli::UsageError("--load needs --session and --plant FILE (it chooses the fitted "
                           "plant's load)");
   }
@@ -201,7 +254,7 @@ const cli::OptionTable& TuneOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       kTuneTool,
       "(--exercise A [--exercise B]... [--validate C] | --session DIR... "
-      "[--validate-session DIR]...) --out DIR [options]",
+      "[--validate-session DIR]... | --manifest FILE [--subject ID]) --out DIR [options]",
       "Shape the fuzzy coordinator's membership functions (w, δ, h, R_max, output widths; ε "
       "stays fixed) by Ceres on closed-loop simulations of the exercises, and write the "
       "tuned coordinator, its FLL/.fis engine and a before/after report.",
@@ -237,6 +290,11 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   for (const std::string& dir : args.GetAll("session")) request.sessions.push_back({dir, "", ""});
   for (const std::string& dir : args.GetAll("validate-session")) {
     request.validate_sessions.push_back({dir, "", ""});
+  }
+  if (const auto manifest = args.Get("manifest")) {
+    ReadTuneManifest(args, *manifest, request);
+  } else if (args.Has("subject")) {
+    throw cli::UsageError("--subject chooses a subject's rows of a --manifest");
   }
   RefuseMixedSources(args, request);
   if (!args.Has("out")) throw cli::UsageError("--out DIR is required");

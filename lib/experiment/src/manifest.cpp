@@ -79,7 +79,7 @@ fs::path Resolve(const fs::path& base, const std::string& text) {
 
 ManifestEntry EntryOf(const std::vector<std::string>& fields,
                       const std::map<std::string, std::size_t>& at, const fs::path& file,
-                      std::size_t no) {
+                      std::size_t no, ManifestPlants plants) {
   auto get = [&](const char* column) {
     const auto it = at.find(column);
     return it == at.end() ? std::string() : fields[it->second];
@@ -99,7 +99,7 @@ ManifestEntry EntryOf(const std::vector<std::string>& fields,
   }
   if (!get("plant").empty()) {
     e.plant = Resolve(base, get("plant"));
-    if (!fs::exists(e.plant)) {
+    if (plants == ManifestPlants::kInputs && !fs::exists(e.plant)) {
       Fail(ExitCode::kNoInput, file, no, "plant " + e.plant.string() + ": no such file");
     }
   }
@@ -114,7 +114,7 @@ ManifestEntry EntryOf(const std::vector<std::string>& fields,
 
 }  // namespace
 
-std::vector<ManifestEntry> ReadManifest(const fs::path& file) {
+std::vector<ManifestEntry> ReadManifest(const fs::path& file, ManifestPlants plants) {
   std::ifstream in(file);
   if (!fs::is_regular_file(file) || !in) {
     throw Error(ExitCode::kNoInput, file.string() + ": no such manifest file");
@@ -138,7 +138,7 @@ std::vector<ManifestEntry> ReadManifest(const fs::path& file) {
            std::to_string(fields.size()) + " fields, the header has " +
                std::to_string(header_fields));
     }
-    entries.push_back(EntryOf(fields, at, file, no));
+    entries.push_back(EntryOf(fields, at, file, no, plants));
     if (!seen.insert(fs::weakly_canonical(entries.back().session)).second) {
       Fail(ExitCode::kDataError, file, no,
            "session " + entries.back().session.string() + " is listed twice");

@@ -28,12 +28,17 @@ struct ManifestEntry {
   std::size_t line = 0;  ///< where the row is in the file (1-based)
 };
 
-/// The rows of manifest `file`. Missing file, or a row's session or plant that does not
-/// exist: fhc::Error(kNoInput) naming file:line. No header, no `session` column, an unknown
+/// The rows of manifest `file`. Missing file, or a row's session or (kInputs) plant that does
+/// not exist: fhc::Error(kNoInput) naming file:line. No header, no `session` column, an unknown
 /// or repeated column (with the nearest name), a row with another number of fields, an
 /// empty session, a bad subject, the same session twice, no rows: kDataError naming
 /// file:line.
-std::vector<ManifestEntry> ReadManifest(const std::filesystem::path& file);
+/// What a row's `plant` is to the reader: a fitted plant it runs on (must exist: fhc-replay,
+/// fhc-tune), or the plant.yaml it writes (fhc-fit --manifest: need not exist yet).
+enum class ManifestPlants { kInputs, kOutputs };
+
+std::vector<ManifestEntry> ReadManifest(const std::filesystem::path& file,
+                                        ManifestPlants plants = ManifestPlants::kInputs);
 
 /// A row's subject applied to the session it names: `recorded_id` (the session's config
 /// subject.id) takes `listed` when it has none; a session recorded with another subject is
