@@ -1,12 +1,15 @@
 // fhc-tune: the option table, its parsing and printing; lib/tune (run_tune.h) resolves the
 // configs, tunes and writes. `fhc-tune export CONFIG` shares the table.
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <ostream>
+#include <set>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/tune/coordinator_files.h"
 #include "fhc/tune/run_tune.h"
 #include "fhc/tune/shape.h"
@@ -23,10 +26,27 @@ const cli::OptionSpec kOptions[] = {
      "", true},
     {"validate", 0, cli::Arg::kRequired, "NAME|FILE",
      "held-out exercise: default vs tuned, and an ε sweep of both"},
+    {"session", 0, cli::Arg::kRequired, "DIR",
+     "tune on a recorded session instead of exercises: a rollout of the exercise "
+     "it followed under its recorded config, on --plant with the load closed replay gives it",
+     "", true},
+    {"validate-session", 0, cli::Arg::kRequired, "DIR",
+     "held-out recorded session of the same subject", "", true},
+    {"manifest", 0, cli::Arg::kRequired, "FILE",
+     "the sessions from a cohort manifest (CSV: session, subject, plant, tags; paths relative "
+     "to the file) instead of --session: rows tagged 'validate' are held out, the others tuned "
+     "on; each row runs on its plant (rows without one on their simulated truth)"},
+    {"subject", 0, cli::Arg::kRequired, "ID",
+     "with --manifest: only the rows of this subject (a cohort manifest lists many)"},
     {"plant", 'p', cli::Arg::kRequired, "sim|FILE",
-     "the plant the rollouts run on: sim = the rig config's simulated truth, or a plant.yaml "
-     "from fhc-fit (both robots' identified dynamics on the rig config's geometry and sensors)",
+     "the plant the rollouts run on: sim = the rig config's simulated truth (with sessions: each "
+     "session's own), or a plant.yaml from fhc-fit (both robots' identified dynamics on the rig "
+     "config's geometry and sensors)",
      "sim"},
+    {"load", 0, cli::Arg::kRequired, "auto|arm|estimated",
+     "sessions on a fitted plant: what loads the robots, as fhc-replay --load (auto: the arm "
+     "model for sim sessions, the load estimated from the log for hardware ones)",
+     "auto"},
     {"rig", 0, cli::Arg::kRequired, "FILE", "rig config", "configs/rig/sim.yaml"},
     {"control", 0, cli::Arg::kRequired, "FILE",
      "controller config; its coordinator is the starting shape", "configs/control.yaml"},
@@ -68,6 +88,12 @@ constexpr const char* kEpilog =
     "fhc-replay --control; an edit that breaks the coordinator's structure is refused.\n\n"
     "The report and stdout state Ceres' termination (convergence) and the tuned parameters "
     "on their bounds. A --plant that fhc-fit marked rejected is refused unless --force.\n\n"
+    "With --session the rollouts are the sessions' exercises under their recorded configs "
+    "(controllers, loop rate, noise seed), on each session's simulated truth or --plant with "
+    "the load closed replay gives it (--load), scored over the tune config's window; ε and the "
+    "start shape are the coordinator the sessions were recorded with (they must agree), and "
+    "every training and held-out session must be of one subject (config subject.id). A session "
+    "that did not run to its end is scored over the span it recorded.\n\n"
     "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
     "rejected plant, or a --validate exercise whose J the tuned shapes did not lower: the "
     "files are still written), "
@@ -141,11 +167,94 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
   return ExitCode::kOk;
 }
 
+// --manifest FILE [--subject ID]: the subject's rows, those tagged `validate` held out.
+void ReadTuneManifest(const cli::ParsedArgs& args, const std::string& file,
+                      tune::TuneRequest& request) {
+  for (const char* other : {"session", "validate-session", "exercise", "validate"}) {
+    if (args.Has(other)) {
+      throw cli::UsageError("give --manifest FILE or --" + std::string(other) +
+                            ", not both (the manifest lists the sessions; tag held-out rows "
+                            "'validate')");
+    }
+  }
+  const std::vector<experiment::ManifestEntry> rows = experiment::ReadManifest(file);
+  std::set<std::string> subjects;
+  for (const auto& row : rows) subjects.insert(row.subject);
+  std::string listed;
+  for (const std::string& s : subjects) listed += (listed.empty() ? "" : ", ") + (s.empty() ? "(none)" : s);
+  const auto subject = args.Get("subject");
+  if (!subject && subjects.size() > 1) {
+    throw Error(ExitCode::kDataError, file + " lists the subjects " + listed +
+                                          ": fhc-tune tunes one subject's coordinator; choose "
+                                          "one with --subject ID");
+  }
+  bool any_plant = false;
+  for (const auto& row : rows) {
+    if (subject && row.subject != *subject) continue;
+    const bool held_out = std::find(row.tags.begin(), row.tags.end(), "validate") != row.tags.end();
+    (held_out ? request.validate_sessions : request.sessions)
+        .push_back({row.session, row.subject, row.plant});
+    any_plant = any_plant || !row.plant.empty();
+  }
+  if (request.sessions.empty() && request.validate_sessions.empty()) {
+    throw Error(ExitCode::kDataError,
+                file + ": no rows of subject '" + *subject + "' (the subjects listed: " + listed + ")");
+  }
+  if (request.sessions.empty()) {
+    throw Error(ExitCode::kDataError, file + ": every row" +
+                                          (subject ? " of subject '" + *subject + "'" : "") +
+                                          " is tagged 'validate': nothing to tune on");
+  }
+  if (any_plant && args.GetOr("plant", "sim") != "sim") {
+    throw cli::UsageError("give --plant or a manifest's plant column, not both");
+  }
+}
+
+// Exercises or recorded sessions, never both; the options that belong to the other kind are
+// refused rather than ignored.
+void RefuseMixedSources(const cli::ParsedArgs& args, const tune::TuneRequest& request) {
+  const bool sessions = !request.sessions.empty();
+  if (sessions && !request.exercises.empty()) {
+    throw cli::UsageError("give --exercise or --session, not both (tune on exercises on a plant, "
+                          "or on one subject's recorded sessions)");
+  }
+  for (const std::string& e : request.exercises) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(std::filesystem::path(e) / "session.yaml", ec)) {
+      throw cli::UsageError("--exercise " + e + " is a recorded session: tune on it with "
+                            "--session " + e);
+    }
+  }
+  if (!sessions && request.exercises.empty()) {
+    throw cli::UsageError("give at least one --exercise or --session");
+  }
+  if (sessions && args.Has("validate")) {
+    throw cli::UsageError("--validate holds out an exercise; with --session hold out sessions of "
+                          "the same subject with --validate-session");
+  }
+  if (!sessions && !request.validate_sessions.empty()) {
+    throw cli::UsageError("--validate-session needs --session (hold out an exercise with "
+                          "--validate)");
+  }
+  if (sessions && (args.Has("rig") || args.Has("control"))) {
+    throw cli::UsageError("--rig and --control do not apply to --session: each session runs "
+                          "under the config its session.yaml records (change a value with --set)");
+  }
+  bool fitted = args.GetOr("plant", "sim") != "sim";
+  for (const tune::TuneSession& s : request.sessions) fitted = fitted || !s.plant.empty();
+  if (args.Has("load") && !(sessions && fitted)) {
+    throw cli::UsageError("--load needs --session and --plant FILE (it chooses the fitted "
+                          "plant's load)");
+  }
+}
+
 }  // namespace
 
 const cli::OptionTable& TuneOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      kTuneTool, "--exercise A [--exercise B]... [--validate C] --out DIR [options]",
+      kTuneTool,
+      "(--exercise A [--exercise B]... [--validate C] | --session DIR... "
+      "[--validate-session DIR]... | --manifest FILE [--subject ID]) --out DIR [options]",
       "Shape the fuzzy coordinator's membership functions (w, δ, h, R_max, output widths; ε "
       "stays fixed) by Ceres on closed-loop simulations of the exercises, and write the "
       "tuned coordinator, its FLL/.fis engine and a before/after report.",
@@ -178,9 +287,19 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   }
   tune::TuneRequest request;
   request.exercises = args.GetAll("exercise");
-  if (request.exercises.empty()) throw cli::UsageError("give at least one --exercise");
+  for (const std::string& dir : args.GetAll("session")) request.sessions.push_back({dir, "", ""});
+  for (const std::string& dir : args.GetAll("validate-session")) {
+    request.validate_sessions.push_back({dir, "", ""});
+  }
+  if (const auto manifest = args.Get("manifest")) {
+    ReadTuneManifest(args, *manifest, request);
+  } else if (args.Has("subject")) {
+    throw cli::UsageError("--subject chooses a subject's rows of a --manifest");
+  }
+  RefuseMixedSources(args, request);
   if (!args.Has("out")) throw cli::UsageError("--out DIR is required");
   request.plant = args.GetOr("plant", "sim");
+  request.load = args.GetOr("load", "auto");
   request.free = tune::ParseFreeMask(args.GetAll("free"), args.GetAll("fix"));
   request.validate = args.Get("validate");
   request.rig_file = args.GetOr("rig", "");
@@ -212,8 +331,12 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
     out << "at bound: " << (bound.empty() ? "none" : bound) << '\n';
   }
   if (outcome.held_out_improved && !*outcome.held_out_improved) {
+    std::string held = request.validate.value_or("");
+    for (const tune::TuneSession& s : request.validate_sessions) {
+      held += (held.empty() ? "" : ", ") + s.dir.string();
+    }
     err << kTuneTool << ": error: the tuned shapes did not improve the held-out objective J on "
-        << *request.validate << " (files written; report.md says so)\n";
+        << held << " (files written; report.md says so)\n";
     return ExitCode::kDataError;
   }
   return ExitCode::kOk;

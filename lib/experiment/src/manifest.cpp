@@ -79,7 +79,7 @@ fs::path Resolve(const fs::path& base, const std::string& text) {
 
 ManifestEntry EntryOf(const std::vector<std::string>& fields,
                       const std::map<std::string, std::size_t>& at, const fs::path& file,
-                      std::size_t no) {
+                      std::size_t no, ManifestPlants plants) {
   auto get = [&](const char* column) {
     const auto it = at.find(column);
     return it == at.end() ? std::string() : fields[it->second];
@@ -99,7 +99,7 @@ ManifestEntry EntryOf(const std::vector<std::string>& fields,
   }
   if (!get("plant").empty()) {
     e.plant = Resolve(base, get("plant"));
-    if (!fs::exists(e.plant)) {
+    if (plants == ManifestPlants::kInputs && !fs::exists(e.plant)) {
       Fail(ExitCode::kNoInput, file, no, "plant " + e.plant.string() + ": no such file");
     }
   }
@@ -114,7 +114,7 @@ ManifestEntry EntryOf(const std::vector<std::string>& fields,
 
 }  // namespace
 
-std::vector<ManifestEntry> ReadManifest(const fs::path& file) {
+std::vector<ManifestEntry> ReadManifest(const fs::path& file, ManifestPlants plants) {
   std::ifstream in(file);
   if (!fs::is_regular_file(file) || !in) {
     throw Error(ExitCode::kNoInput, file.string() + ": no such manifest file");
@@ -138,7 +138,7 @@ std::vector<ManifestEntry> ReadManifest(const fs::path& file) {
            std::to_string(fields.size()) + " fields, the header has " +
                std::to_string(header_fields));
     }
-    entries.push_back(EntryOf(fields, at, file, no));
+    entries.push_back(EntryOf(fields, at, file, no, plants));
     if (!seen.insert(fs::weakly_canonical(entries.back().session)).second) {
       Fail(ExitCode::kDataError, file, no,
            "session " + entries.back().session.string() + " is listed twice");
@@ -147,6 +147,17 @@ std::vector<ManifestEntry> ReadManifest(const fs::path& file) {
   if (at.empty()) Fail(ExitCode::kDataError, file, 1, "no header row (session,subject,plant,tags)");
   if (entries.empty()) Fail(ExitCode::kDataError, file, 2, "no sessions listed");
   return entries;
+}
+
+void ApplyListedSubject(const std::string& listed, const std::filesystem::path& session,
+                        std::string& recorded_id) {
+  if (listed.empty()) return;
+  if (!recorded_id.empty() && recorded_id != listed) {
+    throw Error(ExitCode::kDataError, session.string() + ": recorded with subject '" +
+                                          recorded_id + "' but the manifest says '" + listed +
+                                          "'");
+  }
+  recorded_id = listed;
 }
 
 }  // namespace fhc::experiment
