@@ -24,7 +24,7 @@ add_dependencies(fhc_replay_scale_cli_tests fhc-capture fhc-replay fhc-plot)
 fhc_add_test(fhc_faults_cli_tests SERIAL
   SOURCES faults_cli_test.cpp
   DEPS fhc::session)
-add_dependencies(fhc_faults_cli_tests fhc-capture fhc-replay fhc-plot)
+add_dependencies(fhc_faults_cli_tests fhc-capture fhc-replay fhc-plot fhc-tune)
 # Cohort scale: --shard K/N and fhc-replay merge (rule, refusals, kill + resume + merge).
 fhc_add_test(fhc_cohort_cli_tests
   SOURCES cohort_cli_test.cpp

@@ -338,6 +338,23 @@ TEST(OutputLock, AHeldFigureDirectoryIsRefusedByPlot) {
   fs::remove_all(out);
 }
 
+// fhc-tune holds it on its --out directory while it tunes and writes.
+TEST(OutputLock, AHeldTuneDirectoryIsRefusedByTune) {
+  const fs::path out = Temp("lock_tune");
+  fs::remove_all(out);
+  fs::create_directories(out);
+  HeldLock held(out);
+  const Result r = RunTool({"--exercise", "elbow_flexion", "--set", "window.start=9.5", "--set",
+                            "window.end=10.5", "--set", "solver.max_iterations=1", "--force", "-q",
+                            "--out", out.string()},
+                           "held_tune", {}, std::string(FHC_BINARY_DIR) + "/apps/fhc-tune");
+  EXPECT_EQ(r.code, 73) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("fhc-tune: error: " + out.string() +
+                               ": another fhc run is writing into this directory"));
+  EXPECT_TRUE(fs::is_empty(out));
+  fs::remove_all(out);
+}
+
 // A symlink planted at the sweep's temporary summary name, or (with --force) at summary.csv
 // itself, is never written through: its victim is untouched.
 TEST(OutputPaths, ASymlinkPlantedAtTheSummaryIsNotFollowed) {

@@ -8,6 +8,7 @@
 
 #include "fhc/config/binder.h"
 #include "fhc/core/atomic_file.h"
+#include "fhc/core/dir_lock.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/paths.h"
 #include "fhc/experiment/resolve.h"
@@ -233,6 +234,9 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
                                 : ExerciseData(request, rig_sets, settings, hooks);
   fs::create_directories(dir, ec);
   if (ec) throw Error(ExitCode::kCantCreate, "cannot create " + dir.string() + ": " + ec.message());
+  // Held for the whole tune: a second fhc-tune (or any fhc run) into this directory refuses
+  // (73) instead of replacing this one's coordinator and report with its own.
+  const DirectoryLock lock(dir);
 
   const TuneResult result =
       Tune(data.cases, data.start, request.free, settings, [&](const IterationReport& it) {
