@@ -48,9 +48,17 @@ fhc::testing_cli::Result Fhc(const std::string& tool, std::vector<std::string> a
 
 fs::path Capture(const std::string& rel, const std::string& subject, int seed) {
   const fs::path dir = Root() / "sessions" / rel;
-  std::vector<std::string> args = {"--exercise", "elbow_flexion", "-d",  "2",
-                                   "--pace",     "free",          "-q",  "--out",
-                                   dir.string(), "--set", "sim.seed=" + std::to_string(seed)};
+  std::vector<std::string> args = {"--exercise",
+                                   "elbow_flexion",
+                                   "-d",
+                                   "2",
+                                   "--pace",
+                                   "free",
+                                   "-q",
+                                   "--out",
+                                   dir.string(),
+                                   "--set",
+                                   "sim.seed=" + std::to_string(seed)};
   if (!subject.empty()) {
     args.insert(args.end(), {"--set", "subject.id=" + subject, "--set", "subject.group=stroke"});
   }
@@ -75,11 +83,11 @@ class CohortPlot : public ::testing::Test {
     fs::copy(p02, Root() / "sessions" / "p02" / "copy", fs::copy_options::recursive);
     std::ofstream(Root() / "sessions" / "manifest.csv")
         << "session,subject\np01/day1,P01\np01/day2,P01\np02/day1,P02\np02/copy,P02\n";
-    const auto r = Fhc("fhc-replay",
-                       {"--manifest", (Root() / "sessions" / "manifest.csv").string(), "-E",
-                        kEpsilons, "-c", "crisp,fuzzy", "--keep", "summary", "-q", "-o",
-                        (Root() / "sweep").string()},
-                       "sweep");
+    const auto r =
+        Fhc("fhc-replay",
+            {"--manifest", (Root() / "sessions" / "manifest.csv").string(), "-E", kEpsilons, "-c",
+             "crisp,fuzzy", "--keep", "summary", "-q", "-o", (Root() / "sweep").string()},
+            "sweep");
     ASSERT_EQ(r.code, 0) << r.err;
     rows_ = ReadSummaryCsv(Root() / "sweep" / "summary.csv");
   }
@@ -151,9 +159,9 @@ TEST_F(CohortPlot, SubjectLinesAreMeansOfTheirSessionsWithSdBars) {
   // The cohort: every session per coordinator; its mean lies within the sessions' range.
   const FigureSet cohort =
       fhc::plot::SweepFigures(rows_, "summary.csv", {SweepGrouping::kCohort, false});
-  auto [all, all_bars] =
-      Find(cohort.figures[1].figure, "|e_A| > ε (fuzzy)");
-  EXPECT_THAT(cohort.figures[1].figure.title, HasSubstr("(cohort of 4 sessions, signal replay; summary.csv)"));
+  auto [all, all_bars] = Find(cohort.figures[1].figure, "|e_A| > ε (fuzzy)");
+  EXPECT_THAT(cohort.figures[1].figure.title,
+              HasSubstr("(cohort of 4 sessions, signal replay; summary.csv)"));
   ASSERT_NE(all, nullptr);
   ASSERT_NE(all_bars, nullptr);
   for (std::size_t k = 0; k < all->y.size(); ++k) {
@@ -175,9 +183,9 @@ TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
   // the text check rather than drawn unreadable.
   for (const std::string group : {"subject", "cohort"}) {
     const fs::path out = Root() / ("fig_" + group);
-    const auto r = Fhc("fhc-plot", {"sweep", csv, "--group", group, "--size", "2400x1600", "-o",
-                                    out.string()},
-                       "plot_" + group);
+    const auto r =
+        Fhc("fhc-plot", {"sweep", csv, "--group", group, "--size", "2400x1600", "-o", out.string()},
+            "plot_" + group);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_TRUE(fs::file_size(out / "sweep_coordination.png") > 10000) << group;
     EXPECT_TRUE(fs::exists(out / "sweep_tracking.svg")) << group;
@@ -189,9 +197,10 @@ TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
     std::ofstream(twice) << text << text.substr(text.find('\n') + 1);
   }
   for (const std::string group : {"session", "subject", "cohort"}) {
-    const auto r = Fhc("fhc-plot", {"sweep", twice.string(), "--group", group, "-o",
-                                    (Root() / "fig_twice").string()},
-                       "plot_twice_" + group);
+    const auto r =
+        Fhc("fhc-plot",
+            {"sweep", twice.string(), "--group", group, "-o", (Root() / "fig_twice").string()},
+            "plot_twice_" + group);
     EXPECT_EQ(r.code, 65) << group;
     EXPECT_THAT(r.err, HasSubstr("cannot group rows")) << group;
   }
@@ -199,8 +208,8 @@ TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
   // cannot.
   std::ofstream(Root() / "sessions" / "p01.csv") << "session,subject\np01/day1,P01\np01/day2,P01\n";
   std::ofstream(Root() / "sessions" / "p02.csv") << "session,subject\np02/day1,P02\n";
-  for (const auto& [name, eps] : std::map<std::string, std::string>{{"p01", kEpsilons},
-                                                                    {"p02", "0.1,0.2"}}) {
+  for (const auto& [name, eps] :
+       std::map<std::string, std::string>{{"p01", kEpsilons}, {"p02", "0.1,0.2"}}) {
     const auto r = Fhc("fhc-replay",
                        {"--manifest", (Root() / "sessions" / (name + ".csv")).string(), "-E", eps,
                         "--keep", "summary", "-q", "-o", (Root() / ("sweep_" + name)).string()},
@@ -213,27 +222,31 @@ TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
     std::ofstream(mixed) << Slurp(Root() / "sweep_p01" / "summary.csv")
                          << b.substr(b.find('\n') + 1);
   }
-  auto r = Fhc("fhc-plot", {"sweep", mixed.string(), "--group", "subject", "-o",
-                            (Root() / "fig_mixed_subject").string()},
+  auto r = Fhc("fhc-plot",
+               {"sweep", mixed.string(), "--group", "subject", "-o",
+                (Root() / "fig_mixed_subject").string()},
                "plot_mixed_subject");
   EXPECT_EQ(r.code, 0) << r.err;
   // Per session: P01's two sessions of the mixed summary.
-  r = Fhc("fhc-plot", {"sweep", (Root() / "sweep_p01" / "summary.csv").string(), "-o",
-                       (Root() / "fig_session").string()},
+  r = Fhc("fhc-plot",
+          {"sweep", (Root() / "sweep_p01" / "summary.csv").string(), "-o",
+           (Root() / "fig_session").string()},
           "plot_session");
   EXPECT_EQ(r.code, 0) << r.err;
   r = Fhc("fhc-plot", {"sweep", csv, "--group", "session", "-o", (Root() / "fig_all").string()},
           "plot_session_all");
   EXPECT_EQ(r.code, 64);
   EXPECT_THAT(r.err, HasSubstr("does not fit"));
-  r = Fhc("fhc-plot", {"sweep", mixed.string(), "--group", "cohort", "-o",
-                       (Root() / "fig_mixed_cohort").string()},
-          "plot_mixed_cohort");
+  r = Fhc(
+      "fhc-plot",
+      {"sweep", mixed.string(), "--group", "cohort", "-o", (Root() / "fig_mixed_cohort").string()},
+      "plot_mixed_cohort");
   EXPECT_EQ(r.code, 65);
   // Both sessions are 'day1' in their own sweeps: the message names them by their paths.
   EXPECT_THAT(r.err, HasSubstr("p01/day1' and session '"));
   EXPECT_THAT(r.err, HasSubstr("p02/day1' (signal, fuzzy): they were swept at different"));
-  EXPECT_THAT(r.err, HasSubstr("swept at different ε (0.05, 0.1, 0.15, 0.2, 0.25, 0.3 mm vs 0.1, 0.2 mm)"));
+  EXPECT_THAT(
+      r.err, HasSubstr("swept at different ε (0.05, 0.1, 0.15, 0.2, 0.25, 0.3 mm vs 0.1, 0.2 mm)"));
   EXPECT_FALSE(fs::exists(Root() / "fig_mixed_cohort" / "sweep_tracking.png"));
   // The table makes its subject rows and leaves out the cohort row, saying why.
   r = Fhc("fhc-plot", {"cohort", mixed.string(), "-q", "-o", (Root() / "table_mixed").string()},
@@ -244,21 +257,22 @@ TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
   // Sessions without a subject: no subject means, but a cohort mean.
   const fs::path anonymous = Capture("anon/day1", "", 4);
   const fs::path anon_out = Root() / "sweep_anon";
-  ASSERT_EQ(Fhc("fhc-replay", {anonymous.string(), "-E", "1,2", "-q", "--keep", "summary", "-o",
-                               anon_out.string()},
-                "sweep_anon")
-                .code,
-            0);
+  ASSERT_EQ(
+      Fhc("fhc-replay",
+          {anonymous.string(), "-E", "1,2", "-q", "--keep", "summary", "-o", anon_out.string()},
+          "sweep_anon")
+          .code,
+      0);
   const std::string anon_csv = (anon_out / "summary.csv").string();
-  r = Fhc("fhc-plot", {"sweep", anon_csv, "--group", "subject", "-o",
-                       (Root() / "fig_anon").string()},
+  r = Fhc("fhc-plot",
+          {"sweep", anon_csv, "--group", "subject", "-o", (Root() / "fig_anon").string()},
           "plot_anon_subject");
   EXPECT_EQ(r.code, 65);
   EXPECT_THAT(r.err, HasSubstr("name no subject (empty subject_id)"));
   r = Fhc("fhc-plot", {"cohort", anon_csv, "-o", (Root() / "table_anon").string()}, "table_anon");
   EXPECT_EQ(r.code, 65);
-  r = Fhc("fhc-plot", {"sweep", anon_csv, "--group", "cohort", "-o",
-                       (Root() / "fig_anon").string()},
+  r = Fhc("fhc-plot",
+          {"sweep", anon_csv, "--group", "cohort", "-o", (Root() / "fig_anon").string()},
           "plot_anon_cohort");
   EXPECT_EQ(r.code, 0) << r.err;
 
@@ -266,9 +280,10 @@ TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
           "plot_bad_group");
   EXPECT_EQ(r.code, 64);
   EXPECT_THAT(r.err, HasSubstr("--group: unknown grouping 'patient'"));
-  r = Fhc("fhc-plot", {"sweep", csv, "--group", "subject", "--include-incomplete", "-o",
-                       (Root() / "x").string()},
-          "plot_bad_incomplete");
+  r = Fhc(
+      "fhc-plot",
+      {"sweep", csv, "--group", "subject", "--include-incomplete", "-o", (Root() / "x").string()},
+      "plot_bad_incomplete");
   EXPECT_EQ(r.code, 64);
 }
 
@@ -339,8 +354,10 @@ TEST_F(CohortPlot, CohortTableFollowsItsDefinitionOnTheSummaryRows) {
       }
       // The table prints 4 (mm) and 3 (%) significant digits.
       EXPECT_NEAR(std::stod(row.at("max_eA_mm")), max_e_a * 1e3, 5e-4 * max_e_a * 1e3 + 1e-12);
-      EXPECT_NEAR(std::stod(row.at("engaged_percent")), engaged * 100, 5e-3 * engaged * 100 + 1e-12);
-      EXPECT_NEAR(std::stod(row.at("outside_percent")), outside * 100, 5e-3 * outside * 100 + 1e-12);
+      EXPECT_NEAR(std::stod(row.at("engaged_percent")), engaged * 100,
+                  5e-3 * engaged * 100 + 1e-12);
+      EXPECT_NEAR(std::stod(row.at("outside_percent")), outside * 100,
+                  5e-3 * outside * 100 + 1e-12);
     }
   }
   // The thresholds chosen reach both answers: some ε, and none.
@@ -349,14 +366,14 @@ TEST_F(CohortPlot, CohortTableFollowsItsDefinitionOnTheSummaryRows) {
   EXPECT_THAT(strict, HasSubstr(",none,"));
   EXPECT_THAT(loose, ::testing::Not(HasSubstr(",none,")));
   for (const std::string bad : {"0", "101", "x", "1%%", ""}) {
-    const auto r = Fhc("fhc-plot", {"cohort", csv, "--threshold", bad, "-o",
-                                    (Root() / "table_bad").string()},
-                       "table_bad");
+    const auto r =
+        Fhc("fhc-plot", {"cohort", csv, "--threshold", bad, "-o", (Root() / "table_bad").string()},
+            "table_bad");
     EXPECT_EQ(r.code, 64) << bad;
     EXPECT_THAT(r.err, HasSubstr("--threshold")) << bad;
   }
-  EXPECT_EQ(Fhc("fhc-plot", {"cohort", (Root() / "none.csv").string(), "-o",
-                             (Root() / "table_none").string()},
+  EXPECT_EQ(Fhc("fhc-plot",
+                {"cohort", (Root() / "none.csv").string(), "-o", (Root() / "table_none").string()},
                 "table_missing")
                 .code,
             66);

@@ -344,10 +344,10 @@ TEST(OutputLock, AHeldTuneDirectoryIsRefusedByTune) {
   fs::remove_all(out);
   fs::create_directories(out);
   HeldLock held(out);
-  const Result r = RunTool({"--exercise", "elbow_flexion", "--set", "window.start=9.5", "--set",
-                            "window.end=10.5", "--set", "solver.max_iterations=1", "--force", "-q",
-                            "--out", out.string()},
-                           "held_tune", {}, std::string(FHC_BINARY_DIR) + "/apps/fhc-tune");
+  const Result r = RunTool(
+      {"--exercise", "elbow_flexion", "--set", "window.start=9.5", "--set", "window.end=10.5",
+       "--set", "solver.max_iterations=1", "--force", "-q", "--out", out.string()},
+      "held_tune", {}, std::string(FHC_BINARY_DIR) + "/apps/fhc-tune");
   EXPECT_EQ(r.code, 73) << r.err;
   EXPECT_THAT(r.err, HasSubstr("fhc-tune: error: " + out.string() +
                                ": another fhc run is writing into this directory"));

@@ -141,7 +141,8 @@ bool SamePlantText(const std::string& a, const std::string& b) {
 // fhc-fit --manifest: each row's session fitted into the plant its row names, the same file
 // as fhc-fit SESSION --out; refusals before any fit.
 TEST_F(ManifestCli, FitWritesEachRowsPlantAsTheCommandLineWould) {
-  const fs::path rigs = Manifest("rigs.csv", "session,plant,tags\n../exc_session,rig1m/plant.yaml,\n");
+  const fs::path rigs =
+      Manifest("rigs.csv", "session,plant,tags\n../exc_session,rig1m/plant.yaml,\n");
   const auto r = Fhc("fhc-fit", {"--manifest", rigs.string(), "-q"}, "fit_manifest");
   ASSERT_EQ(r.code, 0) << r.err;
   // Equal but for the last bits of numbers: the fit's two Ceres threads sum Jacobian blocks

@@ -8,8 +8,8 @@
 //  - refusals: each with its code and message;
 //  - rollouts do not allocate per tick (allocations do not grow with the ticks rolled out).
 #include <gmock/gmock.h>
-#include <unistd.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -42,7 +42,7 @@ struct Outcome {
 };
 
 Outcome RunIn(ExitCode (*run)(int, char**, std::ostream&, std::ostream&), const char* tool,
-            std::vector<std::string> args) {
+              std::vector<std::string> args) {
   args.insert(args.begin(), tool);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -71,8 +71,8 @@ fs::path Root() {
 // Short sessions around the exercises' load change at t = 10 s: 11 s captured, scored over
 // [9.5, 11] s, one Levenberg–Marquardt iteration over two shape parameters — seconds, not
 // minutes, and the coordinator engages in the window.
-const std::vector<std::string> kShort = {"--set", "window.start=9.5", "--set", "window.end=11",
-                                         "--free", "r_max,band_slope"};
+const std::vector<std::string> kShort = {"--set",         "window.start=9.5", "--set",
+                                         "window.end=11", "--free",           "r_max,band_slope"};
 
 std::vector<std::string> With(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -82,10 +82,10 @@ std::vector<std::string> With(std::vector<std::string> a, const std::vector<std:
 fs::path Capture(const std::string& name, const std::string& exercise,
                  std::vector<std::string> extra = {}) {
   const fs::path dir = Root() / name;
-  const Outcome o = RunIn(RunCapture, "fhc-capture",
-                        With({"--exercise", exercise, "-d", "11", "--pace", "free", "-q", "--out",
-                              dir.string()},
-                             extra));
+  const Outcome o = RunIn(
+      RunCapture, "fhc-capture",
+      With({"--exercise", exercise, "-d", "11", "--pace", "free", "-q", "--out", dir.string()},
+           extra));
   EXPECT_EQ(o.code, ExitCode::kOk) << o.message << o.err;
   return dir;
 }
@@ -119,10 +119,10 @@ fs::path TuneSessions::p01_a_, TuneSessions::p01_b_, TuneSessions::p01_c_, TuneS
 
 TEST_F(TuneSessions, TwoSessionsTunedAndValidatedOnAThirdOfTheSameSubject) {
   const fs::path out = Root() / "tuned";
-  const Outcome o = Tune(With({"--session", p01_a_.string(), "--session", p01_b_.string(),
-                               "--validate-session", p01_c_.string(), "--set",
-                               "solver.max_iterations=1", "--out", out.string()},
-                              kShort));
+  const Outcome o =
+      Tune(With({"--session", p01_a_.string(), "--session", p01_b_.string(), "--validate-session",
+                 p01_c_.string(), "--set", "solver.max_iterations=1", "--out", out.string()},
+                kShort));
   // Exit 0 exactly when the report says the held-out J went down, 65 when it did not.
   ASSERT_TRUE(o.code == ExitCode::kOk || o.code == ExitCode::kDataError) << o.message << o.err;
   std::ifstream in(out / "report.md");
@@ -167,8 +167,7 @@ TEST_F(TuneSessions, SessionOfAShippedExerciseScoresAsTheExercise) {
   const experiment::ResolvedConfig config = experiment::ResolveConfig({});
   const experiment::CaptureConfig& c = config.config;
   const tune::TuneCase exercise(experiment::LoadExercise("elbow_flexion"), c.sim.rig, c.control,
-                                window,
-                                {c.safety.joint_margin, c.safety.max_joint_speed});
+                                window, {c.safety.joint_margin, c.safety.max_joint_speed});
   const replay::SessionTruthPlant truth;
   const tune::SessionCaseSource s = tune::ReadSessionCase({p01_a_, "", &truth}, {});
   const experiment::CaptureConfig& sc = s.setup.config;
@@ -184,10 +183,10 @@ TEST_F(TuneSessions, SessionOfAShippedExerciseScoresAsTheExercise) {
   EXPECT_EQ(a.max_e_a, b.max_e_a);
 
   const std::vector<std::string> start = With({"--set", "solver.max_iterations=0"}, kShort);
-  const Outcome ex = Tune(With({"--exercise", "elbow_flexion", "--out",
-                                (Root() / "id_ex").string()}, start));
-  const Outcome se = Tune(With({"--session", p01_a_.string(), "--out",
-                                (Root() / "id_se").string()}, start));
+  const Outcome ex =
+      Tune(With({"--exercise", "elbow_flexion", "--out", (Root() / "id_ex").string()}, start));
+  const Outcome se =
+      Tune(With({"--session", p01_a_.string(), "--out", (Root() / "id_se").string()}, start));
   ASSERT_EQ(ex.code, ExitCode::kOk) << ex.message;
   ASSERT_EQ(se.code, ExitCode::kOk) << se.message;
   auto total = [](const std::string& out) {
@@ -240,8 +239,8 @@ std::vector<double> RowCells(const std::string& report, const std::string& label
 // past ε, which the 0.15 mm moves.
 TEST_F(TuneSessions, EstimatedLoadOnTheTruePlantScoresAsTheArmModel) {
   const std::vector<std::string> start = With({"--set", "solver.max_iterations=0"}, kShort);
-  const Outcome arm = Tune(With({"--session", p01_a_.string(), "--out",
-                                 (Root() / "load_arm").string()}, start));
+  const Outcome arm =
+      Tune(With({"--session", p01_a_.string(), "--out", (Root() / "load_arm").string()}, start));
   const Outcome est = Tune(With({"--session", p01_a_.string(), "--plant", TruePlant().string(),
                                  "--load", "estimated", "--out", (Root() / "load_est").string()},
                                 start));
@@ -288,7 +287,8 @@ TEST_F(TuneSessions, UsageErrors) {
   const std::vector<Case> cases = {
       {{"--exercise", "elbow_flexion", "--session", a}, "give --exercise or --session, not both"},
       {{"--session", a, "--validate", "combined_reach"}, "--validate-session"},
-      {{"--exercise", "elbow_flexion", "--validate-session", c}, "--validate-session needs --session"},
+      {{"--exercise", "elbow_flexion", "--validate-session", c},
+       "--validate-session needs --session"},
       {{"--session", a, "--rig", "sim"}, "--rig and --control do not apply to --session"},
       {{"--session", a, "--control", "control"}, "--rig and --control do not apply to --session"},
       {{"--session", a, "--load", "estimated"}, "--load needs --session and --plant FILE"},
@@ -312,32 +312,31 @@ TEST_F(TuneSessions, SessionsThatCannotBeTunedOnAreRefused) {
     EXPECT_FALSE(fs::exists(out)) << message;
   };
   // A held-out session of another subject, and training sessions of two subjects.
-  refused({"--session", p01_a_.string(), "--validate-session", p02_.string()},
-          ExitCode::kDataError,
+  refused({"--session", p01_a_.string(), "--validate-session", p02_.string()}, ExitCode::kDataError,
           p02_.string() + ": held-out session of subject 'P02', but " + p01_a_.string() +
               " is of subject 'P01'");
   refused({"--session", p01_a_.string(), "--session", p02_.string()}, ExitCode::kDataError,
           "training session of subject 'P02'");
   // A session recorded without a subject among sessions of one.
   const fs::path anon = Capture("anon", "combined_reach");
-  refused({"--session", p01_a_.string(), "--validate-session", anon.string()},
-          ExitCode::kDataError, "held-out session of subject none recorded");
+  refused({"--session", p01_a_.string(), "--validate-session", anon.string()}, ExitCode::kDataError,
+          "held-out session of subject none recorded");
   // Another ε (the therapist's tolerance is not the tuning's to change).
   const fs::path eps2 = Capture("eps2", "combined_reach", {"--set", "subject.id=P01", "-E", "2"});
-  refused({"--session", p01_a_.string(), "--validate-session", eps2.string()},
-          ExitCode::kDataError,
+  refused({"--session", p01_a_.string(), "--validate-session", eps2.string()}, ExitCode::kDataError,
           eps2.string() + ": recorded with control.coordinator.epsilon = 2 mm, but " +
               p01_a_.string() + " with 3 mm");
   // A teach-in session: no controllers to re-run.
   const fs::path teach = Root() / "teach";
   ASSERT_EQ(RunIn(RunCapture, "fhc-capture",
-                {"--exercise", "elbow_flexion", "-d", "1", "--teach", "--pace", "free", "-q",
-                 "--out", teach.string()})
+                  {"--exercise", "elbow_flexion", "-d", "1", "--teach", "--pace", "free", "-q",
+                   "--out", teach.string()})
                 .code,
             ExitCode::kOk);
   refused({"--session", teach.string()}, ExitCode::kDataError,
-          teach.string() + ": a teach-in session (drives off, no controllers) cannot be re-run: "
-                           "tuning needs the controllers it ran with");
+          teach.string() +
+              ": a teach-in session (drives off, no controllers) cannot be re-run: "
+              "tuning needs the controllers it ran with");
   // A session whose config has no exercise (session.yaml edited: the section removed).
   const fs::path noex = Root() / "noex";
   fs::copy(p01_b_, noex, fs::copy_options::recursive);
@@ -357,14 +356,14 @@ TEST_F(TuneSessions, SessionsThatCannotBeTunedOnAreRefused) {
     std::ofstream(noex / "session.yaml") << kept;
   }
   refused({"--session", noex.string()}, ExitCode::kDataError,
-          noex.string() + ": the session's config has no exercise (no waypoints, no trajectory "
-                          "CSV): tuning re-runs the exercise the session followed");
+          noex.string() +
+              ": the session's config has no exercise (no waypoints, no trajectory "
+              "CSV): tuning re-runs the exercise the session followed");
   // No such session; a scored window past what the session recorded.
   refused({"--session", (Root() / "nowhere").string()}, ExitCode::kNoInput, "no such session");
   refused({"--session", p01_a_.string(), "--set", "window.end=12"}, ExitCode::kConfig,
           "window.end = 12 s is past the end of session " + p01_a_.string());
 }
-
 
 // --manifest FILE [--subject ID]: the rows of one subject, those tagged `validate` held out,
 // each on its row's plant. The oracle is the command line with the same sessions as --session
@@ -378,11 +377,13 @@ TEST_F(TuneSessions, ManifestRowsTuneAsTheSameSessionsOnTheCommandLine) {
                           << "p02,P02,,\n";
   const std::vector<std::string> start = With({"--set", "solver.max_iterations=0"}, kShort);
   const Outcome m = Tune(With({"--manifest", manifest.string(), "--subject", "P01", "--out",
-                               (Root() / "m_manifest").string()}, start));
+                               (Root() / "m_manifest").string()},
+                              start));
   ASSERT_TRUE(m.code == ExitCode::kOk || m.code == ExitCode::kDataError) << m.message;
-  const Outcome c = Tune(With({"--session", p01_a_.string(), "--plant", plant.string(),
-                               "--validate-session", p01_c_.string(), "--out",
-                               (Root() / "m_cli").string()}, start));
+  const Outcome c =
+      Tune(With({"--session", p01_a_.string(), "--plant", plant.string(), "--validate-session",
+                 p01_c_.string(), "--out", (Root() / "m_cli").string()},
+                start));
   ASSERT_EQ(m.code, c.code) << c.message;
   auto tables = [](const std::string& out) {  // from the tuning table on (paths are the same)
     const std::size_t at = out.find("## Tuning sessions");
@@ -403,7 +404,9 @@ TEST_F(TuneSessions, ManifestRefusals) {
   const fs::path manifest = Root() / "two_subjects.csv";
   std::ofstream(manifest) << "session,subject,tags\np01_a,P01,\np02,P02,\n";
   const std::string out = (Root() / "m_refused").string();
-  auto tune = [&](std::vector<std::string> args) { return Tune(With(With(args, {"--out", out}), kShort)); };
+  auto tune = [&](std::vector<std::string> args) {
+    return Tune(With(With(args, {"--out", out}), kShort));
+  };
   const Outcome two = tune({"--manifest", manifest.string()});
   EXPECT_EQ(two.code, ExitCode::kDataError);
   EXPECT_THAT(two.message, HasSubstr("lists the subjects P01, P02: fhc-tune tunes one subject's "

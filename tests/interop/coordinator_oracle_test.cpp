@@ -253,7 +253,6 @@ TEST(CoordinatorOracle, OctaveFuzzyLogicToolkitEvaluatesTheExportedFisAsFhcDoes)
   }
 }
 
-
 // The rows of a captured session: (e_A, e_1 = x_1 − x_1^d, e_2 = x_2 − x_2^d) of both axes
 // as fhc-capture logged them (samples.csv), each row in the switch state it was logged in,
 // through fhc-tune eval, fuzzylite (FLL and .fis) and Octave's evalfis. Up to kPerState rows
@@ -265,10 +264,20 @@ TEST(CoordinatorOracle, CapturedSessionRowsInBothSwitchStates) {
   }
   const fs::path dir = TempDir("session_rows");
   {
-    std::vector<std::string> args = {"fhc-capture", "--exercise", "elbow_flexion",
-                                     "--coordinator", "fuzzy", "--epsilon", "3",
-                                     "--pace", "free", "--duration", "12",
-                                     "--out", (dir / "s").string(), "-q"};
+    std::vector<std::string> args = {"fhc-capture",
+                                     "--exercise",
+                                     "elbow_flexion",
+                                     "--coordinator",
+                                     "fuzzy",
+                                     "--epsilon",
+                                     "3",
+                                     "--pace",
+                                     "free",
+                                     "--duration",
+                                     "12",
+                                     "--out",
+                                     (dir / "s").string(),
+                                     "-q"};
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -303,8 +312,8 @@ TEST(CoordinatorOracle, CapturedSessionRowsInBothSwitchStates) {
     for (std::size_t i = 0; i < rows.size(); ++i) {
       if (rows[i].engaged == engaged) of_state.push_back(i);
     }
-    ASSERT_GT(of_state.size(), 10u) << "the session has too few "
-                                    << (engaged ? "engaged" : "disengaged") << " rows";
+    ASSERT_GT(of_state.size(), 10u)
+        << "the session has too few " << (engaged ? "engaged" : "disengaged") << " rows";
     const std::size_t step = std::max<std::size_t>(1, of_state.size() / kPerState);
     for (std::size_t j = 0; j < of_state.size(); ++j) {
       const Row& r = rows[of_state[j]];
@@ -347,8 +356,8 @@ TEST(CoordinatorOracle, CapturedSessionRowsInBothSwitchStates) {
               "', ',', 1, 0);\nfis = readfis('" + (dir / files.at("fis")).string() +
               "');\nfor j = 1:3\n  r = fis.input(j).range;\n  x(:, j) = min(max(x(:, j), r(1)), "
               "r(2));\nend\ny = evalfis(x(:, 1:3), fis, " +
-              std::to_string(sidecar.centroid_resolution) +
-              ");\nf = fopen('" + (dir / ("octave_" + state + ".csv")).string() +
+              std::to_string(sidecar.centroid_resolution) + ");\nf = fopen('" +
+              (dir / ("octave_" + state + ".csv")).string() +
               "', 'w'); fprintf(f, '%.17g,%.17g\\n', y'); fclose(f);\n";
   }
   // The engaged rows must include some where the coordinator commands a compensation, or

@@ -80,12 +80,11 @@ TEST(CompensationFigure, ShadesEngagementPerAxis) {
 
 TEST(SweepFigure, GroupsMetricsByQuantityAndUnit) {
   const std::vector<double> eps = {0.001, 0.002, 0.003};
-  const Figure f =
-      SweepFigure(eps,
-                  {{"RMS e_1,x", "tracking error", "mm", 1e3, {0.001, 0.0012, 0.0015}},
-                   {"max |e_A|", "tracking error", "mm", 1e3, {0.004, 0.005, 0.006}},
-                   {"engaged", "engaged fraction", "%", 100.0, {0.3, 0.2, 0.1}}},
-                  "sweep");
+  const Figure f = SweepFigure(eps,
+                               {{"RMS e_1,x", "tracking error", "mm", 1e3, {0.001, 0.0012, 0.0015}},
+                                {"max |e_A|", "tracking error", "mm", 1e3, {0.004, 0.005, 0.006}},
+                                {"engaged", "engaged fraction", "%", 100.0, {0.3, 0.2, 0.1}}},
+                               "sweep");
   ASSERT_EQ(f.panels.size(), 2u);
   EXPECT_EQ(f.panels[0].series.size(), 2u);
   EXPECT_DOUBLE_EQ(f.panels[0].series[0].x[2], 3.0);

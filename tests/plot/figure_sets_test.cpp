@@ -567,9 +567,8 @@ std::string OtherTypography(const std::string& label) {
     const auto b0 = static_cast<unsigned char>(label[i]);
     const auto b1 = static_cast<unsigned char>(label[i + 1]);
     const auto b2 = static_cast<unsigned char>(label[i + 2]);
-    const unsigned cp = b0 == 0xE2 || b0 == 0xE1
-                            ? ((b0 & 0x0Fu) << 12) | ((b1 & 0x3Fu) << 6) | (b2 & 0x3Fu)
-                            : 0;
+    const unsigned cp =
+        b0 == 0xE2 || b0 == 0xE1 ? ((b0 & 0x0Fu) << 12) | ((b1 & 0x3Fu) << 6) | (b2 & 0x3Fu) : 0;
     if ((cp >= 0x2080 && cp <= 0x209C) || (cp >= 0x1D62 && cp <= 0x1D6A)) {
       return "Unicode subscript in '" + label + "'";
     }
@@ -577,7 +576,8 @@ std::string OtherTypography(const std::string& label) {
   for (std::size_t i = 0; i + 1 < label.size(); ++i) {
     const char c = label[i];
     const bool start = i == 0 || !std::isalnum(static_cast<unsigned char>(label[i - 1]));
-    const bool end = i + 2 >= label.size() || !std::isalnum(static_cast<unsigned char>(label[i + 2]));
+    const bool end =
+        i + 2 >= label.size() || !std::isalnum(static_cast<unsigned char>(label[i + 2]));
     if (start && end && (c == 'e' || c == 'R' || c == 'q' || c == 'u') &&
         (label[i + 1] == '1' || label[i + 1] == '2' || label[i + 1] == 'A')) {
       return "bare index in '" + label + "'";

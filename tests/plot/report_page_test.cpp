@@ -52,7 +52,10 @@ ReportPage SamplePage() {
   page.tables.push_back(t);
   page.tuning_title = "Tuning";
   page.tuning_markdown = "# fhc-tune report\n\nWeights `w`.\n\n| a | b |\n|---|---|\n| 1 | <x> |\n";
-  page.figures.push_back({"fig01", "<?xml version=\"1.0\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10\" height=\"10\"></svg>\n", "figures/fig01.png"});
+  page.figures.push_back({"fig01",
+                          "<?xml version=\"1.0\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
+                          "width=\"10\" height=\"10\"></svg>\n",
+                          "figures/fig01.png"});
   page.provenance = {{"fhc version", "1.0"}, {"git commit", "abc"}};
   page.configs = {{std::string(64, 'a'), "configs/control.yaml"}};
   page.commands = {"fhc-capture --out 'x y'"};
@@ -120,8 +123,10 @@ TEST(ReportPage, RefusesRaggedTablesAndNonSvgFigures) {
 }
 
 TEST(ReportPage, MarkdownToHtmlSubset) {
-  EXPECT_EQ(MarkdownToHtml("## A & B\ntext\nmore\n\n| x |\n|---|\n| 1 |\n", 0),
-            "<h2>A &amp; B</h2>\n<p>text\nmore</p>\n<table>\n<tr><th>x</th></tr>\n<tr><td>1</td></tr>\n</table>\n");
+  EXPECT_EQ(
+      MarkdownToHtml("## A & B\ntext\nmore\n\n| x |\n|---|\n| 1 |\n", 0),
+      "<h2>A &amp; "
+      "B</h2>\n<p>text\nmore</p>\n<table>\n<tr><th>x</th></tr>\n<tr><td>1</td></tr>\n</table>\n");
   EXPECT_EQ(MarkdownToHtml("###### deep", 3), "<h6>deep</h6>\n");
 }
 

@@ -91,9 +91,9 @@ const cli::OptionSpec kExcitationOptions[] = {
 }  // namespace
 
 const cli::OptionTable& FitOptions() {
-  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      kTool, "(SESSION --out plant.yaml | --manifest FILE) [options]", kDescription, kOptions,
-      kEpilog));
+  static const cli::OptionTable table = detail::Checked(
+      cli::OptionTable(kTool, "(SESSION --out plant.yaml | --manifest FILE) [options]",
+                       kDescription, kOptions, kEpilog));
   return table;
 }
 
@@ -244,8 +244,9 @@ std::vector<ManifestFit> ManifestFits(const std::string& file,
   };
   for (const experiment::ManifestEntry& row : rows) {
     if (row.plant.empty()) {
-      throw Error(ExitCode::kDataError, where(row) + "no plant: fhc-fit --manifest writes each "
-                                                     "row's fit to the file its plant column names");
+      throw Error(ExitCode::kDataError, where(row) +
+                                            "no plant: fhc-fit --manifest writes each "
+                                            "row's fit to the file its plant column names");
     }
     auto it = std::find_if(fits.begin(), fits.end(),
                            [&](const ManifestFit& f) { return f.plant == row.plant; });
@@ -253,11 +254,11 @@ std::vector<ManifestFit> ManifestFits(const std::string& file,
     const bool held_out = std::find(row.tags.begin(), row.tags.end(), "validate") != row.tags.end();
     const experiment::ManifestEntry*& slot = held_out ? it->validate : it->session;
     if (slot != nullptr) {
-      throw Error(ExitCode::kDataError,
-                  where(row) + "plant " + row.plant.string() + " already has a" +
-                      (held_out ? " held-out" : "") + " session (line " +
-                      std::to_string(slot->line) + "): fhc-fit fits one session per plant" +
-                      (held_out ? "" : ", tag the held-out one 'validate'"));
+      throw Error(ExitCode::kDataError, where(row) + "plant " + row.plant.string() +
+                                            " already has a" + (held_out ? " held-out" : "") +
+                                            " session (line " + std::to_string(slot->line) +
+                                            "): fhc-fit fits one session per plant" +
+                                            (held_out ? "" : ", tag the held-out one 'validate'"));
     }
     slot = &row;
   }
@@ -288,7 +289,8 @@ std::vector<ManifestFit> ManifestFits(const std::string& file,
 // the first failure's.
 ExitCode RunFitManifest(const cli::ParsedArgs& args, const std::string& file, std::ostream& out,
                         std::ostream& err) {
-  if (!args.positionals().empty()) throw cli::UsageError("give SESSION or --manifest FILE, not both");
+  if (!args.positionals().empty())
+    throw cli::UsageError("give SESSION or --manifest FILE, not both");
   for (const char* other : {"out", "validate"}) {
     if (args.Has(other)) {
       throw cli::UsageError("--" + std::string(other) +

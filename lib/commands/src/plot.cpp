@@ -440,12 +440,12 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
     throw UsageError("--group: unknown grouping '" + group + "' (session, subject, cohort)");
   }
   if (options.include_incomplete && options.grouping != plot::SweepGrouping::kSession) {
-    throw UsageError("--include-incomplete draws runs as lines of their own: --group session "
-                     "only (a mean takes complete runs only)");
+    throw UsageError(
+        "--include-incomplete draws runs as lines of their own: --group session "
+        "only (a mean takes complete runs only)");
   }
-  return Finish(
-      plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string(), options), cmd,
-      out, err);
+  return Finish(plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string(), options),
+                cmd, out, err);
 }
 
 namespace {
@@ -534,7 +534,8 @@ const cli::OptionTable& PlotOptions() {
       "  paper --without S0 --with S1   the paper's Figs. 8–15, overlays, e_A, R\n"
       "  session SESSION                the standard set of one session\n"
       "  mf [CONFIG]                    membership functions, Figs. 5–6\n"
-      "  sweep SUMMARY.csv              metrics vs ε from fhc-replay (per session, subject, cohort)\n"
+      "  sweep SUMMARY.csv              metrics vs ε from fhc-replay (per session, subject, "
+      "cohort)\n"
       "  cohort SUMMARY.csv             per-subject table: ε for |e_A| > ε under a threshold\n"
       "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
       "  export SESSION --out FILE.mat  the session for MATLAB/Octave (v7.3 .mat)\n"

@@ -85,8 +85,7 @@ std::string CapturedWith(const session::SummaryRow& r, std::string& exercise,
            FormatShortest(std::round(c.config.control.coordinator_params.epsilon * 1e9) / 1e6) +
            " mm";
   } catch (const Error& e) {
-    warnings.push_back(std::string("the captured session of row '") + r.session +
-                       "': " + e.what());
+    warnings.push_back(std::string("the captured session of row '") + r.session + "': " + e.what());
     return "unknown";
   }
 }
@@ -95,14 +94,13 @@ plot::ReportTable ClaimTable(const fs::path& csv, std::vector<std::string>& warn
                              std::vector<std::string>& summary) {
   plot::ReportTable t;
   t.title = "Tracking and coordination (captured sessions)";
-  t.note =
-      "Each captured session's metrics (fhc-replay --mode signal on the logged errors, " +
-      csv.filename().string() +
-      "): the coordinator and ε it was captured with (its session.yaml), RMS and max tracking "
-      "error per robot and axis, max |e_A|, and the fraction of time with |e_A| > ε. Lengths "
-      "in mm.";
-  t.header = {"session",     "captured with", "RMS e_1 x / y", "RMS e_2 x / y", "max e_1 x / y",
-              "max e_2 x / y", "max |e_A|",     "frac outside", "status"};
+  t.note = "Each captured session's metrics (fhc-replay --mode signal on the logged errors, " +
+           csv.filename().string() +
+           "): the coordinator and ε it was captured with (its session.yaml), RMS and max tracking "
+           "error per robot and axis, max |e_A|, and the fraction of time with |e_A| > ε. Lengths "
+           "in mm.";
+  t.header = {"session",       "captured with", "RMS e_1 x / y", "RMS e_2 x / y", "max e_1 x / y",
+              "max e_2 x / y", "max |e_A|",     "frac outside",  "status"};
   const std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(csv);
   if (rows.empty()) throw Error(ExitCode::kDataError, csv.string() + ": no rows");
   std::string exercise;
@@ -126,16 +124,16 @@ plot::ReportTable SweepTable(const fs::path& csv, std::vector<std::string>& warn
   t.title = "ε sweep";
   t.note = "fhc-replay over a range of ε (" + csv.filename().string() +
            "), one row per session, mode, coordinator and ε. Lengths in mm.";
-  t.header = {"session",      "mode",         "coordinator", "ε",        "max |e_A|",
-              "frac outside", "engaged frac", "switches",    "RMS R",    "status"};
+  t.header = {"session",      "mode",         "coordinator", "ε",     "max |e_A|",
+              "frac outside", "engaged frac", "switches",    "RMS R", "status"};
   const std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(csv);
   if (rows.empty()) throw Error(ExitCode::kDataError, csv.string() + ": no rows");
   std::size_t incomplete = 0;
   for (const session::SummaryRow& r : rows) {
     if (!r.Complete()) ++incomplete;
     t.rows.push_back({r.session, r.mode, r.coordinator, Mm(r.epsilon_m, 2), Mm(r.max_e_a, 2),
-                      Fixed(r.frac_outside, 4), Fixed(r.engaged_frac, 4), FormatShortest(r.switches),
-                      Mm(r.rms_r, 3), Status(r)});
+                      Fixed(r.frac_outside, 4), Fixed(r.engaged_frac, 4),
+                      FormatShortest(r.switches), Mm(r.rms_r, 3), Status(r)});
   }
   if (incomplete > 0) {
     warnings.push_back(std::to_string(incomplete) + " of " + std::to_string(rows.size()) +
@@ -185,8 +183,8 @@ std::vector<plot::ReportTable> IdentificationTables(const fs::path& file,
     if (!(r.noise_floor > 0.0)) {
       throw Error(ExitCode::kDataError, file.string() + ": " + robot + " has no noise floor");
     }
-    v.rows.push_back({robot, Fixed(r.free_run_rms_mm, 4), Fixed(r.noise_floor_mm, 4),
-                      Fixed(r.ratio(), 3)});
+    v.rows.push_back(
+        {robot, Fixed(r.free_run_rms_mm, 4), Fixed(r.noise_floor_mm, 4), Fixed(r.ratio(), 3)});
   }
   return {p, v};
 }
@@ -266,7 +264,8 @@ ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& e
   }
   const fs::path dir = args.positionals()[0];
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw Error(ExitCode::kNoInput, dir.string() + ": no such directory");
+  if (!fs::is_directory(dir, ec))
+    throw Error(ExitCode::kNoInput, dir.string() + ": no such directory");
 
   plot::ReportPage page;
   page.title = "fhc: the paper's experiment on the simulated rig";
@@ -289,8 +288,8 @@ ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& e
   if (const std::size_t at = page.tuning_markdown.find("Parameters on their bounds: ");
       at != std::string::npos) {
     const std::size_t from = at + std::string_view("Parameters on their bounds: ").size();
-    const std::string list = page.tuning_markdown.substr(
-        from, page.tuning_markdown.find('\n', from) - from);
+    const std::string list =
+        page.tuning_markdown.substr(from, page.tuning_markdown.find('\n', from) - from);
     if (list != "none.") warnings.push_back("tuning: parameters on their bounds: " + list);
   }
   std::vector<fs::path> svgs;

@@ -181,7 +181,8 @@ void ReadTuneManifest(const cli::ParsedArgs& args, const std::string& file,
   std::set<std::string> subjects;
   for (const auto& row : rows) subjects.insert(row.subject);
   std::string listed;
-  for (const std::string& s : subjects) listed += (listed.empty() ? "" : ", ") + (s.empty() ? "(none)" : s);
+  for (const std::string& s : subjects)
+    listed += (listed.empty() ? "" : ", ") + (s.empty() ? "(none)" : s);
   const auto subject = args.Get("subject");
   if (!subject && subjects.size() > 1) {
     throw Error(ExitCode::kDataError, file + " lists the subjects " + listed +
@@ -197,8 +198,8 @@ void ReadTuneManifest(const cli::ParsedArgs& args, const std::string& file,
     any_plant = any_plant || !row.plant.empty();
   }
   if (request.sessions.empty() && request.validate_sessions.empty()) {
-    throw Error(ExitCode::kDataError,
-                file + ": no rows of subject '" + *subject + "' (the subjects listed: " + listed + ")");
+    throw Error(ExitCode::kDataError, file + ": no rows of subject '" + *subject +
+                                          "' (the subjects listed: " + listed + ")");
   }
   if (request.sessions.empty()) {
     throw Error(ExitCode::kDataError, file + ": every row" +
@@ -215,36 +216,43 @@ void ReadTuneManifest(const cli::ParsedArgs& args, const std::string& file,
 void RefuseMixedSources(const cli::ParsedArgs& args, const tune::TuneRequest& request) {
   const bool sessions = !request.sessions.empty();
   if (sessions && !request.exercises.empty()) {
-    throw cli::UsageError("give --exercise or --session, not both (tune on exercises on a plant, "
-                          "or on one subject's recorded sessions)");
+    throw cli::UsageError(
+        "give --exercise or --session, not both (tune on exercises on a plant, "
+        "or on one subject's recorded sessions)");
   }
   for (const std::string& e : request.exercises) {
     std::error_code ec;
     if (std::filesystem::is_regular_file(std::filesystem::path(e) / "session.yaml", ec)) {
-      throw cli::UsageError("--exercise " + e + " is a recorded session: tune on it with "
-                            "--session " + e);
+      throw cli::UsageError("--exercise " + e +
+                            " is a recorded session: tune on it with "
+                            "--session " +
+                            e);
     }
   }
   if (!sessions && request.exercises.empty()) {
     throw cli::UsageError("give at least one --exercise or --session");
   }
   if (sessions && args.Has("validate")) {
-    throw cli::UsageError("--validate holds out an exercise; with --session hold out sessions of "
-                          "the same subject with --validate-session");
+    throw cli::UsageError(
+        "--validate holds out an exercise; with --session hold out sessions of "
+        "the same subject with --validate-session");
   }
   if (!sessions && !request.validate_sessions.empty()) {
-    throw cli::UsageError("--validate-session needs --session (hold out an exercise with "
-                          "--validate)");
+    throw cli::UsageError(
+        "--validate-session needs --session (hold out an exercise with "
+        "--validate)");
   }
   if (sessions && (args.Has("rig") || args.Has("control"))) {
-    throw cli::UsageError("--rig and --control do not apply to --session: each session runs "
-                          "under the config its session.yaml records (change a value with --set)");
+    throw cli::UsageError(
+        "--rig and --control do not apply to --session: each session runs "
+        "under the config its session.yaml records (change a value with --set)");
   }
   bool fitted = args.GetOr("plant", "sim") != "sim";
   for (const tune::TuneSession& s : request.sessions) fitted = fitted || !s.plant.empty();
   if (args.Has("load") && !(sessions && fitted)) {
-    throw cli::UsageError("--load needs --session and --plant FILE (it chooses the fitted "
-                          "plant's load)");
+    throw cli::UsageError(
+        "--load needs --session and --plant FILE (it chooses the fitted "
+        "plant's load)");
   }
 }
 

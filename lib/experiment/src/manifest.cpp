@@ -153,9 +153,8 @@ void ApplyListedSubject(const std::string& listed, const std::filesystem::path& 
                         std::string& recorded_id) {
   if (listed.empty()) return;
   if (!recorded_id.empty() && recorded_id != listed) {
-    throw Error(ExitCode::kDataError, session.string() + ": recorded with subject '" +
-                                          recorded_id + "' but the manifest says '" + listed +
-                                          "'");
+    throw Error(ExitCode::kDataError, session.string() + ": recorded with subject '" + recorded_id +
+                                          "' but the manifest says '" + listed + "'");
   }
   recorded_id = listed;
 }

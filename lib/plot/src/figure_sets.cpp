@@ -608,11 +608,10 @@ FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
                           SameSets(engine.output(o), engine.output(o + 1));
       const std::string var = shared ? "R_i" : DisplayName(name);
       const Variable& r = engine.output(o);
-      MembershipPanel panel =
-          PanelOf(r, labels.output_terms[o],
-                  var + ", switch " + state + " (e_A Z: " + band_name + " = " +
-                      Fmt(MToMm(band)) + " mm)",
-                  "compensation " + var + ", connection error e_A", {}, {});
+      MembershipPanel panel = PanelOf(
+          r, labels.output_terms[o],
+          var + ", switch " + state + " (e_A Z: " + band_name + " = " + Fmt(MToMm(band)) + " mm)",
+          "compensation " + var + ", connection error e_A", {}, {});
       if (e_a != nullptr) {
         const std::vector<double> own = panel.universe;
         std::vector<double> x = own;
@@ -651,9 +650,9 @@ FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
                                     ", h = " + Fmt(h) + "; " + source + ")")});
   set.figures.push_back(
       {"fig06_output_membership",
-       MembershipFigure(outputs, "Fig. 6. Output membership functions (R_max = " +
-                                     Fmt(MToMm(params.r_max)) + " mm; dashed: the state's e_A Z; " +
-                                     source + ")")});
+       MembershipFigure(outputs,
+                        "Fig. 6. Output membership functions (R_max = " + Fmt(MToMm(params.r_max)) +
+                            " mm; dashed: the state's e_A Z; " + source + ")")});
   return set;
 }
 

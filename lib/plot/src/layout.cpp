@@ -839,8 +839,8 @@ Layout ComputeLayout(const Figure& figure, const RenderOptions& options, const T
     if (!problem.empty()) {
       // --no-title is advice only while there is a title it would remove (the figure's, or
       // a single panel's, which is the figure's): never when it was already given.
-      const bool titled = !figure.title.empty() ||
-                          (figure.panels.size() == 1 && !figure.panels[0].title.empty());
+      const bool titled =
+          !figure.title.empty() || (figure.panels.size() == 1 && !figure.panels[0].title.empty());
       throw Error(ExitCode::kUsage,
                   std::string("the figure does not fit ") + std::to_string(options.width_px) + "×" +
                       std::to_string(options.height_px) + " px at " + Num(options.label_pt) +

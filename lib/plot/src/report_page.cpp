@@ -12,10 +12,10 @@ namespace {
 void CheckTable(const ReportTable& t) {
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     if (t.rows[r].size() != t.header.size()) {
-      throw Error(ExitCode::kDataError, "report table '" + t.title + "': row " +
-                                            std::to_string(r + 1) + " has " +
-                                            std::to_string(t.rows[r].size()) + " cells, the header " +
-                                            std::to_string(t.header.size()));
+      throw Error(ExitCode::kDataError,
+                  "report table '" + t.title + "': row " + std::to_string(r + 1) + " has " +
+                      std::to_string(t.rows[r].size()) + " cells, the header " +
+                      std::to_string(t.header.size()));
     }
   }
 }
@@ -140,12 +140,23 @@ std::string HtmlEscape(std::string_view text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -287,7 +298,8 @@ std::string RenderReportHtml(const ReportPage& page) {
   for (const auto& [k, v] : page.provenance) {
     os << "<tr><th>" << HtmlEscape(k) << "</th><td>" << HtmlEscape(v) << "</td></tr>\n";
   }
-  os << "</table>\n<h3>Config files (SHA-256)</h3>\n<table>\n<tr><th>path</th><th>SHA-256</th></tr>\n";
+  os << "</table>\n<h3>Config files "
+        "(SHA-256)</h3>\n<table>\n<tr><th>path</th><th>SHA-256</th></tr>\n";
   for (const auto& [sha, path] : page.configs) {
     os << "<tr><td>" << HtmlEscape(path) << "</td><td><code>" << HtmlEscape(sha)
        << "</code></td></tr>\n";

@@ -44,8 +44,8 @@ const std::vector<MetricDef>& Metrics() {
     std::vector<MetricDef> d;
     for (int r = 0; r < 2; ++r) {
       for (int a = 0; a < 2; ++a) {
-        d.push_back({"RMS " + RobotError(r) + "," + kAxisLower[a], "RMS tracking error", "mm",
-                     1e3, true, [r, a](const SummaryRow& row) { return row.rms_e[r][a]; }});
+        d.push_back({"RMS " + RobotError(r) + "," + kAxisLower[a], "RMS tracking error", "mm", 1e3,
+                     true, [r, a](const SummaryRow& row) { return row.rms_e[r][a]; }});
       }
     }
     for (int r = 0; r < 2; ++r) {
@@ -110,11 +110,9 @@ std::vector<SessionLine> GroupSessionLines(const std::vector<SummaryRow>& rows,
     warnings.push_back(source +
                        " has no status column: whether its runs ran to their end is unknown");
   } else if (!incomplete.empty() && !include_incomplete) {
-    throw Error(ExitCode::kDataError,
-                source + ": " + std::to_string(incomplete.size()) + " of " +
-                    std::to_string(rows.size()) +
-                    " runs are not complete: " + RowNames(rows, incomplete) + " (" +
-                    average_hint + ")");
+    throw Error(ExitCode::kDataError, source + ": " + std::to_string(incomplete.size()) + " of " +
+                                          std::to_string(rows.size()) + " runs are not complete: " +
+                                          RowNames(rows, incomplete) + " (" + average_hint + ")");
   } else if (!incomplete.empty()) {
     warnings.push_back(std::to_string(incomplete.size()) +
                        " runs not complete, drawn as lines "
@@ -130,8 +128,14 @@ std::vector<SessionLine> GroupSessionLines(const std::vector<SummaryRow>& rows,
         SessionKey(r) + '\n' + r.mode + '\n' + r.coordinator + '\n' + (complete ? "1" : "0");
     auto [it, added] = index.emplace(key, lines.size());
     if (added) {
-      lines.push_back(
-          {r.session, r.source, r.subject_id, r.subject_group, r.mode, r.coordinator, complete, {}});
+      lines.push_back({r.session,
+                       r.source,
+                       r.subject_id,
+                       r.subject_group,
+                       r.mode,
+                       r.coordinator,
+                       complete,
+                       {}});
     }
     lines[it->second].rows.push_back(i);
   }
@@ -197,8 +201,7 @@ std::vector<LineGroup> GroupForMeans(const std::vector<SummaryRow>& rows,
   std::map<std::string, std::size_t> index;
   for (const SessionLine& s : lines) {
     const std::string subject = by_subject ? s.subject : kAllSubjects;
-    auto [it, added] =
-        index.emplace(subject + '\n' + s.mode + '\n' + s.coordinator, groups.size());
+    auto [it, added] = index.emplace(subject + '\n' + s.mode + '\n' + s.coordinator, groups.size());
     if (added) groups.push_back({subject, s.subject_group, s.mode, s.coordinator, {}, {}});
     LineGroup& g = groups[it->second];
     const std::vector<double> eps = EpsilonsOf(rows, s);
@@ -213,8 +216,8 @@ std::vector<LineGroup> GroupForMeans(const std::vector<SummaryRow>& rows,
       };
       throw Error(ExitCode::kDataError,
                   source + ": cannot average session '" + name(first) + "' and session '" +
-                      name(s) + "' (" + (by_subject ? "subject " + subject + ", " : "") +
-                      s.mode + ", " + s.coordinator + "): they were swept at different ε (" +
+                      name(s) + "' (" + (by_subject ? "subject " + subject + ", " : "") + s.mode +
+                      ", " + s.coordinator + "): they were swept at different ε (" +
                       EpsilonList(g.eps) + " vs " + EpsilonList(eps) +
                       "); sweep them at one ε list, or draw them with --group session");
     }
@@ -253,8 +256,7 @@ std::string SessionsText(std::size_t n) {
 }
 
 std::vector<DrawnLine> DrawnLines(const std::vector<SummaryRow>& rows, const std::string& source,
-                                  const SweepOptions& options,
-                                  std::vector<std::string>& warnings) {
+                                  const SweepOptions& options, std::vector<std::string>& warnings) {
   const bool means = options.grouping != SweepGrouping::kSession;
   const std::vector<SessionLine> lines = GroupSessionLines(
       rows, source, options.include_incomplete && !means,
@@ -266,8 +268,8 @@ std::vector<DrawnLine> DrawnLines(const std::vector<SummaryRow>& rows, const std
   std::vector<DrawnLine> drawn;
   if (!means) {
     for (const SessionLine& s : lines) {
-      DrawnLine d{s.session, "session " + s.session, s.source, s.mode, s.coordinator,
-                  s.complete, EpsilonsOf(rows, s), {}, {}};
+      DrawnLine d{s.session,  "session " + s.session, s.source, s.mode, s.coordinator,
+                  s.complete, EpsilonsOf(rows, s),    {},       {}};
       for (const MetricDef& m : defs) {
         std::vector<double> v;
         for (std::size_t i : s.rows) v.push_back(m.get(rows[i]));
@@ -316,7 +318,8 @@ std::string LineTag(const std::vector<DrawnLine>& lines, const DrawnLine& l) {
   };
   // Sessions of one name from different directories are told apart by their paths.
   bool namesake = false;
-  for (const DrawnLine& o : lines) namesake = namesake || (o.name == l.name && o.namesake != l.namesake);
+  for (const DrawnLine& o : lines)
+    namesake = namesake || (o.name == l.name && o.namesake != l.namesake);
   std::vector<std::string> parts;
   if (namesake) {
     parts.push_back(l.namesake);
@@ -364,18 +367,19 @@ FigureSet SweepFigures(const std::vector<SummaryRow>& rows, const std::string& s
   const std::string shared = SharedTag(lines);
   const char* what = options.grouping == SweepGrouping::kSubject
                          ? ", mean ± SD over each subject's sessions"
-                         : options.grouping == SweepGrouping::kCohort ? ", mean ± SD over sessions"
-                                                                      : "";
-  const std::string of = what + std::string(" (") + (shared.empty() ? "" : shared + "; ") +
-                         source + ")";
+                     : options.grouping == SweepGrouping::kCohort ? ", mean ± SD over sessions"
+                                                                  : "";
+  const std::string of =
+      what + std::string(" (") + (shared.empty() ? "" : shared + "; ") + source + ")";
   Figure tracking, coordination;
   for (std::size_t g = 0; g < lines.size(); ++g) {
     const DrawnLine& l = lines[g];
     const std::string tag = LineTag(lines, l);
     std::vector<SweepMetric> track, coord_metrics;
     for (std::size_t m = 0; m < defs.size(); ++m) {
-      SweepMetric sm{defs[m].label + tag, defs[m].quantity, defs[m].unit, defs[m].scale,
-                     l.value[m], l.spread.empty() ? std::vector<double>{} : l.spread[m]};
+      SweepMetric sm{defs[m].label + tag, defs[m].quantity,
+                     defs[m].unit,        defs[m].scale,
+                     l.value[m],          l.spread.empty() ? std::vector<double>{} : l.spread[m]};
       (defs[m].tracking ? track : coord_metrics).push_back(std::move(sm));
     }
     Figure ft = SweepFigure(l.eps, track, "Tracking error vs tolerance ε" + of);
@@ -468,15 +472,14 @@ struct TableCells {
 
 TableCells Cells(const CohortTable& table) {
   TableCells c;
-  c.header = {"subject",         "subject_group",    "mode",          "coordinator",
-              "sessions",        "epsilons",         "epsilon_min_mm", "epsilon_max_mm",
-              "threshold_percent", "epsilon_below_mm", "at_epsilon_mm", "max_eA_mm",
-              "engaged_percent", "outside_percent", "summary"};
+  c.header = {"subject",           "subject_group",    "mode",           "coordinator",
+              "sessions",          "epsilons",         "epsilon_min_mm", "epsilon_max_mm",
+              "threshold_percent", "epsilon_below_mm", "at_epsilon_mm",  "max_eA_mm",
+              "engaged_percent",   "outside_percent",  "summary"};
   for (const CohortTableRow& r : table.rows) {
-    c.rows.push_back({r.subject, r.subject_group, r.mode, r.coordinator,
-                      std::to_string(r.sessions), std::to_string(r.epsilon_m.size()),
-                      Mm(r.epsilon_m.front()), Mm(r.epsilon_m.back()),
-                      Percent(table.threshold_frac),
+    c.rows.push_back({r.subject, r.subject_group, r.mode, r.coordinator, std::to_string(r.sessions),
+                      std::to_string(r.epsilon_m.size()), Mm(r.epsilon_m.front()),
+                      Mm(r.epsilon_m.back()), Percent(table.threshold_frac),
                       r.epsilon_below_m ? Mm(*r.epsilon_below_m) : "none", Mm(r.at_epsilon_m),
                       Mm(r.max_e_a_m), Percent(r.engaged_frac_mean), Percent(r.outside_frac_max),
                       table.source});
@@ -489,8 +492,8 @@ TableCells Cells(const CohortTable& table) {
 CohortTable MakeCohortTable(const std::vector<SummaryRow>& rows, const std::string& source,
                             double threshold_frac) {
   if (!(threshold_frac > 0.0 && threshold_frac <= 1.0)) {
-    throw Error(ExitCode::kUsage, "the threshold must be in (0, 100] %, got " +
-                                      Fmt(100.0 * threshold_frac) + " %");
+    throw Error(ExitCode::kUsage,
+                "the threshold must be in (0, 100] %, got " + Fmt(100.0 * threshold_frac) + " %");
   }
   CohortTable table;
   table.source = source;

@@ -26,9 +26,9 @@ void RequireRerunnable(const experiment::SessionConfig& setup, std::string_view 
                        std::string_view aside) {
   const std::string p(purpose), a(aside);
   if (!setup.has_config) {
-    throw Error(ExitCode::kDataError,
-                "the session has no resolved config in session.yaml: " + p +
-                    " needs the exercise, controllers and rig it ran with" + a);
+    throw Error(ExitCode::kDataError, "the session has no resolved config in session.yaml: " + p +
+                                          " needs the exercise, controllers and rig it ran with" +
+                                          a);
   }
   if (setup.capture_mode == "teach") {
     throw Error(ExitCode::kDataError,

@@ -51,8 +51,7 @@ TuneCase::TuneCase(std::string name, std::string label, const experiment::Exerci
   c.rig = rig_as_run;
   c.period = 1.0 / setup.rate_hz;
   c.rig.control_period = c.period;
-  const double duration =
-      span > 0.0 ? span : experiment::ExerciseDuration(exercise, c.trajectory);
+  const double duration = span > 0.0 ? span : experiment::ExerciseDuration(exercise, c.trajectory);
   const double end = window.end > 0 ? window.end : duration;
   if (!(end <= duration + 0.5 * c.period)) {
     throw Error(ExitCode::kConfig, "tune: window.end = " + fuzzy::FormatNumber(end) +

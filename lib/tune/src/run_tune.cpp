@@ -95,11 +95,12 @@ TuningData ExerciseData(const TuneRequest& request, const std::vector<std::strin
     data.held_out.emplace_back(experiment::LoadExercise(*name), plant_rig, config.control,
                                settings.window, limits);
   }
-  const std::string rig = request.rig_file.empty() ? "configs/rig/sim.yaml" : request.rig_file.string();
+  const std::string rig =
+      request.rig_file.empty() ? "configs/rig/sim.yaml" : request.rig_file.string();
   const std::string control =
       request.control_file.empty() ? "configs/control.yaml" : request.control_file.string();
-  const std::string plant_text =
-      plant == "sim" ? "the simulated truth of " + rig : "fitted plant " + plant + " (on " + rig + ")";
+  const std::string plant_text = plant == "sim" ? "the simulated truth of " + rig
+                                                : "fitted plant " + plant + " (on " + rig + ")";
   const std::string eps = Mm(data.start.epsilon);
   data.report.markdown = "Data: exercises " + Joined(request.exercises) +
                          (request.validate ? "; held out: " + *request.validate : "") +
@@ -123,7 +124,7 @@ TuningData SessionData(const TuneRequest& request, const std::vector<std::string
   const replay::SessionTruthPlant truth;
   std::map<fs::path, std::unique_ptr<replay::FittedPlant>> fitted;
   auto plant_for = [&](const TuneSession& s) -> const replay::PlantSource* {
-    const fs::path file = !s.plant.empty() ? s.plant
+    const fs::path file = !s.plant.empty()         ? s.plant
                           : request.plant != "sim" ? fs::path(request.plant)
                                                    : fs::path();
     if (file.empty()) return &truth;
@@ -244,8 +245,8 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
       });
   std::optional<ValidationResult> validation;
   if (!data.held_out.empty()) {
-    validation = Validate(data.held_out, result.initial, result.tuned, {0.5, 0.75, 1.0, 1.5, 2.0},
-                          settings);
+    validation =
+        Validate(data.held_out, result.initial, result.tuned, {0.5, 0.75, 1.0, 1.5, 2.0}, settings);
   }
   const std::string report =
       FormatReport(result, validation ? &*validation : nullptr, settings, data.report);

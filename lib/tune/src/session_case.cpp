@@ -52,7 +52,9 @@ std::string CommonSubject(std::span<const SessionCaseSource> training,
   auto check = [&](const SessionCaseSource& s, const char* role) {
     const std::string& id = s.setup.config.subject.id;
     if (id == subject) return;
-    const auto name = [](const std::string& x) { return x.empty() ? "none recorded" : "'" + x + "'"; };
+    const auto name = [](const std::string& x) {
+      return x.empty() ? "none recorded" : "'" + x + "'";
+    };
     throw Error(ExitCode::kDataError,
                 s.name + ": " + role + " session of subject " + name(id) + ", but " + first.name +
                     " is of subject " + name(subject) +

@@ -286,7 +286,8 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
        << Fixed(UpperBound(settings.bounds, k, r.initial.epsilon) * s, 3) << "] |\n";
   }
   os << "\n## Tuning " << kind << "s\n\n";
-  os << "| " << kind << " | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
+  os << "| " << kind
+     << " | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
   for (std::size_t c = 0; c < r.case_names.size(); ++c) {
     TermsRow(os, r.case_names[c], r.before[c], r.after[c], w);
   }
@@ -296,7 +297,8 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   if (v != nullptr) {
     const bool several = v->case_names.size() > 1;
     os << "\n## Held-out " << kind << (several ? "s" : "") << "\n\n";
-    os << "| " << kind << " | J | outside | tracking | effort | max abs e_A "
+    os << "| " << kind
+       << " | J | outside | tracking | effort | max abs e_A "
           "|\n|---|---|---|---|---|---|\n";
     for (std::size_t c = 0; c < v->case_names.size(); ++c) {
       TermsRow(os, v->case_names[c], v->case_before[c], v->case_after[c], w);

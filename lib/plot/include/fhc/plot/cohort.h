@@ -70,8 +70,8 @@ struct CohortTable {
 /// threshold_frac in (0, 1] (kUsage otherwise). Refused (kDataError) like the kSubject
 /// figures: runs not complete, rows that cannot be grouped, sessions without a subject_id,
 /// sessions of one subject at different ε lists.
-CohortTable MakeCohortTable(const std::vector<session::SummaryRow>& rows,
-                            const std::string& source, double threshold_frac);
+CohortTable MakeCohortTable(const std::vector<session::SummaryRow>& rows, const std::string& source,
+                            double threshold_frac);
 
 /// cohort.csv: a header and one row per table row; ε and |e_A| in mm, fractions in %,
 /// "none" for a missing epsilon_below; the last column names the summary it was made from.

@@ -14,9 +14,9 @@
 namespace fhc::plot {
 
 struct ReportTable {
-  std::string title;                          ///< the section heading
-  std::string note;                           ///< one paragraph above the table (may be empty)
-  std::vector<std::string> header;            ///< column names
+  std::string title;                           ///< the section heading
+  std::string note;                            ///< one paragraph above the table (may be empty)
+  std::vector<std::string> header;             ///< column names
   std::vector<std::vector<std::string>> rows;  ///< each as many cells as the header
 };
 
@@ -28,7 +28,7 @@ struct ReportFigure {
 
 struct ReportPage {
   std::string title;
-  std::vector<std::string> summary;  ///< paragraphs at the top (what ran, on what)
+  std::vector<std::string> summary;   ///< paragraphs at the top (what ran, on what)
   std::vector<std::string> warnings;  ///< shown in a marked box at the top (untrustworthy parts)
   std::vector<ReportTable> tables;    ///< claim, sweep, identification: in this order
   std::string tuning_title;

@@ -175,7 +175,7 @@ class SessionWriter {
   std::thread sync_thread_;
   std::mutex sync_mutex_;
   std::condition_variable sync_wake_;
-  bool sync_stop_ = false;  // guarded by sync_mutex_
+  bool sync_stop_ = false;   // guarded by sync_mutex_
   bool async_sync_ = false;  // set before either thread starts, then only read
 };
 

@@ -22,8 +22,8 @@ struct TuneSession {
 };
 
 struct TuneRequest {
-  std::vector<std::string> exercises;      ///< NAME|FILE; or sessions, not both
-  std::optional<std::string> validate;     ///< held-out exercise
+  std::vector<std::string> exercises;   ///< NAME|FILE; or sessions, not both
+  std::optional<std::string> validate;  ///< held-out exercise
   /// Recorded sessions to tune on instead of exercises, and held-out sessions of the same
   /// subject. Each runs under its own recorded config (rig_file / control_file must be
   /// empty); the non-tune overrides apply to every session's config, as fhc-replay --set.
