@@ -213,6 +213,51 @@ TEST_F(Replay, ParallelSweepsEqualSerialOnes) {
   }
 }
 
+// Signal mode streams the session from disk, all runs of a group fed from one pass, in
+// chunks of 4096 records: a 10 s session (10001 rows, three chunks) swept over 20 ε with
+// samples (two groups of at most 16 runs) and without gives, run by run, the records and
+// metrics of the in-memory replay of the whole loaded session (ReplaySignal, the oracle).
+TEST_F(Replay, StreamedSignalSweepEqualsTheInMemoryReplayOfTheLoadedSession) {
+  experiment::CaptureConfig config = ShortExerciseConfig(CoordinatorType::kFuzzy, 1.5e-3);
+  config.exercise.duration = 10.0;
+  const fs::path source = Capture("ten_seconds", config);
+  const session::Session logged = session::ReadSession(source);
+  ASSERT_EQ(logged.records.size(), 10001u);
+  std::vector<double> eps;
+  for (int i = 1; i <= 20; ++i) eps.push_back(0.25e-3 * i);
+  const ReplayResult kept = Sweep("streamed_samples", {source}, eps, ReplayMode::kSignal, {}, 2);
+  ReplayRequest summary_only;
+  summary_only.sessions = {source};
+  summary_only.epsilons = eps;
+  summary_only.out = TestRoot() / "out" / "streamed_summary";
+  summary_only.jobs = 2;
+  summary_only.keep = KeepSamples::kSummary;
+  const ReplayResult summary = RunSweep(summary_only);
+  ASSERT_EQ(kept.runs.size(), eps.size());
+  ASSERT_EQ(summary.runs.size(), eps.size());
+  for (std::size_t i = 0; i < eps.size(); ++i) {
+    coord::CoordinatorParams<double> params = config.control.coordinator_params;
+    params.epsilon = eps[i];
+    const std::vector<session::TickRecord> want =
+        ReplaySignal(logged.records, CoordinatorType::kFuzzy, params);
+    EXPECT_EQ(FirstDifference(Records(kept.runs[i].dir), want), "") << eps[i];
+    const session::RunMetrics m = ComputeMetrics(want, eps[i]);
+    for (const ReplayResult* r : {&kept, &summary}) {
+      EXPECT_EQ(r->runs[i].metrics.samples, 10001);
+      EXPECT_EQ(r->runs[i].metrics.rms_r, m.rms_r) << eps[i];
+      EXPECT_EQ(r->runs[i].metrics.engaged_frac, m.engaged_frac) << eps[i];
+      EXPECT_EQ(r->runs[i].metrics.switches, m.switches) << eps[i];
+      EXPECT_EQ(r->runs[i].metrics.max_e_a, m.max_e_a) << eps[i];
+    }
+    EXPECT_FALSE(fs::exists(summary.runs[i].dir / "samples.csv"));
+  }
+  EXPECT_EQ(SummaryCsv(kept), SummaryCsv(summary));
+  // Nothing left beside the run directories (no partial ones).
+  for (const auto& e : fs::directory_iterator(TestRoot() / "out" / "streamed_samples")) {
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+  }
+}
+
 // summary.csv carries the columns fhc-plot's sweep reader binds by name, one row per run.
 TEST_F(Replay, SummaryCsvHasOneRowPerRunWithThePlotColumns) {
   const ReplayResult r = Sweep("summary", {crisp_}, {2e-3, 5e-3}, ReplayMode::kSignal);

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <span>
 #include <sstream>
 #include <thread>
 
@@ -134,12 +135,39 @@ std::string SourceStatusName(session::SessionStatus status) {
 struct LoadedSession {
   fs::path path;
   std::string name;
+  // Closed mode: the whole session. Signal mode: its metadata, warnings and dir only (no
+  // records): the runs stream the samples from disk (StreamSignalRuns).
   session::Session session;
+  std::size_t rows = 0;  // samples, counted (and every row checked) when it was loaded
   experiment::SessionConfig setup;
   std::vector<coord::CoordinatorType> coordinators;
   std::vector<std::string> overrides;
   const PlantSource* plant = nullptr;  // closed mode: this session's plant (else nullptr)
 };
+
+// Signal runs read the session in chunks of this many records (1.7 MB), two chunks at a
+// time: the workers replay one while this thread parses the next.
+constexpr std::size_t kChunkRecords = 4096;
+// Runs fed from one pass over a session: with samples.csv each holds a 1 MiB row buffer
+// and an open file, so fewer of them share a pass.
+constexpr std::size_t kSignalGroupWithSamples = 16;
+constexpr std::size_t kSignalGroupSummaryOnly = 256;
+
+// The session as ReadSession reads it, every row parsed and checked, none kept: its
+// metadata and warnings, and in *rows how many rows it holds.
+session::Session CheckSession(const fs::path& path, std::size_t* rows) {
+  session::SampleReader reader(path);
+  std::unique_ptr<session::TickRecord[]> chunk(new session::TickRecord[kChunkRecords]);
+  while (reader.Read({chunk.get(), kChunkRecords}) > 0) {
+  }
+  session::Session out;
+  out.dir = path;
+  out.truncated_last_row = reader.truncated_last_row();
+  out.warnings = reader.warnings();
+  out.metadata = reader.TakeMetadata();
+  *rows = reader.rows();
+  return out;
+}
 
 struct RunPlan {
   std::size_t session = 0;
@@ -175,54 +203,65 @@ std::map<std::string, double> SummaryMap(const RunMetrics& m, double epsilon) {
   return s;
 }
 
-// Signal mode: the counterfactual records written as a session beside the logged ones; the
-// run's metrics. Without samples.csv the records stream from the coordinator into the
+// Signal mode: one run's counterfactual records written as a session beside the logged
+// ones, fed a chunk of logged records at a time (the session is streamed, not held), and
+// the run's metrics. Without samples.csv the records go from the coordinator into the
 // metrics and the writer's row count, none of them kept.
-RunMetrics RunSignal(const LoadedSession& s, const RunPlan& run, bool force,
-                     const YAML::Node& provenance, bool write_samples) {
-  coord::CoordinatorParams<double> params = s.setup.config.control.coordinator_params;
-  params.epsilon = run.epsilon;
-  std::vector<session::TickRecord> records;
-  if (write_samples) {
-    records = ReplaySignal(s.session.records, run.coordinator, params);
-  } else {
-    coord::Coordinator check(run.coordinator, params);  // bad parameters: before any output
+class SignalRun {
+ public:
+  SignalRun(const LoadedSession& s, const RunPlan& run, const YAML::Node& provenance,
+            bool write_samples)
+      : source_(s), epsilon_(run.epsilon), metrics_(run.epsilon) {
+    coord::CoordinatorParams<double> params = s.setup.config.control.coordinator_params;
+    params.epsilon = run.epsilon;
+    replayer_.emplace(run.coordinator, params);  // bad parameters: before any output
+
+    session::SessionMetadata meta;
+    meta.tool = std::string(kReplayTool);
+    meta.backend = "replay";
+    meta.rate_hz = s.session.metadata.rate_hz;
+    meta.sim_truth = s.session.metadata.sim_truth;
+    if (s.setup.has_config) {
+      experiment::CaptureConfig config = s.setup.config;
+      config.control.coordinator = run.coordinator;
+      config.control.coordinator_params.epsilon = run.epsilon;
+      meta.config = config::WriteConfig(config);
+      if (!s.setup.capture_mode.empty()) meta.config["mode"] = s.setup.capture_mode;
+    } else {
+      meta.config = YAML::Node(YAML::NodeType::Map);
+    }
+    meta.config[experiment::kReplayConfigKey] = provenance;
+    session::WriterOptions options;
+    options.samples = write_samples;
+    // The worker that feeds the run formats its rows: a writer thread (and its ring) per
+    // run of a group would be many threads competing with the workers.
+    options.writer_thread = false;
+    writer_ = session::SessionWriter::Open(run.partial, std::move(meta), /*force=*/true, options);
   }
 
-  session::SessionMetadata meta;
-  meta.tool = std::string(kReplayTool);
-  meta.backend = "replay";
-  meta.rate_hz = s.session.metadata.rate_hz;
-  meta.sim_truth = s.session.metadata.sim_truth;
-  if (s.setup.has_config) {
-    experiment::CaptureConfig config = s.setup.config;
-    config.control.coordinator = run.coordinator;
-    config.control.coordinator_params.epsilon = run.epsilon;
-    meta.config = config::WriteConfig(config);
-    if (!s.setup.capture_mode.empty()) meta.config["mode"] = s.setup.capture_mode;
-  } else {
-    meta.config = YAML::Node(YAML::NodeType::Map);
+  void Feed(std::span<const session::TickRecord> logged) {
+    for (const session::TickRecord& in : logged) {
+      const session::TickRecord r = replayer_->Step(in);
+      metrics_.Add(r);
+      writer_->PushWait(r);
+    }
   }
-  meta.config[experiment::kReplayConfigKey] = provenance;
-  session::WriterOptions options;
-  options.samples = write_samples;
-  std::unique_ptr<session::SessionWriter> writer =
-      session::SessionWriter::Open(run.partial, std::move(meta), force, options);
-  session::MetricsAccumulator metrics(run.epsilon);
-  const auto add = [&](const session::TickRecord& r) {
-    metrics.Add(r);
-    writer->PushWait(r);
-  };
-  if (write_samples) {
-    for (const session::TickRecord& r : records) add(r);
-  } else {
-    ReplaySignalEach(s.session.records, run.coordinator, params, add);
+
+  RunMetrics Close() {
+    const RunMetrics result = metrics_.Result();
+    writer_->Close(session::SessionStatus::kComplete, source_.session.metadata.events,
+                   SummaryMap(result, epsilon_));
+    writer_.reset();
+    return result;
   }
-  const RunMetrics result = metrics.Result();
-  writer->Close(session::SessionStatus::kComplete, s.session.metadata.events,
-                SummaryMap(result, run.epsilon));
-  return result;
-}
+
+ private:
+  const LoadedSession& source_;
+  double epsilon_;
+  std::optional<SignalReplayer> replayer_;
+  session::MetricsAccumulator metrics_;
+  std::unique_ptr<session::SessionWriter> writer_;
+};
 
 }  // namespace
 
@@ -385,7 +424,12 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
     LoadedSession s;
     s.path = path;
     s.name = ids[i];
-    s.session = session::ReadSession(path);
+    if (request.mode == ReplayMode::kSignal) {
+      s.session = CheckSession(path, &s.rows);  // the runs stream the samples from disk
+    } else {
+      s.session = session::ReadSession(path);
+      s.rows = s.session.records.size();
+    }
     if (s.session.unfinished()) {
       if (!request.allow_unfinished) {
         throw Error(ExitCode::kDataError,
@@ -395,7 +439,7 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
       }
       Note(result, hooks,
            path.string() + ": unfinished session, replaying its " +
-               std::to_string(s.session.records.size()) + " samples up to the last flush");
+               std::to_string(s.rows) + " samples up to the last flush");
     }
     if (s.session.cut_by_io_error() && !request.allow_unfinished) {
       throw Error(ExitCode::kDataError,
@@ -404,7 +448,7 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
                       "replay what it holds anyway with --allow-unfinished");
     }
     for (const std::string& w : s.session.warnings) Note(result, hooks, path.string() + ": " + w);
-    if (s.session.records.empty()) {
+    if (s.rows == 0) {
       throw Error(ExitCode::kDataError, path.string() + ": the session has no samples");
     }
     s.setup = experiment::ReadSessionConfig(s.session, request.overrides);
@@ -473,11 +517,8 @@ DirectoryLock PrepareOutput(const ReplayRequest& request, const fs::path& summar
   return lock;
 }
 
-// One run of the plan into r, in its partial directory; its progress goes to units, each
-// step announced on changed.
-void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
-                const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
-                std::condition_variable& changed) {
+// What a run is (its identity in summary.csv), filled into r before it is computed.
+void DescribeRun(const RunPlan& p, const LoadedSession& s, RunResult& r) {
   r.session = s.name;
   r.epsilon = p.epsilon;
   r.coordinator = p.coordinator;
@@ -486,16 +527,28 @@ void ComputeRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& r
   r.source_status = SourceStatusName(s.session.metadata.status);
   r.subject_id = s.setup.config.subject.id;
   r.subject_group = s.setup.config.subject.group;
+}
+
+// A partial directory left by a sweep that was killed is this sweep's to discard: its
+// hidden name lives in an --out that this sweep holds locked (a symlink there: the link
+// only goes).
+void DiscardPartial(const RunPlan& p) {
+  std::error_code ec;
+  fs::remove_all(p.partial, ec);
+  if (ec) {
+    throw Error(ExitCode::kCantCreate,
+                p.partial.string() + ": cannot remove the partial run: " + ec.message());
+  }
+}
+
+// A closed run of the plan into r, in its partial directory; its progress goes to units,
+// each step announced on changed.
+void ComputeClosedRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
+                      const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
+                      std::condition_variable& changed) {
   const YAML::Node provenance =
       Provenance(s, p, request.mode, plant, request.keep, request.compress);
   const bool source_complete = r.source_status == "complete";
-  if (request.mode == ReplayMode::kSignal) {
-    // A signal run is complete; whether --keep failed keeps its samples is known up front.
-    const bool samples = request.keep == KeepSamples::kSamples ||
-                         (request.keep == KeepSamples::kFailed && !source_complete);
-    r.metrics = RunSignal(s, p, /*force=*/true, provenance, samples);
-    return;
-  }
   const ClosedRun run = ReplayClosed(
       s.session, s.setup, p.coordinator, p.epsilon, *plant, p.partial, /*force=*/true, provenance,
       [&](long done, long total) {
@@ -538,25 +591,23 @@ void Publish(const fs::path& partial, const fs::path& dir) {
   }
 }
 
-// One run computed, its summary row written beside its session.yaml, then renamed into
+// The computed run's summary row written beside its session.yaml, then the run renamed into
 // place: a run directory is whole or absent.
-void ExecuteRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
-                const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
-                std::condition_variable& changed) {
-  // A partial directory left by a sweep that was killed is this sweep's to discard: its
-  // hidden name lives in an --out that this sweep holds locked (a symlink there: the link
-  // only goes).
-  std::error_code ec;
-  fs::remove_all(p.partial, ec);
-  if (ec) {
-    throw Error(ExitCode::kCantCreate,
-                p.partial.string() + ": cannot remove the partial run: " + ec.message());
-  }
-  ComputeRun(p, s, request, plant, r, units, changed);
+void PublishRun(const RunPlan& p, const ReplayRequest& request, RunResult& r) {
   if (request.compress) session::CompressSamples(p.partial);
   r.summary_line = SummaryLine(r, request.mode);
   WriteSummary(p.partial / "summary.csv", SummaryHeader() + r.summary_line);
   Publish(p.partial, p.dir);
+}
+
+// One closed run from its partial directory to its run directory.
+void ExecuteClosedRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
+                      const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
+                      std::condition_variable& changed) {
+  DiscardPartial(p);
+  DescribeRun(p, s, r);
+  ComputeClosedRun(p, s, request, plant, r, units, changed);
+  PublishRun(p, request, r);
 }
 
 std::string ReadText(const fs::path& file) {
@@ -651,7 +702,7 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
       if (done[k]) continue;
       try {
         const LoadedSession& s = sessions[plans[k].session];
-        ExecuteRun(plans[k], s, request, s.plant, result.runs[k], units[k], changed);
+        ExecuteClosedRun(plans[k], s, request, s.plant, result.runs[k], units[k], changed);
         done[k] = 1;  // each index is written by the one worker that took it
       } catch (...) {
         errors[k] = std::current_exception();
@@ -688,6 +739,159 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
   for (const std::exception_ptr& e : errors) {
     if (e) std::rethrow_exception(e);
   }
+}
+
+// fn(i) for every i < count on `jobs` threads (an index whose errors[i] is set is skipped,
+// an exception fn throws goes to errors[i]) while `meanwhile` runs on this thread; returns
+// when both are done and rethrows what `meanwhile` threw.
+template <class Fn, class Meanwhile>
+void OnWorkers(unsigned jobs, std::size_t count, std::vector<std::exception_ptr>& errors, Fn&& fn,
+               Meanwhile&& meanwhile) {
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (unsigned j = 0; j < jobs; ++j) {
+    pool.emplace_back([&] {
+      for (std::size_t i = next++; i < count; i = next++) {
+        if (errors[i]) continue;
+        try {
+          fn(i);
+        } catch (...) {
+          errors[i] = std::current_exception();
+        }
+      }
+    });
+  }
+  std::exception_ptr own;
+  try {
+    meanwhile();
+  } catch (...) {
+    own = std::current_exception();
+  }
+  for (std::thread& t : pool) t.join();
+  if (own) std::rethrow_exception(own);
+}
+
+// Signal mode: the runs of each session fed from one pass over its samples (up to a group
+// of runs per pass), so memory does not grow with the session: two chunks of records and
+// each run's coordinator, metrics and writer. The rows are the ones LoadSessions counted
+// and checked; a file that changed since is a data error. Once request.stop is set the
+// runs of the pass in flight are dropped (their partial directories removed) and no pass
+// starts. The first failed run's error is rethrown after the pass it failed in.
+void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
+                      const std::vector<LoadedSession>& sessions,
+                      const std::vector<RunPlan>& plans, std::vector<char>& done,
+                      ReplayResult& result) {
+  const std::size_t n = plans.size();
+  unsigned jobs = request.jobs > 0 ? request.jobs : UsableCpus();
+  jobs = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, n)));
+  auto stopping = [&] { return request.stop && request.stop->load() != 0; };
+  std::array<std::unique_ptr<session::TickRecord[]>, 2> chunks;
+  for (auto& c : chunks) c.reset(new session::TickRecord[kChunkRecords]);
+  const std::uint64_t total_units = kRunUnits * n;
+  std::uint64_t done_units = kRunUnits * static_cast<std::uint64_t>(
+                                             std::count(done.begin(), done.end(), char{1}));
+  auto last_progress = std::chrono::steady_clock::now();
+  std::exception_ptr first_error;
+
+  for (std::size_t si = 0; si < sessions.size() && !first_error && !stopping(); ++si) {
+    const LoadedSession& s = sessions[si];
+    std::vector<std::size_t> pending;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (plans[k].session == si && !done[k]) pending.push_back(k);
+    }
+    const bool samples = request.keep == KeepSamples::kSamples ||
+                         (request.keep == KeepSamples::kFailed &&
+                          SourceStatusName(s.session.metadata.status) != "complete");
+    const std::size_t group_size = samples ? kSignalGroupWithSamples : kSignalGroupSummaryOnly;
+    for (std::size_t g = 0; g < pending.size() && !first_error && !stopping(); g += group_size) {
+      const std::vector<std::size_t> group(
+          pending.begin() + static_cast<std::ptrdiff_t>(g),
+          pending.begin() + static_cast<std::ptrdiff_t>(std::min(pending.size(), g + group_size)));
+      const std::size_t m = group.size();
+      std::vector<std::unique_ptr<SignalRun>> runs(m);
+      std::vector<std::exception_ptr> errors(m);
+      std::vector<char> published(m, 0);
+      try {
+        session::SampleReader reader(s.path);
+        std::size_t left = s.rows;
+        auto read_chunk = [&](session::TickRecord* to) {
+          const std::size_t want = std::min(left, kChunkRecords);
+          std::size_t got = 0;
+          while (got < want) {
+            const std::size_t more = reader.Read({to + got, want - got});
+            if (more == 0) break;
+            got += more;
+          }
+          if (got < want) {
+            throw Error(ExitCode::kDataError,
+                        s.path.string() + ": the samples changed while they were replayed: " +
+                            std::to_string(s.rows) + " rows when the session was checked, " +
+                            std::to_string(s.rows - left + got) + " now");
+          }
+          left -= got;
+          return got;
+        };
+        auto failed = [&] {
+          return std::any_of(errors.begin(), errors.end(),
+                             [](const std::exception_ptr& e) { return e != nullptr; });
+        };
+        std::size_t current = 0, current_n = 0, fed = 0;
+        OnWorkers(
+            jobs, m, errors,
+            [&](std::size_t i) {
+              const RunPlan& p = plans[group[i]];
+              DiscardPartial(p);
+              DescribeRun(p, s, result.runs[group[i]]);
+              runs[i] = std::make_unique<SignalRun>(
+                  s, p, Provenance(s, p, request.mode, nullptr, request.keep, request.compress),
+                  samples);
+            },
+            [&] { current_n = read_chunk(chunks[0].get()); });
+        while (current_n > 0 && !failed() && !stopping()) {
+          std::size_t next_n = 0;
+          const std::span<const session::TickRecord> chunk(chunks[current].get(), current_n);
+          OnWorkers(
+              jobs, m, errors, [&](std::size_t i) { runs[i]->Feed(chunk); },
+              [&] { next_n = read_chunk(chunks[1 - current].get()); });
+          fed += current_n;
+          current = 1 - current;
+          current_n = next_n;
+          const auto now = std::chrono::steady_clock::now();
+          if (hooks.progress && now - last_progress >= std::chrono::milliseconds(100)) {
+            last_progress = now;
+            hooks.progress(done_units + m * kRunUnits * fed / s.rows, total_units);
+          }
+        }
+        if (!failed() && !stopping()) {
+          OnWorkers(
+              jobs, m, errors,
+              [&](std::size_t i) {
+                RunResult& r = result.runs[group[i]];
+                r.metrics = runs[i]->Close();
+                runs[i].reset();
+                PublishRun(plans[group[i]], request, r);
+                published[i] = 1;
+              },
+              [] {});
+        }
+      } catch (...) {
+        first_error = std::current_exception();
+      }
+      for (std::size_t i = 0; i < m; ++i) {
+        if (published[i]) {
+          done[group[i]] = 1;
+          done_units += kRunUnits;
+          continue;
+        }
+        runs[i].reset();  // the run was dropped: its partial directory goes with it
+        std::error_code ec;
+        fs::remove_all(plans[group[i]].partial, ec);
+        if (errors[i] && !first_error) first_error = errors[i];
+      }
+      if (hooks.progress) hooks.progress(done_units, total_units);
+    }
+  }
+  if (first_error) std::rethrow_exception(first_error);
 }
 
 // The summary goes to a temporary file renamed into place, so it is whole or absent
@@ -775,7 +979,11 @@ ReplayResult RunSweep(const ReplayRequest& request, const ReplayHooks& hooks) {
       ++result.resumed;
     }
   }
-  ExecuteRuns(request, hooks, sessions, plans, done, result);
+  if (request.mode == ReplayMode::kSignal) {
+    StreamSignalRuns(request, hooks, sessions, plans, done, result);
+  } else {
+    ExecuteRuns(request, hooks, sessions, plans, done, result);
+  }
   // Interrupted: the summary lists the runs that are done, in plan order.
   std::vector<RunResult> finished;
   for (std::size_t k = 0; k < plans.size(); ++k) {

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -58,42 +59,6 @@ std::string UtcNowIso8601() {
 }
 
 namespace {
-
-// The whole file in one uninitialised buffer (a std::string would zero a 20 MB
-// samples.csv before reading it).
-struct FileBytes {
-  std::unique_ptr<char[]> data;
-  std::size_t size = 0;
-  std::string_view view() const { return {data.get(), size}; }
-};
-
-FileBytes ReadWholeFile(const fs::path& path) {
-  RequireRegularFile(path, ExitCode::kDataError, "a session's samples file");
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    throw Error(ExitCode::kDataError, path.string() + ": cannot open (the session is incomplete)");
-  }
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  const off_t end = ::lseek(fd, 0, SEEK_END);
-  if (end < 0 || ::lseek(fd, 0, SEEK_SET) != 0) {
-    throw Error(ExitCode::kIoError, path.string() + ": cannot seek: " + std::strerror(errno));
-  }
-  FileBytes bytes;
-  bytes.data.reset(new char[static_cast<std::size_t>(end) + 1]);
-  while (bytes.size < static_cast<std::size_t>(end)) {
-    const ssize_t n =
-        ::read(fd, bytes.data.get() + bytes.size, static_cast<std::size_t>(end) - bytes.size);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0)
-      throw Error(ExitCode::kIoError, path.string() + ": read failed: " + std::strerror(errno));
-    if (n == 0) break;  // the file shrank meanwhile: parse what is there
-    bytes.size += static_cast<std::size_t>(n);
-  }
-  return bytes;
-}
 
 // The column list of session.yaml against fhc's column table: every problem, one per line.
 void CheckColumns(const fs::path& yaml_path, const internal::SessionFile& file) {
@@ -241,99 +206,275 @@ std::string BadValueReason(const std::vector<const Column*>& order, const TickRe
   return {};
 }
 
-// The rows after the header into session->records. A last row without its newline is
-// dropped with a warning (the recorder stopped mid-row); any other bad row is an error.
-void ParseRows(const fs::path& csv_path, std::string_view csv, std::size_t header_end,
-               const std::vector<const Column*>& order, Session* session) {
-  const TickRecord proto = RecordPrototype(session->metadata.sim_truth);
-  session->records.reserve(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')));
-  std::size_t pos = header_end + 1;
-  std::size_t line_no = 2;
-  while (pos < csv.size()) {
-    const char* start = csv.data() + pos;
-    const void* nl = std::memchr(start, '\n', csv.size() - pos);
-    if (nl == nullptr) {
-      session->truncated_last_row = true;
-      session->warnings.push_back(csv_path.string() + ":" + std::to_string(line_no) +
-                                  ": incomplete last row dropped (" +
-                                  std::to_string(csv.size() - pos) +
-                                  " bytes without a newline: the recorder stopped mid-row)");
+}  // namespace
+
+// The bytes of a samples file, a buffer at a time: read(2) of samples.csv, or samples.csv.gz
+// inflated as it is read (one gzip member or several, concatenated, each checked to its end:
+// the errors of InflateGzip). The buffer holds at least one whole line; it grows only for a
+// line longer than itself, which fhc never writes (MaxRowChars).
+class SampleReader::Source {
+ public:
+  explicit Source(const fs::path& path) : path_(path), gzip_(path.filename() == kSamplesCsvGz) {
+    RequireRegularFile(path, ExitCode::kDataError, "a session's samples file");
+    fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd_ < 0) {
+      throw Error(ExitCode::kDataError,
+                  path.string() + ": cannot open (the session is incomplete)");
+    }
+    if (gzip_) {
+      if (inflateInit2(&z_, kGzipWindowBits) != Z_OK) {
+        ::close(fd_);
+        throw Error(ExitCode::kSoftware, path.string() + ": cannot start zlib");
+      }
+      input_.reset(new char[kInputBytes]);
+    }
+    buffer_.reset(new char[capacity_]);
+  }
+  ~Source() {
+    if (gzip_) inflateEnd(&z_);
+    ::close(fd_);
+  }
+  Source(const Source&) = delete;
+  Source& operator=(const Source&) = delete;
+
+  std::string_view Pending() const { return {buffer_.get() + begin_, end_ - begin_}; }
+  void Consume(std::size_t n) { begin_ += n; }
+
+  // Appends more bytes after Pending(); false at the end of the data.
+  bool Fill() {
+    if (begin_ > 0) {
+      std::memmove(buffer_.get(), buffer_.get() + begin_, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    if (end_ == capacity_) {
+      std::unique_ptr<char[]> bigger(new char[2 * capacity_]);
+      std::memcpy(bigger.get(), buffer_.get(), end_);
+      buffer_ = std::move(bigger);
+      capacity_ *= 2;
+    }
+    const std::size_t before = end_;
+    if (gzip_) {
+      Inflate();
+    } else {
+      const std::size_t n = ReadSome(buffer_.get() + end_, capacity_ - end_);
+      end_ += n;
+    }
+    return end_ > before;
+  }
+
+ private:
+  static constexpr int kGzipWindowBits = 15 + 16;  // a gzip wrapper, as DeflateGzip writes
+  static constexpr std::size_t kInputBytes = std::size_t{1} << 16;
+
+  std::size_t ReadSome(char* to, std::size_t size) {
+    while (true) {
+      const ssize_t n = ::read(fd_, to, size);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        throw Error(ExitCode::kIoError, path_.string() + ": read failed: " + std::strerror(errno));
+      }
+      return static_cast<std::size_t>(n);
+    }
+  }
+
+  // More compressed input; false at the end of the file.
+  bool ReadInput() {
+    if (input_eof_) return false;
+    const std::size_t n = ReadSome(input_.get(), kInputBytes);
+    if (compressed_ == 0 && !IsGzip(std::string_view(input_.get(), n))) {
+      throw Error(ExitCode::kDataError, path_.string() + ": not gzip data (no gzip header)");
+    }
+    compressed_ += n;
+    if (n == 0) {
+      input_eof_ = true;
+      return false;
+    }
+    z_.next_in = reinterpret_cast<Bytef*>(input_.get());
+    z_.avail_in = static_cast<uInt>(n);
+    return true;
+  }
+
+  // Inflates into the free part of the buffer until some text came out or the data ended.
+  void Inflate() {
+    while (!stream_done_) {
+      if (z_.avail_in == 0 && !ReadInput()) {
+        if (member_ended_) {
+          stream_done_ = true;
+          return;
+        }
+        throw Error(ExitCode::kDataError,
+                    path_.string() + ": truncated gzip data (the stream ends after " +
+                        std::to_string(text_bytes_) + " bytes of text, before its trailer)");
+      }
+      if (member_ended_) {
+        // More bytes after a member's end: the next member (as `cat a.gz b.gz` makes).
+        if (inflateReset(&z_) != Z_OK) {
+          stream_done_ = true;
+          return;
+        }
+        member_ended_ = false;
+      }
+      const std::size_t room = capacity_ - end_;
+      z_.next_out = reinterpret_cast<Bytef*>(buffer_.get() + end_);
+      z_.avail_out = static_cast<uInt>(room);
+      const int code = inflate(&z_, Z_NO_FLUSH);
+      const std::size_t made = room - z_.avail_out;
+      end_ += made;
+      text_bytes_ += made;
+      if (code == Z_STREAM_END) {
+        member_ended_ = true;
+      } else if (code != Z_OK && code != Z_BUF_ERROR) {
+        throw Error(ExitCode::kDataError,
+                    path_.string() + ": corrupt gzip data (" +
+                        (z_.msg != nullptr ? std::string(z_.msg)
+                                           : "zlib error " + std::to_string(code)) +
+                        ")");
+      }
+      if (made > 0) return;
+    }
+  }
+
+  fs::path path_;
+  bool gzip_ = false;
+  int fd_ = -1;
+  std::unique_ptr<char[]> buffer_;
+  std::size_t capacity_ = std::size_t{1} << 18;
+  std::size_t begin_ = 0, end_ = 0;
+  // gzip only
+  z_stream z_{};
+  std::unique_ptr<char[]> input_;
+  std::size_t compressed_ = 0, text_bytes_ = 0;
+  bool input_eof_ = false, member_ended_ = false, stream_done_ = false;
+};
+
+SampleReader::SampleReader(const fs::path& dir) : dir_(dir), yaml_path_(dir / kSessionYaml) {
+  internal::SessionFile file = ReadSessionYaml(dir, yaml_path_);
+  metadata_ = std::move(file.metadata);
+  csv_path_ = SamplesFile(dir);
+  source_ = std::make_unique<Source>(csv_path_);
+  std::string_view header;
+  if (!NextLine(&header)) {
+    throw Error(ExitCode::kDataError, csv_path_.string() + ":1: no complete header row");
+  }
+  order_ = HeaderColumns(csv_path_, header, file);
+  prototype_ = RecordPrototype(metadata_.sim_truth);
+  line_no_ = 2;
+}
+
+SampleReader::~SampleReader() = default;
+
+std::size_t SampleReader::ExpectedRows() const {
+  if (metadata_.status == SessionStatus::kRecording || metadata_.samples <= 0) return 0;
+  // Never more than the file could hold: a field is at least one character and its comma
+  // (deflate compresses at most 1032:1).
+  std::error_code ec;
+  const std::uintmax_t bytes = fs::file_size(csv_path_, ec);
+  if (ec) return 0;
+  const std::uintmax_t factor = csv_path_.filename() == kSamplesCsvGz ? 1032 : 1;
+  const std::uintmax_t most = bytes * factor / (2 * std::max<std::size_t>(order_.size(), 1));
+  return static_cast<std::size_t>(
+      std::min<std::uintmax_t>(static_cast<std::uintmax_t>(metadata_.samples), most));
+}
+
+// The next line without its newline (consumed from the source); false at the end of the
+// data, where the bytes after the last newline stay pending.
+bool SampleReader::NextLine(std::string_view* line) {
+  std::size_t scanned = 0;
+  while (true) {
+    const std::string_view pending = source_->Pending();
+    const void* nl = std::memchr(pending.data() + scanned, '\n', pending.size() - scanned);
+    if (nl != nullptr) {
+      const std::size_t length = static_cast<std::size_t>(static_cast<const char*>(nl) -
+                                                          pending.data());
+      *line = pending.substr(0, length);
+      source_->Consume(length + 1);
+      return true;
+    }
+    scanned = pending.size();
+    if (!source_->Fill()) return false;
+  }
+}
+
+std::size_t SampleReader::Read(std::span<TickRecord> out) {
+  std::size_t n = 0;
+  while (!finished_ && n < out.size()) {
+    std::string_view line;
+    if (!NextLine(&line)) {
+      const std::size_t rest = source_->Pending().size();
+      if (rest > 0) {
+        truncated_last_row_ = true;
+        warnings_.push_back(csv_path_.string() + ":" + std::to_string(line_no_) +
+                            ": incomplete last row dropped (" + std::to_string(rest) +
+                            " bytes without a newline: the recorder stopped mid-row)");
+      }
+      Finish();
       break;
     }
-    const std::string_view line(start, static_cast<const char*>(nl) - start);
-    TickRecord record = proto;
-    const std::ptrdiff_t bad = ParseCsvRow(line, order, record);
+    TickRecord& record = out[n];
+    record = prototype_;
+    const std::ptrdiff_t bad = ParseCsvRow(line, order_, record);
     if (bad >= 0) {
-      throw Error(ExitCode::kDataError, csv_path.string() + ":" + std::to_string(line_no) +
-                                            ": corrupt row: " + CorruptRowReason(line, order, bad));
+      throw Error(ExitCode::kDataError, csv_path_.string() + ":" + std::to_string(line_no_) +
+                                            ": corrupt row: " +
+                                            CorruptRowReason(line, order_, bad));
     }
-    const std::string reason = BadValueReason(
-        order, record, session->records.empty() ? nullptr : &session->records.back().t);
+    const std::string reason = BadValueReason(order_, record, rows_ == 0 ? nullptr : &last_t_);
     if (!reason.empty()) {
       throw Error(ExitCode::kDataError,
-                  csv_path.string() + ":" + std::to_string(line_no) + ": " + reason);
+                  csv_path_.string() + ":" + std::to_string(line_no_) + ": " + reason);
     }
-    session->records.push_back(record);
-    pos = static_cast<std::size_t>(static_cast<const char*>(nl) - csv.data()) + 1;
-    ++line_no;
+    last_t_ = record.t;
+    ++rows_;
+    ++n;
+    ++line_no_;
   }
+  return n;
 }
 
 // A closed session must hold the sample count its session.yaml states; an unfinished one
 // keeps what was recovered, with a warning.
-void CheckRowCount(const fs::path& dir, const fs::path& yaml_path, const fs::path& csv_path,
-                   Session* session) {
-  if (session->unfinished()) {
-    session->warnings.push_back(dir.string() +
-                                ": unfinished session (status still 'recording': the recorder "
-                                "stopped without closing it); " +
-                                std::to_string(session->records.size()) + " rows recovered");
-  } else if (static_cast<std::size_t>(session->metadata.samples) != session->records.size()) {
-    throw Error(ExitCode::kDataError,
-                yaml_path.string() + ": says " + std::to_string(session->metadata.samples) +
-                    " samples but " + csv_path.string() + " has " +
-                    std::to_string(session->records.size()) + " complete rows");
+void SampleReader::Finish() {
+  source_.reset();
+  finished_ = true;
+  if (metadata_.status == SessionStatus::kRecording) {
+    warnings_.push_back(dir_.string() +
+                        ": unfinished session (status still 'recording': the recorder "
+                        "stopped without closing it); " +
+                        std::to_string(rows_) + " rows recovered");
+  } else if (static_cast<std::size_t>(metadata_.samples) != rows_) {
+    throw Error(ExitCode::kDataError, yaml_path_.string() + ": says " +
+                                          std::to_string(metadata_.samples) + " samples but " +
+                                          csv_path_.string() + " has " + std::to_string(rows_) +
+                                          " complete rows");
   }
-  if (session->cut_by_io_error()) {
+  if (metadata_.status == SessionStatus::kIoError) {
     std::string why = "an I/O error";
-    for (const SessionEvent& e : session->metadata.events) {
+    for (const SessionEvent& e : metadata_.events) {
       const auto message = e.detail.find("message");
       if (e.kind == "io_error" && message != e.detail.end()) why += " (" + message->second + ")";
     }
-    session->warnings.push_back(
-        dir.string() + ": the recording was cut short by " + why + ": samples.csv holds " +
-        std::to_string(session->records.size()) + " rows, up to t = " +
-        FormatYamlNumber(session->records.empty() ? 0.0 : session->records.back().t) +
-        " s; the rest of the run was not recorded");
+    warnings_.push_back(dir_.string() + ": the recording was cut short by " + why +
+                        ": samples.csv holds " + std::to_string(rows_) + " rows, up to t = " +
+                        FormatYamlNumber(rows_ == 0 ? 0.0 : last_t_) +
+                        " s; the rest of the run was not recorded");
   }
 }
 
-}  // namespace
-
 Session ReadSession(const fs::path& dir) {
-  const fs::path yaml_path = dir / kSessionYaml;
-  internal::SessionFile file = ReadSessionYaml(dir, yaml_path);
-
+  SampleReader reader(dir);
   Session session;
   session.dir = dir;
-  session.metadata = std::move(file.metadata);
-
-  const fs::path csv_path = SamplesFile(dir);
-  const FileBytes csv_bytes = ReadWholeFile(csv_path);
-  std::string inflated;
-  std::string_view csv = csv_bytes.view();
-  if (csv_path.filename() == kSamplesCsvGz) {
-    inflated = InflateGzip(csv, csv_path);
-    csv = inflated;
+  session.records.reserve(reader.ExpectedRows());
+  // A chunk at a time into the vector (no zero-filled slots to overwrite).
+  constexpr std::size_t kChunk = 1024;
+  std::unique_ptr<TickRecord[]> chunk(new TickRecord[kChunk]);
+  while (const std::size_t n = reader.Read({chunk.get(), kChunk})) {
+    session.records.insert(session.records.end(), chunk.get(), chunk.get() + n);
   }
-  const std::size_t header_end = csv.find('\n');
-  if (header_end == std::string_view::npos) {
-    throw Error(ExitCode::kDataError, csv_path.string() + ":1: no complete header row");
-  }
-  const std::vector<const Column*> order =
-      HeaderColumns(csv_path, std::string_view(csv.data(), header_end), file);
-  ParseRows(csv_path, csv, header_end, order, &session);
-  CheckRowCount(dir, yaml_path, csv_path, &session);
+  session.truncated_last_row = reader.truncated_last_row();
+  session.warnings = reader.warnings();
+  session.metadata = reader.TakeMetadata();
   return session;
 }
 

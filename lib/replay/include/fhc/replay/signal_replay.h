@@ -16,32 +16,48 @@
 
 namespace fhc::replay {
 
-/// Tick by tick: `each(const session::TickRecord&)` receives every logged record with
-/// coord.r1/r2/engaged and robot[i].xref replaced by what a fresh (disengaged) coordinator
-/// of `type` with `params` produces on it, in log order, in one scratch record (nothing is
-/// kept per tick, so a summary-only replay costs the coordinator and the callback). Throws
-/// fhc::Error(kConfig) for invalid parameters, before the first record.
-template <typename Each>
-void ReplaySignalEach(std::span<const session::TickRecord> logged, coord::CoordinatorType type,
-                      const coord::CoordinatorParams<double>& params, Each&& each) {
-  coord::Coordinator coordinator(type, params);
-  session::TickRecord r;
-  for (const session::TickRecord& in : logged) {
-    r = in;
+/// One replayed run's coordinator, fed the logged records one at a time (a stream of any
+/// length): Step(in) is `in` with coord.r1/r2/engaged and robot[i].xref replaced by what a
+/// fresh (disengaged) coordinator of `type` with `params` produces on the records so far.
+/// Throws fhc::Error(kConfig) for invalid parameters, on construction.
+class SignalReplayer {
+ public:
+  SignalReplayer(coord::CoordinatorType type, const coord::CoordinatorParams<double>& params)
+      : coordinator_(type, params) {}
+
+  session::TickRecord Step(const session::TickRecord& in) {
+    session::TickRecord r = in;
     for (std::size_t a = 0; a < 2; ++a) {
       // Eq. 1 with the same operands and operation order as Coordinator::Step, so the
       // per-axis inputs are the bits the loop fed the coordinator.
       const double e1 = r.robot[0].x[a] - r.robot[0].xd[a];
       const double e2 = r.robot[1].x[a] - r.robot[1].xd[a];
       const coord::AxisOutput<double> o =
-          coordinator.StepAxis(static_cast<int>(a), r.coord.e_a[a], e1, e2);
+          coordinator_.StepAxis(static_cast<int>(a), r.coord.e_a[a], e1, e2);
       r.coord.r1[a] = o.r1;
       r.coord.r2[a] = o.r2;
       r.coord.engaged[a] = o.engaged ? 1 : 0;
       r.robot[0].xref[a] = r.robot[0].xd[a] + o.r1;
       r.robot[1].xref[a] = r.robot[1].xd[a] + o.r2;
     }
-    each(static_cast<const session::TickRecord&>(r));
+    return r;
+  }
+
+ private:
+  coord::Coordinator coordinator_;
+};
+
+/// Tick by tick: `each(const session::TickRecord&)` receives every logged record replayed
+/// (SignalReplayer::Step), in log order, in one scratch record (nothing is kept per tick,
+/// so a summary-only replay costs the coordinator and the callback). Throws
+/// fhc::Error(kConfig) for invalid parameters, before the first record.
+template <typename Each>
+void ReplaySignalEach(std::span<const session::TickRecord> logged, coord::CoordinatorType type,
+                      const coord::CoordinatorParams<double>& params, Each&& each) {
+  SignalReplayer replayer(type, params);
+  for (const session::TickRecord& in : logged) {
+    const session::TickRecord r = replayer.Step(in);
+    each(r);
   }
 }
 

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -104,6 +106,63 @@ struct Session {
   bool unfinished() const { return metadata.status == SessionStatus::kRecording; }
   /// Closed with status io_error: the run went on past the rows samples.csv holds.
   bool cut_by_io_error() const { return metadata.status == SessionStatus::kIoError; }
+};
+
+/// A session's samples read a chunk at a time, so a reader's memory does not grow with the
+/// session: session.yaml is read and checked when it is constructed, samples.csv (or
+/// samples.csv.gz, inflated as it is read) parsed row by row as Read asks for records.
+/// Every check ReadSession makes is made here, with the same messages: ReadSession is
+/// this reader read to its end. A corrupt row throws when Read reaches it (the rows before
+/// it were already returned); the row count against session.yaml and the unfinished /
+/// io_error notes come when Read reaches the end of the file.
+class SampleReader {
+ public:
+  /// Opens session `dir`: session.yaml read and checked, the samples file opened and its
+  /// header checked. Errors as ReadSession's.
+  explicit SampleReader(const std::filesystem::path& dir);
+  ~SampleReader();
+  SampleReader(const SampleReader&) = delete;
+  SampleReader& operator=(const SampleReader&) = delete;
+
+  const std::filesystem::path& dir() const { return dir_; }
+  const SessionMetadata& metadata() const { return metadata_; }
+  /// The metadata, moved out (metadata() is empty afterwards).
+  SessionMetadata TakeMetadata() { return std::move(metadata_); }
+
+  /// The next records into `out` (true_* fields NaN without simulated truth); returns how
+  /// many, fewer than out.size() only at the end of the file, 0 once everything was read
+  /// and the end checks passed. Errors as ReadSession's.
+  std::size_t Read(std::span<TickRecord> out);
+  /// Records returned so far.
+  std::size_t rows() const { return rows_; }
+  /// Whether Read has reached the end (and the end checks passed).
+  bool finished() const { return finished_; }
+  /// The last line had no newline and was dropped (known once finished()).
+  bool truncated_last_row() const { return truncated_last_row_; }
+  /// ReadSession's warnings so far (complete once finished()).
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  /// Time of the last record returned (0 before the first).
+  double last_t() const { return last_t_; }
+  /// A lower bound of the rows still to come that costs nothing to know: session.yaml's
+  /// count for a closed session, else 0 (for reserving, never trusted beyond the file size).
+  std::size_t ExpectedRows() const;
+
+ private:
+  class Source;
+  bool NextLine(std::string_view* line);
+  void Finish();
+
+  std::filesystem::path dir_, yaml_path_, csv_path_;
+  SessionMetadata metadata_;
+  std::unique_ptr<Source> source_;
+  std::vector<const Column*> order_;
+  TickRecord prototype_{};
+  std::size_t line_no_ = 1;
+  std::size_t rows_ = 0;
+  double last_t_ = 0;
+  bool truncated_last_row_ = false;
+  bool finished_ = false;
+  std::vector<std::string> warnings_;
 };
 
 /// Load sessions/NAME. Missing directory or session.yaml: kNoInput. Malformed session.yaml,
