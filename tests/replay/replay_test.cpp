@@ -213,10 +213,11 @@ TEST_F(Replay, ParallelSweepsEqualSerialOnes) {
   }
 }
 
-// Signal mode streams the session from disk, all runs of a group fed from one pass, in
-// chunks of 4096 records: a 10 s session (10001 rows, three chunks) swept over 20 ε with
-// samples (two groups of at most 16 runs) and without gives, run by run, the records and
-// metrics of the in-memory replay of the whole loaded session (ReplaySignal, the oracle).
+// Signal mode streams a long session from disk, all runs of a group fed from one pass, in
+// chunks of 4096 records: a 10 s session (10001 rows, three chunks) streamed (nothing held)
+// over 20 ε with samples (two groups of at most 16 runs) and without, and held in memory,
+// gives, run by run, the records and metrics of the in-memory replay of the whole loaded
+// session (ReplaySignal, the oracle).
 TEST_F(Replay, StreamedSignalSweepEqualsTheInMemoryReplayOfTheLoadedSession) {
   experiment::CaptureConfig config = ShortExerciseConfig(CoordinatorType::kFuzzy, 1.5e-3);
   config.exercise.duration = 10.0;
@@ -225,16 +226,24 @@ TEST_F(Replay, StreamedSignalSweepEqualsTheInMemoryReplayOfTheLoadedSession) {
   ASSERT_EQ(logged.records.size(), 10001u);
   std::vector<double> eps;
   for (int i = 1; i <= 20; ++i) eps.push_back(0.25e-3 * i);
-  const ReplayResult kept = Sweep("streamed_samples", {source}, eps, ReplayMode::kSignal, {}, 2);
-  ReplayRequest summary_only;
-  summary_only.sessions = {source};
-  summary_only.epsilons = eps;
-  summary_only.out = TestRoot() / "out" / "streamed_summary";
-  summary_only.jobs = 2;
-  summary_only.keep = KeepSamples::kSummary;
-  const ReplayResult summary = RunSweep(summary_only);
+  auto sweep = [&](const std::string& out, KeepSamples keep, std::size_t hold) {
+    ReplayRequest r;
+    r.sessions = {source};
+    r.epsilons = eps;
+    r.out = TestRoot() / "out" / out;
+    r.jobs = 2;
+    r.keep = keep;
+    r.signal_hold_rows = hold;
+    return RunSweep(r);
+  };
+  // Streamed from disk (nothing held), and held in memory (the default for a short one).
+  const ReplayResult kept = sweep("streamed_samples", KeepSamples::kSamples, 0);
+  const ReplayResult summary = sweep("streamed_summary", KeepSamples::kSummary, 0);
+  const ReplayResult held = sweep("held_summary", KeepSamples::kSummary, 20000);
   ASSERT_EQ(kept.runs.size(), eps.size());
   ASSERT_EQ(summary.runs.size(), eps.size());
+  ASSERT_EQ(held.runs.size(), eps.size());
+  EXPECT_EQ(SummaryCsv(held), SummaryCsv(summary));
   for (std::size_t i = 0; i < eps.size(); ++i) {
     coord::CoordinatorParams<double> params = config.control.coordinator_params;
     params.epsilon = eps[i];

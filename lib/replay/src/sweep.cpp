@@ -135,8 +135,8 @@ std::string SourceStatusName(session::SessionStatus status) {
 struct LoadedSession {
   fs::path path;
   std::string name;
-  // Closed mode: the whole session. Signal mode: its metadata, warnings and dir only (no
-  // records): the runs stream the samples from disk (StreamSignalRuns).
+  // Closed mode: the whole session. Signal mode: its metadata, warnings and dir, and its
+  // records only when it is short (CheckSession): else the runs stream them from disk.
   session::Session session;
   std::size_t rows = 0;  // samples, counted (and every row checked) when it was loaded
   experiment::SessionConfig setup;
@@ -148,19 +148,29 @@ struct LoadedSession {
 // Signal runs read the session in chunks of this many records (1.7 MB), two chunks at a
 // time: the workers replay one while this thread parses the next.
 constexpr std::size_t kChunkRecords = 4096;
-// Runs fed from one pass over a session: with samples.csv each holds a 1 MiB row buffer
-// and an open file, so fewer of them share a pass.
+// Runs fed from one pass over a session (each holds its coordinator, metrics and writer;
+// with samples.csv also a 1 MiB row buffer and an open file, so fewer share a pass).
 constexpr std::size_t kSignalGroupWithSamples = 16;
-constexpr std::size_t kSignalGroupSummaryOnly = 256;
+constexpr std::size_t kSignalGroupSummaryOnly = 64;
 
-// The session as ReadSession reads it, every row parsed and checked, none kept: its
-// metadata and warnings, and in *rows how many rows it holds.
-session::Session CheckSession(const fs::path& path, std::size_t* rows) {
+// The session as ReadSession reads it, every row parsed and checked: its metadata and
+// warnings, and in *rows how many rows it holds; its records only when there are at most
+// `hold` of them (ReplayRequest::signal_hold_rows; else none), so its runs need not parse
+// it again.
+session::Session CheckSession(const fs::path& path, std::size_t hold, std::size_t* rows) {
   session::SampleReader reader(path);
-  std::unique_ptr<session::TickRecord[]> chunk(new session::TickRecord[kChunkRecords]);
-  while (reader.Read({chunk.get(), kChunkRecords}) > 0) {
-  }
   session::Session out;
+  std::unique_ptr<session::TickRecord[]> chunk(new session::TickRecord[kChunkRecords]);
+  const std::size_t hold_rows = hold;
+  bool keep = true;
+  while (const std::size_t n = reader.Read({chunk.get(), kChunkRecords})) {
+    keep = keep && out.records.size() + n <= hold_rows;
+    if (keep) {
+      out.records.insert(out.records.end(), chunk.get(), chunk.get() + n);
+    } else if (!out.records.empty()) {
+      std::vector<session::TickRecord>().swap(out.records);
+    }
+  }
   out.dir = path;
   out.truncated_last_row = reader.truncated_last_row();
   out.warnings = reader.warnings();
@@ -425,7 +435,7 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
     s.path = path;
     s.name = ids[i];
     if (request.mode == ReplayMode::kSignal) {
-      s.session = CheckSession(path, &s.rows);  // the runs stream the samples from disk
+      s.session = CheckSession(path, request.signal_hold_rows, &s.rows);  // the runs stream the samples from disk
     } else {
       s.session = session::ReadSession(path);
       s.rows = s.session.records.size();
@@ -438,8 +448,8 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
                         "never closed it); replay it anyway with --allow-unfinished");
       }
       Note(result, hooks,
-           path.string() + ": unfinished session, replaying its " +
-               std::to_string(s.rows) + " samples up to the last flush");
+           path.string() + ": unfinished session, replaying its " + std::to_string(s.rows) +
+               " samples up to the last flush");
     }
     if (s.session.cut_by_io_error() && !request.allow_unfinished) {
       throw Error(ExitCode::kDataError,
@@ -778,9 +788,8 @@ void OnWorkers(unsigned jobs, std::size_t count, std::vector<std::exception_ptr>
 // runs of the pass in flight are dropped (their partial directories removed) and no pass
 // starts. The first failed run's error is rethrown after the pass it failed in.
 void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
-                      const std::vector<LoadedSession>& sessions,
-                      const std::vector<RunPlan>& plans, std::vector<char>& done,
-                      ReplayResult& result) {
+                      const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
+                      std::vector<char>& done, ReplayResult& result) {
   const std::size_t n = plans.size();
   unsigned jobs = request.jobs > 0 ? request.jobs : UsableCpus();
   jobs = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, n)));
@@ -788,8 +797,8 @@ void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
   std::array<std::unique_ptr<session::TickRecord[]>, 2> chunks;
   for (auto& c : chunks) c.reset(new session::TickRecord[kChunkRecords]);
   const std::uint64_t total_units = kRunUnits * n;
-  std::uint64_t done_units = kRunUnits * static_cast<std::uint64_t>(
-                                             std::count(done.begin(), done.end(), char{1}));
+  std::uint64_t done_units =
+      kRunUnits * static_cast<std::uint64_t>(std::count(done.begin(), done.end(), char{1}));
   auto last_progress = std::chrono::steady_clock::now();
   std::exception_ptr first_error;
 
@@ -802,7 +811,12 @@ void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
     const bool samples = request.keep == KeepSamples::kSamples ||
                          (request.keep == KeepSamples::kFailed &&
                           SourceStatusName(s.session.metadata.status) != "complete");
-    const std::size_t group_size = samples ? kSignalGroupWithSamples : kSignalGroupSummaryOnly;
+    // A session held in memory needs no shared pass: each worker replays whole runs from
+    // it, one after another (as many runs alive as workers).
+    const bool held = s.rows > 0 && s.session.records.size() == s.rows;
+    const std::size_t group_size = held      ? pending.size()
+                                   : samples ? kSignalGroupWithSamples
+                                             : kSignalGroupSummaryOnly;
     for (std::size_t g = 0; g < pending.size() && !first_error && !stopping(); g += group_size) {
       const std::vector<std::size_t> group(
           pending.begin() + static_cast<std::ptrdiff_t>(g),
@@ -812,67 +826,102 @@ void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
       std::vector<std::exception_ptr> errors(m);
       std::vector<char> published(m, 0);
       try {
-        session::SampleReader reader(s.path);
-        std::size_t left = s.rows;
-        auto read_chunk = [&](session::TickRecord* to) {
-          const std::size_t want = std::min(left, kChunkRecords);
-          std::size_t got = 0;
-          while (got < want) {
-            const std::size_t more = reader.Read({to + got, want - got});
-            if (more == 0) break;
-            got += more;
-          }
-          if (got < want) {
-            throw Error(ExitCode::kDataError,
-                        s.path.string() + ": the samples changed while they were replayed: " +
-                            std::to_string(s.rows) + " rows when the session was checked, " +
-                            std::to_string(s.rows - left + got) + " now");
-          }
-          left -= got;
-          return got;
-        };
-        auto failed = [&] {
-          return std::any_of(errors.begin(), errors.end(),
-                             [](const std::exception_ptr& e) { return e != nullptr; });
-        };
-        std::size_t current = 0, current_n = 0, fed = 0;
-        OnWorkers(
-            jobs, m, errors,
-            [&](std::size_t i) {
-              const RunPlan& p = plans[group[i]];
-              DiscardPartial(p);
-              DescribeRun(p, s, result.runs[group[i]]);
-              runs[i] = std::make_unique<SignalRun>(
-                  s, p, Provenance(s, p, request.mode, nullptr, request.keep, request.compress),
-                  samples);
-            },
-            [&] { current_n = read_chunk(chunks[0].get()); });
-        while (current_n > 0 && !failed() && !stopping()) {
-          std::size_t next_n = 0;
-          const std::span<const session::TickRecord> chunk(chunks[current].get(), current_n);
-          OnWorkers(
-              jobs, m, errors, [&](std::size_t i) { runs[i]->Feed(chunk); },
-              [&] { next_n = read_chunk(chunks[1 - current].get()); });
-          fed += current_n;
-          current = 1 - current;
-          current_n = next_n;
-          const auto now = std::chrono::steady_clock::now();
-          if (hooks.progress && now - last_progress >= std::chrono::milliseconds(100)) {
-            last_progress = now;
-            hooks.progress(done_units + m * kRunUnits * fed / s.rows, total_units);
-          }
-        }
-        if (!failed() && !stopping()) {
+        if (held) {
+          std::atomic<std::size_t> completed{0};
           OnWorkers(
               jobs, m, errors,
               [&](std::size_t i) {
+                struct Count {
+                  std::atomic<std::size_t>& n;
+                  ~Count() { ++n; }
+                } count{completed};
+                if (stopping()) return;
+                const RunPlan& p = plans[group[i]];
                 RunResult& r = result.runs[group[i]];
+                DiscardPartial(p);
+                DescribeRun(p, s, r);
+                runs[i] = std::make_unique<SignalRun>(
+                    s, p, Provenance(s, p, request.mode, nullptr, request.keep, request.compress),
+                    samples);
+                runs[i]->Feed(s.session.records);
                 r.metrics = runs[i]->Close();
                 runs[i].reset();
-                PublishRun(plans[group[i]], request, r);
+                PublishRun(p, request, r);
                 published[i] = 1;
               },
-              [] {});
+              [&] {
+                while (completed.load() < m) {
+                  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+                  if (hooks.progress) {
+                    hooks.progress(done_units + kRunUnits * completed.load(), total_units);
+                  }
+                }
+              });
+        } else {
+          // The chunks of a session read again from disk, one pass per group of runs.
+          session::SampleReader reader(s.path);
+          std::size_t left = s.rows;
+          auto next_chunk = [&](std::size_t slot) -> std::span<const session::TickRecord> {
+            const std::size_t want = std::min(left, kChunkRecords);
+            session::TickRecord* to = chunks[slot].get();
+            std::size_t got = 0;
+            while (got < want) {
+              const std::size_t more = reader.Read({to + got, want - got});
+              if (more == 0) break;
+              got += more;
+            }
+            if (got < want) {
+              throw Error(ExitCode::kDataError,
+                          s.path.string() + ": the samples changed while they were replayed: " +
+                              std::to_string(s.rows) + " rows when the session was checked, " +
+                              std::to_string(s.rows - left + got) + " now");
+            }
+            left -= got;
+            return {to, got};
+          };
+          auto failed = [&] {
+            return std::any_of(errors.begin(), errors.end(),
+                               [](const std::exception_ptr& e) { return e != nullptr; });
+          };
+          std::size_t slot = 0, fed = 0;
+          std::span<const session::TickRecord> current;
+          OnWorkers(
+              jobs, m, errors,
+              [&](std::size_t i) {
+                const RunPlan& p = plans[group[i]];
+                DiscardPartial(p);
+                DescribeRun(p, s, result.runs[group[i]]);
+                runs[i] = std::make_unique<SignalRun>(
+                    s, p, Provenance(s, p, request.mode, nullptr, request.keep, request.compress),
+                    samples);
+              },
+              [&] { current = next_chunk(slot); });
+          while (!current.empty() && !failed() && !stopping()) {
+            std::span<const session::TickRecord> next;
+            OnWorkers(
+                jobs, m, errors, [&](std::size_t i) { runs[i]->Feed(current); },
+                [&] { next = next_chunk(1 - slot); });
+            fed += current.size();
+            slot = 1 - slot;
+            current = next;
+            const auto now = std::chrono::steady_clock::now();
+            if (hooks.progress && now - last_progress >= std::chrono::milliseconds(100)) {
+              last_progress = now;
+              hooks.progress(done_units + m * kRunUnits * fed / s.rows, total_units);
+            }
+          }
+          if (!failed() && !stopping()) {
+            OnWorkers(
+                jobs, m, errors,
+                [&](std::size_t i) {
+                  RunResult& r = result.runs[group[i]];
+                  r.metrics = runs[i]->Close();
+                  runs[i].reset();
+                  PublishRun(plans[group[i]], request, r);
+                  published[i] = 1;
+                },
+                [] {});
+          }
         }
       } catch (...) {
         first_error = std::current_exception();

@@ -77,6 +77,10 @@ struct ReplayRequest {
   /// (nullptr: `plant`).
   std::vector<std::string> subjects;
   std::vector<const PlantSource*> plants;
+  /// Signal mode: a session of at most this many rows is kept in memory from the check that
+  /// reads it first (27 MB at the default); a longer one is streamed from disk again by
+  /// each pass of runs, so memory does not grow with it. 0 streams every session.
+  std::size_t signal_hold_rows = 65536;
   /// Compute only this shard of the run list (ShardSpec's rule) and write OUT/shard.yaml
   /// for MergeShards; not sharded: every run, no shard.yaml.
   ShardSpec shard;
