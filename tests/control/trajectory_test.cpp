@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -105,6 +106,53 @@ TEST(Trajectory, CsvRoundTripAndClearErrors) {
   expect_error("t,x1d,y1d,x2d,y2d\n0.5,0,0,0,0\n1,0,0,0,0\n", ExitCode::kDataError, "t = 0");
   expect_error("t,x1d,y1d,x2d,y2d\n", ExitCode::kDataError, "at least 2");
   EXPECT_THROW(Trajectory::LoadCsv(dir / "missing.csv", 100.0), Error);
+  fs::remove_all(dir);
+}
+
+// A generator that holds its end posture keeps memory for its motion only, whatever the
+// run's duration, and every tick reads the same bits as when all were sampled.
+TEST(Trajectory, AHeldEndPostureIsStoredOnceAndReadsBitIdentical) {
+  const ArmJointPath path({{{0.0, 1.0}, 0.0, 0.5}, {{0.2, 1.4}, 2.0, 0.0}});
+  const auto position = [&](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
+    const Eigen::Vector2d q = path.AnglesAt(t);
+    x1 = {0.3 + 0.2 * std::cos(q.x()), 0.2 * std::sin(q.y())};
+    x2 = {0.1 * std::sin(q.x() + q.y()), 0.25};
+  };
+  const double duration = 60.0;
+  const Trajectory all = Trajectory::FromFunction(duration, 1000.0, position);
+  const Trajectory held = Trajectory::FromFunction(duration, 1000.0, position, path.duration());
+  EXPECT_EQ(all.stored(), 60001);
+  EXPECT_EQ(held.size(), all.size());
+  // The motion ends at 2.5 s; one tick after its stencil (2 × 0.1 ms) clears it, one sample.
+  EXPECT_LE(held.stored(), 2504);
+  EXPECT_GE(held.stored(), 2501);
+  auto same = [](const CuffTarget& a, const CuffTarget& b) {
+    return std::memcmp(&a, &b, sizeof(CuffTarget)) == 0;
+  };
+  for (long k = -1; k <= all.size() + 1; ++k) ASSERT_TRUE(same(all.At(k), held.At(k))) << k;
+  // The held rates are what the differences give (not exactly zero), the rest pose's are 0.
+  EXPECT_TRUE(held.At(all.size()).v1.isZero());
+}
+
+// A CSV trajectory keeps its rows, not a sample per tick up to its last time: three rows
+// ending at t = 5000 s store nothing per tick, and each tick is the spline through them.
+TEST(Trajectory, ACsvTrajectoryIsEvaluatedFromItsRowsWhateverItsLength) {
+  const fs::path dir = fs::temp_directory_path() / "fhc_traj_long_test";
+  fs::create_directories(dir);
+  std::ofstream(dir / "long.csv") << "t,x1d,y1d,x2d,y2d\n0,0.3,0.1,0.1,0.2\n"
+                                     "2500,0.31,0.12,0.11,0.19\n5000,0.3,0.1,0.1,0.2\n";
+  const Trajectory traj = Trajectory::LoadCsv(dir / "long.csv", 1000.0);
+  EXPECT_EQ(traj.size(), 5000001);
+  EXPECT_EQ(traj.stored(), 0);
+  // Through the knots (a spline interpolates them exactly up to rounding), at rest after.
+  EXPECT_NEAR(traj.At(0).x1.x(), 0.3, 1e-15);
+  EXPECT_NEAR(traj.At(2500000).x1.y(), 0.12, 1e-15);
+  EXPECT_NEAR(traj.At(2500000).x2.x(), 0.11, 1e-15);
+  EXPECT_NEAR(traj.At(5000000).x2.y(), 0.2, 1e-15);
+  EXPECT_EQ(traj.At(6000000).x1, traj.At(5000000).x1);
+  EXPECT_TRUE(traj.At(6000000).v1.isZero());
+  // The natural spline's ends have zero curvature.
+  EXPECT_NEAR(traj.At(0).a1.y(), 0.0, 1e-18);
   fs::remove_all(dir);
 }
 

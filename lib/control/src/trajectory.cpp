@@ -36,8 +36,9 @@ class CubicSpline {
     }
   }
 
-  // Value, first and second derivative at time x (clamped to the knot range).
-  void Eval(double x, double& value, double& first, double& second) const {
+  // Value, first and second derivative at time x (clamped to the knot range). No
+  // allocation: the control loop calls it every tick.
+  void Eval(double x, double& value, double& first, double& second) const noexcept {
     std::size_t i = 0;
     // Knots are increasing; binary search for the interval.
     std::size_t lo = 0, hi = t_.size() - 1;
@@ -80,8 +81,27 @@ double MinimumJerk(double tau) noexcept {
   return t3 * (10.0 - 15.0 * tau + 6.0 * tau * tau);
 }
 
-void Trajectory::FinishSampling() {
-  rest_ = samples_.back();
+struct Trajectory::Splines {
+  std::vector<CubicSpline> axes;  // x1, y1, x2, y2
+};
+
+CuffTarget Trajectory::SplineAt(long k) const noexcept {
+  CuffTarget c;
+  const double time = k / rate_hz_;
+  for (int axis = 0; axis < 4; ++axis) {
+    double p = 0, v = 0, a = 0;
+    spline_->axes[static_cast<std::size_t>(axis)].Eval(time, p, v, a);
+    if (axis < 2) {
+      c.x1[axis] = p, c.v1[axis] = v, c.a1[axis] = a;
+    } else {
+      c.x2[axis - 2] = p, c.v2[axis - 2] = v, c.a2[axis - 2] = a;
+    }
+  }
+  return c;
+}
+
+void Trajectory::FinishSampling(const CuffTarget& last) {
+  rest_ = last;
   rest_.v1.setZero();
   rest_.a1.setZero();
   rest_.v2.setZero();
@@ -89,18 +109,26 @@ void Trajectory::FinishSampling() {
 }
 
 Trajectory Trajectory::FromFunction(double duration, double rate_hz,
-                                    const PositionFunction& position) {
+                                    const PositionFunction& position, double constant_after) {
   if (!(duration > 0.0) || !(rate_hz > 0.0)) {
     throw Error(ExitCode::kConfig, "trajectory: duration and rate must be positive");
   }
   Trajectory traj;
   traj.rate_hz_ = rate_hz;
   const long n = static_cast<long>(std::llround(duration * rate_hz)) + 1;
-  traj.samples_.resize(static_cast<std::size_t>(n));
+  traj.ticks_ = n;
   constexpr double h = 1e-4;
+  // The first tick whose stencil [t − 2h, t + 2h] lies wholly past constant_after (one
+  // tick later, for the rounding of k / rate): from it on every sample is the same.
+  long held = n;
+  if (std::isfinite(constant_after) && constant_after >= 0.0) {
+    const double first = std::ceil((constant_after + 2 * h) * rate_hz) + 1;
+    if (first < static_cast<double>(n)) held = std::max(1L, static_cast<long>(first));
+  }
+  traj.samples_.resize(static_cast<std::size_t>(std::min(n, held + 1)));
   // Fourth-order central differences; outside [0, duration] the function is evaluated as
   // given (generators hold their end postures, so the stencil stays smooth).
-  for (long k = 0; k < n; ++k) {
+  for (long k = 0; k < traj.stored(); ++k) {
     const double t = k / rate_hz;
     Eigen::Vector2d p1[5], p2[5];
     for (int s = 0; s < 5; ++s) position(t + (s - 2) * h, p1[s], p2[s]);
@@ -112,7 +140,7 @@ Trajectory Trajectory::FromFunction(double duration, double rate_hz,
     c.a1 = (-p1[4] + 16.0 * p1[3] - 30.0 * p1[2] + 16.0 * p1[1] - p1[0]) / (12.0 * h * h);
     c.a2 = (-p2[4] + 16.0 * p2[3] - 30.0 * p2[2] + 16.0 * p2[1] - p2[0]) / (12.0 * h * h);
   }
-  traj.FinishSampling();
+  traj.FinishSampling(traj.samples_.back());
   return traj;
 }
 
@@ -138,30 +166,17 @@ Trajectory Trajectory::FromKnots(const std::vector<double>& t,
                   "trajectory: time is not strictly increasing at sample " + std::to_string(i));
     }
   }
-  std::vector<CubicSpline> splines;
+  auto splines = std::make_shared<Splines>();
   for (int axis = 0; axis < 4; ++axis) {
     std::vector<double> y(t.size());
     for (std::size_t i = 0; i < t.size(); ++i) y[i] = axis < 2 ? x1[i][axis] : x2[i][axis - 2];
-    splines.emplace_back(t, y);
+    splines->axes.emplace_back(t, y);
   }
   Trajectory traj;
   traj.rate_hz_ = rate_hz;
-  const long n = static_cast<long>(std::floor(t.back() * rate_hz + 1e-9)) + 1;
-  traj.samples_.resize(static_cast<std::size_t>(n));
-  for (long k = 0; k < n; ++k) {
-    CuffTarget& c = traj.samples_[static_cast<std::size_t>(k)];
-    const double time = k / rate_hz;
-    for (int axis = 0; axis < 4; ++axis) {
-      double p = 0, v = 0, a = 0;
-      splines[static_cast<std::size_t>(axis)].Eval(time, p, v, a);
-      if (axis < 2) {
-        c.x1[axis] = p, c.v1[axis] = v, c.a1[axis] = a;
-      } else {
-        c.x2[axis - 2] = p, c.v2[axis - 2] = v, c.a2[axis - 2] = a;
-      }
-    }
-  }
-  traj.FinishSampling();
+  traj.ticks_ = static_cast<long>(std::floor(t.back() * rate_hz + 1e-9)) + 1;
+  traj.spline_ = std::move(splines);
+  traj.FinishSampling(traj.SplineAt(traj.ticks_ - 1));
   return traj;
 }
 
@@ -276,7 +291,7 @@ void Trajectory::SaveCsv(const std::filesystem::path& path) const {
   std::vector<CuffCsvRow> rows;
   rows.reserve(static_cast<std::size_t>(size()));
   for (long k = 0; k < size(); ++k) {
-    const CuffTarget& c = At(k);
+    const CuffTarget c = At(k);
     rows.push_back({k / rate_hz_, c.x1.x(), c.x1.y(), c.x2.x(), c.x2.y()});
   }
   WriteCuffCsv(path, rows);

@@ -14,11 +14,13 @@ control::Trajectory MakeTrajectory(const Exercise& exercise, const model::ArmPar
   const control::ArmJointPath path(exercise.waypoints);
   const double duration = exercise.duration > 0.0 ? exercise.duration : path.duration();
   return control::Trajectory::FromFunction(
-      duration, rate_hz, [&](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
+      duration, rate_hz,
+      [&](double t, Eigen::Vector2d& x1, Eigen::Vector2d& x2) {
         const auto cuffs = model::CuffPositions(arm, Eigen::Vector2d(path.AnglesAt(t)));
         x1 = cuffs[model::kForearmCuff];
         x2 = cuffs[model::kUpperArmCuff];
-      });
+      },
+      path.duration());  // the path holds its last posture from there on
 }
 
 model::RigParams RigForExercise(const model::RigParams& rig, const Exercise& exercise) {

@@ -15,6 +15,7 @@
 #include "fhc/control/trajectory.h"
 #include "fhc/coord/params.h"
 #include "fhc/core/number_format.h"
+#include "fhc/core/quantile_histogram.h"
 #include "fhc/core/units.h"
 #include "fhc/daq/factory.h"
 #include "fhc/experiment/trajectory_check.h"
@@ -133,20 +134,15 @@ void SpinFor(double seconds) noexcept {
   }
 }
 
-// Running summary of the tick records (allocation-free Add; storage reserved up front): the
-// loop's timing here, the run metrics by lib/session's one implementation.
+// Running summary of the tick records (allocation-free Add, memory independent of the run's
+// length): the loop's timing here, the run metrics by lib/session's one implementation.
 class SummaryAccumulator {
  public:
-  SummaryAccumulator(long ticks, double epsilon)
-      : latency_us_(static_cast<std::size_t>(ticks)),
-        busy_us_(static_cast<std::size_t>(ticks)),
-        metrics_(epsilon) {}
+  explicit SummaryAccumulator(double epsilon) : metrics_(epsilon) {}
 
   void Add(const session::TickRecord& r) noexcept {
-    if (n_ < static_cast<long>(latency_us_.size())) {
-      latency_us_[static_cast<std::size_t>(n_)] = r.loop.latency_us;
-      busy_us_[static_cast<std::size_t>(n_)] = r.loop.busy_us;
-    }
+    latency_.Add(Nanoseconds(r.loop.latency_us));
+    busy_.Add(Nanoseconds(r.loop.busy_us));
     ++n_;
     metrics_.Add(r);
     last_t_ = r.t;
@@ -163,31 +159,30 @@ class SummaryAccumulator {
     s["samples"] = static_cast<double>(n_);
     s["duration_s"] = n_ > 0 ? last_t_ : 0.0;
     s["overruns"] = static_cast<double>(overruns_);
-    const std::size_t m = std::min(static_cast<std::size_t>(n_), latency_us_.size());
-    Percentiles("latency_us", latency_us_, m, s);
-    Percentiles("busy_us", busy_us_, m, s);
+    Percentiles("latency_us", latency_, s);
+    Percentiles("busy_us", busy_, s);
     if (teach) return s;
     session::AddMetricsToSummary(metrics_.Result(), s);
     return s;
   }
 
  private:
-  static void Percentiles(const std::string& name, std::vector<double>& v, std::size_t m,
+  // The loop times its ticks in whole nanoseconds and logs ns · 1e-3 µs; rounding back
+  // recovers the integer, and the summary states it as the log does (same expression).
+  static std::int64_t Nanoseconds(double us) noexcept { return std::llround(us * 1e3); }
+  static double Microseconds(std::uint64_t ns) { return static_cast<double>(ns) * 1e-3; }
+
+  // README "Run metrics": exact up to 65.5 µs, at most 0.1 % low above, max exact.
+  static void Percentiles(const std::string& name, const QuantileHistogram& h,
                           std::map<std::string, double>& s) {
-    if (m == 0) return;
-    std::vector<double> sorted(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m));
-    std::sort(sorted.begin(), sorted.end());
-    auto at = [&](double p) {
-      const auto i = static_cast<std::size_t>(std::ceil(p * static_cast<double>(m))) - 1;
-      return sorted[std::min(i, m - 1)];
-    };
-    s[name + "_p50"] = at(0.5);
-    s[name + "_p99"] = at(0.99);
-    s[name + "_p99.9"] = at(0.999);
-    s[name + "_max"] = sorted.back();
+    if (h.count() == 0) return;
+    s[name + "_p50"] = Microseconds(h.Quantile(0.5));
+    s[name + "_p99"] = Microseconds(h.Quantile(0.99));
+    s[name + "_p99.9"] = Microseconds(h.Quantile(0.999));
+    s[name + "_max"] = Microseconds(h.max());
   }
 
-  std::vector<double> latency_us_, busy_us_;
+  QuantileHistogram latency_, busy_;
   session::MetricsAccumulator metrics_;
   long n_ = 0;
   double last_t_ = 0;
@@ -383,7 +378,7 @@ class CaptureRun {
     result_.teach = teach_;
     result_.coordinator = c_.control.coordinator;
     result_.epsilon = c_.control.coordinator_params.epsilon;
-    summary_.emplace(ticks_, c_.control.coordinator_params.epsilon);
+    summary_.emplace(c_.control.coordinator_params.epsilon);
     cuffs_.resize(teach_ ? static_cast<std::size_t>(ticks_) : 0);
   }
 

@@ -25,12 +25,15 @@ ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
                 "control loop: trajectory sampled at " + std::to_string(trajectory.rate_hz()) +
                     " Hz but the loop runs at " + std::to_string(setup.rate_hz) + " Hz");
   }
-  const long n = trajectory.size();
+  // One entry per stored sample of the trajectory and one for the final pose at rest; a
+  // trajectory evaluated tick by tick (stored() == 0, a CSV) gets its joint motion in Step.
+  const long stored = trajectory.stored();
   for (int r = 0; r < 2; ++r) {
-    desired_[U(r)].resize(static_cast<std::size_t>(n + 1));
-    reachable_[U(r)].resize(static_cast<std::size_t>(n + 1));
-    for (long k = 0; k <= n; ++k) {
-      const control::CuffTarget& c = trajectory.At(k);  // k = n: the final pose at rest
+    if (stored == 0) break;
+    desired_[U(r)].resize(static_cast<std::size_t>(stored + 1));
+    reachable_[U(r)].resize(static_cast<std::size_t>(stored + 1));
+    for (long k = 0; k <= stored; ++k) {
+      const control::CuffTarget c = trajectory.At(k < stored ? k : trajectory.size());
       reachable_[U(r)][static_cast<std::size_t>(k)] = control::DesiredJointMotion(
           setup.geometry[U(r)], setup.controller[U(r)].elbow, r == 0 ? c.x1 : c.x2,
           r == 0 ? c.v1 : c.v2, r == 0 ? c.a1 : c.a2, desired_[U(r)][static_cast<std::size_t>(k)]);
@@ -83,15 +86,26 @@ void ControlLoop::NoteUnreachable(int r, const control::RobotControlOutput& o,
 daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickRecord& record,
                                   TickStatus& status) noexcept {
   const double ts = period();
-  const control::CuffTarget& target = trajectory_->At(tick_);
+  const control::CuffTarget target = trajectory_->At(tick_);
   const std::array<Eigen::Vector2d, 2> q = Calibrate(reading);
   const std::array<Eigen::Vector2d, 2> x = {model::ForwardKinematics(setup_.geometry[0], q[0]),
                                             model::ForwardKinematics(setup_.geometry[1], q[1])};
   // Coordinator on the measured cuff positions against the taught ones (paper eqs. 1, 5, 6).
   const coord::CoordinatorOutput c = coordinator_.Step(x[0], x[1], target.x1, target.x2);
 
-  const std::size_t row = static_cast<std::size_t>(std::min(tick_, trajectory_->size()));
-  auto joint_targets = [&](int r) {
+  // The precomputed joint motion of this tick's stored sample (the held one past the
+  // stored samples, the rest pose past the end), or computed now from the target.
+  const long stored = trajectory_->stored();
+  const std::size_t row =
+      static_cast<std::size_t>(tick_ >= trajectory_->size() ? stored : std::min(tick_, stored - 1));
+  std::array<std::array<control::JointTarget, 2>, 2> now;
+  auto joint_targets = [&](int r) -> const std::array<control::JointTarget, 2>* {
+    if (stored == 0) {
+      const bool ok = control::DesiredJointMotion(
+          setup_.geometry[U(r)], setup_.controller[U(r)].elbow, r == 0 ? target.x1 : target.x2,
+          r == 0 ? target.v1 : target.v2, r == 0 ? target.a1 : target.a2, now[U(r)]);
+      return ok ? &now[U(r)] : nullptr;
+    }
     return reachable_[U(r)][row] ? &desired_[U(r)][row] : nullptr;
   };
   const control::RobotControlOutput out1 =

@@ -1,5 +1,8 @@
-// Taught cuff trajectories x1d(t), x2d(t) (DESIGN §5): sampled once, before the loop starts,
-// at the control rate with velocities and accelerations, so the per-tick lookup is an index.
+// Taught cuff trajectories x1d(t), x2d(t) (DESIGN §5) at the control rate, with velocities
+// and accelerations. Memory follows the trajectory's own definition, never the run's
+// length: a generated one is sampled once, before the loop starts, up to where its function
+// comes to rest (after that one held sample serves every tick), so the per-tick lookup is
+// an index; a CSV one keeps its rows (the spline's knots) and is evaluated tick by tick.
 //
 // Sources: a teach-in / user CSV (t, x1d, y1d, x2d, y2d; metres, seconds) interpolated by a
 // natural cubic spline (C² so the feedforward sees continuous accelerations), or a built-in
@@ -11,6 +14,8 @@
 #include <array>
 #include <filesystem>
 #include <functional>
+#include <limits>
+#include <memory>
 #include <span>
 #include <string>
 #include <utility>
@@ -37,8 +42,12 @@ class Trajectory {
 
   /// Sample `position` on [0, duration] at `rate_hz`; velocities and accelerations by
   /// fourth-order central differences of the exact function (step 1e-4 s), which is accurate
-  /// to ~1e-12 m/s for the smooth generators used here.
-  static Trajectory FromFunction(double duration, double rate_hz, const PositionFunction& position);
+  /// to ~1e-12 m/s for the smooth generators used here. `constant_after`: a time from which
+  /// on `position` returns the same values whatever t (a generator holding its end posture);
+  /// samples whose stencil lies wholly past it are all the same bits, so one of them is kept
+  /// for all (bit-identical to sampling them all, and memory independent of `duration`).
+  static Trajectory FromFunction(double duration, double rate_hz, const PositionFunction& position,
+                                 double constant_after = std::numeric_limits<double>::infinity());
 
   /// Natural cubic spline through (t, x1, x2) knots (t strictly increasing from 0), resampled at
   /// `rate_hz`. Throws fhc::Error (kDataError) naming the offending knot.
@@ -53,15 +62,21 @@ class Trajectory {
   void SaveCsv(const std::filesystem::path& path) const;
 
   /// Sample k (0-based tick). Ticks past the end return the final pose with zero rates.
-  const CuffTarget& At(long k) const noexcept {
-    if (k < 0) return samples_.front();
-    if (k >= static_cast<long>(samples_.size())) return rest_;
-    return samples_[static_cast<std::size_t>(k)];
+  /// Real-time safe (no allocation): an index, or for a CSV trajectory the spline evaluated.
+  CuffTarget At(long k) const noexcept {
+    if (k < 0) k = 0;
+    if (k >= ticks_) return rest_;
+    if (spline_) return SplineAt(k);
+    return samples_[static_cast<std::size_t>(std::min(k, stored() - 1))];
   }
-  long size() const noexcept { return static_cast<long>(samples_.size()); }
+  long size() const noexcept { return ticks_; }
   double rate_hz() const noexcept { return rate_hz_; }
-  double duration() const noexcept { return samples_.empty() ? 0.0 : (size() - 1) / rate_hz_; }
-  bool empty() const noexcept { return samples_.empty(); }
+  double duration() const noexcept { return ticks_ == 0 ? 0.0 : (size() - 1) / rate_hz_; }
+  bool empty() const noexcept { return ticks_ == 0; }
+
+  /// Samples held in memory: At(k) for k < size() is the stored sample min(k, stored() − 1).
+  /// 0 for a CSV trajectory, which is evaluated each tick from its knots.
+  long stored() const noexcept { return static_cast<long>(samples_.size()); }
 
   /// A CSV row the trajectory was made from (LoadCsv): its line in the file, time and cuffs.
   struct SourceRow {
@@ -74,8 +89,12 @@ class Trajectory {
   const std::vector<SourceRow>& source_rows() const noexcept { return source_rows_; }
 
  private:
-  void FinishSampling();
+  struct Splines;
+  CuffTarget SplineAt(long k) const noexcept;
+  void FinishSampling(const CuffTarget& last);
   std::vector<CuffTarget> samples_;
+  std::shared_ptr<const Splines> spline_;  // CSV / knots: the four coordinate splines
+  long ticks_ = 0;
   std::filesystem::path source_file_;
   std::vector<SourceRow> source_rows_;
   CuffTarget rest_;

@@ -80,8 +80,9 @@ class ControlLoop {
   const control::Trajectory* trajectory_;
   std::array<control::RobotController, 2> robots_;
   coord::Coordinator coordinator_;
-  // DesiredJointMotion of the taught trajectory per robot, computed once: entry k for tick k,
-  // the last entry for ticks past the end (at rest); reachable_ false where IK failed.
+  // DesiredJointMotion of the taught trajectory per robot, computed once: entry k for the
+  // trajectory's stored sample k, the last entry for ticks past the end (at rest);
+  // reachable_ false where IK failed. Empty for a trajectory without stored samples.
   std::array<std::vector<std::array<control::JointTarget, 2>>, 2> desired_;
   std::array<std::vector<char>, 2> reachable_;
   long tick_ = 0;
