@@ -75,7 +75,8 @@ void WriteText(const fs::path& p, const std::string& text) {
 std::vector<TickRecord> ReadAll(SampleReader& reader, std::size_t chunk) {
   std::vector<TickRecord> out;
   std::vector<TickRecord> buffer(chunk);
-  while (const std::size_t n = reader.Read(buffer)) out.insert(out.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
+  while (const std::size_t n = reader.Read(buffer))
+    out.insert(out.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
   return out;
 }
 

@@ -325,11 +325,11 @@ class SampleReader::Source {
       if (code == Z_STREAM_END) {
         member_ended_ = true;
       } else if (code != Z_OK && code != Z_BUF_ERROR) {
-        throw Error(ExitCode::kDataError,
-                    path_.string() + ": corrupt gzip data (" +
-                        (z_.msg != nullptr ? std::string(z_.msg)
-                                           : "zlib error " + std::to_string(code)) +
-                        ")");
+        throw Error(
+            ExitCode::kDataError,
+            path_.string() + ": corrupt gzip data (" +
+                (z_.msg != nullptr ? std::string(z_.msg) : "zlib error " + std::to_string(code)) +
+                ")");
       }
       if (made > 0) return;
     }
@@ -385,8 +385,8 @@ bool SampleReader::NextLine(std::string_view* line) {
     const std::string_view pending = source_->Pending();
     const void* nl = std::memchr(pending.data() + scanned, '\n', pending.size() - scanned);
     if (nl != nullptr) {
-      const std::size_t length = static_cast<std::size_t>(static_cast<const char*>(nl) -
-                                                          pending.data());
+      const std::size_t length =
+          static_cast<std::size_t>(static_cast<const char*>(nl) - pending.data());
       *line = pending.substr(0, length);
       source_->Consume(length + 1);
       return true;
@@ -415,9 +415,9 @@ std::size_t SampleReader::Read(std::span<TickRecord> out) {
     record = prototype_;
     const std::ptrdiff_t bad = ParseCsvRow(line, order_, record);
     if (bad >= 0) {
-      throw Error(ExitCode::kDataError, csv_path_.string() + ":" + std::to_string(line_no_) +
-                                            ": corrupt row: " +
-                                            CorruptRowReason(line, order_, bad));
+      throw Error(ExitCode::kDataError,
+                  csv_path_.string() + ":" + std::to_string(line_no_) +
+                      ": corrupt row: " + CorruptRowReason(line, order_, bad));
     }
     const std::string reason = BadValueReason(order_, record, rows_ == 0 ? nullptr : &last_t_);
     if (!reason.empty()) {
@@ -455,8 +455,8 @@ void SampleReader::Finish() {
       if (e.kind == "io_error" && message != e.detail.end()) why += " (" + message->second + ")";
     }
     warnings_.push_back(dir_.string() + ": the recording was cut short by " + why +
-                        ": samples.csv holds " + std::to_string(rows_) + " rows, up to t = " +
-                        FormatYamlNumber(rows_ == 0 ? 0.0 : last_t_) +
+                        ": samples.csv holds " + std::to_string(rows_) +
+                        " rows, up to t = " + FormatYamlNumber(rows_ == 0 ? 0.0 : last_t_) +
                         " s; the rest of the run was not recorded");
   }
 }
