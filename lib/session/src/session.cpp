@@ -237,6 +237,17 @@ class SampleReader::Source {
   Source(const Source&) = delete;
   Source& operator=(const Source&) = delete;
 
+  // The rest of the data read and dropped, so that a damaged gzip stream is reported as
+  // such (its CRC and length are checked at its end) rather than as the garbage rows it
+  // inflated to: ReadSession inflated the whole file before it parsed a row. Plain files:
+  // nothing to check, nothing read.
+  void Drain() {
+    while (gzip_) {
+      begin_ = end_ = 0;
+      if (!Fill()) return;
+    }
+  }
+
   std::string_view Pending() const { return {buffer_.get() + begin_, end_ - begin_}; }
   void Consume(std::size_t n) { begin_ += n; }
 
@@ -414,13 +425,14 @@ std::size_t SampleReader::Read(std::span<TickRecord> out) {
     TickRecord& record = out[n];
     record = prototype_;
     const std::ptrdiff_t bad = ParseCsvRow(line, order_, record);
+    std::string reason;
     if (bad >= 0) {
-      throw Error(ExitCode::kDataError,
-                  csv_path_.string() + ":" + std::to_string(line_no_) +
-                      ": corrupt row: " + CorruptRowReason(line, order_, bad));
+      reason = "corrupt row: " + CorruptRowReason(line, order_, bad);
+    } else {
+      reason = BadValueReason(order_, record, rows_ == 0 ? nullptr : &last_t_);
     }
-    const std::string reason = BadValueReason(order_, record, rows_ == 0 ? nullptr : &last_t_);
     if (!reason.empty()) {
+      source_->Drain();  // a damaged gzip stream is that error, not this row's
       throw Error(ExitCode::kDataError,
                   csv_path_.string() + ":" + std::to_string(line_no_) + ": " + reason);
     }
