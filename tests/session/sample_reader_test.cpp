@@ -139,6 +139,24 @@ TEST(SampleReader, GzipStreamsOfOneOrSeveralMembersReadTheSame) {
   fs::remove_all(dir);
 }
 
+// Damaged compressed data is reported as such, also when it first inflates to rows that do
+// not parse (the gzip check comes at the stream's end: the reader reads on to it).
+TEST(SampleReader, DamagedGzipDataIsTheGzipErrorNotARowError) {
+  const fs::path dir = MakeSession("damaged_gzip", 3000);
+  CompressSamples(dir);
+  std::string gz = ReadText(dir / kSamplesCsvGz);
+  for (std::size_t i = gz.size() / 2; i < gz.size() / 2 + 64; ++i) gz[i] ^= 0x5a;
+  WriteText(dir / kSamplesCsvGz, gz);
+  try {
+    ReadSession(dir);
+    FAIL() << "damaged gzip data was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kDataError);
+    EXPECT_THAT(e.what(), HasSubstr("corrupt gzip data")) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 // The rows before a corrupt one are returned; the corrupt one is ReadSession's error.
 TEST(SampleReader, ACorruptRowIsAnErrorWhereTheReaderReachesIt) {
   const fs::path dir = MakeSession("corrupt", 3000, false);
