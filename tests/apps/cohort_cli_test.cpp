@@ -273,4 +273,58 @@ TEST_F(Cohort, ShardsKilledAtRandomPointsResumeAndMergeToTheUnshardedSummary) {
   EXPECT_EQ(Slurp(merged / "summary.csv"), Slurp(single / "summary.csv"));
 }
 
+// Signal mode on a session longer than the rows a sweep holds (65536: here 70 s at 1 kHz)
+// streams it in passes of 64 runs. SIGTERM once the first pass is published abandons the
+// pass in flight: no partial run directory is left, the runs of the first pass stay as they
+// were, and --resume computes exactly the rest, to the summary of an uninterrupted sweep.
+TEST_F(Cohort, SigtermDuringAStreamedSignalPassLeavesOnlyWholeRunsAndResumes) {
+  const fs::path dir = Root() / "sessions" / "long70";
+  const auto cap = Fhc(
+      "fhc-capture",
+      {"--exercise", "elbow_flexion", "-d", "70", "--pace", "free", "-q", "--out", dir.string()},
+      "capture_long70");
+  ASSERT_EQ(cap.code, 0) << cap.err;
+  auto sweep = [&](const fs::path& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {Tool("fhc-replay"), dir.string(), "--epsilon-range",
+                                     "0.1:0.1:12.8",     "--keep",     "summary",
+                                     "--jobs",           "2",          "-o",
+                                     out.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  const fs::path single = Root() / "stream_single";
+  ASSERT_EQ(fhc::testing_cli::Run(sweep(single, {"-q"}), single).code, 0);
+  ASSERT_EQ(ReadSummaryCsv(single / "summary.csv").size(), 128u);
+
+  const fs::path out = Root() / "stream_term";
+  const auto child = fhc::testing_cli::Spawn(sweep(out, {}), out.string() + "_first");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (RunDirs(out).empty() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ::kill(child.pid, SIGTERM);
+  const int code = fhc::testing_cli::Wait(child.pid);
+  const std::map<std::string, fs::file_time_type> before = RunDirs(out);
+  // The second pass may have finished before the signal (0, 128 runs); else 130 with the
+  // first pass's 64 runs and nothing of the second.
+  ASSERT_TRUE(code == 0 || code == 130) << code << ": " << Slurp(child.err);
+  EXPECT_EQ(before.size(), code == 0 ? 128u : 64u);
+  for (const auto& e : fs::directory_iterator(out)) {
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path() << " left behind";
+  }
+  if (code == 130) {
+    EXPECT_EQ(ReadSummaryCsv(out / "summary.csv").size(), 64u);
+    EXPECT_THAT(Slurp(child.err), HasSubstr("--resume"));
+  }
+
+  std::vector<std::string> resume = sweep(out, {"--resume"});
+  const auto r = fhc::testing_cli::Run(resume, out.string() + "_resume");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(ComputedRuns(r.err), 128u - before.size());
+  for (const auto& [name, mtime] : before) {
+    EXPECT_EQ(RunDirs(out).at(name), mtime) << name << " was computed again";
+  }
+  EXPECT_EQ(Slurp(out / "summary.csv"), Slurp(single / "summary.csv"));
+}
+
 }  // namespace

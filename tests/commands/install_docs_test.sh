@@ -10,6 +10,8 @@ rm -rf "$2"
 mkdir -p "$2"
 cmake --install "$build" --prefix "$prefix" >"$2/install.log"
 fail() { echo "FAIL: $*" >&2; exit 1; }
+# (grep -q reads from a here-string, not a pipe: under pipefail a grep -q that exits at its
+# first match fails the pipeline when the writer then gets SIGPIPE.)
 
 for tool in fhc-capture fhc-replay fhc-fit fhc-tune fhc-plot; do
   [ -f "$prefix/share/man/man1/$tool.1" ] || fail "no man page for $tool"
@@ -19,9 +21,9 @@ done
 page="$(MANPATH="$prefix/share/man" MANWIDTH=100 man -P cat fhc-replay 2>"$2/man.err")" ||
   fail "man fhc-replay: $(cat "$2/man.err")"
 options="$(printf '%s\n' "$page" | sed -n '/^OPTIONS/,/^EXIT STATUS/p')"
-printf '%s\n' "$options" | grep -q -- '-E, --epsilon LIST' || fail "OPTIONS lacks --epsilon: $page"
-printf '%s\n' "$page" | grep -q '^EXIT STATUS' || fail "no EXIT STATUS section"
-printf '%s\n' "$page" | grep -q 'fhc-plot(1)' || fail "no SEE ALSO fhc-plot(1)"
+grep -q -- '-E, --epsilon LIST' <<<"$options" || fail "OPTIONS lacks --epsilon: $page"
+grep -q '^EXIT STATUS' <<<"$page" || fail "no EXIT STATUS section"
+grep -q 'fhc-plot(1)' <<<"$page" || fail "no SEE ALSO fhc-plot(1)"
 
 complete_words() {  # complete_words TOOL WORD... : the completions of the last word
   local tool="$1"
@@ -36,11 +38,11 @@ complete_words() {  # complete_words TOOL WORD... : the completions of the last 
     "$prefix/share/bash-completion/completions/$tool" "$tool" "$@"
 }
 got="$(complete_words fhc-replay --eps)"
-printf '%s\n' "$got" | grep -qx -- '--epsilon' || fail "fhc-replay --eps completes to: $got"
+grep -qx -- '--epsilon' <<<"$got" || fail "fhc-replay --eps completes to: $got"
 got="$(complete_words fhc-plot pa)"
 [ "$got" = "paper" ] || fail "fhc-plot pa completes to: $got"
 got="$(complete_words fhc-plot paper --wi)"
-printf '%s\n' "$got" | grep -qx -- '--without' || fail "fhc-plot paper --wi completes to: $got"
+grep -qx -- '--without' <<<"$got" || fail "fhc-plot paper --wi completes to: $got"
 got="$(complete_words fhc-tune -)"
-printf '%s\n' "$got" | grep -qx -- '-e' || fail "fhc-tune - lacks -e: $got"
+grep -qx -- '-e' <<<"$got" || fail "fhc-tune - lacks -e: $got"
 echo "ok"

@@ -87,7 +87,7 @@ if grep -n -E -e '-W(all|error)|-fsanitize|build_flags' "$cmake_dir"/*.cmake; th
   fail "the installed targets carry fhc's build flags to their consumers"
 fi
 # shellcheck disable=SC2016  # a literal $ORIGIN
-readelf -d "$lib_dir/libfhc_coord.so" | grep -q 'R.*PATH.*\$ORIGIN/\.\./' \
+grep -q 'R.*PATH.*\$ORIGIN/\.\./' <<<"$(readelf -d "$lib_dir/libfhc_coord.so")" \
   || fail "libfhc_coord.so has no \$ORIGIN-relative RUNPATH: $(readelf -d "$lib_dir/libfhc_coord.so" | grep PATH)"
 
 step "configure, build and run tests/packaging/consumer (Ceres, OpenCV, yaml-cpp disabled)"
@@ -117,15 +117,18 @@ find_only=(cmake -S "$source_dir/tests/packaging/find-only" "${common[@]}"
 if "${find_only[@]}" -B "$tmp/unknown" -DFHC_COMPONENTS="coord;nonexistent" > "$tmp/unknown.log" 2>&1; then
   fail "find_package(fhc COMPONENTS coord nonexistent) succeeded"
 fi
-# CMake wraps the message: match on the log with its line breaks folded.
+# CMake wraps the message: match on the log with its line breaks folded. (grep -q reads
+# here-strings, not pipes: under pipefail a grep -q that exits at its first match fails the
+# pipeline when the writer then gets SIGPIPE.)
 folded() { tr -s ' \n' '  ' < "$1"; }
-folded "$tmp/unknown.log" | grep -q "unknown component 'nonexistent'" \
+grep -q "unknown component 'nonexistent'" <<<"$(folded "$tmp/unknown.log")" \
   || { cat "$tmp/unknown.log"; fail "no clear message for an unknown component"; }
 grep -A3 "unknown component" "$tmp/unknown.log" | sed 's/^/  | /'
 if "${find_only[@]}" -B "$tmp/missing" -DFHC_COMPONENTS=plot > "$tmp/missing.log" 2>&1; then
   fail "find_package(fhc COMPONENTS plot) succeeded with plot not installed"
 fi
-folded "$tmp/missing.log" | grep -q "component 'plot' needs component(s) .* plot, which are not installed" \
+grep -q "component 'plot' needs component(s) .* plot, which are not installed" \
+  <<<"$(folded "$tmp/missing.log")" \
   || { cat "$tmp/missing.log"; fail "no clear message for a component that is not installed"; }
 run default "${find_only[@]}" -B "$tmp/default"
 grep "imported targets:" "$tmp/default.log" | sed 's/^-- /  /'

@@ -9,13 +9,19 @@
 #include <string>
 
 #include "fhc/core/status.h"
+#include "fhc/plot/markup.h"
 
 namespace fhc::plot {
 namespace {
 
-TEST(ReportPage, HtmlEscapeEscapesEveryMarkupCharacter) {
-  EXPECT_EQ(HtmlEscape("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
-  EXPECT_EQ(HtmlEscape("ε = 3 mm"), "ε = 3 mm");  // UTF-8 passes through
+TEST(ReportPage, EscapeMarkupEscapesEveryMarkupCharacter) {
+  EXPECT_EQ(EscapeMarkup("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
+  EXPECT_EQ(EscapeMarkup("ε = 3 mm"), "ε = 3 mm");  // UTF-8 passes through
+  // XML 1.0 allows no control characters but tab and newline (SVG figures use it too).
+  EXPECT_EQ(EscapeMarkup(std::string("a\x01"
+                                     "b\tc\nd\x1f",
+                                     8)),
+            "a b\tc\nd ");
 }
 
 TEST(ReportPage, Base64MatchesRfc4648Vectors) {

@@ -8,6 +8,7 @@
 
 #include "fhc/core/atomic_file.h"
 #include "fhc/core/status.h"
+#include "fhc/plot/markup.h"
 
 namespace fhc::plot {
 
@@ -133,38 +134,6 @@ std::string F(double v) {
   return buf;
 }
 
-std::string XmlEscape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        // Control characters other than tab/newline are not allowed in XML 1.0.
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n') {
-          out += ' ';
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out;
-}
-
 std::string Paint(const char* attribute, Color c) {
   std::string s = std::string(" ") + attribute + "=\"" + c.HexString() + "\"";
   if (c.alpha < 1.0) s += std::string(" ") + attribute + "-opacity=\"" + F(c.alpha) + "\"";
@@ -228,7 +197,7 @@ std::string RenderSvg(const Layout& layout) {
       out += "<path";
       if (s->series >= 0) {
         out += " class=\"series\" data-panel=\"" + std::to_string(s->panel) + "\" data-series=\"" +
-               std::to_string(s->series) + "\" data-label=\"" + XmlEscape(s->label) + "\"";
+               std::to_string(s->series) + "\" data-label=\"" + EscapeMarkup(s->label) + "\"";
       }
       out += " d=\"";
       for (const auto& piece : s->pieces) {
@@ -264,7 +233,7 @@ std::string RenderSvg(const Layout& layout) {
         out += " transform=\"rotate(-90 " + F(t->anchor.x) + " " + F(t->anchor.y) + ")\"";
       out += " font-family=\"DejaVu Sans, Verdana, sans-serif\" font-size=\"" + F(t->size_px) +
              "\"" + Paint("fill", t->color) + " text-anchor=\"" + anchor + "\">" +
-             XmlEscape(t->utf8) + "</text>\n";
+             EscapeMarkup(t->utf8) + "</text>\n";
     }
   }
   out += "</svg>\n";

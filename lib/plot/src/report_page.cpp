@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "fhc/core/status.h"
+#include "fhc/plot/markup.h"
 
 namespace fhc::plot {
 namespace {
@@ -50,7 +51,7 @@ std::string InlineMarkdown(std::string_view line) {
   std::size_t start = 0;
   for (std::size_t i = 0; i <= line.size(); ++i) {
     if (i == line.size() || line[i] == '`') {
-      out += HtmlEscape(line.substr(start, i - start));
+      out += EscapeMarkup(line.substr(start, i - start));
       if (i < line.size()) out += code ? "</code>" : "<code>";
       code = i < line.size() ? !code : code;
       start = i + 1;
@@ -134,33 +135,6 @@ constexpr const char* kCheckScript =
     "</script>\n";
 
 }  // namespace
-
-std::string HtmlEscape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string Base64(std::string_view bytes) {
   static constexpr char kAlphabet[] =
@@ -251,61 +225,61 @@ std::string RenderReportHtml(const ReportPage& page) {
   os << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
      << "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
         "img-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'\">\n"
-     << "<title>" << HtmlEscape(page.title) << "</title>\n<style>" << kStyle << "</style>\n"
-     << "</head>\n<body>\n<h1>" << HtmlEscape(page.title) << "</h1>\n";
-  for (const std::string& p : page.summary) os << "<p>" << HtmlEscape(p) << "</p>\n";
+     << "<title>" << EscapeMarkup(page.title) << "</title>\n<style>" << kStyle << "</style>\n"
+     << "</head>\n<body>\n<h1>" << EscapeMarkup(page.title) << "</h1>\n";
+  for (const std::string& p : page.summary) os << "<p>" << EscapeMarkup(p) << "</p>\n";
   if (!page.warnings.empty()) {
     os << "<div class=\"warning\"><strong>Not trustworthy as it stands:</strong><ul>\n";
-    for (const std::string& w : page.warnings) os << "<li>" << HtmlEscape(w) << "</li>\n";
+    for (const std::string& w : page.warnings) os << "<li>" << EscapeMarkup(w) << "</li>\n";
     os << "</ul></div>\n";
   }
   // Contents.
   os << "<nav><ul>\n";
   for (const ReportTable& t : page.tables) {
-    os << "<li><a href=\"#" << Anchor(t.title) << "\">" << HtmlEscape(t.title) << "</a></li>\n";
+    os << "<li><a href=\"#" << Anchor(t.title) << "\">" << EscapeMarkup(t.title) << "</a></li>\n";
   }
   if (!page.tuning_title.empty()) {
-    os << "<li><a href=\"#" << Anchor(page.tuning_title) << "\">" << HtmlEscape(page.tuning_title)
+    os << "<li><a href=\"#" << Anchor(page.tuning_title) << "\">" << EscapeMarkup(page.tuning_title)
        << "</a></li>\n";
   }
   os << "<li><a href=\"#figures\">Figures (" << page.figures.size() << ")</a></li>\n"
      << "<li><a href=\"#provenance\">Provenance</a></li>\n</ul></nav>\n";
   for (const ReportTable& t : page.tables) {
-    os << "<h2 id=\"" << Anchor(t.title) << "\">" << HtmlEscape(t.title) << "</h2>\n";
-    if (!t.note.empty()) os << "<p>" << HtmlEscape(t.note) << "</p>\n";
+    os << "<h2 id=\"" << Anchor(t.title) << "\">" << EscapeMarkup(t.title) << "</h2>\n";
+    if (!t.note.empty()) os << "<p>" << EscapeMarkup(t.note) << "</p>\n";
     os << "<table>\n<tr>";
-    for (const std::string& h : t.header) os << "<th>" << HtmlEscape(h) << "</th>";
+    for (const std::string& h : t.header) os << "<th>" << EscapeMarkup(h) << "</th>";
     os << "</tr>\n";
     for (const auto& row : t.rows) {
       os << "<tr>";
-      for (const std::string& c : row) os << "<td>" << HtmlEscape(c) << "</td>";
+      for (const std::string& c : row) os << "<td>" << EscapeMarkup(c) << "</td>";
       os << "</tr>\n";
     }
     os << "</table>\n";
   }
   if (!page.tuning_title.empty()) {
-    os << "<h2 id=\"" << Anchor(page.tuning_title) << "\">" << HtmlEscape(page.tuning_title)
+    os << "<h2 id=\"" << Anchor(page.tuning_title) << "\">" << EscapeMarkup(page.tuning_title)
        << "</h2>\n"
        << MarkdownToHtml(page.tuning_markdown, 2);
   }
   os << "<h2 id=\"figures\">Figures</h2>\n";
   for (const ReportFigure& f : page.figures) {
-    os << "<figure id=\"fig-" << HtmlEscape(f.stem) << "\"><img alt=\"" << HtmlEscape(f.stem)
+    os << "<figure id=\"fig-" << EscapeMarkup(f.stem) << "\"><img alt=\"" << EscapeMarkup(f.stem)
        << "\" src=\"data:image/svg+xml;base64," << Base64(f.svg) << "\"><figcaption>"
-       << HtmlEscape(f.stem) << "</figcaption></figure>\n";
+       << EscapeMarkup(f.stem) << "</figcaption></figure>\n";
   }
   os << "<h2 id=\"provenance\">Provenance</h2>\n<table>\n";
   for (const auto& [k, v] : page.provenance) {
-    os << "<tr><th>" << HtmlEscape(k) << "</th><td>" << HtmlEscape(v) << "</td></tr>\n";
+    os << "<tr><th>" << EscapeMarkup(k) << "</th><td>" << EscapeMarkup(v) << "</td></tr>\n";
   }
   os << "</table>\n<h3>Config files "
         "(SHA-256)</h3>\n<table>\n<tr><th>path</th><th>SHA-256</th></tr>\n";
   for (const auto& [sha, path] : page.configs) {
-    os << "<tr><td>" << HtmlEscape(path) << "</td><td><code>" << HtmlEscape(sha)
+    os << "<tr><td>" << EscapeMarkup(path) << "</td><td><code>" << EscapeMarkup(sha)
        << "</code></td></tr>\n";
   }
   os << "</table>\n<h3>Commands, in the order they ran</h3>\n<pre>";
-  for (const std::string& c : page.commands) os << HtmlEscape(c) << "\n";
+  for (const std::string& c : page.commands) os << EscapeMarkup(c) << "\n";
   os << "</pre>\n" << kCheckScript << "</body>\n</html>\n";
   return os.str();
 }

@@ -431,7 +431,8 @@ std::vector<LoadedSession> LoadSessions(const ReplayRequest& request, ReplayResu
     s.path = path;
     s.name = ids[i];
     if (request.mode == ReplayMode::kSignal) {
-      s.session = CheckSession(path, request.signal_hold_rows, &s.rows);  // the runs stream the samples from disk
+      s.session = CheckSession(path, request.signal_hold_rows,
+                               &s.rows);  // the runs stream the samples from disk
     } else {
       s.session = session::ReadSession(path);
       s.rows = s.session.records.size();
@@ -782,7 +783,8 @@ void OnWorkers(unsigned jobs, std::size_t count, std::vector<std::exception_ptr>
 // each run's coordinator, metrics and writer. The rows are the ones LoadSessions counted
 // and checked; a file that changed since is a data error. Once request.stop is set the
 // runs of the pass in flight are dropped (their partial directories removed) and no pass
-// starts. The first failed run's error is rethrown after the pass it failed in.
+// starts; a run that failed keeps its partial directory, which says why. The first failed run's
+// error is rethrown after the pass it failed in.
 void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
                       const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
                       std::vector<char>& done, ReplayResult& result) {
@@ -928,10 +930,15 @@ void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
           done_units += kRunUnits;
           continue;
         }
-        runs[i].reset();  // the run was dropped: its partial directory goes with it
-        std::error_code ec;
+        runs[i].reset();
+        if (errors[i]) {
+          // A failed run's partial directory stays: its session.yaml says why (io_error, the
+          // rows on disk), as in closed mode.
+          if (!first_error) first_error = errors[i];
+          continue;
+        }
+        std::error_code ec;  // the run was dropped: its partial directory goes with it
         fs::remove_all(plans[group[i]].partial, ec);
-        if (errors[i] && !first_error) first_error = errors[i];
       }
       if (hooks.progress) hooks.progress(done_units, total_units);
     }

@@ -112,6 +112,43 @@ TuningData ExerciseData(const TuneRequest& request, const std::vector<std::strin
   return data;
 }
 
+// The report's data paragraph and session table and the tuned files' header lines of a tune
+// on recorded sessions.
+void DescribeSessionData(const std::vector<SessionCaseSource>& training,
+                         const std::vector<SessionCaseSource>& held, const TuneSettings& settings,
+                         TuningData& data) {
+  const std::string subject = data.subject.empty() ? "none recorded" : data.subject;
+  const std::string eps = Mm(data.start.epsilon);
+  std::ostringstream md;
+  md << "Subject: " << subject << ".  \nCoordinator: fuzzy, ε = " << eps
+     << ", start shape: the coordinator the sessions were recorded with.  \nScored: "
+     << (settings.window.start > 0 || settings.window.end > 0
+             ? "t = " + FormatShortest(settings.window.start) + "–" +
+                   (settings.window.end > 0 ? FormatShortest(settings.window.end) + " s"
+                                            : std::string("end"))
+             : std::string("the whole run"))
+     << " of each session's re-run.\n\n"
+     << "| role | session | exercise | status | re-run | plant |\n|---|---|---|---|---|---|\n";
+  auto rows = [&](const std::vector<SessionCaseSource>& list, const char* role) {
+    for (const SessionCaseSource& s : list) {
+      md << "| " << role << " | " << s.name << " | " << s.setup.config.exercise.name << " | "
+         << s.status << " | "
+         << (s.span > 0 ? "0–" + FormatShortest(s.span) + " s (recorded span)" : "whole exercise")
+         << " | " << s.plant << " |\n";
+    }
+  };
+  rows(training, "training");
+  rows(held, "held out");
+  data.report.sessions = true;
+  data.report.markdown = md.str();
+  std::vector<std::string> names, held_names;
+  for (const SessionCaseSource& s : training) names.push_back(s.name + " [" + s.plant + "]");
+  for (const SessionCaseSource& s : held) held_names.push_back(s.name + " [" + s.plant + "]");
+  data.header = {"tuned on sessions of subject " + subject + ": " + Joined(names)};
+  if (!held_names.empty()) data.header.push_back("held out: " + Joined(held_names));
+  data.header.push_back("coordinator: fuzzy, epsilon " + eps);
+}
+
 // Recorded sessions, each on its fitted plant or its own simulated truth with the load closed
 // replay gives it, under its own recorded config.
 TuningData SessionData(const TuneRequest& request, const std::vector<std::string>& rig_sets,
@@ -166,36 +203,7 @@ TuningData SessionData(const TuneRequest& request, const std::vector<std::string
   for (const SessionCaseSource& s : training) build(s, data.cases);
   for (const SessionCaseSource& s : held) build(s, data.held_out);
 
-  const std::string subject = data.subject.empty() ? "none recorded" : data.subject;
-  const std::string eps = Mm(data.start.epsilon);
-  std::ostringstream md;
-  md << "Subject: " << subject << ".  \nCoordinator: fuzzy, ε = " << eps
-     << ", start shape: the coordinator the sessions were recorded with.  \nScored: "
-     << (settings.window.start > 0 || settings.window.end > 0
-             ? "t = " + FormatShortest(settings.window.start) + "–" +
-                   (settings.window.end > 0 ? FormatShortest(settings.window.end) + " s"
-                                            : std::string("end"))
-             : std::string("the whole run"))
-     << " of each session's re-run.\n\n"
-     << "| role | session | exercise | status | re-run | plant |\n|---|---|---|---|---|---|\n";
-  auto rows = [&](const std::vector<SessionCaseSource>& list, const char* role) {
-    for (const SessionCaseSource& s : list) {
-      md << "| " << role << " | " << s.name << " | " << s.setup.config.exercise.name << " | "
-         << s.status << " | "
-         << (s.span > 0 ? "0–" + FormatShortest(s.span) + " s (recorded span)" : "whole exercise")
-         << " | " << s.plant << " |\n";
-    }
-  };
-  rows(training, "training");
-  rows(held, "held out");
-  data.report.sessions = true;
-  data.report.markdown = md.str();
-  std::vector<std::string> names, held_names;
-  for (const SessionCaseSource& s : training) names.push_back(s.name + " [" + s.plant + "]");
-  for (const SessionCaseSource& s : held) held_names.push_back(s.name + " [" + s.plant + "]");
-  data.header = {"tuned on sessions of subject " + subject + ": " + Joined(names)};
-  if (!held_names.empty()) data.header.push_back("held out: " + Joined(held_names));
-  data.header.push_back("coordinator: fuzzy, epsilon " + eps);
+  DescribeSessionData(training, held, settings, data);
   return data;
 }
 

@@ -2,8 +2,8 @@
 // its tables, figures and provenance, rendered as a self-contained HTML page (every figure an
 // <img> with a data: URI of its SVG, no network, no other file) and as Markdown (the figures
 // as image links to their PNGs). Every string from the inputs is escaped for the target
-// (HtmlEscape; Markdown table cells have their | escaped). lib/commands reads OUT's files
-// into a ReportPage; this file only renders.
+// (EscapeMarkup, fhc/plot/markup.h; Markdown table cells have their | escaped). lib/commands reads
+// OUT's files into a ReportPage; this file only renders.
 #pragma once
 
 #include <string>
@@ -38,9 +38,6 @@ struct ReportPage {
   std::vector<std::pair<std::string, std::string>> configs;     ///< SHA-256, path
   std::vector<std::string> commands;                            ///< in the order they ran
 };
-
-/// & < > " ' as character references.
-std::string HtmlEscape(std::string_view text);
 
 /// RFC 4648 base64 (with = padding).
 std::string Base64(std::string_view bytes);
