@@ -3,6 +3,7 @@
 fhc_add_library(commands
   SOURCES src/common.cpp src/tools.cpp src/capture.cpp src/replay.cpp src/fit.cpp
           src/tune.cpp src/plot.cpp src/plot_export.cpp src/plot_cohort.cpp src/plot_report.cpp
+          src/plot_manifest.cpp
           src/docs.cpp
   DEPS fhc::core fhc::cli
   PRIVATE_DEPS fhc::rig fhc::replay fhc::ident fhc::tune fhc::plot fhc::matfile fhc::experiment fhc::config

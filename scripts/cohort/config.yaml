@@ -15,3 +15,12 @@ set: []                       # fhc-replay --set key=value overrides
 replay_args: []               # further fhc-replay arguments (e.g. ["--load", "estimated"])
 plot_args: ["--size", "2400x1600"]   # further fhc-plot sweep arguments (room for the legends)
 bin: ""                       # directory of the fhc tools (empty: from PATH)
+fit: false                    # fit each rig first (fhc-fit --manifest fit_manifest): the plants
+fit_manifest: ""              # its plant column names; the sweep manifest's rows name them too
+fit_threads: 2                # threads of the fit job (Ceres)
+tune: false                   # tune each subject (fhc-tune --manifest M --subject ID), rows
+                              # tagged validate held out, each row on its plant
+tune_subjects: []             # subjects to tune (empty: every subject of the manifest)
+tune_threads: 2               # threads of a tune job (= its solver.threads below)
+tune_args: []                 # further fhc-tune arguments, e.g. ["--set", "solver.max_iterations=4"]
+report: true                  # report.html + report.md (fhc-plot cohort-report)

@@ -8,11 +8,15 @@
 //  - refusals (exit 65, named): duplicate rows, means over sessions of different ε lists,
 //    subject means of sessions without a subject;
 //  - fhc-plot cohort: cohort.csv and cohort.md, each row checked against the definition on
-//    the summary's own rows.
+//    the summary's own rows;
+//  - --manifest: fhc-plot sweep/cohort check the summary covers exactly the manifest's
+//    sessions and take each row's subject from it; fhc-plot session --manifest draws each
+//    session as fhc-plot session does, into a directory of its own, with an index.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -30,6 +34,7 @@ using fhc::plot::Figure;
 using fhc::plot::FigureSet;
 using fhc::plot::Series;
 using fhc::plot::SweepGrouping;
+using fhc::session::FormatSummaryCsv;
 using fhc::session::ParseCsv;
 using fhc::session::ReadSummaryCsv;
 using fhc::session::SummaryRow;
@@ -176,6 +181,66 @@ TEST_F(CohortPlot, SubjectLinesAreMeansOfTheirSessionsWithSdBars) {
   }
 }
 
+// More than 4 session lines: one panel per metric, each session a thin unlabelled line, each
+// subject's mean a labelled thick one — by identities: P02's two identical sessions average to
+// the session itself, P01's two to (a + b)/2; one legend per figure; the ε axis padded past
+// the first and last ε.
+TEST_F(CohortPlot, ManySessionLinesAreSmallMultiplesWithSubjectMeans) {
+  const FigureSet set =
+      fhc::plot::SweepFigures(rows_, "summary.csv", {SweepGrouping::kSession, false});
+  ASSERT_EQ(set.figures.size(), 2u);
+  const Figure& tracking = set.figures[0].figure;
+  const Figure& coordination = set.figures[1].figure;
+  EXPECT_EQ(tracking.panels.size(), 8u);
+  EXPECT_EQ(coordination.panels.size(), 5u);
+  EXPECT_THAT(coordination.title,
+              HasSubstr("8 session lines of 2 subjects (thin: sessions; thick: subject means)"));
+  for (const Figure* f : {&tracking, &coordination}) {
+    int legends = 0;
+    for (const auto& p : f->panels) {
+      legends += p.legend == fhc::plot::LegendLocation::kNone ? 0 : 1;
+      std::size_t thin = 0, labelled = 0;
+      for (const Series& s : p.series) (s.label.empty() ? thin : labelled) += 1;
+      EXPECT_EQ(thin, 8u) << p.title;
+      EXPECT_EQ(labelled, 4u) << p.title;  // P01 and P02, crisp and fuzzy
+      ASSERT_TRUE(p.x.min && p.x.max);
+      EXPECT_LT(*p.x.min, 0.05);
+      EXPECT_GT(*p.x.max, 0.3);
+    }
+    EXPECT_EQ(legends, 1);
+  }
+  const auto& panel = coordination.panels[0];  // max |e_A|
+  EXPECT_EQ(panel.title, "max |e_A|");
+  for (const std::string coord : {"crisp", "fuzzy"}) {
+    const Series* p02 = nullptr;
+    const Series* p01 = nullptr;
+    for (const Series& s : panel.series) {
+      if (s.label == "P02 mean (" + coord + ")") p02 = &s;
+      if (s.label == "P01 mean (" + coord + ")") p01 = &s;
+    }
+    ASSERT_NE(p02, nullptr);
+    ASSERT_NE(p01, nullptr);
+    const auto day1 = RowsOf("p02_day1", coord), a = RowsOf("p01_day1", coord),
+               b = RowsOf("day2", coord);
+    for (std::size_t k = 0; k < day1.size(); ++k) {
+      EXPECT_DOUBLE_EQ(p02->y[k], day1[k].max_e_a * 1e3);
+      EXPECT_NEAR(p01->y[k], 0.5 * (a[k].max_e_a + b[k].max_e_a) * 1e3, 1e-12);
+    }
+  }
+  // Few lines keep the legend form, padded too.
+  std::vector<SummaryRow> two;
+  for (const SummaryRow& r : rows_) {
+    if (r.coordinator == "fuzzy" && r.subject_id == "P01") two.push_back(r);
+  }
+  const FigureSet few = fhc::plot::SweepFigures(two, "p01.csv", {SweepGrouping::kSession, false});
+  EXPECT_EQ(few.figures[1].figure.panels.size(), 4u);  // the legend form: shared panels
+  for (const auto& p : few.figures[1].figure.panels) {
+    ASSERT_TRUE(p.x.min && p.x.max);
+    EXPECT_LT(*p.x.min, 0.05);
+    EXPECT_GT(*p.x.max, 0.3);
+  }
+}
+
 TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
   const std::string csv = (Root() / "sweep" / "summary.csv").string();
   // 2 subjects × 2 coordinators × 4 metrics in a legend: 2400×1600 px fits them; the
@@ -233,10 +298,11 @@ TEST_F(CohortPlot, CliDrawsEachGroupingAndRefusesWhatItCannotGroup) {
            (Root() / "fig_session").string()},
           "plot_session");
   EXPECT_EQ(r.code, 0) << r.err;
+  // 8 session lines: small multiples instead of a legend that does not fit.
   r = Fhc("fhc-plot", {"sweep", csv, "--group", "session", "-o", (Root() / "fig_all").string()},
           "plot_session_all");
-  EXPECT_EQ(r.code, 64);
-  EXPECT_THAT(r.err, HasSubstr("does not fit"));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::file_size(Root() / "fig_all" / "sweep_coordination.png") > 10000);
   r = Fhc(
       "fhc-plot",
       {"sweep", mixed.string(), "--group", "cohort", "-o", (Root() / "fig_mixed_cohort").string()},
@@ -360,6 +426,27 @@ TEST_F(CohortPlot, CohortTableFollowsItsDefinitionOnTheSummaryRows) {
                   5e-3 * outside * 100 + 1e-12);
     }
   }
+  // Thresholds a hair above a session's time outside ε: the table never prints a value under
+  // the threshold as the threshold (3 significant digits would round it up to it).
+  int hair = 0;
+  for (const SummaryRow& row : rows_) {
+    if (!(row.frac_outside > 0.0) || row.coordinator != "fuzzy" || ++hair > 8) continue;
+    char t[64];
+    std::snprintf(t, sizeof t, "%.10g", row.frac_outside * 100.0 * (1.0 + 3e-5));
+    const fs::path out = Root() / "table_hair";
+    const auto r =
+        Fhc("fhc-plot", {"cohort", csv, "--threshold", t, "-q", "-o", out.string()}, "table_hair");
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const auto& line : ReadTable(out / "cohort.csv")) {
+      EXPECT_EQ(line.at("threshold_percent"), t);
+      const double outside = std::stod(line.at("outside_percent"));
+      if (line.at("epsilon_below_mm") == "none") {
+        EXPECT_GE(outside, std::stod(t)) << line.at("subject");
+      } else {
+        EXPECT_LT(outside, std::stod(t)) << line.at("subject") << " " << line.at("outside_percent");
+      }
+    }
+  }
   // The thresholds chosen reach both answers: some ε, and none.
   const std::string strict = Slurp(Root() / "table_0.0001" / "cohort.csv");
   const std::string loose = Slurp(Root() / "table_50" / "cohort.csv");
@@ -377,6 +464,147 @@ TEST_F(CohortPlot, CohortTableFollowsItsDefinitionOnTheSummaryRows) {
                 "table_missing")
                 .code,
             66);
+}
+
+// --manifest with sweep and cohort: a summary whose subject column was lost is labelled by the
+// manifest (the table then equals the original summary's, but for its source column); gaps,
+// extra sessions and contradicting subjects are refused.
+TEST_F(CohortPlot, ManifestLabelsSubjectsAndRefusesSummariesThatDoNotCoverIt) {
+  const fs::path manifest = Root() / "sessions" / "manifest.csv";
+  std::vector<SummaryRow> blank = rows_;
+  for (SummaryRow& r : blank) r.subject_id.clear();
+  const fs::path blank_csv = Root() / "blank.csv";
+  std::ofstream(blank_csv) << FormatSummaryCsv(blank);
+  auto r = Fhc("fhc-plot", {"cohort", blank_csv.string(), "-q", "-o", (Root() / "t0").string()},
+               "manifest_blank");
+  EXPECT_EQ(r.code, 65) << "no subjects without the manifest";
+  r = Fhc("fhc-plot",
+          {"cohort", blank_csv.string(), "--manifest", manifest.string(), "-q", "-o",
+           (Root() / "t_manifest").string()},
+          "manifest_cohort");
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = Fhc("fhc-plot",
+          {"cohort", (Root() / "sweep" / "summary.csv").string(), "-q", "-o",
+           (Root() / "t_plain").string()},
+          "manifest_plain");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto with = ReadTable(Root() / "t_manifest" / "cohort.csv");
+  const auto plain = ReadTable(Root() / "t_plain" / "cohort.csv");
+  ASSERT_EQ(with.size(), plain.size());
+  for (std::size_t i = 0; i < with.size(); ++i) {
+    auto a = with[i], b = plain[i];
+    EXPECT_THAT(a.at("summary"), HasSubstr("(manifest " + manifest.string() + ")"));
+    a.erase("summary");
+    b.erase("summary");
+    EXPECT_EQ(a, b) << "row " << i;
+  }
+  r = Fhc("fhc-plot",
+          {"sweep", blank_csv.string(), "--manifest", manifest.string(), "--group", "subject",
+           "--size", "2400x1600", "-o", (Root() / "fig_manifest").string()},
+          "manifest_sweep");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(Slurp(Root() / "fig_manifest" / "sweep_coordination.svg"),
+              HasSubstr("blank.csv, manifest manifest.csv)"));
+
+  // Subjects swapped: the summary's rows contradict the manifest.
+  const fs::path swapped = Root() / "sessions" / "swapped.csv";
+  std::ofstream(swapped) << "session,subject\np01/day1,P02\np01/day2,P01\np02/day1,P02\n"
+                            "p02/copy,P02\n";
+  r = Fhc("fhc-plot",
+          {"cohort", (Root() / "sweep" / "summary.csv").string(), "--manifest", swapped.string(),
+           "-o", (Root() / "t_swapped").string()},
+          "manifest_swapped");
+  EXPECT_EQ(r.code, 65);
+  EXPECT_THAT(r.err,
+              HasSubstr("was swept as subject 'P01' but " + swapped.string() + ":2 says 'P02'"));
+  // A session of the manifest without rows (a shard not merged): a gap.
+  std::vector<SummaryRow> gap;
+  for (const SummaryRow& row : rows_) {
+    if (row.session != "copy") gap.push_back(row);
+  }
+  const fs::path gap_csv = Root() / "gap.csv";
+  std::ofstream(gap_csv) << FormatSummaryCsv(gap);
+  r = Fhc("fhc-plot",
+          {"sweep", gap_csv.string(), "--manifest", manifest.string(), "--group", "cohort", "-o",
+           (Root() / "fig_gap").string()},
+          "manifest_gap");
+  EXPECT_EQ(r.code, 65);
+  EXPECT_THAT(r.err, HasSubstr("1 of 4 sessions of " + manifest.string() +
+                               " have no rows in the summary (first: line 5, "));
+  EXPECT_FALSE(fs::exists(Root() / "fig_gap" / "sweep_tracking.png"));
+  // Sessions of the summary the manifest does not list.
+  const fs::path part = Root() / "sessions" / "part.csv";
+  std::ofstream(part) << "session,subject\np01/day1,P01\np01/day2,P01\n";
+  r = Fhc("fhc-plot",
+          {"cohort", (Root() / "sweep" / "summary.csv").string(), "--manifest", part.string(), "-o",
+           (Root() / "t_part").string()},
+          "manifest_extra");
+  EXPECT_EQ(r.code, 65);
+  EXPECT_THAT(r.err, HasSubstr("2 session(s) of the summary are not in " + part.string()));
+  // The manifest's own errors: missing (66), a session that is not there (66), an unknown
+  // column (65, with the nearest name).
+  const std::string csv = (Root() / "sweep" / "summary.csv").string();
+  r = Fhc("fhc-plot",
+          {"sweep", csv, "--manifest", (Root() / "nothere.csv").string(), "-o",
+           (Root() / "x").string()},
+          "manifest_missing");
+  EXPECT_EQ(r.code, 66);
+  const fs::path lost = Root() / "sessions" / "lost.csv";
+  std::ofstream(lost) << "session,subject\np01/day9,P01\n";
+  r = Fhc("fhc-plot", {"sweep", csv, "--manifest", lost.string(), "-o", (Root() / "x").string()},
+          "manifest_lost");
+  EXPECT_EQ(r.code, 66);
+  EXPECT_THAT(r.err, HasSubstr("lost.csv:2: session "));
+  const fs::path typo = Root() / "sessions" / "typo.csv";
+  std::ofstream(typo) << "session,subjet\np01/day1,P01\n";
+  r = Fhc("fhc-plot", {"cohort", csv, "--manifest", typo.string(), "-o", (Root() / "x").string()},
+          "manifest_typo");
+  EXPECT_EQ(r.code, 65);
+  EXPECT_THAT(r.err, HasSubstr("unknown column 'subjet'"));
+}
+
+// fhc-plot session --manifest: each session into its own directory, named as fhc-replay names
+// its runs (two sessions named day1 apart), each file as fhc-plot session SESSION writes it,
+// and an index.
+TEST_F(CohortPlot, SessionManifestDrawsEachSessionIntoItsOwnDirectory) {
+  const fs::path manifest = Root() / "sessions" / "two_day1.csv";
+  std::ofstream(manifest) << "session,subject,tags\np01/day1,P01,baseline\np02/day1,P02,\"a;b\"\n";
+  const fs::path out = Root() / "session_figs";
+  auto r = Fhc("fhc-plot", {"session", "--manifest", manifest.string(), "-o", out.string()},
+               "session_manifest");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path single = Root() / "session_single";
+  r = Fhc("fhc-plot",
+          {"session", (Root() / "sessions" / "p02" / "day1").string(), "-o", single.string()},
+          "session_single");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::size_t compared = 0;
+  for (const auto& f : fs::directory_iterator(single)) {
+    if (f.path().extension() != ".svg") continue;
+    EXPECT_EQ(Slurp(out / "p02_day1" / f.path().filename()), Slurp(f.path()))
+        << f.path().filename();
+    EXPECT_TRUE(fs::exists(out / "p01_day1" / f.path().filename()));
+    ++compared;
+  }
+  EXPECT_GE(compared, 5u);
+  const auto index = ParseCsv(Slurp(out / "index.csv"), "index.csv");
+  ASSERT_EQ(index.size(), 3u);
+  EXPECT_EQ(index[0].fields,
+            (std::vector<std::string>{"id", "session", "subject", "tags", "figures"}));
+  EXPECT_EQ(index[1].fields[0], "p01_day1");
+  EXPECT_EQ(index[2].fields[0], "p02_day1");
+  EXPECT_EQ(index[2].fields[2], "P02");
+  EXPECT_EQ(index[2].fields[3], "a;b");
+  EXPECT_THAT(index[1].fields[4], HasSubstr("connection_error"));
+  EXPECT_THAT(Slurp(out / "index.md"),
+              HasSubstr("[connection_error](p01_day1/connection_error.png)"));
+  r = Fhc("fhc-plot",
+          {"session", (Root() / "sessions" / "p02" / "day1").string(), "--manifest",
+           manifest.string(), "-o", (Root() / "x").string()},
+          "session_both");
+  EXPECT_EQ(r.code, 64);
+  r = Fhc("fhc-plot", {"session", "-o", (Root() / "x").string()}, "session_none");
+  EXPECT_EQ(r.code, 64);
 }
 
 }  // namespace

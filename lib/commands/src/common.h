@@ -83,6 +83,7 @@ const cli::OptionTable& PlotSweepOptions();
 const cli::OptionTable& PlotExportOptions();
 const cli::OptionTable& PlotReportOptions();
 const cli::OptionTable& PlotCohortOptions();
+const cli::OptionTable& PlotCohortReportOptions();
 const cli::OptionTable& PlotFitOptions();
 
 }  // namespace fhc::commands

@@ -9,6 +9,7 @@
 //   fhc-plot fit PLANT.yaml SESSION | MEASURED SIMULATED --out DIR   measured vs simulated
 //   fhc-plot export SESSION --out FILE.mat            the session as MATLAB v7.3 (plot_export.cpp)
 //   fhc-plot report OUT                               the reproduction's page (plot_report.cpp)
+//   fhc-plot cohort-report OUT                        the cohort workflow's page (plot_report.cpp)
 //
 // Every figure subcommand takes --format png,svg,pdf, --size WxH[px|mm|in], --dpi,
 // --font-size, --no-title, -q, -v, --help. The list of
@@ -21,14 +22,17 @@
 #include <cstdio>
 #include <memory>
 #include <ostream>
+#include <set>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
 #include "fhc/config/binder.h"
 #include "fhc/coord/params.h"
+#include "fhc/core/atomic_file.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/paths.h"
 #include "fhc/core/units.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/experiment/resolve.h"
 #include "fhc/experiment/session_config.h"
 #include "fhc/ident/data.h"
@@ -40,7 +44,9 @@
 #include "fhc/plot/cohort.h"
 #include "fhc/plot/figure_files.h"
 #include "fhc/plot/figure_sets.h"
+#include "fhc/replay/sweep.h"
 #include "fhc/session/session.h"
+#include "plot_manifest.h"
 
 namespace fhc::commands {
 namespace {
@@ -274,9 +280,13 @@ const cli::OptionTable& PlotSessionOptions() {
       {"epsilon", 'E', Arg::kRequired, "MM",
        "tolerance ε for the ±ε band, a bare number in mm (or 3mm, 0.003m)",
        "from the session's config"},
+      {"manifest", 0, Arg::kRequired, "FILE",
+       "every session of a cohort manifest (CSV: session, subject, plant, tags) instead of "
+       "SESSION, each into DIR/<id>/ (id as fhc-replay's run names: the directory name, with "
+       "parents where names repeat), and DIR/index.csv + DIR/index.md listing them"},
   });
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      "fhc-plot session", "SESSION --out DIR [options]",
+      "fhc-plot session", "(SESSION | --manifest FILE) --out DIR [options]",
       "The standard figures of one session: tracking_errors (e_i of both robots along X and "
       "Y), connection_error (e_A with the ±ε band), compensation (R_1, R_2, engaged intervals "
       "shaded), joint_angles (q vs q_ref) and voltages (u), the load change marked.",
@@ -284,13 +294,89 @@ const cli::OptionTable& PlotSessionOptions() {
   return table;
 }
 
+namespace {
+
+// The standard set of one session into cmd.dir.
+ExitCode PlotOneSession(const std::string& dir, const Command& cmd,
+                        const std::optional<double>& epsilon, std::ostream& out,
+                        std::ostream& err) {
+  const session::Session s = plot::LoadSession(dir, "");
+  return Finish(plot::SessionFigures(s, ReadRunConfig(s, ""), epsilon), cmd, out, err);
+}
+
+// fhc-plot session --manifest FILE: each row's session through PlotOneSession into
+// DIR/<id>/ (replay::SessionIds: never two sessions into one directory), then the index of
+// what was drawn (written last, each file whole: no index means the loop did not finish).
+ExitCode PlotManifestSessions(Command& cmd, const std::optional<double>& epsilon, std::ostream& out,
+                              std::ostream& err) {
+  if (!cmd.args.positionals().empty()) {
+    throw UsageError("give SESSION or --manifest FILE, not both");
+  }
+  const std::filesystem::path manifest = *cmd.args.Get("manifest");
+  const std::vector<experiment::ManifestEntry> rows =
+      experiment::ReadManifest(manifest, experiment::ManifestPlants::kOutputs);
+  std::vector<std::filesystem::path> sessions;
+  for (const auto& row : rows) sessions.push_back(row.session);
+  const std::vector<std::string> ids = replay::SessionIds(sessions);
+  const std::filesystem::path root = cmd.dir;
+  std::string csv = "id,session,subject,tags,figures\n";
+  std::string md = "# Session figures of " + manifest.string() +
+                   "\n\nOne directory per session of the manifest (`fhc-plot session "
+                   "--manifest`); subject and tags as the manifest lists them.\n\n"
+                   "| id | subject | tags | session | figures |\n|---|---|---|---|---|\n";
+  auto cell = [](std::string text) {
+    for (std::size_t p = 0; (p = text.find('|', p)) != std::string::npos; p += 2)
+      text.replace(p, 1, "\\|");
+    return text;
+  };
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    cmd.dir = root / ids[i];
+    try {
+      PlotOneSession(rows[i].session.string(), cmd, epsilon, out, err);
+    } catch (const Error& e) {
+      throw Error(e.code(),
+                  manifest.string() + ":" + std::to_string(rows[i].line) + ": " + e.what());
+    }
+    std::set<std::string> stems;
+    std::error_code ec;
+    for (const auto& f : std::filesystem::directory_iterator(cmd.dir, ec)) {
+      if (f.is_regular_file()) stems.insert(f.path().stem().string());
+    }
+    std::string tags, figures, links;
+    for (const std::string& t : rows[i].tags) tags += (tags.empty() ? "" : ";") + t;
+    for (const std::string& f : stems) {
+      figures += (figures.empty() ? "" : ";") + f;
+      const std::string file = ids[i] + "/" + f +
+                               (cmd.output.png   ? ".png"
+                                : cmd.output.svg ? ".svg"
+                                                 : ".pdf");
+      links += (links.empty() ? "" : ", ") + std::string("[") + f + "](" + file + ")";
+    }
+    csv += session::CsvField(ids[i]) + "," + session::CsvField(rows[i].session.string()) + "," +
+           session::CsvField(rows[i].subject) + "," + session::CsvField(tags) + "," +
+           session::CsvField(figures) + "\n";
+    md += "| " + cell(ids[i]) + " | " + cell(rows[i].subject) + " | " + cell(tags) + " | " +
+          cell(rows[i].session.string()) + " | " + cell(links) + " |\n";
+  }
+  cmd.dir = root;
+  WriteFileAtomically(root / "index.csv", csv, ExitCode::kCantCreate);
+  WriteFileAtomically(root / "index.md", md, ExitCode::kCantCreate);
+  if (!cmd.args.quiet()) {
+    out << (root / "index.csv").string() << "\n" << (root / "index.md").string() << "\n";
+  }
+  return ExitCode::kOk;
+}
+
+}  // namespace
+
 ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& err) {
   const cli::OptionTable& table = PlotSessionOptions();
   Command cmd;
-  if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
+  if (!ParseCommand(table, argc, argv, 0, 1, out, err, cmd)) return ExitCode::kOk;
   const std::optional<double> epsilon = EpsilonOption(cmd.args);  // before the session is read
-  const session::Session s = plot::LoadSession(cmd.args.positionals()[0], "");
-  return Finish(plot::SessionFigures(s, ReadRunConfig(s, ""), epsilon), cmd, out, err);
+  if (cmd.args.Has("manifest")) return PlotManifestSessions(cmd, epsilon, out, err);
+  if (cmd.args.positionals().empty()) throw UsageError("missing SESSION (or --manifest FILE)");
+  return PlotOneSession(cmd.args.positionals()[0], cmd, epsilon, out, err);
 }
 
 const cli::OptionTable& PlotMembershipOptions() {
@@ -404,9 +490,13 @@ const cli::OptionTable& PlotSweepOptions() {
        "coordinator; cohort: the mean ± SD over all sessions, per mode and coordinator. A mean "
        "needs every session of it swept at one ε list (else exit 65)",
        "session"},
+      {"manifest", 0, Arg::kRequired, "FILE",
+       "the cohort manifest the sweep was made from: the summary must hold runs of exactly its "
+       "sessions (by source path; a session missing or extra is exit 65), and a row's subject "
+       "is its manifest row's"},
   });
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      "fhc-plot sweep", "SUMMARY.csv --out DIR [options]",
+      "fhc-plot sweep", "SUMMARY.csv [--manifest FILE] --out DIR [options]",
       "Metrics of an ε sweep (fhc-replay's summary.csv) against ε, one line per metric and per "
       "session, mode and coordinator (the legend names them): sweep_tracking (RMS and max "
       "tracking error per robot and axis) and sweep_coordination (max |e_A|, time with |e_A| > "
@@ -444,8 +534,13 @@ ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& er
         "--include-incomplete draws runs as lines of their own: --group session "
         "only (a mean takes complete runs only)");
   }
-  return Finish(plot::SweepFigures(session::ReadSummaryCsv(csv), csv.filename().string(), options),
-                cmd, out, err);
+  std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(csv);
+  std::string source = csv.filename().string();
+  if (const auto manifest = cmd.args.Get("manifest")) {
+    rows = detail::RowsOfManifest(std::move(rows), csv, *manifest);
+    source += ", manifest " + std::filesystem::path(*manifest).filename().string();
+  }
+  return Finish(plot::SweepFigures(rows, source, options), cmd, out, err);
 }
 
 namespace {
@@ -532,7 +627,7 @@ const cli::OptionTable& PlotOptions() {
       kPlotTool, "COMMAND [ARGS] --out DIR [options]",
       "Figures (PNG, SVG, PDF) from fhc sessions, sweeps and configs. Commands:\n"
       "  paper --without S0 --with S1   the paper's Figs. 8–15, overlays, e_A, R\n"
-      "  session SESSION                the standard set of one session\n"
+      "  session SESSION | --manifest M the standard set of one session (or of each)\n"
       "  mf [CONFIG]                    membership functions, Figs. 5–6\n"
       "  sweep SUMMARY.csv              metrics vs ε from fhc-replay (per session, subject, "
       "cohort)\n"
@@ -540,6 +635,7 @@ const cli::OptionTable& PlotOptions() {
       "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
       "  export SESSION --out FILE.mat  the session for MATLAB/Octave (v7.3 .mat)\n"
       "  report OUT                     OUT/report.html + report.md of scripts/reproduce-paper.sh\n"
+      "  cohort-report OUT              OUT/report.html + report.md of the cohort workflow\n"
       "`fhc-plot COMMAND --help` lists a command's options.",
       {}, kEpilog));
   return top;
@@ -550,20 +646,27 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
     std::string_view name;
     CommandFunction run;
   };
-  static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},   {"session", RunPlotSession},
-                                  {"mf", RunPlotMembership}, {"sweep", RunPlotSweep},
-                                  {"cohort", RunPlotCohort}, {"fit", RunPlotFit},
-                                  {"export", RunPlotExport}, {"report", RunPlotReport}};
+  static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},
+                                  {"session", RunPlotSession},
+                                  {"mf", RunPlotMembership},
+                                  {"sweep", RunPlotSweep},
+                                  {"cohort", RunPlotCohort},
+                                  {"fit", RunPlotFit},
+                                  {"export", RunPlotExport},
+                                  {"report", RunPlotReport},
+                                  {"cohort-report", RunPlotCohortReport}};
   if (argc < 2 || argv[1][0] == '-') {
     if (!detail::ParseOrAnswer(PlotOptions(), argc, argv, out)) return ExitCode::kOk;
-    throw UsageError("missing command (paper, session, mf, sweep, cohort, fit, export or report)");
+    throw UsageError(
+        "missing command (paper, session, mf, sweep, cohort, fit, export, report or "
+        "cohort-report)");
   }
   const std::string_view name = argv[1];
   for (const Sub& s : kSubs) {
     if (s.name == name) return s.run(argc - 1, argv + 1, out, err);
   }
   throw UsageError("unknown command '" + std::string(name) + "'" +
-                   " (paper, session, mf, sweep, cohort, fit, export or report)");
+                   " (paper, session, mf, sweep, cohort, fit, export, report or cohort-report)");
 }
 
 }  // namespace fhc::commands

@@ -12,6 +12,7 @@
 #include "fhc/plot/cohort.h"
 #include "fhc/plot/figure_files.h"
 #include "fhc/session/summary_csv.h"
+#include "plot_manifest.h"
 
 namespace fhc::commands {
 
@@ -26,9 +27,13 @@ const cli::OptionTable& PlotCohortOptions() {
        "percent of a run's time with |e_A| > ε that counts as within tolerance (0 < PCT ≤ "
        "100; 1 or 1%)",
        "1"},
+      {"manifest", 0, Arg::kRequired, "FILE",
+       "the cohort manifest the sweep was made from: the summary must hold runs of exactly its "
+       "sessions (by source path; a session missing or extra is exit 65), and a row's subject "
+       "is its manifest row's"},
   };
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      "fhc-plot cohort", "SUMMARY.csv --out DIR [options]",
+      "fhc-plot cohort", "SUMMARY.csv [--manifest FILE] --out DIR [options]",
       "The cohort table of an ε sweep (fhc-replay's summary.csv, or a merged one): one row per "
       "subject (subject_id), mode and coordinator, then one '(all)' row per mode and "
       "coordinator over every session. Columns: sessions, the ε list (count, min, max), "
@@ -84,7 +89,13 @@ ExitCode RunPlotCohort(int argc, char** argv, std::ostream& out, std::ostream& e
   const double threshold = ThresholdFraction(args.Get("threshold").value_or("1"));
   const std::filesystem::path csv = args.positionals()[0];
   const plot::CohortTable cohort = verbose.Step("table", [&] {
-    return plot::MakeCohortTable(session::ReadSummaryCsv(csv), csv.string(), threshold);
+    std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(csv);
+    std::string source = csv.string();
+    if (const auto manifest = args.Get("manifest")) {
+      rows = detail::RowsOfManifest(std::move(rows), csv, *manifest);
+      source += " (manifest " + *manifest + ")";
+    }
+    return plot::MakeCohortTable(rows, source, threshold);
   });
   for (const std::string& w : cohort.warnings) err << plot::kPlotTool << ": warning: " << w << "\n";
   const std::filesystem::path dir = *dir_arg;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <set>
 #include <sstream>
 
 #include "common.h"
@@ -14,12 +15,14 @@
 #include "fhc/config/binder.h"
 #include "fhc/core/atomic_file.h"
 #include "fhc/core/number_format.h"
+#include "fhc/core/version.h"
 #include "fhc/experiment/session_config.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/plot/figure_files.h"
 #include "fhc/plot/report_page.h"
 #include "fhc/session/summary_csv.h"
+#include "plot_manifest.h"
 
 namespace fhc::commands {
 
@@ -191,7 +194,7 @@ std::vector<plot::ReportTable> IdentificationTables(const fs::path& file,
 
 // provenance.tsv: one "key<TAB>value" a line; "config<TAB>SHA-256<TAB>path" and
 // "command<TAB>command line" repeat, in order.
-void ReadProvenance(const fs::path& file, plot::ReportPage& page) {
+void ReadProvenance(const fs::path& file, plot::ReportPage& page, bool reproduction = true) {
   std::istringstream in(ReadText(file));
   int line_no = 0;
   bool version = false, commit = false;
@@ -221,7 +224,7 @@ void ReadProvenance(const fs::path& file, plot::ReportPage& page) {
       page.provenance.emplace_back(key, value);
     }
   }
-  if (!version || !commit || page.commands.empty() || page.configs.empty()) {
+  if (reproduction && (!version || !commit || page.commands.empty() || page.configs.empty())) {
     throw Error(ExitCode::kDataError, file.string() +
                                           ": needs 'fhc version', 'git commit', at least one "
                                           "'config' and one 'command' line");
@@ -308,6 +311,298 @@ ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& e
     f.png_link = "figures/" + (fs::exists(png, ec) ? png : svg).filename().string();
     page.figures.push_back(std::move(f));
   }
+  page.warnings = warnings;
+  const std::string html = plot::RenderReportHtml(page);
+  const std::string md = plot::RenderReportMarkdown(page);
+  WriteFileAtomically(dir / "report.md", md, ExitCode::kCantCreate);
+  WriteFileAtomically(dir / "report.html", html, ExitCode::kCantCreate);
+  for (const std::string& w : warnings) err << plot::kPlotTool << ": warning: " << w << "\n";
+  if (!args.quiet()) {
+    out << (dir / "report.html").string() << "\n" << (dir / "report.md").string() << "\n";
+  }
+  return ExitCode::kOk;
+}
+
+}  // namespace fhc::commands
+
+// ---------------------------------------------------------------------------------------
+// fhc-plot cohort-report OUT: the cohort workflow's page (scripts/cohort/Snakefile).
+
+namespace fhc::commands {
+
+namespace {
+
+// What fhc-tune's report.md says about itself (tuner.cpp FormatReport's fixed sentences).
+struct TuneVerdict {
+  std::string held_out = "not evaluated", solver = "converged", bounds = "none";
+};
+
+TuneVerdict ReadTuneVerdict(const std::string& md, const std::string& who,
+                            std::vector<std::string>& warnings) {
+  TuneVerdict v;
+  auto sentence = [&](std::string_view prefix) -> std::optional<std::string> {
+    const std::size_t at = md.find(prefix);
+    if (at == std::string::npos) return std::nullopt;
+    const std::size_t from = at + prefix.size();
+    std::string text = md.substr(from, md.find('\n', from) - from);
+    if (!text.empty() && text.back() == '.') text.pop_back();
+    return text;
+  };
+  const auto held_out = sentence("Held-out objective: ");
+  const auto termination = sentence("Ceres termination: ");
+  const auto bounds = sentence("Parameters on their bounds: ");
+  if (!held_out || !termination || !bounds) {
+    throw Error(ExitCode::kDataError,
+                who +
+                    ": not an fhc-tune report (no 'Held-out objective', 'Ceres termination' or "
+                    "'Parameters on their bounds' line)");
+  }
+  v.held_out = *held_out;
+  if (held_out->starts_with("NOT improved")) {
+    warnings.push_back(who + ": the held-out objective was NOT improved (" +
+                       held_out->substr(std::string_view("NOT improved (").size()));
+  } else if (held_out->starts_with("not evaluated")) {
+    warnings.push_back(who +
+                       ": no held-out session (tag one 'validate'): the tune is not "
+                       "validated");
+  }
+  if (termination->find("(the optimum was not reached)") != std::string::npos) {
+    v.solver = *termination;
+    warnings.push_back(who + ": the solver did not converge (" + *termination + ")");
+  }
+  v.bounds = *bounds;
+  if (*bounds != "none") warnings.push_back(who + ": parameters on their bounds: " + *bounds);
+  return v;
+}
+
+// A CSV file as a report table (header and rows verbatim).
+plot::ReportTable CsvTable(const fs::path& file, std::string title, std::string note) {
+  plot::ReportTable t;
+  t.title = std::move(title);
+  t.note = std::move(note);
+  const std::vector<session::CsvRecord> records = session::ParseCsv(ReadText(file), file.string());
+  if (records.size() < 2) throw Error(ExitCode::kDataError, file.string() + ": no rows");
+  t.header = records[0].fields;
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    if (records[i].fields.size() != t.header.size()) {
+      throw Error(ExitCode::kDataError, file.string() + ": row " + std::to_string(i + 1) +
+                                            " has another number of fields than the header");
+    }
+    t.rows.push_back(records[i].fields);
+  }
+  return t;
+}
+
+}  // namespace
+
+const cli::OptionTable& PlotCohortReportOptions() {
+  static const std::vector<OptionSpec> specs = {
+      {"manifest", 0, Arg::kRequired, "FILE",
+       "the cohort manifest: the summary must cover exactly its sessions (as fhc-plot sweep "
+       "--manifest checks)"},
+      {"plant",
+       0,
+       Arg::kRequired,
+       "FILE",
+       "a plant.yaml the cohort ran on (fhc-fit): its verdict and free-run validation in the "
+       "report; rejected plants and parameters on a bound are marked",
+       {},
+       true},
+      {"tune",
+       0,
+       Arg::kRequired,
+       "DIR",
+       "a per-subject fhc-tune output directory (report.md, coordinator.yaml): its held-out "
+       "result, convergence and bounds in the report, and its report.md in full",
+       {},
+       true},
+      {"provenance", 0, Arg::kRequired, "FILE",
+       "provenance.tsv (KEY<TAB>VALUE lines; 'config<TAB>SHA-256<TAB>path' and "
+       "'command<TAB>line' repeat), as the workflow writes it"},
+  };
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
+      "fhc-plot cohort-report",
+      "OUT [--manifest FILE] [--plant FILE]... [--tune DIR]... "
+      "[--provenance FILE]",
+      "The cohort workflow's report from its output directory OUT: OUT/report.html, one "
+      "self-contained page (every figure of OUT/figures/*/*.svg inline as a data: URI, no "
+      "network and no other file), and OUT/report.md (the figures as links to their PNGs). Both "
+      "hold what ran (sessions, subjects, modes, coordinators, ε of OUT/cohort/summary.csv), the "
+      "cohort table (OUT/table/cohort.csv), each --plant's fit verdict and validation, each "
+      "--tune's held-out result with its report, an index of the figures and the provenance. "
+      "Anything not trustworthy — runs not complete, a plant fhc-fit rejected or with a "
+      "parameter on its bound, a tune whose held-out objective was not improved, not "
+      "validated, not converged or on its bounds — is listed in a marked box at the top. Both "
+      "files are written under temporary names and renamed when complete.",
+      specs,
+      "Exit codes: 0 ok, 64 bad command line, 65 unusable input, 66 missing input, 73 cannot "
+      "create an output, 74 I/O error."));
+  return table;
+}
+
+ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotCohortReportOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  detail::Verbose verbose(table, args, err);
+  if (args.positionals().empty()) throw UsageError("missing OUT; see --help");
+  if (args.positionals().size() > 1) {
+    throw UsageError("unexpected argument '" + args.positionals()[1] + "'");
+  }
+  const fs::path dir = args.positionals()[0];
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw Error(ExitCode::kNoInput, dir.string() + ": no such directory");
+  }
+  plot::ReportPage page;
+  page.title = "fhc: cohort report";
+  std::vector<std::string> warnings;
+
+  // What ran: the merged summary.
+  const fs::path summary = dir / "cohort" / "summary.csv";
+  if (!fs::is_regular_file(summary, ec)) {
+    throw Error(ExitCode::kNoInput, summary.string() + ": missing (run the cohort workflow)");
+  }
+  std::vector<session::SummaryRow> rows = session::ReadSummaryCsv(summary);
+  if (rows.empty()) throw Error(ExitCode::kDataError, summary.string() + ": no rows");
+  if (const auto manifest = args.Get("manifest")) {
+    rows = detail::RowsOfManifest(std::move(rows), summary, *manifest);
+  }
+  std::set<std::string> sessions, subjects, modes, coordinators;
+  std::set<double> epsilons;
+  std::size_t incomplete = 0;
+  for (const session::SummaryRow& r : rows) {
+    sessions.insert(r.source.empty() ? r.session : r.source);
+    if (!r.subject_id.empty()) subjects.insert(r.subject_id);
+    modes.insert(r.mode);
+    coordinators.insert(r.coordinator);
+    epsilons.insert(r.epsilon_m);
+    if (!r.Complete()) ++incomplete;
+  }
+  auto joined = [](const std::set<std::string>& set) {
+    std::string s;
+    for (const std::string& x : set) s += (s.empty() ? "" : ", ") + x;
+    return s;
+  };
+  std::string eps;
+  for (double e : epsilons) eps += (eps.empty() ? "" : ", ") + FormatShortest(e * 1e3);
+  page.summary.push_back(
+      "Summary " + summary.string() + ": " + std::to_string(rows.size()) + " runs of " +
+      std::to_string(sessions.size()) + " sessions of " + std::to_string(subjects.size()) +
+      " subjects (" + joined(subjects) + "); mode " + joined(modes) + "; coordinators " +
+      joined(coordinators) + "; ε = " + eps + " mm" +
+      (args.Has("manifest") ? "; the sessions of manifest " + *args.Get("manifest") : "") + ".");
+  if (incomplete > 0) {
+    warnings.push_back(std::to_string(incomplete) + " of " + std::to_string(rows.size()) +
+                       " runs are not complete (status column of " + summary.string() + ")");
+  }
+
+  // The cohort table, verbatim; its own warnings (e.g. no (all) rows) are repeated.
+  const fs::path cohort_csv = dir / "table" / "cohort.csv";
+  page.tables.push_back(CsvTable(cohort_csv, "Cohort table",
+                                 "fhc-plot cohort (" + cohort_csv.string() +
+                                     "): per subject, mode and coordinator, the smallest swept ε "
+                                     "from which on every session spends less than "
+                                     "threshold_percent of its time with |e_A| > ε (none: no "
+                                     "swept ε does), and max |e_A|, engaged and outside time at "
+                                     "at_epsilon_mm."));
+  {
+    std::istringstream md(ReadText(dir / "table" / "cohort.md"));
+    for (std::string line; std::getline(md, line);) {
+      if (line.starts_with("Warning: ")) warnings.push_back("cohort table: " + line.substr(9));
+    }
+  }
+
+  // The plants the cohort ran on.
+  const std::vector<std::string> plants = args.GetAll("plant");
+  if (!plants.empty()) {
+    plot::ReportTable t;
+    t.title = "Identification: fitted plants";
+    t.note =
+        "Each plant.yaml (fhc-fit) the cohort ran on: its verdict and, per robot, the "
+        "windowed free-run RMS on the validation data, the sensor noise floor and their "
+        "ratio (fhc-fit rejects above 3).";
+    t.header = {"plant", "fitted on", "verdict", "robot", "free-run RMS (mm)", "noise floor (mm)",
+                "ratio"};
+    for (const std::string& file : plants) {
+      if (!fs::is_regular_file(file, ec)) {
+        throw Error(ExitCode::kNoInput, file + ": no such plant file");
+      }
+      std::vector<std::string> plant_warnings;
+      const std::vector<plot::ReportTable> id = IdentificationTables(file, plant_warnings);
+      for (const std::string& w : plant_warnings) warnings.push_back(file + ": " + w);
+      const ident::PlantFile plant = ident::ReadPlantFile(file);
+      for (const auto& v : id[1].rows) {
+        t.rows.push_back({file, plant.source_session,
+                          plant.verdict.empty() ? "none recorded" : plant.verdict, v[0], v[1], v[2],
+                          v[3]});
+      }
+    }
+    page.tables.push_back(std::move(t));
+  }
+
+  // Each subject's tune.
+  const std::vector<std::string> tunes = args.GetAll("tune");
+  if (!tunes.empty()) {
+    plot::ReportTable t;
+    t.title = "Tuning per subject";
+    t.note =
+        "fhc-tune --manifest --subject for each subject (held-out sessions: the rows "
+        "tagged validate): the held-out objective, the solver's termination and the "
+        "parameters on their bounds; each report follows in full.";
+    t.header = {"tune", "held-out objective", "solver", "on bounds", "coordinator"};
+    page.tuning_title = "Tune reports";
+    for (const std::string& tune : tunes) {
+      const fs::path tdir = tune;
+      const std::string who = "tune " + tdir.filename().string();
+      const std::string md = ReadText(tdir / "report.md");
+      const fs::path coordinator = tdir / "coordinator.yaml";
+      if (!fs::is_regular_file(coordinator, ec)) {
+        throw Error(ExitCode::kNoInput, coordinator.string() + ": missing");
+      }
+      const TuneVerdict v = ReadTuneVerdict(md, who, warnings);
+      t.rows.push_back({tdir.string(), v.held_out, v.solver, v.bounds, coordinator.string()});
+      page.tuning_markdown += "# " + who + " (" + tdir.string() + ")\n\n" + md + "\n";
+    }
+    page.tables.push_back(std::move(t));
+  }
+
+  // Every figure, grouped by its directory under OUT/figures.
+  std::vector<fs::path> svgs;
+  for (const fs::directory_entry& group : fs::directory_iterator(dir / "figures", ec)) {
+    if (!group.is_directory()) continue;
+    for (const fs::directory_entry& e : fs::directory_iterator(group.path(), ec)) {
+      if (e.path().extension() == ".svg") svgs.push_back(e.path());
+    }
+  }
+  if (svgs.empty()) {
+    throw Error(ExitCode::kNoInput, (dir / "figures").string() +
+                                        ": no SVG figures in its "
+                                        "subdirectories");
+  }
+  std::sort(svgs.begin(), svgs.end());
+  plot::ReportTable index;
+  index.title = "Figures";
+  index.note = "Every figure of " + (dir / "figures").string() + ", by grouping.";
+  index.header = {"grouping", "figure", "PNG", "SVG"};
+  for (const fs::path& svg : svgs) {
+    const std::string group = svg.parent_path().filename().string();
+    const fs::path png = fs::path(svg).replace_extension(".png");
+    const std::string rel = "figures/" + group + "/";
+    plot::ReportFigure f;
+    f.stem = group + "/" + svg.stem().string();
+    f.svg = ReadText(svg);
+    f.png_link = rel + (fs::exists(png, ec) ? png : svg).filename().string();
+    index.rows.push_back({group, svg.stem().string(),
+                          fs::exists(png, ec) ? rel + png.filename().string() : "none",
+                          rel + svg.filename().string()});
+    page.figures.push_back(std::move(f));
+  }
+  page.tables.push_back(std::move(index));
+
+  page.provenance.emplace_back("fhc version", std::string(kVersion));
+  if (const auto provenance = args.Get("provenance")) ReadProvenance(*provenance, page, false);
   page.warnings = warnings;
   const std::string html = plot::RenderReportHtml(page);
   const std::string md = plot::RenderReportMarkdown(page);

@@ -46,7 +46,8 @@ std::span<const ToolInfo> Tools() {
         {"cohort", &PlotCohortOptions()},
         {"fit", &PlotFitOptions()},
         {"export", &PlotExportOptions()},
-        {"report", &PlotReportOptions()}}},
+        {"report", &PlotReportOptions()},
+        {"cohort-report", &PlotCohortReportOptions()}}},
   };
   return kTools;
 }

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <map>
@@ -238,6 +239,7 @@ struct DrawnLine {
   bool complete = true;
   std::vector<double> eps;
   std::vector<std::vector<double>> value, spread;  // [metric][k]
+  std::string subject;                             // session lines: the session's subject_id
 };
 
 // Mean and sample SD (n − 1) of x; SD is NaN for a single value (no spread to show).
@@ -269,7 +271,7 @@ std::vector<DrawnLine> DrawnLines(const std::vector<SummaryRow>& rows, const std
   if (!means) {
     for (const SessionLine& s : lines) {
       DrawnLine d{s.session,  "session " + s.session, s.source, s.mode, s.coordinator,
-                  s.complete, EpsilonsOf(rows, s),    {},       {}};
+                  s.complete, EpsilonsOf(rows, s),    {},       {},     s.subject};
       for (const MetricDef& m : defs) {
         std::vector<double> v;
         for (std::size_t i : s.rows) v.push_back(m.get(rows[i]));
@@ -289,6 +291,7 @@ std::vector<DrawnLine> DrawnLines(const std::vector<SummaryRow>& rows, const std
                 g.coordinator,
                 true,
                 g.eps,
+                {},
                 {},
                 {}};
     for (const MetricDef& m : defs) {
@@ -357,12 +360,211 @@ std::string SharedTag(const std::vector<DrawnLine>& lines) {
   return tag;
 }
 
+// The ε axis runs 4 % of the swept span (5 % of ε for a single one) past the first and last
+// ε (not below 0), so the points and ±SD bars there are not drawn on the panel's frame.
+void PadEpsilonRange(Figure& figure) {
+  for (Panel& p : figure.panels) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Series& s : p.series) {
+      for (double x : s.x) {
+        if (!std::isfinite(x)) continue;
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+    }
+    if (!(lo <= hi)) continue;
+    const double pad = hi > lo ? 0.04 * (hi - lo) : std::max(0.05 * std::abs(lo), 1e-3);
+    // ε > 0: the axis need not go below zero for the first point to clear the frame.
+    p.x.min = lo > 0.0 ? std::max(0.0, lo - pad) : lo - pad;
+    p.x.max = hi + pad;
+  }
+}
+
+// The one legend of a small-multiples figure: in the panel corner (of any panel) that the
+// fewest line samples fall in — a corner is half the panel's width and 45 % of its data's
+// height; segments are sampled at their ends and middles — so it hides as little as possible.
+void PlaceOneLegend(Figure& figure) {
+  constexpr LegendLocation kCorners[] = {LegendLocation::kUpperLeft, LegendLocation::kUpperRight,
+                                         LegendLocation::kLowerLeft, LegendLocation::kLowerRight};
+  std::size_t best_panel = 0, best_corner = 0, best = std::numeric_limits<std::size_t>::max();
+  for (std::size_t p = 0; p < figure.panels.size(); ++p) {
+    const Panel& panel = figure.panels[p];
+    std::vector<std::pair<double, double>> points;
+    for (const Series& s : panel.series) {
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        points.emplace_back(s.x[i], s.y[i]);
+        if (i + 1 < s.x.size()) {
+          points.emplace_back(0.5 * (s.x[i] + s.x[i + 1]), 0.5 * (s.y[i] + s.y[i + 1]));
+        }
+      }
+    }
+    double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+    for (const auto& [x, y] : points) {
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+    if (!(x0 <= x1)) continue;
+    for (std::size_t c = 0; c < 4; ++c) {
+      const bool left = c % 2 == 0, upper = c < 2;
+      std::size_t n = 0;
+      for (const auto& [x, y] : points) {
+        if (!std::isfinite(x) || !std::isfinite(y)) continue;
+        const bool in_x = left ? x <= x0 + 0.5 * (x1 - x0) : x >= x1 - 0.5 * (x1 - x0);
+        const bool in_y = upper ? y >= y1 - 0.45 * (y1 - y0) : y <= y0 + 0.45 * (y1 - y0);
+        n += in_x && in_y ? 1 : 0;
+      }
+      if (n < best) {
+        best = n;
+        best_panel = p;
+        best_corner = c;
+      }
+    }
+  }
+  if (!figure.panels.empty()) figure.panels[best_panel].legend = kCorners[best_corner];
+}
+
+// More session lines than a legend can name (each line × 4 metrics a panel): small multiples
+// instead — one panel per metric; each session a thin translucent line in its subject's colour
+// (dashes: mode and coordinator), each subject's mean over its complete sessions a thick line
+// with points, the legend (first panel) naming the subjects' means. A subject whose sessions
+// were swept at different ε lists gets no mean (a warning says so).
+constexpr std::size_t kLegendSessionLines = 4;
+
+FigureSet ManySessionFigures(const std::vector<DrawnLine>& lines, const std::string& source,
+                             FigureSet set) {
+  const std::vector<MetricDef>& defs = Metrics();
+  std::vector<std::string> subjects, variants;  // first appearance
+  auto index_of = [](std::vector<std::string>& list, const std::string& v) {
+    const auto it = std::find(list.begin(), list.end(), v);
+    if (it != list.end()) return static_cast<std::size_t>(it - list.begin());
+    list.push_back(v);
+    return list.size() - 1;
+  };
+  auto subject_of = [](const DrawnLine& l) {
+    return l.subject.empty() ? std::string("(no subject)") : l.subject;
+  };
+  for (const DrawnLine& l : lines) {
+    index_of(subjects, subject_of(l));
+    index_of(variants, l.mode + ", " + l.coordinator);
+  }
+  const bool several_variants = variants.size() > 1;
+  // A variant's legend tag: its coordinator, with the mode where modes differ too.
+  std::vector<std::string> variant_tag;
+  {
+    bool modes_differ = false;
+    for (const DrawnLine& l : lines) modes_differ = modes_differ || l.mode != lines.front().mode;
+    for (const std::string& v : variants) {
+      variant_tag.push_back(modes_differ ? v : v.substr(v.find(", ") + 2));
+    }
+  }
+  constexpr LineStyle kStyles[] = {LineStyle::kSolid, LineStyle::kDashed, LineStyle::kDashDot,
+                                   LineStyle::kDotted};
+  // The means: per subject and variant, over its complete sessions at one ε list.
+  struct Mean {
+    std::size_t subject = 0, variant = 0, sessions = 0;
+    std::vector<double> eps;
+    std::vector<std::vector<double>> value;  // [metric][k]
+  };
+  std::vector<Mean> means;
+  bool any_incomplete = false;
+  for (std::size_t s = 0; s < subjects.size(); ++s) {
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      std::vector<const DrawnLine*> members;
+      for (const DrawnLine& l : lines) {
+        if (subject_of(l) == subjects[s] && l.mode + ", " + l.coordinator == variants[v] &&
+            l.complete) {
+          members.push_back(&l);
+        }
+        any_incomplete = any_incomplete || !l.complete;
+      }
+      if (members.empty()) continue;
+      bool same_eps = true;
+      for (const DrawnLine* l : members) same_eps = same_eps && l->eps == members.front()->eps;
+      if (!same_eps) {
+        set.warnings.push_back("subject " + subjects[s] + " (" + variants[v] +
+                               "): its sessions were swept at different ε lists: no mean "
+                               "drawn, only its sessions");
+        continue;
+      }
+      Mean m{s, v, members.size(), members.front()->eps, {}};
+      for (std::size_t d = 0; d < defs.size(); ++d) {
+        std::vector<double> mean;
+        for (std::size_t k = 0; k < m.eps.size(); ++k) {
+          std::vector<double> x;
+          for (const DrawnLine* l : members) x.push_back(l->value[d][k]);
+          mean.push_back(MeanSd(x).first);
+        }
+        m.value.push_back(std::move(mean));
+      }
+      means.push_back(std::move(m));
+    }
+  }
+  const std::string shared = SharedTag(lines);
+  const std::string what =
+      std::to_string(lines.size()) + " session lines of " + std::to_string(subjects.size()) +
+      (subjects.size() == 1 ? " subject" : " subjects") + " (thin: sessions" +
+      (any_incomplete ? ", dotted: not complete" : "") + "; thick: subject means)";
+  const std::string of = " (" + (shared.empty() ? "" : shared + "; ") + source + ")";
+  Figure tracking, coordination;
+  tracking.title = "Tracking error vs tolerance ε, " + what + of;
+  coordination.title = "Coordination vs tolerance ε, " + what + of;
+  tracking.cols = 4;
+  coordination.cols = 3;
+  for (std::size_t d = 0; d < defs.size(); ++d) {
+    Figure& figure = defs[d].tracking ? tracking : coordination;
+    auto one = [&](const std::vector<double>& eps, const std::vector<double>& values) {
+      SweepMetric sm{"", defs[d].quantity, defs[d].unit, defs[d].scale, values};
+      return std::move(SweepFigure(eps, {sm}, "").panels.front().series.front());
+    };
+    Panel panel = SweepFigure(lines.front().eps,
+                              {SweepMetric{"", defs[d].quantity, defs[d].unit, defs[d].scale,
+                                           lines.front().value[d]}},
+                              "")
+                      .panels.front();
+    panel.series.clear();
+    panel.title = defs[d].label;
+    panel.legend = LegendLocation::kNone;
+    for (const DrawnLine& l : lines) {
+      Series s = one(l.eps, l.value[d]);
+      s.point_markers = false;
+      s.width_pt = 0.6;
+      s.color = palette::SeriesColor(index_of(subjects, subject_of(l))).WithAlpha(0.45);
+      s.style = l.complete ? kStyles[index_of(variants, l.mode + ", " + l.coordinator) % 4]
+                           : LineStyle::kDotted;
+      panel.series.push_back(std::move(s));
+    }
+    for (const Mean& m : means) {
+      Series s = one(m.eps, m.value[d]);
+      s.width_pt = 2.2;
+      s.color = palette::SeriesColor(m.subject);
+      s.style = kStyles[m.variant % 4];
+      s.label = subjects[m.subject] + " mean" +
+                (several_variants ? " (" + variant_tag[m.variant] + ")" : "");
+      panel.series.push_back(std::move(s));
+    }
+    figure.panels.push_back(std::move(panel));
+  }
+  PlaceOneLegend(tracking);
+  PlaceOneLegend(coordination);
+  PadEpsilonRange(tracking);
+  PadEpsilonRange(coordination);
+  set.figures.push_back({"sweep_tracking", std::move(tracking)});
+  set.figures.push_back({"sweep_coordination", std::move(coordination)});
+  return set;
+}
+
 }  // namespace
 
 FigureSet SweepFigures(const std::vector<SummaryRow>& rows, const std::string& source,
                        const SweepOptions& options) {
   FigureSet set;
   const std::vector<DrawnLine> lines = DrawnLines(rows, source, options, set.warnings);
+  if (options.grouping == SweepGrouping::kSession && lines.size() > kLegendSessionLines) {
+    return ManySessionFigures(lines, source, std::move(set));
+  }
   const std::vector<MetricDef>& defs = Metrics();
   const std::string shared = SharedTag(lines);
   const char* what = options.grouping == SweepGrouping::kSubject
@@ -410,6 +612,8 @@ FigureSet SweepFigures(const std::vector<SummaryRow>& rows, const std::string& s
       }
     }
   }
+  PadEpsilonRange(tracking);
+  PadEpsilonRange(coordination);
   set.figures.push_back({"sweep_tracking", std::move(tracking)});
   set.figures.push_back({"sweep_coordination", std::move(coordination)});
   return set;
@@ -465,6 +669,27 @@ CohortTableRow TableRow(const std::vector<SummaryRow>& rows, const LineGroup& g,
 std::string Mm(double m) { return Fmt(MToMm(m), "%.4g"); }
 std::string Percent(double f) { return Fmt(100.0 * f, "%.3g"); }
 
+// A fraction compared with `threshold` (outside_percent against threshold_percent, which is
+// printed as given, ThresholdPercent), in %: 3 significant digits, more where 3 would put it on
+// the other side of the threshold or on it (0.99951 % under a 1 % threshold prints 0.99951,
+// not 1).
+std::string ThresholdPercent(double f) { return Fmt(100.0 * f, "%.10g"); }
+
+std::string PercentAgainst(double f, double threshold) {
+  const std::string at_threshold = ThresholdPercent(threshold);
+  for (int digits = 3; digits <= 17; ++digits) {
+    char format[16];
+    std::snprintf(format, sizeof format, "%%.%dg", digits);
+    const std::string text = Fmt(100.0 * f, format);
+    const double shown = std::strtod(text.c_str(), nullptr) / 100.0;
+    if (!std::isfinite(f) ||
+        ((shown < threshold) == (f < threshold) && (f == threshold || text != at_threshold))) {
+      return text;
+    }
+  }
+  return Fmt(100.0 * f, "%.17g");
+}
+
 struct TableCells {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
@@ -479,10 +704,10 @@ TableCells Cells(const CohortTable& table) {
   for (const CohortTableRow& r : table.rows) {
     c.rows.push_back({r.subject, r.subject_group, r.mode, r.coordinator, std::to_string(r.sessions),
                       std::to_string(r.epsilon_m.size()), Mm(r.epsilon_m.front()),
-                      Mm(r.epsilon_m.back()), Percent(table.threshold_frac),
+                      Mm(r.epsilon_m.back()), ThresholdPercent(table.threshold_frac),
                       r.epsilon_below_m ? Mm(*r.epsilon_below_m) : "none", Mm(r.at_epsilon_m),
-                      Mm(r.max_e_a_m), Percent(r.engaged_frac_mean), Percent(r.outside_frac_max),
-                      table.source});
+                      Mm(r.max_e_a_m), Percent(r.engaged_frac_mean),
+                      PercentAgainst(r.outside_frac_max, table.threshold_frac), table.source});
   }
   return c;
 }
@@ -535,7 +760,7 @@ std::string FormatCohortMarkdown(const CohortTable& table) {
   std::string out = "# Cohort table of " + table.source + "\n\nPer subject, mode and " +
                     "coordinator: `epsilon_below_mm` is the smallest swept ε from which on (at "
                     "it and every larger swept ε) every session of the subject spends less than " +
-                    Percent(table.threshold_frac) +
+                    ThresholdPercent(table.threshold_frac) +
                     " % of its time with |e_A| > ε (`none`: no swept ε does). `max_eA_mm` (max "
                     "over sessions), `engaged_percent` (mean) and `outside_percent` (worst "
                     "session) are at `at_epsilon_mm`: that ε, or the largest swept ε when none. "

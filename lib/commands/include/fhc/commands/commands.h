@@ -36,6 +36,7 @@ ExitCode RunPlotCohort(int argc, char** argv, std::ostream& out, std::ostream& e
 ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotExport(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& err);
+ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostream& err);
 
 enum class Tool { kCapture, kReplay, kFit, kTune, kPlot };
 
