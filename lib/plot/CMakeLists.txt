@@ -6,7 +6,7 @@ pkg_check_modules(CAIRO REQUIRED cairo)
 fhc_add_library(plot
   SOURCES src/color.cpp src/ticks.cpp src/decimate.cpp src/text.cpp src/layout.cpp src/render.cpp
           src/builders.cpp src/figure_sets.cpp src/sweep_figures.cpp src/figure_files.cpp
-          src/text_boxes.cpp src/render_pdf.cpp src/report_page.cpp
+          src/text_boxes.cpp src/render_pdf.cpp src/report_page.cpp src/sample_columns.cpp
   # Figure sets (figure_sets.h, figure_files.h) read sessions, and take the membership figures
   # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates. What
   # a session's config says, the coordinator parameters and the fit figures' simulated

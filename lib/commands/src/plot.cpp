@@ -261,11 +261,12 @@ ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& er
   }
   plot::PaperOptions options;
   options.epsilon_m = EpsilonOption(cmd.args);  // a usage error before any session is read
-  const session::Session s0 = plot::LoadSession(*without, "--without");
-  const session::Session s1 = plot::LoadSession(*with, "--with");
+  // Each session is read once, a chunk at a time: memory does not grow with its length.
+  const plot::StreamedSession s0 = plot::LoadStreamedSession(*without, "--without");
+  const plot::StreamedSession s1 = plot::LoadStreamedSession(*with, "--with");
   options.allow_mismatch = cmd.args.Has("allow-mismatch");
-  const plot::RunConfig c0 = ReadRunConfig(s0, "--without");
-  const plot::RunConfig c1 = ReadRunConfig(s1, "--with");
+  const plot::RunConfig c0 = ReadRunConfig(s0.info(), "--without");
+  const plot::RunConfig c1 = ReadRunConfig(s1.info(), "--with");
   return Finish(plot::PaperFigures(s0, c0, s1, c1, options), cmd, out, err);
 }
 
@@ -289,8 +290,8 @@ ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& 
   Command cmd;
   if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
   const std::optional<double> epsilon = EpsilonOption(cmd.args);  // before the session is read
-  const session::Session s = plot::LoadSession(cmd.args.positionals()[0], "");
-  return Finish(plot::SessionFigures(s, ReadRunConfig(s, ""), epsilon), cmd, out, err);
+  const plot::StreamedSession s = plot::LoadStreamedSession(cmd.args.positionals()[0], "");
+  return Finish(plot::SessionFigures(s, ReadRunConfig(s.info(), ""), epsilon), cmd, out, err);
 }
 
 const cli::OptionTable& PlotMembershipOptions() {

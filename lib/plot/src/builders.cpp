@@ -60,33 +60,31 @@ std::vector<VerticalMarker> LoadChangeMarkers(std::span<const double> load_chang
   return markers;
 }
 
+void EngagementTracker::Add(double t, double engaged) {
+  const bool on = std::isfinite(engaged) && engaged != 0.0 && std::isfinite(t);
+  if (on && !open_) {
+    begin_ = t;
+    open_ = true;
+  } else if (!on && open_ && std::isfinite(t)) {
+    spans_.push_back(XSpan{begin_, t, label_, palette::kSpan});
+    open_ = false;
+  }
+  if (std::isfinite(t)) last_t_ = t;
+}
+
+std::vector<XSpan> EngagementTracker::Finish() {
+  // Open at the end: it ends at the last finite time (there is one: the span's begin).
+  if (open_) spans_.push_back(XSpan{begin_, last_t_, label_, palette::kSpan});
+  open_ = false;
+  return std::move(spans_);
+}
+
 std::vector<XSpan> EngagementSpans(std::span<const double> t_s, std::span<const double> engaged,
                                    const std::string& label) {
   CheckLength(t_s.size(), engaged.size(), "engagement flags", "the time vector");
-  std::vector<XSpan> spans;
-  bool open = false;
-  double begin = 0.0;
-  for (std::size_t i = 0; i < t_s.size(); ++i) {
-    const bool on = std::isfinite(engaged[i]) && engaged[i] != 0.0 && std::isfinite(t_s[i]);
-    if (on && !open) {
-      begin = t_s[i];
-      open = true;
-    } else if (!on && open && std::isfinite(t_s[i])) {
-      spans.push_back(XSpan{begin, t_s[i], label, palette::kSpan});
-      open = false;
-    }
-  }
-  if (open) {
-    double end = begin;
-    for (std::size_t i = t_s.size(); i-- > 0;) {
-      if (std::isfinite(t_s[i])) {
-        end = t_s[i];
-        break;
-      }
-    }
-    spans.push_back(XSpan{begin, end, label, palette::kSpan});
-  }
-  return spans;
+  EngagementTracker tracker(label);
+  for (std::size_t i = 0; i < t_s.size(); ++i) tracker.Add(t_s[i], engaged[i]);
+  return tracker.Finish();
 }
 
 Figure TrackingErrorFigure(const TimeTrace& error_m, const std::string& title,
@@ -109,29 +107,34 @@ Figure OverlayFigure(const TimeTrace& first_m, const TimeTrace& second_m, const 
   return f;
 }
 
-// The sample of largest |v| (the first of equal ones) as one marked point labelled
-// "max |name| = … mm at … s"; nullopt without a finite sample.
-static std::optional<Series> PeakMarker(std::span<const double> t_s, std::span<const double> v_m,
-                                        const std::string& name) {
-  std::optional<std::size_t> at;
-  for (std::size_t i = 0; i < v_m.size() && i < t_s.size(); ++i) {
-    if (std::isfinite(v_m[i]) && std::isfinite(t_s[i]) &&
-        (!at || std::abs(v_m[i]) > std::abs(v_m[*at]))) {
-      at = i;
-    }
+void PeakFinder::Add(double t_s, double v_m) {
+  if (std::isfinite(v_m) && std::isfinite(t_s) && (!found_ || std::abs(v_m) > std::abs(v_m_))) {
+    found_ = true;
+    t_s_ = t_s;
+    v_m_ = v_m;
   }
-  if (!at) return std::nullopt;
+}
+
+std::optional<Series> PeakFinder::Marker(const std::string& name) const {
+  if (!found_) return std::nullopt;
   Series s;
-  s.x = {t_s[*at]};
-  s.y = {MToMm(v_m[*at])};
+  s.x = {t_s_};
+  s.y = {MToMm(v_m_)};
   char mm[32];
-  std::snprintf(mm, sizeof mm, "%.3g", MToMm(std::abs(v_m[*at])));
+  std::snprintf(mm, sizeof mm, "%.3g", MToMm(std::abs(v_m_)));
   s.label = "max |" + name + "| = " + mm + " mm at " +
-            FormatShortest(std::round(t_s[*at] * 1e3) / 1e3) + " s";
+            FormatShortest(std::round(t_s_ * 1e3) / 1e3) + " s";
   s.color = palette::kBlack;
   s.point_markers = true;
   s.width_pt = 1.5;
   return s;
+}
+
+std::optional<Series> PeakMarker(std::span<const double> t_s, std::span<const double> v_m,
+                                 const std::string& name) {
+  PeakFinder finder;
+  for (std::size_t i = 0; i < v_m.size() && i < t_s.size(); ++i) finder.Add(t_s[i], v_m[i]);
+  return finder.Marker(name);
 }
 
 Figure ConnectionErrorFigure(std::span<const double> t_s, std::span<const double> e_a_x_m,

@@ -13,77 +13,6 @@ namespace {
 // leaving the plot at the right angle.
 constexpr double kColumnClamp = 1e7;
 
-class Decimator {
- public:
-  Decimator(const AxisMap& mx, const AxisMap& my) : mx_(mx), my_(my) {}
-
-  void Add(double x, double y) {
-    if (!std::isfinite(x) || !std::isfinite(y)) {
-      Break();
-      return;
-    }
-    const Point p{mx_.ToPixel(x), my_.ToPixel(y)};
-    if (!std::isfinite(p.x) || !std::isfinite(p.y)) {
-      Break();
-      return;
-    }
-    const auto column =
-        static_cast<std::int64_t>(std::floor(std::clamp(p.x, -kColumnClamp, kColumnClamp)));
-    if (count_ > 0 && column != column_) Flush();
-    if (count_ == 0) {
-      column_ = column;
-      first_ = last_ = min_ = max_ = Entry{p, index_};
-    } else {
-      last_ = Entry{p, index_};
-      // Pixel y grows downwards: the data maximum is the smallest pixel y.
-      if (p.y > min_.p.y) min_ = last_;
-      if (p.y < max_.p.y) max_ = last_;
-    }
-    ++count_;
-    ++index_;
-  }
-
-  void Break() {
-    Flush();
-    if (!current_.empty()) pieces_.push_back(std::move(current_));
-    current_.clear();
-  }
-
-  Pieces Finish() {
-    Break();
-    return std::move(pieces_);
-  }
-
- private:
-  struct Entry {
-    Point p;
-    std::int64_t index = 0;
-  };
-
-  // Emit the column's first, extremes and last in sample order, each once.
-  void Flush() {
-    if (count_ == 0) return;
-    std::array<Entry, 4> e = {first_, min_, max_, last_};
-    std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) { return a.index < b.index; });
-    std::int64_t previous = -1;
-    for (const Entry& entry : e) {
-      if (entry.index == previous) continue;
-      current_.push_back(entry.p);
-      previous = entry.index;
-    }
-    count_ = 0;
-  }
-
-  AxisMap mx_;
-  AxisMap my_;
-  std::int64_t column_ = 0;
-  std::int64_t count_ = 0;
-  std::int64_t index_ = 0;
-  Entry first_, last_, min_, max_;
-  std::vector<Point> current_;
-  Pieces pieces_;
-};
-
 // Liang–Barsky: clips the segment a→b to `r`; returns false when nothing is inside.
 bool ClipSegment(Point a, Point b, const Rect& r, Point* ca, Point* cb) {
   double t0 = 0.0;
@@ -121,17 +50,74 @@ double Rect::IntersectionArea(const Rect& o) const {
   return (w > 0.0 && h > 0.0) ? w * h : 0.0;
 }
 
-Pieces DecimateMinMax(std::span<const double> x, std::span<const double> y, const AxisMap& mx,
-                      const AxisMap& my, bool step) {
-  Decimator d(mx, my);
+void MinMaxDecimator::AddPoint(double x, double y) {
+  if (!std::isfinite(x) || !std::isfinite(y)) {
+    Break();
+    return;
+  }
+  const Point p{mx_.ToPixel(x), my_.ToPixel(y)};
+  if (!std::isfinite(p.x) || !std::isfinite(p.y)) {
+    Break();
+    return;
+  }
+  const auto column =
+      static_cast<std::int64_t>(std::floor(std::clamp(p.x, -kColumnClamp, kColumnClamp)));
+  if (count_ > 0 && column != column_) Flush();
+  if (count_ == 0) {
+    column_ = column;
+    first_ = last_ = min_ = max_ = Entry{p, index_};
+  } else {
+    last_ = Entry{p, index_};
+    // Pixel y grows downwards: the data maximum is the smallest pixel y.
+    if (p.y > min_.p.y) min_ = last_;
+    if (p.y < max_.p.y) max_ = last_;
+  }
+  ++count_;
+  ++index_;
+}
+
+void MinMaxDecimator::Break() {
+  Flush();
+  if (!current_.empty()) pieces_.push_back(std::move(current_));
+  current_.clear();
+}
+
+// Emit the column's first, extremes and last in sample order, each once.
+void MinMaxDecimator::Flush() {
+  if (count_ == 0) return;
+  std::array<Entry, 4> e = {first_, min_, max_, last_};
+  std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) { return a.index < b.index; });
+  std::int64_t previous = -1;
+  for (const Entry& entry : e) {
+    if (entry.index == previous) continue;
+    current_.push_back(entry.p);
+    previous = entry.index;
+  }
+  count_ = 0;
+}
+
+void MinMaxDecimator::Add(std::span<const double> x, std::span<const double> y) {
   const std::size_t n = std::min(x.size(), y.size());
   for (std::size_t i = 0; i < n; ++i) {
-    if (step && i > 0 && std::isfinite(y[i - 1]) && std::isfinite(y[i])) {
+    if (step_ && has_previous_ && std::isfinite(previous_y_) && std::isfinite(y[i])) {
       // Zero-order hold: the previous value reaches x[i] before the jump.
-      d.Add(x[i], y[i - 1]);
+      AddPoint(x[i], previous_y_);
     }
-    d.Add(x[i], y[i]);
+    AddPoint(x[i], y[i]);
+    previous_y_ = y[i];
+    has_previous_ = true;
   }
+}
+
+Pieces MinMaxDecimator::Finish() {
+  Break();
+  return std::move(pieces_);
+}
+
+Pieces DecimateMinMax(std::span<const double> x, std::span<const double> y, const AxisMap& mx,
+                      const AxisMap& my, bool step) {
+  MinMaxDecimator d(mx, my, step);
+  d.Add(x, y);
   return d.Finish();
 }
 

@@ -83,4 +83,12 @@ session::Session LoadSession(const std::string& dir, const std::string& role) {
   }
 }
 
+StreamedSession LoadStreamedSession(const std::string& dir, const std::string& role) {
+  try {
+    return StreamedSession::Read(dir);
+  } catch (const Error& e) {
+    throw Error(e.code(), (role.empty() ? "" : role + ": ") + e.what());
+  }
+}
+
 }  // namespace fhc::plot

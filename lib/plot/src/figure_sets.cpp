@@ -14,6 +14,7 @@
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
 #include "fhc/plot/builders.h"
+#include "fhc/plot/sample_columns.h"
 #include "fhc/plot/ticks.h"
 
 namespace fhc::plot {
@@ -55,14 +56,6 @@ std::vector<double> Times(const Session& s) {
   return Column(s, [](const TickRecord& r) { return r.t; });
 }
 
-// Eq. 1: e_i = x_i − x_i^d against the taught trajectory (not the shifted reference).
-std::vector<double> TrackingError(const Session& s, int robot, int axis) {
-  return Column(s, [robot, axis](const TickRecord& r) {
-    const auto& rr = r.robot[static_cast<std::size_t>(robot)];
-    return rr.x[static_cast<std::size_t>(axis)] - rr.xd[static_cast<std::size_t>(axis)];
-  });
-}
-
 std::string RobotError(int robot) { return std::string("e") + kSub[robot + 1]; }
 
 std::string Name(const Session& s) {
@@ -79,11 +72,13 @@ void ShareY(const std::vector<Panel*>& panels) {
     const double x_lo = p->x.min.value_or(-std::numeric_limits<double>::infinity());
     const double x_hi = p->x.max.value_or(std::numeric_limits<double>::infinity());
     for (const Series& s : p->series) {
-      for (std::size_t i = 0; i < s.y.size(); ++i) {
-        if (!std::isfinite(s.y[i]) || !(s.x[i] >= x_lo && s.x[i] <= x_hi)) continue;
-        lo = std::min(lo, s.y[i]);
-        hi = std::max(hi, s.y[i]);
-      }
+      ForEachChunk(s, [&](std::span<const double> x, std::span<const double> y) {
+        for (std::size_t i = 0; i < y.size(); ++i) {
+          if (!std::isfinite(y[i]) || !(x[i] >= x_lo && x[i] <= x_hi)) continue;
+          lo = std::min(lo, y[i]);
+          hi = std::max(hi, y[i]);
+        }
+      });
     }
     for (const HorizontalBand& b : p->bands) {
       lo = std::min({lo, b.y_low, b.y_high});
@@ -99,51 +94,296 @@ void ShareY(const std::vector<Panel*>& panels) {
   }
 }
 
-void AddSessionWarnings(const Session& s, const std::string& role, std::vector<std::string>& w) {
+void AddSessionWarnings(const Session& s, bool no_samples, const std::string& role,
+                        std::vector<std::string>& w) {
   const std::string who = role.empty() ? Name(s) : role + " " + Name(s);
   for (const std::string& m : s.warnings) w.push_back(who + ": " + m);
   if (s.metadata.status == session::SessionStatus::kSafetyStop)
     w.push_back(who + ": the run ended in a safety stop");
   if (s.metadata.status == session::SessionStatus::kInterrupted)
     w.push_back(who + ": the run was interrupted");
-  if (s.records.empty()) w.push_back(who + ": has no samples; its figures show \"no data\"");
+  if (no_samples) w.push_back(who + ": has no samples; its figures show \"no data\"");
 }
 
-bool EverEngaged(const Session& s) {
-  return std::any_of(s.records.begin(), s.records.end(), [](const TickRecord& r) {
-    return r.coord.engaged[0] != 0 || r.coord.engaged[1] != 0;
-  });
+void AddSessionWarnings(const Session& s, const std::string& role, std::vector<std::string>& w) {
+  AddSessionWarnings(s, s.records.empty(), role, w);
 }
 
-Figure ConnectionError(const Session& s, std::optional<double> epsilon_m,
+// ---- What the session and paper sets draw of a session, held whole or streamed.
+
+// The quantities drawn against time, each in its display unit.
+enum class Quantity {
+  kTrackingError,    // e_i = x_i − x_i^d (eq. 1) of robot a, axis b [mm]
+  kConnectionError,  // e_A along axis a [mm]
+  kR1,               // R_1 along axis a [mm]
+  kR2,               // R_2 along axis a [mm]
+  kJointAngle,       // q of robot a, joint b [°]
+  kReference,        // q_ref of robot a, joint b [°]
+  kVoltage,          // u of robot a, joint b [V]
+};
+constexpr int kQuantities = 7;
+
+// The one place a record becomes a drawn value: both paths call it.
+double Value(const TickRecord& r, Quantity q, int a, int b) {
+  const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
+  switch (q) {
+    case Quantity::kTrackingError:
+      return MToMm(r.robot[ua].x[ub] - r.robot[ua].xd[ub]);
+    case Quantity::kConnectionError:
+      return MToMm(r.coord.e_a[ua]);
+    case Quantity::kR1:
+      return MToMm(r.coord.r1[ua]);
+    case Quantity::kR2:
+      return MToMm(r.coord.r2[ua]);
+    case Quantity::kJointAngle:
+      return RadToDeg(r.robot[ua].q[ub]);
+    case Quantity::kReference:
+      return RadToDeg(r.robot[ua].qref[ub]);
+    case Quantity::kVoltage:
+      return r.robot[ua].u[ub];
+  }
+  return std::nan("");
+}
+
+// Quantity q with indices (a, b), a and b in {0, 1}, as one index in [0, 4 kQuantities).
+constexpr std::size_t Slot(Quantity q, int a, int b) {
+  return static_cast<std::size_t>(4 * static_cast<int>(q) + 2 * a + b);
+}
+
+constexpr const char* kEngagedLabel = "coordinator engaged";
+
+// What the figure sets read of one session.
+class SessionData {
+ public:
+  virtual ~SessionData() = default;
+  /// dir, metadata, warnings (records empty when streamed).
+  virtual const Session& info() const = 0;
+  virtual std::size_t rows() const = 0;
+  /// Time of the last sample (rows() > 0).
+  virtual double last_t() const = 0;
+  virtual bool ever_engaged() const = 0;
+  /// Sets s's samples: x = t, y = the quantity.
+  virtual void Fill(Series& s, Quantity q, int a, int b) const = 0;
+  /// The marker at the largest |e_A| along `axis`.
+  virtual std::optional<Series> Peak(int axis, const std::string& name) const = 0;
+  virtual std::vector<XSpan> Spans(int axis) const = 0;
+  /// t and x^d (m; [2 robot + axis]) of samples [offset, offset + t.size()).
+  virtual void ReadTrajectory(std::size_t offset, std::span<double> t,
+                              const std::array<std::span<double>, 4>& xd) const = 0;
+};
+
+class WholeSession : public SessionData {
+ public:
+  explicit WholeSession(const Session& s) : s_(s) {}
+  const Session& info() const override { return s_; }
+  std::size_t rows() const override { return s_.records.size(); }
+  double last_t() const override { return s_.records.back().t; }
+  bool ever_engaged() const override {
+    return std::any_of(s_.records.begin(), s_.records.end(), [](const TickRecord& r) {
+      return r.coord.engaged[0] != 0 || r.coord.engaged[1] != 0;
+    });
+  }
+  void Fill(Series& s, Quantity q, int a, int b) const override {
+    s.x = Times(s_);
+    s.y = Column(s_, [q, a, b](const TickRecord& r) { return Value(r, q, a, b); });
+  }
+  std::optional<Series> Peak(int axis, const std::string& name) const override {
+    const std::vector<double> t = Times(s_);
+    const std::vector<double> e =
+        Column(s_, [axis](const TickRecord& r) { return r.coord.e_a[axis]; });
+    return PeakMarker(t, e, name);
+  }
+  std::vector<XSpan> Spans(int axis) const override {
+    return EngagementSpans(Times(s_),
+                           Column(s_, [axis](const TickRecord& r) { return r.coord.engaged[axis]; }),
+                           kEngagedLabel);
+  }
+  void ReadTrajectory(std::size_t offset, std::span<double> t,
+                      const std::array<std::span<double>, 4>& xd) const override {
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const TickRecord& r = s_.records[offset + i];
+      t[i] = r.t;
+      for (int k = 0; k < 4; ++k) xd[k][i] = r.robot[k / 2].xd[k % 2];
+    }
+  }
+
+ private:
+  const Session& s_;
+};
+
+}  // namespace
+
+// A session read once, its drawn quantities kept as sample columns.
+struct StreamedSession::Data {
+  Session info;
+  std::size_t rows = 0;
+  double last_t = 0.0;
+  bool ever_engaged = false;
+  std::shared_ptr<SampleColumn> t = std::make_shared<SampleColumn>();
+  std::array<std::shared_ptr<SampleColumn>, 4 * kQuantities> values;
+  std::array<std::shared_ptr<SampleColumn>, 4> xd;  // [2 robot + axis], m
+  std::array<PeakFinder, 2> peak;
+  std::array<std::vector<XSpan>, 2> spans;
+};
+
+StreamedSession StreamedSession::Read(const std::filesystem::path& dir) {
+  auto d = std::make_shared<Data>();
+  session::SampleReader reader(dir);
+  for (auto& c : d->values) c = std::make_shared<SampleColumn>();
+  for (auto& c : d->xd) c = std::make_shared<SampleColumn>();
+  std::array<EngagementTracker, 2> engaged = {EngagementTracker(kEngagedLabel),
+                                              EngagementTracker(kEngagedLabel)};
+  std::vector<TickRecord> chunk(4096);
+  std::vector<double> column(chunk.size());
+  for (std::size_t n; (n = reader.Read(chunk)) > 0;) {
+    auto append = [&](SampleColumn& c, auto f) {
+      for (std::size_t i = 0; i < n; ++i) column[i] = static_cast<double>(f(chunk[i]));
+      c.Append(std::span<const double>(column.data(), n));
+    };
+    append(*d->t, [](const TickRecord& r) { return r.t; });
+    for (int q = 0; q < kQuantities; ++q) {
+      for (int a = 0; a < 2; ++a) {
+        for (int b = 0; b < 2; ++b) {
+          const auto quantity = static_cast<Quantity>(q);
+          // Axis-only quantities have no second index.
+          const bool axis_only = quantity == Quantity::kConnectionError ||
+                                 quantity == Quantity::kR1 || quantity == Quantity::kR2;
+          if (axis_only && b > 0) continue;
+          append(*d->values[Slot(quantity, a, b)],
+                 [&](const TickRecord& r) { return Value(r, quantity, a, b); });
+        }
+      }
+    }
+    for (int k = 0; k < 4; ++k) {
+      append(*d->xd[k], [k](const TickRecord& r) { return r.robot[k / 2].xd[k % 2]; });
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const TickRecord& r = chunk[i];
+      d->ever_engaged = d->ever_engaged || r.coord.engaged[0] != 0 || r.coord.engaged[1] != 0;
+      for (int a = 0; a < 2; ++a) {
+        d->peak[a].Add(r.t, r.coord.e_a[a]);
+        engaged[a].Add(r.t, static_cast<double>(r.coord.engaged[a]));
+      }
+    }
+    d->rows += n;
+    d->last_t = chunk[n - 1].t;
+  }
+  for (int a = 0; a < 2; ++a) d->spans[a] = engaged[a].Finish();
+  d->info.dir = reader.dir();
+  d->info.truncated_last_row = reader.truncated_last_row();
+  d->info.warnings = reader.warnings();
+  d->info.metadata = reader.TakeMetadata();
+  StreamedSession s;
+  s.data_ = std::move(d);
+  return s;
+}
+
+const Session& StreamedSession::info() const { return data_->info; }
+std::size_t StreamedSession::rows() const { return data_->rows; }
+
+namespace {
+
+class StreamedData : public SessionData {
+ public:
+  explicit StreamedData(const StreamedSession::Data& d) : d_(d) {}
+  const Session& info() const override { return d_.info; }
+  std::size_t rows() const override { return d_.rows; }
+  double last_t() const override { return d_.last_t; }
+  bool ever_engaged() const override { return d_.ever_engaged; }
+  void Fill(Series& s, Quantity q, int a, int b) const override {
+    s.x.clear();
+    s.y.clear();
+    s.samples = std::make_shared<ColumnSeries>(d_.t, d_.values[Slot(q, a, b)]);
+  }
+  std::optional<Series> Peak(int axis, const std::string& name) const override {
+    return d_.peak[axis].Marker(name);
+  }
+  std::vector<XSpan> Spans(int axis) const override { return d_.spans[axis]; }
+  void ReadTrajectory(std::size_t offset, std::span<double> t,
+                      const std::array<std::span<double>, 4>& xd) const override {
+    d_.t->Read(offset, t);
+    for (int k = 0; k < 4; ++k) d_.xd[k]->Read(offset, xd[k]);
+  }
+
+ private:
+  const StreamedSession::Data& d_;
+};
+
+Figure ConnectionError(const SessionData& s, std::optional<double> epsilon_m,
                        std::span<const double> load, const std::string& title) {
-  const std::vector<double> t = Times(s);
-  const std::vector<double> ex = Column(s, [](const TickRecord& r) { return r.coord.e_a[0]; });
-  const std::vector<double> ey = Column(s, [](const TickRecord& r) { return r.coord.e_a[1]; });
-  Figure f = ConnectionErrorFigure(t, ex, ey, epsilon_m.value_or(0.0), load, title);
+  Figure f = ConnectionErrorFigure({}, {}, {}, epsilon_m.value_or(0.0), load, title);
+  for (std::size_t a = 0; a < f.panels.size(); ++a) {
+    Panel& p = f.panels[a];
+    s.Fill(p.series[0], Quantity::kConnectionError, static_cast<int>(a), 0);
+    if (std::optional<Series> peak =
+            s.Peak(static_cast<int>(a), std::string("e_A,") + kAxisLower[a])) {
+      p.series.push_back(std::move(*peak));
+    }
+  }
   if (!epsilon_m) {
     for (Panel& p : f.panels) p.bands.clear();
   }
   return f;
 }
 
-Figure Compensation(const Session& s, std::span<const double> load, const std::string& title) {
-  const std::vector<double> t = Times(s);
-  std::array<std::vector<double>, 2> r1, r2, engaged;
+Figure Compensation(const SessionData& s, std::span<const double> load, const std::string& title) {
   std::vector<CompensationAxis> axes;
+  for (int a = 0; a < 2; ++a) axes.push_back({kAxisLower[a], {}, {}, {}});
+  Figure f = CompensationFigure({}, axes, load, title);
   for (int a = 0; a < 2; ++a) {
-    r1[a] = Column(s, [a](const TickRecord& r) { return r.coord.r1[a]; });
-    r2[a] = Column(s, [a](const TickRecord& r) { return r.coord.r2[a]; });
-    engaged[a] = Column(s, [a](const TickRecord& r) { return r.coord.engaged[a]; });
+    Panel& p = f.panels[static_cast<std::size_t>(a)];
+    s.Fill(p.series[0], Quantity::kR1, a, 0);
+    s.Fill(p.series[1], Quantity::kR2, a, 0);
+    p.spans = s.Spans(a);
   }
-  for (int a = 0; a < 2; ++a) axes.push_back({kAxisLower[a], r1[a], r2[a], engaged[a]});
-  return CompensationFigure(t, axes, load, title);
+  return f;
+}
+
+// The first sample where two runs' taught trajectories differ by more than `tolerance`, as a
+// sentence; empty when they agree on every sample both have.
+std::string TrajectoryDifference(const SessionData& without, const SessionData& with,
+                                 double tolerance) {
+  const std::size_t n = std::min(without.rows(), with.rows());
+  constexpr std::size_t kChunk = 4096;
+  std::vector<double> t0(kChunk), t1(kChunk);
+  std::array<std::vector<double>, 4> xd0, xd1;
+  for (int k = 0; k < 4; ++k) {
+    xd0[k].resize(kChunk);
+    xd1[k].resize(kChunk);
+  }
+  for (std::size_t at = 0; at < n; at += kChunk) {
+    const std::size_t m = std::min(kChunk, n - at);
+    auto spans = [m](std::array<std::vector<double>, 4>& v) {
+      return std::array<std::span<double>, 4>{std::span<double>(v[0].data(), m),
+                                              std::span<double>(v[1].data(), m),
+                                              std::span<double>(v[2].data(), m),
+                                              std::span<double>(v[3].data(), m)};
+    };
+    without.ReadTrajectory(at, std::span<double>(t0.data(), m), spans(xd0));
+    with.ReadTrajectory(at, std::span<double>(t1.data(), m), spans(xd1));
+    for (std::size_t i = 0; i < m; ++i) {
+      for (int r = 0; r < 2; ++r) {
+        for (int a = 0; a < 2; ++a) {
+          const double d0 = xd0[2 * r + a][i];
+          const double d1 = xd1[2 * r + a][i];
+          if (std::abs(d0 - d1) > tolerance) {
+            return "their taught trajectories differ: robot " + std::to_string(r + 1) + " " +
+                   kAxisLower[a] + "_d is " + Fmt(MToMm(d0), "%.3f") + " mm vs " +
+                   Fmt(MToMm(d1), "%.3f") + " mm at t = " + Fmt(t0[i], "%.3f") + " s";
+          }
+        }
+      }
+    }
+  }
+  return "";
 }
 
 // Where two sessions of one "without vs with" comparison disagree about the experiment.
-void CheckSameExperiment(const Session& without, const RunConfig& config0, const Session& with,
-                         const RunConfig& config1, bool allow_mismatch,
-                         std::vector<std::string>& warnings) {
+void CheckSameExperiment(const SessionData& without_data, const RunConfig& config0,
+                         const SessionData& with_data, const RunConfig& config1,
+                         bool allow_mismatch, std::vector<std::string>& warnings) {
+  const Session& without = without_data.info();
+  const Session& with = with_data.info();
   const std::vector<double>& load_without = config0.load_changes_s;
   const std::vector<double>& load_with = config1.load_changes_s;
   const double rate0 = without.metadata.rate_hz, rate1 = with.metadata.rate_hz;
@@ -163,22 +403,9 @@ void CheckSameExperiment(const Session& without, const RunConfig& config0, const
   // exercise at the same rate. 1 µm is far above CSV round-trip error (exact) and far below
   // anything a figure in mm could show.
   constexpr double kTrajectoryTolerance = 1e-6;
-  const std::size_t n = std::min(without.records.size(), with.records.size());
-  for (std::size_t i = 0; i < n && mismatches.empty(); ++i) {
-    for (int r = 0; r < 2; ++r) {
-      for (int a = 0; a < 2; ++a) {
-        const double d0 = without.records[i].robot[r].xd[a];
-        const double d1 = with.records[i].robot[r].xd[a];
-        if (std::abs(d0 - d1) > kTrajectoryTolerance) {
-          mismatches.push_back("their taught trajectories differ: robot " + std::to_string(r + 1) +
-                               " " + kAxisLower[a] + "_d is " + Fmt(MToMm(d0), "%.3f") + " mm vs " +
-                               Fmt(MToMm(d1), "%.3f") +
-                               " mm at t = " + Fmt(without.records[i].t, "%.3f") + " s");
-          break;
-        }
-      }
-      if (!mismatches.empty()) break;
-    }
+  if (mismatches.empty()) {
+    const std::string diff = TrajectoryDifference(without_data, with_data, kTrajectoryTolerance);
+    if (!diff.empty()) mismatches.push_back(diff);
   }
   const double tol = 0.5 * Period(with);
   bool same_load = load_without.size() == load_with.size();
@@ -201,8 +428,8 @@ void CheckSameExperiment(const Session& without, const RunConfig& config0, const
     }
     warnings.push_back(msg);
   }
-  if (!without.records.empty() && !with.records.empty()) {
-    const double d0 = without.records.back().t, d1 = with.records.back().t;
+  if (without_data.rows() > 0 && with_data.rows() > 0) {
+    const double d0 = without_data.last_t(), d1 = with_data.last_t();
     if (std::abs(d0 - d1) > 1.5 * Period(with)) {
       warnings.push_back("the sessions have different durations (" + Fmt(d0, "%.3f") + " s vs " +
                          Fmt(d1, "%.3f") + " s); each run is drawn over its own samples");
@@ -239,16 +466,21 @@ std::optional<double> PaperEpsilon(const Session& with, const RunConfig& with_co
 }
 
 // Whether --without looks coordinated or --with does not.
-void CheckCoordination(const Session& without, const RunConfig& config0, const Session& with,
-                       const RunConfig& config1, std::vector<std::string>& warnings) {
+void CheckCoordination(const SessionData& without_data, const RunConfig& config0,
+                       const SessionData& with_data, const RunConfig& config1,
+                       std::vector<std::string>& warnings) {
+  const Session& without = without_data.info();
+  const Session& with = with_data.info();
+  const bool engaged0 = without_data.ever_engaged();
+  const bool engaged1 = with_data.ever_engaged();
   const std::string& type0 = config0.coordinator;
   const std::string& type1 = config1.coordinator;
-  if ((!type0.empty() && type0 != "none") || EverEngaged(without)) {
+  if ((!type0.empty() && type0 != "none") || engaged0) {
     warnings.push_back("--without " + Name(without) + " looks coordinated (coordinator '" +
                        (type0.empty() ? std::string("?") : type0) +
-                       (EverEngaged(without) ? "', engaged at times)" : "')"));
+                       (engaged0 ? "', engaged at times)" : "')"));
   }
-  if (type1 == "none" || !EverEngaged(with)) {
+  if (type1 == "none" || !engaged1) {
     warnings.push_back("--with " + Name(with) + ": the coordinator " +
                        (type1 == "none" ? "is 'none'" : "never engaged") +
                        "; its figures show an uncoordinated run");
@@ -269,34 +501,35 @@ std::string RunLabel(const RunConfig& config, std::optional<double> band_m) {
 // Figs. 8–15 for one robot and axis: without, with and their overlay; the overlay's window
 // around the first load change joins zoom_panels. `with_run` names the coordinated run's
 // coordinator and ε for its titles.
-void AddTrackingFigures(const Session& without, const Session& with, const std::vector<double>& t0,
-                        const std::vector<double>& t1, const std::vector<double>& load0,
-                        const std::vector<double>& load1, int robot, int axis,
-                        const std::string& with_run, FigureSet& set,
+void AddTrackingFigures(const SessionData& without, const SessionData& with,
+                        const std::vector<double>& load0, const std::vector<double>& load1,
+                        int robot, int axis, const std::string& with_run, FigureSet& set,
                         std::vector<Panel>& zoom_panels) {
   const int fig = 8 + 4 * robot + 2 * axis;
-  const std::vector<double> e0 = TrackingError(without, robot, axis);
-  const std::vector<double> e1 = TrackingError(with, robot, axis);
   const std::string what =
       "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis] + "-coordinate trajectory error";
   const std::string quantity =
       std::string(kAxisName[axis]) + " tracking error " + RobotError(robot);
   Figure f0 = TrackingErrorFigure(
-      TimeTrace{t0, e0, "without coordination"},
+      TimeTrace{{}, {}, "without coordination"},
       "Fig. " + std::to_string(fig) + ". " + what + " without coordination", quantity, load0);
   Figure f1 = TrackingErrorFigure(
-      TimeTrace{t1, e1, "with coordination"},
+      TimeTrace{{}, {}, "with coordination"},
       "Fig. " + std::to_string(fig + 1) + ". " + what + " with coordination (" + with_run + ")",
       quantity, load1);
+  without.Fill(f0.panels[0].series[0], Quantity::kTrackingError, robot, axis);
+  with.Fill(f1.panels[0].series[0], Quantity::kTrackingError, robot, axis);
   // One trace per panel needs no legend; the title says which run it is.
   f0.panels[0].legend = LegendLocation::kNone;
   f1.panels[0].legend = LegendLocation::kNone;
   ShareY({&f0.panels[0], &f1.panels[0]});
-  Figure overlay = OverlayFigure(TimeTrace{t0, e0, "without coordination"},
-                                 TimeTrace{t1, e1, "with coordination"},
+  Figure overlay = OverlayFigure(TimeTrace{{}, {}, "without coordination"},
+                                 TimeTrace{{}, {}, "with coordination"},
                                  what + " without and with coordination (" + with_run + "; Figs. " +
                                      std::to_string(fig) + "–" + std::to_string(fig + 1) + ")",
                                  quantity, load1);
+  without.Fill(overlay.panels[0].series[0], Quantity::kTrackingError, robot, axis);
+  with.Fill(overlay.panels[0].series[1], Quantity::kTrackingError, robot, axis);
   overlay.panels[0].y.min = f0.panels[0].y.min;
   overlay.panels[0].y.max = f0.panels[0].y.max;
   // Before the load change both runs coincide (the coordinator is disengaged): the run
@@ -324,7 +557,8 @@ void AddTrackingFigures(const Session& without, const Session& with, const std::
 
 // The connection-vector error of both runs on shared axes, and the --with run's compensation
 // (zoomed onto the first load change too, when there is one).
-void AddCoordinationFigures(const Session& without, const Session& with, std::optional<double> eps,
+void AddCoordinationFigures(const SessionData& without, const SessionData& with,
+                            std::optional<double> eps,
                             const std::vector<double>& load0, const std::vector<double>& load1,
                             const std::string& with_run, FigureSet& set) {
   Figure ea0 = ConnectionError(without, eps, load0,
@@ -351,30 +585,27 @@ void AddCoordinationFigures(const Session& without, const Session& with, std::op
   }
 }
 
-}  // namespace
-
-FigureSet PaperFigures(const Session& without, const RunConfig& without_config, const Session& with,
-                       const RunConfig& with_config, const PaperOptions& options) {
+FigureSet PaperFiguresOf(const SessionData& without, const RunConfig& without_config,
+                         const SessionData& with, const RunConfig& with_config,
+                         const PaperOptions& options) {
   FigureSet set;
-  AddSessionWarnings(without, "--without", set.warnings);
-  AddSessionWarnings(with, "--with", set.warnings);
+  AddSessionWarnings(without.info(), without.rows() == 0, "--without", set.warnings);
+  AddSessionWarnings(with.info(), with.rows() == 0, "--with", set.warnings);
   const std::vector<double>& load0 = without_config.load_changes_s;
   const std::vector<double>& load1 = with_config.load_changes_s;
   CheckSameExperiment(without, without_config, with, with_config, options.allow_mismatch,
                       set.warnings);
 
-  const std::optional<double> eps = PaperEpsilon(with, with_config, options, set.warnings);
+  const std::optional<double> eps = PaperEpsilon(with.info(), with_config, options, set.warnings);
   CheckCoordination(without, without_config, with, with_config, set.warnings);
   // The marker goes where the exercise changes the load; with matching sessions load0 ==
   // load1, and under --allow-mismatch each run keeps its own.
-  const std::vector<double> t0 = Times(without), t1 = Times(with);
   const std::string with_run = RunLabel(with_config, eps);
   std::vector<Panel> zoom_panels;
 
   for (int robot = 0; robot < 2; ++robot) {
     for (int axis = 0; axis < 2; ++axis) {
-      AddTrackingFigures(without, with, t0, t1, load0, load1, robot, axis, with_run, set,
-                         zoom_panels);
+      AddTrackingFigures(without, with, load0, load1, robot, axis, with_run, set, zoom_panels);
     }
   }
   // Sort so fig08..fig15 come first in the listing, overlays after.
@@ -393,20 +624,18 @@ FigureSet PaperFigures(const Session& without, const RunConfig& without_config, 
   return set;
 }
 
-namespace {
-
 // The four tracking errors of one session, one panel each.
-Figure SessionTrackingErrors(const Session& s, const std::vector<double>& t,
-                             const std::vector<double>& load, const std::string& name) {
+Figure SessionTrackingErrors(const SessionData& s, const std::vector<double>& load,
+                             const std::string& name) {
   Figure tracking;
   tracking.title = "Tracking errors e_i = x_i − x_i^d (eq. 1), session " + name;
   tracking.cols = 2;
   for (int robot = 0; robot < 2; ++robot) {
     for (int axis = 0; axis < 2; ++axis) {
-      const std::vector<double> e = TrackingError(s, robot, axis);
       Figure one = TrackingErrorFigure(
-          TimeTrace{t, e, ""}, "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis],
+          TimeTrace{{}, {}, ""}, "Robot " + std::to_string(robot + 1) + " " + kAxisName[axis],
           std::string(kAxisName[axis]) + " error " + RobotError(robot), load);
+      s.Fill(one.panels[0].series[0], Quantity::kTrackingError, robot, axis);
       one.panels[0].legend = LegendLocation::kNone;
       tracking.panels.push_back(std::move(one.panels[0]));
     }
@@ -415,19 +644,17 @@ Figure SessionTrackingErrors(const Session& s, const std::vector<double>& t,
 }
 
 // One joint's angle q against its reference q_ref.
-Panel JointAnglePanel(const Session& s, const std::vector<double>& t,
-                      const std::vector<double>& load, int robot, int j, const std::string& title) {
+Panel JointAnglePanel(const SessionData& s, const std::vector<double>& load, int robot, int j,
+                      const std::string& title) {
   Panel p;
   p.title = title;
   p.x = Axis{"time t", "s", std::nullopt, std::nullopt};
   p.y = Axis{std::string("joint angle q") + kSub[j + 1], "\u00b0", std::nullopt, std::nullopt};
   Series q;
-  q.x = t;
-  q.y = Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].q[j]); });
+  s.Fill(q, Quantity::kJointAngle, robot, j);
   q.label = "measured q";
   Series qref;
-  qref.x = t;
-  qref.y = Column(s, [robot, j](const TickRecord& r) { return RadToDeg(r.robot[robot].qref[j]); });
+  s.Fill(qref, Quantity::kReference, robot, j);
   qref.label = "reference q_ref";
   qref.style = LineStyle::kDashed;
   p.series = {std::move(q), std::move(qref)};
@@ -439,27 +666,25 @@ Panel JointAnglePanel(const Session& s, const std::vector<double>& t,
 }
 
 // One joint's drive voltage command u.
-Panel VoltagePanel(const Session& s, const std::vector<double>& t, const std::vector<double>& load,
-                   int robot, int j, const std::string& title) {
+Panel VoltagePanel(const SessionData& s, const std::vector<double>& load, int robot, int j,
+                   const std::string& title) {
   Panel v;
   v.title = title;
   v.x = Axis{"time t", "s", std::nullopt, std::nullopt};
   v.y = Axis{std::string("voltage u") + kSub[j + 1], "V", std::nullopt, std::nullopt};
   Series u;
-  u.x = t;
-  u.y = Column(s, [robot, j](const TickRecord& r) { return r.robot[robot].u[j]; });
+  s.Fill(u, Quantity::kVoltage, robot, j);
   v.series = {std::move(u)};
   v.legend = LegendLocation::kNone;
   v.markers = LoadChangeMarkers(load);
   return v;
 }
 
-}  // namespace
-
-FigureSet SessionFigures(const Session& s, const RunConfig& config,
-                         std::optional<double> epsilon_m) {
+FigureSet SessionFiguresOf(const SessionData& data, const RunConfig& config,
+                           std::optional<double> epsilon_m) {
+  const Session& s = data.info();
   FigureSet set;
-  AddSessionWarnings(s, "", set.warnings);
+  AddSessionWarnings(s, data.rows() == 0, "", set.warnings);
   const std::vector<double>& load = config.load_changes_s;
   if (!epsilon_m) epsilon_m = config.epsilon_m;
   if (!epsilon_m) {
@@ -469,15 +694,14 @@ FigureSet SessionFigures(const Session& s, const RunConfig& config,
   }
   // Every title names the run: session, coordinator and ε.
   const std::string name = Name(s) + " (" + RunLabel(config, epsilon_m) + ")";
-  const std::vector<double> t = Times(s);
 
-  set.figures.push_back({"tracking_errors", SessionTrackingErrors(s, t, load, name)});
+  set.figures.push_back({"tracking_errors", SessionTrackingErrors(data, load, name)});
   set.figures.push_back({"connection_error",
-                         ConnectionError(s, epsilon_m, load,
+                         ConnectionError(data, epsilon_m, load,
                                          "Connection-vector error e_A (eq. 6), session " + name)});
   set.figures.push_back(
       {"compensation",
-       Compensation(s, load, "Compensation R_1, R_2 (shaded: switch engaged), session " + name)});
+       Compensation(data, load, "Compensation R_1, R_2 (shaded: switch engaged), session " + name)});
 
   Figure joints;
   joints.title = "Joint angles q (solid) and references q_ref (dashed), session " + name;
@@ -489,13 +713,38 @@ FigureSet SessionFigures(const Session& s, const RunConfig& config,
     for (int j = 0; j < 2; ++j) {
       const std::string title =
           "Robot " + std::to_string(robot + 1) + ", joint " + std::to_string(j + 1);
-      joints.panels.push_back(JointAnglePanel(s, t, load, robot, j, title));
-      volts.panels.push_back(VoltagePanel(s, t, load, robot, j, title));
+      joints.panels.push_back(JointAnglePanel(data, load, robot, j, title));
+      volts.panels.push_back(VoltagePanel(data, load, robot, j, title));
     }
   }
   set.figures.push_back({"joint_angles", std::move(joints)});
   set.figures.push_back({"voltages", std::move(volts)});
   return set;
+}
+
+}  // namespace
+
+FigureSet PaperFigures(const Session& without, const RunConfig& without_config, const Session& with,
+                       const RunConfig& with_config, const PaperOptions& options) {
+  return PaperFiguresOf(WholeSession(without), without_config, WholeSession(with), with_config,
+                        options);
+}
+
+FigureSet PaperFigures(const StreamedSession& without, const RunConfig& without_config,
+                       const StreamedSession& with, const RunConfig& with_config,
+                       const PaperOptions& options) {
+  return PaperFiguresOf(StreamedData(*without.data_), without_config, StreamedData(*with.data_),
+                        with_config, options);
+}
+
+FigureSet SessionFigures(const Session& s, const RunConfig& config,
+                         std::optional<double> epsilon_m) {
+  return SessionFiguresOf(WholeSession(s), config, epsilon_m);
+}
+
+FigureSet SessionFigures(const StreamedSession& s, const RunConfig& config,
+                         std::optional<double> epsilon_m) {
+  return SessionFiguresOf(StreamedData(*s.data_), config, epsilon_m);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -123,12 +123,14 @@ Extents MeasureExtents(const Panel& p) {
     }
   };
   for (const Series& s : p.series) {
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
-        grow_x(s.x[i]);
-        e.has_data = true;
+    ForEachChunk(s, [&](std::span<const double> x, std::span<const double> y) {
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        if (std::isfinite(x[i]) && std::isfinite(y[i])) {
+          grow_x(x[i]);
+          e.has_data = true;
+        }
       }
-    }
+    });
   }
   // Without data, markers and spans do not set the x range either: the panel shows a clean
   // "no data" on the default axes rather than a marker on a made-up interval.
@@ -153,10 +155,12 @@ Extents MeasureExtents(const Panel& p) {
   // Only what is visible in the x range sets the y range.
   const double x_lo = std::min(e.x_lo, e.x_hi), x_hi = std::max(e.x_lo, e.x_hi);
   for (const Series& s : p.series) {
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]) && s.x[i] >= x_lo && s.x[i] <= x_hi)
-        grow_y(s.y[i]);
-    }
+    ForEachChunk(s, [&](std::span<const double> x, std::span<const double> y) {
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        if (std::isfinite(x[i]) && std::isfinite(y[i]) && x[i] >= x_lo && x[i] <= x_hi)
+          grow_y(y[i]);
+      }
+    });
   }
   for (const HorizontalBand& b : p.bands) {
     grow_y(b.y_low);
@@ -377,8 +381,9 @@ void ClipSeries(const Panel& p, PanelWork* w) {
   w->series_pieces.resize(p.series.size());
   for (std::size_t i = 0; i < p.series.size(); ++i) {
     const Series& s = p.series[i];
-    w->series_pieces[i] =
-        ClipPieces(DecimateMinMax(s.x, s.y, o.x_map, o.y_map, s.kind == SeriesKind::kStep), clip);
+    MinMaxDecimator d(o.x_map, o.y_map, s.kind == SeriesKind::kStep);
+    ForEachChunk(s, [&d](std::span<const double> x, std::span<const double> y) { d.Add(x, y); });
+    w->series_pieces[i] = ClipPieces(d.Finish(), clip);
   }
 }
 
@@ -653,10 +658,10 @@ void PlaceLegend(const Panel& p, bool outside_legend, const Pieces& marker_lines
   EmitLegend(entries, box, o.legend, st, text, &w->above);
 }
 
-PanelWork LayPanel(const Panel& p, int panel_index, const Rect& cell, const Margins& m,
-                   bool outside_legend, const Style& st, const TextEngine& text) {
+PanelWork LayPanel(const Panel& p, const Extents& e, int panel_index, const Rect& cell,
+                   const Margins& m, bool outside_legend, const Style& st,
+                   const TextEngine& text) {
   PanelWork w;
-  const Extents e = MeasureExtents(p);
   PlaceAxes(p, e, cell, m, st, text, &w.out);
 
   const TextExtent tick_ext = text.Measure("0", st.tick_px);
@@ -750,12 +755,16 @@ std::vector<PanelWork> LayPanelsToFixedPoint(const Figure& figure, const CellGri
   std::vector<double> col_left(cols, 0.0), col_right(cols, 0.0);
   std::vector<bool> outside(n, false);
   std::vector<PanelWork> work(n);
+  // The data extents do not change from round to round: measured once (a streamed series
+  // is read once for them, not once per round).
+  std::vector<Extents> extents;
+  for (const Panel& p : figure.panels) extents.push_back(MeasureExtents(p));
   for (int round = 0; round < 4; ++round) {
     bool changed = false;
     std::vector<double> want_left(cols, 0.0), want_right(cols, 0.0);
     for (int i = 0; i < n; ++i) {
       const int c = i % cols, r = i / cols;
-      work[i] = LayPanel(figure.panels[i], i, grid.Cell(i),
+      work[i] = LayPanel(figure.panels[i], extents[i], i, grid.Cell(i),
                          Margins{col_left[c], col_right[c], rm.top[r], rm.bottom[r], rm.strip[r]},
                          outside[i], st, text);
       want_left[c] = std::max(want_left[c], work[i].desired_left);

@@ -6,6 +6,7 @@
 // the input and both lengths). Panels use the default palette and automatic legends.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -32,6 +33,39 @@ std::vector<VerticalMarker> LoadChangeMarkers(std::span<const double> load_chang
 /// at the last sample.
 std::vector<XSpan> EngagementSpans(std::span<const double> t_s, std::span<const double> engaged,
                                    const std::string& label);
+
+/// EngagementSpans a sample at a time: Add (t[i], engaged[i]) in order, then Finish.
+class EngagementTracker {
+ public:
+  explicit EngagementTracker(std::string label) : label_(std::move(label)) {}
+  void Add(double t_s, double engaged);
+  std::vector<XSpan> Finish();
+
+ private:
+  std::string label_;
+  std::vector<XSpan> spans_;
+  bool open_ = false;
+  double begin_ = 0.0;
+  double last_t_ = 0.0;
+};
+
+/// The sample of largest |v| (the first of equal ones; finite v and t only), a sample at a
+/// time, and the e_A figures' point marker at it: "max |name| = … mm at … s".
+class PeakFinder {
+ public:
+  void Add(double t_s, double v_m);
+  /// nullopt without a finite sample.
+  std::optional<Series> Marker(const std::string& name) const;
+
+ private:
+  bool found_ = false;
+  double t_s_ = 0.0;
+  double v_m_ = 0.0;
+};
+
+/// PeakFinder over whole vectors.
+std::optional<Series> PeakMarker(std::span<const double> t_s, std::span<const double> v_m,
+                                 const std::string& name);
 
 /// Figs. 8–15: one tracking error (m) in mm against time (s). `quantity` names the error,
 /// e.g. "X tracking error e_1,x".

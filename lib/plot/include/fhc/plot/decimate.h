@@ -7,6 +7,7 @@
 // the pieces to the plot rectangle (Liang–Barsky per segment).
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -55,6 +56,40 @@ using Pieces = std::vector<std::vector<Point>>;
 /// x.size() == y.size().
 Pieces DecimateMinMax(std::span<const double> x, std::span<const double> y, const AxisMap& mx,
                       const AxisMap& my, bool step);
+
+/// DecimateMinMax a chunk at a time: Add the samples in order, in chunks of any sizes, then
+/// Finish; the pieces are exactly DecimateMinMax's of the whole series. Holds the pieces
+/// made so far and one pixel column, never the samples.
+class MinMaxDecimator {
+ public:
+  MinMaxDecimator(const AxisMap& mx, const AxisMap& my, bool step)
+      : mx_(mx), my_(my), step_(step) {}
+  /// The next samples (x[i], y[i]), i < min(x.size(), y.size()).
+  void Add(std::span<const double> x, std::span<const double> y);
+  /// The pieces of everything added (the decimator is spent afterwards).
+  Pieces Finish();
+
+ private:
+  struct Entry {
+    Point p;
+    std::int64_t index = 0;
+  };
+  void AddPoint(double x, double y);
+  void Break();
+  void Flush();
+
+  AxisMap mx_;
+  AxisMap my_;
+  bool step_ = false;
+  bool has_previous_ = false;
+  double previous_y_ = 0.0;
+  std::int64_t column_ = 0;
+  std::int64_t count_ = 0;
+  std::int64_t index_ = 0;
+  Entry first_, last_, min_, max_;
+  std::vector<Point> current_;
+  Pieces pieces_;
+};
 
 /// The parts of `pieces` inside `clip`; a piece that leaves and re-enters is split.
 /// Isolated single vertices inside `clip` are kept (drawn as dots).

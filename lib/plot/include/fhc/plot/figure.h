@@ -7,7 +7,11 @@
 // agree.
 #pragma once
 
+#include <cstddef>
+#include <functional>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,7 +38,20 @@ enum class LegendLocation {
   kOutsideRight
 };
 
+/// Samples of a series that are not held in memory (e.g. streamed from a session and kept
+/// in temporary files): handed out in order, a chunk at a time, as often as asked.
+class SeriesSamples {
+ public:
+  using ChunkFn = std::function<void(std::span<const double> x, std::span<const double> y)>;
+  virtual ~SeriesSamples() = default;
+  /// Calls fn with consecutive chunks (x and y of equal length) of every sample, in order.
+  /// Errors: fhc::Error (kIoError) when the samples cannot be read back.
+  virtual void ForEachChunk(const ChunkFn& fn) const = 0;
+};
+
 struct Series {
+  /// When set, the samples come from here and x, y stay empty.
+  std::shared_ptr<const SeriesSamples> samples;
   std::vector<double> x;
   std::vector<double> y;       ///< same length as x; NaN/inf samples break the line
   std::string label;           ///< legend text; empty = no legend entry
@@ -44,6 +61,15 @@ struct Series {
   SeriesKind kind = SeriesKind::kLine;
   bool point_markers = false;  ///< a filled circle on every sample (sparse data: sweeps)
 };
+
+/// Every sample of `s` in order, a chunk at a time: its x and y, or its `samples`.
+inline void ForEachChunk(const Series& s, const SeriesSamples::ChunkFn& fn) {
+  if (s.samples) {
+    s.samples->ForEachChunk(fn);
+  } else {
+    fn(s.x, s.y);
+  }
+}
 
 /// y_low ≤ y ≤ y_high across the whole panel, filled translucent (e.g. ±ε).
 struct HorizontalBand {

@@ -42,4 +42,8 @@ std::vector<std::filesystem::path> WriteFigureSet(const FigureSet& set,
 /// when `role` is not empty.
 session::Session LoadSession(const std::string& dir, const std::string& role);
 
+/// StreamedSession::Read(dir), its errors prefixed as LoadSession's: what fhc-plot session
+/// and paper read, so their memory does not grow with the session.
+StreamedSession LoadStreamedSession(const std::string& dir, const std::string& role);
+
 }  // namespace fhc::plot

@@ -15,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,6 +53,28 @@ struct RunConfig {
   YAML::Node exercise{YAML::NodeType::Undefined};
 };
 
+// ---- Sessions read once, a chunk at a time.
+
+/// A session read once through session::SampleReader a chunk at a time, keeping only what
+/// the session and paper figure sets draw: each drawn quantity as a sample column
+/// (sample_columns.h: in memory while short, beyond that in an unnamed temporary file), the
+/// largest |e_A| and the engaged spans. The figures made from it are the ones the same
+/// session read whole (ReadSession) gives, and fhc-plot's memory does not grow with the
+/// session. Copies share the columns.
+class StreamedSession {
+ public:
+  /// Reads session `dir` to its end. Errors as ReadSession's (the same messages), and
+  /// kIoError when a temporary file cannot be written.
+  static StreamedSession Read(const std::filesystem::path& dir);
+  /// dir, metadata, warnings and truncated_last_row as ReadSession gives them; no records.
+  const session::Session& info() const;
+  /// Rows read.
+  std::size_t rows() const;
+
+  struct Data;
+  std::shared_ptr<const Data> data_;
+};
+
 // ---- Figure sets.
 
 struct PaperOptions {
@@ -72,10 +95,19 @@ FigureSet PaperFigures(const session::Session& without, const RunConfig& without
                        const session::Session& with, const RunConfig& with_config,
                        const PaperOptions& options);
 
+/// PaperFigures of streamed sessions: the same figures, warnings and errors.
+FigureSet PaperFigures(const StreamedSession& without, const RunConfig& without_config,
+                       const StreamedSession& with, const RunConfig& with_config,
+                       const PaperOptions& options);
+
 /// The standard set for one session: tracking errors, e_A with the ±ε band (no band, with a
 /// warning, when no ε is known: neither `epsilon_m` nor the run's config), R with
 /// engagement, joint angles vs their references, drive voltages.
 FigureSet SessionFigures(const session::Session& s, const RunConfig& config,
+                         std::optional<double> epsilon_m);
+
+/// SessionFigures of a streamed session: the same figures and warnings.
+FigureSet SessionFigures(const StreamedSession& s, const RunConfig& config,
                          std::optional<double> epsilon_m);
 
 /// Figs. 5–6 from the fuzzy coordinator these parameters build (coord::FuzzyCoordinator's
