@@ -1,5 +1,6 @@
 # Figure renderer (DESIGN §9): figure model, layout, PNG (OpenCV + FreeType) and SVG backends,
-# builders for fhc's figure kinds. Works on in-memory vectors; fhc-plot reads the sessions.
+# builders for fhc's figure kinds. Works on in-memory vectors or on series streamed back from
+# sample columns (sample_columns.h: a session read once, long columns in temporary files).
 # PDF through cairo (Debian libcairo2-dev), linked by its pkg-config library paths.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED cairo)
