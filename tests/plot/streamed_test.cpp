@@ -3,6 +3,7 @@
 // same sets of the sessions read whole (ReadSession), compared as SVG text byte for byte.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -227,9 +228,12 @@ TEST(SampleColumn, AFullTemporaryDirectoryIsAnIoErrorNamingIt) {
 
 // ---- Figure sets: streamed against read whole.
 
+// One directory per test process: ctest runs the cases of this suite side by side.
 std::string Root() {
-  const char* tmp = std::getenv("TMPDIR");
-  return std::string(tmp != nullptr ? tmp : "/tmp") + "/fhc_plot_streamed_test";
+  static const std::string root =
+      (fs::path(::testing::TempDir()) / ("fhc_plot_streamed_" + std::to_string(::getpid())))
+          .string();
+  return root;
 }
 
 int Shell(const std::string& cmd) { return std::system(cmd.c_str()); }
@@ -255,6 +259,7 @@ class Streamed : public ::testing::Test {
     // Longer than a column keeps in memory: the streamed path reads its temporary files.
     Capture("long", "fuzzy", 70);
   }
+  static void TearDownTestSuite() { fs::remove_all(Root()); }
 };
 
 RunConfig ConfigOf(double eps, const std::string& coordinator) {
