@@ -18,4 +18,4 @@ add_dependencies(fhc_plot_publication_tests fhc-plot fhc-capture)
 # read whole (SVG text byte for byte), on sessions fhc-capture records.
 fhc_add_test(fhc_plot_streamed_tests SOURCES streamed_test.cpp
   DEPS fhc::plot fhc::session opencv_imgcodecs)
-add_dependencies(fhc_plot_streamed_tests fhc-capture)
+add_dependencies(fhc_plot_streamed_tests fhc-capture fhc-plot)

@@ -3,13 +3,14 @@
 // same sets of the sessions read whole (ReadSession), compared as SVG text byte for byte.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <csignal>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -129,7 +130,7 @@ void RandomSeries(std::mt19937_64& rng, std::size_t n, std::vector<double>& x,
     v += (u(rng) - 0.5) * 0.1;
     x[i] = t;
     const double r = u(rng);
-    y[i] = r < 0.01   ? std::nan("")
+    y[i] = r < 0.01    ? std::nan("")
            : r < 0.012 ? std::numeric_limits<double>::infinity()
            : r < 0.02  ? 50.0 * (u(rng) - 0.5)
            : r < 0.5   ? std::round(v * 8.0) / 8.0
@@ -157,9 +158,11 @@ TEST(MinMaxDecimator, ChunksOfAnySizeGiveExactlyTheWholeArrayDecimationOfTheOldC
         while (at < x.size()) {
           // 1, the whole rest, or a random size.
           const std::size_t left = x.size() - at;
-          const std::size_t k = sizes == 0   ? 1
-                                : sizes == 1 ? left
-                                             : 1 + static_cast<std::size_t>(u(rng) * std::min<std::size_t>(left, 3000));
+          const std::size_t k =
+              sizes == 0 ? 1
+              : sizes == 1
+                  ? left
+                  : 1 + static_cast<std::size_t>(u(rng) * std::min<std::size_t>(left, 3000));
           d.Add(std::span<const double>(x).subspan(at, std::min(k, left)),
                 std::span<const double>(y).subspan(at, std::min(k, left)));
           at += std::min(k, left);
@@ -175,8 +178,9 @@ TEST(MinMaxDecimator, ChunksOfAnySizeGiveExactlyTheWholeArrayDecimationOfTheOldC
 TEST(SampleColumn, ReadsBackEveryValueBitForBitInMemoryAndFromItsTemporaryFile) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1e3, 1e3);
-  for (std::size_t n : {std::size_t{0}, std::size_t{1}, SampleColumn::kInMemoryValues,
-                        SampleColumn::kInMemoryValues + 1, 3 * SampleColumn::kInMemoryValues + 17}) {
+  for (std::size_t n :
+       {std::size_t{0}, std::size_t{1}, SampleColumn::kInMemoryValues,
+        SampleColumn::kInMemoryValues + 1, 3 * SampleColumn::kInMemoryValues + 17}) {
     std::vector<double> values(n);
     for (double& v : values) v = u(rng);
     if (n > 3) values[2] = std::nan("");
@@ -241,12 +245,11 @@ int Shell(const std::string& cmd) { return std::system(cmd.c_str()); }
 const std::string kBin = FHC_BINARY_DIR;
 
 void Capture(const std::string& name, const std::string& type, double seconds) {
-  const std::string cmd = kBin + "/apps/fhc-capture --exercise elbow_flexion -d " +
-                          std::to_string(seconds) + " --pace free -q --force" +
-                          " --set exercise.load_events[0].time=1.5" +
-                          " --set control.coordinator.epsilon=0.0005" +
-                          " --set control.coordinator.type=" + type + " --out " + Root() + "/" +
-                          name;
+  const std::string cmd =
+      kBin + "/apps/fhc-capture --exercise elbow_flexion -d " + std::to_string(seconds) +
+      " --pace free -q --force" + " --set exercise.load_events[0].time=1.5" +
+      " --set control.coordinator.epsilon=0.0005" + " --set control.coordinator.type=" + type +
+      " --out " + Root() + "/" + name;
   ASSERT_EQ(Shell(cmd), 0) << cmd;
 }
 
@@ -281,8 +284,8 @@ void ExpectSameSvg(const FigureSet& whole, const FigureSet& streamed, const Rend
     const std::string a = RenderSvg(ComputeLayout(whole.figures[i].figure, o, text));
     const std::string b = RenderSvg(ComputeLayout(streamed.figures[i].figure, o, text));
     EXPECT_GT(a.size(), 2000u) << whole.figures[i].stem;
-    EXPECT_TRUE(a == b) << whole.figures[i].stem << ": the streamed figure differs ("
-                        << a.size() << " vs " << b.size() << " bytes)";
+    EXPECT_TRUE(a == b) << whole.figures[i].stem << ": the streamed figure differs (" << a.size()
+                        << " vs " << b.size() << " bytes)";
   }
 }
 
@@ -373,6 +376,23 @@ TEST_F(Streamed, ACorruptRowIsTheSameErrorAsReadSessionGives) {
   EXPECT_FALSE(whole_error.empty());
   EXPECT_EQ(streamed_code, whole_code);
   EXPECT_EQ(streamed_error, whole_error);
+}
+
+TEST_F(Streamed, FhcPlotSessionWithAnUnusableTmpdirExits74NamingItAndWritesNoFigure) {
+  // The 70 s session outgrows the in-memory columns: its temporary files are needed.
+  const fs::path out = fs::path(Root()) / "tmpdir_out";
+  const fs::path err = fs::path(Root()) / "tmpdir_err.txt";
+  const std::string cmd = "TMPDIR=" + Root() + "/no_such_dir " + kBin + "/apps/fhc-plot session " +
+                          Root() + "/long --out " + out.string() + " -q 2> " + err.string();
+  const int status = Shell(cmd);
+  ASSERT_TRUE(WIFEXITED(status)) << cmd;
+  EXPECT_EQ(WEXITSTATUS(status), 74) << cmd;
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("fhc-plot: error:"), std::string::npos) << text;
+  EXPECT_NE(text.find("temporary file in " + Root() + "/no_such_dir"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "tracking_errors.png"));
+  EXPECT_FALSE(fs::exists(out / "tracking_errors.svg"));
 }
 
 }  // namespace

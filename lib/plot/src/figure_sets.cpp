@@ -194,9 +194,9 @@ class WholeSession : public SessionData {
     return PeakMarker(t, e, name);
   }
   std::vector<XSpan> Spans(int axis) const override {
-    return EngagementSpans(Times(s_),
-                           Column(s_, [axis](const TickRecord& r) { return r.coord.engaged[axis]; }),
-                           kEngagedLabel);
+    return EngagementSpans(
+        Times(s_), Column(s_, [axis](const TickRecord& r) { return r.coord.engaged[axis]; }),
+        kEngagedLabel);
   }
   void ReadTrajectory(std::size_t offset, std::span<double> t,
                       const std::array<std::span<double>, 4>& xd) const override {
@@ -354,10 +354,9 @@ std::string TrajectoryDifference(const SessionData& without, const SessionData& 
   for (std::size_t at = 0; at < n; at += kChunk) {
     const std::size_t m = std::min(kChunk, n - at);
     auto spans = [m](std::array<std::vector<double>, 4>& v) {
-      return std::array<std::span<double>, 4>{std::span<double>(v[0].data(), m),
-                                              std::span<double>(v[1].data(), m),
-                                              std::span<double>(v[2].data(), m),
-                                              std::span<double>(v[3].data(), m)};
+      return std::array<std::span<double>, 4>{
+          std::span<double>(v[0].data(), m), std::span<double>(v[1].data(), m),
+          std::span<double>(v[2].data(), m), std::span<double>(v[3].data(), m)};
     };
     without.ReadTrajectory(at, std::span<double>(t0.data(), m), spans(xd0));
     with.ReadTrajectory(at, std::span<double>(t1.data(), m), spans(xd1));
@@ -558,9 +557,9 @@ void AddTrackingFigures(const SessionData& without, const SessionData& with,
 // The connection-vector error of both runs on shared axes, and the --with run's compensation
 // (zoomed onto the first load change too, when there is one).
 void AddCoordinationFigures(const SessionData& without, const SessionData& with,
-                            std::optional<double> eps,
-                            const std::vector<double>& load0, const std::vector<double>& load1,
-                            const std::string& with_run, FigureSet& set) {
+                            std::optional<double> eps, const std::vector<double>& load0,
+                            const std::vector<double>& load1, const std::string& with_run,
+                            FigureSet& set) {
   Figure ea0 = ConnectionError(without, eps, load0,
                                "Connection-vector error e_A without coordination (eq. 6)");
   Figure ea1 = ConnectionError(
@@ -701,7 +700,8 @@ FigureSet SessionFiguresOf(const SessionData& data, const RunConfig& config,
                                          "Connection-vector error e_A (eq. 6), session " + name)});
   set.figures.push_back(
       {"compensation",
-       Compensation(data, load, "Compensation R_1, R_2 (shaded: switch engaged), session " + name)});
+       Compensation(data, load,
+                    "Compensation R_1, R_2 (shaded: switch engaged), session " + name)});
 
   Figure joints;
   joints.title = "Joint angles q (solid) and references q_ref (dashed), session " + name;

@@ -659,8 +659,7 @@ void PlaceLegend(const Panel& p, bool outside_legend, const Pieces& marker_lines
 }
 
 PanelWork LayPanel(const Panel& p, const Extents& e, int panel_index, const Rect& cell,
-                   const Margins& m, bool outside_legend, const Style& st,
-                   const TextEngine& text) {
+                   const Margins& m, bool outside_legend, const Style& st, const TextEngine& text) {
   PanelWork w;
   PlaceAxes(p, e, cell, m, st, text, &w.out);
 

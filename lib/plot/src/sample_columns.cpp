@@ -15,11 +15,11 @@
 namespace fhc::plot {
 namespace {
 
-// $TMPDIR (or /tmp), as temp_directory_path says.
+// $TMPDIR, or /tmp without it; a TMPDIR that is not a usable directory is an error naming
+// it, never quietly another place.
 std::filesystem::path TempDir() {
-  std::error_code ec;
-  std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
-  return ec ? std::filesystem::path("/tmp") : dir;
+  const char* tmp = std::getenv("TMPDIR");
+  return std::filesystem::path(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp");
 }
 
 [[noreturn]] void Fail(const std::string& what, int err) {

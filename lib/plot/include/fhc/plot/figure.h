@@ -50,8 +50,6 @@ class SeriesSamples {
 };
 
 struct Series {
-  /// When set, the samples come from here and x, y stay empty.
-  std::shared_ptr<const SeriesSamples> samples;
   std::vector<double> x;
   std::vector<double> y;       ///< same length as x; NaN/inf samples break the line
   std::string label;           ///< legend text; empty = no legend entry
@@ -60,6 +58,8 @@ struct Series {
   LineStyle style = LineStyle::kSolid;
   SeriesKind kind = SeriesKind::kLine;
   bool point_markers = false;  ///< a filled circle on every sample (sparse data: sweeps)
+  /// When set, the samples come from here (a chunk at a time) and x, y stay empty.
+  std::shared_ptr<const SeriesSamples> samples = nullptr;
 };
 
 /// Every sample of `s` in order, a chunk at a time: its x and y, or its `samples`.
