@@ -1,5 +1,6 @@
 # Figure renderer (DESIGN §9): figure model, layout, PNG (OpenCV + FreeType) and SVG backends,
-# builders for fhc's figure kinds. Works on in-memory vectors; fhc-plot reads the sessions.
+# builders for fhc's figure kinds. Works on in-memory vectors or on series streamed back from
+# sample columns (sample_columns.h: a session read once, long columns in temporary files).
 # PDF through cairo (Debian libcairo2-dev), linked by its pkg-config library paths.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED cairo)
@@ -7,6 +8,7 @@ fhc_add_library(plot
   SOURCES src/color.cpp src/ticks.cpp src/decimate.cpp src/text.cpp src/layout.cpp src/render.cpp
           src/builders.cpp src/figure_sets.cpp src/sweep_figures.cpp src/figure_files.cpp
           src/text_boxes.cpp src/render_pdf.cpp src/report_page.cpp src/markup.cpp
+          src/sample_columns.cpp
   # Figure sets (figure_sets.h, figure_files.h) read sessions, and take the membership figures
   # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates. What
   # a session's config says, the coordinator parameters and the fit figures' simulated
