@@ -100,6 +100,51 @@ std::uint64_t PlantFingerprint(long periods) {
   return f.h;
 }
 
+// The plant's less common paths: load events inside substeps (split substeps), one drive
+// with L = 0 (algebraic current) on robot 2, and the drives opened and closed again. The
+// first ETDRK4 stage of a period reuses the truth update's evaluation only where that is
+// exact; this pins that every path computes the same bits as evaluating it afresh (the
+// constant was produced with the reuse disabled).
+// Two plants: the default drives (the reuse applies, also across the events and while the
+// drives are open) and one with robot 2's joint-1 drive at L = 0 (it must not apply).
+void AddPlantEdgeCases(bool algebraic_current, Fnv& f) {
+  model::RigParams params = model::DefaultRigParams();
+  if (algebraic_current) params.robot[1].drive[0].inductance = 0.0;
+  params.load_events = {{0.10025, model::ArmJoint::kElbow, model::LoadEventKind::kStiffness, 4.0},
+                        {0.20061, model::ArmJoint::kShoulder, model::LoadEventKind::kTorque, 0.5},
+                        {0.20062, model::ArmJoint::kElbow, model::LoadEventKind::kTorque, -0.3},
+                        {0.3, model::ArmJoint::kElbow, model::LoadEventKind::kStiffness, 1.0}};
+  model::RigPlant plant(params);
+  for (long k = 0; k < 500; ++k) {
+    if (k == 150) plant.SetDrivesEnabled(false);
+    if (k == 170) plant.SetDrivesEnabled(true);
+    const double s = std::sin(2e-2 * static_cast<double>(k));
+    plant.Step({model::Vector2(1.5 * s, -1.0 * s), model::Vector2(-0.8 * s, 1.2 * s)});
+    const model::RigTruth& t = plant.truth();
+    for (int r = 0; r < 2; ++r) {
+      for (int j = 0; j < 2; ++j) {
+        f.Add(t.q[r](j));
+        f.Add(t.qd[r](j));
+        f.Add(t.current[r](j));
+        f.Add(t.load_torque[r](j));
+      }
+    }
+    f.Add(t.arm_q(0));
+    f.Add(t.arm_q(1));
+  }
+}
+
+std::uint64_t PlantEdgeCaseFingerprint() {
+  Fnv f;
+  AddPlantEdgeCases(false, f);
+  AddPlantEdgeCases(true, f);
+  return f.h;
+}
+
+TEST(ClosedLoopFingerprint, PlantEventsAlgebraicCurrentAndOpenDrivesAreBitIdentical) {
+  EXPECT_EQ(PlantEdgeCaseFingerprint(), 7692731342515273186ull);
+}
+
 TEST(ClosedLoopFingerprint, ElbowFlexionTwoSecondsIsBitIdentical) {
   EXPECT_EQ(ClosedLoopFingerprint("elbow_flexion", 2.0), 16064665486273414028ull);
 }

@@ -308,14 +308,32 @@ RigPlant::Coefficients RigPlant::MakeCoefficients(double h) const noexcept {
   return Coefficients(h, rate);
 }
 
-void RigPlant::Substep(double h, const RigCommand& volts) noexcept {
+void RigPlant::Substep(double h, const RigCommand& volts, bool first) noexcept {
   // The nominal substep (up to the rounding of the running time) uses the propagators made
   // once; a substep cut short by a load event computes its own.
   auto f = [&](const StateVector& x, StateVector& dx) { Derivative(x, volts, dx); };
-  if (std::abs(h - substep_.h) <= 1e-9 * substep_.h) {
-    EtdRk4Step(f, substep_, h, x_);
+  StateVector k1;
+  if (first && rate_reusable_) {
+    // UpdateTruth's evaluation at this very state (same load, same external torque) with the
+    // forcing of the integrated currents, the only entries that depend on the volts, redone
+    // for these volts by RobotStateDerivative's own expression.
+    k1 = rate_;
+    if (drives_enabled_) {
+      for (int r = 0; r < kNumRobots; ++r) {
+        const int o = RobotOffset(r);
+        for (int j = 0; j < 2; ++j) {
+          const Drive& d = models_[r].drive[j];
+          k1(o + 4 + j) = (volts[r](j) - BackEmf(d, x_(o + 2 + j))) / d.inductance;
+        }
+      }
+    }
   } else {
-    EtdRk4Step(f, MakeCoefficients(h), h, x_);
+    f(x_, k1);
+  }
+  if (std::abs(h - substep_.h) <= 1e-9 * substep_.h) {
+    EtdRk4StepFrom(f, substep_, h, k1, x_);
+  } else {
+    EtdRk4StepFrom(f, MakeCoefficients(h), h, k1, x_);
   }
 }
 
@@ -330,18 +348,21 @@ void RigPlant::Step(const RigCommand& command) noexcept {
   const double start = time_;
   const double h = params_.control_period / params_.substeps;
   const auto& events = params_.load_events;
+  bool first = true;  // the state UpdateTruth evaluated
   for (int k = 1; k <= params_.substeps; ++k) {
     const double end = start + k * h;
     // Split the substep at each event inside it so the load changes at exactly its time.
     while (next_event_ < events.size() && events[next_event_].time < end) {
       const double event_time = events[next_event_].time;
       if (event_time > time_) {
-        Substep(event_time - time_, motor_volts_);
+        Substep(event_time - time_, motor_volts_, first);
         time_ = event_time;
       }
       ApplyEventsUpTo(time_);
+      first = false;  // the load changed
     }
-    Substep(end - time_, motor_volts_);
+    Substep(end - time_, motor_volts_, first);
+    first = false;
     time_ = end;
   }
   ApplyEventsUpTo(time_);
@@ -351,8 +372,15 @@ void RigPlant::Step(const RigCommand& command) noexcept {
 }
 
 void RigPlant::UpdateTruth() noexcept {
-  StateVector unused;
-  Evaluate(x_, motor_volts_, unused, &truth_);
+  Evaluate(x_, motor_volts_, rate_, &truth_);
+  // Reusable as the next first stage unless an enabled drive's current is algebraic (L = 0:
+  // then the volts enter the torques).
+  rate_reusable_ = true;
+  for (int r = 0; r < kNumRobots; ++r) {
+    for (int j = 0; j < 2; ++j) {
+      if (drives_enabled_ && !(models_[r].drive[j].inductance > 0.0)) rate_reusable_ = false;
+    }
+  }
   truth_.time = time_;
   truth_.motor_volts = motor_volts_;
   truth_.load = load_;

@@ -86,18 +86,17 @@ struct EtdRk4Coefficients {
   }
 };
 
-/// Advance y by `h` (equal to c.h). `f(const Vec& y, Vec& dy)` evaluates N: the derivative,
-/// except that the stiff entries listed in c leave out their −λ·y term. T may be a
-/// ceres::Jet; the coefficients are plain numbers (they depend on R and L, never on θ).
+/// Advance y by `h` (equal to c.h) given k1 = N(y), the first stage's evaluation (a caller
+/// that already has it, such as the rig's truth update at the same state, saves one of the
+/// four evaluations; the result is bit-identical to the overload below).
 template <typename T, int N, int... Index, typename F>
-void EtdRk4Step(const F& f, const EtdRk4Coefficients<N, Index...>& c, double h_step,
-                Eigen::Matrix<T, N, 1>& y) {
+void EtdRk4StepFrom(const F& f, const EtdRk4Coefficients<N, Index...>& c, double h_step,
+                    const Eigen::Matrix<T, N, 1>& k1, Eigen::Matrix<T, N, 1>& y) {
   using Vec = Eigen::Matrix<T, N, 1>;
   constexpr int S = sizeof...(Index);
   const T h = T(h_step);
   const T h2 = T(0.5 * h_step);
-  Vec k1, k2, k3, k4, a, stage;
-  f(y, k1);
+  Vec k2, k3, k4, a, stage;
   a = y + h2 * k1;
   for (int s = 0; s < S; ++s) {
     const int i = c.index[s];
@@ -126,6 +125,17 @@ void EtdRk4Step(const F& f, const EtdRk4Coefficients<N, Index...>& c, double h_s
   }
   y += (h / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
   for (int s = 0; s < S; ++s) y(c.index[s]) = stiff[s];
+}
+
+/// Advance y by `h` (equal to c.h). `f(const Vec& y, Vec& dy)` evaluates N: the derivative,
+/// except that the stiff entries listed in c leave out their −λ·y term. T may be a
+/// ceres::Jet; the coefficients are plain numbers (they depend on R and L, never on θ).
+template <typename T, int N, int... Index, typename F>
+void EtdRk4Step(const F& f, const EtdRk4Coefficients<N, Index...>& c, double h_step,
+                Eigen::Matrix<T, N, 1>& y) {
+  Eigen::Matrix<T, N, 1> k1;
+  f(y, k1);
+  EtdRk4StepFrom(f, c, h_step, k1, y);
 }
 
 }  // namespace fhc::model

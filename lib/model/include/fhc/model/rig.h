@@ -135,7 +135,8 @@ class RigPlant {
   void Derivative(const StateVector& x, const RigCommand& volts, StateVector& dx) const noexcept;
   using Coefficients = EtdRk4Coefficients<16, 4, 5, 10, 11>;  // the four motor currents
   Coefficients MakeCoefficients(double h) const noexcept;
-  void Substep(double h, const RigCommand& volts) noexcept;
+  // `first`: the substep starts at the state UpdateTruth last evaluated (see rate_).
+  void Substep(double h, const RigCommand& volts, bool first) noexcept;
   void ApplyEventsUpTo(double t) noexcept;
   void UpdateTruth() noexcept;
   void LoadExternalTorque() noexcept;
@@ -154,6 +155,12 @@ class RigPlant {
   std::array<Vector2, kNumRobots> external_torque_{};  // this period's joint_torque_profile
   NormalSampler noise_;
   RigTruth truth_;
+  // N(x_) as UpdateTruth evaluated it (with the volts then held). Everything but the
+  // integrated currents' entries is independent of the volts when every enabled drive has
+  // L > 0 (rate_reusable_), so the next period's first ETDRK4 stage takes it with those four
+  // entries recomputed for the new volts: one evaluation of 17 per period saved, same bits.
+  StateVector rate_ = StateVector::Zero();
+  bool rate_reusable_ = false;
 };
 
 }  // namespace fhc::model
