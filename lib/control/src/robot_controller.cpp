@@ -57,8 +57,16 @@ RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d,
                                          const std::array<JointTarget, 2>* desired,
                                          const Eigen::Vector2d& shift,
                                          const Eigen::Vector2d& q_measured, double ts) noexcept {
+  return Step(x_d, desired, shift, q_measured, model::ForwardKinematics(geometry_, q_measured), ts);
+}
+
+RobotControlOutput RobotController::Step(const Eigen::Vector2d& x_d,
+                                         const std::array<JointTarget, 2>* desired,
+                                         const Eigen::Vector2d& shift,
+                                         const Eigen::Vector2d& q_measured,
+                                         const Eigen::Vector2d& x_measured, double ts) noexcept {
   RobotControlOutput out;
-  out.x = model::ForwardKinematics(geometry_, q_measured);
+  out.x = x_measured;
   out.x_ref = x_d + shift;
   out.command =
       (params_.cartesian_loop ? imc_.Step(x_d, shift, out.x, ts) : out.x_ref) + command_offset_;

@@ -88,8 +88,11 @@ daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickR
   const double ts = period();
   const control::CuffTarget target = trajectory_->At(tick_);
   const std::array<Eigen::Vector2d, 2> q = Calibrate(reading);
-  const std::array<Eigen::Vector2d, 2> x = {model::ForwardKinematics(setup_.geometry[0], q[0]),
-                                            model::ForwardKinematics(setup_.geometry[1], q[1])};
+  // The controllers' own geometry (copies of setup_.geometry), so x is exactly what their
+  // Step would compute and is passed on to them.
+  const std::array<Eigen::Vector2d, 2> x = {
+      model::ForwardKinematics(robots_[0].geometry(), q[0]),
+      model::ForwardKinematics(robots_[1].geometry(), q[1])};
   // Coordinator on the measured cuff positions against the taught ones (paper eqs. 1, 5, 6).
   const coord::CoordinatorOutput c = coordinator_.Step(x[0], x[1], target.x1, target.x2);
 
@@ -109,9 +112,9 @@ daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickR
     return reachable_[U(r)][row] ? &desired_[U(r)][row] : nullptr;
   };
   const control::RobotControlOutput out1 =
-      robots_[0].Step(target.x1, joint_targets(0), c.r1, q[0], ts);
+      robots_[0].Step(target.x1, joint_targets(0), c.r1, q[0], x[0], ts);
   const control::RobotControlOutput out2 =
-      robots_[1].Step(target.x2, joint_targets(1), c.r2, q[1], ts);
+      robots_[1].Step(target.x2, joint_targets(1), c.r2, q[1], x[1], ts);
 
   status = {};
   daq::DaqCommand command;

@@ -69,6 +69,12 @@ class RobotController {
   RobotControlOutput Step(const Eigen::Vector2d& x_d, const std::array<JointTarget, 2>* desired,
                           const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured,
                           double ts) noexcept;
+  /// The same with the measured cuff position x = ForwardKinematics(geometry(), q_measured)
+  /// already computed (the control loop has it for the coordinator): the same result, one
+  /// forward kinematics less per tick.
+  RobotControlOutput Step(const Eigen::Vector2d& x_d, const std::array<JointTarget, 2>* desired,
+                          const Eigen::Vector2d& shift, const Eigen::Vector2d& q_measured,
+                          const Eigen::Vector2d& x_measured, double ts) noexcept;
 
   /// Freeze or resume learning in both joint networks.
   void SetLearningEnabled(bool enabled) noexcept;

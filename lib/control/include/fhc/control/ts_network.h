@@ -83,17 +83,20 @@ class TakagiSugenoNetwork {
         mu[k][g] = std::exp(-d * d * inv_two_sigma_sq);
       }
     }
-    double total = 0.0;
-    for (int r = 0; r < kRules; ++r) {
-      int index = r;
-      double w = 1.0;
-      for (int k = 0; k < K; ++k) {
-        w *= mu[k][index % G];
-        index /= G;
+    // Rule r = Σ_k g_k·G^k fires w_r = (…(mu[0][g_0]·mu[1][g_1])·…)·mu[K−1][g_{K−1}]: built
+    // input by input, each level's products reused by the G^(k+1) rules that share them (the
+    // same products in the same order as one product per rule, so the same bits).
+    for (int g = 0; g < G; ++g) strength_[g] = mu[0][g];
+    int span = G;  // rules formed so far: G^(k)
+    for (int k = 1; k < K; ++k) {
+      for (int g = G - 1; g >= 0; --g) {
+        // Highest g first: entries [0, span) are still the previous level's.
+        for (int j = 0; j < span; ++j) strength_[g * span + j] = strength_[j] * mu[k][g];
       }
-      strength_[r] = w;
-      total += w;
+      span *= G;
     }
+    double total = 0.0;
+    for (int r = 0; r < kRules; ++r) total += strength_[r];
     strength_ /= total;  // total > 0: Gaussians never vanish on the clipped domain
     phi_[0] = 1.0;
     phi_.template tail<K>() = z;
