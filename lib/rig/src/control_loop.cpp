@@ -90,9 +90,8 @@ daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickR
   const std::array<Eigen::Vector2d, 2> q = Calibrate(reading);
   // The controllers' own geometry (copies of setup_.geometry), so x is exactly what their
   // Step would compute and is passed on to them.
-  const std::array<Eigen::Vector2d, 2> x = {
-      model::ForwardKinematics(robots_[0].geometry(), q[0]),
-      model::ForwardKinematics(robots_[1].geometry(), q[1])};
+  const std::array<Eigen::Vector2d, 2> x = {model::ForwardKinematics(robots_[0].geometry(), q[0]),
+                                            model::ForwardKinematics(robots_[1].geometry(), q[1])};
   // Coordinator on the measured cuff positions against the taught ones (paper eqs. 1, 5, 6).
   const coord::CoordinatorOutput c = coordinator_.Step(x[0], x[1], target.x1, target.x2);
 
