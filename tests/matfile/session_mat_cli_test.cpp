@@ -4,6 +4,8 @@
 // meanings with session.yaml's column list, the events with session.yaml's events.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -240,6 +242,133 @@ TEST_F(MatExport, ColumnsAppendedInSmallChunksAreTheSame) {
   const fhc::matfile::MatExportStats stats = fhc::matfile::WriteSessionMat(s, mat, 7);
   EXPECT_EQ(stats.rows, s.records.size());
   ExpectEqualToSession(session_, mat, "octave_chunked");
+}
+
+TEST_F(MatExport, StreamedWithReadAndWriteChunksThatAreNotMultiplesIsTheSame) {
+  // 5 records read at a time, 7 rows appended per column: flushes fall inside read chunks,
+  // read chunks straddle flushes, and the last append is partial.
+  std::vector<std::string> names;
+  const std::size_t rows = ReadCsv(session_ / "samples.csv", names).at("t").size();
+  ASSERT_NE(rows % 7, 0u);
+  ASSERT_NE(rows % 5, 0u);
+  const fs::path mat = Root() / "streamed.mat";
+  const fhc::matfile::MatExportStats stats =
+      fhc::matfile::ExportSessionMat(session_, mat, {.read_chunk_rows = 5, .write_chunk_rows = 7});
+  EXPECT_EQ(stats.rows, rows);
+  EXPECT_EQ(stats.columns, names.size());
+  EXPECT_FALSE(stats.truncated_last_row);
+  EXPECT_TRUE(stats.warnings.empty());
+  ExpectEqualToSession(session_, mat, "octave_streamed");
+}
+
+// A copy of the captured session under sessions/NAME.
+fs::path CopyOfSession(const fs::path& from, const std::string& name) {
+  const fs::path dir = Root() / "sessions" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy_file(from / "session.yaml", dir / "session.yaml");
+  fs::copy_file(from / "samples.csv", dir / "samples.csv");
+  return dir;
+}
+
+TEST_F(MatExport, AGzipSessionExportsTheSame) {
+  const fs::path gz = CopyOfSession(session_, "s1gz");
+  // Compressed by gzip(1), not by fhc: the reader inflates what another program wrote.
+  ASSERT_EQ(std::system(("gzip -n '" + (gz / "samples.csv").string() + "'").c_str()), 0);
+  ASSERT_TRUE(fs::exists(gz / "samples.csv.gz"));
+  ASSERT_FALSE(fs::exists(gz / "samples.csv"));
+  const fs::path mat = Root() / "s1gz.mat";
+  const auto r = Fhc("fhc-plot", {"export", gz.string(), "--out", mat.string()}, "export_gz");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  ExpectEqualToSession(session_, mat, "octave_gz");  // against the plain samples.csv
+}
+
+// Runs `script` in Octave (S = load(mat) first); returns what it printed with fprintf.
+std::string OctaveEval(const fs::path& mat, const std::string& script, const std::string& tag) {
+  const fs::path dir = Root() / tag;
+  fs::create_directories(dir);
+  std::ofstream(dir / "eval.m") << "S = load('" << mat.string() << "');\n" << script;
+  const std::string cmd = "cd '" + dir.string() +
+                          "' && octave-cli --no-gui --quiet --eval \"source('eval.m')\" "
+                          "> out.txt 2> err.txt";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << Slurp(dir / "err.txt");
+  return Slurp(dir / "out.txt");
+}
+
+TEST_F(MatExport, AnIncompleteLastRowIsDroppedWithTheReadersWarning) {
+  // A recorder killed mid-row: status still 'recording', the last line cut without newline.
+  const fs::path dir = CopyOfSession(session_, "cut");
+  std::string yaml = Slurp(dir / "session.yaml");
+  const std::size_t at = yaml.find("status: complete");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 16, "status: recording");
+  std::ofstream(dir / "session.yaml", std::ios::trunc) << yaml;
+  std::string csv = Slurp(dir / "samples.csv");
+  const std::size_t last = csv.rfind('\n', csv.size() - 2) + 1;  // start of the last row
+  const std::size_t second_last = csv.rfind('\n', last - 2) + 1;
+  const double second_last_t = std::strtod(csv.c_str() + second_last, nullptr);
+  csv.resize(last + 20);
+  std::ofstream(dir / "samples.csv", std::ios::trunc) << csv;
+  std::vector<std::string> names;
+  const std::size_t kept = ReadCsv(session_ / "samples.csv", names).at("t").size() - 1;
+
+  const fs::path mat = Root() / "cut.mat";
+  const auto r = Fhc("fhc-plot", {"export", dir.string(), "--out", mat.string()}, "export_cut");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("fhc-plot: warning: "));
+  EXPECT_THAT(r.err, HasSubstr("incomplete last row dropped"));
+  EXPECT_THAT(r.err, HasSubstr("unfinished session"));
+  const std::string out = OctaveEval(mat,
+                                     "fprintf('%d %d %d %d %s %.17g\\n', numel(S.t), "
+                                     "numel(S.r1_q1), S.metadata.samples, "
+                                     "S.metadata.truncated_last_row, char(S.metadata.status), "
+                                     "S.t(end));\n",
+                                     "octave_cut");
+  const std::vector<std::string> f = Split(out, ' ');
+  ASSERT_EQ(f.size(), 6u) << out;
+  EXPECT_EQ(std::stoul(f[0]), kept) << "rows of t";
+  EXPECT_EQ(std::stoul(f[1]), kept) << "rows of r1_q1";
+  EXPECT_EQ(std::stoul(f[2]), kept) << "metadata.samples";
+  EXPECT_EQ(f[3], "1") << "metadata.truncated_last_row";
+  EXPECT_EQ(f[4], "recording");
+  EXPECT_EQ(std::strtod(f[5].c_str(), nullptr), second_last_t) << "the last row kept";
+}
+
+// Max RSS in kB of `argv` run to completion (exit 0 required).
+long PeakRssKb(const std::vector<std::string>& argv, const std::string& tag) {
+  const fhc::testing_cli::Child c = fhc::testing_cli::Spawn(argv, Root() / tag);
+  int status = 0;
+  rusage usage{};
+  EXPECT_EQ(::wait4(c.pid, &status, 0, &usage), c.pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(c.err);
+  return usage.ru_maxrss;
+}
+
+TEST_F(MatExport, PeakMemoryDoesNotGrowWithTheSessionLength) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan's quarantine holds freed memory: RSS is not the program's";
+#endif
+  // 20 s and 80 s sessions (both longer than the export's 16384-row column buffers): reading
+  // either whole holds every record, ~0.37 kB per row, 22 MB between them.
+  std::vector<long> rss;
+  for (const int seconds : {20, 80}) {
+    const fs::path dir = Root() / "sessions" / ("rss" + std::to_string(seconds));
+    const auto cap = Fhc("fhc-capture",
+                         {"--exercise", "elbow_flexion", "--pace", "free", "-q", "--duration",
+                          std::to_string(seconds), "--out", dir.string()},
+                         "capture_rss" + std::to_string(seconds));
+    ASSERT_EQ(cap.code, 0) << cap.err;
+    const fs::path mat = Root() / ("rss" + std::to_string(seconds) + ".mat");
+    rss.push_back(PeakRssKb({Tool("fhc-plot"), "export", dir.string(), "-o", mat.string(), "-q"},
+                            "export_rss" + std::to_string(seconds)));
+    ASSERT_TRUE(fs::exists(mat));
+    fs::remove_all(dir);
+    fs::remove(mat);
+  }
+  RecordProperty("rss_20s_kB", std::to_string(rss[0]));
+  RecordProperty("rss_80s_kB", std::to_string(rss[1]));
+  EXPECT_LT(rss[1] - rss[0], 8 * 1024) << "20 s: " << rss[0] << " kB, 80 s: " << rss[1] << " kB";
 }
 
 TEST_F(MatExport, AnExistingFileIsReplacedOnlyWithForce) {

@@ -6,7 +6,6 @@
 #include "fhc/commands/commands.h"
 #include "fhc/matfile/session_mat.h"
 #include "fhc/plot/figure_files.h"
-#include "fhc/session/session.h"
 
 namespace fhc::commands {
 
@@ -56,11 +55,13 @@ ExitCode RunPlotExport(int argc, char** argv, std::ostream& out, std::ostream& e
   if (std::filesystem::exists(std::filesystem::symlink_status(target, ec)) && !args.Has("force")) {
     throw Error(ExitCode::kCantCreate, target.string() + ": exists (--force replaces it)");
   }
-  const session::Session s =
-      verbose.Step("read", [&] { return plot::LoadSession(args.positionals()[0], ""); });
-  for (const std::string& w : s.warnings) err << plot::kPlotTool << ": warning: " << w << "\n";
-  const matfile::MatExportStats stats =
-      verbose.Step("write", [&] { return matfile::WriteSessionMat(s, target); });
+  // Streamed: the session is read a chunk of rows at a time as the columns are written, so
+  // memory does not grow with its length.
+  const matfile::MatExportStats stats = verbose.Step(
+      "export", [&] { return matfile::ExportSessionMat(args.positionals()[0], target); });
+  for (const std::string& w : stats.warnings) {
+    err << plot::kPlotTool << ": warning: " << w << "\n";
+  }
   if (args.verbose()) {
     err << plot::kPlotTool << ": " << stats.columns << " columns × " << stats.rows << " rows, "
         << stats.events << " events\n";

@@ -149,12 +149,13 @@ void MatFile::Write(const std::string& name, const MatValue& value) {
   }
 }
 
-void MatFile::Append(const std::string& name, int class_type, int data_type, void* data,
+void MatFile::Append(const std::string& name, int class_type, int data_type, const void* data,
                      std::size_t n) {
   size_t dims[2] = {n, 1};
   VarPtr v = Checked(
       Mat_VarCreate(name.c_str(), static_cast<matio_classes>(class_type),
-                    static_cast<matio_types>(data_type), 2, dims, data, MAT_F_DONT_COPY_DATA),
+                    static_cast<matio_types>(data_type), 2, dims, const_cast<void*>(data),
+                    MAT_F_DONT_COPY_DATA),
       name);
   // Rows are MATLAB's first dimension: append along dimension 1.
   if (Mat_VarWriteAppend(impl_->mat, v.get(), MAT_COMPRESSION_NONE, 1) != 0) {
@@ -163,12 +164,12 @@ void MatFile::Append(const std::string& name, int class_type, int data_type, voi
   }
 }
 
-void MatFile::AppendDoubles(const std::string& name, const std::vector<double>& rows) {
-  Append(name, MAT_C_DOUBLE, MAT_T_DOUBLE, const_cast<double*>(rows.data()), rows.size());
+void MatFile::AppendDoubles(const std::string& name, std::span<const double> rows) {
+  Append(name, MAT_C_DOUBLE, MAT_T_DOUBLE, rows.data(), rows.size());
 }
 
-void MatFile::AppendInt64(const std::string& name, const std::vector<std::int64_t>& rows) {
-  Append(name, MAT_C_INT64, MAT_T_INT64, const_cast<std::int64_t*>(rows.data()), rows.size());
+void MatFile::AppendInt64(const std::string& name, std::span<const std::int64_t> rows) {
+  Append(name, MAT_C_INT64, MAT_T_INT64, rows.data(), rows.size());
 }
 
 void MatFile::Close() {

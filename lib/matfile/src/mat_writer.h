@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -48,14 +49,17 @@ class MatFile {
 
   /// Writes a top-level variable.
   void Write(const std::string& name, const MatValue& value);
-  /// Appends rows to the N×1 column `name` (created by the first call).
-  void AppendDoubles(const std::string& name, const std::vector<double>& rows);
-  void AppendInt64(const std::string& name, const std::vector<std::int64_t>& rows);
+  /// Appends rows to the N×1 column `name` (created by the first call, with an unlimited
+  /// first dimension). Appends to different columns may alternate: matio opens the
+  /// column's HDF5 dataset by name, extends it and writes the new rows as a hyperslab.
+  void AppendDoubles(const std::string& name, std::span<const double> rows);
+  void AppendInt64(const std::string& name, std::span<const std::int64_t> rows);
   /// Closes the file (flushing it); throws fhc::Error(kIoError) when that fails.
   void Close();
 
  private:
-  void Append(const std::string& name, int class_type, int data_type, void* data, std::size_t n);
+  void Append(const std::string& name, int class_type, int data_type, const void* data,
+              std::size_t n);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

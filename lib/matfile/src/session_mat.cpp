@@ -103,8 +103,8 @@ std::string StatusName(session::SessionStatus status) {
   return "unknown";
 }
 
-MatValue Metadata(const session::Session& s) {
-  const session::SessionMetadata& m = s.metadata;
+// What metadata.samples and .truncated_last_row say are the rows the file holds.
+MatValue Metadata(const session::SessionMetadata& m, std::size_t rows, bool truncated_last_row) {
   auto out = std::make_shared<MatStruct>();
   out->Add("tool", Chars(m.tool));
   out->Add("tool_version", Chars(m.tool_version));
@@ -113,9 +113,9 @@ MatValue Metadata(const session::Session& s) {
   out->Add("backend", Chars(m.backend));
   out->Add("rate_hz", Scalar(m.rate_hz));
   out->Add("status", Chars(StatusName(m.status)));
-  out->Add("samples", Scalar(static_cast<double>(s.records.size())));
+  out->Add("samples", Scalar(static_cast<double>(rows)));
   out->Add("sim_truth", MatLogical{m.sim_truth});
-  out->Add("truncated_last_row", MatLogical{s.truncated_last_row});
+  out->Add("truncated_last_row", MatLogical{truncated_last_row});
   auto summary = std::make_shared<MatStruct>();
   for (const auto& [name, value] : m.summary) summary->Add(name, Scalar(value));
   out->Add("summary", summary);
@@ -123,40 +123,8 @@ MatValue Metadata(const session::Session& s) {
   return out;
 }
 
-// The columns in chunks of `chunk` rows: one column's chunk in memory at a time.
-void WriteColumns(MatFile& file, const session::Session& s, std::span<const session::Column> cols,
-                  std::size_t chunk) {
-  const std::size_t n = s.records.size();
-  std::vector<double> reals;
-  std::vector<std::int64_t> ints;
-  for (const session::Column& c : cols) {
-    if (n == 0) {
-      file.Write(c.name, MatDoubles{0, 1, {}});
-      continue;
-    }
-    for (std::size_t begin = 0; begin < n; begin += chunk) {
-      const std::size_t end = std::min(n, begin + chunk);
-      if (c.type == session::ColumnType::kInteger) {
-        ints.clear();
-        for (std::size_t k = begin; k < end; ++k) {
-          std::int64_t v = 0;
-          std::memcpy(&v, reinterpret_cast<const char*>(&s.records[k]) + c.offset, sizeof v);
-          ints.push_back(v);
-        }
-        file.AppendInt64(c.name, ints);
-      } else {
-        reals.clear();
-        for (std::size_t k = begin; k < end; ++k) {
-          reals.push_back(session::ColumnValue(s.records[k], c));
-        }
-        file.AppendDoubles(c.name, reals);
-      }
-    }
-  }
-}
-
-MatExportStats WriteAll(MatFile& file, const session::Session& s, std::size_t chunk) {
-  const std::span<const session::Column> cols = session::Columns(s.metadata.sim_truth);
+std::span<const session::Column> CheckedColumns(bool sim_truth) {
+  const std::span<const session::Column> cols = session::Columns(sim_truth);
   for (const session::Column& c : cols) {
     if (c.name == "units" || c.name == "meaning" || c.name == "events" || c.name == "config" ||
         c.name == "metadata" || MatlabName(c.name) != c.name) {
@@ -164,7 +132,91 @@ MatExportStats WriteAll(MatFile& file, const session::Session& s, std::size_t ch
                   "column '" + c.name + "' cannot be a variable of the .mat layout");
     }
   }
-  WriteColumns(file, s, cols, chunk);
+  return cols;
+}
+
+// The column variables, filled as records arrive: every column's rows are buffered up to
+// `chunk` and then appended to its variable, all columns side by side (matio appends to an
+// existing v7.3 variable by extending its HDF5 dataset). Memory: one chunk per column,
+// whatever the number of rows.
+class ColumnStreams {
+ public:
+  ColumnStreams(MatFile& file, std::span<const session::Column> cols, std::size_t chunk)
+      : file_(file), cols_(cols), chunk_(chunk), buffers_(cols.size()) {
+    for (std::size_t i = 0; i < cols_.size(); ++i) {
+      if (Integer(i)) {
+        buffers_[i].ints.reserve(chunk_);
+      } else {
+        buffers_[i].reals.reserve(chunk_);
+      }
+    }
+  }
+
+  void Add(std::span<const session::TickRecord> records) {
+    while (!records.empty()) {
+      const std::size_t take = std::min(records.size(), chunk_ - pending_);
+      for (std::size_t i = 0; i < cols_.size(); ++i) {
+        const session::Column& c = cols_[i];
+        Buffer& b = buffers_[i];
+        for (std::size_t k = 0; k < take; ++k) {
+          if (Integer(i)) {
+            std::int64_t v = 0;
+            std::memcpy(&v, reinterpret_cast<const char*>(&records[k]) + c.offset, sizeof v);
+            b.ints.push_back(v);
+          } else {
+            b.reals.push_back(session::ColumnValue(records[k], c));
+          }
+        }
+      }
+      pending_ += take;
+      rows_ += take;
+      records = records.subspan(take);
+      if (pending_ == chunk_) Flush();
+    }
+  }
+
+  /// The last, partial chunk; a session without rows gets N×1 empty (0×1) variables.
+  void Finish() {
+    if (pending_ > 0) Flush();
+    if (rows_ > 0) return;
+    for (const session::Column& c : cols_) file_.Write(c.name, MatDoubles{0, 1, {}});
+  }
+
+  std::size_t rows() const { return rows_; }
+
+ private:
+  struct Buffer {
+    std::vector<double> reals;
+    std::vector<std::int64_t> ints;
+  };
+  bool Integer(std::size_t i) const { return cols_[i].type == session::ColumnType::kInteger; }
+
+  void Flush() {
+    for (std::size_t i = 0; i < cols_.size(); ++i) {
+      Buffer& b = buffers_[i];
+      if (Integer(i)) {
+        file_.AppendInt64(cols_[i].name, b.ints);
+        b.ints.clear();
+      } else {
+        file_.AppendDoubles(cols_[i].name, b.reals);
+        b.reals.clear();
+      }
+    }
+    pending_ = 0;
+  }
+
+  MatFile& file_;
+  std::span<const session::Column> cols_;
+  std::size_t chunk_;
+  std::vector<Buffer> buffers_;
+  std::size_t pending_ = 0;  ///< rows buffered in every column
+  std::size_t rows_ = 0;     ///< rows added in all
+};
+
+// Everything after the columns: units, meaning, events, config, metadata.
+void WriteDescription(MatFile& file, std::span<const session::Column> cols,
+                      const session::SessionMetadata& m, std::size_t rows,
+                      bool truncated_last_row) {
   auto units = std::make_shared<MatStruct>();
   auto meaning = std::make_shared<MatStruct>();
   for (const session::Column& c : cols) {
@@ -173,11 +225,10 @@ MatExportStats WriteAll(MatFile& file, const session::Session& s, std::size_t ch
   }
   file.Write("units", units);
   file.Write("meaning", meaning);
-  file.Write("events", Events(s.metadata.events));
-  file.Write("config", s.metadata.config.IsMap() ? FromYaml(s.metadata.config)
-                                                 : MatValue(std::make_shared<MatStruct>()));
-  file.Write("metadata", Metadata(s));
-  return MatExportStats{s.records.size(), cols.size(), s.metadata.events.size()};
+  file.Write("events", Events(m.events));
+  file.Write("config",
+             m.config.IsMap() ? FromYaml(m.config) : MatValue(std::make_shared<MatStruct>()));
+  file.Write("metadata", Metadata(m, rows, truncated_last_row));
 }
 
 // A new, empty file beside `target` (created with O_EXCL, so nothing there is reused).
@@ -210,9 +261,11 @@ std::string MatlabName(std::string_view key) {
   return out;
 }
 
-MatExportStats WriteSessionMat(const session::Session& session, const fs::path& target,
-                               std::size_t chunk_rows) {
-  if (chunk_rows == 0) throw Error(ExitCode::kSoftware, "WriteSessionMat: chunk_rows is 0");
+namespace {
+
+// `write(file)` into a temporary beside `target`, renamed into place when it returns.
+template <class Write>
+MatExportStats WriteAtomically(const fs::path& target, Write write) {
   std::error_code ec;
   if (fs::is_directory(target, ec)) {
     throw Error(ExitCode::kCantCreate, target.string() + ": is a directory");
@@ -220,7 +273,7 @@ MatExportStats WriteSessionMat(const session::Session& session, const fs::path& 
   const fs::path temporary = CreateTemporary(target);
   try {
     MatFile file(temporary);
-    const MatExportStats stats = WriteAll(file, session, chunk_rows);
+    const MatExportStats stats = write(file);
     file.Close();
     if (::rename(temporary.c_str(), target.c_str()) != 0) {
       throw Error(ExitCode::kIoError, target.string() + ": cannot rename " + temporary.string() +
@@ -231,6 +284,52 @@ MatExportStats WriteSessionMat(const session::Session& session, const fs::path& 
     fs::remove(temporary, ec);
     throw;
   }
+}
+
+}  // namespace
+
+MatExportStats WriteSessionMat(const session::Session& session, const fs::path& target,
+                               std::size_t chunk_rows) {
+  if (chunk_rows == 0) throw Error(ExitCode::kSoftware, "WriteSessionMat: chunk_rows is 0");
+  return WriteAtomically(target, [&](MatFile& file) {
+    const session::SessionMetadata& m = session.metadata;
+    const std::span<const session::Column> cols = CheckedColumns(m.sim_truth);
+    ColumnStreams columns(file, cols, chunk_rows);
+    columns.Add(session.records);
+    columns.Finish();
+    WriteDescription(file, cols, m, columns.rows(), session.truncated_last_row);
+    return MatExportStats{columns.rows(), cols.size(), m.events.size(), session.truncated_last_row,
+                          session.warnings};
+  });
+}
+
+MatExportStats ExportSessionMat(const fs::path& session_dir, const fs::path& target,
+                                const MatExportOptions& options) {
+  if (options.read_chunk_rows == 0 || options.write_chunk_rows == 0) {
+    throw Error(ExitCode::kSoftware, "ExportSessionMat: a chunk size is 0");
+  }
+  // The session is opened (session.yaml read and checked) before anything is created.
+  session::SampleReader reader(session_dir);
+  return WriteAtomically(target, [&](MatFile& file) {
+    const session::SessionMetadata& m = reader.metadata();
+    const std::span<const session::Column> cols = CheckedColumns(m.sim_truth);
+    ColumnStreams columns(file, cols, options.write_chunk_rows);
+    std::unique_ptr<session::TickRecord[]> records(
+        new session::TickRecord[options.read_chunk_rows]);
+    while (const std::size_t n = reader.Read({records.get(), options.read_chunk_rows})) {
+      columns.Add({records.get(), n});
+    }
+    records.reset();
+    columns.Finish();
+    // reader.rows() is what the file holds: a dropped incomplete last row is not counted.
+    if (columns.rows() != reader.rows()) {
+      throw Error(ExitCode::kSoftware, "ExportSessionMat: " + std::to_string(columns.rows()) +
+                                           " rows written of " + std::to_string(reader.rows()));
+    }
+    WriteDescription(file, cols, m, reader.rows(), reader.truncated_last_row());
+    return MatExportStats{reader.rows(), cols.size(), m.events.size(),
+                          reader.truncated_last_row(), reader.warnings()};
+  });
 }
 
 }  // namespace fhc::matfile

@@ -22,24 +22,42 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "fhc/session/session.h"
 
 namespace fhc::matfile {
 
 struct MatExportStats {
-  std::size_t rows = 0;
+  std::size_t rows = 0;  ///< rows in the file (= metadata.samples)
   std::size_t columns = 0;
   std::size_t events = 0;
+  bool truncated_last_row = false;    ///< an incomplete last row of samples.csv was dropped
+  std::vector<std::string> warnings;  ///< the session reader's (unfinished session, dropped row)
 };
 
-/// Writes `session` to `target` (v7.3). The file is written under a temporary name in the
-/// same directory and renamed into place when complete: `target` is whole or untouched.
-/// Columns are written in chunks of `chunk_rows` rows (memory beyond the session itself is
-/// one chunk). Errors: kCantCreate (the temporary cannot be created), kIoError (a write or the
-/// rename fails; the temporary is removed), kSoftware (matio refuses a variable).
+struct MatExportOptions {
+  std::size_t read_chunk_rows = 4096;    ///< records read from samples.csv at a time
+  std::size_t write_chunk_rows = 16384;  ///< rows appended to every column at a time
+};
+
+/// Streams session `dir` (samples.csv or samples.csv.gz) to `target` (v7.3): records are
+/// read through session::SampleReader `read_chunk_rows` at a time, every column buffers
+/// `write_chunk_rows` rows and is appended to its variable when full, all columns side by
+/// side. Memory: read_chunk_rows records + write_chunk_rows rows per column, whatever the
+/// session's length. The file is written under a temporary name in the same directory and
+/// renamed into place when complete: `target` is whole or untouched. Errors: the reader's
+/// (kNoInput, kDataError: a corrupt row anywhere leaves no file), kCantCreate (the temporary
+/// cannot be created), kIoError (a write or the rename fails; the temporary is removed),
+/// kSoftware (matio refuses a variable).
+MatExportStats ExportSessionMat(const std::filesystem::path& dir,
+                                const std::filesystem::path& target,
+                                const MatExportOptions& options = {});
+
+/// The same from a session already in memory, columns appended `chunk_rows` at a time.
 MatExportStats WriteSessionMat(const session::Session& session, const std::filesystem::path& target,
-                               std::size_t chunk_rows = 65536);
+                               std::size_t chunk_rows = 16384);
 
 /// A MATLAB identifier made from `key` (see the header comment).
 std::string MatlabName(std::string_view key);
