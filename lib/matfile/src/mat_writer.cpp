@@ -152,11 +152,10 @@ void MatFile::Write(const std::string& name, const MatValue& value) {
 void MatFile::Append(const std::string& name, int class_type, int data_type, const void* data,
                      std::size_t n) {
   size_t dims[2] = {n, 1};
-  VarPtr v = Checked(
-      Mat_VarCreate(name.c_str(), static_cast<matio_classes>(class_type),
-                    static_cast<matio_types>(data_type), 2, dims, const_cast<void*>(data),
-                    MAT_F_DONT_COPY_DATA),
-      name);
+  VarPtr v = Checked(Mat_VarCreate(name.c_str(), static_cast<matio_classes>(class_type),
+                                   static_cast<matio_types>(data_type), 2, dims,
+                                   const_cast<void*>(data), MAT_F_DONT_COPY_DATA),
+                     name);
   // Rows are MATLAB's first dimension: append along dimension 1.
   if (Mat_VarWriteAppend(impl_->mat, v.get(), MAT_COMPRESSION_NONE, 1) != 0) {
     throw Error(ExitCode::kIoError,

@@ -327,8 +327,8 @@ MatExportStats ExportSessionMat(const fs::path& session_dir, const fs::path& tar
                                            " rows written of " + std::to_string(reader.rows()));
     }
     WriteDescription(file, cols, m, reader.rows(), reader.truncated_last_row());
-    return MatExportStats{reader.rows(), cols.size(), m.events.size(),
-                          reader.truncated_last_row(), reader.warnings()};
+    return MatExportStats{reader.rows(), cols.size(), m.events.size(), reader.truncated_last_row(),
+                          reader.warnings()};
   });
 }
 
