@@ -255,20 +255,49 @@ const cli::OptionTable& PlotReportOptions() {
   return table;
 }
 
-ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const cli::OptionTable& table = PlotReportOptions();
-  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
-  if (!parsed) return ExitCode::kOk;
-  const cli::ParsedArgs& args = *parsed;
-  detail::Verbose verbose(table, args, err);
+namespace {
+
+// A report command's one positional: the directory OUT it reads and writes into.
+fs::path ReportDirectory(const cli::ParsedArgs& args) {
   if (args.positionals().empty()) throw UsageError("missing OUT; see --help");
   if (args.positionals().size() > 1) {
     throw UsageError("unexpected argument '" + args.positionals()[1] + "'");
   }
   const fs::path dir = args.positionals()[0];
   std::error_code ec;
-  if (!fs::is_directory(dir, ec))
+  if (!fs::is_directory(dir, ec)) {
     throw Error(ExitCode::kNoInput, dir.string() + ": no such directory");
+  }
+  return dir;
+}
+
+// OUT/report.md and OUT/report.html, each whole (temporary name, renamed), the warnings on
+// stderr as well as in the page's box.
+ExitCode WriteReport(plot::ReportPage& page, const std::vector<std::string>& warnings,
+                     const fs::path& dir, const cli::ParsedArgs& args, std::ostream& out,
+                     std::ostream& err) {
+  page.warnings = warnings;
+  const std::string html = plot::RenderReportHtml(page);
+  const std::string md = plot::RenderReportMarkdown(page);
+  WriteFileAtomically(dir / "report.md", md, ExitCode::kCantCreate);
+  WriteFileAtomically(dir / "report.html", html, ExitCode::kCantCreate);
+  for (const std::string& w : warnings) err << plot::kPlotTool << ": warning: " << w << "\n";
+  if (!args.quiet()) {
+    out << (dir / "report.html").string() << "\n" << (dir / "report.md").string() << "\n";
+  }
+  return ExitCode::kOk;
+}
+
+}  // namespace
+
+ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotReportOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  detail::Verbose verbose(table, args, err);
+  const fs::path dir = ReportDirectory(args);
+  std::error_code ec;
 
   plot::ReportPage page;
   page.title = "fhc: the paper's experiment on the simulated rig";
@@ -311,16 +340,7 @@ ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& e
     f.png_link = "figures/" + (fs::exists(png, ec) ? png : svg).filename().string();
     page.figures.push_back(std::move(f));
   }
-  page.warnings = warnings;
-  const std::string html = plot::RenderReportHtml(page);
-  const std::string md = plot::RenderReportMarkdown(page);
-  WriteFileAtomically(dir / "report.md", md, ExitCode::kCantCreate);
-  WriteFileAtomically(dir / "report.html", html, ExitCode::kCantCreate);
-  for (const std::string& w : warnings) err << plot::kPlotTool << ": warning: " << w << "\n";
-  if (!args.quiet()) {
-    out << (dir / "report.html").string() << "\n" << (dir / "report.md").string() << "\n";
-  }
-  return ExitCode::kOk;
+  return WriteReport(page, warnings, dir, args, out, err);
 }
 
 }  // namespace fhc::commands
@@ -440,27 +460,13 @@ const cli::OptionTable& PlotCohortReportOptions() {
   return table;
 }
 
-ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const cli::OptionTable& table = PlotCohortReportOptions();
-  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
-  if (!parsed) return ExitCode::kOk;
-  const cli::ParsedArgs& args = *parsed;
-  detail::Verbose verbose(table, args, err);
-  if (args.positionals().empty()) throw UsageError("missing OUT; see --help");
-  if (args.positionals().size() > 1) {
-    throw UsageError("unexpected argument '" + args.positionals()[1] + "'");
-  }
-  const fs::path dir = args.positionals()[0];
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    throw Error(ExitCode::kNoInput, dir.string() + ": no such directory");
-  }
-  plot::ReportPage page;
-  page.title = "fhc: cohort report";
-  std::vector<std::string> warnings;
+namespace {
 
-  // What ran: the merged summary.
-  const fs::path summary = dir / "cohort" / "summary.csv";
+// What ran: the merged summary's runs, sessions, subjects, modes, coordinators and ε, as the
+// page's summary paragraph; runs not complete are a warning.
+void DescribeCohortRuns(const fs::path& summary, const cli::ParsedArgs& args,
+                        plot::ReportPage& page, std::vector<std::string>& warnings) {
+  std::error_code ec;
   if (!fs::is_regular_file(summary, ec)) {
     throw Error(ExitCode::kNoInput, summary.string() + ": missing (run the cohort workflow)");
   }
@@ -497,78 +503,68 @@ ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostr
     warnings.push_back(std::to_string(incomplete) + " of " + std::to_string(rows.size()) +
                        " runs are not complete (status column of " + summary.string() + ")");
   }
+}
 
-  // The cohort table, verbatim; its own warnings (e.g. no (all) rows) are repeated.
-  const fs::path cohort_csv = dir / "table" / "cohort.csv";
-  page.tables.push_back(CsvTable(cohort_csv, "Cohort table",
-                                 "fhc-plot cohort (" + cohort_csv.string() +
-                                     "): per subject, mode and coordinator, the smallest swept ε "
-                                     "from which on every session spends less than "
-                                     "threshold_percent of its time with |e_A| > ε (none: no "
-                                     "swept ε does), and max |e_A|, engaged and outside time at "
-                                     "at_epsilon_mm."));
-  {
-    std::istringstream md(ReadText(dir / "table" / "cohort.md"));
-    for (std::string line; std::getline(md, line);) {
-      if (line.starts_with("Warning: ")) warnings.push_back("cohort table: " + line.substr(9));
+// The plants the cohort ran on: each one's verdict and, per robot, its free-run validation.
+plot::ReportTable PlantsTable(const std::vector<std::string>& plants,
+                              std::vector<std::string>& warnings) {
+  plot::ReportTable t;
+  t.title = "Identification: fitted plants";
+  t.note =
+      "Each plant.yaml (fhc-fit) the cohort ran on: its verdict and, per robot, the "
+      "windowed free-run RMS on the validation data, the sensor noise floor and their "
+      "ratio (fhc-fit rejects above 3).";
+  t.header = {"plant", "fitted on", "verdict", "robot", "free-run RMS (mm)", "noise floor (mm)",
+              "ratio"};
+  std::error_code ec;
+  for (const std::string& file : plants) {
+    if (!fs::is_regular_file(file, ec)) {
+      throw Error(ExitCode::kNoInput, file + ": no such plant file");
+    }
+    std::vector<std::string> plant_warnings;
+    const std::vector<plot::ReportTable> id = IdentificationTables(file, plant_warnings);
+    for (const std::string& w : plant_warnings) warnings.push_back(file + ": " + w);
+    const ident::PlantFile plant = ident::ReadPlantFile(file);
+    for (const auto& v : id[1].rows) {
+      t.rows.push_back({file, plant.source_session,
+                        plant.verdict.empty() ? "none recorded" : plant.verdict, v[0], v[1], v[2],
+                        v[3]});
     }
   }
+  return t;
+}
 
-  // The plants the cohort ran on.
-  const std::vector<std::string> plants = args.GetAll("plant");
-  if (!plants.empty()) {
-    plot::ReportTable t;
-    t.title = "Identification: fitted plants";
-    t.note =
-        "Each plant.yaml (fhc-fit) the cohort ran on: its verdict and, per robot, the "
-        "windowed free-run RMS on the validation data, the sensor noise floor and their "
-        "ratio (fhc-fit rejects above 3).";
-    t.header = {"plant", "fitted on", "verdict", "robot", "free-run RMS (mm)", "noise floor (mm)",
-                "ratio"};
-    for (const std::string& file : plants) {
-      if (!fs::is_regular_file(file, ec)) {
-        throw Error(ExitCode::kNoInput, file + ": no such plant file");
-      }
-      std::vector<std::string> plant_warnings;
-      const std::vector<plot::ReportTable> id = IdentificationTables(file, plant_warnings);
-      for (const std::string& w : plant_warnings) warnings.push_back(file + ": " + w);
-      const ident::PlantFile plant = ident::ReadPlantFile(file);
-      for (const auto& v : id[1].rows) {
-        t.rows.push_back({file, plant.source_session,
-                          plant.verdict.empty() ? "none recorded" : plant.verdict, v[0], v[1], v[2],
-                          v[3]});
-      }
+// Each subject's tune: its held-out result, termination and bounds in a table, and its
+// report.md in full under the page's tuning section.
+plot::ReportTable TunesTable(const std::vector<std::string>& tunes, plot::ReportPage& page,
+                             std::vector<std::string>& warnings) {
+  plot::ReportTable t;
+  t.title = "Tuning per subject";
+  t.note =
+      "fhc-tune --manifest --subject for each subject (held-out sessions: the rows "
+      "tagged validate): the held-out objective, the solver's termination and the "
+      "parameters on their bounds; each report follows in full.";
+  t.header = {"tune", "held-out objective", "solver", "on bounds", "coordinator"};
+  page.tuning_title = "Tune reports";
+  std::error_code ec;
+  for (const std::string& tune : tunes) {
+    const fs::path tdir = tune;
+    const std::string who = "tune " + tdir.filename().string();
+    const std::string md = ReadText(tdir / "report.md");
+    const fs::path coordinator = tdir / "coordinator.yaml";
+    if (!fs::is_regular_file(coordinator, ec)) {
+      throw Error(ExitCode::kNoInput, coordinator.string() + ": missing");
     }
-    page.tables.push_back(std::move(t));
+    const TuneVerdict v = ReadTuneVerdict(md, who, warnings);
+    t.rows.push_back({tdir.string(), v.held_out, v.solver, v.bounds, coordinator.string()});
+    page.tuning_markdown += "# " + who + " (" + tdir.string() + ")\n\n" + md + "\n";
   }
+  return t;
+}
 
-  // Each subject's tune.
-  const std::vector<std::string> tunes = args.GetAll("tune");
-  if (!tunes.empty()) {
-    plot::ReportTable t;
-    t.title = "Tuning per subject";
-    t.note =
-        "fhc-tune --manifest --subject for each subject (held-out sessions: the rows "
-        "tagged validate): the held-out objective, the solver's termination and the "
-        "parameters on their bounds; each report follows in full.";
-    t.header = {"tune", "held-out objective", "solver", "on bounds", "coordinator"};
-    page.tuning_title = "Tune reports";
-    for (const std::string& tune : tunes) {
-      const fs::path tdir = tune;
-      const std::string who = "tune " + tdir.filename().string();
-      const std::string md = ReadText(tdir / "report.md");
-      const fs::path coordinator = tdir / "coordinator.yaml";
-      if (!fs::is_regular_file(coordinator, ec)) {
-        throw Error(ExitCode::kNoInput, coordinator.string() + ": missing");
-      }
-      const TuneVerdict v = ReadTuneVerdict(md, who, warnings);
-      t.rows.push_back({tdir.string(), v.held_out, v.solver, v.bounds, coordinator.string()});
-      page.tuning_markdown += "# " + who + " (" + tdir.string() + ")\n\n" + md + "\n";
-    }
-    page.tables.push_back(std::move(t));
-  }
-
-  // Every figure, grouped by its directory under OUT/figures.
+// Every figure of OUT/figures/GROUP/*.svg inline on the page, and their index table.
+plot::ReportTable CohortFigures(const fs::path& dir, plot::ReportPage& page) {
+  std::error_code ec;
   std::vector<fs::path> svgs;
   for (const fs::directory_entry& group : fs::directory_iterator(dir / "figures", ec)) {
     if (!group.is_directory()) continue;
@@ -577,9 +573,8 @@ ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostr
     }
   }
   if (svgs.empty()) {
-    throw Error(ExitCode::kNoInput, (dir / "figures").string() +
-                                        ": no SVG figures in its "
-                                        "subdirectories");
+    throw Error(ExitCode::kNoInput,
+                (dir / "figures").string() + ": no SVG figures in its subdirectories");
   }
   std::sort(svgs.begin(), svgs.end());
   plot::ReportTable index;
@@ -599,20 +594,48 @@ ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostr
                           rel + svg.filename().string()});
     page.figures.push_back(std::move(f));
   }
-  page.tables.push_back(std::move(index));
+  return index;
+}
 
+}  // namespace
+
+ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotCohortReportOptions();
+  const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);
+  if (!parsed) return ExitCode::kOk;
+  const cli::ParsedArgs& args = *parsed;
+  detail::Verbose verbose(table, args, err);
+  const fs::path dir = ReportDirectory(args);
+  plot::ReportPage page;
+  page.title = "fhc: cohort report";
+  std::vector<std::string> warnings;
+  DescribeCohortRuns(dir / "cohort" / "summary.csv", args, page, warnings);
+
+  // The cohort table, verbatim; its own warnings (e.g. no (all) rows) are repeated.
+  const fs::path cohort_csv = dir / "table" / "cohort.csv";
+  page.tables.push_back(CsvTable(cohort_csv, "Cohort table",
+                                 "fhc-plot cohort (" + cohort_csv.string() +
+                                     "): per subject, mode and coordinator, the smallest swept ε "
+                                     "from which on every session spends less than "
+                                     "threshold_percent of its time with |e_A| > ε (none: no "
+                                     "swept ε does), and max |e_A|, engaged and outside time at "
+                                     "at_epsilon_mm."));
+  {
+    std::istringstream md(ReadText(dir / "table" / "cohort.md"));
+    for (std::string line; std::getline(md, line);) {
+      if (line.starts_with("Warning: ")) warnings.push_back("cohort table: " + line.substr(9));
+    }
+  }
+  if (const std::vector<std::string> plants = args.GetAll("plant"); !plants.empty()) {
+    page.tables.push_back(PlantsTable(plants, warnings));
+  }
+  if (const std::vector<std::string> tunes = args.GetAll("tune"); !tunes.empty()) {
+    page.tables.push_back(TunesTable(tunes, page, warnings));
+  }
+  page.tables.push_back(CohortFigures(dir, page));
   page.provenance.emplace_back("fhc version", std::string(kVersion));
   if (const auto provenance = args.Get("provenance")) ReadProvenance(*provenance, page, false);
-  page.warnings = warnings;
-  const std::string html = plot::RenderReportHtml(page);
-  const std::string md = plot::RenderReportMarkdown(page);
-  WriteFileAtomically(dir / "report.md", md, ExitCode::kCantCreate);
-  WriteFileAtomically(dir / "report.html", html, ExitCode::kCantCreate);
-  for (const std::string& w : warnings) err << plot::kPlotTool << ": warning: " << w << "\n";
-  if (!args.quiet()) {
-    out << (dir / "report.html").string() << "\n" << (dir / "report.md").string() << "\n";
-  }
-  return ExitCode::kOk;
+  return WriteReport(page, warnings, dir, args, out, err);
 }
 
 }  // namespace fhc::commands
