@@ -201,7 +201,8 @@ TEST(SampleColumn, ReadsBackEveryValueBitForBitInMemoryAndFromItsTemporaryFile) 
       back_y.insert(back_y.end(), cy.begin(), cy.end());
     });
     ASSERT_EQ(back_x.size(), n);
-    EXPECT_EQ(std::memcmp(back_x.data(), values.data(), n * sizeof(double)), 0) << n;
+    // (memcmp of an empty column would pass null pointers, which UBSan rightly refuses.)
+    if (n > 0) EXPECT_EQ(std::memcmp(back_x.data(), values.data(), n * sizeof(double)), 0) << n;
     for (std::size_t i = 0; i < n; ++i) {
       const double neg = -values[i];
       ASSERT_EQ(std::memcmp(&back_y[i], &neg, sizeof(double)), 0) << i;
