@@ -202,7 +202,9 @@ TEST(SampleColumn, ReadsBackEveryValueBitForBitInMemoryAndFromItsTemporaryFile) 
     });
     ASSERT_EQ(back_x.size(), n);
     // (memcmp of an empty column would pass null pointers, which UBSan rightly refuses.)
-    if (n > 0) EXPECT_EQ(std::memcmp(back_x.data(), values.data(), n * sizeof(double)), 0) << n;
+    if (n > 0) {
+      EXPECT_EQ(std::memcmp(back_x.data(), values.data(), n * sizeof(double)), 0) << n;
+    }
     for (std::size_t i = 0; i < n; ++i) {
       const double neg = -values[i];
       ASSERT_EQ(std::memcmp(&back_y[i], &neg, sizeof(double)), 0) << i;
