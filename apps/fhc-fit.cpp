@@ -1,6 +1,6 @@
-// fhc-fit: everything lives in lib/commands (commands.h); this main only dispatches.
+// fhc-fit: everything lives in lib/commands (commands.h); this main only calls its command.
 #include "fhc/commands/commands.h"
 
 int main(int argc, char** argv) {
-  return fhc::commands::Main(fhc::commands::Tool::kFit, argc, argv);
+  return fhc::commands::Main("fhc-fit", fhc::commands::RunFit, argc, argv);
 }

@@ -1,6 +1,6 @@
-// fhc-plot: everything lives in lib/commands (commands.h); this main only dispatches.
+// fhc-plot: everything lives in lib/commands (commands.h); this main only calls its command.
 #include "fhc/commands/commands.h"
 
 int main(int argc, char** argv) {
-  return fhc::commands::Main(fhc::commands::Tool::kPlot, argc, argv);
+  return fhc::commands::Main("fhc-plot", fhc::commands::RunPlot, argc, argv);
 }

@@ -1,6 +1,6 @@
-// fhc-tune: everything lives in lib/commands (commands.h); this main only dispatches.
+// fhc-tune: everything lives in lib/commands (commands.h); this main only calls its command.
 #include "fhc/commands/commands.h"
 
 int main(int argc, char** argv) {
-  return fhc::commands::Main(fhc::commands::Tool::kTune, argc, argv);
+  return fhc::commands::Main("fhc-tune", fhc::commands::RunTune, argc, argv);
 }

@@ -25,7 +25,6 @@ plot="$build/apps/fhc-plot"
 bench_require "$capture" "$plot"
 before="${BEFORE_BUILD:+$BEFORE_BUILD/apps/fhc-plot}"
 [[ -z "$before" ]] || bench_require "$before"
-[[ -x /usr/bin/time ]] || { echo "export_memory.sh: /usr/bin/time missing (Debian: time)" >&2; exit 69; }
 work="$(mktemp -d "${TMPDIR:-/tmp}/fhc_export_memory.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 
@@ -33,13 +32,8 @@ trap 'rm -rf "$work"' EXIT
 measure() {
   local tool="$1" session="$2"
   rm -f "$work/s.mat"
-  /usr/bin/time -f '%M %e' -o "$work/time" "$tool" export "$session" --out "$work/s.mat" -q \
-    > /dev/null 2> "$work/err" || {
-    echo "export_memory.sh: failed: $tool export $session" >&2
-    cat "$work/err" >&2
-    exit 1
-  }
-  echo "$(tail -n 1 "$work/time") $(stat -c %s "$work/s.mat")"
+  echo "$(bench_measure '%M %e' "$work" "$tool" export "$session" --out "$work/s.mat" -q)" \
+    "$(stat -c %s "$work/s.mat")"
 }
 
 header='%-8s %9s %11s %9s %8s %9s'

@@ -2,6 +2,9 @@
 #
 #   bench_require TOOL...        exit 66 naming the first tool that is not built
 #   ... | bench_median           the median of the numbers on stdin (one per line)
+#   bench_measure FMT DIR CMD... run CMD (stdout discarded) under /usr/bin/time -f FMT and
+#                                print time's line; a failing CMD prints itself and its
+#                                stderr and exits 1 (DIR holds the scratch files)
 bench_require() {
   local tool
   for tool in "$@"; do
@@ -10,4 +13,15 @@ bench_require() {
 }
 bench_median() {
   sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'
+}
+bench_measure() {
+  local format="$1" dir="$2"
+  shift 2
+  [[ -x /usr/bin/time ]] || { echo "$(basename "$0"): /usr/bin/time missing (Debian: time)" >&2; exit 69; }
+  /usr/bin/time -f "$format" -o "$dir/bench_time" "$@" > /dev/null 2> "$dir/bench_err" || {
+    echo "$(basename "$0"): failed: $*" >&2
+    cat "$dir/bench_err" >&2
+    exit 1
+  }
+  tail -n 1 "$dir/bench_time"
 }

@@ -10,6 +10,8 @@
 # $TMPDIR, removed at the end.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
+# shellcheck source=bench/lib.sh
+source "$here/bench/lib.sh"
 build="${1:-$here/build}"
 reps="${2:-3}"
 shift $(($# >= 2 ? 2 : $#))
@@ -18,22 +20,13 @@ durations=("$@")
 capture="$build/apps/fhc-capture"
 replay="$build/apps/fhc-replay"
 plot="$build/apps/fhc-plot"
-for tool in "$capture" "$replay" "$plot"; do
-  [[ -x "$tool" ]] || { echo "memory_rss.sh: $tool not built" >&2; exit 66; }
-done
+bench_require "$capture" "$replay" "$plot"
 work="$(mktemp -d "${TMPDIR:-/tmp}/fhc_memory_rss.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
-median() { sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
+median() { bench_median; }
 
 # Runs "$@" under /usr/bin/time; prints its max RSS in kB (the command must succeed).
-rss_kb() {
-  /usr/bin/time -f %M -o "$work/rss" "$@" > /dev/null 2> "$work/err" || {
-    echo "memory_rss.sh: failed: $*" >&2
-    cat "$work/err" >&2
-    exit 1
-  }
-  tail -n 1 "$work/rss"
-}
+rss_kb() { bench_measure %M "$work" "$@"; }
 
 printf '%-10s %12s %12s %12s\n' "session" "capture MB" "replay MB" "plot MB" > "$work/table"
 for d in "${durations[@]}"; do

@@ -100,6 +100,10 @@ function(fhc_add_app name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} fhc_build_flags)
+  # A tool records only the shared libraries its own code uses (fhc::commands is one static
+  # library holding all five commands; without this every tool would load OpenCV's ~150
+  # libraries at start-up, 0.2 s per process).
+  target_link_options(${name} PRIVATE LINKER:--as-needed)
   install(TARGETS ${name} EXPORT fhc_appsTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
           COMPONENT apps)
   set_property(GLOBAL APPEND PROPERTY FHC_APPS ${name})

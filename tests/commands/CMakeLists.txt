@@ -10,6 +10,13 @@ add_test(NAME Commands.InstalledManPagesAndCompletions
           ${CMAKE_CURRENT_BINARY_DIR}/install_docs)
 set_tests_properties(Commands.InstalledManPagesAndCompletions PROPERTIES TIMEOUT 300)
 
+# Each tool links only its own command's shared libraries (no OpenCV in fhc-replay). With
+# BUILD_SHARED_LIBS the tools need libfhc_*.so instead, which need the rest.
+if(NOT BUILD_SHARED_LIBS)
+  add_test(NAME Commands.EachToolLoadsOnlyTheLibrariesItsCommandUses
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_libraries_test.sh ${PROJECT_BINARY_DIR})
+endif()
+
 # fhc-tune --session: sessions captured in the test, tuned, held out, refused; the identity with
 # the shipped exercise; no per-tick allocation in a session's rollout (the counting new).
 fhc_add_test(fhc_tune_sessions_tests

@@ -233,6 +233,29 @@ TEST(Session, SessionYamlIsWrittenAtOpenWithStatusRecording) {
   fs::remove_all(dir);
 }
 
+// A summary-only batch run (announce false, no samples) writes its one session.yaml at Close,
+// with the final status and the rows it counted; nothing before.
+TEST(Session, WithoutAnnounceTheOnlySessionYamlIsCloses) {
+  const fs::path dir = FreshDir("no_announce");
+  WriterOptions options;
+  options.samples = false;
+  options.announce = false;
+  auto writer = SessionWriter::Open(dir, Metadata(true), false, options);
+  EXPECT_TRUE(fs::is_directory(dir));
+  EXPECT_FALSE(fs::exists(dir / "session.yaml")) << "no recording session.yaml at Open";
+  EXPECT_FALSE(fs::exists(dir / "samples.csv"));
+  for (int i = 0; i < 10; ++i) {
+    TickRecord r{};
+    r.t = i * 1e-3;
+    r.tick = i;
+    writer->PushWait(r);
+  }
+  writer->Close(SessionStatus::kComplete);
+  const std::string yaml = ReadText(dir / "session.yaml");
+  EXPECT_THAT(yaml, AllOf(HasSubstr("status: complete"), HasSubstr("samples: 10")));
+  fs::remove_all(dir);
+}
+
 // Open stamps the start time before writing session.yaml; MarkLoopStart moves it to tick 0
 // and the writer thread rewrites the recording session.yaml with it (what a SIGKILL leaves).
 TEST(Session, MarkLoopStartRestampsTheRecordingSessionYaml) {

@@ -61,7 +61,7 @@ const ToolInfo& Info(Tool tool) {
 
 int Main(Tool tool, int argc, char** argv) {
   const ToolInfo& info = Info(tool);
-  return cli::RunTool(info.name, [&] { return info.run(argc, argv, std::cout, std::cerr); });
+  return Main(info.name, info.run, argc, argv);
 }
 
 }  // namespace fhc::commands

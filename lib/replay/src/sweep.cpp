@@ -247,6 +247,9 @@ class SignalRun {
     // The worker that feeds the run formats its rows: a writer thread (and its ring) per
     // run of a group would be many threads competing with the workers.
     options.writer_thread = false;
+    // A summary-only run takes milliseconds in a partial directory that is removed if the
+    // sweep dies: its only session.yaml is the final one.
+    options.announce = write_samples;
     writer_ = session::SessionWriter::Open(run.partial, std::move(meta), /*force=*/true, options);
   }
 

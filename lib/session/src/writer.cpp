@@ -120,8 +120,10 @@ std::unique_ptr<SessionWriter> SessionWriter::Open(const fs::path& dir, SessionM
         CantCreate(csv, std::string("cannot write the header: ") + std::strerror(errno));
       }
     }
-    WriteFileAtomically(dir / kSessionYaml,
-                        internal::SessionYamlText(metadata, Columns(metadata.sim_truth)));
+    if (options.announce) {
+      WriteFileAtomically(dir / kSessionYaml,
+                          internal::SessionYamlText(metadata, Columns(metadata.sim_truth)));
+    }
     return std::unique_ptr<SessionWriter>(
         new SessionWriter(dir, std::move(metadata), options, fd, header.size(), std::move(lock)));
   } catch (const Error& e) {

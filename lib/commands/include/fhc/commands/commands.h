@@ -61,7 +61,13 @@ std::span<const ToolInfo> Tools();
 const ToolInfo& Info(Tool tool);
 
 /// The whole program: runs the tool on std::cout/std::cerr through cli::RunTool and
-/// returns the process exit code. Every apps/*.cpp main is this one call.
+/// returns the process exit code (through the registry, for tests and tools that hold a
+/// Tool).
 int Main(Tool tool, int argc, char** argv);
+/// The same for one command named `name` ("fhc-replay"). Every apps/*.cpp main is this one
+/// call with its own Run…: it does not reference the registry, so a tool links only its own
+/// command and the libraries that command uses (fhc-replay, fhc-capture, fhc-fit and
+/// fhc-tune load no OpenCV, cairo or matio; apps link with --as-needed).
+int Main(std::string_view name, CommandFunction run, int argc, char** argv);
 
 }  // namespace fhc::commands

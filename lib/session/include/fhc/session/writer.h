@@ -50,6 +50,12 @@ struct WriterOptions {
   /// formatted or written, and there is no writer thread: for batch runs whose samples are
   /// not kept (a replay sweep's --keep summary), where the CSV would be most of the work.
   bool samples = true;
+  /// false: Open writes no session.yaml; the first one is Close's, with the final status.
+  /// For short batch runs computed in a directory that is discarded if the process dies
+  /// (a replay sweep's .partial-RUN), where a "recording" session.yaml that nobody reads
+  /// would cost a YAML emission and two fsyncs per run. A run that fails still gets its
+  /// session.yaml (io_error) from Close.
+  bool announce = true;
 };
 
 class SessionWriter {
