@@ -781,29 +781,178 @@ void OnWorkers(unsigned jobs, std::size_t count, std::vector<std::exception_ptr>
   if (own) std::rethrow_exception(own);
 }
 
+// One group of signal runs of a session: the runs alive while they are fed, what failed and
+// what was published (the state StreamSignalRuns' two ways of feeding a group share).
+struct SignalGroup {
+  const LoadedSession& session;
+  std::vector<std::size_t> plans;  // indices into the sweep's plans
+  bool samples;                    // the runs keep samples.csv
+  std::vector<std::unique_ptr<SignalRun>> runs;
+  std::vector<std::exception_ptr> errors;
+  std::vector<char> published;
+
+  SignalGroup(const LoadedSession& s, std::vector<std::size_t> group, bool keep_samples)
+      : session(s),
+        plans(std::move(group)),
+        samples(keep_samples),
+        runs(plans.size()),
+        errors(plans.size()),
+        published(plans.size(), 0) {}
+  std::size_t size() const { return plans.size(); }
+  bool failed() const {
+    return std::any_of(errors.begin(), errors.end(),
+                       [](const std::exception_ptr& e) { return e != nullptr; });
+  }
+};
+
+// What every group's runs share: the sweep, its plans and results, the workers, progress.
+struct SignalSweep {
+  const ReplayRequest& request;
+  const ReplayHooks& hooks;
+  const std::vector<RunPlan>& plans;
+  ReplayResult& result;
+  unsigned jobs;
+  std::uint64_t done_units;
+  std::uint64_t total_units;
+
+  bool stopping() const { return request.stop && request.stop->load() != 0; }
+  // Run i of the group, opened in its partial directory.
+  void Open(SignalGroup& g, std::size_t i) const {
+    const RunPlan& p = plans[g.plans[i]];
+    DiscardPartial(p);
+    DescribeRun(p, g.session, result.runs[g.plans[i]]);
+    g.runs[i] = std::make_unique<SignalRun>(
+        g.session, p,
+        Provenance(g.session, p, request.mode, nullptr, request.keep, request.compress), g.samples);
+  }
+  // Run i of the group closed, published, and its writer gone.
+  void Finish(SignalGroup& g, std::size_t i) const {
+    RunResult& r = result.runs[g.plans[i]];
+    r.metrics = g.runs[i]->Close();
+    g.runs[i].reset();
+    PublishRun(plans[g.plans[i]], request, r);
+    g.published[i] = 1;
+  }
+};
+
+// A session held in memory needs no shared pass: each worker replays whole runs from it, one
+// after another (as many runs alive as workers), while this thread reports progress.
+void ReplayHeldGroup(const SignalSweep& sweep, SignalGroup& g) {
+  const std::size_t m = g.size();
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::size_t completed = 0;  // guarded by mutex
+  OnWorkers(
+      sweep.jobs, m, g.errors,
+      [&](std::size_t i) {
+        struct Count {  // counts the run however it ends, and wakes the progress loop
+          std::mutex& mutex;
+          std::condition_variable& changed;
+          std::size_t& n;
+          ~Count() {
+            {
+              const std::lock_guard<std::mutex> lock(mutex);
+              ++n;
+            }
+            changed.notify_one();
+          }
+        } count{mutex, changed, completed};
+        if (sweep.stopping()) return;
+        sweep.Open(g, i);
+        g.runs[i]->Feed(g.session.session.records);
+        sweep.Finish(g, i);
+      },
+      [&] {
+        std::unique_lock<std::mutex> lock(mutex);
+        while (completed < m) {
+          changed.wait_for(lock, std::chrono::milliseconds(50));
+          if (sweep.hooks.progress) {
+            sweep.hooks.progress(sweep.done_units + kRunUnits * completed, sweep.total_units);
+          }
+        }
+      });
+}
+
+// The chunks of a session read again from disk, one pass for the whole group: the workers
+// feed chunk k to every run while this thread reads chunk k + 1 into the other buffer. The
+// rows are the ones LoadSessions counted and checked; a file that changed since is a data
+// error.
+void StreamGroup(const SignalSweep& sweep, SignalGroup& g,
+                 std::array<std::unique_ptr<session::TickRecord[]>, 2>& chunks,
+                 std::chrono::steady_clock::time_point& last_progress) {
+  const LoadedSession& s = g.session;
+  const std::size_t m = g.size();
+  session::SampleReader reader(s.path);
+  std::size_t left = s.rows;
+  auto next_chunk = [&](std::size_t slot) -> std::span<const session::TickRecord> {
+    const std::size_t want = std::min(left, kChunkRecords);
+    session::TickRecord* to = chunks[slot].get();
+    std::size_t got = 0;
+    while (got < want) {
+      const std::size_t more = reader.Read({to + got, want - got});
+      if (more == 0) break;
+      got += more;
+    }
+    if (got < want) {
+      throw Error(ExitCode::kDataError,
+                  s.path.string() + ": the samples changed while they were replayed: " +
+                      std::to_string(s.rows) + " rows when the session was checked, " +
+                      std::to_string(s.rows - left + got) + " now");
+    }
+    left -= got;
+    return {to, got};
+  };
+  std::size_t slot = 0, fed = 0;
+  std::span<const session::TickRecord> current;
+  OnWorkers(
+      sweep.jobs, m, g.errors, [&](std::size_t i) { sweep.Open(g, i); },
+      [&] { current = next_chunk(slot); });
+  while (!current.empty() && !g.failed() && !sweep.stopping()) {
+    std::span<const session::TickRecord> next;
+    OnWorkers(
+        sweep.jobs, m, g.errors, [&](std::size_t i) { g.runs[i]->Feed(current); },
+        [&] { next = next_chunk(1 - slot); });
+    fed += current.size();
+    slot = 1 - slot;
+    current = next;
+    const auto now = std::chrono::steady_clock::now();
+    if (sweep.hooks.progress && now - last_progress >= std::chrono::milliseconds(100)) {
+      last_progress = now;
+      sweep.hooks.progress(sweep.done_units + m * kRunUnits * fed / s.rows, sweep.total_units);
+    }
+  }
+  if (!g.failed() && !sweep.stopping()) {
+    OnWorkers(
+        sweep.jobs, m, g.errors, [&](std::size_t i) { sweep.Finish(g, i); }, [] {});
+  }
+}
+
 // Signal mode: the runs of each session fed from one pass over its samples (up to a group
 // of runs per pass), so memory does not grow with the session: two chunks of records and
-// each run's coordinator, metrics and writer. The rows are the ones LoadSessions counted
-// and checked; a file that changed since is a data error. Once request.stop is set the
-// runs of the pass in flight are dropped (their partial directories removed) and no pass
-// starts; a run that failed keeps its partial directory, which says why. The first failed run's
-// error is rethrown after the pass it failed in.
+// each run's coordinator, metrics and writer. Once request.stop is set the runs of the pass
+// in flight are dropped (their partial directories removed) and no pass starts; a run that
+// failed keeps its partial directory, which says why. The first failed run's error is
+// rethrown after the pass it failed in.
 void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
                       const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
                       std::vector<char>& done, ReplayResult& result) {
   const std::size_t n = plans.size();
   unsigned jobs = request.jobs > 0 ? request.jobs : UsableCpus();
   jobs = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(jobs, n)));
-  auto stopping = [&] { return request.stop && request.stop->load() != 0; };
+  SignalSweep sweep{
+      request,
+      hooks,
+      plans,
+      result,
+      jobs,
+      kRunUnits * static_cast<std::uint64_t>(std::count(done.begin(), done.end(), char{1})),
+      kRunUnits * n};
   std::array<std::unique_ptr<session::TickRecord[]>, 2> chunks;
   for (auto& c : chunks) c.reset(new session::TickRecord[kChunkRecords]);
-  const std::uint64_t total_units = kRunUnits * n;
-  std::uint64_t done_units =
-      kRunUnits * static_cast<std::uint64_t>(std::count(done.begin(), done.end(), char{1}));
   auto last_progress = std::chrono::steady_clock::now();
   std::exception_ptr first_error;
 
-  for (std::size_t si = 0; si < sessions.size() && !first_error && !stopping(); ++si) {
+  for (std::size_t si = 0; si < sessions.size() && !first_error && !sweep.stopping(); ++si) {
     const LoadedSession& s = sessions[si];
     std::vector<std::size_t> pending;
     for (std::size_t k = 0; k < n; ++k) {
@@ -812,138 +961,44 @@ void StreamSignalRuns(const ReplayRequest& request, const ReplayHooks& hooks,
     const bool samples = request.keep == KeepSamples::kSamples ||
                          (request.keep == KeepSamples::kFailed &&
                           SourceStatusName(s.session.metadata.status) != "complete");
-    // A session held in memory needs no shared pass: each worker replays whole runs from
-    // it, one after another (as many runs alive as workers).
     const bool held = s.rows > 0 && s.session.records.size() == s.rows;
     const std::size_t group_size = held      ? pending.size()
                                    : samples ? kSignalGroupWithSamples
                                              : kSignalGroupSummaryOnly;
-    for (std::size_t g = 0; g < pending.size() && !first_error && !stopping(); g += group_size) {
-      const std::vector<std::size_t> group(
-          pending.begin() + static_cast<std::ptrdiff_t>(g),
-          pending.begin() + static_cast<std::ptrdiff_t>(std::min(pending.size(), g + group_size)));
-      const std::size_t m = group.size();
-      std::vector<std::unique_ptr<SignalRun>> runs(m);
-      std::vector<std::exception_ptr> errors(m);
-      std::vector<char> published(m, 0);
+    for (std::size_t at = 0; at < pending.size() && !first_error && !sweep.stopping();
+         at += group_size) {
+      SignalGroup g(s,
+                    std::vector<std::size_t>(
+                        pending.begin() + static_cast<std::ptrdiff_t>(at),
+                        pending.begin() +
+                            static_cast<std::ptrdiff_t>(std::min(pending.size(), at + group_size))),
+                    samples);
       try {
         if (held) {
-          std::atomic<std::size_t> completed{0};
-          OnWorkers(
-              jobs, m, errors,
-              [&](std::size_t i) {
-                struct Count {
-                  std::atomic<std::size_t>& n;
-                  ~Count() { ++n; }
-                } count{completed};
-                if (stopping()) return;
-                const RunPlan& p = plans[group[i]];
-                RunResult& r = result.runs[group[i]];
-                DiscardPartial(p);
-                DescribeRun(p, s, r);
-                runs[i] = std::make_unique<SignalRun>(
-                    s, p, Provenance(s, p, request.mode, nullptr, request.keep, request.compress),
-                    samples);
-                runs[i]->Feed(s.session.records);
-                r.metrics = runs[i]->Close();
-                runs[i].reset();
-                PublishRun(p, request, r);
-                published[i] = 1;
-              },
-              [&] {
-                while (completed.load() < m) {
-                  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-                  if (hooks.progress) {
-                    hooks.progress(done_units + kRunUnits * completed.load(), total_units);
-                  }
-                }
-              });
+          ReplayHeldGroup(sweep, g);
         } else {
-          // The chunks of a session read again from disk, one pass per group of runs.
-          session::SampleReader reader(s.path);
-          std::size_t left = s.rows;
-          auto next_chunk = [&](std::size_t slot) -> std::span<const session::TickRecord> {
-            const std::size_t want = std::min(left, kChunkRecords);
-            session::TickRecord* to = chunks[slot].get();
-            std::size_t got = 0;
-            while (got < want) {
-              const std::size_t more = reader.Read({to + got, want - got});
-              if (more == 0) break;
-              got += more;
-            }
-            if (got < want) {
-              throw Error(ExitCode::kDataError,
-                          s.path.string() + ": the samples changed while they were replayed: " +
-                              std::to_string(s.rows) + " rows when the session was checked, " +
-                              std::to_string(s.rows - left + got) + " now");
-            }
-            left -= got;
-            return {to, got};
-          };
-          auto failed = [&] {
-            return std::any_of(errors.begin(), errors.end(),
-                               [](const std::exception_ptr& e) { return e != nullptr; });
-          };
-          std::size_t slot = 0, fed = 0;
-          std::span<const session::TickRecord> current;
-          OnWorkers(
-              jobs, m, errors,
-              [&](std::size_t i) {
-                const RunPlan& p = plans[group[i]];
-                DiscardPartial(p);
-                DescribeRun(p, s, result.runs[group[i]]);
-                runs[i] = std::make_unique<SignalRun>(
-                    s, p, Provenance(s, p, request.mode, nullptr, request.keep, request.compress),
-                    samples);
-              },
-              [&] { current = next_chunk(slot); });
-          while (!current.empty() && !failed() && !stopping()) {
-            std::span<const session::TickRecord> next;
-            OnWorkers(
-                jobs, m, errors, [&](std::size_t i) { runs[i]->Feed(current); },
-                [&] { next = next_chunk(1 - slot); });
-            fed += current.size();
-            slot = 1 - slot;
-            current = next;
-            const auto now = std::chrono::steady_clock::now();
-            if (hooks.progress && now - last_progress >= std::chrono::milliseconds(100)) {
-              last_progress = now;
-              hooks.progress(done_units + m * kRunUnits * fed / s.rows, total_units);
-            }
-          }
-          if (!failed() && !stopping()) {
-            OnWorkers(
-                jobs, m, errors,
-                [&](std::size_t i) {
-                  RunResult& r = result.runs[group[i]];
-                  r.metrics = runs[i]->Close();
-                  runs[i].reset();
-                  PublishRun(plans[group[i]], request, r);
-                  published[i] = 1;
-                },
-                [] {});
-          }
+          StreamGroup(sweep, g, chunks, last_progress);
         }
       } catch (...) {
         first_error = std::current_exception();
       }
-      for (std::size_t i = 0; i < m; ++i) {
-        if (published[i]) {
-          done[group[i]] = 1;
-          done_units += kRunUnits;
+      for (std::size_t i = 0; i < g.size(); ++i) {
+        if (g.published[i]) {
+          done[g.plans[i]] = 1;
+          sweep.done_units += kRunUnits;
           continue;
         }
-        runs[i].reset();
-        if (errors[i]) {
+        g.runs[i].reset();
+        if (g.errors[i]) {
           // A failed run's partial directory stays: its session.yaml says why (io_error, the
           // rows on disk), as in closed mode.
-          if (!first_error) first_error = errors[i];
+          if (!first_error) first_error = g.errors[i];
           continue;
         }
         std::error_code ec;  // the run was dropped: its partial directory goes with it
-        fs::remove_all(plans[group[i]].partial, ec);
+        fs::remove_all(plans[g.plans[i]].partial, ec);
       }
-      if (hooks.progress) hooks.progress(done_units, total_units);
+      if (hooks.progress) hooks.progress(sweep.done_units, sweep.total_units);
     }
   }
   if (first_error) std::rethrow_exception(first_error);
