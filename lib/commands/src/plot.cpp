@@ -249,7 +249,10 @@ const cli::OptionTable& PlotPaperOptions() {
       "(overlay_robot*_*), the connection error e_A with the ±ε band of both runs "
       "(connection_error_*), and R_1/R_2 with the engaged intervals shaded (compensation_with). "
       "The load-change instant (session events and the exercise's load events) is marked on "
-      "every time plot. The two sessions must be the same exercise at the same rate.",
+      "every time plot. The two sessions must be the same exercise at the same rate. Each "
+      "session is read once; past 65,536 rows its drawn columns go to unnamed temporary files "
+      "in $TMPDIR (216 bytes per row, removed however fhc-plot ends); an unusable $TMPDIR "
+      "exits 74.",
       specs, kEpilog));
   return table;
 }
@@ -290,7 +293,10 @@ const cli::OptionTable& PlotSessionOptions() {
       "fhc-plot session", "(SESSION | --manifest FILE) --out DIR [options]",
       "The standard figures of one session: tracking_errors (e_i of both robots along X and "
       "Y), connection_error (e_A with the ±ε band), compensation (R_1, R_2, engaged intervals "
-      "shaded), joint_angles (q vs q_ref) and voltages (u), the load change marked.",
+      "shaded), joint_angles (q vs q_ref) and voltages (u), the load change marked. The "
+      "session is read once; past 65,536 rows its drawn columns go to unnamed temporary files "
+      "in $TMPDIR (216 bytes per row, removed however fhc-plot ends); an unusable $TMPDIR "
+      "exits 74.",
       specs, kEpilog));
   return table;
 }
