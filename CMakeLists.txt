@@ -39,6 +39,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs freetype)
 
 # Where installed tools look for their shipped configs and data (see lib/core/paths).

@@ -5,7 +5,7 @@ FHC_DEBIAN_PACKAGES=(
   libeigen3-dev libceres-dev libopencv-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfuzzylite-dev fuzzylite libcomedi-dev
-  fonts-dejavu-core libexpat1-dev zlib1g-dev
+  fonts-dejavu-core libexpat1-dev zlib1g-dev libpng-dev
   man-db groff-base
   octave octave-fuzzy-logic-toolkit
   libmatio-dev libcairo2-dev poppler-utils

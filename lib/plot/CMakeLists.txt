@@ -1,7 +1,9 @@
 # Figure renderer (DESIGN §9): figure model, layout, PNG (OpenCV + FreeType) and SVG backends,
 # builders for fhc's figure kinds. Works on in-memory vectors or on series streamed back from
 # sample columns (sample_columns.h: a session read once, long columns in temporary files).
-# PDF through cairo (Debian libcairo2-dev), linked by its pkg-config library paths.
+# PDF through cairo (Debian libcairo2-dev), linked by its pkg-config library paths. PNG through
+# libpng directly (libpng-dev): OpenCV's imgcodecs would load ~140 libraries (GDAL, GDCM,
+# ...) at every start of fhc-plot.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED cairo)
 fhc_add_library(plot
@@ -13,8 +15,8 @@ fhc_add_library(plot
   # from the fuzzy coordinator's own engines, so Figs. 5-6 show the sets it evaluates. What
   # a session's config says, the coordinator parameters and the fit figures' simulated
   # traces are inputs: lib/commands decodes configs (lib/experiment) and runs lib/ident.
-  DEPS fhc::core fhc::config fhc::session fhc::coord opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE_DEPS Threads::Threads ${CAIRO_LINK_LIBRARIES})
+  DEPS fhc::core fhc::config fhc::session fhc::coord opencv_core opencv_imgproc
+  PRIVATE_DEPS Threads::Threads PNG::PNG ${CAIRO_LINK_LIBRARIES})
 target_include_directories(fhc_plot PRIVATE ${CAIRO_INCLUDE_DIRS})
 if(TARGET opencv_freetype)
   target_link_libraries(fhc_plot PRIVATE opencv_freetype)

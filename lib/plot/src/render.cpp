@@ -1,9 +1,10 @@
 #include "fhc/plot/render.h"
 
+#include <png.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "fhc/core/atomic_file.h"
@@ -240,12 +241,70 @@ std::string RenderSvg(const Layout& layout) {
   return out;
 }
 
-std::vector<unsigned char> EncodePng(const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", image, bytes, {cv::IMWRITE_PNG_COMPRESSION, 3})) {
-    throw Error(ExitCode::kSoftware, "PNG encoding of a " + std::to_string(image.cols) + "×" +
-                                         std::to_string(image.rows) + " figure failed");
+namespace {
+
+// libpng reports errors by longjmp to the setjmp in WritePng; nothing with a destructor lives
+// in that frame (the output vector belongs to the caller).
+void AppendPngBytes(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::vector<unsigned char>*>(png_get_io_ptr(png));
+  try {
+    out->insert(out->end(), data, data + length);
+  } catch (...) {
+    png_error(png, "out of memory");
   }
+}
+
+void FlushNothing(png_structp) {}
+
+// The 8-bit image (gray, BGR or BGRA, as OpenCV lays them out) as PNG bytes appended to
+// `out`: zlib level 3 with the run-length strategy (what fhc used through cv::imencode).
+// Returns false with libpng's message in `error` when encoding failed.
+bool WritePng(const cv::Mat& image, std::vector<unsigned char>* out, const char** error) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  if (png == nullptr) {
+    *error = "png_create_write_struct failed";
+    return false;
+  }
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    *error = "libpng failed";
+    return false;
+  }
+  png_set_write_fn(png, out, AppendPngBytes, FlushNothing);
+  const int channels = image.channels();
+  const int color = channels == 1   ? PNG_COLOR_TYPE_GRAY
+                    : channels == 3 ? PNG_COLOR_TYPE_RGB
+                                    : PNG_COLOR_TYPE_RGB_ALPHA;
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.cols),
+               static_cast<png_uint_32>(image.rows), 8, color, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, 3);
+  png_set_compression_strategy(png, 3);  // Z_RLE
+  png_write_info(png, info);
+  if (channels >= 3) png_set_bgr(png);
+  for (int y = 0; y < image.rows; ++y) {
+    png_write_row(png, const_cast<png_bytep>(image.ptr<unsigned char>(y)));
+  }
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+}  // namespace
+
+std::vector<unsigned char> EncodePng(const cv::Mat& image) {
+  const std::string what = "PNG encoding of a " + std::to_string(image.cols) + "×" +
+                           std::to_string(image.rows) + " figure";
+  if (image.depth() != CV_8U ||
+      (image.channels() != 1 && image.channels() != 3 && image.channels() != 4) || image.empty()) {
+    throw Error(ExitCode::kSoftware, what + ": not an 8-bit gray, BGR or BGRA image");
+  }
+  std::vector<unsigned char> bytes;
+  bytes.reserve(static_cast<std::size_t>(image.total()) / 4);
+  const char* error = "";
+  if (!WritePng(image, &bytes, &error))
+    throw Error(ExitCode::kSoftware, what + " failed: " + error);
   return bytes;
 }
 
