@@ -433,64 +433,73 @@ void PlaceOneLegend(Figure& figure) {
 // were swept at different ε lists gets no mean (a warning says so).
 constexpr std::size_t kLegendSessionLines = 4;
 
-FigureSet ManySessionFigures(const std::vector<DrawnLine>& lines, const std::string& source,
-                             FigureSet set) {
-  const std::vector<MetricDef>& defs = Metrics();
-  std::vector<std::string> subjects, variants;  // first appearance
-  auto index_of = [](std::vector<std::string>& list, const std::string& v) {
-    const auto it = std::find(list.begin(), list.end(), v);
-    if (it != list.end()) return static_cast<std::size_t>(it - list.begin());
-    list.push_back(v);
-    return list.size() - 1;
-  };
-  auto subject_of = [](const DrawnLine& l) {
-    return l.subject.empty() ? std::string("(no subject)") : l.subject;
-  };
-  for (const DrawnLine& l : lines) {
-    index_of(subjects, subject_of(l));
-    index_of(variants, l.mode + ", " + l.coordinator);
-  }
-  const bool several_variants = variants.size() > 1;
-  // A variant's legend tag: its coordinator, with the mode where modes differ too.
-  std::vector<std::string> variant_tag;
-  {
+std::string SubjectOf(const DrawnLine& l) {
+  return l.subject.empty() ? std::string("(no subject)") : l.subject;
+}
+std::string VariantOf(const DrawnLine& l) { return l.mode + ", " + l.coordinator; }
+
+// The subjects and variants (mode, coordinator) of the lines, in order of first appearance,
+// and each variant's legend tag: its coordinator, with the mode where modes differ too.
+struct SessionGroups {
+  std::vector<std::string> subjects, variants, variant_tag;
+
+  explicit SessionGroups(const std::vector<DrawnLine>& lines) {
     bool modes_differ = false;
-    for (const DrawnLine& l : lines) modes_differ = modes_differ || l.mode != lines.front().mode;
+    for (const DrawnLine& l : lines) {
+      IndexOf(subjects, SubjectOf(l));
+      IndexOf(variants, VariantOf(l));
+      modes_differ = modes_differ || l.mode != lines.front().mode;
+    }
     for (const std::string& v : variants) {
       variant_tag.push_back(modes_differ ? v : v.substr(v.find(", ") + 2));
     }
   }
-  constexpr LineStyle kStyles[] = {LineStyle::kSolid, LineStyle::kDashed, LineStyle::kDashDot,
-                                   LineStyle::kDotted};
-  // The means: per subject and variant, over its complete sessions at one ε list.
-  struct Mean {
-    std::size_t subject = 0, variant = 0, sessions = 0;
-    std::vector<double> eps;
-    std::vector<std::vector<double>> value;  // [metric][k]
-  };
-  std::vector<Mean> means;
-  bool any_incomplete = false;
-  for (std::size_t s = 0; s < subjects.size(); ++s) {
-    for (std::size_t v = 0; v < variants.size(); ++v) {
+  static std::size_t IndexOf(std::vector<std::string>& list, const std::string& v) {
+    const auto it = std::find(list.begin(), list.end(), v);
+    if (it != list.end()) return static_cast<std::size_t>(it - list.begin());
+    list.push_back(v);
+    return list.size() - 1;
+  }
+  std::size_t Subject(const DrawnLine& l) const {
+    return static_cast<std::size_t>(std::find(subjects.begin(), subjects.end(), SubjectOf(l)) -
+                                    subjects.begin());
+  }
+  std::size_t Variant(const DrawnLine& l) const {
+    return static_cast<std::size_t>(std::find(variants.begin(), variants.end(), VariantOf(l)) -
+                                    variants.begin());
+  }
+};
+
+// A subject's mean line: per subject and variant, over its complete sessions at one ε list.
+struct SubjectMean {
+  std::size_t subject = 0, variant = 0, sessions = 0;
+  std::vector<double> eps;
+  std::vector<std::vector<double>> value;  // [metric][k]
+};
+
+// The means of every subject and variant that has complete sessions; a subject whose sessions
+// were swept at different ε lists gets none and a warning.
+std::vector<SubjectMean> SubjectMeans(const std::vector<DrawnLine>& lines,
+                                      const SessionGroups& groups, std::size_t metrics,
+                                      std::vector<std::string>& warnings) {
+  std::vector<SubjectMean> means;
+  for (std::size_t s = 0; s < groups.subjects.size(); ++s) {
+    for (std::size_t v = 0; v < groups.variants.size(); ++v) {
       std::vector<const DrawnLine*> members;
       for (const DrawnLine& l : lines) {
-        if (subject_of(l) == subjects[s] && l.mode + ", " + l.coordinator == variants[v] &&
-            l.complete) {
-          members.push_back(&l);
-        }
-        any_incomplete = any_incomplete || !l.complete;
+        if (groups.Subject(l) == s && groups.Variant(l) == v && l.complete) members.push_back(&l);
       }
       if (members.empty()) continue;
       bool same_eps = true;
       for (const DrawnLine* l : members) same_eps = same_eps && l->eps == members.front()->eps;
       if (!same_eps) {
-        set.warnings.push_back("subject " + subjects[s] + " (" + variants[v] +
-                               "): its sessions were swept at different ε lists: no mean "
-                               "drawn, only its sessions");
+        warnings.push_back("subject " + groups.subjects[s] + " (" + groups.variants[v] +
+                           "): its sessions were swept at different ε lists: no mean "
+                           "drawn, only its sessions");
         continue;
       }
-      Mean m{s, v, members.size(), members.front()->eps, {}};
-      for (std::size_t d = 0; d < defs.size(); ++d) {
+      SubjectMean m{s, v, members.size(), members.front()->eps, {}};
+      for (std::size_t d = 0; d < metrics; ++d) {
         std::vector<double> mean;
         for (std::size_t k = 0; k < m.eps.size(); ++k) {
           std::vector<double> x;
@@ -502,10 +511,58 @@ FigureSet ManySessionFigures(const std::vector<DrawnLine>& lines, const std::str
       means.push_back(std::move(m));
     }
   }
+  return means;
+}
+
+// Metric d's panel: each session a thin translucent line in its subject's colour (dashes:
+// variant; dotted: not complete), each subject mean a thick line named in the legend.
+Panel ManySessionPanel(const MetricDef& def, std::size_t d, const std::vector<DrawnLine>& lines,
+                       const SessionGroups& groups, const std::vector<SubjectMean>& means) {
+  constexpr LineStyle kStyles[] = {LineStyle::kSolid, LineStyle::kDashed, LineStyle::kDashDot,
+                                   LineStyle::kDotted};
+  auto one = [&](const std::vector<double>& eps, const std::vector<double>& values) {
+    SweepMetric sm{"", def.quantity, def.unit, def.scale, values};
+    return std::move(SweepFigure(eps, {sm}, "").panels.front().series.front());
+  };
+  Panel panel =
+      SweepFigure(lines.front().eps,
+                  {SweepMetric{"", def.quantity, def.unit, def.scale, lines.front().value[d]}}, "")
+          .panels.front();
+  panel.series.clear();
+  panel.title = def.label;
+  panel.legend = LegendLocation::kNone;
+  for (const DrawnLine& l : lines) {
+    Series s = one(l.eps, l.value[d]);
+    s.point_markers = false;
+    s.width_pt = 0.6;
+    s.color = palette::SeriesColor(groups.Subject(l)).WithAlpha(0.45);
+    s.style = l.complete ? kStyles[groups.Variant(l) % 4] : LineStyle::kDotted;
+    panel.series.push_back(std::move(s));
+  }
+  const bool several_variants = groups.variants.size() > 1;
+  for (const SubjectMean& m : means) {
+    Series s = one(m.eps, m.value[d]);
+    s.width_pt = 2.2;
+    s.color = palette::SeriesColor(m.subject);
+    s.style = kStyles[m.variant % 4];
+    s.label = groups.subjects[m.subject] + " mean" +
+              (several_variants ? " (" + groups.variant_tag[m.variant] + ")" : "");
+    panel.series.push_back(std::move(s));
+  }
+  return panel;
+}
+
+FigureSet ManySessionFigures(const std::vector<DrawnLine>& lines, const std::string& source,
+                             FigureSet set) {
+  const std::vector<MetricDef>& defs = Metrics();
+  const SessionGroups groups(lines);
+  const std::vector<SubjectMean> means = SubjectMeans(lines, groups, defs.size(), set.warnings);
+  const bool any_incomplete =
+      std::any_of(lines.begin(), lines.end(), [](const DrawnLine& l) { return !l.complete; });
   const std::string shared = SharedTag(lines);
   const std::string what =
-      std::to_string(lines.size()) + " session lines of " + std::to_string(subjects.size()) +
-      (subjects.size() == 1 ? " subject" : " subjects") + " (thin: sessions" +
+      std::to_string(lines.size()) + " session lines of " + std::to_string(groups.subjects.size()) +
+      (groups.subjects.size() == 1 ? " subject" : " subjects") + " (thin: sessions" +
       (any_incomplete ? ", dotted: not complete" : "") + "; thick: subject means)";
   const std::string of = " (" + (shared.empty() ? "" : shared + "; ") + source + ")";
   Figure tracking, coordination;
@@ -515,37 +572,7 @@ FigureSet ManySessionFigures(const std::vector<DrawnLine>& lines, const std::str
   coordination.cols = 3;
   for (std::size_t d = 0; d < defs.size(); ++d) {
     Figure& figure = defs[d].tracking ? tracking : coordination;
-    auto one = [&](const std::vector<double>& eps, const std::vector<double>& values) {
-      SweepMetric sm{"", defs[d].quantity, defs[d].unit, defs[d].scale, values};
-      return std::move(SweepFigure(eps, {sm}, "").panels.front().series.front());
-    };
-    Panel panel = SweepFigure(lines.front().eps,
-                              {SweepMetric{"", defs[d].quantity, defs[d].unit, defs[d].scale,
-                                           lines.front().value[d]}},
-                              "")
-                      .panels.front();
-    panel.series.clear();
-    panel.title = defs[d].label;
-    panel.legend = LegendLocation::kNone;
-    for (const DrawnLine& l : lines) {
-      Series s = one(l.eps, l.value[d]);
-      s.point_markers = false;
-      s.width_pt = 0.6;
-      s.color = palette::SeriesColor(index_of(subjects, subject_of(l))).WithAlpha(0.45);
-      s.style = l.complete ? kStyles[index_of(variants, l.mode + ", " + l.coordinator) % 4]
-                           : LineStyle::kDotted;
-      panel.series.push_back(std::move(s));
-    }
-    for (const Mean& m : means) {
-      Series s = one(m.eps, m.value[d]);
-      s.width_pt = 2.2;
-      s.color = palette::SeriesColor(m.subject);
-      s.style = kStyles[m.variant % 4];
-      s.label = subjects[m.subject] + " mean" +
-                (several_variants ? " (" + variant_tag[m.variant] + ")" : "");
-      panel.series.push_back(std::move(s));
-    }
-    figure.panels.push_back(std::move(panel));
+    figure.panels.push_back(ManySessionPanel(defs[d], d, lines, groups, means));
   }
   PlaceOneLegend(tracking);
   PlaceOneLegend(coordination);
