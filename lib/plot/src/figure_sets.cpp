@@ -806,6 +806,98 @@ MembershipPanel PanelOf(const Variable& v, const std::vector<std::string>& terms
   return p;
 }
 
+// One switch state's band in Fig. 5: e_A's Z is flat over ε disengaged, h·ε engaged.
+struct StateBand {
+  std::string state;  // "engaged" | "disengaged"
+  double band;        // m
+  std::string name;   // "ε" | "hε"
+};
+
+// Fig. 5's panels of one state's engine: e_A with its band, each tracking error with the zero
+// band δ (e1 and e2 as one "e_i" panel when their sets are the same).
+void AddInputPanels(const coord::CoordinatorEngine<double>& engine, const StateBand& b,
+                    double delta, std::vector<MembershipPanel>& inputs) {
+  const fuzzy::EngineLabels& labels = engine.labels();
+  for (int i = 0; i < engine.num_inputs(); ++i) {
+    const std::string& name = labels.inputs[static_cast<std::size_t>(i)];
+    if (name == "e2" && i > 0 && SameSets(engine.input(i), engine.input(i - 1))) continue;
+    if (name == "eA") {
+      inputs.push_back(PanelOf(
+          engine.input(i), labels.input_terms[i],
+          "e_A, switch " + b.state + " (band " + b.name + " = " + Fmt(MToMm(b.band)) + " mm)",
+          "connection error e_A", {-b.band, b.band}, {"\u2212" + b.name, b.name}));
+    } else {
+      const bool shared = name == "e1" && i + 1 < engine.num_inputs() &&
+                          SameSets(engine.input(i), engine.input(i + 1));
+      const std::string var = shared ? "e_i" : DisplayName(name);
+      inputs.push_back(
+          PanelOf(engine.input(i), labels.input_terms[i],
+                  var + ", switch " + b.state + " (zero band δ = " + Fmt(MToMm(delta)) + " mm)",
+                  "tracking error " + var, {-delta, delta}, {"\u2212δ", "δ"}));
+    }
+  }
+}
+
+// An output panel redrawn on the union of R's and e_A's universes, with the state's e_A Z set
+// dashed and its band marked.
+void AddEaZ(const Variable& r, const Variable& e_a, const std::vector<std::string>& ea_terms,
+            const StateBand& b, MembershipPanel& panel) {
+  std::vector<double> x = panel.universe;
+  const std::vector<double> ea = Universe(e_a);
+  x.insert(x.end(), ea.begin(), ea.end());
+  std::sort(x.begin(), x.end());
+  x.erase(std::unique(x.begin(), x.end()), x.end());
+  panel.universe = x;
+  for (std::size_t t = 0; t < panel.curves.size(); ++t) {
+    std::vector<double>& d = panel.curves[t].degree;
+    d.clear();
+    for (double v : x) d.push_back(v < r.minimum || v > r.maximum ? std::nan("") : r.terms[t](v));
+  }
+  for (int t = 0; t < e_a.num_terms; ++t) {
+    if (ea_terms[static_cast<std::size_t>(t)] != "Z") continue;
+    MembershipCurve c;
+    c.term = "e_A Z (" + b.state + ")";
+    c.style = LineStyle::kDashed;
+    for (double v : x) c.degree.push_back(e_a.terms[t](v));
+    panel.curves.push_back(std::move(c));
+  }
+  panel.marks.push_back(-b.band);
+  panel.marks.push_back(b.band);
+  // One label (at +band): ±hε can be too close to label both at a small size.
+  panel.mark_labels.push_back("");
+  panel.mark_labels.push_back("\u00b1" + b.name);
+}
+
+// Fig. 6's panels of one state's engine: the output sets are the same in both states; what
+// differs is when they act — the rule "e_A is Z → R is Z" holds over the state's band. Each
+// panel draws its R sets (solid, over R's range) and the engine's e_A Z set (dashed) on one mm
+// axis (R1 and R2 as one "R_i" panel when their sets are the same).
+void AddOutputPanels(const coord::CoordinatorEngine<double>& engine, const StateBand& b,
+                     std::vector<MembershipPanel>& outputs) {
+  const fuzzy::EngineLabels& labels = engine.labels();
+  const Variable* e_a = nullptr;
+  const std::vector<std::string>* ea_terms = nullptr;
+  for (int i = 0; i < engine.num_inputs(); ++i) {
+    if (labels.inputs[static_cast<std::size_t>(i)] != "eA") continue;
+    e_a = &engine.input(i);
+    ea_terms = &labels.input_terms[static_cast<std::size_t>(i)];
+  }
+  for (int o = 0; o < engine.num_outputs(); ++o) {
+    const std::string& name = labels.outputs[static_cast<std::size_t>(o)];
+    if (name == "R2" && o > 0 && SameSets(engine.output(o), engine.output(o - 1))) continue;
+    const bool shared = name == "R1" && o + 1 < engine.num_outputs() &&
+                        SameSets(engine.output(o), engine.output(o + 1));
+    const std::string var = shared ? "R_i" : DisplayName(name);
+    const Variable& r = engine.output(o);
+    MembershipPanel panel = PanelOf(
+        r, labels.output_terms[o],
+        var + ", switch " + b.state + " (e_A Z: " + b.name + " = " + Fmt(MToMm(b.band)) + " mm)",
+        "compensation " + var + ", connection error e_A", {}, {});
+    if (e_a != nullptr) AddEaZ(r, *e_a, *ea_terms, b, panel);
+    outputs.push_back(std::move(panel));
+  }
+}
+
 }  // namespace
 
 FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
@@ -816,82 +908,10 @@ FigureSet MembershipFigures(const coord::CoordinatorParams<double>& params,
   const std::string eps_text = "ε = " + Fmt(MToMm(eps)) + " mm";
   std::vector<MembershipPanel> inputs, outputs;
   for (bool engaged : {false, true}) {
-    const auto& engine = fc.engine(engaged);
-    const fuzzy::EngineLabels& labels = engine.labels();
-    const std::string state = engaged ? "engaged" : "disengaged";
-    // Fig. 5: e_A's Z is flat over the current band (ε disengaged, h·ε engaged).
-    const double band = engaged ? h * eps : eps;
-    const std::string band_name = engaged ? "hε" : "ε";
-    for (int i = 0; i < engine.num_inputs(); ++i) {
-      const std::string& name = labels.inputs[static_cast<std::size_t>(i)];
-      if (name == "e2" && i > 0 && SameSets(engine.input(i), engine.input(i - 1))) continue;
-      if (name == "eA") {
-        inputs.push_back(PanelOf(
-            engine.input(i), labels.input_terms[i],
-            "e_A, switch " + state + " (band " + band_name + " = " + Fmt(MToMm(band)) + " mm)",
-            "connection error e_A", {-band, band}, {"\u2212" + band_name, band_name}));
-      } else {
-        const bool shared = name == "e1" && i + 1 < engine.num_inputs() &&
-                            SameSets(engine.input(i), engine.input(i + 1));
-        const std::string var = shared ? "e_i" : DisplayName(name);
-        inputs.push_back(
-            PanelOf(engine.input(i), labels.input_terms[i],
-                    var + ", switch " + state + " (zero band δ = " + Fmt(MToMm(delta)) + " mm)",
-                    "tracking error " + var, {-delta, delta}, {"\u2212δ", "δ"}));
-      }
-    }
-    // Fig. 6: the output sets are the same in both states; what differs is when they act —
-    // the rule "e_A is Z → R is Z" holds over the state's band. Each state's panel draws
-    // its R sets (solid, over R's range) and its engine's e_A Z set (dashed) on one mm axis.
-    const Variable* e_a = nullptr;
-    const std::vector<std::string>* ea_terms = nullptr;
-    for (int i = 0; i < engine.num_inputs(); ++i) {
-      if (labels.inputs[static_cast<std::size_t>(i)] != "eA") continue;
-      e_a = &engine.input(i);
-      ea_terms = &labels.input_terms[static_cast<std::size_t>(i)];
-    }
-    for (int o = 0; o < engine.num_outputs(); ++o) {
-      const std::string& name = labels.outputs[static_cast<std::size_t>(o)];
-      if (name == "R2" && o > 0 && SameSets(engine.output(o), engine.output(o - 1))) continue;
-      const bool shared = name == "R1" && o + 1 < engine.num_outputs() &&
-                          SameSets(engine.output(o), engine.output(o + 1));
-      const std::string var = shared ? "R_i" : DisplayName(name);
-      const Variable& r = engine.output(o);
-      MembershipPanel panel = PanelOf(
-          r, labels.output_terms[o],
-          var + ", switch " + state + " (e_A Z: " + band_name + " = " + Fmt(MToMm(band)) + " mm)",
-          "compensation " + var + ", connection error e_A", {}, {});
-      if (e_a != nullptr) {
-        const std::vector<double> own = panel.universe;
-        std::vector<double> x = own;
-        const std::vector<double> ea = Universe(*e_a);
-        x.insert(x.end(), ea.begin(), ea.end());
-        std::sort(x.begin(), x.end());
-        x.erase(std::unique(x.begin(), x.end()), x.end());
-        panel.universe = x;
-        for (std::size_t t = 0; t < panel.curves.size(); ++t) {
-          std::vector<double>& d = panel.curves[t].degree;
-          d.clear();
-          for (double v : x) {
-            d.push_back(v < r.minimum || v > r.maximum ? std::nan("") : r.terms[t](v));
-          }
-        }
-        for (int t = 0; t < e_a->num_terms; ++t) {
-          if ((*ea_terms)[static_cast<std::size_t>(t)] != "Z") continue;
-          MembershipCurve c;
-          c.term = "e_A Z (" + state + ")";
-          c.style = LineStyle::kDashed;
-          for (double v : x) c.degree.push_back(e_a->terms[t](v));
-          panel.curves.push_back(std::move(c));
-        }
-        panel.marks.push_back(-band);
-        panel.marks.push_back(band);
-        // One label (at +band): ±hε can be too close to label both at a small size.
-        panel.mark_labels.push_back("");
-        panel.mark_labels.push_back("\u00b1" + band_name);
-      }
-      outputs.push_back(std::move(panel));
-    }
+    const StateBand b =
+        engaged ? StateBand{"engaged", h * eps, "hε"} : StateBand{"disengaged", eps, "ε"};
+    AddInputPanels(fc.engine(engaged), b, delta, inputs);
+    AddOutputPanels(fc.engine(engaged), b, outputs);
   }
   set.figures.push_back(
       {"fig05_input_membership",
