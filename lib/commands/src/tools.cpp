@@ -33,7 +33,7 @@ std::span<const ToolInfo> Tools() {
        "tune the fuzzy coordinator's membership functions",
        RunTune,
        &TuneOptions(),
-       {{"export", nullptr}, {"eval", nullptr}, {"import", nullptr}}},
+       {{"export", nullptr}, {"eval", nullptr}, {"import", nullptr}, {"bound", nullptr}}},
       {Tool::kPlot,
        "fhc-plot",
        "figures from fhc sessions, sweeps and configs",

@@ -1,6 +1,8 @@
 // fhc-tune: the option table, its parsing and printing; lib/tune (run_tune.h) resolves the
 // configs, tunes and writes. `fhc-tune export CONFIG` shares the table.
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -10,7 +12,10 @@
 #include "common.h"
 #include "fhc/commands/commands.h"
 #include "fhc/experiment/manifest.h"
+#include "fhc/core/atomic_file.h"
+#include "fhc/core/dir_lock.h"
 #include "fhc/tune/coordinator_files.h"
+#include "fhc/tune/oracle.h"
 #include "fhc/tune/run_tune.h"
 #include "fhc/tune/shape.h"
 
@@ -71,6 +76,16 @@ const cli::OptionSpec kOptions[] = {
     {"unit", 0, cli::Arg::kRequired, "mm|m", "export, eval: the length unit of the files", "mm"},
     {"resolution", 0, cli::Arg::kRequired, "N", "export: the centroid resolution", "1000"},
     {"in", 0, cli::Arg::kRequired, "FILE", "eval: CSV with columns e_A, e_1, e_2, engaged"},
+    {"epsilon", 'E', cli::Arg::kRequired, "MM", "bound: the coordinator's tolerance ε", "3"},
+    {"load-torque", 0, cli::Arg::kRequired, "NM",
+     "bound: the load change's torque [N·m] instead of the exercise's", "2"},
+    {"seed", 0, cli::Arg::kRequired, "N", "bound: the sim's sensor-noise seed", "1"},
+    {"grid", 0, cli::Arg::kRequired, "fine|coarse",
+     "bound: knots every 10 ms for 0.4 s after the load change, then 50 ms (fine), or 20 / 100 "
+     "ms and fewer iterations (coarse, about 5x faster)",
+     "fine"},
+    {"time-limit", 0, cli::Arg::kRequired, "S",
+     "bound: stop optimising after S seconds (the result says cut_short, not converged)"},
 };
 
 constexpr const char* kEpilog =
@@ -86,6 +101,12 @@ constexpr const char* kEpilog =
     "fhc-tune import PREFIX.yaml --out coordinator.yaml [--format fll|fis] reads an exported "
     "(perhaps edited) pair back into a control file's coordinator section for fhc-capture / "
     "fhc-replay --control; an edit that breaks the coordinator's structure is refused.\n\n"
+    "fhc-tune bound --exercise NAME [--epsilon MM] [--load-torque NM] [--seed N] [--grid "
+    "fine|coarse] [--time-limit S] --out DIR computes the bound: the smallest max |e_A| and "
+    "time outside ε any coordinator acting through the references could reach at the "
+    "exercise's load change (an optimal-control oracle on the simulated rig; README \"The "
+    "bound\"), beside none / crisp / fuzzy, and writes DIR/bound.yaml (numbers, provenance, "
+    "solver stages, converged) and DIR/bound_r.csv (the optimal R1, R2 per tick).\n\n"
     "The report and stdout state Ceres' termination (convergence) and the tuned parameters "
     "on their bounds. A --plant that fhc-fit marked rejected is refused unless --force.\n\n"
     "With --session the rollouts are the sessions' exercises under their recorded configs "
@@ -164,6 +185,100 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
     throw cli::UsageError("--format must be fll or fis for import, got '" + format + "'");
   }
   tune::WriteText(*file, tune::CoordinatorYaml(tune::ImportCoordinator(sidecar, format)));
+  return ExitCode::kOk;
+}
+
+// fhc-tune bound: the oracle on one shipped exercise (tune/oracle.h).
+ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
+                  std::ostream& err) {
+  detail::RefuseOptions(args, table,
+                        {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit", "out",
+                         "force"},
+                        "bound");
+  if (args.positionals().size() != 1) throw cli::UsageError("bound takes no positional argument");
+  const std::vector<std::string> exercises = args.GetAll("exercise");
+  if (exercises.size() != 1) {
+    throw cli::UsageError("bound needs exactly one --exercise NAME (a shipped exercise)");
+  }
+  const auto dir_arg = args.Get("out");
+  if (!dir_arg) throw cli::UsageError("bound needs --out DIR");
+  tune::ClaimScenario scenario;
+  scenario.exercise = exercises.front();
+  scenario.name = scenario.exercise;
+  if (const auto eps = args.GetQuantity("epsilon", coord::kEpsilonQuantity)) {
+    scenario.epsilon = *eps;
+  }
+  if (const auto torque = args.GetDouble("load-torque")) {
+    if (!(std::abs(*torque) <= 20.0)) {
+      throw cli::UsageError("--load-torque must be within ±20 N·m (the arm's plausible range)");
+    }
+    scenario.load_torque = *torque;
+  }
+  if (const auto seed = args.GetInt("seed")) {
+    if (*seed < 0) throw cli::UsageError("--seed must be >= 0");
+    scenario.seed = static_cast<std::uint64_t>(*seed);
+  }
+  tune::OracleSettings settings;
+  const std::string grid = args.GetOr("grid", "fine");
+  if (grid == "coarse") {
+    settings.fine_step = 0.02;
+    settings.fine_span = 0.3;
+    settings.coarse_step = 0.1;
+    settings.p_schedule = {8, 32};
+    settings.iterations_per_stage = 4;
+    settings.starts_to_optimise = 1;
+  } else if (grid != "fine") {
+    throw cli::UsageError("--grid must be fine or coarse, got '" + grid + "'");
+  }
+  if (const auto limit = args.GetDouble("time-limit")) {
+    if (!(*limit > 0)) throw cli::UsageError("--time-limit must be > 0 s");
+    settings.max_seconds = *limit;
+  }
+  const std::filesystem::path dir = *dir_arg;
+  std::error_code ec;
+  if (std::filesystem::exists(dir) && !std::filesystem::is_empty(dir, ec) && !args.Has("force")) {
+    throw Error(ExitCode::kCantCreate,
+                dir.string() + " exists and is not empty (use --force to write into it)");
+  }
+  const tune::ClaimRig claim(scenario);
+  std::vector<tune::CoordinatorRun> runs;
+  for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
+                    coord::CoordinatorType::kFuzzy}) {
+    runs.push_back(tune::RunCoordinator(claim, type));
+  }
+  const bool quiet = args.quiet();
+  const tune::OracleResult result = tune::ComputeBound(claim, runs, settings, [&](const std::string& n) {
+    if (!quiet) err << kTuneTool << ": " << n << "\n";
+  });
+  for (const tune::CoordinatorRun& r : runs) {
+    if (result.by_max.metrics.max_abs_ea > r.metrics.max_abs_ea ||
+        result.by_time.metrics.time_outside > r.metrics.time_outside) {
+      throw Error(ExitCode::kSoftware, "bound above the " + r.name +
+                                           " coordinator's own result: the oracle is broken");
+    }
+  }
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(ExitCode::kCantCreate, "cannot create " + dir.string() + ": " + ec.message());
+  const DirectoryLock lock(dir);
+  WriteFileAtomically(dir / "bound_r.csv", tune::BoundCsv(claim, result), ExitCode::kIoError);
+  WriteFileAtomically(dir / "bound.yaml", tune::BoundYaml(claim, settings, result),
+                      ExitCode::kIoError);
+  if (!quiet) {
+    char line[256];
+    out << "bound on " << tune::DescribeScenario(scenario) << "\n";
+    out << "| coordinator | max abs(e_A) true mm | time outside ε true ms |\n|---|---|---|\n";
+    auto row = [&](const std::string& who, const tune::WindowMetrics& m) {
+      std::snprintf(line, sizeof line, "| %s | %.2f | %.0f |\n", who.c_str(), m.max_abs_ea * 1e3,
+                    m.time_outside * 1e3);
+      out << line;
+    };
+    for (const tune::CoordinatorRun& r : runs) row(r.name, r.metrics);
+    row("bound (max, from " + result.by_max.start + ")", result.by_max.metrics);
+    row("bound (time, from " + result.by_time.start + ")", result.by_time.metrics);
+    out << "converged: " << (result.converged ? "yes" : "no")
+        << (result.cut_short ? " (cut short by --time-limit)" : "") << "\n";
+    out << (dir / "bound.yaml").string() << "\n" << (dir / "bound_r.csv").string() << "\n";
+  }
   return ExitCode::kOk;
 }
 
@@ -287,11 +402,18 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
     detail::Verbose verbose(table, args, err);
     return verbose.Step("eval", [&] { return RunEval(args, table, out, err); });
   }
+  if (!args.positionals().empty() && args.positionals().front() == "bound") {
+    detail::Verbose verbose(table, args, err);
+    return verbose.Step("bound", [&] { return RunBound(args, table, out, err); });
+  }
   detail::RejectPositionals(args);
   for (const char* name : {"format", "unit", "resolution", "in"}) {
     if (args.Has(name)) {
       throw cli::UsageError("--" + std::string(name) + " applies only to export / eval");
     }
+  }
+  for (const char* name : {"epsilon", "load-torque", "seed", "grid", "time-limit"}) {
+    if (args.Has(name)) throw cli::UsageError("--" + std::string(name) + " applies only to bound");
   }
   tune::TuneRequest request;
   request.exercises = args.GetAll("exercise");

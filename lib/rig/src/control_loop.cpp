@@ -28,17 +28,20 @@ ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
   // One entry per stored sample of the trajectory and one for the final pose at rest; a
   // trajectory evaluated tick by tick (stored() == 0, a CSV) gets its joint motion in Step.
   const long stored = trajectory.stored();
+  auto desired = std::make_shared<DesiredMotion>();
   for (int r = 0; r < 2; ++r) {
     if (stored == 0) break;
-    desired_[U(r)].resize(static_cast<std::size_t>(stored + 1));
-    reachable_[U(r)].resize(static_cast<std::size_t>(stored + 1));
+    desired->joint[U(r)].resize(static_cast<std::size_t>(stored + 1));
+    desired->reachable[U(r)].resize(static_cast<std::size_t>(stored + 1));
     for (long k = 0; k <= stored; ++k) {
       const control::CuffTarget c = trajectory.At(k < stored ? k : trajectory.size());
-      reachable_[U(r)][static_cast<std::size_t>(k)] = control::DesiredJointMotion(
+      desired->reachable[U(r)][static_cast<std::size_t>(k)] = control::DesiredJointMotion(
           setup.geometry[U(r)], setup.controller[U(r)].elbow, r == 0 ? c.x1 : c.x2,
-          r == 0 ? c.v1 : c.v2, r == 0 ? c.a1 : c.a2, desired_[U(r)][static_cast<std::size_t>(k)]);
+          r == 0 ? c.v1 : c.v2, r == 0 ? c.a1 : c.a2,
+          desired->joint[U(r)][static_cast<std::size_t>(k)]);
     }
   }
+  desired_ = std::move(desired);
 }
 
 std::array<Eigen::Vector2d, 2> CalibratedAngles(const experiment::ControlSetup& setup,
@@ -93,7 +96,14 @@ daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickR
   const std::array<Eigen::Vector2d, 2> x = {model::ForwardKinematics(robots_[0].geometry(), q[0]),
                                             model::ForwardKinematics(robots_[1].geometry(), q[1])};
   // Coordinator on the measured cuff positions against the taught ones (paper eqs. 1, 5, 6).
-  const coord::CoordinatorOutput c = coordinator_.Step(x[0], x[1], target.x1, target.x2);
+  coord::CoordinatorOutput c = coordinator_.Step(x[0], x[1], target.x1, target.x2);
+  if (override_ != nullptr) {
+    // Offline oracle: its R replaces the coordinator's, zero outside its span.
+    const long i = tick_ - override_->first_tick;
+    const bool inside = i >= 0 && static_cast<std::size_t>(i) < override_->r.size();
+    c.r1 = inside ? override_->r[static_cast<std::size_t>(i)][0] : Eigen::Vector2d::Zero();
+    c.r2 = inside ? override_->r[static_cast<std::size_t>(i)][1] : Eigen::Vector2d::Zero();
+  }
 
   // The precomputed joint motion of this tick's stored sample (the held one past the
   // stored samples, the rest pose past the end), or computed now from the target.
@@ -108,7 +118,7 @@ daq::DaqCommand ControlLoop::Step(const daq::DaqReading& reading, session::TickR
           r == 0 ? target.v1 : target.v2, r == 0 ? target.a1 : target.a2, now[U(r)]);
       return ok ? &now[U(r)] : nullptr;
     }
-    return reachable_[U(r)][row] ? &desired_[U(r)][row] : nullptr;
+    return desired_->reachable[U(r)][row] ? &desired_->joint[U(r)][row] : nullptr;
   };
   const control::RobotControlOutput out1 =
       robots_[0].Step(target.x1, joint_targets(0), c.r1, q[0], x[0], ts);

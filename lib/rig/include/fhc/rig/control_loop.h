@@ -6,6 +6,8 @@
 #pragma once
 
 #include <array>
+#include <memory>
+#include <span>
 #include <vector>
 
 #include "fhc/control/robot_controller.h"
@@ -37,6 +39,17 @@ struct TickStatus {
 /// implementation of this step: the control loop and teach-in both use it). noexcept.
 std::array<Eigen::Vector2d, 2> CalibratedAngles(const experiment::ControlSetup& setup,
                                                 const daq::DaqReading& reading) noexcept;
+
+/// An external compensation replacing the coordinator's output, for offline studies only
+/// (the optimal-control oracle, fhc/oracle/oracle.h): at tick k in [first_tick, first_tick +
+/// r.size()) the loop adds r[k − first_tick] = {R1, R2} [m] to the robots' references exactly
+/// where the coordinator's R1, R2 of tick k would go (same tick, same information delay);
+/// outside that span R1 = R2 = 0. The coordinator still runs (its e_A and switch state are
+/// recorded); only its R is replaced. The loop does not own the data.
+struct CompensationOverride {
+  long first_tick = 0;
+  std::span<const std::array<Eigen::Vector2d, 2>> r;
+};
 
 class ControlLoop {
  public:
@@ -72,6 +85,12 @@ class ControlLoop {
   /// Measured joint angles [robot] from a reading (calibration applied).
   std::array<Eigen::Vector2d, 2> Calibrate(const daq::DaqReading& reading) const noexcept;
 
+  /// Offline only: from the next Step on, the compensation comes from `override` (nullptr:
+  /// the coordinator's again). `override` must outlive its use; a copy of the loop shares it.
+  void SetCompensationOverride(const CompensationOverride* override) noexcept {
+    override_ = override;
+  }
+
  private:
   void NoteUnreachable(int r, const control::RobotControlOutput& o, const Eigen::Vector2d& desired,
                        TickStatus& status) const noexcept;
@@ -82,9 +101,14 @@ class ControlLoop {
   coord::Coordinator coordinator_;
   // DesiredJointMotion of the taught trajectory per robot, computed once: entry k for the
   // trajectory's stored sample k, the last entry for ticks past the end (at rest);
-  // reachable_ false where IK failed. Empty for a trajectory without stored samples.
-  std::array<std::vector<std::array<control::JointTarget, 2>>, 2> desired_;
-  std::array<std::vector<char>, 2> reachable_;
+  // reachable false where IK failed. Empty for a trajectory without stored samples. Shared
+  // and constant, so a copy of the loop (a snapshot of its state) does not copy it.
+  struct DesiredMotion {
+    std::array<std::vector<std::array<control::JointTarget, 2>>, 2> joint;
+    std::array<std::vector<char>, 2> reachable;
+  };
+  std::shared_ptr<const DesiredMotion> desired_;
+  const CompensationOverride* override_ = nullptr;
   long tick_ = 0;
 };
 

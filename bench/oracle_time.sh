@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Benchmark: the bound (fhc-tune bound) per shipped exercise, median wall time of N runs on
+# the fine grid (knots every 10 ms for 0.4 s after the load change, then 50 ms; p = 8, 16,
+# 32 then the outside-ε stage; the three starts optimised; 2 threads), and the bound's
+# numbers of the last run. Prints the load average at the start: other work on the machine
+# slows it.
+#
+#   bench/oracle_time.sh [BUILD_DIR] [RUNS] [GRID]     (defaults: build 3 fine)
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+. "$here/bench/lib.sh"
+build="${1:-$here/build}"
+runs="${2:-3}"
+grid="${3:-fine}"
+bin="$build/apps/fhc-tune"
+bench_require "$bin"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
+echo "oracle_time: load average at start $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores, grid $grid, $runs runs"
+for exercise in elbow_flexion shoulder_sweep combined_reach; do
+  : > "$out/times"
+  for ((i = 0; i < runs; ++i)); do
+    start=$(date +%s.%N)
+    "$bin" bound --exercise "$exercise" --grid "$grid" --out "$out/$exercise" --force -q
+    end=$(date +%s.%N)
+    echo "$end - $start" | bc -l >> "$out/times"
+  done
+  median=$(bench_median < "$out/times")
+  max=$(awk '/^bound_by_max:/ {f = 1} f && /max_abs_e_a_mm/ {print $2; exit}' "$out/$exercise/bound.yaml")
+  time_out=$(awk '/^bound_by_time:/ {f = 1} f && /time_outside_epsilon_ms/ {print $2; exit}' "$out/$exercise/bound.yaml")
+  conv=$(awk '/^converged:/ {print $2}' "$out/$exercise/bound.yaml")
+  printf 'oracle_time: %-15s median %.1f s wall (%s runs: %s)  bound max |e_A| %s mm, outside ε %s ms, converged %s\n' \
+    "$exercise" "$median" "$runs" "$(paste -sd' ' "$out/times" | xargs printf '%.1f ')" "$max" "$time_out" "$conv"
+done

@@ -1,0 +1,192 @@
+// The bound (issue 20): an offline optimal-control oracle for what any coordinator acting
+// only through the robots' references can reach at an exercise's load change, on the
+// closed-loop simulated rig.
+//
+// Decision variables: the compensations R1(t), R2(t) (2 axes each, [m]) added to the robots'
+// references exactly where the coordinator's outputs go (rig::CompensationOverride: the R of
+// tick k acts in tick k's command, the coordinator's own information delay). R is
+//     R(k) = clamp(R_start(k) + Σ_j θ_j·φ_j(k), ±R_limit)
+// with R_start the per-tick output of a start coordinator (none = zero, crisp, fuzzy; the
+// run up to the window is that coordinator's, so every start is a causal coordinator's run
+// and the oracle at θ = 0 reproduces it bit for bit) and φ_j piecewise-linear hat functions
+// on knots from the first tick whose reading can show the load change (the onset: R may not
+// anticipate it) to the window's end. R_limit is the fuzzy coordinator's output range,
+// R_max + W (CoordinatorParams), or the largest |R| of a start if that is larger.
+//
+// Objective: the true |e_A| = |(p1 − p2) − (x1d − x2d)| of the plant's cuff positions p_i
+// (not the noisy measured one the coordinator sees), both axes, every tick of the claim
+// window (0.5 s before to 1.5 s after the load change). max is not smooth: Levenberg–
+// Marquardt minimises Σ_k,a (|e_A|/s)^p, p continued over a schedule (8, 16, 32: ‖e_A‖_p →
+// max as p → ∞), then Σ max(0, |e_A| − ε)² (depth and time outside ±ε) from that result. The
+// TRUE max and time outside of every evaluated R are tracked and the best kept, so the
+// result is never worse than a start (a real coordinator): the bound is the best R the
+// oracle found (a local optimum from several starts), not a proof that nothing does better.
+//
+// Speed: the window is simulated from a snapshot of the whole loop and plant (copies) taken
+// at the window's start; the Jacobian is by forward differences, each column simulated only
+// from the knot where its hat function starts (earlier ticks cannot change), on `threads`
+// threads with common random numbers (the snapshot carries the noise generator).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fhc/control/trajectory.h"
+#include "fhc/coord/coordinator.h"
+#include "fhc/experiment/control_setup.h"
+#include "fhc/experiment/exercise.h"
+#include "fhc/model/rig.h"
+
+namespace fhc::tune {
+
+/// One claim run: a shipped exercise with its load change on the default simulated rig and
+/// controllers, the coordinator's ε and the variant knobs of README "The bound".
+struct ClaimScenario {
+  std::string name;                   ///< label, e.g. "elbow_flexion/eps2"
+  std::string exercise;               ///< a shipped exercise name
+  double epsilon = 3e-3;              ///< ε [m]
+  std::optional<double> load_torque;  ///< [N·m] replaces the torque of every torque load event
+  std::optional<std::uint64_t> seed;  ///< the sim's sensor-noise seed instead of the default
+  double before = 0.5;                ///< window start before the (first) load change [s]
+  double after = 1.5;                 ///< window end after it [s]
+};
+
+/// "EXERCISE[/epsN|/loadX|/seedN]" (the shared variant names): epsN = ε N mm, loadX = the
+/// load change's torque X N·m, seedN = noise seed N. Throws fhc::Error(kUsage) otherwise.
+ClaimScenario ParseClaimScenario(const std::string& name);
+
+/// "elbow_flexion, eps 2 mm, load +3.5 N·m at 10 s, seed 2, sim truth (default rig)".
+std::string DescribeScenario(const ClaimScenario& scenario);
+
+/// Everything a claim run needs, built once. Not movable: loops point to its trajectory.
+class ClaimRig {
+ public:
+  /// Throws fhc::Error(kConfig) for an unknown exercise, one without a load change, a bad ε
+  /// or a window outside the exercise.
+  explicit ClaimRig(const ClaimScenario& scenario);
+  ClaimRig(const ClaimRig&) = delete;
+  ClaimRig& operator=(const ClaimRig&) = delete;
+
+  const ClaimScenario& scenario() const noexcept { return scenario_; }
+  const model::RigParams& rig() const noexcept { return rig_; }
+  const experiment::ControlSetup& setup() const noexcept { return setup_; }
+  const control::Trajectory& trajectory() const noexcept { return trajectory_; }
+  const Eigen::Vector2d& arm_start() const noexcept { return arm_start_; }
+  double period() const noexcept { return 1.0 / setup_.rate_hz; }
+  double load_time() const noexcept { return load_time_; }
+  double load_torque() const noexcept { return load_torque_; }
+  long window_begin() const noexcept { return window_begin_; }  ///< first scored tick
+  long window_end() const noexcept { return window_end_; }      ///< one past the last
+  /// The first tick whose reading follows the load change (reading instant > its time).
+  long onset() const noexcept { return onset_; }
+
+ private:
+  ClaimScenario scenario_;
+  experiment::Exercise exercise_;
+  model::RigParams rig_;
+  control::Trajectory trajectory_;
+  experiment::ControlSetup setup_;
+  Eigen::Vector2d arm_start_ = Eigen::Vector2d::Zero();
+  double load_time_ = 0;
+  double load_torque_ = 0;
+  long window_begin_ = 0, window_end_ = 0, onset_ = 0;
+};
+
+/// The claim window's numbers of one run.
+struct WindowMetrics {
+  double max_abs_ea = 0;           ///< true |e_A|, max over ticks and both axes [m]
+  double time_outside = 0;         ///< [s] true |e_A| > ε on either axis
+  double measured_max_abs_ea = 0;  ///< the measured e_A the coordinator sees [m]
+  double measured_time_outside = 0;
+  double compensated_time = 0;               ///< [s] R1 or R2 nonzero
+  std::array<std::array<double, 2>, 2> peak_e{};  ///< [robot][axis] max |x_i − x_i^d| [m]
+};
+
+using Compensation = std::array<Eigen::Vector2d, 2>;  ///< {R1, R2} of one tick [m]
+
+struct LoopSnapshot;  // the whole loop + plant state at a tick (oracle.cpp)
+
+/// A coordinator's own closed run from tick 0 to the window's end.
+struct CoordinatorRun {
+  std::string name;  ///< "none", "crisp", "fuzzy"
+  WindowMetrics metrics;
+  std::vector<Compensation> r;  ///< its R at every window tick [window_begin, window_end)
+  std::shared_ptr<const LoopSnapshot> at_window_begin;
+};
+
+CoordinatorRun RunCoordinator(const ClaimRig& rig, coord::CoordinatorType type);
+
+struct OracleSettings {
+  double fine_step = 0.01;    ///< knot spacing right after the onset [s]
+  double fine_span = 0.4;     ///< ... for this long [s]
+  double coarse_step = 0.05;  ///< knot spacing afterwards [s]
+  double fd_step = 1e-4;      ///< forward-difference step on a knot value [m]
+  std::vector<double> p_schedule = {8, 16, 32};
+  int iterations_per_stage = 8;
+  bool outside_stage = true;  ///< the Σ max(0, |e_A| − ε)² stage after the max stages
+  int starts_to_optimise = 3;  ///< the best (smallest true max) starts are optimised
+  int threads = 2;
+  double max_seconds = 0;  ///< 0: no limit; else stop (marked not converged) after this
+};
+
+struct OracleStage {
+  std::string start;      ///< the start coordinator
+  std::string objective;  ///< "p=8", …, "outside"
+  int iterations = 0;
+  std::string termination;  ///< Ceres' termination type
+  bool converged = false;
+  double max_abs_ea = 0;  ///< true max after the stage [m]
+  double time_outside = 0;
+};
+
+struct OracleSolution {
+  std::string start;  ///< "crisp", "crisp+optimised", …
+  WindowMetrics metrics;
+  std::vector<Compensation> r;  ///< per window tick
+};
+
+struct OracleResult {
+  OracleSolution by_max;   ///< the smallest true max |e_A| found
+  OracleSolution by_time;  ///< the smallest true time outside ε found (ties: smaller max)
+  std::vector<OracleStage> stages;
+  std::vector<std::pair<std::string, WindowMetrics>> starts;  ///< each start replayed
+  bool converged = false;  ///< every stage ended in Ceres CONVERGENCE and none was cut short
+  bool cut_short = false;  ///< max_seconds reached
+  long evaluations = 0;    ///< simulated windows (each full or partial run counts once)
+  int knots = 0;
+  int parameters = 0;
+  double r_limit = 0;  ///< [m]
+  double seconds = 0;  ///< wall time
+};
+
+/// Progress notes (one line per stage); may be empty.
+using OracleNote = std::function<void(const std::string&)>;
+
+OracleResult ComputeBound(const ClaimRig& rig, const std::vector<CoordinatorRun>& starts,
+                          const OracleSettings& settings, const OracleNote& note = {});
+
+/// Replays `r` (per window tick) from `start`'s snapshot through the override and scores it:
+/// with start.r it reproduces start.metrics exactly (the identity tests check).
+WindowMetrics ReplayCompensation(const ClaimRig& rig, const CoordinatorRun& start,
+                                 const std::vector<Compensation>& r);
+
+}  // namespace fhc::tune
+
+namespace fhc::tune {
+
+/// bound.yaml: provenance (scenario, ε, plant, load, grid, solver), the bound's numbers by
+/// max and by time with their start, each start coordinator's numbers, every stage's Ceres
+/// termination, `converged` and `cut_short`.
+std::string BoundYaml(const ClaimRig& rig, const OracleSettings& settings,
+                      const OracleResult& result);
+/// bound_r.csv: t [s], then R1_x, R1_y, R2_x, R2_y [m] of the max-optimal R and the same four
+/// of the time-optimal one, one row per window tick; '#' header lines name the provenance.
+std::string BoundCsv(const ClaimRig& rig, const OracleResult& result);
+
+}  // namespace fhc::tune

@@ -1,0 +1,627 @@
+#include "fhc/tune/oracle.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "fhc/core/status.h"
+#include "fhc/experiment/capture_config.h"
+#include "fhc/rig/control_loop.h"
+#include "fhc/rig/sim_daq.h"
+#include "fhc/rig/sim_run.h"
+
+namespace fhc::tune {
+
+struct LoopSnapshot {
+  rig::ControlLoop loop;
+  model::RigPlant plant;
+};
+
+namespace {
+
+std::size_t U(long i) { return static_cast<std::size_t>(i); }
+
+std::string Num(double v, const char* format = "%g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+
+// A SimDaq ready for ticks (configured, active) on the rig's parameters.
+std::unique_ptr<rig::SimDaq> ActiveDaq(const model::RigParams& params) {
+  auto daq = std::make_unique<rig::SimDaq>(params);
+  daq::DaqConfig config;
+  config.channels = experiment::SimChannelMap(daq->plant().params());
+  daq->Configure(config);
+  daq->Activate();
+  return daq;
+}
+
+// The per-tick scores of a window run: true e_A per axis at tick k − window_begin.
+struct TickScores {
+  std::vector<Eigen::Vector2d> true_ea;
+};
+
+// Accumulates WindowMetrics tick by tick (true e_A from the plant's cuff positions at the
+// reading instant, measured from the record, as the claim table's Stats does).
+struct MetricsAccumulator {
+  double epsilon = 0, period = 0;
+  WindowMetrics m;
+  void Add(const Eigen::Vector2d& true_ea, const session::TickRecord& r) {
+    m.max_abs_ea = std::max({m.max_abs_ea, std::abs(true_ea[0]), std::abs(true_ea[1])});
+    if (std::abs(true_ea[0]) > epsilon || std::abs(true_ea[1]) > epsilon) m.time_outside += period;
+    m.measured_max_abs_ea =
+        std::max({m.measured_max_abs_ea, std::abs(r.coord.e_a[0]), std::abs(r.coord.e_a[1])});
+    if (std::abs(r.coord.e_a[0]) > epsilon || std::abs(r.coord.e_a[1]) > epsilon)
+      m.measured_time_outside += period;
+    bool compensating = false;
+    for (int a = 0; a < 2; ++a) compensating |= r.coord.r1[a] != 0.0 || r.coord.r2[a] != 0.0;
+    if (compensating) m.compensated_time += period;
+    for (int i = 0; i < 2; ++i) {
+      for (int a = 0; a < 2; ++a) {
+        m.peak_e[U(i)][U(a)] =
+            std::max(m.peak_e[U(i)][U(a)], std::abs(r.robot[U(i)].x[U(a)] - r.robot[U(i)].xd[U(a)]));
+      }
+    }
+  }
+};
+
+// One control tick on the sim as RunOnSim does it; returns the true e_A at the reading.
+Eigen::Vector2d Tick(rig::SimDaq& daq, rig::ControlLoop& loop, long k, session::TickRecord& record) {
+  daq::DaqReading reading;
+  daq.Read(reading);
+  if (k == 0) loop.Reset(reading);
+  const model::RigTruth& truth = daq.plant().truth();
+  rig::TickStatus status;
+  const daq::DaqCommand command = loop.Step(reading, record, status);
+  const Eigen::Vector2d true_ea = (truth.position[0] - truth.position[1]) -
+                                  (Eigen::Vector2d(record.robot[0].xd[0], record.robot[0].xd[1]) -
+                                   Eigen::Vector2d(record.robot[1].xd[0], record.robot[1].xd[1]));
+  daq.Write(command);
+  return true_ea;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Scenarios
+
+ClaimScenario ParseClaimScenario(const std::string& name) {
+  ClaimScenario s;
+  s.name = name;
+  const std::size_t slash = name.find('/');
+  s.exercise = name.substr(0, slash);
+  if (slash == std::string::npos) return s;
+  const std::string variant = name.substr(slash + 1);
+  auto number = [&](std::size_t prefix) {
+    const std::string text = variant.substr(prefix);
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != text.size() || !std::isfinite(v)) {
+      throw Error(ExitCode::kUsage, "scenario '" + name + "': '" + variant +
+                                        "' is not epsN (ε N mm), loadX (X N·m) or seedN");
+    }
+    return v;
+  };
+  if (variant.rfind("eps", 0) == 0) {
+    s.epsilon = number(3) * 1e-3;
+  } else if (variant.rfind("load", 0) == 0) {
+    s.load_torque = number(4);
+  } else if (variant.rfind("seed", 0) == 0) {
+    const double v = number(4);
+    if (v < 0 || v != std::floor(v)) throw Error(ExitCode::kUsage, name + ": seed must be >= 0");
+    s.seed = static_cast<std::uint64_t>(v);
+  } else {
+    throw Error(ExitCode::kUsage, "scenario '" + name + "': '" + variant +
+                                      "' is not epsN (ε N mm), loadX (X N·m) or seedN");
+  }
+  return s;
+}
+
+ClaimRig::ClaimRig(const ClaimScenario& scenario) : scenario_(scenario) {
+  coord::CheckEpsilon(scenario.epsilon, "scenario " + scenario.name, ExitCode::kConfig);
+  exercise_ = experiment::BuiltinExercise(scenario.exercise);
+  if (exercise_.load_events.empty()) {
+    throw Error(ExitCode::kConfig,
+                "exercise '" + scenario.exercise + "' has no load change to score the bound at");
+  }
+  for (model::LoadEvent& e : exercise_.load_events) {
+    if (scenario.load_torque && e.kind == model::LoadEventKind::kTorque) e.value = *scenario.load_torque;
+  }
+  load_time_ = exercise_.load_events.front().time;
+  load_torque_ = exercise_.load_events.front().value;
+  rig_ = experiment::RigForExercise(model::DefaultRigParams(), exercise_);
+  if (scenario.seed) rig_.seed = *scenario.seed;
+  trajectory_ = experiment::MakeTrajectory(exercise_, rig_.arm, 1.0 / rig_.control_period);
+  setup_ = experiment::DefaultControlSetup(rig_);
+  setup_.coordinator_params.epsilon = scenario.epsilon;
+  arm_start_ = experiment::StartArmAngles(exercise_, rig_.arm, trajectory_);
+  const double ts = period();
+  window_begin_ = std::lround((load_time_ - scenario.before) / ts);
+  window_end_ = std::lround((load_time_ + scenario.after) / ts);
+  onset_ = static_cast<long>(std::floor(load_time_ / ts + 1e-9)) + 1;
+  const long duration = std::lround(experiment::ExerciseDuration(exercise_, trajectory_) / ts);
+  if (!(window_begin_ >= 0 && window_begin_ < onset_ && onset_ < window_end_ &&
+        window_end_ <= duration)) {
+    throw Error(ExitCode::kConfig, "scenario " + scenario.name + ": the window [" +
+                                       Num(load_time_ - scenario.before) + ", " +
+                                       Num(load_time_ + scenario.after) +
+                                       "] s does not fit the exercise around its load change");
+  }
+}
+
+std::string DescribeScenario(const ClaimScenario& s) {
+  std::string out = s.exercise + ", ε " + Num(s.epsilon * 1e3) + " mm";
+  if (s.load_torque) out += ", load " + Num(*s.load_torque) + " N·m";
+  if (s.seed) out += ", seed " + std::to_string(*s.seed);
+  return out + ", sim truth (default rig and controllers)";
+}
+
+// ---------------------------------------------------------------------------------------
+// Coordinator runs and replays
+
+CoordinatorRun RunCoordinator(const ClaimRig& claim, coord::CoordinatorType type) {
+  experiment::ControlSetup setup = claim.setup();
+  setup.coordinator = type;
+  rig::ControlLoop loop(setup, claim.trajectory());
+  std::unique_ptr<rig::SimDaq> daq = ActiveDaq(claim.rig());
+  daq->plant().Reset(claim.arm_start());
+  CoordinatorRun run;
+  run.name = std::string(coord::CoordinatorTypeName(type));
+  MetricsAccumulator acc{claim.scenario().epsilon, claim.period(), {}};
+  session::TickRecord record;
+  for (long k = 0; k < claim.window_end(); ++k) {
+    if (k == claim.window_begin()) {
+      run.at_window_begin = std::make_shared<LoopSnapshot>(LoopSnapshot{loop, daq->plant()});
+    }
+    const Eigen::Vector2d ea = Tick(*daq, loop, k, record);
+    if (k < claim.window_begin()) continue;
+    acc.Add(ea, record);
+    run.r.push_back({Eigen::Vector2d(record.coord.r1[0], record.coord.r1[1]),
+                     Eigen::Vector2d(record.coord.r2[0], record.coord.r2[1])});
+  }
+  run.metrics = acc.m;
+  return run;
+}
+
+namespace {
+
+// Simulates window ticks [from, window_end) from a snapshot taken at `from`, with the
+// compensation `r` (per window tick) through the override; `on_tick(k, ea, record)`.
+// `snapshots_at` (sorted ticks ≥ from) are copied into `snapshots` as they pass.
+template <class OnTick>
+void SimulateWindow(const ClaimRig& claim, rig::SimDaq& daq, rig::ControlLoop& loop,
+                    const LoopSnapshot& from_state, long from,
+                    const std::vector<Compensation>& r, OnTick&& on_tick,
+                    const std::vector<long>* snapshots_at = nullptr,
+                    std::vector<std::shared_ptr<LoopSnapshot>>* snapshots = nullptr) {
+  loop = from_state.loop;
+  daq.plant() = from_state.plant;
+  const rig::CompensationOverride override{claim.window_begin(), r};
+  loop.SetCompensationOverride(&override);
+  session::TickRecord record;
+  std::size_t next_snapshot = 0;
+  for (long k = from; k < claim.window_end(); ++k) {
+    while (snapshots_at && next_snapshot < snapshots_at->size() &&
+           (*snapshots_at)[next_snapshot] == k) {
+      (*snapshots)[next_snapshot] = std::make_shared<LoopSnapshot>(LoopSnapshot{loop, daq.plant()});
+      (*snapshots)[next_snapshot]->loop.SetCompensationOverride(nullptr);
+      ++next_snapshot;
+    }
+    const Eigen::Vector2d ea = Tick(daq, loop, k, record);
+    on_tick(k, ea, record);
+  }
+  loop.SetCompensationOverride(nullptr);
+}
+
+}  // namespace
+
+WindowMetrics ReplayCompensation(const ClaimRig& claim, const CoordinatorRun& start,
+                                 const std::vector<Compensation>& r) {
+  if (r.size() != U(claim.window_end() - claim.window_begin())) {
+    throw Error(ExitCode::kSoftware, "ReplayCompensation: one R per window tick expected");
+  }
+  std::unique_ptr<rig::SimDaq> daq = ActiveDaq(claim.rig());
+  rig::ControlLoop loop = start.at_window_begin->loop;
+  MetricsAccumulator acc{claim.scenario().epsilon, claim.period(), {}};
+  SimulateWindow(claim, *daq, loop, *start.at_window_begin, claim.window_begin(), r,
+                 [&](long, const Eigen::Vector2d& ea, const session::TickRecord& rec) {
+                   acc.Add(ea, rec);
+                 });
+  return acc.m;
+}
+
+// ---------------------------------------------------------------------------------------
+// The oracle
+
+namespace {
+
+enum class Objective { kPNorm, kOutside };
+
+// The shared state of one start's optimisation: the knots, the start's R, the workers.
+class WindowProblem {
+ public:
+  WindowProblem(const ClaimRig& claim, const CoordinatorRun& start, const std::vector<long>& knots,
+                double r_limit, int threads)
+      : claim_(claim), start_(start), knots_(knots), r_limit_(r_limit) {
+    for (int t = 0; t < std::max(1, threads); ++t) {
+      workers_.push_back(std::make_unique<Worker>(claim, *start.at_window_begin));
+    }
+    n_ticks_ = claim.window_end() - claim.window_begin();
+  }
+
+  int parameters() const { return static_cast<int>(knots_.size()) * 4; }
+  long residuals() const { return n_ticks_ * 2; }
+
+  // R(k) = clamp(R_start(k) + Σ θ_j φ_j(k)) on every window tick.
+  void Schedule(const double* theta, std::vector<Compensation>& r) const {
+    r = start_.r;
+    const long b = claim_.window_begin();
+    for (std::size_t j = 0; j + 1 < knots_.size(); ++j) {
+      const long k0 = knots_[j], k1 = knots_[j + 1];
+      for (long k = k0; k < k1 + (j + 2 == knots_.size() ? 1 : 0) && k < claim_.window_end(); ++k) {
+        const double s = static_cast<double>(k - k0) / static_cast<double>(k1 - k0);
+        for (int c = 0; c < 4; ++c) {
+          const double v = (1 - s) * theta[j * 4 + U(c)] + s * theta[(j + 1) * 4 + U(c)];
+          r[U(k - b)][U(c / 2)][c % 2] += v;
+        }
+      }
+    }
+    for (Compensation& rr : r) {
+      for (Eigen::Vector2d& v : rr) v = v.cwiseMax(-r_limit_).cwiseMin(r_limit_);
+    }
+  }
+
+  // Residual of one tick and axis.
+  static double Residual(Objective o, double p, double scale, double eps, double ea) {
+    const double e = std::abs(ea);
+    if (o == Objective::kPNorm) return std::pow(e / scale, 0.5 * p);
+    return std::max(0.0, e - eps) / scale;
+  }
+
+  struct Evaluation {
+    std::vector<Compensation> r;
+    std::vector<Eigen::Vector2d> ea;  // per window tick
+    WindowMetrics metrics;
+  };
+
+  // Full window at θ, keeping snapshots at the knots (for the Jacobian) when asked.
+  void Evaluate(const double* theta, Evaluation& out, bool keep_snapshots) {
+    Worker& w = *workers_[0];
+    Schedule(theta, out.r);
+    out.ea.assign(U(n_ticks_), Eigen::Vector2d::Zero());
+    MetricsAccumulator acc{claim_.scenario().epsilon, claim_.period(), {}};
+    snapshots_.assign(knots_.size(), nullptr);
+    SimulateWindow(
+        claim_, *w.daq, w.loop, *start_.at_window_begin, claim_.window_begin(), out.r,
+        [&](long k, const Eigen::Vector2d& ea, const session::TickRecord& rec) {
+          out.ea[U(k - claim_.window_begin())] = ea;
+          acc.Add(ea, rec);
+        },
+        keep_snapshots ? &knots_ : nullptr, keep_snapshots ? &snapshots_ : nullptr);
+    out.metrics = acc.m;
+    ++evaluations_;
+  }
+
+  // Forward-difference Jacobian (row-major, residuals × parameters) at θ after Evaluate(θ,
+  // base, true): column (j, c) is simulated from the knot where φ_j starts.
+  void Jacobian(const double* theta, const Evaluation& base, Objective o, double p, double scale,
+                double h, double* jac) {
+    const int n = parameters();
+    const long m = residuals();
+    std::fill(jac, jac + m * n, 0.0);
+    const double eps = claim_.scenario().epsilon;
+    std::atomic<int> next{0};
+    auto work = [&](Worker& w) {
+      std::vector<double> perturbed(theta, theta + n);
+      std::vector<Compensation> r;
+      for (int col = next++; col < n; col = next++) {
+        const std::size_t j = U(col / 4);
+        const std::size_t from_knot = j == 0 ? 0 : j - 1;
+        const long from = knots_[from_knot];
+        perturbed[U(col)] = theta[col] + h;
+        Schedule(perturbed.data(), r);
+        perturbed[U(col)] = theta[col];
+        SimulateWindow(claim_, *w.daq, w.loop, *snapshots_[from_knot], from, r,
+                       [&](long k, const Eigen::Vector2d& ea, const session::TickRecord&) {
+                         const long i = k - claim_.window_begin();
+                         for (int a = 0; a < 2; ++a) {
+                           const double d = Residual(o, p, scale, eps, ea[a]) -
+                                            Residual(o, p, scale, eps, base.ea[U(i)][a]);
+                           jac[(i * 2 + a) * n + col] = d / h;
+                         }
+                       });
+        ++evaluations_;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < workers_.size(); ++t) pool.emplace_back(work, std::ref(*workers_[t]));
+    work(*workers_[0]);
+    for (std::thread& t : pool) t.join();
+  }
+
+  long evaluations() const { return evaluations_; }
+
+ private:
+  struct Worker {
+    Worker(const ClaimRig& claim, const LoopSnapshot& s) : daq(ActiveDaq(claim.rig())), loop(s.loop) {}
+    std::unique_ptr<rig::SimDaq> daq;
+    rig::ControlLoop loop;
+  };
+  const ClaimRig& claim_;
+  const CoordinatorRun& start_;
+  const std::vector<long>& knots_;
+  double r_limit_;
+  long n_ticks_ = 0;
+  std::vector<std::unique_ptr<Worker>> workers_;
+  std::vector<std::shared_ptr<LoopSnapshot>> snapshots_;
+  std::atomic<long> evaluations_{0};
+};
+
+// The best true results seen, over every full evaluation.
+struct BestTracker {
+  OracleSolution by_max, by_time;
+  bool any = false;
+  void Offer(const std::string& label, const WindowMetrics& m, const std::vector<Compensation>& r) {
+    if (!any || m.max_abs_ea < by_max.metrics.max_abs_ea) by_max = {label, m, r};
+    if (!any || m.time_outside < by_time.metrics.time_outside ||
+        (m.time_outside == by_time.metrics.time_outside &&
+         m.max_abs_ea < by_time.metrics.max_abs_ea)) {
+      by_time = {label, m, r};
+    }
+    any = true;
+  }
+};
+
+class WindowCost final : public ceres::CostFunction {
+ public:
+  WindowCost(WindowProblem& problem, Objective o, double p, double scale, double epsilon,
+             double h, BestTracker& best, std::string label)
+      : problem_(problem),
+        o_(o),
+        p_(p),
+        scale_(scale),
+        epsilon_(epsilon),
+        h_(h),
+        best_(best),
+        label_(std::move(label)) {
+    set_num_residuals(static_cast<int>(problem.residuals()));
+    mutable_parameter_block_sizes()->push_back(problem.parameters());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    WindowProblem::Evaluation base;
+    problem_.Evaluate(parameters[0], base, jacobians != nullptr && jacobians[0] != nullptr);
+    best_.Offer(label_, base.metrics, base.r);
+    for (std::size_t i = 0; i < base.ea.size(); ++i) {
+      for (int a = 0; a < 2; ++a) {
+        residuals[i * 2 + U(a)] = WindowProblem::Residual(o_, p_, scale_, epsilon_, base.ea[i][a]);
+      }
+    }
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      problem_.Jacobian(parameters[0], base, o_, p_, scale_, h_, jacobians[0]);
+    }
+    return true;
+  }
+
+ private:
+  WindowProblem& problem_;
+  Objective o_;
+  double p_, scale_, epsilon_, h_;
+  BestTracker& best_;
+  std::string label_;
+};
+
+// Knot ticks: from the onset every fine_step for fine_span, then every coarse_step, the last
+// at the window's last tick.
+std::vector<long> KnotTicks(const ClaimRig& claim, const OracleSettings& s) {
+  const double ts = claim.period();
+  const long fine = std::max(1L, std::lround(s.fine_step / ts));
+  const long coarse = std::max(1L, std::lround(s.coarse_step / ts));
+  const long fine_end = claim.onset() + std::lround(s.fine_span / ts);
+  std::vector<long> knots;
+  for (long k = claim.onset(); k < claim.window_end() - 1; k += (k < fine_end ? fine : coarse)) {
+    knots.push_back(k);
+  }
+  knots.push_back(claim.window_end() - 1);
+  return knots;
+}
+
+}  // namespace
+
+OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRun>& starts,
+                          const OracleSettings& settings, const OracleNote& note) {
+  if (starts.empty()) throw Error(ExitCode::kSoftware, "ComputeBound: no start");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  OracleResult result;
+  const coord::CoordinatorParams<double>& params = claim.setup().coordinator_params;
+  result.r_limit = params.r_max + params.output_width;
+  for (const CoordinatorRun& s : starts) {
+    for (const Compensation& r : s.r) {
+      result.r_limit = std::max({result.r_limit, r[0].cwiseAbs().maxCoeff(), r[1].cwiseAbs().maxCoeff()});
+    }
+  }
+  const std::vector<long> knots = KnotTicks(claim, settings);
+  result.knots = static_cast<int>(knots.size());
+  result.parameters = result.knots * 4;
+
+  BestTracker best;
+  // Every start replayed through the override (θ = 0): a coordinator's own result, reproduced.
+  std::vector<std::pair<double, std::size_t>> order;
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    const WindowMetrics m = ReplayCompensation(claim, starts[i], starts[i].r);
+    ++result.evaluations;
+    result.starts.emplace_back(starts[i].name, m);
+    best.Offer(starts[i].name, m, starts[i].r);
+    order.emplace_back(m.max_abs_ea, i);
+  }
+  std::sort(order.begin(), order.end());
+
+  bool all_converged = true;
+  const int n_opt = std::min<int>(settings.starts_to_optimise, static_cast<int>(starts.size()));
+  for (int s = 0; s < n_opt; ++s) {
+    const CoordinatorRun& start = starts[order[U(s)].second];
+    WindowProblem problem(claim, start, knots, result.r_limit, settings.threads);
+    std::vector<double> theta(U(problem.parameters()), 0.0);
+    const std::string label = start.name + "+optimised";
+    std::vector<std::pair<Objective, double>> stages;
+    for (double p : settings.p_schedule) stages.emplace_back(Objective::kPNorm, p);
+    if (settings.outside_stage) stages.emplace_back(Objective::kOutside, 0.0);
+    for (const auto& [objective, p] : stages) {
+      if (settings.max_seconds > 0 && elapsed() > settings.max_seconds) {
+        result.cut_short = true;
+        break;
+      }
+      // Scale: the start's true max, so residuals are O(1).
+      const double scale = std::max(1e-6, order[U(s)].first);
+      auto* cost = new WindowCost(problem, objective, p, scale, claim.scenario().epsilon,
+                                  settings.fd_step, best, label);
+      ceres::Problem ceres_problem;
+      ceres_problem.AddResidualBlock(cost, nullptr, theta.data());
+      for (int i = 0; i < problem.parameters(); ++i) {
+        ceres_problem.SetParameterLowerBound(theta.data(), i, -2 * result.r_limit);
+        ceres_problem.SetParameterUpperBound(theta.data(), i, 2 * result.r_limit);
+      }
+      ceres::Solver::Options options;
+      options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+      options.max_num_iterations = settings.iterations_per_stage;
+      options.function_tolerance = 1e-5;
+      options.num_threads = 1;
+      options.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(options, &ceres_problem, &summary);
+      WindowProblem::Evaluation end;
+      problem.Evaluate(theta.data(), end, false);
+      best.Offer(label, end.metrics, end.r);
+      OracleStage stage;
+      stage.start = start.name;
+      stage.objective = objective == Objective::kPNorm ? "p=" + Num(p) : "outside";
+      stage.iterations = static_cast<int>(summary.iterations.size()) - 1;
+      stage.termination = ceres::TerminationTypeToString(summary.termination_type);
+      stage.converged = summary.termination_type == ceres::CONVERGENCE;
+      stage.max_abs_ea = end.metrics.max_abs_ea;
+      stage.time_outside = end.metrics.time_outside;
+      all_converged = all_converged && stage.converged;
+      if (note) {
+        note("bound: " + claim.scenario().name + " from " + start.name + " " + stage.objective +
+             ": " + std::to_string(stage.iterations) + " iterations, " + stage.termination +
+             ", max |e_A| " + Num(stage.max_abs_ea * 1e3, "%.3f") + " mm, outside " +
+             Num(stage.time_outside * 1e3, "%.0f") + " ms");
+      }
+      result.stages.push_back(stage);
+    }
+    result.evaluations += problem.evaluations();
+    if (result.cut_short) break;
+  }
+  result.by_max = best.by_max;
+  result.by_time = best.by_time;
+  result.converged = all_converged && !result.cut_short && !result.stages.empty();
+  result.seconds = elapsed();
+  return result;
+}
+
+}  // namespace fhc::tune
+
+namespace fhc::tune {
+namespace {
+
+std::string Mm(double m) { return Num(m * 1e3, "%.4f"); }
+std::string Ms(double s) { return Num(s * 1e3, "%.0f"); }
+
+void MetricsYaml(std::string& out, const std::string& indent, const WindowMetrics& m) {
+  out += indent + "max_abs_e_a_mm: " + Mm(m.max_abs_ea) + "  # true e_A, both axes\n";
+  out += indent + "time_outside_epsilon_ms: " + Ms(m.time_outside) + "\n";
+  out += indent + "measured_max_abs_e_a_mm: " + Mm(m.measured_max_abs_ea) + "\n";
+  out += indent + "measured_time_outside_epsilon_ms: " + Ms(m.measured_time_outside) + "\n";
+  out += indent + "compensated_ms: " + Ms(m.compensated_time) + "\n";
+  out += indent + "peak_e1_mm: [" + Mm(m.peak_e[0][0]) + ", " + Mm(m.peak_e[0][1]) + "]\n";
+  out += indent + "peak_e2_mm: [" + Mm(m.peak_e[1][0]) + ", " + Mm(m.peak_e[1][1]) + "]\n";
+}
+
+}  // namespace
+
+std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const OracleResult& r) {
+  const ClaimScenario& sc = claim.scenario();
+  std::string out = "# fhc-tune bound: the optimal-control oracle (README \"The bound\")\n";
+  out += "scenario: \"" + sc.name + "\"\n";
+  out += "description: \"" + DescribeScenario(sc) + "\"\n";
+  out += "exercise: " + sc.exercise + "\n";
+  out += "epsilon_mm: " + Num(sc.epsilon * 1e3) + "\n";
+  out += "plant: sim  # the default simulated rig's truth and default controllers\n";
+  out += "noise_seed: " + std::to_string(claim.rig().seed) + "\n";
+  out += "load_change: {time_s: " + Num(claim.load_time()) +
+         ", joint: elbow, torque_nm: " + Num(claim.load_torque()) + "}\n";
+  out += "window_s: [" + Num(claim.window_begin() * claim.period()) + ", " +
+         Num(claim.window_end() * claim.period()) + "]\n";
+  out += "onset_s: " + Num(claim.onset() * claim.period()) +
+         "  # R may differ from its start coordinator's from this tick on\n";
+  out += "r_limit_mm: " + Mm(r.r_limit) + "\n";
+  out += "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) + ", fine_span_ms: " +
+         Num(s.fine_span * 1e3) + ", coarse_step_ms: " + Num(s.coarse_step * 1e3) +
+         ", knots: " + std::to_string(r.knots) + ", parameters: " + std::to_string(r.parameters) +
+         "}\n";
+  std::string p;
+  for (double v : s.p_schedule) p += (p.empty() ? "" : ", ") + Num(v);
+  out += "solver: {method: levenberg_marquardt, p_schedule: [" + p +
+         "], outside_stage: " + (s.outside_stage ? "true" : "false") +
+         ", iterations_per_stage: " + std::to_string(s.iterations_per_stage) +
+         ", fd_step_mm: " + Num(s.fd_step * 1e3) +
+         ", starts_optimised: " + std::to_string(s.starts_to_optimise) + "}\n";
+  out += std::string("converged: ") + (r.converged ? "true" : "false") +
+         "  # every stage ended in Ceres CONVERGENCE\n";
+  out += std::string("cut_short: ") + (r.cut_short ? "true" : "false") + "\n";
+  out += "evaluations: " + std::to_string(r.evaluations) + "  # simulated windows\n";
+  out += "seconds: " + Num(r.seconds, "%.2f") + "\n";
+  out += "bound_by_max:\n  start: " + r.by_max.start + "\n";
+  MetricsYaml(out, "  ", r.by_max.metrics);
+  out += "bound_by_time:\n  start: " + r.by_time.start + "\n";
+  MetricsYaml(out, "  ", r.by_time.metrics);
+  out += "starts:\n";
+  for (const auto& [name, m] : r.starts) {
+    out += "  " + name + ":\n";
+    MetricsYaml(out, "    ", m);
+  }
+  out += "stages:\n";
+  for (const OracleStage& st : r.stages) {
+    out += "  - {start: " + st.start + ", objective: \"" + st.objective +
+           "\", iterations: " + std::to_string(st.iterations) + ", termination: " +
+           st.termination + ", max_abs_e_a_mm: " + Mm(st.max_abs_ea) +
+           ", time_outside_epsilon_ms: " + Ms(st.time_outside) + "}\n";
+  }
+  return out;
+}
+
+std::string BoundCsv(const ClaimRig& claim, const OracleResult& r) {
+  std::string out = "# fhc-tune bound: " + DescribeScenario(claim.scenario()) + "\n";
+  out += "# by_max from " + r.by_max.start + ": max |e_A| " + Mm(r.by_max.metrics.max_abs_ea) +
+         " mm; by_time from " + r.by_time.start + ": " + Ms(r.by_time.metrics.time_outside) +
+         " ms outside ε; converged: " + (r.converged ? "true" : "false") +
+         (r.cut_short ? " (cut short)" : "") + "\n";
+  out += "t,max_R1_x,max_R1_y,max_R2_x,max_R2_y,time_R1_x,time_R1_y,time_R2_x,time_R2_y\n";
+  char buf[320];
+  for (std::size_t i = 0; i < r.by_max.r.size(); ++i) {
+    const Compensation& a = r.by_max.r[i];
+    const Compensation& b = r.by_time.r[i];
+    std::snprintf(buf, sizeof buf, "%.3f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                  static_cast<double>(claim.window_begin() + static_cast<long>(i)) * claim.period(),
+                  a[0][0], a[0][1], a[1][0], a[1][1], b[0][0], b[0][1], b[1][0], b[1][1]);
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace fhc::tune
