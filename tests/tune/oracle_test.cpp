@@ -44,7 +44,7 @@ TEST(OracleScenario, VariantNamesParseAndBadOnesAreRefused) {
   EXPECT_EQ(*ParseClaimScenario("shoulder_sweep/seed3").seed, 3u);
   EXPECT_THROW(ParseClaimScenario("elbow_flexion/stiff4"), Error);
   EXPECT_THROW(ParseClaimScenario("elbow_flexion/eps"), Error);
-  EXPECT_THROW(ClaimRig(ParseClaimScenario("no_such_exercise")), Error);
+  EXPECT_THROW(ClaimRig(ParseClaimScenario("no_such_exercise")), Error);  // kNoInput
   const ClaimRig claim(ParseClaimScenario("elbow_flexion/load3.5"));
   EXPECT_EQ(claim.load_torque(), 3.5);
   EXPECT_EQ(claim.window_begin(), 9500);
@@ -52,15 +52,10 @@ TEST(OracleScenario, VariantNamesParseAndBadOnesAreRefused) {
   EXPECT_EQ(claim.window_end(), 11500);
 }
 
-// A modest grid for the default run (the bench uses the finer default grid).
+// The modest grid of the default run (fhc-tune bound --grid coarse); the bench uses the
+// finer default grid.
 OracleSettings TestSettings() {
-  OracleSettings s;
-  s.fine_step = 0.02;
-  s.fine_span = 0.3;
-  s.coarse_step = 0.1;
-  s.p_schedule = {8, 32};
-  s.iterations_per_stage = 4;
-  s.starts_to_optimise = 1;
+  OracleSettings s = CoarseOracleSettings();
   s.threads = 2;
   return s;
 }
@@ -99,6 +94,7 @@ TEST(OracleBound, ClaimTableWithTheBoundRowOnEveryClaimRun) {
     std::printf("|   | (oracle: from %s, %d knots, %ld windows, %.1f s%s) |\n",
                 bound.by_max.start.c_str(), bound.knots, bound.evaluations, seconds,
                 bound.converged ? "" : ", not converged");
+    std::fflush(stdout);
     // The bound is the best R found from starts that include every coordinator: above one is
     // a bug (in the replay, the override or the tracking of the best).
     EXPECT_LE(bound.by_max.metrics.max_abs_ea, best_max) << scenario.name;

@@ -82,7 +82,7 @@ const cli::OptionSpec kOptions[] = {
     {"seed", 0, cli::Arg::kRequired, "N", "bound: the sim's sensor-noise seed", "1"},
     {"grid", 0, cli::Arg::kRequired, "fine|coarse",
      "bound: knots every 10 ms for 0.4 s after the load change, then 50 ms (fine), or 20 / 100 "
-     "ms and fewer iterations (coarse, about 5x faster)",
+     "ms, p = 8, 32 and 4 iterations each from the best start only (coarse: the claim-table test's)",
      "fine"},
     {"time-limit", 0, cli::Arg::kRequired, "S",
      "bound: stop optimising after S seconds (the result says cut_short, not converged)"},
@@ -221,12 +221,7 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
   tune::OracleSettings settings;
   const std::string grid = args.GetOr("grid", "fine");
   if (grid == "coarse") {
-    settings.fine_step = 0.02;
-    settings.fine_span = 0.3;
-    settings.coarse_step = 0.1;
-    settings.p_schedule = {8, 32};
-    settings.iterations_per_stage = 4;
-    settings.starts_to_optimise = 1;
+    settings = tune::CoarseOracleSettings();
   } else if (grid != "fine") {
     throw cli::UsageError("--grid must be fine or coarse, got '" + grid + "'");
   }

@@ -440,6 +440,17 @@ std::vector<long> KnotTicks(const ClaimRig& claim, const OracleSettings& s) {
 
 }  // namespace
 
+OracleSettings CoarseOracleSettings() {
+  OracleSettings s;
+  s.fine_step = 0.02;
+  s.fine_span = 0.3;
+  s.coarse_step = 0.1;
+  s.p_schedule = {8, 32};
+  s.iterations_per_stage = 4;
+  s.starts_to_optimise = 1;
+  return s;
+}
+
 OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRun>& starts,
                           const OracleSettings& settings, const OracleNote& note) {
   if (starts.empty()) throw Error(ExitCode::kSoftware, "ComputeBound: no start");
@@ -486,11 +497,17 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
         result.cut_short = true;
         break;
       }
+      // Nothing left for the outside stage when some R already stays inside ±ε throughout.
+      if (objective == Objective::kOutside && best.by_time.metrics.time_outside == 0.0) continue;
       // Scale: the start's true max, so residuals are O(1).
       const double scale = std::max(1e-6, order[U(s)].first);
       auto* cost = new WindowCost(problem, objective, p, scale, claim.scenario().epsilon,
                                   settings.fd_step, best, label);
       ceres::Problem ceres_problem;
+      // R is clamped to ±R_limit in Schedule; the bounds on θ are there for what they do to
+      // the trust region: with bounds Ceres adds a projected line search to each step, which
+      // costs about one more Jacobian per iteration but measured far better (elbow_flexion,
+      // coarse grid: 1.42 mm with it, 2.69 mm without, at 2386 against 691 windows).
       ceres_problem.AddResidualBlock(cost, nullptr, theta.data());
       for (int i = 0; i < problem.parameters(); ++i) {
         ceres_problem.SetParameterLowerBound(theta.data(), i, -2 * result.r_limit);

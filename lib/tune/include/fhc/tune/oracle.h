@@ -135,6 +135,10 @@ struct OracleSettings {
   double max_seconds = 0;  ///< 0: no limit; else stop (marked not converged) after this
 };
 
+/// The coarse grid (fhc-tune bound --grid coarse, the claim-table test): knots every 20 ms
+/// for 0.3 s after the onset, then 100 ms; p = 8, 32, 4 iterations each; the best start only.
+OracleSettings CoarseOracleSettings();
+
 struct OracleStage {
   std::string start;      ///< the start coordinator
   std::string objective;  ///< "p=8", …, "outside"
