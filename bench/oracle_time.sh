@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Benchmark: the bound (fhc-tune bound) per shipped exercise, median wall time of N runs on
 # the fine grid (knots every 10 ms for 0.4 s after the load change, then 50 ms; p = 8, 16,
-# 32 then the outside-ε stage; the three starts optimised; 2 threads), and the bound's
-# numbers of the last run. Prints the load average at the start: other work on the machine
-# slows it.
+# 32, 6 iterations each, then the outside-ε stage if time outside is left; the best of the
+# none / crisp / fuzzy starts optimised; 2 threads), and the bound's numbers of the last
+# run. Prints the load average at the start: other work on the machine slows it.
 #
 #   bench/oracle_time.sh [BUILD_DIR] [RUNS] [GRID]     (defaults: build 3 fine)
 set -euo pipefail

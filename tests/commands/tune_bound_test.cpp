@@ -51,17 +51,17 @@ fs::path TempDir(const std::string& name) {
 TEST(TuneBoundCommand, BadCommandLinesAreUsageErrors) {
   const std::string out = TempDir("usage").string();
   EXPECT_EQ(RunBound({"--out", out}).code, ExitCode::kUsage);  // no --exercise
-  EXPECT_EQ(RunBound({"--exercise", "elbow_flexion", "--exercise", "shoulder_sweep", "--out", out})
-                .code,
-            ExitCode::kUsage);
+  EXPECT_EQ(
+      RunBound({"--exercise", "elbow_flexion", "--exercise", "shoulder_sweep", "--out", out}).code,
+      ExitCode::kUsage);
   EXPECT_EQ(RunBound({"--exercise", "elbow_flexion"}).code, ExitCode::kUsage);  // no --out
   EXPECT_EQ(RunBound({"--exercise", "elbow_flexion", "--grid", "medium", "--out", out}).code,
             ExitCode::kUsage);
   EXPECT_EQ(RunBound({"--exercise", "elbow_flexion", "--epsilon", "0.003", "--out", out}).code,
             ExitCode::kUsage);  // 0.003 mm: a unit slip
-  EXPECT_EQ(RunBound({"--exercise", "elbow_flexion", "--validate", "combined_reach", "--out", out})
-                .code,
-            ExitCode::kUsage);  // a tune option bound does not take
+  EXPECT_EQ(
+      RunBound({"--exercise", "elbow_flexion", "--validate", "combined_reach", "--out", out}).code,
+      ExitCode::kUsage);  // a tune option bound does not take
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -79,9 +79,9 @@ TEST(TuneBoundCommand, AnUnknownExerciseIsMissingInputAndAFullDirectoryIsRefused
 
 TEST(TuneBoundCommand, ARunCutShortIsMarkedAndNamesItsProvenance) {
   const fs::path dir = TempDir("cut");
-  const Outcome o = RunBound({"--exercise", "elbow_flexion", "--epsilon", "2", "--load-torque",
-                              "3.5", "--seed", "2", "--time-limit", "0.001", "--out",
-                              dir.string(), "-q"});
+  const Outcome o =
+      RunBound({"--exercise", "elbow_flexion", "--epsilon", "2", "--load-torque", "3.5", "--seed",
+                "2", "--time-limit", "0.001", "--out", dir.string(), "-q"});
   ASSERT_EQ(o.code, ExitCode::kOk) << o.message;
   const std::string yaml = ReadAll(dir / "bound.yaml");
   EXPECT_NE(yaml.find("cut_short: true"), std::string::npos) << yaml;

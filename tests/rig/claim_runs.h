@@ -11,10 +11,10 @@
 namespace fhc::claim {
 
 inline constexpr std::array<std::string_view, 13> kClaimRunNames = {
-    "elbow_flexion",       "shoulder_sweep",         "combined_reach",
-    "elbow_flexion/eps2",  "elbow_flexion/eps4",     "elbow_flexion/load-2",
-    "elbow_flexion/load3.5", "shoulder_sweep/eps2",  "shoulder_sweep/load3.5",
-    "combined_reach/eps4", "combined_reach/load-2",  "elbow_flexion/seed2",
+    "elbow_flexion",         "shoulder_sweep",        "combined_reach",
+    "elbow_flexion/eps2",    "elbow_flexion/eps4",    "elbow_flexion/load-2",
+    "elbow_flexion/load3.5", "shoulder_sweep/eps2",   "shoulder_sweep/load3.5",
+    "combined_reach/eps4",   "combined_reach/load-2", "elbow_flexion/seed2",
     "shoulder_sweep/seed3",
 };
 

@@ -3,6 +3,8 @@
 // load change is observable and stays within the limit), then the claim table with the
 // "bound" row beside none / crisp / fuzzy on the 13 shared claim runs, each asserting that
 // the bound is not above the best real coordinator (a bound above one is a bug).
+#include "fhc/tune/oracle.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -11,7 +13,6 @@
 
 #include "../rig/claim_runs.h"
 #include "fhc/core/status.h"
-#include "fhc/tune/oracle.h"
 
 namespace fhc::tune {
 namespace {
@@ -29,8 +30,8 @@ TEST(OracleReplay, TheOverrideReproducesEachCoordinatorsRunBitForBit) {
     EXPECT_EQ(replay.peak_e, run.metrics.peak_e) << run.name;
     if (type != coord::CoordinatorType::kNone) {
       // The override is live: dropping the coordinator's R changes the run.
-      std::vector<Compensation> zero(run.r.size(), Compensation{Eigen::Vector2d::Zero(),
-                                                                Eigen::Vector2d::Zero()});
+      std::vector<Compensation> zero(
+          run.r.size(), Compensation{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()});
       EXPECT_NE(ReplayCompensation(claim, run, zero).max_abs_ea, run.metrics.max_abs_ea);
     }
   }

@@ -65,15 +65,16 @@ struct MetricsAccumulator {
     if (compensating) m.compensated_time += period;
     for (int i = 0; i < 2; ++i) {
       for (int a = 0; a < 2; ++a) {
-        m.peak_e[U(i)][U(a)] =
-            std::max(m.peak_e[U(i)][U(a)], std::abs(r.robot[U(i)].x[U(a)] - r.robot[U(i)].xd[U(a)]));
+        m.peak_e[U(i)][U(a)] = std::max(m.peak_e[U(i)][U(a)],
+                                        std::abs(r.robot[U(i)].x[U(a)] - r.robot[U(i)].xd[U(a)]));
       }
     }
   }
 };
 
 // One control tick on the sim as RunOnSim does it; returns the true e_A at the reading.
-Eigen::Vector2d Tick(rig::SimDaq& daq, rig::ControlLoop& loop, long k, session::TickRecord& record) {
+Eigen::Vector2d Tick(rig::SimDaq& daq, rig::ControlLoop& loop, long k,
+                     session::TickRecord& record) {
   daq::DaqReading reading;
   daq.Read(reading);
   if (k == 0) loop.Reset(reading);
@@ -137,7 +138,8 @@ ClaimRig::ClaimRig(const ClaimScenario& scenario) : scenario_(scenario) {
                 "exercise '" + scenario.exercise + "' has no load change to score the bound at");
   }
   for (model::LoadEvent& e : exercise_.load_events) {
-    if (scenario.load_torque && e.kind == model::LoadEventKind::kTorque) e.value = *scenario.load_torque;
+    if (scenario.load_torque && e.kind == model::LoadEventKind::kTorque)
+      e.value = *scenario.load_torque;
   }
   load_time_ = exercise_.load_events.front().time;
   load_torque_ = exercise_.load_events.front().value;
@@ -202,9 +204,8 @@ namespace {
 // `snapshots_at` (sorted ticks ≥ from) are copied into `snapshots` as they pass.
 template <class OnTick>
 void SimulateWindow(const ClaimRig& claim, rig::SimDaq& daq, rig::ControlLoop& loop,
-                    const LoopSnapshot& from_state, long from,
-                    const std::vector<Compensation>& r, OnTick&& on_tick,
-                    const std::vector<long>* snapshots_at = nullptr,
+                    const LoopSnapshot& from_state, long from, const std::vector<Compensation>& r,
+                    OnTick&& on_tick, const std::vector<long>* snapshots_at = nullptr,
                     std::vector<std::shared_ptr<LoopSnapshot>>* snapshots = nullptr) {
   loop = from_state.loop;
   daq.plant() = from_state.plant;
@@ -235,10 +236,9 @@ WindowMetrics ReplayCompensation(const ClaimRig& claim, const CoordinatorRun& st
   std::unique_ptr<rig::SimDaq> daq = ActiveDaq(claim.rig());
   rig::ControlLoop loop = start.at_window_begin->loop;
   MetricsAccumulator acc{claim.scenario().epsilon, claim.period(), {}};
-  SimulateWindow(claim, *daq, loop, *start.at_window_begin, claim.window_begin(), r,
-                 [&](long, const Eigen::Vector2d& ea, const session::TickRecord& rec) {
-                   acc.Add(ea, rec);
-                 });
+  SimulateWindow(
+      claim, *daq, loop, *start.at_window_begin, claim.window_begin(), r,
+      [&](long, const Eigen::Vector2d& ea, const session::TickRecord& rec) { acc.Add(ea, rec); });
   return acc.m;
 }
 
@@ -346,7 +346,8 @@ class WindowProblem {
       }
     };
     std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < workers_.size(); ++t) pool.emplace_back(work, std::ref(*workers_[t]));
+    for (std::size_t t = 1; t < workers_.size(); ++t)
+      pool.emplace_back(work, std::ref(*workers_[t]));
     work(*workers_[0]);
     for (std::thread& t : pool) t.join();
   }
@@ -355,7 +356,8 @@ class WindowProblem {
 
  private:
   struct Worker {
-    Worker(const ClaimRig& claim, const LoopSnapshot& s) : daq(ActiveDaq(claim.rig())), loop(s.loop) {}
+    Worker(const ClaimRig& claim, const LoopSnapshot& s)
+        : daq(ActiveDaq(claim.rig())), loop(s.loop) {}
     std::unique_ptr<rig::SimDaq> daq;
     rig::ControlLoop loop;
   };
@@ -386,8 +388,8 @@ struct BestTracker {
 
 class WindowCost final : public ceres::CostFunction {
  public:
-  WindowCost(WindowProblem& problem, Objective o, double p, double scale, double epsilon,
-             double h, BestTracker& best, std::string label)
+  WindowCost(WindowProblem& problem, Objective o, double p, double scale, double epsilon, double h,
+             BestTracker& best, std::string label)
       : problem_(problem),
         o_(o),
         p_(p),
@@ -463,7 +465,8 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
   result.r_limit = params.r_max + params.output_width;
   for (const CoordinatorRun& s : starts) {
     for (const Compensation& r : s.r) {
-      result.r_limit = std::max({result.r_limit, r[0].cwiseAbs().maxCoeff(), r[1].cwiseAbs().maxCoeff()});
+      result.r_limit =
+          std::max({result.r_limit, r[0].cwiseAbs().maxCoeff(), r[1].cwiseAbs().maxCoeff()});
     }
   }
   const std::vector<long> knots = KnotTicks(claim, settings);
@@ -587,10 +590,10 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
   out += "onset_s: " + Num(claim.onset() * claim.period()) +
          "  # R may differ from its start coordinator's from this tick on\n";
   out += "r_limit_mm: " + Mm(r.r_limit) + "\n";
-  out += "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) + ", fine_span_ms: " +
-         Num(s.fine_span * 1e3) + ", coarse_step_ms: " + Num(s.coarse_step * 1e3) +
-         ", knots: " + std::to_string(r.knots) + ", parameters: " + std::to_string(r.parameters) +
-         "}\n";
+  out += "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) +
+         ", fine_span_ms: " + Num(s.fine_span * 1e3) +
+         ", coarse_step_ms: " + Num(s.coarse_step * 1e3) + ", knots: " + std::to_string(r.knots) +
+         ", parameters: " + std::to_string(r.parameters) + "}\n";
   std::string p;
   for (double v : s.p_schedule) p += (p.empty() ? "" : ", ") + Num(v);
   out += "solver: {method: levenberg_marquardt, p_schedule: [" + p +
@@ -615,8 +618,8 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
   out += "stages:\n";
   for (const OracleStage& st : r.stages) {
     out += "  - {start: " + st.start + ", objective: \"" + st.objective +
-           "\", iterations: " + std::to_string(st.iterations) + ", termination: " +
-           st.termination + ", max_abs_e_a_mm: " + Mm(st.max_abs_ea) +
+           "\", iterations: " + std::to_string(st.iterations) + ", termination: " + st.termination +
+           ", max_abs_e_a_mm: " + Mm(st.max_abs_ea) +
            ", time_outside_epsilon_ms: " + Ms(st.time_outside) + "}\n";
   }
   return out;

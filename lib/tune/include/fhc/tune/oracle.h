@@ -104,7 +104,7 @@ struct WindowMetrics {
   double time_outside = 0;         ///< [s] true |e_A| > ε on either axis
   double measured_max_abs_ea = 0;  ///< the measured e_A the coordinator sees [m]
   double measured_time_outside = 0;
-  double compensated_time = 0;               ///< [s] R1 or R2 nonzero
+  double compensated_time = 0;                    ///< [s] R1 or R2 nonzero
   std::array<std::array<double, 2>, 2> peak_e{};  ///< [robot][axis] max |x_i − x_i^d| [m]
 };
 
@@ -128,9 +128,9 @@ struct OracleSettings {
   double coarse_step = 0.05;  ///< knot spacing afterwards [s]
   double fd_step = 1e-4;      ///< forward-difference step on a knot value [m]
   std::vector<double> p_schedule = {8, 16, 32};
-  int iterations_per_stage = 8;
-  bool outside_stage = true;  ///< the Σ max(0, |e_A| − ε)² stage after the max stages
-  int starts_to_optimise = 3;  ///< the best (smallest true max) starts are optimised
+  int iterations_per_stage = 6;
+  bool outside_stage = true;   ///< the Σ max(0, |e_A| − ε)² stage after the max stages
+  int starts_to_optimise = 1;  ///< the best (smallest true max) starts are optimised
   int threads = 2;
   double max_seconds = 0;  ///< 0: no limit; else stop (marked not converged) after this
 };
