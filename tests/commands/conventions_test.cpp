@@ -299,7 +299,7 @@ TEST(Docs, CompletionsOfferEveryOptionAndTheSubcommands) {
   EXPECT_THAT(replay, HasSubstr("complete -o filenames -o bashdefault -F _fhc_replay fhc-replay"));
   EXPECT_THAT(BashCompletion(Info(Tool::kPlot)),
               HasSubstr("subs=\"paper session mf sweep cohort fit export report cohort-report\""));
-  EXPECT_THAT(BashCompletion(Info(Tool::kTune)), HasSubstr("subs=\"export eval import\""));
+  EXPECT_THAT(BashCompletion(Info(Tool::kTune)), HasSubstr("subs=\"export eval import bound\""));
   EXPECT_THAT(BashCompletion(Info(Tool::kCapture)), Not(HasSubstr("subs=")));
 }
 
