@@ -602,7 +602,7 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
          ", fd_step_mm: " + Num(s.fd_step * 1e3) +
          ", starts_optimised: " + std::to_string(s.starts_to_optimise) + "}\n";
   out += std::string("converged: ") + (r.converged ? "true" : "false") +
-         "  # every stage ended in Ceres CONVERGENCE\n";
+         "  # true only if every stage ended in Ceres CONVERGENCE\n";
   out += std::string("cut_short: ") + (r.cut_short ? "true" : "false") + "\n";
   out += "evaluations: " + std::to_string(r.evaluations) + "  # simulated windows\n";
   out += "seconds: " + Num(r.seconds, "%.2f") + "\n";
