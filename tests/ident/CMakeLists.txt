@@ -8,3 +8,10 @@ fhc_add_test(fhc_ident_gate_tests
   SOURCES gate_test.cpp
   DEPS fhc::ident fhc::session fhc::replay fhc::rig fhc::commands
   TIMEOUT 300)
+
+# Output error's shooting segments by information: skipped still stretches, the cap, and a
+# captured session that holds still before its excitation (one 20 s output-error fit).
+fhc_add_test(fhc_ident_segment_tests
+  SOURCES segments_test.cpp
+  DEPS fhc::ident fhc::session fhc::rig fhc::commands yaml-cpp
+  TIMEOUT 300)

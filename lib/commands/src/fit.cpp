@@ -21,7 +21,7 @@ constexpr const char* kTool = "fhc-fit";
 
 const cli::OptionSpec kOptions[] = {
     {"validate", 0, cli::Arg::kRequired, "SESSION2",
-     "validate on this second excitation session instead of the last 25 % of SESSION"},
+     "validate on this second excitation session instead of the last 25 % of SESSION's motion"},
     {"robot", 'r', cli::Arg::kRequired, "1|2|both", "which robot(s) to fit", "both"},
     {"method", 0, cli::Arg::kRequired, "oe|ee",
      "oe: output error by multiple shooting, initialised by equation error; ee: the "

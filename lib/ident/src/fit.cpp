@@ -86,6 +86,27 @@ RobotFit FitRobot(const RobotSeries& logged_train, const RobotSeries& logged_hel
   return fit;
 }
 
+std::string FormatSegmentUse(const SegmentUse& u) {
+  std::ostringstream out;
+  out.precision(4);
+  out << "segments: " << u.total << " of " << u.segment_seconds << " s (" << u.seconds_total
+      << " s): " << u.used << " used (" << u.seconds_used << " s)";
+  if (u.measured) {
+    out << " with " << 100.0 * u.information_used << " % of the information; " << u.uninformative
+        << " skipped as uninformative (" << u.seconds_uninformative << " s, information share < "
+        << u.min_information << " x the mean)";
+  } else {
+    out << "; information not ranked (the information matrix is singular): none skipped as "
+           "uninformative";
+  }
+  if (u.capped > 0) {
+    out << "; " << u.capped << " informative skipped by the cap of " << u.max_segments
+        << " segments (" << u.seconds_capped << " s; the best of each of " << u.max_segments
+        << " even stretches kept)";
+  }
+  return out.str();
+}
+
 std::string FormatFitTable(const RobotFit& f) {
   std::ostringstream out;
   char line[256];
@@ -131,9 +152,11 @@ std::string FormatFitTable(const RobotFit& f) {
                 v.free_run_rms_mm, v.noise_floor_mm, v.nrmse_fit_percent[0],
                 v.nrmse_fit_percent[1]);
   out << line;
-  if (f.oe)
+  if (f.oe) {
     out << "  output error: " << f.oe->termination << " after " << f.oe->iterations
         << " iterations\n";
+    out << "  " << FormatSegmentUse(f.oe->segments) << "\n";
+  }
   if (f.problems.empty()) {
     out << "  gate: accepted\n";
   } else {

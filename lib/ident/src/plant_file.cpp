@@ -162,6 +162,25 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
       fit["residual_rms"] = f.oe->residual_rms;
       fit["residual_variance"] = f.oe->residual_variance;
       fit["iterations"] = f.oe->iterations;
+      const SegmentUse& u = f.oe->segments;
+      YAML::Node seg;
+      seg["length"] = u.segment_seconds;
+      seg["total"] = u.total;
+      seg["used"] = u.used;
+      seg["skipped_uninformative"] = u.uninformative;
+      seg["skipped_by_cap"] = u.capped;
+      seg["seconds_total"] = u.seconds_total;
+      seg["seconds_used"] = u.seconds_used;
+      seg["seconds_uninformative"] = u.seconds_uninformative;
+      seg["seconds_skipped_by_cap"] = u.seconds_capped;
+      seg["min_information"] = u.min_information;
+      seg["max_segments"] = u.max_segments;
+      if (u.measured) {
+        seg["information_used"] = u.information_used;
+      } else {
+        seg["information_used"] = "not ranked (singular information matrix)";
+      }
+      fit["segments"] = seg;
     }
     const ValidationReport& v = f.validation;
     fit["noise_floor"] = v.noise_floor;

@@ -1,11 +1,15 @@
 #include "fhc/ident/run_fit.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <memory>
 #include <optional>
+#include <sstream>
 
 #include "fhc/experiment/resolve.h"
 #include "fhc/experiment/session_config.h"
+#include "fhc/ident/filter.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
@@ -14,10 +18,10 @@
 
 namespace fhc::ident {
 namespace {
-SessionLoad LoadOf(const session::Session& s);
-}  // namespace
+SessionLoad LoadOf(const session::Session& s, std::optional<double> last_t);
 
-SessionRig ReadSessionRig(const session::Session& s) {
+// ReadSessionRig of a session whose records were streamed (not in `s`): its last time stamp.
+SessionRig ReadSessionRig(const session::Session& s, std::optional<double> last_t) {
   SessionRig out;
   out.rig = model::DefaultRigParams();
   experiment::SessionConfig setup;
@@ -31,8 +35,14 @@ SessionRig ReadSessionRig(const session::Session& s) {
   out.rig = setup.config.sim.rig;  // control period 1 / loop.rate_hz, as captured
   out.from_config = true;
   out.simulated = setup.config.backend == "sim";
-  out.load = LoadOf(s);
+  out.load = LoadOf(s, last_t);
   return out;
+}
+}  // namespace
+
+SessionRig ReadSessionRig(const session::Session& s) {
+  return ReadSessionRig(
+      s, s.records.empty() ? std::nullopt : std::optional<double>(s.records.back().t));
 }
 
 void WriteExcitation(const ExcitationRequest& request) {
@@ -53,8 +63,9 @@ bool IsWithin(const fs::path& inner, const fs::path& dir) {
 }
 
 // The session's load from its config: the arm as the sim ran it (sim.rig and the exercise
-// must both attach it) and every load event before the last record.
-SessionLoad LoadOf(const session::Session& s) {
+// must both attach it) and every load event before the last record (at `last_t`; none
+// without records).
+SessionLoad LoadOf(const session::Session& s, std::optional<double> last_t) {
   SessionLoad load;
   experiment::SessionConfig setup;
   try {
@@ -62,37 +73,116 @@ SessionLoad LoadOf(const session::Session& s) {
   } catch (const Error& e) {
     throw Error(ExitCode::kDataError, e.what());
   }
-  if (!setup.has_config || s.records.empty()) return load;
+  if (!setup.has_config || !last_t) return load;
   const model::RigParams run = experiment::SimRigFor(setup.config);
   load.known = true;
   load.arm_attached = run.arm_attached;
   for (const model::LoadEvent& e : run.load_events) {
-    if (e.time <= s.records.back().t) load.load_event_times.push_back(e.time);
+    if (e.time <= *last_t) load.load_event_times.push_back(e.time);
   }
   return load;
 }
 
-struct RobotData {
-  RobotSeries train, held_out;
+// A session read a chunk at a time into the series of the robots fitted: `session` has the
+// directory, metadata and warnings but no records (a session is never held whole: 40 bytes
+// per row and robot instead of a TickRecord's ~470).
+struct StreamedSession {
+  session::Session session;
+  std::vector<RobotSeries> series;  ///< one per robot asked for, in that order
+  std::optional<double> last_t;     ///< time of the last record (none: no records)
 };
 
-// The training and held-out series of `robot`: the whole session and the validation session,
-// or the session split at 1 − validation_fraction.
-RobotData SplitRobot(const session::Session& train_session,
-                     const std::optional<session::Session>& validate_session, int robot,
-                     const FitOptions& o) {
-  RobotSeries all = ExtractRobotSeries(train_session.records, robot, false);
+StreamedSession ReadRobots(const fs::path& dir, const std::vector<int>& robots) {
+  session::SampleReader reader(dir);
+  RobotSeriesBuilder builder(robots, false, reader.ExpectedRows());
+  constexpr std::size_t kChunk = 1024;
+  const std::unique_ptr<session::TickRecord[]> chunk(new session::TickRecord[kChunk]);
+  while (const std::size_t n = reader.Read({chunk.get(), kChunk})) builder.Add({chunk.get(), n});
+  StreamedSession out;
+  out.session.dir = dir;
+  out.session.truncated_last_row = reader.truncated_last_row();
+  out.session.warnings = reader.warnings();
+  out.session.metadata = reader.TakeMetadata();
+  if (reader.rows() > 0) out.last_t = reader.last_t();
+  out.series = builder.Finish();
+  return out;
+}
+
+struct RobotData {
+  RobotSeries train, held_out;
+  /// Session times [s] of the held-out part when it was split off the session.
+  double held_from = 0.0, held_to = 0.0;
+};
+
+// A joint moves where its low-passed speed (20 Hz, central differences) is at least this:
+// equation error's row threshold (a held joint's quantisation flicker stays far below it).
+constexpr double kMovingSpeed = 0.05;  // [rad/s]
+
+// Where to split a session into training and held-out data: at 1 − fraction of its moving
+// samples (either joint moving), so that a session that ends by holding still keeps motion
+// to validate on; the held-out part ends 1 s after the last moving sample (a long hold would
+// make the free-run RMS an average over stillness the model predicts trivially). A robot
+// that never moves (fitted with --force) splits at 1 − fraction of its samples.
+std::pair<std::size_t, std::size_t> MotionSplit(const RobotSeries& s, double fraction) {
+  const std::size_t n = s.size();
+  const double h = s.period;
+  std::vector<char> moving(n, 0);
+  {
+    std::vector<double> x(n);
+    for (int j = 0; j < 2; ++j) {
+      for (std::size_t k = 0; k < n; ++k) x[k] = s.q[k](j);
+      const std::vector<double> qf = ZeroPhaseLowPass(x, 20.0, 1.0 / h);
+      for (std::size_t k = 1; k + 1 < n; ++k) {
+        if (std::abs(qf[k + 1] - qf[k - 1]) >= 2.0 * h * kMovingSpeed) moving[k] = 1;
+      }
+    }
+  }
+  const auto total = static_cast<std::size_t>(std::count(moving.begin(), moving.end(), 1));
+  if (total == 0) {
+    return {static_cast<std::size_t>(static_cast<double>(n) * (1.0 - fraction)), n};
+  }
+  const auto target =
+      static_cast<std::size_t>(std::ceil(static_cast<double>(total) * (1.0 - fraction)));
+  std::size_t split = n, last = 0, seen = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!moving[k]) continue;
+    last = k;
+    if (++seen == target) split = k + 1;
+  }
+  const std::size_t end = std::min(n, last + 1 + static_cast<std::size_t>(std::round(1.0 / h)));
+  return {std::min(split, end), end};
+}
+
+// The training and held-out series of one robot: the whole session and the validation
+// session's, or the session split by MotionSplit. Moves out of `all`.
+RobotData SplitRobot(RobotSeries& all, RobotSeries* validation, const FitOptions& o) {
   RobotData d;
-  if (validate_session) {
+  if (validation != nullptr) {
     d.train = std::move(all);
-    d.held_out = ExtractRobotSeries(validate_session->records, robot, false);
+    d.held_out = std::move(*validation);
   } else {
-    const auto split =
-        static_cast<std::size_t>(static_cast<double>(all.size()) * (1.0 - o.validation_fraction));
-    d.train = Slice(all, 0, split);
-    d.held_out = Slice(all, split, all.size());
+    const auto [split, end] = MotionSplit(all, o.validation_fraction);
+    d.held_from = all.t0 + all.period * static_cast<double>(split);
+    d.held_to = all.t0 + all.period * static_cast<double>(end);
+    all.q.resize(end);
+    all.u.resize(end);
+    d.held_out = SplitOff(all, split);
+    d.train = std::move(all);
   }
   return d;
+}
+
+// " (last 25 % of the motion: robot 1 t = 15 to 20 s, ...)" for a split session.
+std::string HeldOutNote(const std::vector<RobotData>& data, const FitOptions& o) {
+  std::ostringstream note;
+  note.precision(6);
+  note << " (last " << 100.0 * o.validation_fraction << " % of the motion:";
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    note << (i > 0 ? "," : "") << " robot " << data[i].train.robot + 1
+         << " t = " << data[i].held_from << " to " << data[i].held_to << " s";
+  }
+  note << ")";
+  return note.str();
 }
 
 std::string Joined(const std::vector<std::string>& items) {
@@ -129,11 +219,12 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
     if (hooks.warning) hooks.warning(text);
   };
   CheckFitOutput(request);
-  const session::Session train_session = session::ReadSession(request.session);
-  std::optional<session::Session> validate_session;
-  if (request.validate) validate_session = session::ReadSession(*request.validate);
+  StreamedSession train = ReadRobots(request.session, request.robots);
+  std::optional<StreamedSession> validation;
+  if (request.validate) validation = ReadRobots(*request.validate, request.robots);
+  const session::Session& train_session = train.session;
   for (const auto& w : train_session.warnings) warn(w);
-  const SessionRig session_rig = ReadSessionRig(train_session);
+  const SessionRig session_rig = ReadSessionRig(train_session, train.last_t);
   const model::RigParams& rig = session_rig.rig;
   if (!session_rig.from_config) {
     warn(train_session.dir.string() +
@@ -144,13 +235,14 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
   // The gate before the fit, on every robot at once, so one refusal names every reason.
   std::vector<RobotData> data;
   FitOutcome outcome;
-  for (int robot : request.robots) {
-    data.push_back(SplitRobot(train_session, validate_session, robot, o));
+  for (std::size_t i = 0; i < request.robots.size(); ++i) {
+    data.push_back(SplitRobot(train.series[i], validation ? &validation->series[i] : nullptr, o));
     for (std::string& p : PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
       outcome.reasons.push_back(std::move(p));
-    if (validate_session) {
+    if (validation) {
       for (std::string& p :
-           PreFitProblems(data.back().held_out, rig, LoadOf(*validate_session), request.gate))
+           PreFitProblems(data.back().held_out, rig,
+                          LoadOf(validation->session, validation->last_t), request.gate))
         outcome.reasons.push_back("validation session: " + p);
     }
   }
@@ -164,7 +256,7 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
   PlantFile plant;
   plant.source_session = train_session.dir.string();
   plant.validation_session =
-      validate_session ? validate_session->dir.string() : plant.source_session + " (last 25 %)";
+      validation ? validation->session.dir.string() : plant.source_session + HeldOutNote(data, o);
   plant.method = request.method;
   for (std::size_t i = 0; i < request.robots.size(); ++i) {
     const int robot = request.robots[i];

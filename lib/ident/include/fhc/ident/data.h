@@ -5,6 +5,7 @@
 #pragma once
 
 #include <span>
+#include <string>
 #include <vector>
 
 #include "fhc/model/robot.h"
@@ -39,6 +40,27 @@ inline constexpr double kMinSessionSeconds = 4.0;
 RobotSeries ExtractRobotSeries(std::span<const session::TickRecord> records, int robot,
                                bool with_truth);
 
+/// The same series built from records that arrive a chunk at a time (session::SampleReader),
+/// so a session is never held whole: per row it keeps the time stamp and each robot's
+/// angles and commands (8 + 32 bytes per robot, + 16 with truth). Finish makes
+/// ExtractRobotSeries's checks, in its order and with its messages (ExtractRobotSeries is
+/// this builder fed everything at once).
+class RobotSeriesBuilder {
+ public:
+  /// `robots`: 0 and/or 1. Throws fhc::Error(kSoftware) for another index.
+  RobotSeriesBuilder(std::vector<int> robots, bool with_truth, std::size_t expected_rows = 0);
+  void Add(std::span<const session::TickRecord> records);
+  /// One series per robot of the constructor, in its order. Throws as ExtractRobotSeries.
+  std::vector<RobotSeries> Finish();
+
+ private:
+  std::vector<int> robots_;
+  bool with_truth_;
+  std::vector<double> t_;
+  std::vector<RobotSeries> series_;
+  std::string first_problem_;  ///< the first non-finite value, reported after the time checks
+};
+
 /// The series with u in DAQ volts, u_daq = u / G_j (G_j the amplifier gain of `robot`'s
 /// drive j): the identified drive gain k_j = N·Kt·G/R is per DAQ volt (parameters.h), while
 /// the session logs the controllers' motor-volt commands.
@@ -46,5 +68,9 @@ RobotSeries ToDaqVolts(const RobotSeries& series, const model::RobotParams& robo
 
 /// Samples [begin, end) of a series.
 RobotSeries Slice(const RobotSeries& series, std::size_t begin, std::size_t end);
+
+/// Splits `series` at sample `at`: returns samples [at, size) and keeps [0, at) in `series`
+/// (no copy of the first part).
+RobotSeries SplitOff(RobotSeries& series, std::size_t at);
 
 }  // namespace fhc::ident

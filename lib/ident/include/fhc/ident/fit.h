@@ -77,6 +77,10 @@ RobotFit FitRobot(const RobotSeries& train, const RobotSeries& held_out,
                   const model::RigParams& rig, int robot, const FitOptions& options,
                   std::optional<ParamVector> truth = std::nullopt);
 
+/// One line: how many shooting segments (and seconds) the output-error fit used, how many
+/// it skipped as uninformative or by the cap.
+std::string FormatSegmentUse(const SegmentUse& use);
+
 /// The readable table: parameter, estimate, σ, truth, error %, flags; then correlations
 /// and the validation figures.
 std::string FormatFitTable(const RobotFit& fit);

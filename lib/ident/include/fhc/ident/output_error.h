@@ -9,17 +9,37 @@
 // forgotten and the dynamics decide the fit. The segments' end states are not tied to the
 // next segments' starts: the data tie them already, to within the noise.
 //
+// Segments that carry no information about θ (the robot held still, or barely moved) cost
+// as much as any other and, near zero speed where the Coulomb sign switches, slow the
+// minimiser down. Before the fit each segment's Jacobian is evaluated once at the start
+// (θ from equation error, x_k from the low-passed data) and reduced to its information
+// about θ with its own start state eliminated (the Schur complement, in units of σ_q⁻²):
+//   I_k = J_θᵀJ_θ − J_θᵀJ_x (J_xᵀJ_x)⁻¹ J_xᵀJ_θ,   I = Σ_k I_k,
+//   share_k = tr(I⁻¹·I_k) / n_free                 (Σ_k share_k = 1, mean 1/K)
+// share_k is the segment's fraction of the session's information averaged over the free
+// parameters' directions, invariant to their units. Segments below min_information × the
+// mean share are skipped; when more than max_segments remain, the rest are cut into
+// max_segments consecutive groups and the most informative segment of each group is kept
+// (even coverage of the session, the best of each stretch). SegmentUse says what was used
+// and skipped; σ(θ) is that of the estimate from the segments used.
+//
 // Ceres: one AutoDiffCostFunction per segment (parameter blocks θ [kNumParams] and x_k [4]),
-// Schur elimination of the x_k (DENSE_SCHUR), bounds from ParamTable(), fixed parameters
-// through a SubsetManifold, optional Huber loss, multi-threaded Jacobians. σ(θ) comes from
-// ceres::Covariance scaled by the residual variance s² = 2·cost/(m − n).
+// Schur elimination of the x_k (DENSE_SCHUR: the reduced system is θ's, kNumParams²), bounds from
+// ParamTable(), fixed parameters through a SubsetManifold, optional Huber loss, multi-threaded
+// Jacobians, no projected line search (its Armijo test cost a Jacobian per step). σ(θ) is the
+// inverse of the used segments' summed reduced information at the optimum (the θ block of (JᵀJ)⁻¹,
+// as ceres::Covariance would give it without factorising the whole Jacobian; with a Huber loss
+// ceres::Covariance itself), scaled by the residual variance s² = 2·cost/(m − n).
 #pragma once
 
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <array>
+#include <cstddef>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "fhc/ident/data.h"
 #include "fhc/ident/equation_error.h"
@@ -93,7 +113,35 @@ struct OutputErrorOptions {
   int max_iterations = 50;
   /// Huber loss scale in units of σ_q; 0 = plain least squares.
   double huber = 0.0;
+  /// A segment whose information share is below this fraction of the mean share (1/K) is
+  /// skipped as uninformative. 0.1: on the 20 s excitation only the fade-in and fade-out
+  /// segments fall below it; a held-still segment's share is below 10⁻³ of the mean.
+  double min_information = 0.1;
+  /// At most this many segments enter the fit (0: no cap): 200 × 0.3 s = 60 s of
+  /// informative data, 4× what the accuracy bars need (σ ∝ 1/√segments).
+  std::size_t max_segments = 200;
   std::function<void(const IterationReport&)> progress;
+};
+
+/// Which shooting segments the fit used, and why the others were skipped.
+struct SegmentUse {
+  double segment_seconds = 0.0;   ///< [s] length of one segment (the last takes the rest)
+  std::size_t total = 0;          ///< segments in the training data
+  std::size_t used = 0;           ///< segments in the fit
+  std::size_t uninformative = 0;  ///< skipped: share below min_information × the mean
+  std::size_t capped = 0;         ///< informative, skipped by the max_segments cap
+  double seconds_total = 0.0;     ///< [s] of data in each class
+  double seconds_used = 0.0;
+  double seconds_uninformative = 0.0;
+  double seconds_capped = 0.0;
+  double min_information = 0.0;  ///< the threshold, × the mean share
+  std::size_t max_segments = 0;  ///< the cap (0: none)
+  /// Share of the session's information (Σ share_k) in the segments used.
+  double information_used = 1.0;
+  /// false: the session's information matrix was singular (a free parameter not excited
+  /// at all), so no segment could be ranked: every segment was used (the cap, if any,
+  /// subsampled them evenly).
+  bool measured = true;
 };
 
 struct OutputErrorResult {
@@ -109,7 +157,25 @@ struct OutputErrorResult {
   bool covariance_ok = false;
   std::string termination;    ///< Ceres' termination type (CONVERGENCE, NO_CONVERGENCE, ...)
   std::string solver_report;  ///< Ceres' one-line summary
+  SegmentUse segments;
 };
+
+/// Information share of each segment (see the top of this file) for the segments
+/// [k·seg, (k+1)·seg) of `data` (the last takes the remainder) with start states `states`
+/// at parameters `theta`. Returns an empty vector when the session's information matrix
+/// is singular (no ranking possible). Evaluates every segment's Jacobian once, on
+/// `threads` threads.
+std::vector<double> SegmentInformationShares(const RobotSeries& data,
+                                             const RobotStructure& structure, std::size_t seg,
+                                             const std::vector<std::array<double, 4>>& states,
+                                             const ParamVector& theta, const ParamMask& fixed,
+                                             double noise_sigma, int substeps, int threads);
+
+/// The segments a fit uses given their shares (empty: unranked, all informative), the
+/// threshold and the cap; fills `use` (counts; the caller adds seconds). Ascending indices.
+std::vector<std::size_t> SelectSegments(const std::vector<double>& shares, std::size_t count,
+                                        double min_information, std::size_t max_segments,
+                                        SegmentUse* use);
 
 /// Ceres' (glog's) own log: on stderr when `verbose`, silenced otherwise (fhc-fit -v).
 void SetSolverLogging(bool verbose);

@@ -1,7 +1,7 @@
 // plant.yaml: what fhc-fit writes and fhc-replay / fhc-tune read (DESIGN §9).
 //
 //   fhc_plant: 2
-//   source_session: sessions/excite       validation_session: (same, last 25 %) | path
+//   source_session: sessions/excite       validation_session: (same, last 25 % of the motion) | path
 //   method: oe | ee
 //   verdict: accepted | rejected       reasons: [...]   (the fit quality gate, gate.h; a file
 //                                      without a verdict predates the gate)
@@ -13,7 +13,10 @@
 //                   current_smoothing, speed_smoothing, friction_smoothing}
 //       correlations: [{a: p2, b: p3, r: 0.93}, ...]       (|r| > 0.9)
 //       fit: {condition_number, residual_rms, residual_variance, noise_floor,
-//             free_run_rms, free_run_rms_mm, noise_floor_mm, nrmse_fit_percent, window}
+//             free_run_rms, free_run_rms_mm, noise_floor_mm, nrmse_fit_percent, window,
+//             segments: {length, total, used, skipped_uninformative, skipped_by_cap,
+//                        seconds_*, min_information, max_segments, information_used}}
+//                       (output error: the shooting segments used, output_error.h)
 #pragma once
 
 #include <array>
