@@ -220,16 +220,27 @@ JointSolution SolveJoint(int j, const Columns& col, const std::vector<std::size_
   JointSolution s;
   s.condition = std::numeric_limits<double>::infinity();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(ncols);
-  if ((scale.array() > 1e-12).all()) {
-    const Eigen::MatrixXd as = a * scale.cwiseInverse().asDiagonal();
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(as, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  double residual2 = y.squaredNorm();
+  if ((scale.array() > 1e-12).all() && nrows > ncols) {
+    // Least squares by a Householder QR of the column-scaled regressor, in place (the
+    // regressor of a long session is rows × 7 doubles: a thin SVD of it kept three more such
+    // copies); the condition number is that of R, whose singular values are the regressor's.
+    a.array().rowwise() /= scale.transpose().array();
+    Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(a);
+    const Eigen::MatrixXd r = qr.matrixQR().topRows(ncols).triangularView<Eigen::Upper>();
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(r);
     const Eigen::VectorXd sv = svd.singularValues();
     s.condition = sv(0) / sv(sv.size() - 1);
-    if (std::isfinite(s.condition)) x = svd.solve(y).cwiseQuotient(scale);
+    if (std::isfinite(s.condition)) {
+      Eigen::VectorXd qty = y;
+      qty.applyOnTheLeft(qr.householderQ().transpose());
+      x = r.triangularView<Eigen::Upper>().solve(qty.head(ncols)).cwiseQuotient(scale);
+      residual2 = qty.tail(nrows - ncols).squaredNorm();
+    }
   }
   for (int l = 0; l < kNumLin; ++l) s.lin[l] = kn[l] ? *kn[l] : 0.0;
   for (Eigen::Index c = 0; c < ncols; ++c) s.lin[free_cols[c]] = x(c);
-  s.residual_rms = (a * x - y).norm() / std::sqrt(static_cast<double>(nrows));
+  s.residual_rms = std::sqrt(residual2 / static_cast<double>(nrows));
   return s;
 }
 

@@ -114,42 +114,56 @@ struct RobotData {
   double held_from = 0.0, held_to = 0.0;
 };
 
-// A joint moves where its low-passed speed (20 Hz, central differences) is at least this:
-// equation error's row threshold (a held joint's quantisation flicker stays far below it).
-constexpr double kMovingSpeed = 0.05;  // [rad/s]
+// A 0.3 s window moves when a joint's low-passed angle (20 Hz) spans at least this in it:
+// 10 mrad is 50× the sensor noise σ (a held joint's filtered quantisation flicker spans
+// ~1 mrad), and an excitation sweeps ~0.3 rad per window.
+constexpr double kMovingSpan = 0.01;   // [rad]
+constexpr double kMovingWindow = 0.3;  // [s]
 
 // Where to split a session into training and held-out data: at 1 − fraction of its moving
-// samples (either joint moving), so that a session that ends by holding still keeps motion
-// to validate on; the held-out part ends 1 s after the last moving sample (a long hold would
-// make the free-run RMS an average over stillness the model predicts trivially). A robot
-// that never moves (fitted with --force) splits at 1 − fraction of its samples.
+// samples (the samples of moving windows), so that a session that ends by holding still
+// keeps motion to validate on; the held-out part ends 1 s after the last moving window (a
+// long hold would make the free-run RMS an average over stillness the model predicts
+// trivially). A robot that never moves (fitted with --force) splits at 1 − fraction of its
+// samples.
 std::pair<std::size_t, std::size_t> MotionSplit(const RobotSeries& s, double fraction) {
   const std::size_t n = s.size();
   const double h = s.period;
-  std::vector<char> moving(n, 0);
+  const auto window =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::round(kMovingWindow / h)));
+  const std::size_t windows = (n + window - 1) / window;
+  std::vector<char> moving(windows, 0);
   {
     std::vector<double> x(n);
     for (int j = 0; j < 2; ++j) {
       for (std::size_t k = 0; k < n; ++k) x[k] = s.q[k](j);
       const std::vector<double> qf = ZeroPhaseLowPass(x, 20.0, 1.0 / h);
-      for (std::size_t k = 1; k + 1 < n; ++k) {
-        if (std::abs(qf[k + 1] - qf[k - 1]) >= 2.0 * h * kMovingSpeed) moving[k] = 1;
+      for (std::size_t w = 0; w < windows; ++w) {
+        const auto b = qf.begin() + static_cast<std::ptrdiff_t>(w * window);
+        const auto e = qf.begin() + static_cast<std::ptrdiff_t>(std::min(n, (w + 1) * window));
+        const auto [lo, hi] = std::minmax_element(b, e);
+        if (*hi - *lo >= kMovingSpan) moving[w] = 1;
       }
     }
   }
-  const auto total = static_cast<std::size_t>(std::count(moving.begin(), moving.end(), 1));
+  std::size_t total = 0;
+  for (std::size_t w = 0; w < windows; ++w) {
+    if (moving[w]) total += std::min(n, (w + 1) * window) - w * window;
+  }
   if (total == 0) {
     return {static_cast<std::size_t>(static_cast<double>(n) * (1.0 - fraction)), n};
   }
   const auto target =
       static_cast<std::size_t>(std::ceil(static_cast<double>(total) * (1.0 - fraction)));
-  std::size_t split = n, last = 0, seen = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!moving[k]) continue;
-    last = k;
-    if (++seen == target) split = k + 1;
+  std::size_t split = n, last_end = 0, seen = 0;
+  for (std::size_t w = 0; w < windows; ++w) {
+    if (!moving[w]) continue;
+    const std::size_t b = w * window, e = std::min(n, (w + 1) * window);
+    if (seen < target && seen + (e - b) >= target) split = b + (target - seen);
+    seen += e - b;
+    last_end = e;
   }
-  const std::size_t end = std::min(n, last + 1 + static_cast<std::size_t>(std::round(1.0 / h)));
+  const std::size_t end = std::min(n, last_end + static_cast<std::size_t>(std::round(1.0 / h)));
   return {std::min(split, end), end};
 }
 
