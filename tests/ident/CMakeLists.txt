@@ -8,3 +8,9 @@ fhc_add_test(fhc_ident_gate_tests
   SOURCES gate_test.cpp
   DEPS fhc::ident fhc::session fhc::replay fhc::rig fhc::commands
   TIMEOUT 300)
+
+# The designed excitation: limits, predicted against fitted σ, drawn truths (20 s fits).
+fhc_add_test(fhc_ident_design_tests
+  SOURCES excitation_design_test.cpp
+  DEPS fhc::ident fhc::commands
+  TIMEOUT 300)

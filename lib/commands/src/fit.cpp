@@ -49,7 +49,10 @@ const cli::OptionSpec kOptions[] = {
 const char* kDescription =
     "Identify each robot's link and drive dynamics from an excitation session (arm "
     "detached): base inertias P1 = p1 + Jr1, p2, p3, Jr2; Coulomb friction tc1, tc2; drive "
-    "gain k2 = N*Kt*G/R; back-EMF e1, e2 = Kt*N/G; gear efficiencies eta1, eta2.";
+    "gain k2 = N*Kt*G/R; back-EMF e1, e2 = Kt*N/G; gear efficiencies eta1, eta2. Several "
+    "sessions of one rig are fitted at once (multi-experiment: one parameter vector, every "
+    "session's shooting segments stacked; held out: --validate or the last 25 % of the last "
+    "session).";
 
 const char* kEpilog =
     "Torque scale: from voltage and angle alone one overall torque scale is not identifiable "
@@ -84,29 +87,55 @@ const cli::OptionSpec kExcitationOptions[] = {
     {"rig", 0, cli::Arg::kRequired, "FILE",
      "rig config (default: the shipped configs/rig/sim.yaml)"},
     {"duration", 'd', cli::Arg::kRequired, "S", "length of the excitation in seconds", "20"},
+    {"design", 0, cli::Arg::kRequired, "hand|optimal",
+     "hand: every harmonic at the same speed amplitude (the shipped excitation); optimal: the "
+     "harmonic weights that optimise --criterion of the output-error fit's Fisher information "
+     "on the prior plant",
+     "hand"},
+    {"criterion", 0, cli::Arg::kRequired, "minimax|d|e",
+     "minimax: the largest predicted relative sigma of any free parameter; d: D-optimal, log "
+     "det of the relative information; e: E-optimal, its smallest eigenvalue",
+     "minimax"},
+    {"prior", 0, cli::Arg::kRequired, "plant.yaml",
+     "the plant the design assumes (default: the rig config's own parameters)"},
+    {"budget", 0, cli::Arg::kRequired, "S",
+     "wall-time budget of the optimal design's search (the CSV header says if it stopped it)",
+     "120"},
     {"out", 'o', cli::Arg::kRequired, "FILE.csv", "trajectory CSV to write"},
-    {"force", 'f', cli::Arg::kNone, "", "overwrite an existing FILE.csv"},
+    {"force", 'f', cli::Arg::kNone, "",
+     "overwrite an existing FILE.csv; accept a --prior marked verdict: rejected"},
 };
 
 }  // namespace
 
 const cli::OptionTable& FitOptions() {
   static const cli::OptionTable table = detail::Checked(
-      cli::OptionTable(kTool, "(SESSION --out plant.yaml | --manifest FILE) [options]",
+      cli::OptionTable(kTool, "(SESSION [SESSION...] --out plant.yaml | --manifest FILE) [options]",
                        kDescription, kOptions, kEpilog));
   return table;
 }
 
 const cli::OptionTable& FitExcitationOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      "fhc-fit excitation", "--out FILE.csv [--rig FILE] [--duration S] [--force]",
+      "fhc-fit excitation",
+      "--out FILE.csv [--rig FILE] [--duration S] [--design hand|optimal] [--prior plant.yaml] "
+      "[--force]",
       "Write the identification excitation as a taught cuff trajectory (t, x1d, y1d, x2d, y2d; "
       "s, m) for fhc-capture: per robot the forward kinematics of a per-joint multi-sine "
       "(joint 1 odd, joint 2 even harmonics of 0.1 Hz up to 2 Hz, Schroeder phases, 1 s "
-      "fades) around the robot's posture at the arm's rest cuffs, within 0.2 rad of the stops "
-      "and below 1.2 / 2.4 rad/s, sampled every 10 ms. Run it with the arm detached "
-      "(configs/exercises/excitation.yaml).",
-      kExcitationOptions, ""));
+      "fades) around the robot's posture at the arm's rest cuffs, twice the safety "
+      "supervisor's joint_margin from the stops and below 0.4 / 0.8 x its max_joint_speed "
+      "(0.2 rad, 1.2 / 2.4 rad/s on the shipped rig), the simulated identification loop "
+      "below half the drive voltage, sampled every 10 ms. --design optimal chooses each "
+      "harmonic's weight by a compass search on the largest predicted relative sigma (or the "
+      "D-/E-optimal criterion) of the output-error fit's information about the free parameters, simulated on the prior; "
+      "progress on stderr. The CSV's # header names the design, criterion values, predicted "
+      "worst sigma, prior, limits and duration. Run it with the arm detached "
+      "(configs/exercises/excitation.yaml, or fhc-capture --exercise FILE.csv).",
+      kExcitationOptions,
+      "Exit status: 0 ok, 64 usage, 65 bad --prior (malformed or rejected), 66 missing "
+      "--prior, 73 FILE.csv exists without --force, 74 I/O error, 78 bad config (or limits "
+      "the hand design already breaks)."));
   return table;
 }
 
@@ -128,9 +157,53 @@ ExitCode RunFitExcitation(int argc, char** argv, std::ostream& out, std::ostream
   if (auto d = args.GetQuantity("duration", kExcitationDuration)) {
     request.options.duration = *d;
   }
+  const std::string design = args.GetOr("design", "hand");
+  if (design != "hand" && design != "optimal")
+    throw cli::UsageError("--design: expected hand or optimal, got '" + design + "'");
+  request.optimal = design == "optimal";
+  const std::string criterion = args.GetOr("criterion", "minimax");
+  if (criterion == "minimax") {
+    request.criterion = ident::DesignCriterion::kMinimaxSigma;
+  } else if (criterion == "d") {
+    request.criterion = ident::DesignCriterion::kDOptimal;
+  } else if (criterion == "e") {
+    request.criterion = ident::DesignCriterion::kEOptimal;
+  } else {
+    throw cli::UsageError("--criterion: expected minimax, d or e, got '" + criterion + "'");
+  }
+  if (auto p = args.Get("prior")) request.prior = *p;
+  request.force_prior = args.Has("force");
+  constexpr QuantitySpec kBudget{"the design's time budget", "s", "s", 1.0, 86400.0};
+  if (auto b = args.GetQuantity("budget", kBudget)) request.time_budget = *b;
+  if (!args.quiet()) {
+    request.progress = [&err](const ident::DesignProgress& p) {
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "fhc-fit: excitation robot %d evaluation %d criterion %.4f worst sigma "
+                    "%.3f %% step %.3g\n",
+                    p.robot + 1, p.evaluation, p.criterion, p.worst_sigma_percent, p.step);
+      err << line << std::flush;
+    };
+  }
   detail::Verbose verbose(table, args, err);
-  verbose.Step("excitation", [&] { ident::WriteExcitation(request); });
-  if (!args.quiet()) err << kTool << ": wrote " << *file << '\n';
+  const ident::ExcitationOutcome outcome =
+      verbose.Step("excitation", [&] { return ident::WriteExcitation(request); });
+  if (!args.quiet()) {
+    for (int r = 0; r < 2; ++r) {
+      const ident::RobotExcitationDesign& d = outcome.design.robots[r];
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "%s: robot %d %s: predicted worst sigma %.3f %% (hand %.3f %%), criterion "
+                    "%.3f (hand %.3f)%s\n",
+                    kTool, r + 1, design.c_str(), 100.0 * d.designed.WorstSigma(),
+                    100.0 * d.hand.WorstSigma(),
+                    d.designed.Criterion(outcome.design.criterion),
+                    d.hand.Criterion(outcome.design.criterion),
+                    d.budget_exhausted ? "; STOPPED BY THE TIME BUDGET" : "");
+      err << line;
+    }
+    err << kTool << ": wrote " << *file << '\n';
+  }
   return ExitCode::kOk;
 }
 
@@ -190,14 +263,14 @@ ident::FitRequest ParseFitOptions(const cli::ParsedArgs& args) {
 }
 
 ident::FitRequest ParseFitRequest(const cli::ParsedArgs& args) {
-  if (args.positionals().size() != 1) {
-    throw cli::UsageError("expected exactly one SESSION, got " +
-                          std::to_string(args.positionals().size()));
+  if (args.positionals().empty()) {
+    throw cli::UsageError("expected SESSION (or several sessions of one rig), got none");
   }
   const auto file = args.Get("out");
   if (!file) throw cli::UsageError("--out plant.yaml is required");
   ident::FitRequest request = ParseFitOptions(args);
   request.session = args.positionals()[0];
+  request.more_sessions.assign(args.positionals().begin() + 1, args.positionals().end());
   if (auto v = args.Get("validate")) request.validate = *v;
   request.out = *file;
   return request;

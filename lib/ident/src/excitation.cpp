@@ -42,12 +42,14 @@ JointReference Excitation::Evaluate(int joint, double t) const noexcept {
   double s = 0.0, sd = 0.0, sdd = 0.0;
   const auto& f = frequency_[joint];
   const auto& phi = phase_[joint];
+  const auto& c = weight_[joint];
   for (std::size_t l = 0; l < f.size(); ++l) {
     const double w = 2.0 * kPi * f[l];
     const double arg = w * t + phi[l];
-    s += std::sin(arg) / w;
-    sd += std::cos(arg);
-    sdd -= w * std::sin(arg);
+    const double sn = c[l] * std::sin(arg), cs = c[l] * std::cos(arg);
+    s += sn / w;
+    sd += cs;
+    sdd -= w * sn;
   }
   const double a = scale_[joint];
   const auto [w, wd, wdd] = Fade(t, duration_, fade_);
@@ -57,8 +59,15 @@ JointReference Excitation::Evaluate(int joint, double t) const noexcept {
   return r;
 }
 
+int HarmonicCount(const ExcitationOptions& o, int joint) {
+  int n = 0;
+  for (int l = joint + 1; l * o.base_frequency <= o.max_frequency + 1e-12; l += 2) ++n;
+  return n;
+}
+
 Excitation DesignExcitation(const model::ScaraGeometry& g, const model::Vector2& centre,
-                            const ExcitationOptions& o) {
+                            const ExcitationOptions& o, int robot) {
+  Require(robot == 0 || robot == 1, "robot must be 0 or 1, got " + std::to_string(robot));
   Require(o.duration > 0.0 && std::isfinite(o.duration),
           "duration must be > 0 s, got " + std::to_string(o.duration));
   Require(o.base_frequency > 0.0,
@@ -98,6 +107,25 @@ Excitation DesignExcitation(const model::ScaraGeometry& g, const model::Vector2&
     for (std::size_t l = 0; l < e.frequency_[j].size(); ++l) {
       const double idx = static_cast<double>(l + 1);
       e.phase_[j].push_back(-kPi * idx * (idx - 1.0) / count);
+    }
+    const std::vector<double>& weight = o.harmonic_weight[static_cast<std::size_t>(robot)][j];
+    if (weight.empty()) {
+      e.weight_[j].assign(e.frequency_[j].size(), 1.0);
+    } else {
+      Require(weight.size() == e.frequency_[j].size(),
+              "robot" + std::to_string(robot + 1) + " " + jn + ": " +
+                  std::to_string(weight.size()) + " harmonic weights for " +
+                  std::to_string(e.frequency_[j].size()) + " harmonics");
+      double sum = 0.0;
+      for (double c : weight) {
+        Require(std::isfinite(c) && c >= 0.0,
+                "robot" + std::to_string(robot + 1) + " " + jn +
+                    ": harmonic weights must be finite and >= 0, got " + std::to_string(c));
+        sum += c;
+      }
+      Require(sum > 0.0, "robot" + std::to_string(robot + 1) + " " + jn +
+                             ": every harmonic weight is 0 (the joint would not move)");
+      e.weight_[j] = weight;
     }
     e.scale_[j] = 1.0;
   }

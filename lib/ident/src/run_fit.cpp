@@ -1,6 +1,7 @@
 #include "fhc/ident/run_fit.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 
@@ -8,6 +9,7 @@
 #include "fhc/experiment/session_config.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/parameters.h"
+#include "fhc/ident/excitation_design.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/ident/sim_excitation.h"
 #include "fhc/session/session.h"
@@ -35,11 +37,53 @@ SessionRig ReadSessionRig(const session::Session& s) {
   return out;
 }
 
-void WriteExcitation(const ExcitationRequest& request) {
+ExcitationOutcome WriteExcitation(const ExcitationRequest& request) {
   experiment::ConfigSources sources;
   if (request.rig_file) sources.rig_file = *request.rig_file;
-  const model::RigParams rig = experiment::SimRigFor(experiment::ResolveConfig(sources).config);
-  WriteExcitationCsv(request.out, rig, request.options);
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
+  const model::RigParams rig = experiment::SimRigFor(resolved.config);
+  const auto& safety = resolved.config.safety;
+  ExcitationOutcome outcome;
+  outcome.limits = LimitsFromConfig(rig, safety.max_joint_speed, safety.joint_margin,
+                                    safety.max_motor_volts);
+  std::array<ParamVector, 2> prior;
+  if (request.prior) {
+    RequireAcceptedPlant(ReadPlantFile(*request.prior), *request.prior, request.force_prior,
+                         "--force");
+    for (int r = 0; r < 2; ++r) prior[r] = ParamsOf(LoadPlantModel(*request.prior, rig, r));
+    outcome.prior = "plant " + request.prior->string();
+  } else {
+    for (int r = 0; r < 2; ++r) prior[r] = ParamsOf(model::MakeRobotModel(rig.robot[r]));
+    outcome.prior = "rig config defaults (" +
+                    (request.rig_file ? request.rig_file->string() : std::string("configs/rig/sim.yaml")) +
+                    ")";
+  }
+  DesignOptions d;
+  d.excitation = request.options;
+  d.limits = outcome.limits;
+  d.criterion = request.criterion;
+  d.time_budget = request.time_budget;
+  d.progress = request.progress;
+  if (request.optimal) {
+    outcome.design = DesignOptimalExcitation(rig, prior, d);
+  } else {
+    outcome.design.criterion = request.criterion;
+    outcome.design.options = request.options;
+    outcome.design.options.max_speed = d.limits.max_speed;
+    outcome.design.options.limit_margin = d.limits.limit_margin;
+    for (int r = 0; r < 2; ++r) {
+      RobotExcitationDesign& rd = outcome.design.robots[r];
+      rd.hand = rd.designed = EvaluateExcitation(rig, prior[r], r, outcome.design.options, d);
+      if (!rd.hand.feasible)
+        throw Error(ExitCode::kConfig, "excitation: " + rd.hand.infeasible);
+      for (int j = 0; j < 2; ++j)
+        rd.weight[j].assign(static_cast<std::size_t>(HarmonicCount(outcome.design.options, j)), 1.0);
+    }
+  }
+  WriteExcitationCsv(request.out, rig, outcome.design.options, 0.01,
+                     ExcitationHeader(outcome.design, request.optimal, outcome.prior,
+                                      outcome.limits));
+  return outcome;
 }
 
 namespace {
@@ -95,6 +139,50 @@ RobotData SplitRobot(const session::Session& train_session,
   return d;
 }
 
+// Multi-experiment: the training series of several sessions one after the other. Every part
+// but the last is cut to a whole number of shooting segments, so that no segment of the
+// output-error fit spans two sessions (its segments start every `seg` samples from 0,
+// output_error.cpp); the equation-error start sees the junctions only as a few filtered
+// samples.
+RobotSeries Stacked(const std::vector<RobotSeries>& parts, std::size_t seg) {
+  RobotSeries out = parts.front();
+  out.q.clear();
+  out.u.clear();
+  out.q_true.clear();
+  const bool truth = std::all_of(parts.begin(), parts.end(),
+                                 [](const RobotSeries& p) { return !p.q_true.empty(); });
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const RobotSeries& p = parts[i];
+    const std::size_t n = i + 1 == parts.size() ? p.size() : p.size() / seg * seg;
+    out.q.insert(out.q.end(), p.q.begin(), p.q.begin() + static_cast<std::ptrdiff_t>(n));
+    out.u.insert(out.u.end(), p.u.begin(), p.u.begin() + static_cast<std::ptrdiff_t>(n));
+    if (truth)
+      out.q_true.insert(out.q_true.end(), p.q_true.begin(),
+                        p.q_true.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  return out;
+}
+
+// Sessions fitted together must come from one rig: the same structure and fixed parameters,
+// and on the sim the same truth.
+void RequireSameRig(const SessionRig& a, const SessionRig& b, const std::string& name) {
+  for (int r = 0; r < 2; ++r) {
+    const RobotStructure sa = StructureOf(a.rig.robot[r]), sb = StructureOf(b.rig.robot[r]);
+    const bool same_structure = sa.gear_ratio == sb.gear_ratio &&
+                                sa.resistance == sb.resistance && sa.inductance == sb.inductance &&
+                                sa.voltage_limit == sb.voltage_limit;
+    const bool same_params = ParamsOf(model::MakeRobotModel(a.rig.robot[r])) ==
+                             ParamsOf(model::MakeRobotModel(b.rig.robot[r]));
+    if (!same_structure || !same_params || a.rig.control_period != b.rig.control_period ||
+        a.simulated != b.simulated) {
+      throw Error(ExitCode::kDataError,
+                  name + " ran on another rig than the first session (robot " +
+                      std::to_string(r + 1) +
+                      "'s config differs): fit several sessions only of one rig");
+    }
+  }
+}
+
 std::string Joined(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& s : items) out += (out.empty() ? "" : "; ") + s;
@@ -106,6 +194,7 @@ std::string Joined(const std::vector<std::string>& items) {
 void CheckFitOutput(const FitRequest& request) {
   const fs::path& out = request.out;
   std::vector<fs::path> inputs = {request.session};
+  inputs.insert(inputs.end(), request.more_sessions.begin(), request.more_sessions.end());
   if (request.validate) inputs.push_back(*request.validate);
   for (const fs::path& in : inputs) {
     if (IsWithin(out, in)) {
@@ -141,13 +230,53 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
          "structure and fixed parameters");
   }
 
+  // Multi-experiment: the further sessions, checked to be of the same rig.
+  std::vector<session::Session> more;
+  std::vector<SessionLoad> more_load;
+  for (const fs::path& p : request.more_sessions) {
+    more.push_back(session::ReadSession(p));
+    for (const auto& w : more.back().warnings) warn(w);
+    const SessionRig other = ReadSessionRig(more.back());
+    RequireSameRig(session_rig, other, more.back().dir.string());
+    more_load.push_back(other.load);
+  }
+  const auto seg = static_cast<std::size_t>(
+      std::max(2.0, std::round(o.oe.segment_seconds / rig.control_period)));
+
   // The gate before the fit, on every robot at once, so one refusal names every reason.
   std::vector<RobotData> data;
   FitOutcome outcome;
   for (int robot : request.robots) {
-    data.push_back(SplitRobot(train_session, validate_session, robot, o));
-    for (std::string& p : PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
-      outcome.reasons.push_back(std::move(p));
+    if (more.empty()) {
+      data.push_back(SplitRobot(train_session, validate_session, robot, o));
+      for (std::string& p :
+           PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
+        outcome.reasons.push_back(std::move(p));
+    } else {
+      // Every session but the last is trained on whole; the last one is split (or whole
+      // with --validate). Each is gated on its own.
+      std::vector<RobotSeries> parts;
+      std::vector<const session::Session*> all = {&train_session};
+      for (const session::Session& m : more) all.push_back(&m);
+      RobotData d;
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        const bool last = i + 1 == all.size();
+        RobotSeries part;
+        if (last) {
+          RobotData split = SplitRobot(*all[i], validate_session, robot, o);
+          part = std::move(split.train);
+          d.held_out = std::move(split.held_out);
+        } else {
+          part = ExtractRobotSeries(all[i]->records, robot, false);
+        }
+        const SessionLoad& load = i == 0 ? session_rig.load : more_load[i - 1];
+        for (std::string& p : PreFitProblems(part, rig, load, request.gate))
+          outcome.reasons.push_back(all[i]->dir.string() + ": " + p);
+        parts.push_back(std::move(part));
+      }
+      d.train = Stacked(parts, seg);
+      data.push_back(std::move(d));
+    }
     if (validate_session) {
       for (std::string& p :
            PreFitProblems(data.back().held_out, rig, LoadOf(*validate_session), request.gate))
@@ -163,8 +292,11 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
 
   PlantFile plant;
   plant.source_session = train_session.dir.string();
+  for (const session::Session& m : more) plant.source_session += ", " + m.dir.string();
   plant.validation_session =
-      validate_session ? validate_session->dir.string() : plant.source_session + " (last 25 %)";
+      validate_session ? validate_session->dir.string()
+                       : (more.empty() ? train_session.dir.string() : more.back().dir.string()) +
+                             " (last 25 %)";
   plant.method = request.method;
   for (std::size_t i = 0; i < request.robots.size(); ++i) {
     const int robot = request.robots[i];

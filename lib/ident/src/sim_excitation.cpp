@@ -21,7 +21,7 @@ std::array<Excitation, 2> DesignRigExcitation(const model::RigParams& rig,
   const model::RigPlant plant(detached);
   std::array<Excitation, 2> e;
   for (int r = 0; r < 2; ++r) {
-    e[r] = DesignExcitation(rig.robot[r].geometry, plant.truth().q[r], options);
+    e[r] = DesignExcitation(rig.robot[r].geometry, plant.truth().q[r], options, r);
   }
   return e;
 }
@@ -35,7 +35,7 @@ std::vector<session::TickRecord> RecordSimExcitation(model::RigParams rig,
   std::array<std::array<model::AdcCalibration, 2>, 2> cal;
   std::array<std::array<double, 2>, 2> back_emf{};
   for (int r = 0; r < 2; ++r) {
-    exc[r] = DesignExcitation(rig.robot[r].geometry, plant.truth().q[r], options.excitation);
+    exc[r] = DesignExcitation(rig.robot[r].geometry, plant.truth().q[r], options.excitation, r);
     for (int j = 0; j < 2; ++j) {
       cal[r][j] = model::NominalCalibration(rig.sensor[r][j]);
       const model::Drive& d = rig.robot[r].drive[j];
@@ -94,7 +94,8 @@ ExcitationOptions CaptureExcitationOptions() {
 }
 
 void WriteExcitationCsv(const std::filesystem::path& path, const model::RigParams& rig,
-                        const ExcitationOptions& options, double knot_interval) {
+                        const ExcitationOptions& options, double knot_interval,
+                        const control::CuffCsvAttributes& header) {
   if (!(knot_interval > 0.0 && knot_interval <= 0.05)) {
     throw Error(ExitCode::kConfig, "excitation: knot_interval must be in (0, 0.05] s, got " +
                                        std::to_string(knot_interval));
@@ -115,7 +116,17 @@ void WriteExcitationCsv(const std::filesystem::path& path, const model::RigParam
     }
   }
   // Identification runs with the arm detached: the CSV says so, so that it runs as written.
-  control::WriteCuffCsv(path, rows, {{"arm_attached", "false"}});
+  if (header.empty()) {
+    control::WriteCuffCsv(path, rows, {{"arm_attached", "false"}});
+    return;
+  }
+  const bool detached = std::any_of(header.begin(), header.end(), [](const auto& kv) {
+    return kv.first == "arm_attached" && kv.second == "false";
+  });
+  if (!detached) {
+    throw Error(ExitCode::kSoftware, "excitation: the CSV header must say arm_attached: false");
+  }
+  control::WriteCuffCsv(path, rows, header);
 }
 
 }  // namespace fhc::ident

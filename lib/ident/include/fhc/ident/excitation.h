@@ -1,9 +1,10 @@
 // Joint-space excitation for identification runs (arm detached): per joint a multi-sine
-//   q_j(t) = c_j + w(t)·s_j(t),   s_j(t) = a_j·Σ_l sin(2π·f_l·t + φ_l)/(2π·f_l)
+//   q_j(t) = c_j + w(t)·s_j(t),   s_j(t) = a_j·Σ_l c_l·sin(2π·f_l·t + φ_l)/(2π·f_l)
 // on harmonics f_l of a base frequency f0, joint 1 on the odd and joint 2 on the even
 // multiples so the two joints' inputs are orthogonal over a period; Schroeder phases
 // φ_l = −π·l·(l − 1)/L keep the crest factor low; the 1/(2π·f_l) weights give every
-// harmonic the same speed amplitude, so the acceleration content (which identifies the
+// harmonic the same speed amplitude (times its relative weight c_l: all 1 in the hand design,
+// chosen by the information criterion in excitation_design.h otherwise), so the acceleration content (which identifies the
 // inertias) grows with frequency while the excursion stays bounded. w(t) is a quintic
 // smoothstep fade in and out (continuous acceleration), so the motion starts and ends at rest at
 // the centre c_j (the robot's posture when the exercise begins). The scale a_j is the largest that
@@ -31,6 +32,10 @@ struct ExcitationOptions {
   std::array<double, 2> amplitude{0.7, 1.0};  ///< [rad] largest |q_j − c_j| wanted
   std::array<double, 2> max_speed{1.5, 3.0};  ///< [rad/s] largest |q̇_j|
   double limit_margin = 0.1;                  ///< [rad] kept clear of the joint stops
+  /// Relative weight c_l of each harmonic, per robot and joint ([robot][joint], in the order
+  /// of Excitation::frequencies). Empty: the hand design (every weight 1). A non-empty vector
+  /// must have one finite weight ≥ 0 per harmonic, not all 0.
+  std::array<std::array<std::vector<double>, 2>, 2> harmonic_weight;
 };
 
 /// Reference of one joint: q, q̇, q̈ at time t.
@@ -49,20 +54,26 @@ class Excitation {
 
  private:
   friend Excitation DesignExcitation(const model::ScaraGeometry&, const model::Vector2&,
-                                     const ExcitationOptions&);
+                                     const ExcitationOptions&, int);
   double duration_ = 0.0;
   double fade_ = 0.0;
   std::array<double, 2> centre_{};
   std::array<double, 2> scale_{};
   std::array<std::vector<double>, 2> frequency_;
   std::array<std::vector<double>, 2> phase_;
+  std::array<std::vector<double>, 2> weight_;
 };
 
 /// Design the excitation of one robot around posture `centre` [rad]. Throws
 /// fhc::Error(kConfig) naming the option and value when the options are inconsistent
 /// (no harmonic below max_frequency, fades longer than half the run, ...) or when the
-/// centre lies closer than kMinAmplitude to a joint stop (minus the margin).
+/// centre lies closer than kMinAmplitude to a joint stop (minus the margin). `robot` (0 or 1)
+/// selects the harmonic weights of options.harmonic_weight.
 Excitation DesignExcitation(const model::ScaraGeometry& geometry, const model::Vector2& centre,
-                            const ExcitationOptions& options);
+                            const ExcitationOptions& options, int robot = 0);
+
+/// The number of harmonics joint `joint` gets under `options` (joint 1 odd, joint 2 even
+/// multiples of base_frequency up to max_frequency).
+int HarmonicCount(const ExcitationOptions& options, int joint);
 
 }  // namespace fhc::ident

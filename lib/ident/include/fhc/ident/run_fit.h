@@ -1,7 +1,8 @@
 // What fhc-fit runs (lib/commands/src/fit.cpp parses its command line):
-//   fhc-fit SESSION [--validate SESSION2] [--robot 1|2|both] [--method oe|ee]
+//   fhc-fit SESSION [SESSION...] [--validate SESSION2] [--robot 1|2|both] [--method oe|ee]
 //           [--fix PARAM=VALUE]... [--free PARAM]... --out plant.yaml   → FitPlant
-//   fhc-fit excitation [--rig FILE] [--duration S] --out FILE.csv       → WriteExcitation
+//   fhc-fit excitation [--rig FILE] [--duration S] [--design hand|optimal] [--prior plant.yaml]
+//           --out FILE.csv                                               → WriteExcitation
 #pragma once
 
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "fhc/core/status.h"
+#include "fhc/ident/excitation_design.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/gate.h"
 #include "fhc/ident/sim_excitation.h"
@@ -33,18 +35,41 @@ struct SessionRig {
 /// Throws fhc::Error(kDataError) naming session.yaml when its config is malformed.
 SessionRig ReadSessionRig(const session::Session& session);
 
-/// `fhc-fit excitation`: the excitation of the rig config's robots as a cuff-trajectory CSV.
+/// `fhc-fit excitation`: the excitation of the rig config's robots as a cuff-trajectory CSV,
+/// the hand design (every harmonic weight 1) or the designed one (excitation_design.h), within
+/// the limits of the rig config's safety section (LimitsFromConfig). The CSV's "#" header
+/// names the design, the criterion and its value per robot, the predicted worst σ, the prior,
+/// the limits, the duration, the search's effort and the harmonic weights; it is written
+/// atomically.
 struct ExcitationRequest {
   std::optional<std::filesystem::path> rig_file;  ///< nullopt: the shipped configs/rig/sim.yaml
-  ExcitationOptions options = CaptureExcitationOptions();
+  ExcitationOptions options = CaptureExcitationOptions();  ///< duration and harmonics
   std::filesystem::path out;
+  bool optimal = false;  ///< --design optimal
+  /// --prior plant.yaml: the fitted plant the design assumes (nullopt: the config's defaults).
+  std::optional<std::filesystem::path> prior;
+  bool force_prior = false;  ///< accept a plant marked rejected as the prior
+  DesignCriterion criterion = DesignCriterion::kMinimaxSigma;
+  double time_budget = 120.0;  ///< [s]
+  std::function<void(const DesignProgress&)> progress;
 };
-void WriteExcitation(const ExcitationRequest& request);
+struct ExcitationOutcome {
+  ExcitationDesign design;  ///< for the hand design: its weights (all 1) and information
+  std::string prior;        ///< what the prior was
+  ExcitationLimits limits;
+};
+/// Throws fhc::Error: kConfig (bad config, limits the hand design breaks), kNoInput /
+/// kDataError (prior plant), kCantCreate / kIoError (the CSV).
+ExcitationOutcome WriteExcitation(const ExcitationRequest& request);
 
 /// `fhc-fit SESSION`: fit each robot of `robots` on the session (validated on `validate`,
 /// or on the last validation_fraction of it) and write plant.yaml.
 struct FitRequest {
   std::filesystem::path session;
+  /// Further sessions of the same rig fitted together with `session` (multi-experiment: one
+  /// parameter vector, every session's shooting segments stacked). Without `validate`, the
+  /// held-out part is the last validation_fraction of the last session given.
+  std::vector<std::filesystem::path> more_sessions;
   std::optional<std::filesystem::path> validate;
   std::vector<int> robots = {0, 1};  ///< 0-based
   std::string method = "oe";         ///< stored in plant.yaml; options.method does the work

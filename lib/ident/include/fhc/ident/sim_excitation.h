@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "fhc/control/trajectory.h"
 #include "fhc/ident/excitation.h"
 #include "fhc/model/rig.h"
 #include "fhc/session/record.h"
@@ -48,7 +49,9 @@ ExcitationOptions CaptureExcitationOptions();
 /// cubic spline through 10 ms knots reproduces a 2 Hz harmonic to ~1e-7 m (error
 /// ≈ h⁴·max|x⁗|/384), far below the potentiometers' 0.1 mm quantisation. Throws
 /// fhc::Error(kConfig) for a bad interval or excitation, kCantCreate/kIoError for the file.
+/// `header` replaces the default header (arm_attached: false); it must say arm_attached false.
 void WriteExcitationCsv(const std::filesystem::path& path, const model::RigParams& rig,
-                        const ExcitationOptions& options, double knot_interval = 0.01);
+                        const ExcitationOptions& options, double knot_interval = 0.01,
+                        const control::CuffCsvAttributes& header = {});
 
 }  // namespace fhc::ident
