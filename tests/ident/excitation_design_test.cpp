@@ -284,10 +284,11 @@ void WriteSimSession(const std::filesystem::path& dir, const model::RigParams& r
   writer->Close(session::SessionStatus::kComplete);
 }
 
-// Information adds over independent sessions: S1 (8 s, whole) + the first 75 % of S2 (8 s)
-// train on 14 s against 6 s for S2 alone, so every σ shrinks by √(6/14) = 0.65 — an identity
-// the stacked fit must honour (segments of S1 and S2 never join); both fits recover the truth
-// within 4σ.
+// Information adds over independent sessions: S1 and S2 are the same 8 s excitation with
+// independent noise, validated on a third session, so S1 + S2 carry twice the information of S2
+// alone (S1's first 0.2 s, dropped to align the segments, are at rest) and every σ must shrink
+// by 1/√2 — an identity the stacked fit honours only if no segment joins the two sessions;
+// both fits recover the truth within 4σ.
 TEST(MultiExperiment, TwoSessionsShrinkEverySigmaAsTheirInformationAdds) {
   const auto root = std::filesystem::temp_directory_path() / "fhc_ident_multi";
   std::filesystem::remove_all(root);
@@ -296,11 +297,15 @@ TEST(MultiExperiment, TwoSessionsShrinkEverySigmaAsTheirInformationAdds) {
   WriteSimSession(root / "s1", rig, 8.0);
   rig.seed = 32;
   WriteSimSession(root / "s2", rig, 8.0);
+  rig.seed = 33;
+  WriteSimSession(root / "s3", rig, 5.0);
   const std::string one = (root / "one.yaml").string(), both = (root / "both.yaml").string();
-  ASSERT_EQ(RunFit({"fhc-fit", (root / "s2").string(), "--robot", "1", "--out", one, "-q"}),
+  const std::string held_out = (root / "s3").string();
+  ASSERT_EQ(RunFit({"fhc-fit", (root / "s2").string(), "--validate", held_out, "--robot", "1",
+                    "--out", one, "-q"}),
             ExitCode::kOk);
-  ASSERT_EQ(RunFit({"fhc-fit", (root / "s1").string(), (root / "s2").string(), "--robot", "1",
-                    "--out", both, "-q"}),
+  ASSERT_EQ(RunFit({"fhc-fit", (root / "s1").string(), (root / "s2").string(), "--validate",
+                    held_out, "--robot", "1", "--out", both, "-q"}),
             ExitCode::kOk);
   const PlantFile a = ReadPlantFile(one), b = ReadPlantFile(both);
   EXPECT_NE(b.source_session.find("s1"), std::string::npos) << b.source_session;
@@ -313,8 +318,11 @@ TEST(MultiExperiment, TwoSessionsShrinkEverySigmaAsTheirInformationAdds) {
     const double ratio = fb.sigma[p] / fa.sigma[p];
     std::printf("  %-5s sigma S2 %.3g, S1+S2 %.3g, ratio %.3f (expected %.3f)\n",
                 std::string(ParamTable()[p].name).c_str(), fa.sigma[p], fb.sigma[p], ratio,
-                std::sqrt(6.0 / 14.0));
-    EXPECT_NEAR(ratio, std::sqrt(6.0 / 14.0), 0.08) << ParamTable()[p].name;
+                std::sqrt(0.5));
+    // Measured 0.63–0.76: each σ is taken at its own noisy estimate with its own residual
+    // variance, and the friction and efficiency information is not smooth in θ. Using one
+    // session only gives 1, a segment across the junction biases or diverges the fit.
+    EXPECT_NEAR(ratio, std::sqrt(0.5), 0.1) << ParamTable()[p].name;
     EXPECT_LE(std::abs(fb.estimate[p] - truth[p]), 4.0 * fb.sigma[p]) << ParamTable()[p].name;
   }
   std::filesystem::remove_all(root);

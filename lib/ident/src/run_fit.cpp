@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 
 #include "fhc/experiment/resolve.h"
 #include "fhc/experiment/session_config.h"
@@ -140,10 +141,11 @@ RobotData SplitRobot(const session::Session& train_session,
 }
 
 // Multi-experiment: the training series of several sessions one after the other. Every part
-// but the last is cut to a whole number of shooting segments, so that no segment of the
-// output-error fit spans two sessions (its segments start every `seg` samples from 0,
-// output_error.cpp); the equation-error start sees the junctions only as a few filtered
-// samples.
+// but the last loses its first (size mod seg) samples, so that no segment of the output-error
+// fit spans two sessions (its segments start every `seg` samples from 0, output_error.cpp)
+// and the data stay continuous across each junction (an excitation starts and ends at rest at
+// the same posture, RequireContinuous): the equation-error start and the segments' initial
+// states are filtered across the junctions, which a jump in the angles would corrupt.
 RobotSeries Stacked(const std::vector<RobotSeries>& parts, std::size_t seg) {
   RobotSeries out = parts.front();
   out.q.clear();
@@ -153,14 +155,33 @@ RobotSeries Stacked(const std::vector<RobotSeries>& parts, std::size_t seg) {
                                  [](const RobotSeries& p) { return !p.q_true.empty(); });
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const RobotSeries& p = parts[i];
-    const std::size_t n = i + 1 == parts.size() ? p.size() : p.size() / seg * seg;
-    out.q.insert(out.q.end(), p.q.begin(), p.q.begin() + static_cast<std::ptrdiff_t>(n));
-    out.u.insert(out.u.end(), p.u.begin(), p.u.begin() + static_cast<std::ptrdiff_t>(n));
-    if (truth)
-      out.q_true.insert(out.q_true.end(), p.q_true.begin(),
-                        p.q_true.begin() + static_cast<std::ptrdiff_t>(n));
+    const auto skip = static_cast<std::ptrdiff_t>(i + 1 == parts.size() ? 0 : p.size() % seg);
+    out.q.insert(out.q.end(), p.q.begin() + skip, p.q.end());
+    out.u.insert(out.u.end(), p.u.begin() + skip, p.u.end());
+    if (truth) out.q_true.insert(out.q_true.end(), p.q_true.begin() + skip, p.q_true.end());
   }
   return out;
+}
+
+// Stacked sessions must join without a jump: each must start where the previous one ended
+// (within 0.01 rad per joint, ~30 counts), as excitation sessions do (at rest at the posture
+// of the arm's rest cuffs).
+void RequireContinuous(const std::vector<RobotSeries>& parts,
+                       const std::vector<const session::Session*>& sessions, std::size_t seg) {
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    // Where Stacked joins them: part i from sample (size mod seg) unless it is the last.
+    const std::size_t first = i + 1 == parts.size() ? 0 : parts[i].size() % seg;
+    const model::Vector2 gap = parts[i].q[first] - parts[i - 1].q.back();
+    if (gap.cwiseAbs().maxCoeff() > 0.01) {
+      std::ostringstream msg;
+      msg << sessions[i]->dir.string() << " starts " << gap.cwiseAbs().maxCoeff()
+          << " rad away from where " << sessions[i - 1]->dir.string() << " ended (robot "
+          << parts[i].robot + 1
+          << "): sessions fitted together must each start where the previous one ended "
+             "(excitation sessions start and end at rest at the same posture)";
+      throw Error(ExitCode::kDataError, msg.str());
+    }
+  }
 }
 
 // Sessions fitted together must come from one rig: the same structure and fixed parameters,
@@ -274,6 +295,7 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
           outcome.reasons.push_back(all[i]->dir.string() + ": " + p);
         parts.push_back(std::move(part));
       }
+      RequireContinuous(parts, all, seg);
       d.train = Stacked(parts, seg);
       data.push_back(std::move(d));
     }
