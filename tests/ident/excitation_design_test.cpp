@@ -69,6 +69,9 @@ class Designed : public ::testing::Test {
     const model::RigParams rig = model::DefaultRigParams();
     DesignOptions o;
     o.excitation.duration = kSeconds;
+    // No wall-time budget: on a loaded machine it would stop the search at a load-dependent
+    // point; the evaluation count (200 per robot) bounds it deterministically.
+    o.time_budget = 1e9;
     const auto start = std::chrono::steady_clock::now();
     design_ = new ExcitationDesign(DesignOptimalExcitation(rig, DefaultPrior(rig), o));
     seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -90,7 +93,7 @@ class Designed : public ::testing::Test {
 ExcitationDesign* Designed::design_ = nullptr;
 double Designed::seconds_ = 0.0;
 
-TEST_F(Designed, ImprovesItsCriterionAndStaysInsideTheLimits) {
+void ImprovesItsCriterionAndStaysInsideTheLimits(const ExcitationDesign* design_) {
   const model::RigParams rig = model::DefaultRigParams();
   const DesignOptions defaults;
   for (int r = 0; r < 2; ++r) {
@@ -177,7 +180,7 @@ RobotFit FitOn(model::RigParams truth_rig, const ExcitationOptions& excitation,
 // by the residual variance) and the Schur complement of the noise-free simulation are two
 // computations of one information; they agree to within the noise of a covariance estimate
 // and the prior-vs-noisy-estimate difference.
-TEST_F(Designed, PredictedSigmaIsTheFitsSigma) {
+void PredictedSigmaIsTheFitsSigma(const ExcitationDesign* design_) {
   const model::RigParams rig = model::DefaultRigParams();
   const ParamVector truth = ParamsOf(model::MakeRobotModel(rig.robot[0]));
   const RobotFit fit = FitOn(rig, design_->options, 5, 0);
@@ -203,7 +206,7 @@ TEST_F(Designed, PredictedSigmaIsTheFitsSigma) {
 // beside it (and checked against its own, weaker bar, so a regression of either shows).
 constexpr double kBarPercent = 2.5;
 
-TEST_F(Designed, DrawnTruthsAreIdentifiedWithinTheBarAnd4Sigma) {
+void DrawnTruthsAreIdentifiedWithinTheBarAnd4Sigma(const ExcitationDesign* design_) {
   const std::uint64_t draws[] = {11, 23, 37, 41, 53, 67};
   const std::uint64_t noise[] = {101, 202};
   ExcitationOptions hand = design_->options;
@@ -249,6 +252,22 @@ TEST_F(Designed, DrawnTruthsAreIdentifiedWithinTheBarAnd4Sigma) {
   std::printf("worst |error|: hand %.2f %%, designed %.2f %% (bar %.1f %%); designed worst "
               "error/sigma %.2f\n",
               worst_hand, worst_designed, kBarPercent, worst_z);
+}
+
+// One test, one design (each ctest test is a process, and the design is the costly part).
+TEST_F(Designed, StaysInsideTheLimitsPredictsTheFitsSigmaAndIdentifiesDrawnTruths) {
+  {
+    SCOPED_TRACE("limits and criterion");
+    ImprovesItsCriterionAndStaysInsideTheLimits(design_);
+  }
+  {
+    SCOPED_TRACE("predicted sigma");
+    PredictedSigmaIsTheFitsSigma(design_);
+  }
+  {
+    SCOPED_TRACE("drawn truths");
+    DrawnTruthsAreIdentifiedWithinTheBarAnd4Sigma(design_);
+  }
 }
 
 // ---------------------------------------------------------------------------------------

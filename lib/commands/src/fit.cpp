@@ -100,7 +100,7 @@ const cli::OptionSpec kExcitationOptions[] = {
      "the plant the design assumes (default: the rig config's own parameters)"},
     {"budget", 0, cli::Arg::kRequired, "S",
      "wall-time budget of the optimal design's search (the CSV header says if it stopped it)",
-     "120"},
+     "300"},
     {"out", 'o', cli::Arg::kRequired, "FILE.csv", "trajectory CSV to write"},
     {"force", 'f', cli::Arg::kNone, "",
      "overwrite an existing FILE.csv; accept a --prior marked verdict: rejected"},

@@ -83,7 +83,7 @@ struct DesignOptions {
   SimExcitationOptions loop;  ///< PD gains and DAQ range of the identification loop
   DesignCriterion criterion = DesignCriterion::kMinimaxSigma;
   int max_evaluations = 200;  ///< per robot
-  double time_budget = 120.0;  ///< [s] wall time for both robots
+  double time_budget = 300.0;  ///< [s] wall time for both robots
   std::function<void(const DesignProgress&)> progress;
 };
 

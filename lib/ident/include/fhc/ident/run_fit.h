@@ -50,7 +50,7 @@ struct ExcitationRequest {
   std::optional<std::filesystem::path> prior;
   bool force_prior = false;  ///< accept a plant marked rejected as the prior
   DesignCriterion criterion = DesignCriterion::kMinimaxSigma;
-  double time_budget = 120.0;  ///< [s]
+  double time_budget = 300.0;  ///< [s]
   std::function<void(const DesignProgress&)> progress;
 };
 struct ExcitationOutcome {
