@@ -3,6 +3,8 @@
 // computation of the same information), and on truths drawn ±40 % from the defaults a 20 s
 // recording of it identifies every free parameter within the bars below, next to the hand
 // design's numbers on the same truths.
+#include "fhc/ident/excitation_design.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,12 +23,11 @@
 #include "fhc/commands/commands.h"
 #include "fhc/control/trajectory.h"
 #include "fhc/core/status.h"
-#include "fhc/ident/excitation_design.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/plant_file.h"
+#include "fhc/ident/sim_excitation.h"
 #include "fhc/session/session.h"
 #include "fhc/session/writer.h"
-#include "fhc/ident/sim_excitation.h"
 
 namespace fhc::ident {
 namespace {
@@ -154,8 +155,8 @@ FitNumbers Numbers(const RobotFit& fit, const ParamVector& truth) {
 // The fit of robot r of `truth_rig` on a 20 s recording of `excitation` (noise seed `seed`),
 // validated on a separate 6 s hand-design recording, with the lab's config (the defaults and
 // the true amplifier gains; k1, b1, b2 fixed at the truth as in ident_test.cpp).
-RobotFit FitOn(model::RigParams truth_rig, const ExcitationOptions& excitation,
-               std::uint64_t seed, int r) {
+RobotFit FitOn(model::RigParams truth_rig, const ExcitationOptions& excitation, std::uint64_t seed,
+               int r) {
   model::RigParams config = model::DefaultRigParams();
   for (int rr = 0; rr < 2; ++rr)
     for (int j = 0; j < 2; ++j)
@@ -202,8 +203,9 @@ void PredictedSigmaIsTheFitsSigma(const ExcitationDesign* design_) {
 // recording of the excitation designed on the DEFAULT prior identifies every free parameter
 // within kBar and 4σ. The 1 % is not reached (README, "Designed excitation"): the worst
 // draw's τc1 is 36 % below the default and its σ 0.8 % even with the design; kBar is the bar
-// the measured errors support, 4σ the statistical one. The hand design's numbers on the first noise seed are printed
-// beside it (and checked against its own, weaker bar, so a regression of either shows).
+// the measured errors support, 4σ the statistical one. The hand design's numbers on the first noise
+// seed are printed beside it (and checked against its own, weaker bar, so a regression of either
+// shows).
 constexpr double kBarPercent = 2.5;
 
 void DrawnTruthsAreIdentifiedWithinTheBarAnd4Sigma(const ExcitationDesign* design_) {
@@ -249,9 +251,10 @@ void DrawnTruthsAreIdentifiedWithinTheBarAnd4Sigma(const ExcitationDesign* desig
       std::fflush(stdout);
     }
   }
-  std::printf("worst |error|: hand %.2f %%, designed %.2f %% (bar %.1f %%); designed worst "
-              "error/sigma %.2f\n",
-              worst_hand, worst_designed, kBarPercent, worst_z);
+  std::printf(
+      "worst |error|: hand %.2f %%, designed %.2f %% (bar %.1f %%); designed worst "
+      "error/sigma %.2f\n",
+      worst_hand, worst_designed, kBarPercent, worst_z);
 }
 
 // One test, one design (each ctest test is a process, and the design is the costly part).
@@ -354,8 +357,8 @@ TEST(ExcitationCommand, OptimalCsvHeaderNamesDesignPriorLimitsAndDuration) {
   std::filesystem::remove_all(root);
   std::filesystem::create_directories(root);
   const std::string csv = (root / "designed.csv").string();
-  ASSERT_EQ(RunFit({"fhc-fit", "excitation", "--design", "optimal", "--duration", "6",
-                    "--budget", "60", "--out", csv, "-q"}),
+  ASSERT_EQ(RunFit({"fhc-fit", "excitation", "--design", "optimal", "--duration", "6", "--budget",
+                    "60", "--out", csv, "-q"}),
             ExitCode::kOk);
   std::map<std::string, std::string> header;
   for (const auto& [k, v] : control::ReadCuffCsvAttributes(csv)) header[k] = v;
@@ -370,7 +373,9 @@ TEST(ExcitationCommand, OptimalCsvHeaderNamesDesignPriorLimitsAndDuration) {
   EXPECT_FALSE(header["weights_robot2_joint2"].empty());
   const control::Trajectory traj = control::Trajectory::LoadCsv(csv, 1000.0);
   EXPECT_NEAR(traj.duration(), 6.0, 1e-9);
-  EXPECT_EQ(CodeOf([&] { RunFit({"fhc-fit", "excitation", "--out", csv, "-q"}); }),
+  EXPECT_EQ(CodeOf([&] {
+              RunFit({"fhc-fit", "excitation", "--out", csv, "-q"});
+            }),
             ExitCode::kCantCreate);
   EXPECT_EQ(CodeOf([&] {
               RunFit({"fhc-fit", "excitation", "--design", "best", "--out", csv, "-f", "-q"});

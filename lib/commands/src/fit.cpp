@@ -128,7 +128,8 @@ const cli::OptionTable& FitExcitationOptions() {
       "(0.2 rad, 1.2 / 2.4 rad/s on the shipped rig), the simulated identification loop "
       "below half the drive voltage, sampled every 10 ms. --design optimal chooses each "
       "harmonic's weight by a compass search on the largest predicted relative sigma (or the "
-      "D-/E-optimal criterion) of the output-error fit's information about the free parameters, simulated on the prior; "
+      "D-/E-optimal criterion) of the output-error fit's information about the free parameters, "
+      "simulated on the prior; "
       "progress on stderr. The CSV's # header names the design, criterion values, predicted "
       "worst sigma, prior, limits and duration. Run it with the arm detached "
       "(configs/exercises/excitation.yaml, or fhc-capture --exercise FILE.csv).",
@@ -196,8 +197,7 @@ ExitCode RunFitExcitation(int argc, char** argv, std::ostream& out, std::ostream
                     "%s: robot %d %s: predicted worst sigma %.3f %% (hand %.3f %%), criterion "
                     "%.3f (hand %.3f)%s\n",
                     kTool, r + 1, design.c_str(), 100.0 * d.designed.WorstSigma(),
-                    100.0 * d.hand.WorstSigma(),
-                    d.designed.Criterion(outcome.design.criterion),
+                    100.0 * d.hand.WorstSigma(), d.designed.Criterion(outcome.design.criterion),
                     d.hand.Criterion(outcome.design.criterion),
                     d.budget_exhausted ? "; STOPPED BY THE TIME BUDGET" : "");
       err << line;

@@ -168,7 +168,8 @@ ExcitationInformation EvaluateExcitation(const model::RigParams& rig, const Para
   ExcitationOptions o = options;
   o.max_speed = design.limits.max_speed;
   o.limit_margin = design.limits.limit_margin;
-  const Excitation exc = DesignExcitation(rig.robot[robot].geometry, plant.truth().q[robot], o, robot);
+  const Excitation exc =
+      DesignExcitation(rig.robot[robot].geometry, plant.truth().q[robot], o, robot);
   const RobotStructure structure = StructureOf(rig.robot[robot]);
   const LoopRun run = SimulateLoop(rig, prior, robot, exc, design.loop, structure, substeps);
 
@@ -194,9 +195,8 @@ ExcitationInformation EvaluateExcitation(const model::RigParams& rig, const Para
   const double noise = NoiseSigma(rig, robot);
   // Two threads, each over every other used segment.
   Matrix f0 = Matrix::Zero(), f1 = Matrix::Zero();
-  std::thread second([&] {
-    f1 = SegmentInformation(run, structure, prior, noise, substeps, begins, seg, 1, 2);
-  });
+  std::thread second(
+      [&] { f1 = SegmentInformation(run, structure, prior, noise, substeps, begins, seg, 1, 2); });
   f0 = SegmentInformation(run, structure, prior, noise, substeps, begins, seg, 0, 2);
   second.join();
   const Matrix f = (f0 + f1) * (static_cast<double>(count) / static_cast<double>(begins.size()));
@@ -242,7 +242,8 @@ ExcitationDesign DesignOptimalExcitation(const model::RigParams& rig,
   out.options.limit_margin = options.limits.limit_margin;
   for (int r = 0; r < 2; ++r) {
     RobotExcitationDesign& d = out.robots[static_cast<std::size_t>(r)];
-    const std::array<int, 2> harmonics{HarmonicCount(out.options, 0), HarmonicCount(out.options, 1)};
+    const std::array<int, 2> harmonics{HarmonicCount(out.options, 0),
+                                       HarmonicCount(out.options, 1)};
     std::vector<double> z(static_cast<std::size_t>(harmonics[0] + harmonics[1]), 0.0);
     auto with = [&](const std::vector<double>& logw) {
       ExcitationOptions o = out.options;
@@ -255,15 +256,15 @@ ExcitationDesign DesignOptimalExcitation(const model::RigParams& rig,
     };
     auto evaluate = [&](const std::vector<double>& logw) {
       ++d.evaluations;
-      const ExcitationInformation info = EvaluateExcitation(
-          rig, prior[static_cast<std::size_t>(r)], r, with(logw), options, kSearchSubsteps,
-          kSearchStride);
+      const ExcitationInformation info =
+          EvaluateExcitation(rig, prior[static_cast<std::size_t>(r)], r, with(logw), options,
+                             kSearchSubsteps, kSearchStride);
       return info;
     };
     ExcitationInformation best = evaluate(z);
     if (!best.feasible) {
-      throw Error(ExitCode::kConfig, "excitation: the hand design already breaks the limits: " +
-                                         best.infeasible);
+      throw Error(ExitCode::kConfig,
+                  "excitation: the hand design already breaks the limits: " + best.infeasible);
     }
     double best_value = best.Criterion(options.criterion);
     const double budget = options.time_budget * (r == 0 ? 0.5 : 1.0);
@@ -306,8 +307,8 @@ ExcitationDesign DesignOptimalExcitation(const model::RigParams& rig,
     const ExcitationOptions designed = with(z);
     d.hand = EvaluateExcitation(rig, prior[static_cast<std::size_t>(r)], r, out.options, options);
     d.designed = EvaluateExcitation(rig, prior[static_cast<std::size_t>(r)], r, designed, options);
-    if (d.designed.feasible && d.designed.Criterion(options.criterion) >
-                                   d.hand.Criterion(options.criterion)) {
+    if (d.designed.feasible &&
+        d.designed.Criterion(options.criterion) > d.hand.Criterion(options.criterion)) {
       out.options.harmonic_weight[static_cast<std::size_t>(r)] =
           designed.harmonic_weight[static_cast<std::size_t>(r)];
     } else {
@@ -345,11 +346,11 @@ control::CuffCsvAttributes ExcitationHeader(const ExcitationDesign& design, bool
   h.emplace_back("criterion_value", value);
   h.emplace_back("predicted_worst_sigma", sigma + " on the prior, output error, whole run");
   h.emplace_back("prior", prior);
-  h.emplace_back("limits", "reference speed <= " + Fixed(limits.max_speed[0], 3) + " / " +
-                               Fixed(limits.max_speed[1], 3) + " rad/s, >= " +
-                               Fixed(limits.limit_margin, 3) +
-                               " rad from the stops, identification loop <= " +
-                               Fixed(limits.max_volts[0][0], 1) + " V");
+  h.emplace_back(
+      "limits",
+      "reference speed <= " + Fixed(limits.max_speed[0], 3) + " / " +
+          Fixed(limits.max_speed[1], 3) + " rad/s, >= " + Fixed(limits.limit_margin, 3) +
+          " rad from the stops, identification loop <= " + Fixed(limits.max_volts[0][0], 1) + " V");
   h.emplace_back("duration", Fixed(design.options.duration, 3) + " s");
   if (optimal) {
     std::string search;

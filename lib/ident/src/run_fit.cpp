@@ -8,9 +8,9 @@
 
 #include "fhc/experiment/resolve.h"
 #include "fhc/experiment/session_config.h"
+#include "fhc/ident/excitation_design.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/parameters.h"
-#include "fhc/ident/excitation_design.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/ident/sim_excitation.h"
 #include "fhc/session/session.h"
@@ -45,8 +45,8 @@ ExcitationOutcome WriteExcitation(const ExcitationRequest& request) {
   const model::RigParams rig = experiment::SimRigFor(resolved.config);
   const auto& safety = resolved.config.safety;
   ExcitationOutcome outcome;
-  outcome.limits = LimitsFromConfig(rig, safety.max_joint_speed, safety.joint_margin,
-                                    safety.max_motor_volts);
+  outcome.limits =
+      LimitsFromConfig(rig, safety.max_joint_speed, safety.joint_margin, safety.max_motor_volts);
   std::array<ParamVector, 2> prior;
   if (request.prior) {
     RequireAcceptedPlant(ReadPlantFile(*request.prior), *request.prior, request.force_prior,
@@ -55,9 +55,9 @@ ExcitationOutcome WriteExcitation(const ExcitationRequest& request) {
     outcome.prior = "plant " + request.prior->string();
   } else {
     for (int r = 0; r < 2; ++r) prior[r] = ParamsOf(model::MakeRobotModel(rig.robot[r]));
-    outcome.prior = "rig config defaults (" +
-                    (request.rig_file ? request.rig_file->string() : std::string("configs/rig/sim.yaml")) +
-                    ")";
+    outcome.prior =
+        "rig config defaults (" +
+        (request.rig_file ? request.rig_file->string() : std::string("configs/rig/sim.yaml")) + ")";
   }
   DesignOptions d;
   d.excitation = request.options;
@@ -75,15 +75,15 @@ ExcitationOutcome WriteExcitation(const ExcitationRequest& request) {
     for (int r = 0; r < 2; ++r) {
       RobotExcitationDesign& rd = outcome.design.robots[r];
       rd.hand = rd.designed = EvaluateExcitation(rig, prior[r], r, outcome.design.options, d);
-      if (!rd.hand.feasible)
-        throw Error(ExitCode::kConfig, "excitation: " + rd.hand.infeasible);
+      if (!rd.hand.feasible) throw Error(ExitCode::kConfig, "excitation: " + rd.hand.infeasible);
       for (int j = 0; j < 2; ++j)
-        rd.weight[j].assign(static_cast<std::size_t>(HarmonicCount(outcome.design.options, j)), 1.0);
+        rd.weight[j].assign(static_cast<std::size_t>(HarmonicCount(outcome.design.options, j)),
+                            1.0);
     }
   }
-  WriteExcitationCsv(request.out, rig, outcome.design.options, 0.01,
-                     ExcitationHeader(outcome.design, request.optimal, outcome.prior,
-                                      outcome.limits));
+  WriteExcitationCsv(
+      request.out, rig, outcome.design.options, 0.01,
+      ExcitationHeader(outcome.design, request.optimal, outcome.prior, outcome.limits));
   return outcome;
 }
 
@@ -189,8 +189,8 @@ void RequireContinuous(const std::vector<RobotSeries>& parts,
 void RequireSameRig(const SessionRig& a, const SessionRig& b, const std::string& name) {
   for (int r = 0; r < 2; ++r) {
     const RobotStructure sa = StructureOf(a.rig.robot[r]), sb = StructureOf(b.rig.robot[r]);
-    const bool same_structure = sa.gear_ratio == sb.gear_ratio &&
-                                sa.resistance == sb.resistance && sa.inductance == sb.inductance &&
+    const bool same_structure = sa.gear_ratio == sb.gear_ratio && sa.resistance == sb.resistance &&
+                                sa.inductance == sb.inductance &&
                                 sa.voltage_limit == sb.voltage_limit;
     const bool same_params = ParamsOf(model::MakeRobotModel(a.rig.robot[r])) ==
                              ParamsOf(model::MakeRobotModel(b.rig.robot[r]));
@@ -270,8 +270,7 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
   for (int robot : request.robots) {
     if (more.empty()) {
       data.push_back(SplitRobot(train_session, validate_session, robot, o));
-      for (std::string& p :
-           PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
+      for (std::string& p : PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
         outcome.reasons.push_back(std::move(p));
     } else {
       // Every session but the last is trained on whole; the last one is split (or whole
@@ -316,9 +315,9 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
   plant.source_session = train_session.dir.string();
   for (const session::Session& m : more) plant.source_session += ", " + m.dir.string();
   plant.validation_session =
-      validate_session ? validate_session->dir.string()
-                       : (more.empty() ? train_session.dir.string() : more.back().dir.string()) +
-                             " (last 25 %)";
+      validate_session
+          ? validate_session->dir.string()
+          : (more.empty() ? train_session.dir.string() : more.back().dir.string()) + " (last 25 %)";
   plant.method = request.method;
   for (std::size_t i = 0; i < request.robots.size(); ++i) {
     const int robot = request.robots[i];

@@ -4,13 +4,13 @@
 // multiples so the two joints' inputs are orthogonal over a period; Schroeder phases
 // φ_l = −π·l·(l − 1)/L keep the crest factor low; the 1/(2π·f_l) weights give every
 // harmonic the same speed amplitude (times its relative weight c_l: all 1 in the hand design,
-// chosen by the information criterion in excitation_design.h otherwise), so the acceleration content (which identifies the
-// inertias) grows with frequency while the excursion stays bounded. w(t) is a quintic
-// smoothstep fade in and out (continuous acceleration), so the motion starts and ends at rest at
-// the centre c_j (the robot's posture when the exercise begins). The scale a_j is the largest that
-// keeps |q_j − c_j| ≤ amplitude_j and |q̇_j| ≤ max_speed_j over the whole run (found on a 1 ms
-// grid), where the amplitude is capped by the distance from c_j to the nearer joint stop (minus a
-// margin).
+// chosen by the information criterion in excitation_design.h otherwise), so the acceleration
+// content (which identifies the inertias) grows with frequency while the excursion stays bounded.
+// w(t) is a quintic smoothstep fade in and out (continuous acceleration), so the motion starts and
+// ends at rest at the centre c_j (the robot's posture when the exercise begins). The scale a_j is
+// the largest that keeps |q_j − c_j| ≤ amplitude_j and |q̇_j| ≤ max_speed_j over the whole run
+// (found on a 1 ms grid), where the amplitude is capped by the distance from c_j to the nearer
+// joint stop (minus a margin).
 #pragma once
 
 #include <array>

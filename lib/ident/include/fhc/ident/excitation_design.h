@@ -15,10 +15,10 @@
 // F_rel = diag(θ)·F·diag(θ) (σ in % of each parameter). Default: minimax σ, the largest
 // predicted relative σ_p = √(F_rel⁻¹)_pp of any free parameter (what "every parameter within
 // 1 %" asks; on the shipped rig D-optimal raised log det but made robot 2's worst σ, τc1,
-// 0.61 → 0.97 %); also D-optimal log det F_rel and E-optimal log λ_min(F_rel). The output-error sensitivities rather than the equation-error
-// regressor, because the regressor's information describes the filtered least squares, not
-// the fit whose σ the gate and the 4σ bar use, and because it cannot see the segment-state
-// elimination that makes a slow harmonic cheap to fit.
+// 0.61 → 0.97 %); also D-optimal log det F_rel and E-optimal log λ_min(F_rel). The output-error
+// sensitivities rather than the equation-error regressor, because the regressor's information
+// describes the filtered least squares, not the fit whose σ the gate and the 4σ bar use, and
+// because it cannot see the segment-state elimination that makes a slow harmonic cheap to fit.
 //
 // Search: the criterion is evaluated by simulation and is not smooth in the weights (each
 // candidate is rescaled to the tighter of its range and speed limits, a max over the run),
@@ -82,7 +82,7 @@ struct DesignOptions {
   ExcitationLimits limits;
   SimExcitationOptions loop;  ///< PD gains and DAQ range of the identification loop
   DesignCriterion criterion = DesignCriterion::kMinimaxSigma;
-  int max_evaluations = 200;  ///< per robot
+  int max_evaluations = 200;   ///< per robot
   double time_budget = 300.0;  ///< [s] wall time for both robots
   std::function<void(const DesignProgress&)> progress;
 };
@@ -90,9 +90,9 @@ struct DesignOptions {
 /// The information one robot's excitation carries on the prior plant.
 struct ExcitationInformation {
   bool feasible = false;
-  std::string infeasible;  ///< why not (the limit the loop broke), when !feasible
-  double log_det = 0.0;         ///< log det F_rel over the free parameters
-  double log_min_eigen = 0.0;   ///< log λ_min(F_rel)
+  std::string infeasible;        ///< why not (the limit the loop broke), when !feasible
+  double log_det = 0.0;          ///< log det F_rel over the free parameters
+  double log_min_eigen = 0.0;    ///< log λ_min(F_rel)
   ParamVector relative_sigma{};  ///< predicted σ_p / |θ_p| (0 for fixed parameters)
   ParamMask fixed{};
   std::array<double, 2> peak_volts{};  ///< largest |motor volts| the loop commanded
