@@ -201,9 +201,9 @@ void PredictedSigmaIsTheFitsSigma(const ExcitationDesign* design_) {
 
 // The target of issue 20: on 6 drawn truths (±40 % from the defaults) × 2 noise seeds, a 20 s
 // recording of the excitation designed on the DEFAULT prior identifies every free parameter
-// within kBar and 4σ. The issue's 1 % is not reached (README, "Designed excitation"): the worst
-// draw's τc1 is 36 % below the default and its σ 0.8 % even with the design; kBar is the bar
-// the measured errors support, 4σ the statistical one. The hand design's numbers on the first noise
+// within kBar and 4σ. The issue's 1 % is not reached (README, "Designed excitation"): on the
+// worst draw σ(τc1) is ≈ 0.8 % even with the design; kBar is the bar the measured errors
+// support, 4σ the statistical one. The hand design's numbers on the first noise
 // seed are printed beside it (and checked against its own, weaker bar, so a regression of either
 // shows).
 constexpr double kBarPercent = 2.5;
