@@ -15,3 +15,9 @@ fhc_add_test(fhc_ident_segment_tests
   SOURCES segments_test.cpp
   DEPS fhc::ident fhc::session fhc::rig fhc::commands yaml-cpp
   TIMEOUT 300)
+
+# The designed excitation: limits, predicted against fitted σ, drawn truths (20 s fits).
+fhc_add_test(fhc_ident_design_tests
+  SOURCES excitation_design_test.cpp
+  DEPS fhc::ident fhc::commands
+  TIMEOUT 600)

@@ -9,6 +9,7 @@
 
 #include "fhc/experiment/resolve.h"
 #include "fhc/experiment/session_config.h"
+#include "fhc/ident/excitation_design.h"
 #include "fhc/ident/filter.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/parameters.h"
@@ -45,11 +46,53 @@ SessionRig ReadSessionRig(const session::Session& s) {
       s, s.records.empty() ? std::nullopt : std::optional<double>(s.records.back().t));
 }
 
-void WriteExcitation(const ExcitationRequest& request) {
+ExcitationOutcome WriteExcitation(const ExcitationRequest& request) {
   experiment::ConfigSources sources;
   if (request.rig_file) sources.rig_file = *request.rig_file;
-  const model::RigParams rig = experiment::SimRigFor(experiment::ResolveConfig(sources).config);
-  WriteExcitationCsv(request.out, rig, request.options);
+  const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
+  const model::RigParams rig = experiment::SimRigFor(resolved.config);
+  const auto& safety = resolved.config.safety;
+  ExcitationOutcome outcome;
+  outcome.limits =
+      LimitsFromConfig(rig, safety.max_joint_speed, safety.joint_margin, safety.max_motor_volts);
+  std::array<ParamVector, 2> prior;
+  if (request.prior) {
+    RequireAcceptedPlant(ReadPlantFile(*request.prior), *request.prior, request.force_prior,
+                         "--force");
+    for (int r = 0; r < 2; ++r) prior[r] = ParamsOf(LoadPlantModel(*request.prior, rig, r));
+    outcome.prior = "plant " + request.prior->string();
+  } else {
+    for (int r = 0; r < 2; ++r) prior[r] = ParamsOf(model::MakeRobotModel(rig.robot[r]));
+    outcome.prior =
+        "rig config defaults (" +
+        (request.rig_file ? request.rig_file->string() : std::string("configs/rig/sim.yaml")) + ")";
+  }
+  DesignOptions d;
+  d.excitation = request.options;
+  d.limits = outcome.limits;
+  d.criterion = request.criterion;
+  d.time_budget = request.time_budget;
+  d.progress = request.progress;
+  if (request.optimal) {
+    outcome.design = DesignOptimalExcitation(rig, prior, d);
+  } else {
+    outcome.design.criterion = request.criterion;
+    outcome.design.options = request.options;
+    outcome.design.options.max_speed = d.limits.max_speed;
+    outcome.design.options.limit_margin = d.limits.limit_margin;
+    for (int r = 0; r < 2; ++r) {
+      RobotExcitationDesign& rd = outcome.design.robots[r];
+      rd.hand = rd.designed = EvaluateExcitation(rig, prior[r], r, outcome.design.options, d);
+      if (!rd.hand.feasible) throw Error(ExitCode::kConfig, "excitation: " + rd.hand.infeasible);
+      for (int j = 0; j < 2; ++j)
+        rd.weight[j].assign(static_cast<std::size_t>(HarmonicCount(outcome.design.options, j)),
+                            1.0);
+    }
+  }
+  WriteExcitationCsv(
+      request.out, rig, outcome.design.options, 0.01,
+      ExcitationHeader(outcome.design, request.optimal, outcome.prior, outcome.limits));
+  return outcome;
 }
 
 namespace {
@@ -199,6 +242,70 @@ std::string HeldOutNote(const std::vector<RobotData>& data, const FitOptions& o)
   return note.str();
 }
 
+// Multi-experiment: the training series of several sessions one after the other. Every part
+// but the last loses its first (size mod seg) samples, so that no segment of the output-error
+// fit spans two sessions (its segments start every `seg` samples from 0, output_error.cpp)
+// and the data stay continuous across each junction (an excitation starts and ends at rest at
+// the same posture, RequireContinuous): the equation-error start and the segments' initial
+// states are filtered across the junctions, which a jump in the angles would corrupt.
+RobotSeries Stacked(const std::vector<RobotSeries>& parts, std::size_t seg) {
+  RobotSeries out = parts.front();
+  out.q.clear();
+  out.u.clear();
+  out.q_true.clear();
+  const bool truth = std::all_of(parts.begin(), parts.end(),
+                                 [](const RobotSeries& p) { return !p.q_true.empty(); });
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const RobotSeries& p = parts[i];
+    const auto skip = static_cast<std::ptrdiff_t>(i + 1 == parts.size() ? 0 : p.size() % seg);
+    out.q.insert(out.q.end(), p.q.begin() + skip, p.q.end());
+    out.u.insert(out.u.end(), p.u.begin() + skip, p.u.end());
+    if (truth) out.q_true.insert(out.q_true.end(), p.q_true.begin() + skip, p.q_true.end());
+  }
+  return out;
+}
+
+// Stacked sessions must join without a jump: each must start where the previous one ended
+// (within 0.01 rad per joint, ~30 counts), as excitation sessions do (at rest at the posture
+// of the arm's rest cuffs).
+void RequireContinuous(const std::vector<RobotSeries>& parts,
+                       const std::vector<const session::Session*>& sessions, std::size_t seg) {
+  for (std::size_t i = 1; i < parts.size(); ++i) {
+    // Where Stacked joins them: part i from sample (size mod seg) unless it is the last.
+    const std::size_t first = i + 1 == parts.size() ? 0 : parts[i].size() % seg;
+    const model::Vector2 gap = parts[i].q[first] - parts[i - 1].q.back();
+    if (gap.cwiseAbs().maxCoeff() > 0.01) {
+      std::ostringstream msg;
+      msg << sessions[i]->dir.string() << " starts " << gap.cwiseAbs().maxCoeff()
+          << " rad away from where " << sessions[i - 1]->dir.string() << " ended (robot "
+          << parts[i].robot + 1
+          << "): sessions fitted together must each start where the previous one ended "
+             "(excitation sessions start and end at rest at the same posture)";
+      throw Error(ExitCode::kDataError, msg.str());
+    }
+  }
+}
+
+// Sessions fitted together must come from one rig: the same structure and fixed parameters,
+// and on the sim the same truth.
+void RequireSameRig(const SessionRig& a, const SessionRig& b, const std::string& name) {
+  for (int r = 0; r < 2; ++r) {
+    const RobotStructure sa = StructureOf(a.rig.robot[r]), sb = StructureOf(b.rig.robot[r]);
+    const bool same_structure = sa.gear_ratio == sb.gear_ratio && sa.resistance == sb.resistance &&
+                                sa.inductance == sb.inductance &&
+                                sa.voltage_limit == sb.voltage_limit;
+    const bool same_params = ParamsOf(model::MakeRobotModel(a.rig.robot[r])) ==
+                             ParamsOf(model::MakeRobotModel(b.rig.robot[r]));
+    if (!same_structure || !same_params || a.rig.control_period != b.rig.control_period ||
+        a.simulated != b.simulated) {
+      throw Error(ExitCode::kDataError,
+                  name + " ran on another rig than the first session (robot " +
+                      std::to_string(r + 1) +
+                      "'s config differs): fit several sessions only of one rig");
+    }
+  }
+}
+
 std::string Joined(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& s : items) out += (out.empty() ? "" : "; ") + s;
@@ -210,6 +317,7 @@ std::string Joined(const std::vector<std::string>& items) {
 void CheckFitOutput(const FitRequest& request) {
   const fs::path& out = request.out;
   std::vector<fs::path> inputs = {request.session};
+  inputs.insert(inputs.end(), request.more_sessions.begin(), request.more_sessions.end());
   if (request.validate) inputs.push_back(*request.validate);
   for (const fs::path& in : inputs) {
     if (IsWithin(out, in)) {
@@ -246,13 +354,55 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
          "structure and fixed parameters");
   }
 
+  // Multi-experiment: the further sessions, checked to be of the same rig.
+  std::vector<StreamedSession> more;
+  std::vector<SessionLoad> more_load;
+  for (const fs::path& p : request.more_sessions) {
+    more.push_back(ReadRobots(p, request.robots));
+    for (const auto& w : more.back().session.warnings) warn(w);
+    const SessionRig other = ReadSessionRig(more.back().session, more.back().last_t);
+    RequireSameRig(session_rig, other, more.back().session.dir.string());
+    more_load.push_back(other.load);
+  }
+  const auto seg = static_cast<std::size_t>(
+      std::max(2.0, std::round(o.oe.segment_seconds / rig.control_period)));
+
   // The gate before the fit, on every robot at once, so one refusal names every reason.
   std::vector<RobotData> data;
   FitOutcome outcome;
   for (std::size_t i = 0; i < request.robots.size(); ++i) {
-    data.push_back(SplitRobot(train.series[i], validation ? &validation->series[i] : nullptr, o));
-    for (std::string& p : PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
-      outcome.reasons.push_back(std::move(p));
+    if (more.empty()) {
+      data.push_back(SplitRobot(train.series[i], validation ? &validation->series[i] : nullptr, o));
+      for (std::string& p : PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
+        outcome.reasons.push_back(std::move(p));
+    } else {
+      // Every session but the last is trained on whole; the last one is split (or whole
+      // with --validate). Each is gated on its own.
+      std::vector<RobotSeries> parts;
+      std::vector<const session::Session*> all = {&train_session};
+      for (const StreamedSession& m : more) all.push_back(&m.session);
+      RobotData d;
+      for (std::size_t k = 0; k < all.size(); ++k) {
+        RobotSeries& whole = k == 0 ? train.series[i] : more[k - 1].series[i];
+        RobotSeries part;
+        if (k + 1 == all.size()) {
+          RobotData split = SplitRobot(whole, validation ? &validation->series[i] : nullptr, o);
+          part = std::move(split.train);
+          d.held_out = std::move(split.held_out);
+          d.held_from = split.held_from;
+          d.held_to = split.held_to;
+        } else {
+          part = std::move(whole);
+        }
+        const SessionLoad& load = k == 0 ? session_rig.load : more_load[k - 1];
+        for (std::string& p : PreFitProblems(part, rig, load, request.gate))
+          outcome.reasons.push_back(all[k]->dir.string() + ": " + p);
+        parts.push_back(std::move(part));
+      }
+      RequireContinuous(parts, all, seg);
+      d.train = Stacked(parts, seg);
+      data.push_back(std::move(d));
+    }
     if (validation) {
       for (std::string& p :
            PreFitProblems(data.back().held_out, rig,
@@ -269,8 +419,11 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
 
   PlantFile plant;
   plant.source_session = train_session.dir.string();
+  for (const StreamedSession& m : more) plant.source_session += ", " + m.session.dir.string();
   plant.validation_session =
-      validation ? validation->session.dir.string() : plant.source_session + HeldOutNote(data, o);
+      validation ? validation->session.dir.string()
+                 : (more.empty() ? train_session.dir.string() : more.back().session.dir.string()) +
+                       HeldOutNote(data, o);
   plant.method = request.method;
   for (std::size_t i = 0; i < request.robots.size(); ++i) {
     const int robot = request.robots[i];
