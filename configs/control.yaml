@@ -9,7 +9,7 @@
 # Joint feedback gains: P = u_scale / e_scale, D = u_scale / de_scale, i.e. joint 1
 # 300 V/rad and 2.8 V·s/rad, joint 2 140 V/rad and 1.15 V·s/rad (see sim_run.cpp).
 #
-# Shortcuts: fhc-capture --coordinator none|crisp|fuzzy  --epsilon MM
+# Shortcuts: fhc-capture --coordinator none|crisp|fuzzy|predictive  --epsilon MM
 robot1:  # controller of robot 1 (forearm)
   imc:  # Cartesian internal model controller (imc.h)
     lambda: 0.03  # [s] range [1e-04, 10] (optional) IMC filter time constant λ
@@ -93,7 +93,7 @@ robot2:  # controller of robot 2 (upper arm)
     rate_filter_tau: 0.004  # [s] range [0, 1] (optional) low-pass time constant of the joint rate estimate
   cartesian_loop: true  # (optional) false: bypass the IMC (joint control alone)
 coordinator:  # the coordinator (paper §3–4, params.h)
-  type: fuzzy  # one of none|crisp|fuzzy (optional) none: independent controllers; crisp: Table 1; fuzzy: Table 2 (paper §3–4)
+  type: fuzzy  # one of none|crisp|fuzzy|predictive (optional) none: independent controllers; crisp: Table 1; fuzzy: Table 2 (paper §3–4); predictive: fhc's non-ringing coordinator (predictive_coordinator.h)
   epsilon: 0.003  # [m] range [5e-05, 0.05] (optional) tolerance ε on |e_A| (eq. 5), the therapist's; 3 mm in the paper (§5)
   release_ratio: 0.5  # [1] range [0, 1] (optional) h: the switch releases at |e_A| <= h·ε
   zero_band: 5e-04  # [m] range [0, 0.1] (optional) δ: |e_i| <= δ is 'zero' (Table 1) / fully Z (Table 2)
@@ -101,3 +101,15 @@ coordinator:  # the coordinator (paper §3–4, params.h)
   band_slope: 0.003  # [m] range [1e-06, 0.1] (optional) w: decaying slope of e_A's Z outside the band (Fig. 5)
   r_max: 0.003  # [m] range [1e-06, 0.1] (optional) R_max: peak of the output sets N/P (Fig. 6)
   output_width: 0.003  # [m] range [1e-06, 0.1] (optional) half-width of the output triangles
+  predictive:  # the predictive coordinator (type predictive; predictive_coordinator.h)
+    lookahead: 0.03  # [s] range [0, 1] (optional) T: the prediction looks T ahead, ê = e_A + T·de_A/dt
+    rate_filter_tau: 0.005  # [s] range [1e-04, 1] (optional) τ_r: time constant of the e_A rate estimator (> the control period)
+    engage_ratio: 0.8  # [1] range [0.05, 1] (optional) κ: engage when |ê| >= κ·ε
+    release_ratio: 0.3  # [1] range [0, 1] (optional) h_p: release once |e_A| and |ê| stayed <= h_p·ε for the dwell (h_p < κ)
+    dwell: 0.1  # [s] range [0, 10] (optional) T_d: how long the release condition must hold
+    gain: 3  # [1] range [0, 100] (optional) K: wanted shift of e_A = −K·ê while engaged
+    response_time: 0.01  # [s] range [1e-04, 10] (optional) τ_c: time constant of the shift at the cuffs (after the lead)
+    lead: 1  # [1] range [0, 2] (optional) ℓ: fraction of each robot's IMC lag λ the output's lead cancels
+    fade: 0.05  # [s] range [1e-04, 10] (optional) τ_f: after release the shift decays with this time constant
+    r_limit: 0.01  # [m] range [1e-06, 0.1] (optional) R_lim: bound on each robot's |R_i|
+    share_floor: 0  # [m] range [0, 0.1] (optional) β: floor of each robot's share of the error in the split

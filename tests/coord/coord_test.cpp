@@ -205,7 +205,7 @@ TEST(Coordinator, TypeNamesParseAndBadOnesAreReported) {
     ADD_FAILURE();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ExitCode::kConfig);
-    EXPECT_THAT(e.what(), HasSubstr("'fuzy' is not one of none, crisp, fuzzy"));
+    EXPECT_THAT(e.what(), HasSubstr("'fuzy' is not one of none, crisp, fuzzy, predictive"));
   }
   CoordinatorParams<double> bad;
   bad.r_max = -1e-3;

@@ -102,6 +102,8 @@ class Replay : public ::testing::Test {
     fs::remove_all(TestRoot());
     fuzzy_ = Capture("fuzzy", ShortExerciseConfig(CoordinatorType::kFuzzy, 1.5e-3));
     crisp_ = Capture("crisp", ShortExerciseConfig(CoordinatorType::kCrisp, 2e-3));
+    predictive_ =
+        Capture("predictive", ShortExerciseConfig(CoordinatorType::kPredictive, 1.5e-3));
   }
   static void TearDownTestSuite() { fs::remove_all(TestRoot()); }
 
@@ -123,12 +125,13 @@ class Replay : public ::testing::Test {
 
   static inline fs::path fuzzy_;
   static inline fs::path crisp_;
+  static inline fs::path predictive_;  // fhc's coordinator: its timing comes from the session
 };
 
 // Fidelity: a closed-mode replay of a sim session with its own ε and coordinator
 // reproduces every logged sample exactly (all columns but the loop timings, bit for bit).
 TEST_F(Replay, ClosedModeWithTheLoggedEpsilonReproducesTheSessionBitForBit) {
-  for (const fs::path& source : {fuzzy_, crisp_}) {
+  for (const fs::path& source : {fuzzy_, crisp_, predictive_}) {
     const session::Session logged = session::ReadSession(source);
     const double eps = logged.metadata.config["control"]["coordinator"]["epsilon"].as<double>();
     const ReplayResult r = Sweep("closed_fidelity_" + source.filename().string(), {source}, {eps},
@@ -148,7 +151,7 @@ TEST_F(Replay, SignalModeWithTheLoggedEpsilonReproducesRAndEngagement) {
   const std::vector<std::string> coordinator_columns = {
       "R1_x",      "R1_y",    "R2_x",    "R2_y",    "engaged_x",
       "engaged_y", "r1_xref", "r1_yref", "r2_xref", "r2_yref"};
-  for (const fs::path& source : {fuzzy_, crisp_}) {
+  for (const fs::path& source : {fuzzy_, crisp_, predictive_}) {
     const session::Session logged = session::ReadSession(source);
     const double eps = logged.metadata.config["control"]["coordinator"]["epsilon"].as<double>();
     const ReplayResult r = Sweep("signal_fidelity_" + source.filename().string(), {source},

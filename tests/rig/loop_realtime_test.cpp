@@ -17,7 +17,7 @@ TEST(ControlLoopRealtime, TickIsNoexceptAndAllocatesNothing) {
   const model::RigParams rig = experiment::RigForExercise(model::DefaultRigParams(), exercise);
   const control::Trajectory trajectory = experiment::MakeTrajectory(exercise, rig.arm, 1000.0);
   for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
-                    coord::CoordinatorType::kFuzzy}) {
+                    coord::CoordinatorType::kFuzzy, coord::CoordinatorType::kPredictive}) {
     experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
     setup.coordinator = type;
     SimDaq daq(rig);

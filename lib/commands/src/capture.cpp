@@ -24,7 +24,8 @@ const cli::OptionSpec kOptions[] = {
     {"rig", 0, cli::Arg::kRequired, "FILE", "rig config", "configs/rig/sim.yaml"},
     {"control", 0, cli::Arg::kRequired, "FILE", "controller config", "configs/control.yaml"},
     {"coordinator", 'c', cli::Arg::kRequired, "TYPE",
-     "none | crisp (Table 1) | fuzzy (Table 2): sets control.coordinator.type"},
+     "none | crisp (Table 1) | fuzzy (Table 2) | predictive (fhc's, README): sets\n"
+     "control.coordinator.type"},
     {"epsilon", 'E', cli::Arg::kRequired, "MM",
      "coordination tolerance ε, a bare number in mm (or 3mm, 0.003m): sets "
      "control.coordinator.epsilon"},

@@ -62,7 +62,7 @@ const cli::OptionTable& ReplayOptions() {
        "closed: the whole loop re-run on the session's simulated rig (how errors evolve)",
        "signal"},
       {"coordinator", 'c', cli::Arg::kRequired, "LIST",
-       "coordinators to sweep: none, crisp, fuzzy, comma separated", "the session's own"},
+       "coordinators to sweep: none, crisp, fuzzy, predictive, comma separated", "the session's own"},
       {"set",
        's',
        cli::Arg::kRequired,
@@ -156,7 +156,8 @@ replay::ReplayRequest RequestFrom(const cli::ParsedArgs& args) {
     for (const std::string& name : cli::SplitList(*c, "coordinator")) {
       const auto type = config::ParseEnum<coord::CoordinatorType>(name);
       if (!type) {
-        throw cli::UsageError("--coordinator: '" + name + "' is not one of none, crisp, fuzzy");
+        throw cli::UsageError("--coordinator: '" + name +
+                              "' is not one of none, crisp, fuzzy, predictive");
       }
       request.coordinators.push_back(*type);
     }

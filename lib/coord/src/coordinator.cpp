@@ -10,8 +10,9 @@ CoordinatorType ParseCoordinatorType(std::string_view name) {
   if (name == "none") return CoordinatorType::kNone;
   if (name == "crisp") return CoordinatorType::kCrisp;
   if (name == "fuzzy") return CoordinatorType::kFuzzy;
-  throw Error(ExitCode::kConfig,
-              "coordinator type '" + std::string(name) + "' is not one of none, crisp, fuzzy");
+  if (name == "predictive") return CoordinatorType::kPredictive;
+  throw Error(ExitCode::kConfig, "coordinator type '" + std::string(name) +
+                                     "' is not one of none, crisp, fuzzy, predictive");
 }
 
 std::string_view CoordinatorTypeName(CoordinatorType type) {
@@ -22,15 +23,23 @@ std::string_view CoordinatorTypeName(CoordinatorType type) {
       return "crisp";
     case CoordinatorType::kFuzzy:
       return "fuzzy";
+    case CoordinatorType::kPredictive:
+      return "predictive";
   }
   return "unknown";
 }
 
-Coordinator::Coordinator(CoordinatorType type, const CoordinatorParams<double>& params)
+Coordinator::Coordinator(CoordinatorType type, const CoordinatorParams<double>& params,
+                         const LoopTiming& timing)
     : type_(type),
       params_(params),
       crisp_{CrispCoordinator<double>(params), CrispCoordinator<double>(params)},
-      fuzzy_{FuzzyCoordinator<double>(params), FuzzyCoordinator<double>(params)} {}
+      fuzzy_{FuzzyCoordinator<double>(params), FuzzyCoordinator<double>(params)} {
+  Validate(params.predictive);
+  if (type == CoordinatorType::kPredictive) {
+    for (auto& p : predictive_) p.emplace(params, timing);
+  }
+}
 
 AxisOutput<double> Coordinator::StepAxis(int axis, double e_a, double e1, double e2) noexcept {
   switch (type_) {
@@ -38,6 +47,8 @@ AxisOutput<double> Coordinator::StepAxis(int axis, double e_a, double e1, double
       return crisp_[axis].Step(e_a, e1, e2);
     case CoordinatorType::kFuzzy:
       return fuzzy_[axis].Step(e_a, e1, e2);
+    case CoordinatorType::kPredictive:
+      return predictive_[static_cast<std::size_t>(axis)]->Step(e_a, e1, e2);
     case CoordinatorType::kNone:
       break;
   }
@@ -63,6 +74,9 @@ CoordinatorOutput Coordinator::Step(const Eigen::Vector2d& x1, const Eigen::Vect
 void Coordinator::Reset() noexcept {
   for (auto& c : crisp_) c.Reset();
   for (auto& c : fuzzy_) c.Reset();
+  for (auto& c : predictive_) {
+    if (c) c->Reset();
+  }
 }
 
 }  // namespace fhc::coord

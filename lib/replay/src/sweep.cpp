@@ -225,7 +225,10 @@ class SignalRun {
       : source_(s), epsilon_(run.epsilon), metrics_(run.epsilon) {
     coord::CoordinatorParams<double> params = s.setup.config.control.coordinator_params;
     params.epsilon = run.epsilon;
-    replayer_.emplace(run.coordinator, params);  // bad parameters: before any output
+    // The predictive coordinator's timing: the logged rate and the session's IMC λ.
+    coord::LoopTiming timing = experiment::CoordinatorTimingFor(s.setup.config.control);
+    if (s.session.metadata.rate_hz > 0) timing.period = 1.0 / s.session.metadata.rate_hz;
+    replayer_.emplace(run.coordinator, params, timing);  // bad parameters: before any output
 
     session::SessionMetadata meta;
     meta.tool = std::string(kReplayTool);

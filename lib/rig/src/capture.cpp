@@ -336,7 +336,8 @@ std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
   if (request.coordinator) {
     if (!config::ParseEnum<coord::CoordinatorType>(*request.coordinator)) {
       throw Error(ExitCode::kUsage,
-                  "--coordinator: '" + *request.coordinator + "' is not one of none, crisp, fuzzy");
+                  "--coordinator: '" + *request.coordinator +
+                      "' is not one of none, crisp, fuzzy, predictive");
     }
     out.push_back("control.coordinator.type=" + *request.coordinator);
   }

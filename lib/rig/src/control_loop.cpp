@@ -17,7 +17,8 @@ ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
       trajectory_(&trajectory),
       robots_{control::RobotController(setup.geometry[0], setup.controller[0]),
               control::RobotController(setup.geometry[1], setup.controller[1])},
-      coordinator_(setup.coordinator, setup.coordinator_params) {
+      coordinator_(setup.coordinator, setup.coordinator_params,
+                   experiment::CoordinatorTimingFor(setup)) {
   if (!(setup.rate_hz > 0.0)) throw Error(ExitCode::kConfig, "control loop: rate must be > 0 Hz");
   if (trajectory.empty()) throw Error(ExitCode::kConfig, "control loop: empty trajectory");
   if (std::abs(trajectory.rate_hz() - setup.rate_hz) > 1e-9 * setup.rate_hz) {

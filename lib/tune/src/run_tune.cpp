@@ -70,6 +70,13 @@ TuningData ExerciseData(const TuneRequest& request, const std::vector<std::strin
   sources.overrides = rig_sets;
   const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
   const experiment::CaptureConfig& config = resolved.config;
+  if (config.control.coordinator == coord::CoordinatorType::kPredictive) {
+    throw Error(ExitCode::kConfig,
+                "the control config selects the predictive coordinator: fhc-tune tunes the fuzzy "
+                "coordinator's shape (Table 2) only; the predictive coordinator's "
+                "control.coordinator.predictive.* are set by hand (README \"A coordinator that "
+                "does not ring\"; --set control.coordinator.type=fuzzy tunes the fuzzy one)");
+  }
   TuningData data;
   data.start = config.control.coordinator_params;
   ValidateBounds(settings.bounds, data.start, settings.solver.fd_step);

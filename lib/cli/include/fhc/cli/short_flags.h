@@ -21,7 +21,7 @@ struct ShortFlag {
 };
 
 inline constexpr ShortFlag kShortFlags[] = {
-    {'c', "coordinator", "coordinator type(s): none, crisp, fuzzy"},
+    {'c', "coordinator", "coordinator type(s): none, crisp, fuzzy, predictive"},
     {'d', "duration", "length of the run or trajectory, s"},
     {'E', "epsilon", "coordination tolerance ε, mm"},
     {'e', "exercise", "exercise: a shipped name, an exercise .yaml or a taught .csv"},

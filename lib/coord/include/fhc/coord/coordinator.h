@@ -1,6 +1,7 @@
 // The two-axis coordinator used by the control loop: one independent per-axis coordinator
 // (switch + error mapping) for x and for y of the table frame, selectable none | crisp |
-// fuzzy. Step is noexcept and allocation-free.
+// fuzzy (the paper's) | predictive (fhc's, predictive_coordinator.h). Step is noexcept and
+// allocation-free.
 //
 // Per axis (eqs. 1, 5, 6): e_i = x_i - x_i^d, A = x1 - x2, A_o = x1^d - x2^d, e_A = A - A_o.
 // R_i is added to robot i's reference: x_ref,i = x_i^d + R_i.
@@ -8,18 +9,20 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <optional>
 #include <string_view>
 
 #include "fhc/coord/axis_output.h"
 #include "fhc/coord/crisp_coordinator.h"
 #include "fhc/coord/fuzzy_coordinator.h"
 #include "fhc/coord/params.h"
+#include "fhc/coord/predictive_coordinator.h"
 
 namespace fhc::coord {
 
-enum class CoordinatorType { kNone, kCrisp, kFuzzy };
+enum class CoordinatorType { kNone, kCrisp, kFuzzy, kPredictive };
 
-/// "none" | "crisp" | "fuzzy"; throws fhc::Error(kConfig) listing the choices otherwise.
+/// "none" | "crisp" | "fuzzy" | "predictive"; throws fhc::Error(kConfig) listing the choices otherwise.
 CoordinatorType ParseCoordinatorType(std::string_view name);
 std::string_view CoordinatorTypeName(CoordinatorType type);
 
@@ -33,8 +36,10 @@ struct CoordinatorOutput {
 class Coordinator {
  public:
   /// Throws fhc::Error(kConfig) on bad parameters (also for kNone: a config stays valid
-  /// when the type is switched).
-  Coordinator(CoordinatorType type, const CoordinatorParams<double>& params);
+  /// when the type is switched). kPredictive needs the loop's timing (the period and the
+  /// robots' IMC λ): without it (the two-argument form) it is refused with kConfig.
+  Coordinator(CoordinatorType type, const CoordinatorParams<double>& params,
+              const LoopTiming& timing = {});
 
   /// Positions of both cuffs and their taught positions, table frame, metres.
   CoordinatorOutput Step(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2,
@@ -48,12 +53,17 @@ class Coordinator {
   const CoordinatorParams<double>& params() const noexcept { return params_; }
   const FuzzyCoordinator<double>& fuzzy(int axis) const noexcept { return fuzzy_[axis]; }
   const CrispCoordinator<double>& crisp(int axis) const noexcept { return crisp_[axis]; }
+  /// The predictive axis coordinator; only for type() == kPredictive.
+  const PredictiveCoordinator& predictive(int axis) const noexcept {
+    return *predictive_[static_cast<std::size_t>(axis)];
+  }
 
  private:
   CoordinatorType type_;
   CoordinatorParams<double> params_;
   std::array<CrispCoordinator<double>, 2> crisp_;
   std::array<FuzzyCoordinator<double>, 2> fuzzy_;
+  std::array<std::optional<PredictiveCoordinator>, 2> predictive_;
 };
 
 }  // namespace fhc::coord

@@ -35,6 +35,49 @@ void CheckEpsilon(double epsilon, const std::string& what, ExitCode code);
 /// "did you mean" for a bare number in the wrong unit (fhc::ParseQuantityOption).
 double ParseEpsilon(std::string_view text, std::string_view option);
 
+/// Parameters of the predictive coordinator (predictive_coordinator.h; not the paper's). It
+/// also uses ε and δ (zero_band) of CoordinatorParams. Defaults tuned on the three shipped
+/// exercises with their load change (README "A coordinator that does not ring").
+struct PredictiveParams {
+  /// T: look-ahead of the prediction ê = e_A + T·ė_A [s]; both engagement and the correction
+  /// act on ê. 30 ms is about the time the shipped load change takes to push e_A from 0 to ε
+  /// (it leaves the noise at ~10 ms after the change and reaches 3 mm at ~44 ms).
+  double lookahead = 0.03;
+  /// τ_r: time constant of the rate estimator (critically damped second-order tracking
+  /// filter) [s]. 5 ms smooths the ADC quantisation (~0.1 mm steps) to a rate noise whose
+  /// T·ė_A is ~0.2 mm, well below ε.
+  double rate_filter_tau = 0.005;
+  /// κ: engage when |ê| >= κ·ε. Below 1 the coordinator acts before the prediction reaches ε.
+  double engage_ratio = 0.8;
+  /// h_p: the release condition is |e_A| <= h_p·ε and |ê| <= h_p·ε.
+  double release_ratio = 0.3;
+  /// T_d: the release condition must hold this long before the switch lets go [s]. 100 ms is
+  /// longer than the IMC's settling after a load change (3λ), so it does not let go into
+  /// the disturbance's second swing.
+  double dwell = 0.1;
+  /// K: the wanted shift of e_A is −K·ê while engaged [1]. 3 on the shipped exercises: 1 leaves
+  /// max |e_A| near 0.8ε, 6 starts to push a robot's own error beyond the fuzzy coordinator's.
+  double gain = 3.0;
+  /// τ_c: the shift follows −K·ê with this time constant once the lead cancelled the IMC
+  /// filter [s]; smaller is faster and noisier.
+  double response_time = 0.01;
+  /// ℓ: fraction of each robot's IMC lag λ the lead term ℓ·λ·ż cancels [1] (1: all of it, 0:
+  /// none, the shift then arrives through F as the paper's does).
+  double lead = 1.0;
+  /// τ_f: after release the shift decays to 0 with this time constant [s] instead of jumping.
+  double fade = 0.05;
+  /// R_lim: bound on each robot's output |R_i| [m].
+  double r_limit = 0.01;
+  /// β: floor added to each robot's share of the error before the split [m]; errors small
+  /// against β are split evenly, larger ones in proportion. 0: strictly in proportion (a robot
+  /// whose error does not point along e_A is not moved; β = δ = 0.5 mm moved the other robot
+  /// off its path by up to 0.5 mm on the shipped exercises).
+  double share_floor = 0.0;
+};
+
+/// Throws fhc::Error(kConfig) naming the parameter and value when p is unusable.
+void Validate(const PredictiveParams& p);
+
 template <typename T = double>
 struct CoordinatorParams {
   /// ε: tolerance on the connection-vector error |e_A| (eq. 5), set by the therapist;
@@ -63,6 +106,8 @@ struct CoordinatorParams {
   /// neighbouring sets cross at 1/2, so a single fully fired set defuzzifies to its peak and
   /// mixtures interpolate between peaks. The output range is ±(R_max + W).
   T output_width = T(3e-3);
+  /// Only the predictive coordinator's (not tuned, not Jet-typed).
+  PredictiveParams predictive{};
 };
 
 /// Throws fhc::Error(kConfig) naming the parameter and value when p is unusable.

@@ -24,7 +24,37 @@ namespace fhc::coord {
 constexpr auto EnumNames(CoordinatorType) {
   return std::array{std::pair{std::string_view("none"), CoordinatorType::kNone},
                     std::pair{std::string_view("crisp"), CoordinatorType::kCrisp},
-                    std::pair{std::string_view("fuzzy"), CoordinatorType::kFuzzy}};
+                    std::pair{std::string_view("fuzzy"), CoordinatorType::kFuzzy},
+                    std::pair{std::string_view("predictive"), CoordinatorType::kPredictive}};
+}
+
+template <class V>
+void Visit(V& v, PredictiveParams& p) {
+  using config::kOptional;
+  using config::Range;
+  using config::Unit;
+  v.Field("lookahead", p.lookahead, Unit("s"), Range(0, 1), kOptional,
+          "T: the prediction looks T ahead, ê = e_A + T·de_A/dt");
+  v.Field("rate_filter_tau", p.rate_filter_tau, Unit("s"), Range(1e-4, 1), kOptional,
+          "τ_r: time constant of the e_A rate estimator (> the control period)");
+  v.Field("engage_ratio", p.engage_ratio, Unit("1"), Range(0.05, 1), kOptional,
+          "κ: engage when |ê| >= κ·ε");
+  v.Field("release_ratio", p.release_ratio, Unit("1"), Range(0, 1), kOptional,
+          "h_p: release once |e_A| and |ê| stayed <= h_p·ε for the dwell (h_p < κ)");
+  v.Field("dwell", p.dwell, Unit("s"), Range(0, 10), kOptional,
+          "T_d: how long the release condition must hold");
+  v.Field("gain", p.gain, Unit("1"), Range(0, 100), kOptional,
+          "K: wanted shift of e_A = −K·ê while engaged");
+  v.Field("response_time", p.response_time, Unit("s"), Range(1e-4, 10), kOptional,
+          "τ_c: time constant of the shift at the cuffs (after the lead)");
+  v.Field("lead", p.lead, Unit("1"), Range(0, 2), kOptional,
+          "ℓ: fraction of each robot's IMC lag λ the output's lead cancels");
+  v.Field("fade", p.fade, Unit("s"), Range(1e-4, 10), kOptional,
+          "τ_f: after release the shift decays with this time constant");
+  v.Field("r_limit", p.r_limit, Unit("m"), Range(1e-6, 0.1), kOptional,
+          "R_lim: bound on each robot's |R_i|");
+  v.Field("share_floor", p.share_floor, Unit("m"), Range(0, 0.1), kOptional,
+          "β: floor of each robot's share of the error in the split");
 }
 
 template <class V>
@@ -46,6 +76,8 @@ void Visit(V& v, CoordinatorParams<double>& p) {
           "R_max: peak of the output sets N/P (Fig. 6)");
   v.Field("output_width", p.output_width, Unit("m"), Range(1e-6, 0.1), kOptional,
           "half-width of the output triangles");
+  v.Section("predictive", p.predictive, kOptional,
+            "the predictive coordinator (type predictive; predictive_coordinator.h)");
 }
 
 }  // namespace fhc::coord

@@ -33,6 +33,13 @@ struct ControlSetup {
 /// the default controller tuning.
 ControlSetup DefaultControlSetup(const model::RigParams& rig);
 
+/// The loop timing the coordinator needs (the predictive one: its period and the robots'
+/// IMC λ), from a setup; every place that builds a coordinator for a setup uses it.
+inline coord::LoopTiming CoordinatorTimingFor(const ControlSetup& setup) {
+  return {1.0 / setup.rate_hz,
+          {setup.controller[0].imc.lambda, setup.controller[1].imc.lambda}};
+}
+
 /// The coordinator section: its type and parameters together (control.coordinator.type).
 struct CoordinatorConfigView {
   coord::CoordinatorType& type;
@@ -41,7 +48,8 @@ struct CoordinatorConfigView {
 template <class V>
 void Visit(V& v, CoordinatorConfigView& c) {
   v.Field("type", c.type, config::kOptional,
-          "none: independent controllers; crisp: Table 1; fuzzy: Table 2 (paper §3–4)");
+          "none: independent controllers; crisp: Table 1; fuzzy: Table 2 (paper §3–4); "
+          "predictive: fhc's non-ringing coordinator (predictive_coordinator.h)");
   Visit(v, c.params);
 }
 

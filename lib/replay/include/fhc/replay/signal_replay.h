@@ -19,11 +19,14 @@ namespace fhc::replay {
 /// One replayed run's coordinator, fed the logged records one at a time (a stream of any
 /// length): Step(in) is `in` with coord.r1/r2/engaged and robot[i].xref replaced by what a
 /// fresh (disengaged) coordinator of `type` with `params` produces on the records so far.
-/// Throws fhc::Error(kConfig) for invalid parameters, on construction.
+/// Throws fhc::Error(kConfig) for invalid parameters, on construction. `timing` (the session's
+/// period and IMC λ, experiment::CoordinatorTimingFor) is needed by the predictive coordinator
+/// only; without it that one is refused.
 class SignalReplayer {
  public:
-  SignalReplayer(coord::CoordinatorType type, const coord::CoordinatorParams<double>& params)
-      : coordinator_(type, params) {}
+  SignalReplayer(coord::CoordinatorType type, const coord::CoordinatorParams<double>& params,
+                 const coord::LoopTiming& timing = {})
+      : coordinator_(type, params, timing) {}
 
   session::TickRecord Step(const session::TickRecord& in) {
     session::TickRecord r = in;
@@ -53,8 +56,9 @@ class SignalReplayer {
 /// fhc::Error(kConfig) for invalid parameters, before the first record.
 template <typename Each>
 void ReplaySignalEach(std::span<const session::TickRecord> logged, coord::CoordinatorType type,
-                      const coord::CoordinatorParams<double>& params, Each&& each) {
-  SignalReplayer replayer(type, params);
+                      const coord::CoordinatorParams<double>& params, Each&& each,
+                      const coord::LoopTiming& timing = {}) {
+  SignalReplayer replayer(type, params, timing);
   for (const session::TickRecord& in : logged) {
     const session::TickRecord r = replayer.Step(in);
     each(r);
@@ -64,6 +68,7 @@ void ReplaySignalEach(std::span<const session::TickRecord> logged, coord::Coordi
 /// The replayed records of ReplaySignalEach, all kept (for a run that writes samples.csv).
 std::vector<session::TickRecord> ReplaySignal(std::span<const session::TickRecord> logged,
                                               coord::CoordinatorType type,
-                                              const coord::CoordinatorParams<double>& params);
+                                              const coord::CoordinatorParams<double>& params,
+                                              const coord::LoopTiming& timing = {});
 
 }  // namespace fhc::replay

@@ -36,7 +36,7 @@ namespace fhc::rig {
 /// What the command line asks for (apps/fhc-capture.cpp fills it).
 struct CaptureRequest {
   experiment::ConfigSources sources;       ///< files, exercise, --set overrides
-  std::optional<std::string> coordinator;  ///< --coordinator none|crisp|fuzzy
+  std::optional<std::string> coordinator;  ///< --coordinator none|crisp|fuzzy|predictive
   std::optional<double> epsilon;           ///< --epsilon, in metres
   std::optional<double> duration;          ///< --duration S
   std::optional<std::string> pace;         ///< --pace realtime|free
