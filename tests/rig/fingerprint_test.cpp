@@ -3,8 +3,14 @@
 // straightforward code it replaced. The constants below are fingerprints (FNV-1a over the
 // bits of every double of every record) of the records that code produced; a change of one
 // ulp anywhere in a 2 s closed loop changes them. A deliberate change of the arithmetic must
-// re-baseline them and say so. (They hold for this toolchain and flags: x86-64 SSE2, no FMA
-// contraction; another compiler may round differently.)
+// re-baseline them and say so. Re-baselined once (issue 19, loopfast2): the network's
+// memberships with one exp per input, normalised per input, and one reciprocal of det M per
+// 2×2 solve moved the 2 s loop's voltages by ≤ 1.0e-15 V and nothing else; over a 20 s
+// exercise voltages ≤ 4.4e-15 V, true joint angles ≤ 1.3e-15 rad, arm angles ≤ 2.9e-15 rad,
+// measured angles, cuff positions and e_A not at all (bench/tick_count records + diff, main
+// at 4634293 against the change). The edge-case constant was again produced with the first
+// stage's reuse disabled (the same value as with it). (They hold for this toolchain and
+// flags: x86-64 SSE2, no FMA contraction; another compiler may round differently.)
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -142,15 +148,15 @@ std::uint64_t PlantEdgeCaseFingerprint() {
 }
 
 TEST(ClosedLoopFingerprint, PlantEventsAlgebraicCurrentAndOpenDrivesAreBitIdentical) {
-  EXPECT_EQ(PlantEdgeCaseFingerprint(), 7692731342515273186ull);
+  EXPECT_EQ(PlantEdgeCaseFingerprint(), 9962730123870462095ull);
 }
 
 TEST(ClosedLoopFingerprint, ElbowFlexionTwoSecondsIsBitIdentical) {
-  EXPECT_EQ(ClosedLoopFingerprint("elbow_flexion", 2.0), 16064665486273414028ull);
+  EXPECT_EQ(ClosedLoopFingerprint("elbow_flexion", 2.0), 8809082489477152453ull);
 }
 
 TEST(ClosedLoopFingerprint, PlantFiveThousandPeriodsIsBitIdentical) {
-  EXPECT_EQ(PlantFingerprint(5000), 8364087738025762734ull);
+  EXPECT_EQ(PlantFingerprint(5000), 16982796157501558550ull);
 }
 
 }  // namespace

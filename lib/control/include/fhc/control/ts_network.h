@@ -52,8 +52,11 @@ class TakagiSugenoNetwork {
   using Weights = Eigen::Matrix<double, kRegressors, kRules>;
 
   TakagiSugenoNetwork() {
-    scales_.setOnes();
+    inverse_scales_.setOnes();
     centres_.setZero();
+    const double delta = G == 1 ? 0.0 : 2.0 / (G - 1);
+    slope_ = delta / (sigma_ * sigma_);
+    for (int k = 0; k < G; ++k) a_pow_[k] = std::exp(-0.5 * k * k * delta * slope_);
   }
 
   /// centres/scales: input values that map to z = 0 and the distance that maps to z = 1
@@ -62,8 +65,12 @@ class TakagiSugenoNetwork {
   void Configure(const Input& centres, const Input& scales, double sigma,
                  const TsLearning& learning) {
     centres_ = centres;
-    scales_ = scales;
+    inverse_scales_ = scales.cwiseInverse();
     sigma_ = sigma;
+    // Centre spacing δ = 2/(G − 1); a_pow_[k] = exp(−k²δ²/2σ²) (see NormalisedMemberships).
+    const double delta = G == 1 ? 0.0 : 2.0 / (G - 1);
+    slope_ = delta / (sigma * sigma);
+    for (int k = 0; k < G; ++k) a_pow_[k] = std::exp(-0.5 * k * k * delta * slope_);
     learning_ = learning;
     theta_.setZero();
     velocity_.setZero();
@@ -72,20 +79,15 @@ class TakagiSugenoNetwork {
   /// Forward pass; remembers the regressors for the next Learn(). noexcept, no allocation.
   double Evaluate(const Input& input) noexcept {
     Eigen::Matrix<double, K, 1> z;
-    for (int k = 0; k < K; ++k) z[k] = Saturate((input[k] - centres_[k]) / scales_[k], -1.5, 1.5);
-    // Per-input term memberships, then the product over the grid.
-    std::array<std::array<double, G>, K> mu;
-    const double inv_two_sigma_sq = 1.0 / (2.0 * sigma_ * sigma_);
     for (int k = 0; k < K; ++k) {
-      for (int g = 0; g < G; ++g) {
-        const double c = G == 1 ? 0.0 : -1.0 + 2.0 * g / (G - 1);
-        const double d = z[k] - c;
-        mu[k][g] = std::exp(-d * d * inv_two_sigma_sq);
-      }
+      z[k] = Saturate((input[k] - centres_[k]) * inverse_scales_[k], -1.5, 1.5);
     }
-    // Rule r = Σ_k g_k·G^k fires w_r = (…(mu[0][g_0]·mu[1][g_1])·…)·mu[K−1][g_{K−1}]: built
-    // input by input, each level's products reused by the G^(k+1) rules that share them (the
-    // same products in the same order as one product per rule, so the same bits).
+    // Each input's memberships normalised over its G terms: since Σ_r w_r = Π_k Σ_g μ_kg, the
+    // products of normalised memberships are the normalised rule strengths ŵ_r themselves.
+    std::array<std::array<double, G>, K> mu;
+    for (int k = 0; k < K; ++k) NormalisedMemberships(z[k], mu[k]);
+    // Rule r = Σ_k g_k·G^k fires ŵ_r = (…(mu[0][g_0]·mu[1][g_1])·…)·mu[K−1][g_{K−1}]: built
+    // input by input, each level's products reused by the G^(k+1) rules that share them.
     for (int g = 0; g < G; ++g) strength_[g] = mu[0][g];
     int span = G;  // rules formed so far: G^(k)
     for (int k = 1; k < K; ++k) {
@@ -95,9 +97,6 @@ class TakagiSugenoNetwork {
       }
       span *= G;
     }
-    double total = 0.0;
-    for (int r = 0; r < kRules; ++r) total += strength_[r];
-    strength_ /= total;  // total > 0: Gaussians never vanish on the clipped domain
     phi_[0] = 1.0;
     phi_.template tail<K>() = z;
     const double y = phi_.dot(theta_ * strength_);
@@ -124,6 +123,39 @@ class TakagiSugenoNetwork {
   }
 
  private:
+  // μ_g = exp(−(z − c_g)²/2σ²) / Σ_h exp(−(z − c_h)²/2σ²) with one exp: relative to the
+  // centre c_m nearest z, term m + k is exp(−((z − c_{m+k})² − (z − c_m)²)/2σ²) = t^k·a^(k²),
+  // t = exp(δ·(z − c_m)/σ²), a^(k²) = exp(−k²δ²/2σ²) (a_pow_). The common factor
+  // exp(−(z − c_m)²/2σ²) cancels in the normalisation; every term is ≤ 1 and term m is 1,
+  // so neither overflow nor a vanishing sum can occur, whatever σ.
+  void NormalisedMemberships(double z, std::array<double, G>& mu) const noexcept {
+    if constexpr (G == 1) {
+      mu[0] = 1.0;
+    } else {
+      const double position = (z + 1.0) * (0.5 * (G - 1));  // z in centre spacings from c_0
+      int m = static_cast<int>(position + 0.5);             // position + 0.5 > −0.25 here
+      m = m < 0 ? 0 : (m > G - 1 ? G - 1 : m);
+      const double t = std::exp(slope_ * (z - (-1.0 + 2.0 * m / (G - 1))));
+      const double inverse_t = 1.0 / t;
+      mu[m] = 1.0;
+      double sum = 1.0;
+      double power = 1.0;
+      for (int g = m + 1; g < G; ++g) {
+        power *= t;
+        mu[g] = power * a_pow_[g - m];
+        sum += mu[g];
+      }
+      power = 1.0;
+      for (int g = m - 1; g >= 0; --g) {
+        power *= inverse_t;
+        mu[g] = power * a_pow_[m - g];
+        sum += mu[g];
+      }
+      const double inverse_sum = 1.0 / sum;
+      for (int g = 0; g < G; ++g) mu[g] *= inverse_sum;
+    }
+  }
+
   // velocity = Saturate(β·velocity + gs·φ, max_step), theta += velocity for one rule, gs its
   // gain times strength. Two regressors per SSE2 operation: the same IEEE operations in the
   // same order per element (maxpd(lo, x) and minpd(hi, x) are Saturate's x < lo ? lo : x and
@@ -150,8 +182,10 @@ class TakagiSugenoNetwork {
   }
 
   Input centres_;
-  Input scales_;
+  Input inverse_scales_;
   double sigma_ = 0.5;
+  double slope_ = 0.0;          // δ/σ²
+  std::array<double, G> a_pow_{};  // exp(−k²δ²/2σ²), k = 0 … G − 1
   TsLearning learning_{};
   Weights theta_ = Weights::Zero();
   Weights velocity_ = Weights::Zero();

@@ -80,9 +80,9 @@ Vec2<T> InverseDynamics(const ScaraInertiaT<T>& p, const Vec2<T>& q, const Vec2<
 /// Solve M·q̈ = rhs for the symmetric 2×2 M in closed form (no pivoting needed: M is SPD).
 template <typename T>
 Vec2<T> SolveMass(const Mat2<T>& m, const Vec2<T>& rhs) {
-  const T det = m(0, 0) * m(1, 1) - m(0, 1) * m(0, 1);
-  return Vec2<T>((m(1, 1) * rhs(0) - m(0, 1) * rhs(1)) / det,
-                 (m(0, 0) * rhs(1) - m(0, 1) * rhs(0)) / det);
+  const T inverse_det = T(1) / (m(0, 0) * m(1, 1) - m(0, 1) * m(0, 1));  // one division
+  return Vec2<T>((m(1, 1) * rhs(0) - m(0, 1) * rhs(1)) * inverse_det,
+                 (m(0, 0) * rhs(1) - m(0, 1) * rhs(0)) * inverse_det);
 }
 
 /// Kinetic energy ½·q̇ᵀ·M(q)·q̇ [J] (includes the rotors through Jr).
