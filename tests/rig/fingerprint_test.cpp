@@ -3,14 +3,20 @@
 // straightforward code it replaced. The constants below are fingerprints (FNV-1a over the
 // bits of every double of every record) of the records that code produced; a change of one
 // ulp anywhere in a 2 s closed loop changes them. A deliberate change of the arithmetic must
-// re-baseline them and say so. Re-baselined once (issue 19, loopfast2): the network's
-// memberships with one exp per input, normalised per input, and one reciprocal of det M per
-// 2×2 solve moved the 2 s loop's voltages by ≤ 1.0e-15 V and nothing else; over a 20 s
-// exercise voltages ≤ 4.4e-15 V, true joint angles ≤ 1.3e-15 rad, arm angles ≤ 2.9e-15 rad,
-// measured angles, cuff positions and e_A not at all (bench/tick_count records + diff, main
-// at 4634293 against the change). The edge-case constant was again produced with the first
-// stage's reuse disabled (the same value as with it). (They hold for this toolchain and
-// flags: x86-64 SSE2, no FMA contraction; another compiler may round differently.)
+// re-baseline them and say so. Re-baselined twice (issue 19, loopfast2), each time measured
+// with bench/tick_count records + diff (elbow_flexion, the previous build against the new):
+// 1. the network's memberships with one exp per input, normalised per input, and one
+//    reciprocal of det M per 2×2 solve: the 2 s loop's voltages moved ≤ 1.0e-15 V and
+//    nothing else; over 20 s voltages ≤ 4.4e-15 V, true joint angles ≤ 1.3e-15 rad, arm
+//    angles ≤ 2.9e-15 rad; measured angles, cuff positions and e_A not at all;
+// 2. inverse kinematics with one atan2 (of the difference angle), sin q2 = √((1−c)(1+c)) and
+//    SinCos for the base angle: 2 s: voltages ≤ 1.0e-13 V, true joint angles ≤ 1.3e-15 rad,
+//    arm angles ≤ 2.4e-15 rad; 20 s: 1.1e-13 V, 5.5e-15 rad, 5.8e-15 rad; measured angles,
+//    cuff positions and e_A not at all. Against main at 4634293 both together: 20 s voltages
+//    ≤ 1.1e-13 V, true joint angles ≤ 5.9e-15 rad, arm angles ≤ 5.8e-15 rad.
+// The edge-case constant was each time produced with the first stage's reuse disabled (the
+// same value as with it). (They hold for this toolchain and flags: x86-64 SSE2, no FMA
+// contraction; another compiler may round differently.)
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -148,15 +154,15 @@ std::uint64_t PlantEdgeCaseFingerprint() {
 }
 
 TEST(ClosedLoopFingerprint, PlantEventsAlgebraicCurrentAndOpenDrivesAreBitIdentical) {
-  EXPECT_EQ(PlantEdgeCaseFingerprint(), 9962730123870462095ull);
+  EXPECT_EQ(PlantEdgeCaseFingerprint(), 9702855598534497952ull);
 }
 
 TEST(ClosedLoopFingerprint, ElbowFlexionTwoSecondsIsBitIdentical) {
-  EXPECT_EQ(ClosedLoopFingerprint("elbow_flexion", 2.0), 8809082489477152453ull);
+  EXPECT_EQ(ClosedLoopFingerprint("elbow_flexion", 2.0), 14644572668554922995ull);
 }
 
 TEST(ClosedLoopFingerprint, PlantFiveThousandPeriodsIsBitIdentical) {
-  EXPECT_EQ(PlantFingerprint(5000), 16982796157501558550ull);
+  EXPECT_EQ(PlantFingerprint(5000), 16230431782250435521ull);
 }
 
 }  // namespace

@@ -14,8 +14,8 @@ IkResult InverseKinematics(const ScaraGeometry& g, const Vector2& x, Elbow elbow
   IkResult result;
   const double dx = x(0) - g.base.x;
   const double dy = x(1) - g.base.y;
-  const double ct = std::cos(g.base.theta);
-  const double st = std::sin(g.base.theta);
+  double st, ct;
+  SinCos(g.base.theta, st, ct);
   // Target in base coordinates (rotate by −θ).
   const double px = ct * dx + st * dy;
   const double py = -st * dx + ct * dy;
@@ -28,7 +28,16 @@ IkResult InverseKinematics(const ScaraGeometry& g, const Vector2& x, Elbow elbow
   }
   const double q2_abs = std::acos(cos_q2);
   const double q2 = elbow == Elbow::kPositive ? q2_abs : -q2_abs;
-  double q1 = std::atan2(py, px) - std::atan2(g.l2 * std::sin(q2), g.l1 + g.l2 * cos_q2);
+  // sin q2 = ±√((1 − c)(1 + c)), sign of q2 (q2_abs ∈ [0, π]); (1 − c)(1 + c) keeps its
+  // relative accuracy near c = ±1, where 1 − c² would not.
+  const double sin_q2_abs = std::sqrt((1.0 - cos_q2) * (1.0 + cos_q2));
+  const double sin_q2 = elbow == Elbow::kPositive ? sin_q2_abs : -sin_q2_abs;
+  // q1 = atan2(p) − atan2(b, a) with (a, b) = (l1 + l2·cos q2, l2·sin q2), as one atan2 of
+  // the difference angle: atan2(py·a − px·b, px·a + py·b) (the rotation of p by −atan2(b, a),
+  // scaled by |(a, b)|).
+  const double a = g.l1 + g.l2 * cos_q2;
+  const double b = g.l2 * sin_q2;
+  double q1 = std::atan2(py * a - px * b, px * a + py * b);
   if (q1 > kPi) q1 -= 2.0 * kPi;
   if (q1 <= -kPi) q1 += 2.0 * kPi;
   const Vector2 q(q1, q2);
