@@ -265,7 +265,10 @@ TEST(CaptureCli, ExcitationWrittenByFhcFitRunsWithTheArmDetached) {
   fs::remove_all(dir);
   const std::string fit = std::string(FHC_BINARY_DIR) + "/apps/fhc-fit";
   ASSERT_EQ(std::system((fit + " excitation --out " + csv.string() + " -q").c_str()), 0);
-  EXPECT_THAT(Slurp(csv), ::testing::StartsWith("# arm_attached: false\nt,x1d,y1d,x2d,y2d\n"));
+  // The arm flag first (what fhc-capture reads), then the design's comment lines, then the data.
+  const std::string text = Slurp(csv);
+  EXPECT_THAT(text, ::testing::StartsWith("# arm_attached: false\n# design: hand"));
+  EXPECT_THAT(text, ::testing::HasSubstr("\nt,x1d,y1d,x2d,y2d\n0,"));
   const Result r = RunTool(
       {"--exercise", csv.string(), "--duration", "3", "--pace", "free", "--out", dir.string()});
   EXPECT_EQ(r.code, 0) << r.err;
