@@ -41,8 +41,7 @@ fhc::rig::SimRunResult RunExercise(double seconds) {
   rig::SimDaq daq(rig);
   rig::ControlLoop loop(setup, trajectory);
   const long ticks = std::lround(seconds * 1000.0);
-  return rig::RunOnSim(daq, loop, experiment::StartArmAngles(exercise, rig.arm, trajectory),
-                       ticks);
+  return rig::RunOnSim(daq, loop, experiment::StartArmAngles(exercise, rig.arm, trajectory), ticks);
 }
 
 int Exercise(double seconds) {
@@ -53,8 +52,11 @@ int Exercise(double seconds) {
 }
 
 // The quantities compared, in this order per tick (a dump is kQuantities doubles per tick).
-constexpr const char* kNames[] = {"joint angles q (measured)", "cuff positions x (FK of q)",
-                                  "voltages u",  "e_A", "true joint angles",
+constexpr const char* kNames[] = {"joint angles q (measured)",
+                                  "cuff positions x (FK of q)",
+                                  "voltages u",
+                                  "e_A",
+                                  "true joint angles",
                                   "true arm angles"};
 constexpr int kQuantities = 4 + 4 + 4 + 2 + 4 + 2;
 constexpr int kGroup[kQuantities] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 4, 4, 4, 4, 5, 5};
@@ -97,8 +99,8 @@ bool ReadDump(const char* path, std::vector<double>& v) {
 int Diff(const char* a_path, const char* b_path) {
   std::vector<double> a, b;
   if (!ReadDump(a_path, a) || !ReadDump(b_path, b) || a.size() != b.size()) {
-    std::fprintf(stderr, "tick_count: error: %s and %s are not dumps of the same length\n",
-                 a_path, b_path);
+    std::fprintf(stderr, "tick_count: error: %s and %s are not dumps of the same length\n", a_path,
+                 b_path);
     return 65;
   }
   double max[6] = {}, scale[6] = {};

@@ -152,8 +152,8 @@ TEST(CoordinatorExport, RefusesWhatDoesNotApply) {
   EXPECT_EQ(crisp.code, ExitCode::kConfig);
   EXPECT_THAT(crisp.message, HasSubstr("crisp"));
   // fhc's predictive coordinator has no fuzzy engine to export and is not tuned by fhc-tune.
-  const Outcome predictive = RunCli(
-      {"export", "control", "--set", "control.coordinator.type=predictive", "--out", out});
+  const Outcome predictive =
+      RunCli({"export", "control", "--set", "control.coordinator.type=predictive", "--out", out});
   EXPECT_EQ(predictive.code, ExitCode::kConfig);
   EXPECT_THAT(predictive.message, HasSubstr("'predictive', which is not a fuzzy engine"));
   const Outcome tune = RunCli({"--exercise", "elbow_flexion", "--set",

@@ -1,6 +1,8 @@
 // The predictive coordinator (predictive_coordinator.h): its switch (prediction, dwell, no
 // chatter), its output (lead against the IMC filter, distribution between the robots), and
 // the two-axis plumbing (type name, timing, no allocation per tick).
+#include "fhc/coord/predictive_coordinator.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,7 +11,6 @@
 
 #include "alloc_counter.h"
 #include "fhc/coord/coordinator.h"
-#include "fhc/coord/predictive_coordinator.h"
 #include "fhc/core/status.h"
 #include "fhc/core/units.h"
 
@@ -102,8 +103,8 @@ TEST(PredictiveCoordinator, DoesNotChatterOnASignalCrossingEpsilonRepeatedly) {
   for (long k = 0; k < 2000; ++k) {
     const double t = kTs * static_cast<double>(k);
     const bool high = (k / 60) % 2 == 0;
-    const double e = (high ? MmToM(3.4) : MmToM(0.6)) + MmToM(0.4) * std::sin(2 * M_PI * 12 * t) +
-                     noise(rng);
+    const double e =
+        (high ? MmToM(3.4) : MmToM(0.6)) + MmToM(0.4) * std::sin(2 * M_PI * 12 * t) + noise(rng);
     const bool now = c.Step(e, e, 0.0).engaged;
     const bool paper_now = paper.Update(e);
     changes += now != was;
@@ -170,8 +171,11 @@ TEST(PredictiveCoordinator, RefusesBadParametersAndAnUnknownTiming) {
   CoordinatorParams<double> p = Params();
   EXPECT_THAT([&] { PredictiveCoordinator(p, LoopTiming{}); },
               ::testing::ThrowsMessage<Error>(HasSubstr("control period is unknown")));
-  EXPECT_THAT([&] { PredictiveCoordinator(p, LoopTiming{kTs, {0.03, 0.0}}); },
-              ::testing::ThrowsMessage<Error>(HasSubstr("robot 2's IMC λ is unknown")));
+  EXPECT_THAT(
+      [&] {
+        PredictiveCoordinator(p, LoopTiming{kTs, {0.03, 0.0}});
+      },
+      ::testing::ThrowsMessage<Error>(HasSubstr("robot 2's IMC λ is unknown")));
   p.predictive.release_ratio = 0.9;
   EXPECT_THAT([&] { PredictiveCoordinator(p, kTiming); },
               ::testing::ThrowsMessage<Error>(HasSubstr("must be below engage_ratio")));

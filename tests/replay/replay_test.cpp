@@ -102,8 +102,7 @@ class Replay : public ::testing::Test {
     fs::remove_all(TestRoot());
     fuzzy_ = Capture("fuzzy", ShortExerciseConfig(CoordinatorType::kFuzzy, 1.5e-3));
     crisp_ = Capture("crisp", ShortExerciseConfig(CoordinatorType::kCrisp, 2e-3));
-    predictive_ =
-        Capture("predictive", ShortExerciseConfig(CoordinatorType::kPredictive, 1.5e-3));
+    predictive_ = Capture("predictive", ShortExerciseConfig(CoordinatorType::kPredictive, 1.5e-3));
   }
   static void TearDownTestSuite() { fs::remove_all(TestRoot()); }
 

@@ -21,11 +21,11 @@ std::vector<ClaimCase> VariantClaimCases() {
   auto seed = [](const char* ex, std::uint64_t s) {
     return ClaimCase{std::string(ex) + "/seed" + std::to_string(s), ex, 3e-3, 2.0, s};
   };
-  return {eps("elbow_flexion", 2),          eps("elbow_flexion", 4),
+  return {eps("elbow_flexion", 2),           eps("elbow_flexion", 4),
           load("elbow_flexion", "-2", -2.0), load("elbow_flexion", "3.5", 3.5),
-          eps("shoulder_sweep", 2),         load("shoulder_sweep", "3.5", 3.5),
-          eps("combined_reach", 4),         load("combined_reach", "-2", -2.0),
-          seed("elbow_flexion", 2),         seed("shoulder_sweep", 3)};
+          eps("shoulder_sweep", 2),          load("shoulder_sweep", "3.5", 3.5),
+          eps("combined_reach", 4),          load("combined_reach", "-2", -2.0),
+          seed("elbow_flexion", 2),          seed("shoulder_sweep", 3)};
 }
 
 ClaimStats WindowStats(const std::vector<session::TickRecord>& records, long from, long to,

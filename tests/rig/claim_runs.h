@@ -16,8 +16,8 @@ namespace fhc::rig::testing {
 
 /// One claim case: an exercise with ε, the load change's torque and the noise seed.
 struct ClaimCase {
-  std::string name;      ///< "elbow_flexion" or a variant "elbow_flexion/eps2"
-  std::string exercise;  ///< built-in exercise
+  std::string name;          ///< "elbow_flexion" or a variant "elbow_flexion/eps2"
+  std::string exercise;      ///< built-in exercise
   double epsilon = 3e-3;     ///< m
   double load_torque = 2.0;  ///< N·m of the load change (the exercises' own: 2)
   std::uint64_t seed = 1;    ///< the sim's noise seed (the default: 1)

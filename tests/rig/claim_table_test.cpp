@@ -18,8 +18,8 @@ using testing::ClaimCase;
 using testing::ClaimStats;
 
 constexpr coord::CoordinatorType kTypes[] = {
-    coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
-    coord::CoordinatorType::kFuzzy, coord::CoordinatorType::kPredictive};
+    coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp, coord::CoordinatorType::kFuzzy,
+    coord::CoordinatorType::kPredictive};
 
 // The peak of robot i's own error over both axes exceeding the fuzzy coordinator's, m.
 double WorstPeakExcess(const ClaimStats& s, const ClaimStats& fuzzy) {
@@ -38,11 +38,11 @@ CaseResult PrintRows(const ClaimCase& c) {
   CaseResult out;
   for (coord::CoordinatorType type : kTypes) {
     const ClaimStats s = testing::RunClaim(c, type);
-    std::printf(
-        "| %s | %.0f | %s | %.2f | %.0f | %d | %.0f | %.2f / %.2f | %.2f / %.2f |\n",
-        c.name.c_str(), c.epsilon * 1e3, std::string(coord::CoordinatorTypeName(type)).c_str(),
-        s.max_ea * 1e3, s.time_outside * 1e3, s.switch_changes, s.engaged_time * 1e3,
-        s.peak[0][0] * 1e3, s.peak[0][1] * 1e3, s.peak[1][0] * 1e3, s.peak[1][1] * 1e3);
+    std::printf("| %s | %.0f | %s | %.2f | %.0f | %d | %.0f | %.2f / %.2f | %.2f / %.2f |\n",
+                c.name.c_str(), c.epsilon * 1e3,
+                std::string(coord::CoordinatorTypeName(type)).c_str(), s.max_ea * 1e3,
+                s.time_outside * 1e3, s.switch_changes, s.engaged_time * 1e3, s.peak[0][0] * 1e3,
+                s.peak[0][1] * 1e3, s.peak[1][0] * 1e3, s.peak[1][1] * 1e3);
     if (type == coord::CoordinatorType::kNone) out.none = s;
     if (type == coord::CoordinatorType::kFuzzy) out.fuzzy = s;
     if (type == coord::CoordinatorType::kPredictive) out.predictive = s;

@@ -11,9 +11,9 @@
 
 #include "common.h"
 #include "fhc/commands/commands.h"
-#include "fhc/experiment/manifest.h"
 #include "fhc/core/atomic_file.h"
 #include "fhc/core/dir_lock.h"
+#include "fhc/experiment/manifest.h"
 #include "fhc/tune/coordinator_files.h"
 #include "fhc/tune/oracle.h"
 #include "fhc/tune/run_tune.h"
@@ -82,7 +82,8 @@ const cli::OptionSpec kOptions[] = {
     {"seed", 0, cli::Arg::kRequired, "N", "bound: the sim's sensor-noise seed", "1"},
     {"grid", 0, cli::Arg::kRequired, "fine|coarse",
      "bound: knots every 10 ms for 0.4 s after the load change, then 50 ms (fine), or 20 / 100 "
-     "ms, p = 8, 32 and 4 iterations each from the best start only (coarse: the claim-table test's)",
+     "ms, p = 8, 32 and 4 iterations each from the best start only (coarse: the claim-table "
+     "test's)",
      "fine"},
     {"time-limit", 0, cli::Arg::kRequired, "S",
      "bound: stop optimising after S seconds (the result says cut_short, not converged)"},
@@ -191,10 +192,10 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
 // fhc-tune bound: the oracle on one shipped exercise (tune/oracle.h).
 ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
                   std::ostream& err) {
-  detail::RefuseOptions(args, table,
-                        {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit", "out",
-                         "force"},
-                        "bound");
+  detail::RefuseOptions(
+      args, table,
+      {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit", "out", "force"},
+      "bound");
   if (args.positionals().size() != 1) throw cli::UsageError("bound takes no positional argument");
   const std::vector<std::string> exercises = args.GetAll("exercise");
   if (exercises.size() != 1) {
@@ -242,14 +243,15 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
     runs.push_back(tune::RunCoordinator(claim, type));
   }
   const bool quiet = args.quiet();
-  const tune::OracleResult result = tune::ComputeBound(claim, runs, settings, [&](const std::string& n) {
-    if (!quiet) err << kTuneTool << ": " << n << "\n";
-  });
+  const tune::OracleResult result =
+      tune::ComputeBound(claim, runs, settings, [&](const std::string& n) {
+        if (!quiet) err << kTuneTool << ": " << n << "\n";
+      });
   for (const tune::CoordinatorRun& r : runs) {
     if (result.by_max.metrics.max_abs_ea > r.metrics.max_abs_ea ||
         result.by_time.metrics.time_outside > r.metrics.time_outside) {
-      throw Error(ExitCode::kSoftware, "bound above the " + r.name +
-                                           " coordinator's own result: the oracle is broken");
+      throw Error(ExitCode::kSoftware,
+                  "bound above the " + r.name + " coordinator's own result: the oracle is broken");
     }
   }
   std::filesystem::create_directories(dir, ec);

@@ -335,9 +335,8 @@ std::vector<std::string> ShortcutOverrides(const CaptureRequest& request) {
   std::vector<std::string> out;
   if (request.coordinator) {
     if (!config::ParseEnum<coord::CoordinatorType>(*request.coordinator)) {
-      throw Error(ExitCode::kUsage,
-                  "--coordinator: '" + *request.coordinator +
-                      "' is not one of none, crisp, fuzzy, predictive");
+      throw Error(ExitCode::kUsage, "--coordinator: '" + *request.coordinator +
+                                        "' is not one of none, crisp, fuzzy, predictive");
     }
     out.push_back("control.coordinator.type=" + *request.coordinator);
   }

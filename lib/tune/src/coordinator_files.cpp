@@ -166,10 +166,11 @@ coord::CoordinatorParams<double> ReadCoordinatorConfig(const std::string& config
   config::ReadConfig(doc, setup, "control");
   if (setup.coordinator == coord::CoordinatorType::kPredictive) {
     throw Error(ExitCode::kConfig,
-                config + ": the coordinator type is 'predictive', which is not a fuzzy engine: "
-                         "its rate filter, dwell timer and shift filters are state no FLL/.fis "
-                         "file can hold, so it is not exported (--set "
-                         "control.coordinator.type=fuzzy exports the fuzzy coordinator)");
+                config +
+                    ": the coordinator type is 'predictive', which is not a fuzzy engine: "
+                    "its rate filter, dwell timer and shift filters are state no FLL/.fis "
+                    "file can hold, so it is not exported (--set "
+                    "control.coordinator.type=fuzzy exports the fuzzy coordinator)");
   }
   if (setup.coordinator != coord::CoordinatorType::kFuzzy) {
     throw Error(ExitCode::kConfig,

@@ -184,7 +184,7 @@ class TakagiSugenoNetwork {
   Input centres_;
   Input inverse_scales_;
   double sigma_ = 0.5;
-  double slope_ = 0.0;          // δ/σ²
+  double slope_ = 0.0;             // δ/σ²
   std::array<double, G> a_pow_{};  // exp(−k²δ²/2σ²), k = 0 … G − 1
   TsLearning learning_{};
   Weights theta_ = Weights::Zero();

@@ -22,7 +22,8 @@ namespace fhc::coord {
 
 enum class CoordinatorType { kNone, kCrisp, kFuzzy, kPredictive };
 
-/// "none" | "crisp" | "fuzzy" | "predictive"; throws fhc::Error(kConfig) listing the choices otherwise.
+/// "none" | "crisp" | "fuzzy" | "predictive"; throws fhc::Error(kConfig) listing the choices
+/// otherwise.
 CoordinatorType ParseCoordinatorType(std::string_view name);
 std::string_view CoordinatorTypeName(CoordinatorType type);
 

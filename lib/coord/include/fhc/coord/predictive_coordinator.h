@@ -49,8 +49,8 @@ namespace fhc::coord {
 /// coordinators ignore it. Zero (the default) means unknown: the predictive coordinator
 /// refuses to run on it.
 struct LoopTiming {
-  double period = 0.0;                   ///< s: control period
-  std::array<double, 2> imc_lambda{};    ///< s: λ of robot 1 and robot 2's Cartesian IMC
+  double period = 0.0;                 ///< s: control period
+  std::array<double, 2> imc_lambda{};  ///< s: λ of robot 1 and robot 2's Cartesian IMC
 };
 
 /// One axis of the predictive coordinator (see the file comment for the equations).

@@ -36,8 +36,7 @@ ControlSetup DefaultControlSetup(const model::RigParams& rig);
 /// The loop timing the coordinator needs (the predictive one: its period and the robots'
 /// IMC λ), from a setup; every place that builds a coordinator for a setup uses it.
 inline coord::LoopTiming CoordinatorTimingFor(const ControlSetup& setup) {
-  return {1.0 / setup.rate_hz,
-          {setup.controller[0].imc.lambda, setup.controller[1].imc.lambda}};
+  return {1.0 / setup.rate_hz, {setup.controller[0].imc.lambda, setup.controller[1].imc.lambda}};
 }
 
 /// The coordinator section: its type and parameters together (control.coordinator.type).

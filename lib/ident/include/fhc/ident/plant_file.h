@@ -1,9 +1,9 @@
 // plant.yaml: what fhc-fit writes and fhc-replay / fhc-tune read (DESIGN §9).
 //
 //   fhc_plant: 2
-//   source_session: sessions/excite       validation_session: (same, last 25 % of the motion) | path
-//   method: oe | ee
-//   verdict: accepted | rejected       reasons: [...]   (the fit quality gate, gate.h; a file
+//   source_session: sessions/excite       validation_session: (same, last 25 % of the motion) |
+//   path method: oe | ee verdict: accepted | rejected       reasons: [...]   (the fit quality gate,
+//   gate.h; a file
 //                                      without a verdict predates the gate)
 //   robots:
 //     robot1:
