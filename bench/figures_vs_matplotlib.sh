@@ -4,7 +4,7 @@
 # figures drawn by bench/paper_figures_matplotlib.py (pandas read_csv + matplotlib Agg, PNG,
 # same size and dpi). The two alternate, REPS runs each, whole processes timed (interpreter
 # and library start-up included on both sides: that is what a user waits for). Prints every
-# run, the medians and the ratio. Bar (issue 19): fhc >= 5x faster.
+# run, the medians and the ratio. Bar: fhc >= 5x faster.
 #
 #   bench/figures_vs_matplotlib.sh [BUILD_DIR] [REPS]   (default build, 5)
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# How fhc-fit's time and memory grow with the session (issue 19 item 3): sim excitations of
+# How fhc-fit's time and memory grow with the session: sim excitations of
 # each duration (`fhc-fit excitation --duration D`, captured free-running with the
 # neuro-fuzzy controllers and no coordinator, as README "fhc-fit" describes), plus a 20 s
 # excitation followed by HOLD seconds of holding still (the 20 s trajectory captured with

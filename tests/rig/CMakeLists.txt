@@ -1,7 +1,7 @@
 fhc_add_test(fhc_rig_tests
   SOURCES closed_loop_test.cpp fingerprint_test.cpp
   DEPS fhc::rig)
-# The claim table of issue #20 (none / crisp / fuzzy / predictive on 13 cases).
+# The claim table of the coordinators (none / crisp / fuzzy / predictive on 13 cases).
 fhc_add_test(fhc_claim_tests
   SOURCES claim_table_test.cpp claim_runs.cpp
   DEPS fhc::rig)

@@ -1,6 +1,6 @@
 fhc_add_test(tune_test SOURCES shape_test.cpp objective_test.cpp tuner_test.cpp
              DEPS fhc::tune fhc::coord fhc::rig fhc::ident Ceres::ceres)
-# The bound (issue 20): the optimal-control oracle on the 13 shared claim runs.
+# The bound: the optimal-control oracle on the 13 shared claim runs.
 # About 7 s of CPU per claim run (2 threads), 13 runs; the timeout leaves room for a
 # loaded one.
 fhc_add_test(fhc_oracle_tests SOURCES oracle_test.cpp DEPS fhc::tune fhc::rig TIMEOUT 900)
