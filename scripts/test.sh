@@ -17,6 +17,7 @@ fhc_install_packages "${FHC_BROWSER_PACKAGES[@]}"
 
 build_dir="${FHC_BUILD_DIR:-$here/build}"
 cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DFHC_WERROR=ON)
+sanitize_skip=()
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   build_dir="${FHC_BUILD_DIR:-$here/build-asan}"
@@ -27,10 +28,16 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/scripts/lsan.supp:print_suppressions=0}"
+  # The three long numerical searches (the designed excitation's drawn-truth table and its
+  # time-budgeted CLI run, the oracle's 13-run bound table) run in the plain build only:
+  # under ASan + UBSan they pass their ctest timeouts and time budgets (measured in CI: > 600 s
+  # and a budget stop). Their code (Ceres, the worker threads) runs under the sanitizers in
+  # the shorter tests (MultiExperiment.*, OracleReplay.*, TuneBoundCommand.*).
+  sanitize_skip=(-E '^(Designed\.StaysInside|OracleBound\.ClaimTable|ExcitationCommand\.OptimalCsv)')
 fi
 jobs="$(nproc 2>/dev/null || echo 2)"
 
 cmake -S "$here" -B "$build_dir" -G Ninja "${cmake_args[@]}"
 cmake --build "$build_dir" -j "$jobs"
 cd "$build_dir"
-ctest --output-on-failure -j "$jobs" "$@"
+ctest --output-on-failure -j "$jobs" "${sanitize_skip[@]}" "$@"
