@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -102,6 +103,18 @@ Matrix SegmentInformation(const LoopRun& run, const RobotStructure& structure,
     f += a.transpose() * a - ac * cc.ldlt().solve(ac.transpose());
   }
   return f;
+}
+
+/// `base` with robot r's harmonic weights exp(logw): joint 1's harmonics first, then joint 2's.
+ExcitationOptions WithLogWeights(const ExcitationOptions& base, int r,
+                                 const std::vector<double>& logw) {
+  ExcitationOptions o = base;
+  auto& w = o.harmonic_weight[static_cast<std::size_t>(r)];
+  const auto joint1 = static_cast<std::size_t>(HarmonicCount(base, 0));
+  w[0].clear();
+  w[1].clear();
+  for (std::size_t i = 0; i < logw.size(); ++i) w[i < joint1 ? 0 : 1].push_back(std::exp(logw[i]));
+  return o;
 }
 
 double Log(double x) { return x > 0.0 ? std::log(x) : -std::numeric_limits<double>::infinity(); }
@@ -227,94 +240,101 @@ ExcitationInformation EvaluateExcitation(const model::RigParams& rig, const Para
   return info;
 }
 
+namespace {
+
+/// Robot r's harmonic weights (w = exp(z), z within ±log 20) by a compass search on the
+/// criterion, evaluated on the fast proxy (1 substep, every 4th sample); stops at the
+/// evaluation cap, when `elapsed()` passes `budget` (d.budget_exhausted) or when the step falls
+/// below 1/16. Returns the best z found.
+std::vector<double> CompassSearch(const model::RigParams& rig, const ParamVector& prior, int r,
+                                  const ExcitationOptions& base, const DesignOptions& options,
+                                  double budget, const std::function<double()>& elapsed,
+                                  RobotExcitationDesign& d) {
+  constexpr int kSearchSubsteps = 1, kSearchStride = 4;
+  const double lo = std::log(1.0 / 20.0), hi = std::log(20.0);
+  std::vector<double> z(static_cast<std::size_t>(HarmonicCount(base, 0) + HarmonicCount(base, 1)),
+                        0.0);
+  auto evaluate = [&](const std::vector<double>& logw) {
+    ++d.evaluations;
+    return EvaluateExcitation(rig, prior, r, WithLogWeights(base, r, logw), options,
+                              kSearchSubsteps, kSearchStride);
+  };
+  ExcitationInformation best = evaluate(z);
+  if (!best.feasible) {
+    throw Error(ExitCode::kConfig,
+                "excitation: the hand design already breaks the limits: " + best.infeasible);
+  }
+  double best_value = best.Criterion(options.criterion);
+  auto report = [&](double step) {
+    if (options.progress)
+      options.progress({r, d.evaluations, best_value, 100.0 * best.WorstSigma(), step});
+  };
+  report(1.0);
+  for (double step = 1.0; step > 0.06;) {
+    bool improved = false;
+    for (std::size_t c = 0; c < z.size(); ++c) {
+      for (const double sign : {1.0, -1.0}) {
+        if (d.evaluations >= options.max_evaluations || elapsed() > budget) break;
+        std::vector<double> trial = z;
+        trial[c] = std::clamp(trial[c] + sign * step, lo, hi);
+        if (trial[c] == z[c]) continue;
+        const ExcitationInformation info = evaluate(trial);
+        if (info.feasible && info.Criterion(options.criterion) > best_value) {
+          z = trial;
+          best = info;
+          best_value = info.Criterion(options.criterion);
+          improved = true;
+          report(step);
+          break;
+        }
+      }
+    }
+    if (d.evaluations >= options.max_evaluations) break;
+    if (elapsed() > budget) {
+      d.budget_exhausted = true;
+      break;
+    }
+    if (!improved) {
+      step *= 0.5;
+      report(step);
+    }
+  }
+  return z;
+}
+
+}  // namespace
+
 ExcitationDesign DesignOptimalExcitation(const model::RigParams& rig,
                                          const std::array<ParamVector, 2>& prior,
                                          const DesignOptions& options) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  constexpr int kSearchSubsteps = 1, kSearchStride = 4;
-  const double lo = std::log(1.0 / 20.0), hi = std::log(20.0);
+  const std::function<double()> elapsed = [start] {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  };
   ExcitationDesign out;
   out.criterion = options.criterion;
   out.options = options.excitation;
   out.options.max_speed = options.limits.max_speed;
   out.options.limit_margin = options.limits.limit_margin;
   for (int r = 0; r < 2; ++r) {
-    RobotExcitationDesign& d = out.robots[static_cast<std::size_t>(r)];
-    const std::array<int, 2> harmonics{HarmonicCount(out.options, 0),
-                                       HarmonicCount(out.options, 1)};
-    std::vector<double> z(static_cast<std::size_t>(harmonics[0] + harmonics[1]), 0.0);
-    auto with = [&](const std::vector<double>& logw) {
-      ExcitationOptions o = out.options;
-      auto& w = o.harmonic_weight[static_cast<std::size_t>(r)];
-      w[0].clear();
-      w[1].clear();
-      for (std::size_t i = 0; i < logw.size(); ++i)
-        w[i < static_cast<std::size_t>(harmonics[0]) ? 0 : 1].push_back(std::exp(logw[i]));
-      return o;
-    };
-    auto evaluate = [&](const std::vector<double>& logw) {
-      ++d.evaluations;
-      const ExcitationInformation info =
-          EvaluateExcitation(rig, prior[static_cast<std::size_t>(r)], r, with(logw), options,
-                             kSearchSubsteps, kSearchStride);
-      return info;
-    };
-    ExcitationInformation best = evaluate(z);
-    if (!best.feasible) {
-      throw Error(ExitCode::kConfig,
-                  "excitation: the hand design already breaks the limits: " + best.infeasible);
-    }
-    double best_value = best.Criterion(options.criterion);
+    const auto ri = static_cast<std::size_t>(r);
+    RobotExcitationDesign& d = out.robots[ri];
     const double budget = options.time_budget * (r == 0 ? 0.5 : 1.0);
-    auto report = [&](double step) {
-      if (options.progress)
-        options.progress({r, d.evaluations, best_value, 100.0 * best.WorstSigma(), step});
-    };
-    report(1.0);
-    for (double step = 1.0; step > 0.06;) {
-      bool improved = false;
-      for (std::size_t c = 0; c < z.size(); ++c) {
-        for (const double sign : {1.0, -1.0}) {
-          if (d.evaluations >= options.max_evaluations || elapsed() > budget) break;
-          std::vector<double> trial = z;
-          trial[c] = std::clamp(trial[c] + sign * step, lo, hi);
-          if (trial[c] == z[c]) continue;
-          const ExcitationInformation info = evaluate(trial);
-          if (info.feasible && info.Criterion(options.criterion) > best_value) {
-            z = trial;
-            best = info;
-            best_value = info.Criterion(options.criterion);
-            improved = true;
-            report(step);
-            break;
-          }
-        }
-      }
-      if (d.evaluations >= options.max_evaluations) break;
-      if (elapsed() > budget) {
-        d.budget_exhausted = true;
-        break;
-      }
-      if (!improved) {
-        step *= 0.5;
-        report(step);
-      }
-    }
+    const std::vector<double> z =
+        CompassSearch(rig, prior[ri], r, out.options, options, budget, elapsed, d);
     // The reported figures at the fit's accuracy; the proxy's pick is kept only if it is
     // better there too.
-    const ExcitationOptions designed = with(z);
-    d.hand = EvaluateExcitation(rig, prior[static_cast<std::size_t>(r)], r, out.options, options);
-    d.designed = EvaluateExcitation(rig, prior[static_cast<std::size_t>(r)], r, designed, options);
+    const ExcitationOptions designed = WithLogWeights(out.options, r, z);
+    d.hand = EvaluateExcitation(rig, prior[ri], r, out.options, options);
+    d.designed = EvaluateExcitation(rig, prior[ri], r, designed, options);
     if (d.designed.feasible &&
         d.designed.Criterion(options.criterion) > d.hand.Criterion(options.criterion)) {
-      out.options.harmonic_weight[static_cast<std::size_t>(r)] =
-          designed.harmonic_weight[static_cast<std::size_t>(r)];
+      out.options.harmonic_weight[ri] = designed.harmonic_weight[ri];
     } else {
       d.designed = d.hand;
     }
-    d.weight = out.options.harmonic_weight[static_cast<std::size_t>(r)];
+    d.weight = out.options.harmonic_weight[ri];
   }
   out.seconds = elapsed();
   return out;

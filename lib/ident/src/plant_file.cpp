@@ -108,6 +108,78 @@ void RequireAcceptedPlant(const PlantFile& plant, const std::filesystem::path& p
                                         force_option + " to use it anyway");
 }
 
+namespace {
+
+// robots.robotN.parameters: every parameter's value, σ, unit, fixed and at-bound flags.
+YAML::Node ParametersNode(const RobotFit& f) {
+  YAML::Node params;
+  for (int p = 0; p < kNumParams; ++p) {
+    const ParamInfo& info = ParamTable()[p];
+    YAML::Node e;
+    e["value"] = f.estimate[p];
+    // A σ that was never computed (equation error) or whose covariance failed is written
+    // as unavailable, never as a number a reader could take for a confident estimate.
+    if (f.fixed[p]) {
+      e["sigma"] = 0.0;
+    } else if (std::isfinite(f.sigma[p]) && f.oe && f.oe->covariance_ok) {
+      e["sigma"] = f.sigma[p];
+    } else {
+      e["sigma"] = "unavailable";
+    }
+    e["unit"] = std::string(info.unit);
+    e["fixed"] = static_cast<bool>(f.fixed[p]);
+    e["at_bound"] = static_cast<bool>(f.at_bound[p]);
+    if (f.truth) e["truth"] = (*f.truth)[p];
+    params[std::string(info.name)] = e;
+  }
+  return params;
+}
+
+// robots.robotN.fit.segments: what the output-error fit used and skipped.
+YAML::Node SegmentsNode(const SegmentUse& u) {
+  YAML::Node seg;
+  seg["length"] = u.segment_seconds;
+  seg["total"] = u.total;
+  seg["used"] = u.used;
+  seg["skipped_uninformative"] = u.uninformative;
+  seg["skipped_by_cap"] = u.capped;
+  seg["seconds_total"] = u.seconds_total;
+  seg["seconds_used"] = u.seconds_used;
+  seg["seconds_uninformative"] = u.seconds_uninformative;
+  seg["seconds_skipped_by_cap"] = u.seconds_capped;
+  seg["min_information"] = u.min_information;
+  seg["max_segments"] = u.max_segments;
+  if (u.measured) {
+    seg["information_used"] = u.information_used;
+  } else {
+    seg["information_used"] = "not ranked (singular information matrix)";
+  }
+  return seg;
+}
+
+// robots.robotN.fit: the fit's figures of merit and the held-out validation.
+YAML::Node FitNode(const RobotFit& f) {
+  YAML::Node fit;
+  fit["condition_number"] = f.ee.condition_number;
+  fit["equation_error_rms_volts"] = Pair(f.ee.residual_rms);
+  if (f.oe) {
+    fit["residual_rms"] = f.oe->residual_rms;
+    fit["residual_variance"] = f.oe->residual_variance;
+    fit["iterations"] = f.oe->iterations;
+    fit["segments"] = SegmentsNode(f.oe->segments);
+  }
+  const ValidationReport& v = f.validation;
+  fit["noise_floor"] = v.noise_floor;
+  fit["noise_floor_mm"] = v.noise_floor_mm;
+  fit["free_run_rms"] = v.free_run_rms;
+  fit["free_run_rms_mm"] = v.free_run_rms_mm;
+  fit["free_run_window"] = v.window;
+  fit["nrmse_fit_percent"] = Pair(v.nrmse_fit_percent);
+  return fit;
+}
+
+}  // namespace
+
 void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
   YAML::Node root;
   root["fhc_plant"] = kVersion;
@@ -126,25 +198,7 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
       "parameters (fixed: true) come from the rig config, k1 = N*Kt*G/R by default";
   for (const RobotFit& f : plant.robots) {
     YAML::Node r;
-    for (int p = 0; p < kNumParams; ++p) {
-      const ParamInfo& info = ParamTable()[p];
-      YAML::Node e;
-      e["value"] = f.estimate[p];
-      // A σ that was never computed (equation error) or whose covariance failed is written
-      // as unavailable, never as a number a reader could take for a confident estimate.
-      if (f.fixed[p]) {
-        e["sigma"] = 0.0;
-      } else if (std::isfinite(f.sigma[p]) && f.oe && f.oe->covariance_ok) {
-        e["sigma"] = f.sigma[p];
-      } else {
-        e["sigma"] = "unavailable";
-      }
-      e["unit"] = std::string(info.unit);
-      e["fixed"] = static_cast<bool>(f.fixed[p]);
-      e["at_bound"] = static_cast<bool>(f.at_bound[p]);
-      if (f.truth) e["truth"] = (*f.truth)[p];
-      r["parameters"][std::string(info.name)] = e;
-    }
+    r["parameters"] = ParametersNode(f);
     r["structure"] = StructureNode(f.structure);
     YAML::Node corr(YAML::NodeType::Sequence);
     for (const Correlation& c : f.correlations) {
@@ -155,41 +209,7 @@ void WritePlantFile(const std::filesystem::path& path, const PlantFile& plant) {
       corr.push_back(e);
     }
     r["correlations"] = corr;
-    YAML::Node fit;
-    fit["condition_number"] = f.ee.condition_number;
-    fit["equation_error_rms_volts"] = Pair(f.ee.residual_rms);
-    if (f.oe) {
-      fit["residual_rms"] = f.oe->residual_rms;
-      fit["residual_variance"] = f.oe->residual_variance;
-      fit["iterations"] = f.oe->iterations;
-      const SegmentUse& u = f.oe->segments;
-      YAML::Node seg;
-      seg["length"] = u.segment_seconds;
-      seg["total"] = u.total;
-      seg["used"] = u.used;
-      seg["skipped_uninformative"] = u.uninformative;
-      seg["skipped_by_cap"] = u.capped;
-      seg["seconds_total"] = u.seconds_total;
-      seg["seconds_used"] = u.seconds_used;
-      seg["seconds_uninformative"] = u.seconds_uninformative;
-      seg["seconds_skipped_by_cap"] = u.seconds_capped;
-      seg["min_information"] = u.min_information;
-      seg["max_segments"] = u.max_segments;
-      if (u.measured) {
-        seg["information_used"] = u.information_used;
-      } else {
-        seg["information_used"] = "not ranked (singular information matrix)";
-      }
-      fit["segments"] = seg;
-    }
-    const ValidationReport& v = f.validation;
-    fit["noise_floor"] = v.noise_floor;
-    fit["noise_floor_mm"] = v.noise_floor_mm;
-    fit["free_run_rms"] = v.free_run_rms;
-    fit["free_run_rms_mm"] = v.free_run_rms_mm;
-    fit["free_run_window"] = v.window;
-    fit["nrmse_fit_percent"] = Pair(v.nrmse_fit_percent);
-    r["fit"] = fit;
+    r["fit"] = FitNode(f);
     root["robots"]["robot" + std::to_string(f.robot + 1)] = r;
   }
   YAML::Emitter emitter;
