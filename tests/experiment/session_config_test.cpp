@@ -12,11 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "exit_code.h"
 #include "fhc/config/binder.h"
 #include "fhc/experiment/resolve.h"
 
 namespace fhc::experiment {
 namespace {
+
+using ::fhc::testing::CodeOf;
 
 using ::testing::HasSubstr;
 
@@ -33,16 +36,6 @@ ResolvedConfig Resolve(const std::string& exercise, std::vector<std::string> ove
   sources.exercise = exercise;
   sources.overrides = std::move(overrides);
   return ResolveConfig(sources);
-}
-
-ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (message != nullptr) *message = e.what();
-    return e.code();
-  }
-  return ExitCode::kOk;
 }
 
 TEST(ReadSessionConfig, EveryShippedCaptureReadsBackToTheConfigThatRanIt) {

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "exit_code.h"
 #include "fhc/commands/commands.h"
 #include "fhc/control/trajectory.h"
 #include "fhc/core/status.h"
@@ -28,35 +29,16 @@
 #include "fhc/ident/sim_excitation.h"
 #include "fhc/session/session.h"
 #include "fhc/session/writer.h"
+#include "ident_support.h"
 
 namespace fhc::ident {
 namespace {
 
-constexpr double kSeconds = 20.0;
+using ::fhc::ident::test_support::DrawRig;
+using ::fhc::ident::test_support::RunFit;
+using ::fhc::testing::CodeOf;
 
-// The drawn-truth helper of ident_test.cpp (the same draws for the same seeds).
-model::RigParams DrawRig(std::uint64_t seed) {
-  model::RigParams rig = model::DefaultRigParams();
-  std::mt19937_64 gen(seed);
-  std::uniform_real_distribution<double> factor(0.6, 1.4);
-  for (auto& robot : rig.robot) {
-    for (int j = 0; j < 2; ++j) {
-      robot.link[j].mass *= factor(gen);
-      robot.link[j].com *= factor(gen);
-      robot.link[j].inertia *= factor(gen);
-      robot.rotor_inertia[j] *= factor(gen);
-      robot.friction[j].viscous *= factor(gen);
-      robot.friction[j].coulomb *= factor(gen);
-      robot.friction[j].stribeck_peak = robot.friction[j].coulomb;
-      robot.drive[j].torque_constant *= factor(gen);
-      robot.drive[j].amplifier_gain *= factor(gen);
-      robot.drive[j].efficiency = std::min(0.95, robot.drive[j].efficiency * factor(gen));
-    }
-    robot.link[1].com = std::min(robot.link[1].com, robot.geometry.l2);
-  }
-  rig.seed = seed;
-  return rig;
-}
+constexpr double kSeconds = 20.0;
 
 std::array<ParamVector, 2> DefaultPrior(const model::RigParams& rig) {
   return {ParamsOf(model::MakeRobotModel(rig.robot[0])),
@@ -275,24 +257,6 @@ TEST_F(Designed, StaysInsideTheLimitsPredictsTheFitsSigmaAndIdentifiesDrawnTruth
 
 // ---------------------------------------------------------------------------------------
 // Multi-experiment: fhc-fit S1 S2 fits one parameter vector on both sessions.
-
-ExitCode RunFit(std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  return commands::RunFit(static_cast<int>(args.size()), argv.data(), std::cout, std::cerr);
-}
-
-template <class F>
-ExitCode CodeOf(F&& f, std::string* message = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (message != nullptr) *message = e.what();
-    return e.code();
-  }
-  return ExitCode::kOk;
-}
 
 void WriteSimSession(const std::filesystem::path& dir, const model::RigParams& rig,
                      double seconds) {

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "exit_code.h"
 #include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
 #include "fhc/ident/equation_error.h"
@@ -27,9 +28,14 @@
 #include "fhc/model/rng.h"
 #include "fhc/session/session.h"
 #include "fhc/session/writer.h"
+#include "ident_support.h"
 
 namespace fhc::ident {
 namespace {
+
+using ::fhc::ident::test_support::DrawRig;
+using ::fhc::ident::test_support::RunFit;
+using ::fhc::testing::CodeOf;
 
 // 15 s at 1 kHz: long enough that every free parameter's σ is below ≈ 0.7 % with the
 // last 25 % held out, short enough to keep the whole binary around a minute on 2 cores.
@@ -284,30 +290,6 @@ TEST_F(DefaultRigFit, PlantFileRoundTripsAndRefusesAnotherRig) {
 // given the true values of the parameters it holds fixed (k1, the torque scale a lab reads
 // off its data sheets, and b1, b2), as a lab's config would carry them.
 
-model::RigParams DrawRig(std::uint64_t seed) {
-  model::RigParams rig = model::DefaultRigParams();
-  std::mt19937_64 gen(seed);
-  std::uniform_real_distribution<double> factor(0.6, 1.4);
-  for (auto& robot : rig.robot) {
-    for (int j = 0; j < 2; ++j) {
-      robot.link[j].mass *= factor(gen);
-      robot.link[j].com *= factor(gen);
-      robot.link[j].inertia *= factor(gen);
-      robot.rotor_inertia[j] *= factor(gen);
-      robot.friction[j].viscous *= factor(gen);
-      robot.friction[j].coulomb *= factor(gen);
-      robot.friction[j].stribeck_peak = robot.friction[j].coulomb;
-      robot.drive[j].torque_constant *= factor(gen);
-      robot.drive[j].amplifier_gain *= factor(gen);
-      robot.drive[j].efficiency = std::min(0.95, robot.drive[j].efficiency * factor(gen));
-    }
-    // Keep the link-2 centre of mass on the link.
-    robot.link[1].com = std::min(robot.link[1].com, robot.geometry.l2);
-  }
-  rig.seed = seed;
-  return rig;
-}
-
 class DrawnTruthFit : public ::testing::TestWithParam<std::uint64_t> {};
 
 TEST_P(DrawnTruthFit, SameBarsHoldWithoutStartingAtTheTruth) {
@@ -352,25 +334,7 @@ INSTANTIATE_TEST_SUITE_P(Seeds, DrawnTruthFit, ::testing::Values(11u, 23u));
 // ---------------------------------------------------------------------------------------
 // Bad input.
 
-// fhc-fit's command line (lib/commands) on a vector of arguments, output on the terminal.
-ExitCode RunFit(std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  return commands::RunFit(static_cast<int>(args.size()), argv.data(), std::cout, std::cerr);
-}
-
 std::string FitHelpText() { return commands::Info(commands::Tool::kFit).table->HelpText(); }
-
-ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (message != nullptr) *message = e.what();
-    return e.code();
-  }
-  return ExitCode::kOk;
-}
 
 TEST(BadInput, RobotThatNeverMovedIsRefusedWithTheConditionNumber) {
   model::RigParams rig = model::DefaultRigParams();

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "exit_code.h"
 #include "fhc/commands/commands.h"
 #include "fhc/control/trajectory.h"
 #include "fhc/core/status.h"
@@ -31,30 +32,15 @@
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/rig/capture.h"
 #include "fhc/session/session.h"
+#include "ident_support.h"
 
 namespace fhc::ident {
 namespace {
 
+using ::fhc::ident::test_support::RunFit;
+using ::fhc::testing::CodeOf;
+
 namespace fs = std::filesystem;
-
-// fhc-fit's command line (lib/commands) on a vector of arguments, output on the terminal.
-ExitCode RunFit(std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  return commands::RunFit(static_cast<int>(args.size()), argv.data(), std::cout, std::cerr);
-}
-
-template <class F>
-ExitCode CodeOf(F&& f, std::string* message = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (message != nullptr) *message = e.what();
-    return e.code();
-  }
-  return ExitCode::kOk;
-}
 
 std::string ReadAll(const fs::path& p) {
   std::ifstream in(p);

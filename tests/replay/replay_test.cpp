@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "exit_code.h"
 #include "fhc/cli/run.h"
 #include "fhc/commands/commands.h"
 #include "fhc/experiment/resolve.h"
@@ -28,6 +29,8 @@
 
 namespace fhc::replay {
 namespace {
+
+using ::fhc::testing::CodeOf;
 
 namespace fs = std::filesystem;
 using coord::CoordinatorType;
@@ -313,16 +316,6 @@ TEST_F(Replay, HostileSessionNameRoundTripsThroughSummaryCsv) {
 }
 
 // ---- Bad input gives a clear message and the documented exit code.
-
-ExitCode CodeOf(const std::function<void()>& f, std::string* message = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (message) *message = e.what();
-    return e.code();
-  }
-  return ExitCode::kOk;
-}
 
 TEST(ReplayEpsilon, ListsAndRangesParseInMillimetres) {
   EXPECT_EQ(ParseEpsilonList("1, 2.5,3", "epsilon"), (std::vector<double>{1e-3, 2.5e-3, 3e-3}));
