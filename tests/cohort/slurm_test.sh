@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The cohort workflow on a real single-node Slurm (issue 16, "What must be shown" 1): this
+# The cohort workflow on a real single-node Slurm : this
 # script writes a slurm.conf for localhost into a scratch directory, starts munged, slurmctld
 # and slurmd from Debian's munge and slurm-wlm there (their own socket, ports, state, spool
 # and log files: nothing of a system Slurm or munge is used or touched), runs the workflow

@@ -181,7 +181,7 @@ void PredictedSigmaIsTheFitsSigma(const ExcitationDesign* design_) {
   }
 }
 
-// The target of issue 20: on 6 drawn truths (±40 % from the defaults) × 2 noise seeds, a 20 s
+// The target: on 6 drawn truths (±40 % from the defaults) × 2 noise seeds, a 20 s
 // recording of the excitation designed on the DEFAULT prior identifies every free parameter
 // within kBar and 4σ. The issue's 1 % is not reached (README, "Designed excitation"): on the
 // worst draw σ(τc1) is ≈ 0.8 % even with the design; kBar is the bar the measured errors

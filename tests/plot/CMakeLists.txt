@@ -13,7 +13,7 @@ add_dependencies(fhc_plot_sets_tests fhc-plot)
 fhc_add_test(fhc_plot_publication_tests SOURCES publication_test.cpp
   DEPS fhc::plot fhc::session opencv_imgcodecs opencv_imgproc)
 add_dependencies(fhc_plot_publication_tests fhc-plot fhc-capture)
-# Bounded memory (issue #18): the incremental decimator against the old whole-array one, the
+# Bounded memory: the incremental decimator against the old whole-array one, the
 # sample columns, and the session/paper sets of streamed sessions against the same sessions
 # read whole (SVG text byte for byte), on sessions fhc-capture records.
 fhc_add_test(fhc_plot_streamed_tests SOURCES streamed_test.cpp

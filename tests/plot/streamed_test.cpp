@@ -1,4 +1,4 @@
-// Bounded-memory plotting (issue #18): the incremental decimator, the sample columns, and the
+// Bounded-memory plotting: the incremental decimator, the sample columns, and the
 // session/paper figure sets of sessions read a chunk at a time (StreamedSession) against the
 // same sets of the sessions read whole (ReadSession), compared as SVG text byte for byte.
 #include <gtest/gtest.h>
