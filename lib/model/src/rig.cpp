@@ -1,7 +1,9 @@
 #include "fhc/model/rig.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <utility>
 
@@ -101,6 +103,60 @@ void ValidateModelOverride(const RobotModel& m, int r) {
   }
 }
 
+// EvaluateLanes' constants (RigPlant::lane_): per robot, then per joint j at c + j.
+enum LaneConstant : int {
+  kLaneBaseX,
+  kLaneBaseY,
+  kLaneL1,
+  kLaneL2,
+  kLaneNegL1,
+  kLaneNegL2,
+  kLaneP1PlusP2,  // p1 + p2, as MassMatrix adds them first
+  kLaneTwoP3,     // 2·p3 (exact)
+  kLaneP2,
+  kLaneP3,
+  kLaneJr1,
+  kLaneM22,                   // p2 + Jr2
+  kLaneKtN,                   // Kt·N (back-EMF and ideal torque), joints at +0, +1
+  kLaneLossK = kLaneKtN + 2,  // (1 − η)·N·Kt, evaluated left to right as DriveTorque does
+  kLaneInductance = kLaneLossK + 2,
+  kLaneCurrentEps = kLaneInductance + 2,
+  kLaneDriveSpeedEps = kLaneCurrentEps + 2,
+  kLaneViscous = kLaneDriveSpeedEps + 2,
+  kLaneCoulomb = kLaneViscous + 2,
+  kLaneFrictionSpeedEps = kLaneCoulomb + 2,
+  kLaneCount = kLaneFrictionSpeedEps + 2
+};
+
+#if defined(__GNUC__)
+// Two double lanes (SSE2 on x86-64): lane r is robot r + 1.
+using V = double __attribute__((vector_size(16)));
+using VI = long long __attribute__((vector_size(16)));
+
+inline V Load(const std::array<double, 2>& a) noexcept {
+  V v;
+  std::memcpy(&v, a.data(), sizeof v);
+  return v;
+}
+constexpr V Splat(double a) noexcept { return V{a, a}; }
+template <typename M>
+inline V Select(M mask, V a, V b) noexcept {
+  const VI m = std::bit_cast<VI>(mask);
+  return std::bit_cast<V>((m & std::bit_cast<VI>(a)) | (~m & std::bit_cast<VI>(b)));
+}
+// SmoothSign and SmoothAbs (scara_dynamics.h) per lane: every branch's expression computed,
+// the scalar's branch selected (a NaN fails both comparisons there and here).
+inline V SmoothSignLanes(V v, V eps) noexcept {
+  const V x = v / eps;
+  const V inside = (Splat(0.5) * x) * (Splat(3.0) - x * x);
+  return Select(v >= eps, Splat(1.0), Select(v <= -eps, Splat(-1.0), inside));
+}
+inline V SmoothAbsLanes(V x, V eps) noexcept {
+  const V half = Splat(0.5) * eps;
+  return Select(x >= eps, x - half, Select(x <= -eps, -x - half, x * x / (Splat(2.0) * eps)));
+}
+#endif
+
 }  // namespace
 
 void ValidateRig(const RigParams& p) {
@@ -130,7 +186,47 @@ RigPlant::RigPlant(RigParams params) : params_(std::move(params)) {
         params_.model_override[r] ? *params_.model_override[r] : MakeRobotModel(params_.robot[r]);
   }
   arm_inertia_ = ArmInertia(params_.arm);
+  MakeLanes();
   Reset();
+}
+
+void RigPlant::MakeLanes() {
+  static_assert(kLaneCount <= kLaneConstants);
+#if defined(__GNUC__)
+  lanes_ok_ = true;
+#else
+  lanes_ok_ = false;
+#endif
+  for (int r = 0; r < kNumRobots; ++r) {
+    const ScaraGeometry& g = params_.robot[r].geometry;
+    const RobotModel& m = models_[r];
+    auto set = [&](int c, double v) { lane_[c][r] = v; };
+    set(kLaneBaseX, g.base.x);
+    set(kLaneBaseY, g.base.y);
+    set(kLaneL1, g.l1);
+    set(kLaneL2, g.l2);
+    set(kLaneNegL1, -g.l1);
+    set(kLaneNegL2, -g.l2);
+    set(kLaneP1PlusP2, m.inertia.p1 + m.inertia.p2);
+    set(kLaneTwoP3, 2.0 * m.inertia.p3);
+    set(kLaneP2, m.inertia.p2);
+    set(kLaneP3, m.inertia.p3);
+    set(kLaneJr1, m.inertia.jr1);
+    set(kLaneM22, m.inertia.p2 + m.inertia.jr2);
+    for (int j = 0; j < 2; ++j) {
+      const Drive& d = m.drive[j];
+      const JointFriction& f = m.friction[j];
+      set(kLaneKtN + j, d.torque_constant * d.gear_ratio);
+      set(kLaneLossK + j, (1.0 - d.efficiency) * d.gear_ratio * d.torque_constant);
+      set(kLaneInductance + j, d.inductance);
+      set(kLaneCurrentEps + j, d.current_smoothing);
+      set(kLaneDriveSpeedEps + j, d.speed_smoothing);
+      set(kLaneViscous + j, f.viscous);
+      set(kLaneCoulomb + j, f.coulomb);
+      set(kLaneFrictionSpeedEps + j, f.smoothing_speed);
+      if (!(d.inductance > 0.0) || f.stribeck_peak != f.coulomb) lanes_ok_ = false;
+    }
+  }
 }
 
 void RigPlant::Reset() { Reset(params_.arm.joint_rest); }
@@ -228,6 +324,10 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
 
 [[gnu::flatten]] void RigPlant::Evaluate(const StateVector& x, const RigCommand& volts,
                                          StateVector& dx, RigTruth* truth) const noexcept {
+  if (lanes_ok_ && drives_enabled_) {
+    EvaluateLanes(x, volts, dx, truth);
+    return;
+  }
   std::array<ScaraTrig<double>, kNumRobots> trig;
   std::array<Vector2, kNumRobots> position, velocity, load_torque;
   std::array<Matrix2, kNumRobots> jacobian;
@@ -287,6 +387,108 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
     truth->arm_qd = x.segment<2>(kArmQd);
     truth->arm_joint_torque = wrench.joint_torque;
   }
+}
+
+// Evaluate's robot equations (ComputeTrig, ForwardKinematics, Jacobian, J·q̇, Jᵀ·F and
+// RobotStateDerivative with CurrentRate::kForcing, every drive enabled with L > 0, no Stribeck
+// term) on both robots at once, each expression in the scalar code's order of operations.
+[[gnu::flatten]] void RigPlant::EvaluateLanes(const StateVector& x, const RigCommand& volts,
+                                              StateVector& dx, RigTruth* truth) const noexcept {
+#if defined(__GNUC__)
+  const auto& k = lane_;
+  const int o1 = RobotOffset(1);
+  double s1[2], c1[2], s2[2], c2[2];
+  SinCos2(x(0) + params_.robot[0].geometry.base.theta, x(o1) + params_.robot[1].geometry.base.theta,
+          s1[0], c1[0], s1[1], c1[1]);
+  SinCos2(x(1), x(o1 + 1), s2[0], c2[0], s2[1], c2[1]);
+  const V S1 = {s1[0], s1[1]}, C1 = {c1[0], c1[1]}, S2 = {s2[0], s2[1]}, C2 = {c2[0], c2[1]};
+  const V S12 = S1 * C2 + C1 * S2;
+  const V C12 = C1 * C2 - S1 * S2;
+  const V px = (Load(k[kLaneBaseX]) + Load(k[kLaneL1]) * C1) + Load(k[kLaneL2]) * C12;
+  const V py = (Load(k[kLaneBaseY]) + Load(k[kLaneL1]) * S1) + Load(k[kLaneL2]) * S12;
+  const V j01 = Load(k[kLaneNegL2]) * S12;
+  const V j11 = Load(k[kLaneL2]) * C12;
+  const V j00 = Load(k[kLaneNegL1]) * S1 + j01;
+  const V j10 = Load(k[kLaneL1]) * C1 + j11;
+  const V qd0 = {x(2), x(o1 + 2)}, qd1 = {x(3), x(o1 + 3)};
+  const V vx = j00 * qd0 + j01 * qd1;
+  const V vy = j10 * qd0 + j11 * qd1;
+  V load0 = {external_torque_[0](0), external_torque_[1](0)};
+  V load1 = {external_torque_[0](1), external_torque_[1](1)};
+  ArmWrench<double> wrench;
+  wrench.cuff_force = {Vector2::Zero(), Vector2::Zero()};
+  wrench.joint_torque.setZero();
+  if (params_.arm_attached) {
+    const std::array<Vector2, kNumRobots> position = {Vector2(px[0], py[0]), Vector2(px[1], py[1])};
+    const std::array<Vector2, kNumRobots> velocity = {Vector2(vx[0], vy[0]), Vector2(vx[1], vy[1])};
+    const Vector2 theta = x.segment<2>(kArmQ);
+    const Vector2 theta_dot = x.segment<2>(kArmQd);
+    const ArmTrig<double> at = ComputeArmTrig(theta);
+    wrench = ArmInteraction(params_.arm, load_, at, theta, theta_dot, position, velocity);
+    const V f0 = {wrench.cuff_force[0](0), wrench.cuff_force[1](0)};
+    const V f1 = {wrench.cuff_force[0](1), wrench.cuff_force[1](1)};
+    load0 = load0 + (j00 * f0 + j10 * f1);
+    load1 = load1 + (j01 * f0 + j11 * f1);
+    dx.segment<2>(kArmQ) = theta_dot;
+    dx.segment<2>(kArmQd) =
+        SolveMass(MassMatrix(arm_inertia_, at.ce),
+                  Vector2(wrench.joint_torque - CoriolisTorque(arm_inertia_, at.se, theta_dot)));
+  } else {
+    dx.segment<4>(kArmQ).setZero();
+  }
+  // Per joint: forcing of the current, drive torque minus gear loss, friction.
+  const V qd[2] = {qd0, qd1};
+  const V load[2] = {load0, load1};
+  V tau[2], di[2], current[2];
+  for (int j = 0; j < 2; ++j) {
+    current[j] = V{x(4 + j), x(o1 + 4 + j)};
+    const V u = {volts[0](j), volts[1](j)};
+    const V ktn = Load(k[kLaneKtN + j]);
+    di[j] = (u - ktn * qd[j]) / Load(k[kLaneInductance + j]);
+    const V ideal = ktn * current[j];
+    const V loss =
+        (Load(k[kLaneLossK + j]) * SmoothAbsLanes(current[j], Load(k[kLaneCurrentEps + j]))) *
+        SmoothSignLanes(qd[j], Load(k[kLaneDriveSpeedEps + j]));
+    tau[j] = load[j] + (ideal - loss);
+    tau[j] = tau[j] - (Load(k[kLaneViscous + j]) * qd[j] +
+                       Load(k[kLaneCoulomb + j]) *
+                           SmoothSignLanes(qd[j], Load(k[kLaneFrictionSpeedEps + j])));
+  }
+  // Coriolis and centrifugal torques, then M(q2)·q̈ = τ.
+  const V h = Load(k[kLaneP3]) * S2;
+  tau[0] = tau[0] - (-h) * ((Splat(2.0) * qd0) * qd1 + qd1 * qd1);
+  tau[1] = tau[1] - (h * qd0) * qd0;
+  const V m01 = Load(k[kLaneP2]) + Load(k[kLaneP3]) * C2;
+  const V m00 = (Load(k[kLaneP1PlusP2]) + Load(k[kLaneTwoP3]) * C2) + Load(k[kLaneJr1]);
+  const V m11 = Load(k[kLaneM22]);
+  const V inverse_det = Splat(1.0) / (m00 * m11 - m01 * m01);
+  const V qdd0 = (m11 * tau[0] - m01 * tau[1]) * inverse_det;
+  const V qdd1 = (m00 * tau[1] - m01 * tau[0]) * inverse_det;
+  for (int r = 0; r < kNumRobots; ++r) {
+    const int o = RobotOffset(r);
+    dx(o) = qd0[r];
+    dx(o + 1) = qd1[r];
+    dx(o + 2) = qdd0[r];
+    dx(o + 3) = qdd1[r];
+    dx(o + 4) = di[0][r];
+    dx(o + 5) = di[1][r];
+    if (truth != nullptr) {
+      truth->q[r] = x.segment<2>(o);
+      truth->qd[r] = x.segment<2>(o + 2);
+      truth->current[r] = Vector2(current[0][r], current[1][r]);
+      truth->position[r] = Vector2(px[r], py[r]);
+      truth->cuff_force[r] = wrench.cuff_force[r];
+      truth->load_torque[r] = Vector2(load0[r], load1[r]);
+    }
+  }
+  if (truth != nullptr) {
+    truth->arm_q = x.segment<2>(kArmQ);
+    truth->arm_qd = x.segment<2>(kArmQd);
+    truth->arm_joint_torque = wrench.joint_torque;
+  }
+#else
+  (void)x, (void)volts, (void)dx, (void)truth;
+#endif
 }
 
 void RigPlant::Derivative(const StateVector& x, const RigCommand& volts,

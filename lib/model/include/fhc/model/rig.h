@@ -131,6 +131,12 @@ class RigPlant {
   // One evaluation of the state equation; fills `truth` (if given) with the same quantities.
   void Evaluate(const StateVector& x, const RigCommand& volts, StateVector& dx,
                 RigTruth* truth) const noexcept;
+  // The same evaluation with the two robots in the two lanes of SSE2 operations (the same
+  // IEEE operations in the same order per robot: bit-identical); only where lanes_ok_ and the
+  // drives are enabled.
+  void EvaluateLanes(const StateVector& x, const RigCommand& volts, StateVector& dx,
+                     RigTruth* truth) const noexcept;
+  void MakeLanes();
   // dx of the currents leaves out −(R/L)·i (model::CurrentRate::kForcing): see Substep.
   void Derivative(const StateVector& x, const RigCommand& volts, StateVector& dx) const noexcept;
   using Coefficients = EtdRk4Coefficients<16, 4, 5, 10, 11>;  // the four motor currents
@@ -161,6 +167,11 @@ class RigPlant {
   // entries recomputed for the new volts: one evaluation of 17 per period saved, same bits.
   StateVector rate_ = StateVector::Zero();
   bool rate_reusable_ = false;
+  // EvaluateLanes' constants, lane_[c] = {robot 1's, robot 2's}; lanes_ok_ when both robots'
+  // drives have L > 0 and no joint has a Stribeck term (what EvaluateLanes implements).
+  static constexpr int kLaneConstants = 32;
+  alignas(16) std::array<std::array<double, 2>, kLaneConstants> lane_{};
+  bool lanes_ok_ = false;
 };
 
 }  // namespace fhc::model
