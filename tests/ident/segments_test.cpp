@@ -5,9 +5,11 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -52,6 +54,72 @@ TEST(SelectSegments, SkipsBelowTheThresholdAndKeepsTheBestOfEachStretchUnderTheC
   // Never fewer than two: the two most informative when all are below the threshold.
   const std::vector<std::size_t> two = SelectSegments({0.5, 0.001, 0.49, 0.009}, 4, 50.0, 0, &use);
   EXPECT_EQ(two, (std::vector<std::size_t>{0, 2}));
+}
+
+// The fit's narrow Jets against Ceres' own AutoDiffCostFunction of the same functor
+// (SegmentError::Create, derivatives for all kNumParams + 4 inputs): residuals and the free
+// parameters' and start state's derivatives bit for bit, the fixed parameters' columns zero,
+// for the default mask (11 free: Jets of 15) and with every parameter free (18).
+TEST(SegmentCost, NarrowJetsGiveAutoDiffsResidualsAndDerivativesBitForBit) {
+  const model::RigParams rig = model::DefaultRigParams();
+  SimExcitationOptions so;
+  so.excitation.duration = 6.0;
+  const auto records = RecordSimExcitation(rig, so);
+  const RobotSeries data = ToDaqVolts(ExtractRobotSeries(records, 1, false), rig.robot[1]);
+  const RobotStructure structure = StructureOf(rig.robot[1]);
+  ParamVector theta = ParamsOf(model::MakeRobotModel(rig.robot[1]));
+  // Off the truth, so the residuals are not all noise.
+  for (int p = 0; p < kNumParams; ++p) theta[p] *= 1.0 + 0.01 * (p % 3 - 1);
+  ParamVector prior;
+  const ParamMask default_fixed = ResolveFixed(FitOptions{}, theta, prior);
+  ASSERT_EQ(std::count(default_fixed.begin(), default_fixed.end(), true), 3);
+  const std::size_t begin = 3000, length = 300;  // mid-excitation
+  const std::array<double, 4> x0 = {data.q[begin](0), data.q[begin](1), 0.3, -0.2};
+  const double sigma = NoiseSigma(rig, 1);
+  const std::unique_ptr<ceres::CostFunction> full(
+      SegmentError::Create(&data, begin, length, &structure, 4, sigma));
+  const int rows = static_cast<int>(2 * length);
+  auto evaluate = [&](const ceres::CostFunction& cost, std::vector<double>& r,
+                      std::vector<double>& jt, std::vector<double>& jx) {
+    r.assign(rows, -1.0);
+    jt.assign(rows * kNumParams, -1.0);
+    jx.assign(rows * 4, -1.0);
+    const double* parameters[] = {theta.data(), x0.data()};
+    double* jacobians[] = {jt.data(), jx.data()};
+    return cost.Evaluate(parameters, r.data(), jacobians);
+  };
+  std::vector<double> r_full, jt_full, jx_full;
+  ASSERT_TRUE(evaluate(*full, r_full, jt_full, jx_full));
+  ParamMask all_free{};
+  for (const ParamMask& fixed : {default_fixed, all_free}) {
+    const std::unique_ptr<ceres::CostFunction> narrow(
+        CreateSegmentCost(&data, begin, length, &structure, 4, sigma, fixed));
+    ASSERT_EQ(narrow->num_residuals(), rows);
+    ASSERT_EQ(narrow->parameter_block_sizes(), (std::vector<int32_t>{kNumParams, 4}));
+    std::vector<double> r, jt, jx;
+    ASSERT_TRUE(evaluate(*narrow, r, jt, jx));
+    EXPECT_EQ(r, r_full);
+    EXPECT_EQ(jx, jx_full);
+    int nonzero = 0;
+    for (int row = 0; row < rows; ++row) {
+      for (int p = 0; p < kNumParams; ++p) {
+        const double got = jt[static_cast<std::size_t>(row * kNumParams + p)];
+        const double want = jt_full[static_cast<std::size_t>(row * kNumParams + p)];
+        if (fixed[p]) {
+          ASSERT_EQ(got, 0.0) << "fixed parameter " << p << " row " << row;
+        } else {
+          ASSERT_EQ(got, want) << "parameter " << p << " row " << row;
+          nonzero += got != 0.0;
+        }
+      }
+    }
+    EXPECT_GT(nonzero, rows);  // the comparison is not one of zeros
+    // Residuals alone (no Jacobians) take the plain double path: the same numbers.
+    std::vector<double> r_only(rows, -1.0);
+    const double* parameters[] = {theta.data(), x0.data()};
+    ASSERT_TRUE(narrow->Evaluate(parameters, r_only.data(), nullptr));
+    EXPECT_EQ(r_only, r_full);
+  }
 }
 
 // A robot at rest with 0 V commanded stays at rest whatever θ is, so the segments of a

@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "fhc/core/status.h"
@@ -82,7 +83,7 @@ std::pair<std::size_t, std::size_t> SegmentSpan(std::size_t k, std::size_t count
 // Multiple shooting: one residual block per segment used (`used`, indices into `states`),
 // each with its own initial state; θ is shared. `theta` and `states` must outlive `problem`.
 void AddSegments(const RobotSeries& data, const RobotStructure& structure, std::size_t seg,
-                 double noise_sigma, const OutputErrorOptions& o,
+                 double noise_sigma, const OutputErrorOptions& o, const ParamMask& fixed,
                  const std::vector<std::size_t>& used, ParamVector* theta,
                  std::vector<std::array<double, 4>>* states, ceres::Problem* problem) {
   const std::size_t count = states->size();
@@ -90,7 +91,7 @@ void AddSegments(const RobotSeries& data, const RobotStructure& structure, std::
     const auto [b, len] = SegmentSpan(k, count, seg, data.size());
     ceres::LossFunction* loss = o.huber > 0.0 ? new ceres::HuberLoss(o.huber) : nullptr;
     problem->AddResidualBlock(
-        SegmentError::Create(&data, b, len, &structure, o.substeps, noise_sigma), loss,
+        CreateSegmentCost(&data, b, len, &structure, o.substeps, noise_sigma, fixed), loss,
         theta->data(), (*states)[k].data());
   }
 }
@@ -202,7 +203,63 @@ std::vector<int> FreeIndices(const ParamMask& fixed) {
   return free;
 }
 
+// SegmentError evaluated with Jets of width W ≥ n_free + 4: derivative slot i < n_free is
+// free parameter free[i], slot n_free + s the start state's entry s (see CreateSegmentCost).
+template <int W>
+class NarrowSegmentCost final : public ceres::CostFunction {
+ public:
+  NarrowSegmentCost(const SegmentError& functor, std::vector<int> free, int residuals)
+      : functor_(functor), free_(std::move(free)) {
+    set_num_residuals(residuals);
+    mutable_parameter_block_sizes()->assign({kNumParams, 4});
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const bool theta_wanted = jacobians != nullptr && jacobians[0] != nullptr;
+    const bool state_wanted = jacobians != nullptr && jacobians[1] != nullptr;
+    if (!theta_wanted && !state_wanted) return functor_(parameters[0], parameters[1], residuals);
+    using J = ceres::Jet<double, W>;
+    const int n = static_cast<int>(free_.size());
+    std::array<J, kNumParams> theta;
+    for (int p = 0; p < kNumParams; ++p) theta[p] = J(parameters[0][p]);
+    for (int i = 0; i < n; ++i) theta[free_[i]].v[i] = 1.0;
+    std::array<J, 4> x0;
+    for (int s = 0; s < 4; ++s) x0[s] = J(parameters[1][s], n + s);
+    const int m = num_residuals();
+    std::vector<J> out(static_cast<std::size_t>(m));
+    if (!functor_(theta.data(), x0.data(), out.data())) return false;
+    for (int r = 0; r < m; ++r) {
+      const J& e = out[static_cast<std::size_t>(r)];
+      residuals[r] = e.a;
+      if (theta_wanted) {
+        double* row = jacobians[0] + r * kNumParams;
+        std::fill(row, row + kNumParams, 0.0);
+        for (int i = 0; i < n; ++i) row[free_[i]] = e.v[i];
+      }
+      if (state_wanted) {
+        for (int s = 0; s < 4; ++s) jacobians[1][r * 4 + s] = e.v[n + s];
+      }
+    }
+    return true;
+  }
+
+ private:
+  SegmentError functor_;
+  std::vector<int> free_;
+};
+
 }  // namespace
+
+ceres::CostFunction* CreateSegmentCost(const RobotSeries* data, std::size_t begin,
+                                       std::size_t length, const RobotStructure* structure,
+                                       int substeps, double noise_sigma, const ParamMask& fixed) {
+  std::vector<int> free = FreeIndices(fixed);
+  const SegmentError functor(data, begin, length, structure, substeps, noise_sigma);
+  const int residuals = static_cast<int>(2 * length);
+  if (free.size() + 4 <= 15) return new NarrowSegmentCost<15>(functor, std::move(free), residuals);
+  return new NarrowSegmentCost<kNumParams + 4>(functor, std::move(free), residuals);
+}
 
 namespace {
 
@@ -242,7 +299,7 @@ InformationMatrices Information(const RobotSeries& data, const RobotStructure& s
       const auto [b, len] = SegmentSpan(k, count, seg, data.size());
       const auto rows = static_cast<Eigen::Index>(2 * len);
       const std::unique_ptr<ceres::CostFunction> cost(
-          SegmentError::Create(&data, b, len, &structure, substeps, noise_sigma));
+          CreateSegmentCost(&data, b, len, &structure, substeps, noise_sigma, fixed));
       j_theta.resize(rows, kNumParams);
       j_x.resize(rows, 4);
       residuals.resize(rows);
@@ -478,7 +535,7 @@ OutputErrorResult FitOutputError(const RobotSeries& data, const RobotStructure& 
   }
 
   ceres::Problem problem;
-  AddSegments(data, structure, seg, noise_sigma, o, used, &theta, &states, &problem);
+  AddSegments(data, structure, seg, noise_sigma, o, fixed, used, &theta, &states, &problem);
   FixAndBound(fixed, &theta, &problem);
 
   ceres::Solver::Options so = SolverOptions(o);

@@ -96,6 +96,16 @@ struct SegmentError {
   double inv_sigma_;
 };
 
+/// SegmentError's residuals and Jacobians with derivatives carried only for the free
+/// parameters (`fixed` false) and the start state: its Jets are n_free + 4 wide (padded to 15
+/// or 18) instead of kNumParams + 4 = 18, so the default fit (k1, b1, b2 fixed: 11 free) does
+/// 15/18 of the derivative arithmetic. Same parameter blocks (θ [kNumParams], x_k [4]) and
+/// the same residuals and derivatives, bit for bit, as SegmentError::Create; the Jacobian
+/// columns of the fixed parameters are zero (the fit holds them constant anyway).
+ceres::CostFunction* CreateSegmentCost(const RobotSeries* data, std::size_t begin,
+                                       std::size_t length, const RobotStructure* structure,
+                                       int substeps, double noise_sigma, const ParamMask& fixed);
+
 /// One Ceres iteration, for progress output.
 struct IterationReport {
   int robot = 0;
