@@ -1,7 +1,7 @@
 # lib/commands: the five commands (DESIGN §2, §10), COLMAP-style — option tables, parsing,
 # help, printing; the domain libraries do the work. The only library that links fhc::cli.
 fhc_add_library(commands
-  SOURCES src/common.cpp src/main.cpp src/tools.cpp src/capture.cpp src/replay.cpp src/fit.cpp
+  SOURCES src/common.cpp src/main.cpp src/tools.cpp src/capture.cpp src/replay.cpp src/fit.cpp src/fit_arm.cpp
           src/tune.cpp src/plot.cpp src/plot_export.cpp src/plot_cohort.cpp src/plot_report.cpp
           src/plot_manifest.cpp
           src/docs.cpp

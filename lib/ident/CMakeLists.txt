@@ -3,7 +3,7 @@ fhc_add_library(ident
   SOURCES src/parameters.cpp src/excitation.cpp src/data.cpp src/filter.cpp
           src/equation_error.cpp src/output_error.cpp src/validation.cpp src/fit.cpp
           src/plant_file.cpp src/sim_excitation.cpp src/run_fit.cpp src/load_torque.cpp
-          src/gate.cpp src/excitation_design.cpp
+          src/gate.cpp src/excitation_design.cpp src/arm_fit.cpp
   DEPS fhc::model fhc::experiment fhc::session fhc::config Ceres::ceres Eigen3::Eigen yaml-cpp)
 
 # SuiteSparse (through Ceres' covariance) prints CHOLMOD errors with printf on stdout; fhc-fit

@@ -21,3 +21,10 @@ fhc_add_test(fhc_ident_design_tests
   SOURCES excitation_design_test.cpp
   DEPS fhc::ident fhc::commands
   TIMEOUT 600)
+
+# The patient's arm identified from arm-attached exercise sessions (sim truth plants), the
+# refusals and the rejection of a wrong plant, and fhc-fit arm's command line.
+fhc_add_test(fhc_ident_arm_tests
+  SOURCES arm_fit_test.cpp
+  DEPS fhc::ident fhc::session fhc::rig fhc::commands yaml-cpp
+  TIMEOUT 300)

@@ -74,6 +74,7 @@ const cli::OptionTable& CaptureOptions();
 const cli::OptionTable& ReplayOptions();
 const cli::OptionTable& FitOptions();
 const cli::OptionTable& FitExcitationOptions();
+const cli::OptionTable& FitArmOptions();
 const cli::OptionTable& TuneOptions();
 const cli::OptionTable& PlotOptions();
 const cli::OptionTable& PlotPaperOptions();

@@ -68,7 +68,9 @@ const char* kEpilog =
     "session's resolved config (session.yaml), or the lab defaults for a session without one; "
     "on the sim backend that config is also the truth column of the table. The output-error "
     "fit and the validation integrate the motor currents with that inductance and resistance. "
-    "'fhc-fit excitation --out FILE.csv' writes the excitation exercise's cuff trajectory. "
+    "'fhc-fit excitation --out FILE.csv' writes the excitation exercise's cuff trajectory; "
+    "'fhc-fit arm SESSION --plant plant.yaml --out DIR' identifies the patient's arm from an "
+    "arm-attached exercise session (fhc-fit arm --help). "
     "Progress per Ceres iteration goes to stderr, the table and the verdict to stdout; "
     "Ceres' own log only with -v.\n\n"
     "Quality gate: a session that cannot identify the model (arm attached or load events, a "
@@ -408,13 +410,16 @@ ExitCode RunFitManifest(const cli::ParsedArgs& args, const std::string& file, st
 }  // namespace
 
 ExitCode RunFit(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  if (argc >= 2 && std::string_view(argv[1]) == "excitation") {
+  if (argc >= 2 &&
+      (std::string_view(argv[1]) == "excitation" || std::string_view(argv[1]) == "arm")) {
+    const bool arm = std::string_view(argv[1]) == "arm";
     std::vector<std::string> rest(argv + 1, argv + argc);
-    rest[0] = "fhc-fit excitation";
+    rest[0] = arm ? "fhc-fit arm" : "fhc-fit excitation";
     std::vector<char*> pointers;
     for (std::string& s : rest) pointers.push_back(s.data());
     pointers.push_back(nullptr);
-    return RunFitExcitation(static_cast<int>(rest.size()), pointers.data(), out, err);
+    return (arm ? RunFitArm : RunFitExcitation)(static_cast<int>(rest.size()), pointers.data(), out,
+                                                err);
   }
   const cli::OptionTable& table = FitOptions();
   const std::optional<cli::ParsedArgs> parsed = detail::ParseOrAnswer(table, argc, argv, out);

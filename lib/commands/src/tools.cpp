@@ -27,7 +27,7 @@ std::span<const ToolInfo> Tools() {
        "identify each robot's dynamics from an excitation session",
        RunFit,
        &FitOptions(),
-       {{"excitation", &FitExcitationOptions()}}},
+       {{"excitation", &FitExcitationOptions()}, {"arm", &FitArmOptions()}}},
       {Tool::kTune,
        "fhc-tune",
        "tune the fuzzy coordinator's membership functions",

@@ -28,6 +28,7 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err);
 
 // Subcommands (argv[0] is "fhc-plot paper" etc.); RunFit and RunPlot dispatch to them.
 ExitCode RunFitExcitation(int argc, char** argv, std::ostream& out, std::ostream& err);
+ExitCode RunFitArm(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotPaper(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotSession(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostream& err);

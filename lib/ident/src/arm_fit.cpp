@@ -1,0 +1,892 @@
+#include "fhc/ident/arm_fit.h"
+
+#include <ceres/ceres.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "fhc/core/atomic_file.h"
+#include "fhc/core/number_format.h"
+#include "fhc/core/status.h"
+#include "fhc/experiment/session_config.h"
+#include "fhc/ident/data.h"
+#include "fhc/ident/filter.h"
+#include "fhc/ident/plant_file.h"
+#include "fhc/model/scara.h"
+#include "fhc/session/session.h"
+
+namespace fhc::ident {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+const std::array<ArmParamInfo, kNumArmParams>& ArmParamTable() {
+  // Bounds: physical (non-negative) and wide of any adult arm (a 100 kg adult's p1 is ~0.2).
+  static const std::array<ArmParamInfo, kNumArmParams> table = {{
+      {"p1", "kg*m^2", "arm base inertia p1 = m_u*lc_u^2 + I_u + m_f*l_u^2", 1e-5, 2.0},
+      {"p2", "kg*m^2", "arm base inertia p2 = m_f*lc_f^2 + I_f", 1e-5, 2.0},
+      {"p3", "kg*m^2", "arm base inertia p3 = m_f*l_u*lc_f", 1e-5, 2.0},
+      {"kappa_s", "N*m/rad", "shoulder torsion stiffness", 0.0, 100.0},
+      {"kappa_e", "N*m/rad", "elbow torsion stiffness", 0.0, 100.0},
+      {"rest_s", "rad", "shoulder rest angle (spring relaxed)", -kPi, kPi},
+      {"rest_e", "rad", "elbow rest angle (spring relaxed)", -kPi, kPi},
+      {"beta_s", "N*m*s/rad", "shoulder joint damping", 0.0, 20.0},
+      {"beta_e", "N*m*s/rad", "elbow joint damping", 0.0, 20.0},
+      {"k1", "N/m", "forearm cuff (robot 1) tissue stiffness", 10.0, 1e6},
+      {"k2", "N/m", "upper-arm cuff (robot 2) tissue stiffness", 10.0, 1e6},
+      {"d1", "N*s/m", "forearm cuff tissue damping", 0.0, 1e4},
+      {"d2", "N*s/m", "upper-arm cuff tissue damping", 0.0, 1e4},
+  }};
+  return table;
+}
+
+ArmVector ArmVectorOf(const model::ArmParams& arm) {
+  const model::ScaraInertia in = model::ArmInertia(arm);
+  ArmVector p{};
+  p[kArmP1] = in.p1;
+  p[kArmP2] = in.p2;
+  p[kArmP3] = in.p3;
+  p[kArmKappaS] = arm.joint_stiffness(0);
+  p[kArmKappaE] = arm.joint_stiffness(1);
+  p[kArmRestS] = arm.joint_rest(0);
+  p[kArmRestE] = arm.joint_rest(1);
+  p[kArmBetaS] = arm.joint_damping(0);
+  p[kArmBetaE] = arm.joint_damping(1);
+  p[kArmK1] = arm.tissue_stiffness[model::kForearmCuff];
+  p[kArmK2] = arm.tissue_stiffness[model::kUpperArmCuff];
+  p[kArmD1] = arm.tissue_damping[model::kForearmCuff];
+  p[kArmD2] = arm.tissue_damping[model::kUpperArmCuff];
+  return p;
+}
+
+ArmSeries MakeArmSeries(std::span<const session::TickRecord> records, const model::RigParams& rig,
+                        const std::array<model::RobotModel, 2>& models, bool with_truth,
+                        const LoadTorqueOptions& options) {
+  ArmSeries out;
+  for (int r = 0; r < 2; ++r) {
+    const RobotSeries series = ToDaqVolts(ExtractRobotSeries(records, r, false), rig.robot[r]);
+    const std::vector<model::Vector2> tau = EstimateLoadTorque(series, models[r], options);
+    const std::size_t n = series.size();
+    const double h = series.period;
+    out.period = h;
+    out.t0 = series.t0;
+    // The kinematics of EstimateLoadTorque's midpoints: the same filter, the same differences.
+    std::array<std::vector<double>, 2> f;
+    for (int j = 0; j < 2; ++j) {
+      std::vector<double> q(n);
+      for (std::size_t k = 0; k < n; ++k) q[k] = series.q[k](j);
+      f[j] = ZeroPhaseLowPass(q, options.cutoff, 1.0 / h);
+    }
+    const model::ScaraGeometry& g = rig.robot[r].geometry;
+    out.x[r].resize(n);
+    out.v[r].resize(n);
+    out.force[r].resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t a = std::min(std::max<std::size_t>(k, 1), n - 3);
+      const model::Vector2 q(0.5 * (f[0][a] + f[0][a + 1]), 0.5 * (f[1][a] + f[1][a + 1]));
+      const model::Vector2 qd((f[0][a + 1] - f[0][a]) / h, (f[1][a + 1] - f[1][a]) / h);
+      const model::Matrix2 jac = model::Jacobian(g, q);
+      const double det = jac.determinant();
+      if (!(std::abs(det) > 1e-6)) {
+        throw Error(ExitCode::kDataError,
+                    "robot " + std::to_string(r + 1) + " at its singularity at t = " +
+                        FormatShortest(series.t0 + h * static_cast<double>(k)) +
+                        " s: the cuff force cannot be estimated from its joint torques");
+      }
+      out.x[r][k] = model::ForwardKinematics(g, q);
+      out.v[r][k] = jac * qd;
+      // τ_load = Jᵀ·F  →  F = J^{-T}·τ_load.
+      out.force[r][k] = jac.transpose().partialPivLu().solve(tau[k]);
+    }
+  }
+  if (with_truth) {
+    out.arm_q_true.resize(records.size());
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      out.arm_q_true[k] = model::Vector2(records[k].truth.arm_q[0], records[k].truth.arm_q[1]);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// The arm posture whose cuffs are c1 (forearm) and c2 (upper arm): θs from the upper-arm cuff's
+// direction from the shoulder, θe from the forearm cuff's direction from the elbow.
+model::Vector2 AnglesFromCuffs(const model::ArmParams& g, const model::Vector2& c1,
+                               const model::Vector2& c2) {
+  const model::Vector2 d2 = c2 - g.shoulder;
+  const double ts = std::atan2(d2.y(), d2.x());
+  const model::Vector2 elbow =
+      g.shoulder + g.upper_arm_length * model::Vector2(std::cos(ts), std::sin(ts));
+  const model::Vector2 d1 = c1 - elbow;
+  double te = std::atan2(d1.y(), d1.x()) - ts;
+  te = std::remainder(te, 2.0 * kPi);
+  return {ts, te};
+}
+
+// θ at sample k with the tissue stiffness k: c_i = x_i + F_i/k_i (F_i = −k_i·(x_i − c_i) at
+// rest of the tissue damper).
+model::Vector2 AnglesAt(const ArmSeries& d, const model::ArmParams& g, std::size_t k,
+                        const ArmVector& p) {
+  const model::Vector2 c1 = d.x[0][k] + d.force[0][k] / p[kArmK1];
+  const model::Vector2 c2 = d.x[1][k] + d.force[1][k] / p[kArmK2];
+  return AnglesFromCuffs(g, c1, c2);
+}
+
+Eigen::Vector4d StateAt(const ArmSeries& d, const model::ArmParams& g, std::size_t k,
+                        const ArmVector& p) {
+  const std::size_t a = k == 0 ? 0 : k - 1, b = std::min(d.size() - 1, k + 1);
+  const model::Vector2 th = AnglesAt(d, g, k, p);
+  const model::Vector2 rate =
+      (AnglesAt(d, g, b, p) - AnglesAt(d, g, a, p)) / (d.period * static_cast<double>(b - a));
+  Eigen::Vector4d s;
+  s << th, rate;
+  return s;
+}
+
+// The joint loading at time t: κ and τ_add of the parameters, with every event up to t
+// applied with its value (ev[e]).
+template <typename T>
+void LoadingAt(const std::vector<model::LoadEvent>& events, const ArmDynamicsT<T>& a,
+               const T* const* ev, double t, model::Vec2<T>& kappa, model::Vec2<T>& tau) {
+  kappa = a.kappa;
+  tau = model::Vec2<T>(T(0), T(0));
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    if (events[e].time > t) break;
+    const int j = static_cast<int>(events[e].joint);
+    if (events[e].kind == model::LoadEventKind::kStiffness) {
+      kappa(j) = ev[e][0];
+    } else {
+      tau(j) = ev[e][0];
+    }
+  }
+}
+
+// RK4 over the data from sample `k` (state s) for one step of `step` samples.
+template <typename T>
+Eigen::Matrix<T, 4, 1> Rk4Step(const ArmSeries& d, const model::ArmParams& g,
+                               const std::vector<model::LoadEvent>& events,
+                               const ArmDynamicsT<T>& a, const T* const* ev, std::size_t k,
+                               int step, const Eigen::Matrix<T, 4, 1>& s) {
+  const double h = d.period * step;
+  auto rate = [&](std::size_t i, const Eigen::Matrix<T, 4, 1>& x) {
+    model::Vec2<T> kappa, tau;
+    LoadingAt(events, a, ev, d.TimeOf(i), kappa, tau);
+    return ArmStateRate(g, a, kappa, tau, x, {d.x[0][i], d.x[1][i]}, {d.v[0][i], d.v[1][i]});
+  };
+  const std::size_t mid = k + static_cast<std::size_t>(step / 2), end = k + step;
+  const Eigen::Matrix<T, 4, 1> k1 = rate(k, s);
+  const Eigen::Matrix<T, 4, 1> k2 = rate(mid, Eigen::Matrix<T, 4, 1>(s + T(0.5 * h) * k1));
+  const Eigen::Matrix<T, 4, 1> k3 = rate(mid, Eigen::Matrix<T, 4, 1>(s + T(0.5 * h) * k2));
+  const Eigen::Matrix<T, 4, 1> k4 = rate(end, Eigen::Matrix<T, 4, 1>(s + T(h) * k3));
+  return s + T(h / 6.0) * (k1 + T(2) * k2 + T(2) * k3 + k4);
+}
+
+// One shooting segment: from its own initial state (the last parameter block) the arm is
+// integrated over `steps` RK4 steps; residual = predicted − estimated cuff forces [N] at the
+// steps listed. Blocks: the arm parameters (kNumArmParams), one block of 1 per load event,
+// the state (4).
+struct ArmSegmentError {
+  const ArmSeries* data;
+  const model::ArmParams* geometry;
+  const std::vector<model::LoadEvent>* events;
+  std::size_t begin;
+  int steps;
+  int step_ticks;
+  std::vector<int> residual_steps;
+
+  template <typename T>
+  bool operator()(T const* const* blocks, T* residuals) const {
+    const ArmDynamicsT<T> a = UnpackArm(blocks[0]);
+    const T* const* ev = blocks + 1;
+    const T* st = blocks[1 + events->size()];
+    Eigen::Matrix<T, 4, 1> s(st[0], st[1], st[2], st[3]);
+    std::size_t next = 0;
+    for (int n = 0;; ++n) {
+      const std::size_t k = begin + static_cast<std::size_t>(n * step_ticks);
+      if (next < residual_steps.size() && residual_steps[next] == n) {
+        const model::ArmTrig<T> trig = model::ComputeArmTrig(model::Vec2<T>(s(0), s(1)));
+        const auto f =
+            ArmCuffForces(*geometry, a, trig, model::Vec2<T>(s(2), s(3)),
+                          {data->x[0][k], data->x[1][k]}, {data->v[0][k], data->v[1][k]});
+        T* r = residuals + 4 * next;
+        for (int i = 0; i < 2; ++i) {
+          r[2 * i] = f[i](0) - T(data->force[i][k](0));
+          r[2 * i + 1] = f[i](1) - T(data->force[i][k](1));
+        }
+        ++next;
+      }
+      if (n == steps) break;
+      s = Rk4Step(*data, *geometry, *events, a, ev, k, step_ticks, s);
+    }
+    return true;
+  }
+};
+
+// A residual at sample k is kept unless within `guard` of a load event.
+bool NearEvent(const ArmSeries& d, std::size_t k, const std::vector<model::LoadEvent>& events,
+               double guard) {
+  const double t = d.TimeOf(k);
+  return std::any_of(events.begin(), events.end(),
+                     [&](const model::LoadEvent& e) { return std::abs(t - e.time) < guard; });
+}
+
+struct Segment {
+  std::size_t begin;
+  int steps;
+  std::vector<int> residual_steps;
+  Eigen::Vector4d state;
+};
+
+struct Solved {
+  double cost = 0.0;
+  int residuals = 0;
+  int iterations = 0;
+  bool converged = false;
+  bool covariance_ok = false;
+  ArmVector sigma{};
+  std::vector<double> event_sigma;
+  Eigen::MatrixXd correlation;  // over the free parameters, in `free_index` order
+  std::vector<int> free_index;  // 0..12 arm parameters, 13+e events
+};
+
+// One output-error solve of the free parameters from `theta`, `ev`, the segments' states;
+// then σ from the Schur-reduced information (the full inverse's parameter block).
+Solved Solve(const ArmSeries& d, const model::ArmParams& g,
+             const std::vector<model::LoadEvent>& events, const ArmFitOptions& o,
+             const std::array<bool, kNumArmParams>& free, const std::vector<char>& event_free,
+             ArmVector& theta, std::vector<double>& ev, std::vector<Segment>& segments) {
+  ceres::Problem::Options po;
+  ceres::Problem problem(po);
+  const std::size_t ne = events.size();
+  std::vector<double*> order;
+  order.push_back(theta.data());
+  for (std::size_t e = 0; e < ne; ++e) order.push_back(&ev[e]);
+  Solved out;
+  for (Segment& s : segments) {
+    auto* functor =
+        new ArmSegmentError{&d, &g, &events, s.begin, s.steps, o.step_ticks, s.residual_steps};
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<ArmSegmentError, 8>(functor);
+    cost->AddParameterBlock(kNumArmParams);
+    for (std::size_t e = 0; e < ne; ++e) cost->AddParameterBlock(1);
+    cost->AddParameterBlock(4);
+    cost->SetNumResiduals(static_cast<int>(4 * s.residual_steps.size()));
+    out.residuals += static_cast<int>(4 * s.residual_steps.size());
+    std::vector<double*> blocks = order;
+    blocks.push_back(s.state.data());
+    problem.AddResidualBlock(cost, nullptr, blocks);
+  }
+  std::vector<int> fixed;
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (!free[p]) {
+      fixed.push_back(p);
+      continue;
+    }
+    problem.SetParameterLowerBound(theta.data(), p, ArmParamTable()[p].lower);
+    problem.SetParameterUpperBound(theta.data(), p, ArmParamTable()[p].upper);
+    out.free_index.push_back(p);
+  }
+  if (static_cast<int>(fixed.size()) == kNumArmParams) {
+    problem.SetParameterBlockConstant(theta.data());
+  } else if (!fixed.empty()) {
+    problem.SetManifold(theta.data(), new ceres::SubsetManifold(kNumArmParams, fixed));
+  }
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (!event_free[e]) {
+      problem.SetParameterBlockConstant(&ev[e]);
+    } else {
+      out.free_index.push_back(kNumArmParams + static_cast<int>(e));
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = o.threads;
+  so.function_tolerance = 1e-12;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-10;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.max_num_line_search_step_size_iterations = 0;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  out.cost = summary.final_cost;
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+
+  // Information: J of every block (tangent columns: the free parameters, then the states).
+  ceres::Problem::EvaluateOptions eo;
+  // Only the blocks that vary: Evaluate holds the others constant, without columns.
+  if (static_cast<int>(fixed.size()) < kNumArmParams) eo.parameter_blocks.push_back(theta.data());
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (event_free[e]) eo.parameter_blocks.push_back(&ev[e]);
+  }
+  for (Segment& s : segments) eo.parameter_blocks.push_back(s.state.data());
+  eo.num_threads = o.threads;
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  out.sigma.fill(kInf);
+  out.event_sigma.assign(ne, kInf);
+  if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &crs)) return out;
+  const int m = crs.num_rows, n = crs.num_cols;
+  const int nf = static_cast<int>(out.free_index.size());
+  if (n != nf + 4 * static_cast<int>(segments.size()) || m <= n) return out;
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, n);
+  for (int r = 0; r < m; ++r) {
+    for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) jac(r, crs.cols[i]) = crs.values[i];
+  }
+  // Column scaling keeps the information's eigenvalues comparable (k ~ 1e3, p ~ 1e-2).
+  Eigen::VectorXd scale = jac.colwise().norm().transpose();
+  for (int c = 0; c < n; ++c) scale(c) = scale(c) > 0.0 ? scale(c) : 1.0;
+  const Eigen::MatrixXd js = jac * scale.cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd info = js.transpose() * js;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
+  if (eig.info() != Eigen::Success) return out;
+  const double lmax = eig.eigenvalues().maxCoeff();
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(n);
+  std::vector<char> undetermined(n, 0);
+  for (int i = 0; i < n; ++i) {
+    const double l = eig.eigenvalues()(i);
+    if (l > 1e-13 * lmax) {
+      inv(i) = 1.0 / l;
+    } else {
+      for (int c = 0; c < n; ++c) {
+        if (std::abs(eig.eigenvectors()(c, i)) > 0.1) undetermined[c] = 1;
+      }
+    }
+  }
+  const Eigen::MatrixXd cov_scaled =
+      eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  const double s2 = 2.0 * cost / static_cast<double>(m - n);  // cost = ½·Σr²
+  Eigen::MatrixXd cov =
+      scale.cwiseInverse().asDiagonal() * cov_scaled * scale.cwiseInverse().asDiagonal() * s2;
+  out.correlation = Eigen::MatrixXd::Identity(nf, nf);
+  for (int a = 0; a < nf; ++a) {
+    const double sa = undetermined[a] ? kInf : std::sqrt(std::max(0.0, cov(a, a)));
+    const int p = out.free_index[a];
+    if (p < kNumArmParams) {
+      out.sigma[p] = sa;
+    } else {
+      out.event_sigma[p - kNumArmParams] = sa;
+    }
+    for (int b = 0; b < nf; ++b) {
+      if (a != b && cov(a, a) > 0 && cov(b, b) > 0)
+        out.correlation(a, b) = cov(a, b) / std::sqrt(cov(a, a) * cov(b, b));
+    }
+  }
+  out.covariance_ok = true;
+  return out;
+}
+
+// Free run over the whole session from the posture the cuffs give at its start: the
+// predicted forces and angles every `stride` samples from the first settled one.
+std::vector<ArmFitResult::Trace> FreeRun(const ArmSeries& d, const model::ArmParams& g,
+                                         const std::vector<model::LoadEvent>& events,
+                                         const ArmVector& theta, const std::vector<double>& ev,
+                                         const ArmFitOptions& o) {
+  const ArmDynamicsT<double> a = UnpackArm(theta.data());
+  std::vector<const double*> evp;
+  for (const double& v : ev) evp.push_back(&v);
+  Eigen::Vector4d s = StateAt(d, g, 0, theta);
+  std::vector<ArmFitResult::Trace> out;
+  const auto step = static_cast<std::size_t>(o.step_ticks);
+  const auto stride = static_cast<std::size_t>(o.residual_ticks);
+  for (std::size_t k = 0; k + step < d.size(); k += step) {
+    if (k % stride == 0) {
+      const model::ArmTrig<double> trig = model::ComputeArmTrig(model::Vector2(s(0), s(1)));
+      const auto f = ArmCuffForces(g, a, trig, model::Vector2(s(2), s(3)), {d.x[0][k], d.x[1][k]},
+                                   {d.v[0][k], d.v[1][k]});
+      ArmFitResult::Trace tr;
+      tr.t = d.TimeOf(k);
+      tr.measured = {d.force[0][k](0), d.force[0][k](1), d.force[1][k](0), d.force[1][k](1)};
+      tr.predicted = {f[0](0), f[0](1), f[1](0), f[1](1)};
+      tr.theta = {s(0), s(1)};
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      tr.theta_true = d.arm_q_true.empty()
+                          ? std::array<double, 2>{nan, nan}
+                          : std::array<double, 2>{d.arm_q_true[k](0), d.arm_q_true[k](1)};
+      out.push_back(tr);
+    }
+    s = Rk4Step(d, g, events, a, evp.data(), k, o.step_ticks, s);
+  }
+  return out;
+}
+
+}  // namespace
+
+ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
+                    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
+  if (o.step_ticks < 2 || o.step_ticks % 2 != 0 || o.residual_ticks % o.step_ticks != 0) {
+    throw Error(ExitCode::kSoftware, "arm fit: step_ticks must be even and divide residual_ticks");
+  }
+  ArmFitResult r;
+  r.prior = ArmVectorOf(prior);
+  const std::size_t n = d.size();
+  const auto seg_ticks =
+      static_cast<std::size_t>(std::round(o.segment_seconds / d.period / o.step_ticks)) *
+      o.step_ticks;
+  const auto train_end =
+      static_cast<std::size_t>(static_cast<double>(n) * (1.0 - o.validation_fraction));
+  if (seg_ticks == 0 || train_end < 2 * seg_ticks || n - train_end < seg_ticks) {
+    throw Error(ExitCode::kDataError,
+                "arm fit: the session (" + FormatShortest(d.period * static_cast<double>(n)) +
+                    " s) is too short for two " + FormatShortest(o.segment_seconds) +
+                    " s segments and a held-out part");
+  }
+  r.train_from = d.t0;
+  r.train_to = d.TimeOf(train_end);
+  r.held_from = r.train_to;
+  r.held_to = d.TimeOf(n - 1);
+
+  // The start, independent of the prior's values: a generic soft arm (the prior's inertia,
+  // which the fit frees like the rest).
+  ArmVector theta = r.prior;
+  theta[kArmKappaS] = theta[kArmKappaE] = 1.0;
+  theta[kArmBetaS] = theta[kArmBetaE] = 0.1;
+  theta[kArmK1] = theta[kArmK2] = 1000.0;
+  theta[kArmD1] = theta[kArmD2] = 10.0;
+  {
+    model::Vector2 mean = model::Vector2::Zero();
+    for (std::size_t k = 0; k < train_end; ++k) mean += AnglesAt(d, prior, k, theta);
+    mean /= static_cast<double>(train_end);
+    theta[kArmRestS] = mean(0);
+    theta[kArmRestE] = mean(1);
+  }
+  std::vector<double> ev(events.size(), 0.0);
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    ev[e] = events[e].kind == model::LoadEventKind::kStiffness ? 1.0 : 0.0;
+  }
+  std::vector<Segment> segments;
+  const std::size_t stride = static_cast<std::size_t>(o.residual_ticks);
+  for (std::size_t b = 0; b + seg_ticks <= train_end; b += seg_ticks) {
+    Segment s;
+    s.begin = b;
+    s.steps = static_cast<int>(seg_ticks / o.step_ticks);
+    for (int i = 0; i <= s.steps; ++i) {
+      const std::size_t k = b + static_cast<std::size_t>(i * o.step_ticks);
+      if (k % stride == 0 && !NearEvent(d, k, events, o.event_guard)) s.residual_steps.push_back(i);
+    }
+    s.state = StateAt(d, prior, b, theta);
+    if (s.residual_steps.size() >= 3) segments.push_back(std::move(s));
+  }
+  r.segments = static_cast<int>(segments.size());
+
+  // Fit everything free, then fix at the prior what the data do not determine (σ above
+  // max_relative_sigma of the value): all beyond 100 % at once, otherwise the worst one, and
+  // fit again, until every free parameter is determined.
+  std::array<bool, kNumArmParams> free{};
+  free.fill(true);
+  std::vector<char> event_free(events.size(), 1);
+  Solved solved;
+  for (int round = 0; round <= kNumArmParams + static_cast<int>(events.size()); ++round) {
+    solved = Solve(d, prior, events, o, free, event_free, theta, ev, segments);
+    if (!solved.covariance_ok) break;
+    double worst = 0.0;
+    int worst_index = -1;
+    std::vector<int> hopeless;
+    for (int idx : solved.free_index) {
+      const bool is_event = idx >= kNumArmParams;
+      const double value = is_event ? ev[idx - kNumArmParams] : theta[idx];
+      const double sigma = is_event ? solved.event_sigma[idx - kNumArmParams] : solved.sigma[idx];
+      const double rel = std::abs(value) > 0.0 ? sigma / std::abs(value) : kInf;
+      if (rel > o.max_relative_sigma) {
+        if (rel > 1.0) hopeless.push_back(idx);
+        if (rel > worst) {
+          worst = rel;
+          worst_index = idx;
+        }
+      }
+    }
+    if (worst_index < 0) break;
+    if (hopeless.empty()) hopeless.push_back(worst_index);
+    for (int idx : hopeless) {
+      if (idx >= kNumArmParams) {
+        event_free[idx - kNumArmParams] = 0;
+        ev[idx - kNumArmParams] = events[idx - kNumArmParams].value;
+      } else {
+        free[idx] = false;
+        theta[idx] = r.prior[idx];
+      }
+    }
+  }
+  r.estimate = theta;
+  r.identified = free;
+  r.sigma = solved.sigma;
+  r.iterations = solved.iterations;
+  r.converged = solved.converged;
+  r.covariance_ok = solved.covariance_ok;
+  r.residuals = solved.residuals;
+  r.residual_rms = std::sqrt(2.0 * solved.cost / std::max(1, solved.residuals));
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (!free[p]) r.sigma[p] = 0.0;
+    const ArmParamInfo& info = ArmParamTable()[p];
+    const double tol = 1e-6 * std::max(1.0, std::abs(info.upper - info.lower));
+    r.at_bound[p] = free[p] && (theta[p] - info.lower < tol || info.upper - theta[p] < tol);
+  }
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    ArmEventFit f;
+    f.event = events[e];
+    f.estimate = ev[e];
+    f.identified = event_free[e] != 0;
+    f.sigma = f.identified ? solved.event_sigma[e] : 0.0;
+    r.events.push_back(f);
+  }
+  const int nf = static_cast<int>(solved.free_index.size());
+  auto name_of = [&](int idx) {
+    return idx < kNumArmParams ? std::string(ArmParamTable()[idx].name)
+                               : "event" + std::to_string(idx - kNumArmParams + 1);
+  };
+  if (solved.correlation.rows() == nf) {
+    for (int a = 0; a < nf; ++a) {
+      for (int b = a + 1; b < nf; ++b) {
+        const double c = solved.correlation(a, b);
+        r.max_abs_correlation = std::max(r.max_abs_correlation, std::abs(c));
+        if (std::abs(c) > 0.9) {
+          char line[96];
+          std::snprintf(line, sizeof line, "%s/%s r = %.3f", name_of(solved.free_index[a]).c_str(),
+                        name_of(solved.free_index[b]).c_str(), c);
+          r.correlations.push_back(line);
+        }
+      }
+    }
+  }
+
+  // Held-out validation: the free run of the fitted arm over the whole session, compared on
+  // the last part (never fitted), away from load events.
+  r.trace = FreeRun(d, prior, events, theta, ev, o);
+  double sum = 0.0, sum_f = 0.0, sum_train = 0.0;
+  int count = 0, count_train = 0;
+  for (const ArmFitResult::Trace& tr : r.trace) {
+    bool near = std::any_of(events.begin(), events.end(), [&](const model::LoadEvent& e) {
+      return std::abs(tr.t - e.time) < o.event_guard;
+    });
+    if (near) continue;
+    for (int c = 0; c < 4; ++c) {
+      if (tr.t >= r.held_from + o.validation_settle) {
+        sum += (tr.predicted[c] - tr.measured[c]) * (tr.predicted[c] - tr.measured[c]);
+        sum_f += tr.measured[c] * tr.measured[c];
+      } else if (tr.t < r.train_to) {
+        sum_train += tr.measured[c] * tr.measured[c];
+        ++count_train;
+      }
+    }
+    if (tr.t >= r.held_from + o.validation_settle) count += 4;
+  }
+  r.free_run_rms = count > 0 ? std::sqrt(sum / count) : kInf;
+  r.force_rms = count_train > 0 ? std::sqrt(sum_train / count_train) : 0.0;
+  r.validation_ratio = r.residual_rms > 0.0 ? r.free_run_rms / r.residual_rms : kInf;
+  r.nrmse_percent = sum_f > 0.0 ? 100.0 * std::sqrt(sum / sum_f) : kInf;
+
+  // The gate (as the robot fit's, gate.h).
+  auto fmt = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return std::string(b);
+  };
+  if (!r.covariance_ok) r.problems.push_back("the covariance could not be computed");
+  if (!r.converged) r.problems.push_back("the solver did not converge");
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (r.at_bound[p]) r.problems.push_back(std::string(ArmParamTable()[p].name) + " on its bound");
+  }
+  if (!std::isfinite(solved.cost) || !std::isfinite(r.free_run_rms)) {
+    r.problems.push_back(
+        "the fit failed: the arm model's forces are not finite (the estimated "
+        "forces are far from any arm: wrong plant?)");
+  } else if (!(r.nrmse_percent <= o.max_validation_nrmse)) {
+    r.problems.push_back("held-out free run " + fmt(r.free_run_rms) + " N RMS is " +
+                         fmt(r.nrmse_percent) + " % of the held-out forces (limit " +
+                         fmt(o.max_validation_nrmse) +
+                         " %): the arm model does not explain the estimated forces (wrong plant, "
+                         "or a load the model lacks)");
+  }
+  if (r.max_abs_correlation > o.max_correlation) {
+    r.problems.push_back("two parameters correlated beyond |r| = " + fmt(o.max_correlation) + " (" +
+                         fmt(r.max_abs_correlation) + ")");
+  }
+  const bool any = std::any_of(free.begin(), free.end(), [](bool b) { return b; });
+  if (!any) r.problems.push_back("no parameter is identifiable from this session");
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// The session → arm.yaml, arm_report.md, arm_fit.csv.
+
+namespace {
+
+std::string Num(double v) { return FormatShortest(v); }
+
+std::string Percent(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+std::string Sig(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.5g", v);
+  return b;
+}
+
+}  // namespace
+
+std::string FormatArmTable(const ArmFitResult& fit) {
+  std::ostringstream s;
+  s << "| parameter | unit | value | σ | σ % | prior | truth | error % | status |\n"
+    << "|---|---|---|---|---|---|---|---|---|\n";
+  for (int p = 0; p < kNumArmParams; ++p) {
+    const ArmParamInfo& info = ArmParamTable()[p];
+    const double v = fit.estimate[p];
+    s << "| " << info.name << " | " << info.unit << " | " << Sig(v) << " | ";
+    if (fit.identified[p]) {
+      s << Sig(fit.sigma[p]) << " | " << Percent(100.0 * fit.sigma[p] / std::abs(v)) << " | ";
+    } else {
+      s << "— | — | ";
+    }
+    s << Sig(fit.prior[p]) << " | ";
+    if (fit.truth) {
+      const double t = (*fit.truth)[p];
+      s << Sig(t) << " | " << (fit.identified[p] ? Percent(100.0 * (v - t) / std::abs(t)) : "—");
+    } else {
+      s << "— | —";
+    }
+    s << " | "
+      << (fit.identified[p] ? (fit.at_bound[p] ? "identified, AT BOUND" : "identified")
+                            : "fixed at prior (not identifiable from this session)")
+      << " |\n";
+  }
+  for (std::size_t e = 0; e < fit.events.size(); ++e) {
+    const ArmEventFit& ev = fit.events[e];
+    const bool torque = ev.event.kind == model::LoadEventKind::kTorque;
+    s << "| event " << e + 1 << " (t = " << Num(ev.event.time) << " s, "
+      << (ev.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder") << ", "
+      << (torque ? "added torque" : "stiffness") << ") | " << (torque ? "N*m" : "N*m/rad") << " | "
+      << Sig(ev.estimate) << " | ";
+    if (ev.identified) {
+      s << Sig(ev.sigma) << " | " << Percent(100.0 * ev.sigma / std::abs(ev.estimate)) << " | ";
+    } else {
+      s << "— | — | ";
+    }
+    s << Sig(ev.event.value) << " | ";
+    if (fit.truth) {
+      s << Sig(ev.event.value) << " | "
+        << (ev.identified
+                ? Percent(100.0 * (ev.estimate - ev.event.value) / std::abs(ev.event.value))
+                : "—");
+    } else {
+      s << "— | —";
+    }
+    s << " | " << (ev.identified ? "identified" : "fixed at prior (not identifiable)") << " |\n";
+  }
+  return s.str();
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+YAML::Node ParamNode(double value, double sigma, const char* unit, bool identified, bool at_bound,
+                     double prior, std::optional<double> truth) {
+  YAML::Node n;
+  n["value"] = value;
+  if (identified) {
+    n["sigma"] = sigma;
+  } else {
+    n["sigma"] = "fixed at prior";
+  }
+  n["unit"] = unit;
+  n["identified"] = identified;
+  n["at_bound"] = at_bound;
+  n["prior"] = prior;
+  if (truth) n["truth"] = *truth;
+  return n;
+}
+
+std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std::string& config) {
+  const ArmFitResult& f = o.fit;
+  YAML::Node root;
+  root["fhc_arm"] = 1;
+  root["verdict"] = o.accepted ? "accepted" : "rejected";
+  YAML::Node reasons(YAML::NodeType::Sequence);
+  for (const std::string& p : f.problems) reasons.push_back(p);
+  root["reasons"] = reasons;
+  YAML::Node prov;
+  prov["session"] = req.session.string();
+  prov["exercise"] = o.exercise;
+  prov["plant"] = o.plant;
+  prov["config"] = config;
+  prov["method"] = "output error, multiple shooting (" + Num(req.options.segment_seconds) +
+                   " s segments, RK4 " + std::to_string(req.options.step_ticks) +
+                   " ticks, a residual every " + std::to_string(req.options.residual_ticks) +
+                   " ticks) on the cuff forces J^-T tau_load estimated from the robots' plant";
+  prov["training"] = "t = " + Num(f.train_from) + " to " + Num(f.train_to) + " s";
+  prov["validation"] = "t = " + Num(f.held_from) + " to " + Num(f.held_to) + " s (held out)";
+  root["provenance"] = prov;
+  YAML::Node params;
+  for (int p = 0; p < kNumArmParams; ++p) {
+    const ArmParamInfo& info = ArmParamTable()[p];
+    params[info.name] =
+        ParamNode(f.estimate[p], f.sigma[p], info.unit, f.identified[p], f.at_bound[p], f.prior[p],
+                  f.truth ? std::optional<double>((*f.truth)[p]) : std::nullopt);
+  }
+  root["parameters"] = params;
+  YAML::Node events(YAML::NodeType::Sequence);
+  for (const ArmEventFit& e : f.events) {
+    const bool torque = e.event.kind == model::LoadEventKind::kTorque;
+    YAML::Node n =
+        ParamNode(e.estimate, e.sigma, torque ? "N*m" : "N*m/rad", e.identified, false,
+                  e.event.value, f.truth ? std::optional<double>(e.event.value) : std::nullopt);
+    n["time"] = e.event.time;
+    n["joint"] = e.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder";
+    n["kind"] = torque ? "torque" : "stiffness";
+    events.push_back(n);
+  }
+  root["load_events"] = events;
+  YAML::Node fit;
+  fit["segments"] = f.segments;
+  fit["residuals"] = f.residuals;
+  fit["iterations"] = f.iterations;
+  fit["converged"] = f.converged;
+  fit["residual_rms_N"] = f.residual_rms;
+  fit["force_rms_N"] = f.force_rms;
+  fit["free_run_rms_N"] = f.free_run_rms;
+  fit["validation_ratio"] = f.validation_ratio;
+  fit["nrmse_percent"] = f.nrmse_percent;
+  fit["max_abs_correlation"] = f.max_abs_correlation;
+  YAML::Node corr(YAML::NodeType::Sequence);
+  for (const std::string& c : f.correlations) corr.push_back(c);
+  fit["correlations"] = corr;
+  root["fit"] = fit;
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  return std::string("# fhc-fit arm: the patient's arm model identified from one session\n") +
+         e.c_str() + "\n";
+}
+
+std::string ArmReport(const ArmFitOutcome& o, const ArmFitRequest& req, const std::string& config) {
+  const ArmFitResult& f = o.fit;
+  std::ostringstream s;
+  s << "# The patient's arm: " << o.exercise << "\n\n"
+    << "- **verdict: " << (o.accepted ? "accepted" : "REJECTED") << "**\n";
+  for (const std::string& p : f.problems) s << "  - reason: " << p << "\n";
+  s << "- session: `" << req.session.string() << "` (exercise " << o.exercise << ")\n"
+    << "- plant (robots' dynamics): " << o.plant << "\n"
+    << "- config: " << config << "\n"
+    << "- training t = " << Num(f.train_from) << "–" << Num(f.train_to)
+    << " s, held out t = " << Num(f.held_from) << "–" << Num(f.held_to) << " s\n\n"
+    << FormatArmTable(f) << "\n"
+    << "σ: from the Schur-reduced information of the shooting fit scaled by its residual "
+       "variance. A parameter whose σ would exceed "
+    << Num(100.0 * req.options.max_relative_sigma)
+    << " % of its value is not identifiable from this session and is fixed at the prior (the "
+       "session config's arm); compare sessions on the identified rows only.\n\n"
+    << "| fit | value |\n|---|---|\n"
+    << "| segments, residuals | " << f.segments << ", " << f.residuals << " |\n"
+    << "| residual RMS (training) | " << Sig(f.residual_rms) << " N |\n"
+    << "| estimated force RMS (training) | " << Sig(f.force_rms) << " N |\n"
+    << "| held-out free-run RMS | " << Sig(f.free_run_rms) << " N (" << Sig(f.validation_ratio)
+    << "× the residual; NRMSE " << Percent(f.nrmse_percent) << " %, limit "
+    << Num(req.options.max_validation_nrmse) << " %) |\n"
+    << "| largest correlation | " << Sig(f.max_abs_correlation) << " |\n";
+  for (const std::string& c : f.correlations) s << "| correlation | " << c << " |\n";
+  s << "\nThe free run of the identified arm against the estimated cuff forces, and the arm "
+       "angles, are in `arm_fit.csv`.\n";
+  return s.str();
+}
+
+std::string ArmCsv(const ArmFitResult& f) {
+  std::ostringstream s;
+  s << "t,F1x_est,F1y_est,F2x_est,F2y_est,F1x_pred,F1y_pred,F2x_pred,F2y_pred,theta_s,theta_e,"
+       "theta_s_true,theta_e_true,held_out\n";
+  for (const ArmFitResult::Trace& t : f.trace) {
+    s << Num(t.t);
+    for (double v : t.measured) s << ',' << Num(v);
+    for (double v : t.predicted) s << ',' << Num(v);
+    for (double v : t.theta) s << ',' << Num(v);
+    for (double v : t.theta_true) s << ',' << (std::isnan(v) ? std::string("nan") : Num(v));
+    s << ',' << (t.t >= f.held_from ? 1 : 0) << '\n';
+  }
+  return s.str();
+}
+
+}  // namespace
+
+ArmFitOutcome FitArmSession(const ArmFitRequest& req) {
+  const fs::path yaml_path = req.out / "arm.yaml";
+  if (fs::exists(yaml_path) && !req.force) {
+    throw Error(ExitCode::kCantCreate,
+                yaml_path.string() + " exists (use --force to overwrite it)");
+  }
+  const session::Session s = session::ReadSession(req.session);
+  experiment::SessionConfig setup;
+  try {
+    setup = experiment::ReadSessionConfig(s);
+  } catch (const Error& e) {
+    throw Error(ExitCode::kDataError, e.what());
+  }
+  if (!setup.has_config) {
+    throw Error(ExitCode::kDataError,
+                req.session.string() +
+                    " has no resolved config: the arm's geometry (shoulder, segment lengths, "
+                    "cuff positions) must come from the session's rig config");
+  }
+  const model::RigParams rig = experiment::SimRigFor(setup.config);
+  const bool simulated = setup.config.backend == "sim";
+  ArmFitOutcome out;
+  out.exercise =
+      setup.config.exercise.name.empty() ? "(unnamed exercise)" : setup.config.exercise.name;
+  if (!rig.arm_attached) {
+    throw Error(ExitCode::kDataError,
+                req.session.string() + " was recorded with the arm detached (exercise " +
+                    out.exercise +
+                    "): there is no arm to identify. Record an arm-attached exercise "
+                    "(fhc-capture --exercise elbow_flexion, shoulder_sweep or combined_reach)");
+  }
+  std::array<model::RobotModel, 2> models;
+  if (req.plant) {
+    RequireAcceptedPlant(ReadPlantFile(*req.plant), *req.plant, false, "(none: refit the robots)");
+    models = LoadPlantModels(*req.plant, rig);
+    out.plant = req.plant->string();
+  } else {
+    if (!simulated) {
+      throw Error(ExitCode::kUsage, req.session.string() + " has no simulated truth (backend " +
+                                        setup.config.backend +
+                                        "): give the robots' fitted plant with --plant plant.yaml");
+    }
+    for (int r = 0; r < 2; ++r) models[r] = model::MakeRobotModel(rig.robot[r]);
+    out.plant = "the session's sim truth (robots as simulated; --sim-truth)";
+  }
+  std::vector<model::LoadEvent> events;
+  const double last_t = s.records.empty() ? 0.0 : s.records.back().t;
+  for (const model::LoadEvent& e : rig.load_events) {
+    if (e.time <= last_t) events.push_back(e);
+  }
+  const ArmSeries data = MakeArmSeries(s.records, rig, models, simulated && s.metadata.sim_truth);
+  out.fit = FitArm(data, rig.arm, events, req.options);
+  if (simulated) out.fit.truth = ArmVectorOf(rig.arm);
+  out.accepted = out.fit.problems.empty();
+  const std::string config = "the session's resolved config (backend " + setup.config.backend +
+                             ", rig seed " + std::to_string(rig.seed) + ", " +
+                             std::to_string(events.size()) + " load event(s))";
+  std::error_code ec;
+  fs::create_directories(req.out, ec);
+  if (ec) {
+    throw Error(ExitCode::kCantCreate, "cannot create " + req.out.string() + ": " + ec.message());
+  }
+  WriteFileAtomically(req.out / "arm_fit.csv", ArmCsv(out.fit), ExitCode::kCantCreate);
+  WriteFileAtomically(req.out / "arm_report.md", ArmReport(out, req, config),
+                      ExitCode::kCantCreate);
+  WriteFileAtomically(yaml_path, ArmYaml(out, req, config), ExitCode::kCantCreate);
+  out.written = true;
+  return out;
+}
+
+}  // namespace fhc::ident

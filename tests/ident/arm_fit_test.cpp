@@ -1,0 +1,201 @@
+// The patient's arm identified from arm-attached exercise sessions (arm_fit.h): the sim's
+// arm truth recovered on each shipped exercise, and what must not give a plausible result
+// (a detached-arm session, a wrong plant).
+#include "fhc/ident/arm_fit.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fhc/commands/commands.h"
+#include "fhc/core/status.h"
+#include "fhc/ident/output_error.h"
+#include "fhc/ident/parameters.h"
+#include "fhc/ident/plant_file.h"
+#include "fhc/model/rig.h"
+#include "fhc/rig/capture.h"
+#include "fhc/session/session.h"
+
+namespace fhc::ident {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Root() {
+  static const fs::path root = [] {
+    const fs::path r = fs::temp_directory_path() / ("fhc_arm_fit_" + std::to_string(::getpid()));
+    fs::remove_all(r);
+    fs::create_directories(r);
+    return r;
+  }();
+  return root;
+}
+
+// A free-paced sim capture of `exercise` (coordinator none: the arm's forces are what the
+// fit sees either way), once per test binary.
+fs::path Captured(const std::string& exercise, double duration = 0.0) {
+  const fs::path out =
+      Root() / (exercise + (duration > 0.0 ? "_" + std::to_string(duration) : std::string()));
+  if (fs::exists(out / "session.yaml")) return out;
+  rig::CaptureRequest c;
+  c.sources.exercise = exercise;
+  c.coordinator = "none";
+  c.pace = "free";
+  if (duration > 0.0) c.duration = duration;
+  c.out = out;
+  const rig::CaptureResult r = rig::RunCapture(c);
+  EXPECT_EQ(r.status, session::SessionStatus::kComplete);
+  return out;
+}
+
+ExitCode RunFit(std::vector<std::string> args, std::string* out_text = nullptr) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::ostringstream out, err;
+  ExitCode code = ExitCode::kOk;
+  try {
+    code = commands::RunFit(static_cast<int>(args.size()), argv.data(), out, err);
+  } catch (const Error& e) {
+    code = e.code();
+    err << e.what();
+  }
+  if (out_text != nullptr) *out_text = out.str() + err.str();
+  return code;
+}
+
+// plant.yaml with the sim truth's robots, every inertia parameter times `inertia` (1: the
+// truth itself).
+fs::path WritePlant(double inertia, double gain = 1.0) {
+  const model::RigParams rig = model::DefaultRigParams();
+  PlantFile plant;
+  plant.method = "oe";
+  plant.verdict = "accepted";
+  for (int r = 0; r < 2; ++r) {
+    RobotFit fit;
+    fit.robot = r;
+    fit.estimate = ParamsOf(model::MakeRobotModel(rig.robot[static_cast<std::size_t>(r)]));
+    fit.structure = StructureOf(rig.robot[static_cast<std::size_t>(r)]);
+    for (const int p : {kP1, kP2, kP3, kJr2}) fit.estimate[static_cast<std::size_t>(p)] *= inertia;
+    fit.estimate[kGain2] *= gain;
+    plant.robots.push_back(fit);
+  }
+  const fs::path file =
+      Root() / ("plant_" + std::to_string(inertia) + "_" + std::to_string(gain) + ".yaml");
+  WritePlantFile(file, plant);
+  return file;
+}
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Every identified parameter and load event within 5 % of the sim truth (and within 4σ: the
+// σ are honest), on each shipped exercise, from the robots' true dynamics. The parameters a
+// session does not determine are fixed at the prior and not counted: which they are is
+// printed (and in the README).
+TEST(ArmFit, RecoversTheSimArmOnEachShippedExercise) {
+  SetSolverLogging(false);
+  for (const std::string exercise : {"elbow_flexion", "shoulder_sweep", "combined_reach"}) {
+    ArmFitRequest req;
+    req.session = Captured(exercise);
+    req.out = Root() / ("arm_" + exercise);
+    const ArmFitOutcome o = FitArmSession(req);
+    std::cout << "\n"
+              << exercise << ": verdict " << (o.accepted ? "accepted" : "rejected") << ", free run "
+              << o.fit.free_run_rms << " N = " << o.fit.validation_ratio << "x residual "
+              << o.fit.residual_rms << " N\n"
+              << FormatArmTable(o.fit);
+    for (const auto& p : o.fit.problems) std::cout << "reason: " << p << "\n";
+    EXPECT_TRUE(o.accepted) << exercise;
+    ASSERT_TRUE(o.fit.truth);
+    for (int p = 0; p < kNumArmParams; ++p) {
+      if (!o.fit.identified[p]) continue;
+      const double t = (*o.fit.truth)[p];
+      EXPECT_NEAR(o.fit.estimate[p], t, 0.05 * std::abs(t))
+          << exercise << " " << ArmParamTable()[p].name;
+      EXPECT_NEAR(o.fit.estimate[p], t, 4.0 * o.fit.sigma[p])
+          << exercise << " " << ArmParamTable()[p].name;
+    }
+    // The tissue stiffness of at least one cuff and the elbow's load are always determined.
+    EXPECT_TRUE(o.fit.identified[kArmK2]) << exercise;
+    for (const ArmEventFit& e : o.fit.events) {
+      EXPECT_TRUE(e.identified) << exercise;
+      EXPECT_NEAR(e.estimate, e.event.value, 0.05 * std::abs(e.event.value)) << exercise;
+      EXPECT_NEAR(e.estimate, e.event.value, 4.0 * e.sigma) << exercise;
+    }
+    // arm.yaml says what produced it and how it fared.
+    const std::string yaml = ReadAll(req.out / "arm.yaml");
+    EXPECT_NE(yaml.find("verdict: accepted"), std::string::npos);
+    EXPECT_NE(yaml.find("exercise: " + exercise), std::string::npos);
+    EXPECT_NE(yaml.find("sim truth"), std::string::npos);
+    EXPECT_TRUE(fs::exists(req.out / "arm_report.md"));
+    EXPECT_TRUE(fs::exists(req.out / "arm_fit.csv"));
+    EXPECT_FALSE(fs::exists(req.out / "arm.yaml.tmp"));
+  }
+}
+
+// A plant whose drive gain k2 is 20 % low (every drive torque of joint 2 wrong by 20 %), or
+// whose inertias are doubled: the load torques carry errors no arm explains, and the fit must
+// not pass them off as an arm. The command line exits 65 with arm.yaml marked rejected; with
+// the true plant from a file it accepts. (A plant's inertias 20 % off are NOT detected: the
+// arm's p2 and κs absorb ΔM·q̈, README "fhc-fit arm".)
+TEST(ArmFit, AWrongPlantIsRejected) {
+  SetSolverLogging(false);
+  const fs::path session = Captured("combined_reach");
+  std::string text;
+  const fs::path good = Root() / "cli_good";
+  EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant", WritePlant(1.0).string(),
+                    "--out", good.string()},
+                   &text),
+            ExitCode::kOk)
+      << text;
+  EXPECT_NE(text.find("verdict: accepted"), std::string::npos) << text;
+  EXPECT_NE(ReadAll(good / "arm.yaml").find("plant_1.000000_1.000000.yaml"), std::string::npos);
+  // Never overwritten without --force.
+  EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant", WritePlant(1.0).string(),
+                    "--out", good.string()}),
+            ExitCode::kCantCreate);
+
+  for (const auto& [inertia, gain] : {std::pair{1.0, 0.8}, std::pair{2.0, 1.0}}) {
+    const fs::path bad = Root() / ("cli_bad_" + std::to_string(inertia));
+    EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant",
+                      WritePlant(inertia, gain).string(), "--out", bad.string()},
+                     &text),
+              ExitCode::kDataError)
+        << text;
+    std::cout << text;
+    EXPECT_NE(text.find("verdict: rejected"), std::string::npos) << text;
+    EXPECT_NE(ReadAll(bad / "arm.yaml").find("verdict: rejected"), std::string::npos);
+  }
+}
+
+// A session with the arm detached has no arm to identify: refused before any fit, nothing
+// written; so is a plant marked rejected, and a call without the robots' dynamics.
+TEST(ArmFit, ADetachedArmSessionIsRefused) {
+  const fs::path session = Captured("excitation", 5.0);
+  const fs::path out = Root() / "detached";
+  std::string text;
+  EXPECT_EQ(
+      RunFit({"fhc-fit", "arm", session.string(), "--sim-truth", "--out", out.string()}, &text),
+      ExitCode::kDataError);
+  EXPECT_NE(text.find("arm detached"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "arm.yaml"));
+  EXPECT_EQ(RunFit({"fhc-fit", "arm", Captured("combined_reach").string(), "--out", out.string()}),
+            ExitCode::kUsage);
+  EXPECT_EQ(RunFit({"fhc-fit", "arm", "--help"}, &text), ExitCode::kOk);
+  EXPECT_NE(text.find("fhc-fit arm"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fhc::ident
