@@ -11,18 +11,28 @@ weights:
   # [1] Compensation effort: a small price on R so equally good shapes prefer the gentler one.
   effort: 0.1
 bounds:
-  # [lower, upper] per shape parameter: h as itself, lengths in multiples of ε.
-  release_ratio: [0.1, 0.9]  # below 0.1 the switch hardly releases, above 0.9 it chatters
-  zero_band: [0.08, 0.4]     # δ < ε/2 (Table 1: both errors "zero" cannot give |e_A| > ε)
-  error_slope: [0.1, 2]      # e_i slope s
-  band_slope: [0.1, 3]       # e_A slope w (Fig. 5)
-  r_max: [0.1, 3]            # R_max (Fig. 6)
-  output_width: [0.1, 3]     # output half-width W (Fig. 6)
+  # [lower, upper] per shape parameter: h as itself, lengths in multiples of ε. Where a side has
+  # a limit of definition or safety the bound sits at it less the finite-difference step
+  # (every stencil point x ± fd_step must stay a valid coordinator); the rest are chosen boxes.
+  # fhc-tune's report says of every parameter that ends on a bound whether the bound binds
+  # (J falls past it) and which of these it is.
+  release_ratio: [0.1, 0.92] # h < 1 by definition of the hysteresis band (0.92 + fd_step = 1)
+  zero_band: [0.08, 0.41]    # δ < ε/2 (Table 1: both errors "zero" cannot give |e_A| > ε)
+  error_slope: [0.09, 2]     # e_i slope s > 0 (0.09 − fd_step > 0)
+  band_slope: [0.09, 3]      # e_A slope w > 0 (Fig. 5)
+  r_max: [0.1, 3]            # R_max <= 3ε: the safety limit of a robot's reference shift (Fig. 6)
+  output_width: [0.09, 3]    # output half-width W > 0 (Fig. 6; W → 0 is a crisp ±R_max)
 window:
   start: 0  # [s] score from here (the loop always runs from 0)
   end: 0    # [s] stop each run here; 0 = the exercise's duration
 solver:
-  max_iterations: 8         # Levenberg–Marquardt iterations (each ~2n+1 rollouts per exercise)
+  method: lm                # lm: Levenberg–Marquardt, then a compass polish at fd_step;
+                            # compass: derivative-free pattern search (the baseline, --method)
+  max_iterations: 30        # Levenberg–Marquardt iterations (each ~2n+1 rollouts per exercise);
+                            # Ceres stops earlier once its steps fall below fd_step / 10
   fd_step: 0.08             # central-difference step: h absolute, lengths × ε (0.24 mm at 3 mm)
   threads: 2                # parallel rollouts (the machine's cores)
-  function_tolerance: 1e-4  # stop when a step lowers J by less than this fraction
+  function_tolerance: 1e-4  # stop when a step lowers J by less than this fraction; the
+                            # convergence check counts a neighbour as lower below J·(1 − this)
+  max_polls: 60             # compass search / polish: polls at most (each 2n rollouts per exercise)
+  compass_step: 0.5         # compass search: first step (scaled), halved down to fd_step

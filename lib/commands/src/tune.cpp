@@ -67,6 +67,10 @@ const cli::OptionSpec kOptions[] = {
      "all", true},
     {"fix", 0, cli::Arg::kRequired, "LIST", "keep these shape parameters at their start value", "",
      true},
+    {"method", 0, cli::Arg::kRequired, "lm|compass",
+     "the search (solver.method): Levenberg–Marquardt then a compass polish at the fd step, or "
+     "a derivative-free compass search in the same box on the same rollouts (the baseline)",
+     "lm"},
     {"out", 'o', cli::Arg::kRequired, "DIR",
      "output directory: coordinator.yaml, tuned_engaged/_disengaged .fll and .fis, tuned.yaml, "
      "report.md; export: the file prefix; eval: the CSV (default stdout)"},
@@ -433,6 +437,12 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   request.control_file = args.GetOr("control", "");
   request.config_file = args.Get("config");
   request.overrides = args.GetAll("set");
+  if (const auto method = args.Get("method")) {
+    if (*method != "lm" && *method != "compass") {
+      throw cli::UsageError("--method must be lm or compass, got '" + *method + "'");
+    }
+    request.overrides.push_back("solver.method=" + *method);
+  }
   request.out = *args.Get("out");
   request.force = args.Has("force");
 
@@ -444,18 +454,30 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   };
   hooks.iteration = [&](const tune::IterationReport& it) {
     if (quiet) return;
-    err << kTuneTool << ": iteration " << it.iteration << "  J = " << it.cost * 1e6
-        << " mm²·s  |g|max = " << it.gradient_norm
-        << (it.step_accepted || it.iteration == 0 ? "" : "  (step rejected)") << "\n";
+    if (it.stage == "lm") {
+      err << kTuneTool << ": iteration " << it.iteration << "  J = " << it.cost * 1e6
+          << " mm²·s  |g|max = " << it.gradient_norm
+          << (it.step_accepted || it.iteration == 0 ? "" : "  (step rejected)") << "\n";
+    } else {
+      err << kTuneTool << ": " << it.stage << " poll " << it.iteration << "  step " << it.step
+          << "  J = " << it.cost * 1e6 << " mm²·s" << (it.step_accepted ? "  (moved)" : "")
+          << "\n";
+    }
   };
   const tune::TuneOutcome outcome =
       verbose.Step("tune", [&] { return tune::RunTuning(request, hooks); });
   if (!quiet) {
     out << outcome.report;
-    out << "convergence: " << outcome.termination << '\n';
+    out << "convergence: " << outcome.verdict << '\n';
+    out << "ceres: " << outcome.termination << '\n';
     std::string bound;
     for (const std::string& b : outcome.at_bound) bound += (bound.empty() ? "" : ", ") + b;
     out << "at bound: " << (bound.empty() ? "none" : bound) << '\n';
+    for (const std::string& b : outcome.binds) out << "binds: " << b << '\n';
+  }
+  if (!outcome.converged) {
+    err << kTuneTool << ": warning: " << outcome.verdict
+        << " (files written; report.md's Convergence section says where J still falls)\n";
   }
   if (outcome.held_out_improved && !*outcome.held_out_improved) {
     std::string held = request.validate.value_or("");

@@ -273,6 +273,14 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   TuneOutcome outcome;
   outcome.report = report;
   outcome.termination = result.termination;
+  outcome.verdict = result.verdict;
+  outcome.converged = result.converged;
+  for (const ParameterDiagnosis& p : result.diagnosis.params) {
+    if (!p.why.empty()) {
+      outcome.binds.push_back(std::string(kShapeParamNames[static_cast<std::size_t>(p.index)]) +
+                              ": " + p.why);
+    }
+  }
   outcome.at_bound = result.at_bound;
   outcome.subject = data.subject;
   if (validation) outcome.held_out_improved = HeldOutImproved(*validation, settings.weights);

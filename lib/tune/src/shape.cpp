@@ -94,6 +94,37 @@ FreeMask ParseFreeMask(const std::vector<std::string>& free_lists,
   return mask;
 }
 
+ShapeLimit ShapeLimitOf(int k, int side) {
+  if (side < 0) {
+    switch (k) {
+      case 0:
+        return {true, 0.0, "h >= 0 by definition (release at |e_A| <= h·ε)"};
+      case 1:
+        return {true, 0.0, "δ >= 0 by definition (the 'zero' band of Table 1)"};
+      case 4:
+        return {true, 0.0, "R_max > 0 by definition (the output sets' peak)"};
+      case 5:
+        return {true, 0.0,
+                "W > 0 by definition (an output set needs a width; W → 0 is a crisp ±R_max)"};
+      default:
+        return {true, 0.0, "a fuzzy transition needs a width > 0 (its slope → 0 is a crisp step)"};
+    }
+  }
+  switch (k) {
+    case 0:
+      return {true, 1.0,
+              "h < 1 by definition of the hysteresis band (release below ε; h = 1 is a crisp "
+              "switch that chatters on noise)"};
+    case 1:
+      return {true, 0.5,
+              "δ < ε/2 by definition (Table 1: |e_A| > ε must not have both errors 'zero')"};
+    case 4:
+      return {true, 3.0, "R_max <= 3ε is the safety limit of one robot's reference shift"};
+    default:
+      return {};
+  }
+}
+
 double Scale(int k, double epsilon) { return IsRatio(k) ? 1.0 : epsilon; }
 double LowerBound(const ShapeBounds& b, int k, double epsilon) {
   return b.range[static_cast<std::size_t>(k)][0] * Scale(k, epsilon);

@@ -37,7 +37,7 @@ class ProgressCallback final : public ceres::IterationCallback {
     if (progress_) {
       // Ceres' cost is ½Σr² with r = 10³·sqrt(weight·term): J = 2·cost·10⁻⁶.
       progress_({s.iteration, 2.0 * s.cost / (kResidualScale * kResidualScale), s.gradient_max_norm,
-                 s.step_is_successful});
+                 s.step_is_successful, "lm", s.step_norm});
     }
     return ceres::SOLVER_CONTINUE;
   }
@@ -73,6 +73,17 @@ std::vector<double> RolloutCostFunction::ScaledFree(
   std::vector<double> x;
   for (int k : free_indices_) x.push_back(GetShape(p, k) / Scale(k, start_.epsilon));
   return x;
+}
+
+std::vector<double> RolloutCostFunction::CostsAt(
+    const std::vector<std::vector<double>>& xs) const {
+  std::vector<coord::CoordinatorParams<double>> points;
+  for (const std::vector<double>& x : xs) points.push_back(ParamsAt(x.data()));
+  const auto terms = EvaluateParallel(cases_, points, settings_.solver.threads);
+  rollouts_ += static_cast<long>(points.size() * cases_.size());
+  std::vector<double> costs;
+  for (const auto& t : terms) costs.push_back(TotalCost(t, settings_.weights));
+  return costs;
 }
 
 void RolloutCostFunction::Residuals(const std::vector<ObjectiveTerms>& terms, double* out) const {
@@ -123,74 +134,291 @@ bool RolloutCostFunction::Evaluate(double const* const* parameters, double* resi
   return true;
 }
 
+namespace {
+
+using Box = std::vector<std::array<double, 2>>;  // scaled [lower, upper] per free parameter
+
+// Compass (pattern) search: poll x ± step·e_j for every free j (clamped into the box), move
+// to the lowest if it lowers J by more than `tolerance`·J, else halve the step (never below
+// fd_step). It ends, converged, after a poll at fd_step that found nothing lower — a discrete
+// KKT point: no coordinate direction into the box lowers J at the resolution the central
+// differences have — or, not converged, after max_polls polls.
+struct CompassOutcome {
+  std::vector<double> x;
+  double cost = 0;
+  int polls = 0;
+  int moves = 0;
+  bool converged = false;
+};
+CompassOutcome CompassSearch(const RolloutCostFunction& cost, std::vector<double> x, double j,
+                             double step, const Box& box, const SolverSettings& solver,
+                             const char* stage,
+                             const std::function<void(const IterationReport&)>& progress) {
+  CompassOutcome out;
+  const double h = solver.fd_step;
+  step = std::max(step, h);
+  while (true) {
+    if (out.polls >= solver.max_polls) break;
+    std::vector<std::vector<double>> trials;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      for (double sign : {-1.0, 1.0}) {
+        std::vector<double> y = x;
+        y[i] = std::clamp(x[i] + sign * step, box[i][0], box[i][1]);
+        if (y[i] != x[i]) trials.push_back(std::move(y));
+      }
+    }
+    const std::vector<double> costs = cost.CostsAt(trials);
+    ++out.polls;
+    const auto best = std::min_element(costs.begin(), costs.end());
+    const bool lower = best != costs.end() && *best < j * (1.0 - solver.function_tolerance);
+    if (lower) {
+      x = trials[static_cast<std::size_t>(best - costs.begin())];
+      j = *best;
+      ++out.moves;
+    }
+    if (progress) progress({out.polls, j, 0.0, lower, stage, step});
+    if (!lower) {
+      if (step <= h * (1.0 + 1e-12)) {
+        out.converged = true;
+        break;
+      }
+      step = std::max(0.5 * step, h);
+    }
+  }
+  out.x = std::move(x);
+  out.cost = j;
+  return out;
+}
+
+std::string Percent(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.2f %%", 100.0 * x);
+  return buf;
+}
+std::string Number(double x) { return fuzzy::FormatNumber(x); }
+
+// What a bound that binds is (ShapeLimitOf): the limit itself, or a chosen box short of one.
+std::string WhyItBinds(int k, int side, double bound, double fd_step) {
+  const ShapeLimit limit = ShapeLimitOf(k, side);
+  const std::string name(kShapeParamNames[static_cast<std::size_t>(k)]);
+  const std::string unit = IsRatio(k) ? "" : "ε";
+  const std::string which = side < 0 ? "lower" : "upper";
+  // The stencil needs fd_step between a bound and a definitional limit (ValidateBounds), so a
+  // bound within fd_step (and a little) of its limit is at it.
+  if (limit.exists && std::abs(bound - limit.value) <= fd_step + 0.025) {
+    return "the bound " + Number(bound) + unit + " is the limit: " + std::string(limit.why) +
+           (bound != limit.value ? " (less the finite-difference step)" : "");
+  }
+  if (limit.exists) {
+    return "the " + which + " bound " + Number(bound) + unit + " is a chosen box short of the limit (" +
+           std::string(limit.why) + "): widen bounds." + name + " to let the data decide";
+  }
+  return "the " + which + " bound " + Number(bound) + unit +
+         " is a chosen box (no limit of definition or safety on this side): widen bounds." + name +
+         " to let the data decide";
+}
+
+// One step h either side of every free parameter (into the box and, on a bound, past it).
+ConvergenceDiagnosis Diagnose(const RolloutCostFunction& cost, const std::vector<double>& x,
+                              double j, const Box& box, const SolverSettings& solver) {
+  ConvergenceDiagnosis d;
+  d.cost = j;
+  d.step = solver.fd_step;
+  d.tolerance = solver.function_tolerance;
+  const double h = solver.fd_step;
+  const long rollouts_before = cost.rollouts();
+  std::vector<std::vector<double>> points;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    ParameterDiagnosis p;
+    p.index = cost.free_indices()[i];
+    p.value = x[i];
+    const double tol = 1e-6 * (box[i][1] - box[i][0]);
+    p.side = x[i] - box[i][0] <= tol ? -1 : box[i][1] - x[i] <= tol ? 1 : 0;
+    if (p.side != 0) p.bound = p.side < 0 ? box[i][0] : box[i][1];
+    std::vector<double> into = x, past = x;
+    if (p.side == 0) {  // both neighbours inside the box (clamped)
+      into[i] = std::max(x[i] - h, box[i][0]);
+      past[i] = std::min(x[i] + h, box[i][1]);
+    } else {
+      into[i] = x[i] - p.side * h;
+      past[i] = x[i] + p.side * h;
+    }
+    points.push_back(into);
+    points.push_back(past);
+    d.params.push_back(p);
+  }
+  const std::vector<double> costs = cost.CostsAt(points);
+  const double lower_than = j * (1.0 - solver.function_tolerance);
+  d.kkt = true;
+  for (std::size_t i = 0; i < d.params.size(); ++i) {
+    ParameterDiagnosis& p = d.params[i];
+    p.cost_into = costs[2 * i];
+    p.cost_past = costs[2 * i + 1];
+    const double dx_into = std::abs(points[2 * i][i] - x[i]);
+    const double dx_past = std::abs(points[2 * i + 1][i] - x[i]);
+    p.slope_into = dx_into > 0 ? (p.cost_into - j) / dx_into : 0.0;
+    p.slope_past = dx_past > 0 ? (p.cost_past - j) / dx_past : 0.0;
+    const bool into_lower = dx_into > 0 && p.cost_into < lower_than;
+    const bool past_lower = dx_past > 0 && p.cost_past < lower_than;
+    const double band = j * solver.function_tolerance;
+    const bool flat = std::abs(p.cost_into - j) <= band && std::abs(p.cost_past - j) <= band;
+    if (flat) {
+      p.status = "flat";  // J does not depend on it here (within the tolerance)
+    } else if (p.side == 0) {
+      p.status = into_lower || past_lower ? "falls" : "stationary";
+      d.kkt = d.kkt && !into_lower && !past_lower;
+    } else if (into_lower) {
+      p.status = "falls into the box";
+      d.kkt = false;
+    } else if (past_lower) {
+      p.status = "binds";
+      p.why = WhyItBinds(p.index, p.side, p.bound, h);
+    } else {
+      p.status = "rests";
+    }
+  }
+  d.rollouts = cost.rollouts() - rollouts_before;
+  return d;
+}
+
+std::string Verdict(const ConvergenceDiagnosis& d, bool search_converged, const char* budget) {
+  std::string binds, rests, flat, falls;
+  for (const ParameterDiagnosis& p : d.params) {
+    const std::string name(kShapeParamNames[static_cast<std::size_t>(p.index)]);
+    std::string& list = p.status == "binds"  ? binds
+                        : p.status == "rests" ? rests
+                        : p.status == "flat"  ? flat
+                        : p.status == "stationary" ? rests
+                                                   : falls;
+    if (p.status == "stationary" || (p.status == "flat" && p.side == 0)) continue;
+    list += (list.empty() ? "" : ", ") + name;
+  }
+  if (!d.kkt) {
+    return "NOT converged: J still falls along " + falls + " one step (" + Number(d.step) +
+           ") inside the box" + (search_converged ? "" : std::string(" (") + budget + ")");
+  }
+  if (!search_converged) {
+    return std::string("NOT converged: ") + budget +
+           " (the last shape is a KKT point of its fd-step stencil, the search had not ended)";
+  }
+  if (binds.empty() && rests.empty() && flat.empty()) return "converged inside the bounds";
+  std::string v = "converged at the bounds (KKT)";
+  std::string sep = ": ";
+  for (const auto& [what, list] : {std::pair{"binds ", &binds}, std::pair{"rests ", &rests},
+                                   std::pair{"flat (J does not depend on it) ", &flat}}) {
+    if (list->empty()) continue;
+    v += sep + what + *list;
+    sep = "; ";
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string MethodName(TuneMethod method) {
+  return method == TuneMethod::kCompass ? "compass" : "lm";
+}
+
 TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorParams<double>& start,
                 const FreeMask& free, const TuneSettings& settings,
                 const std::function<void(const IterationReport&)>& progress) {
   if (cases.empty()) throw Error(ExitCode::kConfig, "tune: no exercise to tune on");
   ValidateBounds(settings.bounds, start, settings.solver.fd_step);
   const auto t0 = std::chrono::steady_clock::now();
+  const SolverSettings& solver = settings.solver;
 
   RolloutCostFunction cost(cases, start, free, settings);
   std::vector<double> x = cost.ScaledFree(start);
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  problem.AddResidualBlock(&cost, nullptr, x.data());
-  for (std::size_t j = 0; j < x.size(); ++j) {
-    const int k = cost.free_indices()[j];
-    const int jj = static_cast<int>(j);
-    problem.SetParameterLowerBound(x.data(), jj,
-                                   settings.bounds.range[static_cast<std::size_t>(k)][0]);
-    problem.SetParameterUpperBound(x.data(), jj,
-                                   settings.bounds.range[static_cast<std::size_t>(k)][1]);
-  }
+  Box box;
+  for (int k : cost.free_indices()) box.push_back(settings.bounds.range[static_cast<std::size_t>(k)]);
 
   TuneResult result;
+  result.method = solver.method;
   result.initial = start;
   for (const TuneCase& c : cases) result.case_names.push_back(c.name());
-  result.before = EvaluateParallel(cases, {start}, settings.solver.threads)[0];
+  result.before = EvaluateParallel(cases, {start}, solver.threads)[0];
+  result.cost_before = TotalCost(result.before, settings.weights);
 
-  ceres::Solver::Options options;
-  options.minimizer_type = ceres::TRUST_REGION;
-  options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = settings.solver.max_iterations;
-  options.function_tolerance = settings.solver.function_tolerance;
-  options.num_threads = 1;  // the parallelism is in the rollouts
-  // With bounds, Ceres by default line-searches along the projected step using gradients,
-  // i.e. a full finite-difference stencil per trial point; the plain trust-region step
-  // (candidate projected into the box, accepted or rejected on its cost) needs one rollout
-  // set per trial.
-  options.max_num_line_search_step_size_iterations = 0;
-  options.logging_type = ceres::SILENT;
-  ProgressCallback callback(progress);
-  options.callbacks.push_back(&callback);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  bool search_converged = false;
+  const char* budget = "";
+  if (solver.method == TuneMethod::kLm) {
+    ceres::Problem::Options problem_options;
+    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    problem.AddResidualBlock(&cost, nullptr, x.data());
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      problem.SetParameterLowerBound(x.data(), static_cast<int>(j), box[j][0]);
+      problem.SetParameterUpperBound(x.data(), static_cast<int>(j), box[j][1]);
+    }
+    ceres::Solver::Options options;
+    options.minimizer_type = ceres::TRUST_REGION;
+    options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    options.linear_solver_type = ceres::DENSE_QR;
+    options.max_num_iterations = solver.max_iterations;
+    options.function_tolerance = solver.function_tolerance;
+    // A step below a tenth of the central-difference step is below what the stencil
+    // resolves (J is rough at the percent level on finer scales): Ceres' CONVERGENCE by
+    // parameter tolerance then means the trust region shrank to the objective's resolution.
+    options.parameter_tolerance = 0.1 * solver.fd_step;
+    options.num_threads = 1;  // the parallelism is in the rollouts
+    // With bounds, Ceres by default line-searches along the projected step using gradients,
+    // i.e. a full finite-difference stencil per trial point; the plain trust-region step
+    // (candidate projected into the box, accepted or rejected on its cost) needs one rollout
+    // set per trial.
+    options.max_num_line_search_step_size_iterations = 0;
+    options.logging_type = ceres::SILENT;
+    ProgressCallback callback(progress);
+    options.callbacks.push_back(&callback);
+    ceres::Solver::Summary summary;
+    if (solver.max_iterations > 0) ceres::Solve(options, &problem, &summary);
+    result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+    result.solver_report = solver.max_iterations > 0 ? summary.BriefReport() : "no search";
+    result.termination = solver.max_iterations > 0
+                             ? ceres::TerminationTypeToString(summary.termination_type)
+                             : "NO_SEARCH";
+    // Ceres returns the best iterate it accepted, never one worse than the start; should
+    // rounding say otherwise, the start stays.
+    double j = TotalCost(EvaluateParallel(cases, {cost.ParamsAt(x.data())}, solver.threads)[0],
+                         settings.weights);
+    result.rollouts += static_cast<long>(cases.size());
+    if (j > result.cost_before) {
+      x = cost.ScaledFree(start);
+      j = result.cost_before;
+    }
+    if (solver.max_iterations > 0) {
+      // Polish: LM on a piecewise-smooth J often stops where its quadratic model fails
+      // (every step rejected, NO_CONVERGENCE); a compass search at the stencil's own step
+      // takes it to a point no coordinate step into the box improves.
+      CompassOutcome polish =
+          CompassSearch(cost, x, j, solver.fd_step, box, solver, "polish", progress);
+      x = polish.x;
+      result.polls = polish.polls;
+      result.moves = polish.moves;
+      search_converged = polish.converged;
+      budget = "the polish used its max_polls";
+    } else {
+      search_converged = true;  // nothing was searched: the diagnosis says what the start is
+    }
+  } else {
+    CompassOutcome search = CompassSearch(cost, x, result.cost_before, solver.compass_step, box,
+                                          solver, "compass", progress);
+    x = search.x;
+    result.polls = search.polls;
+    result.moves = search.moves;
+    result.termination = "COMPASS";
+    search_converged = search.converged;
+    budget = "the compass search used its max_polls";
+  }
 
   result.tuned = cost.ParamsAt(x.data());
-  result.after = EvaluateParallel(cases, {result.tuned}, settings.solver.threads)[0];
-  result.cost_before = TotalCost(result.before, settings.weights);
+  result.after = EvaluateParallel(cases, {result.tuned}, solver.threads)[0];
   result.cost_after = TotalCost(result.after, settings.weights);
-  // Ceres returns the best iterate it accepted, never one worse than the start; should
-  // rounding say otherwise, the default stays.
-  if (result.cost_after > result.cost_before) {
-    result.tuned = start;
-    result.after = result.before;
-    result.cost_after = result.cost_before;
-  }
-  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  result.rollouts = cost.rollouts() + 2 * static_cast<long>(cases.size());
-  result.solver_report = summary.BriefReport();
-  result.termination = ceres::TerminationTypeToString(summary.termination_type);
-  const std::vector<double> tuned_x = cost.ScaledFree(result.tuned);
-  for (std::size_t j = 0; j < tuned_x.size(); ++j) {
-    const auto k = static_cast<std::size_t>(cost.free_indices()[j]);
-    const auto& range = settings.bounds.range[k];
-    const double tol = 1e-6 * (range[1] - range[0]);
-    if (tuned_x[j] - range[0] <= tol || range[1] - tuned_x[j] <= tol) {
-      result.at_bound.emplace_back(kShapeParamNames[k]);
-    }
+  result.diagnosis = Diagnose(cost, x, result.cost_after, box, solver);
+  result.converged = result.diagnosis.kkt && search_converged;
+  result.verdict = Verdict(result.diagnosis, search_converged, budget);
+  result.rollouts += cost.rollouts() + 2 * static_cast<long>(cases.size());
+  for (const ParameterDiagnosis& p : result.diagnosis.params) {
+    if (p.side != 0) result.at_bound.emplace_back(kShapeParamNames[static_cast<std::size_t>(p.index)]);
   }
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -310,11 +538,45 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
       TermsRow(os, Mm(row.epsilon), row.before, row.after, w);
   }
   os << "\n## Convergence\n\n";
-  os << "Ceres termination: " << r.termination << " after " << r.iterations << " iterations"
-     << (r.termination == "CONVERGENCE" ? "" : " (the optimum was not reached)") << ".\n";
+  const ConvergenceDiagnosis& d = r.diagnosis;
+  os << "Method: " << MethodName(r.method);
+  if (r.method == TuneMethod::kLm) {
+    os << " (Ceres Levenberg–Marquardt: " << r.termination << " after " << r.iterations
+       << " iterations; compass polish at the fd step: " << r.polls << " polls, " << r.moves
+       << " moves)";
+  } else {
+    os << " (derivative-free compass search: " << r.polls << " polls, " << r.moves
+       << " moves, first step " << Fixed(settings.solver.compass_step, 3) << ")";
+  }
+  os << "; " << r.rollouts << " rollouts, " << Fixed(r.wall_seconds, 1) << " s wall.\n\n";
+  os << "**Verdict: " << r.verdict << ".**\n\n";
+  os << "Each free parameter one step h = " << Fixed(d.step, 3)
+     << " (scaled: h absolute, lengths × ε) either side of the tuned shape: J there, and the "
+        "one-sided slope dJ/dx in mm²·s per scaled unit. Past a bound the shape leaves the box "
+        "but is still a valid coordinator; a neighbour counts as lower below J·(1 − "
+     << Number(d.tolerance) << ").\n\n";
+  os << "| parameter | where | J into the box (inside: −h) | J past the bound (inside: +h) | "
+        "slope into | slope past | status |\n|---|---|---|---|---|---|---|\n";
+  for (const ParameterDiagnosis& p : d.params) {
+    const std::string where =
+        p.side == 0 ? "inside" : (p.side < 0 ? "lower " : "upper ") + Fixed(p.bound, 3);
+    os << "| " << kShapeParamNames[static_cast<std::size_t>(p.index)] << " | " << where << " | "
+       << Mm2s(p.cost_into) << " (" << Percent(p.cost_into / d.cost - 1.0) << ") | "
+       << Mm2s(p.cost_past) << " (" << Percent(p.cost_past / d.cost - 1.0) << ") | "
+       << Fixed(p.slope_into * 1e6, 3) << " | " << Fixed(p.slope_past * 1e6, 3) << " | "
+       << p.status << " |\n";
+  }
+  bool any_why = false;
+  for (const ParameterDiagnosis& p : d.params) {
+    if (p.why.empty()) continue;
+    if (!any_why) os << "\n";
+    any_why = true;
+    os << "- " << kShapeParamNames[static_cast<std::size_t>(p.index)] << " binds: J falls "
+       << Percent(p.cost_past / d.cost - 1.0) << " one step past it; " << p.why << ".\n";
+  }
   std::string bound;
   for (const std::string& b : r.at_bound) bound += (bound.empty() ? "" : ", ") + b;
-  os << "Parameters on their bounds: " << (bound.empty() ? "none" : bound) << ".\n";
+  os << "\nParameters on their bounds: " << (bound.empty() ? "none" : bound) << ".\n";
   if (v != nullptr) {
     os << "Held-out objective: " << (HeldOutImproved(*v, w) ? "improved" : "NOT improved") << " (J "
        << Mm2s(WeightedCost(v->before, w)) << " → " << Mm2s(WeightedCost(v->after, w))
@@ -322,7 +584,7 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   } else {
     os << "Held-out objective: not evaluated (no held-out " << kind << ").\n";
   }
-  os << "\nSolver: " << r.solver_report << "\n";
+  if (!r.solver_report.empty()) os << "\nSolver: " << r.solver_report << "\n";
   return os.str();
 }
 

@@ -23,6 +23,8 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "fhc/config/binder.h"
@@ -55,13 +57,30 @@ struct ScoreWindow {
   double end = 0.0;    ///< [s] the run stops here
 };
 
+/// How the shape is searched: Levenberg–Marquardt on central-difference Jacobians, then a
+/// compass polish at the finite-difference step (lm); or a derivative-free compass (pattern)
+/// search from the start in the same box, on the same rollouts (compass, the baseline).
+enum class TuneMethod { kLm, kCompass };
+constexpr auto EnumNames(TuneMethod) {
+  return std::array{std::pair{std::string_view("lm"), TuneMethod::kLm},
+                    std::pair{std::string_view("compass"), TuneMethod::kCompass}};
+}
+
 struct SolverSettings {
-  int max_iterations = 8;
+  TuneMethod method = TuneMethod::kLm;
+  int max_iterations = 30;
   /// Central-difference step in scaled units (h: absolute; lengths: multiples of ε).
   double fd_step = 0.08;
   int threads = 2;
   /// Ceres stops when the relative cost decrease of a step is below this.
   double function_tolerance = 1e-4;
+  /// Compass search: polls (each 2n trial shapes, clamped into the box) at most; the search
+  /// (lm's polish too) ends when no poll at the finite-difference step lowers J by more than
+  /// function_tolerance (a discrete KKT point), or here, marked not converged.
+  int max_polls = 60;
+  /// Compass search's first step (scaled units); it halves after every poll without a better
+  /// shape, down to fd_step.
+  double compass_step = 0.5;
 };
 
 /// configs/tune.yaml.
@@ -158,6 +177,9 @@ void Visit(V& v, SolverSettings& s) {
   using config::kOptional;
   using config::Range;
   using config::Unit;
+  v.Field("method", s.method, kOptional,
+          "lm (Levenberg–Marquardt, then a compass polish at fd_step) or compass (derivative-free "
+          "pattern search in the same box: the baseline)");
   v.Field("max_iterations", s.max_iterations, Range(0, 1000), kOptional,
           "Levenberg–Marquardt iterations");
   v.Field("fd_step", s.fd_step, Unit("1"), Range(1e-4, 0.5), kOptional,
@@ -165,6 +187,10 @@ void Visit(V& v, SolverSettings& s) {
   v.Field("threads", s.threads, Range(1, 64), kOptional, "parallel rollouts");
   v.Field("function_tolerance", s.function_tolerance, Unit("1"), Range(0, 1), kOptional,
           "stop when a step lowers the cost by less than this fraction");
+  v.Field("max_polls", s.max_polls, Range(0, 10000), kOptional,
+          "compass search (and lm's polish): polls at most, each 2n trial shapes");
+  v.Field("compass_step", s.compass_step, Unit("1"), Range(1e-4, 10), kOptional,
+          "compass search: first step, scaled units (halves down to fd_step)");
 }
 template <class V>
 void Visit(V& v, TuneSettings& s) {

@@ -33,17 +33,30 @@ constexpr bool IsRatio(int k) { return k == 0; }
 double GetShape(const coord::CoordinatorParams<double>& p, int k);
 void SetShape(coord::CoordinatorParams<double>& p, int k, double value);
 
-/// Box bounds per shape parameter: h as itself, lengths in multiples of ε.
+/// Box bounds per shape parameter: h as itself, lengths in multiples of ε. Where a side has a
+/// limit of definition or safety (ShapeLimitOf) the default bound sits at it, less the room the
+/// central-difference stencil needs (fd_step 0.08: ValidateBounds); the other sides are chosen.
 struct ShapeBounds {
   std::array<std::array<double, 2>, kNumShapeParams> range = {{
-      {0.1, 0.9},   // h: below 0.1 the switch hardly releases, above 0.9 it chatters on noise
-      {0.08, 0.4},  // δ < ε/2: |e_A| = |e1 − e2| > ε must not have both errors "zero" (Table 1)
-      {0.1, 2.0},   // s
-      {0.1, 3.0},   // w
-      {0.1, 3.0},   // R_max
-      {0.1, 3.0},   // W
+      {0.1, 0.92},  // h < 1 (definition: release below ε); 0.92 + fd_step = 1
+      {0.08, 0.41}, // δ < ε/2 (Table 1); 0.41 + fd_step < 0.5
+      {0.09, 2.0},  // s > 0 (a transition needs a width); 0.09 − fd_step > 0
+      {0.09, 3.0},  // w > 0
+      {0.1, 3.0},   // R_max <= 3ε (safety limit of the reference shift)
+      {0.09, 3.0},  // W > 0 (an output set needs a width; W → 0 is a crisp ±R_max)
   }};
 };
+
+/// The limit a side of parameter k's box stands for, if any: a definition (h < 1, δ < ε/2,
+/// widths > 0) or the safety limit R_max <= 3ε, in scaled units, with the reason. A side
+/// without one (`exists` false) is a chosen box the data may want widened.
+struct ShapeLimit {
+  bool exists = false;
+  double value = 0;  ///< scaled units
+  std::string_view why;
+};
+/// side −1: lower, +1: upper.
+ShapeLimit ShapeLimitOf(int k, int side);
 
 /// Which parameters are tuned (the rest stay at their start values).
 using FreeMask = std::array<bool, kNumShapeParams>;

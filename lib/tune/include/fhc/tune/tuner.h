@@ -44,6 +44,9 @@ class RolloutCostFunction final : public ceres::CostFunction {
   const std::vector<int>& free_indices() const { return free_indices_; }
   /// Rollouts run so far (each case counts once).
   long rollouts() const { return rollouts_; }
+  /// J (weighted sum over the cases, m²·s) at each scaled point, all rollouts in one
+  /// parallel batch on the cost's cases (same seed, warm-up and window as Evaluate).
+  std::vector<double> CostsAt(const std::vector<std::vector<double>>& xs) const;
 
  private:
   void Residuals(const std::vector<ObjectiveTerms>& terms, double* out) const;
@@ -58,8 +61,46 @@ class RolloutCostFunction final : public ceres::CostFunction {
 struct IterationReport {
   int iteration = 0;
   double cost = 0;  ///< J (weighted sum over cases)
-  double gradient_norm = 0;
+  double gradient_norm = 0;  ///< lm: Ceres' projected-gradient max norm
   bool step_accepted = false;
+  /// "lm" (a Ceres iteration), "polish" (lm's compass polish at fd_step) or "compass" (a poll
+  /// of the compass search); polls report their step in `step` (scaled units).
+  std::string stage = "lm";
+  double step = 0;
+};
+
+/// What J does one finite-difference step h (solver.fd_step) either side of the final shape,
+/// per free parameter: the discrete first-order (KKT) check of where the search stopped. Past
+/// a bound the shape is outside the box but still a valid coordinator (ValidateBounds leaves
+/// room for h), so the check can say whether J would go on falling there.
+struct ParameterDiagnosis {
+  int index = 0;  ///< shape parameter (shape.h)
+  int side = 0;   ///< −1 on its lower bound, +1 on its upper, 0 inside the box
+  double value = 0;   ///< scaled units
+  double bound = 0;   ///< the bound it is on (scaled), if side != 0
+  double cost_into = 0;  ///< J one step into the box (inside: the lower neighbour) [m²·s]
+  double cost_past = 0;  ///< J one step past the bound (inside: the upper neighbour) [m²·s]
+  /// One-sided derivatives dJ/dx [m²·s per scaled unit]: into the box and past the bound
+  /// (inside: towards lower and towards upper).
+  double slope_into = 0;
+  double slope_past = 0;
+  /// "binds" (J falls past the bound: the bound decides, not the data), "rests" (J rises on
+  /// both sides: a minimum on the bound), "stationary" (inside, no neighbour lower), "flat"
+  /// (both neighbours within the tolerance of J: J does not depend on it there),
+  /// "falls into the box" / "falls" (a neighbour inside the box is lower: not converged).
+  std::string status;
+  /// For a bound that binds: what it is (a definition, the safety limit, or a chosen box
+  /// the data would push past — then widen it) — one sentence.
+  std::string why;
+};
+struct ConvergenceDiagnosis {
+  double cost = 0;  ///< J at the final shape [m²·s]
+  double step = 0;  ///< h [scaled units]
+  double tolerance = 0;  ///< a neighbour counts as lower below cost·(1 − tolerance)
+  std::vector<ParameterDiagnosis> params;
+  /// No neighbour inside the box lower than tolerance allows: a discrete KKT point at h.
+  bool kkt = false;
+  long rollouts = 0;
 };
 
 struct TuneResult {
@@ -73,12 +114,29 @@ struct TuneResult {
   int iterations = 0;
   long rollouts = 0;
   double wall_seconds = 0;
-  std::string solver_report;  ///< ceres::Solver::Summary::BriefReport()
-  std::string termination;    ///< Ceres' termination type (CONVERGENCE, NO_CONVERGENCE, ...)
+  std::string solver_report;  ///< ceres::Solver::Summary::BriefReport() ("" for compass)
+  /// Ceres' termination type (CONVERGENCE, NO_CONVERGENCE, ...); compass: "COMPASS".
+  std::string termination;
   std::vector<std::string> at_bound;  ///< free shape parameters whose tuned value is on a bound
+  TuneMethod method = TuneMethod::kLm;
+  int polls = 0;  ///< compass polls (lm: of the polish)
+  int moves = 0;  ///< polls that found a lower J
+  ConvergenceDiagnosis diagnosis;
+  /// The diagnosis is a KKT point and the search ended by its own criterion, not its budget.
+  bool converged = false;
+  /// One line: "converged inside the bounds", "converged at the bounds (KKT): r_max binds
+  /// (…), …" or "NOT converged: …".
+  std::string verdict;
 };
 
-/// Tune the free shape parameters of `start` (ε kept) on `cases`. Throws fhc::Error:
+/// "lm" or "compass".
+std::string MethodName(TuneMethod method);
+
+/// Tune the free shape parameters of `start` (ε kept) on `cases` by settings.solver.method,
+/// then diagnose the result (ConvergenceDiagnosis). lm: Ceres Levenberg–Marquardt, then a
+/// compass polish at fd_step until no in-box neighbour is lower (max_iterations = 0: no search
+/// at all, the start shape is scored and diagnosed). compass: a derivative-free pattern search
+/// from the start in the same box (compass_step halving to fd_step). Throws fhc::Error:
 /// kConfig for infeasible bounds (ValidateBounds) or no cases.
 TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorParams<double>& start,
                 const FreeMask& free, const TuneSettings& settings,
