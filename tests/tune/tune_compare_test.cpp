@@ -98,8 +98,8 @@ void CheckDiagnosis(const Compared& t) {
     for (const ParameterDiagnosis& p : d.params) {
       const std::string name(kShapeParamNames[static_cast<std::size_t>(p.index)]);
       SCOPED_TRACE(name + " " + p.status);
-      const double lo = LowerBound(t.settings.bounds, p.index, eps) / Scale(p.index, eps);
-      const double hi = UpperBound(t.settings.bounds, p.index, eps) / Scale(p.index, eps);
+      const double lo = t.settings.bounds.range[static_cast<std::size_t>(p.index)][0];
+      const double hi = t.settings.bounds.range[static_cast<std::size_t>(p.index)][1];
       double into = 0, past = 0;
       if (p.side == 0) {
         into = std::max(p.value - d.step, lo);

@@ -32,6 +32,9 @@ const Tuned& TunedOnElbowFlexion() {
     Tuned out;
     out.settings.window = {0.0, 0.0};
     out.settings.solver.max_iterations = 4;
+    // The polish to a KKT point is tested in tune_compare_test.cpp; here a few polls keep
+    // this test short (its verdict may then say NOT converged).
+    out.settings.solver.max_polls = 4;
     const model::RigParams rig = model::DefaultRigParams();
     const experiment::ControlSetup setup = experiment::DefaultControlSetup(rig);
     std::vector<TuneCase> cases;
