@@ -107,7 +107,9 @@ void CheckDiagnosis(const Compared& t) {
       } else {
         into = p.value - p.side * d.step;
         past = p.value + p.side * d.step;
-        EXPECT_EQ(p.value, p.side < 0 ? lo : hi);
+        // "On a bound" is within 1e-6 of the box's width (Ceres' projection may leave the
+        // last bit).
+        EXPECT_NEAR(p.value, p.side < 0 ? lo : hi, 1e-6 * (hi - lo));
       }
       auto cost_at = [&](double x) {
         coord::CoordinatorParams<double> q = r->tuned;
