@@ -22,6 +22,7 @@ struct Outcome {
   ExitCode code = ExitCode::kOk;
   std::string message;
   std::string out;
+  std::string err;
 };
 
 Outcome RunCli(std::vector<std::string> args) {
@@ -38,6 +39,7 @@ Outcome RunCli(std::vector<std::string> args) {
     o.message = e.what();
   }
   o.out = out.str();
+  o.err = err.str();
   return o;
 }
 
@@ -65,6 +67,35 @@ TEST(TuneCommand, UsageErrors) {
   EXPECT_EQ(eps.code, ExitCode::kUsage);
   EXPECT_NE(eps.message.find("never tuned"), std::string::npos) << eps.message;
   EXPECT_EQ(RunCli({"export", "control", "--format", "xml", "--out", "x"}).code, ExitCode::kUsage);
+  const Outcome method =
+      RunCli({"--exercise", "elbow_flexion", "--method", "nelder-mead", "--out", "x"});
+  EXPECT_EQ(method.code, ExitCode::kUsage);
+  EXPECT_NE(method.message.find("--method must be lm or compass"), std::string::npos)
+      << method.message;
+  EXPECT_EQ(RunCli({"export", "control", "--method", "compass", "--out", "x"}).code,
+            ExitCode::kUsage);
+}
+
+// --method compass reaches the search and says so: stdout's convergence / ceres / at bound
+// lines, the report's method and verdict, and a warning on stderr exactly when it is not
+// converged.
+TEST(TuneCommand, CompassMethodReportsItsVerdict) {
+  const fs::path dir = TempDir("compass");
+  const Outcome o = RunCli({"--exercise", "elbow_flexion", "--set", "window.start=9.5", "--set",
+                            "window.end=11", "--set", "solver.max_polls=3", "--free", "r_max",
+                            "--method", "compass", "--out", dir.string()});
+  ASSERT_EQ(o.code, ExitCode::kOk) << o.message;
+  const std::size_t at = o.out.find("\nconvergence: ");
+  ASSERT_NE(at, std::string::npos) << o.out;
+  const std::string verdict = o.out.substr(at + 14, o.out.find('\n', at + 1) - at - 14);
+  EXPECT_NE(o.out.find("\nceres: COMPASS\n"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("\nat bound: "), std::string::npos) << o.out;
+  const std::string report = ReadAll(dir / "report.md");
+  EXPECT_NE(report.find("Method: compass (derivative-free compass search: "), std::string::npos);
+  EXPECT_NE(report.find("**Verdict: " + verdict + ".**"), std::string::npos) << verdict;
+  const bool converged = verdict.rfind("converged", 0) == 0;
+  EXPECT_TRUE(converged || verdict.rfind("NOT converged", 0) == 0) << verdict;
+  EXPECT_EQ(o.err.find("warning: NOT converged") != std::string::npos, !converged) << o.err;
 }
 
 TEST(TuneCommand, UnknownExerciseIsMissingInput) {

@@ -187,5 +187,32 @@ TEST(TuneCompare, LmAndCompassConvergeAndAreComparedOnHeldOutRunsAndVariants) {
   PrintHeldOutTable(t);
 }
 
+// A box short of the safety limit binds and the diagnosis says to widen it: R_max in [0.1ε,
+// 0.5ε] (the shipped tune puts it at 3ε, where it rests), tuned alone on 0–12 s.
+TEST(TuneCompare, ABoxShortOfTheSafetyLimitBindsAndSaysToWidenIt) {
+  TuneSettings settings;
+  settings.window = {0.0, 12.0};
+  const int k = ShapeParamIndex("r_max");
+  settings.bounds.range[static_cast<std::size_t>(k)] = {0.1, 0.5};
+  std::vector<TuneCase> cases;
+  cases.push_back(CaseOf({"elbow_flexion", "elbow_flexion"}, settings.window));
+  coord::CoordinatorParams<double> start =
+      ExerciseRun(ClaimCase{"elbow_flexion", "elbow_flexion"}).setup.coordinator_params;
+  start.r_max = 0.3 * start.epsilon;
+  FreeMask free{};
+  free[static_cast<std::size_t>(k)] = true;
+  const TuneResult r = Tune(cases, start, free, settings);
+  std::printf("%s", FormatReport(r, nullptr, settings).c_str());
+  ASSERT_EQ(r.diagnosis.params.size(), 1u);
+  const ParameterDiagnosis& p = r.diagnosis.params[0];
+  EXPECT_EQ(p.side, 1);
+  EXPECT_EQ(p.status, "binds");
+  EXPECT_LT(p.cost_past, r.cost_after);
+  EXPECT_NE(p.why.find("a chosen box short of the limit"), std::string::npos) << p.why;
+  EXPECT_NE(p.why.find("widen bounds.r_max"), std::string::npos) << p.why;
+  EXPECT_TRUE(r.converged) << r.verdict;
+  EXPECT_EQ(r.verdict.rfind("converged at the bounds (KKT): binds r_max", 0), 0u) << r.verdict;
+}
+
 }  // namespace
 }  // namespace fhc::tune

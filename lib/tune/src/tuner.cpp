@@ -571,8 +571,9 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
     if (p.why.empty()) continue;
     if (!any_why) os << "\n";
     any_why = true;
-    os << "- " << kShapeParamNames[static_cast<std::size_t>(p.index)] << " binds: J falls "
-       << Percent(p.cost_past / d.cost - 1.0) << " one step past it; " << p.why << ".\n";
+    os << "- " << kShapeParamNames[static_cast<std::size_t>(p.index)] << " binds: J is "
+       << Fixed(100.0 * (1.0 - p.cost_past / d.cost), 2) << " % lower one step past it; " << p.why
+       << ".\n";
   }
   std::string bound;
   for (const std::string& b : r.at_bound) bound += (bound.empty() ? "" : ", ") + b;
