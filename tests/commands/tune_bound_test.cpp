@@ -91,7 +91,12 @@ TEST(TuneBoundCommand, ARunCutShortIsMarkedAndNamesItsProvenance) {
   EXPECT_NE(yaml.find("noise_seed: 2\n"), std::string::npos);
   EXPECT_NE(yaml.find("plant: sim"), std::string::npos);
   // Cut short before any stage, the bound is the best start, a real coordinator's run.
-  EXPECT_NE(yaml.find("bound_by_max:\n  start: crisp\n"), std::string::npos) << yaml;
+  // (the predictive coordinator's, the lowest of the four on this run).
+  EXPECT_NE(yaml.find("bound_by_max:\n  start: predictive\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("  predictive:\n"), std::string::npos) << yaml;  // the 4th start
+  EXPECT_NE(yaml.find("r_limit_mm: 10.0000  # |R_i| per robot and axis: predictive.r_limit"),
+            std::string::npos)
+      << yaml;
   const std::string csv = ReadAll(dir / "bound_r.csv");
   EXPECT_NE(csv.find("(cut short)"), std::string::npos);
   std::istringstream lines(csv);

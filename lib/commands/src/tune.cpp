@@ -81,9 +81,10 @@ const cli::OptionSpec kOptions[] = {
      "bound: the load change's torque [N·m] instead of the exercise's", "2"},
     {"seed", 0, cli::Arg::kRequired, "N", "bound: the sim's sensor-noise seed", "1"},
     {"grid", 0, cli::Arg::kRequired, "fine|coarse",
-     "bound: knots every 10 ms for 0.4 s after the load change, then 50 ms (fine), or 20 / 100 "
-     "ms, p = 8, 32 and 4 iterations each from the best start only (coarse: the claim-table "
-     "test's)",
+     "bound: the coarse grid, then continued on knots every 10 ms for 0.4 s after the load "
+     "change and 50 ms after (fine, p = 8, 16, 32, 6 iterations each); or only knots every 20 "
+     "/ 100 ms, p = 8, 32, 4 iterations each (coarse: the claim-table test's); both from the "
+     "best start",
      "fine"},
     {"time-limit", 0, cli::Arg::kRequired, "S",
      "bound: stop optimising after S seconds (the result says cut_short, not converged)"},
@@ -106,8 +107,11 @@ constexpr const char* kEpilog =
     "fine|coarse] [--time-limit S] --out DIR computes the bound: the smallest max |e_A| and "
     "time outside ε any coordinator acting through the references could reach at the "
     "exercise's load change (an optimal-control oracle on the simulated rig; README \"The "
-    "bound\"), beside none / crisp / fuzzy, and writes DIR/bound.yaml (numbers, provenance, "
-    "solver stages, converged) and DIR/bound_r.csv (the optimal R1, R2 per tick).\n\n"
+    "bound\"), beside none / crisp / fuzzy / predictive (its starts; R within the largest "
+    "output any of them can produce, predictive's r_limit), and writes DIR/bound.yaml "
+    "(numbers, provenance, solver stages, converged) and DIR/bound_r.csv (the optimal R1, R2 "
+    "per tick). A bound above any of the four coordinators' own results is an internal error "
+    "(exit 70), never written.\n\n"
     "The report and stdout state Ceres' termination (convergence) and the tuned parameters "
     "on their bounds. A --plant that fhc-fit marked rejected is refused unless --force.\n\n"
     "With --session the rollouts are the sessions' exercises under their recorded configs "
@@ -119,7 +123,8 @@ constexpr const char* kEpilog =
     "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
     "rejected plant, or a --validate exercise whose J the tuned shapes did not lower: the "
     "files are still written), "
-    "66 missing input, 73 cannot create the output, 78 bad config (e.g. infeasible bounds).";
+    "66 missing input, 70 internal error (e.g. a bound above a coordinator), 73 cannot create "
+    "the output, 78 bad config (e.g. infeasible bounds).";
 
 const std::string& OneConfig(const cli::ParsedArgs& args, const char* mode) {
   if (args.positionals().size() != 2) {
@@ -219,7 +224,7 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
     if (*seed < 0) throw cli::UsageError("--seed must be >= 0");
     scenario.seed = static_cast<std::uint64_t>(*seed);
   }
-  tune::OracleSettings settings;
+  tune::OracleSettings settings = tune::FineOracleSettings();
   const std::string grid = args.GetOr("grid", "fine");
   if (grid == "coarse") {
     settings = tune::CoarseOracleSettings();
@@ -237,23 +242,13 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
                 dir.string() + " exists and is not empty (use --force to write into it)");
   }
   const tune::ClaimRig claim(scenario);
-  std::vector<tune::CoordinatorRun> runs;
-  for (auto type : {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
-                    coord::CoordinatorType::kFuzzy}) {
-    runs.push_back(tune::RunCoordinator(claim, type));
-  }
+  const std::vector<tune::CoordinatorRun> runs = tune::RunShippedCoordinators(claim);
   const bool quiet = args.quiet();
   const tune::OracleResult result =
       tune::ComputeBound(claim, runs, settings, [&](const std::string& n) {
         if (!quiet) err << kTuneTool << ": " << n << "\n";
       });
-  for (const tune::CoordinatorRun& r : runs) {
-    if (result.by_max.metrics.max_abs_ea > r.metrics.max_abs_ea ||
-        result.by_time.metrics.time_outside > r.metrics.time_outside) {
-      throw Error(ExitCode::kSoftware,
-                  "bound above the " + r.name + " coordinator's own result: the oracle is broken");
-    }
-  }
+  tune::CheckBoundNotAboveStarts(result, runs);  // exit 70: a bound above a coordinator
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(ExitCode::kCantCreate, "cannot create " + dir.string() + ": " + ec.message());
   const DirectoryLock lock(dir);

@@ -453,6 +453,80 @@ OracleSettings CoarseOracleSettings() {
   return s;
 }
 
+OracleSettings FineOracleSettings() {
+  OracleSettings s;
+  s.coarse_first = true;
+  return s;
+}
+
+std::vector<coord::CoordinatorType> ShippedCoordinators() {
+  return {coord::CoordinatorType::kNone, coord::CoordinatorType::kCrisp,
+          coord::CoordinatorType::kFuzzy, coord::CoordinatorType::kPredictive};
+}
+
+std::vector<CoordinatorRun> RunShippedCoordinators(const ClaimRig& claim) {
+  std::vector<CoordinatorRun> runs;
+  for (coord::CoordinatorType type : ShippedCoordinators()) {
+    runs.push_back(RunCoordinator(claim, type));
+  }
+  return runs;
+}
+
+double ShippedRLimit(const coord::CoordinatorParams<double>& params) {
+  return std::max(params.r_max + params.output_width, params.predictive.r_limit);
+}
+
+std::string ShippedRLimitSource(const coord::CoordinatorParams<double>& params) {
+  return params.predictive.r_limit >= params.r_max + params.output_width
+             ? "predictive.r_limit"
+             : "crisp/fuzzy r_max + output_width";
+}
+
+void CheckBoundNotAboveStarts(const OracleResult& result,
+                              const std::vector<CoordinatorRun>& starts) {
+  for (const CoordinatorRun& r : starts) {
+    if (result.by_max.metrics.max_abs_ea > r.metrics.max_abs_ea) {
+      throw Error(ExitCode::kSoftware,
+                  "bound above the " + r.name + " coordinator's own result (max |e_A| " +
+                      Num(result.by_max.metrics.max_abs_ea * 1e3, "%.4f") + " > " +
+                      Num(r.metrics.max_abs_ea * 1e3, "%.4f") + " mm): the oracle is broken");
+    }
+    if (result.by_time.metrics.time_outside > r.metrics.time_outside) {
+      throw Error(ExitCode::kSoftware,
+                  "bound above the " + r.name + " coordinator's own result (time outside ε " +
+                      Num(result.by_time.metrics.time_outside * 1e3, "%.0f") + " > " +
+                      Num(r.metrics.time_outside * 1e3, "%.0f") + " ms): the oracle is broken");
+    }
+  }
+}
+
+namespace {
+
+// The correction on `to` knots that equals the piecewise-linear one of θ on `from` knots at
+// every `to` knot (exact when `to` contains every `from` knot).
+std::vector<double> Reknot(const std::vector<double>& theta, const std::vector<long>& from,
+                           const std::vector<long>& to) {
+  std::vector<double> out(to.size() * 4, 0.0);
+  for (std::size_t i = 0; i < to.size(); ++i) {
+    const long k = to[i];
+    if (k <= from.front() || k >= from.back()) {
+      const std::size_t j = k <= from.front() ? 0 : from.size() - 1;
+      for (std::size_t c = 0; c < 4; ++c) out[i * 4 + c] = theta[j * 4 + c];
+      continue;
+    }
+    const std::size_t j =
+        static_cast<std::size_t>(std::upper_bound(from.begin(), from.end(), k) - from.begin()) - 1;
+    const double s =
+        static_cast<double>(k - from[j]) / static_cast<double>(from[j + 1] - from[j]);
+    for (std::size_t c = 0; c < 4; ++c) {
+      out[i * 4 + c] = (1 - s) * theta[j * 4 + c] + s * theta[(j + 1) * 4 + c];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRun>& starts,
                           const OracleSettings& settings, const OracleNote& note) {
   if (starts.empty()) throw Error(ExitCode::kSoftware, "ComputeBound: no start");
@@ -461,8 +535,7 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   OracleResult result;
-  const coord::CoordinatorParams<double>& params = claim.setup().coordinator_params;
-  result.r_limit = params.r_max + params.output_width;
+  result.r_limit = ShippedRLimit(claim.setup().coordinator_params);
   for (const CoordinatorRun& s : starts) {
     for (const Compensation& r : s.r) {
       result.r_limit =
@@ -472,6 +545,8 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
   const std::vector<long> knots = KnotTicks(claim, settings);
   result.knots = static_cast<int>(knots.size());
   result.parameters = result.knots * 4;
+  const OracleSettings coarse = CoarseOracleSettings();
+  const std::vector<long> coarse_knots = KnotTicks(claim, coarse);
 
   BestTracker best;
   // Every start replayed through the override (θ = 0): a coordinator's own result, reproduced.
@@ -486,15 +561,15 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
   std::sort(order.begin(), order.end());
 
   bool all_converged = true;
-  const int n_opt = std::min<int>(settings.starts_to_optimise, static_cast<int>(starts.size()));
-  for (int s = 0; s < n_opt; ++s) {
-    const CoordinatorRun& start = starts[order[U(s)].second];
-    WindowProblem problem(claim, start, knots, result.r_limit, settings.threads);
-    std::vector<double> theta(U(problem.parameters()), 0.0);
+  // One pass of stages on `pass_knots` from θ (updated in place).
+  auto run_pass = [&](const CoordinatorRun& start, double scale, const std::vector<long>& pass_knots,
+                      const OracleSettings& pass, const std::string& grid_name,
+                      std::vector<double>& theta) {
+    WindowProblem problem(claim, start, pass_knots, result.r_limit, settings.threads);
     const std::string label = start.name + "+optimised";
     std::vector<std::pair<Objective, double>> stages;
-    for (double p : settings.p_schedule) stages.emplace_back(Objective::kPNorm, p);
-    if (settings.outside_stage) stages.emplace_back(Objective::kOutside, 0.0);
+    for (double p : pass.p_schedule) stages.emplace_back(Objective::kPNorm, p);
+    if (pass.outside_stage) stages.emplace_back(Objective::kOutside, 0.0);
     for (const auto& [objective, p] : stages) {
       if (settings.max_seconds > 0 && elapsed() > settings.max_seconds) {
         result.cut_short = true;
@@ -502,8 +577,6 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       }
       // Nothing left for the outside stage when some R already stays inside ±ε throughout.
       if (objective == Objective::kOutside && best.by_time.metrics.time_outside == 0.0) continue;
-      // Scale: the start's true max, so residuals are O(1).
-      const double scale = std::max(1e-6, order[U(s)].first);
       auto* cost = new WindowCost(problem, objective, p, scale, claim.scenario().epsilon,
                                   settings.fd_step, best, label);
       ceres::Problem ceres_problem;
@@ -518,7 +591,7 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       }
       ceres::Solver::Options options;
       options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-      options.max_num_iterations = settings.iterations_per_stage;
+      options.max_num_iterations = pass.iterations_per_stage;
       options.function_tolerance = 1e-5;
       options.num_threads = 1;
       options.logging_type = ceres::SILENT;
@@ -529,6 +602,7 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       best.Offer(label, end.metrics, end.r);
       OracleStage stage;
       stage.start = start.name;
+      stage.grid = grid_name;
       stage.objective = objective == Objective::kPNorm ? "p=" + Num(p) : "outside";
       stage.iterations = static_cast<int>(summary.iterations.size()) - 1;
       stage.termination = ceres::TerminationTypeToString(summary.termination_type);
@@ -537,15 +611,35 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       stage.time_outside = end.metrics.time_outside;
       all_converged = all_converged && stage.converged;
       if (note) {
-        note("bound: " + claim.scenario().name + " from " + start.name + " " + stage.objective +
-             ": " + std::to_string(stage.iterations) + " iterations, " + stage.termination +
-             ", max |e_A| " + Num(stage.max_abs_ea * 1e3, "%.3f") + " mm, outside " +
+        note("bound: " + claim.scenario().name + " from " + start.name + " (" + grid_name +
+             " grid) " + stage.objective + ": " + std::to_string(stage.iterations) +
+             " iterations, " + stage.termination + ", max |e_A| " +
+             Num(stage.max_abs_ea * 1e3, "%.3f") + " mm, outside " +
              Num(stage.time_outside * 1e3, "%.0f") + " ms");
       }
       result.stages.push_back(stage);
     }
     result.evaluations += problem.evaluations();
-    if (result.cut_short) break;
+  };
+
+  const int n_opt = std::min<int>(settings.starts_to_optimise, static_cast<int>(starts.size()));
+  for (int s = 0; s < n_opt && !result.cut_short; ++s) {
+    const CoordinatorRun& start = starts[order[U(s)].second];
+    // Scale: the start's true max, so residuals are O(1).
+    const double scale = std::max(1e-6, order[U(s)].first);
+    std::vector<double> theta;
+    if (settings.coarse_first) {
+      OracleSettings first = coarse;
+      first.outside_stage = false;  // the fine pass has the outside stage
+      std::vector<double> coarse_theta(coarse_knots.size() * 4, 0.0);
+      run_pass(start, scale, coarse_knots, first, "coarse", coarse_theta);
+      theta = Reknot(coarse_theta, coarse_knots, knots);
+    } else {
+      theta.assign(knots.size() * 4, 0.0);
+    }
+    if (!result.cut_short) {
+      run_pass(start, scale, knots, settings, settings.coarse_first ? "fine" : "grid", theta);
+    }
   }
   result.by_max = best.by_max;
   result.by_time = best.by_time;
@@ -589,7 +683,16 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
          Num(claim.window_end() * claim.period()) + "]\n";
   out += "onset_s: " + Num(claim.onset() * claim.period()) +
          "  # R may differ from its start coordinator's from this tick on\n";
-  out += "r_limit_mm: " + Mm(r.r_limit) + "\n";
+  out += "r_limit_mm: " + Mm(r.r_limit) + "  # |R_i| per robot and axis: " +
+         ShippedRLimitSource(claim.setup().coordinator_params) +
+         ", the largest output any shipped coordinator (none, crisp, fuzzy, predictive) can "
+         "produce\n";
+  {
+    const coord::CoordinatorParams<double>& cp = claim.setup().coordinator_params;
+    out += "r_limit_of: {crisp_fuzzy_r_max_plus_output_width_mm: " +
+           Mm(cp.r_max + cp.output_width) + ", predictive_r_limit_mm: " +
+           Mm(cp.predictive.r_limit) + "}\n";
+  }
   out += "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) +
          ", fine_span_ms: " + Num(s.fine_span * 1e3) +
          ", coarse_step_ms: " + Num(s.coarse_step * 1e3) + ", knots: " + std::to_string(r.knots) +
@@ -600,7 +703,8 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
          "], outside_stage: " + (s.outside_stage ? "true" : "false") +
          ", iterations_per_stage: " + std::to_string(s.iterations_per_stage) +
          ", fd_step_mm: " + Num(s.fd_step * 1e3) +
-         ", starts_optimised: " + std::to_string(s.starts_to_optimise) + "}\n";
+         ", starts_optimised: " + std::to_string(s.starts_to_optimise) +
+         ", coarse_first: " + (s.coarse_first ? "true" : "false") + "}\n";
   out += std::string("converged: ") + (r.converged ? "true" : "false") +
          "  # true only if every stage ended in Ceres CONVERGENCE\n";
   out += std::string("cut_short: ") + (r.cut_short ? "true" : "false") + "\n";
@@ -617,7 +721,7 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
   }
   out += "stages:\n";
   for (const OracleStage& st : r.stages) {
-    out += "  - {start: " + st.start + ", objective: \"" + st.objective +
+    out += "  - {start: " + st.start + ", grid: " + st.grid + ", objective: \"" + st.objective +
            "\", iterations: " + std::to_string(st.iterations) + ", termination: " + st.termination +
            ", max_abs_e_a_mm: " + Mm(st.max_abs_ea) +
            ", time_outside_epsilon_ms: " + Ms(st.time_outside) + "}\n";

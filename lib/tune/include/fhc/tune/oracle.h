@@ -6,12 +6,13 @@
 // references exactly where the coordinator's outputs go (rig::CompensationOverride: the R of
 // tick k acts in tick k's command, the coordinator's own information delay). R is
 //     R(k) = clamp(R_start(k) + Σ_j θ_j·φ_j(k), ±R_limit)
-// with R_start the per-tick output of a start coordinator (none = zero, crisp, fuzzy; the
-// run up to the window is that coordinator's, so every start is a causal coordinator's run
-// and the oracle at θ = 0 reproduces it bit for bit) and φ_j piecewise-linear hat functions
-// on knots from the first tick whose reading can show the load change (the onset: R may not
-// anticipate it) to the window's end. R_limit is the fuzzy coordinator's output range,
-// R_max + W (CoordinatorParams), or the largest |R| of a start if that is larger.
+// with R_start the per-tick output of a start coordinator (every coordinator fhc ships: none
+// = zero, crisp, fuzzy, predictive; the run up to the window is that coordinator's, so every
+// start is a causal coordinator's run and the oracle at θ = 0 reproduces it bit for bit) and
+// φ_j piecewise-linear hat functions on knots from the first tick whose reading can show the
+// load change (the onset: R may not anticipate it) to the window's end. R_limit is the
+// largest output any shipped coordinator can produce (ShippedRLimit: the paper's R_max + W,
+// the predictive coordinator's r_limit), or the largest |R| of a start if that is larger.
 //
 // Objective: the true |e_A| = |(p1 − p2) − (x1d − x2d)| of the plant's cuff positions p_i
 // (not the noisy measured one the coordinator sees), both axes, every tick of the claim
@@ -114,13 +115,25 @@ struct LoopSnapshot;  // the whole loop + plant state at a tick (oracle.cpp)
 
 /// A coordinator's own closed run from tick 0 to the window's end.
 struct CoordinatorRun {
-  std::string name;  ///< "none", "crisp", "fuzzy"
+  std::string name;  ///< "none", "crisp", "fuzzy", "predictive"
   WindowMetrics metrics;
   std::vector<Compensation> r;  ///< its R at every window tick [window_begin, window_end)
   std::shared_ptr<const LoopSnapshot> at_window_begin;
 };
 
 CoordinatorRun RunCoordinator(const ClaimRig& rig, coord::CoordinatorType type);
+
+/// Every coordinator fhc ships, in the claim table's order: none, crisp, fuzzy, predictive.
+std::vector<coord::CoordinatorType> ShippedCoordinators();
+/// RunCoordinator of each shipped coordinator (with the rig's default parameters and ε): the
+/// oracle's starts.
+std::vector<CoordinatorRun> RunShippedCoordinators(const ClaimRig& rig);
+
+/// The largest |R_i| (per robot and axis) any shipped coordinator can output with these
+/// parameters [m]: max(R_max + W of the paper's tables, predictive.r_limit).
+double ShippedRLimit(const coord::CoordinatorParams<double>& params);
+/// Which coordinator sets ShippedRLimit, e.g. "predictive.r_limit".
+std::string ShippedRLimitSource(const coord::CoordinatorParams<double>& params);
 
 struct OracleSettings {
   double fine_step = 0.01;    ///< knot spacing right after the onset [s]
@@ -131,6 +144,10 @@ struct OracleSettings {
   int iterations_per_stage = 6;
   bool outside_stage = true;   ///< the Σ max(0, |e_A| − ε)² stage after the max stages
   int starts_to_optimise = 1;  ///< the best (smallest true max) starts are optimised
+  /// Continuation over the grid: first optimise on the coarse grid (CoarseOracleSettings'
+  /// knots, p schedule and iterations), then carry that R onto this grid (its knots contain
+  /// the coarse ones, so the correction is represented exactly) and optimise on it.
+  bool coarse_first = false;
   int threads = 2;
   double max_seconds = 0;  ///< 0: no limit; else stop (marked not converged) after this
 };
@@ -138,9 +155,13 @@ struct OracleSettings {
 /// The coarse grid (fhc-tune bound --grid coarse, the claim-table test): knots every 20 ms
 /// for 0.3 s after the onset, then 100 ms; p = 8, 32, 4 iterations each; the best start only.
 OracleSettings CoarseOracleSettings();
+/// The fine grid (fhc-tune bound --grid fine, the default; bench/oracle_time.sh): the coarse
+/// grid first, then knots every 10 ms for 0.4 s, then 50 ms, p = 8, 16, 32, 6 iterations each.
+OracleSettings FineOracleSettings();
 
 struct OracleStage {
   std::string start;      ///< the start coordinator
+  std::string grid;       ///< "coarse" (the continuation's first pass) or "fine"
   std::string objective;  ///< "p=8", …, "outside"
   int iterations = 0;
   std::string termination;  ///< Ceres' termination type
@@ -179,6 +200,12 @@ OracleResult ComputeBound(const ClaimRig& rig, const std::vector<CoordinatorRun>
 /// with start.r it reproduces start.metrics exactly (the identity tests check).
 WindowMetrics ReplayCompensation(const ClaimRig& rig, const CoordinatorRun& start,
                                  const std::vector<Compensation>& r);
+
+/// The bound's defining property: by max and by time it is not above any start coordinator's
+/// own result (its starts include the coordinators). Throws fhc::Error(kSoftware) naming the
+/// coordinator and both numbers otherwise — a bound above a real coordinator is a bug in the
+/// replay, the override or the tracking of the best, never a result.
+void CheckBoundNotAboveStarts(const OracleResult& result, const std::vector<CoordinatorRun>& starts);
 
 }  // namespace fhc::tune
 
