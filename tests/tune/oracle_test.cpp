@@ -56,9 +56,10 @@ TEST(OracleScenario, VariantNamesParseAndBadOnesAreRefused) {
 
 // The modest grid of the default run (fhc-tune bound --grid coarse); the bench uses the
 // finer default grid.
-// The worst predictive ÷ bound ratio measured on the 13 claim runs (coarse grid), with a
-// little room (README "The bound").
-constexpr double kWorstRatioMeasured = 9.0;
+// The worst predictive ÷ bound ratio measured on the 13 claim runs (coarse grid from the
+// predictive start: 2.88 on elbow_flexion/eps2), with a little room (README "The bound"): the
+// target "within 10 %" (1.10) holds on none of them.
+constexpr double kWorstRatioMeasured = 3.0;
 
 OracleSettings TestSettings() {
   OracleSettings s = CoarseOracleSettings();
