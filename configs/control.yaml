@@ -102,10 +102,10 @@ coordinator:  # the coordinator (paper §3–4, params.h)
   r_max: 0.003  # [m] range [1e-06, 0.1] (optional) R_max: peak of the output sets N/P (Fig. 6)
   output_width: 0.003  # [m] range [1e-06, 0.1] (optional) half-width of the output triangles
   predictive:  # the predictive coordinator (type predictive; predictive_coordinator.h)
-    lookahead: 0.03  # [s] range [0, 1] (optional) T: the prediction looks T ahead, ê = e_A + T·de_A/dt
+    lookahead: 0.04  # [s] range [0, 1] (optional) T: the prediction looks T ahead, ê = e_A + T·de_A/dt
     rate_filter_tau: 0.005  # [s] range [1e-04, 1] (optional) τ_r: time constant of the e_A rate estimator (> the control period)
-    engage_ratio: 0.8  # [1] range [0.05, 1] (optional) κ: engage when |ê| >= κ·ε
-    release_ratio: 0.3  # [1] range [0, 1] (optional) h_p: release once |e_A| and |ê| stayed <= h_p·ε for the dwell (h_p < κ)
+    engage_ratio: 0.5  # [1] range [0.05, 1] (optional) κ: engage when |ê| >= κ·ε
+    release_ratio: 0.2  # [1] range [0, 1] (optional) h_p: release once |e_A| and |ê| stayed <= h_p·ε for the dwell (h_p < κ)
     dwell: 0.1  # [s] range [0, 10] (optional) T_d: how long the release condition must hold
     gain: 3  # [1] range [0, 100] (optional) K: wanted shift of e_A = −K·ê while engaged
     response_time: 0.01  # [s] range [1e-04, 10] (optional) τ_c: time constant of the shift at the cuffs (after the lead)

@@ -36,8 +36,8 @@ AxisOutput<double> Hold(PredictiveCoordinator& c, double e_a, double seconds) {
 
 TEST(PredictiveCoordinator, EngagesOnTheRateBeforeTheErrorReachesEpsilon) {
   // A ramp of 100 mm/s (the load change's slope is ~100 mm/s on the shipped exercises): the
-  // paper's switch engages when e_A = ε = 3 mm; the prediction e_A + T·ė_A with T = 30 ms
-  // reaches κ·ε = 2.4 mm when e_A itself is near 2.4 − 3 < 0.5 mm, once the rate filter has
+  // paper's switch engages when e_A = ε = 3 mm; the prediction e_A + T·ė_A with T = 40 ms
+  // reaches κ·ε = 1.5 mm (κ = 0.5) long before e_A itself does, once the rate filter has
   // settled (a few τ_r = 5 ms). The check: engaged before e_A = 1 mm, not engaged at rest.
   PredictiveCoordinator c(Params(), kTiming);
   double e_at_engage = -1;
@@ -51,8 +51,9 @@ TEST(PredictiveCoordinator, EngagesOnTheRateBeforeTheErrorReachesEpsilon) {
   ASSERT_GT(e_at_engage, 0.0) << "never engaged on a 100 mm/s ramp";
   EXPECT_LT(e_at_engage, MmToM(1.0));
   // A constant error below κ·ε never engages however long it lasts (no rate, no prediction).
-  PredictiveCoordinator quiet(Params(), kTiming);
-  EXPECT_FALSE(Hold(quiet, MmToM(2.3), 1.0).engaged);
+  const CoordinatorParams<double> p = Params();
+  PredictiveCoordinator quiet(p, kTiming);
+  EXPECT_FALSE(Hold(quiet, 0.95 * p.predictive.engage_ratio * p.epsilon, 1.0).engaged);
   EXPECT_EQ(quiet.rate(), 0.0);
 }
 
@@ -61,7 +62,7 @@ TEST(PredictiveCoordinator, ReleasesOnlyAfterTheDwellAndFadesOut) {
   p.predictive.dwell = 0.1;
   PredictiveCoordinator c(p, kTiming);
   ASSERT_TRUE(Hold(c, MmToM(4), 0.2).engaged);
-  // Back inside h_p·ε (0.9 mm): still engaged for the dwell, released after it.
+  // Back inside h_p·ε (0.6 mm): still engaged for the dwell, released after it.
   const double inside = MmToM(0.5);
   long released_after = -1;
   for (long k = 0; k < 400; ++k) {

@@ -57,9 +57,9 @@ TEST(OracleScenario, VariantNamesParseAndBadOnesAreRefused) {
 // The modest grid of the default run (fhc-tune bound --grid coarse); the bench uses the
 // finer default grid.
 // The worst predictive ÷ bound ratio measured on the 13 claim runs (coarse grid from the
-// predictive start: 2.88 on elbow_flexion/eps2), with a little room (README "The bound"): the
-// target "within 10 %" (1.10) holds on none of them.
-constexpr double kWorstRatioMeasured = 3.0;
+// predictive start: 2.02 on elbow_flexion/load3.5), with a little room (README "The bound"):
+// the target "within 10 %" (1.10) holds on none of them.
+constexpr double kWorstRatioMeasured = 2.2;
 
 OracleSettings TestSettings() {
   OracleSettings s = CoarseOracleSettings();
@@ -191,10 +191,11 @@ TEST(OracleBound, ClaimTableWithTheBoundRowOnEveryClaimRun) {
       "within 10 %% of the bound: %d of %zu (worst %.2f×); per-robot peak within fuzzy + 0.2 mm: "
       "%d of %zu (worst %+.2f mm)\n",
       within_ratio, targets.size(), worst_ratio, within_peak, targets.size(), worst_peak * 1e3);
-  // The two targets that do not hold on every run are asserted with the margins measured
-  // (README), so a regression of the coordinator (or of the oracle) shows.
+  // "Within 10 % of the bound" holds nowhere: asserted with the margin measured (README), so a
+  // regression of the coordinator (or of the oracle) shows. The per-robot peak target holds on
+  // every run (worst +0.16 mm, elbow_flexion/load3.5).
   EXPECT_LE(worst_ratio, kWorstRatioMeasured);
-  EXPECT_LE(worst_peak, 0.25e-3);
+  EXPECT_LE(worst_peak, 0.2e-3);
 }
 
 TEST(OracleBound, ABoundAboveAStartIsAnInternalError) {

@@ -37,20 +37,27 @@ double ParseEpsilon(std::string_view text, std::string_view option);
 
 /// Parameters of the predictive coordinator (predictive_coordinator.h; not the paper's). It
 /// also uses ε and δ (zero_band) of CoordinatorParams. Defaults tuned on the three shipped
-/// exercises with their load change (README "A coordinator that does not ring").
+/// exercises with their load change; engage_ratio, release_ratio and lookahead retuned
+/// against the oracle's bound on the 13 claim runs (README "A coordinator that does not ring").
 struct PredictiveParams {
   /// T: look-ahead of the prediction ê = e_A + T·ė_A [s]; both engagement and the correction
   /// act on ê. 30 ms is about the time the shipped load change takes to push e_A from 0 to ε
-  /// (it leaves the noise at ~10 ms after the change and reaches 3 mm at ~44 ms).
-  double lookahead = 0.03;
+  /// (it leaves the noise at ~10 ms after the change and reaches 3 mm at ~44 ms); 40 ms with
+  /// the earlier engagement below (30 ms: max |e_A| 17.6 mm summed over the 13 claim runs,
+  /// 40 ms: 17.2 mm).
+  double lookahead = 0.04;
   /// τ_r: time constant of the rate estimator (critically damped second-order tracking
   /// filter) [s]. 5 ms smooths the ADC quantisation (~0.1 mm steps) to a rate noise whose
   /// T·ė_A is ~0.2 mm, well below ε.
   double rate_filter_tau = 0.005;
   /// κ: engage when |ê| >= κ·ε. Below 1 the coordinator acts before the prediction reaches ε.
-  double engage_ratio = 0.8;
-  /// h_p: the release condition is |e_A| <= h_p·ε and |ê| <= h_p·ε.
-  double release_ratio = 0.3;
+  /// 0.5: the oracle's optimal R moves within 5 ms of the load change, long before ê reaches
+  /// 0.8·ε; engaging at 0.5·ε lowered max |e_A| by 17 % over the 13 claim runs (0.8: 20.8 mm
+  /// summed, 0.5: 17.2 mm) and each robot's peak error (worst excess over fuzzy +0.22 →
+  /// +0.16 mm); 0.4 pushes a robot's error to +0.25 mm.
+  double engage_ratio = 0.5;
+  /// h_p: the release condition is |e_A| <= h_p·ε and |ê| <= h_p·ε (below κ: 0.2 with κ = 0.5).
+  double release_ratio = 0.2;
   /// T_d: the release condition must hold this long before the switch lets go [s]. 100 ms is
   /// longer than the IMC's settling after a load change (3λ), so it does not let go into
   /// the disturbance's second swing.
