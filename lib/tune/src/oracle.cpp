@@ -609,6 +609,7 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       stage.converged = summary.termination_type == ceres::CONVERGENCE;
       stage.max_abs_ea = end.metrics.max_abs_ea;
       stage.time_outside = end.metrics.time_outside;
+      stage.seconds = elapsed();
       all_converged = all_converged && stage.converged;
       if (note) {
         note("bound: " + claim.scenario().name + " from " + start.name + " (" + grid_name +
@@ -724,7 +725,8 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
     out += "  - {start: " + st.start + ", grid: " + st.grid + ", objective: \"" + st.objective +
            "\", iterations: " + std::to_string(st.iterations) + ", termination: " + st.termination +
            ", max_abs_e_a_mm: " + Mm(st.max_abs_ea) +
-           ", time_outside_epsilon_ms: " + Ms(st.time_outside) + "}\n";
+           ", time_outside_epsilon_ms: " + Ms(st.time_outside) +
+           ", seconds: " + Num(st.seconds, "%.2f") + "}\n";
   }
   return out;
 }

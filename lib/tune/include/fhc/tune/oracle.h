@@ -168,6 +168,7 @@ struct OracleStage {
   bool converged = false;
   double max_abs_ea = 0;  ///< true max after the stage [m]
   double time_outside = 0;
+  double seconds = 0;  ///< wall time since ComputeBound started, at the stage's end
 };
 
 struct OracleSolution {
