@@ -120,8 +120,8 @@ const cli::OptionTable& FitOptions() {
 const cli::OptionTable& FitExcitationOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-fit excitation",
-      "--out FILE.csv [--rig FILE] [--duration S] [--design hand|optimal] [--prior plant.yaml] "
-      "[--force]",
+      "--out FILE.csv [--rig FILE] [--duration S] [--design hand|optimal] "
+      "[--criterion minimax|d|e] [--prior plant.yaml] [--budget S] [--force]",
       "Write the identification excitation as a taught cuff trajectory (t, x1d, y1d, x2d, y2d; "
       "s, m) for fhc-capture: per robot the forward kinematics of a per-joint multi-sine "
       "(joint 1 odd, joint 2 even harmonics of 0.1 Hz up to 2 Hz, Schroeder phases, 1 s "

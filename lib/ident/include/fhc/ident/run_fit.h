@@ -1,8 +1,8 @@
 // What fhc-fit runs (lib/commands/src/fit.cpp parses its command line):
 //   fhc-fit SESSION [SESSION...] [--validate SESSION2] [--robot 1|2|both] [--method oe|ee]
 //           [--fix PARAM=VALUE]... [--free PARAM]... --out plant.yaml   → FitPlant
-//   fhc-fit excitation [--rig FILE] [--duration S] [--design hand|optimal] [--prior plant.yaml]
-//           --out FILE.csv                                               → WriteExcitation
+//   fhc-fit excitation [--rig FILE] [--duration S] [--design hand|optimal] [--criterion C]
+//           [--prior plant.yaml] [--budget S] --out FILE.csv            → WriteExcitation
 #pragma once
 
 #include <filesystem>
