@@ -77,8 +77,9 @@ void CheckConverged(const Compared& t) {
     EXPECT_LT(r->cost_after, 0.95 * r->cost_before);
     EXPECT_EQ(r->diagnosis.params.size(), static_cast<std::size_t>(kNumShapeParams));
   }
-  std::printf("\n| method | training J start → tuned [mm²·s] | rollouts | wall [s] | verdict |\n"
-              "|---|---|---|---|---|\n");
+  std::printf(
+      "\n| method | training J start → tuned [mm²·s] | rollouts | wall [s] | verdict |\n"
+      "|---|---|---|---|---|\n");
   for (const TuneResult* r : {&t.lm, &t.compass}) {
     std::printf("| %s | %.4f → %.4f | %ld | %.1f | %s |\n", MethodName(r->method).c_str(),
                 r->cost_before * 1e6, r->cost_after * 1e6, r->rollouts, r->wall_seconds,
@@ -142,14 +143,16 @@ void PrintHeldOutTable(const Compared& t) {
   if (!Full()) held.push_back({"shoulder_sweep", "shoulder_sweep"});
   held.push_back({"combined_reach", "combined_reach"});
   for (const ClaimCase& c : rig::testing::VariantClaimCases()) held.push_back(c);
-  std::printf("\nCoordinator: fuzzy; start = the shipped shape (configs/control.yaml), LM and "
-              "compass = tuned on %s, scored %s, ε = 3 mm; each run at its own ε (the shapes' "
-              "other values kept). Plant: the simulated truth of the default rig, sensor-noise "
-              "seed 1 unless the run says otherwise; load change at 10 s. J in mm²·s.\n",
-              Full() ? "elbow_flexion + shoulder_sweep" : "elbow_flexion",
-              Full() ? "whole exercises" : "0–12 s");
-  std::printf("\n| held out | J start | J LM | J compass | max abs e_A start [mm] | LM | compass |\n"
-              "|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "\nCoordinator: fuzzy; start = the shipped shape (configs/control.yaml), LM and "
+      "compass = tuned on %s, scored %s, ε = 3 mm; each run at its own ε (the shapes' "
+      "other values kept). Plant: the simulated truth of the default rig, sensor-noise "
+      "seed 1 unless the run says otherwise; load change at 10 s. J in mm²·s.\n",
+      Full() ? "elbow_flexion + shoulder_sweep" : "elbow_flexion",
+      Full() ? "whole exercises" : "0–12 s");
+  std::printf(
+      "\n| held out | J start | J LM | J compass | max abs e_A start [mm] | LM | compass |\n"
+      "|---|---|---|---|---|---|---|\n");
   int lm_lower = 0, compass_lower = 0;
   bool first = true;
   for (const ClaimCase& c : held) {

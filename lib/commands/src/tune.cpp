@@ -463,8 +463,7 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
           << (it.step_accepted || it.iteration == 0 ? "" : "  (step rejected)") << "\n";
     } else {
       err << kTuneTool << ": " << it.stage << " poll " << it.iteration << "  step " << it.step
-          << "  J = " << it.cost * 1e6 << " mm²·s" << (it.step_accepted ? "  (moved)" : "")
-          << "\n";
+          << "  J = " << it.cost * 1e6 << " mm²·s" << (it.step_accepted ? "  (moved)" : "") << "\n";
     }
   };
   const tune::TuneOutcome outcome =

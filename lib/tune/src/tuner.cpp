@@ -75,8 +75,7 @@ std::vector<double> RolloutCostFunction::ScaledFree(
   return x;
 }
 
-std::vector<double> RolloutCostFunction::CostsAt(
-    const std::vector<std::vector<double>>& xs) const {
+std::vector<double> RolloutCostFunction::CostsAt(const std::vector<std::vector<double>>& xs) const {
   std::vector<coord::CoordinatorParams<double>> points;
   for (const std::vector<double>& x : xs) points.push_back(ParamsAt(x.data()));
   const auto terms = EvaluateParallel(cases_, points, settings_.solver.threads);
@@ -210,8 +209,9 @@ std::string WhyItBinds(int k, int side, double bound, double fd_step) {
            (bound != limit.value ? " (less the finite-difference step)" : "");
   }
   if (limit.exists) {
-    return "the " + which + " bound " + Number(bound) + unit + " is a chosen box short of the limit (" +
-           std::string(limit.why) + "): widen bounds." + name + " to let the data decide";
+    return "the " + which + " bound " + Number(bound) + unit +
+           " is a chosen box short of the limit (" + std::string(limit.why) + "): widen bounds." +
+           name + " to let the data decide";
   }
   return "the " + which + " bound " + Number(bound) + unit +
          " is a chosen box (no limit of definition or safety on this side): widen bounds." + name +
@@ -285,9 +285,9 @@ std::string Verdict(const ConvergenceDiagnosis& d, bool search_converged, const 
   std::string binds, rests, flat, falls;
   for (const ParameterDiagnosis& p : d.params) {
     const std::string name(kShapeParamNames[static_cast<std::size_t>(p.index)]);
-    std::string& list = p.status == "binds"  ? binds
-                        : p.status == "rests" ? rests
-                        : p.status == "flat"  ? flat
+    std::string& list = p.status == "binds"        ? binds
+                        : p.status == "rests"      ? rests
+                        : p.status == "flat"       ? flat
                         : p.status == "stationary" ? rests
                                                    : falls;
     if (p.status == "stationary" || (p.status == "flat" && p.side == 0)) continue;
@@ -330,7 +330,8 @@ TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorPara
   RolloutCostFunction cost(cases, start, free, settings);
   std::vector<double> x = cost.ScaledFree(start);
   Box box;
-  for (int k : cost.free_indices()) box.push_back(settings.bounds.range[static_cast<std::size_t>(k)]);
+  for (int k : cost.free_indices())
+    box.push_back(settings.bounds.range[static_cast<std::size_t>(k)]);
 
   TuneResult result;
   result.method = solver.method;
@@ -418,7 +419,8 @@ TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorPara
   result.verdict = Verdict(result.diagnosis, search_converged, budget);
   result.rollouts += cost.rollouts() + 2 * static_cast<long>(cases.size());
   for (const ParameterDiagnosis& p : result.diagnosis.params) {
-    if (p.side != 0) result.at_bound.emplace_back(kShapeParamNames[static_cast<std::size_t>(p.index)]);
+    if (p.side != 0)
+      result.at_bound.emplace_back(kShapeParamNames[static_cast<std::size_t>(p.index)]);
   }
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -563,8 +565,8 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
     os << "| " << kShapeParamNames[static_cast<std::size_t>(p.index)] << " | " << where << " | "
        << Mm2s(p.cost_into) << " (" << Percent(p.cost_into / d.cost - 1.0) << ") | "
        << Mm2s(p.cost_past) << " (" << Percent(p.cost_past / d.cost - 1.0) << ") | "
-       << Fixed(p.slope_into * 1e6, 3) << " | " << Fixed(p.slope_past * 1e6, 3) << " | "
-       << p.status << " |\n";
+       << Fixed(p.slope_into * 1e6, 3) << " | " << Fixed(p.slope_past * 1e6, 3) << " | " << p.status
+       << " |\n";
   }
   bool any_why = false;
   for (const ParameterDiagnosis& p : d.params) {

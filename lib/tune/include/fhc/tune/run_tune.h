@@ -51,10 +51,10 @@ struct TuneHooks {
 
 /// What RunTuning reports besides the files.
 struct TuneOutcome {
-  std::string report;                 ///< report.md
-  std::string termination;            ///< Ceres' termination type ("COMPASS" for compass)
-  std::string verdict;                ///< TuneResult::verdict
-  bool converged = false;             ///< TuneResult::converged
+  std::string report;       ///< report.md
+  std::string termination;  ///< Ceres' termination type ("COMPASS" for compass)
+  std::string verdict;      ///< TuneResult::verdict
+  bool converged = false;   ///< TuneResult::converged
   /// Per bound that binds: "NAME: why" (TuneResult::diagnosis).
   std::vector<std::string> binds;
   std::vector<std::string> at_bound;  ///< tuned shape parameters on a bound

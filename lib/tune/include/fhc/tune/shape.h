@@ -38,12 +38,12 @@ void SetShape(coord::CoordinatorParams<double>& p, int k, double value);
 /// central-difference stencil needs (fd_step 0.08: ValidateBounds); the other sides are chosen.
 struct ShapeBounds {
   std::array<std::array<double, 2>, kNumShapeParams> range = {{
-      {0.1, 0.92},  // h < 1 (definition: release below ε); 0.92 + fd_step = 1
-      {0.08, 0.41}, // δ < ε/2 (Table 1); 0.41 + fd_step < 0.5
-      {0.09, 2.0},  // s > 0 (a transition needs a width); 0.09 − fd_step > 0
-      {0.09, 3.0},  // w > 0
-      {0.1, 3.0},   // R_max <= 3ε (safety limit of the reference shift)
-      {0.09, 3.0},  // W > 0 (an output set needs a width; W → 0 is a crisp ±R_max)
+      {0.1, 0.92},   // h < 1 (definition: release below ε); 0.92 + fd_step = 1
+      {0.08, 0.41},  // δ < ε/2 (Table 1); 0.41 + fd_step < 0.5
+      {0.09, 2.0},   // s > 0 (a transition needs a width); 0.09 − fd_step > 0
+      {0.09, 3.0},   // w > 0
+      {0.1, 3.0},    // R_max <= 3ε (safety limit of the reference shift)
+      {0.09, 3.0},   // W > 0 (an output set needs a width; W → 0 is a crisp ±R_max)
   }};
 };
 

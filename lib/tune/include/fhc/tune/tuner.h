@@ -60,7 +60,7 @@ class RolloutCostFunction final : public ceres::CostFunction {
 
 struct IterationReport {
   int iteration = 0;
-  double cost = 0;  ///< J (weighted sum over cases)
+  double cost = 0;           ///< J (weighted sum over cases)
   double gradient_norm = 0;  ///< lm: Ceres' projected-gradient max norm
   bool step_accepted = false;
   /// "lm" (a Ceres iteration), "polish" (lm's compass polish at fd_step) or "compass" (a poll
@@ -74,10 +74,10 @@ struct IterationReport {
 /// a bound the shape is outside the box but still a valid coordinator (ValidateBounds leaves
 /// room for h), so the check can say whether J would go on falling there.
 struct ParameterDiagnosis {
-  int index = 0;  ///< shape parameter (shape.h)
-  int side = 0;   ///< −1 on its lower bound, +1 on its upper, 0 inside the box
-  double value = 0;   ///< scaled units
-  double bound = 0;   ///< the bound it is on (scaled), if side != 0
+  int index = 0;         ///< shape parameter (shape.h)
+  int side = 0;          ///< −1 on its lower bound, +1 on its upper, 0 inside the box
+  double value = 0;      ///< scaled units
+  double bound = 0;      ///< the bound it is on (scaled), if side != 0
   double cost_into = 0;  ///< J one step into the box (inside: the lower neighbour) [m²·s]
   double cost_past = 0;  ///< J one step past the bound (inside: the upper neighbour) [m²·s]
   /// One-sided derivatives dJ/dx [m²·s per scaled unit]: into the box and past the bound
@@ -94,8 +94,8 @@ struct ParameterDiagnosis {
   std::string why;
 };
 struct ConvergenceDiagnosis {
-  double cost = 0;  ///< J at the final shape [m²·s]
-  double step = 0;  ///< h [scaled units]
+  double cost = 0;       ///< J at the final shape [m²·s]
+  double step = 0;       ///< h [scaled units]
   double tolerance = 0;  ///< a neighbour counts as lower below cost·(1 − tolerance)
   std::vector<ParameterDiagnosis> params;
   /// No neighbour inside the box lower than tolerance allows: a discrete KKT point at h.
