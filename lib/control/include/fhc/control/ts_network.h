@@ -107,9 +107,12 @@ class TakagiSugenoNetwork {
   void Learn(double feedback_command) noexcept {
     if (!learning_.enabled) return;
     const double gain = learning_.rate * feedback_command / (1.0 + phi_.squaredNorm());
+    // β, the step limit and φ held in locals (registers) for all rules: read through the
+    // members, the compiler reloads them for every rule, since the weight stores might alias.
+    const Lanes lanes = MakeLanes();
     for (int r = 0; r < kRules; ++r) {
       // Rule r's regressor weights are one contiguous column of velocity_ and theta_.
-      LearnColumn(gain * strength_[r], velocity_.col(r).data(), theta_.col(r).data());
+      LearnColumn(lanes, gain * strength_[r], velocity_.col(r).data(), theta_.col(r).data());
     }
   }
   void SetLearningEnabled(bool enabled) noexcept { learning_.enabled = enabled; }
@@ -156,27 +159,47 @@ class TakagiSugenoNetwork {
     }
   }
 
+  // What LearnColumn needs for every rule, loaded once per Learn.
+  struct Lanes {
+    double beta, limit;
+    std::array<double, kRegressors> phi;
+#if defined(__SSE2__)
+    __m128d vbeta, hi, lo;
+    __m128d vphi[kRegressors / 2 > 0 ? kRegressors / 2 : 1];
+#endif
+  };
+  Lanes MakeLanes() const noexcept {
+    Lanes l;
+    l.beta = learning_.momentum;
+    l.limit = learning_.max_step;
+    for (int j = 0; j < kRegressors; ++j) l.phi[j] = phi_[j];
+#if defined(__SSE2__)
+    l.vbeta = _mm_set1_pd(l.beta);
+    l.hi = _mm_set1_pd(l.limit);
+    l.lo = _mm_set1_pd(-l.limit);
+    for (int p = 0; p < kRegressors / 2; ++p) l.vphi[p] = _mm_loadu_pd(l.phi.data() + 2 * p);
+#endif
+    return l;
+  }
+
   // velocity = Saturate(β·velocity + gs·φ, max_step), theta += velocity for one rule, gs its
   // gain times strength. Two regressors per SSE2 operation: the same IEEE operations in the
   // same order per element (maxpd(lo, x) and minpd(hi, x) are Saturate's x < lo ? lo : x and
   // hi < x ? hi : x, NaN passing through), so the weights are bit-identical to the scalar loop.
-  void LearnColumn(double gs, double* velocity, double* theta) const noexcept {
-    const double beta = learning_.momentum;
-    const double limit = learning_.max_step;
+  static void LearnColumn(const Lanes& l, double gs, double* velocity, double* theta) noexcept {
     int j = 0;
 #if defined(__SSE2__)
-    const __m128d vbeta = _mm_set1_pd(beta), vgs = _mm_set1_pd(gs);
-    const __m128d hi = _mm_set1_pd(limit), lo = _mm_set1_pd(-limit);
-    for (; j + 2 <= kRegressors; j += 2) {
-      const __m128d step = _mm_add_pd(_mm_mul_pd(vbeta, _mm_loadu_pd(velocity + j)),
-                                      _mm_mul_pd(vgs, _mm_loadu_pd(phi_.data() + j)));
-      const __m128d v = _mm_min_pd(hi, _mm_max_pd(lo, step));
+    const __m128d vgs = _mm_set1_pd(gs);
+    for (int p = 0; p < kRegressors / 2; ++p, j += 2) {
+      const __m128d step =
+          _mm_add_pd(_mm_mul_pd(l.vbeta, _mm_loadu_pd(velocity + j)), _mm_mul_pd(vgs, l.vphi[p]));
+      const __m128d v = _mm_min_pd(l.hi, _mm_max_pd(l.lo, step));
       _mm_storeu_pd(velocity + j, v);
       _mm_storeu_pd(theta + j, _mm_add_pd(_mm_loadu_pd(theta + j), v));
     }
 #endif
     for (; j < kRegressors; ++j) {
-      velocity[j] = Saturate(beta * velocity[j] + gs * phi_[j], limit);
+      velocity[j] = Saturate(l.beta * velocity[j] + gs * l.phi[j], l.limit);
       theta[j] += velocity[j];
     }
   }
