@@ -297,8 +297,9 @@ TEST(Docs, CompletionsOfferEveryOptionAndTheSubcommands) {
   const std::string replay = BashCompletion(Info(Tool::kReplay));
   EXPECT_THAT(replay, HasSubstr("--epsilon -E"));
   EXPECT_THAT(replay, HasSubstr("complete -o filenames -o bashdefault -F _fhc_replay fhc-replay"));
-  EXPECT_THAT(BashCompletion(Info(Tool::kPlot)),
-              HasSubstr("subs=\"paper session mf sweep cohort fit export report cohort-report\""));
+  EXPECT_THAT(
+      BashCompletion(Info(Tool::kPlot)),
+      HasSubstr("subs=\"paper session mf sweep cohort fit arm export report cohort-report\""));
   EXPECT_THAT(BashCompletion(Info(Tool::kTune)), HasSubstr("subs=\"export eval import bound\""));
   EXPECT_THAT(BashCompletion(Info(Tool::kCapture)), Not(HasSubstr("subs=")));
 }

@@ -16,6 +16,8 @@
 
 #include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
+#include "fhc/experiment/capture_config.h"
+#include "fhc/experiment/session_config.h"
 #include "fhc/ident/output_error.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
@@ -142,6 +144,42 @@ TEST(ArmFit, RecoversTheSimArmOnEachShippedExercise) {
     EXPECT_TRUE(fs::exists(req.out / "arm_report.md"));
     EXPECT_TRUE(fs::exists(req.out / "arm_fit.csv"));
     EXPECT_FALSE(fs::exists(req.out / "arm.yaml.tmp"));
+  }
+}
+
+// The prior is the truth on the sim, so the parameters fixed at it are right by construction.
+// With a prior 30 % off in every parameter (what an anthropometric table may miss by), the
+// fit fixes what it cannot determine at those wrong values. It must then either stay within
+// 5 % of the truth on what it calls identified, or be rejected: never an accepted wrong arm.
+// (Measured: rejected — p3 fixed 30 % high drives the free p1 to a mass matrix that is not
+// positive definite and the solver fails; README "fhc-fit arm".)
+TEST(ArmFit, APriorOffBy30PercentIsNeverPassedOffAsTheArm) {
+  SetSolverLogging(false);
+  const session::Session s = session::ReadSession(Captured("combined_reach"));
+  const model::RigParams rig =
+      experiment::SimRigFor(experiment::ReadSessionConfig(s).config);  // with its load event
+  ASSERT_EQ(rig.load_events.size(), 1u);
+  const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                   model::MakeRobotModel(rig.robot[1])};
+  const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+  model::ArmParams prior = rig.arm;
+  prior.upper_arm.mass *= 1.3;
+  prior.upper_arm.inertia *= 1.3;
+  prior.forearm.mass *= 1.3;
+  prior.forearm.inertia *= 1.3;
+  prior.joint_stiffness *= 1.3;
+  prior.joint_damping *= 1.3;
+  for (double& k : prior.tissue_stiffness) k *= 1.3;
+  for (double& d : prior.tissue_damping) d *= 1.3;
+  ArmFitResult fit = FitArm(data, prior, rig.load_events);
+  fit.truth = ArmVectorOf(rig.arm);
+  std::cout << "combined_reach, prior 30 % off:\n" << FormatArmTable(fit);
+  for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+  if (!fit.problems.empty()) return;  // rejected: nothing is claimed
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (!fit.identified[p]) continue;
+    const double t = (*fit.truth)[p];
+    EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t)) << ArmParamTable()[p].name;
   }
 }
 

@@ -86,5 +86,6 @@ const cli::OptionTable& PlotReportOptions();
 const cli::OptionTable& PlotCohortOptions();
 const cli::OptionTable& PlotCohortReportOptions();
 const cli::OptionTable& PlotFitOptions();
+const cli::OptionTable& PlotArmOptions();
 
 }  // namespace fhc::commands

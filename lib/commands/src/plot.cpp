@@ -20,9 +20,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
 #include <memory>
 #include <ostream>
 #include <set>
+#include <sstream>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
@@ -629,6 +632,124 @@ ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err)
   return Finish(plot::FitFigures(measured, simulated), cmd, out, err);
 }
 
+const cli::OptionTable& PlotArmOptions() {
+  static const std::vector<OptionSpec> specs = WithOutputOptions({});
+  static const cli::OptionTable table = detail::Checked(cli::OptionTable(
+      "fhc-plot arm", "ARM_DIR --out DIR [options]",
+      "The identified arm of 'fhc-fit arm' (ARM_DIR/arm_fit.csv, or the CSV itself): figure "
+      "arm_fit, the free run of the fitted arm model against the cuff forces estimated from "
+      "the robots' load torques, per robot (1: forearm cuff, 2: upper-arm cuff) and axis, the "
+      "held-out part and the load events marked; the title names the exercise, the plant and "
+      "the fit's verdict. Write it beside arm_report.md with --out ARM_DIR.",
+      specs, kEpilog));
+  return table;
+}
+
+ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotArmOptions();
+  Command cmd;
+  if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
+  std::filesystem::path csv = cmd.args.positionals()[0];
+  if (std::filesystem::is_directory(csv)) csv /= "arm_fit.csv";
+  std::ifstream in(csv);
+  if (!in) throw Error(ExitCode::kNoInput, csv.string() + ": cannot open (run fhc-fit arm first)");
+  std::map<std::string, std::string> meta;
+  std::vector<double> events;
+  std::vector<std::vector<double>> cols(14);
+  std::string line;
+  int number = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.rfind("# ", 0) == 0) {
+      const auto colon = line.find(": ");
+      if (colon == std::string::npos) continue;
+      const std::string key = line.substr(2, colon - 2), value = line.substr(colon + 2);
+      if (key == "load_event") {
+        events.push_back(std::strtod(value.c_str(), nullptr));
+      } else {
+        meta[key] = value;
+      }
+      continue;
+    }
+    if (!header) {
+      if (line.rfind("t,F1x_est", 0) != 0) {
+        throw Error(ExitCode::kDataError,
+                    csv.string() + ":" + std::to_string(number) + ": not an fhc-fit arm CSV");
+      }
+      header = true;
+      continue;
+    }
+    std::stringstream fields(line);
+    std::string cell;
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      if (!std::getline(fields, cell, ',')) {
+        throw Error(ExitCode::kDataError,
+                    csv.string() + ":" + std::to_string(number) + ": expected 14 fields");
+      }
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || (!std::isfinite(v) && c < 11)) {
+        throw Error(ExitCode::kDataError, csv.string() + ":" + std::to_string(number) + ": field " +
+                                              std::to_string(c + 1) + " '" + cell +
+                                              "' is not a finite number");
+      }
+      cols[c].push_back(v);
+    }
+  }
+  if (!header || cols[0].empty()) {
+    throw Error(ExitCode::kDataError, csv.string() + ": no samples");
+  }
+  const double held = meta.count("held_out_from")
+                          ? std::strtod(meta["held_out_from"].c_str(), nullptr)
+                          : cols[0].back();
+  plot::Figure fig;
+  const std::string verdict = meta.count("verdict") ? meta["verdict"] : "unknown";
+  fig.title = "arm fit: " + (meta.count("exercise") ? meta["exercise"] : std::string("?")) +
+              " — verdict " + (verdict == "accepted" ? verdict : "REJECTED (" + verdict + ")") +
+              "; held-out NRMSE " + (meta.count("nrmse_percent") ? meta["nrmse_percent"] : "?") +
+              " %";
+  fig.cols = 2;
+  const char* names[4] = {"robot 1 (forearm cuff), x", "robot 1 (forearm cuff), y",
+                          "robot 2 (upper-arm cuff), x", "robot 2 (upper-arm cuff), y"};
+  for (int c = 0; c < 4; ++c) {
+    plot::Panel panel;
+    panel.title = names[c];
+    panel.x.label = "time";
+    panel.x.unit = "s";
+    panel.y.label = "cuff force F";
+    panel.y.unit = "N";
+    plot::Series est;
+    est.x = cols[0];
+    est.y = cols[1 + c];
+    est.label = "estimated (J^-T tau_load)";
+    plot::Series pred;
+    pred.x = cols[0];
+    pred.y = cols[5 + c];
+    pred.label = "arm model, free run";
+    pred.style = plot::LineStyle::kDashed;
+    panel.series = {est, pred};
+    plot::XSpan span;
+    span.x_begin = held;
+    span.x_end = cols[0].back();
+    span.label = "held out";
+    panel.spans.push_back(span);
+    for (double t : events) {
+      plot::VerticalMarker marker;
+      marker.x = t;
+      marker.label = "load change";
+      panel.markers.push_back(marker);
+    }
+    fig.panels.push_back(std::move(panel));
+  }
+  plot::FigureSet set;
+  set.figures.push_back({"arm_fit", std::move(fig)});
+  if (meta.count("plant")) {
+    if (verdict != "accepted") set.warnings.push_back("the arm fit was rejected: see arm.yaml");
+  }
+  return Finish(set, cmd, out, err);
+}
+
 const cli::OptionTable& PlotOptions() {
   static const cli::OptionTable top = detail::Checked(cli::OptionTable(
       kPlotTool, "COMMAND [ARGS] --out DIR [options]",
@@ -640,6 +761,7 @@ const cli::OptionTable& PlotOptions() {
       "cohort)\n"
       "  cohort SUMMARY.csv             per-subject table: ε for |e_A| > ε under a threshold\n"
       "  fit PLANT.yaml SESSION | MEASURED SIMULATED   measured vs simulated joint angles\n"
+      "  arm ARM_DIR                    the identified arm's forces (fhc-fit arm)\n"
       "  export SESSION --out FILE.mat  the session for MATLAB/Octave (v7.3 .mat)\n"
       "  report OUT                     OUT/report.html + report.md of scripts/reproduce-paper.sh\n"
       "  cohort-report OUT              OUT/report.html + report.md of the cohort workflow\n"
@@ -653,27 +775,25 @@ ExitCode RunPlot(int argc, char** argv, std::ostream& out, std::ostream& err) {
     std::string_view name;
     CommandFunction run;
   };
-  static constexpr Sub kSubs[] = {{"paper", RunPlotPaper},
-                                  {"session", RunPlotSession},
-                                  {"mf", RunPlotMembership},
-                                  {"sweep", RunPlotSweep},
-                                  {"cohort", RunPlotCohort},
-                                  {"fit", RunPlotFit},
-                                  {"export", RunPlotExport},
-                                  {"report", RunPlotReport},
-                                  {"cohort-report", RunPlotCohortReport}};
+  static constexpr Sub kSubs[] = {
+      {"paper", RunPlotPaper},   {"session", RunPlotSession},
+      {"mf", RunPlotMembership}, {"sweep", RunPlotSweep},
+      {"cohort", RunPlotCohort}, {"fit", RunPlotFit},
+      {"arm", RunPlotArm},       {"export", RunPlotExport},
+      {"report", RunPlotReport}, {"cohort-report", RunPlotCohortReport}};
   if (argc < 2 || argv[1][0] == '-') {
     if (!detail::ParseOrAnswer(PlotOptions(), argc, argv, out)) return ExitCode::kOk;
     throw UsageError(
-        "missing command (paper, session, mf, sweep, cohort, fit, export, report or "
+        "missing command (paper, session, mf, sweep, cohort, fit, arm, export, report or "
         "cohort-report)");
   }
   const std::string_view name = argv[1];
   for (const Sub& s : kSubs) {
     if (s.name == name) return s.run(argc - 1, argv + 1, out, err);
   }
-  throw UsageError("unknown command '" + std::string(name) + "'" +
-                   " (paper, session, mf, sweep, cohort, fit, export, report or cohort-report)");
+  throw UsageError(
+      "unknown command '" + std::string(name) + "'" +
+      " (paper, session, mf, sweep, cohort, fit, arm, export, report or cohort-report)");
 }
 
 }  // namespace fhc::commands

@@ -45,6 +45,7 @@ std::span<const ToolInfo> Tools() {
         {"sweep", &PlotSweepOptions()},
         {"cohort", &PlotCohortOptions()},
         {"fit", &PlotFitOptions()},
+        {"arm", &PlotArmOptions()},
         {"export", &PlotExportOptions()},
         {"report", &PlotReportOptions()},
         {"cohort-report", &PlotCohortReportOptions()}}},

@@ -335,7 +335,10 @@ Solved Solve(const ArmSeries& d, const model::ArmParams& g,
   double cost = 0.0;
   out.sigma.fill(kInf);
   out.event_sigma.assign(ne, kInf);
-  if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &crs)) return out;
+  if (summary.termination_type == ceres::FAILURE ||
+      !problem.Evaluate(eo, &cost, nullptr, nullptr, &crs)) {
+    return out;
+  }
   const int m = crs.num_rows, n = crs.num_cols;
   const int nf = static_cast<int>(out.free_index.size());
   if (n != nf + 4 * static_cast<int>(segments.size()) || m <= n) return out;
@@ -507,6 +510,12 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
     }
     if (worst_index < 0) break;
     if (hopeless.empty()) hopeless.push_back(worst_index);
+    // Fixing one base inertia at its prior while the others keep this round's values can
+    // leave M(θ) without a positive determinant (p1·p2 > p3² fails): the free ones restart
+    // from the prior too.
+    if (std::any_of(hopeless.begin(), hopeless.end(), [](int i) { return i <= kArmP3; })) {
+      for (int i = kArmP1; i <= kArmP3; ++i) theta[i] = r.prior[i];
+    }
     for (int idx : hopeless) {
       if (idx >= kNumArmParams) {
         event_free[idx - kNumArmParams] = 0;
@@ -568,7 +577,10 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
     bool near = std::any_of(events.begin(), events.end(), [&](const model::LoadEvent& e) {
       return std::abs(tr.t - e.time) < o.event_guard;
     });
-    if (near) continue;
+    // The load estimate's last samples repeat their neighbours' differences and the
+    // zero-phase filter's padding shows there: the last event_guard of the session is not
+    // compared.
+    if (near || tr.t > r.held_to - o.event_guard) continue;
     for (int c = 0; c < 4; ++c) {
       if (tr.t >= r.held_from + o.validation_settle) {
         sum += (tr.predicted[c] - tr.measured[c]) * (tr.predicted[c] - tr.measured[c]);
@@ -600,7 +612,13 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
     r.problems.push_back(
         "the fit failed: the arm model's forces are not finite (the estimated "
         "forces are far from any arm: wrong plant?)");
-  } else if (!(r.nrmse_percent <= o.max_validation_nrmse)) {
+  } else if (!(r.validation_ratio <= o.max_validation_ratio)) {
+    r.problems.push_back("held-out free run " + fmt(r.free_run_rms) + " N RMS is " +
+                         fmt(r.validation_ratio) + "x the fit's residual " + fmt(r.residual_rms) +
+                         " N (limit " + fmt(o.max_validation_ratio) +
+                         "x): the arm model does not predict what it was not fitted to");
+  }
+  if (std::isfinite(r.free_run_rms) && !(r.nrmse_percent <= o.max_validation_nrmse)) {
     r.problems.push_back("held-out free run " + fmt(r.free_run_rms) + " N RMS is " +
                          fmt(r.nrmse_percent) + " % of the held-out forces (limit " +
                          fmt(o.max_validation_nrmse) +
@@ -610,6 +628,12 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
   if (r.max_abs_correlation > o.max_correlation) {
     r.problems.push_back("two parameters correlated beyond |r| = " + fmt(o.max_correlation) + " (" +
                          fmt(r.max_abs_correlation) + ")");
+  }
+  // M(θ) positive definite at every elbow angle: p1·p2 > p3² (det M = p1·p2 − p3²·cos²θe).
+  if (!(theta[kArmP1] * theta[kArmP2] > theta[kArmP3] * theta[kArmP3])) {
+    r.problems.push_back(
+        "the inertia is not physical: p1*p2 <= p3^2 (the mass matrix is not "
+        "positive definite at every elbow angle)");
   }
   const bool any = std::any_of(free.begin(), free.end(), [](bool b) { return b; });
   if (!any) r.problems.push_back("no parameter is identifiable from this session");
@@ -793,17 +817,28 @@ std::string ArmReport(const ArmFitOutcome& o, const ArmFitRequest& req, const st
     << "| residual RMS (training) | " << Sig(f.residual_rms) << " N |\n"
     << "| estimated force RMS (training) | " << Sig(f.force_rms) << " N |\n"
     << "| held-out free-run RMS | " << Sig(f.free_run_rms) << " N (" << Sig(f.validation_ratio)
-    << "× the residual; NRMSE " << Percent(f.nrmse_percent) << " %, limit "
-    << Num(req.options.max_validation_nrmse) << " %) |\n"
+    << "× the residual, limit " << Num(req.options.max_validation_ratio) << "×; NRMSE "
+    << Percent(f.nrmse_percent) << " %, limit " << Num(req.options.max_validation_nrmse)
+    << " %) |\n"
     << "| largest correlation | " << Sig(f.max_abs_correlation) << " |\n";
   for (const std::string& c : f.correlations) s << "| correlation | " << c << " |\n";
-  s << "\nThe free run of the identified arm against the estimated cuff forces, and the arm "
-       "angles, are in `arm_fit.csv`.\n";
+  s << "\n![the identified arm's free run against the estimated cuff forces](arm_fit.png)\n\n"
+       "The free run of the identified arm against the estimated cuff forces, and the arm "
+       "angles, are in `arm_fit.csv`; `fhc-plot arm DIR --out DIR` draws them as `arm_fit.png` "
+       "(and .svg) beside this report.\n";
   return s.str();
 }
 
-std::string ArmCsv(const ArmFitResult& f) {
+// The "#" lines say what produced the traces (fhc-plot arm draws them into its title).
+std::string ArmCsv(const ArmFitOutcome& o) {
+  const ArmFitResult& f = o.fit;
   std::ostringstream s;
+  s << "# verdict: " << (o.accepted ? "accepted" : "rejected") << "\n"
+    << "# exercise: " << o.exercise << "\n"
+    << "# plant: " << o.plant << "\n"
+    << "# held_out_from: " << Num(f.held_from) << "\n"
+    << "# nrmse_percent: " << Percent(f.nrmse_percent) << "\n";
+  for (const ArmEventFit& e : f.events) s << "# load_event: " << Num(e.event.time) << "\n";
   s << "t,F1x_est,F1y_est,F2x_est,F2y_est,F1x_pred,F1y_pred,F2x_pred,F2y_pred,theta_s,theta_e,"
        "theta_s_true,theta_e_true,held_out\n";
   for (const ArmFitResult::Trace& t : f.trace) {
@@ -881,7 +916,7 @@ ArmFitOutcome FitArmSession(const ArmFitRequest& req) {
   if (ec) {
     throw Error(ExitCode::kCantCreate, "cannot create " + req.out.string() + ": " + ec.message());
   }
-  WriteFileAtomically(req.out / "arm_fit.csv", ArmCsv(out.fit), ExitCode::kCantCreate);
+  WriteFileAtomically(req.out / "arm_fit.csv", ArmCsv(out), ExitCode::kCantCreate);
   WriteFileAtomically(req.out / "arm_report.md", ArmReport(out, req, config),
                       ExitCode::kCantCreate);
   WriteFileAtomically(yaml_path, ArmYaml(out, req, config), ExitCode::kCantCreate);

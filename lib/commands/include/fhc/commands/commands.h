@@ -35,6 +35,7 @@ ExitCode RunPlotMembership(int argc, char** argv, std::ostream& out, std::ostrea
 ExitCode RunPlotSweep(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotCohort(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotFit(int argc, char** argv, std::ostream& out, std::ostream& err);
+ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotExport(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotReport(int argc, char** argv, std::ostream& out, std::ostream& err);
 ExitCode RunPlotCohortReport(int argc, char** argv, std::ostream& out, std::ostream& err);

@@ -174,8 +174,12 @@ struct ArmFitOptions {
   double max_relative_sigma = 0.02;
   /// [%] held-out free-run RMS over the RMS of the held-out estimated forces beyond which the
   /// arm model does not explain them. Measured on the shipped exercises with the robots' true
-  /// dynamics: 6.1–6.3 %; with a plant whose drive gain k2 is 20 % low: 15.9 % (README).
-  double max_validation_nrmse = 10.0;
+  /// dynamics: 2.8–3.3 %; with a plant whose drive gain k2 is 20 % low 14.7 %, with every
+  /// inertia doubled 7.7 % (README).
+  double max_validation_nrmse = 5.0;
+  /// Held-out free-run RMS over the shooting fit's residual RMS (the robot fit's k = 3;
+  /// measured 1.24–1.26 on the shipped exercises).
+  double max_validation_ratio = 3.0;
   double max_correlation = 0.995;
   int max_iterations = 100;
   int threads = 2;
