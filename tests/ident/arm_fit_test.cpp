@@ -200,6 +200,20 @@ TEST(ArmFit, AWrongPlantIsRejected) {
       << text;
   EXPECT_NE(text.find("verdict: accepted"), std::string::npos) << text;
   EXPECT_NE(ReadAll(good / "arm.yaml").find("plant_1.000000_1.000000.yaml"), std::string::npos);
+  // fhc-plot arm draws the free run beside the report: a PNG and an SVG whose title names the
+  // exercise and the verdict.
+  auto plot = [](const fs::path& dir) {
+    std::vector<std::string> args = {"fhc-plot", "arm", dir.string(), "--out", dir.string(), "-q"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::ostringstream out, err;
+    return commands::RunPlot(static_cast<int>(args.size()), argv.data(), out, err);
+  };
+  ASSERT_EQ(plot(good), ExitCode::kOk);
+  EXPECT_EQ(ReadAll(good / "arm_fit.png").substr(1, 3), "PNG");
+  EXPECT_NE(ReadAll(good / "arm_fit.svg").find("combined_reach — verdict accepted"),
+            std::string::npos);
   // Never overwritten without --force.
   EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant", WritePlant(1.0).string(),
                     "--out", good.string()}),
@@ -215,6 +229,8 @@ TEST(ArmFit, AWrongPlantIsRejected) {
     std::cout << text;
     EXPECT_NE(text.find("verdict: rejected"), std::string::npos) << text;
     EXPECT_NE(ReadAll(bad / "arm.yaml").find("verdict: rejected"), std::string::npos);
+    ASSERT_EQ(plot(bad), ExitCode::kOk);
+    EXPECT_NE(ReadAll(bad / "arm_fit.svg").find("REJECTED"), std::string::npos);
   }
 }
 

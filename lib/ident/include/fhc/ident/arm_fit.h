@@ -73,9 +73,8 @@ const std::array<ArmParamInfo, kNumArmParams>& ArmParamTable();
 
 using ArmVector = std::array<double, kNumArmParams>;
 
-/// The parameters of `arm` (ArmInertia for p1..p3), and back: `geometry`'s lengths and
-/// shoulder with the values of `p` (the segment masses are not separable from p1..p3, so the
-/// result carries p as ArmParamsWithInertia's override, see FittedArm).
+/// The parameters of `arm` (ArmInertia for p1..p3: the segment masses, centres of mass and
+/// inertias are not separable from the three base parameters).
 ArmVector ArmVectorOf(const model::ArmParams& arm);
 
 /// The arm parameters in templated form for the shooting residuals.
