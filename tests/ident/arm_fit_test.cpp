@@ -16,6 +16,8 @@
 
 #include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
+#include "fhc/experiment/capture_config.h"
+#include "fhc/experiment/session_config.h"
 #include "fhc/ident/output_error.h"
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
@@ -145,6 +147,42 @@ TEST(ArmFit, RecoversTheSimArmOnEachShippedExercise) {
   }
 }
 
+// The prior is the truth on the sim, so the parameters fixed at it are right by construction.
+// With a prior 30 % off in every parameter (what an anthropometric table may miss by), the
+// fit fixes what it cannot determine at those wrong values. It must then either stay within
+// 5 % of the truth on what it calls identified, or be rejected: never an accepted wrong arm.
+// (Measured: rejected — p3 fixed 30 % high drives the free p1 to a mass matrix that is not
+// positive definite and the solver fails; README "fhc-fit arm".)
+TEST(ArmFit, APriorOffBy30PercentIsNeverPassedOffAsTheArm) {
+  SetSolverLogging(false);
+  const session::Session s = session::ReadSession(Captured("combined_reach"));
+  const model::RigParams rig =
+      experiment::SimRigFor(experiment::ReadSessionConfig(s).config);  // with its load event
+  ASSERT_EQ(rig.load_events.size(), 1u);
+  const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                   model::MakeRobotModel(rig.robot[1])};
+  const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+  model::ArmParams prior = rig.arm;
+  prior.upper_arm.mass *= 1.3;
+  prior.upper_arm.inertia *= 1.3;
+  prior.forearm.mass *= 1.3;
+  prior.forearm.inertia *= 1.3;
+  prior.joint_stiffness *= 1.3;
+  prior.joint_damping *= 1.3;
+  for (double& k : prior.tissue_stiffness) k *= 1.3;
+  for (double& d : prior.tissue_damping) d *= 1.3;
+  ArmFitResult fit = FitArm(data, prior, rig.load_events);
+  fit.truth = ArmVectorOf(rig.arm);
+  std::cout << "combined_reach, prior 30 % off:\n" << FormatArmTable(fit);
+  for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+  if (!fit.problems.empty()) return;  // rejected: nothing is claimed
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (!fit.identified[p]) continue;
+    const double t = (*fit.truth)[p];
+    EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t)) << ArmParamTable()[p].name;
+  }
+}
+
 // A plant whose drive gain k2 is 20 % low (every drive torque of joint 2 wrong by 20 %), or
 // whose inertias are doubled: the load torques carry errors no arm explains, and the fit must
 // not pass them off as an arm. The command line exits 65 with arm.yaml marked rejected; with
@@ -162,6 +200,20 @@ TEST(ArmFit, AWrongPlantIsRejected) {
       << text;
   EXPECT_NE(text.find("verdict: accepted"), std::string::npos) << text;
   EXPECT_NE(ReadAll(good / "arm.yaml").find("plant_1.000000_1.000000.yaml"), std::string::npos);
+  // fhc-plot arm draws the free run beside the report: a PNG and an SVG whose title names the
+  // exercise and the verdict.
+  auto plot = [](const fs::path& dir) {
+    std::vector<std::string> args = {"fhc-plot", "arm", dir.string(), "--out", dir.string(), "-q"};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::ostringstream out, err;
+    return commands::RunPlot(static_cast<int>(args.size()), argv.data(), out, err);
+  };
+  ASSERT_EQ(plot(good), ExitCode::kOk);
+  EXPECT_EQ(ReadAll(good / "arm_fit.png").substr(1, 3), "PNG");
+  EXPECT_NE(ReadAll(good / "arm_fit.svg").find("combined_reach — verdict accepted"),
+            std::string::npos);
   // Never overwritten without --force.
   EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant", WritePlant(1.0).string(),
                     "--out", good.string()}),
@@ -177,6 +229,8 @@ TEST(ArmFit, AWrongPlantIsRejected) {
     std::cout << text;
     EXPECT_NE(text.find("verdict: rejected"), std::string::npos) << text;
     EXPECT_NE(ReadAll(bad / "arm.yaml").find("verdict: rejected"), std::string::npos);
+    ASSERT_EQ(plot(bad), ExitCode::kOk);
+    EXPECT_NE(ReadAll(bad / "arm_fit.svg").find("REJECTED"), std::string::npos);
   }
 }
 

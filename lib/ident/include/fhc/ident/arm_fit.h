@@ -73,9 +73,8 @@ const std::array<ArmParamInfo, kNumArmParams>& ArmParamTable();
 
 using ArmVector = std::array<double, kNumArmParams>;
 
-/// The parameters of `arm` (ArmInertia for p1..p3), and back: `geometry`'s lengths and
-/// shoulder with the values of `p` (the segment masses are not separable from p1..p3, so the
-/// result carries p as ArmParamsWithInertia's override, see FittedArm).
+/// The parameters of `arm` (ArmInertia for p1..p3: the segment masses, centres of mass and
+/// inertias are not separable from the three base parameters).
 ArmVector ArmVectorOf(const model::ArmParams& arm);
 
 /// The arm parameters in templated form for the shooting residuals.
@@ -174,8 +173,12 @@ struct ArmFitOptions {
   double max_relative_sigma = 0.02;
   /// [%] held-out free-run RMS over the RMS of the held-out estimated forces beyond which the
   /// arm model does not explain them. Measured on the shipped exercises with the robots' true
-  /// dynamics: 6.1–6.3 %; with a plant whose drive gain k2 is 20 % low: 15.9 % (README).
-  double max_validation_nrmse = 10.0;
+  /// dynamics: 2.8–3.3 %; with a plant whose drive gain k2 is 20 % low 14.7 %, with every
+  /// inertia doubled 7.7 % (README).
+  double max_validation_nrmse = 5.0;
+  /// Held-out free-run RMS over the shooting fit's residual RMS (the robot fit's k = 3;
+  /// measured 1.24–1.26 on the shipped exercises).
+  double max_validation_ratio = 3.0;
   double max_correlation = 0.995;
   int max_iterations = 100;
   int threads = 2;
