@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -56,6 +57,50 @@ TEST(OracleScenario, VariantNamesParseAndBadOnesAreRefused) {
 
 // The modest grid of the default run (fhc-tune bound --grid coarse); the bench uses the
 // finer default grid.
+// The piecewise-linear correction of θ on `knots` at tick k (component c), held outside.
+double Correction(const std::vector<double>& theta, const std::vector<long>& knots, long k,
+                  std::size_t c) {
+  if (k <= knots.front()) return theta[c];
+  if (k >= knots.back()) return theta[(knots.size() - 1) * 4 + c];
+  std::size_t j = 0;
+  while (knots[j + 1] < k) ++j;
+  const double s = static_cast<double>(k - knots[j]) / static_cast<double>(knots[j + 1] - knots[j]);
+  return theta[j * 4 + c] + s * (theta[(j + 1) * 4 + c] - theta[j * 4 + c]);
+}
+
+TEST(OracleGrid, TheFineKnotsContainTheCoarseOnesAndTheCarriedCorrectionIsTheSame) {
+  const ClaimRig claim(ParseClaimScenario("shoulder_sweep"));
+  const std::vector<long> coarse = KnotTicks(claim, CoarseOracleSettings());
+  const std::vector<long> fine = KnotTicks(claim, FineOracleSettings());
+  EXPECT_EQ(coarse.size(), 28u);
+  EXPECT_EQ(fine.size(), 63u);
+  EXPECT_EQ(coarse.front(), claim.onset());
+  EXPECT_EQ(fine.back(), claim.window_end() - 1);
+  EXPECT_TRUE(std::includes(fine.begin(), fine.end(), coarse.begin(), coarse.end()));
+  // A rough correction (values up to ±8 mm, signs alternating) carried onto the fine grid is
+  // the same correction at every tick of the window after the onset.
+  std::vector<double> theta(coarse.size() * 4);
+  for (std::size_t i = 0; i < theta.size(); ++i) {
+    theta[i] = (i % 2 ? -1.0 : 1.0) * 1e-3 * static_cast<double>((i * 7) % 9);
+  }
+  const std::vector<double> carried = CarryCorrection(theta, coarse, fine);
+  ASSERT_EQ(carried.size(), fine.size() * 4);
+  double worst = 0;
+  for (long k = claim.onset(); k < claim.window_end(); ++k) {
+    for (std::size_t c = 0; c < 4; ++c) {
+      worst = std::max(worst,
+                       std::abs(Correction(carried, fine, k, c) - Correction(theta, coarse, k, c)));
+    }
+  }
+  EXPECT_LT(worst, 1e-17);  // rounding only (the values are ~1e-3)
+  // Onto a grid that skips coarse knots the carry is only an interpolation: it differs.
+  const std::vector<long> sparse = {coarse.front(), coarse[5], coarse.back()};
+  const std::vector<double> lossy = CarryCorrection(theta, coarse, sparse);
+  EXPECT_GT(
+      std::abs(Correction(lossy, sparse, coarse[2], 1) - Correction(theta, coarse, coarse[2], 1)),
+      1e-4);
+}
+
 // The worst predictive ÷ bound ratio measured on the 13 claim runs (coarse grid from the
 // predictive start: 2.02 on elbow_flexion/load3.5), with a little room (README "The bound"):
 // the target "within 10 %" (1.10) holds on none of them.
@@ -71,7 +116,8 @@ OracleSettings TestSettings() {
 double WorstPeakExcess(const WindowMetrics& m, const WindowMetrics& fuzzy) {
   double worst = -1;
   for (std::size_t i = 0; i < 2; ++i) {
-    for (std::size_t a = 0; a < 2; ++a) worst = std::max(worst, m.peak_e[i][a] - fuzzy.peak_e[i][a]);
+    for (std::size_t a = 0; a < 2; ++a)
+      worst = std::max(worst, m.peak_e[i][a] - fuzzy.peak_e[i][a]);
   }
   return worst;
 }
@@ -117,8 +163,8 @@ TEST(OracleBound, ClaimTableWithTheBoundRowOnEveryClaimRun) {
     std::fflush(stdout);
     // The limit is the largest output of every shipped coordinator (the predictive one's).
     EXPECT_GE(bound.r_limit, claim.setup().coordinator_params.predictive.r_limit);
-    EXPECT_GE(bound.r_limit,
-              claim.setup().coordinator_params.r_max + claim.setup().coordinator_params.output_width);
+    EXPECT_GE(bound.r_limit, claim.setup().coordinator_params.r_max +
+                                 claim.setup().coordinator_params.output_width);
     // The bound is the best R found from starts that include every coordinator: above one is
     // a bug (in the replay, the override or the tracking of the best). The command's check
     // (exit 70) is this function.
@@ -184,8 +230,8 @@ TEST(OracleBound, ClaimTableWithTheBoundRowOnEveryClaimRun) {
     worst_ratio = std::max(worst_ratio, t.ratio);
     worst_peak = std::max(worst_peak, t.peak_excess);
     std::printf("| %s | %.2f | %.2f | %.2f | %s | %+.2f | %s |\n", t.run.c_str(),
-                t.predictive_max * 1e3, t.bound_max * 1e3, t.ratio,
-                ratio_ok ? "yes" : "**no**", t.peak_excess * 1e3, peak_ok ? "yes" : "**no**");
+                t.predictive_max * 1e3, t.bound_max * 1e3, t.ratio, ratio_ok ? "yes" : "**no**",
+                t.peak_excess * 1e3, peak_ok ? "yes" : "**no**");
   }
   std::printf(
       "within 10 %% of the bound: %d of %zu (worst %.2f×); per-robot peak within fuzzy + 0.2 mm: "

@@ -425,8 +425,8 @@ class WindowCost final : public ceres::CostFunction {
   std::string label_;
 };
 
-// Knot ticks: from the onset every fine_step for fine_span, then every coarse_step, the last
-// at the window's last tick.
+}  // namespace
+
 std::vector<long> KnotTicks(const ClaimRig& claim, const OracleSettings& s) {
   const double ts = claim.period();
   const long fine = std::max(1L, std::lround(s.fine_step / ts));
@@ -439,8 +439,6 @@ std::vector<long> KnotTicks(const ClaimRig& claim, const OracleSettings& s) {
   knots.push_back(claim.window_end() - 1);
   return knots;
 }
-
-}  // namespace
 
 OracleSettings CoarseOracleSettings() {
   OracleSettings s;
@@ -500,12 +498,8 @@ void CheckBoundNotAboveStarts(const OracleResult& result,
   }
 }
 
-namespace {
-
-// The correction on `to` knots that equals the piecewise-linear one of θ on `from` knots at
-// every `to` knot (exact when `to` contains every `from` knot).
-std::vector<double> Reknot(const std::vector<double>& theta, const std::vector<long>& from,
-                           const std::vector<long>& to) {
+std::vector<double> CarryCorrection(const std::vector<double>& theta, const std::vector<long>& from,
+                                    const std::vector<long>& to) {
   std::vector<double> out(to.size() * 4, 0.0);
   for (std::size_t i = 0; i < to.size(); ++i) {
     const long k = to[i];
@@ -516,16 +510,13 @@ std::vector<double> Reknot(const std::vector<double>& theta, const std::vector<l
     }
     const std::size_t j =
         static_cast<std::size_t>(std::upper_bound(from.begin(), from.end(), k) - from.begin()) - 1;
-    const double s =
-        static_cast<double>(k - from[j]) / static_cast<double>(from[j + 1] - from[j]);
+    const double s = static_cast<double>(k - from[j]) / static_cast<double>(from[j + 1] - from[j]);
     for (std::size_t c = 0; c < 4; ++c) {
       out[i * 4 + c] = (1 - s) * theta[j * 4 + c] + s * theta[(j + 1) * 4 + c];
     }
   }
   return out;
 }
-
-}  // namespace
 
 OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRun>& starts,
                           const OracleSettings& settings, const OracleNote& note) {
@@ -562,9 +553,9 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
 
   bool all_converged = true;
   // One pass of stages on `pass_knots` from θ (updated in place).
-  auto run_pass = [&](const CoordinatorRun& start, double scale, const std::vector<long>& pass_knots,
-                      const OracleSettings& pass, const std::string& grid_name,
-                      std::vector<double>& theta) {
+  auto run_pass = [&](const CoordinatorRun& start, double scale,
+                      const std::vector<long>& pass_knots, const OracleSettings& pass,
+                      const std::string& grid_name, std::vector<double>& theta) {
     WindowProblem problem(claim, start, pass_knots, result.r_limit, settings.threads);
     const std::string label = start.name + "+optimised";
     std::vector<std::pair<Objective, double>> stages;
@@ -634,7 +625,7 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       first.outside_stage = false;  // the fine pass has the outside stage
       std::vector<double> coarse_theta(coarse_knots.size() * 4, 0.0);
       run_pass(start, scale, coarse_knots, first, "coarse", coarse_theta);
-      theta = Reknot(coarse_theta, coarse_knots, knots);
+      theta = CarryCorrection(coarse_theta, coarse_knots, knots);
     } else {
       theta.assign(knots.size() * 4, 0.0);
     }
@@ -684,15 +675,15 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
          Num(claim.window_end() * claim.period()) + "]\n";
   out += "onset_s: " + Num(claim.onset() * claim.period()) +
          "  # R may differ from its start coordinator's from this tick on\n";
-  out += "r_limit_mm: " + Mm(r.r_limit) + "  # |R_i| per robot and axis: " +
-         ShippedRLimitSource(claim.setup().coordinator_params) +
+  out += "r_limit_mm: " + Mm(r.r_limit) +
+         "  # |R_i| per robot and axis: " + ShippedRLimitSource(claim.setup().coordinator_params) +
          ", the largest output any shipped coordinator (none, crisp, fuzzy, predictive) can "
          "produce\n";
   {
     const coord::CoordinatorParams<double>& cp = claim.setup().coordinator_params;
-    out += "r_limit_of: {crisp_fuzzy_r_max_plus_output_width_mm: " +
-           Mm(cp.r_max + cp.output_width) + ", predictive_r_limit_mm: " +
-           Mm(cp.predictive.r_limit) + "}\n";
+    out +=
+        "r_limit_of: {crisp_fuzzy_r_max_plus_output_width_mm: " + Mm(cp.r_max + cp.output_width) +
+        ", predictive_r_limit_mm: " + Mm(cp.predictive.r_limit) + "}\n";
   }
   out += "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) +
          ", fine_span_ms: " + Num(s.fine_span * 1e3) +

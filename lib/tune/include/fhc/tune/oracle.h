@@ -159,6 +159,16 @@ OracleSettings CoarseOracleSettings();
 /// grid first, then knots every 10 ms for 0.4 s, then 50 ms, p = 8, 16, 32, 6 iterations each.
 OracleSettings FineOracleSettings();
 
+/// The knot ticks of a grid: from the onset every fine_step for fine_span, then every
+/// coarse_step, the last at the window's last tick. The fine grid's contain the coarse grid's.
+std::vector<long> KnotTicks(const ClaimRig& rig, const OracleSettings& settings);
+
+/// The grid continuation: the knot values (4 per knot: R1 x, R1 y, R2 x, R2 y) on `to` of the
+/// piecewise-linear correction θ on `from` (held constant outside `from`'s span); when `to`
+/// contains every knot of `from` the correction is the same at every tick.
+std::vector<double> CarryCorrection(const std::vector<double>& theta, const std::vector<long>& from,
+                                    const std::vector<long>& to);
+
 struct OracleStage {
   std::string start;      ///< the start coordinator
   std::string grid;       ///< "coarse" (the continuation's first pass) or "fine"
@@ -206,7 +216,8 @@ WindowMetrics ReplayCompensation(const ClaimRig& rig, const CoordinatorRun& star
 /// own result (its starts include the coordinators). Throws fhc::Error(kSoftware) naming the
 /// coordinator and both numbers otherwise — a bound above a real coordinator is a bug in the
 /// replay, the override or the tracking of the best, never a result.
-void CheckBoundNotAboveStarts(const OracleResult& result, const std::vector<CoordinatorRun>& starts);
+void CheckBoundNotAboveStarts(const OracleResult& result,
+                              const std::vector<CoordinatorRun>& starts);
 
 }  // namespace fhc::tune
 
