@@ -94,6 +94,7 @@ TEST(TuneBoundCommand, ARunCutShortIsMarkedAndNamesItsProvenance) {
   // (the predictive coordinator's, the lowest of the four on this run).
   EXPECT_NE(yaml.find("bound_by_max:\n  start: predictive\n"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("  predictive:\n"), std::string::npos) << yaml;  // the 4th start
+  EXPECT_NE(yaml.find("predictive_start: {lookahead_s: 0.04, "), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("r_limit_mm: 10.0000  # |R_i| per robot and axis: predictive.r_limit"),
             std::string::npos)
       << yaml;

@@ -685,6 +685,17 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
         "r_limit_of: {crisp_fuzzy_r_max_plus_output_width_mm: " + Mm(cp.r_max + cp.output_width) +
         ", predictive_r_limit_mm: " + Mm(cp.predictive.r_limit) + "}\n";
   }
+  {
+    const coord::PredictiveParams& pp = claim.setup().coordinator_params.predictive;
+    out += "predictive_start: {lookahead_s: " + Num(pp.lookahead) +
+           ", rate_filter_tau_s: " + Num(pp.rate_filter_tau) +
+           ", engage_ratio: " + Num(pp.engage_ratio) + ", release_ratio: " + Num(pp.release_ratio) +
+           ", dwell_s: " + Num(pp.dwell) + ", gain: " + Num(pp.gain) +
+           ", response_time_s: " + Num(pp.response_time) + ", lead: " + Num(pp.lead) +
+           ", fade_s: " + Num(pp.fade) + ", r_limit_mm: " + Num(pp.r_limit * 1e3) +
+           ", share_floor_mm: " + Num(pp.share_floor * 1e3) +
+           "}  # control.coordinator.predictive.* of the predictive start\n";
+  }
   out += "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) +
          ", fine_span_ms: " + Num(s.fine_span * 1e3) +
          ", coarse_step_ms: " + Num(s.coarse_step * 1e3) + ", knots: " + std::to_string(r.knots) +
