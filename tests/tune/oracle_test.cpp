@@ -93,6 +93,7 @@ TEST(OracleGrid, TheFineKnotsContainTheCoarseOnesAndTheCarriedCorrectionIsTheSam
     }
   }
   EXPECT_LT(worst, 1e-17);  // rounding only (the values are ~1e-3)
+  EXPECT_THROW(CarryCorrection({1.0}, coarse, fine), Error);  // not 4 values per knot
   // Onto a grid that skips coarse knots the carry is only an interpolation: it differs.
   const std::vector<long> sparse = {coarse.front(), coarse[5], coarse.back()};
   const std::vector<double> lossy = CarryCorrection(theta, coarse, sparse);

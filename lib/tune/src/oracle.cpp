@@ -500,6 +500,9 @@ void CheckBoundNotAboveStarts(const OracleResult& result,
 
 std::vector<double> CarryCorrection(const std::vector<double>& theta, const std::vector<long>& from,
                                     const std::vector<long>& to) {
+  if (from.empty() || theta.size() != from.size() * 4) {
+    throw Error(ExitCode::kSoftware, "CarryCorrection: 4 values per knot expected");
+  }
   std::vector<double> out(to.size() * 4, 0.0);
   for (std::size_t i = 0; i < to.size(); ++i) {
     const long k = to[i];
