@@ -369,13 +369,17 @@ TuneVerdict ReadTuneVerdict(const std::string& md, const std::string& who,
     return text;
   };
   const auto held_out = sentence("Held-out objective: ");
+  // The tune's verdict (fhc-tune's "**Verdict: …**" line), or the Ceres termination line of
+  // reports written before the convergence diagnosis.
+  std::optional<std::string> verdict = sentence("**Verdict: ");
+  if (verdict && verdict->ends_with(".**")) verdict->resize(verdict->size() - 3);
   const auto termination = sentence("Ceres termination: ");
   const auto bounds = sentence("Parameters on their bounds: ");
-  if (!held_out || !termination || !bounds) {
+  if (!held_out || (!verdict && !termination) || !bounds) {
     throw Error(ExitCode::kDataError,
                 who +
-                    ": not an fhc-tune report (no 'Held-out objective', 'Ceres termination' or "
-                    "'Parameters on their bounds' line)");
+                    ": not an fhc-tune report (no 'Held-out objective', 'Verdict' (or 'Ceres "
+                    "termination') or 'Parameters on their bounds' line)");
   }
   v.held_out = *held_out;
   if (held_out->starts_with("NOT improved")) {
@@ -386,7 +390,12 @@ TuneVerdict ReadTuneVerdict(const std::string& md, const std::string& who,
                        ": no held-out session (tag one 'validate'): the tune is not "
                        "validated");
   }
-  if (termination->find("(the optimum was not reached)") != std::string::npos) {
+  if (verdict) {
+    v.solver = *verdict;
+    if (verdict->starts_with("NOT converged")) {
+      warnings.push_back(who + ": the tune did not converge (" + *verdict + ")");
+    }
+  } else if (termination->find("(the optimum was not reached)") != std::string::npos) {
     v.solver = *termination;
     warnings.push_back(who + ": the solver did not converge (" + *termination + ")");
   }
