@@ -1,6 +1,6 @@
 // The claim runs of README "The paper's claim on the simulated rig", shared by the claim-table
 // tests: an exercise on the default rig with its sudden load change, the shared variant list
-// of issue #20 (ε, load torque, noise seed) and the statistics of the window around the load
+// of the claim (ε, load torque, noise seed) and the statistics of the window around the load
 // change (0.5 s before to 1.5 s after t = 10 s).
 #pragma once
 
@@ -25,7 +25,7 @@ struct ClaimCase {
 
 /// The three shipped exercises as shipped (ε = 3 mm, +2 N·m at t = 10 s, seed 1).
 std::vector<ClaimCase> ShippedClaimCases();
-/// The ten held-out variants of issue #20, each named exactly as the shared list names it.
+/// The ten held-out variants, each named as the claim table and the oracle name it.
 std::vector<ClaimCase> VariantClaimCases();
 
 /// Statistics over ticks [from, to): per robot i and axis a the RMS and peak of

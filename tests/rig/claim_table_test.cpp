@@ -1,4 +1,4 @@
-// The claim table of issue #20: none / crisp / fuzzy (the paper's) / predictive (fhc's own,
+// The claim table: none / crisp / fuzzy (the paper's) / predictive (fhc's own,
 // predictive_coordinator.h) on the three shipped exercises with their load change and on the
 // ten shared variants (ε 2 and 4 mm, load −2 and 3.5 N·m, noise seeds 2 and 3), in the window
 // 0.5 s before to 1.5 s after the change. Printed in Markdown (README "A coordinator that does
@@ -57,7 +57,7 @@ void PrintHeader() {
       "engaged ms | peak e1 x/y mm | peak e2 x/y mm |\n|---|---|---|---|---|---|---|---|---|\n");
 }
 
-// Targets of issue #20 that hold on every row (shipped and held out): the time outside ±ε is
+// Targets that hold on every row (shipped and held out): the time outside ±ε is
 // never above the uncoordinated run's, max |e_A| stays within ε (the bound is at most that),
 // and the switch changes at most twice per axis (one engagement, one release: no ringing).
 void ExpectTargetsThatHoldEverywhere(const ClaimCase& c, const CaseResult& r) {

@@ -3,7 +3,7 @@
 // straightforward code it replaced. The constants below are fingerprints (FNV-1a over the
 // bits of every double of every record) of the records that code produced; a change of one
 // ulp anywhere in a 2 s closed loop changes them. A deliberate change of the arithmetic must
-// re-baseline them and say so. Re-baselined twice (issue 19, loopfast2), each time measured
+// re-baseline them and say so. Re-baselined twice (the loop speed-ups), each time measured
 // with bench/tick_count records + diff (elbow_flexion, the previous build against the new):
 // 1. the network's memberships with one exp per input, normalised per input, and one
 //    reciprocal of det M per 2×2 solve: the 2 s loop's voltages moved ≤ 1.0e-15 V and

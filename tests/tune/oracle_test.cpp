@@ -1,9 +1,9 @@
-// The bound (issue 20): the optimal-control oracle on the claim runs. Identities first (the
+// The bound: the optimal-control oracle on the claim runs. Identities first (the
 // override reproduces a coordinator's run bit for bit; the oracle never changes R before the
 // load change is observable and stays within the limit), then the claim table with the
 // "bound" row beside none / crisp / fuzzy / predictive on the 13 shared claim runs, each
 // asserting that the bound is not above any real coordinator (a bound above one is a bug), and
-// issue #20's targets for the predictive coordinator against the bound.
+// the targets for the predictive coordinator against the bound.
 #include "fhc/tune/oracle.h"
 
 #include <gtest/gtest.h>
@@ -195,7 +195,7 @@ TEST(OracleBound, ClaimTableWithTheBoundRowOnEveryClaimRun) {
     }
     if (bound.by_max.metrics.max_abs_ea < best_max) ++improved;
 
-    // Issue #20's targets for the predictive coordinator, against the bound (true e_A on
+    // The targets for the predictive coordinator, against the bound (true e_A on
     // both sides: the same quantity).
     const WindowMetrics& none = runs[0].metrics;
     const WindowMetrics& fuzzy = runs[2].metrics;

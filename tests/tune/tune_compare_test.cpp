@@ -1,4 +1,4 @@
-// Tuning that converges (issue 20): Levenberg–Marquardt (with its compass polish) against the
+// Tuning that converges: Levenberg–Marquardt (with its compass polish) against the
 // derivative-free compass search, on the same rollouts (same cases: seed, warm-up, window), and
 // both tuned shapes on held-out exercises and on the shared claim-run variants (ε 2/4 mm, load
 // −2 / 3.5 N·m, other noise seeds; tests/rig/claim_runs.h).

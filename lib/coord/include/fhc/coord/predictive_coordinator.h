@@ -1,4 +1,4 @@
-// The predictive coordinator: fhc's own design beside the paper's Tables 1–2 (issue #20),
+// The predictive coordinator: fhc's own design beside the paper's Tables 1–2,
 // for one Cartesian axis. The paper's coordinators engage when |e_A| has already reached ε,
 // output a correction that reaches the cuffs only through the Cartesian IMC's filter
 // F = 1/(λs + 1), and drop it the moment |e_A| <= h·ε — while the load that caused the error

@@ -1,4 +1,4 @@
-// The bound (issue 20): an offline optimal-control oracle for what any coordinator acting
+// The bound: an offline optimal-control oracle for what any coordinator acting
 // only through the robots' references can reach at an exercise's load change, on the
 // closed-loop simulated rig.
 //
