@@ -258,6 +258,80 @@ struct Solved {
   std::vector<int> free_index;  // 0..12 arm parameters, 13+e events
 };
 
+// σ and correlations of the free parameters after a solve: the inverse of the information
+// of the whole Jacobian (segment states included, so their elimination is accounted for),
+// column-scaled, a direction below 1e-13 of the largest eigenvalue left undetermined (σ = ∞),
+// scaled by the residual variance. Leaves σ at ∞ and covariance_ok false when the solver
+// failed or the Jacobian cannot be evaluated.
+void EstimateCovariance(ceres::Problem& problem, const ArmFitOptions& o, bool solver_failed,
+                        bool all_fixed, const std::vector<char>& event_free, ArmVector& theta,
+                        std::vector<double>& ev, std::vector<Segment>& segments, Solved& out) {
+  const std::size_t ne = ev.size();
+  // Information: J of every block (tangent columns: the free parameters, then the states).
+  ceres::Problem::EvaluateOptions eo;
+  // Only the blocks that vary: Evaluate holds the others constant, without columns.
+  if (!all_fixed) eo.parameter_blocks.push_back(theta.data());
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (event_free[e]) eo.parameter_blocks.push_back(&ev[e]);
+  }
+  for (Segment& s : segments) eo.parameter_blocks.push_back(s.state.data());
+  eo.num_threads = o.threads;
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  out.sigma.fill(kInf);
+  out.event_sigma.assign(ne, kInf);
+  if (solver_failed || !problem.Evaluate(eo, &cost, nullptr, nullptr, &crs)) {
+    return;
+  }
+  const int m = crs.num_rows, n = crs.num_cols;
+  const int nf = static_cast<int>(out.free_index.size());
+  if (n != nf + 4 * static_cast<int>(segments.size()) || m <= n) return;
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, n);
+  for (int r = 0; r < m; ++r) {
+    for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) jac(r, crs.cols[i]) = crs.values[i];
+  }
+  // Column scaling keeps the information's eigenvalues comparable (k ~ 1e3, p ~ 1e-2).
+  Eigen::VectorXd scale = jac.colwise().norm().transpose();
+  for (int c = 0; c < n; ++c) scale(c) = scale(c) > 0.0 ? scale(c) : 1.0;
+  const Eigen::MatrixXd js = jac * scale.cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd info = js.transpose() * js;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
+  if (eig.info() != Eigen::Success) return;
+  const double lmax = eig.eigenvalues().maxCoeff();
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(n);
+  std::vector<char> undetermined(n, 0);
+  for (int i = 0; i < n; ++i) {
+    const double l = eig.eigenvalues()(i);
+    if (l > 1e-13 * lmax) {
+      inv(i) = 1.0 / l;
+    } else {
+      for (int c = 0; c < n; ++c) {
+        if (std::abs(eig.eigenvectors()(c, i)) > 0.1) undetermined[c] = 1;
+      }
+    }
+  }
+  const Eigen::MatrixXd cov_scaled =
+      eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  const double s2 = 2.0 * cost / static_cast<double>(m - n);  // cost = ½·Σr²
+  Eigen::MatrixXd cov =
+      scale.cwiseInverse().asDiagonal() * cov_scaled * scale.cwiseInverse().asDiagonal() * s2;
+  out.correlation = Eigen::MatrixXd::Identity(nf, nf);
+  for (int a = 0; a < nf; ++a) {
+    const double sa = undetermined[a] ? kInf : std::sqrt(std::max(0.0, cov(a, a)));
+    const int p = out.free_index[a];
+    if (p < kNumArmParams) {
+      out.sigma[p] = sa;
+    } else {
+      out.event_sigma[p - kNumArmParams] = sa;
+    }
+    for (int b = 0; b < nf; ++b) {
+      if (a != b && cov(a, a) > 0 && cov(b, b) > 0)
+        out.correlation(a, b) = cov(a, b) / std::sqrt(cov(a, a) * cov(b, b));
+    }
+  }
+  out.covariance_ok = true;
+}
+
 // One output-error solve of the free parameters from `theta`, `ev`, the segments' states;
 // then σ from the Schur-reduced information (the full inverse's parameter block).
 Solved Solve(const ArmSeries& d, const model::ArmParams& g,
@@ -322,70 +396,9 @@ Solved Solve(const ArmSeries& d, const model::ArmParams& g,
   out.iterations = static_cast<int>(summary.iterations.size());
   out.converged = summary.termination_type == ceres::CONVERGENCE;
 
-  // Information: J of every block (tangent columns: the free parameters, then the states).
-  ceres::Problem::EvaluateOptions eo;
-  // Only the blocks that vary: Evaluate holds the others constant, without columns.
-  if (static_cast<int>(fixed.size()) < kNumArmParams) eo.parameter_blocks.push_back(theta.data());
-  for (std::size_t e = 0; e < ne; ++e) {
-    if (event_free[e]) eo.parameter_blocks.push_back(&ev[e]);
-  }
-  for (Segment& s : segments) eo.parameter_blocks.push_back(s.state.data());
-  eo.num_threads = o.threads;
-  ceres::CRSMatrix crs;
-  double cost = 0.0;
-  out.sigma.fill(kInf);
-  out.event_sigma.assign(ne, kInf);
-  if (summary.termination_type == ceres::FAILURE ||
-      !problem.Evaluate(eo, &cost, nullptr, nullptr, &crs)) {
-    return out;
-  }
-  const int m = crs.num_rows, n = crs.num_cols;
-  const int nf = static_cast<int>(out.free_index.size());
-  if (n != nf + 4 * static_cast<int>(segments.size()) || m <= n) return out;
-  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(m, n);
-  for (int r = 0; r < m; ++r) {
-    for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) jac(r, crs.cols[i]) = crs.values[i];
-  }
-  // Column scaling keeps the information's eigenvalues comparable (k ~ 1e3, p ~ 1e-2).
-  Eigen::VectorXd scale = jac.colwise().norm().transpose();
-  for (int c = 0; c < n; ++c) scale(c) = scale(c) > 0.0 ? scale(c) : 1.0;
-  const Eigen::MatrixXd js = jac * scale.cwiseInverse().asDiagonal();
-  const Eigen::MatrixXd info = js.transpose() * js;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info);
-  if (eig.info() != Eigen::Success) return out;
-  const double lmax = eig.eigenvalues().maxCoeff();
-  Eigen::VectorXd inv = Eigen::VectorXd::Zero(n);
-  std::vector<char> undetermined(n, 0);
-  for (int i = 0; i < n; ++i) {
-    const double l = eig.eigenvalues()(i);
-    if (l > 1e-13 * lmax) {
-      inv(i) = 1.0 / l;
-    } else {
-      for (int c = 0; c < n; ++c) {
-        if (std::abs(eig.eigenvectors()(c, i)) > 0.1) undetermined[c] = 1;
-      }
-    }
-  }
-  const Eigen::MatrixXd cov_scaled =
-      eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
-  const double s2 = 2.0 * cost / static_cast<double>(m - n);  // cost = ½·Σr²
-  Eigen::MatrixXd cov =
-      scale.cwiseInverse().asDiagonal() * cov_scaled * scale.cwiseInverse().asDiagonal() * s2;
-  out.correlation = Eigen::MatrixXd::Identity(nf, nf);
-  for (int a = 0; a < nf; ++a) {
-    const double sa = undetermined[a] ? kInf : std::sqrt(std::max(0.0, cov(a, a)));
-    const int p = out.free_index[a];
-    if (p < kNumArmParams) {
-      out.sigma[p] = sa;
-    } else {
-      out.event_sigma[p - kNumArmParams] = sa;
-    }
-    for (int b = 0; b < nf; ++b) {
-      if (a != b && cov(a, a) > 0 && cov(b, b) > 0)
-        out.correlation(a, b) = cov(a, b) / std::sqrt(cov(a, a) * cov(b, b));
-    }
-  }
-  out.covariance_ok = true;
+  EstimateCovariance(problem, o, summary.termination_type == ceres::FAILURE,
+                     static_cast<int>(fixed.size()) == kNumArmParams, event_free, theta, ev,
+                     segments, out);
   return out;
 }
 

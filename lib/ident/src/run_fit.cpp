@@ -333,6 +333,64 @@ void CheckFitOutput(const FitRequest& request) {
   }
 }
 
+namespace {
+
+// Each requested robot's training and held-out series: the one session split, or (several
+// sessions) every session but the last trained on whole and the last split (or whole with
+// --validate), stacked. Every part is gated on its own before the fit; the problems found go
+// to `reasons`, prefixed with the session they concern when there are several.
+std::vector<RobotData> GatedRobotData(const FitRequest& request, const FitOptions& o,
+                                      StreamedSession& train,
+                                      std::optional<StreamedSession>& validation,
+                                      std::vector<StreamedSession>& more,
+                                      const SessionRig& session_rig,
+                                      const std::vector<SessionLoad>& more_load, std::size_t seg,
+                                      std::vector<std::string>& reasons) {
+  const model::RigParams& rig = session_rig.rig;
+  std::vector<RobotData> data;
+  for (std::size_t i = 0; i < request.robots.size(); ++i) {
+    if (more.empty()) {
+      data.push_back(SplitRobot(train.series[i], validation ? &validation->series[i] : nullptr, o));
+      for (std::string& p : PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
+        reasons.push_back(std::move(p));
+    } else {
+      std::vector<RobotSeries> parts;
+      std::vector<const session::Session*> all = {&train.session};
+      for (const StreamedSession& m : more) all.push_back(&m.session);
+      RobotData d;
+      for (std::size_t k = 0; k < all.size(); ++k) {
+        RobotSeries& whole = k == 0 ? train.series[i] : more[k - 1].series[i];
+        RobotSeries part;
+        if (k + 1 == all.size()) {
+          RobotData split = SplitRobot(whole, validation ? &validation->series[i] : nullptr, o);
+          part = std::move(split.train);
+          d.held_out = std::move(split.held_out);
+          d.held_from = split.held_from;
+          d.held_to = split.held_to;
+        } else {
+          part = std::move(whole);
+        }
+        const SessionLoad& load = k == 0 ? session_rig.load : more_load[k - 1];
+        for (std::string& p : PreFitProblems(part, rig, load, request.gate))
+          reasons.push_back(all[k]->dir.string() + ": " + p);
+        parts.push_back(std::move(part));
+      }
+      RequireContinuous(parts, all, seg);
+      d.train = Stacked(parts, seg);
+      data.push_back(std::move(d));
+    }
+    if (validation) {
+      for (std::string& p :
+           PreFitProblems(data.back().held_out, rig,
+                          LoadOf(validation->session, validation->last_t), request.gate))
+        reasons.push_back("validation session: " + p);
+    }
+  }
+  return data;
+}
+
+}  // namespace
+
 FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
   FitOptions o = request.options;
   // The regressor's condition number is the gate's excitation measure.
@@ -368,48 +426,9 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
       std::max(2.0, std::round(o.oe.segment_seconds / rig.control_period)));
 
   // The gate before the fit, on every robot at once, so one refusal names every reason.
-  std::vector<RobotData> data;
   FitOutcome outcome;
-  for (std::size_t i = 0; i < request.robots.size(); ++i) {
-    if (more.empty()) {
-      data.push_back(SplitRobot(train.series[i], validation ? &validation->series[i] : nullptr, o));
-      for (std::string& p : PreFitProblems(data.back().train, rig, session_rig.load, request.gate))
-        outcome.reasons.push_back(std::move(p));
-    } else {
-      // Every session but the last is trained on whole; the last one is split (or whole
-      // with --validate). Each is gated on its own.
-      std::vector<RobotSeries> parts;
-      std::vector<const session::Session*> all = {&train_session};
-      for (const StreamedSession& m : more) all.push_back(&m.session);
-      RobotData d;
-      for (std::size_t k = 0; k < all.size(); ++k) {
-        RobotSeries& whole = k == 0 ? train.series[i] : more[k - 1].series[i];
-        RobotSeries part;
-        if (k + 1 == all.size()) {
-          RobotData split = SplitRobot(whole, validation ? &validation->series[i] : nullptr, o);
-          part = std::move(split.train);
-          d.held_out = std::move(split.held_out);
-          d.held_from = split.held_from;
-          d.held_to = split.held_to;
-        } else {
-          part = std::move(whole);
-        }
-        const SessionLoad& load = k == 0 ? session_rig.load : more_load[k - 1];
-        for (std::string& p : PreFitProblems(part, rig, load, request.gate))
-          outcome.reasons.push_back(all[k]->dir.string() + ": " + p);
-        parts.push_back(std::move(part));
-      }
-      RequireContinuous(parts, all, seg);
-      d.train = Stacked(parts, seg);
-      data.push_back(std::move(d));
-    }
-    if (validation) {
-      for (std::string& p :
-           PreFitProblems(data.back().held_out, rig,
-                          LoadOf(validation->session, validation->last_t), request.gate))
-        outcome.reasons.push_back("validation session: " + p);
-    }
-  }
+  std::vector<RobotData> data = GatedRobotData(request, o, train, validation, more, session_rig,
+                                               more_load, seg, outcome.reasons);
   if (!outcome.reasons.empty() && !request.force) {
     throw Error(ExitCode::kDataError, train_session.dir.string() +
                                           " cannot identify the model: " + Joined(outcome.reasons) +
