@@ -22,6 +22,18 @@ bounds:
   band_slope: [0.09, 3]      # e_A slope w > 0 (Fig. 5)
   r_max: [0.1, 3]            # R_max <= 3ε: the safety limit of a robot's reference shift (Fig. 6)
   output_width: [0.09, 3]    # output half-width W > 0 (Fig. 6; W → 0 is a crisp ±R_max)
+  # The predictive coordinator's tuned parameters (when the control config's coordinator type
+  # is predictive; the others — rate_filter_tau, dwell, lead, fade, r_limit, share_floor — stay
+  # at the control config's values). Ratios and the gain as themselves, times in multiples of
+  # 10 ms (fd_step 0.08 = 0.8 ms). Every stencil point must be a valid coordinator: times
+  # lower − fd_step >= the loop period, engage_ratio upper + fd_step <= 1, and release_ratio's
+  # upper + fd_step below engage_ratio's lower − fd_step (release below engage everywhere).
+  predictive:
+    lookahead: [0.5, 10]        # T in [5, 100] ms (ê = e_A + T·ė_A)
+    engage_ratio: [0.5, 0.92]   # κ <= 1: engage by the time ê reaches ε (0.92 + fd_step = 1)
+    release_ratio: [0.09, 0.33] # 0 < h_p < κ (0.33 + fd_step < 0.5 − fd_step)
+    gain: [0.5, 8]              # K > 0: the wanted shift −K·ê
+    response_time: [0.2, 5]     # τ_c in [2, 50] ms
 window:
   start: 0  # [s] score from here (the loop always runs from 0)
   end: 0    # [s] stop each run here; 0 = the exercise's duration

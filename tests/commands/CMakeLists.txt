@@ -2,6 +2,7 @@
 # installed man pages and bash completions.
 fhc_add_test(fhc_commands_tests
   SOURCES conventions_test.cpp tune_test.cpp tune_bound_test.cpp coordinator_files_test.cpp
+    tune_predictive_test.cpp
   DEPS fhc::commands fhc::cli fhc::tune fhc::coord fhc::rig fhc::ident Ceres::ceres)
 
 # `cmake --install` into a scratch prefix, then man(1) and bash's completion on the result.

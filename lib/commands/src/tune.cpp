@@ -62,11 +62,11 @@ const cli::OptionSpec kOptions[] = {
      "everything else to the rig/control config (e.g. control.coordinator.r_max=4mm)",
      "", true},
     {"free", 0, cli::Arg::kRequired, "LIST",
-     "tune only these shape parameters (comma separated: release_ratio, zero_band, "
-     "error_slope, band_slope, r_max, output_width)",
+     "tune only these parameters (comma separated; fuzzy: release_ratio, zero_band, "
+     "error_slope, band_slope, r_max, output_width; control type predictive: lookahead, "
+     "engage_ratio, release_ratio, gain, response_time)",
      "all", true},
-    {"fix", 0, cli::Arg::kRequired, "LIST", "keep these shape parameters at their start value", "",
-     true},
+    {"fix", 0, cli::Arg::kRequired, "LIST", "keep these parameters at their start value", "", true},
     {"method", 0, cli::Arg::kRequired, "lm|compass",
      "the search (solver.method): Levenberg–Marquardt then a compass polish at the fd step, or "
      "a derivative-free compass search in the same box on the same rollouts (the baseline)",
@@ -378,8 +378,10 @@ const cli::OptionTable& TuneOptions() {
       "(--exercise A [--exercise B]... [--validate C] | --session DIR... "
       "[--validate-session DIR]... | --manifest FILE [--subject ID]) --out DIR [options]",
       "Shape the fuzzy coordinator's membership functions (w, δ, h, R_max, output widths; ε "
-      "stays fixed) by Ceres on closed-loop simulations of the exercises, and write the "
-      "tuned coordinator, its FLL/.fis engine and a before/after report.",
+      "stays fixed) — or, when the control config selects the predictive coordinator, its "
+      "look-ahead, engage/release ratios, gain and response time — by Ceres on closed-loop "
+      "simulations of the exercises, and write the tuned coordinator, its FLL/.fis engine "
+      "(fuzzy only) and a before/after report.",
       kOptions, kEpilog));
   return table;
 }
@@ -429,7 +431,9 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
   if (!args.Has("out")) throw cli::UsageError("--out DIR is required");
   request.plant = args.GetOr("plant", "sim");
   request.load = args.GetOr("load", "auto");
-  request.free = tune::ParseFreeMask(args.GetAll("free"), args.GetAll("fix"));
+  // Parsed against the coordinator the control config selects (fuzzy shape or predictive).
+  request.free_lists = args.GetAll("free");
+  request.fix_lists = args.GetAll("fix");
   request.validate = args.Get("validate");
   request.rig_file = args.GetOr("rig", "");
   request.control_file = args.GetOr("control", "");

@@ -27,6 +27,8 @@ struct TuneCase::Impl {
   long ticks = 0;
   long score_from = 0;
   double period = 1e-3;
+  bool predictive = false;
+  coord::LoopTiming timing;
   // The trained controller every rollout copies. Built after `trajectory`, which it points
   // to; Impl lives on the heap, so that address never changes.
   std::optional<rig::ControlLoop> warm;
@@ -51,6 +53,8 @@ TuneCase::TuneCase(std::string name, std::string label, const experiment::Exerci
   c.rig = rig_as_run;
   c.period = 1.0 / setup.rate_hz;
   c.rig.control_period = c.period;
+  c.predictive = setup.coordinator == coord::CoordinatorType::kPredictive;
+  c.timing = experiment::CoordinatorTimingFor(setup);
   const double duration = span > 0.0 ? span : experiment::ExerciseDuration(exercise, c.trajectory);
   const double end = window.end > 0 ? window.end : duration;
   if (!(end <= duration + 0.5 * c.period)) {
@@ -89,11 +93,17 @@ TuneCase& TuneCase::operator=(TuneCase&&) noexcept = default;
 
 const std::string& TuneCase::name() const { return impl_->name; }
 long TuneCase::ticks() const { return impl_->ticks; }
+TunedCoordinator TuneCase::coordinator() const {
+  return impl_->predictive ? TunedCoordinator::kPredictive : TunedCoordinator::kFuzzy;
+}
+double TuneCase::period() const { return impl_->period; }
 
 ObjectiveTerms TuneCase::Rollout(const coord::CoordinatorParams<double>& params) const {
   const Impl& c = *impl_;
   rig::ControlLoop loop = *c.warm;
-  loop.coordinator() = coord::Coordinator(coord::CoordinatorType::kFuzzy, params);
+  loop.coordinator() =
+      c.predictive ? coord::Coordinator(coord::CoordinatorType::kPredictive, params, c.timing)
+                   : coord::Coordinator(coord::CoordinatorType::kFuzzy, params);
   rig::SimDaq daq(c.rig);
   ObjectiveTerms t;
   long k = 0;

@@ -51,7 +51,18 @@ struct TuningData {
   ReportProvenance report;
   std::vector<std::string> header;  ///< coordinator.yaml's provenance lines
   std::string subject;
+  TunedCoordinator coordinator = TunedCoordinator::kFuzzy;
+  FreeMask free = kAllFree;
 };
+
+// The free set: --free/--fix against the coordinator the config selects.
+FreeMask FreeSetFor(const TuneRequest& request, TunedCoordinator which) {
+  if (which == TunedCoordinator::kFuzzy && request.free_lists.empty() &&
+      request.fix_lists.empty()) {
+    return request.free;
+  }
+  return ParseFreeMask(request.free_lists, request.fix_lists, which);
+}
 
 std::string Mm(double metres) { return FormatShortest(metres * 1e3) + " mm"; }
 
@@ -70,16 +81,17 @@ TuningData ExerciseData(const TuneRequest& request, const std::vector<std::strin
   sources.overrides = rig_sets;
   const experiment::ResolvedConfig resolved = experiment::ResolveConfig(sources);
   const experiment::CaptureConfig& config = resolved.config;
-  if (config.control.coordinator == coord::CoordinatorType::kPredictive) {
-    throw Error(ExitCode::kConfig,
-                "the control config selects the predictive coordinator: fhc-tune tunes the fuzzy "
-                "coordinator's shape (Table 2) only; the predictive coordinator's "
-                "control.coordinator.predictive.* are set by hand (README \"A coordinator that "
-                "does not ring\"; --set control.coordinator.type=fuzzy tunes the fuzzy one)");
-  }
   TuningData data;
+  const bool predictive = config.control.coordinator == coord::CoordinatorType::kPredictive;
+  data.coordinator = predictive ? TunedCoordinator::kPredictive : TunedCoordinator::kFuzzy;
+  data.free = FreeSetFor(request, data.coordinator);
   data.start = config.control.coordinator_params;
-  ValidateBounds(settings.bounds, data.start, settings.solver.fd_step);
+  if (predictive) {
+    ValidatePredictiveBounds(settings.bounds, data.start, settings.solver.fd_step,
+                             1.0 / config.control.rate_hz);
+  } else {
+    ValidateBounds(settings.bounds, data.start, settings.solver.fd_step);
+  }
   model::RigParams plant_rig = config.sim.rig;
   const std::string& plant = request.plant;
   if (plant != "sim") {
@@ -109,13 +121,16 @@ TuningData ExerciseData(const TuneRequest& request, const std::vector<std::strin
   const std::string plant_text = plant == "sim" ? "the simulated truth of " + rig
                                                 : "fitted plant " + plant + " (on " + rig + ")";
   const std::string eps = Mm(data.start.epsilon);
-  data.report.markdown = "Data: exercises " + Joined(request.exercises) +
-                         (request.validate ? "; held out: " + *request.validate : "") +
-                         ".  \nPlant: " + plant_text + ".  \nCoordinator: fuzzy, ε = " + eps +
-                         ", start shape from " + control + ".\n";
-  data.header = {"tuned on exercises " + Joined(request.exercises) +
-                     (request.validate ? " (held out: " + *request.validate + ")" : ""),
-                 "plant: " + plant_text, "coordinator: fuzzy, epsilon " + eps};
+  data.report.markdown =
+      "Data: exercises " + Joined(request.exercises) +
+      (request.validate ? "; held out: " + *request.validate : "") + ".  \nPlant: " + plant_text +
+      ".  \nCoordinator: " + (predictive ? "predictive" : "fuzzy") + ", ε = " + eps + ", start " +
+      (predictive ? "parameters" : "shape") + " from " + control + ".\n";
+  data.header = {
+      "tuned on exercises " + Joined(request.exercises) +
+          (request.validate ? " (held out: " + *request.validate + ")" : ""),
+      "plant: " + plant_text,
+      std::string("coordinator: ") + (predictive ? "predictive" : "fuzzy") + ", epsilon " + eps};
   return data;
 }
 
@@ -193,6 +208,18 @@ TuningData SessionData(const TuneRequest& request, const std::vector<std::string
     }
   }
   TuningData data;
+  for (const std::vector<SessionCaseSource>* list : {&training, &held}) {
+    for (const SessionCaseSource& s : *list) {
+      if (s.setup.config.control.coordinator == coord::CoordinatorType::kPredictive) {
+        throw Error(ExitCode::kConfig,
+                    "session " + s.name +
+                        " was recorded with the predictive coordinator: fhc-tune tunes the "
+                        "predictive coordinator on exercises only (--exercise with a control "
+                        "config of type predictive), not on recorded sessions");
+      }
+    }
+  }
+  data.free = FreeSetFor(request, TunedCoordinator::kFuzzy);
   data.subject = CommonSubject(training, held);
   std::vector<SessionCaseSource> all = training;
   all.insert(all.end(), held.begin(), held.end());
@@ -255,7 +282,7 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   const DirectoryLock lock(dir);
 
   const TuneResult result =
-      Tune(data.cases, data.start, request.free, settings, [&](const IterationReport& it) {
+      Tune(data.cases, data.start, data.free, settings, [&](const IterationReport& it) {
         if (hooks.iteration) hooks.iteration(it);
       });
   std::optional<ValidationResult> validation;
@@ -265,10 +292,12 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   }
   const std::string report =
       FormatReport(result, validation ? &*validation : nullptr, settings, data.report);
-  WriteText(dir / "coordinator.yaml", CoordinatorYaml(result.tuned, data.header));
-  CoordinatorExportOptions files;
-  files.fis = true;
-  WriteCoordinatorFiles(result.tuned, files, dir / "tuned");
+  WriteText(dir / "coordinator.yaml", CoordinatorYaml(result.tuned, data.header, data.coordinator));
+  if (data.coordinator == TunedCoordinator::kFuzzy) {  // the predictive one is no fuzzy engine
+    CoordinatorExportOptions files;
+    files.fis = true;
+    WriteCoordinatorFiles(result.tuned, files, dir / "tuned");
+  }
   WriteText(dir / "report.md", report);
   TuneOutcome outcome;
   outcome.report = report;
@@ -277,8 +306,7 @@ TuneOutcome RunTuning(const TuneRequest& request, const TuneHooks& hooks) {
   outcome.converged = result.converged;
   for (const ParameterDiagnosis& p : result.diagnosis.params) {
     if (!p.why.empty()) {
-      outcome.binds.push_back(std::string(kShapeParamNames[static_cast<std::size_t>(p.index)]) +
-                              ": " + p.why);
+      outcome.binds.push_back(std::string(ParamName(p.index)) + ": " + p.why);
     }
   }
   outcome.at_bound = result.at_bound;

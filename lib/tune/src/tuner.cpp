@@ -52,7 +52,7 @@ RolloutCostFunction::RolloutCostFunction(const std::vector<TuneCase>& cases,
                                          coord::CoordinatorParams<double> start, FreeMask free,
                                          TuneSettings settings)
     : cases_(cases), start_(start), settings_(std::move(settings)) {
-  for (int k = 0; k < kNumShapeParams; ++k) {
+  for (int k = 0; k < kNumTunableParams; ++k) {
     if (free[static_cast<std::size_t>(k)]) free_indices_.push_back(k);
   }
   set_num_residuals(static_cast<int>(cases.size()) * kTermsPerCase);
@@ -199,8 +199,11 @@ std::string Number(double x) { return fuzzy::FormatNumber(x); }
 // What a bound that binds is (ShapeLimitOf): the limit itself, or a chosen box short of one.
 std::string WhyItBinds(int k, int side, double bound, double fd_step) {
   const ShapeLimit limit = ShapeLimitOf(k, side);
-  const std::string name(kShapeParamNames[static_cast<std::size_t>(k)]);
-  const std::string unit = IsRatio(k) ? "" : "ε";
+  const std::string name(IsPredictive(k) ? "predictive." + std::string(ParamName(k))
+                                         : std::string(ParamName(k)));
+  const std::string unit = IsPredictive(k) ? (IsPredictiveTime(k) ? " × 10 ms" : "")
+                           : IsRatio(k)    ? ""
+                                           : "ε";
   const std::string which = side < 0 ? "lower" : "upper";
   // The stencil needs fd_step between a bound and a definitional limit (ValidateBounds), so a
   // bound within fd_step (and a little) of its limit is at it.
@@ -284,7 +287,7 @@ ConvergenceDiagnosis Diagnose(const RolloutCostFunction& cost, const std::vector
 std::string Verdict(const ConvergenceDiagnosis& d, bool search_converged, const char* budget) {
   std::string binds, rests, flat, falls;
   for (const ParameterDiagnosis& p : d.params) {
-    const std::string name(kShapeParamNames[static_cast<std::size_t>(p.index)]);
+    const std::string name(ParamName(p.index));
     std::string& list = p.status == "binds"        ? binds
                         : p.status == "rests"      ? rests
                         : p.status == "flat"       ? flat
@@ -323,18 +326,33 @@ TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorPara
                 const FreeMask& free, const TuneSettings& settings,
                 const std::function<void(const IterationReport&)>& progress) {
   if (cases.empty()) throw Error(ExitCode::kConfig, "tune: no exercise to tune on");
-  ValidateBounds(settings.bounds, start, settings.solver.fd_step);
+  const TunedCoordinator which = CoordinatorOf(free);
+  for (const TuneCase& c : cases) {
+    if (c.coordinator() != which) {
+      throw Error(ExitCode::kConfig,
+                  "tune: " + c.name() + " runs the " +
+                      (c.coordinator() == TunedCoordinator::kPredictive ? "predictive" : "fuzzy") +
+                      " coordinator but the free parameters are the " +
+                      (which == TunedCoordinator::kPredictive ? "predictive" : "fuzzy") +
+                      " coordinator's");
+    }
+  }
+  if (which == TunedCoordinator::kPredictive) {
+    ValidatePredictiveBounds(settings.bounds, start, settings.solver.fd_step, cases[0].period());
+  } else {
+    ValidateBounds(settings.bounds, start, settings.solver.fd_step);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const SolverSettings& solver = settings.solver;
 
   RolloutCostFunction cost(cases, start, free, settings);
   std::vector<double> x = cost.ScaledFree(start);
   Box box;
-  for (int k : cost.free_indices())
-    box.push_back(settings.bounds.range[static_cast<std::size_t>(k)]);
+  for (int k : cost.free_indices()) box.push_back(BoxOf(settings.bounds, k));
 
   TuneResult result;
   result.method = solver.method;
+  result.coordinator = which;
   result.initial = start;
   for (const TuneCase& c : cases) result.case_names.push_back(c.name());
   result.before = EvaluateParallel(cases, {start}, solver.threads)[0];
@@ -419,8 +437,7 @@ TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorPara
   result.verdict = Verdict(result.diagnosis, search_converged, budget);
   result.rollouts += cost.rollouts() + 2 * static_cast<long>(cases.size());
   for (const ParameterDiagnosis& p : result.diagnosis.params) {
-    if (p.side != 0)
-      result.at_bound.emplace_back(kShapeParamNames[static_cast<std::size_t>(p.index)]);
+    if (p.side != 0) result.at_bound.emplace_back(ParamName(p.index));
   }
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -505,9 +522,29 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   if (!provenance.markdown.empty()) os << provenance.markdown << "\n";
   os << "Weights: outside " << w.outside << ", tracking " << w.tracking << ", effort " << w.effort
      << ". Terms in mm²·s, |e_A| in mm; each cell is default → tuned.\n\n";
-  os << "## Shape parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
-  os << "| parameter | default | tuned | bounds |\n|---|---|---|---|\n";
-  for (int k = 0; k < kNumShapeParams; ++k) {
+  const bool predictive = r.coordinator == TunedCoordinator::kPredictive;
+  if (predictive) {
+    os << "## Predictive parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
+    os << "| parameter | default | tuned | bounds |\n|---|---|---|---|\n";
+    for (int k = kNumShapeParams; k < kNumTunableParams; ++k) {
+      const double s = IsPredictiveTime(k) ? 1e3 : 1.0;
+      os << "| " << ParamName(k) << (IsPredictiveTime(k) ? " [ms]" : "") << " | "
+         << Fixed(GetShape(r.initial, k) * s, 4) << " | " << Fixed(GetShape(r.tuned, k) * s, 4)
+         << " | [" << Fixed(LowerBound(settings.bounds, k, r.initial.epsilon) * s, 3) << ", "
+         << Fixed(UpperBound(settings.bounds, k, r.initial.epsilon) * s, 3) << "] |\n";
+    }
+    const coord::PredictiveParams& p = r.tuned.predictive;
+    os << "\nKept at the control config's values: rate_filter_tau "
+       << Number(p.rate_filter_tau * 1e3) << " ms, dwell " << Number(p.dwell * 1e3) << " ms, lead "
+       << Number(p.lead) << ", fade " << Number(p.fade * 1e3) << " ms, r_limit "
+       << Number(p.r_limit * 1e3) << " mm, share_floor " << Number(p.share_floor * 1e3)
+       << " mm; zero_band δ " << Number(r.tuned.zero_band * 1e3) << " mm"
+       << ". A parameter not freed (--free/--fix) shows default = tuned.\n";
+  } else {
+    os << "## Shape parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
+    os << "| parameter | default | tuned | bounds |\n|---|---|---|---|\n";
+  }
+  for (int k = 0; k < (predictive ? 0 : kNumShapeParams); ++k) {  // the fuzzy shape's rows
     const bool ratio = IsRatio(k);
     const double s = ratio ? 1.0 : 1e3;
     os << "| " << kShapeParamNames[static_cast<std::size_t>(k)] << (ratio ? "" : " [mm]") << " | "
@@ -553,7 +590,9 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   os << "; " << r.rollouts << " rollouts, " << Fixed(r.wall_seconds, 1) << " s wall.\n\n";
   os << "**Verdict: " << r.verdict << ".**\n\n";
   os << "Each free parameter one step h = " << Fixed(d.step, 3)
-     << " (scaled: h absolute, lengths × ε) either side of the tuned shape: J there, and the "
+     << (predictive ? " (scaled: ratios and K absolute, times × 10 ms)"
+                    : " (scaled: h absolute, lengths × ε)")
+     << " either side of the tuned shape: J there, and the "
         "one-sided slope dJ/dx in mm²·s per scaled unit. Past a bound the shape leaves the box "
         "but is still a valid coordinator; a neighbour counts as lower below J·(1 − "
      << Number(d.tolerance) << ").\n\n";
@@ -562,18 +601,17 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   for (const ParameterDiagnosis& p : d.params) {
     const std::string where =
         p.side == 0 ? "inside" : (p.side < 0 ? "lower " : "upper ") + Fixed(p.bound, 3);
-    os << "| " << kShapeParamNames[static_cast<std::size_t>(p.index)] << " | " << where << " | "
-       << Mm2s(p.cost_into) << " (" << Percent(p.cost_into / d.cost - 1.0) << ") | "
-       << Mm2s(p.cost_past) << " (" << Percent(p.cost_past / d.cost - 1.0) << ") | "
-       << Fixed(p.slope_into * 1e6, 3) << " | " << Fixed(p.slope_past * 1e6, 3) << " | " << p.status
-       << " |\n";
+    os << "| " << ParamName(p.index) << " | " << where << " | " << Mm2s(p.cost_into) << " ("
+       << Percent(p.cost_into / d.cost - 1.0) << ") | " << Mm2s(p.cost_past) << " ("
+       << Percent(p.cost_past / d.cost - 1.0) << ") | " << Fixed(p.slope_into * 1e6, 3) << " | "
+       << Fixed(p.slope_past * 1e6, 3) << " | " << p.status << " |\n";
   }
   bool any_why = false;
   for (const ParameterDiagnosis& p : d.params) {
     if (p.why.empty()) continue;
     if (!any_why) os << "\n";
     any_why = true;
-    os << "- " << kShapeParamNames[static_cast<std::size_t>(p.index)] << " binds: J is "
+    os << "- " << ParamName(p.index) << " binds: J is "
        << Fixed(100.0 * (1.0 - p.cost_past / d.cost), 2) << " % lower one step past it; " << p.why
        << ".\n";
   }
@@ -608,8 +646,10 @@ void Visit(V& v, CoordinatorFile& f) {
 }  // namespace
 
 std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params,
-                            const std::vector<std::string>& provenance) {
-  CoordinatorFile file{coord::CoordinatorType::kFuzzy, params};
+                            const std::vector<std::string>& provenance, TunedCoordinator type) {
+  CoordinatorFile file{type == TunedCoordinator::kPredictive ? coord::CoordinatorType::kPredictive
+                                                             : coord::CoordinatorType::kFuzzy,
+                       params};
   std::string header =
       "# Written by fhc-tune: use as fhc-capture --control FILE or merge into a control "
       "file.\n";

@@ -118,12 +118,18 @@ class TuneCase {
   TuneCase(TuneCase&&) noexcept;
   TuneCase& operator=(TuneCase&&) noexcept;
 
-  /// One closed-loop rollout with the fuzzy coordinator shaped by `params`. Thread-safe:
-  /// each call owns its loop and plant.
+  /// One closed-loop rollout with the fuzzy coordinator shaped by `params` — or, when the
+  /// case's control setup selects the predictive coordinator, the predictive one with
+  /// params.predictive (on the setup's loop timing). Thread-safe: each call owns its loop and
+  /// plant.
   ObjectiveTerms Rollout(const coord::CoordinatorParams<double>& params) const;
 
   const std::string& name() const;
   long ticks() const;
+  /// The coordinator its rollouts run (TunedCoordinator::kPredictive iff the setup's type is
+  /// predictive) and the control period [s].
+  TunedCoordinator coordinator() const;
+  double period() const;
 
  private:
   struct Impl;
@@ -148,6 +154,21 @@ void Visit(V& v, TuneWeights& w) {
           "weight of ∫ (R1² + R2²) dt (compensation effort)");
 }
 template <class V>
+void Visit(V& v, PredictiveBounds& b) {
+  using config::kOptional;
+  static constexpr const char* kDocs[kNumPredictiveParams] = {
+      "[lower, upper] of the look-ahead T in multiples of 10 ms (lower − fd_step >= the period)",
+      "[lower, upper] of the engage ratio κ (upper + fd_step <= 1)",
+      "[lower, upper] of the release ratio h_p (upper + fd_step < κ's lower − fd_step)",
+      "[lower, upper] of the gain K",
+      "[lower, upper] of the response time τ_c in multiples of 10 ms (lower − fd_step >= the "
+      "period)"};
+  for (int j = 0; j < kNumPredictiveParams; ++j) {
+    v.Field(kPredictiveParamNames[static_cast<std::size_t>(j)],
+            b.range[static_cast<std::size_t>(j)], kOptional, kDocs[j]);
+  }
+}
+template <class V>
 void Visit(V& v, ShapeBounds& b) {
   using config::kOptional;
   static constexpr const char* kDocs[kNumShapeParams] = {
@@ -161,6 +182,8 @@ void Visit(V& v, ShapeBounds& b) {
     v.Field(kShapeParamNames[static_cast<std::size_t>(k)], b.range[static_cast<std::size_t>(k)],
             kOptional, kDocs[k]);
   }
+  v.Section("predictive", b.predictive, kOptional,
+            "boxes of the predictive coordinator's tuned parameters (control type predictive)");
 }
 template <class V>
 void Visit(V& v, ScoreWindow& w) {

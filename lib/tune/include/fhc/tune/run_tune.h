@@ -39,7 +39,12 @@ struct TuneRequest {
   /// --set: weights.*, bounds.*, window.*, solver.* go to the tune config, the rest to
   /// the rig/control config.
   std::vector<std::string> overrides;
+  /// The fuzzy shape's free set, used when free_lists and fix_lists are empty.
   FreeMask free = kAllFree;
+  /// --free / --fix as given: parsed against the coordinator the control config selects
+  /// (ParseFreeMask; the predictive coordinator's default is its five tunable parameters).
+  std::vector<std::string> free_lists;
+  std::vector<std::string> fix_lists;
   std::filesystem::path out;
   bool force = false;
 };

@@ -119,6 +119,8 @@ struct TuneResult {
   std::string termination;
   std::vector<std::string> at_bound;  ///< free shape parameters whose tuned value is on a bound
   TuneMethod method = TuneMethod::kLm;
+  /// Whose parameters were tuned (the free set's: CoordinatorOf).
+  TunedCoordinator coordinator = TunedCoordinator::kFuzzy;
   int polls = 0;  ///< compass polls (lm: of the polish)
   int moves = 0;  ///< polls that found a lower J
   ConvergenceDiagnosis diagnosis;
@@ -137,7 +139,9 @@ std::string MethodName(TuneMethod method);
 /// compass polish at fd_step until no in-box neighbour is lower (max_iterations = 0: no search
 /// at all, the start shape is scored and diagnosed). compass: a derivative-free pattern search
 /// from the start in the same box (compass_step halving to fd_step). Throws fhc::Error:
-/// kConfig for infeasible bounds (ValidateBounds) or no cases.
+/// kConfig for infeasible bounds (ValidateBounds; ValidatePredictiveBounds when `free` holds
+/// predictive parameters) or no cases, or cases that run another coordinator than `free`'s;
+/// kUsage for a free set of both coordinators.
 TuneResult Tune(const std::vector<TuneCase>& cases, const coord::CoordinatorParams<double>& start,
                 const FreeMask& free, const TuneSettings& settings,
                 const std::function<void(const IterationReport&)>& progress = {});
@@ -190,7 +194,10 @@ std::string FormatReport(const TuneResult& result, const ValidationResult* valid
 /// fhc-capture --control and fhc-replay read it, with units and ranges as comments.
 /// `provenance` (optional, one line each) goes into the file's header comment: what the
 /// shape was tuned on.
+/// `type` kPredictive writes `type: predictive` (the tuned predictive section is in the file
+/// either way).
 std::string CoordinatorYaml(const coord::CoordinatorParams<double>& params,
-                            const std::vector<std::string>& provenance = {});
+                            const std::vector<std::string>& provenance = {},
+                            TunedCoordinator type = TunedCoordinator::kFuzzy);
 
 }  // namespace fhc::tune
