@@ -113,7 +113,7 @@ struct CoordinatorParams {
   /// neighbouring sets cross at 1/2, so a single fully fired set defuzzifies to its peak and
   /// mixtures interpolate between peaks. The output range is ±(R_max + W).
   T output_width = T(3e-3);
-  /// Only the predictive coordinator's (not tuned, not Jet-typed).
+  /// Only the predictive coordinator's (not Jet-typed; fhc-tune tunes five of them as doubles).
   PredictiveParams predictive{};
 };
 
