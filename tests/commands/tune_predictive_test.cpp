@@ -96,7 +96,9 @@ TEST(TunePredictiveCommand, ShortTuneLowersJPrintsItsVerdictAndWritesAPredictive
             "--set", "solver.max_polls=3", "--out", (dir / "tune").string()}));
   ASSERT_EQ(o.code, ExitCode::kOk) << o.message;
   const std::string report = ReadAll(dir / "tune" / "report.md");
-  EXPECT_NE(report.find("Coordinator: predictive, ε = 3 mm, start parameters from"), std::string::npos) << report;
+  EXPECT_NE(report.find("Coordinator: predictive, ε = 3 mm, start parameters from"),
+            std::string::npos)
+      << report;
   EXPECT_NE(report.find("## Predictive parameters (ε = 3.000 mm, fixed)"), std::string::npos);
   for (const char* p : {"| lookahead [ms] |", "| engage_ratio |", "| release_ratio |", "| gain |",
                         "| response_time [ms] |"}) {
