@@ -151,15 +151,12 @@ TEST(CoordinatorExport, RefusesWhatDoesNotApply) {
       RunCli({"export", "control", "--set", "control.coordinator.type=crisp", "--out", out});
   EXPECT_EQ(crisp.code, ExitCode::kConfig);
   EXPECT_THAT(crisp.message, HasSubstr("crisp"));
-  // fhc's predictive coordinator has no fuzzy engine to export and is not tuned by fhc-tune.
+  // fhc's predictive coordinator has no fuzzy engine to export (fhc-tune tunes it:
+  // TunePredictiveCommand.*).
   const Outcome predictive =
       RunCli({"export", "control", "--set", "control.coordinator.type=predictive", "--out", out});
   EXPECT_EQ(predictive.code, ExitCode::kConfig);
   EXPECT_THAT(predictive.message, HasSubstr("'predictive', which is not a fuzzy engine"));
-  const Outcome tune = RunCli({"--exercise", "elbow_flexion", "--set",
-                               "control.coordinator.type=predictive", "--out", out});
-  EXPECT_EQ(tune.code, ExitCode::kConfig);
-  EXPECT_THAT(tune.message, HasSubstr("fhc-tune tunes the fuzzy coordinator's shape"));
   EXPECT_FALSE(fs::exists(out)) << "refused before anything is written";
 }
 
