@@ -28,13 +28,15 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/scripts/lsan.supp:print_suppressions=0}"
-  # The four long numerical searches (the designed excitation's drawn-truth table and its
-  # time-budgeted CLI run, the oracle's 13-run bound table, the LM-vs-compass tune table) run
-  # in the plain build only: under ASan + UBSan they pass their ctest timeouts and time budgets
-  # (measured in CI: > 600 s and a budget stop; the tune table 870 s at load 8). Their code
-  # (Ceres, the worker threads) runs under the sanitizers in the shorter tests
-  # (MultiExperiment.*, OracleReplay.*, TuneBoundCommand.*, TuneCompare.ABox*, TuneCommand.*).
-  sanitize_skip=(-E '^(Designed\.StaysInside|OracleBound\.ClaimTable|ExcitationCommand\.OptimalCsv|TuneCompare\.LmAndCompass)')
+  # The long numerical searches (the designed excitation's drawn-truth table and its
+  # time-budgeted CLI run, the oracle's 13-run bound table, the LM-vs-compass tune table, the
+  # arm fits on the three shipped exercises and on wrong plants) run in the plain build only:
+  # under ASan + UBSan they pass their ctest timeouts and time budgets (measured: > 600 s and a
+  # budget stop; the tune table 870 s at load 8; the arm fits > 300 s each, 20-40x their
+  # plain time). Their code (Ceres, the worker threads) runs under the sanitizers in the
+  # shorter tests (MultiExperiment.*, OracleReplay.*, TuneBoundCommand.*, TuneCompare.ABox*,
+  # TuneCommand.*, ArmFit.APriorOffBy30Percent*, ArmFit.ADetachedArmSession*).
+  sanitize_skip=(-E '^(Designed\.StaysInside|OracleBound\.ClaimTable|ExcitationCommand\.OptimalCsv|TuneCompare\.LmAndCompass|ArmFit\.RecoversTheSimArm|ArmFit\.AWrongPlant)')
 fi
 jobs="$(nproc 2>/dev/null || echo 2)"
 
