@@ -15,6 +15,7 @@
 #include "fhc/core/status.h"
 #include "fhc/tune/run_tune.h"
 #include "fhc/tune/tuner.h"
+#include "tune_cli.h"
 
 namespace fhc::commands {
 namespace {
@@ -23,37 +24,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-struct Outcome {
-  ExitCode code = ExitCode::kOk;
-  std::string message, out, err;
-};
-
-Outcome RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "fhc-tune");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  Outcome o;
-  try {
-    o.code = RunTune(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    o.code = e.code();
-    o.message = e.what();
-  }
-  o.out = out.str();
-  o.err = err.str();
-  return o;
-}
-
-std::string ReadAll(const fs::path& file) {
-  std::ifstream in(file);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("fhc_coordinator_files_" + name);
-  fs::remove_all(dir);
+  const fs::path dir = testing::RemovedTempPath("fhc_coordinator_files_" + name);
   fs::create_directories(dir);
   return dir;
 }

@@ -8,44 +8,20 @@
 
 #include "fhc/commands/commands.h"
 #include "fhc/core/status.h"
+#include "tune_cli.h"
 
 namespace fhc::commands {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  ExitCode code = ExitCode::kOk;
-  std::string message;
-  std::string out;
-};
-
 Outcome RunBound(std::vector<std::string> args) {
-  args.insert(args.begin(), {"fhc-tune", "bound"});
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  Outcome o;
-  try {
-    o.code = RunTune(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    o.code = e.code();
-    o.message = e.what();
-  }
-  o.out = out.str();
-  return o;
-}
-
-std::string ReadAll(const fs::path& file) {
-  std::ifstream in(file);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  args.insert(args.begin(), "bound");
+  return RunCli(std::move(args));
 }
 
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("fhc_tune_bound_test_" + name);
-  fs::remove_all(dir);
-  return dir;
+  return testing::RemovedTempPath("fhc_tune_bound_test_" + name);
 }
 
 TEST(TuneBoundCommand, BadCommandLinesAreUsageErrors) {

@@ -14,46 +14,15 @@
 #include "fhc/tune/objective.h"
 #include "fhc/tune/run_tune.h"
 #include "fhc/tune/tuner.h"
+#include "tune_cli.h"
 
 namespace fhc::commands {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  ExitCode code = ExitCode::kOk;
-  std::string message;
-  std::string out;
-  std::string err;
-};
-
-Outcome RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "fhc-tune");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  Outcome o;
-  try {
-    o.code = RunTune(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    o.code = e.code();
-    o.message = e.what();
-  }
-  o.out = out.str();
-  o.err = err.str();
-  return o;
-}
-
-std::string ReadAll(const fs::path& file) {
-  std::ifstream in(file);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("fhc_tune_predictive_test_" + name);
-  fs::remove_all(dir);
-  return dir;
+  return testing::RemovedTempPath("fhc_tune_predictive_test_" + name);
 }
 
 // The report's row of one exercise: "| NAME | J | outside | … |", each cell "before → after".

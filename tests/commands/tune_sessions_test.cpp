@@ -28,38 +28,13 @@
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/tune/objective.h"
 #include "fhc/tune/session_case.h"
+#include "tune_cli.h"
 
 namespace fhc::commands {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-struct Outcome {
-  ExitCode code = ExitCode::kOk;
-  std::string message;  ///< the fhc::Error's text (what the tool prints after "error: ")
-  std::string out, err;
-};
-
-Outcome RunIn(ExitCode (*run)(int, char**, std::ostream&, std::ostream&), const char* tool,
-              std::vector<std::string> args) {
-  args.insert(args.begin(), tool);
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  Outcome o;
-  try {
-    o.code = run(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    o.code = e.code();
-    o.message = e.what();
-  }
-  o.out = out.str();
-  o.err = err.str();
-  return o;
-}
-Outcome Tune(std::vector<std::string> args) { return RunIn(RunTune, "fhc-tune", std::move(args)); }
 
 fs::path Root() {
   // One per process: ctest runs each test in its own process, two at a time.
@@ -82,7 +57,7 @@ std::vector<std::string> With(std::vector<std::string> a, const std::vector<std:
 fs::path Capture(const std::string& name, const std::string& exercise,
                  std::vector<std::string> extra = {}) {
   const fs::path dir = Root() / name;
-  const Outcome o = RunIn(
+  const Outcome o = testing::RunCommand(
       RunCapture, "fhc-capture",
       With({"--exercise", exercise, "-d", "11", "--pace", "free", "-q", "--out", dir.string()},
            extra));
@@ -120,15 +95,12 @@ fs::path TuneSessions::p01_a_, TuneSessions::p01_b_, TuneSessions::p01_c_, TuneS
 TEST_F(TuneSessions, TwoSessionsTunedAndValidatedOnAThirdOfTheSameSubject) {
   const fs::path out = Root() / "tuned";
   const Outcome o =
-      Tune(With({"--session", p01_a_.string(), "--session", p01_b_.string(), "--validate-session",
-                 p01_c_.string(), "--set", "solver.max_iterations=1", "--out", out.string()},
-                kShort));
+      RunCli(With({"--session", p01_a_.string(), "--session", p01_b_.string(), "--validate-session",
+                   p01_c_.string(), "--set", "solver.max_iterations=1", "--out", out.string()},
+                  kShort));
   // Exit 0 exactly when the report says the held-out J went down, 65 when it did not.
   ASSERT_TRUE(o.code == ExitCode::kOk || o.code == ExitCode::kDataError) << o.message << o.err;
-  std::ifstream in(out / "report.md");
-  std::stringstream report;
-  report << in.rdbuf();
-  const std::string text = report.str();
+  const std::string text = ReadAll(out / "report.md");
   const bool improved = text.find("Held-out objective: improved") != std::string::npos;
   EXPECT_EQ(o.code == ExitCode::kOk, improved) << text;
   // The report names the subject, the sessions with their roles, exercises and plant, and ε.
@@ -150,11 +122,9 @@ TEST_F(TuneSessions, TwoSessionsTunedAndValidatedOnAThirdOfTheSameSubject) {
   EXPECT_GT(held_after, 0) << text;
   EXPECT_THAT(text, HasSubstr("## Held-out session\n"));
   // coordinator.yaml says what it was tuned on, and fhc-capture reads it as a control file.
-  std::ifstream yaml(out / "coordinator.yaml");
-  std::stringstream y;
-  y << yaml.rdbuf();
-  EXPECT_THAT(y.str(), HasSubstr("# tuned on sessions of subject P01: " + p01_a_.string()));
-  EXPECT_THAT(y.str(), HasSubstr("# held out: " + p01_c_.string()));
+  const std::string yaml = ReadAll(out / "coordinator.yaml");
+  EXPECT_THAT(yaml, HasSubstr("# tuned on sessions of subject P01: " + p01_a_.string()));
+  EXPECT_THAT(yaml, HasSubstr("# held out: " + p01_c_.string()));
   experiment::ConfigSources sources;
   sources.control_file = out / "coordinator.yaml";
   EXPECT_EQ(experiment::ResolveConfig(sources).config.control.coordinator_params.epsilon, 3e-3);
@@ -184,9 +154,9 @@ TEST_F(TuneSessions, SessionOfAShippedExerciseScoresAsTheExercise) {
 
   const std::vector<std::string> start = With({"--set", "solver.max_iterations=0"}, kShort);
   const Outcome ex =
-      Tune(With({"--exercise", "elbow_flexion", "--out", (Root() / "id_ex").string()}, start));
+      RunCli(With({"--exercise", "elbow_flexion", "--out", (Root() / "id_ex").string()}, start));
   const Outcome se =
-      Tune(With({"--session", p01_a_.string(), "--out", (Root() / "id_se").string()}, start));
+      RunCli(With({"--session", p01_a_.string(), "--out", (Root() / "id_se").string()}, start));
   ASSERT_EQ(ex.code, ExitCode::kOk) << ex.message;
   ASSERT_EQ(se.code, ExitCode::kOk) << se.message;
   auto total = [](const std::string& out) {
@@ -240,10 +210,10 @@ std::vector<double> RowCells(const std::string& report, const std::string& label
 TEST_F(TuneSessions, EstimatedLoadOnTheTruePlantScoresAsTheArmModel) {
   const std::vector<std::string> start = With({"--set", "solver.max_iterations=0"}, kShort);
   const Outcome arm =
-      Tune(With({"--session", p01_a_.string(), "--out", (Root() / "load_arm").string()}, start));
-  const Outcome est = Tune(With({"--session", p01_a_.string(), "--plant", TruePlant().string(),
-                                 "--load", "estimated", "--out", (Root() / "load_est").string()},
-                                start));
+      RunCli(With({"--session", p01_a_.string(), "--out", (Root() / "load_arm").string()}, start));
+  const Outcome est = RunCli(With({"--session", p01_a_.string(), "--plant", TruePlant().string(),
+                                   "--load", "estimated", "--out", (Root() / "load_est").string()},
+                                  start));
   ASSERT_EQ(arm.code, ExitCode::kOk) << arm.message;
   ASSERT_EQ(est.code, ExitCode::kOk) << est.message;
   const std::vector<double> a = RowCells(arm.out, p01_a_.string());
@@ -296,7 +266,7 @@ TEST_F(TuneSessions, UsageErrors) {
       {{"--session", a, "--validate-session", a}, "is both a training and a held-out session"},
   };
   for (const Case& k : cases) {
-    const Outcome o = Tune(With(With(k.args, {"--out", out}), kShort));
+    const Outcome o = RunCli(With(With(k.args, {"--out", out}), kShort));
     EXPECT_EQ(o.code, ExitCode::kUsage) << k.message;
     EXPECT_THAT(o.message, HasSubstr(k.message));
   }
@@ -306,7 +276,7 @@ TEST_F(TuneSessions, UsageErrors) {
 TEST_F(TuneSessions, SessionsThatCannotBeTunedOnAreRefused) {
   const std::string out = (Root() / "refused").string();
   auto refused = [&](std::vector<std::string> args, ExitCode code, const std::string& message) {
-    const Outcome o = Tune(With(With(kShort, {"--out", out}), args));
+    const Outcome o = RunCli(With(With(kShort, {"--out", out}), args));
     EXPECT_EQ(o.code, code) << o.message;
     EXPECT_THAT(o.message, HasSubstr(message));
     EXPECT_FALSE(fs::exists(out)) << message;
@@ -328,9 +298,9 @@ TEST_F(TuneSessions, SessionsThatCannotBeTunedOnAreRefused) {
               p01_a_.string() + " with 3 mm");
   // A teach-in session: no controllers to re-run.
   const fs::path teach = Root() / "teach";
-  ASSERT_EQ(RunIn(RunCapture, "fhc-capture",
-                  {"--exercise", "elbow_flexion", "-d", "1", "--teach", "--pace", "free", "-q",
-                   "--out", teach.string()})
+  ASSERT_EQ(testing::RunCommand(RunCapture, "fhc-capture",
+                                {"--exercise", "elbow_flexion", "-d", "1", "--teach", "--pace",
+                                 "free", "-q", "--out", teach.string()})
                 .code,
             ExitCode::kOk);
   refused({"--session", teach.string()}, ExitCode::kDataError,
@@ -376,14 +346,14 @@ TEST_F(TuneSessions, ManifestRowsTuneAsTheSameSessionsOnTheCommandLine) {
                           << "p01_c,P01,,validate\n"
                           << "p02,P02,,\n";
   const std::vector<std::string> start = With({"--set", "solver.max_iterations=0"}, kShort);
-  const Outcome m = Tune(With({"--manifest", manifest.string(), "--subject", "P01", "--out",
-                               (Root() / "m_manifest").string()},
-                              start));
+  const Outcome m = RunCli(With({"--manifest", manifest.string(), "--subject", "P01", "--out",
+                                 (Root() / "m_manifest").string()},
+                                start));
   ASSERT_TRUE(m.code == ExitCode::kOk || m.code == ExitCode::kDataError) << m.message;
   const Outcome c =
-      Tune(With({"--session", p01_a_.string(), "--plant", plant.string(), "--validate-session",
-                 p01_c_.string(), "--out", (Root() / "m_cli").string()},
-                start));
+      RunCli(With({"--session", p01_a_.string(), "--plant", plant.string(), "--validate-session",
+                   p01_c_.string(), "--out", (Root() / "m_cli").string()},
+                  start));
   ASSERT_EQ(m.code, c.code) << c.message;
   auto tables = [](const std::string& out) {  // from the tuning table on (paths are the same)
     const std::size_t at = out.find("## Tuning sessions");
@@ -405,7 +375,7 @@ TEST_F(TuneSessions, ManifestRefusals) {
   std::ofstream(manifest) << "session,subject,tags\np01_a,P01,\np02,P02,\n";
   const std::string out = (Root() / "m_refused").string();
   auto tune = [&](std::vector<std::string> args) {
-    return Tune(With(With(args, {"--out", out}), kShort));
+    return RunCli(With(With(args, {"--out", out}), kShort));
   };
   const Outcome two = tune({"--manifest", manifest.string()});
   EXPECT_EQ(two.code, ExitCode::kDataError);

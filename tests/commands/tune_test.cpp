@@ -12,46 +12,15 @@
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/model/rig.h"
+#include "tune_cli.h"
 
 namespace fhc::commands {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  ExitCode code = ExitCode::kOk;
-  std::string message;
-  std::string out;
-  std::string err;
-};
-
-Outcome RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "fhc-tune");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  Outcome o;
-  try {
-    o.code = RunTune(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    o.code = e.code();
-    o.message = e.what();
-  }
-  o.out = out.str();
-  o.err = err.str();
-  return o;
-}
-
-std::string ReadAll(const fs::path& file) {
-  std::ifstream in(file);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("fhc_tune_test_" + name);
-  fs::remove_all(dir);
-  return dir;
+  return testing::RemovedTempPath("fhc_tune_test_" + name);
 }
 
 TEST(TuneCommand, InfeasibleBoundsAreAConfigError) {

@@ -22,38 +22,17 @@
 #include "fhc/model/rig.h"
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/rig/capture.h"
+#include "run_command.h"
 
 namespace fhc::ident {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  ExitCode code = ExitCode::kOk;
-  std::string out, err, message;  // stdout, stderr, the thrown error's text
-};
-
-CliRun Cli(ExitCode (*command)(int, char**, std::ostream&, std::ostream&),
-           std::vector<std::string> args) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  CliRun r;
-  try {
-    r.code = command(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    r.code = e.code();
-    r.message = e.what();
-  }
-  r.out = out.str();
-  r.err = err.str();
-  return r;
-}
+using CliRun = testing::CliOutcome;
 
 CliRun Fit(std::vector<std::string> args) {
-  args.insert(args.begin(), "fhc-fit");
-  return Cli(commands::RunFit, std::move(args));
+  return testing::RunCommand(commands::RunFit, "fhc-fit", std::move(args));
 }
 
 // ctest runs every case in a process of its own, so each case captures the (short, ≈ 0.2 s
@@ -64,7 +43,7 @@ class FitGate : public ::testing::Test {
     // The pid keeps concurrent runs (other build trees on the machine) apart.
     dir_ = fs::temp_directory_path() /
            ("fhc_fit_gate_" +
-            std::string(testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
             std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
@@ -195,13 +174,6 @@ TEST_F(FitGate, SessionWithOneRobotStillIsRefusedNamingThatRobot) {
   EXPECT_FALSE(fs::exists(plant));
 }
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // --force fits a refused session and writes the plant marked rejected (still exit 65).
 // Equation error keeps it quick (its unconstrained estimate leaves the physical range, which
 // the plant reader refuses on its own).
@@ -214,7 +186,7 @@ TEST_F(FitGate, ForcedFitOfARefusedSessionIsWrittenMarkedRejected) {
   EXPECT_NE(r.out.find("verdict: rejected\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("reason: robot 1: the arm was attached"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("marked verdict: rejected"), std::string::npos) << r.err;
-  const std::string text = ReadText(plant);
+  const std::string text = testing::ReadAll(plant);
   EXPECT_NE(text.find("verdict: rejected"), std::string::npos) << text;
   EXPECT_NE(text.find("sigma: unavailable"), std::string::npos) << "equation error has no σ";
 }
@@ -246,8 +218,7 @@ TEST_F(FitGate, RejectedPlantIsRefusedByReplayAndTuneWithoutForce) {
   EXPECT_NE(message.find("a reason the test wrote"), std::string::npos) << message;
   EXPECT_NO_THROW(replay::FittedPlant(plant, replay::LoadSource::kAuto, true));
 
-  const std::vector<std::string> tune = {"fhc-tune",
-                                         "--exercise",
+  const std::vector<std::string> tune = {"--exercise",
                                          "elbow_flexion",
                                          "--plant",
                                          plant.string(),
@@ -262,14 +233,14 @@ TEST_F(FitGate, RejectedPlantIsRefusedByReplayAndTuneWithoutForce) {
                                          "-q",
                                          "--out",
                                          (root() / "tune").string()};
-  const CliRun t = Cli(commands::RunTune, tune);
+  const CliRun t = testing::RunCommand(commands::RunTune, "fhc-tune", tune);
   EXPECT_EQ(t.code, ExitCode::kDataError);
   EXPECT_NE(t.message.find("rejected"), std::string::npos) << t.message;
   EXPECT_NE(t.message.find("--force"), std::string::npos) << t.message;
   EXPECT_FALSE(fs::exists(root() / "tune")) << "nothing written";
   std::vector<std::string> forced = tune;
   forced.push_back("--force");
-  const CliRun tf = Cli(commands::RunTune, forced);
+  const CliRun tf = testing::RunCommand(commands::RunTune, "fhc-tune", forced);
   EXPECT_EQ(tf.code, ExitCode::kOk) << tf.message;
 }
 
