@@ -438,109 +438,160 @@ std::vector<ArmFitResult::Trace> FreeRun(const ArmSeries& d, const model::ArmPar
 
 }  // namespace
 
-ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
-                    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
+namespace {
+
+// How FitArm cuts the session: shooting segments of `segment_ticks` over [0, train_end), the
+// rest held out.
+struct ArmFitSpan {
+  std::size_t segment_ticks = 0;
+  std::size_t train_end = 0;
+};
+
+// Throws kSoftware on options the integrator cannot use, kDataError on a session too short
+// for two segments and a held-out part.
+ArmFitSpan SplitSession(const ArmSeries& d, const ArmFitOptions& o) {
   if (o.step_ticks < 2 || o.step_ticks % 2 != 0 || o.residual_ticks % o.step_ticks != 0) {
     throw Error(ExitCode::kSoftware, "arm fit: step_ticks must be even and divide residual_ticks");
   }
-  ArmFitResult r;
-  r.prior = ArmVectorOf(prior);
   const std::size_t n = d.size();
-  const auto seg_ticks =
+  ArmFitSpan span;
+  span.segment_ticks =
       static_cast<std::size_t>(std::round(o.segment_seconds / d.period / o.step_ticks)) *
       o.step_ticks;
-  const auto train_end =
-      static_cast<std::size_t>(static_cast<double>(n) * (1.0 - o.validation_fraction));
-  if (seg_ticks == 0 || train_end < 2 * seg_ticks || n - train_end < seg_ticks) {
+  span.train_end = static_cast<std::size_t>(static_cast<double>(n) * (1.0 - o.validation_fraction));
+  if (span.segment_ticks == 0 || span.train_end < 2 * span.segment_ticks ||
+      n - span.train_end < span.segment_ticks) {
     throw Error(ExitCode::kDataError,
                 "arm fit: the session (" + FormatShortest(d.period * static_cast<double>(n)) +
                     " s) is too short for two " + FormatShortest(o.segment_seconds) +
                     " s segments and a held-out part");
   }
-  r.train_from = d.t0;
-  r.train_to = d.TimeOf(train_end);
-  r.held_from = r.train_to;
-  r.held_to = d.TimeOf(n - 1);
+  return span;
+}
 
-  // The start, independent of the prior's values: a generic soft arm (the prior's inertia,
-  // which the fit frees like the rest).
-  ArmVector theta = r.prior;
+// The start, independent of the prior's values: a generic soft arm (the prior's inertia,
+// which the fit frees like the rest), resting at the mean posture of the training part.
+ArmVector GenericStart(const ArmSeries& d, const model::ArmParams& geometry, const ArmVector& prior,
+                       std::size_t train_end) {
+  ArmVector theta = prior;
   theta[kArmKappaS] = theta[kArmKappaE] = 1.0;
   theta[kArmBetaS] = theta[kArmBetaE] = 0.1;
   theta[kArmK1] = theta[kArmK2] = 1000.0;
   theta[kArmD1] = theta[kArmD2] = 10.0;
-  {
-    model::Vector2 mean = model::Vector2::Zero();
-    for (std::size_t k = 0; k < train_end; ++k) mean += AnglesAt(d, prior, k, theta);
-    mean /= static_cast<double>(train_end);
-    theta[kArmRestS] = mean(0);
-    theta[kArmRestE] = mean(1);
-  }
+  model::Vector2 mean = model::Vector2::Zero();
+  for (std::size_t k = 0; k < train_end; ++k) mean += AnglesAt(d, geometry, k, theta);
+  mean /= static_cast<double>(train_end);
+  theta[kArmRestS] = mean(0);
+  theta[kArmRestE] = mean(1);
+  return theta;
+}
+
+// Every load event starts as "no change": stiffness 1 N·m/rad, added torque 0.
+std::vector<double> GenericEventStart(const std::vector<model::LoadEvent>& events) {
   std::vector<double> ev(events.size(), 0.0);
   for (std::size_t e = 0; e < events.size(); ++e) {
     ev[e] = events[e].kind == model::LoadEventKind::kStiffness ? 1.0 : 0.0;
   }
+  return ev;
+}
+
+// The shooting segments over the training part, each with its residual steps (every
+// residual_ticks, none near a load event) and its start state from the cuffs under `theta`;
+// a segment with fewer than 3 residual steps is left out.
+std::vector<Segment> MakeSegments(const ArmSeries& d, const model::ArmParams& geometry,
+                                  const std::vector<model::LoadEvent>& events,
+                                  const ArmFitOptions& o, const ArmFitSpan& span,
+                                  const ArmVector& theta) {
   std::vector<Segment> segments;
   const std::size_t stride = static_cast<std::size_t>(o.residual_ticks);
-  for (std::size_t b = 0; b + seg_ticks <= train_end; b += seg_ticks) {
+  for (std::size_t b = 0; b + span.segment_ticks <= span.train_end; b += span.segment_ticks) {
     Segment s;
     s.begin = b;
-    s.steps = static_cast<int>(seg_ticks / o.step_ticks);
+    s.steps = static_cast<int>(span.segment_ticks / o.step_ticks);
     for (int i = 0; i <= s.steps; ++i) {
       const std::size_t k = b + static_cast<std::size_t>(i * o.step_ticks);
       if (k % stride == 0 && !NearEvent(d, k, events, o.event_guard)) s.residual_steps.push_back(i);
     }
-    s.state = StateAt(d, prior, b, theta);
+    s.state = StateAt(d, geometry, b, theta);
     if (s.residual_steps.size() >= 3) segments.push_back(std::move(s));
   }
-  r.segments = static_cast<int>(segments.size());
+  return segments;
+}
 
-  // Fit everything free, then fix at the prior what the data do not determine (σ above
-  // max_relative_sigma of the value): all beyond 100 % at once, otherwise the worst one, and
-  // fit again, until every free parameter is determined.
-  std::array<bool, kNumArmParams> free{};
-  free.fill(true);
-  std::vector<char> event_free(events.size(), 1);
+// The last solve of FitUntilDetermined and what was free in it.
+struct DeterminedFit {
   Solved solved;
-  for (int round = 0; round <= kNumArmParams + static_cast<int>(events.size()); ++round) {
-    solved = Solve(d, prior, events, o, free, event_free, theta, ev, segments);
-    if (!solved.covariance_ok) break;
-    double worst = 0.0;
-    int worst_index = -1;
-    std::vector<int> hopeless;
-    for (int idx : solved.free_index) {
-      const bool is_event = idx >= kNumArmParams;
-      const double value = is_event ? ev[idx - kNumArmParams] : theta[idx];
-      const double sigma = is_event ? solved.event_sigma[idx - kNumArmParams] : solved.sigma[idx];
-      const double rel = std::abs(value) > 0.0 ? sigma / std::abs(value) : kInf;
-      if (rel > o.max_relative_sigma) {
-        if (rel > 1.0) hopeless.push_back(idx);
-        if (rel > worst) {
-          worst = rel;
-          worst_index = idx;
-        }
+  std::array<bool, kNumArmParams> free{};
+  std::vector<char> event_free;
+};
+
+// Of the solve's free parameters (indices as Solved::free_index), those the data do not
+// determine (σ above max_relative_sigma of the value): all beyond 100 % at once, otherwise
+// the worst one; none when every free parameter is determined.
+std::vector<int> UndeterminedToFix(const Solved& solved, const ArmVector& theta,
+                                   const std::vector<double>& ev, const ArmFitOptions& o) {
+  double worst = 0.0;
+  int worst_index = -1;
+  std::vector<int> hopeless;
+  for (int idx : solved.free_index) {
+    const bool is_event = idx >= kNumArmParams;
+    const double value = is_event ? ev[idx - kNumArmParams] : theta[idx];
+    const double sigma = is_event ? solved.event_sigma[idx - kNumArmParams] : solved.sigma[idx];
+    const double rel = std::abs(value) > 0.0 ? sigma / std::abs(value) : kInf;
+    if (rel > o.max_relative_sigma) {
+      if (rel > 1.0) hopeless.push_back(idx);
+      if (rel > worst) {
+        worst = rel;
+        worst_index = idx;
       }
     }
-    if (worst_index < 0) break;
-    if (hopeless.empty()) hopeless.push_back(worst_index);
+  }
+  if (worst_index < 0) return {};
+  if (hopeless.empty()) hopeless.push_back(worst_index);
+  return hopeless;
+}
+
+// Fit everything free, then fix at the prior what the data do not determine
+// (UndeterminedToFix) and fit again, until every free parameter is determined (or the
+// covariance fails). theta, ev and the segments' states end at the last solve's values.
+DeterminedFit FitUntilDetermined(const ArmSeries& d, const model::ArmParams& geometry,
+                                 const std::vector<model::LoadEvent>& events,
+                                 const ArmFitOptions& o, const ArmVector& prior, ArmVector& theta,
+                                 std::vector<double>& ev, std::vector<Segment>& segments) {
+  DeterminedFit fit;
+  fit.free.fill(true);
+  fit.event_free.assign(events.size(), 1);
+  for (int round = 0; round <= kNumArmParams + static_cast<int>(events.size()); ++round) {
+    fit.solved = Solve(d, geometry, events, o, fit.free, fit.event_free, theta, ev, segments);
+    if (!fit.solved.covariance_ok) break;
+    const std::vector<int> fix = UndeterminedToFix(fit.solved, theta, ev, o);
+    if (fix.empty()) break;
     // Fixing one base inertia at its prior while the others keep this round's values can
     // leave M(θ) without a positive determinant (p1·p2 > p3² fails): the free ones restart
     // from the prior too.
-    if (std::any_of(hopeless.begin(), hopeless.end(), [](int i) { return i <= kArmP3; })) {
-      for (int i = kArmP1; i <= kArmP3; ++i) theta[i] = r.prior[i];
+    if (std::any_of(fix.begin(), fix.end(), [](int i) { return i <= kArmP3; })) {
+      for (int i = kArmP1; i <= kArmP3; ++i) theta[i] = prior[i];
     }
-    for (int idx : hopeless) {
+    for (int idx : fix) {
       if (idx >= kNumArmParams) {
-        event_free[idx - kNumArmParams] = 0;
+        fit.event_free[idx - kNumArmParams] = 0;
         ev[idx - kNumArmParams] = events[idx - kNumArmParams].value;
       } else {
-        free[idx] = false;
-        theta[idx] = r.prior[idx];
+        fit.free[idx] = false;
+        theta[idx] = prior[idx];
       }
     }
   }
+  return fit;
+}
+
+// r's estimates, σ (0 where fixed), bound flags, load events and solver figures from the
+// final fit.
+void StoreEstimates(const DeterminedFit& fit, const ArmVector& theta, const std::vector<double>& ev,
+                    const std::vector<model::LoadEvent>& events, ArmFitResult& r) {
+  const Solved& solved = fit.solved;
   r.estimate = theta;
-  r.identified = free;
+  r.identified = fit.free;
   r.sigma = solved.sigma;
   r.iterations = solved.iterations;
   r.converged = solved.converged;
@@ -548,42 +599,50 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
   r.residuals = solved.residuals;
   r.residual_rms = std::sqrt(2.0 * solved.cost / std::max(1, solved.residuals));
   for (int p = 0; p < kNumArmParams; ++p) {
-    if (!free[p]) r.sigma[p] = 0.0;
+    if (!fit.free[p]) r.sigma[p] = 0.0;
     const ArmParamInfo& info = ArmParamTable()[p];
     const double tol = 1e-6 * std::max(1.0, std::abs(info.upper - info.lower));
-    r.at_bound[p] = free[p] && (theta[p] - info.lower < tol || info.upper - theta[p] < tol);
+    r.at_bound[p] = fit.free[p] && (theta[p] - info.lower < tol || info.upper - theta[p] < tol);
   }
   for (std::size_t e = 0; e < events.size(); ++e) {
     ArmEventFit f;
     f.event = events[e];
     f.estimate = ev[e];
-    f.identified = event_free[e] != 0;
+    f.identified = fit.event_free[e] != 0;
     f.sigma = f.identified ? solved.event_sigma[e] : 0.0;
     r.events.push_back(f);
   }
+}
+
+// r.max_abs_correlation over the free parameters, and r.correlations: the pairs beyond 0.9.
+void StoreCorrelations(const Solved& solved, ArmFitResult& r) {
   const int nf = static_cast<int>(solved.free_index.size());
+  if (solved.correlation.rows() != nf) return;
   auto name_of = [&](int idx) {
     return idx < kNumArmParams ? std::string(ArmParamTable()[idx].name)
                                : "event" + std::to_string(idx - kNumArmParams + 1);
   };
-  if (solved.correlation.rows() == nf) {
-    for (int a = 0; a < nf; ++a) {
-      for (int b = a + 1; b < nf; ++b) {
-        const double c = solved.correlation(a, b);
-        r.max_abs_correlation = std::max(r.max_abs_correlation, std::abs(c));
-        if (std::abs(c) > 0.9) {
-          char line[96];
-          std::snprintf(line, sizeof line, "%s/%s r = %.3f", name_of(solved.free_index[a]).c_str(),
-                        name_of(solved.free_index[b]).c_str(), c);
-          r.correlations.push_back(line);
-        }
+  for (int a = 0; a < nf; ++a) {
+    for (int b = a + 1; b < nf; ++b) {
+      const double c = solved.correlation(a, b);
+      r.max_abs_correlation = std::max(r.max_abs_correlation, std::abs(c));
+      if (std::abs(c) > 0.9) {
+        char line[96];
+        std::snprintf(line, sizeof line, "%s/%s r = %.3f", name_of(solved.free_index[a]).c_str(),
+                      name_of(solved.free_index[b]).c_str(), c);
+        r.correlations.push_back(line);
       }
     }
   }
+}
 
-  // Held-out validation: the free run of the fitted arm over the whole session, compared on
-  // the last part (never fitted), away from load events.
-  r.trace = FreeRun(d, prior, events, theta, ev, o);
+// Held-out validation: r.trace, the free run of the fitted arm over the whole session, and
+// its RMS against the estimated forces on the last part (never fitted), away from load
+// events; needs r's spans and residual RMS.
+void ValidateHeldOut(const ArmSeries& d, const model::ArmParams& geometry,
+                     const std::vector<model::LoadEvent>& events, const ArmVector& theta,
+                     const std::vector<double>& ev, const ArmFitOptions& o, ArmFitResult& r) {
+  r.trace = FreeRun(d, geometry, events, theta, ev, o);
   double sum = 0.0, sum_f = 0.0, sum_train = 0.0;
   int count = 0, count_train = 0;
   for (const ArmFitResult::Trace& tr : r.trace) {
@@ -609,47 +668,78 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
   r.force_rms = count_train > 0 ? std::sqrt(sum_train / count_train) : 0.0;
   r.validation_ratio = r.residual_rms > 0.0 ? r.free_run_rms / r.residual_rms : kInf;
   r.nrmse_percent = sum_f > 0.0 ? 100.0 * std::sqrt(sum / sum_f) : kInf;
+}
 
-  // The gate (as the robot fit's, gate.h).
+// The gate (as the robot fit's, gate.h): the reasons the fit r is rejected, none when it is
+// accepted. `cost` is the final solve's.
+std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const ArmFitOptions& o) {
   auto fmt = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.3g", v);
     return std::string(b);
   };
-  if (!r.covariance_ok) r.problems.push_back("the covariance could not be computed");
-  if (!r.converged) r.problems.push_back("the solver did not converge");
+  std::vector<std::string> problems;
+  if (!r.covariance_ok) problems.push_back("the covariance could not be computed");
+  if (!r.converged) problems.push_back("the solver did not converge");
   for (int p = 0; p < kNumArmParams; ++p) {
-    if (r.at_bound[p]) r.problems.push_back(std::string(ArmParamTable()[p].name) + " on its bound");
+    if (r.at_bound[p]) problems.push_back(std::string(ArmParamTable()[p].name) + " on its bound");
   }
-  if (!std::isfinite(solved.cost) || !std::isfinite(r.free_run_rms)) {
-    r.problems.push_back(
+  if (!std::isfinite(cost) || !std::isfinite(r.free_run_rms)) {
+    problems.push_back(
         "the fit failed: the arm model's forces are not finite (the estimated "
         "forces are far from any arm: wrong plant?)");
   } else if (!(r.validation_ratio <= o.max_validation_ratio)) {
-    r.problems.push_back("held-out free run " + fmt(r.free_run_rms) + " N RMS is " +
-                         fmt(r.validation_ratio) + "x the fit's residual " + fmt(r.residual_rms) +
-                         " N (limit " + fmt(o.max_validation_ratio) +
-                         "x): the arm model does not predict what it was not fitted to");
+    problems.push_back("held-out free run " + fmt(r.free_run_rms) + " N RMS is " +
+                       fmt(r.validation_ratio) + "x the fit's residual " + fmt(r.residual_rms) +
+                       " N (limit " + fmt(o.max_validation_ratio) +
+                       "x): the arm model does not predict what it was not fitted to");
   }
   if (std::isfinite(r.free_run_rms) && !(r.nrmse_percent <= o.max_validation_nrmse)) {
-    r.problems.push_back("held-out free run " + fmt(r.free_run_rms) + " N RMS is " +
-                         fmt(r.nrmse_percent) + " % of the held-out forces (limit " +
-                         fmt(o.max_validation_nrmse) +
-                         " %): the arm model does not explain the estimated forces (wrong plant, "
-                         "or a load the model lacks)");
+    problems.push_back("held-out free run " + fmt(r.free_run_rms) + " N RMS is " +
+                       fmt(r.nrmse_percent) + " % of the held-out forces (limit " +
+                       fmt(o.max_validation_nrmse) +
+                       " %): the arm model does not explain the estimated forces (wrong plant, "
+                       "or a load the model lacks)");
   }
   if (r.max_abs_correlation > o.max_correlation) {
-    r.problems.push_back("two parameters correlated beyond |r| = " + fmt(o.max_correlation) + " (" +
-                         fmt(r.max_abs_correlation) + ")");
+    problems.push_back("two parameters correlated beyond |r| = " + fmt(o.max_correlation) + " (" +
+                       fmt(r.max_abs_correlation) + ")");
   }
   // M(θ) positive definite at every elbow angle: p1·p2 > p3² (det M = p1·p2 − p3²·cos²θe).
+  const ArmVector& theta = r.estimate;
   if (!(theta[kArmP1] * theta[kArmP2] > theta[kArmP3] * theta[kArmP3])) {
-    r.problems.push_back(
+    problems.push_back(
         "the inertia is not physical: p1*p2 <= p3^2 (the mass matrix is not "
         "positive definite at every elbow angle)");
   }
-  const bool any = std::any_of(free.begin(), free.end(), [](bool b) { return b; });
-  if (!any) r.problems.push_back("no parameter is identifiable from this session");
+  if (std::none_of(r.identified.begin(), r.identified.end(), [](bool b) { return b; })) {
+    problems.push_back("no parameter is identifiable from this session");
+  }
+  return problems;
+}
+
+}  // namespace
+
+ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
+                    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
+  const ArmFitSpan span = SplitSession(d, o);
+  ArmFitResult r;
+  r.prior = ArmVectorOf(prior);
+  r.train_from = d.t0;
+  r.train_to = d.TimeOf(span.train_end);
+  r.held_from = r.train_to;
+  r.held_to = d.TimeOf(d.size() - 1);
+
+  ArmVector theta = GenericStart(d, prior, r.prior, span.train_end);
+  std::vector<double> ev = GenericEventStart(events);
+  std::vector<Segment> segments = MakeSegments(d, prior, events, o, span, theta);
+  r.segments = static_cast<int>(segments.size());
+
+  const DeterminedFit fit = FitUntilDetermined(d, prior, events, o, r.prior, theta, ev, segments);
+  StoreEstimates(fit, theta, ev, events, r);
+  StoreCorrelations(fit.solved, r);
+  ValidateHeldOut(d, prior, events, theta, ev, o, r);
+  r.problems = GateProblems(r, fit.solved.cost, o);
   return r;
 }
 
