@@ -645,17 +645,30 @@ const cli::OptionTable& PlotArmOptions() {
   return table;
 }
 
-ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err) {
-  const cli::OptionTable& table = PlotArmOptions();
-  Command cmd;
-  if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
-  std::filesystem::path csv = cmd.args.positionals()[0];
-  if (std::filesystem::is_directory(csv)) csv /= "arm_fit.csv";
+namespace {
+
+// fhc-fit arm's arm_fit.csv as the figure reads it.
+struct ArmFitCsv {
+  std::map<std::string, std::string> meta;  ///< the "# key: value" lines but load_event
+  std::vector<double> events;               ///< [s] the load_event lines
+  /// t, F est (1x, 1y, 2x, 2y), F pred (the same), θs, θe, θs true, θe true, held_out.
+  std::vector<std::vector<double>> cols = std::vector<std::vector<double>>(14);
+
+  /// meta[key], or `absent` where the file has no such line.
+  std::string Meta(const std::string& key, const std::string& absent) const {
+    const auto it = meta.find(key);
+    return it == meta.end() ? absent : it->second;
+  }
+};
+
+// Throws kNoInput when `csv` cannot be opened, kDataError (naming the line) when it is not
+// an fhc-fit arm CSV, a row is short or a force or angle is not a finite number, or it has
+// no samples.
+ArmFitCsv ReadArmFitCsv(const std::filesystem::path& csv) {
   std::ifstream in(csv);
   if (!in) throw Error(ExitCode::kNoInput, csv.string() + ": cannot open (run fhc-fit arm first)");
-  std::map<std::string, std::string> meta;
-  std::vector<double> events;
-  std::vector<std::vector<double>> cols(14);
+  ArmFitCsv data;
+  std::vector<std::vector<double>>& cols = data.cols;
   std::string line;
   int number = 0;
   bool header = false;
@@ -666,9 +679,9 @@ ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err)
       if (colon == std::string::npos) continue;
       const std::string key = line.substr(2, colon - 2), value = line.substr(colon + 2);
       if (key == "load_event") {
-        events.push_back(std::strtod(value.c_str(), nullptr));
+        data.events.push_back(std::strtod(value.c_str(), nullptr));
       } else {
-        meta[key] = value;
+        data.meta[key] = value;
       }
       continue;
     }
@@ -700,15 +713,22 @@ ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err)
   if (!header || cols[0].empty()) {
     throw Error(ExitCode::kDataError, csv.string() + ": no samples");
   }
-  const double held = meta.count("held_out_from")
-                          ? std::strtod(meta["held_out_from"].c_str(), nullptr)
+  return data;
+}
+
+// Figure arm_fit: per robot and axis the estimated cuff force and the fitted arm's free run,
+// the held-out part shaded and the load events marked; the title names the exercise, the
+// verdict and the held-out NRMSE.
+plot::Figure ArmFitFigure(const ArmFitCsv& data) {
+  const std::vector<std::vector<double>>& cols = data.cols;
+  const double held = data.meta.count("held_out_from")
+                          ? std::strtod(data.meta.at("held_out_from").c_str(), nullptr)
                           : cols[0].back();
   plot::Figure fig;
-  const std::string verdict = meta.count("verdict") ? meta["verdict"] : "unknown";
-  fig.title = "arm fit: " + (meta.count("exercise") ? meta["exercise"] : std::string("?")) +
-              " — verdict " + (verdict == "accepted" ? verdict : "REJECTED (" + verdict + ")") +
-              "; held-out NRMSE " + (meta.count("nrmse_percent") ? meta["nrmse_percent"] : "?") +
-              " %";
+  const std::string verdict = data.Meta("verdict", "unknown");
+  fig.title = "arm fit: " + data.Meta("exercise", "?") + " — verdict " +
+              (verdict == "accepted" ? verdict : "REJECTED (" + verdict + ")") +
+              "; held-out NRMSE " + data.Meta("nrmse_percent", "?") + " %";
   fig.cols = 2;
   const char* names[4] = {"robot 1 (forearm cuff), x", "robot 1 (forearm cuff), y",
                           "robot 2 (upper-arm cuff), x", "robot 2 (upper-arm cuff), y"};
@@ -734,7 +754,7 @@ ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err)
     span.x_end = cols[0].back();
     span.label = "held out";
     panel.spans.push_back(span);
-    for (double t : events) {
+    for (double t : data.events) {
       plot::VerticalMarker marker;
       marker.x = t;
       marker.label = "load change";
@@ -742,10 +762,22 @@ ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err)
     }
     fig.panels.push_back(std::move(panel));
   }
+  return fig;
+}
+
+}  // namespace
+
+ExitCode RunPlotArm(int argc, char** argv, std::ostream& out, std::ostream& err) {
+  const cli::OptionTable& table = PlotArmOptions();
+  Command cmd;
+  if (!ParseCommand(table, argc, argv, 1, 1, out, err, cmd)) return ExitCode::kOk;
+  std::filesystem::path csv = cmd.args.positionals()[0];
+  if (std::filesystem::is_directory(csv)) csv /= "arm_fit.csv";
+  const ArmFitCsv data = ReadArmFitCsv(csv);
   plot::FigureSet set;
-  set.figures.push_back({"arm_fit", std::move(fig)});
-  if (meta.count("plant")) {
-    if (verdict != "accepted") set.warnings.push_back("the arm fit was rejected: see arm.yaml");
+  set.figures.push_back({"arm_fit", ArmFitFigure(data)});
+  if (data.meta.count("plant") && data.Meta("verdict", "unknown") != "accepted") {
+    set.warnings.push_back("the arm fit was rejected: see arm.yaml");
   }
   return Finish(set, cmd, out, err);
 }
