@@ -11,6 +11,7 @@
 #include <limits>
 #include <sstream>
 
+#include "estimate_yaml.h"
 #include "fhc/core/atomic_file.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
@@ -821,14 +822,8 @@ namespace fs = std::filesystem;
 
 YAML::Node ParamNode(double value, double sigma, const char* unit, bool identified, bool at_bound,
                      double prior, std::optional<double> truth) {
-  YAML::Node n;
-  n["value"] = value;
-  if (identified) {
-    n["sigma"] = sigma;
-  } else {
-    n["sigma"] = "fixed at prior";
-  }
-  n["unit"] = unit;
+  YAML::Node n = detail::EstimateNode(
+      value, identified ? std::optional<double>(sigma) : std::nullopt, "fixed at prior", unit);
   n["identified"] = identified;
   n["at_bound"] = at_bound;
   n["prior"] = prior;

@@ -5,8 +5,10 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
+#include "estimate_yaml.h"
 #include "fhc/config/binder.h"
 #include "fhc/core/atomic_file.h"
 #include "fhc/core/paths.h"
@@ -115,18 +117,15 @@ YAML::Node ParametersNode(const RobotFit& f) {
   YAML::Node params;
   for (int p = 0; p < kNumParams; ++p) {
     const ParamInfo& info = ParamTable()[p];
-    YAML::Node e;
-    e["value"] = f.estimate[p];
     // A σ that was never computed (equation error) or whose covariance failed is written
-    // as unavailable, never as a number a reader could take for a confident estimate.
+    // as unavailable.
+    std::optional<double> sigma;
     if (f.fixed[p]) {
-      e["sigma"] = 0.0;
+      sigma = 0.0;
     } else if (std::isfinite(f.sigma[p]) && f.oe && f.oe->covariance_ok) {
-      e["sigma"] = f.sigma[p];
-    } else {
-      e["sigma"] = "unavailable";
+      sigma = f.sigma[p];
     }
-    e["unit"] = std::string(info.unit);
+    YAML::Node e = detail::EstimateNode(f.estimate[p], sigma, "unavailable", info.unit);
     e["fixed"] = static_cast<bool>(f.fixed[p]);
     e["at_bound"] = static_cast<bool>(f.at_bound[p]);
     if (f.truth) e["truth"] = (*f.truth)[p];
