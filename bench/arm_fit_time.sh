@@ -9,15 +9,13 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 . "$here/bench/lib.sh"
-build="${1:-$here/build}"
-runs="${2:-3}"
+bench_build_runs "$@"
 fit="$build/apps/fhc-fit"
 capture="$build/apps/fhc-capture"
 bench_require "$fit"
 bench_require "$capture"
-out="$(mktemp -d)"
-trap 'rm -rf "$out"' EXIT
-echo "arm_fit_time: load average at start $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores, $runs runs"
+bench_scratch
+bench_start arm_fit_time "$runs runs"
 for exercise in elbow_flexion shoulder_sweep combined_reach; do
   "$capture" --exercise "$exercise" --coordinator none --pace free --out "$out/$exercise" -q
   : > "$out/wall"

@@ -1,10 +1,25 @@
 # Sourced by the bench/*.sh scripts: what they share.
 #
+#   bench_build_runs "$@"        BUILD_DIR and RUNS from the script's first two arguments
+#                                (defaults: $here/build, 3) into $build and $runs
+#   bench_scratch                a scratch directory in $out, removed when the script exits
+#   bench_start NAME DETAIL      print "NAME: load average at start L1 L5 L15, N cores, DETAIL"
 #   bench_require TOOL...        exit 66 naming the first tool that is not built
 #   ... | bench_median           the median of the numbers on stdin (one per line)
 #   bench_measure FMT DIR CMD... run CMD (stdout discarded) under /usr/bin/time -f FMT and
 #                                print time's line; a failing CMD prints itself and its
 #                                stderr and exits 1 (DIR holds the scratch files)
+bench_build_runs() {
+  build="${1:-$here/build}"
+  runs="${2:-3}"
+}
+bench_scratch() {
+  out="$(mktemp -d)"
+  trap 'rm -rf "$out"' EXIT
+}
+bench_start() {
+  echo "$1: load average at start $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores, $2"
+}
 bench_require() {
   local tool
   for tool in "$@"; do

@@ -12,14 +12,12 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 . "$here/bench/lib.sh"
-build="${1:-$here/build}"
-runs="${2:-3}"
+bench_build_runs "$@"
 grid="${3:-fine}"
 bin="$build/apps/fhc-tune"
 bench_require "$bin"
-out="$(mktemp -d)"
-trap 'rm -rf "$out"' EXIT
-echo "oracle_time: load average at start $(cut -d' ' -f1-3 /proc/loadavg), $(nproc) cores, grid $grid, $runs runs"
+bench_scratch
+bench_start oracle_time "grid $grid, $runs runs"
 for exercise in elbow_flexion shoulder_sweep combined_reach; do
   : > "$out/times"
   for ((i = 0; i < runs; ++i)); do
