@@ -24,6 +24,7 @@
 #include "fhc/model/rig.h"
 #include "fhc/rig/capture.h"
 #include "fhc/session/session.h"
+#include "run_command.h"
 
 namespace fhc::ident {
 namespace {
@@ -57,20 +58,11 @@ fs::path Captured(const std::string& exercise, double duration = 0.0) {
   return out;
 }
 
+// fhc-fit ARGS... in-process; `out_text` (if given) gets its stdout, stderr and error text.
 ExitCode RunFit(std::vector<std::string> args, std::string* out_text = nullptr) {
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  ExitCode code = ExitCode::kOk;
-  try {
-    code = commands::RunFit(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    code = e.code();
-    err << e.what();
-  }
-  if (out_text != nullptr) *out_text = out.str() + err.str();
-  return code;
+  const testing::CliOutcome o = testing::RunCommand(commands::RunFit, "fhc-fit", std::move(args));
+  if (out_text != nullptr) *out_text = o.out + o.err + o.message;
+  return o.code;
 }
 
 // plant.yaml with the sim truth's robots, every inertia parameter times `inertia` (1: the
@@ -95,12 +87,7 @@ fs::path WritePlant(double inertia, double gain = 1.0) {
   return file;
 }
 
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::ReadAll;
 
 // Every identified parameter and load event within 5 % of the sim truth (and within 4σ: the
 // σ are honest), on each shipped exercise, from the robots' true dynamics. The parameters a
@@ -193,36 +180,33 @@ TEST(ArmFit, AWrongPlantIsRejected) {
   const fs::path session = Captured("combined_reach");
   std::string text;
   const fs::path good = Root() / "cli_good";
-  EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant", WritePlant(1.0).string(),
-                    "--out", good.string()},
-                   &text),
-            ExitCode::kOk)
+  EXPECT_EQ(
+      RunFit({"arm", session.string(), "--plant", WritePlant(1.0).string(), "--out", good.string()},
+             &text),
+      ExitCode::kOk)
       << text;
   EXPECT_NE(text.find("verdict: accepted"), std::string::npos) << text;
   EXPECT_NE(ReadAll(good / "arm.yaml").find("plant_1.000000_1.000000.yaml"), std::string::npos);
   // fhc-plot arm draws the free run beside the report: a PNG and an SVG whose title names the
   // exercise and the verdict.
   auto plot = [](const fs::path& dir) {
-    std::vector<std::string> args = {"fhc-plot", "arm", dir.string(), "--out", dir.string(), "-q"};
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    std::ostringstream out, err;
-    return commands::RunPlot(static_cast<int>(args.size()), argv.data(), out, err);
+    return testing::RunCommand(commands::RunPlot, "fhc-plot",
+                               {"arm", dir.string(), "--out", dir.string(), "-q"})
+        .code;
   };
   ASSERT_EQ(plot(good), ExitCode::kOk);
   EXPECT_EQ(ReadAll(good / "arm_fit.png").substr(1, 3), "PNG");
   EXPECT_NE(ReadAll(good / "arm_fit.svg").find("combined_reach — verdict accepted"),
             std::string::npos);
   // Never overwritten without --force.
-  EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant", WritePlant(1.0).string(),
-                    "--out", good.string()}),
+  EXPECT_EQ(RunFit({"arm", session.string(), "--plant", WritePlant(1.0).string(), "--out",
+                    good.string()}),
             ExitCode::kCantCreate);
 
   for (const auto& [inertia, gain] : {std::pair{1.0, 0.8}, std::pair{2.0, 1.0}}) {
     const fs::path bad = Root() / ("cli_bad_" + std::to_string(inertia));
-    EXPECT_EQ(RunFit({"fhc-fit", "arm", session.string(), "--plant",
-                      WritePlant(inertia, gain).string(), "--out", bad.string()},
+    EXPECT_EQ(RunFit({"arm", session.string(), "--plant", WritePlant(inertia, gain).string(),
+                      "--out", bad.string()},
                      &text),
               ExitCode::kDataError)
         << text;
@@ -240,14 +224,13 @@ TEST(ArmFit, ADetachedArmSessionIsRefused) {
   const fs::path session = Captured("excitation", 5.0);
   const fs::path out = Root() / "detached";
   std::string text;
-  EXPECT_EQ(
-      RunFit({"fhc-fit", "arm", session.string(), "--sim-truth", "--out", out.string()}, &text),
-      ExitCode::kDataError);
+  EXPECT_EQ(RunFit({"arm", session.string(), "--sim-truth", "--out", out.string()}, &text),
+            ExitCode::kDataError);
   EXPECT_NE(text.find("arm detached"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out / "arm.yaml"));
-  EXPECT_EQ(RunFit({"fhc-fit", "arm", Captured("combined_reach").string(), "--out", out.string()}),
+  EXPECT_EQ(RunFit({"arm", Captured("combined_reach").string(), "--out", out.string()}),
             ExitCode::kUsage);
-  EXPECT_EQ(RunFit({"fhc-fit", "arm", "--help"}, &text), ExitCode::kOk);
+  EXPECT_EQ(RunFit({"arm", "--help"}, &text), ExitCode::kOk);
   EXPECT_NE(text.find("fhc-fit arm"), std::string::npos);
 }
 
