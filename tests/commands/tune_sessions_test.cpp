@@ -28,6 +28,7 @@
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/tune/objective.h"
 #include "fhc/tune/session_case.h"
+#include "sim_truth_plant.h"
 #include "tune_cli.h"
 
 namespace fhc::commands {
@@ -169,18 +170,8 @@ TEST_F(TuneSessions, SessionOfAShippedExerciseScoresAsTheExercise) {
 
 // plant.yaml holding the sim truth's own dynamics.
 fs::path TruePlant() {
-  const model::RigParams rig = model::DefaultRigParams();
-  ident::PlantFile plant;
-  plant.method = "oe";
-  for (int r = 0; r < 2; ++r) {
-    ident::RobotFit fit;
-    fit.robot = r;
-    fit.estimate = ident::ParamsOf(model::MakeRobotModel(rig.robot[static_cast<std::size_t>(r)]));
-    fit.structure = ident::StructureOf(rig.robot[static_cast<std::size_t>(r)]);
-    plant.robots.push_back(fit);
-  }
   const fs::path file = Root() / "true_plant.yaml";
-  ident::WritePlantFile(file, plant);
+  ident::WritePlantFile(file, testing::SimTruthPlant());
   return file;
 }
 

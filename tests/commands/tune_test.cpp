@@ -12,6 +12,7 @@
 #include "fhc/ident/parameters.h"
 #include "fhc/ident/plant_file.h"
 #include "fhc/model/rig.h"
+#include "sim_truth_plant.h"
 #include "tune_cli.h"
 
 namespace fhc::commands {
@@ -75,18 +76,11 @@ TEST(TuneCommand, UnknownExerciseIsMissingInput) {
 // plant.yaml holding the sim truth's own dynamics (times `inertia` on every inertia
 // parameter), or with robot 2's gear ratios changed.
 fs::path WritePlant(const fs::path& dir, bool other_rig, double inertia = 1.0) {
-  const model::RigParams rig = model::DefaultRigParams();
-  ident::PlantFile plant;
-  plant.method = "oe";
-  for (int r = 0; r < 2; ++r) {
-    ident::RobotFit fit;
-    fit.robot = r;
-    fit.estimate = ident::ParamsOf(model::MakeRobotModel(rig.robot[static_cast<std::size_t>(r)]));
-    fit.structure = ident::StructureOf(rig.robot[static_cast<std::size_t>(r)]);
+  ident::PlantFile plant = testing::SimTruthPlant();
+  for (ident::RobotFit& fit : plant.robots) {
     for (const int p : {ident::kP1, ident::kP2, ident::kP3, ident::kJr2})
       fit.estimate[static_cast<std::size_t>(p)] *= inertia;
-    if (other_rig && r == 1) fit.structure.gear_ratio = {100.0, 50.0};
-    plant.robots.push_back(fit);
+    if (other_rig && fit.robot == 1) fit.structure.gear_ratio = {100.0, 50.0};
   }
   const fs::path file =
       dir / (other_rig ? "other_plant.yaml" : "plant_" + std::to_string(inertia) + ".yaml");

@@ -25,6 +25,7 @@
 #include "fhc/rig/capture.h"
 #include "fhc/session/session.h"
 #include "run_command.h"
+#include "sim_truth_plant.h"
 
 namespace fhc::ident {
 namespace {
@@ -68,18 +69,11 @@ ExitCode RunFit(std::vector<std::string> args, std::string* out_text = nullptr) 
 // plant.yaml with the sim truth's robots, every inertia parameter times `inertia` (1: the
 // truth itself).
 fs::path WritePlant(double inertia, double gain = 1.0) {
-  const model::RigParams rig = model::DefaultRigParams();
-  PlantFile plant;
-  plant.method = "oe";
+  PlantFile plant = testing::SimTruthPlant();
   plant.verdict = "accepted";
-  for (int r = 0; r < 2; ++r) {
-    RobotFit fit;
-    fit.robot = r;
-    fit.estimate = ParamsOf(model::MakeRobotModel(rig.robot[static_cast<std::size_t>(r)]));
-    fit.structure = StructureOf(rig.robot[static_cast<std::size_t>(r)]);
+  for (RobotFit& fit : plant.robots) {
     for (const int p : {kP1, kP2, kP3, kJr2}) fit.estimate[static_cast<std::size_t>(p)] *= inertia;
     fit.estimate[kGain2] *= gain;
-    plant.robots.push_back(fit);
   }
   const fs::path file =
       Root() / ("plant_" + std::to_string(inertia) + "_" + std::to_string(gain) + ".yaml");

@@ -23,6 +23,7 @@
 #include "fhc/replay/fitted_plant.h"
 #include "fhc/rig/capture.h"
 #include "run_command.h"
+#include "sim_truth_plant.h"
 
 namespace fhc::ident {
 namespace {
@@ -194,18 +195,9 @@ TEST_F(FitGate, ForcedFitOfARefusedSessionIsWrittenMarkedRejected) {
 // A plant marked rejected (here the sim truth's own parameters, so only the mark differs):
 // fhc-replay's plant and fhc-tune refuse it without their own --force and take it with it.
 TEST_F(FitGate, RejectedPlantIsRefusedByReplayAndTuneWithoutForce) {
-  const model::RigParams rig = model::DefaultRigParams();
-  PlantFile file;
-  file.method = "oe";
+  PlantFile file = testing::SimTruthPlant();
   file.verdict = "rejected";
   file.reasons = {"robot 1: a reason the test wrote"};
-  for (int r = 0; r < 2; ++r) {
-    RobotFit fit;
-    fit.robot = r;
-    fit.estimate = ParamsOf(model::MakeRobotModel(rig.robot[static_cast<std::size_t>(r)]));
-    fit.structure = StructureOf(rig.robot[static_cast<std::size_t>(r)]);
-    file.robots.push_back(fit);
-  }
   const fs::path plant = root() / "rejected.yaml";
   WritePlantFile(plant, file);
   std::string message;
