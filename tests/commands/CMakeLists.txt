@@ -23,3 +23,9 @@ endif()
 fhc_add_test(fhc_tune_sessions_tests
   SOURCES tune_sessions_test.cpp
   DEPS fhc::commands fhc::tune fhc::replay fhc::ident fhc_test_alloc)
+
+# fhc-tune --session on sessions recorded with the predictive coordinator: tuned, held out, the
+# coordinator.yaml identity, the refusal of mixed coordinator types.
+fhc_add_test(fhc_tune_predictive_sessions_tests
+  SOURCES tune_predictive_sessions_test.cpp
+  DEPS fhc::commands fhc::tune fhc::replay)

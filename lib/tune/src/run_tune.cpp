@@ -1,5 +1,6 @@
 #include "fhc/tune/run_tune.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -141,9 +142,12 @@ void DescribeSessionData(const std::vector<SessionCaseSource>& training,
                          TuningData& data) {
   const std::string subject = data.subject.empty() ? "none recorded" : data.subject;
   const std::string eps = Mm(data.start.epsilon);
+  const bool predictive = data.coordinator == TunedCoordinator::kPredictive;
+  const char* coordinator = predictive ? "predictive" : "fuzzy";
   std::ostringstream md;
-  md << "Subject: " << subject << ".  \nCoordinator: fuzzy, ε = " << eps
-     << ", start shape: the coordinator the sessions were recorded with.  \nScored: "
+  md << "Subject: " << subject << ".  \nCoordinator: " << coordinator << ", ε = " << eps
+     << ", start " << (predictive ? "parameters" : "shape")
+     << ": the coordinator the sessions were recorded with.  \nScored: "
      << (settings.window.start > 0 || settings.window.end > 0
              ? "t = " + FormatShortest(settings.window.start) + "–" +
                    (settings.window.end > 0 ? FormatShortest(settings.window.end) + " s"
@@ -168,7 +172,7 @@ void DescribeSessionData(const std::vector<SessionCaseSource>& training,
   for (const SessionCaseSource& s : held) held_names.push_back(s.name + " [" + s.plant + "]");
   data.header = {"tuned on sessions of subject " + subject + ": " + Joined(names)};
   if (!held_names.empty()) data.header.push_back("held out: " + Joined(held_names));
-  data.header.push_back("coordinator: fuzzy, epsilon " + eps);
+  data.header.push_back(std::string("coordinator: ") + coordinator + ", epsilon " + eps);
 }
 
 // Recorded sessions, each on its fitted plant or its own simulated truth with the load closed
@@ -208,23 +212,25 @@ TuningData SessionData(const TuneRequest& request, const std::vector<std::string
     }
   }
   TuningData data;
-  for (const std::vector<SessionCaseSource>* list : {&training, &held}) {
-    for (const SessionCaseSource& s : *list) {
-      if (s.setup.config.control.coordinator == coord::CoordinatorType::kPredictive) {
-        throw Error(ExitCode::kConfig,
-                    "session " + s.name +
-                        " was recorded with the predictive coordinator: fhc-tune tunes the "
-                        "predictive coordinator on exercises only (--exercise with a control "
-                        "config of type predictive), not on recorded sessions");
-      }
-    }
-  }
-  data.free = FreeSetFor(request, TunedCoordinator::kFuzzy);
-  data.subject = CommonSubject(training, held);
   std::vector<SessionCaseSource> all = training;
   all.insert(all.end(), held.begin(), held.end());
+  // One coordinator for all (kConfig naming two sessions of different types); the predictive
+  // one re-runs on each session's recorded loop period and IMC λ (TuneCase, as signal replay).
+  data.coordinator = CommonCoordinator(all);
+  data.free = FreeSetFor(request, data.coordinator);
+  data.subject = CommonSubject(training, held);
   data.start = CommonStartShape(all);
-  ValidateBounds(settings.bounds, data.start, settings.solver.fd_step);
+  if (data.coordinator == TunedCoordinator::kPredictive) {
+    // Every stencil point must be a valid coordinator at every session's loop period: the
+    // longest period is the one the time bounds must clear.
+    double period = 0;
+    for (const SessionCaseSource& s : all) {
+      period = std::max(period, 1.0 / s.setup.config.control.rate_hz);
+    }
+    ValidatePredictiveBounds(settings.bounds, data.start, settings.solver.fd_step, period);
+  } else {
+    ValidateBounds(settings.bounds, data.start, settings.solver.fd_step);
+  }
 
   auto build = [&](const SessionCaseSource& s, std::vector<TuneCase>& into) {
     if (hooks.note) hooks.note("warm-up repetition of " + s.name);

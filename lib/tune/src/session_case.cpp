@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "fhc/config/binder.h"
+#include "fhc/coord/coordinator.h"
 #include "fhc/core/number_format.h"
 #include "fhc/core/status.h"
 #include "fhc/experiment/manifest.h"
@@ -67,9 +68,31 @@ std::string CommonSubject(std::span<const SessionCaseSource> training,
   return subject;
 }
 
+TunedCoordinator CommonCoordinator(std::span<const SessionCaseSource> sessions) {
+  const SessionCaseSource& first = sessions.front();
+  auto predictive = [](const SessionCaseSource& s) {
+    return s.setup.config.control.coordinator == coord::CoordinatorType::kPredictive;
+  };
+  auto type = [](const SessionCaseSource& s) {
+    return std::string(coord::CoordinatorTypeName(s.setup.config.control.coordinator));
+  };
+  for (const SessionCaseSource& s : sessions) {
+    if (predictive(s) == predictive(first)) continue;
+    throw Error(ExitCode::kConfig,
+                s.name + ": recorded with the " + type(s) + " coordinator, but " + first.name +
+                    " with the " + type(first) +
+                    " one: fhc-tune tunes one coordinator on sessions recorded with it (the "
+                    "predictive coordinator's parameters or the fuzzy shape, not both; tune "
+                    "them separately, or make them agree with --set "
+                    "control.coordinator.type=TYPE)");
+  }
+  return predictive(first) ? TunedCoordinator::kPredictive : TunedCoordinator::kFuzzy;
+}
+
 coord::CoordinatorParams<double> CommonStartShape(std::span<const SessionCaseSource> sessions) {
   const SessionCaseSource& first = sessions.front();
   const coord::CoordinatorParams<double>& start = first.setup.config.control.coordinator_params;
+  const bool predictive = CommonCoordinator(sessions) == TunedCoordinator::kPredictive;
   for (const SessionCaseSource& s : sessions) {
     const coord::CoordinatorParams<double>& p = s.setup.config.control.coordinator_params;
     auto differ = [&](const std::string& key, const std::string& a, const std::string& b) {
@@ -81,6 +104,38 @@ coord::CoordinatorParams<double> CommonStartShape(std::span<const SessionCaseSou
                       key + "=VALUE)");
     };
     if (p.epsilon != start.epsilon) differ("epsilon", Length(start.epsilon), Length(p.epsilon));
+    if (predictive) {  // what the predictive coordinator uses: δ and its own eleven values
+      if (p.zero_band != start.zero_band) {
+        differ("zero_band", Length(start.zero_band), Length(p.zero_band));
+      }
+      const coord::PredictiveParams &a = start.predictive, &b = p.predictive;
+      struct Value {
+        const char* key;
+        double a, b;
+        char unit;  // 's', 'm' or '1'
+      };
+      const Value values[] = {{"lookahead", a.lookahead, b.lookahead, 's'},
+                              {"rate_filter_tau", a.rate_filter_tau, b.rate_filter_tau, 's'},
+                              {"engage_ratio", a.engage_ratio, b.engage_ratio, '1'},
+                              {"release_ratio", a.release_ratio, b.release_ratio, '1'},
+                              {"dwell", a.dwell, b.dwell, 's'},
+                              {"gain", a.gain, b.gain, '1'},
+                              {"response_time", a.response_time, b.response_time, 's'},
+                              {"lead", a.lead, b.lead, '1'},
+                              {"fade", a.fade, b.fade, 's'},
+                              {"r_limit", a.r_limit, b.r_limit, 'm'},
+                              {"share_floor", a.share_floor, b.share_floor, 'm'}};
+      for (const Value& v : values) {
+        if (v.a == v.b) continue;
+        auto text = [&](double x) {
+          return v.unit == 'm'   ? Length(x)
+                 : v.unit == 's' ? FormatShortest(x * 1e3) + " ms"
+                                 : FormatShortest(x);
+        };
+        differ(std::string("predictive.") + v.key, text(v.a), text(v.b));
+      }
+      continue;
+    }
     for (int k = 0; k < kNumShapeParams; ++k) {
       const double a = GetShape(start, k), b = GetShape(p, k);
       if (a == b) continue;

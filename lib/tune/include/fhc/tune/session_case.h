@@ -14,6 +14,7 @@
 #include "fhc/experiment/session_config.h"
 #include "fhc/model/rig.h"
 #include "fhc/replay/closed_replay.h"
+#include "fhc/tune/shape.h"
 
 namespace fhc::tune {
 
@@ -49,9 +50,19 @@ SessionCaseSource ReadSessionCase(const SessionInput& input,
 std::string CommonSubject(std::span<const SessionCaseSource> training,
                           std::span<const SessionCaseSource> held_out);
 
+/// Whose parameters a tune on these sessions tunes: the predictive coordinator's when the
+/// sessions were recorded with it (after --set), the fuzzy shape otherwise (crisp, fuzzy and
+/// none sessions re-run with the fuzzy coordinator, as before). kConfig when some sessions
+/// were recorded with the predictive coordinator and others not, naming both sessions and
+/// their types (and the --set that makes them agree).
+TunedCoordinator CommonCoordinator(std::span<const SessionCaseSource> sessions);
+
 /// The coordinator the sessions were recorded with: its ε (the therapist's) and shape are the
 /// tuning's start. kDataError when two sessions differ in ε or a shape parameter (naming it,
-/// both values and the --set that makes them agree).
+/// both values and the --set that makes them agree). Sessions of the predictive coordinator
+/// (CommonCoordinator) are compared on what that coordinator uses instead: ε, the zero band δ
+/// and all eleven control.coordinator.predictive.* values (the five tuned ones start the tune,
+/// the six kept ones stay as recorded).
 coord::CoordinatorParams<double> CommonStartShape(std::span<const SessionCaseSource> sessions);
 
 }  // namespace fhc::tune
