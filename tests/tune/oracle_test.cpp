@@ -12,7 +12,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "../rig/claim_runs.h"
 #include "fhc/core/status.h"
@@ -243,6 +245,163 @@ TEST(OracleBound, ClaimTableWithTheBoundRowOnEveryClaimRun) {
   // every run (worst +0.16 mm, elbow_flexion/load3.5).
   EXPECT_LE(worst_ratio, kWorstRatioMeasured);
   EXPECT_LE(worst_peak, 0.2e-3);
+}
+
+// The causal bound (README "The bound": how much of the gap is information): the oracle with
+// R held at the start's until an ideal detector sees the load change in the measured e_A, and
+// each robot's own peak error within the fuzzy coordinator's + 0.2 mm.
+OracleSettings CausalSettings(bool hold, bool robot) {
+  OracleSettings s = TestSettings();
+  s.hold_until_detection = hold;
+  if (robot) s.robot_peak_margin = 0.2e-3;
+  return s;
+}
+
+// The oracle's optimum moves by up to 8 % with its grid (README: fine ÷ coarse −1 … −8 %), so a
+// smaller feasible set can still land in a better local optimum than the unrestricted run
+// did; "≥ the bound" is asserted within this tolerance.
+constexpr double kLocalOptimumTolerance = 0.10;
+
+// What the restricted oracle must satisfy, whatever it found: R is the start's bit for bit
+// until the detection tick, every result meets the per-robot limit, and it is not above the
+// start (predictive: a causal coordinator meeting the per-robot target, so inside the set).
+void ExpectRestricted(const ClaimRig& claim, const std::vector<CoordinatorRun>& runs,
+                      const OracleSettings& settings, const OracleResult& causal) {
+  const CoordinatorRun& pred = runs[3];
+  ASSERT_EQ(pred.name, "predictive");
+  ASSERT_TRUE(causal.feasible);
+  ASSERT_EQ(causal.by_max.r.size(), pred.r.size());
+  const CoordinatorRun* start = nullptr;
+  for (const CoordinatorRun& r : runs) {
+    if (causal.by_max.start.rfind(r.name, 0) == 0) start = &r;
+  }
+  ASSERT_NE(start, nullptr) << causal.by_max.start;
+  const long held_until = settings.hold_until_detection ? causal.free_from : claim.onset();
+  if (settings.hold_until_detection) {
+    EXPECT_EQ(causal.free_from, DetectLoadChange(claim, *start, settings.detection_sigmas).tick);
+    EXPECT_GT(causal.free_from, claim.onset());
+  }
+  for (long k = claim.window_begin(); k < held_until; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k - claim.window_begin());
+    for (std::size_t robot = 0; robot < 2; ++robot) {
+      ASSERT_EQ(causal.by_max.r[i][robot], start->r[i][robot]) << "tick " << k;
+    }
+  }
+  if (settings.robot_peak_margin) {
+    ASSERT_TRUE(causal.robot_peak_limit);
+    for (std::size_t i = 0; i < 2; ++i) {
+      for (std::size_t a = 0; a < 2; ++a) {
+        EXPECT_EQ((*causal.robot_peak_limit)[i][a],
+                  runs[2].metrics.peak_e[i][a] + *settings.robot_peak_margin);
+        EXPECT_LE(causal.by_max.metrics.peak_e[i][a], (*causal.robot_peak_limit)[i][a]);
+        // The predictive coordinator meets issue #20's per-robot target: it is in the set.
+        EXPECT_LE(pred.metrics.peak_e[i][a], (*causal.robot_peak_limit)[i][a]);
+      }
+    }
+  }
+  EXPECT_LE(causal.by_max.metrics.max_abs_ea, pred.metrics.max_abs_ea);
+  EXPECT_NO_THROW(CheckBoundNotAboveStarts(causal, {pred}));
+}
+
+// Default run: one exercise, coarse grid, both restrictions.
+TEST(OracleCausalBound, LiesBetweenTheBoundAndThePredictiveCoordinator) {
+  const ClaimRig claim(ParseClaimScenario("elbow_flexion"));
+  const std::vector<CoordinatorRun> runs = RunShippedCoordinators(claim);
+  // The detector: the predictive run's measured e_A before the load is noise of ~0.1 mm, and
+  // the load shows in it within a few ms, before the predictive coordinator acts on it.
+  const Detection d = DetectLoadChange(claim, runs[3]);
+  EXPECT_GT(d.sigma.minCoeff(), 0.0);
+  EXPECT_LT(d.sigma.maxCoeff(), 0.3e-3);
+  EXPECT_GT(d.tick, claim.onset());
+  EXPECT_LT(d.tick, claim.onset() + 50);  // within 50 ms of the load change
+  long engaged = claim.window_end();
+  for (long k = claim.window_end() - 1; k >= claim.window_begin(); --k) {
+    const Compensation& r = runs[3].r[static_cast<std::size_t>(k - claim.window_begin())];
+    if (r[0].squaredNorm() + r[1].squaredNorm() == 0.0) continue;
+    engaged = k;
+  }
+  EXPECT_LT(d.tick, engaged);
+  // A run that never leaves the band is never detected.
+  CoordinatorRun quiet = runs[3];
+  for (long k = claim.onset(); k < claim.window_end(); ++k) {
+    quiet.measured_ea[static_cast<std::size_t>(k - claim.window_begin())] = d.mean;
+  }
+  EXPECT_EQ(DetectLoadChange(claim, quiet).tick, claim.window_end());
+
+  const OracleResult bound = ComputeBound(claim, runs, TestSettings());
+  const OracleSettings settings = CausalSettings(true, true);
+  const OracleResult causal = ComputeBound(claim, runs, settings);
+  std::printf(
+      "elbow_flexion: predictive %.3f mm, bound %.3f mm, causal bound %.3f mm (from %s, "
+      "R free from %.1f ms after the load, σ %.3f / %.3f mm)\n",
+      runs[3].metrics.max_abs_ea * 1e3, bound.by_max.metrics.max_abs_ea * 1e3,
+      causal.by_max.metrics.max_abs_ea * 1e3, causal.by_max.start.c_str(),
+      (static_cast<double>(causal.free_from) * claim.period() - claim.load_time()) * 1e3,
+      causal.detection->sigma[0] * 1e3, causal.detection->sigma[1] * 1e3);
+  ExpectRestricted(claim, runs, settings, causal);
+  // A smaller feasible set: not below the bound (within the optimiser's tolerance) ...
+  EXPECT_GE(causal.by_max.metrics.max_abs_ea,
+            (1 - kLocalOptimumTolerance) * bound.by_max.metrics.max_abs_ea);
+  // ... and the optimiser still finds better than the predictive coordinator inside it.
+  EXPECT_LT(causal.by_max.metrics.max_abs_ea, runs[3].metrics.max_abs_ea);
+}
+
+// The 13 claim runs (README "The bound", causal-bound table): the bound, each restriction
+// alone (on the three shipped exercises) and both (everywhere). Long (~30 oracle runs):
+// build/tests/tune/fhc_oracle_tests --gtest_also_run_disabled_tests
+//   --gtest_filter='OracleCausalBound.DISABLED_*'
+TEST(OracleCausalBound, DISABLED_ClaimTableWithTheCausalBound) {
+  std::printf(
+      "\n| claim run | predictive | bound | hold until detection | robots ≤ fuzzy + 0.2 mm | "
+      "**causal bound** (both) | detected after | predictive ÷ bound | predictive ÷ causal "
+      "|\n|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<double> by_bound, by_causal;
+  for (std::string_view name : claim::kClaimRunNames) {
+    const ClaimScenario scenario = ParseClaimScenario(std::string(name));
+    const ClaimRig claim(scenario);
+    const std::vector<CoordinatorRun> runs = RunShippedCoordinators(claim);
+    const bool shipped = scenario.name.find('/') == std::string::npos;
+    const OracleResult bound = ComputeBound(claim, runs, TestSettings());
+    std::optional<OracleResult> hold, robot;
+    if (shipped) {
+      hold = ComputeBound(claim, runs, CausalSettings(true, false));
+      robot = ComputeBound(claim, runs, CausalSettings(false, true));
+      ExpectRestricted(claim, runs, CausalSettings(true, false), *hold);
+      ExpectRestricted(claim, runs, CausalSettings(false, true), *robot);
+    }
+    const OracleSettings both = CausalSettings(true, true);
+    const OracleResult causal = ComputeBound(claim, runs, both);
+    ExpectRestricted(claim, runs, both, causal);
+    EXPECT_GE(causal.by_max.metrics.max_abs_ea,
+              (1 - kLocalOptimumTolerance) * bound.by_max.metrics.max_abs_ea)
+        << scenario.name;
+    const double pred = runs[3].metrics.max_abs_ea;
+    auto mm = [](const std::optional<OracleResult>& r) {
+      char buf[32];
+      if (!r) return std::string("");
+      std::snprintf(buf, sizeof buf, "%.2f", r->by_max.metrics.max_abs_ea * 1e3);
+      return std::string(buf);
+    };
+    std::printf("| %s | %.2f | %.2f | %s | %s | **%.2f** | %.1f ms | %.2f× | %.2f× |\n",
+                scenario.name.c_str(), pred * 1e3, bound.by_max.metrics.max_abs_ea * 1e3,
+                mm(hold).c_str(), mm(robot).c_str(), causal.by_max.metrics.max_abs_ea * 1e3,
+                (static_cast<double>(causal.free_from) * claim.period() - claim.load_time()) * 1e3,
+                pred / bound.by_max.metrics.max_abs_ea, pred / causal.by_max.metrics.max_abs_ea);
+    std::fflush(stdout);
+    by_bound.push_back(pred / bound.by_max.metrics.max_abs_ea);
+    by_causal.push_back(pred / causal.by_max.metrics.max_abs_ea);
+  }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  std::printf(
+      "predictive ÷ bound: median %.2f× (%.2f–%.2f); predictive ÷ causal bound: median "
+      "%.2f× (%.2f–%.2f)\n",
+      median(by_bound), *std::min_element(by_bound.begin(), by_bound.end()),
+      *std::max_element(by_bound.begin(), by_bound.end()), median(by_causal),
+      *std::min_element(by_causal.begin(), by_causal.end()),
+      *std::max_element(by_causal.begin(), by_causal.end()));
 }
 
 TEST(OracleBound, ABoundAboveAStartIsAnInternalError) {

@@ -192,9 +192,36 @@ CoordinatorRun RunCoordinator(const ClaimRig& claim, coord::CoordinatorType type
     acc.Add(ea, record);
     run.r.push_back({Eigen::Vector2d(record.coord.r1[0], record.coord.r1[1]),
                      Eigen::Vector2d(record.coord.r2[0], record.coord.r2[1])});
+    run.measured_ea.emplace_back(record.coord.e_a[0], record.coord.e_a[1]);
   }
   run.metrics = acc.m;
   return run;
+}
+
+Detection DetectLoadChange(const ClaimRig& claim, const CoordinatorRun& run, double sigmas) {
+  const long b = claim.window_begin(), onset = claim.onset();
+  if (run.measured_ea.size() != U(claim.window_end() - b) || onset - b < 2) {
+    throw Error(ExitCode::kSoftware, "DetectLoadChange: one measured e_A per window tick expected");
+  }
+  Detection d;
+  d.sigmas = sigmas;
+  const double n = static_cast<double>(onset - b);
+  for (long k = b; k < onset; ++k) d.mean += run.measured_ea[U(k - b)];
+  d.mean /= n;
+  Eigen::Vector2d var = Eigen::Vector2d::Zero();
+  for (long k = b; k < onset; ++k) {
+    var += (run.measured_ea[U(k - b)] - d.mean).cwiseAbs2();
+  }
+  d.sigma = (var / (n - 1)).cwiseSqrt();
+  d.tick = claim.window_end();
+  for (long k = onset; k < claim.window_end(); ++k) {
+    const Eigen::Vector2d dev = (run.measured_ea[U(k - b)] - d.mean).cwiseAbs();
+    if (dev[0] > sigmas * d.sigma[0] || dev[1] > sigmas * d.sigma[1]) {
+      d.tick = k;
+      break;
+    }
+  }
+  return d;
 }
 
 namespace {
@@ -252,9 +279,18 @@ enum class Objective { kPNorm, kOutside };
 // The shared state of one start's optimisation: the knots, the start's R, the workers.
 class WindowProblem {
  public:
+  // `robot_limit` (optional): per robot and axis, the own error above which the penalty
+  // residuals weight·max(0, |e_i| − limit)/scale act.
   WindowProblem(const ClaimRig& claim, const CoordinatorRun& start, const std::vector<long>& knots,
-                double r_limit, int threads)
-      : claim_(claim), start_(start), knots_(knots), r_limit_(r_limit) {
+                double r_limit, int threads,
+                const std::optional<std::array<std::array<double, 2>, 2>>& robot_limit = {},
+                double robot_weight = 0)
+      : claim_(claim),
+        start_(start),
+        knots_(knots),
+        r_limit_(r_limit),
+        robot_limit_(robot_limit),
+        robot_weight_(robot_weight) {
     for (int t = 0; t < std::max(1, threads); ++t) {
       workers_.push_back(std::make_unique<Worker>(claim, *start.at_window_begin));
     }
@@ -262,7 +298,7 @@ class WindowProblem {
   }
 
   int parameters() const { return static_cast<int>(knots_.size()) * 4; }
-  long residuals() const { return n_ticks_ * 2; }
+  long residuals() const { return n_ticks_ * (robot_limit_ ? 6 : 2); }
 
   // R(k) = clamp(R_start(k) + Σ θ_j φ_j(k)) on every window tick.
   void Schedule(const double* theta, std::vector<Compensation>& r) const {
@@ -293,20 +329,49 @@ class WindowProblem {
   struct Evaluation {
     std::vector<Compensation> r;
     std::vector<Eigen::Vector2d> ea;  // per window tick
+    std::vector<Compensation> e;      // each robot's own error x_i − x_i^d per window tick
     WindowMetrics metrics;
   };
+
+  static Compensation OwnErrors(const session::TickRecord& rec) {
+    Compensation e;
+    for (std::size_t i = 0; i < 2; ++i) {
+      e[i] = Eigen::Vector2d(rec.robot[i].x[0] - rec.robot[i].xd[0],
+                             rec.robot[i].x[1] - rec.robot[i].xd[1]);
+    }
+    return e;
+  }
+
+  // All residuals of window tick i (2 of e_A, then 4 of the robots' own errors if limited).
+  void TickResiduals(Objective o, double p, double scale, const Eigen::Vector2d& ea,
+                     const Compensation& e, long i, double* out) const {
+    const double eps = claim_.scenario().epsilon;
+    for (int a = 0; a < 2; ++a) out[i * 2 + a] = Residual(o, p, scale, eps, ea[a]);
+    if (!robot_limit_) return;
+    double* r = out + n_ticks_ * 2 + i * 4;
+    for (std::size_t robot = 0; robot < 2; ++robot) {
+      for (std::size_t a = 0; a < 2; ++a) {
+        r[robot * 2 + a] = robot_weight_ *
+                           std::max(0.0, std::abs(e[robot][static_cast<Eigen::Index>(a)]) -
+                                             (*robot_limit_)[robot][a]) /
+                           scale;
+      }
+    }
+  }
 
   // Full window at θ, keeping snapshots at the knots (for the Jacobian) when asked.
   void Evaluate(const double* theta, Evaluation& out, bool keep_snapshots) {
     Worker& w = *workers_[0];
     Schedule(theta, out.r);
     out.ea.assign(U(n_ticks_), Eigen::Vector2d::Zero());
+    out.e.assign(U(n_ticks_), Compensation{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()});
     MetricsAccumulator acc{claim_.scenario().epsilon, claim_.period(), {}};
     snapshots_.assign(knots_.size(), nullptr);
     SimulateWindow(
         claim_, *w.daq, w.loop, *start_.at_window_begin, claim_.window_begin(), out.r,
         [&](long k, const Eigen::Vector2d& ea, const session::TickRecord& rec) {
           out.ea[U(k - claim_.window_begin())] = ea;
+          out.e[U(k - claim_.window_begin())] = OwnErrors(rec);
           acc.Add(ea, rec);
         },
         keep_snapshots ? &knots_ : nullptr, keep_snapshots ? &snapshots_ : nullptr);
@@ -321,10 +386,14 @@ class WindowProblem {
     const int n = parameters();
     const long m = residuals();
     std::fill(jac, jac + m * n, 0.0);
-    const double eps = claim_.scenario().epsilon;
+    std::vector<double> base_res(U(m), 0.0);
+    for (long i = 0; i < n_ticks_; ++i) {
+      TickResiduals(o, p, scale, base.ea[U(i)], base.e[U(i)], i, base_res.data());
+    }
     std::atomic<int> next{0};
     auto work = [&](Worker& w) {
       std::vector<double> perturbed(theta, theta + n);
+      std::vector<double> res(U(m), 0.0);
       std::vector<Compensation> r;
       for (int col = next++; col < n; col = next++) {
         const std::size_t j = U(col / 4);
@@ -334,12 +403,17 @@ class WindowProblem {
         Schedule(perturbed.data(), r);
         perturbed[U(col)] = theta[col];
         SimulateWindow(claim_, *w.daq, w.loop, *snapshots_[from_knot], from, r,
-                       [&](long k, const Eigen::Vector2d& ea, const session::TickRecord&) {
+                       [&](long k, const Eigen::Vector2d& ea, const session::TickRecord& rec) {
                          const long i = k - claim_.window_begin();
+                         TickResiduals(o, p, scale, ea, OwnErrors(rec), i, res.data());
                          for (int a = 0; a < 2; ++a) {
-                           const double d = Residual(o, p, scale, eps, ea[a]) -
-                                            Residual(o, p, scale, eps, base.ea[U(i)][a]);
-                           jac[(i * 2 + a) * n + col] = d / h;
+                           const long row = i * 2 + a;
+                           jac[row * n + col] = (res[U(row)] - base_res[U(row)]) / h;
+                         }
+                         if (!robot_limit_) return;
+                         for (long c = 0; c < 4; ++c) {
+                           const long row = n_ticks_ * 2 + i * 4 + c;
+                           jac[row * n + col] = (res[U(row)] - base_res[U(row)]) / h;
                          }
                        });
         ++evaluations_;
@@ -365,6 +439,8 @@ class WindowProblem {
   const CoordinatorRun& start_;
   const std::vector<long>& knots_;
   double r_limit_;
+  std::optional<std::array<std::array<double, 2>, 2>> robot_limit_;
+  double robot_weight_ = 0;
   long n_ticks_ = 0;
   std::vector<std::unique_ptr<Worker>> workers_;
   std::vector<std::shared_ptr<LoopSnapshot>> snapshots_;
@@ -372,10 +448,22 @@ class WindowProblem {
 };
 
 // The best true results seen, over every full evaluation.
+// With a per-robot limit only R meeting it count.
 struct BestTracker {
   OracleSolution by_max, by_time;
   bool any = false;
+  std::optional<std::array<std::array<double, 2>, 2>> robot_limit;
+  bool Feasible(const WindowMetrics& m) const {
+    if (!robot_limit) return true;
+    for (std::size_t i = 0; i < 2; ++i) {
+      for (std::size_t a = 0; a < 2; ++a) {
+        if (m.peak_e[i][a] > (*robot_limit)[i][a]) return false;
+      }
+    }
+    return true;
+  }
   void Offer(const std::string& label, const WindowMetrics& m, const std::vector<Compensation>& r) {
+    if (!Feasible(m)) return;
     if (!any || m.max_abs_ea < by_max.metrics.max_abs_ea) by_max = {label, m, r};
     if (!any || m.time_outside < by_time.metrics.time_outside ||
         (m.time_outside == by_time.metrics.time_outside &&
@@ -407,9 +495,8 @@ class WindowCost final : public ceres::CostFunction {
     problem_.Evaluate(parameters[0], base, jacobians != nullptr && jacobians[0] != nullptr);
     best_.Offer(label_, base.metrics, base.r);
     for (std::size_t i = 0; i < base.ea.size(); ++i) {
-      for (int a = 0; a < 2; ++a) {
-        residuals[i * 2 + U(a)] = WindowProblem::Residual(o_, p_, scale_, epsilon_, base.ea[i][a]);
-      }
+      problem_.TickResiduals(o_, p_, scale_, base.ea[i], base.e[i], static_cast<long>(i),
+                             residuals);
     }
     if (jacobians != nullptr && jacobians[0] != nullptr) {
       problem_.Jacobian(parameters[0], base, o_, p_, scale_, h_, jacobians[0]);
@@ -428,12 +515,19 @@ class WindowCost final : public ceres::CostFunction {
 }  // namespace
 
 std::vector<long> KnotTicks(const ClaimRig& claim, const OracleSettings& s) {
+  return KnotTicks(claim, s, claim.onset());
+}
+
+std::vector<long> KnotTicks(const ClaimRig& claim, const OracleSettings& s, long first) {
+  if (first < claim.onset()) {
+    throw Error(ExitCode::kSoftware, "KnotTicks: R may not change before the onset");
+  }
   const double ts = claim.period();
   const long fine = std::max(1L, std::lround(s.fine_step / ts));
   const long coarse = std::max(1L, std::lround(s.coarse_step / ts));
-  const long fine_end = claim.onset() + std::lround(s.fine_span / ts);
+  const long fine_end = first + std::lround(s.fine_span / ts);
   std::vector<long> knots;
-  for (long k = claim.onset(); k < claim.window_end() - 1; k += (k < fine_end ? fine : coarse)) {
+  for (long k = first; k < claim.window_end() - 1; k += (k < fine_end ? fine : coarse)) {
     knots.push_back(k);
   }
   knots.push_back(claim.window_end() - 1);
@@ -536,30 +630,53 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
           std::max({result.r_limit, r[0].cwiseAbs().maxCoeff(), r[1].cwiseAbs().maxCoeff()});
     }
   }
-  const std::vector<long> knots = KnotTicks(claim, settings);
-  result.knots = static_cast<int>(knots.size());
-  result.parameters = result.knots * 4;
   const OracleSettings coarse = CoarseOracleSettings();
-  const std::vector<long> coarse_knots = KnotTicks(claim, coarse);
+  // The first tick R may leave the start's: the onset, or that start's detection.
+  auto free_from = [&](const CoordinatorRun& start) {
+    return settings.hold_until_detection
+               ? DetectLoadChange(claim, start, settings.detection_sigmas).tick
+               : claim.onset();
+  };
 
   BestTracker best;
-  // Every start replayed through the override (θ = 0): a coordinator's own result, reproduced.
+  if (settings.robot_peak_margin) {
+    const CoordinatorRun* fuzzy = nullptr;
+    for (const CoordinatorRun& s : starts) {
+      if (s.name == coord::CoordinatorTypeName(coord::CoordinatorType::kFuzzy)) fuzzy = &s;
+    }
+    if (!fuzzy) {
+      throw Error(ExitCode::kSoftware,
+                  "ComputeBound: the per-robot limit is the fuzzy start's peaks: no fuzzy start");
+    }
+    std::array<std::array<double, 2>, 2> limit{};
+    for (std::size_t i = 0; i < 2; ++i) {
+      for (std::size_t a = 0; a < 2; ++a) {
+        limit[i][a] = fuzzy->metrics.peak_e[i][a] + *settings.robot_peak_margin;
+      }
+    }
+    best.robot_limit = limit;
+    result.robot_peak_limit = limit;
+  }
+  // Every start replayed through the override (θ = 0): a coordinator's own result, reproduced;
+  // only those meeting the per-robot limit (if any) are results and optimised.
   std::vector<std::pair<double, std::size_t>> order;
   for (std::size_t i = 0; i < starts.size(); ++i) {
     const WindowMetrics m = ReplayCompensation(claim, starts[i], starts[i].r);
     ++result.evaluations;
     result.starts.emplace_back(starts[i].name, m);
     best.Offer(starts[i].name, m, starts[i].r);
-    order.emplace_back(m.max_abs_ea, i);
+    if (best.Feasible(m)) order.emplace_back(m.max_abs_ea, i);
   }
   std::sort(order.begin(), order.end());
+  result.feasible = !order.empty();
 
   bool all_converged = true;
   // One pass of stages on `pass_knots` from θ (updated in place).
   auto run_pass = [&](const CoordinatorRun& start, double scale,
                       const std::vector<long>& pass_knots, const OracleSettings& pass,
                       const std::string& grid_name, std::vector<double>& theta) {
-    WindowProblem problem(claim, start, pass_knots, result.r_limit, settings.threads);
+    WindowProblem problem(claim, start, pass_knots, result.r_limit, settings.threads,
+                          result.robot_peak_limit, settings.robot_peak_weight);
     const std::string label = start.name + "+optimised";
     std::vector<std::pair<Objective, double>> stages;
     for (double p : pass.p_schedule) stages.emplace_back(Objective::kPNorm, p);
@@ -617,11 +734,25 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
     result.evaluations += problem.evaluations();
   };
 
-  const int n_opt = std::min<int>(settings.starts_to_optimise, static_cast<int>(starts.size()));
+  const int n_opt = std::min<int>(settings.starts_to_optimise, static_cast<int>(order.size()));
   for (int s = 0; s < n_opt && !result.cut_short; ++s) {
     const CoordinatorRun& start = starts[order[U(s)].second];
     // Scale: the start's true max, so residuals are O(1).
     const double scale = std::max(1e-6, order[U(s)].first);
+    const long first = free_from(start);
+    if (s == 0) {
+      result.free_from = first;
+      if (settings.hold_until_detection) {
+        result.detection = DetectLoadChange(claim, start, settings.detection_sigmas);
+      }
+    }
+    if (first >= claim.window_end() - 1) continue;  // never detected: R stays the start's
+    const std::vector<long> knots = KnotTicks(claim, settings, first);
+    const std::vector<long> coarse_knots = KnotTicks(claim, coarse, first);
+    if (s == 0) {
+      result.knots = static_cast<int>(knots.size());
+      result.parameters = result.knots * 4;
+    }
     std::vector<double> theta;
     if (settings.coarse_first) {
       OracleSettings first = coarse;
@@ -636,6 +767,7 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       run_pass(start, scale, knots, settings, settings.coarse_first ? "fine" : "grid", theta);
     }
   }
+  if (order.empty()) result.free_from = free_from(starts.front());
   result.by_max = best.by_max;
   result.by_time = best.by_time;
   result.converged = all_converged && !result.cut_short && !result.stages.empty();
@@ -711,6 +843,21 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
          ", fd_step_mm: " + Num(s.fd_step * 1e3) +
          ", starts_optimised: " + std::to_string(s.starts_to_optimise) +
          ", coarse_first: " + (s.coarse_first ? "true" : "false") + "}\n";
+  if (s.hold_until_detection || s.robot_peak_margin) {  // the causal bound's restrictions
+    out += "restricted: {hold_until_detection: " +
+           std::string(s.hold_until_detection ? "true" : "false") +
+           ", free_from_s: " + Num(r.free_from * claim.period());
+    if (r.detection) {
+      out += ", detection_sigmas: " + Num(r.detection->sigmas) + ", noise_sigma_mm: [" +
+             Mm(r.detection->sigma[0]) + ", " + Mm(r.detection->sigma[1]) + "]";
+    }
+    if (r.robot_peak_limit) {
+      const auto& l = *r.robot_peak_limit;
+      out += ", robot_peak_margin_mm: " + Mm(*s.robot_peak_margin) + ", robot_peak_limit_mm: [[" +
+             Mm(l[0][0]) + ", " + Mm(l[0][1]) + "], [" + Mm(l[1][0]) + ", " + Mm(l[1][1]) + "]]";
+    }
+    out += std::string(", feasible: ") + (r.feasible ? "true" : "false") + "}\n";
+  }
   out += std::string("converged: ") + (r.converged ? "true" : "false") +
          "  # true only if every stage ended in Ceres CONVERGENCE\n";
   out += std::string("cut_short: ") + (r.cut_short ? "true" : "false") + "\n";

@@ -118,8 +118,23 @@ struct CoordinatorRun {
   std::string name;  ///< "none", "crisp", "fuzzy", "predictive"
   WindowMetrics metrics;
   std::vector<Compensation> r;  ///< its R at every window tick [window_begin, window_end)
+  /// The measured e_A it saw at every window tick (what a causal coordinator acts on) [m].
+  std::vector<Eigen::Vector2d> measured_ea;
   std::shared_ptr<const LoopSnapshot> at_window_begin;
 };
+
+/// When an ideal causal detector sees the load change in a run: the first tick from the onset
+/// on at which the measured e_A of either axis leaves the pre-load noise band, |e_A − μ| >
+/// sigmas·σ, with μ and σ the mean and standard deviation of that run's measured e_A over the
+/// window's pre-load ticks [window_begin, onset). Not any coordinator's own threshold: the
+/// earliest a rule that must first see e_A grow out of the sensor noise could act.
+struct Detection {
+  long tick = 0;                                    ///< window_end when it never leaves the band
+  double sigmas = 3;                                ///< the band's half-width in σ
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();   ///< μ per axis [m]
+  Eigen::Vector2d sigma = Eigen::Vector2d::Zero();  ///< σ per axis [m]
+};
+Detection DetectLoadChange(const ClaimRig& rig, const CoordinatorRun& run, double sigmas = 3.0);
 
 CoordinatorRun RunCoordinator(const ClaimRig& rig, coord::CoordinatorType type);
 
@@ -150,6 +165,18 @@ struct OracleSettings {
   bool coarse_first = false;
   int threads = 2;
   double max_seconds = 0;  ///< 0: no limit; else stop (marked not converged) after this
+  // Restrictions to what a causal coordinator under issue #20's per-robot target could do (the
+  // "causal bound"; both off by default: the bound).
+  /// R stays the start coordinator's until the start run's DetectLoadChange tick (instead of
+  /// the onset): the knots begin there.
+  bool hold_until_detection = false;
+  double detection_sigmas = 3.0;
+  /// Set: each robot's own peak error per axis (WindowMetrics::peak_e) may exceed the fuzzy
+  /// start's by at most this [m] (issue #20: 0.2 mm). Only R meeting it count as results (and
+  /// only starts meeting it are optimised); the optimiser sees it as a penalty residual
+  /// robot_peak_weight·max(0, |e_i| − limit)/scale per robot, axis and tick.
+  std::optional<double> robot_peak_margin;
+  double robot_peak_weight = 3.0;
 };
 
 /// The coarse grid (fhc-tune bound --grid coarse, the claim-table test): knots every 20 ms
@@ -162,6 +189,8 @@ OracleSettings FineOracleSettings();
 /// The knot ticks of a grid: from the onset every fine_step for fine_span, then every
 /// coarse_step, the last at the window's last tick. The fine grid's contain the coarse grid's.
 std::vector<long> KnotTicks(const ClaimRig& rig, const OracleSettings& settings);
+/// The same from tick `first` (≥ the onset) instead of the onset.
+std::vector<long> KnotTicks(const ClaimRig& rig, const OracleSettings& settings, long first);
 
 /// The grid continuation: the knot values (4 per knot: R1 x, R1 y, R2 x, R2 y) on `to` of the
 /// piecewise-linear correction θ on `from` (held constant outside `from`'s span); when `to`
@@ -198,6 +227,14 @@ struct OracleResult {
   int knots = 0;
   int parameters = 0;
   double r_limit = 0;  ///< [m]
+  /// The first tick R may differ from the optimised start's: the onset, or with
+  /// hold_until_detection that start's detection (then `detection` says how it was found).
+  long free_from = 0;
+  std::optional<Detection> detection;
+  /// With robot_peak_margin: the per-robot, per-axis limits [robot][axis] [m] every result
+  /// meets, and whether any start met them (none: no result, by_max/by_time empty).
+  std::optional<std::array<std::array<double, 2>, 2>> robot_peak_limit;
+  bool feasible = true;
   double seconds = 0;  ///< wall time
 };
 
