@@ -347,15 +347,21 @@ TEST(OracleCausalBound, LiesBetweenTheBoundAndThePredictiveCoordinator) {
 }
 
 // The 13 claim runs (README "The bound", causal-bound table): the bound, each restriction
-// alone (on the three shipped exercises) and both (everywhere). Long (~30 oracle runs):
-// build/tests/tune/fhc_oracle_tests --gtest_also_run_disabled_tests
-//   --gtest_filter='OracleCausalBound.DISABLED_*'
+// alone (on the three shipped exercises) and both (everywhere). Each oracle run is a local
+// optimum; an R found under a restriction is also in every larger set, so each set's best
+// known value is the minimum over the runs whose R lie in it (the columns marked *): bound* =
+// min of all, hold* = min(hold, causal), robots* = min(robots, causal). The raw runs are printed
+// beside them. Long (32 coarse oracle runs, ~10 min wall on the shared 2 cores):
+//   build/tests/tune/fhc_oracle_tests --gtest_also_run_disabled_tests
+//     --gtest_filter='OracleCausalBound.DISABLED_*'
 TEST(OracleCausalBound, DISABLED_ClaimTableWithTheCausalBound) {
   std::printf(
-      "\n| claim run | predictive | bound | hold until detection | robots ≤ fuzzy + 0.2 mm | "
-      "**causal bound** (both) | detected after | predictive ÷ bound | predictive ÷ causal "
-      "|\n|---|---|---|---|---|---|---|---|---|\n");
+      "\n| claim run | predictive | bound (raw) | hold until detection (raw) | robots ≤ fuzzy + "
+      "0.2 mm (raw) | **causal bound** (both) | detected after | bound* | hold* | robots* | "
+      "predictive ÷ bound* | predictive ÷ causal | gap the restrictions explain |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> by_bound, by_causal;
+  int below_bound = 0;
   for (std::string_view name : claim::kClaimRunNames) {
     const ClaimScenario scenario = ParseClaimScenario(std::string(name));
     const ClaimRig claim(scenario);
@@ -372,9 +378,15 @@ TEST(OracleCausalBound, DISABLED_ClaimTableWithTheCausalBound) {
     const OracleSettings both = CausalSettings(true, true);
     const OracleResult causal = ComputeBound(claim, runs, both);
     ExpectRestricted(claim, runs, both, causal);
-    EXPECT_GE(causal.by_max.metrics.max_abs_ea,
-              (1 - kLocalOptimumTolerance) * bound.by_max.metrics.max_abs_ea)
-        << scenario.name;
+    const double c = causal.by_max.metrics.max_abs_ea;
+    if (c < bound.by_max.metrics.max_abs_ea) ++below_bound;  // the unrestricted run's optimum
+    double bound_best = std::min(bound.by_max.metrics.max_abs_ea, c);
+    double hold_best = c, robot_best = c;
+    if (shipped) {
+      hold_best = std::min(hold_best, hold->by_max.metrics.max_abs_ea);
+      robot_best = std::min(robot_best, robot->by_max.metrics.max_abs_ea);
+      bound_best = std::min({bound_best, hold_best, robot_best});
+    }
     const double pred = runs[3].metrics.max_abs_ea;
     auto mm = [](const std::optional<OracleResult>& r) {
       char buf[32];
@@ -382,26 +394,34 @@ TEST(OracleCausalBound, DISABLED_ClaimTableWithTheCausalBound) {
       std::snprintf(buf, sizeof buf, "%.2f", r->by_max.metrics.max_abs_ea * 1e3);
       return std::string(buf);
     };
-    std::printf("| %s | %.2f | %.2f | %s | %s | **%.2f** | %.1f ms | %.2f× | %.2f× |\n",
-                scenario.name.c_str(), pred * 1e3, bound.by_max.metrics.max_abs_ea * 1e3,
-                mm(hold).c_str(), mm(robot).c_str(), causal.by_max.metrics.max_abs_ea * 1e3,
-                (static_cast<double>(causal.free_from) * claim.period() - claim.load_time()) * 1e3,
-                pred / bound.by_max.metrics.max_abs_ea, pred / causal.by_max.metrics.max_abs_ea);
+    auto best = [&](double v) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.2f", v * 1e3);
+      return shipped ? std::string(buf) : std::string("");
+    };
+    std::printf(
+        "| %s | %.2f | %.2f | %s | %s | **%.2f** | %.1f ms | %.2f | %s | %s | %.2f× | %.2f× | "
+        "%.0f %% |\n",
+        scenario.name.c_str(), pred * 1e3, bound.by_max.metrics.max_abs_ea * 1e3, mm(hold).c_str(),
+        mm(robot).c_str(), c * 1e3,
+        (static_cast<double>(causal.free_from) * claim.period() - claim.load_time()) * 1e3,
+        bound_best * 1e3, best(hold_best).c_str(), best(robot_best).c_str(), pred / bound_best,
+        pred / c, 100 * (c - bound_best) / (pred - bound_best));
     std::fflush(stdout);
-    by_bound.push_back(pred / bound.by_max.metrics.max_abs_ea);
-    by_causal.push_back(pred / causal.by_max.metrics.max_abs_ea);
+    by_bound.push_back(pred / bound_best);
+    by_causal.push_back(pred / c);
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   };
   std::printf(
-      "predictive ÷ bound: median %.2f× (%.2f–%.2f); predictive ÷ causal bound: median "
-      "%.2f× (%.2f–%.2f)\n",
+      "predictive ÷ bound*: median %.2f× (%.2f–%.2f); predictive ÷ causal bound: median "
+      "%.2f× (%.2f–%.2f); the causal run below the unrestricted run on %d of %zu\n",
       median(by_bound), *std::min_element(by_bound.begin(), by_bound.end()),
       *std::max_element(by_bound.begin(), by_bound.end()), median(by_causal),
       *std::min_element(by_causal.begin(), by_causal.end()),
-      *std::max_element(by_causal.begin(), by_causal.end()));
+      *std::max_element(by_causal.begin(), by_causal.end()), below_bound, by_causal.size());
 }
 
 TEST(OracleBound, ABoundAboveAStartIsAnInternalError) {
