@@ -12,10 +12,23 @@
 namespace fhc::model {
 namespace {
 
-// Offsets into the packed state vector.
-constexpr int RobotOffset(int r) { return 6 * r; }
+// Indices into the state vector (rig.h): like quantities of the two robots side by side,
+// (robot 1, robot 2) per pair, so each pair is one lane vector of EvaluateLanes.
+constexpr int IdxQ(int r, int j) { return 2 * j + r; }
+constexpr int IdxQd(int r, int j) { return 4 + 2 * j + r; }
+constexpr int IdxI(int r, int j) { return 8 + 2 * j + r; }  // = 8 + the current's coefficient
 constexpr int kArmQ = 12;
 constexpr int kArmQd = 14;
+
+Vector2 RobotQ(const RigPlant::StateVector& x, int r) {
+  return Vector2(x(IdxQ(r, 0)), x(IdxQ(r, 1)));
+}
+Vector2 RobotQd(const RigPlant::StateVector& x, int r) {
+  return Vector2(x(IdxQd(r, 0)), x(IdxQd(r, 1)));
+}
+Vector2 RobotCurrent(const RigPlant::StateVector& x, int r) {
+  return Vector2(x(IdxI(r, 0)), x(IdxI(r, 1)));
+}
 
 std::string RobotKey(int r, const std::string& key) {
   return "robot" + std::to_string(r + 1) + "." + key;
@@ -125,13 +138,49 @@ enum LaneConstant : int {
   kLaneViscous = kLaneDriveSpeedEps + 2,
   kLaneCoulomb = kLaneViscous + 2,
   kLaneFrictionSpeedEps = kLaneCoulomb + 2,
-  kLaneCount = kLaneFrictionSpeedEps + 2
+  kLaneBaseTheta = kLaneFrictionSpeedEps + 2,
+  // The arm's (the same in both lanes unless said): lanes per cuff are {forearm cuff (robot
+  // 1's), upper-arm cuff (robot 2's)}, lanes per arm joint {shoulder, elbow}.
+  kArmShoulderX,
+  kArmShoulderY,
+  kArmLuA2,     // per cuff: {l_u, a2} (the cuff positions' terms in θs)
+  kArmNegLuA2,  // per cuff: {−l_u, −a2}
+  kArmA1,
+  kArmNegA1,
+  kArmNegStiffness,  // per cuff: −k_i
+  kArmDamping,       // per cuff: d_i
+  kArmRest,          // per joint
+  kArmJointDamping,  // per joint: β
+  kLaneCount
 };
 
 #if defined(__GNUC__)
 // Two double lanes (SSE2 on x86-64): lane r is robot r + 1.
-using V = double __attribute__((vector_size(16)));
+using V = trig_detail::V;
 using VI = long long __attribute__((vector_size(16)));
+
+// A pair of the state vector (16-byte aligned: Eigen aligns the fixed-size vector).
+inline V LoadPair(const double* p) noexcept {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void StorePair(double* p, V v) noexcept { std::memcpy(p, &v, sizeof v); }
+inline V Low(V v) noexcept { return V{v[0], v[0]}; }
+inline V High(V v) noexcept { return V{v[1], v[1]}; }
+inline V Swap(V v) noexcept { return V{v[1], v[0]}; }
+// SinCos2 of the pair (the same bits, including its fallback beyond 1e5 rad).
+inline void SinCosPair(V x, V& s, V& c) noexcept {
+  if (std::abs(x[0]) <= 1e5 && std::abs(x[1]) <= 1e5) {
+    trig_detail::SinCosLanes(x, s, c);
+    return;
+  }
+  double s0, c0, s1, c1;
+  SinCos(x[0], s0, c0);
+  SinCos(x[1], s1, c1);
+  s = V{s0, s1};
+  c = V{c0, c1};
+}
 
 inline V Load(const std::array<double, 2>& a) noexcept {
   V v;
@@ -226,7 +275,20 @@ void RigPlant::MakeLanes() {
       set(kLaneFrictionSpeedEps + j, f.smoothing_speed);
       if (!(d.inductance > 0.0) || f.stribeck_peak != f.coulomb) lanes_ok_ = false;
     }
+    set(kLaneBaseTheta, g.base.theta);
   }
+  const ArmParams& a = params_.arm;
+  auto both = [&](int c, double v0, double v1) { lane_[c] = {v0, v1}; };
+  both(kArmShoulderX, a.shoulder(0), a.shoulder(0));
+  both(kArmShoulderY, a.shoulder(1), a.shoulder(1));
+  both(kArmLuA2, a.upper_arm_length, a.upper_arm_cuff);
+  both(kArmNegLuA2, -a.upper_arm_length, -a.upper_arm_cuff);
+  both(kArmA1, a.forearm_cuff, a.forearm_cuff);
+  both(kArmNegA1, -a.forearm_cuff, -a.forearm_cuff);
+  both(kArmNegStiffness, -a.tissue_stiffness[kForearmCuff], -a.tissue_stiffness[kUpperArmCuff]);
+  both(kArmDamping, a.tissue_damping[kForearmCuff], a.tissue_damping[kUpperArmCuff]);
+  both(kArmRest, a.joint_rest(0), a.joint_rest(1));
+  both(kArmJointDamping, a.joint_damping(0), a.joint_damping(1));
 }
 
 void RigPlant::Reset() { Reset(params_.arm.joint_rest); }
@@ -260,12 +322,11 @@ void RigPlant::Reset(const Vector2& arm_angles) {
 void RigPlant::SetState(const RigState& state) noexcept {
   time_ = state.time;
   for (int r = 0; r < kNumRobots; ++r) {
-    const int o = RobotOffset(r);
-    x_.segment<2>(o) = state.robot[r].q;
-    x_.segment<2>(o + 2) = state.robot[r].qd;
     for (int j = 0; j < 2; ++j) {
+      x_(IdxQ(r, j)) = state.robot[r].q(j);
+      x_(IdxQd(r, j)) = state.robot[r].qd(j);
       const bool integrated = drives_enabled_ && models_[r].drive[j].inductance > 0.0;
-      x_(o + 4 + j) = integrated ? state.robot[r].current(j) : 0.0;
+      x_(IdxI(r, j)) = integrated ? state.robot[r].current(j) : 0.0;
     }
   }
   x_.segment<2>(kArmQ) = state.arm_q;
@@ -295,10 +356,9 @@ RigState RigPlant::State() const noexcept {
   RigState s;
   s.time = time_;
   for (int r = 0; r < kNumRobots; ++r) {
-    const int o = RobotOffset(r);
-    s.robot[r].q = x_.segment<2>(o);
-    s.robot[r].qd = x_.segment<2>(o + 2);
-    s.robot[r].current = x_.segment<2>(o + 4);
+    s.robot[r].q = RobotQ(x_, r);
+    s.robot[r].qd = RobotQd(x_, r);
+    s.robot[r].current = RobotCurrent(x_, r);
   }
   s.arm_q = x_.segment<2>(kArmQ);
   s.arm_qd = x_.segment<2>(kArmQd);
@@ -309,7 +369,7 @@ void RigPlant::SetDrivesEnabled(bool enabled) noexcept {
   drives_enabled_ = enabled;
   substep_ = MakeCoefficients(params_.control_period / params_.substeps);
   if (!enabled) {
-    for (int r = 0; r < kNumRobots; ++r) x_.segment<2>(RobotOffset(r) + 4).setZero();
+    x_.segment<4>(IdxI(0, 0)).setZero();
   }
   UpdateTruth();
 }
@@ -333,11 +393,10 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
   std::array<Matrix2, kNumRobots> jacobian;
   for (int r = 0; r < kNumRobots; ++r) {
     const ScaraGeometry& g = params_.robot[r].geometry;
-    const int o = RobotOffset(r);
-    trig[r] = ComputeTrig<double>(g.base.theta, x.segment<2>(o));
+    trig[r] = ComputeTrig<double>(g.base.theta, RobotQ(x, r));
     position[r] = ForwardKinematics(g, trig[r]);
     jacobian[r] = Jacobian(g, trig[r]);
-    velocity[r] = jacobian[r] * x.segment<2>(o + 2);
+    velocity[r] = jacobian[r] * RobotQd(x, r);
     load_torque[r] = external_torque_[r];
   }
   ArmWrench<double> wrench;
@@ -360,19 +419,20 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
     dx.segment<4>(kArmQ).setZero();
   }
   for (int r = 0; r < kNumRobots; ++r) {
-    const int o = RobotOffset(r);
     RobotState s;
-    s.q = x.segment<2>(o);
-    s.qd = x.segment<2>(o + 2);
-    s.current = x.segment<2>(o + 4);
+    s.q = RobotQ(x, r);
+    s.qd = RobotQd(x, r);
+    s.current = RobotCurrent(x, r);
     Vector2 current;
     // The currents' linear terms −(R/L)·i are applied by the exponential integrator.
     const RobotState ds =
         RobotStateDerivative(models_[r], trig[r].c2, trig[r].s2, s, volts[r], load_torque[r],
                              drives_enabled_, &current, CurrentRate::kForcing);
-    dx.segment<2>(o) = ds.q;
-    dx.segment<2>(o + 2) = ds.qd;
-    dx.segment<2>(o + 4) = ds.current;
+    for (int j = 0; j < 2; ++j) {
+      dx(IdxQ(r, j)) = ds.q(j);
+      dx(IdxQd(r, j)) = ds.qd(j);
+      dx(IdxI(r, j)) = ds.current(j);
+    }
     if (truth != nullptr) {
       truth->q[r] = s.q;
       truth->qd[r] = s.qd;
@@ -389,19 +449,26 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
   }
 }
 
-// Evaluate's robot equations (ComputeTrig, ForwardKinematics, Jacobian, J·q̇, Jᵀ·F and
-// RobotStateDerivative with CurrentRate::kForcing, every drive enabled with L > 0, no Stribeck
-// term) on both robots at once, each expression in the scalar code's order of operations.
+// Evaluate's equations (ComputeTrig, ForwardKinematics, Jacobian, J·q̇, ArmInteraction, Jᵀ·F,
+// the arm's M_a·θ̈ = Q − c_a and RobotStateDerivative with CurrentRate::kForcing, every drive
+// enabled with L > 0, no Stribeck term) with the two robots in the two lanes, read from and
+// written to the state vector's pairs directly; the arm's cuff terms run with the two cuffs
+// in the lanes (cuff i is robot i's), its joint torques with the two joints in the lanes.
+// Each expression keeps the scalar code's operations in its order (the same bits); a few
+// lanes compute a term the scalar code does not have and are then replaced by the scalar's
+// (the upper-arm cuff has no a1 terms, its Jacobian's second column is zero).
 [[gnu::flatten]] void RigPlant::EvaluateLanes(const StateVector& x, const RigCommand& volts,
                                               StateVector& dx, RigTruth* truth) const noexcept {
 #if defined(__GNUC__)
   const auto& k = lane_;
-  const int o1 = RobotOffset(1);
-  double s1[2], c1[2], s2[2], c2[2];
-  SinCos2(x(0) + params_.robot[0].geometry.base.theta, x(o1) + params_.robot[1].geometry.base.theta,
-          s1[0], c1[0], s1[1], c1[1]);
-  SinCos2(x(1), x(o1 + 1), s2[0], c2[0], s2[1], c2[1]);
-  const V S1 = {s1[0], s1[1]}, C1 = {c1[0], c1[1]}, S2 = {s2[0], s2[1]}, C2 = {c2[0], c2[1]};
+  const double* xp = x.data();
+  const V q1 = LoadPair(xp + IdxQ(0, 0)) + Load(k[kLaneBaseTheta]);
+  const V q2 = LoadPair(xp + IdxQ(0, 1));
+  const V qd0 = LoadPair(xp + IdxQd(0, 0)), qd1 = LoadPair(xp + IdxQd(0, 1));
+  const V theta = LoadPair(xp + kArmQ), theta_dot = LoadPair(xp + kArmQd);
+  V S1, C1, S2, C2;
+  SinCosPair(q1, S1, C1);
+  SinCosPair(q2, S2, C2);
   const V S12 = S1 * C2 + C1 * S2;
   const V C12 = C1 * C2 - S1 * S2;
   const V px = (Load(k[kLaneBaseX]) + Load(k[kLaneL1]) * C1) + Load(k[kLaneL2]) * C12;
@@ -410,41 +477,71 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
   const V j11 = Load(k[kLaneL2]) * C12;
   const V j00 = Load(k[kLaneNegL1]) * S1 + j01;
   const V j10 = Load(k[kLaneL1]) * C1 + j11;
-  const V qd0 = {x(2), x(o1 + 2)}, qd1 = {x(3), x(o1 + 3)};
   const V vx = j00 * qd0 + j01 * qd1;
   const V vy = j10 * qd0 + j11 * qd1;
   V load0 = {external_torque_[0](0), external_torque_[1](0)};
   V load1 = {external_torque_[0](1), external_torque_[1](1)};
-  ArmWrench<double> wrench;
-  wrench.cuff_force = {Vector2::Zero(), Vector2::Zero()};
-  wrench.joint_torque.setZero();
+  V fx = Splat(0.0), fy = Splat(0.0), joint_torque = Splat(0.0);
   if (params_.arm_attached) {
-    const std::array<Vector2, kNumRobots> position = {Vector2(px[0], py[0]), Vector2(px[1], py[1])};
-    const std::array<Vector2, kNumRobots> velocity = {Vector2(vx[0], vy[0]), Vector2(vx[1], vy[1])};
-    const Vector2 theta = x.segment<2>(kArmQ);
-    const Vector2 theta_dot = x.segment<2>(kArmQd);
-    const ArmTrig<double> at = ComputeArmTrig(theta);
-    wrench = ArmInteraction(params_.arm, load_, at, theta, theta_dot, position, velocity);
-    const V f0 = {wrench.cuff_force[0](0), wrench.cuff_force[1](0)};
-    const V f1 = {wrench.cuff_force[0](1), wrench.cuff_force[1](1)};
-    load0 = load0 + (j00 * f0 + j10 * f1);
-    load1 = load1 + (j01 * f0 + j11 * f1);
-    dx.segment<2>(kArmQ) = theta_dot;
-    dx.segment<2>(kArmQd) =
-        SolveMass(MassMatrix(arm_inertia_, at.ce),
-                  Vector2(wrench.joint_torque - CoriolisTorque(arm_inertia_, at.se, theta_dot)));
+    // ArmTrig: SA = {sin θs, sin θe}, CA = {cos θs, cos θe}; sin/cos(θs + θe) in both lanes.
+    V SA, CA;
+    SinCosPair(theta, SA, CA);
+    const V sse = SA * Swap(CA) + CA * Swap(SA);
+    const V cse = CA * Swap(CA) - SA * Swap(SA);
+    const V ss = Low(SA), cs = Low(CA);
+    // Per cuff: CuffPositions and CuffJacobians (the forearm cuff's a1 terms in lane 0 only).
+    const V a1 = Load(k[kArmA1]);
+    const V cx0 = Load(k[kArmShoulderX]) + Load(k[kArmLuA2]) * cs;
+    const V cy0 = Load(k[kArmShoulderY]) + Load(k[kArmLuA2]) * ss;
+    const V cx = V{(cx0 + a1 * cse)[0], cx0[1]};
+    const V cy = V{(cy0 + a1 * sse)[0], cy0[1]};
+    const V jc00_0 = Load(k[kArmNegLuA2]) * ss;
+    const V jc00 = V{(jc00_0 - a1 * sse)[0], jc00_0[1]};
+    const V jc01 = V{(Load(k[kArmNegA1]) * sse)[0], 0.0};
+    const V jc10_0 = Load(k[kArmLuA2]) * cs;
+    const V jc10 = V{(jc10_0 + a1 * cse)[0], jc10_0[1]};
+    const V jc11 = V{(a1 * cse)[0], 0.0};
+    const V ts = Low(theta_dot), te = High(theta_dot);
+    const V cdx = jc00 * ts + jc01 * te;
+    const V cdy = jc10 * ts + jc11 * te;
+    const V neg_k = Load(k[kArmNegStiffness]), damping = Load(k[kArmDamping]);
+    fx = neg_k * (px - cx) - damping * (vx - cdx);
+    fy = neg_k * (py - cy) - damping * (vy - cdy);
+    // Q = −Σ_i J_ciᵀ·F_i, cuff by cuff, then the joints' springs, loads and viscosity.
+    const V forearm = V{jc00[0], jc01[0]} * Low(fx) + V{jc10[0], jc11[0]} * Low(fy);
+    const V upper = V{jc00[1], jc01[1]} * High(fx) + V{jc10[1], jc11[1]} * High(fy);
+    joint_torque = (Splat(0.0) - forearm) - upper;
+    const V neg_kappa = -V{load_.stiffness(0), load_.stiffness(1)};
+    const V added = {load_.added_torque(0), load_.added_torque(1)};
+    joint_torque = joint_torque + ((neg_kappa * (theta - Load(k[kArmRest])) + added) -
+                                   Load(k[kArmJointDamping]) * theta_dot);
+    load0 = load0 + (j00 * fx + j10 * fy);
+    load1 = load1 + (j01 * fx + j11 * fy);
+    // Arm: M_a(θ)·θ̈ + c_a(θ, θ̇) = Q (MassMatrix, CoriolisTorque, SolveMass).
+    const ScaraInertia& ai = arm_inertia_;
+    const double se = SA[1], ce = CA[1], tds = theta_dot[0], tde = theta_dot[1];
+    const double h = ai.p3 * se;
+    const double rhs0 = joint_torque[0] - (-h) * (2.0 * tds * tde + tde * tde);
+    const double rhs1 = joint_torque[1] - h * tds * tds;
+    const double m01 = ai.p2 + ai.p3 * ce;
+    const double m00 = ai.p1 + ai.p2 + 2.0 * ai.p3 * ce + ai.jr1;
+    const double m11 = ai.p2 + ai.jr2;
+    const double inverse_det = 1.0 / (m00 * m11 - m01 * m01);
+    StorePair(dx.data() + kArmQ, theta_dot);
+    StorePair(dx.data() + kArmQd, V{(m11 * rhs0 - m01 * rhs1) * inverse_det,
+                                    (m00 * rhs1 - m01 * rhs0) * inverse_det});
   } else {
     dx.segment<4>(kArmQ).setZero();
   }
   // Per joint: forcing of the current, drive torque minus gear loss, friction.
   const V qd[2] = {qd0, qd1};
   const V load[2] = {load0, load1};
-  V tau[2], di[2], current[2];
+  V tau[2], current[2];
   for (int j = 0; j < 2; ++j) {
-    current[j] = V{x(4 + j), x(o1 + 4 + j)};
+    current[j] = LoadPair(xp + IdxI(0, j));
     const V u = {volts[0](j), volts[1](j)};
     const V ktn = Load(k[kLaneKtN + j]);
-    di[j] = (u - ktn * qd[j]) / Load(k[kLaneInductance + j]);
+    StorePair(dx.data() + IdxI(0, j), (u - ktn * qd[j]) / Load(k[kLaneInductance + j]));
     const V ideal = ktn * current[j];
     const V loss =
         (Load(k[kLaneLossK + j]) * SmoothAbsLanes(current[j], Load(k[kLaneCurrentEps + j]))) *
@@ -462,29 +559,22 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
   const V m00 = (Load(k[kLaneP1PlusP2]) + Load(k[kLaneTwoP3]) * C2) + Load(k[kLaneJr1]);
   const V m11 = Load(k[kLaneM22]);
   const V inverse_det = Splat(1.0) / (m00 * m11 - m01 * m01);
-  const V qdd0 = (m11 * tau[0] - m01 * tau[1]) * inverse_det;
-  const V qdd1 = (m00 * tau[1] - m01 * tau[0]) * inverse_det;
-  for (int r = 0; r < kNumRobots; ++r) {
-    const int o = RobotOffset(r);
-    dx(o) = qd0[r];
-    dx(o + 1) = qd1[r];
-    dx(o + 2) = qdd0[r];
-    dx(o + 3) = qdd1[r];
-    dx(o + 4) = di[0][r];
-    dx(o + 5) = di[1][r];
-    if (truth != nullptr) {
-      truth->q[r] = x.segment<2>(o);
-      truth->qd[r] = x.segment<2>(o + 2);
+  StorePair(dx.data() + IdxQ(0, 0), qd0);
+  StorePair(dx.data() + IdxQ(0, 1), qd1);
+  StorePair(dx.data() + IdxQd(0, 0), (m11 * tau[0] - m01 * tau[1]) * inverse_det);
+  StorePair(dx.data() + IdxQd(0, 1), (m00 * tau[1] - m01 * tau[0]) * inverse_det);
+  if (truth != nullptr) {
+    for (int r = 0; r < kNumRobots; ++r) {
+      truth->q[r] = RobotQ(x, r);
+      truth->qd[r] = RobotQd(x, r);
       truth->current[r] = Vector2(current[0][r], current[1][r]);
       truth->position[r] = Vector2(px[r], py[r]);
-      truth->cuff_force[r] = wrench.cuff_force[r];
+      truth->cuff_force[r] = Vector2(fx[r], fy[r]);
       truth->load_torque[r] = Vector2(load0[r], load1[r]);
     }
-  }
-  if (truth != nullptr) {
     truth->arm_q = x.segment<2>(kArmQ);
     truth->arm_qd = x.segment<2>(kArmQd);
-    truth->arm_joint_torque = wrench.joint_torque;
+    truth->arm_joint_torque = Vector2(joint_torque[0], joint_torque[1]);
   }
 #else
   (void)x, (void)volts, (void)dx, (void)truth;
@@ -500,7 +590,7 @@ RigPlant::Coefficients RigPlant::MakeCoefficients(double h) const noexcept {
   std::array<double, 4> rate{};
   for (int r = 0; r < kNumRobots; ++r) {
     for (int j = 0; j < 2; ++j) {
-      const int s = 2 * r + j;
+      const int s = IdxI(r, j) - IdxI(0, 0);
       const Drive& d = models_[r].drive[j];
       // An integrated current has the pole R/L; an algebraic (L = 0) or open-circuit one is
       // held at zero by its derivative and needs none.
@@ -522,10 +612,9 @@ void RigPlant::Substep(double h, const RigCommand& volts, bool first) noexcept {
     k1 = rate_;
     if (drives_enabled_) {
       for (int r = 0; r < kNumRobots; ++r) {
-        const int o = RobotOffset(r);
         for (int j = 0; j < 2; ++j) {
           const Drive& d = models_[r].drive[j];
-          k1(o + 4 + j) = (volts[r](j) - BackEmf(d, x_(o + 2 + j))) / d.inductance;
+          k1(IdxI(r, j)) = (volts[r](j) - BackEmf(d, x_(IdxQd(r, j)))) / d.inductance;
         }
       }
     }
@@ -594,7 +683,7 @@ RigCounts RigPlant::ReadCounts() noexcept {
     for (int j = 0; j < 2; ++j) {
       const PotentiometerAdc& adc = params_.sensor[r][j];
       const double noise = adc.noise_counts > 0.0 ? adc.noise_counts * noise_.Next() : 0.0;
-      counts[r][j] = AngleToCounts(adc, x_(RobotOffset(r) + j), noise);
+      counts[r][j] = AngleToCounts(adc, x_(IdxQ(r, j)), noise);
     }
   }
   return counts;
@@ -604,12 +693,11 @@ double RigPlant::Energy() const noexcept {
   double energy = 0.0;
   std::array<Vector2, kNumRobots> position;
   for (int r = 0; r < kNumRobots; ++r) {
-    const int o = RobotOffset(r);
-    const Vector2 q = x_.segment<2>(o);
-    energy += KineticEnergy(models_[r].inertia, q, Vector2(x_.segment<2>(o + 2)));
+    const Vector2 q = RobotQ(x_, r);
+    energy += KineticEnergy(models_[r].inertia, q, RobotQd(x_, r));
     position[r] = ForwardKinematics(params_.robot[r].geometry, q);
     for (int j = 0; j < 2; ++j) {
-      const double current = x_(o + 4 + j);
+      const double current = x_(IdxI(r, j));
       energy += 0.5 * models_[r].drive[j].inductance * current * current;
     }
   }

@@ -4,8 +4,10 @@
 // One Step advances everything by one control period with fixed-step RK4 substeps (ETDRK4,
 // etdrk4.h: RK4 with the drives' electrical poles R/L propagated exactly) and a zero-order
 // hold on both robots' voltage pairs. Load events fall exactly at their time:
-// a substep containing an event is split there. The state vector (16 entries) is
-//   [q, q̇, i] of robot 1, [q, q̇, i] of robot 2, [θ, θ̇] of the arm.
+// a substep containing an event is split there. The state vector (16 entries) holds the two
+// robots' like quantities side by side, so each pair is one 16-byte lane of EvaluateLanes:
+//   [q1, q2, q̇1, q̇2, i1, i2] with (robot 1, robot 2) in each, then [θ, θ̇] of the arm
+// (q1 = (q1 of robot 1, q1 of robot 2), …; see rig.cpp's index functions).
 // Step, ReadCounts and the accessors are real-time safe (noexcept, no allocation); the
 // constructor and Reset validate and may throw fhc::Error(kConfig).
 #pragma once
@@ -139,7 +141,7 @@ class RigPlant {
   void MakeLanes();
   // dx of the currents leaves out −(R/L)·i (model::CurrentRate::kForcing): see Substep.
   void Derivative(const StateVector& x, const RigCommand& volts, StateVector& dx) const noexcept;
-  using Coefficients = EtdRk4Coefficients<16, 4, 5, 10, 11>;  // the four motor currents
+  using Coefficients = EtdRk4Coefficients<16, 8, 9, 10, 11>;  // the four motor currents
   Coefficients MakeCoefficients(double h) const noexcept;
   // `first`: the substep starts at the state UpdateTruth last evaluated (see rate_).
   void Substep(double h, const RigCommand& volts, bool first) noexcept;
@@ -167,9 +169,10 @@ class RigPlant {
   // entries recomputed for the new volts: one evaluation of 17 per period saved, same bits.
   StateVector rate_ = StateVector::Zero();
   bool rate_reusable_ = false;
-  // EvaluateLanes' constants, lane_[c] = {robot 1's, robot 2's}; lanes_ok_ when both robots'
-  // drives have L > 0 and no joint has a Stribeck term (what EvaluateLanes implements).
-  static constexpr int kLaneConstants = 32;
+  // EvaluateLanes' constants, lane_[c] = {robot 1's, robot 2's} (the arm's: per cuff or per
+  // arm joint); lanes_ok_ when both robots' drives have L > 0 and no joint has a Stribeck
+  // term (what EvaluateLanes implements).
+  static constexpr int kLaneConstants = 48;
   alignas(16) std::array<std::array<double, 2>, kLaneConstants> lane_{};
   bool lanes_ok_ = false;
 };

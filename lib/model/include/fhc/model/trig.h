@@ -130,22 +130,16 @@ alignas(16) inline constexpr V kConstants[kNumConstants] = {Splat(6.366197723675
                                                             Splat(-1.13596475577881948265e-11),
                                                             Splat(1.0),
                                                             Splat(0.5)};
-}  // namespace trig_detail
 
-inline void SinCos2(double x0, double x1, double& s0, double& c0, double& s1, double& c1) noexcept {
-  if (!(std::abs(x0) <= 1e5) || !(std::abs(x1) <= 1e5)) {
-    SinCos(x0, s0, c0);
-    SinCos(x1, s1, c1);
-    return;
-  }
-  using namespace trig_detail;
+// SinCos2's kernel on a pair already in lanes (the rig's state equation keeps its angles
+// there); requires |x| <= 1e5 in both lanes (the caller checks, as SinCos2 does).
+inline void SinCosLanes(V x, V& s, V& c) noexcept {
   // Read the constants through a pointer the optimiser cannot see through, so each one
   // stays a 16-byte memory operand of its multiply or add: GCC otherwise rebuilds every
   // uniform vector constant from a scalar load and a shuffle (two instructions each).
   const V* kc = kConstants;
   asm("" : "+r"(kc));
   const V two_over_pi = kc[kTwoOverPi], round = kc[kRound];
-  const V x = {x0, x1};
   // t's low mantissa bits hold k (mod 4) in two's complement: 1.5·2^52 ≡ 0 (mod 4).
   const V t = x * two_over_pi + round;
   const V k = t - round;
@@ -166,8 +160,25 @@ inline void SinCos2(double x0, double x1, double& s0, double& c0, double& s1, do
   const I cos_sign = ((q + 1) & 2) << 62;
   const I si = std::bit_cast<I>(sin_r);
   const I ci = std::bit_cast<I>(cos_r);
-  const V s = std::bit_cast<V>(((swap & ci) | (~swap & si)) ^ sin_sign);
-  const V c = std::bit_cast<V>(((swap & si) | (~swap & ci)) ^ cos_sign);
+  s = std::bit_cast<V>(((swap & ci) | (~swap & si)) ^ sin_sign);
+  c = std::bit_cast<V>(((swap & si) | (~swap & ci)) ^ cos_sign);
+}
+
+/// Whether both lanes are within SinCosLanes' range (|x| <= 1e5, not NaN).
+inline bool SinCosLanesInRange(V x) noexcept {
+  const V a = std::bit_cast<V>(std::bit_cast<I>(x) & I{0x7fffffffffffffffLL, 0x7fffffffffffffffLL});
+  return (a[0] <= 1e5) & (a[1] <= 1e5);
+}
+}  // namespace trig_detail
+
+inline void SinCos2(double x0, double x1, double& s0, double& c0, double& s1, double& c1) noexcept {
+  if (!(std::abs(x0) <= 1e5) || !(std::abs(x1) <= 1e5)) {
+    SinCos(x0, s0, c0);
+    SinCos(x1, s1, c1);
+    return;
+  }
+  trig_detail::V s, c;
+  trig_detail::SinCosLanes(trig_detail::V{x0, x1}, s, c);
   s0 = s[0];
   s1 = s[1];
   c0 = c[0];
