@@ -7,6 +7,10 @@
 #include <string>
 #include <utility>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "fhc/core/status.h"
 
 namespace fhc::model {
@@ -193,16 +197,27 @@ inline V Select(M mask, V a, V b) noexcept {
   const VI m = std::bit_cast<VI>(mask);
   return std::bit_cast<V>((m & std::bit_cast<VI>(a)) | (~m & std::bit_cast<VI>(b)));
 }
-// SmoothSign and SmoothAbs (scara_dynamics.h) per lane: every branch's expression computed,
-// the scalar's branch selected (a NaN fails both comparisons there and here).
+// SmoothSign and SmoothAbs (scara_dynamics.h) per lane, the same bits as the scalar branches
+// (eps > 0). SmoothSign: v/eps ≥ 1 exactly when v ≥ eps and ≤ −1 exactly when v ≤ −eps (a
+// correctly rounded division by eps > 0 is monotone and eps/eps = 1; a v just inside the band
+// may round to ±1, and the cubic is exactly ±1 there), so the cubic of v/eps clamped to
+// [−1, 1] is the scalar's three branches; maxpd/minpd pass a NaN in their second operand
+// through, as the scalar's failed comparisons do. SmoothAbs: the branch x ≤ −eps, −x − ε/2,
+// is |x| − ε/2, so one comparison of |x| selects (a NaN fails it, as there).
 inline V SmoothSignLanes(V v, V eps) noexcept {
-  const V x = v / eps;
-  const V inside = (Splat(0.5) * x) * (Splat(3.0) - x * x);
-  return Select(v >= eps, Splat(1.0), Select(v <= -eps, Splat(-1.0), inside));
+  V x = v / eps;
+#if defined(__SSE2__)
+  x = _mm_min_pd(Splat(1.0), _mm_max_pd(Splat(-1.0), x));
+#else
+  x = Select(x > Splat(1.0), Splat(1.0), Select(x < Splat(-1.0), Splat(-1.0), x));
+#endif
+  return (Splat(0.5) * x) * (Splat(3.0) - x * x);
 }
 inline V SmoothAbsLanes(V x, V eps) noexcept {
   const V half = Splat(0.5) * eps;
-  return Select(x >= eps, x - half, Select(x <= -eps, -x - half, x * x / (Splat(2.0) * eps)));
+  constexpr long long kMagnitude = 0x7fffffffffffffffLL;
+  const V magnitude = std::bit_cast<V>(std::bit_cast<VI>(x) & VI{kMagnitude, kMagnitude});
+  return Select(magnitude >= eps, magnitude - half, x * x / (Splat(2.0) * eps));
 }
 #endif
 

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 namespace fhc::model {
 
@@ -97,6 +98,38 @@ void EtdRk4StepFrom(const F& f, const EtdRk4Coefficients<N, Index...>& c, double
   const T h = T(h_step);
   const T h2 = T(0.5 * h_step);
   Vec k2, k3, k4, a, stage;
+  // Stiff entries one after another (the rig's currents): their updates as whole-segment
+  // (vector) operations, the same arithmetic per entry as the loops below, so the next
+  // stage's vector loads do not wait on scalar stores.
+  constexpr bool kContiguous = [] {
+    constexpr std::array<int, S> index{Index...};
+    for (int s = 1; s < S; ++s) {
+      if (index[s] != index[0] + s) return false;
+    }
+    return S > 1;
+  }();
+  if constexpr (kContiguous && std::is_same_v<T, double>) {
+    constexpr int i0 = std::array<int, S>{Index...}[0];
+    using Arr = Eigen::Array<double, S, 1>;
+    const Eigen::Map<const Arr> half(c.half.data()), full(c.full.data()), alpha(c.alpha.data()),
+        f1(c.f1.data()), f2(c.f2.data()), f3(c.f3.data());
+    const auto seg = [](const Vec& v) { return v.template segment<S>(i0).array(); };
+    a = y + h2 * k1;
+    a.template segment<S>(i0).array() = half * seg(y) + alpha * seg(k1);
+    f(a, k2);
+    stage = y + h2 * k2;
+    stage.template segment<S>(i0).array() = half * seg(y) + alpha * seg(k2);
+    f(stage, k3);
+    // c = E½∘a + α∘(2N(b) − N(y)), from a before stage is overwritten.
+    a.template segment<S>(i0).array() = half * seg(a) + alpha * (2.0 * seg(k3) - seg(k1));
+    stage = y + h * k3;
+    stage.template segment<S>(i0) = a.template segment<S>(i0);
+    f(stage, k4);
+    const Arr stiff = full * seg(y) + f1 * seg(k1) + f2 * (seg(k2) + seg(k3)) + f3 * seg(k4);
+    y += (h / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
+    y.template segment<S>(i0).array() = stiff;
+    return;
+  }
   a = y + h2 * k1;
   for (int s = 0; s < S; ++s) {
     const int i = c.index[s];
