@@ -88,15 +88,12 @@ class TakagiSugenoNetwork {
     for (int k = 0; k < K; ++k) NormalisedMemberships(z[k], mu[k]);
     // Rule r = Σ_k g_k·G^k fires ŵ_r = (…(mu[0][g_0]·mu[1][g_1])·…)·mu[K−1][g_{K−1}]: built
     // input by input, each level's products reused by the G^(k+1) rules that share them.
-    for (int g = 0; g < G; ++g) strength_[g] = mu[0][g];
-    int span = G;  // rules formed so far: G^(k)
-    for (int k = 1; k < K; ++k) {
-      for (int g = G - 1; g >= 0; --g) {
-        // Highest g first: entries [0, span) are still the previous level's.
-        for (int j = 0; j < span; ++j) strength_[g * span + j] = strength_[j] * mu[k][g];
-      }
-      span *= G;
-    }
+    // In a local array with every loop bound a constant (Level<k, span>): fully unrolled, each
+    // product one multiply of the same two factors as in the loops it replaces.
+    std::array<double, kRules> w;
+    for (int g = 0; g < G; ++g) w[g] = mu[0][g];
+    if constexpr (K > 1) Level<1, G>(mu, w);
+    for (int r = 0; r < kRules; ++r) strength_[r] = w[r];
     phi_[0] = 1.0;
     phi_.template tail<K>() = z;
     const double y = phi_.dot(theta_ * strength_);
@@ -157,6 +154,20 @@ class TakagiSugenoNetwork {
       const double inverse_sum = 1.0 / sum;
       for (int g = 0; g < G; ++g) mu[g] *= inverse_sum;
     }
+  }
+
+  // Level k of the rule strengths: the span = G^k rules formed so far times input k's
+  // memberships, highest g first (entries [0, span) are still the previous level's).
+  template <int k, int span>
+  static void Level(const std::array<std::array<double, G>, K>& mu,
+                    std::array<double, kRules>& w) noexcept {
+#pragma GCC unroll 32
+    for (int g = G - 1; g >= 0; --g) {
+      const double m = mu[k][g];
+#pragma GCC unroll 32
+      for (int j = 0; j < span; ++j) w[g * span + j] = w[j] * m;
+    }
+    if constexpr (k + 1 < K) Level<k + 1, span * G>(mu, w);
   }
 
   // What LearnColumn needs for every rule, loaded once per Learn.
