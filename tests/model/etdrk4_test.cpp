@@ -7,6 +7,7 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -149,6 +150,42 @@ TEST(EtdRk4, JetDerivativeMatchesTheClosedForm) {
   for (int k = 0; k < 2; ++k) EtdRk4Step(f, c, h, y);
   EXPECT_NEAR(y(1).v[0], std::exp(-f.lambda * 2e-3), 1e-15);
   EXPECT_NEAR(y(1).a, f.Exact(2e-3, 0.5)(1), 1e-9);
+}
+
+
+// Two stiff currents driven by a pendulum-like pair, written twice: stiff entries at 1, 2
+// (contiguous: the step updates them as one segment of doubles) and the same system permuted
+// so they sit at 0, 2 (the per-entry loops). Both must give the same bits at every step.
+template <int A, int B, int P, int Q>
+struct TwoPoles {
+  // Indices of the two stiff entries (A, B) and of the classic pair (P, Q) in y.
+  template <typename T>
+  void operator()(const Eigen::Matrix<T, 4, 1>& y, Eigen::Matrix<T, 4, 1>& dy) const {
+    using std::sin;
+    dy(P) = y(Q);
+    dy(Q) = T(-9.81) * sin(y(P)) + T(0.3) * y(A) - T(0.2) * y(B);
+    dy(A) = T(2.0) - T(0.7) * y(Q);  // forcing only: −λ·y is the integrator's
+    dy(B) = T(-1.5) * sin(y(P));
+  }
+};
+
+TEST(EtdRk4, ContiguousStiffEntriesGiveTheLoopsBitsBitForBit) {
+  const double h = 2.5e-4;
+  const std::array<double, 2> rates{9.1e3, 4.4e3};  // h·λ = 2.3 and 1.1
+  const EtdRk4Coefficients<4, 1, 2> contiguous(h, rates);
+  const EtdRk4Coefficients<4, 0, 2> scattered(h, rates);
+  const TwoPoles<1, 2, 0, 3> f;  // stiff 1, 2; pendulum angle 0, speed 3
+  const TwoPoles<0, 2, 1, 3> g;  // stiff 0, 2; pendulum angle 1, speed 3
+  Eigen::Vector4d y(1.2, 0.4, -0.8, -0.3);
+  Eigen::Vector4d z(0.4, 1.2, -0.8, -0.3);  // y with entries 0 and 1 exchanged
+  for (int k = 0; k < 400; ++k) {
+    EtdRk4Step(f, contiguous, h, y);
+    EtdRk4Step(g, scattered, h, z);
+    const Eigen::Vector4d z_as_y(z(1), z(0), z(2), z(3));
+    ASSERT_EQ(std::memcmp(y.data(), z_as_y.data(), sizeof(double) * 4), 0) << "step " << k;
+  }
+  EXPECT_GT(std::abs(y(0) - 1.2), 1e-3);  // the pendulum moved
+  EXPECT_GT(std::abs(y(1)), 1e-4);        // and the currents are not trivially zero
 }
 
 }  // namespace

@@ -175,7 +175,7 @@ inline V High(V v) noexcept { return V{v[1], v[1]}; }
 inline V Swap(V v) noexcept { return V{v[1], v[0]}; }
 // SinCos2 of the pair (the same bits, including its fallback beyond 1e5 rad).
 inline void SinCosPair(V x, V& s, V& c) noexcept {
-  if (std::abs(x[0]) <= 1e5 && std::abs(x[1]) <= 1e5) {
+  if (trig_detail::SinCosLanesInRange(x)) {
     trig_detail::SinCosLanes(x, s, c);
     return;
   }
