@@ -218,6 +218,78 @@ TEST_F(Replay, ParallelSweepsEqualSerialOnes) {
   }
 }
 
+// Shared per-session state: the closed runs of a sweep share their session's plant, trajectory,
+// trajectory checks and desired joint motion (ClosedSession, built once per session by the
+// first worker that needs it). External oracle: every run equals, bit for bit, a fresh
+// capture of its own config set up from scratch (rig::CaptureWith, nothing shared). And the
+// summary rows of a two-session sweep are byte-identical whether it runs serially or on two
+// workers, summary-only or with samples, or as one single-run sweep per session,
+// coordinator and ε (a session state of its own for every run).
+TEST_F(Replay, ClosedRunsFromSharedSessionStateEqualFreshCapturesAndPerRunSetUp) {
+  const std::vector<fs::path> sessions = {fuzzy_, crisp_};
+  const std::vector<double> eps = {1e-3, 2.5e-3, 4e-3};
+  const std::vector<CoordinatorType> types = {CoordinatorType::kFuzzy, CoordinatorType::kCrisp,
+                                              CoordinatorType::kPredictive};
+  auto sweep = [&](const std::string& out, std::vector<fs::path> from, std::vector<double> e,
+                   std::vector<CoordinatorType> c, unsigned jobs, KeepSamples keep) {
+    ReplayRequest r;
+    r.sessions = std::move(from);
+    r.epsilons = std::move(e);
+    r.mode = ReplayMode::kClosed;
+    r.coordinators = std::move(c);
+    r.out = TestRoot() / "out" / out;
+    r.jobs = jobs;
+    r.keep = keep;
+    return RunSweep(r);
+  };
+  const ReplayResult with_samples =
+      sweep("shared_samples", sessions, eps, types, 2, KeepSamples::kSamples);
+  ASSERT_EQ(with_samples.runs.size(), sessions.size() * types.size() * eps.size());
+  std::size_t i = 0;
+  for (const fs::path& source : sessions) {
+    for (CoordinatorType type : types) {
+      for (double e : eps) {
+        const RunResult& run = with_samples.runs[i++];
+        ASSERT_EQ(run.coordinator, type);
+        ASSERT_EQ(run.epsilon, e);
+        const std::string name = "fresh_" + std::string(coord::CoordinatorTypeName(type)) + "_" +
+                                 std::to_string(e) + "_" + source.filename().string();
+        const std::vector<session::TickRecord> fresh =
+            Records(Capture(name, ShortExerciseConfig(type, e)));
+        EXPECT_EQ(FirstDifference(fresh, Records(run.dir)), "") << run.dir.filename();
+        EXPECT_EQ(ComputeMetrics(fresh, e).rms_r, run.metrics.rms_r) << run.dir.filename();
+      }
+    }
+  }
+  // Non-trivial: the coordinators and ε give different runs.
+  EXPECT_NE(with_samples.runs[0].metrics.switches, with_samples.runs[1].metrics.switches);
+  EXPECT_NE(with_samples.runs[0].metrics.rms_r, with_samples.runs[3].metrics.rms_r);
+
+  const std::string expected = SummaryCsv(with_samples);
+  EXPECT_EQ(SummaryCsv(sweep("shared_serial", sessions, eps, types, 1, KeepSamples::kSummary)),
+            expected);
+  const ReplayResult parallel =
+      sweep("shared_parallel", sessions, eps, types, 2, KeepSamples::kSummary);
+  EXPECT_EQ(SummaryCsv(parallel), expected);
+  std::ifstream written(parallel.summary_csv, std::ios::binary);
+  std::stringstream text;
+  text << written.rdbuf();
+  EXPECT_EQ(text.str(), expected);
+  std::string one_by_one = session::FormatSummaryCsv({});
+  for (const fs::path& source : sessions) {
+    for (CoordinatorType type : types) {
+      for (double e : eps) {
+        const ReplayResult single =
+            sweep("single", {source}, {e}, {type}, 1, KeepSamples::kSummary);
+        EXPECT_FALSE(single.runs.empty()) << source << " " << e;
+        one_by_one += SummaryCsv(single).substr(session::FormatSummaryCsv({}).size());
+        fs::remove_all(TestRoot() / "out" / "single");
+      }
+    }
+  }
+  EXPECT_EQ(one_by_one, expected);
+}
+
 // Signal mode streams a long session from disk, all runs of a group fed from one pass, in
 // chunks of 4096 records: a 10 s session (10001 rows, three chunks) streamed (nothing held)
 // over 20 ε with samples (two groups of at most 16 runs) and without, and held in memory,

@@ -2,12 +2,16 @@
 // closed loop on the simulated rig. Every run is deterministic (fixed noise seed).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
+#include "fhc/core/status.h"
 #include "fhc/model/rig.h"
 #include "fhc/rig/sim_run.h"
+#include "fhc/session/record.h"
 
 namespace fhc::rig {
 namespace {
@@ -71,6 +75,65 @@ struct ExerciseRun {
     return out;
   }
 };
+
+// Ticks where two runs differ in any logged column, bit for bit (NaN == NaN by bits).
+long DifferingTicks(const std::vector<session::TickRecord>& a,
+                    const std::vector<session::TickRecord>& b) {
+  if (a.size() != b.size()) return -1;
+  long n = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    for (const session::Column& c : session::Columns(true)) {
+      if (std::bit_cast<std::uint64_t>(session::ColumnValue(a[k], c)) !=
+          std::bit_cast<std::uint64_t>(session::ColumnValue(b[k], c))) {
+        ++n;
+        break;
+      }
+    }
+  }
+  return n;
+}
+
+// The desired joint motion built beforehand (once for the runs of an exercise that differ in
+// the coordinator and the controller tuning, rig::CapturePlan) gives the loop that builds
+// its own: a table made from a setup with another coordinator, ε and feedforward gain runs
+// the same ticks bit for bit; a table of another trajectory is an internal error.
+TEST(ControlLoop, APrebuiltDesiredMotionTableRunsAsTheLoopsOwnAndAMismatchIsRefused) {
+  ExerciseRun run("elbow_flexion");
+  ASSERT_GT(run.trajectory.stored(), 0);
+  experiment::ControlSetup other = run.setup;
+  other.coordinator = coord::CoordinatorType::kCrisp;
+  other.coordinator_params.epsilon = 9e-3;
+  other.controller[0].imc.lambda *= 2;
+  const std::shared_ptr<const ControlLoop::DesiredMotion> table =
+      ControlLoop::MakeDesiredMotion(other, run.trajectory);
+  ASSERT_EQ(table->joint[0].size(), static_cast<std::size_t>(run.trajectory.stored() + 1));
+  const Eigen::Vector2d start =
+      experiment::StartArmAngles(run.exercise, run.rig.arm, run.trajectory);
+  constexpr long kTicks = 3000;  // through the first motion
+  SimDaq own_daq(run.rig), shared_daq(run.rig);
+  ControlLoop own(run.setup, run.trajectory);
+  ControlLoop shared(run.setup, run.trajectory, table);
+  const SimRunResult a = RunOnSim(own_daq, own, start, kTicks);
+  const SimRunResult b = RunOnSim(shared_daq, shared, start, kTicks);
+  ASSERT_EQ(a.records.size(), static_cast<std::size_t>(kTicks));
+  EXPECT_EQ(DifferingTicks(a.records, b.records), 0);
+  // Non-trivial: the robots moved along the table's motion.
+  EXPECT_GT(std::abs(a.records.back().robot[0].qref[0] - a.records.front().robot[0].qref[0]),
+            0.02);  // rad
+
+  experiment::Exercise shorter = run.exercise;
+  shorter.duration = 2.0;
+  const control::Trajectory short_trajectory =
+      experiment::MakeTrajectory(shorter, run.rig.arm, 1.0 / run.rig.control_period);
+  ASSERT_NE(short_trajectory.stored(), run.trajectory.stored());
+  try {
+    ControlLoop mismatched(run.setup, run.trajectory,
+                           ControlLoop::MakeDesiredMotion(run.setup, short_trajectory));
+    ADD_FAILURE() << "a table of another trajectory was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kSoftware) << e.what();
+  }
+}
 
 TEST(ClosedLoop, TrackingAfterLearningIsWithinOneMillimetreRms) {
   for (const std::string& name : experiment::BuiltinExerciseNames()) {

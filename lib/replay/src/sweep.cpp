@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -554,21 +555,21 @@ void DiscardPartial(const RunPlan& p) {
   }
 }
 
-// A closed run of the plan into r, in its partial directory; its progress goes to units,
-// each step announced on changed.
-void ComputeClosedRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
-                      const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
-                      std::condition_variable& changed) {
+// A closed run of the plan into r, in its partial directory, from its session's shared
+// state; its progress goes to units (read by the progress loop at its own pace).
+void ComputeClosedRun(const RunPlan& p, const LoadedSession& s, const ClosedSession& shared,
+                      const ReplayRequest& request, const PlantSource* plant, RunResult& r,
+                      std::atomic<std::uint64_t>& units) {
   const YAML::Node provenance =
       Provenance(s, p, request.mode, plant, request.keep, request.compress);
   const bool source_complete = r.source_status == "complete";
   const ClosedRun run = ReplayClosed(
-      s.session, s.setup, p.coordinator, p.epsilon, *plant, p.partial, /*force=*/true, provenance,
+      shared, p.coordinator, p.epsilon, p.partial, /*force=*/true, provenance,
       [&](long done, long total) {
         units.store(total > 0 ? kRunUnits * static_cast<std::uint64_t>(done) /
                                     static_cast<std::uint64_t>(total)
-                              : 0);
-        changed.notify_one();
+                              : 0,
+                    std::memory_order_relaxed);
       },
       request.keep != KeepSamples::kSummary);
   r.metrics = run.metrics;
@@ -613,13 +614,57 @@ void PublishRun(const RunPlan& p, const ReplayRequest& request, RunResult& r) {
   Publish(p.partial, p.dir);
 }
 
+// The state the closed runs of each session share (ClosedSession: the plant's rig, the
+// trajectory and its checks, the desired joint motion), built by the first worker that
+// needs it — the other waits for it rather than building it twice — and dropped when the
+// session's last pending run is done, so a sweep over many sessions holds about one at a
+// time. A build that throws leaves the slot empty: the run fails with that error (and the
+// sweep stops), as it did when every run built its own.
+class SharedSessions {
+ public:
+  SharedSessions(const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
+                 const std::vector<char>& done)
+      : sessions_(sessions), slots_(sessions.size()) {
+    for (std::size_t k = 0; k < plans.size(); ++k) {
+      if (!done[k]) ++slots_[plans[k].session].pending;
+    }
+  }
+
+  std::shared_ptr<const ClosedSession> Acquire(std::size_t session) {
+    Slot& slot = slots_[session];
+    const std::lock_guard<std::mutex> lock(slot.mutex);
+    if (!slot.shared) {
+      const LoadedSession& s = sessions_[session];
+      slot.shared = std::make_shared<const ClosedSession>(s.session, s.setup, *s.plant);
+    }
+    return slot.shared;
+  }
+
+  // One pending run of the session is over (done or failed).
+  void Release(std::size_t session) {
+    Slot& slot = slots_[session];
+    const std::lock_guard<std::mutex> lock(slot.mutex);
+    if (slot.pending > 0 && --slot.pending == 0) slot.shared.reset();
+  }
+
+ private:
+  struct Slot {
+    std::mutex mutex;
+    std::shared_ptr<const ClosedSession> shared;  // guarded by mutex
+    std::size_t pending = 0;                      // guarded by mutex
+  };
+  const std::vector<LoadedSession>& sessions_;
+  std::vector<Slot> slots_;
+};
+
 // One closed run from its partial directory to its run directory.
-void ExecuteClosedRun(const RunPlan& p, const LoadedSession& s, const ReplayRequest& request,
-                      const PlantSource* plant, RunResult& r, std::atomic<std::uint64_t>& units,
-                      std::condition_variable& changed) {
+void ExecuteClosedRun(const RunPlan& p, const LoadedSession& s, SharedSessions& shared,
+                      const ReplayRequest& request, const PlantSource* plant, RunResult& r,
+                      std::atomic<std::uint64_t>& units) {
   DiscardPartial(p);
   DescribeRun(p, s, r);
-  ComputeClosedRun(p, s, request, plant, r, units, changed);
+  const std::shared_ptr<const ClosedSession> session = shared.Acquire(p.session);
+  ComputeClosedRun(p, s, *session, request, plant, r, units);
   PublishRun(p, request, r);
 }
 
@@ -697,9 +742,11 @@ std::optional<RunResult> KeptRun(const RunPlan& p, const LoadedSession& s,
 void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
                  const std::vector<LoadedSession>& sessions, const std::vector<RunPlan>& plans,
                  std::vector<char>& done, ReplayResult& result) {
-  // The pool: workers take runs by index; each run builds its own coordinator or loop and
-  // plant, so no mutable state is shared beyond the counters below.
+  // The pool: workers take runs by index; each run builds its own loop, coordinator and
+  // plant from its session's immutable shared state, so no mutable state is shared beyond
+  // the counters below and the shared sessions' slots.
   const std::size_t n = plans.size();
+  SharedSessions shared(sessions, plans, done);
   std::vector<std::exception_ptr> errors(n);
   std::vector<std::atomic<std::uint64_t>> units(n);
   for (std::size_t k = 0; k < n; ++k) units[k].store(done[k] ? kRunUnits : 0);
@@ -715,12 +762,13 @@ void ExecuteRuns(const ReplayRequest& request, const ReplayHooks& hooks,
       if (done[k]) continue;
       try {
         const LoadedSession& s = sessions[plans[k].session];
-        ExecuteClosedRun(plans[k], s, request, s.plant, result.runs[k], units[k], changed);
+        ExecuteClosedRun(plans[k], s, shared, request, s.plant, result.runs[k], units[k]);
         done[k] = 1;  // each index is written by the one worker that took it
       } catch (...) {
         errors[k] = std::current_exception();
         failed.store(true);
       }
+      shared.Release(plans[k].session);
       units[k].store(kRunUnits);
       changed.notify_one();
     }

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "fhc/config/binder.h"
 #include "fhc/control/trajectory.h"
 #include "fhc/coord/params.h"
 #include "fhc/core/number_format.h"
@@ -152,6 +153,7 @@ class SummaryAccumulator {
 
   long count() const noexcept { return n_; }
   long overruns() const noexcept { return static_cast<long>(overruns_); }
+  session::RunMetrics metrics() const noexcept { return metrics_.Result(); }
   double max_latency_us() const noexcept { return max_latency_us_; }
 
   std::map<std::string, double> Finish(bool teach) {
@@ -365,15 +367,29 @@ namespace {
 // One capture: the per-run state, prepared before the loop (non-real-time: validates,
 // allocates, opens the session, may throw), ticked like a ros2_control cycle
 // (read → update → write, then record) and finished after it (the session closed with
-// its status, events and summary).
+// its status, events and summary). What does not depend on the coordinator comes from the
+// plan (CapturePlan), which `config` (the run's) differs from in the coordinator only;
+// `stored` is the config as session.yaml states it.
 class CaptureRun {
  public:
-  CaptureRun(const experiment::ResolvedConfig& resolved, daq::DaqDevice& device, SimDaq* sim,
-             const fs::path& out, bool force, bool teach, const CaptureHooks& hooks)
-      : c_(resolved.config), device_(device), sim_(sim), teach_(teach), hooks_(hooks) {
-    Plan();
+  CaptureRun(const CapturePlan& plan, const experiment::CaptureConfig& config, YAML::Node stored,
+             daq::DaqDevice& device, SimDaq* sim, const fs::path& out, bool force,
+             const CaptureHooks& hooks)
+      : c_(config),
+        plan_(plan),
+        device_(device),
+        sim_(sim),
+        teach_(plan.teach()),
+        hooks_(hooks),
+        rate_(c_.loop.rate_hz),
+        ticks_(plan.ticks()) {
+    if (plan.sim() != (sim != nullptr)) {
+      throw Error(ExitCode::kSoftware, std::string("capture: a plan for the ") +
+                                           (plan.sim() ? "simulated rig" : "hardware") +
+                                           " run on the " + (sim ? "simulated rig" : "hardware"));
+    }
     PrepareRig();
-    OpenSession(resolved, out, force);
+    OpenSession(std::move(stored), out, force);
     result_.dir = out;
     result_.teach = teach_;
     result_.coordinator = c_.control.coordinator;
@@ -386,9 +402,8 @@ class CaptureRun {
   CaptureResult Finish();
 
  private:
-  void Plan();
   void PrepareRig();
-  void OpenSession(const experiment::ResolvedConfig& resolved, const fs::path& out, bool force);
+  void OpenSession(YAML::Node stored, const fs::path& out, bool force);
   void AddEvents();
 
   // The tick. Record is not noexcept: free runs wait for the writer (PushWait may throw
@@ -408,15 +423,13 @@ class CaptureRun {
   void Supervise() noexcept;
 
   const experiment::CaptureConfig& c_;
+  const CapturePlan& plan_;
   daq::DaqDevice& device_;
   SimDaq* sim_;
   const bool teach_;
   const CaptureHooks& hooks_;
-  double rate_ = 0;
-  bool have_exercise_ = false;
-  model::RigParams rig_;
-  control::Trajectory trajectory_;
-  long ticks_ = 0;
+  const double rate_;
+  const long ticks_;
   // Optionals are emplaced by the setup steps, so each is built after the checks before it
   // and in the order the steps act (config refusals, then the device, then the session).
   std::optional<ControlLoop> loop_;
@@ -445,62 +458,25 @@ class CaptureRun {
   bool tripped_ = false;
 };
 
-// The exercise's trajectory and length; refuses runs that have nothing to follow.
-void CaptureRun::Plan() {
-  rate_ = c_.loop.rate_hz;
-  have_exercise_ = !c_.exercise.waypoints.empty() || !c_.exercise.csv.empty();
-  if (!have_exercise_ && !(teach_ && sim_ == nullptr)) {
-    throw Error(ExitCode::kUsage, teach_ ? "--teach on the sim needs --exercise: the scripted "
-                                           "therapist moves the arm along its arm path"
-                                         : "no exercise given (--exercise NAME|FILE)");
-  }
-  if (teach_ && sim_ != nullptr && c_.exercise.waypoints.empty()) {
-    throw Error(ExitCode::kUsage,
-                "--teach on the sim needs an exercise with waypoints (the "
-                "scripted therapist follows its arm path), not a CSV");
-  }
-  rig_ = experiment::SimRigFor(c_);
-  if (have_exercise_) trajectory_ = experiment::MakeTrajectory(c_.exercise, rig_.arm, rate_);
-  const double duration = have_exercise_ ? experiment::ExerciseDuration(c_.exercise, trajectory_)
-                                         : c_.exercise.duration;
-  if (!(duration > 0)) {
-    throw Error(ExitCode::kConfig,
-                "exercise.duration: teach-in without an exercise needs a "
-                "duration (--duration S)");
-  }
-  ticks_ = CaptureTicks(duration, rate_);
-}
-
 void CaptureRun::PrepareRig() {
-  // Everything that can refuse the configuration does so before the session exists.
-  if (!teach_) {
-    const std::string source =
-        c_.exercise.csv.empty() ? "exercise '" + c_.exercise.name + "'" : c_.exercise.csv.string();
-    experiment::CheckTrajectory(trajectory_, c_.control,
-                                {c_.safety.joint_margin, c_.safety.max_joint_speed}, source);
-    loop_.emplace(c_.control, trajectory_);
-  }
+  // Everything that can refuse the configuration does so before the session exists (the
+  // plan's checks before these).
+  if (!teach_) loop_.emplace(c_.control, plan_.trajectory(), plan_.desired_motion());
   if (teach_ && sim_ != nullptr) therapist_.emplace(c_.exercise.waypoints);
   supervisor_.emplace(c_.safety, c_.control, c_.daq.channels);
   faults_.emplace(c_.sim.faults, rate_, sim_);
-  if (sim_ != nullptr) {
-    const Eigen::Vector2d start =
-        have_exercise_ ? experiment::StartArmAngles(c_.exercise, rig_.arm, trajectory_)
-                       : rig_.arm.joint_rest;
-    sim_->plant().Reset(start);
-  }
+  if (sim_ != nullptr) sim_->plant().Reset(plan_.start_arm_angles());
   if (device_.state() == daq::DaqState::kUnconfigured) device_.Configure(c_.daq);
   if (teach_ && sim_ != nullptr) sim_->plant().SetDrivesEnabled(false);
 }
 
-void CaptureRun::OpenSession(const experiment::ResolvedConfig& resolved, const fs::path& out,
-                             bool force) {
+void CaptureRun::OpenSession(YAML::Node stored, const fs::path& out, bool force) {
   session::SessionMetadata meta;
   meta.tool = "fhc-capture";
   meta.backend = std::string(device_.Backend());
   meta.rate_hz = rate_;
   meta.sim_truth = sim_ != nullptr;
-  meta.config = YAML::Clone(resolved.resolved);
+  meta.config = std::move(stored);
   meta.config["mode"] = teach_ ? "teach" : "exercise";
   realtime_ = c_.loop.pace == experiment::Pace::kRealtime;
   // Memory is locked before the session opens, so tick 0 follows the open within
@@ -522,6 +498,7 @@ void CaptureRun::OpenSession(const experiment::ResolvedConfig& resolved, const f
     writer_options.sync_interval = std::chrono::milliseconds(0);
     writer_options.writer_thread = !hooks_.write_on_loop_thread;
     writer_options.samples = hooks_.write_samples;
+    writer_options.announce = hooks_.announce;
   }
   writer_ = session::SessionWriter::Open(out, meta, force, writer_options);
 }
@@ -646,7 +623,7 @@ void CaptureRun::Record() {
 void CaptureRun::AddEvents() {
   const long count = summary_->count();
   const double end_t = count > 0 ? static_cast<double>(count - 1) / rate_ : 0.0;
-  for (const model::LoadEvent& e : rig_.load_events) {
+  for (const model::LoadEvent& e : plan_.rig().load_events) {
     if (e.time > end_t) continue;
     events_.push_back({e.time,
                        "load_change",
@@ -677,6 +654,7 @@ CaptureResult CaptureRun::Finish() {
       events_.begin(), events_.end(),
       [](const session::SessionEvent& a, const session::SessionEvent& b) { return a.t < b.t; });
   result_.summary = summary_->Finish(teach_);
+  if (!teach_) result_.metrics = summary_->metrics();
   result_.summary["dropped_records"] = static_cast<double>(writer_->dropped());
   const long count = summary_->count();
   if (teach_) {
@@ -704,10 +682,73 @@ CaptureResult CaptureRun::Finish() {
 
 }  // namespace
 
+CapturePlan::CapturePlan(const experiment::CaptureConfig& config, bool teach, bool sim)
+    : config_(config), teach_(teach), sim_(sim) {
+  // The exercise's trajectory and length; refuses runs that have nothing to follow.
+  const experiment::CaptureConfig& c = config_;
+  const double rate = c.loop.rate_hz;
+  have_exercise_ = !c.exercise.waypoints.empty() || !c.exercise.csv.empty();
+  if (!have_exercise_ && !(teach && !sim)) {
+    throw Error(ExitCode::kUsage, teach ? "--teach on the sim needs --exercise: the scripted "
+                                          "therapist moves the arm along its arm path"
+                                        : "no exercise given (--exercise NAME|FILE)");
+  }
+  if (teach && sim && c.exercise.waypoints.empty()) {
+    throw Error(ExitCode::kUsage,
+                "--teach on the sim needs an exercise with waypoints (the "
+                "scripted therapist follows its arm path), not a CSV");
+  }
+  rig_ = experiment::SimRigFor(c);
+  if (have_exercise_) trajectory_ = experiment::MakeTrajectory(c.exercise, rig_.arm, rate);
+  const double duration =
+      have_exercise_ ? experiment::ExerciseDuration(c.exercise, trajectory_) : c.exercise.duration;
+  if (!(duration > 0)) {
+    throw Error(ExitCode::kConfig,
+                "exercise.duration: teach-in without an exercise needs a "
+                "duration (--duration S)");
+  }
+  ticks_ = CaptureTicks(duration, rate);
+  if (!teach) {
+    const std::string source =
+        c.exercise.csv.empty() ? "exercise '" + c.exercise.name + "'" : c.exercise.csv.string();
+    experiment::CheckTrajectory(trajectory_, c.control,
+                                {c.safety.joint_margin, c.safety.max_joint_speed}, source);
+    desired_ = ControlLoop::MakeDesiredMotion(c.control, trajectory_);
+  }
+  if (sim) {
+    start_ = have_exercise_ ? experiment::StartArmAngles(c.exercise, rig_.arm, trajectory_)
+                            : rig_.arm.joint_rest;
+  }
+}
+
+experiment::CaptureConfig CapturePlan::RunConfig(
+    coord::CoordinatorType type, const coord::CoordinatorParams<double>& params) const {
+  experiment::CaptureConfig c = config_;
+  c.control.coordinator = type;
+  c.control.coordinator_params = params;
+  return c;
+}
+
 CaptureResult CaptureWith(const experiment::ResolvedConfig& resolved, daq::DaqDevice& device,
                           SimDaq* sim, const fs::path& out, bool force, bool teach,
                           const CaptureHooks& hooks) {
-  CaptureRun run(resolved, device, sim, out, force, teach, hooks);
+  const CapturePlan plan(resolved.config, teach, sim != nullptr);
+  CaptureRun run(plan, resolved.config, YAML::Clone(resolved.resolved), device, sim, out, force,
+                 hooks);
+  run.Run();
+  return run.Finish();
+}
+
+CaptureResult CaptureWith(const CapturePlan& plan, coord::CoordinatorType type,
+                          const coord::CoordinatorParams<double>& params,
+                          const YAML::Node& stored_extra, daq::DaqDevice& device, SimDaq* sim,
+                          const fs::path& out, bool force, const CaptureHooks& hooks) {
+  const experiment::CaptureConfig config = plan.RunConfig(type, params);
+  YAML::Node stored = config::WriteConfig(config);
+  if (stored_extra.IsMap()) {
+    for (const auto& item : stored_extra) stored[item.first] = item.second;
+  }
+  CaptureRun run(plan, config, std::move(stored), device, sim, out, force, hooks);
   run.Run();
   return run.Finish();
 }

@@ -11,21 +11,8 @@ namespace {
 std::size_t U(int i) { return static_cast<std::size_t>(i); }
 }  // namespace
 
-ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
-                         const control::Trajectory& trajectory)
-    : setup_(setup),
-      trajectory_(&trajectory),
-      robots_{control::RobotController(setup.geometry[0], setup.controller[0]),
-              control::RobotController(setup.geometry[1], setup.controller[1])},
-      coordinator_(setup.coordinator, setup.coordinator_params,
-                   experiment::CoordinatorTimingFor(setup)) {
-  if (!(setup.rate_hz > 0.0)) throw Error(ExitCode::kConfig, "control loop: rate must be > 0 Hz");
-  if (trajectory.empty()) throw Error(ExitCode::kConfig, "control loop: empty trajectory");
-  if (std::abs(trajectory.rate_hz() - setup.rate_hz) > 1e-9 * setup.rate_hz) {
-    throw Error(ExitCode::kConfig,
-                "control loop: trajectory sampled at " + std::to_string(trajectory.rate_hz()) +
-                    " Hz but the loop runs at " + std::to_string(setup.rate_hz) + " Hz");
-  }
+std::shared_ptr<const ControlLoop::DesiredMotion> ControlLoop::MakeDesiredMotion(
+    const experiment::ControlSetup& setup, const control::Trajectory& trajectory) {
   // One entry per stored sample of the trajectory and one for the final pose at rest; a
   // trajectory evaluated tick by tick (stored() == 0, a CSV) gets its joint motion in Step.
   const long stored = trajectory.stored();
@@ -40,6 +27,41 @@ ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
           setup.geometry[U(r)], setup.controller[U(r)].elbow, r == 0 ? c.x1 : c.x2,
           r == 0 ? c.v1 : c.v2, r == 0 ? c.a1 : c.a2,
           desired->joint[U(r)][static_cast<std::size_t>(k)]);
+    }
+  }
+  return desired;
+}
+
+ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
+                         const control::Trajectory& trajectory)
+    : ControlLoop(setup, trajectory, nullptr) {}
+
+ControlLoop::ControlLoop(const experiment::ControlSetup& setup,
+                         const control::Trajectory& trajectory,
+                         std::shared_ptr<const DesiredMotion> desired)
+    : setup_(setup),
+      trajectory_(&trajectory),
+      robots_{control::RobotController(setup.geometry[0], setup.controller[0]),
+              control::RobotController(setup.geometry[1], setup.controller[1])},
+      coordinator_(setup.coordinator, setup.coordinator_params,
+                   experiment::CoordinatorTimingFor(setup)) {
+  if (!(setup.rate_hz > 0.0)) throw Error(ExitCode::kConfig, "control loop: rate must be > 0 Hz");
+  if (trajectory.empty()) throw Error(ExitCode::kConfig, "control loop: empty trajectory");
+  if (std::abs(trajectory.rate_hz() - setup.rate_hz) > 1e-9 * setup.rate_hz) {
+    throw Error(ExitCode::kConfig,
+                "control loop: trajectory sampled at " + std::to_string(trajectory.rate_hz()) +
+                    " Hz but the loop runs at " + std::to_string(setup.rate_hz) + " Hz");
+  }
+  // Built here unless given (the delegating constructor passes none).
+  if (desired == nullptr) desired = MakeDesiredMotion(setup, trajectory);
+  const long stored = trajectory.stored();
+  const std::size_t rows = stored == 0 ? 0 : static_cast<std::size_t>(stored + 1);
+  for (int r = 0; r < 2; ++r) {
+    if (desired->joint[U(r)].size() != rows || desired->reachable[U(r)].size() != rows) {
+      throw Error(ExitCode::kSoftware, "control loop: the desired motion table has " +
+                                           std::to_string(desired->joint[U(r)].size()) +
+                                           " rows for robot " + std::to_string(r + 1) +
+                                           ", the trajectory needs " + std::to_string(rows));
     }
   }
   desired_ = std::move(desired);

@@ -18,6 +18,7 @@
 #include "fhc/experiment/capture_config.h"
 #include "fhc/experiment/session_config.h"
 #include "fhc/model/rig.h"
+#include "fhc/rig/capture.h"
 #include "fhc/session/metrics.h"
 #include "fhc/session/session.h"
 
@@ -74,11 +75,50 @@ struct ClosedRun {
   std::string cause;  ///< what ended a run that is not complete (the trip), else empty
 };
 
-/// Re-run the capture of `session` (its config read into `setup`) with `type` and ε [m] on `plant`,
-/// recording the session into `out` (kCantCreate if it exists, unless `force`). `provenance` is
-/// stored under the config's "replay" key. `progress` (optional) receives ticks done, ticks total.
-/// `write_samples` false writes the run's session.yaml only and keeps no records (the metrics
-/// are still returned).
+/// What the closed runs of one session share whatever their coordinator and ε, built once:
+/// the session's checks (RequireRerunnable, RerunSpan), its config as every run re-runs it
+/// (pace free, the recorded span of a session that did not run to its end), the plant's rig
+/// for it (PlantSource::Rig, which for a fitted plant with an estimated load is itself an
+/// estimation over the whole log) and the capture plan of that config (rig::CapturePlan:
+/// the trajectory, its checks, the desired joint motion). Immutable once built: the runs of
+/// a sweep's workers share one (the sweep builds it once per session). Throws what
+/// ReplayClosed would before any output exists: kDataError (no config, teach-in session,
+/// plant refuses), kConfig, kUsage, kNoInput.
+class ClosedSession {
+ public:
+  ClosedSession(const session::Session& session, const experiment::SessionConfig& setup,
+                const PlantSource& plant);
+
+  const rig::CapturePlan& plan() const noexcept { return plan_; }
+  const model::RigParams& rig() const noexcept { return rig_; }
+  /// "recorded span only (0-T s of a session 'STATUS')" when only the span is re-run, else "".
+  const std::string& span_note() const noexcept { return span_note_; }
+
+ private:
+  static model::RigParams CheckedRig(const session::Session& session,
+                                     const experiment::SessionConfig& setup,
+                                     const PlantSource& plant);
+  static experiment::CaptureConfig BaseConfig(const session::Session& session,
+                                              const experiment::SessionConfig& setup,
+                                              std::string& span_note);
+  std::string span_note_;
+  model::RigParams rig_;
+  rig::CapturePlan plan_;
+};
+
+/// One run of a prepared session with `type` and ε [m] (the session's other coordinator
+/// parameters kept), recording it into `out` (kCantCreate if it exists, unless `force`).
+/// `provenance` is stored under the config's "replay" key. `progress` (optional) receives
+/// ticks done, ticks total. `write_samples` false writes the run's session.yaml only, once,
+/// at its end (no "recording" one first), and keeps no records (the metrics are still
+/// returned). Errors: kConfig (bad ε or parameters), kCantCreate, kIoError.
+ClosedRun ReplayClosed(const ClosedSession& prepared, coord::CoordinatorType type, double epsilon,
+                       const std::filesystem::path& out, bool force, const YAML::Node& provenance,
+                       const std::function<void(long, long)>& progress = {},
+                       bool write_samples = true);
+
+/// Re-run the capture of `session` (its config read into `setup`) with `type` and ε [m] on `plant`:
+/// ClosedSession(session, setup, plant) and the run above, for a single run.
 /// Errors: kDataError (no config, teach-in session, plant refuses), kConfig, kNoInput.
 ClosedRun ReplayClosed(const session::Session& session, const experiment::SessionConfig& setup,
                        coord::CoordinatorType type, double epsilon, const PlantSource& plant,

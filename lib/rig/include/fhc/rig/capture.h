@@ -23,12 +23,15 @@
 #include <string_view>
 #include <vector>
 
+#include "fhc/control/trajectory.h"
 #include "fhc/coord/coordinator.h"
 #include "fhc/core/status.h"
 #include "fhc/daq/daq_device.h"
 #include "fhc/experiment/resolve.h"
+#include "fhc/rig/control_loop.h"
 #include "fhc/rig/sim_daq.h"
 #include "fhc/rig/supervisor.h"
+#include "fhc/session/metrics.h"
 #include "fhc/session/session.h"
 
 namespace fhc::rig {
@@ -77,6 +80,11 @@ struct CaptureHooks {
   /// Free-running runs only: false writes no samples.csv (session::WriterOptions::samples),
   /// for batch callers that keep only the records they receive through `record`.
   bool write_samples = true;
+  /// Free-running runs only: false writes no "recording" session.yaml when the session
+  /// opens, only the final one at its end (session::WriterOptions::announce), for batch
+  /// runs computed in a directory that is discarded if the process dies (a replay sweep's
+  /// partial run directory).
+  bool announce = true;
 };
 
 struct CaptureResult {
@@ -86,7 +94,10 @@ struct CaptureResult {
   long samples = 0;
   std::optional<Trip> trip;
   std::map<std::string, double> summary;  ///< as in session.yaml
-  std::filesystem::path trajectory_csv;   ///< teach-in output, else empty
+  /// The run metrics behind the summary (against the run's ε; zero for teach-in), for
+  /// in-process callers that need them as numbers (closed replay).
+  session::RunMetrics metrics;
+  std::filesystem::path trajectory_csv;  ///< teach-in output, else empty
   bool teach = false;
   std::vector<std::string> notes;
   /// The coordinator and ε [m] the run used, for every summary to state.
@@ -111,6 +122,64 @@ CaptureResult CaptureWith(const experiment::ResolvedConfig& resolved, daq::DaqDe
 
 /// Control ticks an exercise runs: its duration at the loop rate, both ends included.
 long CaptureTicks(double duration, double rate_hz);
+
+/// The part of a capture's set-up that depends on the config but not on its coordinator
+/// (type and parameters): the simulated rig the config describes (the arm the exercise is
+/// drawn for, the load events), the exercise's trajectory sampled at the loop rate and
+/// checked against both robots' workspaces, software joint range and joint speed limit,
+/// the run's length in ticks, the start pose of the simulated arm and the controllers'
+/// desired joint motion along the trajectory (ControlLoop::DesiredMotion). Most of a short
+/// run's set-up: a batch that runs one config under many coordinators or ε (a replay
+/// sweep) builds it once and runs every member from it (CaptureWith below), each run the
+/// one CaptureWith(resolved, …) would make of plan.RunConfig(…). Immutable once built, so
+/// the runs of several threads share one. Not real-time: building allocates and throws the
+/// refusals a capture makes before any output exists (kUsage, kConfig).
+class CapturePlan {
+ public:
+  /// `sim`: the runs are on the simulated rig (CaptureWith's `sim` is not nullptr).
+  CapturePlan(const experiment::CaptureConfig& config, bool teach, bool sim);
+
+  const experiment::CaptureConfig& config() const noexcept { return config_; }
+  bool teach() const noexcept { return teach_; }
+  bool sim() const noexcept { return sim_; }
+  /// The config of one run: config() with the coordinator `type` and its `params`.
+  experiment::CaptureConfig RunConfig(coord::CoordinatorType type,
+                                      const coord::CoordinatorParams<double>& params) const;
+
+  // What the runs read (CaptureWith).
+  bool have_exercise() const noexcept { return have_exercise_; }
+  const model::RigParams& rig() const noexcept { return rig_; }
+  const control::Trajectory& trajectory() const noexcept { return trajectory_; }
+  long ticks() const noexcept { return ticks_; }
+  const Eigen::Vector2d& start_arm_angles() const noexcept { return start_; }
+  /// nullptr for teach-in (no controllers).
+  const std::shared_ptr<const ControlLoop::DesiredMotion>& desired_motion() const noexcept {
+    return desired_;
+  }
+
+ private:
+  experiment::CaptureConfig config_;
+  bool teach_ = false;
+  bool sim_ = false;
+  bool have_exercise_ = false;
+  model::RigParams rig_;
+  control::Trajectory trajectory_;
+  long ticks_ = 0;
+  Eigen::Vector2d start_ = Eigen::Vector2d::Zero();
+  std::shared_ptr<const ControlLoop::DesiredMotion> desired_;
+};
+
+/// One run of a plan: plan.RunConfig(type, params) captured exactly as
+/// CaptureWith(resolved, …) captures that config (the same CaptureRun, fed the plan's
+/// trajectory and tables instead of building them). session.yaml stores
+/// config::WriteConfig of that config with the keys of `stored_extra` (a map, or null)
+/// added at its end (a replay's provenance). `sim` must be given exactly when the plan is a
+/// sim plan (else kSoftware). The plan must outlive the call; it is only read.
+CaptureResult CaptureWith(const CapturePlan& plan, coord::CoordinatorType type,
+                          const coord::CoordinatorParams<double>& params,
+                          const YAML::Node& stored_extra, daq::DaqDevice& device, SimDaq* sim,
+                          const std::filesystem::path& out, bool force,
+                          const CaptureHooks& hooks = {});
 
 /// The one-screen summary fhc-capture prints at the end.
 std::string FormatCaptureSummary(const CaptureResult& result);

@@ -53,9 +53,29 @@ struct CompensationOverride {
 
 class ControlLoop {
  public:
+  /// control::DesiredJointMotion of a trajectory per robot, computed once: entry k for the
+  /// trajectory's stored sample k, the last entry for ticks past the end (at rest);
+  /// reachable false where IK failed. Empty for a trajectory without stored samples (a
+  /// CSV, evaluated tick by tick). It depends on the trajectory and on the setup's geometry
+  /// and elbows only, not on the coordinator or the controller tuning, so the runs of one
+  /// exercise that differ in those share one (immutable: threads may share it).
+  struct DesiredMotion {
+    std::array<std::vector<std::array<control::JointTarget, 2>>, 2> joint;
+    std::array<std::vector<char>, 2> reachable;
+  };
+  /// The table of `trajectory` for `setup`'s geometry and elbows (allocates; not real-time).
+  static std::shared_ptr<const DesiredMotion> MakeDesiredMotion(
+      const experiment::ControlSetup& setup, const control::Trajectory& trajectory);
+
   /// Validates and builds everything (throws fhc::Error(kConfig)). The trajectory must
   /// outlive the loop and be sampled at setup.rate_hz.
   ControlLoop(const experiment::ControlSetup& setup, const control::Trajectory& trajectory);
+  /// The same with the trajectory's desired motion built beforehand by MakeDesiredMotion for
+  /// this trajectory and a setup of the same geometry and elbows (a run of a prepared
+  /// exercise, rig::CapturePlan): the loop is the one the constructor above builds. A table
+  /// whose size does not fit the trajectory is an internal error (kSoftware).
+  ControlLoop(const experiment::ControlSetup& setup, const control::Trajectory& trajectory,
+              std::shared_ptr<const DesiredMotion> desired);
 
   /// Start at tick 0 from a first reading: controllers at rest at the measured posture,
   /// coordinator disengaged. Learned weights are kept (Reset between repetitions).
@@ -99,14 +119,8 @@ class ControlLoop {
   const control::Trajectory* trajectory_;
   std::array<control::RobotController, 2> robots_;
   coord::Coordinator coordinator_;
-  // DesiredJointMotion of the taught trajectory per robot, computed once: entry k for the
-  // trajectory's stored sample k, the last entry for ticks past the end (at rest);
-  // reachable false where IK failed. Empty for a trajectory without stored samples. Shared
-  // and constant, so a copy of the loop (a snapshot of its state) does not copy it.
-  struct DesiredMotion {
-    std::array<std::vector<std::array<control::JointTarget, 2>>, 2> joint;
-    std::array<std::vector<char>, 2> reachable;
-  };
+  // The trajectory's desired joint motion (DesiredMotion). Shared and constant, so a copy
+  // of the loop (a snapshot of its state) does not copy it.
   std::shared_ptr<const DesiredMotion> desired_;
   const CompensationOverride* override_ = nullptr;
   long tick_ = 0;
