@@ -25,6 +25,7 @@
 #include "fhc/replay/closed_replay.h"
 #include "fhc/tune/objective.h"
 #include "fhc/tune/session_case.h"
+#include "tune_cli.h"
 
 namespace fhc::commands {
 namespace {
@@ -32,38 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// The CLI helper of tests/commands/tune_*_test.cpp (copied: the shared header is not on main
-// yet).
-struct Outcome {
-  ExitCode code = ExitCode::kOk;
-  std::string message;  ///< the fhc::Error's text (what the tool prints after "error: ")
-  std::string out, err;
-};
-
-Outcome RunIn(ExitCode (*run)(int, char**, std::ostream&, std::ostream&), const char* tool,
-              std::vector<std::string> args) {
-  args.insert(args.begin(), tool);
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::ostringstream out, err;
-  Outcome o;
-  try {
-    o.code = run(static_cast<int>(args.size()), argv.data(), out, err);
-  } catch (const Error& e) {
-    o.code = e.code();
-    o.message = e.what();
-  }
-  o.out = out.str();
-  o.err = err.str();
-  return o;
-}
-Outcome Tune(std::vector<std::string> args) { return RunIn(RunTune, "fhc-tune", std::move(args)); }
-
-std::string ReadAll(const fs::path& file) {
-  std::ifstream in(file);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+Outcome Tune(std::vector<std::string> args) { return RunCli(std::move(args)); }
 
 fs::path Root() {
   static const fs::path root =
@@ -80,7 +50,7 @@ std::vector<std::string> With(std::vector<std::string> a, const std::vector<std:
 fs::path Capture(const std::string& name, const std::string& exercise,
                  std::vector<std::string> extra) {
   const fs::path dir = Root() / name;
-  const Outcome o = RunIn(
+  const Outcome o = testing::RunCommand(
       RunCapture, "fhc-capture",
       With({"--exercise", exercise, "-d", "11", "--pace", "free", "-q", "--out", dir.string()},
            extra));
