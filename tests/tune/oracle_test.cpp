@@ -269,7 +269,6 @@ void ExpectRestricted(const ClaimRig& claim, const std::vector<CoordinatorRun>& 
                       const OracleSettings& settings, const OracleResult& causal) {
   const CoordinatorRun& pred = runs[3];
   ASSERT_EQ(pred.name, "predictive");
-  ASSERT_TRUE(causal.feasible);
   ASSERT_EQ(causal.by_max.r.size(), pred.r.size());
   const CoordinatorRun* start = nullptr;
   for (const CoordinatorRun& r : runs) {
@@ -339,6 +338,22 @@ TEST(OracleCausalBound, LiesBetweenTheBoundAndThePredictiveCoordinator) {
       (static_cast<double>(causal.free_from) * claim.period() - claim.load_time()) * 1e3,
       causal.detection->sigma[0] * 1e3, causal.detection->sigma[1] * 1e3);
   ExpectRestricted(claim, runs, settings, causal);
+  // bound.yaml says what restricted it.
+  const std::string yaml = BoundYaml(claim, settings, causal);
+  EXPECT_NE(yaml.find("restricted: {hold_until_detection: true, free_from_s: "), std::string::npos)
+      << yaml;
+  EXPECT_NE(yaml.find("robot_peak_margin_mm: 0.2000"), std::string::npos) << yaml;
+  EXPECT_EQ(BoundYaml(claim, TestSettings(), bound).find("restricted:"), std::string::npos);
+  // A per-robot limit no start meets: no known member of the set, no result (not a number).
+  OracleSettings impossible = settings;
+  impossible.robot_peak_margin = -0.1;  // every robot's peak 100 mm below fuzzy's
+  try {
+    ComputeBound(claim, runs, impossible);
+    ADD_FAILURE() << "no error for an empty restricted set";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::kDataError);
+    EXPECT_NE(std::string(e.what()).find("no feasible start"), std::string::npos) << e.what();
+  }
   // A smaller feasible set: not below the bound (within the optimiser's tolerance) ...
   EXPECT_GE(causal.by_max.metrics.max_abs_ea,
             (1 - kLocalOptimumTolerance) * bound.by_max.metrics.max_abs_ea);

@@ -668,7 +668,14 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
     if (best.Feasible(m)) order.emplace_back(m.max_abs_ea, i);
   }
   std::sort(order.begin(), order.end());
-  result.feasible = !order.empty();
+  if (order.empty()) {  // only with a per-robot limit: no known R in the set, so no result
+    throw Error(ExitCode::kDataError,
+                "bound: " + claim.scenario().name +
+                    ": no start coordinator keeps each robot's own peak error within the fuzzy "
+                    "coordinator's + " +
+                    Num(*settings.robot_peak_margin * 1e3) +
+                    " mm: the restricted oracle has no feasible start");
+  }
 
   bool all_converged = true;
   // One pass of stages on `pass_knots` from θ (updated in place).
@@ -767,7 +774,6 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
       run_pass(start, scale, knots, settings, settings.coarse_first ? "fine" : "grid", theta);
     }
   }
-  if (order.empty()) result.free_from = free_from(starts.front());
   result.by_max = best.by_max;
   result.by_time = best.by_time;
   result.converged = all_converged && !result.cut_short && !result.stages.empty();
@@ -856,7 +862,7 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
       out += ", robot_peak_margin_mm: " + Mm(*s.robot_peak_margin) + ", robot_peak_limit_mm: [[" +
              Mm(l[0][0]) + ", " + Mm(l[0][1]) + "], [" + Mm(l[1][0]) + ", " + Mm(l[1][1]) + "]]";
     }
-    out += std::string(", feasible: ") + (r.feasible ? "true" : "false") + "}\n";
+    out += "}\n";
   }
   out += std::string("converged: ") + (r.converged ? "true" : "false") +
          "  # true only if every stage ended in Ceres CONVERGENCE\n";

@@ -232,9 +232,8 @@ struct OracleResult {
   long free_from = 0;
   std::optional<Detection> detection;
   /// With robot_peak_margin: the per-robot, per-axis limits [robot][axis] [m] every result
-  /// meets, and whether any start met them (none: no result, by_max/by_time empty).
+  /// meets (ComputeBound throws kDataError when no start meets them: no known member).
   std::optional<std::array<std::array<double, 2>, 2>> robot_peak_limit;
-  bool feasible = true;
   double seconds = 0;  ///< wall time
 };
 
