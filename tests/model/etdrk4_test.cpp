@@ -152,7 +152,6 @@ TEST(EtdRk4, JetDerivativeMatchesTheClosedForm) {
   EXPECT_NEAR(y(1).a, f.Exact(2e-3, 0.5)(1), 1e-9);
 }
 
-
 // Two stiff currents driven by a pendulum-like pair, written twice: stiff entries at 1, 2
 // (contiguous: the step updates them as one segment of doubles) and the same system permuted
 // so they sit at 0, 2 (the per-entry loops). Both must give the same bits at every step.

@@ -543,8 +543,8 @@ void RigPlant::ApplyEventsUpTo(double t) noexcept {
     const double m11 = ai.p2 + ai.jr2;
     const double inverse_det = 1.0 / (m00 * m11 - m01 * m01);
     StorePair(dx.data() + kArmQ, theta_dot);
-    StorePair(dx.data() + kArmQd, V{(m11 * rhs0 - m01 * rhs1) * inverse_det,
-                                    (m00 * rhs1 - m01 * rhs0) * inverse_det});
+    StorePair(dx.data() + kArmQd,
+              V{(m11 * rhs0 - m01 * rhs1) * inverse_det, (m00 * rhs1 - m01 * rhs0) * inverse_det});
   } else {
     dx.segment<4>(kArmQ).setZero();
   }
