@@ -663,8 +663,8 @@ void ExecuteClosedRun(const RunPlan& p, const LoadedSession& s, SharedSessions& 
                       std::atomic<std::uint64_t>& units) {
   DiscardPartial(p);
   DescribeRun(p, s, r);
-  const std::shared_ptr<const ClosedSession> session = shared.Acquire(p.session);
-  ComputeClosedRun(p, s, *session, request, plant, r, units);
+  const std::shared_ptr<const ClosedSession> state = shared.Acquire(p.session);
+  ComputeClosedRun(p, s, *state, request, plant, r, units);
   PublishRun(p, request, r);
 }
 
