@@ -41,21 +41,10 @@ fs::path Root() {
   return root;
 }
 
-std::vector<std::string> With(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
 // 11 s sessions around the load change at t = 10 s, scored over [9.5, 11] s.
 fs::path Capture(const std::string& name, const std::string& exercise,
-                 std::vector<std::string> extra) {
-  const fs::path dir = Root() / name;
-  const Outcome o = testing::RunCommand(
-      RunCapture, "fhc-capture",
-      With({"--exercise", exercise, "-d", "11", "--pace", "free", "-q", "--out", dir.string()},
-           extra));
-  EXPECT_EQ(o.code, ExitCode::kOk) << o.message << o.err;
-  return dir;
+                 const std::vector<std::string>& extra) {
+  return CaptureSession(Root() / name, exercise, extra);
 }
 
 const std::vector<std::string> kWindow = {"--set", "window.start=9.5", "--set", "window.end=11"};
@@ -63,24 +52,9 @@ const std::vector<std::string> kWindow = {"--set", "window.start=9.5", "--set", 
 // The cells of the report's row `label` in the tuning table: {default, tuned} as printed.
 std::vector<std::pair<std::string, std::string>> Cells(const std::string& report,
                                                        const std::string& label) {
-  std::vector<std::pair<std::string, std::string>> cells;
   const std::size_t tables = report.find("## Tuning ");
-  if (tables == std::string::npos) return cells;
-  const std::size_t at = report.find("| " + label + " | ", tables);
-  if (at == std::string::npos) return cells;
-  const std::size_t from = at + label.size() + 4;
-  std::stringstream row(report.substr(from, report.find('\n', at) - from));
-  for (std::string cell; std::getline(row, cell, '|');) {
-    const std::size_t arrow = cell.find(" → ");
-    if (arrow == std::string::npos) continue;
-    auto trim = [](std::string s) {
-      s.erase(0, s.find_first_not_of(' '));
-      s.erase(s.find_last_not_of(' ') + 1);
-      return s;
-    };
-    cells.emplace_back(trim(cell.substr(0, arrow)), trim(cell.substr(arrow + 5)));
-  }
-  return cells;
+  if (tables == std::string::npos) return {};
+  return ArrowCells(report, label, tables);
 }
 
 std::string Fixed(double x, int digits) {

@@ -28,25 +28,8 @@ fs::path TempDir(const std::string& name) {
 // The report's row of one exercise: "| NAME | J | outside | … |", each cell "before → after".
 std::vector<std::pair<std::string, std::string>> Row(const std::string& report,
                                                      const std::string& name) {
-  const std::size_t at = report.find("| " + name + " | ");
-  EXPECT_NE(at, std::string::npos) << report;
-  std::vector<std::pair<std::string, std::string>> cells;
-  if (at == std::string::npos) return cells;
-  std::istringstream line(report.substr(at, report.find('\n', at) - at));
-  std::string cell;
-  std::getline(line, cell, '|');  // before the first '|'
-  std::getline(line, cell, '|');  // the name
-  while (std::getline(line, cell, '|')) {
-    const std::size_t arrow = cell.find(" → ");
-    if (arrow == std::string::npos) continue;
-    auto trim = [](std::string s) {
-      s.erase(0, s.find_first_not_of(' '));
-      s.erase(s.find_last_not_of(' ') + 1);
-      return s;
-    };
-    cells.emplace_back(trim(cell.substr(0, arrow)), trim(cell.substr(arrow + 5)));
-  }
-  return cells;
+  EXPECT_NE(report.find("| " + name + " | "), std::string::npos) << report;
+  return ArrowCells(report, name);
 }
 
 const std::vector<std::string> kWindow = {"--exercise",       "elbow_flexion", "--set",

@@ -50,20 +50,9 @@ fs::path Root() {
 const std::vector<std::string> kShort = {"--set",         "window.start=9.5", "--set",
                                          "window.end=11", "--free",           "r_max,band_slope"};
 
-std::vector<std::string> With(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
 fs::path Capture(const std::string& name, const std::string& exercise,
-                 std::vector<std::string> extra = {}) {
-  const fs::path dir = Root() / name;
-  const Outcome o = testing::RunCommand(
-      RunCapture, "fhc-capture",
-      With({"--exercise", exercise, "-d", "11", "--pace", "free", "-q", "--out", dir.string()},
-           extra));
-  EXPECT_EQ(o.code, ExitCode::kOk) << o.message << o.err;
-  return dir;
+                 const std::vector<std::string>& extra = {}) {
+  return CaptureSession(Root() / name, exercise, extra);
 }
 
 // J of the report's row `label` (tuning or held-out table): {default, tuned} in mm²·s.

@@ -293,7 +293,7 @@ void ExpectRestricted(const ClaimRig& claim, const std::vector<CoordinatorRun>& 
         EXPECT_EQ((*causal.robot_peak_limit)[i][a],
                   runs[2].metrics.peak_e[i][a] + *settings.robot_peak_margin);
         EXPECT_LE(causal.by_max.metrics.peak_e[i][a], (*causal.robot_peak_limit)[i][a]);
-        // The predictive coordinator meets issue #20's per-robot target: it is in the set.
+        // The predictive coordinator keeps each robot within fuzzy's + margin: it is in the set.
         EXPECT_LE(pred.metrics.peak_e[i][a], (*causal.robot_peak_limit)[i][a]);
       }
     }

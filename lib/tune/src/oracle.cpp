@@ -615,47 +615,142 @@ std::vector<double> CarryCorrection(const std::vector<double>& theta, const std:
   return out;
 }
 
+namespace {
+
+// |R| per robot and axis: the largest output any shipped coordinator can produce, or more if a
+// start's own R went further.
+double BoundRLimit(const ClaimRig& claim, const std::vector<CoordinatorRun>& starts) {
+  double limit = ShippedRLimit(claim.setup().coordinator_params);
+  for (const CoordinatorRun& s : starts) {
+    for (const Compensation& r : s.r) {
+      limit = std::max({limit, r[0].cwiseAbs().maxCoeff(), r[1].cwiseAbs().maxCoeff()});
+    }
+  }
+  return limit;
+}
+
+// The per-robot limit [robot][axis]: the fuzzy start's own peaks + `margin`.
+std::array<std::array<double, 2>, 2> RobotPeakLimit(const std::vector<CoordinatorRun>& starts,
+                                                    double margin) {
+  const CoordinatorRun* fuzzy = nullptr;
+  for (const CoordinatorRun& s : starts) {
+    if (s.name == coord::CoordinatorTypeName(coord::CoordinatorType::kFuzzy)) fuzzy = &s;
+  }
+  if (!fuzzy) {
+    throw Error(ExitCode::kSoftware,
+                "ComputeBound: the per-robot limit is the fuzzy start's peaks: no fuzzy start");
+  }
+  std::array<std::array<double, 2>, 2> limit{};
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t a = 0; a < 2; ++a) limit[i][a] = fuzzy->metrics.peak_e[i][a] + margin;
+  }
+  return limit;
+}
+
+// The optimisation of one claim run: the state its passes and stages share.
+class BoundSearch {
+ public:
+  BoundSearch(const ClaimRig& claim, const OracleSettings& settings, const OracleNote& note,
+              OracleResult& result, BestTracker& best)
+      : claim_(claim), settings_(settings), note_(note), result_(result), best_(best) {}
+
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  bool all_converged() const { return all_converged_; }
+
+  // One pass of stages on `pass_knots` from θ (updated in place).
+  void RunPass(const CoordinatorRun& start, double scale, const std::vector<long>& pass_knots,
+               const OracleSettings& pass, const std::string& grid_name,
+               std::vector<double>& theta) {
+    WindowProblem problem(claim_, start, pass_knots, result_.r_limit, settings_.threads,
+                          result_.robot_peak_limit, settings_.robot_peak_weight);
+    std::vector<std::pair<Objective, double>> stages;
+    for (double p : pass.p_schedule) stages.emplace_back(Objective::kPNorm, p);
+    if (pass.outside_stage) stages.emplace_back(Objective::kOutside, 0.0);
+    for (const auto& [objective, p] : stages) {
+      if (settings_.max_seconds > 0 && Elapsed() > settings_.max_seconds) {
+        result_.cut_short = true;
+        break;
+      }
+      // Nothing left for the outside stage when some R already stays inside ±ε throughout.
+      if (objective == Objective::kOutside && best_.by_time.metrics.time_outside == 0.0) continue;
+      RunStage(problem, start.name, objective, p, scale, pass.iterations_per_stage, grid_name,
+               theta);
+    }
+    result_.evaluations += problem.evaluations();
+  }
+
+ private:
+  void RunStage(WindowProblem& problem, const std::string& start_name, Objective objective,
+                double p, double scale, int iterations, const std::string& grid_name,
+                std::vector<double>& theta) {
+    const std::string label = start_name + "+optimised";
+    auto* cost = new WindowCost(problem, objective, p, scale, claim_.scenario().epsilon,
+                                settings_.fd_step, best_, label);
+    ceres::Problem ceres_problem;
+    // R is clamped to ±R_limit in Schedule; the bounds on θ are there for what they do to
+    // the trust region: with bounds Ceres adds a projected line search to each step, which
+    // costs about one more Jacobian per iteration but measured far better (elbow_flexion,
+    // coarse grid: 1.42 mm with it, 2.69 mm without, at 2386 against 691 windows).
+    ceres_problem.AddResidualBlock(cost, nullptr, theta.data());
+    for (int i = 0; i < problem.parameters(); ++i) {
+      ceres_problem.SetParameterLowerBound(theta.data(), i, -2 * result_.r_limit);
+      ceres_problem.SetParameterUpperBound(theta.data(), i, 2 * result_.r_limit);
+    }
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    options.max_num_iterations = iterations;
+    options.function_tolerance = 1e-5;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &ceres_problem, &summary);
+    WindowProblem::Evaluation end;
+    problem.Evaluate(theta.data(), end, false);
+    best_.Offer(label, end.metrics, end.r);
+    OracleStage stage;
+    stage.start = start_name;
+    stage.grid = grid_name;
+    stage.objective = objective == Objective::kPNorm ? "p=" + Num(p) : "outside";
+    stage.iterations = static_cast<int>(summary.iterations.size()) - 1;
+    stage.termination = ceres::TerminationTypeToString(summary.termination_type);
+    stage.converged = summary.termination_type == ceres::CONVERGENCE;
+    stage.max_abs_ea = end.metrics.max_abs_ea;
+    stage.time_outside = end.metrics.time_outside;
+    stage.seconds = Elapsed();
+    all_converged_ = all_converged_ && stage.converged;
+    if (note_) {
+      note_("bound: " + claim_.scenario().name + " from " + start_name + " (" + grid_name +
+            " grid) " + stage.objective + ": " + std::to_string(stage.iterations) +
+            " iterations, " + stage.termination + ", max |e_A| " +
+            Num(stage.max_abs_ea * 1e3, "%.3f") + " mm, outside " +
+            Num(stage.time_outside * 1e3, "%.0f") + " ms");
+    }
+    result_.stages.push_back(stage);
+  }
+
+  const ClaimRig& claim_;
+  const OracleSettings& settings_;
+  const OracleNote& note_;
+  OracleResult& result_;
+  BestTracker& best_;
+  const std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  bool all_converged_ = true;
+};
+
+}  // namespace
+
 OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRun>& starts,
                           const OracleSettings& settings, const OracleNote& note) {
   if (starts.empty()) throw Error(ExitCode::kSoftware, "ComputeBound: no start");
-  const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
   OracleResult result;
-  result.r_limit = ShippedRLimit(claim.setup().coordinator_params);
-  for (const CoordinatorRun& s : starts) {
-    for (const Compensation& r : s.r) {
-      result.r_limit =
-          std::max({result.r_limit, r[0].cwiseAbs().maxCoeff(), r[1].cwiseAbs().maxCoeff()});
-    }
-  }
-  const OracleSettings coarse = CoarseOracleSettings();
-  // The first tick R may leave the start's: the onset, or that start's detection.
-  auto free_from = [&](const CoordinatorRun& start) {
-    return settings.hold_until_detection
-               ? DetectLoadChange(claim, start, settings.detection_sigmas).tick
-               : claim.onset();
-  };
-
   BestTracker best;
+  BoundSearch search(claim, settings, note, result, best);
+  result.r_limit = BoundRLimit(claim, starts);
   if (settings.robot_peak_margin) {
-    const CoordinatorRun* fuzzy = nullptr;
-    for (const CoordinatorRun& s : starts) {
-      if (s.name == coord::CoordinatorTypeName(coord::CoordinatorType::kFuzzy)) fuzzy = &s;
-    }
-    if (!fuzzy) {
-      throw Error(ExitCode::kSoftware,
-                  "ComputeBound: the per-robot limit is the fuzzy start's peaks: no fuzzy start");
-    }
-    std::array<std::array<double, 2>, 2> limit{};
-    for (std::size_t i = 0; i < 2; ++i) {
-      for (std::size_t a = 0; a < 2; ++a) {
-        limit[i][a] = fuzzy->metrics.peak_e[i][a] + *settings.robot_peak_margin;
-      }
-    }
-    best.robot_limit = limit;
-    result.robot_peak_limit = limit;
+    result.robot_peak_limit = RobotPeakLimit(starts, *settings.robot_peak_margin);
+    best.robot_limit = result.robot_peak_limit;
   }
   // Every start replayed through the override (θ = 0): a coordinator's own result, reproduced;
   // only those meeting the per-robot limit (if any) are results and optimised.
@@ -677,107 +772,47 @@ OracleResult ComputeBound(const ClaimRig& claim, const std::vector<CoordinatorRu
                     " mm: the restricted oracle has no feasible start");
   }
 
-  bool all_converged = true;
-  // One pass of stages on `pass_knots` from θ (updated in place).
-  auto run_pass = [&](const CoordinatorRun& start, double scale,
-                      const std::vector<long>& pass_knots, const OracleSettings& pass,
-                      const std::string& grid_name, std::vector<double>& theta) {
-    WindowProblem problem(claim, start, pass_knots, result.r_limit, settings.threads,
-                          result.robot_peak_limit, settings.robot_peak_weight);
-    const std::string label = start.name + "+optimised";
-    std::vector<std::pair<Objective, double>> stages;
-    for (double p : pass.p_schedule) stages.emplace_back(Objective::kPNorm, p);
-    if (pass.outside_stage) stages.emplace_back(Objective::kOutside, 0.0);
-    for (const auto& [objective, p] : stages) {
-      if (settings.max_seconds > 0 && elapsed() > settings.max_seconds) {
-        result.cut_short = true;
-        break;
-      }
-      // Nothing left for the outside stage when some R already stays inside ±ε throughout.
-      if (objective == Objective::kOutside && best.by_time.metrics.time_outside == 0.0) continue;
-      auto* cost = new WindowCost(problem, objective, p, scale, claim.scenario().epsilon,
-                                  settings.fd_step, best, label);
-      ceres::Problem ceres_problem;
-      // R is clamped to ±R_limit in Schedule; the bounds on θ are there for what they do to
-      // the trust region: with bounds Ceres adds a projected line search to each step, which
-      // costs about one more Jacobian per iteration but measured far better (elbow_flexion,
-      // coarse grid: 1.42 mm with it, 2.69 mm without, at 2386 against 691 windows).
-      ceres_problem.AddResidualBlock(cost, nullptr, theta.data());
-      for (int i = 0; i < problem.parameters(); ++i) {
-        ceres_problem.SetParameterLowerBound(theta.data(), i, -2 * result.r_limit);
-        ceres_problem.SetParameterUpperBound(theta.data(), i, 2 * result.r_limit);
-      }
-      ceres::Solver::Options options;
-      options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-      options.max_num_iterations = pass.iterations_per_stage;
-      options.function_tolerance = 1e-5;
-      options.num_threads = 1;
-      options.logging_type = ceres::SILENT;
-      ceres::Solver::Summary summary;
-      ceres::Solve(options, &ceres_problem, &summary);
-      WindowProblem::Evaluation end;
-      problem.Evaluate(theta.data(), end, false);
-      best.Offer(label, end.metrics, end.r);
-      OracleStage stage;
-      stage.start = start.name;
-      stage.grid = grid_name;
-      stage.objective = objective == Objective::kPNorm ? "p=" + Num(p) : "outside";
-      stage.iterations = static_cast<int>(summary.iterations.size()) - 1;
-      stage.termination = ceres::TerminationTypeToString(summary.termination_type);
-      stage.converged = summary.termination_type == ceres::CONVERGENCE;
-      stage.max_abs_ea = end.metrics.max_abs_ea;
-      stage.time_outside = end.metrics.time_outside;
-      stage.seconds = elapsed();
-      all_converged = all_converged && stage.converged;
-      if (note) {
-        note("bound: " + claim.scenario().name + " from " + start.name + " (" + grid_name +
-             " grid) " + stage.objective + ": " + std::to_string(stage.iterations) +
-             " iterations, " + stage.termination + ", max |e_A| " +
-             Num(stage.max_abs_ea * 1e3, "%.3f") + " mm, outside " +
-             Num(stage.time_outside * 1e3, "%.0f") + " ms");
-      }
-      result.stages.push_back(stage);
-    }
-    result.evaluations += problem.evaluations();
-  };
-
+  const OracleSettings coarse = CoarseOracleSettings();
   const int n_opt = std::min<int>(settings.starts_to_optimise, static_cast<int>(order.size()));
   for (int s = 0; s < n_opt && !result.cut_short; ++s) {
     const CoordinatorRun& start = starts[order[U(s)].second];
     // Scale: the start's true max, so residuals are O(1).
     const double scale = std::max(1e-6, order[U(s)].first);
-    const long first = free_from(start);
+    // The first tick R may leave the start's: the onset, or that start's detection.
+    std::optional<Detection> detection;
+    if (settings.hold_until_detection) {
+      detection = DetectLoadChange(claim, start, settings.detection_sigmas);
+    }
+    const long first = detection ? detection->tick : claim.onset();
     if (s == 0) {
       result.free_from = first;
-      if (settings.hold_until_detection) {
-        result.detection = DetectLoadChange(claim, start, settings.detection_sigmas);
-      }
+      result.detection = detection;
     }
     if (first >= claim.window_end() - 1) continue;  // never detected: R stays the start's
     const std::vector<long> knots = KnotTicks(claim, settings, first);
-    const std::vector<long> coarse_knots = KnotTicks(claim, coarse, first);
     if (s == 0) {
       result.knots = static_cast<int>(knots.size());
       result.parameters = result.knots * 4;
     }
     std::vector<double> theta;
     if (settings.coarse_first) {
-      OracleSettings first = coarse;
-      first.outside_stage = false;  // the fine pass has the outside stage
+      const std::vector<long> coarse_knots = KnotTicks(claim, coarse, first);
+      OracleSettings coarse_pass = coarse;
+      coarse_pass.outside_stage = false;  // the fine pass has the outside stage
       std::vector<double> coarse_theta(coarse_knots.size() * 4, 0.0);
-      run_pass(start, scale, coarse_knots, first, "coarse", coarse_theta);
+      search.RunPass(start, scale, coarse_knots, coarse_pass, "coarse", coarse_theta);
       theta = CarryCorrection(coarse_theta, coarse_knots, knots);
     } else {
       theta.assign(knots.size() * 4, 0.0);
     }
     if (!result.cut_short) {
-      run_pass(start, scale, knots, settings, settings.coarse_first ? "fine" : "grid", theta);
+      search.RunPass(start, scale, knots, settings, settings.coarse_first ? "fine" : "grid", theta);
     }
   }
   result.by_max = best.by_max;
   result.by_time = best.by_time;
-  result.converged = all_converged && !result.cut_short && !result.stages.empty();
-  result.seconds = elapsed();
+  result.converged = search.all_converged() && !result.cut_short && !result.stages.empty();
+  result.seconds = search.Elapsed();
   return result;
 }
 
@@ -801,46 +836,36 @@ void MetricsYaml(std::string& out, const std::string& indent, const WindowMetric
 
 }  // namespace
 
-std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const OracleResult& r) {
-  const ClaimScenario& sc = claim.scenario();
-  std::string out = "# fhc-tune bound: the optimal-control oracle (README \"The bound\")\n";
-  out += "scenario: \"" + sc.name + "\"\n";
-  out += "description: \"" + DescribeScenario(sc) + "\"\n";
-  out += "exercise: " + sc.exercise + "\n";
-  out += "epsilon_mm: " + Num(sc.epsilon * 1e3) + "\n";
-  out += "plant: sim  # the default simulated rig's truth and default controllers\n";
-  out += "noise_seed: " + std::to_string(claim.rig().seed) + "\n";
-  out += "load_change: {time_s: " + Num(claim.load_time()) +
-         ", joint: elbow, torque_nm: " + Num(claim.load_torque()) + "}\n";
-  out += "window_s: [" + Num(claim.window_begin() * claim.period()) + ", " +
-         Num(claim.window_end() * claim.period()) + "]\n";
-  out += "onset_s: " + Num(claim.onset() * claim.period()) +
-         "  # R may differ from its start coordinator's from this tick on\n";
-  out += "r_limit_mm: " + Mm(r.r_limit) +
-         "  # |R_i| per robot and axis: " + ShippedRLimitSource(claim.setup().coordinator_params) +
+namespace {
+
+// What R may reach and where that limit comes from.
+std::string RLimitYaml(const ClaimRig& claim, const OracleResult& r) {
+  const coord::CoordinatorParams<double>& cp = claim.setup().coordinator_params;
+  return "r_limit_mm: " + Mm(r.r_limit) +
+         "  # |R_i| per robot and axis: " + ShippedRLimitSource(cp) +
          ", the largest output any shipped coordinator (none, crisp, fuzzy, predictive) can "
-         "produce\n";
-  {
-    const coord::CoordinatorParams<double>& cp = claim.setup().coordinator_params;
-    out +=
-        "r_limit_of: {crisp_fuzzy_r_max_plus_output_width_mm: " + Mm(cp.r_max + cp.output_width) +
-        ", predictive_r_limit_mm: " + Mm(cp.predictive.r_limit) + "}\n";
-  }
-  {
-    const coord::PredictiveParams& pp = claim.setup().coordinator_params.predictive;
-    out += "predictive_start: {lookahead_s: " + Num(pp.lookahead) +
-           ", rate_filter_tau_s: " + Num(pp.rate_filter_tau) +
-           ", engage_ratio: " + Num(pp.engage_ratio) + ", release_ratio: " + Num(pp.release_ratio) +
-           ", dwell_s: " + Num(pp.dwell) + ", gain: " + Num(pp.gain) +
-           ", response_time_s: " + Num(pp.response_time) + ", lead: " + Num(pp.lead) +
-           ", fade_s: " + Num(pp.fade) + ", r_limit_mm: " + Num(pp.r_limit * 1e3) +
-           ", share_floor_mm: " + Num(pp.share_floor * 1e3) +
-           "}  # control.coordinator.predictive.* of the predictive start\n";
-  }
-  out += "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) +
-         ", fine_span_ms: " + Num(s.fine_span * 1e3) +
-         ", coarse_step_ms: " + Num(s.coarse_step * 1e3) + ", knots: " + std::to_string(r.knots) +
-         ", parameters: " + std::to_string(r.parameters) + "}\n";
+         "produce\n" +
+         "r_limit_of: {crisp_fuzzy_r_max_plus_output_width_mm: " + Mm(cp.r_max + cp.output_width) +
+         ", predictive_r_limit_mm: " + Mm(cp.predictive.r_limit) + "}\n";
+}
+
+std::string PredictiveStartYaml(const coord::PredictiveParams& pp) {
+  return "predictive_start: {lookahead_s: " + Num(pp.lookahead) +
+         ", rate_filter_tau_s: " + Num(pp.rate_filter_tau) +
+         ", engage_ratio: " + Num(pp.engage_ratio) + ", release_ratio: " + Num(pp.release_ratio) +
+         ", dwell_s: " + Num(pp.dwell) + ", gain: " + Num(pp.gain) +
+         ", response_time_s: " + Num(pp.response_time) + ", lead: " + Num(pp.lead) +
+         ", fade_s: " + Num(pp.fade) + ", r_limit_mm: " + Num(pp.r_limit * 1e3) +
+         ", share_floor_mm: " + Num(pp.share_floor * 1e3) +
+         "}  # control.coordinator.predictive.* of the predictive start\n";
+}
+
+std::string GridAndSolverYaml(const OracleSettings& s, const OracleResult& r) {
+  std::string out = "grid: {fine_step_ms: " + Num(s.fine_step * 1e3) +
+                    ", fine_span_ms: " + Num(s.fine_span * 1e3) +
+                    ", coarse_step_ms: " + Num(s.coarse_step * 1e3) +
+                    ", knots: " + std::to_string(r.knots) +
+                    ", parameters: " + std::to_string(r.parameters) + "}\n";
   std::string p;
   for (double v : s.p_schedule) p += (p.empty() ? "" : ", ") + Num(v);
   out += "solver: {method: levenberg_marquardt, p_schedule: [" + p +
@@ -849,27 +874,30 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
          ", fd_step_mm: " + Num(s.fd_step * 1e3) +
          ", starts_optimised: " + std::to_string(s.starts_to_optimise) +
          ", coarse_first: " + (s.coarse_first ? "true" : "false") + "}\n";
-  if (s.hold_until_detection || s.robot_peak_margin) {  // the causal bound's restrictions
-    out += "restricted: {hold_until_detection: " +
-           std::string(s.hold_until_detection ? "true" : "false") +
-           ", free_from_s: " + Num(r.free_from * claim.period());
-    if (r.detection) {
-      out += ", detection_sigmas: " + Num(r.detection->sigmas) + ", noise_sigma_mm: [" +
-             Mm(r.detection->sigma[0]) + ", " + Mm(r.detection->sigma[1]) + "]";
-    }
-    if (r.robot_peak_limit) {
-      const auto& l = *r.robot_peak_limit;
-      out += ", robot_peak_margin_mm: " + Mm(*s.robot_peak_margin) + ", robot_peak_limit_mm: [[" +
-             Mm(l[0][0]) + ", " + Mm(l[0][1]) + "], [" + Mm(l[1][0]) + ", " + Mm(l[1][1]) + "]]";
-    }
-    out += "}\n";
+  return out;
+}
+
+// The causal bound's restrictions; empty for the bound itself.
+std::string RestrictedYaml(const ClaimRig& claim, const OracleSettings& s, const OracleResult& r) {
+  if (!s.hold_until_detection && !s.robot_peak_margin) return "";
+  std::string out = "restricted: {hold_until_detection: " +
+                    std::string(s.hold_until_detection ? "true" : "false") +
+                    ", free_from_s: " + Num(r.free_from * claim.period());
+  if (r.detection) {
+    out += ", detection_sigmas: " + Num(r.detection->sigmas) + ", noise_sigma_mm: [" +
+           Mm(r.detection->sigma[0]) + ", " + Mm(r.detection->sigma[1]) + "]";
   }
-  out += std::string("converged: ") + (r.converged ? "true" : "false") +
-         "  # true only if every stage ended in Ceres CONVERGENCE\n";
-  out += std::string("cut_short: ") + (r.cut_short ? "true" : "false") + "\n";
-  out += "evaluations: " + std::to_string(r.evaluations) + "  # simulated windows\n";
-  out += "seconds: " + Num(r.seconds, "%.2f") + "\n";
-  out += "bound_by_max:\n  start: " + r.by_max.start + "\n";
+  if (r.robot_peak_limit) {
+    const auto& l = *r.robot_peak_limit;
+    out += ", robot_peak_margin_mm: " + Mm(*s.robot_peak_margin) + ", robot_peak_limit_mm: [[" +
+           Mm(l[0][0]) + ", " + Mm(l[0][1]) + "], [" + Mm(l[1][0]) + ", " + Mm(l[1][1]) + "]]";
+  }
+  return out + "}\n";
+}
+
+// The results: both bounds, every start's own run and every stage.
+std::string ResultsYaml(const OracleResult& r) {
+  std::string out = "bound_by_max:\n  start: " + r.by_max.start + "\n";
   MetricsYaml(out, "  ", r.by_max.metrics);
   out += "bound_by_time:\n  start: " + r.by_time.start + "\n";
   MetricsYaml(out, "  ", r.by_time.metrics);
@@ -887,6 +915,35 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
            ", seconds: " + Num(st.seconds, "%.2f") + "}\n";
   }
   return out;
+}
+
+}  // namespace
+
+std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const OracleResult& r) {
+  const ClaimScenario& sc = claim.scenario();
+  std::string out = "# fhc-tune bound: the optimal-control oracle (README \"The bound\")\n";
+  out += "scenario: \"" + sc.name + "\"\n";
+  out += "description: \"" + DescribeScenario(sc) + "\"\n";
+  out += "exercise: " + sc.exercise + "\n";
+  out += "epsilon_mm: " + Num(sc.epsilon * 1e3) + "\n";
+  out += "plant: sim  # the default simulated rig's truth and default controllers\n";
+  out += "noise_seed: " + std::to_string(claim.rig().seed) + "\n";
+  out += "load_change: {time_s: " + Num(claim.load_time()) +
+         ", joint: elbow, torque_nm: " + Num(claim.load_torque()) + "}\n";
+  out += "window_s: [" + Num(claim.window_begin() * claim.period()) + ", " +
+         Num(claim.window_end() * claim.period()) + "]\n";
+  out += "onset_s: " + Num(claim.onset() * claim.period()) +
+         "  # R may differ from its start coordinator's from this tick on\n";
+  out += RLimitYaml(claim, r);
+  out += PredictiveStartYaml(claim.setup().coordinator_params.predictive);
+  out += GridAndSolverYaml(s, r);
+  out += RestrictedYaml(claim, s, r);
+  out += std::string("converged: ") + (r.converged ? "true" : "false") +
+         "  # true only if every stage ended in Ceres CONVERGENCE\n";
+  out += std::string("cut_short: ") + (r.cut_short ? "true" : "false") + "\n";
+  out += "evaluations: " + std::to_string(r.evaluations) + "  # simulated windows\n";
+  out += "seconds: " + Num(r.seconds, "%.2f") + "\n";
+  return out + ResultsYaml(r);
 }
 
 std::string BoundCsv(const ClaimRig& claim, const OracleResult& r) {

@@ -165,15 +165,15 @@ struct OracleSettings {
   bool coarse_first = false;
   int threads = 2;
   double max_seconds = 0;  ///< 0: no limit; else stop (marked not converged) after this
-  // Restrictions to what a causal coordinator under issue #20's per-robot target could do (the
-  // "causal bound"; both off by default: the bound).
+  // Restrictions to what a causal coordinator could do that also keeps each robot's own peak
+  // error near the fuzzy coordinator's (the "causal bound"; both off by default: the bound).
   /// R stays the start coordinator's until the start run's DetectLoadChange tick (instead of
   /// the onset): the knots begin there.
   bool hold_until_detection = false;
   double detection_sigmas = 3.0;
   /// Set: each robot's own peak error per axis (WindowMetrics::peak_e) may exceed the fuzzy
-  /// start's by at most this [m] (issue #20: 0.2 mm). Only R meeting it count as results (and
-  /// only starts meeting it are optimised); the optimiser sees it as a penalty residual
+  /// start's by at most this [m] (the claim table uses 0.2 mm). Only R meeting it count as results
+  /// (and only starts meeting it are optimised); the optimiser sees it as a penalty residual
   /// robot_peak_weight·max(0, |e_i| − limit)/scale per robot, axis and tick.
   std::optional<double> robot_peak_margin;
   double robot_peak_weight = 3.0;
