@@ -462,6 +462,28 @@ TEST(OracleBound, ABoundAboveAStartIsAnInternalError) {
   EXPECT_THROW(CheckBoundNotAboveStarts(result, {start}), Error);
 }
 
+TEST(OracleBound, ARestrictedBoundIsCheckedOnlyAgainstTheStartsInItsSet) {
+  // A start whose robot 2 (axis y) peaks above the per-robot limit is no member of the
+  // restricted set: a causal bound above it is a result, not a broken oracle.
+  CoordinatorRun start;
+  start.name = "crisp";
+  start.metrics.max_abs_ea = 1.0e-3;
+  start.metrics.peak_e[1][1] = 2.0e-3;
+  OracleResult result;
+  result.by_max.metrics.max_abs_ea = 1.5e-3;
+  result.robot_peak_limit = RobotPeakLimits{{{3e-3, 3e-3}, {3e-3, 1.9e-3}}};
+  EXPECT_FALSE(WithinRobotPeakLimit(start.metrics, result.robot_peak_limit));
+  EXPECT_NO_THROW(CheckBoundNotAboveStarts(result, {start}));
+  // At the limit it is a member (≤), and the bound above it is an internal error again.
+  (*result.robot_peak_limit)[1][1] = 2.0e-3;
+  EXPECT_TRUE(WithinRobotPeakLimit(start.metrics, result.robot_peak_limit));
+  EXPECT_THROW(CheckBoundNotAboveStarts(result, {start}), Error);
+  // Without a limit every start is in the set.
+  result.robot_peak_limit.reset();
+  EXPECT_TRUE(WithinRobotPeakLimit(start.metrics, result.robot_peak_limit));
+  EXPECT_THROW(CheckBoundNotAboveStarts(result, {start}), Error);
+}
+
 TEST(OracleBound, TheLimitIsTheLargestOutputOfAnyShippedCoordinator) {
   coord::CoordinatorParams<double> p;
   EXPECT_EQ(ShippedRLimit(p), p.predictive.r_limit);  // 10 mm > R_max + W = 6 mm

@@ -92,6 +92,13 @@ const cli::OptionSpec kOptions[] = {
      "fine"},
     {"time-limit", 0, cli::Arg::kRequired, "S",
      "bound: stop optimising after S seconds (the result says cut_short, not converged)"},
+    {"hold-until-detection", 0, cli::Arg::kNone, "",
+     "bound, a causal restriction: R stays its start coordinator's until an ideal detector sees "
+     "the load change (the measured e_A 3σ out of its pre-load noise), not from the first tick "
+     "after it; the result is then the causal bound, marked restricted"},
+    {"robot-peak-margin", 0, cli::Arg::kRequired, "MM",
+     "bound, a causal restriction: only R keeping each robot's own peak error per axis within "
+     "the fuzzy coordinator's + MM count (issue #20's per-robot target: 0.2); marked restricted"},
 };
 
 constexpr const char* kEpilog =
@@ -108,14 +115,18 @@ constexpr const char* kEpilog =
     "(perhaps edited) pair back into a control file's coordinator section for fhc-capture / "
     "fhc-replay --control; an edit that breaks the coordinator's structure is refused.\n\n"
     "fhc-tune bound --exercise NAME [--epsilon MM] [--load-torque NM] [--seed N] [--grid "
-    "fine|coarse] [--time-limit S] --out DIR computes the bound: the smallest max |e_A| and "
+    "fine|coarse] [--time-limit S] [--hold-until-detection] [--robot-peak-margin MM] --out DIR "
+    "computes the bound: the smallest max |e_A| and "
     "time outside ε any coordinator acting through the references could reach at the "
     "exercise's load change (an optimal-control oracle on the simulated rig; README \"The "
     "bound\"), beside none / crisp / fuzzy / predictive (its starts; R within the largest "
     "output any of them can produce, predictive's r_limit), and writes DIR/bound.yaml "
     "(numbers, provenance, solver stages, converged) and DIR/bound_r.csv (the optimal R1, R2 "
     "per tick). A bound above any of the four coordinators' own results is an internal error "
-    "(exit 70), never written.\n\n"
+    "(exit 70), never written. With --hold-until-detection and/or --robot-peak-margin it is "
+    "the causal bound (README \"How much of the gap is information\"): the oracle restricted to "
+    "what a causal coordinator keeping the robots near the fuzzy one's errors could do, said so "
+    "in bound.yaml (restricted:), bound_r.csv's header and on stdout.\n\n"
     "The report and stdout (convergence:, ceres:, at bound:, binds: lines) state the verdict "
     "— converged inside the bounds, converged at the bounds (KKT) with each bound that binds "
     "(J lower one fd step past it) and which limit it is, or NOT converged (also warned on "
@@ -204,10 +215,10 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
 // fhc-tune bound: the oracle on one shipped exercise (tune/oracle.h).
 ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
                   std::ostream& err) {
-  detail::RefuseOptions(
-      args, table,
-      {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit", "out", "force"},
-      "bound");
+  detail::RefuseOptions(args, table,
+                        {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit",
+                         "hold-until-detection", "robot-peak-margin", "out", "force"},
+                        "bound");
   if (args.positionals().size() != 1) throw cli::UsageError("bound takes no positional argument");
   const std::vector<std::string> exercises = args.GetAll("exercise");
   if (exercises.size() != 1) {
@@ -242,6 +253,16 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
     if (!(*limit > 0)) throw cli::UsageError("--time-limit must be > 0 s");
     settings.max_seconds = *limit;
   }
+  settings.hold_until_detection = args.Has("hold-until-detection");
+  if (const auto margin = args.GetDouble("robot-peak-margin")) {
+    if (!(*margin >= 0)) {
+      throw cli::UsageError(
+          "--robot-peak-margin must be >= 0 mm (each robot's own peak error "
+          "may exceed the fuzzy coordinator's by this), got " +
+          *args.Get("robot-peak-margin"));
+    }
+    settings.robot_peak_margin = *margin * 1e-3;
+  }
   const std::filesystem::path dir = *dir_arg;
   std::error_code ec;
   if (std::filesystem::exists(dir) && !std::filesystem::is_empty(dir, ec) && !args.Has("force")) {
@@ -259,21 +280,29 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(ExitCode::kCantCreate, "cannot create " + dir.string() + ": " + ec.message());
   const DirectoryLock lock(dir);
-  WriteFileAtomically(dir / "bound_r.csv", tune::BoundCsv(claim, result), ExitCode::kIoError);
+  WriteFileAtomically(dir / "bound_r.csv", tune::BoundCsv(claim, settings, result),
+                      ExitCode::kIoError);
   WriteFileAtomically(dir / "bound.yaml", tune::BoundYaml(claim, settings, result),
                       ExitCode::kIoError);
   if (!quiet) {
     char line[256];
-    out << "bound on " << tune::DescribeScenario(scenario) << "\n";
+    const std::string restricted = tune::DescribeRestrictions(claim, settings, result);
+    const std::string what = restricted.empty() ? "bound" : "causal bound";
+    out << what << " on " << tune::DescribeScenario(scenario) << "\n";
+    if (!restricted.empty()) out << restricted << "\n";
     out << "| coordinator | max abs(e_A) true mm | time outside ε true ms |\n|---|---|---|\n";
     auto row = [&](const std::string& who, const tune::WindowMetrics& m) {
       std::snprintf(line, sizeof line, "| %s | %.2f | %.0f |\n", who.c_str(), m.max_abs_ea * 1e3,
                     m.time_outside * 1e3);
       out << line;
     };
-    for (const tune::CoordinatorRun& r : runs) row(r.name, r.metrics);
-    row("bound (max, from " + result.by_max.start + ")", result.by_max.metrics);
-    row("bound (time, from " + result.by_time.start + ")", result.by_time.metrics);
+    for (const tune::CoordinatorRun& r : runs) {
+      const bool within = tune::WithinRobotPeakLimit(r.metrics, result.robot_peak_limit);
+      row(r.name + (within ? "" : " (a robot outside the per-robot limit: not in the set)"),
+          r.metrics);
+    }
+    row(what + " (max, from " + result.by_max.start + ")", result.by_max.metrics);
+    row(what + " (time, from " + result.by_time.start + ")", result.by_time.metrics);
     out << "converged: " << (result.converged ? "yes" : "no")
         << (result.cut_short ? " (cut short by --time-limit)" : "") << "\n";
     out << (dir / "bound.yaml").string() << "\n" << (dir / "bound_r.csv").string() << "\n";
@@ -413,7 +442,8 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
       throw cli::UsageError("--" + std::string(name) + " applies only to export / eval");
     }
   }
-  for (const char* name : {"epsilon", "load-torque", "seed", "grid", "time-limit"}) {
+  for (const char* name : {"epsilon", "load-torque", "seed", "grid", "time-limit",
+                           "hold-until-detection", "robot-peak-margin"}) {
     if (args.Has(name)) throw cli::UsageError("--" + std::string(name) + " applies only to bound");
   }
   tune::TuneRequest request;

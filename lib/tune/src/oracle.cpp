@@ -453,15 +453,7 @@ struct BestTracker {
   OracleSolution by_max, by_time;
   bool any = false;
   std::optional<std::array<std::array<double, 2>, 2>> robot_limit;
-  bool Feasible(const WindowMetrics& m) const {
-    if (!robot_limit) return true;
-    for (std::size_t i = 0; i < 2; ++i) {
-      for (std::size_t a = 0; a < 2; ++a) {
-        if (m.peak_e[i][a] > (*robot_limit)[i][a]) return false;
-      }
-    }
-    return true;
-  }
+  bool Feasible(const WindowMetrics& m) const { return WithinRobotPeakLimit(m, robot_limit); }
   void Offer(const std::string& label, const WindowMetrics& m, const std::vector<Compensation>& r) {
     if (!Feasible(m)) return;
     if (!any || m.max_abs_ea < by_max.metrics.max_abs_ea) by_max = {label, m, r};
@@ -574,9 +566,21 @@ std::string ShippedRLimitSource(const coord::CoordinatorParams<double>& params) 
              : "crisp/fuzzy r_max + output_width";
 }
 
+bool WithinRobotPeakLimit(const WindowMetrics& m, const std::optional<RobotPeakLimits>& limit) {
+  if (!limit) return true;
+  for (std::size_t i = 0; i < 2; ++i) {
+    for (std::size_t a = 0; a < 2; ++a) {
+      if (m.peak_e[i][a] > (*limit)[i][a]) return false;
+    }
+  }
+  return true;
+}
+
 void CheckBoundNotAboveStarts(const OracleResult& result,
                               const std::vector<CoordinatorRun>& starts) {
   for (const CoordinatorRun& r : starts) {
+    // Outside the per-robot limit a start is not in the restricted set: no result to beat.
+    if (!WithinRobotPeakLimit(r.metrics, result.robot_peak_limit)) continue;
     if (result.by_max.metrics.max_abs_ea > r.metrics.max_abs_ea) {
       throw Error(ExitCode::kSoftware,
                   "bound above the " + r.name + " coordinator's own result (max |e_A| " +
@@ -919,9 +923,35 @@ std::string ResultsYaml(const OracleResult& r) {
 
 }  // namespace
 
+std::string DescribeRestrictions(const ClaimRig& claim, const OracleSettings& s,
+                                 const OracleResult& r) {
+  if (!s.hold_until_detection && !s.robot_peak_margin) return "";
+  std::string out = "restricted (the causal bound, not the bound):";
+  if (r.detection && r.detection->tick >= claim.window_end()) {
+    out += " the load change was never detected (R is its start coordinator's throughout)";
+  } else if (r.detection) {
+    out +=
+        " R held at its start coordinator's until the load change was detected " +
+        Num((static_cast<double>(r.free_from) * claim.period() - claim.load_time()) * 1e3, "%.1f") +
+        " ms after it (measured e_A " + Num(r.detection->sigmas) +
+        "σ out of its pre-load noise, σ " + Num(r.detection->sigma[0] * 1e3, "%.3f") + " / " +
+        Num(r.detection->sigma[1] * 1e3, "%.3f") + " mm)";
+  }
+  if (s.robot_peak_margin) {
+    out += std::string(r.detection ? ";" : "") +
+           " each robot's own peak error per axis at most the fuzzy coordinator's + " +
+           Num(*s.robot_peak_margin * 1e3, "%.2f") + " mm";
+  }
+  return out;
+}
+
 std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const OracleResult& r) {
   const ClaimScenario& sc = claim.scenario();
-  std::string out = "# fhc-tune bound: the optimal-control oracle (README \"The bound\")\n";
+  std::string out =
+      s.hold_until_detection || s.robot_peak_margin
+          ? "# fhc-tune bound: the causal bound, the optimal-control oracle restricted as "
+            "`restricted:` says (README \"How much of the gap is information\")\n"
+          : "# fhc-tune bound: the optimal-control oracle (README \"The bound\")\n";
   out += "scenario: \"" + sc.name + "\"\n";
   out += "description: \"" + DescribeScenario(sc) + "\"\n";
   out += "exercise: " + sc.exercise + "\n";
@@ -946,8 +976,11 @@ std::string BoundYaml(const ClaimRig& claim, const OracleSettings& s, const Orac
   return out + ResultsYaml(r);
 }
 
-std::string BoundCsv(const ClaimRig& claim, const OracleResult& r) {
+std::string BoundCsv(const ClaimRig& claim, const OracleSettings& s, const OracleResult& r) {
   std::string out = "# fhc-tune bound: " + DescribeScenario(claim.scenario()) + "\n";
+  if (const std::string restricted = DescribeRestrictions(claim, s, r); !restricted.empty()) {
+    out += "# " + restricted + "\n";
+  }
   out += "# by_max from " + r.by_max.start + ": max |e_A| " + Mm(r.by_max.metrics.max_abs_ea) +
          " mm; by_time from " + r.by_time.start + ": " + Ms(r.by_time.metrics.time_outside) +
          " ms outside ε; converged: " + (r.converged ? "true" : "false") +

@@ -249,11 +249,24 @@ WindowMetrics ReplayCompensation(const ClaimRig& rig, const CoordinatorRun& star
                                  const std::vector<Compensation>& r);
 
 /// The bound's defining property: by max and by time it is not above any start coordinator's
-/// own result (its starts include the coordinators). Throws fhc::Error(kSoftware) naming the
-/// coordinator and both numbers otherwise — a bound above a real coordinator is a bug in the
-/// replay, the override or the tracking of the best, never a result.
+/// own result (its starts include the coordinators) that lies in its feasible set (with
+/// robot_peak_margin: the starts within result.robot_peak_limit; the others are no results).
+/// Throws fhc::Error(kSoftware) naming the coordinator and both numbers otherwise — a bound
+/// above a real coordinator is a bug in the replay, the override or the tracking of the best,
+/// never a result.
 void CheckBoundNotAboveStarts(const OracleResult& result,
                               const std::vector<CoordinatorRun>& starts);
+
+/// Per-robot peak limits [robot][axis] [m] (OracleResult::robot_peak_limit).
+using RobotPeakLimits = std::array<std::array<double, 2>, 2>;
+/// Whether `m` keeps each robot's own peak error per axis within `limit` (none: true).
+bool WithinRobotPeakLimit(const WindowMetrics& m, const std::optional<RobotPeakLimits>& limit);
+
+/// One line saying how the oracle was restricted — "restricted (the causal bound, not the
+/// bound): …" with the detection and the per-robot margin — or "" for the bound itself. For
+/// every human-readable output of a restricted run (stdout, bound_r.csv's header).
+std::string DescribeRestrictions(const ClaimRig& rig, const OracleSettings& settings,
+                                 const OracleResult& result);
 
 }  // namespace fhc::tune
 
@@ -265,7 +278,9 @@ namespace fhc::tune {
 std::string BoundYaml(const ClaimRig& rig, const OracleSettings& settings,
                       const OracleResult& result);
 /// bound_r.csv: t [s], then R1_x, R1_y, R2_x, R2_y [m] of the max-optimal R and the same four
-/// of the time-optimal one, one row per window tick; '#' header lines name the provenance.
-std::string BoundCsv(const ClaimRig& rig, const OracleResult& result);
+/// of the time-optimal one, one row per window tick; '#' header lines name the provenance
+/// and, for a restricted run, the restrictions (DescribeRestrictions).
+std::string BoundCsv(const ClaimRig& rig, const OracleSettings& settings,
+                     const OracleResult& result);
 
 }  // namespace fhc::tune
