@@ -27,7 +27,7 @@ constexpr const char* kTuneTool = "fhc-tune";
 const cli::OptionSpec kOptions[] = {
     {"exercise", 'e', cli::Arg::kRequired, "NAME|FILE",
      "tuning exercise: a shipped name (elbow_flexion, shoulder_sweep, combined_reach) or an "
-     "exercise .yaml / taught .csv (repeatable)",
+     "exercise .yaml / taught .csv; bound: exactly one shipped name",
      "", true},
     {"validate", 0, cli::Arg::kRequired, "NAME|FILE",
      "held-out exercise: default vs tuned, and an ε sweep of both"},
@@ -63,8 +63,8 @@ const cli::OptionSpec kOptions[] = {
      "", true},
     {"free", 0, cli::Arg::kRequired, "LIST",
      "tune only these parameters (comma separated; fuzzy: release_ratio, zero_band, "
-     "error_slope, band_slope, r_max, output_width; control type predictive: lookahead, "
-     "engage_ratio, release_ratio, gain, response_time)",
+     "error_slope, band_slope, r_max, output_width; predictive: lookahead, engage_ratio, "
+     "release_ratio, gain, response_time; checked against the coordinator being tuned)",
      "all", true},
     {"fix", 0, cli::Arg::kRequired, "LIST", "keep these parameters at their start value", "", true},
     {"method", 0, cli::Arg::kRequired, "lm|compass",
@@ -72,17 +72,21 @@ const cli::OptionSpec kOptions[] = {
      "a derivative-free compass search in the same box on the same rollouts (the baseline)",
      "lm"},
     {"out", 'o', cli::Arg::kRequired, "DIR",
-     "output directory: coordinator.yaml, tuned_engaged/_disengaged .fll and .fis, tuned.yaml, "
-     "report.md; export: the file prefix; eval: the CSV (default stdout)"},
+     "output directory: coordinator.yaml, tuned_engaged/_disengaged .fll and .fis (fuzzy), "
+     "tuned.yaml, report.md; bound: the directory for bound.yaml and bound_r.csv; export: the "
+     "file prefix; import: the coordinator.yaml to write; eval: the CSV (default stdout)"},
     {"force", 'f', cli::Arg::kNone, "",
-     "write into an existing non-empty DIR; use a --plant that fhc-fit marked rejected"},
+     "write into an existing non-empty DIR (tune, bound); use a --plant that fhc-fit marked "
+     "rejected"},
     {"format", 0, cli::Arg::kRequired, "fll|fis|fll,fis", "export: the engine format(s)", "fll"},
     {"unit", 0, cli::Arg::kRequired, "mm|m", "export, eval: the length unit of the files", "mm"},
     {"resolution", 0, cli::Arg::kRequired, "N", "export: the centroid resolution", "1000"},
     {"in", 0, cli::Arg::kRequired, "FILE", "eval: CSV with columns e_A, e_1, e_2, engaged"},
     {"epsilon", 'E', cli::Arg::kRequired, "MM", "bound: the coordinator's tolerance ε", "3"},
     {"load-torque", 0, cli::Arg::kRequired, "NM",
-     "bound: the load change's torque [N·m] instead of the exercise's", "2"},
+     "bound: the load change's torque [N·m] instead of the exercise's own (2 on the shipped "
+     "exercises)",
+     "2"},
     {"seed", 0, cli::Arg::kRequired, "N", "bound: the sim's sensor-noise seed", "1"},
     {"grid", 0, cli::Arg::kRequired, "fine|coarse",
      "bound: the coarse grid, then continued on knots every 10 ms for 0.4 s after the load "
@@ -134,15 +138,18 @@ constexpr const char* kEpilog =
     "marked rejected is refused unless --force.\n\n"
     "With --session the rollouts are the sessions' exercises under their recorded configs "
     "(controllers, loop rate, noise seed), on each session's simulated truth or --plant with "
-    "the load closed replay gives it (--load), scored over the tune config's window; ε and the "
-    "start shape are the coordinator the sessions were recorded with (they must agree), and "
+    "the load closed replay gives it (--load), scored over the tune config's window; the "
+    "coordinator tuned (fuzzy or predictive), ε and the start shape are the ones the sessions "
+    "were recorded with (they must agree: different types exit 78, a different ε or shape "
+    "parameter 65), and "
     "every training and held-out session must be of one subject (config subject.id). A session "
     "that did not run to its end is scored over the span it recorded.\n\n"
     "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
     "rejected plant, or a --validate exercise whose J the tuned shapes did not lower: the "
     "files are still written), "
     "66 missing input, 70 internal error (e.g. a bound above a coordinator), 73 cannot create "
-    "the output, 78 bad config (e.g. infeasible bounds).";
+    "the output, 78 bad config (e.g. infeasible bounds, sessions of different coordinator "
+    "types).";
 
 const std::string& OneConfig(const cli::ParsedArgs& args, const char* mode) {
   if (args.positionals().size() != 2) {
@@ -405,12 +412,16 @@ const cli::OptionTable& TuneOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       kTuneTool,
       "(--exercise A [--exercise B]... [--validate C] | --session DIR... "
-      "[--validate-session DIR]... | --manifest FILE [--subject ID]) --out DIR [options]",
+      "[--validate-session DIR]... | --manifest FILE [--subject ID]) --out DIR [options]; "
+      "or fhc-tune export|eval|import|bound ... (below)",
       "Shape the fuzzy coordinator's membership functions (w, δ, h, R_max, output widths; ε "
-      "stays fixed) — or, when the control config selects the predictive coordinator, its "
-      "look-ahead, engage/release ratios, gain and response time — by Ceres on closed-loop "
-      "simulations of the exercises, and write the tuned coordinator, its FLL/.fis engine "
-      "(fuzzy only) and a before/after report.",
+      "stays fixed) — or, for the predictive coordinator, its look-ahead, engage/release "
+      "ratios, gain and response time — by Ceres on closed-loop simulations of the exercises "
+      "or recorded sessions, and write the tuned coordinator, its FLL/.fis engine (fuzzy only) "
+      "and a before/after report. Which coordinator is tuned: with --exercise the one the "
+      "control config selects (control.coordinator.type); with --session / --manifest the one "
+      "the sessions were recorded with (after any --set; sessions of different types are "
+      "refused, exit 78).",
       kOptions, kEpilog));
   return table;
 }
