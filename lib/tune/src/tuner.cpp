@@ -511,71 +511,73 @@ void TermsRow(std::ostringstream& os, const std::string& label, const ObjectiveT
      << Mm(b.max_e_a) << " → " << Mm(a.max_e_a) << " |\n";
 }
 
-}  // namespace
-
-std::string FormatReport(const TuneResult& r, const ValidationResult* v,
-                         const TuneSettings& settings, const ReportProvenance& provenance) {
-  const TuneWeights& w = settings.weights;
-  const char* kind = provenance.sessions ? "session" : "exercise";
-  std::ostringstream os;
-  os << "# fhc-tune report\n\n";
-  if (!provenance.markdown.empty()) os << provenance.markdown << "\n";
-  os << "Weights: outside " << w.outside << ", tracking " << w.tracking << ", effort " << w.effort
-     << ". Terms in mm²·s, |e_A| in mm; each cell is default → tuned.\n\n";
+// report.md's parameter table: the predictive coordinator's five (and the values kept), or
+// the fuzzy shape's six, each default, tuned and its box.
+void ParametersSection(std::ostringstream& os, const TuneResult& r, const TuneSettings& settings) {
   const bool predictive = r.coordinator == TunedCoordinator::kPredictive;
-  if (predictive) {
-    os << "## Predictive parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
-    os << "| parameter | default | tuned | bounds |\n|---|---|---|---|\n";
-    for (int k = kNumShapeParams; k < kNumTunableParams; ++k) {
-      const double s = IsPredictiveTime(k) ? 1e3 : 1.0;
-      os << "| " << ParamName(k) << (IsPredictiveTime(k) ? " [ms]" : "") << " | "
-         << Fixed(GetShape(r.initial, k) * s, 4) << " | " << Fixed(GetShape(r.tuned, k) * s, 4)
-         << " | [" << Fixed(LowerBound(settings.bounds, k, r.initial.epsilon) * s, 3) << ", "
-         << Fixed(UpperBound(settings.bounds, k, r.initial.epsilon) * s, 3) << "] |\n";
-    }
-    const coord::PredictiveParams& p = r.tuned.predictive;
-    os << "\nKept at the control config's values: rate_filter_tau "
-       << Number(p.rate_filter_tau * 1e3) << " ms, dwell " << Number(p.dwell * 1e3) << " ms, lead "
-       << Number(p.lead) << ", fade " << Number(p.fade * 1e3) << " ms, r_limit "
-       << Number(p.r_limit * 1e3) << " mm, share_floor " << Number(p.share_floor * 1e3)
-       << " mm; zero_band δ " << Number(r.tuned.zero_band * 1e3) << " mm"
-       << ". A parameter not freed (--free/--fix) shows default = tuned.\n";
-  } else {
-    os << "## Shape parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
-    os << "| parameter | default | tuned | bounds |\n|---|---|---|---|\n";
-  }
-  for (int k = 0; k < (predictive ? 0 : kNumShapeParams); ++k) {  // the fuzzy shape's rows
-    const bool ratio = IsRatio(k);
-    const double s = ratio ? 1.0 : 1e3;
-    os << "| " << kShapeParamNames[static_cast<std::size_t>(k)] << (ratio ? "" : " [mm]") << " | "
-       << Fixed(GetShape(r.initial, k) * s, 4) << " | " << Fixed(GetShape(r.tuned, k) * s, 4)
-       << " | [" << Fixed(LowerBound(settings.bounds, k, r.initial.epsilon) * s, 3) << ", "
+  os << "## " << (predictive ? "Predictive" : "Shape")
+     << " parameters (ε = " << Mm(r.initial.epsilon) << " mm, fixed)\n\n";
+  os << "| parameter | default | tuned | bounds |\n|---|---|---|---|\n";
+  auto row = [&](int k, const std::string& name, double s) {
+    os << "| " << name << " | " << Fixed(GetShape(r.initial, k) * s, 4) << " | "
+       << Fixed(GetShape(r.tuned, k) * s, 4) << " | ["
+       << Fixed(LowerBound(settings.bounds, k, r.initial.epsilon) * s, 3) << ", "
        << Fixed(UpperBound(settings.bounds, k, r.initial.epsilon) * s, 3) << "] |\n";
+  };
+  if (!predictive) {
+    for (int k = 0; k < kNumShapeParams; ++k) {
+      const bool ratio = IsRatio(k);
+      row(k, std::string(kShapeParamNames[static_cast<std::size_t>(k)]) + (ratio ? "" : " [mm]"),
+          ratio ? 1.0 : 1e3);
+    }
+    return;
   }
+  for (int k = kNumShapeParams; k < kNumTunableParams; ++k) {
+    const bool time = IsPredictiveTime(k);
+    row(k, std::string(ParamName(k)) + (time ? " [ms]" : ""), time ? 1e3 : 1.0);
+  }
+  const coord::PredictiveParams& p = r.tuned.predictive;
+  os << "\nKept at the control config's values: rate_filter_tau " << Number(p.rate_filter_tau * 1e3)
+     << " ms, dwell " << Number(p.dwell * 1e3) << " ms, lead " << Number(p.lead) << ", fade "
+     << Number(p.fade * 1e3) << " ms, r_limit " << Number(p.r_limit * 1e3) << " mm, share_floor "
+     << Number(p.share_floor * 1e3) << " mm; zero_band δ " << Number(r.tuned.zero_band * 1e3)
+     << " mm"
+     << ". A parameter not freed (--free/--fix) shows default = tuned.\n";
+}
+
+constexpr const char* kTermsHeader =
+    " | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
+
+// The tuning cases' terms before → after, and the totals.
+void TuningSection(std::ostringstream& os, const TuneResult& r, const TuneWeights& w,
+                   const char* kind) {
   os << "\n## Tuning " << kind << "s\n\n";
-  os << "| " << kind
-     << " | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
+  os << "| " << kind << kTermsHeader;
   for (std::size_t c = 0; c < r.case_names.size(); ++c) {
     TermsRow(os, r.case_names[c], r.before[c], r.after[c], w);
   }
   os << "\nTotal J " << Mm2s(r.cost_before) << " → " << Mm2s(r.cost_after) << " mm²·s; "
      << r.iterations << " iterations, " << r.rollouts << " rollouts, " << Fixed(r.wall_seconds, 1)
      << " s wall.\n";
-  if (v != nullptr) {
-    const bool several = v->case_names.size() > 1;
-    os << "\n## Held-out " << kind << (several ? "s" : "") << "\n\n";
-    os << "| " << kind
-       << " | J | outside | tracking | effort | max abs e_A "
-          "|\n|---|---|---|---|---|---|\n";
-    for (std::size_t c = 0; c < v->case_names.size(); ++c) {
-      TermsRow(os, v->case_names[c], v->case_before[c], v->case_after[c], w);
-    }
-    if (several) TermsRow(os, "all held out", v->before, v->after, w);
-    os << "\n## ε sweep on the held-out " << kind << (several ? "s (totals)" : "") << "\n\n";
-    os << "| ε [mm] | J | outside | tracking | effort | max abs e_A |\n|---|---|---|---|---|---|\n";
-    for (const ValidationRow& row : v->sweep)
-      TermsRow(os, Mm(row.epsilon), row.before, row.after, w);
+}
+
+// The held-out cases (and their total when several), then the ε sweep on them.
+void HeldOutSection(std::ostringstream& os, const ValidationResult& v, const TuneWeights& w,
+                    const char* kind) {
+  const bool several = v.case_names.size() > 1;
+  os << "\n## Held-out " << kind << (several ? "s" : "") << "\n\n";
+  os << "| " << kind << kTermsHeader;
+  for (std::size_t c = 0; c < v.case_names.size(); ++c) {
+    TermsRow(os, v.case_names[c], v.case_before[c], v.case_after[c], w);
   }
+  if (several) TermsRow(os, "all held out", v.before, v.after, w);
+  os << "\n## ε sweep on the held-out " << kind << (several ? "s (totals)" : "") << "\n\n";
+  os << "| ε [mm]" << kTermsHeader;
+  for (const ValidationRow& row : v.sweep) TermsRow(os, Mm(row.epsilon), row.before, row.after, w);
+}
+
+// The search that ran, the verdict, and J one step either side of every free parameter.
+void ConvergenceSection(std::ostringstream& os, const TuneResult& r, const TuneSettings& settings) {
   os << "\n## Convergence\n\n";
   const ConvergenceDiagnosis& d = r.diagnosis;
   os << "Method: " << MethodName(r.method);
@@ -590,8 +592,9 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
   os << "; " << r.rollouts << " rollouts, " << Fixed(r.wall_seconds, 1) << " s wall.\n\n";
   os << "**Verdict: " << r.verdict << ".**\n\n";
   os << "Each free parameter one step h = " << Fixed(d.step, 3)
-     << (predictive ? " (scaled: ratios and K absolute, times × 10 ms)"
-                    : " (scaled: h absolute, lengths × ε)")
+     << (r.coordinator == TunedCoordinator::kPredictive
+             ? " (scaled: ratios and K absolute, times × 10 ms)"
+             : " (scaled: h absolute, lengths × ε)")
      << " either side of the tuned shape: J there, and the "
         "one-sided slope dJ/dx in mm²·s per scaled unit. Past a bound the shape leaves the box "
         "but is still a valid coordinator; a neighbour counts as lower below J·(1 − "
@@ -606,6 +609,13 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
        << Percent(p.cost_past / d.cost - 1.0) << ") | " << Fixed(p.slope_into * 1e6, 3) << " | "
        << Fixed(p.slope_past * 1e6, 3) << " | " << p.status << " |\n";
   }
+}
+
+// Why each binding bound binds, which parameters rest on a bound, whether the held-out J
+// fell, and Ceres' own summary.
+void ConclusionLines(std::ostringstream& os, const TuneResult& r, const ValidationResult* v,
+                     const TuneWeights& w, const char* kind) {
+  const ConvergenceDiagnosis& d = r.diagnosis;
   bool any_why = false;
   for (const ParameterDiagnosis& p : d.params) {
     if (p.why.empty()) continue;
@@ -626,6 +636,24 @@ std::string FormatReport(const TuneResult& r, const ValidationResult* v,
     os << "Held-out objective: not evaluated (no held-out " << kind << ").\n";
   }
   if (!r.solver_report.empty()) os << "\nSolver: " << r.solver_report << "\n";
+}
+
+}  // namespace
+
+std::string FormatReport(const TuneResult& r, const ValidationResult* v,
+                         const TuneSettings& settings, const ReportProvenance& provenance) {
+  const TuneWeights& w = settings.weights;
+  const char* kind = provenance.sessions ? "session" : "exercise";
+  std::ostringstream os;
+  os << "# fhc-tune report\n\n";
+  if (!provenance.markdown.empty()) os << provenance.markdown << "\n";
+  os << "Weights: outside " << w.outside << ", tracking " << w.tracking << ", effort " << w.effort
+     << ". Terms in mm²·s, |e_A| in mm; each cell is default → tuned.\n\n";
+  ParametersSection(os, r, settings);
+  TuningSection(os, r, w, kind);
+  if (v != nullptr) HeldOutSection(os, *v, w, kind);
+  ConvergenceSection(os, r, settings);
+  ConclusionLines(os, r, v, w, kind);
   return os.str();
 }
 
