@@ -219,20 +219,12 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
   return ExitCode::kOk;
 }
 
-// fhc-tune bound: the oracle on one shipped exercise (tune/oracle.h).
-ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
-                  std::ostream& err) {
-  detail::RefuseOptions(args, table,
-                        {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit",
-                         "hold-until-detection", "robot-peak-margin", "out", "force"},
-                        "bound");
-  if (args.positionals().size() != 1) throw cli::UsageError("bound takes no positional argument");
+// bound's --exercise, --epsilon, --load-torque, --seed: the claim run.
+tune::ClaimScenario BoundScenario(const cli::ParsedArgs& args) {
   const std::vector<std::string> exercises = args.GetAll("exercise");
   if (exercises.size() != 1) {
     throw cli::UsageError("bound needs exactly one --exercise NAME (a shipped exercise)");
   }
-  const auto dir_arg = args.Get("out");
-  if (!dir_arg) throw cli::UsageError("bound needs --out DIR");
   tune::ClaimScenario scenario;
   scenario.exercise = exercises.front();
   scenario.name = scenario.exercise;
@@ -249,6 +241,11 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
     if (*seed < 0) throw cli::UsageError("--seed must be >= 0");
     scenario.seed = static_cast<std::uint64_t>(*seed);
   }
+  return scenario;
+}
+
+// bound's --grid, --time-limit and the causal restrictions: the oracle's settings.
+tune::OracleSettings BoundSettings(const cli::ParsedArgs& args) {
   tune::OracleSettings settings = tune::FineOracleSettings();
   const std::string grid = args.GetOr("grid", "fine");
   if (grid == "coarse") {
@@ -270,6 +267,48 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
     }
     settings.robot_peak_margin = *margin * 1e-3;
   }
+  return settings;
+}
+
+// bound's stdout: what was bounded (and how restricted), each start and both bounds.
+void PrintBound(std::ostream& out, const tune::ClaimRig& claim,
+                const tune::OracleSettings& settings, const std::vector<tune::CoordinatorRun>& runs,
+                const tune::OracleResult& result, const std::filesystem::path& dir) {
+  char line[256];
+  const std::string restricted = tune::DescribeRestrictions(claim, settings, result);
+  const std::string what = restricted.empty() ? "bound" : "causal bound";
+  out << what << " on " << tune::DescribeScenario(claim.scenario()) << "\n";
+  if (!restricted.empty()) out << restricted << "\n";
+  out << "| coordinator | max abs(e_A) true mm | time outside ε true ms |\n|---|---|---|\n";
+  auto row = [&](const std::string& who, const tune::WindowMetrics& m) {
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.0f |\n", who.c_str(), m.max_abs_ea * 1e3,
+                  m.time_outside * 1e3);
+    out << line;
+  };
+  for (const tune::CoordinatorRun& r : runs) {
+    const bool within = tune::WithinRobotPeakLimit(r.metrics, result.robot_peak_limit);
+    row(r.name + (within ? "" : " (a robot outside the per-robot limit: not in the set)"),
+        r.metrics);
+  }
+  row(what + " (max, from " + result.by_max.start + ")", result.by_max.metrics);
+  row(what + " (time, from " + result.by_time.start + ")", result.by_time.metrics);
+  out << "converged: " << (result.converged ? "yes" : "no")
+      << (result.cut_short ? " (cut short by --time-limit)" : "") << "\n";
+  out << (dir / "bound.yaml").string() << "\n" << (dir / "bound_r.csv").string() << "\n";
+}
+
+// fhc-tune bound: the oracle on one shipped exercise (tune/oracle.h).
+ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
+                  std::ostream& err) {
+  detail::RefuseOptions(args, table,
+                        {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit",
+                         "hold-until-detection", "robot-peak-margin", "out", "force"},
+                        "bound");
+  if (args.positionals().size() != 1) throw cli::UsageError("bound takes no positional argument");
+  const tune::ClaimScenario scenario = BoundScenario(args);
+  const auto dir_arg = args.Get("out");
+  if (!dir_arg) throw cli::UsageError("bound needs --out DIR");
+  const tune::OracleSettings settings = BoundSettings(args);
   const std::filesystem::path dir = *dir_arg;
   std::error_code ec;
   if (std::filesystem::exists(dir) && !std::filesystem::is_empty(dir, ec) && !args.Has("force")) {
@@ -291,29 +330,7 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
                       ExitCode::kIoError);
   WriteFileAtomically(dir / "bound.yaml", tune::BoundYaml(claim, settings, result),
                       ExitCode::kIoError);
-  if (!quiet) {
-    char line[256];
-    const std::string restricted = tune::DescribeRestrictions(claim, settings, result);
-    const std::string what = restricted.empty() ? "bound" : "causal bound";
-    out << what << " on " << tune::DescribeScenario(scenario) << "\n";
-    if (!restricted.empty()) out << restricted << "\n";
-    out << "| coordinator | max abs(e_A) true mm | time outside ε true ms |\n|---|---|---|\n";
-    auto row = [&](const std::string& who, const tune::WindowMetrics& m) {
-      std::snprintf(line, sizeof line, "| %s | %.2f | %.0f |\n", who.c_str(), m.max_abs_ea * 1e3,
-                    m.time_outside * 1e3);
-      out << line;
-    };
-    for (const tune::CoordinatorRun& r : runs) {
-      const bool within = tune::WithinRobotPeakLimit(r.metrics, result.robot_peak_limit);
-      row(r.name + (within ? "" : " (a robot outside the per-robot limit: not in the set)"),
-          r.metrics);
-    }
-    row(what + " (max, from " + result.by_max.start + ")", result.by_max.metrics);
-    row(what + " (time, from " + result.by_time.start + ")", result.by_time.metrics);
-    out << "converged: " << (result.converged ? "yes" : "no")
-        << (result.cut_short ? " (cut short by --time-limit)" : "") << "\n";
-    out << (dir / "bound.yaml").string() << "\n" << (dir / "bound_r.csv").string() << "\n";
-  }
+  if (!quiet) PrintBound(out, claim, settings, runs, result, dir);
   return ExitCode::kOk;
 }
 
