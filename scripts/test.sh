@@ -3,6 +3,8 @@
 #
 #   scripts/test.sh                 # Release-with-debug-info build in build/, all tests
 #   scripts/test.sh --sanitize      # AddressSanitizer + UBSan build in build-asan/
+#   scripts/test.sh --tsan          # ThreadSanitizer: the replay tests whose workers share
+#                                   # per-session state, in build-tsan/ (not in CI)
 #   scripts/test.sh -R Fuzzy        # extra arguments go to ctest (here: one test group)
 #
 # Installs missing Debian packages first (apt-get as root or via sudo).
@@ -39,9 +41,25 @@ if [ "${1:-}" = "--sanitize" ]; then
   # TuneCommand.*, ArmFit.APriorOffBy30Percent*, ArmFit.ADetachedArmSession*).
   sanitize_skip=(-E '^(Designed\.StaysInside|OracleBound\.ClaimTable|ExcitationCommand\.OptimalCsv|TuneCompare\.LmAndCompass|ArmFit\.RecoversTheSimArm|ArmFit\.AWrongPlant|OracleCausalBound\.LiesBetween)')
 fi
+build_targets=()
+if [ "${1:-}" = "--tsan" ]; then
+  shift
+  build_dir="${FHC_BUILD_DIR:-$here/build-tsan}"
+  # Only fhc_replay_tests, and of it only the sweeps that run on several workers (--jobs): the
+  # closed runs share their session's ClosedSession (plant, trajectory, checks) across
+  # workers, the streamed signal sweep one pass of the file. Ceres and the system libraries
+  # are not instrumented, so the tests that run them on threads are not TSan's to judge.
+  tsan=-fsanitize=thread
+  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DFHC_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS=$tsan"
+              "-DCMAKE_C_FLAGS=$tsan" "-DCMAKE_EXE_LINKER_FLAGS=$tsan"
+              "-DCMAKE_SHARED_LINKER_FLAGS=$tsan")
+  build_targets=(--target fhc_replay_tests)
+  export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1 second_deadlock_stack=1}"
+  sanitize_skip=(-R '^Replay\.(ParallelSweepsEqualSerialOnes|ClosedRunsFromSharedSessionState|StreamedSignalSweep|CommandLineRunsASweep)')
+fi
 jobs="$(nproc 2>/dev/null || echo 2)"
 
 cmake -S "$here" -B "$build_dir" -G Ninja "${cmake_args[@]}"
-cmake --build "$build_dir" -j "$jobs"
+cmake --build "$build_dir" -j "$jobs" "${build_targets[@]}"
 cd "$build_dir"
 ctest --output-on-failure -j "$jobs" "${sanitize_skip[@]}" "$@"
