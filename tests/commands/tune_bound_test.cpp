@@ -117,10 +117,13 @@ std::vector<double> NumbersAfter(const std::string& text, const std::string& key
 
 TEST(TuneBoundCommand, TheCausalBoundSaysItIsRestrictedAndKeepsItsRestrictions) {
   const fs::path dir = TempDir("causal");
-  // Coarse grid, a few seconds of optimisation: whatever it reached, the restrictions hold.
+  // Cut short before the first stage (a stage runs whole once begun: ≈ 5 s plain, minutes
+  // under the sanitizers, and this test runs there): the restricted set's best start, with
+  // the detection and limits the optimiser would get. The optimised causal bound's
+  // restrictions are OracleCausalBound.LiesBetweenTheBoundAndThePredictiveCoordinator's.
   const Outcome o =
       RunBound({"--exercise", "elbow_flexion", "--grid", "coarse", "--hold-until-detection",
-                "--robot-peak-margin", "0.2", "--time-limit", "2", "--out", dir.string()});
+                "--robot-peak-margin", "0.2", "--time-limit", "0.001", "--out", dir.string()});
   ASSERT_EQ(o.code, ExitCode::kOk) << o.message << o.err;
   const std::string yaml = ReadAll(dir / "bound.yaml");
   EXPECT_EQ(yaml.rfind("# fhc-tune bound: the causal bound", 0), 0u) << yaml.substr(0, 200);
