@@ -27,7 +27,7 @@ constexpr const char* kTuneTool = "fhc-tune";
 const cli::OptionSpec kOptions[] = {
     {"exercise", 'e', cli::Arg::kRequired, "NAME|FILE",
      "tuning exercise: a shipped name (elbow_flexion, shoulder_sweep, combined_reach) or an "
-     "exercise .yaml / taught .csv (repeatable)",
+     "exercise .yaml / taught .csv; bound: exactly one shipped name",
      "", true},
     {"validate", 0, cli::Arg::kRequired, "NAME|FILE",
      "held-out exercise: default vs tuned, and an ε sweep of both"},
@@ -63,8 +63,8 @@ const cli::OptionSpec kOptions[] = {
      "", true},
     {"free", 0, cli::Arg::kRequired, "LIST",
      "tune only these parameters (comma separated; fuzzy: release_ratio, zero_band, "
-     "error_slope, band_slope, r_max, output_width; control type predictive: lookahead, "
-     "engage_ratio, release_ratio, gain, response_time)",
+     "error_slope, band_slope, r_max, output_width; predictive: lookahead, engage_ratio, "
+     "release_ratio, gain, response_time; checked against the coordinator being tuned)",
      "all", true},
     {"fix", 0, cli::Arg::kRequired, "LIST", "keep these parameters at their start value", "", true},
     {"method", 0, cli::Arg::kRequired, "lm|compass",
@@ -72,17 +72,21 @@ const cli::OptionSpec kOptions[] = {
      "a derivative-free compass search in the same box on the same rollouts (the baseline)",
      "lm"},
     {"out", 'o', cli::Arg::kRequired, "DIR",
-     "output directory: coordinator.yaml, tuned_engaged/_disengaged .fll and .fis, tuned.yaml, "
-     "report.md; export: the file prefix; eval: the CSV (default stdout)"},
+     "output directory: coordinator.yaml, tuned_engaged/_disengaged .fll and .fis (fuzzy), "
+     "tuned.yaml, report.md; bound: the directory for bound.yaml and bound_r.csv; export: the "
+     "file prefix; import: the coordinator.yaml to write; eval: the CSV (default stdout)"},
     {"force", 'f', cli::Arg::kNone, "",
-     "write into an existing non-empty DIR; use a --plant that fhc-fit marked rejected"},
+     "write into an existing non-empty DIR (tune, bound); use a --plant that fhc-fit marked "
+     "rejected"},
     {"format", 0, cli::Arg::kRequired, "fll|fis|fll,fis", "export: the engine format(s)", "fll"},
     {"unit", 0, cli::Arg::kRequired, "mm|m", "export, eval: the length unit of the files", "mm"},
     {"resolution", 0, cli::Arg::kRequired, "N", "export: the centroid resolution", "1000"},
     {"in", 0, cli::Arg::kRequired, "FILE", "eval: CSV with columns e_A, e_1, e_2, engaged"},
     {"epsilon", 'E', cli::Arg::kRequired, "MM", "bound: the coordinator's tolerance ε", "3"},
     {"load-torque", 0, cli::Arg::kRequired, "NM",
-     "bound: the load change's torque [N·m] instead of the exercise's", "2"},
+     "bound: the load change's torque [N·m] instead of the exercise's own (2 on the shipped "
+     "exercises)",
+     "2"},
     {"seed", 0, cli::Arg::kRequired, "N", "bound: the sim's sensor-noise seed", "1"},
     {"grid", 0, cli::Arg::kRequired, "fine|coarse",
      "bound: the coarse grid, then continued on knots every 10 ms for 0.4 s after the load "
@@ -92,6 +96,13 @@ const cli::OptionSpec kOptions[] = {
      "fine"},
     {"time-limit", 0, cli::Arg::kRequired, "S",
      "bound: stop optimising after S seconds (the result says cut_short, not converged)"},
+    {"hold-until-detection", 0, cli::Arg::kNone, "",
+     "bound, a causal restriction: R stays its start coordinator's until an ideal detector sees "
+     "the load change (the measured e_A 3σ out of its pre-load noise), not from the first tick "
+     "after it; the result is then the causal bound, marked restricted"},
+    {"robot-peak-margin", 0, cli::Arg::kRequired, "MM",
+     "bound, a causal restriction: only R keeping each robot's own peak error per axis within "
+     "the fuzzy coordinator's + MM count (issue #20's per-robot target: 0.2); marked restricted"},
 };
 
 constexpr const char* kEpilog =
@@ -108,14 +119,18 @@ constexpr const char* kEpilog =
     "(perhaps edited) pair back into a control file's coordinator section for fhc-capture / "
     "fhc-replay --control; an edit that breaks the coordinator's structure is refused.\n\n"
     "fhc-tune bound --exercise NAME [--epsilon MM] [--load-torque NM] [--seed N] [--grid "
-    "fine|coarse] [--time-limit S] --out DIR computes the bound: the smallest max |e_A| and "
+    "fine|coarse] [--time-limit S] [--hold-until-detection] [--robot-peak-margin MM] --out DIR "
+    "computes the bound: the smallest max |e_A| and "
     "time outside ε any coordinator acting through the references could reach at the "
     "exercise's load change (an optimal-control oracle on the simulated rig; README \"The "
     "bound\"), beside none / crisp / fuzzy / predictive (its starts; R within the largest "
     "output any of them can produce, predictive's r_limit), and writes DIR/bound.yaml "
     "(numbers, provenance, solver stages, converged) and DIR/bound_r.csv (the optimal R1, R2 "
     "per tick). A bound above any of the four coordinators' own results is an internal error "
-    "(exit 70), never written.\n\n"
+    "(exit 70), never written. With --hold-until-detection and/or --robot-peak-margin it is "
+    "the causal bound (README \"How much of the gap is information\"): the oracle restricted to "
+    "what a causal coordinator keeping the robots near the fuzzy one's errors could do, said so "
+    "in bound.yaml (restricted:), bound_r.csv's header and on stdout.\n\n"
     "The report and stdout (convergence:, ceres:, at bound:, binds: lines) state the verdict "
     "— converged inside the bounds, converged at the bounds (KKT) with each bound that binds "
     "(J lower one fd step past it) and which limit it is, or NOT converged (also warned on "
@@ -123,15 +138,18 @@ constexpr const char* kEpilog =
     "marked rejected is refused unless --force.\n\n"
     "With --session the rollouts are the sessions' exercises under their recorded configs "
     "(controllers, loop rate, noise seed), on each session's simulated truth or --plant with "
-    "the load closed replay gives it (--load), scored over the tune config's window; ε and the "
-    "start shape are the coordinator the sessions were recorded with (they must agree), and "
+    "the load closed replay gives it (--load), scored over the tune config's window; the "
+    "coordinator tuned (fuzzy or predictive), ε and the start shape are the ones the sessions "
+    "were recorded with (they must agree: different types exit 78, a different ε or shape "
+    "parameter 65), and "
     "every training and held-out session must be of one subject (config subject.id). A session "
     "that did not run to its end is scored over the span it recorded.\n\n"
     "Exit status: 0 ok, 64 usage, 65 bad data (e.g. an exercise leaving the workspace, a "
     "rejected plant, or a --validate exercise whose J the tuned shapes did not lower: the "
     "files are still written), "
     "66 missing input, 70 internal error (e.g. a bound above a coordinator), 73 cannot create "
-    "the output, 78 bad config (e.g. infeasible bounds).";
+    "the output, 78 bad config (e.g. infeasible bounds, sessions of different coordinator "
+    "types).";
 
 const std::string& OneConfig(const cli::ParsedArgs& args, const char* mode) {
   if (args.positionals().size() != 2) {
@@ -201,20 +219,12 @@ ExitCode RunImport(const cli::ParsedArgs& args, const cli::OptionTable& table) {
   return ExitCode::kOk;
 }
 
-// fhc-tune bound: the oracle on one shipped exercise (tune/oracle.h).
-ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
-                  std::ostream& err) {
-  detail::RefuseOptions(
-      args, table,
-      {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit", "out", "force"},
-      "bound");
-  if (args.positionals().size() != 1) throw cli::UsageError("bound takes no positional argument");
+// bound's --exercise, --epsilon, --load-torque, --seed: the claim run.
+tune::ClaimScenario BoundScenario(const cli::ParsedArgs& args) {
   const std::vector<std::string> exercises = args.GetAll("exercise");
   if (exercises.size() != 1) {
     throw cli::UsageError("bound needs exactly one --exercise NAME (a shipped exercise)");
   }
-  const auto dir_arg = args.Get("out");
-  if (!dir_arg) throw cli::UsageError("bound needs --out DIR");
   tune::ClaimScenario scenario;
   scenario.exercise = exercises.front();
   scenario.name = scenario.exercise;
@@ -231,6 +241,11 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
     if (*seed < 0) throw cli::UsageError("--seed must be >= 0");
     scenario.seed = static_cast<std::uint64_t>(*seed);
   }
+  return scenario;
+}
+
+// bound's --grid, --time-limit and the causal restrictions: the oracle's settings.
+tune::OracleSettings BoundSettings(const cli::ParsedArgs& args) {
   tune::OracleSettings settings = tune::FineOracleSettings();
   const std::string grid = args.GetOr("grid", "fine");
   if (grid == "coarse") {
@@ -242,6 +257,58 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
     if (!(*limit > 0)) throw cli::UsageError("--time-limit must be > 0 s");
     settings.max_seconds = *limit;
   }
+  settings.hold_until_detection = args.Has("hold-until-detection");
+  if (const auto margin = args.GetDouble("robot-peak-margin")) {
+    if (!(*margin >= 0)) {
+      throw cli::UsageError(
+          "--robot-peak-margin must be >= 0 mm (each robot's own peak error "
+          "may exceed the fuzzy coordinator's by this), got " +
+          *args.Get("robot-peak-margin"));
+    }
+    settings.robot_peak_margin = *margin * 1e-3;
+  }
+  return settings;
+}
+
+// bound's stdout: what was bounded (and how restricted), each start and both bounds.
+void PrintBound(std::ostream& out, const tune::ClaimRig& claim,
+                const tune::OracleSettings& settings, const std::vector<tune::CoordinatorRun>& runs,
+                const tune::OracleResult& result, const std::filesystem::path& dir) {
+  char line[256];
+  const std::string restricted = tune::DescribeRestrictions(claim, settings, result);
+  const std::string what = restricted.empty() ? "bound" : "causal bound";
+  out << what << " on " << tune::DescribeScenario(claim.scenario()) << "\n";
+  if (!restricted.empty()) out << restricted << "\n";
+  out << "| coordinator | max abs(e_A) true mm | time outside ε true ms |\n|---|---|---|\n";
+  auto row = [&](const std::string& who, const tune::WindowMetrics& m) {
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.0f |\n", who.c_str(), m.max_abs_ea * 1e3,
+                  m.time_outside * 1e3);
+    out << line;
+  };
+  for (const tune::CoordinatorRun& r : runs) {
+    const bool within = tune::WithinRobotPeakLimit(r.metrics, result.robot_peak_limit);
+    row(r.name + (within ? "" : " (a robot outside the per-robot limit: not in the set)"),
+        r.metrics);
+  }
+  row(what + " (max, from " + result.by_max.start + ")", result.by_max.metrics);
+  row(what + " (time, from " + result.by_time.start + ")", result.by_time.metrics);
+  out << "converged: " << (result.converged ? "yes" : "no")
+      << (result.cut_short ? " (cut short by --time-limit)" : "") << "\n";
+  out << (dir / "bound.yaml").string() << "\n" << (dir / "bound_r.csv").string() << "\n";
+}
+
+// fhc-tune bound: the oracle on one shipped exercise (tune/oracle.h).
+ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, std::ostream& out,
+                  std::ostream& err) {
+  detail::RefuseOptions(args, table,
+                        {"exercise", "epsilon", "load-torque", "seed", "grid", "time-limit",
+                         "hold-until-detection", "robot-peak-margin", "out", "force"},
+                        "bound");
+  if (args.positionals().size() != 1) throw cli::UsageError("bound takes no positional argument");
+  const tune::ClaimScenario scenario = BoundScenario(args);
+  const auto dir_arg = args.Get("out");
+  if (!dir_arg) throw cli::UsageError("bound needs --out DIR");
+  const tune::OracleSettings settings = BoundSettings(args);
   const std::filesystem::path dir = *dir_arg;
   std::error_code ec;
   if (std::filesystem::exists(dir) && !std::filesystem::is_empty(dir, ec) && !args.Has("force")) {
@@ -259,25 +326,11 @@ ExitCode RunBound(const cli::ParsedArgs& args, const cli::OptionTable& table, st
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(ExitCode::kCantCreate, "cannot create " + dir.string() + ": " + ec.message());
   const DirectoryLock lock(dir);
-  WriteFileAtomically(dir / "bound_r.csv", tune::BoundCsv(claim, result), ExitCode::kIoError);
+  WriteFileAtomically(dir / "bound_r.csv", tune::BoundCsv(claim, settings, result),
+                      ExitCode::kIoError);
   WriteFileAtomically(dir / "bound.yaml", tune::BoundYaml(claim, settings, result),
                       ExitCode::kIoError);
-  if (!quiet) {
-    char line[256];
-    out << "bound on " << tune::DescribeScenario(scenario) << "\n";
-    out << "| coordinator | max abs(e_A) true mm | time outside ε true ms |\n|---|---|---|\n";
-    auto row = [&](const std::string& who, const tune::WindowMetrics& m) {
-      std::snprintf(line, sizeof line, "| %s | %.2f | %.0f |\n", who.c_str(), m.max_abs_ea * 1e3,
-                    m.time_outside * 1e3);
-      out << line;
-    };
-    for (const tune::CoordinatorRun& r : runs) row(r.name, r.metrics);
-    row("bound (max, from " + result.by_max.start + ")", result.by_max.metrics);
-    row("bound (time, from " + result.by_time.start + ")", result.by_time.metrics);
-    out << "converged: " << (result.converged ? "yes" : "no")
-        << (result.cut_short ? " (cut short by --time-limit)" : "") << "\n";
-    out << (dir / "bound.yaml").string() << "\n" << (dir / "bound_r.csv").string() << "\n";
-  }
+  if (!quiet) PrintBound(out, claim, settings, runs, result, dir);
   return ExitCode::kOk;
 }
 
@@ -376,12 +429,16 @@ const cli::OptionTable& TuneOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       kTuneTool,
       "(--exercise A [--exercise B]... [--validate C] | --session DIR... "
-      "[--validate-session DIR]... | --manifest FILE [--subject ID]) --out DIR [options]",
+      "[--validate-session DIR]... | --manifest FILE [--subject ID]) --out DIR [options]; "
+      "or fhc-tune export|eval|import|bound ... (below)",
       "Shape the fuzzy coordinator's membership functions (w, δ, h, R_max, output widths; ε "
-      "stays fixed) — or, when the control config selects the predictive coordinator, its "
-      "look-ahead, engage/release ratios, gain and response time — by Ceres on closed-loop "
-      "simulations of the exercises, and write the tuned coordinator, its FLL/.fis engine "
-      "(fuzzy only) and a before/after report.",
+      "stays fixed) — or, for the predictive coordinator, its look-ahead, engage/release "
+      "ratios, gain and response time — by Ceres on closed-loop simulations of the exercises "
+      "or recorded sessions, and write the tuned coordinator, its FLL/.fis engine (fuzzy only) "
+      "and a before/after report. Which coordinator is tuned: with --exercise the one the "
+      "control config selects (control.coordinator.type); with --session / --manifest the one "
+      "the sessions were recorded with (after any --set; sessions of different types are "
+      "refused, exit 78).",
       kOptions, kEpilog));
   return table;
 }
@@ -413,7 +470,8 @@ ExitCode RunTune(int argc, char** argv, std::ostream& out, std::ostream& err) {
       throw cli::UsageError("--" + std::string(name) + " applies only to export / eval");
     }
   }
-  for (const char* name : {"epsilon", "load-torque", "seed", "grid", "time-limit"}) {
+  for (const char* name : {"epsilon", "load-torque", "seed", "grid", "time-limit",
+                           "hold-until-detection", "robot-peak-margin"}) {
     if (args.Has(name)) throw cli::UsageError("--" + std::string(name) + " applies only to bound");
   }
   tune::TuneRequest request;
