@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -129,39 +131,124 @@ TEST(ArmFit, RecoversTheSimArmOnEachShippedExercise) {
 }
 
 // The prior is the truth on the sim, so the parameters fixed at it are right by construction.
-// With a prior 30 % off in every parameter (what an anthropometric table may miss by), the
-// fit fixes what it cannot determine at those wrong values. It must then either stay within
-// 5 % of the truth on what it calls identified, or be rejected: never an accepted wrong arm.
-// (Measured: rejected — p3 fixed 30 % high drives the free p1 to a mass matrix that is not
-// positive definite and the solver fails; README "fhc-fit arm".)
+// With a prior 30 % off in every parameter (what an anthropometric table may miss by: the
+// body mass, and with it every segment's mass and inertia), the fit fixes what it cannot
+// determine at those wrong values. On each shipped exercise it must then either stay within
+// 5 % of the truth on what it calls identified, or be rejected with a reason naming the
+// prior: never an accepted wrong arm. The inertia's coordinates p1/p2 and rho do not depend
+// on the body mass, so fixing them is harmless; a stiffness fixed 30 % off is not, and the
+// gate sees it (its rough free estimate is many σ from the prior). Measured: README
+// "fhc-fit arm".
 TEST(ArmFit, APriorOffBy30PercentIsNeverPassedOffAsTheArm) {
   SetSolverLogging(false);
-  const session::Session s = session::ReadSession(Captured("combined_reach"));
-  const model::RigParams rig =
-      experiment::SimRigFor(experiment::ReadSessionConfig(s).config);  // with its load event
-  ASSERT_EQ(rig.load_events.size(), 1u);
+  for (const std::string exercise : {"elbow_flexion", "shoulder_sweep", "combined_reach"}) {
+    const session::Session s = session::ReadSession(Captured(exercise));
+    const model::RigParams rig =
+        experiment::SimRigFor(experiment::ReadSessionConfig(s).config);  // with its load event
+    ASSERT_EQ(rig.load_events.size(), 1u);
+    const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                     model::MakeRobotModel(rig.robot[1])};
+    const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+    model::ArmParams prior = rig.arm;
+    prior.upper_arm.mass *= 1.3;
+    prior.upper_arm.inertia *= 1.3;
+    prior.forearm.mass *= 1.3;
+    prior.forearm.inertia *= 1.3;
+    prior.joint_stiffness *= 1.3;
+    prior.joint_damping *= 1.3;
+    for (double& k : prior.tissue_stiffness) k *= 1.3;
+    for (double& d : prior.tissue_damping) d *= 1.3;
+    ArmFitResult fit = FitArm(data, prior, rig.load_events);
+    fit.truth = ArmVectorOf(rig.arm);
+    std::cout << exercise << ", prior 30 % off:\n" << FormatArmTable(fit);
+    for (const auto& c : fit.fixed_checks) {
+      std::cout << "fixed " << c.name << ": free " << c.free_estimate << " +- " << c.free_sigma
+                << ", prior " << c.prior << "\n";
+    }
+    for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+    // Whatever the verdict, M(θ) is positive definite: the solver cannot leave physical arms.
+    EXPECT_GT(fit.estimate[kArmP1] * fit.estimate[kArmP2],
+              fit.estimate[kArmP3] * fit.estimate[kArmP3])
+        << exercise;
+    if (!fit.problems.empty()) {
+      // Rejected: nothing is claimed, and the reason says the prior is what is wrong.
+      const bool names_prior =
+          std::any_of(fit.problems.begin(), fit.problems.end(), [](const std::string& p) {
+            return p.find("the prior does not fit this arm") != std::string::npos;
+          });
+      EXPECT_TRUE(names_prior) << exercise;
+      continue;
+    }
+    for (int p = 0; p < kNumArmParams; ++p) {
+      if (!fit.identified[p]) continue;
+      const double t = (*fit.truth)[p];
+      EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t)) << exercise << " " << ArmParamTable()[p].name;
+    }
+  }
+}
+
+// σ of p1, p2, p3 come from the fit's inertia coordinates by the delta method; checked here
+// against Monte-Carlo: coordinates drawn from their reported covariance, mapped to p by the
+// fit's own mapping, the sample σ of each p within 5 % of the reported one. Shoulder_sweep
+// with the 2 % rule relaxed to 5 % keeps p1/p2 free besides p2, so p1 and p3 carry two
+// coordinates' (correlated) errors.
+TEST(ArmFit, InertiaSigmaByTheDeltaMethodMatchesMonteCarlo) {
+  SetSolverLogging(false);
+  const session::Session s = session::ReadSession(Captured("shoulder_sweep"));
+  const model::RigParams rig = experiment::SimRigFor(experiment::ReadSessionConfig(s).config);
   const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
                                                    model::MakeRobotModel(rig.robot[1])};
   const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
-  model::ArmParams prior = rig.arm;
-  prior.upper_arm.mass *= 1.3;
-  prior.upper_arm.inertia *= 1.3;
-  prior.forearm.mass *= 1.3;
-  prior.forearm.inertia *= 1.3;
-  prior.joint_stiffness *= 1.3;
-  prior.joint_damping *= 1.3;
-  for (double& k : prior.tissue_stiffness) k *= 1.3;
-  for (double& d : prior.tissue_damping) d *= 1.3;
-  ArmFitResult fit = FitArm(data, prior, rig.load_events);
-  fit.truth = ArmVectorOf(rig.arm);
-  std::cout << "combined_reach, prior 30 % off:\n" << FormatArmTable(fit);
-  for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
-  if (!fit.problems.empty()) return;  // rejected: nothing is claimed
-  for (int p = 0; p < kNumArmParams; ++p) {
-    if (!fit.identified[p]) continue;
-    const double t = (*fit.truth)[p];
-    EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t)) << ArmParamTable()[p].name;
+  ArmFitOptions o;
+  o.max_relative_sigma = 0.05;
+  const ArmFitResult fit = FitArm(data, rig.arm, rig.load_events, o);
+  std::cout << FormatArmTable(fit);
+  ASSERT_TRUE(fit.covariance_ok);
+  ASSERT_TRUE(fit.coordinates_free[kArmP2]);
+  ASSERT_TRUE(fit.coordinates_free[kArmP1]) << "p1/p2 fixed even at 5 %: the check is weak";
+  const Eigen::Matrix3d cov = fit.coordinates_covariance;
+  // Cholesky of the covariance over the free coordinates (fixed ones have zero rows).
+  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
+  std::vector<int> free;
+  for (int i = 0; i < 3; ++i) {
+    if (fit.coordinates_free[i]) free.push_back(i);
   }
+  Eigen::MatrixXd sub(free.size(), free.size());
+  for (std::size_t a = 0; a < free.size(); ++a) {
+    for (std::size_t b = 0; b < free.size(); ++b) sub(a, b) = cov(free[a], free[b]);
+  }
+  const Eigen::MatrixXd ls = sub.llt().matrixL();
+  for (std::size_t a = 0; a < free.size(); ++a) {
+    for (std::size_t b = 0; b < free.size(); ++b) l(free[a], free[b]) = ls(a, b);
+  }
+  std::mt19937_64 rng(20);
+  std::normal_distribution<double> normal;
+  const int n = 40000;
+  std::array<double, 3> sum{}, sum2{};
+  ArmVector u = ArmFitCoordinates(fit.estimate);
+  for (int i = 0; i < 3; ++i) u[i] = fit.coordinates[i];
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d z(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d du = l * z;
+    ArmVector draw = u;
+    for (int i = 0; i < 3; ++i) draw[i] += du(i);
+    const ArmVector p = ArmPhysical(draw);
+    for (int i = 0; i < 3; ++i) {
+      sum[i] += p[i];
+      sum2[i] += p[i] * p[i];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double mean = sum[i] / n;
+    const double sd = std::sqrt(std::max(0.0, sum2[i] / n - mean * mean));
+    std::cout << ArmParamTable()[i].name << ": delta sigma " << fit.sigma[i] << ", Monte-Carlo "
+              << sd << "\n";
+    EXPECT_NEAR(fit.sigma[i], sd, 0.05 * sd) << ArmParamTable()[i].name;
+    EXPECT_GT(sd, 0.0);
+  }
+  // p1's σ is not p2's scaled by the ratio: the ratio's own error shows.
+  EXPECT_GT(fit.sigma[kArmP1] / fit.estimate[kArmP1],
+            1.05 * fit.sigma[kArmP2] / fit.estimate[kArmP2]);
 }
 
 // A plant whose drive gain k2 is 20 % low (every drive torque of joint 2 wrong by 20 %), or

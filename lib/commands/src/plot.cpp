@@ -727,8 +727,12 @@ plot::Figure ArmFitFigure(const ArmFitCsv& data) {
   plot::Figure fig;
   const std::string verdict = data.Meta("verdict", "unknown");
   fig.title = "arm fit: " + data.Meta("exercise", "?") + " — verdict " +
-              (verdict == "accepted" ? verdict : "REJECTED (" + verdict + ")") +
-              "; held-out NRMSE " + data.Meta("nrmse_percent", "?") + " %";
+              (verdict == "accepted" ? verdict
+               : verdict == "rejected" ? std::string("REJECTED")
+                                       : "REJECTED (" + verdict + ")") +
+              (data.meta.count("free_run_diverged_at")
+                   ? "; free run DIVERGED at " + data.meta.at("free_run_diverged_at") + " s"
+                   : "; held-out NRMSE " + data.Meta("nrmse_percent", "?") + " %");
   fig.cols = 2;
   const char* names[4] = {"robot 1 (forearm cuff), x", "robot 1 (forearm cuff), y",
                           "robot 2 (upper-arm cuff), x", "robot 2 (upper-arm cuff), y"};
@@ -753,7 +757,9 @@ plot::Figure ArmFitFigure(const ArmFitCsv& data) {
     span.x_begin = held;
     span.x_end = cols[0].back();
     span.label = "held out";
-    panel.spans.push_back(span);
+    // A diverged free run (fhc-fit arm ends its trace there) may stop before the held-out
+    // part: nothing to shade.
+    if (held < cols[0].back()) panel.spans.push_back(span);
     for (double t : data.events) {
       plot::VerticalMarker marker;
       marker.x = t;

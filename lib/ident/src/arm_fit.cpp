@@ -68,6 +68,25 @@ ArmVector ArmVectorOf(const model::ArmParams& arm) {
   return p;
 }
 
+const std::array<ArmCoordinateInfo, 3>& ArmInertiaCoordinateTable() {
+  // ρ < 1 strictly: at ρ = 1 the mass matrix is singular with the elbow straight; an adult's
+  // arm has ρ ≈ 0.8 (rig_defaults.cpp: 0.77), p1/p2 ≈ 2–5.
+  static const std::array<ArmCoordinateInfo, 3> table = {{
+      {"p1/p2", "1", 0.05, 50.0},
+      {"p2", "kg*m^2", 1e-5, 2.0},
+      {"rho", "1", 1e-3, 0.995},
+  }};
+  return table;
+}
+
+ArmVector ArmFitCoordinates(const ArmVector& physical) {
+  ArmVector u = physical;
+  u[kArmP1] = physical[kArmP1] / physical[kArmP2];
+  u[kArmP2] = physical[kArmP2];
+  u[kArmP3] = physical[kArmP3] / std::sqrt(physical[kArmP1] * physical[kArmP2]);
+  return u;
+}
+
 ArmSeries MakeArmSeries(std::span<const session::TickRecord> records, const model::RigParams& rig,
                         const std::array<model::RobotModel, 2>& models, bool with_truth,
                         const LoadTorqueOptions& options) {
@@ -118,6 +137,13 @@ ArmSeries MakeArmSeries(std::span<const session::TickRecord> records, const mode
 }
 
 namespace {
+
+// The arm's dynamics from the fit's coordinates (ArmFitCoordinates).
+template <typename T>
+ArmDynamicsT<T> UnpackFit(const T* u) {
+  const std::array<T, kNumArmParams> p = ArmPhysicalFromCoordinates(u);
+  return UnpackArm(p.data());
+}
 
 // The arm posture whose cuffs are c1 (forearm) and c2 (upper arm): θs from the upper-arm cuff's
 // direction from the shoulder, θe from the forearm cuff's direction from the elbow.
@@ -206,7 +232,7 @@ struct ArmSegmentError {
 
   template <typename T>
   bool operator()(T const* const* blocks, T* residuals) const {
-    const ArmDynamicsT<T> a = UnpackArm(blocks[0]);
+    const ArmDynamicsT<T> a = UnpackFit(blocks[0]);
     const T* const* ev = blocks + 1;
     const T* st = blocks[1 + events->size()];
     Eigen::Matrix<T, 4, 1> s(st[0], st[1], st[2], st[3]);
@@ -256,6 +282,7 @@ struct Solved {
   ArmVector sigma{};
   std::vector<double> event_sigma;
   Eigen::MatrixXd correlation;  // over the free parameters, in `free_index` order
+  Eigen::MatrixXd covariance;   // the same order
   std::vector<int> free_index;  // 0..12 arm parameters, 13+e events
 };
 
@@ -317,6 +344,7 @@ void EstimateCovariance(ceres::Problem& problem, const ArmFitOptions& o, bool so
   Eigen::MatrixXd cov =
       scale.cwiseInverse().asDiagonal() * cov_scaled * scale.cwiseInverse().asDiagonal() * s2;
   out.correlation = Eigen::MatrixXd::Identity(nf, nf);
+  out.covariance = cov.topLeftCorner(nf, nf);
   for (int a = 0; a < nf; ++a) {
     const double sa = undetermined[a] ? kInf : std::sqrt(std::max(0.0, cov(a, a)));
     const int p = out.free_index[a];
@@ -365,8 +393,14 @@ Solved Solve(const ArmSeries& d, const model::ArmParams& g,
       fixed.push_back(p);
       continue;
     }
-    problem.SetParameterLowerBound(theta.data(), p, ArmParamTable()[p].lower);
-    problem.SetParameterUpperBound(theta.data(), p, ArmParamTable()[p].upper);
+    // theta holds the fit's coordinates: the inertia's are bounded to physical arms.
+    const bool inertia = p <= kArmP3;
+    problem.SetParameterLowerBound(
+        theta.data(), p,
+        inertia ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower);
+    problem.SetParameterUpperBound(
+        theta.data(), p,
+        inertia ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper);
     out.free_index.push_back(p);
   }
   if (static_cast<int>(fixed.size()) == kNumArmParams) {
@@ -409,7 +443,7 @@ std::vector<ArmFitResult::Trace> FreeRun(const ArmSeries& d, const model::ArmPar
                                          const std::vector<model::LoadEvent>& events,
                                          const ArmVector& theta, const std::vector<double>& ev,
                                          const ArmFitOptions& o) {
-  const ArmDynamicsT<double> a = UnpackArm(theta.data());
+  const ArmDynamicsT<double> a = UnpackFit(theta.data());
   std::vector<const double*> evp;
   for (const double& v : ev) evp.push_back(&v);
   Eigen::Vector4d s = StateAt(d, g, 0, theta);
@@ -417,6 +451,9 @@ std::vector<ArmFitResult::Trace> FreeRun(const ArmSeries& d, const model::ArmPar
   const auto step = static_cast<std::size_t>(o.step_ticks);
   const auto stride = static_cast<std::size_t>(o.residual_ticks);
   for (std::size_t k = 0; k + step < d.size(); k += step) {
+    // A diverged free run (an arm far from the forces: wrong plant) ends the trace there;
+    // the held-out comparison then has no samples and the gate says the fit failed.
+    if (!s.allFinite()) break;
     if (k % stride == 0) {
       const model::ArmTrig<double> trig = model::ComputeArmTrig(model::Vector2(s(0), s(1)));
       const auto f = ArmCuffForces(g, a, trig, model::Vector2(s(2), s(3)), {d.x[0][k], d.x[1][k]},
@@ -567,12 +604,8 @@ DeterminedFit FitUntilDetermined(const ArmSeries& d, const model::ArmParams& geo
     if (!fit.solved.covariance_ok) break;
     const std::vector<int> fix = UndeterminedToFix(fit.solved, theta, ev, o);
     if (fix.empty()) break;
-    // Fixing one base inertia at its prior while the others keep this round's values can
-    // leave M(θ) without a positive determinant (p1·p2 > p3² fails): the free ones restart
-    // from the prior too.
-    if (std::any_of(fix.begin(), fix.end(), [](int i) { return i <= kArmP3; })) {
-      for (int i = kArmP1; i <= kArmP3; ++i) theta[i] = prior[i];
-    }
+    // (The inertia's coordinates keep every combination physical: fixing one at its
+    // prior leaves the others where they are.)
     for (int idx : fix) {
       if (idx >= kNumArmParams) {
         fit.event_free[idx - kNumArmParams] = 0;
@@ -586,12 +619,48 @@ DeterminedFit FitUntilDetermined(const ArmSeries& d, const model::ArmParams& geo
   return fit;
 }
 
-// r's estimates, σ (0 where fixed), bound flags, load events and solver figures from the
-// final fit.
+// Each arm parameter (or inertia coordinate) the final fit holds at its prior, released alone
+// beside the final fit's free ones and refitted from the final values: its estimate and σ
+// there. (The rounds' own estimates are no measure: with everything free, the weakly
+// determined parameters wander to their bounds.)
+std::vector<ArmFitResult::FixedCheck> ReleaseEachFixed(
+    const ArmSeries& d, const model::ArmParams& geometry,
+    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o, const ArmVector& prior,
+    const DeterminedFit& fit, const ArmVector& theta, const std::vector<double>& ev,
+    const std::vector<Segment>& segments) {
+  std::vector<ArmFitResult::FixedCheck> out;
+  if (!fit.solved.covariance_ok) return out;
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (fit.free[p]) continue;
+    std::array<bool, kNumArmParams> free = fit.free;
+    free[p] = true;
+    ArmVector th = theta;
+    std::vector<double> e = ev;
+    std::vector<Segment> seg = segments;
+    ArmFitOptions oo = o;
+    oo.max_iterations = std::min(o.max_iterations, 30);
+    const Solved solved = Solve(d, geometry, events, oo, free, fit.event_free, th, e, seg);
+    const double lower = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower;
+    const double upper = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper;
+    const double tol = 1e-6 * std::max(1.0, std::abs(upper - lower));
+    ArmFitResult::FixedCheck c;
+    c.name = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].name : ArmParamTable()[p].name;
+    c.free_estimate = th[p];
+    c.free_sigma = solved.covariance_ok ? solved.sigma[p] : kInf;
+    c.prior = prior[p];
+    c.at_bound = th[p] - lower < tol || upper - th[p] < tol;
+    out.push_back(c);
+  }
+  return out;
+}
+
+// r's estimates (physical; theta holds the fit's coordinates), σ (0 where fixed; p1..p3 by
+// the delta method from the coordinates' covariance), bound flags, load events and solver
+// figures from the final fit.
 void StoreEstimates(const DeterminedFit& fit, const ArmVector& theta, const std::vector<double>& ev,
                     const std::vector<model::LoadEvent>& events, ArmFitResult& r) {
   const Solved& solved = fit.solved;
-  r.estimate = theta;
+  r.estimate = ArmPhysical(theta);
   r.identified = fit.free;
   r.sigma = solved.sigma;
   r.iterations = solved.iterations;
@@ -599,12 +668,57 @@ void StoreEstimates(const DeterminedFit& fit, const ArmVector& theta, const std:
   r.covariance_ok = solved.covariance_ok;
   r.residuals = solved.residuals;
   r.residual_rms = std::sqrt(2.0 * solved.cost / std::max(1, solved.residuals));
-  for (int p = 0; p < kNumArmParams; ++p) {
+  for (int p = kArmKappaS; p < kNumArmParams; ++p) {
     if (!fit.free[p]) r.sigma[p] = 0.0;
     const ArmParamInfo& info = ArmParamTable()[p];
     const double tol = 1e-6 * std::max(1.0, std::abs(info.upper - info.lower));
     r.at_bound[p] = fit.free[p] && (theta[p] - info.lower < tol || info.upper - theta[p] < tol);
   }
+  // The inertia: its coordinates u (covariance over the free ones), then p = P(u) with
+  // Σ_p = J·Σ_u·Jᵀ, J = ∂p/∂u at the estimate.
+  Eigen::Matrix3d cov_u = Eigen::Matrix3d::Zero();
+  const int nf = static_cast<int>(solved.free_index.size());
+  const bool have_cov = solved.covariance.rows() == nf && nf > 0;
+  for (int a = 0; a < nf && have_cov; ++a) {
+    for (int b = 0; b < nf; ++b) {
+      const int pa = solved.free_index[a], pb = solved.free_index[b];
+      if (pa <= kArmP3 && pb <= kArmP3) cov_u(pa, pb) = solved.covariance(a, b);
+    }
+  }
+  const double u1 = theta[kArmP1], u2 = theta[kArmP2], u3 = theta[kArmP3];
+  Eigen::Matrix3d jac;
+  jac << u2, u1, 0.0,  //
+      0.0, 1.0, 0.0,   //
+      0.5 * u3 * u2 / std::sqrt(u1), u3 * std::sqrt(u1), u2 * std::sqrt(u1);
+  const Eigen::Matrix3d cov_p = jac * cov_u * jac.transpose();
+  // Which coordinates each of p1, p2, p3 depends on.
+  const std::array<std::array<bool, 3>, 3> depends = {
+      {{true, true, false}, {false, true, false}, {true, true, true}}};
+  for (int i = 0; i < 3; ++i) {
+    const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
+    r.coordinates[i] = theta[i];
+    r.coordinates_free[i] = fit.free[i];
+    r.coordinates_sigma[i] = fit.free[i] ? solved.sigma[i] : 0.0;
+    const double tol = 1e-6 * std::max(1.0, std::abs(info.upper - info.lower));
+    r.coordinates_at_bound[i] =
+        fit.free[i] && (theta[i] - info.lower < tol || info.upper - theta[i] < tol);
+    bool all = true, any = false;
+    for (int c = 0; c < 3; ++c) {
+      if (!depends[i][c]) continue;
+      all = all && fit.free[c];
+      any = any || fit.free[c];
+    }
+    r.identified[i] = all;
+    r.inertia_scaled[i] = any && !all;
+    r.at_bound[i] = false;
+    const bool undetermined = have_cov ? false : any;
+    r.sigma[i] = undetermined ? kInf : std::sqrt(std::max(0.0, cov_p(i, i)));
+    // A free coordinate the covariance left undetermined (σ = ∞) stays so.
+    for (int c = 0; c < 3; ++c) {
+      if (depends[i][c] && fit.free[c] && !std::isfinite(solved.sigma[c])) r.sigma[i] = kInf;
+    }
+  }
+  r.coordinates_covariance = cov_u;
   for (std::size_t e = 0; e < events.size(); ++e) {
     ArmEventFit f;
     f.event = events[e];
@@ -620,6 +734,7 @@ void StoreCorrelations(const Solved& solved, ArmFitResult& r) {
   const int nf = static_cast<int>(solved.free_index.size());
   if (solved.correlation.rows() != nf) return;
   auto name_of = [&](int idx) {
+    if (idx <= kArmP3) return std::string(ArmInertiaCoordinateTable()[idx].name);
     return idx < kNumArmParams ? std::string(ArmParamTable()[idx].name)
                                : "event" + std::to_string(idx - kNumArmParams + 1);
   };
@@ -685,6 +800,14 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
   for (int p = 0; p < kNumArmParams; ++p) {
     if (r.at_bound[p]) problems.push_back(std::string(ArmParamTable()[p].name) + " on its bound");
   }
+  for (int i = 0; i < 3; ++i) {
+    if (r.coordinates_at_bound[i]) {
+      problems.push_back(std::string("the inertia coordinate ") +
+                         ArmInertiaCoordinateTable()[i].name +
+                         " on its bound (rho = p3/sqrt(p1*p2) near 1 is an arm at the edge of "
+                         "physical: its mass matrix nearly singular)");
+    }
+  }
   if (!std::isfinite(cost) || !std::isfinite(r.free_run_rms)) {
     problems.push_back(
         "the fit failed: the arm model's forces are not finite (the estimated "
@@ -713,6 +836,28 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
         "the inertia is not physical: p1*p2 <= p3^2 (the mass matrix is not "
         "positive definite at every elbow angle)");
   }
+  // A parameter fixed at its prior because its σ exceeds the 2 % rule is still measured
+  // roughly: when that measurement is far from the prior, the prior does not fit this arm,
+  // and everything fitted with it held there absorbs the difference.
+  for (const ArmFitResult::FixedCheck& c : r.fixed_checks) {
+    // A released estimate on its bound has no Gaussian σ; one the session barely sees
+    // (σ above max_prior_check_sigma of its value) says nothing either way.
+    if (c.at_bound || !(std::isfinite(c.free_sigma) && c.free_sigma > 0.0) ||
+        c.free_sigma > o.max_prior_check_sigma * std::abs(c.free_estimate)) {
+      continue;
+    }
+    const double z = std::abs(c.free_estimate - c.prior) / c.free_sigma;
+    if (z > o.max_prior_conflict_sigma) {
+      problems.push_back(
+          "the prior does not fit this arm: " + c.name +
+          " is not determined to " + fmt(100.0 * o.max_relative_sigma) +
+          " % by this session, so it was fixed at its prior " + fmt(c.prior) +
+          ", but the data put it at " + fmt(c.free_estimate) + " +- " + fmt(c.free_sigma) + " (" +
+          fmt(z) + " sigma from the prior; limit " + fmt(o.max_prior_conflict_sigma) +
+          "): the parameters fitted with it held there cannot be trusted. Correct the prior "
+          "(the config's sim.rig.arm) or record an exercise that moves that joint");
+    }
+  }
   if (std::none_of(r.identified.begin(), r.identified.end(), [](bool b) { return b; })) {
     problems.push_back("no parameter is identifiable from this session");
   }
@@ -731,14 +876,18 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
   r.held_from = r.train_to;
   r.held_to = d.TimeOf(d.size() - 1);
 
-  ArmVector theta = GenericStart(d, prior, r.prior, span.train_end);
+  // The solver works in the inertia's coordinates (ArmFitCoordinates): every value it can
+  // reach is a physical arm, and a prior whose overall mass is off keeps its ratios right.
+  const ArmVector prior_u = ArmFitCoordinates(r.prior);
+  ArmVector theta = GenericStart(d, prior, prior_u, span.train_end);
   std::vector<double> ev = GenericEventStart(events);
   std::vector<Segment> segments = MakeSegments(d, prior, events, o, span, theta);
   r.segments = static_cast<int>(segments.size());
 
-  const DeterminedFit fit = FitUntilDetermined(d, prior, events, o, r.prior, theta, ev, segments);
+  const DeterminedFit fit = FitUntilDetermined(d, prior, events, o, prior_u, theta, ev, segments);
   StoreEstimates(fit, theta, ev, events, r);
   StoreCorrelations(fit.solved, r);
+  r.fixed_checks = ReleaseEachFixed(d, prior, events, o, prior_u, fit, theta, ev, segments);
   ValidateHeldOut(d, prior, events, theta, ev, o, r);
   r.problems = GateProblems(r, fit.solved.cost, o);
   return r;
@@ -772,8 +921,9 @@ std::string FormatArmTable(const ArmFitResult& fit) {
   for (int p = 0; p < kNumArmParams; ++p) {
     const ArmParamInfo& info = ArmParamTable()[p];
     const double v = fit.estimate[p];
+    const bool scaled = p <= kArmP3 && fit.inertia_scaled[p];
     s << "| " << info.name << " | " << info.unit << " | " << Sig(v) << " | ";
-    if (fit.identified[p]) {
+    if (fit.identified[p] || scaled) {
       s << Sig(fit.sigma[p]) << " | " << Percent(100.0 * fit.sigma[p] / std::abs(v)) << " | ";
     } else {
       s << "— | — | ";
@@ -781,13 +931,46 @@ std::string FormatArmTable(const ArmFitResult& fit) {
     s << Sig(fit.prior[p]) << " | ";
     if (fit.truth) {
       const double t = (*fit.truth)[p];
-      s << Sig(t) << " | " << (fit.identified[p] ? Percent(100.0 * (v - t) / std::abs(t)) : "—");
+      s << Sig(t) << " | "
+        << (fit.identified[p] || scaled ? Percent(100.0 * (v - t) / std::abs(t)) : "—");
     } else {
       s << "— | —";
     }
     s << " | "
-      << (fit.identified[p] ? (fit.at_bound[p] ? "identified, AT BOUND" : "identified")
-                            : "fixed at prior (not identifiable from this session)")
+      << (fit.identified[p]
+              ? (fit.at_bound[p] ? "identified, AT BOUND" : "identified")
+              : scaled ? "not identified: the identified coordinate(s) times the prior's ratio"
+                       : "fixed at prior (not identifiable from this session)")
+      << " |\n";
+  }
+  // The fit's own inertia coordinates (what the 2 % rule fixes or frees).
+  const ArmVector prior_u = ArmFitCoordinates(fit.prior);
+  const std::optional<ArmVector> truth_u =
+      fit.truth ? std::optional<ArmVector>(ArmFitCoordinates(*fit.truth)) : std::nullopt;
+  for (int i = 0; i < 3; ++i) {
+    if (i == kArmP2) continue;  // p2 is its own coordinate, above
+    const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
+    const double v = fit.coordinates[i];
+    s << "| " << info.name << (i == kArmP3 ? " = p3/sqrt(p1*p2)" : "") << " | " << info.unit
+      << " | " << Sig(v) << " | ";
+    if (fit.coordinates_free[i]) {
+      s << Sig(fit.coordinates_sigma[i]) << " | "
+        << Percent(100.0 * fit.coordinates_sigma[i] / std::abs(v)) << " | ";
+    } else {
+      s << "— | — | ";
+    }
+    s << Sig(prior_u[i]) << " | ";
+    if (truth_u) {
+      const double t = (*truth_u)[i];
+      s << Sig(t) << " | "
+        << (fit.coordinates_free[i] ? Percent(100.0 * (v - t) / std::abs(t)) : "—");
+    } else {
+      s << "— | —";
+    }
+    s << " | "
+      << (fit.coordinates_free[i]
+              ? (fit.coordinates_at_bound[i] ? "fit coordinate, AT BOUND" : "fit coordinate, free")
+              : "fit coordinate, fixed at prior (not identifiable from this session)")
       << " |\n";
   }
   for (std::size_t e = 0; e < fit.events.size(); ++e) {
@@ -854,11 +1037,31 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
   YAML::Node params;
   for (int p = 0; p < kNumArmParams; ++p) {
     const ArmParamInfo& info = ArmParamTable()[p];
-    params[info.name] =
+    const bool scaled = p <= kArmP3 && f.inertia_scaled[p];
+    YAML::Node n =
         ParamNode(f.estimate[p], f.sigma[p], info.unit, f.identified[p], f.at_bound[p], f.prior[p],
                   f.truth ? std::optional<double>((*f.truth)[p]) : std::nullopt);
+    if (scaled) {
+      // Not identified, but not the prior's value: an identified coordinate times a ratio
+      // fixed at the prior's; σ is the identified part's.
+      n["sigma"] = f.sigma[p];
+      n["scaled_by_prior_ratio"] = true;
+    }
+    params[info.name] = n;
   }
   root["parameters"] = params;
+  // The fit's inertia coordinates (every value in their bounds a physical arm): what the
+  // 2 % rule frees or fixes; p1..p3 above follow from them (σ by the delta method).
+  YAML::Node coords;
+  const ArmVector prior_u = ArmFitCoordinates(f.prior);
+  for (int i = 0; i < 3; ++i) {
+    const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
+    coords[info.name] = ParamNode(
+        f.coordinates[i], f.coordinates_sigma[i], info.unit, f.coordinates_free[i],
+        f.coordinates_at_bound[i], prior_u[i],
+        f.truth ? std::optional<double>(ArmFitCoordinates(*f.truth)[i]) : std::nullopt);
+  }
+  root["inertia_coordinates"] = coords;
   YAML::Node events(YAML::NodeType::Sequence);
   for (const ArmEventFit& e : f.events) {
     const bool torque = e.event.kind == model::LoadEventKind::kTorque;
@@ -937,6 +1140,12 @@ std::string ArmCsv(const ArmFitOutcome& o) {
     << "# held_out_from: " << Num(f.held_from) << "\n"
     << "# nrmse_percent: " << Percent(f.nrmse_percent) << "\n";
   for (const ArmEventFit& e : f.events) s << "# load_event: " << Num(e.event.time) << "\n";
+  // FreeRun ends the trace where the free run diverged.
+  if (!f.trace.empty() && f.trace.back().t + 0.1 < f.held_to) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f", f.trace.back().t);
+    s << "# free_run_diverged_at: " << b << "\n";
+  }
   s << "t,F1x_est,F1y_est,F2x_est,F2y_est,F1x_pred,F1y_pred,F2x_pred,F2y_pred,theta_s,theta_e,"
        "theta_s_true,theta_e_true,held_out\n";
   for (const ArmFitResult::Trace& t : f.trace) {

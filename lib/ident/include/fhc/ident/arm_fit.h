@@ -30,6 +30,7 @@
 // measures: an input, from the session's rig config.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <filesystem>
 #include <optional>
@@ -76,6 +77,40 @@ using ArmVector = std::array<double, kNumArmParams>;
 /// The parameters of `arm` (ArmInertia for p1..p3: the segment masses, centres of mass and
 /// inertias are not separable from the three base parameters).
 ArmVector ArmVectorOf(const model::ArmParams& arm);
+
+/// The fit's own coordinates of the inertia, in slots kArmP1..kArmP3 of an ArmVector (the
+/// other slots are the parameters themselves):
+///   u1 = p1/p2 (the shape of the arm's mass distribution),  u2 = p2 [kg·m²] (its scale),
+///   u3 = ρ = p3/√(p1·p2) ∈ (0, 1)
+/// so p2 = u2, p1 = u1·u2, p3 = u3·u2·√u1. Every value inside the bounds (ρ < 1, u1, u2 > 0)
+/// is a physically consistent 2R arm (p1·p2 − p3² = (1 − ρ²)·p1·p2 > 0, and p1·p2 > p3² with
+/// p3 > 0 is exactly the set two segments with non-negative masses and inertias produce), so
+/// the solver cannot reach a mass matrix that is not positive definite. The ratios u1, ρ do
+/// not depend on the arm's overall mass: a prior whose body mass is off (every segment mass
+/// and inertia by the same factor) has the right u1 and ρ.
+struct ArmCoordinateInfo {
+  const char* name;
+  const char* unit;
+  double lower, upper;
+};
+/// Names, units and bounds of u1, u2, u3 (index 0..2).
+const std::array<ArmCoordinateInfo, 3>& ArmInertiaCoordinateTable();
+
+/// p (physical) → the fit's coordinates (inertia slots replaced by u1, u2, u3).
+ArmVector ArmFitCoordinates(const ArmVector& physical);
+
+/// The fit's coordinates → the physical parameters (inertia slots p1, p2, p3).
+template <typename T>
+std::array<T, kNumArmParams> ArmPhysicalFromCoordinates(const T* u) {
+  using std::sqrt;
+  std::array<T, kNumArmParams> p;
+  for (int i = 0; i < kNumArmParams; ++i) p[i] = u[i];
+  p[kArmP1] = u[kArmP1] * u[kArmP2];
+  p[kArmP2] = u[kArmP2];
+  p[kArmP3] = u[kArmP3] * u[kArmP2] * sqrt(u[kArmP1]);
+  return p;
+}
+inline ArmVector ArmPhysical(const ArmVector& u) { return ArmPhysicalFromCoordinates(u.data()); }
 
 /// The arm parameters in templated form for the shooting residuals.
 template <typename T>
@@ -180,6 +215,12 @@ struct ArmFitOptions {
   /// measured 1.24–1.26 on the shipped exercises).
   double max_validation_ratio = 3.0;
   double max_correlation = 0.995;
+  /// A parameter fixed at its prior (σ above max_relative_sigma) whose estimate when it was
+  /// last free lies more than this many of its σ from the prior rejects the fit: the prior
+  /// contradicts the data.
+  double max_prior_conflict_sigma = 4.0;
+  /// ... among those whose σ released is at most this share of the released value.
+  double max_prior_check_sigma = 0.25;
   int max_iterations = 100;
   int threads = 2;
 };
@@ -192,7 +233,29 @@ struct ArmEventFit {
 };
 
 struct ArmFitResult {
+  /// Physical parameters (p1, p2, p3 in kg·m²) with σ; the inertia's σ by the delta method
+  /// from `coordinates_covariance`.
   ArmVector estimate{}, sigma{}, prior{};
+  /// The fit's inertia coordinates u1 = p1/p2, u2 = p2, u3 = ρ (ArmFitCoordinates), their σ
+  /// (0 where fixed at the prior's), which were free, and their covariance (zero rows and
+  /// columns where fixed).
+  std::array<double, 3> coordinates{}, coordinates_sigma{};
+  std::array<bool, 3> coordinates_free{};
+  std::array<bool, 3> coordinates_at_bound{};
+  Eigen::Matrix3d coordinates_covariance = Eigen::Matrix3d::Zero();
+  /// p1..p3 (index 0..2) whose value follows an identified coordinate through a ratio fixed
+  /// at the prior's (e.g. p1 = prior's p1/p2 × identified p2): not identified, but not the
+  /// prior's value either. σ is then the identified part's only.
+  std::array<bool, 3> inertia_scaled{};
+  /// Each parameter (or inertia coordinate) the 2 % rule fixed at its prior, released alone
+  /// beside the final fit's free ones and refitted: its estimate and σ there. The gate
+  /// rejects the fit when one is more than max_prior_conflict_sigma from its prior.
+  struct FixedCheck {
+    std::string name;
+    double free_estimate = 0.0, free_sigma = 0.0, prior = 0.0;
+    bool at_bound = false;
+  };
+  std::vector<FixedCheck> fixed_checks;
   std::optional<ArmVector> truth;                ///< sim sessions: the config's arm
   std::array<bool, kNumArmParams> identified{};  ///< free in the final fit
   std::array<bool, kNumArmParams> at_bound{};
