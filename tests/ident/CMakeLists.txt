@@ -27,4 +27,4 @@ fhc_add_test(fhc_ident_design_tests
 fhc_add_test(fhc_ident_arm_tests
   SOURCES arm_fit_test.cpp
   DEPS fhc::ident fhc::session fhc::rig fhc::commands yaml-cpp
-  TIMEOUT 300)
+  TIMEOUT 600)

@@ -251,6 +251,74 @@ TEST(ArmFit, InertiaSigmaByTheDeltaMethodMatchesMonteCarlo) {
             1.05 * fit.sigma[kArmP2] / fit.estimate[kArmP2]);
 }
 
+// The load event's time estimated (ArmFitOptions::estimate_load_time): on each shipped
+// exercise, with the config's time 0.3 s late (a therapist's note of when the load was
+// added), the profile finds the sim's true time within 75 ms and within its stated
+// resolution (the force estimate's low-pass, 0.1 s) + 4σ + the RK4 step, and the refit at
+// that time recovers the load within 5 %. An event the
+// data do not show (a second torque event at 5 s whose value the data put at 0) is "not
+// detected" and the fit is rejected saying so: never an invented time.
+TEST(ArmFit, EstimatesTheLoadEventTime) {
+  SetSolverLogging(false);
+  ArmFitOptions o;
+  o.estimate_load_time = true;
+  for (const std::string exercise : {"elbow_flexion", "shoulder_sweep", "combined_reach"}) {
+    const session::Session s = session::ReadSession(Captured(exercise));
+    const model::RigParams rig = experiment::SimRigFor(experiment::ReadSessionConfig(s).config);
+    ASSERT_EQ(rig.load_events.size(), 1u);
+    const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                     model::MakeRobotModel(rig.robot[1])};
+    const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+    const double truth = rig.load_events[0].time;
+    std::vector<model::LoadEvent> late = rig.load_events;
+    late[0].time += 0.3;
+    ArmFitResult fit = FitArm(data, rig.arm, late, o);
+    fit.truth = ArmVectorOf(rig.arm);
+    ASSERT_EQ(fit.events.size(), 1u);
+    const ArmEventTime& t = fit.events[0].time;
+    std::cout << exercise << ": configured " << t.configured << " s, estimated " << t.time
+              << " +- " << t.sigma << " s (truth " << truth << ", error "
+              << 1000.0 * (t.time - truth) << " ms), detection " << t.detection_sigma
+              << " sigma, " << t.candidates << " candidates; load " << fit.events[0].estimate
+              << "\n";
+    for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+    EXPECT_TRUE(t.estimated);
+    EXPECT_TRUE(t.detected) << exercise;
+    EXPECT_FALSE(t.at_edge) << exercise;
+    EXPECT_NEAR(t.time, truth, 0.075) << exercise;
+    EXPECT_NEAR(t.time, truth, t.resolution + 4.0 * t.sigma + t.step) << exercise;
+    EXPECT_DOUBLE_EQ(fit.events[0].event.time, t.time);
+    EXPECT_TRUE(fit.problems.empty()) << exercise;
+    EXPECT_NEAR(fit.events[0].estimate, rig.load_events[0].value,
+                0.05 * std::abs(rig.load_events[0].value))
+        << exercise;
+  }
+  // No change at 5 s: not detected, the fit says so.
+  const session::Session s = session::ReadSession(Captured("elbow_flexion"));
+  const model::RigParams rig = experiment::SimRigFor(experiment::ReadSessionConfig(s).config);
+  const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                   model::MakeRobotModel(rig.robot[1])};
+  const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+  std::vector<model::LoadEvent> events = rig.load_events;
+  model::LoadEvent phantom = events[0];
+  phantom.time = 5.0;
+  phantom.value = 1.0;  // what the therapist thought was added
+  events.insert(events.begin(), phantom);
+  const ArmFitResult fit = FitArm(data, rig.arm, events, o);
+  ASSERT_EQ(fit.events.size(), 2u);
+  std::cout << "phantom event: detection " << fit.events[0].time.detection_sigma
+            << " sigma; real: " << fit.events[1].time.time << " s, "
+            << fit.events[1].time.detection_sigma << " sigma\n";
+  for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+  EXPECT_FALSE(fit.events[0].time.detected);
+  EXPECT_DOUBLE_EQ(fit.events[0].event.time, 5.0);  // the configured time, marked not estimated
+  EXPECT_TRUE(fit.events[1].time.detected);
+  EXPECT_TRUE(std::any_of(fit.problems.begin(), fit.problems.end(), [](const std::string& p) {
+    return p.find("load event 1: no change of the arm's load is detectable") != std::string::npos;
+  }));
+  EXPECT_NE(FormatArmTable(fit).find("NOT ESTIMATED: no change detected"), std::string::npos);
+}
+
 // A plant whose drive gain k2 is 20 % low (every drive torque of joint 2 wrong by 20 %), or
 // whose inertias are doubled: the load torques carry errors no arm explains, and the fit must
 // not pass them off as an arm. The command line exits 65 with arm.yaml marked rejected; with

@@ -23,6 +23,12 @@ const cli::OptionSpec kArmOptions[] = {
      "instead of --plant: the robots as the sim session simulated them (sim sessions only; the "
      "provenance says so)"},
     {"segment", 0, cli::Arg::kRequired, "S", "shooting segment length in seconds", "1"},
+    {"estimate-load-time", 0, cli::Arg::kNone, "",
+     "estimate each load event's time (the config's time is the centre of the search): the "
+     "fit's cost profiled over candidate times, the arm fitted again at the best; reported "
+     "with its resolution, or 'not estimated' when the data show no change of load"},
+    {"load-time-window", 0, cli::Arg::kRequired, "S",
+     "with --estimate-load-time: search +-S seconds around each configured time", "0.5"},
     {"threads", 0, cli::Arg::kRequired, "N", "threads for the Ceres Jacobians", "2"},
     {"out", 'o', cli::Arg::kRequired, "DIR",
      "directory to write arm.yaml, arm_report.md and arm_fit.csv into"},
@@ -33,7 +39,7 @@ const cli::OptionSpec kArmOptions[] = {
 
 const cli::OptionTable& FitArmOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
-      "fhc-fit arm", "SESSION (--plant plant.yaml | --sim-truth) --out DIR [--force]",
+      "fhc-fit arm", "SESSION (--plant plant.yaml | --sim-truth) --out DIR [--estimate-load-time] [--force]",
       "Identify the patient's arm model from an arm-attached exercise session (elbow_flexion, "
       "shoulder_sweep, combined_reach, or a taught trajectory), with the robots' dynamics "
       "known: the cuff forces F_i = J_i^-T * tau_load from each robot's load torque, then the "
@@ -84,6 +90,14 @@ ExitCode RunFitArm(int argc, char** argv, std::ostream& out, std::ostream& err) 
   }
   constexpr QuantitySpec kSegment{"the shooting segment", "s", "s", 0.1, 100.0};
   if (auto s = args.GetQuantity("segment", kSegment)) request.options.segment_seconds = *s;
+  request.options.estimate_load_time = args.Has("estimate-load-time");
+  constexpr QuantitySpec kWindow{"the load-time search window", "s", "s", 0.05, 60.0};
+  if (auto w = args.GetQuantity("load-time-window", kWindow)) {
+    if (!request.options.estimate_load_time) {
+      throw cli::UsageError("--load-time-window needs --estimate-load-time");
+    }
+    request.options.load_time_window = *w;
+  }
   if (auto j = args.GetInt("threads")) request.options.threads = static_cast<int>(*j);
   if (request.options.threads < 1) throw cli::UsageError("--threads must be >= 1");
   ident::SetSolverLogging(args.verbose());

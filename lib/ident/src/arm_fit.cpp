@@ -866,8 +866,128 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
 
 }  // namespace
 
-ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
-                    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
+namespace {
+
+// The profile of the shooting cost over candidate times of load event `e`, the arm held at
+// its fit (`theta`, fit coordinates; the other events' values `ev`): the training part
+// within the window ±(load_time_window + one segment) of the event's time is cut into
+// segments of their own (initial states free), the event's value free, and a residual every
+// residual_ticks with none left out (the same residuals for every candidate, so the costs
+// compare). The time enters the model only through the RK4 grid (a step function of time,
+// not differentiable), so it is searched: a grid of load_time_step over the window, then the
+// RK4 step (step_ticks periods) within one coarse step of the best.
+struct ProfilePoint {
+  double time, cost;
+  int residuals, unknowns;
+};
+
+double ProfileCost(const ArmSeries& d, const model::ArmParams& g,
+                   std::vector<model::LoadEvent> events, std::size_t e, double time,
+                   bool with_event, const ArmFitOptions& o, const ArmVector& theta,
+                   std::vector<double> ev, std::size_t from, std::size_t to, int& residuals,
+                   int& unknowns) {
+  if (with_event) {
+    events[e].time = time;
+  } else {
+    events.erase(events.begin() + static_cast<std::ptrdiff_t>(e));
+    ev.erase(ev.begin() + static_cast<std::ptrdiff_t>(e));
+  }
+  ArmFitOptions oo = o;
+  oo.max_iterations = std::min(o.max_iterations, 30);
+  const std::size_t seg_ticks =
+      static_cast<std::size_t>(std::round(o.segment_seconds / d.period / o.step_ticks)) *
+      static_cast<std::size_t>(o.step_ticks);
+  std::vector<Segment> segments;
+  for (std::size_t b = from; b + seg_ticks <= to; b += seg_ticks) {
+    Segment s;
+    s.begin = b;
+    s.steps = static_cast<int>(seg_ticks / o.step_ticks);
+    for (int i = 0; i <= s.steps; ++i) {
+      const std::size_t k = b + static_cast<std::size_t>(i * o.step_ticks);
+      if (k % static_cast<std::size_t>(o.residual_ticks) == 0) s.residual_steps.push_back(i);
+    }
+    s.state = StateAt(d, g, b, theta);
+    segments.push_back(std::move(s));
+  }
+  std::array<bool, kNumArmParams> free{};
+  std::vector<char> event_free(events.size(), 0);
+  if (with_event) event_free[e] = 1;
+  ArmVector th = theta;
+  const Solved solved = Solve(d, g, events, oo, free, event_free, th, ev, segments);
+  residuals = solved.residuals;
+  unknowns = 4 * static_cast<int>(segments.size()) + (with_event ? 1 : 0);
+  return solved.cost;
+}
+
+ArmEventTime EstimateEventTime(const ArmSeries& d, const model::ArmParams& g,
+                               const std::vector<model::LoadEvent>& events, std::size_t e,
+                               const ArmFitOptions& o, const ArmVector& theta,
+                               const std::vector<double>& ev, std::size_t train_end) {
+  ArmEventTime out;
+  out.estimated = true;
+  out.configured = events[e].time;
+  out.window = o.load_time_window;
+  const double fine = d.period * o.step_ticks;
+  // The estimated forces are low-passed at 20 Hz (zero phase): a load step shows from
+  // ~50 ms before it, the model's response only after it, so the profile's minimum sits
+  // early, by up to the event guard (measured −60…−8 ms on the shipped exercises).
+  out.resolution = std::max(fine, o.event_guard);
+  out.step = fine;
+  // The samples the profile sees: whole segments aligned to residual_ticks.
+  const double lo_t = events[e].time - o.load_time_window - o.segment_seconds;
+  const double hi_t = events[e].time + o.load_time_window + o.segment_seconds;
+  const auto align = static_cast<std::size_t>(o.residual_ticks);
+  auto index_of = [&](double t) {
+    const double k = std::max(0.0, (t - d.t0) / d.period);
+    return std::min(train_end, static_cast<std::size_t>(k) / align * align);
+  };
+  const std::size_t from = index_of(lo_t), to = index_of(hi_t);
+  int m = 0, n = 0;
+  auto cost_at = [&](double t) { return ProfileCost(d, g, events, e, t, true, o, theta, ev, from, to, m, n); };
+  std::vector<ProfilePoint> points;
+  const double t_lo = std::max(d.TimeOf(from) + 0.1, events[e].time - o.load_time_window);
+  const double t_hi = std::min(d.TimeOf(to) - 0.1, events[e].time + o.load_time_window);
+  if (!(t_hi > t_lo)) {
+    out.note = "the search window lies outside the training part";
+    return out;
+  }
+  for (double t = t_lo; t <= t_hi + 1e-9; t += o.load_time_step) {
+    points.push_back({t, cost_at(t), m, n});
+  }
+  auto best = std::min_element(points.begin(), points.end(),
+                               [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
+  const double coarse_best = best->time;
+  for (double t = coarse_best - o.load_time_step + fine; t < coarse_best + o.load_time_step - 1e-9;
+       t += fine) {
+    if (std::abs(t - coarse_best) < 1e-12 || t < t_lo || t > t_hi) continue;
+    points.push_back({t, cost_at(t), m, n});
+  }
+  std::sort(points.begin(), points.end(),
+            [](const ProfilePoint& a, const ProfilePoint& b) { return a.time < b.time; });
+  best = std::min_element(points.begin(), points.end(),
+                          [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
+  out.candidates = static_cast<int>(points.size());
+  const double s2 = 2.0 * best->cost / std::max(1, best->residuals - best->unknowns);
+  // The 1σ interval of the profile: where the sum of squares rises by at most s² (χ²₁ = 1).
+  double lo = best->time, hi = best->time;
+  for (const ProfilePoint& p : points) {
+    if (2.0 * (p.cost - best->cost) <= s2) {
+      lo = std::min(lo, p.time);
+      hi = std::max(hi, p.time);
+    }
+  }
+  out.time = best->time;
+  out.sigma = std::max(0.5 * (hi - lo), 0.5 * fine);
+  int mn = 0, nn = 0;
+  const double none = ProfileCost(d, g, events, e, 0.0, false, o, theta, ev, from, to, mn, nn);
+  out.detection_sigma = s2 > 0.0 ? std::sqrt(std::max(0.0, 2.0 * (none - best->cost) / s2)) : 0.0;
+  out.detected = out.detection_sigma > o.load_time_detect_sigma;
+  out.at_edge = best->time - t_lo < 0.5 * o.load_time_step || t_hi - best->time < 0.5 * o.load_time_step;
+  return out;
+}
+
+ArmFitResult FitArmAt(const ArmSeries& d, const model::ArmParams& prior,
+                      const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
   const ArmFitSpan span = SplitSession(d, o);
   ArmFitResult r;
   r.prior = ArmVectorOf(prior);
@@ -893,6 +1013,60 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
   return r;
 }
 
+}  // namespace
+
+ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
+                    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
+  ArmFitResult first = FitArmAt(d, prior, events, o);
+  if (!o.estimate_load_time || events.empty()) return first;
+  // Each event's time by its profile around the configured one, the arm held at the first
+  // fit; then the whole fit again at the estimated times (its guard, its segments).
+  const ArmFitSpan span = SplitSession(d, o);
+  ArmVector theta = ArmFitCoordinates(first.estimate);
+  std::vector<double> ev;
+  for (const ArmEventFit& f : first.events) ev.push_back(f.estimate);
+  std::vector<model::LoadEvent> moved = events;
+  std::vector<ArmEventTime> times;
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    times.push_back(EstimateEventTime(d, prior, events, e, o, theta, ev, span.train_end));
+    if (times.back().detected && !times.back().at_edge) moved[e].time = times.back().time;
+  }
+  // Events stay in the config's order (LoadAt needs them sorted): an estimate that would
+  // pass a neighbour is not applied.
+  for (std::size_t e = 0; e < moved.size(); ++e) {
+    const bool after_prev = e == 0 || moved[e].time >= moved[e - 1].time;
+    const bool before_next = e + 1 == moved.size() || moved[e].time <= events[e + 1].time;
+    if (!after_prev || !before_next) {
+      moved[e].time = events[e].time;
+      times[e].detected = false;
+      times[e].note = "the estimate would pass a neighbouring event";
+    }
+  }
+  ArmFitResult r = FitArmAt(d, prior, moved, o);
+  for (std::size_t e = 0; e < r.events.size(); ++e) r.events[e].time = times[e];
+  for (std::size_t e = 0; e < r.events.size(); ++e) {
+    const ArmEventTime& t = r.events[e].time;
+    auto fmt = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.3f", v);
+      return std::string(b);
+    };
+    if (!t.estimated) continue;
+    if (!t.detected) {
+      r.problems.push_back("load event " + std::to_string(e + 1) + ": no change of the arm's load is "
+                           "detectable within +-" + fmt(t.window) + " s of the configured t = " +
+                           fmt(t.configured) + " s (the best candidate explains the forces only " +
+                           fmt(t.detection_sigma) + " sigma better than no event): its time cannot be "
+                           "estimated from this session, and the configured time is not confirmed");
+    } else if (t.at_edge) {
+      r.problems.push_back("load event " + std::to_string(e + 1) + ": the best time " + fmt(t.time) +
+                           " s is at the edge of the +-" + fmt(t.window) + " s search around t = " +
+                           fmt(t.configured) + " s: widen --load-time-window");
+    }
+  }
+  return r;
+}
+
 // ---------------------------------------------------------------------------------------
 // The session → arm.yaml, arm_report.md, arm_fit.csv.
 
@@ -913,6 +1087,20 @@ std::string Sig(double v) {
 }
 
 }  // namespace
+
+std::string EventTimeText(const ArmEventFit& ev) {
+  char b[160];
+  if (!ev.time.estimated) {
+    std::snprintf(b, sizeof b, "%.3f s, configured", ev.event.time);
+  } else if (ev.time.detected && !ev.time.at_edge) {
+    std::snprintf(b, sizeof b, "%.3f s estimated (± %.0f ms: the force estimate's low-pass), "
+                  "configured %.3f s", ev.event.time, 1000.0 * ev.time.resolution, ev.time.configured);
+  } else {
+    std::snprintf(b, sizeof b, "%.3f s configured, NOT ESTIMATED: %s", ev.event.time,
+                  ev.time.detected ? "best at the search's edge" : "no change detected");
+  }
+  return b;
+}
 
 std::string FormatArmTable(const ArmFitResult& fit) {
   std::ostringstream s;
@@ -976,7 +1164,7 @@ std::string FormatArmTable(const ArmFitResult& fit) {
   for (std::size_t e = 0; e < fit.events.size(); ++e) {
     const ArmEventFit& ev = fit.events[e];
     const bool torque = ev.event.kind == model::LoadEventKind::kTorque;
-    s << "| event " << e + 1 << " (t = " << Num(ev.event.time) << " s, "
+    s << "| event " << e + 1 << " (t = " << EventTimeText(ev) << ", "
       << (ev.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder") << ", "
       << (torque ? "added torque" : "stiffness") << ") | " << (torque ? "N*m" : "N*m/rad") << " | "
       << Sig(ev.estimate) << " | ";
@@ -1069,6 +1257,29 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
         ParamNode(e.estimate, e.sigma, torque ? "N*m" : "N*m/rad", e.identified, false,
                   e.event.value, f.truth ? std::optional<double>(e.event.value) : std::nullopt);
     n["time"] = e.event.time;
+    if (e.time.estimated) {
+      YAML::Node t;
+      t["configured"] = e.time.configured;
+      t["detected"] = e.time.detected;
+      t["at_window_edge"] = e.time.at_edge;
+      if (e.time.detected && !e.time.at_edge) {
+        t["estimate"] = e.time.time;
+        t["sigma_statistical"] = e.time.sigma;
+      } else {
+        t["estimate"] = "not estimated";
+      }
+      t["resolution"] = e.time.resolution;
+      t["grid_step"] = e.time.step;
+      t["window"] = e.time.window;
+      t["candidates"] = e.time.candidates;
+      t["detection_sigma"] = e.time.detection_sigma;
+      t["method"] =
+          "profile of the shooting cost over candidate times (arm held at its first fit), "
+          "grid then RK4 step; sigma_statistical where the sum of squares rises by the residual "
+          "variance; resolution: the force estimate's low-pass, which biases the minimum early "
+          "by up to it";
+      n["time_estimate"] = t;
+    }
     n["joint"] = e.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder";
     n["kind"] = torque ? "torque" : "stiffness";
     events.push_back(n);

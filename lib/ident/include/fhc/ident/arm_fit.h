@@ -221,15 +221,46 @@ struct ArmFitOptions {
   double max_prior_conflict_sigma = 4.0;
   /// ... among those whose σ released is at most this share of the released value.
   double max_prior_check_sigma = 0.25;
+  /// Estimate each load event's time (a profile over candidate times within ±window of the
+  /// configured time) and fit at the estimated times.
+  bool estimate_load_time = false;
+  double load_time_window = 0.5;  ///< [s]
+  double load_time_step = 0.02;   ///< [s] the coarse grid; then the RK4 step around its best
+  /// The best candidate must explain the forces this many σ better than no event (√ΔSSR/s),
+  /// else the event is "not detected".
+  double load_time_detect_sigma = 5.0;
   int max_iterations = 100;
   int threads = 2;
 };
 
+/// A load event's time estimated (ArmFitOptions::estimate_load_time).
+struct ArmEventTime {
+  bool estimated = false;   ///< false: the configured time, not searched
+  double configured = 0.0;  ///< [s] the config's time (the centre of the search)
+  double time = 0.0;        ///< [s] the profile's best (valid when detected and not at_edge)
+  /// [s] statistical: half the 1σ interval of the profile (at least step/2); the bias of
+  /// `resolution` comes on top.
+  double sigma = 0.0;
+  /// [s] what the time is good to: the force estimate's low-pass (the event guard, 0.1 s),
+  /// which shifts the minimum early by up to this; at least `step`.
+  double resolution = 0.0;
+  double step = 0.0;        ///< [s] the finest grid step (the RK4 step)
+  double window = 0.0;      ///< [s] searched ±window around `configured`
+  int candidates = 0;
+  /// √(ΔSSR/s²) of the best candidate against no event at all: how clearly the data show a
+  /// change of load in the window.
+  double detection_sigma = 0.0;
+  bool detected = false;
+  bool at_edge = false;  ///< the best candidate on the window's edge: not bracketed
+  std::string note;
+};
+
 /// One load event of the session with its fitted value.
 struct ArmEventFit {
-  model::LoadEvent event;  ///< time, joint, kind from the config; value = the prior
+  model::LoadEvent event;  ///< time (estimated if time.estimated), joint, kind; value = the prior
   double estimate = 0.0, sigma = 0.0;
   bool identified = false;
+  ArmEventTime time;
 };
 
 struct ArmFitResult {
