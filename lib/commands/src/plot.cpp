@@ -746,11 +746,11 @@ plot::Figure ArmFitFigure(const ArmFitCsv& data) {
     plot::Series est;
     est.x = cols[0];
     est.y = cols[1 + c];
-    est.label = "estimated (J^-T tau_load)";
+    est.label = "estimated from the robots' torques";
     plot::Series pred;
     pred.x = cols[0];
     pred.y = cols[5 + c];
-    pred.label = "arm model, free run";
+    pred.label = "identified arm model (free run)";
     pred.style = plot::LineStyle::kDashed;
     panel.series = {est, pred};
     plot::XSpan span;

@@ -1074,6 +1074,14 @@ namespace {
 
 std::string Num(double v) { return FormatShortest(v); }
 
+// A session time as a reader wants it: milliseconds (the control period's midpoints make
+// the exact values 15.000499999998349).
+std::string Ms(double t) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", t);
+  return b;
+}
+
 std::string Percent(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f", v);
@@ -1104,13 +1112,22 @@ std::string EventTimeText(const ArmEventFit& ev) {
 
 std::string FormatArmTable(const ArmFitResult& fit) {
   std::ostringstream s;
-  s << "| parameter | unit | value | σ | σ % | prior | truth | error % | status |\n"
-    << "|---|---|---|---|---|---|---|---|---|\n";
+  // What each row is, in a therapist's words (ArmParamTable's meanings carry formulas).
+  static const char* const kWhat[kNumArmParams] = {
+      "inertia seen at the shoulder (both segments)", "forearm + hand inertia about the elbow",
+      "coupling inertia of the two segments", "shoulder stiffness",
+      "elbow stiffness", "shoulder relaxed angle",
+      "elbow relaxed angle", "shoulder damping",
+      "elbow damping", "forearm cuff: tissue stiffness",
+      "upper-arm cuff: tissue stiffness", "forearm cuff: tissue damping",
+      "upper-arm cuff: tissue damping"};
+  s << "| parameter | what | unit | value | σ | σ % | prior | truth | error % | status |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int p = 0; p < kNumArmParams; ++p) {
     const ArmParamInfo& info = ArmParamTable()[p];
     const double v = fit.estimate[p];
     const bool scaled = p <= kArmP3 && fit.inertia_scaled[p];
-    s << "| " << info.name << " | " << info.unit << " | " << Sig(v) << " | ";
+    s << "| " << info.name << " | " << kWhat[p] << " | " << info.unit << " | " << Sig(v) << " | ";
     if (fit.identified[p] || scaled) {
       s << Sig(fit.sigma[p]) << " | " << Percent(100.0 * fit.sigma[p] / std::abs(v)) << " | ";
     } else {
@@ -1139,8 +1156,10 @@ std::string FormatArmTable(const ArmFitResult& fit) {
     if (i == kArmP2) continue;  // p2 is its own coordinate, above
     const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
     const double v = fit.coordinates[i];
-    s << "| " << info.name << (i == kArmP3 ? " = p3/sqrt(p1*p2)" : "") << " | " << info.unit
-      << " | " << Sig(v) << " | ";
+    s << "| " << info.name << (i == kArmP3 ? " = p3/sqrt(p1*p2)" : "") << " | "
+      << (i == kArmP3 ? "fit coordinate: how the coupling compares (< 1: physical)"
+                      : "fit coordinate: how the mass is spread along the arm")
+      << " | " << info.unit << " | " << Sig(v) << " | ";
     if (fit.coordinates_free[i]) {
       s << Sig(fit.coordinates_sigma[i]) << " | "
         << Percent(100.0 * fit.coordinates_sigma[i] / std::abs(v)) << " | ";
@@ -1164,9 +1183,9 @@ std::string FormatArmTable(const ArmFitResult& fit) {
   for (std::size_t e = 0; e < fit.events.size(); ++e) {
     const ArmEventFit& ev = fit.events[e];
     const bool torque = ev.event.kind == model::LoadEventKind::kTorque;
-    s << "| event " << e + 1 << " (t = " << EventTimeText(ev) << ", "
-      << (ev.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder") << ", "
-      << (torque ? "added torque" : "stiffness") << ") | " << (torque ? "N*m" : "N*m/rad") << " | "
+    s << "| event " << e + 1 << " | load change at t = " << EventTimeText(ev) << ": "
+      << (ev.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder") << " "
+      << (torque ? "added torque" : "stiffness") << " | " << (torque ? "N*m" : "N*m/rad") << " | "
       << Sig(ev.estimate) << " | ";
     if (ev.identified) {
       s << Sig(ev.sigma) << " | " << Percent(100.0 * ev.sigma / std::abs(ev.estimate)) << " | ";
@@ -1219,8 +1238,12 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
                    " s segments, RK4 " + std::to_string(req.options.step_ticks) +
                    " ticks, a residual every " + std::to_string(req.options.residual_ticks) +
                    " ticks) on the cuff forces J^-T tau_load estimated from the robots' plant";
-  prov["training"] = "t = " + Num(f.train_from) + " to " + Num(f.train_to) + " s";
-  prov["validation"] = "t = " + Num(f.held_from) + " to " + Num(f.held_to) + " s (held out)";
+  prov["training"] = "t = " + Ms(f.train_from) + " to " + Ms(f.train_to) + " s";
+  prov["validation"] = "t = " + Ms(f.held_from) + " to " + Ms(f.held_to) + " s (held out)";
+  // The exact spans, as data.
+  prov["training_from_s"] = f.train_from;
+  prov["training_to_s"] = f.train_to;
+  prov["validation_to_s"] = f.held_to;
   root["provenance"] = prov;
   YAML::Node params;
   for (int p = 0; p < kNumArmParams; ++p) {
@@ -1316,8 +1339,8 @@ std::string ArmReport(const ArmFitOutcome& o, const ArmFitRequest& req, const st
   s << "- session: `" << req.session.string() << "` (exercise " << o.exercise << ")\n"
     << "- plant (robots' dynamics): " << o.plant << "\n"
     << "- config: " << config << "\n"
-    << "- training t = " << Num(f.train_from) << "–" << Num(f.train_to)
-    << " s, held out t = " << Num(f.held_from) << "–" << Num(f.held_to) << " s\n\n"
+    << "- training t = " << Ms(f.train_from) << "–" << Ms(f.train_to)
+    << " s, held out t = " << Ms(f.held_from) << "–" << Ms(f.held_to) << " s\n\n"
     << FormatArmTable(f) << "\n"
     << "σ: from the Schur-reduced information of the shooting fit scaled by its residual "
        "variance. A parameter whose σ would exceed "
