@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -129,39 +131,192 @@ TEST(ArmFit, RecoversTheSimArmOnEachShippedExercise) {
 }
 
 // The prior is the truth on the sim, so the parameters fixed at it are right by construction.
-// With a prior 30 % off in every parameter (what an anthropometric table may miss by), the
-// fit fixes what it cannot determine at those wrong values. It must then either stay within
-// 5 % of the truth on what it calls identified, or be rejected: never an accepted wrong arm.
-// (Measured: rejected — p3 fixed 30 % high drives the free p1 to a mass matrix that is not
-// positive definite and the solver fails; README "fhc-fit arm".)
+// With a prior 30 % off in every parameter (what an anthropometric table may miss by: the
+// body mass, and with it every segment's mass and inertia), the fit fixes what it cannot
+// determine at those wrong values. On each shipped exercise it must then either stay within
+// 5 % of the truth on what it calls identified, or be rejected with a reason naming the
+// prior: never an accepted wrong arm. The inertia's coordinates p1/p2 and rho do not depend
+// on the body mass, so fixing them is harmless; a stiffness fixed 30 % off is not, and the
+// gate sees it (its rough free estimate is many σ from the prior). Measured: README
+// "fhc-fit arm".
 TEST(ArmFit, APriorOffBy30PercentIsNeverPassedOffAsTheArm) {
   SetSolverLogging(false);
-  const session::Session s = session::ReadSession(Captured("combined_reach"));
-  const model::RigParams rig =
-      experiment::SimRigFor(experiment::ReadSessionConfig(s).config);  // with its load event
-  ASSERT_EQ(rig.load_events.size(), 1u);
+  for (const std::string exercise : {"elbow_flexion", "shoulder_sweep", "combined_reach"}) {
+    const session::Session s = session::ReadSession(Captured(exercise));
+    const model::RigParams rig =
+        experiment::SimRigFor(experiment::ReadSessionConfig(s).config);  // with its load event
+    ASSERT_EQ(rig.load_events.size(), 1u);
+    const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                     model::MakeRobotModel(rig.robot[1])};
+    const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+    model::ArmParams prior = rig.arm;
+    prior.upper_arm.mass *= 1.3;
+    prior.upper_arm.inertia *= 1.3;
+    prior.forearm.mass *= 1.3;
+    prior.forearm.inertia *= 1.3;
+    prior.joint_stiffness *= 1.3;
+    prior.joint_damping *= 1.3;
+    for (double& k : prior.tissue_stiffness) k *= 1.3;
+    for (double& d : prior.tissue_damping) d *= 1.3;
+    ArmFitResult fit = FitArm(data, prior, rig.load_events);
+    fit.truth = ArmVectorOf(rig.arm);
+    std::cout << exercise << ", prior 30 % off:\n" << FormatArmTable(fit);
+    for (const auto& c : fit.fixed_checks) {
+      std::cout << "fixed " << c.name << ": free " << c.free_estimate << " +- " << c.free_sigma
+                << ", prior " << c.prior << "\n";
+    }
+    for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+    // Whatever the verdict, M(θ) is positive definite: the solver cannot leave physical arms.
+    EXPECT_GT(fit.estimate[kArmP1] * fit.estimate[kArmP2],
+              fit.estimate[kArmP3] * fit.estimate[kArmP3])
+        << exercise;
+    if (!fit.problems.empty()) {
+      // Rejected: nothing is claimed, and the reason says the prior is what is wrong.
+      const bool names_prior =
+          std::any_of(fit.problems.begin(), fit.problems.end(), [](const std::string& p) {
+            return p.find("the prior does not fit this arm") != std::string::npos;
+          });
+      EXPECT_TRUE(names_prior) << exercise;
+      continue;
+    }
+    for (int p = 0; p < kNumArmParams; ++p) {
+      if (!fit.identified[p]) continue;
+      const double t = (*fit.truth)[p];
+      EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t)) << exercise << " " << ArmParamTable()[p].name;
+    }
+  }
+}
+
+// σ of p1, p2, p3 come from the fit's inertia coordinates by the delta method; checked here
+// against Monte-Carlo: coordinates drawn from their reported covariance, mapped to p by the
+// fit's own mapping, the sample σ of each p within 5 % of the reported one. Shoulder_sweep
+// with the 2 % rule relaxed to 5 % keeps p1/p2 free besides p2, so p1 and p3 carry two
+// coordinates' (correlated) errors.
+TEST(ArmFit, InertiaSigmaByTheDeltaMethodMatchesMonteCarlo) {
+  SetSolverLogging(false);
+  const session::Session s = session::ReadSession(Captured("shoulder_sweep"));
+  const model::RigParams rig = experiment::SimRigFor(experiment::ReadSessionConfig(s).config);
   const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
                                                    model::MakeRobotModel(rig.robot[1])};
   const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
-  model::ArmParams prior = rig.arm;
-  prior.upper_arm.mass *= 1.3;
-  prior.upper_arm.inertia *= 1.3;
-  prior.forearm.mass *= 1.3;
-  prior.forearm.inertia *= 1.3;
-  prior.joint_stiffness *= 1.3;
-  prior.joint_damping *= 1.3;
-  for (double& k : prior.tissue_stiffness) k *= 1.3;
-  for (double& d : prior.tissue_damping) d *= 1.3;
-  ArmFitResult fit = FitArm(data, prior, rig.load_events);
-  fit.truth = ArmVectorOf(rig.arm);
-  std::cout << "combined_reach, prior 30 % off:\n" << FormatArmTable(fit);
-  for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
-  if (!fit.problems.empty()) return;  // rejected: nothing is claimed
-  for (int p = 0; p < kNumArmParams; ++p) {
-    if (!fit.identified[p]) continue;
-    const double t = (*fit.truth)[p];
-    EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t)) << ArmParamTable()[p].name;
+  ArmFitOptions o;
+  o.max_relative_sigma = 0.05;
+  const ArmFitResult fit = FitArm(data, rig.arm, rig.load_events, o);
+  std::cout << FormatArmTable(fit);
+  ASSERT_TRUE(fit.covariance_ok);
+  ASSERT_TRUE(fit.coordinates_free[kArmP2]);
+  ASSERT_TRUE(fit.coordinates_free[kArmP1]) << "p1/p2 fixed even at 5 %: the check is weak";
+  const Eigen::Matrix3d cov = fit.coordinates_covariance;
+  // Cholesky of the covariance over the free coordinates (fixed ones have zero rows).
+  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
+  std::vector<int> free;
+  for (int i = 0; i < 3; ++i) {
+    if (fit.coordinates_free[i]) free.push_back(i);
   }
+  Eigen::MatrixXd sub(free.size(), free.size());
+  for (std::size_t a = 0; a < free.size(); ++a) {
+    for (std::size_t b = 0; b < free.size(); ++b) sub(a, b) = cov(free[a], free[b]);
+  }
+  const Eigen::MatrixXd ls = sub.llt().matrixL();
+  for (std::size_t a = 0; a < free.size(); ++a) {
+    for (std::size_t b = 0; b < free.size(); ++b) l(free[a], free[b]) = ls(a, b);
+  }
+  std::mt19937_64 rng(20);
+  std::normal_distribution<double> normal;
+  const int n = 40000;
+  std::array<double, 3> sum{}, sum2{};
+  ArmVector u = ArmFitCoordinates(fit.estimate);
+  for (int i = 0; i < 3; ++i) u[i] = fit.coordinates[i];
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d z(normal(rng), normal(rng), normal(rng));
+    const Eigen::Vector3d du = l * z;
+    ArmVector draw = u;
+    for (int i = 0; i < 3; ++i) draw[i] += du(i);
+    const ArmVector p = ArmPhysical(draw);
+    for (int i = 0; i < 3; ++i) {
+      sum[i] += p[i];
+      sum2[i] += p[i] * p[i];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    const double mean = sum[i] / n;
+    const double sd = std::sqrt(std::max(0.0, sum2[i] / n - mean * mean));
+    std::cout << ArmParamTable()[i].name << ": delta sigma " << fit.sigma[i] << ", Monte-Carlo "
+              << sd << "\n";
+    EXPECT_NEAR(fit.sigma[i], sd, 0.05 * sd) << ArmParamTable()[i].name;
+    EXPECT_GT(sd, 0.0);
+  }
+  // p1's σ is not p2's scaled by the ratio: the ratio's own error shows.
+  EXPECT_GT(fit.sigma[kArmP1] / fit.estimate[kArmP1],
+            1.05 * fit.sigma[kArmP2] / fit.estimate[kArmP2]);
+}
+
+// The load event's time estimated (ArmFitOptions::estimate_load_time): on each shipped
+// exercise, with the config's time 0.3 s late (a therapist's note of when the load was
+// added), the profile finds the sim's true time within 75 ms and within its stated
+// resolution (the force estimate's low-pass, 0.1 s) + 4σ + the RK4 step, and the refit at
+// that time recovers the load within 5 %. An event the
+// data do not show (a second torque event at 5 s whose value the data put at 0) is "not
+// detected" and the fit is rejected saying so: never an invented time.
+TEST(ArmFit, EstimatesTheLoadEventTime) {
+  SetSolverLogging(false);
+  ArmFitOptions o;
+  o.estimate_load_time = true;
+  for (const std::string exercise : {"elbow_flexion", "shoulder_sweep", "combined_reach"}) {
+    const session::Session s = session::ReadSession(Captured(exercise));
+    const model::RigParams rig = experiment::SimRigFor(experiment::ReadSessionConfig(s).config);
+    ASSERT_EQ(rig.load_events.size(), 1u);
+    const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                     model::MakeRobotModel(rig.robot[1])};
+    const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+    const double truth = rig.load_events[0].time;
+    std::vector<model::LoadEvent> late = rig.load_events;
+    late[0].time += 0.3;
+    ArmFitResult fit = FitArm(data, rig.arm, late, o);
+    fit.truth = ArmVectorOf(rig.arm);
+    ASSERT_EQ(fit.events.size(), 1u);
+    const ArmEventTime& t = fit.events[0].time;
+    std::cout << exercise << ": configured " << t.configured << " s, estimated " << t.time
+              << " +- " << t.sigma << " s (truth " << truth << ", error "
+              << 1000.0 * (t.time - truth) << " ms), detection " << t.detection_sigma
+              << " sigma, " << t.candidates << " candidates; load " << fit.events[0].estimate
+              << "\n";
+    for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+    EXPECT_TRUE(t.estimated);
+    EXPECT_TRUE(t.detected) << exercise;
+    EXPECT_FALSE(t.at_edge) << exercise;
+    EXPECT_NEAR(t.time, truth, 0.075) << exercise;
+    EXPECT_NEAR(t.time, truth, t.resolution + 4.0 * t.sigma + t.step) << exercise;
+    EXPECT_DOUBLE_EQ(fit.events[0].event.time, t.time);
+    EXPECT_TRUE(fit.problems.empty()) << exercise;
+    EXPECT_NEAR(fit.events[0].estimate, rig.load_events[0].value,
+                0.05 * std::abs(rig.load_events[0].value))
+        << exercise;
+  }
+  // No change at 5 s: not detected, the fit says so.
+  const session::Session s = session::ReadSession(Captured("elbow_flexion"));
+  const model::RigParams rig = experiment::SimRigFor(experiment::ReadSessionConfig(s).config);
+  const std::array<model::RobotModel, 2> models = {model::MakeRobotModel(rig.robot[0]),
+                                                   model::MakeRobotModel(rig.robot[1])};
+  const ArmSeries data = MakeArmSeries(s.records, rig, models, true);
+  std::vector<model::LoadEvent> events = rig.load_events;
+  model::LoadEvent phantom = events[0];
+  phantom.time = 5.0;
+  phantom.value = 1.0;  // what the therapist thought was added
+  events.insert(events.begin(), phantom);
+  const ArmFitResult fit = FitArm(data, rig.arm, events, o);
+  ASSERT_EQ(fit.events.size(), 2u);
+  std::cout << "phantom event: detection " << fit.events[0].time.detection_sigma
+            << " sigma; real: " << fit.events[1].time.time << " s, "
+            << fit.events[1].time.detection_sigma << " sigma\n";
+  for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
+  EXPECT_FALSE(fit.events[0].time.detected);
+  EXPECT_DOUBLE_EQ(fit.events[0].event.time, 5.0);  // the configured time, marked not estimated
+  EXPECT_TRUE(fit.events[1].time.detected);
+  EXPECT_TRUE(std::any_of(fit.problems.begin(), fit.problems.end(), [](const std::string& p) {
+    return p.find("load event 1: no change of the arm's load is detectable") != std::string::npos;
+  }));
+  EXPECT_NE(FormatArmTable(fit).find("NOT ESTIMATED: no change detected"), std::string::npos);
 }
 
 // A plant whose drive gain k2 is 20 % low (every drive torque of joint 2 wrong by 20 %), or

@@ -68,6 +68,25 @@ ArmVector ArmVectorOf(const model::ArmParams& arm) {
   return p;
 }
 
+const std::array<ArmCoordinateInfo, 3>& ArmInertiaCoordinateTable() {
+  // ρ < 1 strictly: at ρ = 1 the mass matrix is singular with the elbow straight; an adult's
+  // arm has ρ ≈ 0.8 (rig_defaults.cpp: 0.77), p1/p2 ≈ 2–5.
+  static const std::array<ArmCoordinateInfo, 3> table = {{
+      {"p1/p2", "1", 0.05, 50.0},
+      {"p2", "kg*m^2", 1e-5, 2.0},
+      {"rho", "1", 1e-3, 0.995},
+  }};
+  return table;
+}
+
+ArmVector ArmFitCoordinates(const ArmVector& physical) {
+  ArmVector u = physical;
+  u[kArmP1] = physical[kArmP1] / physical[kArmP2];
+  u[kArmP2] = physical[kArmP2];
+  u[kArmP3] = physical[kArmP3] / std::sqrt(physical[kArmP1] * physical[kArmP2]);
+  return u;
+}
+
 ArmSeries MakeArmSeries(std::span<const session::TickRecord> records, const model::RigParams& rig,
                         const std::array<model::RobotModel, 2>& models, bool with_truth,
                         const LoadTorqueOptions& options) {
@@ -118,6 +137,13 @@ ArmSeries MakeArmSeries(std::span<const session::TickRecord> records, const mode
 }
 
 namespace {
+
+// The arm's dynamics from the fit's coordinates (ArmFitCoordinates).
+template <typename T>
+ArmDynamicsT<T> UnpackFit(const T* u) {
+  const std::array<T, kNumArmParams> p = ArmPhysicalFromCoordinates(u);
+  return UnpackArm(p.data());
+}
 
 // The arm posture whose cuffs are c1 (forearm) and c2 (upper arm): θs from the upper-arm cuff's
 // direction from the shoulder, θe from the forearm cuff's direction from the elbow.
@@ -206,7 +232,7 @@ struct ArmSegmentError {
 
   template <typename T>
   bool operator()(T const* const* blocks, T* residuals) const {
-    const ArmDynamicsT<T> a = UnpackArm(blocks[0]);
+    const ArmDynamicsT<T> a = UnpackFit(blocks[0]);
     const T* const* ev = blocks + 1;
     const T* st = blocks[1 + events->size()];
     Eigen::Matrix<T, 4, 1> s(st[0], st[1], st[2], st[3]);
@@ -256,6 +282,7 @@ struct Solved {
   ArmVector sigma{};
   std::vector<double> event_sigma;
   Eigen::MatrixXd correlation;  // over the free parameters, in `free_index` order
+  Eigen::MatrixXd covariance;   // the same order
   std::vector<int> free_index;  // 0..12 arm parameters, 13+e events
 };
 
@@ -317,6 +344,7 @@ void EstimateCovariance(ceres::Problem& problem, const ArmFitOptions& o, bool so
   Eigen::MatrixXd cov =
       scale.cwiseInverse().asDiagonal() * cov_scaled * scale.cwiseInverse().asDiagonal() * s2;
   out.correlation = Eigen::MatrixXd::Identity(nf, nf);
+  out.covariance = cov.topLeftCorner(nf, nf);
   for (int a = 0; a < nf; ++a) {
     const double sa = undetermined[a] ? kInf : std::sqrt(std::max(0.0, cov(a, a)));
     const int p = out.free_index[a];
@@ -365,8 +393,14 @@ Solved Solve(const ArmSeries& d, const model::ArmParams& g,
       fixed.push_back(p);
       continue;
     }
-    problem.SetParameterLowerBound(theta.data(), p, ArmParamTable()[p].lower);
-    problem.SetParameterUpperBound(theta.data(), p, ArmParamTable()[p].upper);
+    // theta holds the fit's coordinates: the inertia's are bounded to physical arms.
+    const bool inertia = p <= kArmP3;
+    problem.SetParameterLowerBound(
+        theta.data(), p,
+        inertia ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower);
+    problem.SetParameterUpperBound(
+        theta.data(), p,
+        inertia ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper);
     out.free_index.push_back(p);
   }
   if (static_cast<int>(fixed.size()) == kNumArmParams) {
@@ -409,7 +443,7 @@ std::vector<ArmFitResult::Trace> FreeRun(const ArmSeries& d, const model::ArmPar
                                          const std::vector<model::LoadEvent>& events,
                                          const ArmVector& theta, const std::vector<double>& ev,
                                          const ArmFitOptions& o) {
-  const ArmDynamicsT<double> a = UnpackArm(theta.data());
+  const ArmDynamicsT<double> a = UnpackFit(theta.data());
   std::vector<const double*> evp;
   for (const double& v : ev) evp.push_back(&v);
   Eigen::Vector4d s = StateAt(d, g, 0, theta);
@@ -417,6 +451,9 @@ std::vector<ArmFitResult::Trace> FreeRun(const ArmSeries& d, const model::ArmPar
   const auto step = static_cast<std::size_t>(o.step_ticks);
   const auto stride = static_cast<std::size_t>(o.residual_ticks);
   for (std::size_t k = 0; k + step < d.size(); k += step) {
+    // A diverged free run (an arm far from the forces: wrong plant) ends the trace there;
+    // the held-out comparison then has no samples and the gate says the fit failed.
+    if (!s.allFinite()) break;
     if (k % stride == 0) {
       const model::ArmTrig<double> trig = model::ComputeArmTrig(model::Vector2(s(0), s(1)));
       const auto f = ArmCuffForces(g, a, trig, model::Vector2(s(2), s(3)), {d.x[0][k], d.x[1][k]},
@@ -567,12 +604,8 @@ DeterminedFit FitUntilDetermined(const ArmSeries& d, const model::ArmParams& geo
     if (!fit.solved.covariance_ok) break;
     const std::vector<int> fix = UndeterminedToFix(fit.solved, theta, ev, o);
     if (fix.empty()) break;
-    // Fixing one base inertia at its prior while the others keep this round's values can
-    // leave M(θ) without a positive determinant (p1·p2 > p3² fails): the free ones restart
-    // from the prior too.
-    if (std::any_of(fix.begin(), fix.end(), [](int i) { return i <= kArmP3; })) {
-      for (int i = kArmP1; i <= kArmP3; ++i) theta[i] = prior[i];
-    }
+    // (The inertia's coordinates keep every combination physical: fixing one at its
+    // prior leaves the others where they are.)
     for (int idx : fix) {
       if (idx >= kNumArmParams) {
         fit.event_free[idx - kNumArmParams] = 0;
@@ -586,12 +619,48 @@ DeterminedFit FitUntilDetermined(const ArmSeries& d, const model::ArmParams& geo
   return fit;
 }
 
-// r's estimates, σ (0 where fixed), bound flags, load events and solver figures from the
-// final fit.
+// Each arm parameter (or inertia coordinate) the final fit holds at its prior, released alone
+// beside the final fit's free ones and refitted from the final values: its estimate and σ
+// there. (The rounds' own estimates are no measure: with everything free, the weakly
+// determined parameters wander to their bounds.)
+std::vector<ArmFitResult::FixedCheck> ReleaseEachFixed(
+    const ArmSeries& d, const model::ArmParams& geometry,
+    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o, const ArmVector& prior,
+    const DeterminedFit& fit, const ArmVector& theta, const std::vector<double>& ev,
+    const std::vector<Segment>& segments) {
+  std::vector<ArmFitResult::FixedCheck> out;
+  if (!fit.solved.covariance_ok) return out;
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (fit.free[p]) continue;
+    std::array<bool, kNumArmParams> free = fit.free;
+    free[p] = true;
+    ArmVector th = theta;
+    std::vector<double> e = ev;
+    std::vector<Segment> seg = segments;
+    ArmFitOptions oo = o;
+    oo.max_iterations = std::min(o.max_iterations, 30);
+    const Solved solved = Solve(d, geometry, events, oo, free, fit.event_free, th, e, seg);
+    const double lower = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower;
+    const double upper = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper;
+    const double tol = 1e-6 * std::max(1.0, std::abs(upper - lower));
+    ArmFitResult::FixedCheck c;
+    c.name = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].name : ArmParamTable()[p].name;
+    c.free_estimate = th[p];
+    c.free_sigma = solved.covariance_ok ? solved.sigma[p] : kInf;
+    c.prior = prior[p];
+    c.at_bound = th[p] - lower < tol || upper - th[p] < tol;
+    out.push_back(c);
+  }
+  return out;
+}
+
+// r's estimates (physical; theta holds the fit's coordinates), σ (0 where fixed; p1..p3 by
+// the delta method from the coordinates' covariance), bound flags, load events and solver
+// figures from the final fit.
 void StoreEstimates(const DeterminedFit& fit, const ArmVector& theta, const std::vector<double>& ev,
                     const std::vector<model::LoadEvent>& events, ArmFitResult& r) {
   const Solved& solved = fit.solved;
-  r.estimate = theta;
+  r.estimate = ArmPhysical(theta);
   r.identified = fit.free;
   r.sigma = solved.sigma;
   r.iterations = solved.iterations;
@@ -599,12 +668,57 @@ void StoreEstimates(const DeterminedFit& fit, const ArmVector& theta, const std:
   r.covariance_ok = solved.covariance_ok;
   r.residuals = solved.residuals;
   r.residual_rms = std::sqrt(2.0 * solved.cost / std::max(1, solved.residuals));
-  for (int p = 0; p < kNumArmParams; ++p) {
+  for (int p = kArmKappaS; p < kNumArmParams; ++p) {
     if (!fit.free[p]) r.sigma[p] = 0.0;
     const ArmParamInfo& info = ArmParamTable()[p];
     const double tol = 1e-6 * std::max(1.0, std::abs(info.upper - info.lower));
     r.at_bound[p] = fit.free[p] && (theta[p] - info.lower < tol || info.upper - theta[p] < tol);
   }
+  // The inertia: its coordinates u (covariance over the free ones), then p = P(u) with
+  // Σ_p = J·Σ_u·Jᵀ, J = ∂p/∂u at the estimate.
+  Eigen::Matrix3d cov_u = Eigen::Matrix3d::Zero();
+  const int nf = static_cast<int>(solved.free_index.size());
+  const bool have_cov = solved.covariance.rows() == nf && nf > 0;
+  for (int a = 0; a < nf && have_cov; ++a) {
+    for (int b = 0; b < nf; ++b) {
+      const int pa = solved.free_index[a], pb = solved.free_index[b];
+      if (pa <= kArmP3 && pb <= kArmP3) cov_u(pa, pb) = solved.covariance(a, b);
+    }
+  }
+  const double u1 = theta[kArmP1], u2 = theta[kArmP2], u3 = theta[kArmP3];
+  Eigen::Matrix3d jac;
+  jac << u2, u1, 0.0,  //
+      0.0, 1.0, 0.0,   //
+      0.5 * u3 * u2 / std::sqrt(u1), u3 * std::sqrt(u1), u2 * std::sqrt(u1);
+  const Eigen::Matrix3d cov_p = jac * cov_u * jac.transpose();
+  // Which coordinates each of p1, p2, p3 depends on.
+  const std::array<std::array<bool, 3>, 3> depends = {
+      {{true, true, false}, {false, true, false}, {true, true, true}}};
+  for (int i = 0; i < 3; ++i) {
+    const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
+    r.coordinates[i] = theta[i];
+    r.coordinates_free[i] = fit.free[i];
+    r.coordinates_sigma[i] = fit.free[i] ? solved.sigma[i] : 0.0;
+    const double tol = 1e-6 * std::max(1.0, std::abs(info.upper - info.lower));
+    r.coordinates_at_bound[i] =
+        fit.free[i] && (theta[i] - info.lower < tol || info.upper - theta[i] < tol);
+    bool all = true, any = false;
+    for (int c = 0; c < 3; ++c) {
+      if (!depends[i][c]) continue;
+      all = all && fit.free[c];
+      any = any || fit.free[c];
+    }
+    r.identified[i] = all;
+    r.inertia_scaled[i] = any && !all;
+    r.at_bound[i] = false;
+    const bool undetermined = have_cov ? false : any;
+    r.sigma[i] = undetermined ? kInf : std::sqrt(std::max(0.0, cov_p(i, i)));
+    // A free coordinate the covariance left undetermined (σ = ∞) stays so.
+    for (int c = 0; c < 3; ++c) {
+      if (depends[i][c] && fit.free[c] && !std::isfinite(solved.sigma[c])) r.sigma[i] = kInf;
+    }
+  }
+  r.coordinates_covariance = cov_u;
   for (std::size_t e = 0; e < events.size(); ++e) {
     ArmEventFit f;
     f.event = events[e];
@@ -620,6 +734,7 @@ void StoreCorrelations(const Solved& solved, ArmFitResult& r) {
   const int nf = static_cast<int>(solved.free_index.size());
   if (solved.correlation.rows() != nf) return;
   auto name_of = [&](int idx) {
+    if (idx <= kArmP3) return std::string(ArmInertiaCoordinateTable()[idx].name);
     return idx < kNumArmParams ? std::string(ArmParamTable()[idx].name)
                                : "event" + std::to_string(idx - kNumArmParams + 1);
   };
@@ -685,6 +800,14 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
   for (int p = 0; p < kNumArmParams; ++p) {
     if (r.at_bound[p]) problems.push_back(std::string(ArmParamTable()[p].name) + " on its bound");
   }
+  for (int i = 0; i < 3; ++i) {
+    if (r.coordinates_at_bound[i]) {
+      problems.push_back(std::string("the inertia coordinate ") +
+                         ArmInertiaCoordinateTable()[i].name +
+                         " on its bound (rho = p3/sqrt(p1*p2) near 1 is an arm at the edge of "
+                         "physical: its mass matrix nearly singular)");
+    }
+  }
   if (!std::isfinite(cost) || !std::isfinite(r.free_run_rms)) {
     problems.push_back(
         "the fit failed: the arm model's forces are not finite (the estimated "
@@ -713,6 +836,28 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
         "the inertia is not physical: p1*p2 <= p3^2 (the mass matrix is not "
         "positive definite at every elbow angle)");
   }
+  // A parameter fixed at its prior because its σ exceeds the 2 % rule is still measured
+  // roughly: when that measurement is far from the prior, the prior does not fit this arm,
+  // and everything fitted with it held there absorbs the difference.
+  for (const ArmFitResult::FixedCheck& c : r.fixed_checks) {
+    // A released estimate on its bound has no Gaussian σ; one the session barely sees
+    // (σ above max_prior_check_sigma of its value) says nothing either way.
+    if (c.at_bound || !(std::isfinite(c.free_sigma) && c.free_sigma > 0.0) ||
+        c.free_sigma > o.max_prior_check_sigma * std::abs(c.free_estimate)) {
+      continue;
+    }
+    const double z = std::abs(c.free_estimate - c.prior) / c.free_sigma;
+    if (z > o.max_prior_conflict_sigma) {
+      problems.push_back(
+          "the prior does not fit this arm: " + c.name +
+          " is not determined to " + fmt(100.0 * o.max_relative_sigma) +
+          " % by this session, so it was fixed at its prior " + fmt(c.prior) +
+          ", but the data put it at " + fmt(c.free_estimate) + " +- " + fmt(c.free_sigma) + " (" +
+          fmt(z) + " sigma from the prior; limit " + fmt(o.max_prior_conflict_sigma) +
+          "): the parameters fitted with it held there cannot be trusted. Correct the prior "
+          "(the config's sim.rig.arm) or record an exercise that moves that joint");
+    }
+  }
   if (std::none_of(r.identified.begin(), r.identified.end(), [](bool b) { return b; })) {
     problems.push_back("no parameter is identifiable from this session");
   }
@@ -721,8 +866,128 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
 
 }  // namespace
 
-ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
-                    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
+namespace {
+
+// The profile of the shooting cost over candidate times of load event `e`, the arm held at
+// its fit (`theta`, fit coordinates; the other events' values `ev`): the training part
+// within the window ±(load_time_window + one segment) of the event's time is cut into
+// segments of their own (initial states free), the event's value free, and a residual every
+// residual_ticks with none left out (the same residuals for every candidate, so the costs
+// compare). The time enters the model only through the RK4 grid (a step function of time,
+// not differentiable), so it is searched: a grid of load_time_step over the window, then the
+// RK4 step (step_ticks periods) within one coarse step of the best.
+struct ProfilePoint {
+  double time, cost;
+  int residuals, unknowns;
+};
+
+double ProfileCost(const ArmSeries& d, const model::ArmParams& g,
+                   std::vector<model::LoadEvent> events, std::size_t e, double time,
+                   bool with_event, const ArmFitOptions& o, const ArmVector& theta,
+                   std::vector<double> ev, std::size_t from, std::size_t to, int& residuals,
+                   int& unknowns) {
+  if (with_event) {
+    events[e].time = time;
+  } else {
+    events.erase(events.begin() + static_cast<std::ptrdiff_t>(e));
+    ev.erase(ev.begin() + static_cast<std::ptrdiff_t>(e));
+  }
+  ArmFitOptions oo = o;
+  oo.max_iterations = std::min(o.max_iterations, 30);
+  const std::size_t seg_ticks =
+      static_cast<std::size_t>(std::round(o.segment_seconds / d.period / o.step_ticks)) *
+      static_cast<std::size_t>(o.step_ticks);
+  std::vector<Segment> segments;
+  for (std::size_t b = from; b + seg_ticks <= to; b += seg_ticks) {
+    Segment s;
+    s.begin = b;
+    s.steps = static_cast<int>(seg_ticks / o.step_ticks);
+    for (int i = 0; i <= s.steps; ++i) {
+      const std::size_t k = b + static_cast<std::size_t>(i * o.step_ticks);
+      if (k % static_cast<std::size_t>(o.residual_ticks) == 0) s.residual_steps.push_back(i);
+    }
+    s.state = StateAt(d, g, b, theta);
+    segments.push_back(std::move(s));
+  }
+  std::array<bool, kNumArmParams> free{};
+  std::vector<char> event_free(events.size(), 0);
+  if (with_event) event_free[e] = 1;
+  ArmVector th = theta;
+  const Solved solved = Solve(d, g, events, oo, free, event_free, th, ev, segments);
+  residuals = solved.residuals;
+  unknowns = 4 * static_cast<int>(segments.size()) + (with_event ? 1 : 0);
+  return solved.cost;
+}
+
+ArmEventTime EstimateEventTime(const ArmSeries& d, const model::ArmParams& g,
+                               const std::vector<model::LoadEvent>& events, std::size_t e,
+                               const ArmFitOptions& o, const ArmVector& theta,
+                               const std::vector<double>& ev, std::size_t train_end) {
+  ArmEventTime out;
+  out.estimated = true;
+  out.configured = events[e].time;
+  out.window = o.load_time_window;
+  const double fine = d.period * o.step_ticks;
+  // The estimated forces are low-passed at 20 Hz (zero phase): a load step shows from
+  // ~50 ms before it, the model's response only after it, so the profile's minimum sits
+  // early, by up to the event guard (measured −60…−8 ms on the shipped exercises).
+  out.resolution = std::max(fine, o.event_guard);
+  out.step = fine;
+  // The samples the profile sees: whole segments aligned to residual_ticks.
+  const double lo_t = events[e].time - o.load_time_window - o.segment_seconds;
+  const double hi_t = events[e].time + o.load_time_window + o.segment_seconds;
+  const auto align = static_cast<std::size_t>(o.residual_ticks);
+  auto index_of = [&](double t) {
+    const double k = std::max(0.0, (t - d.t0) / d.period);
+    return std::min(train_end, static_cast<std::size_t>(k) / align * align);
+  };
+  const std::size_t from = index_of(lo_t), to = index_of(hi_t);
+  int m = 0, n = 0;
+  auto cost_at = [&](double t) { return ProfileCost(d, g, events, e, t, true, o, theta, ev, from, to, m, n); };
+  std::vector<ProfilePoint> points;
+  const double t_lo = std::max(d.TimeOf(from) + 0.1, events[e].time - o.load_time_window);
+  const double t_hi = std::min(d.TimeOf(to) - 0.1, events[e].time + o.load_time_window);
+  if (!(t_hi > t_lo)) {
+    out.note = "the search window lies outside the training part";
+    return out;
+  }
+  for (double t = t_lo; t <= t_hi + 1e-9; t += o.load_time_step) {
+    points.push_back({t, cost_at(t), m, n});
+  }
+  auto best = std::min_element(points.begin(), points.end(),
+                               [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
+  const double coarse_best = best->time;
+  for (double t = coarse_best - o.load_time_step + fine; t < coarse_best + o.load_time_step - 1e-9;
+       t += fine) {
+    if (std::abs(t - coarse_best) < 1e-12 || t < t_lo || t > t_hi) continue;
+    points.push_back({t, cost_at(t), m, n});
+  }
+  std::sort(points.begin(), points.end(),
+            [](const ProfilePoint& a, const ProfilePoint& b) { return a.time < b.time; });
+  best = std::min_element(points.begin(), points.end(),
+                          [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
+  out.candidates = static_cast<int>(points.size());
+  const double s2 = 2.0 * best->cost / std::max(1, best->residuals - best->unknowns);
+  // The 1σ interval of the profile: where the sum of squares rises by at most s² (χ²₁ = 1).
+  double lo = best->time, hi = best->time;
+  for (const ProfilePoint& p : points) {
+    if (2.0 * (p.cost - best->cost) <= s2) {
+      lo = std::min(lo, p.time);
+      hi = std::max(hi, p.time);
+    }
+  }
+  out.time = best->time;
+  out.sigma = std::max(0.5 * (hi - lo), 0.5 * fine);
+  int mn = 0, nn = 0;
+  const double none = ProfileCost(d, g, events, e, 0.0, false, o, theta, ev, from, to, mn, nn);
+  out.detection_sigma = s2 > 0.0 ? std::sqrt(std::max(0.0, 2.0 * (none - best->cost) / s2)) : 0.0;
+  out.detected = out.detection_sigma > o.load_time_detect_sigma;
+  out.at_edge = best->time - t_lo < 0.5 * o.load_time_step || t_hi - best->time < 0.5 * o.load_time_step;
+  return out;
+}
+
+ArmFitResult FitArmAt(const ArmSeries& d, const model::ArmParams& prior,
+                      const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
   const ArmFitSpan span = SplitSession(d, o);
   ArmFitResult r;
   r.prior = ArmVectorOf(prior);
@@ -731,16 +996,74 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
   r.held_from = r.train_to;
   r.held_to = d.TimeOf(d.size() - 1);
 
-  ArmVector theta = GenericStart(d, prior, r.prior, span.train_end);
+  // The solver works in the inertia's coordinates (ArmFitCoordinates): every value it can
+  // reach is a physical arm, and a prior whose overall mass is off keeps its ratios right.
+  const ArmVector prior_u = ArmFitCoordinates(r.prior);
+  ArmVector theta = GenericStart(d, prior, prior_u, span.train_end);
   std::vector<double> ev = GenericEventStart(events);
   std::vector<Segment> segments = MakeSegments(d, prior, events, o, span, theta);
   r.segments = static_cast<int>(segments.size());
 
-  const DeterminedFit fit = FitUntilDetermined(d, prior, events, o, r.prior, theta, ev, segments);
+  const DeterminedFit fit = FitUntilDetermined(d, prior, events, o, prior_u, theta, ev, segments);
   StoreEstimates(fit, theta, ev, events, r);
   StoreCorrelations(fit.solved, r);
+  r.fixed_checks = ReleaseEachFixed(d, prior, events, o, prior_u, fit, theta, ev, segments);
   ValidateHeldOut(d, prior, events, theta, ev, o, r);
   r.problems = GateProblems(r, fit.solved.cost, o);
+  return r;
+}
+
+}  // namespace
+
+ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
+                    const std::vector<model::LoadEvent>& events, const ArmFitOptions& o) {
+  ArmFitResult first = FitArmAt(d, prior, events, o);
+  if (!o.estimate_load_time || events.empty()) return first;
+  // Each event's time by its profile around the configured one, the arm held at the first
+  // fit; then the whole fit again at the estimated times (its guard, its segments).
+  const ArmFitSpan span = SplitSession(d, o);
+  ArmVector theta = ArmFitCoordinates(first.estimate);
+  std::vector<double> ev;
+  for (const ArmEventFit& f : first.events) ev.push_back(f.estimate);
+  std::vector<model::LoadEvent> moved = events;
+  std::vector<ArmEventTime> times;
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    times.push_back(EstimateEventTime(d, prior, events, e, o, theta, ev, span.train_end));
+    if (times.back().detected && !times.back().at_edge) moved[e].time = times.back().time;
+  }
+  // Events stay in the config's order (LoadAt needs them sorted): an estimate that would
+  // pass a neighbour is not applied.
+  for (std::size_t e = 0; e < moved.size(); ++e) {
+    const bool after_prev = e == 0 || moved[e].time >= moved[e - 1].time;
+    const bool before_next = e + 1 == moved.size() || moved[e].time <= events[e + 1].time;
+    if (!after_prev || !before_next) {
+      moved[e].time = events[e].time;
+      times[e].detected = false;
+      times[e].note = "the estimate would pass a neighbouring event";
+    }
+  }
+  ArmFitResult r = FitArmAt(d, prior, moved, o);
+  for (std::size_t e = 0; e < r.events.size(); ++e) r.events[e].time = times[e];
+  for (std::size_t e = 0; e < r.events.size(); ++e) {
+    const ArmEventTime& t = r.events[e].time;
+    auto fmt = [](double v) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.3f", v);
+      return std::string(b);
+    };
+    if (!t.estimated) continue;
+    if (!t.detected) {
+      r.problems.push_back("load event " + std::to_string(e + 1) + ": no change of the arm's load is "
+                           "detectable within +-" + fmt(t.window) + " s of the configured t = " +
+                           fmt(t.configured) + " s (the best candidate explains the forces only " +
+                           fmt(t.detection_sigma) + " sigma better than no event): its time cannot be "
+                           "estimated from this session, and the configured time is not confirmed");
+    } else if (t.at_edge) {
+      r.problems.push_back("load event " + std::to_string(e + 1) + ": the best time " + fmt(t.time) +
+                           " s is at the edge of the +-" + fmt(t.window) + " s search around t = " +
+                           fmt(t.configured) + " s: widen --load-time-window");
+    }
+  }
   return r;
 }
 
@@ -750,6 +1073,14 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
 namespace {
 
 std::string Num(double v) { return FormatShortest(v); }
+
+// A session time as a reader wants it: milliseconds (the control period's midpoints make
+// the exact values 15.000499999998349).
+std::string Ms(double t) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f", t);
+  return b;
+}
 
 std::string Percent(double v) {
   char b[32];
@@ -765,15 +1096,39 @@ std::string Sig(double v) {
 
 }  // namespace
 
+std::string EventTimeText(const ArmEventFit& ev) {
+  char b[160];
+  if (!ev.time.estimated) {
+    std::snprintf(b, sizeof b, "%.3f s, configured", ev.event.time);
+  } else if (ev.time.detected && !ev.time.at_edge) {
+    std::snprintf(b, sizeof b, "%.3f s estimated (± %.0f ms: the force estimate's low-pass), "
+                  "configured %.3f s", ev.event.time, 1000.0 * ev.time.resolution, ev.time.configured);
+  } else {
+    std::snprintf(b, sizeof b, "%.3f s configured, NOT ESTIMATED: %s", ev.event.time,
+                  ev.time.detected ? "best at the search's edge" : "no change detected");
+  }
+  return b;
+}
+
 std::string FormatArmTable(const ArmFitResult& fit) {
   std::ostringstream s;
-  s << "| parameter | unit | value | σ | σ % | prior | truth | error % | status |\n"
-    << "|---|---|---|---|---|---|---|---|---|\n";
+  // What each row is, in a therapist's words (ArmParamTable's meanings carry formulas).
+  static const char* const kWhat[kNumArmParams] = {
+      "inertia seen at the shoulder (both segments)", "forearm + hand inertia about the elbow",
+      "coupling inertia of the two segments", "shoulder stiffness",
+      "elbow stiffness", "shoulder relaxed angle",
+      "elbow relaxed angle", "shoulder damping",
+      "elbow damping", "forearm cuff: tissue stiffness",
+      "upper-arm cuff: tissue stiffness", "forearm cuff: tissue damping",
+      "upper-arm cuff: tissue damping"};
+  s << "| parameter | what | unit | value | σ | σ % | prior | truth | error % | status |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int p = 0; p < kNumArmParams; ++p) {
     const ArmParamInfo& info = ArmParamTable()[p];
     const double v = fit.estimate[p];
-    s << "| " << info.name << " | " << info.unit << " | " << Sig(v) << " | ";
-    if (fit.identified[p]) {
+    const bool scaled = p <= kArmP3 && fit.inertia_scaled[p];
+    s << "| " << info.name << " | " << kWhat[p] << " | " << info.unit << " | " << Sig(v) << " | ";
+    if (fit.identified[p] || scaled) {
       s << Sig(fit.sigma[p]) << " | " << Percent(100.0 * fit.sigma[p] / std::abs(v)) << " | ";
     } else {
       s << "— | — | ";
@@ -781,21 +1136,56 @@ std::string FormatArmTable(const ArmFitResult& fit) {
     s << Sig(fit.prior[p]) << " | ";
     if (fit.truth) {
       const double t = (*fit.truth)[p];
-      s << Sig(t) << " | " << (fit.identified[p] ? Percent(100.0 * (v - t) / std::abs(t)) : "—");
+      s << Sig(t) << " | "
+        << (fit.identified[p] || scaled ? Percent(100.0 * (v - t) / std::abs(t)) : "—");
     } else {
       s << "— | —";
     }
     s << " | "
-      << (fit.identified[p] ? (fit.at_bound[p] ? "identified, AT BOUND" : "identified")
-                            : "fixed at prior (not identifiable from this session)")
+      << (fit.identified[p]
+              ? (fit.at_bound[p] ? "identified, AT BOUND" : "identified")
+              : scaled ? "not identified: the identified coordinate(s) times the prior's ratio"
+                       : "fixed at prior (not identifiable from this session)")
+      << " |\n";
+  }
+  // The fit's own inertia coordinates (what the 2 % rule fixes or frees).
+  const ArmVector prior_u = ArmFitCoordinates(fit.prior);
+  const std::optional<ArmVector> truth_u =
+      fit.truth ? std::optional<ArmVector>(ArmFitCoordinates(*fit.truth)) : std::nullopt;
+  for (int i = 0; i < 3; ++i) {
+    if (i == kArmP2) continue;  // p2 is its own coordinate, above
+    const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
+    const double v = fit.coordinates[i];
+    s << "| " << info.name << (i == kArmP3 ? " = p3/sqrt(p1*p2)" : "") << " | "
+      << (i == kArmP3 ? "fit coordinate: how the coupling compares (< 1: physical)"
+                      : "fit coordinate: how the mass is spread along the arm")
+      << " | " << info.unit << " | " << Sig(v) << " | ";
+    if (fit.coordinates_free[i]) {
+      s << Sig(fit.coordinates_sigma[i]) << " | "
+        << Percent(100.0 * fit.coordinates_sigma[i] / std::abs(v)) << " | ";
+    } else {
+      s << "— | — | ";
+    }
+    s << Sig(prior_u[i]) << " | ";
+    if (truth_u) {
+      const double t = (*truth_u)[i];
+      s << Sig(t) << " | "
+        << (fit.coordinates_free[i] ? Percent(100.0 * (v - t) / std::abs(t)) : "—");
+    } else {
+      s << "— | —";
+    }
+    s << " | "
+      << (fit.coordinates_free[i]
+              ? (fit.coordinates_at_bound[i] ? "fit coordinate, AT BOUND" : "fit coordinate, free")
+              : "fit coordinate, fixed at prior (not identifiable from this session)")
       << " |\n";
   }
   for (std::size_t e = 0; e < fit.events.size(); ++e) {
     const ArmEventFit& ev = fit.events[e];
     const bool torque = ev.event.kind == model::LoadEventKind::kTorque;
-    s << "| event " << e + 1 << " (t = " << Num(ev.event.time) << " s, "
-      << (ev.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder") << ", "
-      << (torque ? "added torque" : "stiffness") << ") | " << (torque ? "N*m" : "N*m/rad") << " | "
+    s << "| event " << e + 1 << " | load change at t = " << EventTimeText(ev) << ": "
+      << (ev.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder") << " "
+      << (torque ? "added torque" : "stiffness") << " | " << (torque ? "N*m" : "N*m/rad") << " | "
       << Sig(ev.estimate) << " | ";
     if (ev.identified) {
       s << Sig(ev.sigma) << " | " << Percent(100.0 * ev.sigma / std::abs(ev.estimate)) << " | ";
@@ -848,17 +1238,41 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
                    " s segments, RK4 " + std::to_string(req.options.step_ticks) +
                    " ticks, a residual every " + std::to_string(req.options.residual_ticks) +
                    " ticks) on the cuff forces J^-T tau_load estimated from the robots' plant";
-  prov["training"] = "t = " + Num(f.train_from) + " to " + Num(f.train_to) + " s";
-  prov["validation"] = "t = " + Num(f.held_from) + " to " + Num(f.held_to) + " s (held out)";
+  prov["training"] = "t = " + Ms(f.train_from) + " to " + Ms(f.train_to) + " s";
+  prov["validation"] = "t = " + Ms(f.held_from) + " to " + Ms(f.held_to) + " s (held out)";
+  // The exact spans, as data.
+  prov["training_from_s"] = f.train_from;
+  prov["training_to_s"] = f.train_to;
+  prov["validation_to_s"] = f.held_to;
   root["provenance"] = prov;
   YAML::Node params;
   for (int p = 0; p < kNumArmParams; ++p) {
     const ArmParamInfo& info = ArmParamTable()[p];
-    params[info.name] =
+    const bool scaled = p <= kArmP3 && f.inertia_scaled[p];
+    YAML::Node n =
         ParamNode(f.estimate[p], f.sigma[p], info.unit, f.identified[p], f.at_bound[p], f.prior[p],
                   f.truth ? std::optional<double>((*f.truth)[p]) : std::nullopt);
+    if (scaled) {
+      // Not identified, but not the prior's value: an identified coordinate times a ratio
+      // fixed at the prior's; σ is the identified part's.
+      n["sigma"] = f.sigma[p];
+      n["scaled_by_prior_ratio"] = true;
+    }
+    params[info.name] = n;
   }
   root["parameters"] = params;
+  // The fit's inertia coordinates (every value in their bounds a physical arm): what the
+  // 2 % rule frees or fixes; p1..p3 above follow from them (σ by the delta method).
+  YAML::Node coords;
+  const ArmVector prior_u = ArmFitCoordinates(f.prior);
+  for (int i = 0; i < 3; ++i) {
+    const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
+    coords[info.name] = ParamNode(
+        f.coordinates[i], f.coordinates_sigma[i], info.unit, f.coordinates_free[i],
+        f.coordinates_at_bound[i], prior_u[i],
+        f.truth ? std::optional<double>(ArmFitCoordinates(*f.truth)[i]) : std::nullopt);
+  }
+  root["inertia_coordinates"] = coords;
   YAML::Node events(YAML::NodeType::Sequence);
   for (const ArmEventFit& e : f.events) {
     const bool torque = e.event.kind == model::LoadEventKind::kTorque;
@@ -866,6 +1280,29 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
         ParamNode(e.estimate, e.sigma, torque ? "N*m" : "N*m/rad", e.identified, false,
                   e.event.value, f.truth ? std::optional<double>(e.event.value) : std::nullopt);
     n["time"] = e.event.time;
+    if (e.time.estimated) {
+      YAML::Node t;
+      t["configured"] = e.time.configured;
+      t["detected"] = e.time.detected;
+      t["at_window_edge"] = e.time.at_edge;
+      if (e.time.detected && !e.time.at_edge) {
+        t["estimate"] = e.time.time;
+        t["sigma_statistical"] = e.time.sigma;
+      } else {
+        t["estimate"] = "not estimated";
+      }
+      t["resolution"] = e.time.resolution;
+      t["grid_step"] = e.time.step;
+      t["window"] = e.time.window;
+      t["candidates"] = e.time.candidates;
+      t["detection_sigma"] = e.time.detection_sigma;
+      t["method"] =
+          "profile of the shooting cost over candidate times (arm held at its first fit), "
+          "grid then RK4 step; sigma_statistical where the sum of squares rises by the residual "
+          "variance; resolution: the force estimate's low-pass, which biases the minimum early "
+          "by up to it";
+      n["time_estimate"] = t;
+    }
     n["joint"] = e.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder";
     n["kind"] = torque ? "torque" : "stiffness";
     events.push_back(n);
@@ -902,8 +1339,8 @@ std::string ArmReport(const ArmFitOutcome& o, const ArmFitRequest& req, const st
   s << "- session: `" << req.session.string() << "` (exercise " << o.exercise << ")\n"
     << "- plant (robots' dynamics): " << o.plant << "\n"
     << "- config: " << config << "\n"
-    << "- training t = " << Num(f.train_from) << "–" << Num(f.train_to)
-    << " s, held out t = " << Num(f.held_from) << "–" << Num(f.held_to) << " s\n\n"
+    << "- training t = " << Ms(f.train_from) << "–" << Ms(f.train_to)
+    << " s, held out t = " << Ms(f.held_from) << "–" << Ms(f.held_to) << " s\n\n"
     << FormatArmTable(f) << "\n"
     << "σ: from the Schur-reduced information of the shooting fit scaled by its residual "
        "variance. A parameter whose σ would exceed "
@@ -937,6 +1374,12 @@ std::string ArmCsv(const ArmFitOutcome& o) {
     << "# held_out_from: " << Num(f.held_from) << "\n"
     << "# nrmse_percent: " << Percent(f.nrmse_percent) << "\n";
   for (const ArmEventFit& e : f.events) s << "# load_event: " << Num(e.event.time) << "\n";
+  // FreeRun ends the trace where the free run diverged.
+  if (!f.trace.empty() && f.trace.back().t + 0.1 < f.held_to) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f", f.trace.back().t);
+    s << "# free_run_diverged_at: " << b << "\n";
+  }
   s << "t,F1x_est,F1y_est,F2x_est,F2y_est,F1x_pred,F1y_pred,F2x_pred,F2y_pred,theta_s,theta_e,"
        "theta_s_true,theta_e_true,held_out\n";
   for (const ArmFitResult::Trace& t : f.trace) {
