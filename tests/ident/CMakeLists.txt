@@ -19,7 +19,7 @@ fhc_add_test(fhc_ident_segment_tests
 # The designed excitation: limits, predicted against fitted σ, drawn truths (20 s fits).
 fhc_add_test(fhc_ident_design_tests
   SOURCES excitation_design_test.cpp
-  DEPS fhc::ident fhc::commands
+  DEPS fhc::ident fhc::commands yaml-cpp
   TIMEOUT 600)
 
 # The patient's arm identified from arm-attached exercise sessions (sim truth plants), the

@@ -6,6 +6,7 @@
 #include "fhc/ident/excitation_design.h"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -26,6 +28,7 @@
 #include "fhc/core/status.h"
 #include "fhc/ident/fit.h"
 #include "fhc/ident/plant_file.h"
+#include "fhc/ident/run_fit.h"
 #include "fhc/ident/sim_excitation.h"
 #include "fhc/session/session.h"
 #include "fhc/session/writer.h"
@@ -134,29 +137,46 @@ FitNumbers Numbers(const RobotFit& fit, const ParamVector& truth) {
   return n;
 }
 
-// The fit of robot r of `truth_rig` on a 20 s recording of `excitation` (noise seed `seed`),
-// validated on a separate 6 s hand-design recording, with the lab's config (the defaults and
-// the true amplifier gains; k1, b1, b2 fixed at the truth as in ident_test.cpp).
-RobotFit FitOn(model::RigParams truth_rig, const ExcitationOptions& excitation, std::uint64_t seed,
-               int r) {
+// The fit of robot r of `truth_rig` on recordings of `excitation`, one per noise seed in
+// `seeds`, fitted together as `fhc-fit S1 S2 ...` fits them (StackExperiments: one parameter
+// vector, no shooting segment across a junction; one seed is one session), validated on a
+// separate 6 s hand-design recording (noise seed seeds[0] + 7919), with the lab's config (the
+// defaults and the true amplifier gains; k1, b1, b2 fixed at the truth as in ident_test.cpp).
+// `max_segments`: the output-error fit's segment cap (0: none).
+RobotFit FitOnSessions(model::RigParams truth_rig, const ExcitationOptions& excitation,
+                       const std::vector<std::uint64_t>& seeds, int r,
+                       std::size_t max_segments = OutputErrorOptions{}.max_segments) {
   model::RigParams config = model::DefaultRigParams();
   for (int rr = 0; rr < 2; ++rr)
     for (int j = 0; j < 2; ++j)
       config.robot[rr].drive[j].amplifier_gain = truth_rig.robot[rr].drive[j].amplifier_gain;
-  truth_rig.seed = seed;
+  FitOptions o;
+  o.oe.max_segments = max_segments;
   SimExcitationOptions so;
   so.excitation = excitation;
-  const RobotSeries train = ExtractRobotSeries(RecordSimExcitation(truth_rig, so), r, true);
-  truth_rig.seed = seed + 7919;
+  std::vector<RobotSeries> parts;
+  for (const std::uint64_t seed : seeds) {
+    truth_rig.seed = seed;
+    parts.push_back(ExtractRobotSeries(RecordSimExcitation(truth_rig, so), r, true));
+  }
+  const auto seg = static_cast<std::size_t>(
+      std::max(2.0, std::round(o.oe.segment_seconds / config.control_period)));
+  const RobotSeries train = StackExperiments(parts, seg);
+  truth_rig.seed = seeds.front() + 7919;
   SimExcitationOptions vo;
   vo.excitation.duration = 6.0;
   const RobotSeries held_out = ExtractRobotSeries(RecordSimExcitation(truth_rig, vo), r, true);
   const ParamVector truth = ParamsOf(model::MakeRobotModel(truth_rig.robot[r]));
-  FitOptions o;
   o.fix["k1"] = truth[kGain1];
   o.fix["b1"] = truth[kViscous1];
   o.fix["b2"] = truth[kViscous2];
   return FitRobot(train, held_out, config, r, o, truth);
+}
+
+// One 20 s (or excitation.duration) recording, noise seed `seed`.
+RobotFit FitOn(const model::RigParams& truth_rig, const ExcitationOptions& excitation,
+               std::uint64_t seed, int r) {
+  return FitOnSessions(truth_rig, excitation, {seed}, r);
 }
 
 // The design's predicted σ against the fit's own: ceres::Covariance on the noisy data (scaled
@@ -256,6 +276,156 @@ TEST_F(Designed, StaysInsideTheLimitsPredictsTheFitsSigmaAndIdentifiesDrawnTruth
 }
 
 // ---------------------------------------------------------------------------------------
+// Several sessions where one is not enough: on the drawn truths above, k designed 20 s
+// sessions (each its own noise seed; session 1 is the 20 s recording of the test above) fitted
+// together as fhc-fit S1 ... Sk fits them, for k = 1, 2, 4, 8, without the segment cap (k = 4
+// has 264 segments, the default cap keeps 200; README "Designed excitation"). Then one k × 20 s
+// capture of the same designed weights against k sessions of 20 s on two draws. Slow (about
+// 2 × 15 × 20 s of fits per draw): DISABLED_ in the default run; README gives the command.
+
+constexpr int kSessionCounts[] = {1, 2, 4, 8};
+// The measured count of 20 s sessions from which on every fit is within 1 % and 4σ (one
+// session: 9 of 12; README "Several sessions on the drawn truths").
+constexpr int kSessionsForOnePercent = 2;
+// Sessions in the comparison with one continuous capture of as many seconds.
+constexpr int kComparedSessions = 4;
+
+double WorstSigmaPercent(const RobotFit& fit, std::string* param) {
+  double worst = 0.0;
+  for (int p = 0; p < kNumParams; ++p) {
+    if (fit.fixed[p]) continue;
+    const double s = 100.0 * fit.sigma[p] / std::abs(fit.estimate[p]);
+    if (!(s <= worst)) worst = s, *param = ParamTable()[p].name;
+  }
+  return worst;
+}
+
+std::vector<std::uint64_t> SessionSeeds(std::uint64_t seed, int k) {
+  std::vector<std::uint64_t> seeds;
+  for (int i = 0; i < k; ++i) seeds.push_back(seed + 1000 * static_cast<std::uint64_t>(i));
+  return seeds;
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+TEST_F(Designed, DISABLED_SessionsFittedTogetherIdentifyDrawnTruthsWithinOnePercent) {
+  const std::uint64_t draws[] = {11, 23, 37, 41, 53, 67};
+  const std::uint64_t noise[] = {101, 202};
+  std::printf("per k: worst |err| %% (param), worst err/sigma (param), worst sigma %% (param)\n");
+  // σ_k·√k / σ_1 of every free parameter of every fit: 1 if the information adds.
+  std::map<int, std::vector<double>> scaled_ratio;
+  std::map<int, double> worst_error, worst_z;
+  std::map<int, int> within;  // fits within 1 % and 4σ
+  std::map<std::uint64_t, RobotFit> sessions_fit;  // draw → the k-session fit on noise[0]
+  double fit_seconds = 0.0;
+  int fits = 0;
+  for (std::size_t i = 0; i < std::size(draws); ++i) {
+    const std::uint64_t draw = draws[i];
+    const model::RigParams truth_rig = DrawRig(draw);
+    const int r = static_cast<int>(i % 2);  // one robot per draw, as the test above
+    const ParamVector truth = ParamsOf(model::MakeRobotModel(truth_rig.robot[r]));
+    for (const std::uint64_t seed : noise) {
+      std::printf("draw %llu robot %d seed %llu\n", static_cast<unsigned long long>(draw), r + 1,
+                  static_cast<unsigned long long>(seed));
+      std::optional<RobotFit> one;
+      for (const int k : kSessionCounts) {
+        const auto start = std::chrono::steady_clock::now();
+        const RobotFit fit = FitOnSessions(truth_rig, design_->options, SessionSeeds(seed, k), r, 0);
+        const double took = Seconds(start);
+        fit_seconds += took;
+        ++fits;
+        const FitNumbers n = Numbers(fit, truth);
+        std::string sigma_param;
+        const double sigma = WorstSigmaPercent(fit, &sigma_param);
+        std::printf("  k=%d (%3.0f s, %3zu segments): %5.2f %-5s %4.2f %-5s %5.3f %-5s  "
+                    "held-out %.2f x floor; %.0f s wall\n",
+                    k, fit.oe->segments.seconds_used, fit.oe->segments.used, n.worst_error,
+                    n.worst_error_param.c_str(), n.worst_z, n.worst_z_param.c_str(), sigma,
+                    sigma_param.c_str(), fit.validation.ratio(), took);
+        std::fflush(stdout);
+        EXPECT_EQ(fit.oe->segments.capped, 0u);
+        worst_error[k] = std::max(worst_error[k], n.worst_error);
+        worst_z[k] = std::max(worst_z[k], n.worst_z);
+        if (n.worst_error <= 1.0 && n.worst_z <= 4.0) ++within[k];
+        if (k == kComparedSessions && seed == noise[0]) sessions_fit.emplace(draw, fit);
+        if (k >= kSessionsForOnePercent) {
+          EXPECT_LE(n.worst_error, 1.0) << "draw " << draw << " seed " << seed << "\n"
+                                        << FormatFitTable(fit);
+          EXPECT_LE(n.worst_z, 4.0) << "draw " << draw << " seed " << seed << "\n"
+                                    << FormatFitTable(fit);
+        }
+        if (k == 1) {
+          one = fit;
+          continue;
+        }
+        for (int p = 0; p < kNumParams; ++p) {
+          if (fit.fixed[p]) continue;
+          scaled_ratio[k].push_back(fit.sigma[p] * std::sqrt(k) / one->sigma[p]);
+        }
+      }
+    }
+  }
+  for (const int k : kSessionCounts) {
+    std::printf("k=%d: worst |err| %.2f %%, worst err/sigma %.2f, %d of %d fits within 1 %% and "
+                "4 sigma",
+                k, worst_error[k], worst_z[k], within[k],
+                static_cast<int>(std::size(draws) * std::size(noise)));
+    if (k > 1) {
+      std::vector<double>& v = scaled_ratio[k];
+      std::sort(v.begin(), v.end());
+      const double median = v[v.size() / 2];
+      std::printf("; sigma_k*sqrt(k)/sigma_1 median %.3f, range %.3f-%.3f", median, v.front(),
+                  v.back());
+      // The information of k sessions is k times one's: σ ∝ 1/√k. Each σ is taken at its own
+      // noisy estimate with its own residual variance, so single ratios scatter (measured
+      // 0.955–1.179, medians 1.020 / 1.036 / 1.044 for k = 2 / 4 / 8); the median must sit on
+      // the identity.
+      EXPECT_NEAR(median, 1.0, 0.08) << "k = " << k;
+      EXPECT_GT(v.front(), 0.75) << "k = " << k;
+      EXPECT_LT(v.back(), 1.25) << "k = " << k;
+    }
+    std::printf("\n");
+  }
+  std::printf("fits: %d, %.0f s wall in all\n", fits, fit_seconds);
+
+  // One continuous k × 20 s capture of the same designed weights against k sessions of 20 s:
+  // the sessions' separate initial states and fades cost what?
+  std::printf("one capture of k x 20 s against k sessions of 20 s (seed %llu):\n",
+              static_cast<unsigned long long>(noise[0]));
+  for (const std::uint64_t draw : {std::uint64_t{11}, std::uint64_t{23}}) {
+    const int r = draw == 11 ? 0 : 1;
+    const model::RigParams truth_rig = DrawRig(draw);
+    const ParamVector truth = ParamsOf(model::MakeRobotModel(truth_rig.robot[r]));
+    const int k = kComparedSessions;
+    ExcitationOptions longer = design_->options;
+    longer.duration = k * kSeconds;
+    const RobotFit whole = FitOnSessions(truth_rig, longer, {noise[0]}, r, 0);
+    const RobotFit& sessions = sessions_fit.at(draw);  // the same fit as in the table
+    const FitNumbers nw = Numbers(whole, truth), ns = Numbers(sessions, truth);
+    std::printf("  draw %llu robot %d, k=%d: one %.0f s capture (%zu segments) %.2f %% %.2f sigma;"
+                " %d sessions (%zu segments) %.2f %% %.2f sigma; sigma one/sessions:",
+                static_cast<unsigned long long>(draw), r + 1, k, whole.oe->segments.seconds_used,
+                whole.oe->segments.used, nw.worst_error, nw.worst_z, k, sessions.oe->segments.used,
+                ns.worst_error, ns.worst_z);
+    for (int p = 0; p < kNumParams; ++p) {
+      if (whole.fixed[p]) continue;
+      const double ratio = whole.sigma[p] / sessions.sigma[p];
+      std::printf(" %s %.3f", std::string(ParamTable()[p].name).c_str(), ratio);
+      // The long capture has k − 1 fewer fade-ins and fade-outs (2 s each of weak excitation)
+      // and one start state instead of k; otherwise the same signal: its σ may be a little
+      // smaller, never much larger.
+      EXPECT_LT(ratio, 1.05) << ParamTable()[p].name;
+      EXPECT_GT(ratio, 0.75) << ParamTable()[p].name;
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+    EXPECT_LE(nw.worst_z, 4.0);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
 // Multi-experiment: fhc-fit S1 S2 fits one parameter vector on both sessions.
 
 void WriteSimSession(const std::filesystem::path& dir, const model::RigParams& rig,
@@ -288,10 +458,10 @@ TEST(MultiExperiment, TwoSessionsShrinkEverySigmaAsTheirInformationAdds) {
   const std::string one = (root / "one.yaml").string(), both = (root / "both.yaml").string();
   const std::string held_out = (root / "s3").string();
   ASSERT_EQ(RunFit({"fhc-fit", (root / "s2").string(), "--validate", held_out, "--robot", "1",
-                    "--out", one, "-q"}),
+                    "--target-sigma", "0.1%", "--out", one, "-q"}),
             ExitCode::kOk);
   ASSERT_EQ(RunFit({"fhc-fit", (root / "s1").string(), (root / "s2").string(), "--validate",
-                    held_out, "--robot", "1", "--out", both, "-q"}),
+                    held_out, "--robot", "1", "--target-sigma", "0.1", "--out", both, "-q"}),
             ExitCode::kOk);
   const PlantFile a = ReadPlantFile(one), b = ReadPlantFile(both);
   EXPECT_NE(b.source_session.find("s1"), std::string::npos) << b.source_session;
@@ -311,6 +481,42 @@ TEST(MultiExperiment, TwoSessionsShrinkEverySigmaAsTheirInformationAdds) {
     EXPECT_NEAR(ratio, std::sqrt(0.5), 0.1) << ParamTable()[p].name;
     EXPECT_LE(std::abs(fb.estimate[p] - truth[p]), 4.0 * fb.sigma[p]) << ParamTable()[p].name;
   }
+  // --target-sigma: the projection S2's fit makes for more data (σ ∝ 1/√seconds) against what
+  // S1 + S2 measured — the worst relative σ it projects for S1 + S2's recorded seconds and the
+  // one S1 + S2's fit reports (within the scatter of single σ ratios above).
+  const YAML::Node pa = YAML::LoadFile(one)["robots"]["robot1"]["fit"]["projection"];
+  const YAML::Node pb = YAML::LoadFile(both)["robots"]["robot1"]["fit"]["projection"];
+  ASSERT_TRUE(pa && pb);
+  EXPECT_NE(pa["note"].as<std::string>().find("not a measurement"), std::string::npos);
+  EXPECT_EQ(pa["sessions"].as<int>(), 1);
+  EXPECT_EQ(pb["sessions"].as<int>(), 2);
+  EXPECT_DOUBLE_EQ(pa["target_relative_sigma"].as<double>(), 0.001);
+  const double seconds_a = pa["seconds_used"].as<double>(), seconds_b = pb["seconds_used"].as<double>();
+  EXPECT_DOUBLE_EQ(seconds_a, fa.oe ? fa.oe->segments.seconds_used : seconds_a);
+  const double projected = pa["worst_relative_sigma"].as<double>() * std::sqrt(seconds_a / seconds_b);
+  const double measured = pb["worst_relative_sigma"].as<double>();
+  std::printf("  projection from S2 (%.1f s) to %.1f s: worst sigma %.3f %%, S1+S2 measured %.3f %%"
+              " (ratio %.3f); S2 projects %.0f s, %d sessions for 0.1 %%\n",
+              seconds_a, seconds_b, 100 * projected, 100 * measured, projected / measured,
+              pa["seconds_needed"].as<double>(), pa["sessions_needed"].as<int>());
+  EXPECT_NEAR(projected / measured, 1.0, 0.12);
+  // seconds_needed is where the projected worst σ meets the target.
+  EXPECT_NEAR(pa["worst_relative_sigma"].as<double>() *
+                  std::sqrt(seconds_a / pa["seconds_needed"].as<double>()),
+              0.001, 1e-9);
+  for (const char* bad : {"abc", "0", "-1%", "100%"}) {
+    EXPECT_EQ(CodeOf([&] {
+                RunFit({"fhc-fit", (root / "s2").string(), "--target-sigma", bad, "--out",
+                        (root / "x.yaml").string(), "-q"});
+              }),
+              ExitCode::kUsage)
+        << bad;
+  }
+  EXPECT_EQ(CodeOf([&] {
+              RunFit({"fhc-fit", (root / "s2").string(), "--max-segments", "-1", "--out",
+                      (root / "x.yaml").string(), "-q"});
+            }),
+            ExitCode::kUsage);
   std::filesystem::remove_all(root);
 }
 

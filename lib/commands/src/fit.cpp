@@ -3,11 +3,14 @@
 #include "fhc/ident/fit.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <ostream>
+#include <stdexcept>
+#include <string>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
@@ -36,6 +39,15 @@ const cli::OptionSpec kOptions[] = {
     {"robust", 0, cli::Arg::kRequired, "K",
      "Huber loss beyond K noise sigmas (0: plain least squares)", "0"},
     {"threads", 0, cli::Arg::kRequired, "N", "threads for the Ceres Jacobians", "2"},
+    {"max-segments", 0, cli::Arg::kRequired, "N",
+     "at most N shooting segments enter the fit, the best of N even stretches (0: no cap; "
+     "200 x 0.3 s = 60 s, so fitting more than three 20 s sessions together needs a higher cap)",
+     "200"},
+    {"target-sigma", 0, cli::Arg::kRequired, "P%",
+     "project each robot's fit to a relative sigma of P % for every free parameter: the "
+     "recorded seconds and the number of such sessions fitted together it would take, from the "
+     "fit's own sigma (sigma ~ 1/sqrt(seconds)); a projection, printed and written to "
+     "plant.yaml (fit.projection)"},
     {"out", 'o', cli::Arg::kRequired, "FILE", "plant.yaml to write (never inside SESSION)"},
     {"manifest", 0, cli::Arg::kRequired, "FILE",
      "fit every rig of a manifest instead of SESSION --out (CSV: session, plant, tags; paths "
@@ -246,6 +258,26 @@ std::map<std::string, double> ParseFixes(const std::vector<std::string>& fixes) 
   return out;
 }
 
+// --target-sigma P% (or a bare P, in %): the relative σ as a fraction, in (0, 100 %).
+double ParseTargetSigma(std::string text) {
+  const std::string given = text;
+  if (!text.empty() && text.back() == '%') text.pop_back();
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v)) {
+    throw cli::UsageError("--target-sigma: '" + given + "' is not a percentage (e.g. 0.25%)");
+  }
+  if (!(v > 0.0 && v < 100.0)) {
+    throw cli::UsageError("--target-sigma: " + given + " is outside (0, 100) %");
+  }
+  return v / 100.0;
+}
+
 // The fit's options, shared by one SESSION and every row of a --manifest.
 ident::FitRequest ParseFitOptions(const cli::ParsedArgs& args) {
   ident::FitRequest request;
@@ -260,6 +292,12 @@ ident::FitRequest ParseFitOptions(const cli::ParsedArgs& args) {
   if (auto k = args.GetDouble("robust")) o.oe.huber = *k;
   if (auto j = args.GetInt("threads")) o.oe.threads = static_cast<int>(*j);
   if (!(o.oe.segment_seconds >= 0.01)) throw cli::UsageError("--segment must be >= 0.01 s");
+  if (auto n = args.GetInt("max-segments")) {
+    if (*n < 0) throw cli::UsageError("--max-segments must be >= 0 (0: no cap), got " +
+                                      std::to_string(*n));
+    o.oe.max_segments = static_cast<std::size_t>(*n);
+  }
+  if (auto t = args.Get("target-sigma")) request.target_sigma = ParseTargetSigma(*t);
   request.force = args.Has("force");
   return request;
 }

@@ -1,5 +1,6 @@
 #include "fhc/ident/fit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -86,6 +87,57 @@ RobotFit FitRobot(const RobotSeries& logged_train, const RobotSeries& logged_hel
   return fit;
 }
 
+std::optional<SigmaProjection> ProjectSigma(const RobotFit& fit, double target, int sessions) {
+  if (!fit.oe || !(target > 0.0) || sessions < 1) return std::nullopt;
+  SigmaProjection p;
+  p.target = target;
+  p.sessions = sessions;
+  p.seconds_used = fit.oe->segments.seconds_used;
+  p.max_segments = fit.oe->segments.max_segments;
+  for (int k = 0; k < kNumParams; ++k) {
+    if (fit.fixed[k]) continue;
+    const double s = fit.sigma[k] / std::abs(fit.estimate[k]);
+    if (!std::isfinite(s)) return std::nullopt;
+    if (s > p.worst) p.worst = s, p.worst_param = k;
+  }
+  if (p.worst_param < 0 || !(p.seconds_used > 0.0)) return std::nullopt;
+  const double factor = (p.worst / target) * (p.worst / target);
+  p.seconds_needed = p.seconds_used * factor;
+  p.sessions_needed = std::max(1, static_cast<int>(std::ceil(sessions * factor - 1e-9)));
+  p.segments_needed = static_cast<std::size_t>(
+      std::ceil(p.seconds_needed / fit.oe->segments.segment_seconds - 1e-9));
+  return p;
+}
+
+std::string FormatSigmaProjection(const SigmaProjection& p) {
+  char line[512];
+  const std::string name(ParamTable()[p.worst_param].name);
+  std::snprintf(line, sizeof line,
+                "projection (from this fit's sigma, sigma ~ 1/sqrt(recorded seconds); not a "
+                "measurement): worst sigma %.3g %% (%s) from %.4g s in %d session%s; ",
+                100.0 * p.worst, name.c_str(), p.seconds_used, p.sessions,
+                p.sessions == 1 ? "" : "s");
+  std::string out = line;
+  if (p.worst <= p.target) {
+    std::snprintf(line, sizeof line, "every free parameter is already within sigma %.3g %%",
+                  100.0 * p.target);
+  } else {
+    std::snprintf(line, sizeof line,
+                  "sigma <= %.3g %% for every free parameter needs ~%.4g s, about %d such "
+                  "sessions (%.3g s used of each) fitted together",
+                  100.0 * p.target, p.seconds_needed, p.sessions_needed,
+                  p.seconds_used / p.sessions);
+  }
+  out += line;
+  if (p.max_segments > 0 && p.segments_needed > p.max_segments) {
+    std::snprintf(line, sizeof line,
+                  " (%zu segments: above the cap of %zu, fit them with --max-segments 0)",
+                  p.segments_needed, p.max_segments);
+    out += line;
+  }
+  return out;
+}
+
 std::string FormatSegmentUse(const SegmentUse& u) {
   std::ostringstream out;
   out.precision(4);
@@ -157,6 +209,7 @@ std::string FormatFitTable(const RobotFit& f) {
         << " iterations\n";
     out << "  " << FormatSegmentUse(f.oe->segments) << "\n";
   }
+  if (f.projection) out << "  " << FormatSigmaProjection(*f.projection) << "\n";
   if (f.problems.empty()) {
     out << "  gate: accepted\n";
   } else {

@@ -167,6 +167,22 @@ YAML::Node FitNode(const RobotFit& f) {
     fit["iterations"] = f.oe->iterations;
     fit["segments"] = SegmentsNode(f.oe->segments);
   }
+  if (f.projection) {
+    const SigmaProjection& p = *f.projection;
+    YAML::Node n;
+    n["note"] =
+        "a projection from this fit's sigma (sigma ~ 1/sqrt(recorded seconds)), not a "
+        "measurement";
+    n["target_relative_sigma"] = p.target;
+    n["worst_relative_sigma"] = p.worst;
+    n["worst_parameter"] = std::string(ParamTable()[p.worst_param].name);
+    n["seconds_used"] = p.seconds_used;
+    n["sessions"] = p.sessions;
+    n["seconds_needed"] = p.seconds_needed;
+    n["sessions_needed"] = p.sessions_needed;
+    n["segments_needed"] = p.segments_needed;
+    fit["projection"] = n;
+  }
   const ValidationReport& v = f.validation;
   fit["noise_floor"] = v.noise_floor;
   fit["noise_floor_mm"] = v.noise_floor_mm;

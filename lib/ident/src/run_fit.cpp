@@ -242,29 +242,6 @@ std::string HeldOutNote(const std::vector<RobotData>& data, const FitOptions& o)
   return note.str();
 }
 
-// Multi-experiment: the training series of several sessions one after the other. Every part
-// but the last loses its first (size mod seg) samples, so that no segment of the output-error
-// fit spans two sessions (its segments start every `seg` samples from 0, output_error.cpp)
-// and the data stay continuous across each junction (an excitation starts and ends at rest at
-// the same posture, RequireContinuous): the equation-error start and the segments' initial
-// states are filtered across the junctions, which a jump in the angles would corrupt.
-RobotSeries Stacked(const std::vector<RobotSeries>& parts, std::size_t seg) {
-  RobotSeries out = parts.front();
-  out.q.clear();
-  out.u.clear();
-  out.q_true.clear();
-  const bool truth = std::all_of(parts.begin(), parts.end(),
-                                 [](const RobotSeries& p) { return !p.q_true.empty(); });
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const RobotSeries& p = parts[i];
-    const auto skip = static_cast<std::ptrdiff_t>(i + 1 == parts.size() ? 0 : p.size() % seg);
-    out.q.insert(out.q.end(), p.q.begin() + skip, p.q.end());
-    out.u.insert(out.u.end(), p.u.begin() + skip, p.u.end());
-    if (truth) out.q_true.insert(out.q_true.end(), p.q_true.begin() + skip, p.q_true.end());
-  }
-  return out;
-}
-
 // Stacked sessions must join without a jump: each must start where the previous one ended
 // (within 0.01 rad per joint, ~30 counts), as excitation sessions do (at rest at the posture
 // of the arm's rest cuffs).
@@ -313,6 +290,31 @@ std::string Joined(const std::vector<std::string>& items) {
 }
 
 }  // namespace
+
+// Every part but the last loses its first (size mod seg) samples, so that no segment of the
+// output-error fit spans two sessions (its segments start every `seg` samples from 0,
+// output_error.cpp) and the data stay continuous across each junction (an excitation starts and
+// ends at rest at the same posture, RequireContinuous): the equation-error start and the
+// segments' initial states are filtered across the junctions, which a jump would corrupt.
+RobotSeries StackExperiments(const std::vector<RobotSeries>& parts, std::size_t seg) {
+  if (parts.empty() || seg == 0) {
+    throw Error(ExitCode::kSoftware, "StackExperiments: no parts or a zero segment length");
+  }
+  RobotSeries out = parts.front();
+  out.q.clear();
+  out.u.clear();
+  out.q_true.clear();
+  const bool truth = std::all_of(parts.begin(), parts.end(),
+                                 [](const RobotSeries& p) { return !p.q_true.empty(); });
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const RobotSeries& p = parts[i];
+    const auto skip = static_cast<std::ptrdiff_t>(i + 1 == parts.size() ? 0 : p.size() % seg);
+    out.q.insert(out.q.end(), p.q.begin() + skip, p.q.end());
+    out.u.insert(out.u.end(), p.u.begin() + skip, p.u.end());
+    if (truth) out.q_true.insert(out.q_true.end(), p.q_true.begin() + skip, p.q_true.end());
+  }
+  return out;
+}
 
 void CheckFitOutput(const FitRequest& request) {
   const fs::path& out = request.out;
@@ -376,7 +378,7 @@ std::vector<RobotData> GatedRobotData(const FitRequest& request, const FitOption
         parts.push_back(std::move(part));
       }
       RequireContinuous(parts, all, seg);
-      d.train = Stacked(parts, seg);
+      d.train = StackExperiments(parts, seg);
       data.push_back(std::move(d));
     }
     if (validation) {
@@ -452,6 +454,10 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
     }
     RobotFit fit = FitRobot(data[i].train, data[i].held_out, rig, robot, o, truth);
     fit.problems = PostFitProblems(fit, rig.robot[robot].geometry, request.gate);
+    if (request.target_sigma > 0.0) {
+      fit.projection =
+          ProjectSigma(fit, request.target_sigma, 1 + static_cast<int>(more.size()));
+    }
     for (const std::string& p : fit.problems) outcome.reasons.push_back(p);
     if (hooks.robot_done) hooks.robot_done(fit);
     plant.robots.push_back(std::move(fit));

@@ -13,6 +13,7 @@
 //           config error into e_j by Δb/(η·k), i.e. 0.2 % for a 40 % error in b.
 #pragma once
 
+#include <cstddef>
 #include <map>
 #include <optional>
 #include <string>
@@ -40,6 +41,24 @@ struct FitOptions {
   OutputErrorOptions oe;
 };
 
+/// How much recorded data a fit would need for every free parameter's relative σ to reach a
+/// target: a PROJECTION from the fit's own σ, assuming σ ∝ 1/√(recorded seconds) (information
+/// adds over sessions of the same excitation: measured in Designed.DISABLED_Sessions…), not a
+/// measurement. From the fit's worst relative σ_w = max_p σ_p/|θ_p| over `seconds_used`:
+///   seconds_needed = seconds_used · (σ_w / target)²,
+///   sessions_needed = ⌈sessions · (σ_w / target)²⌉  (sessions like the ones fitted, together).
+struct SigmaProjection {
+  double target = 0.0;          ///< relative σ wanted for every free parameter (0.0025 = 0.25 %)
+  double worst = 0.0;           ///< the fit's worst relative σ
+  int worst_param = -1;         ///< whose
+  double seconds_used = 0.0;    ///< [s] recorded seconds the output-error fit used
+  int sessions = 1;             ///< sessions fitted together
+  double seconds_needed = 0.0;  ///< [s]
+  int sessions_needed = 0;      ///< in all, including the ones fitted (≥ 1)
+  std::size_t max_segments = 0;   ///< the fit's segment cap (0: none)
+  std::size_t segments_needed = 0;  ///< segments of the fit's length in seconds_needed
+};
+
 struct Correlation {
   int a = 0, b = 0;
   double r = 0.0;
@@ -60,7 +79,17 @@ struct RobotFit {
   std::optional<OutputErrorResult> oe;
   ValidationReport validation;
   std::vector<std::string> problems;  ///< why the gate rejects this fit (gate.h); empty: accepted
+  /// With a target σ (fhc-fit --target-sigma): the projection to it; nullopt without a target
+  /// or without σ (equation error, a failed covariance).
+  std::optional<SigmaProjection> projection;
 };
+
+/// The projection of `fit` (output error with finite σ) to relative σ `target` (> 0), the fit
+/// having been made from `sessions` sessions; nullopt when the fit has no usable σ.
+std::optional<SigmaProjection> ProjectSigma(const RobotFit& fit, double target, int sessions);
+
+/// One line: the projection, labelled a projection.
+std::string FormatSigmaProjection(const SigmaProjection& p);
 
 /// Sensor noise floor σ_q [rad] of robot `robot`: ½ LSB uniform quantisation and the
 /// Gaussian count noise, RMS over the two joints.

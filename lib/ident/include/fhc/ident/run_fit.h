@@ -5,6 +5,7 @@
 //           [--prior plant.yaml] [--budget S] --out FILE.csv            → WriteExcitation
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -62,6 +63,13 @@ struct ExcitationOutcome {
 /// kDataError (prior plant), kCantCreate / kIoError (the CSV).
 ExcitationOutcome WriteExcitation(const ExcitationRequest& request);
 
+/// Multi-experiment: the training series of several recordings of one robot (of one rig, each
+/// starting where the previous one ended) one after the other, as `fhc-fit S1 S2 ...` fits
+/// them: every part but the last loses its first (size mod `segment_samples`) samples, so no
+/// output-error shooting segment of `segment_samples` samples joins two recordings. The truth
+/// angles are kept only if every part has them. Throws fhc::Error(kSoftware) for no parts.
+RobotSeries StackExperiments(const std::vector<RobotSeries>& parts, std::size_t segment_samples);
+
 /// `fhc-fit SESSION`: fit each robot of `robots` on the session (validated on `validate`,
 /// or on the last validation_fraction of it) and write plant.yaml.
 struct FitRequest {
@@ -74,6 +82,9 @@ struct FitRequest {
   std::vector<int> robots = {0, 1};  ///< 0-based
   std::string method = "oe";         ///< stored in plant.yaml; options.method does the work
   FitOptions options;
+  /// --target-sigma: relative σ (0.0025 = 0.25 %) to project each robot's fit to (how many
+  /// such sessions every free parameter would need; fit.h SigmaProjection); 0: no projection.
+  double target_sigma = 0.0;
   GateOptions gate;
   std::filesystem::path out;
   /// Overwrite `out`, fit past a pre-fit refusal, and write a rejected fit (marked so).
