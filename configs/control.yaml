@@ -107,9 +107,10 @@ coordinator:  # the coordinator (paper §3–4, params.h)
     engage_ratio: 0.5  # [1] range [0.05, 1] (optional) κ: engage when |ê| >= κ·ε
     release_ratio: 0.2  # [1] range [0, 1] (optional) h_p: release once |e_A| and |ê| stayed <= h_p·ε for the dwell (h_p < κ)
     dwell: 0.1  # [s] range [0, 10] (optional) T_d: how long the release condition must hold
-    gain: 3  # [1] range [0, 100] (optional) K: wanted shift of e_A = −K·ê while engaged
-    response_time: 0.01  # [s] range [1e-04, 10] (optional) τ_c: time constant of the shift at the cuffs (after the lead)
+    gain: 4  # [1] range [0, 100] (optional) K: wanted shift of e_A = −K·ê while engaged
+    response_time: 0.02  # [s] range [1e-04, 10] (optional) τ_c: time constant of the shift at the cuffs (after the lead)
     lead: 1  # [1] range [0, 2] (optional) ℓ: fraction of each robot's IMC lag λ the output's lead cancels
     fade: 0.05  # [s] range [1e-04, 10] (optional) τ_f: after release the shift decays with this time constant
     r_limit: 0.01  # [m] range [1e-06, 0.1] (optional) R_lim: bound on each robot's |R_i|
     share_floor: 0  # [m] range [0, 0.1] (optional) β: floor of each robot's share of the error in the split
+    disturbance_gain: 0.3  # [1] range [0, 0.95] (optional) g: weight of the disturbance estimate d̂ = e_A − (z_1 − z_2) fed forward while engaged

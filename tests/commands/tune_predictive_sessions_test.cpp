@@ -173,10 +173,10 @@ TEST_F(TunePredictiveSessions, SessionsOfTwoCoordinatorsOrTwoParameterSetsAreRef
   EXPECT_EQ(o.code, ExitCode::kDataError) << o.message;
   EXPECT_THAT(o.message, HasSubstr(gain.string() +
                                    ": recorded with control.coordinator.predictive.gain = 2, but " +
-                                   elbow_.string() + " with 3"));
+                                   elbow_.string() + " with 4"));
   // ... which --set makes agree (scored, not searched).
   o = tune({"--session", elbow_.string(), "--session", gain.string(), "--set",
-            "control.coordinator.predictive.gain=3"});
+            "control.coordinator.predictive.gain=4"});
   EXPECT_EQ(o.code, ExitCode::kOk) << o.message;
   fs::remove_all(out);
   // A kept predictive parameter, and a fuzzy shape parameter, as a free one.

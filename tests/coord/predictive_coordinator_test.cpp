@@ -144,10 +144,50 @@ TEST(PredictiveCoordinator, LeadCancelsTheImcFilter) {
   }
 }
 
+TEST(PredictiveCoordinator, TheDisturbanceEstimateRemovesItsShareOfAStepLoad) {
+  // A closed loop on the IMC model: each cuff moves by F·R_i (λ = 30 ms, discretised as the
+  // IMC does), and a step load adds d = 4 mm to robot 1's error: e1 = d + c1, e2 = c2,
+  // e_A = e1 − e2. At rest ê = e_A and z = u, so with d̂ = e_A − (z_1 − z_2) the law
+  // u = −K·ê − g·d̂ settles where e_A = d + u: e_A = d·(1 − g)/(1 + K). g = 0 is the
+  // proportional law of the earlier design (d/(1 + K)); each g removes its share of the rest.
+  // (h_p = 0.05: the settled e_A, 0.32–0.8 mm, stays above the release level h_p·ε.)
+  const double d = MmToM(4);
+  for (double g : {0.0, 0.3, 0.6}) {
+    CoordinatorParams<double> p = Params();
+    p.predictive.disturbance_gain = g;
+    p.predictive.release_ratio = 0.05;
+    PredictiveCoordinator c(p, kTiming);
+    const double b = -std::expm1(-kTs / 0.03);
+    double c1 = 0, c2 = 0, e_a = 0;
+    for (int k = 0; k < 1000; ++k) {
+      const double e1 = d + c1, e2 = c2;
+      e_a = e1 - e2;
+      const AxisOutput<double> out = c.Step(e_a, e1, e2);
+      c1 += b * (out.r1 - c1);
+      c2 += b * (out.r2 - c2);
+    }
+    ASSERT_TRUE(c.engaged()) << g;
+    const double expected = d * (1 - g) / (1 + p.predictive.gain);
+    EXPECT_NEAR(e_a, expected, 0.01 * expected) << "g = " << g;
+    // Only robot 1 left its path: robot 1 takes the correction (robot 2 a rounding share).
+    EXPECT_LT(std::abs(c2), 1e-9 * d) << g;
+    EXPECT_NEAR(c1, e_a - d, 1e-9 * d) << g;
+  }
+  // The estimate is bounded like the rest of the shift: a load far beyond R_lim saturates.
+  CoordinatorParams<double> p = Params();
+  p.predictive.disturbance_gain = 0.95;
+  PredictiveCoordinator c(p, kTiming);
+  AxisOutput<double> out;
+  for (int k = 0; k < 1000; ++k) out = c.Step(MmToM(40), MmToM(40), 0.0);
+  EXPECT_LE(std::abs(out.r1), p.predictive.r_limit);
+  EXPECT_LE(std::abs(c.shift()[0]), p.predictive.r_limit);
+}
+
 TEST(PredictiveCoordinator, SplitsTheCorrectionByEachRobotsShareOfTheError) {
-  // e_A = e1 − e2 = +4 mm. (a) Only robot 1 off its path (e1 = 4, e2 = 0): only robot 1 is
-  // moved, against its error. (b) e1 = 3, e2 = −1: robot 1 takes 3/4, robot 2 1/4, each
-  // towards its path, and R1 − R2 is the whole correction.
+  // (a) e_A = e1 − e2 = +4 mm, only robot 1 off its path (e1 = 4, e2 = 0): only robot 1 is
+  // moved, against its error. (b) e1 = 1.5, e2 = −0.5 mm: robot 1 takes 3/4, robot 2 1/4, each
+  // towards its path, and R1 − R2 is the whole correction (e_A = 2 mm keeps both shares
+  // inside R_lim: the errors are held, so the correction grows to (K + g)/(1 − g)·e_A).
   auto run = [](double e1, double e2) {
     PredictiveCoordinator c(Params(), kTiming);
     AxisOutput<double> out;
@@ -158,12 +198,12 @@ TEST(PredictiveCoordinator, SplitsTheCorrectionByEachRobotsShareOfTheError) {
   ASSERT_TRUE(a.engaged);
   EXPECT_LT(a.r1, 0.0);
   EXPECT_EQ(a.r2, 0.0);
-  const AxisOutput<double> b = run(MmToM(3), MmToM(-1));
+  const AxisOutput<double> b = run(MmToM(1.5), MmToM(-0.5));
   EXPECT_LT(b.r1, 0.0);
   EXPECT_GT(b.r2, 0.0);
   EXPECT_NEAR(b.r1 / (b.r1 - b.r2), 0.75, 1e-9);
   // Mirror: e_A negative gives the mirrored outputs.
-  const AxisOutput<double> m = run(MmToM(-3), MmToM(1));
+  const AxisOutput<double> m = run(MmToM(-1.5), MmToM(0.5));
   EXPECT_NEAR(m.r1, -b.r1, 1e-15);
   EXPECT_NEAR(m.r2, -b.r2, 1e-15);
 }
@@ -184,6 +224,11 @@ TEST(PredictiveCoordinator, RefusesBadParametersAndAnUnknownTiming) {
   p.predictive.rate_filter_tau = 5e-4;
   EXPECT_THAT([&] { PredictiveCoordinator(p, kTiming); },
               ::testing::ThrowsMessage<Error>(HasSubstr("longer than the control period")));
+  p = Params();
+  p.predictive.disturbance_gain = 1.0;  // the static loop gain (K + g)/(1 − g) is unbounded at 1
+  EXPECT_THAT([&] { PredictiveCoordinator(p, kTiming); },
+              ::testing::ThrowsMessage<Error>(
+                  HasSubstr("predictive.disturbance_gain must be in [0, 0.95]")));
   p = Params();
   p.predictive.gain = -1;
   try {

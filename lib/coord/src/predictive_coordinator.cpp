@@ -40,6 +40,7 @@ void Validate(const PredictiveParams& p) {
   CheckRange("fade", p.fade, 1e-4, 10.0, "s");
   CheckRange("r_limit", p.r_limit, 1e-6, 0.1, "m");
   CheckRange("share_floor", p.share_floor, 0.0, 0.1, "m");
+  CheckRange("disturbance_gain", p.disturbance_gain, 0.0, 0.95, "");
 }
 
 PredictiveCoordinator::PredictiveCoordinator(const CoordinatorParams<double>& params,
@@ -115,7 +116,10 @@ AxisOutput<double> PredictiveCoordinator::Step(double e_a, double e1, double e2)
   out.engaged = engaged_;
   std::array<double, 2> target{};  // u_i, the wanted shift of each robot
   if (engaged_) {
-    const double u = -params_.gain * predicted_;
+    // PD on ê plus the load's e_A fed forward: d̂ = e_A − (z_1 − z_2), what e_A would be
+    // without the coordinator's own shift at the cuffs.
+    const double u = -params_.gain * predicted_ -
+                     params_.disturbance_gain * (e_a - (z_[0] - z_[1]));
     const double s = predicted_ < 0 ? -1.0 : 1.0;
     const double r1 = std::max(0.0, s * e1);
     const double r2 = std::max(0.0, -s * e2);

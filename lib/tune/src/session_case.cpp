@@ -104,7 +104,7 @@ coord::CoordinatorParams<double> CommonStartShape(std::span<const SessionCaseSou
                       key + "=VALUE)");
     };
     if (p.epsilon != start.epsilon) differ("epsilon", Length(start.epsilon), Length(p.epsilon));
-    if (predictive) {  // what the predictive coordinator uses: δ and its own eleven values
+    if (predictive) {  // what the predictive coordinator uses: δ and its own twelve values
       if (p.zero_band != start.zero_band) {
         differ("zero_band", Length(start.zero_band), Length(p.zero_band));
       }
@@ -124,7 +124,8 @@ coord::CoordinatorParams<double> CommonStartShape(std::span<const SessionCaseSou
                               {"lead", a.lead, b.lead, '1'},
                               {"fade", a.fade, b.fade, 's'},
                               {"r_limit", a.r_limit, b.r_limit, 'm'},
-                              {"share_floor", a.share_floor, b.share_floor, 'm'}};
+                              {"share_floor", a.share_floor, b.share_floor, 'm'},
+                              {"disturbance_gain", a.disturbance_gain, b.disturbance_gain, '1'}};
       for (const Value& v : values) {
         if (v.a == v.b) continue;
         auto text = [&](double x) {

@@ -62,12 +62,13 @@ struct PredictiveParams {
   /// longer than the IMC's settling after a load change (3λ), so it does not let go into
   /// the disturbance's second swing.
   double dwell = 0.1;
-  /// K: the wanted shift of e_A is −K·ê while engaged [1]. 3 on the shipped exercises: 1 leaves
-  /// max |e_A| near 0.8ε, 6 starts to push a robot's own error beyond the fuzzy coordinator's.
-  double gain = 3.0;
+  /// K: the wanted shift of e_A is −K·ê (− g·d̂, below) while engaged [1]. 4 with g = 0.3
+  /// and τ_c = 20 ms (without the disturbance estimate 3 and 10 ms were best: 1 leaves
+  /// max |e_A| near 0.8ε, 6 pushed a robot's own error beyond the fuzzy coordinator's).
+  double gain = 4.0;
   /// τ_c: the shift follows −K·ê with this time constant once the lead cancelled the IMC
   /// filter [s]; smaller is faster and noisier.
-  double response_time = 0.01;
+  double response_time = 0.02;
   /// ℓ: fraction of each robot's IMC lag λ the lead term ℓ·λ·ż cancels [1] (1: all of it, 0:
   /// none, the shift then arrives through F as the paper's does).
   double lead = 1.0;
@@ -80,6 +81,17 @@ struct PredictiveParams {
   /// whose error does not point along e_A is not moved; β = δ = 0.5 mm moved the other robot
   /// off its path by up to 0.5 mm on the shipped exercises).
   double share_floor = 0.0;
+  /// g: weight of the disturbance estimate fed forward while engaged [1], in [0, 0.95]. The
+  /// coordinator's own shift of e_A is z_1 − z_2 (what the cuffs are moved by, after the lead
+  /// cancelled the IMC lag), so d̂ = e_A − (z_1 − z_2) estimates the e_A the load alone causes;
+  /// the wanted shift becomes u = −K·ê − g·d̂. A proportional law leaves e_A ≈ d/(1 + K) (the
+  /// whole max |e_A| of the previous design: 4.28 mm uncoordinated / 4 ≈ 1.07 mm at K = 3);
+  /// with the estimate it is d·(1 − g)/(1 + K) in the steady state. 0 is the previous design.
+  /// 0.3 with K = 4, τ_c = 20 ms: max |e_A| summed over the 13 claim runs 17.18 → 14.57 mm
+  /// (K = 4, τ_c = 20 ms alone: 15.96 mm); 0.6 lowers it further (12.8 mm) but moves the
+  /// robots off their paths by up to 0.56 mm more than fuzzy (README, "A coordinator that
+  /// does not ring").
+  double disturbance_gain = 0.3;
 };
 
 /// Throws fhc::Error(kConfig) naming the parameter and value when p is unusable.

@@ -15,8 +15,13 @@
 //    |ê| <= h_p·ε held for the dwell time T_d (the rate condition is inside ê: a small error
 //    that is still moving fast keeps the switch on). After release the shift is not dropped
 //    but fades with time constant τ_f, so the cuffs are not kicked back into the error.
-// 3. Output shaped to the IMC's lag. While engaged the wanted shift of e_A is u = −K·ê
-//    (proportional to the predicted error: a PD law on e_A). Each robot's share u_i (below)
+// 3. Output shaped to the IMC's lag, with the load fed forward. While engaged the wanted shift
+//    of e_A is u = −K·ê − g·d̂: a PD law on e_A plus the disturbance estimate
+//        d̂ = e_A − (z_1 − z_2),
+//    the e_A the load alone would cause (z_1 − z_2, below, is the coordinator's own shift of
+//    e_A at the cuffs). The load change acts as a step torque the robots' own controllers reject
+//    only slowly; a proportional law alone leaves e_A ≈ d/(1 + K) of the load's e_A d, and with
+//    the estimate it settles at d·(1 − g)/(1 + K). Each robot's share u_i (below)
 //    drives a first-order shift state z_i' = (u_i − z_i)/τ_c, and the output carries a lead
 //    term that cancels the IMC filter: R_i = z_i + ℓ·λ_i·z_i'. With ℓ = 1 the cuff moves by
 //    F·R_i = F·(1 + λ_i s)·z_i = z_i, so the correction arrives with τ_c instead of λ_i.

@@ -55,6 +55,8 @@ void Visit(V& v, PredictiveParams& p) {
           "R_lim: bound on each robot's |R_i|");
   v.Field("share_floor", p.share_floor, Unit("m"), Range(0, 0.1), kOptional,
           "β: floor of each robot's share of the error in the split");
+  v.Field("disturbance_gain", p.disturbance_gain, Unit("1"), Range(0, 0.95), kOptional,
+          "g: weight of the disturbance estimate d̂ = e_A − (z_1 − z_2) fed forward while engaged");
 }
 
 template <class V>
