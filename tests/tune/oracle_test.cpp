@@ -105,9 +105,10 @@ TEST(OracleGrid, TheFineKnotsContainTheCoarseOnesAndTheCarriedCorrectionIsTheSam
 }
 
 // The worst predictive ÷ bound ratio measured on the 13 claim runs (coarse grid from the
-// predictive start: 2.02 on elbow_flexion/load3.5), with a little room (README "The bound"):
-// the target "within 10 %" (1.10) holds on none of them.
-constexpr double kWorstRatioMeasured = 2.2;
+// predictive start, with the disturbance estimate: 1.99 on elbow_flexion/load-2; the K = 3
+// design's worst was 2.02), with a little room (README "The bound"): the target "within 10 %"
+// (1.10) holds on 4 of them against this run's bound.
+constexpr double kWorstRatioMeasured = 2.1;
 
 OracleSettings TestSettings() {
   OracleSettings s = CoarseOracleSettings();
@@ -240,9 +241,9 @@ TEST(OracleBound, ClaimTableWithTheBoundRowOnEveryClaimRun) {
       "within 10 %% of the bound: %d of %zu (worst %.2f×); per-robot peak within fuzzy + 0.2 mm: "
       "%d of %zu (worst %+.2f mm)\n",
       within_ratio, targets.size(), worst_ratio, within_peak, targets.size(), worst_peak * 1e3);
-  // "Within 10 % of the bound" holds nowhere: asserted with the margin measured (README), so a
-  // regression of the coordinator (or of the oracle) shows. The per-robot peak target holds on
-  // every run (worst +0.16 mm, elbow_flexion/load3.5).
+  // "Within 10 % of the bound" holds on 4 of 13: the worst ratio is asserted with the margin
+  // measured (README), so a regression of the coordinator (or of the oracle) shows. The
+  // per-robot peak target holds on every run (worst +0.13 mm, elbow_flexion/load3.5).
   EXPECT_LE(worst_ratio, kWorstRatioMeasured);
   EXPECT_LE(worst_peak, 0.2e-3);
 }
