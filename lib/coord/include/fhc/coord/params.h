@@ -88,9 +88,9 @@ struct PredictiveParams {
   /// whole max |e_A| of the previous design: 4.28 mm uncoordinated / 4 ≈ 1.07 mm at K = 3);
   /// with the estimate it is d·(1 − g)/(1 + K) in the steady state. 0 is the previous design.
   /// 0.3 with K = 4, τ_c = 20 ms: max |e_A| summed over the 13 claim runs 17.18 → 14.57 mm
-  /// (K = 4, τ_c = 20 ms alone: 15.96 mm); 0.6 lowers it further (12.8 mm) but moves the
-  /// robots off their paths by up to 0.56 mm more than fuzzy (README, "A coordinator that
-  /// does not ring").
+  /// (K = 4, τ_c = 20 ms alone: 15.96 mm); g = 0.6 with τ_c = 30 ms, the best on the shipped
+  /// exercises alone, lowers it further (12.8 mm) but moves a robot off its path by up to
+  /// 0.56 mm more than fuzzy on held-out variants (README, "A coordinator that does not ring").
   double disturbance_gain = 0.3;
 };
 
