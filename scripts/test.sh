@@ -32,8 +32,9 @@ if [ "${1:-}" = "--sanitize" ]; then
   export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$here/scripts/lsan.supp:print_suppressions=0}"
   # The long numerical searches (the designed excitation's drawn-truth table and its
   # time-budgeted CLI run, the oracle's 13-run bound table, the LM-vs-compass tune table, the
-  # arm fits on the three shipped exercises, on wrong plants and priors, the load-time profile, the causal bound's two oracle
-  # runs on elbow_flexion, 29 s plain) run in the plain build only:
+  # arm fits on the three shipped exercises, on wrong plants and on a wrong prior, the arm's
+  # load-time profile, the causal bound's two oracle runs on elbow_flexion, 29 s plain) run
+  # in the plain build only:
   # under ASan + UBSan they pass their ctest timeouts and time budgets (measured: > 600 s and a
   # budget stop; the tune table 870 s at load 8; the arm fits > 300 s each, 20-40x their
   # plain time). Their code (Ceres, the worker threads) runs under the sanitizers in the

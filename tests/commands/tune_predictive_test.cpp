@@ -160,6 +160,9 @@ TEST(TunePredictiveCommand, BadBoundsParametersAndFreeSetsAreRefused) {
   o = run({"--free", "dwell"});
   EXPECT_EQ(o.code, ExitCode::kUsage);
   EXPECT_NE(o.message.find("not tunable"), std::string::npos) << o.message;
+  o = run({"--free", "disturbance_gain"});
+  EXPECT_EQ(o.code, ExitCode::kUsage);
+  EXPECT_NE(o.message.find("not tunable"), std::string::npos) << o.message;
   EXPECT_EQ(run({"--free", "r_max"}).code, ExitCode::kUsage);  // a fuzzy shape parameter
   EXPECT_EQ(run({"--free", "epsilon"}).code, ExitCode::kUsage);
   EXPECT_EQ(run({"--free", "gain", "--fix", "gain"}).code, ExitCode::kUsage);

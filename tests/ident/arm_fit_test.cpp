@@ -182,7 +182,8 @@ TEST(ArmFit, APriorOffBy30PercentIsNeverPassedOffAsTheArm) {
     for (int p = 0; p < kNumArmParams; ++p) {
       if (!fit.identified[p]) continue;
       const double t = (*fit.truth)[p];
-      EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t)) << exercise << " " << ArmParamTable()[p].name;
+      EXPECT_NEAR(fit.estimate[p], t, 0.05 * std::abs(t))
+          << exercise << " " << ArmParamTable()[p].name;
     }
   }
 }
@@ -276,11 +277,10 @@ TEST(ArmFit, EstimatesTheLoadEventTime) {
     fit.truth = ArmVectorOf(rig.arm);
     ASSERT_EQ(fit.events.size(), 1u);
     const ArmEventTime& t = fit.events[0].time;
-    std::cout << exercise << ": configured " << t.configured << " s, estimated " << t.time
-              << " +- " << t.sigma << " s (truth " << truth << ", error "
-              << 1000.0 * (t.time - truth) << " ms), detection " << t.detection_sigma
-              << " sigma, " << t.candidates << " candidates; load " << fit.events[0].estimate
-              << "\n";
+    std::cout << exercise << ": configured " << t.configured << " s, estimated " << t.time << " +- "
+              << t.sigma << " s (truth " << truth << ", error " << 1000.0 * (t.time - truth)
+              << " ms), detection " << t.detection_sigma << " sigma, " << t.candidates
+              << " candidates; load " << fit.events[0].estimate << "\n";
     for (const auto& p : fit.problems) std::cout << "reason: " << p << "\n";
     EXPECT_TRUE(t.estimated);
     EXPECT_TRUE(t.detected) << exercise;

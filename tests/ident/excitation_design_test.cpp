@@ -317,7 +317,7 @@ TEST_F(Designed, DISABLED_SessionsFittedTogetherIdentifyDrawnTruthsWithinOnePerc
   // σ_k·√k / σ_1 of every free parameter of every fit: 1 if the information adds.
   std::map<int, std::vector<double>> scaled_ratio;
   std::map<int, double> worst_error, worst_z;
-  std::map<int, int> within;  // fits within 1 % and 4σ
+  std::map<int, int> within;                       // fits within 1 % and 4σ
   std::map<std::uint64_t, RobotFit> sessions_fit;  // draw → the k-session fit on noise[0]
   double fit_seconds = 0.0;
   int fits = 0;
@@ -332,18 +332,20 @@ TEST_F(Designed, DISABLED_SessionsFittedTogetherIdentifyDrawnTruthsWithinOnePerc
       std::optional<RobotFit> one;
       for (const int k : kSessionCounts) {
         const auto start = std::chrono::steady_clock::now();
-        const RobotFit fit = FitOnSessions(truth_rig, design_->options, SessionSeeds(seed, k), r, 0);
+        const RobotFit fit =
+            FitOnSessions(truth_rig, design_->options, SessionSeeds(seed, k), r, 0);
         const double took = Seconds(start);
         fit_seconds += took;
         ++fits;
         const FitNumbers n = Numbers(fit, truth);
         std::string sigma_param;
         const double sigma = WorstSigmaPercent(fit, &sigma_param);
-        std::printf("  k=%d (%3.0f s, %3zu segments): %5.2f %-5s %4.2f %-5s %5.3f %-5s  "
-                    "held-out %.2f x floor; %.0f s wall\n",
-                    k, fit.oe->segments.seconds_used, fit.oe->segments.used, n.worst_error,
-                    n.worst_error_param.c_str(), n.worst_z, n.worst_z_param.c_str(), sigma,
-                    sigma_param.c_str(), fit.validation.ratio(), took);
+        std::printf(
+            "  k=%d (%3.0f s, %3zu segments): %5.2f %-5s %4.2f %-5s %5.3f %-5s  "
+            "held-out %.2f x floor; %.0f s wall\n",
+            k, fit.oe->segments.seconds_used, fit.oe->segments.used, n.worst_error,
+            n.worst_error_param.c_str(), n.worst_z, n.worst_z_param.c_str(), sigma,
+            sigma_param.c_str(), fit.validation.ratio(), took);
         std::fflush(stdout);
         EXPECT_EQ(fit.oe->segments.capped, 0u);
         worst_error[k] = std::max(worst_error[k], n.worst_error);
@@ -368,10 +370,11 @@ TEST_F(Designed, DISABLED_SessionsFittedTogetherIdentifyDrawnTruthsWithinOnePerc
     }
   }
   for (const int k : kSessionCounts) {
-    std::printf("k=%d: worst |err| %.2f %%, worst err/sigma %.2f, %d of %d fits within 1 %% and "
-                "4 sigma",
-                k, worst_error[k], worst_z[k], within[k],
-                static_cast<int>(std::size(draws) * std::size(noise)));
+    std::printf(
+        "k=%d: worst |err| %.2f %%, worst err/sigma %.2f, %d of %d fits within 1 %% and "
+        "4 sigma",
+        k, worst_error[k], worst_z[k], within[k],
+        static_cast<int>(std::size(draws) * std::size(noise)));
     if (k > 1) {
       std::vector<double>& v = scaled_ratio[k];
       std::sort(v.begin(), v.end());
@@ -404,11 +407,12 @@ TEST_F(Designed, DISABLED_SessionsFittedTogetherIdentifyDrawnTruthsWithinOnePerc
     const RobotFit whole = FitOnSessions(truth_rig, longer, {noise[0]}, r, 0);
     const RobotFit& sessions = sessions_fit.at(draw);  // the same fit as in the table
     const FitNumbers nw = Numbers(whole, truth), ns = Numbers(sessions, truth);
-    std::printf("  draw %llu robot %d, k=%d: one %.0f s capture (%zu segments) %.2f %% %.2f sigma;"
-                " %d sessions (%zu segments) %.2f %% %.2f sigma; sigma one/sessions:",
-                static_cast<unsigned long long>(draw), r + 1, k, whole.oe->segments.seconds_used,
-                whole.oe->segments.used, nw.worst_error, nw.worst_z, k, sessions.oe->segments.used,
-                ns.worst_error, ns.worst_z);
+    std::printf(
+        "  draw %llu robot %d, k=%d: one %.0f s capture (%zu segments) %.2f %% %.2f sigma;"
+        " %d sessions (%zu segments) %.2f %% %.2f sigma; sigma one/sessions:",
+        static_cast<unsigned long long>(draw), r + 1, k, whole.oe->segments.seconds_used,
+        whole.oe->segments.used, nw.worst_error, nw.worst_z, k, sessions.oe->segments.used,
+        ns.worst_error, ns.worst_z);
     for (int p = 0; p < kNumParams; ++p) {
       if (whole.fixed[p]) continue;
       const double ratio = whole.sigma[p] / sessions.sigma[p];
@@ -491,14 +495,17 @@ TEST(MultiExperiment, TwoSessionsShrinkEverySigmaAsTheirInformationAdds) {
   EXPECT_EQ(pa["sessions"].as<int>(), 1);
   EXPECT_EQ(pb["sessions"].as<int>(), 2);
   EXPECT_DOUBLE_EQ(pa["target_relative_sigma"].as<double>(), 0.001);
-  const double seconds_a = pa["seconds_used"].as<double>(), seconds_b = pb["seconds_used"].as<double>();
+  const double seconds_a = pa["seconds_used"].as<double>(),
+               seconds_b = pb["seconds_used"].as<double>();
   EXPECT_DOUBLE_EQ(seconds_a, fa.oe ? fa.oe->segments.seconds_used : seconds_a);
-  const double projected = pa["worst_relative_sigma"].as<double>() * std::sqrt(seconds_a / seconds_b);
+  const double projected =
+      pa["worst_relative_sigma"].as<double>() * std::sqrt(seconds_a / seconds_b);
   const double measured = pb["worst_relative_sigma"].as<double>();
-  std::printf("  projection from S2 (%.1f s) to %.1f s: worst sigma %.3f %%, S1+S2 measured %.3f %%"
-              " (ratio %.3f); S2 projects %.0f s, %d sessions for 0.1 %%\n",
-              seconds_a, seconds_b, 100 * projected, 100 * measured, projected / measured,
-              pa["seconds_needed"].as<double>(), pa["sessions_needed"].as<int>());
+  std::printf(
+      "  projection from S2 (%.1f s) to %.1f s: worst sigma %.3f %%, S1+S2 measured %.3f %%"
+      " (ratio %.3f); S2 projects %.0f s, %d sessions for 0.1 %%\n",
+      seconds_a, seconds_b, 100 * projected, 100 * measured, projected / measured,
+      pa["seconds_needed"].as<double>(), pa["sessions_needed"].as<int>());
   EXPECT_NEAR(projected / measured, 1.0, 0.12);
   // seconds_needed is where the projected worst σ meets the target.
   EXPECT_NEAR(pa["worst_relative_sigma"].as<double>() *

@@ -293,8 +293,8 @@ ident::FitRequest ParseFitOptions(const cli::ParsedArgs& args) {
   if (auto j = args.GetInt("threads")) o.oe.threads = static_cast<int>(*j);
   if (!(o.oe.segment_seconds >= 0.01)) throw cli::UsageError("--segment must be >= 0.01 s");
   if (auto n = args.GetInt("max-segments")) {
-    if (*n < 0) throw cli::UsageError("--max-segments must be >= 0 (0: no cap), got " +
-                                      std::to_string(*n));
+    if (*n < 0)
+      throw cli::UsageError("--max-segments must be >= 0 (0: no cap), got " + std::to_string(*n));
     o.oe.max_segments = static_cast<std::size_t>(*n);
   }
   if (auto t = args.Get("target-sigma")) request.target_sigma = ParseTargetSigma(*t);

@@ -727,7 +727,7 @@ plot::Figure ArmFitFigure(const ArmFitCsv& data) {
   plot::Figure fig;
   const std::string verdict = data.Meta("verdict", "unknown");
   fig.title = "arm fit: " + data.Meta("exercise", "?") + " — verdict " +
-              (verdict == "accepted" ? verdict
+              (verdict == "accepted"   ? verdict
                : verdict == "rejected" ? std::string("REJECTED")
                                        : "REJECTED (" + verdict + ")") +
               (data.meta.count("free_run_diverged_at")

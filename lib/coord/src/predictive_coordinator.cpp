@@ -118,8 +118,8 @@ AxisOutput<double> PredictiveCoordinator::Step(double e_a, double e1, double e2)
   if (engaged_) {
     // PD on ê plus the load's e_A fed forward: d̂ = e_A − (z_1 − z_2), what e_A would be
     // without the coordinator's own shift at the cuffs.
-    const double u = -params_.gain * predicted_ -
-                     params_.disturbance_gain * (e_a - (z_[0] - z_[1]));
+    const double u =
+        -params_.gain * predicted_ - params_.disturbance_gain * (e_a - (z_[0] - z_[1]));
     const double s = predicted_ < 0 ? -1.0 : 1.0;
     const double r1 = std::max(0.0, s * e1);
     const double r2 = std::max(0.0, -s * e2);

@@ -396,11 +396,9 @@ Solved Solve(const ArmSeries& d, const model::ArmParams& g,
     // theta holds the fit's coordinates: the inertia's are bounded to physical arms.
     const bool inertia = p <= kArmP3;
     problem.SetParameterLowerBound(
-        theta.data(), p,
-        inertia ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower);
+        theta.data(), p, inertia ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower);
     problem.SetParameterUpperBound(
-        theta.data(), p,
-        inertia ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper);
+        theta.data(), p, inertia ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper);
     out.free_index.push_back(p);
   }
   if (static_cast<int>(fixed.size()) == kNumArmParams) {
@@ -640,8 +638,10 @@ std::vector<ArmFitResult::FixedCheck> ReleaseEachFixed(
     ArmFitOptions oo = o;
     oo.max_iterations = std::min(o.max_iterations, 30);
     const Solved solved = Solve(d, geometry, events, oo, free, fit.event_free, th, e, seg);
-    const double lower = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower;
-    const double upper = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper;
+    const double lower =
+        p <= kArmP3 ? ArmInertiaCoordinateTable()[p].lower : ArmParamTable()[p].lower;
+    const double upper =
+        p <= kArmP3 ? ArmInertiaCoordinateTable()[p].upper : ArmParamTable()[p].upper;
     const double tol = 1e-6 * std::max(1.0, std::abs(upper - lower));
     ArmFitResult::FixedCheck c;
     c.name = p <= kArmP3 ? ArmInertiaCoordinateTable()[p].name : ArmParamTable()[p].name;
@@ -849,11 +849,11 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
     const double z = std::abs(c.free_estimate - c.prior) / c.free_sigma;
     if (z > o.max_prior_conflict_sigma) {
       problems.push_back(
-          "the prior does not fit this arm: " + c.name +
-          " is not determined to " + fmt(100.0 * o.max_relative_sigma) +
-          " % by this session, so it was fixed at its prior " + fmt(c.prior) +
-          ", but the data put it at " + fmt(c.free_estimate) + " +- " + fmt(c.free_sigma) + " (" +
-          fmt(z) + " sigma from the prior; limit " + fmt(o.max_prior_conflict_sigma) +
+          "the prior does not fit this arm: " + c.name + " is not determined to " +
+          fmt(100.0 * o.max_relative_sigma) + " % by this session, so it was fixed at its prior " +
+          fmt(c.prior) + ", but the data put it at " + fmt(c.free_estimate) + " +- " +
+          fmt(c.free_sigma) + " (" + fmt(z) + " sigma from the prior; limit " +
+          fmt(o.max_prior_conflict_sigma) +
           "): the parameters fitted with it held there cannot be trusted. Correct the prior "
           "(the config's sim.rig.arm) or record an exercise that moves that joint");
     }
@@ -943,7 +943,9 @@ ArmEventTime EstimateEventTime(const ArmSeries& d, const model::ArmParams& g,
   };
   const std::size_t from = index_of(lo_t), to = index_of(hi_t);
   int m = 0, n = 0;
-  auto cost_at = [&](double t) { return ProfileCost(d, g, events, e, t, true, o, theta, ev, from, to, m, n); };
+  auto cost_at = [&](double t) {
+    return ProfileCost(d, g, events, e, t, true, o, theta, ev, from, to, m, n);
+  };
   std::vector<ProfilePoint> points;
   const double t_lo = std::max(d.TimeOf(from) + 0.1, events[e].time - o.load_time_window);
   const double t_hi = std::min(d.TimeOf(to) - 0.1, events[e].time + o.load_time_window);
@@ -954,8 +956,9 @@ ArmEventTime EstimateEventTime(const ArmSeries& d, const model::ArmParams& g,
   for (double t = t_lo; t <= t_hi + 1e-9; t += o.load_time_step) {
     points.push_back({t, cost_at(t), m, n});
   }
-  auto best = std::min_element(points.begin(), points.end(),
-                               [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
+  auto best = std::min_element(
+      points.begin(), points.end(),
+      [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
   const double coarse_best = best->time;
   for (double t = coarse_best - o.load_time_step + fine; t < coarse_best + o.load_time_step - 1e-9;
        t += fine) {
@@ -964,8 +967,9 @@ ArmEventTime EstimateEventTime(const ArmSeries& d, const model::ArmParams& g,
   }
   std::sort(points.begin(), points.end(),
             [](const ProfilePoint& a, const ProfilePoint& b) { return a.time < b.time; });
-  best = std::min_element(points.begin(), points.end(),
-                          [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
+  best = std::min_element(
+      points.begin(), points.end(),
+      [](const ProfilePoint& a, const ProfilePoint& b) { return a.cost < b.cost; });
   out.candidates = static_cast<int>(points.size());
   const double s2 = 2.0 * best->cost / std::max(1, best->residuals - best->unknowns);
   // The 1σ interval of the profile: where the sum of squares rises by at most s² (χ²₁ = 1).
@@ -982,7 +986,8 @@ ArmEventTime EstimateEventTime(const ArmSeries& d, const model::ArmParams& g,
   const double none = ProfileCost(d, g, events, e, 0.0, false, o, theta, ev, from, to, mn, nn);
   out.detection_sigma = s2 > 0.0 ? std::sqrt(std::max(0.0, 2.0 * (none - best->cost) / s2)) : 0.0;
   out.detected = out.detection_sigma > o.load_time_detect_sigma;
-  out.at_edge = best->time - t_lo < 0.5 * o.load_time_step || t_hi - best->time < 0.5 * o.load_time_step;
+  out.at_edge =
+      best->time - t_lo < 0.5 * o.load_time_step || t_hi - best->time < 0.5 * o.load_time_step;
   return out;
 }
 
@@ -1053,15 +1058,19 @@ ArmFitResult FitArm(const ArmSeries& d, const model::ArmParams& prior,
     };
     if (!t.estimated) continue;
     if (!t.detected) {
-      r.problems.push_back("load event " + std::to_string(e + 1) + ": no change of the arm's load is "
-                           "detectable within +-" + fmt(t.window) + " s of the configured t = " +
-                           fmt(t.configured) + " s (the best candidate explains the forces only " +
-                           fmt(t.detection_sigma) + " sigma better than no event): its time cannot be "
+      r.problems.push_back("load event " + std::to_string(e + 1) +
+                           ": no change of the arm's load is "
+                           "detectable within +-" +
+                           fmt(t.window) + " s of the configured t = " + fmt(t.configured) +
+                           " s (the best candidate explains the forces only " +
+                           fmt(t.detection_sigma) +
+                           " sigma better than no event): its time cannot be "
                            "estimated from this session, and the configured time is not confirmed");
     } else if (t.at_edge) {
-      r.problems.push_back("load event " + std::to_string(e + 1) + ": the best time " + fmt(t.time) +
-                           " s is at the edge of the +-" + fmt(t.window) + " s search around t = " +
-                           fmt(t.configured) + " s: widen --load-time-window");
+      r.problems.push_back("load event " + std::to_string(e + 1) + ": the best time " +
+                           fmt(t.time) + " s is at the edge of the +-" + fmt(t.window) +
+                           " s search around t = " + fmt(t.configured) +
+                           " s: widen --load-time-window");
     }
   }
   return r;
@@ -1101,8 +1110,10 @@ std::string EventTimeText(const ArmEventFit& ev) {
   if (!ev.time.estimated) {
     std::snprintf(b, sizeof b, "%.3f s, configured", ev.event.time);
   } else if (ev.time.detected && !ev.time.at_edge) {
-    std::snprintf(b, sizeof b, "%.3f s estimated (± %.0f ms: the force estimate's low-pass), "
-                  "configured %.3f s", ev.event.time, 1000.0 * ev.time.resolution, ev.time.configured);
+    std::snprintf(b, sizeof b,
+                  "%.3f s estimated (± %.0f ms: the force estimate's low-pass), "
+                  "configured %.3f s",
+                  ev.event.time, 1000.0 * ev.time.resolution, ev.time.configured);
   } else {
     std::snprintf(b, sizeof b, "%.3f s configured, NOT ESTIMATED: %s", ev.event.time,
                   ev.time.detected ? "best at the search's edge" : "no change detected");
@@ -1113,14 +1124,19 @@ std::string EventTimeText(const ArmEventFit& ev) {
 std::string FormatArmTable(const ArmFitResult& fit) {
   std::ostringstream s;
   // What each row is, in a therapist's words (ArmParamTable's meanings carry formulas).
-  static const char* const kWhat[kNumArmParams] = {
-      "inertia seen at the shoulder (both segments)", "forearm + hand inertia about the elbow",
-      "coupling inertia of the two segments", "shoulder stiffness",
-      "elbow stiffness", "shoulder relaxed angle",
-      "elbow relaxed angle", "shoulder damping",
-      "elbow damping", "forearm cuff: tissue stiffness",
-      "upper-arm cuff: tissue stiffness", "forearm cuff: tissue damping",
-      "upper-arm cuff: tissue damping"};
+  static const char* const kWhat[kNumArmParams] = {"inertia seen at the shoulder (both segments)",
+                                                   "forearm + hand inertia about the elbow",
+                                                   "coupling inertia of the two segments",
+                                                   "shoulder stiffness",
+                                                   "elbow stiffness",
+                                                   "shoulder relaxed angle",
+                                                   "elbow relaxed angle",
+                                                   "shoulder damping",
+                                                   "elbow damping",
+                                                   "forearm cuff: tissue stiffness",
+                                                   "upper-arm cuff: tissue stiffness",
+                                                   "forearm cuff: tissue damping",
+                                                   "upper-arm cuff: tissue damping"};
   s << "| parameter | what | unit | value | σ | σ % | prior | truth | error % | status |\n"
     << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int p = 0; p < kNumArmParams; ++p) {
@@ -1142,10 +1158,9 @@ std::string FormatArmTable(const ArmFitResult& fit) {
       s << "— | —";
     }
     s << " | "
-      << (fit.identified[p]
-              ? (fit.at_bound[p] ? "identified, AT BOUND" : "identified")
-              : scaled ? "not identified: the identified coordinate(s) times the prior's ratio"
-                       : "fixed at prior (not identifiable from this session)")
+      << (fit.identified[p] ? (fit.at_bound[p] ? "identified, AT BOUND" : "identified")
+          : scaled          ? "not identified: the identified coordinate(s) times the prior's ratio"
+                            : "fixed at prior (not identifiable from this session)")
       << " |\n";
   }
   // The fit's own inertia coordinates (what the 2 % rule fixes or frees).
@@ -1267,10 +1282,10 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
   const ArmVector prior_u = ArmFitCoordinates(f.prior);
   for (int i = 0; i < 3; ++i) {
     const ArmCoordinateInfo& info = ArmInertiaCoordinateTable()[i];
-    coords[info.name] = ParamNode(
-        f.coordinates[i], f.coordinates_sigma[i], info.unit, f.coordinates_free[i],
-        f.coordinates_at_bound[i], prior_u[i],
-        f.truth ? std::optional<double>(ArmFitCoordinates(*f.truth)[i]) : std::nullopt);
+    coords[info.name] =
+        ParamNode(f.coordinates[i], f.coordinates_sigma[i], info.unit, f.coordinates_free[i],
+                  f.coordinates_at_bound[i], prior_u[i],
+                  f.truth ? std::optional<double>(ArmFitCoordinates(*f.truth)[i]) : std::nullopt);
   }
   root["inertia_coordinates"] = coords;
   YAML::Node events(YAML::NodeType::Sequence);

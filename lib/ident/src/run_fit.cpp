@@ -455,8 +455,7 @@ FitOutcome FitPlant(const FitRequest& request, const FitHooks& hooks) {
     RobotFit fit = FitRobot(data[i].train, data[i].held_out, rig, robot, o, truth);
     fit.problems = PostFitProblems(fit, rig.robot[robot].geometry, request.gate);
     if (request.target_sigma > 0.0) {
-      fit.projection =
-          ProjectSigma(fit, request.target_sigma, 1 + static_cast<int>(more.size()));
+      fit.projection = ProjectSigma(fit, request.target_sigma, 1 + static_cast<int>(more.size()));
     }
     for (const std::string& p : fit.problems) outcome.reasons.push_back(p);
     if (hooks.robot_done) hooks.robot_done(fit);

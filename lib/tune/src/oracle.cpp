@@ -861,6 +861,7 @@ std::string PredictiveStartYaml(const coord::PredictiveParams& pp) {
          ", response_time_s: " + Num(pp.response_time) + ", lead: " + Num(pp.lead) +
          ", fade_s: " + Num(pp.fade) + ", r_limit_mm: " + Num(pp.r_limit * 1e3) +
          ", share_floor_mm: " + Num(pp.share_floor * 1e3) +
+         ", disturbance_gain: " + Num(pp.disturbance_gain) +
          "}  # control.coordinator.predictive.* of the predictive start\n";
 }
 

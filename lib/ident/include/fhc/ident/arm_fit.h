@@ -244,8 +244,8 @@ struct ArmEventTime {
   /// [s] what the time is good to: the force estimate's low-pass (the event guard, 0.1 s),
   /// which shifts the minimum early by up to this; at least `step`.
   double resolution = 0.0;
-  double step = 0.0;        ///< [s] the finest grid step (the RK4 step)
-  double window = 0.0;      ///< [s] searched ±window around `configured`
+  double step = 0.0;    ///< [s] the finest grid step (the RK4 step)
+  double window = 0.0;  ///< [s] searched ±window around `configured`
   int candidates = 0;
   /// √(ΔSSR/s²) of the best candidate against no event at all: how clearly the data show a
   /// change of load in the window.

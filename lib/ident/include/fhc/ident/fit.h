@@ -48,14 +48,14 @@ struct FitOptions {
 ///   seconds_needed = seconds_used · (σ_w / target)²,
 ///   sessions_needed = ⌈sessions · (σ_w / target)²⌉  (sessions like the ones fitted, together).
 struct SigmaProjection {
-  double target = 0.0;          ///< relative σ wanted for every free parameter (0.0025 = 0.25 %)
-  double worst = 0.0;           ///< the fit's worst relative σ
-  int worst_param = -1;         ///< whose
-  double seconds_used = 0.0;    ///< [s] recorded seconds the output-error fit used
-  int sessions = 1;             ///< sessions fitted together
-  double seconds_needed = 0.0;  ///< [s]
-  int sessions_needed = 0;      ///< in all, including the ones fitted (≥ 1)
-  std::size_t max_segments = 0;   ///< the fit's segment cap (0: none)
+  double target = 0.0;           ///< relative σ wanted for every free parameter (0.0025 = 0.25 %)
+  double worst = 0.0;            ///< the fit's worst relative σ
+  int worst_param = -1;          ///< whose
+  double seconds_used = 0.0;     ///< [s] recorded seconds the output-error fit used
+  int sessions = 1;              ///< sessions fitted together
+  double seconds_needed = 0.0;   ///< [s]
+  int sessions_needed = 0;       ///< in all, including the ones fitted (≥ 1)
+  std::size_t max_segments = 0;  ///< the fit's segment cap (0: none)
   std::size_t segments_needed = 0;  ///< segments of the fit's length in seconds_needed
 };
 

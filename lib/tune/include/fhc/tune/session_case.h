@@ -61,8 +61,8 @@ TunedCoordinator CommonCoordinator(std::span<const SessionCaseSource> sessions);
 /// tuning's start. kDataError when two sessions differ in ε or a shape parameter (naming it,
 /// both values and the --set that makes them agree). Sessions of the predictive coordinator
 /// (CommonCoordinator) are compared on what that coordinator uses instead: ε, the zero band δ
-/// and all eleven control.coordinator.predictive.* values (the five tuned ones start the tune,
-/// the six kept ones stay as recorded).
+/// and all twelve control.coordinator.predictive.* values (the five tuned ones start the tune,
+/// the seven kept ones stay as recorded).
 coord::CoordinatorParams<double> CommonStartShape(std::span<const SessionCaseSource> sessions);
 
 }  // namespace fhc::tune

@@ -30,8 +30,8 @@ inline constexpr int kNumPredictiveParams = 5;
 inline constexpr int kNumTunableParams = kNumShapeParams + kNumPredictiveParams;
 inline constexpr std::array<std::string_view, kNumPredictiveParams> kPredictiveParamNames = {
     "lookahead", "engage_ratio", "release_ratio", "gain", "response_time"};
-inline constexpr std::array<std::string_view, 6> kPredictiveFixedNames = {
-    "rate_filter_tau", "dwell", "lead", "fade", "r_limit", "share_floor"};
+inline constexpr std::array<std::string_view, 7> kPredictiveFixedNames = {
+    "rate_filter_tau", "dwell", "lead", "fade", "r_limit", "share_floor", "disturbance_gain"};
 inline constexpr double kPredictiveTimeScale = 0.01;  ///< s per scaled unit of T and τ_c
 
 /// Which coordinator's parameters a tune works on.
