@@ -40,7 +40,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   # plain time). Their code (Ceres, the worker threads) runs under the sanitizers in the
   # shorter tests (MultiExperiment.*, OracleReplay.*, TuneBoundCommand.*, TuneCompare.ABox*,
   # TuneCommand.*, ArmFit.InertiaSigmaByTheDeltaMethod*, ArmFit.ADetachedArmSession*).
-  sanitize_skip=(-E '^(Designed\.StaysInside|OracleBound\.ClaimTable|ExcitationCommand\.OptimalCsv|TuneCompare\.LmAndCompass|ArmFit\.RecoversTheSimArm|ArmFit\.AWrongPlant|ArmFit\.APriorOffBy30Percent|ArmFit\.EstimatesTheLoadEventTime|OracleCausalBound\.LiesBetween)')
+  sanitize_skip=(-E '^(Designed\.StaysInside|OracleBound\.ClaimTable|ExcitationCommand\.OptimalCsv|TuneCompare\.LmAndCompass|ArmFit\.RecoversTheSimArm|ArmFit\.AWrongPlant|ArmFit\.APriorOffBy30Percent|ArmFit\.TheTruePrior|ArmFit\.EstimatesTheLoadEventTime|OracleCausalBound\.LiesBetween)')
 fi
 build_targets=()
 if [ "${1:-}" = "--tsan" ]; then

@@ -46,13 +46,15 @@ fs::path Root() {
 
 // A free-paced sim capture of `exercise` (coordinator none: the arm's forces are what the
 // fit sees either way), once per test binary.
-fs::path Captured(const std::string& exercise, double duration = 0.0) {
+fs::path Captured(const std::string& exercise, double duration = 0.0,
+                  const std::string& coordinator = "none") {
   const fs::path out =
-      Root() / (exercise + (duration > 0.0 ? "_" + std::to_string(duration) : std::string()));
+      Root() / (exercise + (duration > 0.0 ? "_" + std::to_string(duration) : std::string()) +
+                (coordinator == "none" ? std::string() : "_" + coordinator));
   if (fs::exists(out / "session.yaml")) return out;
   rig::CaptureRequest c;
   c.sources.exercise = exercise;
-  c.coordinator = "none";
+  c.coordinator = coordinator;
   c.pace = "free";
   if (duration > 0.0) c.duration = duration;
   c.out = out;
@@ -139,6 +141,25 @@ TEST(ArmFit, RecoversTheSimArmOnEachShippedExercise) {
 // on the body mass, so fixing them is harmless; a stiffness fixed 30 % off is not, and the
 // gate sees it (its rough free estimate is many σ from the prior). Measured: README
 // "fhc-fit arm".
+// The README's workflow: a session under the paper's (default) fuzzy coordinator, the true
+// prior. Releasing a parameter fixed at the prior measures it only roughly (d1 lands 4.6σ
+// from its true prior here and moves p2 by 2.8σ): the prior check must not reject the truth.
+TEST(ArmFit, TheTruePriorIsAcceptedOnASessionUnderTheFuzzyCoordinator) {
+  SetSolverLogging(false);
+  ArmFitRequest req;
+  req.session = Captured("combined_reach", 0.0, "fuzzy");
+  req.out = Root() / "arm_combined_reach_fuzzy";
+  const ArmFitOutcome o = FitArmSession(req);
+  for (const auto& p : o.fit.problems) std::cout << "reason: " << p << "\n";
+  EXPECT_TRUE(o.accepted);
+  ASSERT_TRUE(o.fit.truth);
+  for (int p = 0; p < kNumArmParams; ++p) {
+    if (!o.fit.identified[p]) continue;
+    const double t = (*o.fit.truth)[p];
+    EXPECT_NEAR(o.fit.estimate[p], t, 0.05 * std::abs(t)) << ArmParamTable()[p].name;
+  }
+}
+
 TEST(ArmFit, APriorOffBy30PercentIsNeverPassedOffAsTheArm) {
   SetSolverLogging(false);
   for (const std::string exercise : {"elbow_flexion", "shoulder_sweep", "combined_reach"}) {

@@ -649,6 +649,14 @@ std::vector<ArmFitResult::FixedCheck> ReleaseEachFixed(
     c.free_sigma = solved.covariance_ok ? solved.sigma[p] : kInf;
     c.prior = prior[p];
     c.at_bound = th[p] - lower < tol || upper - th[p] < tol;
+    for (int q = 0; q < kNumArmParams; ++q) {
+      if (!fit.free[q] || !(fit.solved.sigma[q] > 0.0)) continue;
+      const double shift = std::abs(th[q] - theta[q]) / fit.solved.sigma[q];
+      if (!(shift <= c.identified_shift_sigma)) {  // NaN counts as the largest
+        c.identified_shift_sigma = std::isfinite(shift) ? shift : kInf;
+        c.shifted = q <= kArmP3 ? ArmInertiaCoordinateTable()[q].name : ArmParamTable()[q].name;
+      }
+    }
     out.push_back(c);
   }
   return out;
@@ -847,13 +855,14 @@ std::vector<std::string> GateProblems(const ArmFitResult& r, double cost, const 
       continue;
     }
     const double z = std::abs(c.free_estimate - c.prior) / c.free_sigma;
-    if (z > o.max_prior_conflict_sigma) {
+    if (z > o.max_prior_conflict_sigma && !(c.identified_shift_sigma <= o.max_prior_shift_sigma)) {
       problems.push_back(
           "the prior does not fit this arm: " + c.name + " is not determined to " +
           fmt(100.0 * o.max_relative_sigma) + " % by this session, so it was fixed at its prior " +
           fmt(c.prior) + ", but the data put it at " + fmt(c.free_estimate) + " +- " +
           fmt(c.free_sigma) + " (" + fmt(z) + " sigma from the prior; limit " +
-          fmt(o.max_prior_conflict_sigma) +
+          fmt(o.max_prior_conflict_sigma) + "), and released it moves " + c.shifted + " by " +
+          fmt(c.identified_shift_sigma) + " sigma (limit " + fmt(o.max_prior_shift_sigma) +
           "): the parameters fitted with it held there cannot be trusted. Correct the prior "
           "(the config's sim.rig.arm) or record an exercise that moves that joint");
     }
@@ -1121,8 +1130,10 @@ std::string EventTimeText(const ArmEventFit& ev) {
   return b;
 }
 
-std::string FormatArmTable(const ArmFitResult& fit) {
-  std::ostringstream s;
+namespace {
+
+// The table's rows for the arm's parameters (with the therapist's words for each).
+void ArmParamRows(const ArmFitResult& fit, std::ostringstream& s) {
   // What each row is, in a therapist's words (ArmParamTable's meanings carry formulas).
   static const char* const kWhat[kNumArmParams] = {"inertia seen at the shoulder (both segments)",
                                                    "forearm + hand inertia about the elbow",
@@ -1163,7 +1174,10 @@ std::string FormatArmTable(const ArmFitResult& fit) {
                             : "fixed at prior (not identifiable from this session)")
       << " |\n";
   }
-  // The fit's own inertia coordinates (what the 2 % rule fixes or frees).
+}
+
+// The rows of the fit's own inertia coordinates (what the 2 % rule fixes or frees).
+void ArmCoordinateRows(const ArmFitResult& fit, std::ostringstream& s) {
   const ArmVector prior_u = ArmFitCoordinates(fit.prior);
   const std::optional<ArmVector> truth_u =
       fit.truth ? std::optional<ArmVector>(ArmFitCoordinates(*fit.truth)) : std::nullopt;
@@ -1195,6 +1209,10 @@ std::string FormatArmTable(const ArmFitResult& fit) {
               : "fit coordinate, fixed at prior (not identifiable from this session)")
       << " |\n";
   }
+}
+
+// One row per load event: its time (configured or estimated), value and σ.
+void ArmEventRows(const ArmFitResult& fit, std::ostringstream& s) {
   for (std::size_t e = 0; e < fit.events.size(); ++e) {
     const ArmEventFit& ev = fit.events[e];
     const bool torque = ev.event.kind == model::LoadEventKind::kTorque;
@@ -1218,6 +1236,15 @@ std::string FormatArmTable(const ArmFitResult& fit) {
     }
     s << " | " << (ev.identified ? "identified" : "fixed at prior (not identifiable)") << " |\n";
   }
+}
+
+}  // namespace
+
+std::string FormatArmTable(const ArmFitResult& fit) {
+  std::ostringstream s;
+  ArmParamRows(fit, s);
+  ArmCoordinateRows(fit, s);
+  ArmEventRows(fit, s);
   return s.str();
 }
 
@@ -1236,14 +1263,9 @@ YAML::Node ParamNode(double value, double sigma, const char* unit, bool identifi
   return n;
 }
 
-std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std::string& config) {
-  const ArmFitResult& f = o.fit;
-  YAML::Node root;
-  root["fhc_arm"] = 1;
-  root["verdict"] = o.accepted ? "accepted" : "rejected";
-  YAML::Node reasons(YAML::NodeType::Sequence);
-  for (const std::string& p : f.problems) reasons.push_back(p);
-  root["reasons"] = reasons;
+// provenance: the session, exercise, plant, config, method and spans.
+YAML::Node ArmProvenanceNode(const ArmFitResult& f, const ArmFitOutcome& o,
+                             const ArmFitRequest& req, const std::string& config) {
   YAML::Node prov;
   prov["session"] = req.session.string();
   prov["exercise"] = o.exercise;
@@ -1259,7 +1281,10 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
   prov["training_from_s"] = f.train_from;
   prov["training_to_s"] = f.train_to;
   prov["validation_to_s"] = f.held_to;
-  root["provenance"] = prov;
+  return prov;
+}
+
+YAML::Node ArmParametersNode(const ArmFitResult& f) {
   YAML::Node params;
   for (int p = 0; p < kNumArmParams; ++p) {
     const ArmParamInfo& info = ArmParamTable()[p];
@@ -1275,7 +1300,10 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
     }
     params[info.name] = n;
   }
-  root["parameters"] = params;
+  return params;
+}
+
+YAML::Node ArmCoordinatesNode(const ArmFitResult& f) {
   // The fit's inertia coordinates (every value in their bounds a physical arm): what the
   // 2 % rule frees or fixes; p1..p3 above follow from them (σ by the delta method).
   YAML::Node coords;
@@ -1287,7 +1315,35 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
                   f.coordinates_at_bound[i], prior_u[i],
                   f.truth ? std::optional<double>(ArmFitCoordinates(*f.truth)[i]) : std::nullopt);
   }
-  root["inertia_coordinates"] = coords;
+  return coords;
+}
+
+// How a load event's time was estimated (--estimate-load-time).
+YAML::Node TimeEstimateNode(const ArmEventTime& et) {
+  YAML::Node t;
+  t["configured"] = et.configured;
+  t["detected"] = et.detected;
+  t["at_window_edge"] = et.at_edge;
+  if (et.detected && !et.at_edge) {
+    t["estimate"] = et.time;
+    t["sigma_statistical"] = et.sigma;
+  } else {
+    t["estimate"] = "not estimated";
+  }
+  t["resolution"] = et.resolution;
+  t["grid_step"] = et.step;
+  t["window"] = et.window;
+  t["candidates"] = et.candidates;
+  t["detection_sigma"] = et.detection_sigma;
+  t["method"] =
+      "profile of the shooting cost over candidate times (arm held at its first fit), "
+      "grid then RK4 step; sigma_statistical where the sum of squares rises by the residual "
+      "variance; resolution: the force estimate's low-pass, which biases the minimum early "
+      "by up to it";
+  return t;
+}
+
+YAML::Node ArmEventsNode(const ArmFitResult& f) {
   YAML::Node events(YAML::NodeType::Sequence);
   for (const ArmEventFit& e : f.events) {
     const bool torque = e.event.kind == model::LoadEventKind::kTorque;
@@ -1295,34 +1351,15 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
         ParamNode(e.estimate, e.sigma, torque ? "N*m" : "N*m/rad", e.identified, false,
                   e.event.value, f.truth ? std::optional<double>(e.event.value) : std::nullopt);
     n["time"] = e.event.time;
-    if (e.time.estimated) {
-      YAML::Node t;
-      t["configured"] = e.time.configured;
-      t["detected"] = e.time.detected;
-      t["at_window_edge"] = e.time.at_edge;
-      if (e.time.detected && !e.time.at_edge) {
-        t["estimate"] = e.time.time;
-        t["sigma_statistical"] = e.time.sigma;
-      } else {
-        t["estimate"] = "not estimated";
-      }
-      t["resolution"] = e.time.resolution;
-      t["grid_step"] = e.time.step;
-      t["window"] = e.time.window;
-      t["candidates"] = e.time.candidates;
-      t["detection_sigma"] = e.time.detection_sigma;
-      t["method"] =
-          "profile of the shooting cost over candidate times (arm held at its first fit), "
-          "grid then RK4 step; sigma_statistical where the sum of squares rises by the residual "
-          "variance; resolution: the force estimate's low-pass, which biases the minimum early "
-          "by up to it";
-      n["time_estimate"] = t;
-    }
+    if (e.time.estimated) n["time_estimate"] = TimeEstimateNode(e.time);
     n["joint"] = e.event.joint == model::ArmJoint::kElbow ? "elbow" : "shoulder";
     n["kind"] = torque ? "torque" : "stiffness";
     events.push_back(n);
   }
-  root["load_events"] = events;
+  return events;
+}
+
+YAML::Node ArmFitNode(const ArmFitResult& f) {
   YAML::Node fit;
   fit["segments"] = f.segments;
   fit["residuals"] = f.residuals;
@@ -1337,7 +1374,22 @@ std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std:
   YAML::Node corr(YAML::NodeType::Sequence);
   for (const std::string& c : f.correlations) corr.push_back(c);
   fit["correlations"] = corr;
-  root["fit"] = fit;
+  return fit;
+}
+
+std::string ArmYaml(const ArmFitOutcome& o, const ArmFitRequest& req, const std::string& config) {
+  const ArmFitResult& f = o.fit;
+  YAML::Node root;
+  root["fhc_arm"] = 1;
+  root["verdict"] = o.accepted ? "accepted" : "rejected";
+  YAML::Node reasons(YAML::NodeType::Sequence);
+  for (const std::string& p : f.problems) reasons.push_back(p);
+  root["reasons"] = reasons;
+  root["provenance"] = ArmProvenanceNode(f, o, req, config);
+  root["parameters"] = ArmParametersNode(f);
+  root["inertia_coordinates"] = ArmCoordinatesNode(f);
+  root["load_events"] = ArmEventsNode(f);
+  root["fit"] = ArmFitNode(f);
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << root;

@@ -218,7 +218,10 @@ struct ArmFitOptions {
   /// A parameter fixed at its prior (σ above max_relative_sigma) whose estimate when it was
   /// last free lies more than this many of its σ from the prior rejects the fit: the prior
   /// contradicts the data.
-  double max_prior_conflict_sigma = 4.0;
+  double max_prior_conflict_sigma = 5.0;
+  /// ... and only when releasing it moves an identified parameter by more than this many of
+  /// its σ: a contradicted prior that no identified parameter depends on biases nothing.
+  double max_prior_shift_sigma = 1.0;
   /// ... among those whose σ released is at most this share of the released value.
   double max_prior_check_sigma = 0.25;
   /// Estimate each load event's time (a profile over candidate times within ±window of the
@@ -285,6 +288,10 @@ struct ArmFitResult {
     std::string name;
     double free_estimate = 0.0, free_sigma = 0.0, prior = 0.0;
     bool at_bound = false;
+    /// How far releasing it moves the identified parameters: the largest |change| of any of
+    /// them in units of its σ in the fit (0 when none is identified).
+    double identified_shift_sigma = 0.0;
+    std::string shifted;  ///< the identified parameter that moves most
   };
   std::vector<FixedCheck> fixed_checks;
   std::optional<ArmVector> truth;                ///< sim sessions: the config's arm
