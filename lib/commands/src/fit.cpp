@@ -9,11 +9,11 @@
 #include <map>
 #include <optional>
 #include <ostream>
-#include <stdexcept>
 #include <string>
 
 #include "common.h"
 #include "fhc/commands/commands.h"
+#include "fhc/core/quantity.h"
 #include "fhc/experiment/manifest.h"
 #include "fhc/ident/run_fit.h"
 
@@ -262,13 +262,8 @@ std::map<std::string, double> ParseFixes(const std::vector<std::string>& fixes) 
 double ParseTargetSigma(std::string text) {
   const std::string given = text;
   if (!text.empty() && text.back() == '%') text.pop_back();
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
+  const std::size_t used = ParseNumberPrefix(text, v);
   if (used == 0 || used != text.size() || !std::isfinite(v)) {
     throw cli::UsageError("--target-sigma: '" + given + "' is not a percentage (e.g. 0.25%)");
   }

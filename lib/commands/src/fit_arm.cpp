@@ -40,7 +40,8 @@ const cli::OptionSpec kArmOptions[] = {
 const cli::OptionTable& FitArmOptions() {
   static const cli::OptionTable table = detail::Checked(cli::OptionTable(
       "fhc-fit arm",
-      "SESSION (--plant plant.yaml | --sim-truth) --out DIR [--estimate-load-time] [--force]",
+      "SESSION (--plant plant.yaml | --sim-truth) --out DIR [--estimate-load-time "
+      "[--load-time-window S]] [--force]",
       "Identify the patient's arm model from an arm-attached exercise session (elbow_flexion, "
       "shoulder_sweep, combined_reach, or a taught trajectory), with the robots' dynamics "
       "known: the cuff forces F_i = J_i^-T * tau_load from each robot's load torque, then the "
